@@ -1,0 +1,36 @@
+cmake_minimum_required(VERSION 3.22)
+project(vpsc C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(VPSC_BUILD_TESTS "Build the unit tests" ON)
+option(VPSC_BUILD_BENCHMARKS "Build the benchmark programs" ON)
+
+add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wconversion -Wno-sign-conversion)
+
+# Every dependency comes from a Debian 12 package (launch-scripts/setup.sh installs them).
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(NLopt 2.7 REQUIRED)
+find_package(urdfdom REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(fcl REQUIRED)  # reference geometry for the distance tests and the distance benchmark
+# Cyclone DDS and OpenCV are found by the components that use them (the DDS graph and the camera issues).
+
+# Directories the project reads at run time; tests and tools get them as compile-time defaults so that they
+# work from the build tree, and every program also accepts explicit paths.
+set(VPSC_PARAMS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/params")
+set(VPSC_TEST_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/tests/data")
+
+add_subdirectory(solver)
+add_subdirectory(components)
+
+if(VPSC_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages vpsc needs (only those missing; sudo when not root), then configures a
+# Release build in build/ and builds it with all cores. Safe to run again: it does only what is left to do.
+#   launch-scripts/setup.sh [--build-dir DIR] [--build-type Release|Debug|RelWithDebInfo]
+set -euo pipefail
+
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+root="$(cd "$here/.." && pwd)"
+build_dir="$root/build"
+build_type="Release"
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --build-dir) build_dir="$2"; shift 2 ;;
+    --build-type) build_type="$2"; shift 2 ;;
+    -h|--help) sed -n '2,4p' "$0"; exit 0 ;;
+    *) echo "setup.sh: unknown option '$1' (valid: --build-dir DIR, --build-type TYPE)" >&2; exit 2 ;;
+  esac
+done
+case "$build_type" in
+  Release|Debug|RelWithDebInfo) ;;
+  *) echo "setup.sh: --build-type must be Release, Debug or RelWithDebInfo, got '$build_type'" >&2; exit 2 ;;
+esac
+
+# Toolchain, the libraries of the solver (Eigen, NLopt, urdfdom, FCL, yaml-cpp) and the test framework.
+packages=(
+  build-essential cmake ninja-build pkg-config git
+  libeigen3-dev libnlopt-dev liburdfdom-dev libfcl-dev libyaml-cpp-dev
+  libgtest-dev
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup.sh: installing ${missing[*]}"
+  sudo_cmd=()
+  if [ "$(id -u)" -ne 0 ]; then
+    command -v sudo >/dev/null || { echo "setup.sh: not root and no sudo; install: ${missing[*]}" >&2; exit 1; }
+    sudo_cmd=(sudo)
+  fi
+  "${sudo_cmd[@]}" apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
+else
+  echo "setup.sh: all Debian packages present"
+fi
+
+cmake -S "$root" -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE="$build_type"
+cmake --build "$build_dir" --parallel "$(nproc)"
+echo "setup.sh: built in $build_dir"

@@ -1,0 +1,46 @@
+# Dual-arm solver parameters. Every key is required; unknown keys are errors. Units in the key names.
+# Weights and Groove shapes (t, d, c, f, g) are the paper's / the public 2019 camera set (see README).
+update_rate_hz: 125          # updates per second; the velocity clamp allows v_max / rate per update
+max_evaluations: 25          # SLSQP objective evaluations per update (the public code capped at 11; see README)
+time_budget_ms: 2.0          # wall-clock cap per update
+xtol_abs: 1.0e-4             # rad
+xtol_rel: 1.0e-4
+manipulability_min:          # floor on sqrt(det(J J^T)) at each arm's tip (SLSQP inequality constraint)
+  manipulator: 0.01
+  camera_arm: 0.01
+collision:
+  arm_arm_margin_m: 0.1      # the penalty starts when links of the two arms come closer than this
+  self_margin_m: 0.03        # the same for two links of one arm (structurally close)
+  scene_margin_m: 0.05       # the same for a link and a scene object
+  clearance_m: 0.0           # a result with less clearance than this is a collision: the previous one is held
+look_at:
+  ray_length_m: 100.0        # gamma of eq. (5): length of the viewing segment
+occlusion:
+  sigma_m: 0.2               # width of exp(-d^2 / (2 sigma^2)) for objective 8
+nudge:
+  gain_m: 0.05               # lambda of eq. (4): metres the camera goal moves per update per unit nudge
+# false: the viewpoint terms (look-at, cones, distance, occlusion sight line) use the tool pose of the previous
+# update, so they steer the camera and the manipulator's redundant links but never pull the end effector off the
+# operator's goal. true: the paper's literal coupling (the viewpoint terms may move the end effector too).
+viewpoint_moves_manipulator: false
+# Try a damped-least-squares IK step of the manipulator towards the EE goal as SLSQP's starting point (kept only
+# if it scores better than the previous solution; 2 extra objective evaluations per update).
+seed_with_ik_step: true
+# The joint-velocity term measures motion beyond what following the EE goal's own motion needs (damped least
+# squares of the goal's motion since the last update, its speed capped at this value so goal jumps are still
+# smoothed). 0: the paper's plain |theta - theta1|, which makes the arm lag a moving goal by millimetres.
+feedforward_max_speed_m_s: 0.5
+objectives:
+  ee_position:           {weight: 15.0, groove: {t: 0.0, d: 2, c: 0.1, f: 10.0, g: 2}}
+  ee_orientation:        {weight: 14.5, groove: {t: 0.0, d: 2, c: 0.1, f: 10.0, g: 2}}
+  joint_velocity:        {weight: 4.0, groove: {t: 0.0, d: 2, c: 0.1, f: 10.0, g: 2}}
+  joint_acceleration:    {weight: 4.0, groove: {t: 0.0, d: 2, c: 0.1, f: 10.0, g: 2}}
+  joint_jerk:            {weight: 0.01, groove: {t: 0.0, d: 2, c: 0.1, f: 10.0, g: 2}}
+  collision:             {weight: 3.0, groove: {t: 0.0, d: 2, c: 0.1, f: 10.0, g: 2}}
+  camera_upright:        {weight: 10.0, groove: {t: 0.0, d: 2, c: 0.1, f: 10.0, g: 2}}
+  manipulator_occlusion: {weight: 1.0, groove: {t: 0.0, d: 2, c: 1.1, f: 0.4, g: 2}}
+  look_at:               {weight: 10.0, groove: {t: 0.0, d: 2, c: 0.1, f: 10.0, g: 2}}
+  cone_outer:            {weight: 2.0, groove: {t: -3.0, d: 60, c: 1.0e14, f: 1.0e-5, g: 10}}
+  cone_inner:            {weight: 2.0, groove: {t: -3.0, d: 60, c: 1.0e14, f: 1.0e-5, g: 10}}
+  camera_distance:       {weight: 3.0, groove: {t: 0.0, d: 2, c: 0.5, f: 35.0, g: 2}}
+  camera_nudge:          {weight: 4.0, groove: {t: 0.0, d: 2, c: 0.5, f: 35.0, g: 2}}

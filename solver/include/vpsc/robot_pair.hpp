@@ -1,0 +1,47 @@
+// A robot-pair setup: which URDF is the manipulator and which the camera arm, where they stand, their tool
+// and camera conventions and their starting configurations (params/pairs/*.yaml; format in the README).
+#pragma once
+
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+#include "vpsc/robot_model.hpp"
+
+namespace vpsc {
+
+struct ArmSetup {
+  RobotModel model;
+  Eigen::Isometry3d X_W_base = Eigen::Isometry3d::Identity();  ///< world pose of the model's base link
+  Eigen::VectorXd start_configuration;                         ///< rad, within the joint limits
+};
+
+struct RobotPair {
+  std::string name;
+  std::string file;
+  ArmSetup manipulator;
+  ArmSetup camera_arm;
+
+  // Manipulator end effector (all in the frame of the manipulator's tip link).
+  Eigen::Vector3d manipulation_axis_tip = Eigen::Vector3d::UnitZ();  ///< unit tool approach axis ("forward")
+  Eigen::Vector3d visual_target_tip = Eigen::Vector3d::Zero();       ///< m, the point the camera looks at
+  /// Manipulator links whose capsules count for the occlusion objective (the line of sight must avoid them).
+  std::vector<std::string> occlusion_links;
+
+  // Camera (all in the frame of `camera_link` on the camera arm).
+  std::string camera_link;
+  Eigen::Vector3d camera_position_link = Eigen::Vector3d::Zero();       ///< m, optical centre
+  Eigen::Vector3d camera_optical_axis_link = Eigen::Vector3d::UnitZ();  ///< unit, viewing direction
+  Eigen::Vector3d camera_up_axis_link = Eigen::Vector3d::UnitX();  ///< unit, image up, orthogonal to optical
+
+  int manipulatorDof() const { return manipulator.model.numJoints(); }
+  int cameraDof() const { return camera_arm.model.numJoints(); }
+  int dof() const { return manipulatorDof() + cameraDof(); }
+  /// [start_manipulator; start_camera]
+  Eigen::VectorXd startConfiguration() const;
+
+  /// Loads and validates a pair file; URDF paths are relative to the pair file. Throws ConfigError.
+  static RobotPair loadFile(const std::string& path);
+};
+
+}  // namespace vpsc

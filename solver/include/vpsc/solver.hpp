@@ -1,0 +1,144 @@
+// The dual-arm viewpoint solver: one NLopt SLSQP optimisation over theta = [theta_m; theta_c] per update,
+// with the objective terms of objectives.hpp, the per-update joint-velocity clamp folded into the bounds, a
+// manipulability floor per arm as inequality constraints, and a safety check of every result.
+//
+// Real-time contract: after construction and reset(), solve() and evaluate() do not allocate in the project's
+// own code (NLopt allocates its SLSQP work arrays per call), never throw, and never return a configuration
+// outside the joint limits, beyond the velocity clamp, non-finite, or in collision when the previous one was
+// not (they hold the previous solution instead and say why in the status).
+#pragma once
+
+#include <chrono>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "vpsc/collision.hpp"
+#include "vpsc/objectives.hpp"
+#include "vpsc/robot_pair.hpp"
+#include "vpsc/scene.hpp"
+#include "vpsc/solver_params.hpp"
+
+struct nlopt_opt_s;
+
+namespace vpsc {
+
+enum class SolveStatus {
+  kConverged,        ///< SLSQP met its tolerance
+  kBudgetExhausted,  ///< stopped at the evaluation or time budget; the result is valid and safe
+  kInvalidGoal,      ///< a goal was NaN/Inf/unnormalised or out of range; previous solution held
+  kOptimizerFailed,  ///< NLopt failed or produced non-finite values; previous solution held
+  kCollisionHeld,    ///< the result would collide; the previous (collision-free) solution held
+  kInCollision,      ///< already in collision before this update; best effort to move out
+};
+const char* solveStatusName(SolveStatus status);
+
+struct ObjectiveValue {
+  const std::string* name = nullptr;
+  double chi = 0.0;       ///< the term's raw value
+  double loss = 0.0;      ///< groove(chi)
+  double weighted = 0.0;  ///< weight * loss
+};
+
+struct SolveResult {
+  SolveStatus status = SolveStatus::kConverged;
+  const char* message = "";                ///< static text: why the status (for logs)
+  Eigen::VectorXd theta;                   ///< the configuration to command, [theta_m; theta_c], rad
+  int evaluations = 0;                     ///< objective evaluations used
+  double solve_time_us = 0.0;              ///< wall clock of solve(), microseconds
+  double objective = 0.0;                  ///< total weighted loss at theta
+  std::vector<ObjectiveValue> objectives;  ///< per term at theta, in params order
+  int joints_at_velocity_clamp = 0;        ///< joints that moved by their full v_max * dt
+  double manipulability[2] = {0.0, 0.0};
+  bool below_manipulability_floor = false;
+  DistanceReport distances;  ///< clearances at theta
+  bool held() const {
+    return status == SolveStatus::kInvalidGoal || status == SolveStatus::kOptimizerFailed ||
+           status == SolveStatus::kCollisionHeld;
+  }
+};
+
+class DualArmSolver {
+ public:
+  /// `pair` and `scene` must outlive the solver. Throws ConfigError if the pair's occlusion links have no
+  /// capsules or params are inconsistent. Starts at the pair's start configuration.
+  DualArmSolver(const RobotPair& pair, const Scene& scene, SolverParams params);
+  ~DualArmSolver();
+  DualArmSolver(const DualArmSolver&) = delete;
+  DualArmSolver& operator=(const DualArmSolver&) = delete;
+
+  /// Sets the current configuration (e.g. measured joint states) and clears the history to it. Throws
+  /// ConfigError if theta has the wrong size or violates the joint limits.
+  void reset(const Eigen::VectorXd& theta);
+
+  /// One update. Never throws.
+  const SolveResult& solve(const EeGoal& ee_goal, const ViewpointGoal& view_goal);
+
+  /// Scales one objective's weight from now on (the arbiter's per-mode term set); 0 disables it.
+  /// Throws ConfigError for a name not in the params' objective list.
+  void setObjectiveWeight(const std::string& name, double weight);
+  double objectiveWeight(const std::string& name) const;
+
+  // ---- Introspection, for tests and benchmarks ----
+  /// Sets the goals used by evaluate() (solve() sets them itself). Returns false if they are invalid.
+  bool setGoals(const EeGoal& ee_goal, const ViewpointGoal& view_goal);
+  /// Total weighted objective at theta for the current goals and history; gradient into grad (size dof) if
+  /// non-null, analytic or by central differences per params.gradient_mode.
+  double evaluate(const Eigen::VectorXd& theta, Eigen::VectorXd* grad);
+  /// One term's chi at theta (and d chi / d theta if grad is non-null), for gradient tests.
+  double evaluateChi(int objective_index, const Eigen::VectorXd& theta, Eigen::VectorXd* grad);
+  /// Manipulability of one arm at theta, with its gradient with respect to the full theta if grad non-null.
+  double evaluateManipulability(int arm, const Eigen::VectorXd& theta, Eigen::VectorXd* grad);
+
+  const SolverParams& params() const { return params_; }
+  const RobotPair& pair() const { return pair_; }
+  const SolveHistory& history() const { return history_; }
+  const DualArmKinematics& kinematics() const { return kin_; }
+  const CollisionModel& collision() const { return collision_; }
+  const Eigen::VectorXd& lowerBounds() const { return lower_; }  ///< bounds of the last solve
+  const Eigen::VectorXd& upperBounds() const { return upper_; }
+  int numEvaluationsTotal() const { return evaluations_total_; }
+
+ private:
+  static double nloptObjective(unsigned n, const double* x, double* grad, void* data);
+  static double nloptManipulability(unsigned n, const double* x, double* grad, void* data);
+  double evaluateAnalytic(const Eigen::VectorXd& theta, double* grad);
+  double evaluateValue(const Eigen::VectorXd& theta) { return evaluateAnalytic(theta, nullptr); }
+  /// Per-objective values, manipulability and `distances` (already computed at theta) into result_.
+  void fillResult(const Eigen::VectorXd& theta, const DistanceReport& distances);
+  void pushHistory(const Eigen::VectorXd& theta);
+  /// Damped-least-squares step of the manipulator from theta1 towards the EE goal, clamped to the bounds.
+  void ikSeed(Eigen::VectorXd& seed);
+  /// Damped-least-squares joint step of the manipulator at theta1 for a world-frame twist (dp; dphi).
+  void manipulatorDlsStep(const Eigen::Matrix<double, 6, 1>& twist, Eigen::Ref<Eigen::VectorXd> dq);
+  void updateFeedforward(const EeGoal& goal);
+  const SolveResult& hold(SolveStatus status, const char* message, std::chrono::steady_clock::time_point t0);
+
+  const RobotPair& pair_;
+  SolverParams params_;
+  DualArmKinematics kin_;
+  CollisionModel collision_;
+  std::vector<std::unique_ptr<Objective>> objectives_;
+  std::vector<double> weights_;
+  std::vector<int> occluder_capsules_;
+  SolveHistory history_;
+  EeGoal ee_goal_;
+  EeGoal previous_goal_;
+  bool has_previous_goal_ = false;
+  ViewpointGoal view_goal_;
+  ChiGradient scratch_;
+  BodyWrenches total_wrench_[2];
+  Eigen::VectorXd theta_eval_, grad_eval_, fd_theta_, lower_, upper_, x_, max_step_, seed_, seed_step_;
+  ManipulabilityWorkspace manip_ws_[2];
+  Eigen::VectorXd no_grad_;  // size 0: "no gradient wanted"
+  struct ConstraintData {
+    DualArmSolver* solver;
+    int arm;
+  } constraint_data_[2];
+  nlopt_opt_s* opt_ = nullptr;
+  SolveResult result_;
+  int evaluations_ = 0;
+  int evaluations_total_ = 0;
+};
+
+}  // namespace vpsc

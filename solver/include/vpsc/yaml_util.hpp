@@ -1,0 +1,55 @@
+// Strict YAML reading: every key is expected, typed and range-checked; unknown keys are errors. Messages name
+// the file and the dotted key path, the value found and what would be valid.
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <Eigen/Geometry>
+#include <initializer_list>
+#include <string>
+#include <vector>
+
+namespace vpsc {
+
+/// A YAML map node with its file and key path, for error messages.
+class YamlMap {
+ public:
+  /// Loads a file whose top level must be a map. Throws ConfigError for a missing file or a syntax error.
+  static YamlMap loadFile(const std::string& path);
+  YamlMap(YAML::Node node, std::string file, std::string path);
+
+  const std::string& file() const { return file_; }
+  /// "file: key.path" prefix for messages about this map or a key in it.
+  std::string where(const std::string& key = "") const;
+
+  bool has(const std::string& key) const;
+  /// Throws if the map has keys outside `allowed`, naming the unknown key and listing the valid ones.
+  void allowOnly(std::initializer_list<const char*> allowed) const;
+  void allowOnly(const std::vector<std::string>& allowed) const;
+  std::vector<std::string> keys() const;
+
+  YamlMap map(const std::string& key) const;
+  std::string string(const std::string& key) const;
+  /// A real number in [lo, hi]; `unit` is printed in messages.
+  double number(const std::string& key, double lo, double hi, const char* unit = "") const;
+  int integer(const std::string& key, int lo, int hi) const;
+  bool boolean(const std::string& key) const;
+  Eigen::VectorXd vector(const std::string& key, int expected_size = -1) const;  ///< -1: any size
+  Eigen::Vector3d vector3(const std::string& key) const { return vector(key, 3); }
+  /// A pose map {xyz: [x, y, z] (m), rpy: [roll, pitch, yaw] (rad, URDF convention)}.
+  Eigen::Isometry3d pose(const std::string& key) const;
+  /// A sequence of maps.
+  std::vector<YamlMap> mapList(const std::string& key) const;
+  std::vector<std::string> stringList(const std::string& key) const;
+
+ private:
+  YAML::Node child(const std::string& key) const;
+  YAML::Node node_;
+  std::string file_;
+  std::string path_;
+};
+
+/// Resolves `relative` against the directory of `file` (absolute paths pass through).
+std::string resolveRelativeTo(const std::string& file, const std::string& relative);
+
+}  // namespace vpsc

@@ -1,0 +1,51 @@
+#include "vpsc/scene.hpp"
+
+#include "vpsc/errors.hpp"
+#include "vpsc/yaml_util.hpp"
+
+namespace vpsc {
+
+Scene Scene::loadFile(const std::string& path) {
+  const YamlMap root = YamlMap::loadFile(path);
+  root.allowOnly({"name", "description", "objects"});
+  Scene scene;
+  scene.file = path;
+  scene.name = root.string("name");
+  if (root.has("description")) root.string("description");
+  constexpr double kMaxSize = 100.0;  // m: anything larger is a typo, not furniture
+  for (const YamlMap& obj : root.mapList("objects")) {
+    Shape shape;
+    shape.name = obj.string("name");
+    for (const Shape& other : scene.objects) {
+      if (other.name == shape.name)
+        throw ConfigError(obj.where("name") + ": duplicate object name '" + shape.name + "'");
+    }
+    const std::string type = obj.string("type");
+    shape.X_W_shape = obj.pose("pose");
+    if (type == "box") {
+      obj.allowOnly({"name", "type", "pose", "size"});
+      const Eigen::Vector3d size = obj.vector3("size");
+      if ((size.array() <= 0.0).any() || (size.array() > kMaxSize).any()) {
+        throw ConfigError(obj.where("size") + ": box extents must be in (0, 100] m");
+      }
+      shape.type = ShapeType::kBox;
+      shape.half_extents = 0.5 * size;
+    } else if (type == "sphere") {
+      obj.allowOnly({"name", "type", "pose", "radius"});
+      shape.type = ShapeType::kSphere;
+      shape.radius = obj.number("radius", 1e-6, kMaxSize, " m");
+    } else if (type == "cylinder") {
+      obj.allowOnly({"name", "type", "pose", "radius", "length"});
+      shape.type = ShapeType::kCylinder;
+      shape.radius = obj.number("radius", 1e-6, kMaxSize, " m");
+      shape.half_length = 0.5 * obj.number("length", 1e-6, kMaxSize, " m");
+    } else {
+      throw ConfigError(obj.where("type") + ": unknown object type '" + type +
+                        "'; valid: box, cylinder, sphere");
+    }
+    scene.objects.push_back(shape);
+  }
+  return scene;
+}
+
+}  // namespace vpsc

@@ -1,0 +1,471 @@
+#include "vpsc/solver.hpp"
+
+#include <nlopt.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "vpsc/errors.hpp"
+
+namespace vpsc {
+
+const char* solveStatusName(SolveStatus status) {
+  switch (status) {
+    case SolveStatus::kConverged:
+      return "converged";
+    case SolveStatus::kBudgetExhausted:
+      return "budget_exhausted";
+    case SolveStatus::kInvalidGoal:
+      return "invalid_goal";
+    case SolveStatus::kOptimizerFailed:
+      return "optimizer_failed";
+    case SolveStatus::kCollisionHeld:
+      return "collision_held";
+    case SolveStatus::kInCollision:
+      return "in_collision";
+  }
+  return "unknown";
+}
+
+namespace {
+
+constexpr double kCentralDifferenceStep = 1e-6;  // rad
+constexpr double kQuaternionNormTolerance = 1e-3;
+constexpr double kMaxNudgeNorm = 10.0;
+
+const char* validateGoals(const EeGoal& ee, const ViewpointGoal& v) {
+  if (!ee.position_W.allFinite()) return "end-effector goal position is not finite";
+  if (!ee.orientation_W.coeffs().allFinite()) return "end-effector goal orientation is not finite";
+  if (std::abs(ee.orientation_W.norm() - 1.0) > kQuaternionNormTolerance) {
+    return "end-effector goal quaternion is not normalised (|q| must be 1 within 1e-3)";
+  }
+  if (!v.target_W.allFinite()) return "visual target is not finite";
+  if (!(v.ee_blend >= 0.0 && v.ee_blend <= 1.0)) return "visual target ee_blend must be in [0, 1]";
+  if (!(v.inner_cone_rad >= 0.0 && v.inner_cone_rad <= M_PI))
+    return "inner cone radius must be in [0, pi] rad";
+  if (!(v.outer_cone_rad >= v.inner_cone_rad && v.outer_cone_rad <= M_PI)) {
+    return "outer cone radius must be in [inner cone radius, pi] rad";
+  }
+  if (!(v.goal_distance_m > 0.0 && std::isfinite(v.goal_distance_m)))
+    return "camera goal distance must be > 0 m";
+  if (!v.nudge_camera.allFinite() || v.nudge_camera.norm() > kMaxNudgeNorm) {
+    return "camera nudge must be finite with norm <= 10";
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+DualArmSolver::DualArmSolver(const RobotPair& pair, const Scene& scene, SolverParams params)
+    : pair_(pair),
+      params_(std::move(params)),
+      kin_(pair),
+      collision_(kin_, scene),
+      scratch_(kin_),
+      total_wrench_{BodyWrenches(pair.manipulator.model.numBodies()),
+                    BodyWrenches(pair.camera_arm.model.numBodies())},
+      theta_eval_(Eigen::VectorXd::Zero(pair.dof())),
+      grad_eval_(Eigen::VectorXd::Zero(pair.dof())),
+      fd_theta_(Eigen::VectorXd::Zero(pair.dof())),
+      lower_(Eigen::VectorXd::Zero(pair.dof())),
+      upper_(Eigen::VectorXd::Zero(pair.dof())),
+      x_(Eigen::VectorXd::Zero(pair.dof())),
+      max_step_(Eigen::VectorXd::Zero(pair.dof())),
+      seed_(Eigen::VectorXd::Zero(pair.dof())),
+      seed_step_(Eigen::VectorXd::Zero(pair.manipulatorDof())),
+      manip_ws_{ManipulabilityWorkspace(pair.manipulatorDof()), ManipulabilityWorkspace(pair.cameraDof())} {
+  if (params_.objectives.empty())
+    throw ConfigError(params_.file + ": objectives: at least one objective is required");
+  for (const ObjectiveSettings& s : params_.objectives) {
+    objectives_.push_back(makeObjective(s.name));
+    weights_.push_back(s.weight);
+  }
+  for (const std::string& link : pair.occlusion_links) {
+    bool found = false;
+    for (int i = 0; i < static_cast<int>(kin_.capsules.size()); ++i) {
+      const WorldCapsule& w = kin_.capsules[i];
+      if (w.arm == kManipulator && pair.manipulator.model.capsules()[w.model_index].link == link) {
+        occluder_capsules_.push_back(i);
+        found = true;
+      }
+    }
+    if (!found) {
+      throw ConfigError(pair.file + ": manipulator.occlusion_links: link '" + link +
+                        "' has no collision capsule, so it cannot occlude; give it geometry or remove it");
+    }
+  }
+  int k = 0;
+  for (const RobotModel* m : {&pair.manipulator.model, &pair.camera_arm.model}) {
+    for (const JointInfo& j : m->joints()) max_step_[k++] = j.max_velocity * params_.dt();
+  }
+
+  result_.theta = Eigen::VectorXd::Zero(pair.dof());
+  result_.objectives.resize(params_.objectives.size());
+  for (size_t i = 0; i < params_.objectives.size(); ++i)
+    result_.objectives[i].name = &params_.objectives[i].name;
+
+  opt_ = nlopt_create(NLOPT_LD_SLSQP, static_cast<unsigned>(pair.dof()));
+  if (!opt_) throw ConfigError("NLopt could not create an SLSQP optimiser");
+  nlopt_set_min_objective(opt_, &DualArmSolver::nloptObjective, this);
+  nlopt_set_xtol_rel(opt_, params_.xtol_rel);
+  nlopt_set_xtol_abs1(opt_, params_.xtol_abs);
+  nlopt_set_maxeval(opt_, params_.max_evaluations);
+  nlopt_set_maxtime(opt_, params_.time_budget_ms * 1e-3);
+  const double floors[2] = {params_.manipulability_min_manipulator, params_.manipulability_min_camera_arm};
+  for (int arm = 0; arm < 2; ++arm) {
+    constraint_data_[arm] = ConstraintData{this, arm};
+    if (floors[arm] > 0.0) {
+      nlopt_add_inequality_constraint(opt_, &DualArmSolver::nloptManipulability, &constraint_data_[arm],
+                                      1e-8);
+    }
+  }
+  reset(pair.startConfiguration());
+}
+
+DualArmSolver::~DualArmSolver() {
+  if (opt_) nlopt_destroy(opt_);
+}
+
+void DualArmSolver::reset(const Eigen::VectorXd& theta) {
+  if (theta.size() != pair_.dof()) {
+    throw ConfigError("reset: expected " + std::to_string(pair_.dof()) + " joint values, got " +
+                      std::to_string(theta.size()));
+  }
+  pair_.manipulator.model.checkConfiguration(theta.head(pair_.manipulatorDof()), "reset (manipulator)");
+  pair_.camera_arm.model.checkConfiguration(theta.tail(pair_.cameraDof()), "reset (camera arm)");
+  history_.theta1 = history_.theta2 = history_.theta3 = theta;
+  history_.capsule_a_prev_W.resize(kin_.capsules.size());
+  history_.capsule_b_prev_W.resize(kin_.capsules.size());
+  history_.ff0 = history_.ff1 = history_.ff2 = Eigen::VectorXd::Zero(pair_.dof());
+  has_previous_goal_ = false;
+  pushHistory(theta);
+  ee_goal_.position_W = kin_.p_W_tip;
+  ee_goal_.orientation_W = Eigen::Quaterniond(kin_.R_W_tip);
+  view_goal_ = ViewpointGoal();
+  result_.theta = theta;
+  result_.distances = collision_.distances(kin_);
+}
+
+void DualArmSolver::setObjectiveWeight(const std::string& name, double weight) {
+  for (size_t i = 0; i < params_.objectives.size(); ++i) {
+    if (params_.objectives[i].name == name) {
+      if (!(weight >= 0.0 && std::isfinite(weight)))
+        throw ConfigError("objective weight must be finite and >= 0");
+      weights_[i] = weight;
+      return;
+    }
+  }
+  throw ConfigError("objective '" + name + "' is not in the objective list of " + params_.file);
+}
+
+double DualArmSolver::objectiveWeight(const std::string& name) const {
+  for (size_t i = 0; i < params_.objectives.size(); ++i) {
+    if (params_.objectives[i].name == name) return weights_[i];
+  }
+  throw ConfigError("objective '" + name + "' is not in the objective list of " + params_.file);
+}
+
+bool DualArmSolver::setGoals(const EeGoal& ee_goal, const ViewpointGoal& view_goal) {
+  if (validateGoals(ee_goal, view_goal)) return false;
+  ee_goal_ = ee_goal;
+  ee_goal_.orientation_W.normalize();
+  view_goal_ = view_goal;
+  return true;
+}
+
+double DualArmSolver::evaluateAnalytic(const Eigen::VectorXd& theta, double* grad) {
+  kin_.update(theta);
+  const ObjectiveContext ctx{kin_,       collision_, params_, ee_goal_,
+                             view_goal_, history_,   theta,   occluder_capsules_};
+  if (grad) {
+    total_wrench_[0].setZero();
+    total_wrench_[1].setZero();
+    grad_eval_.setZero();
+  }
+  double total = 0.0;
+  for (size_t i = 0; i < objectives_.size(); ++i) {
+    const double w = weights_[i];
+    if (w == 0.0) continue;
+    if (grad) scratch_.setZero();
+    const double chi = objectives_[i]->chi(ctx, grad ? &scratch_ : nullptr);
+    double dloss = 0.0;
+    total += w * groove(chi, params_.objectives[i].groove, grad ? &dloss : nullptr);
+    if (grad) {
+      total_wrench_[0].addScaled(scratch_.wrench[0], w * dloss);
+      total_wrench_[1].addScaled(scratch_.wrench[1], w * dloss);
+      grad_eval_ += (w * dloss) * scratch_.theta;
+    }
+  }
+  if (grad) {
+    const int n0 = pair_.manipulatorDof();
+    total_wrench_[0].backpropagate(pair_.manipulator.model, kin_.data(0), grad_eval_.head(n0));
+    total_wrench_[1].backpropagate(pair_.camera_arm.model, kin_.data(1), grad_eval_.tail(pair_.cameraDof()));
+    std::copy(grad_eval_.data(), grad_eval_.data() + grad_eval_.size(), grad);
+  }
+  return total;
+}
+
+double DualArmSolver::evaluate(const Eigen::VectorXd& theta, Eigen::VectorXd* grad) {
+  if (!grad || params_.gradient_mode == GradientMode::kAnalytic) {
+    return evaluateAnalytic(theta, grad ? grad->data() : nullptr);
+  }
+  fd_theta_ = theta;
+  for (Eigen::Index i = 0; i < theta.size(); ++i) {
+    fd_theta_[i] = theta[i] + kCentralDifferenceStep;
+    const double fp = evaluateValue(fd_theta_);
+    fd_theta_[i] = theta[i] - kCentralDifferenceStep;
+    const double fm = evaluateValue(fd_theta_);
+    fd_theta_[i] = theta[i];
+    (*grad)[i] = (fp - fm) / (2.0 * kCentralDifferenceStep);
+  }
+  return evaluateValue(theta);
+}
+
+double DualArmSolver::evaluateChi(int objective_index, const Eigen::VectorXd& theta, Eigen::VectorXd* grad) {
+  kin_.update(theta);
+  const ObjectiveContext ctx{kin_,       collision_, params_, ee_goal_,
+                             view_goal_, history_,   theta,   occluder_capsules_};
+  scratch_.setZero();
+  const double chi = objectives_.at(objective_index)->chi(ctx, grad ? &scratch_ : nullptr);
+  if (grad) {
+    *grad = scratch_.theta;
+    scratch_.wrench[0].backpropagate(pair_.manipulator.model, kin_.data(0),
+                                     grad->head(pair_.manipulatorDof()));
+    scratch_.wrench[1].backpropagate(pair_.camera_arm.model, kin_.data(1), grad->tail(pair_.cameraDof()));
+  }
+  return chi;
+}
+
+double DualArmSolver::evaluateManipulability(int arm, const Eigen::VectorXd& theta, Eigen::VectorXd* grad) {
+  kin_.update(theta);
+  const RobotModel& model = kin_.model(arm);
+  const Eigen::Vector3d p_tip = linkPose(kin_.data(arm), model.tip()).translation();
+  if (!grad) {
+    return manipulability(model, kin_.data(arm), model.tip().body, p_tip, manip_ws_[arm], no_grad_);
+  }
+  grad->setZero(theta.size());
+  return manipulability(model, kin_.data(arm), model.tip().body, p_tip, manip_ws_[arm],
+                        grad->segment(kin_.offset(arm), model.numJoints()));
+}
+
+double DualArmSolver::nloptObjective(unsigned n, const double* x, double* grad, void* data) {
+  auto* self = static_cast<DualArmSolver*>(data);
+  ++self->evaluations_;
+  std::copy(x, x + n, self->theta_eval_.data());
+  if (!grad || self->params_.gradient_mode == GradientMode::kAnalytic) {
+    return self->evaluateAnalytic(self->theta_eval_, grad);
+  }
+  Eigen::Map<Eigen::VectorXd> g(grad, n);
+  Eigen::VectorXd& fd = self->fd_theta_;
+  fd = self->theta_eval_;
+  for (unsigned i = 0; i < n; ++i) {
+    fd[i] = x[i] + kCentralDifferenceStep;
+    const double fp = self->evaluateValue(fd);
+    fd[i] = x[i] - kCentralDifferenceStep;
+    const double fm = self->evaluateValue(fd);
+    fd[i] = x[i];
+    g[i] = (fp - fm) / (2.0 * kCentralDifferenceStep);
+  }
+  return self->evaluateValue(self->theta_eval_);
+}
+
+double DualArmSolver::nloptManipulability(unsigned n, const double* x, double* grad, void* data) {
+  const auto* cd = static_cast<const ConstraintData*>(data);
+  DualArmSolver* self = cd->solver;
+  const int arm = cd->arm;
+  std::copy(x, x + n, self->theta_eval_.data());
+  self->kin_.update(self->theta_eval_);
+  const RobotModel& model = self->kin_.model(arm);
+  const Eigen::Vector3d p_tip = linkPose(self->kin_.data(arm), model.tip()).translation();
+  const double floor = arm == kManipulator ? self->params_.manipulability_min_manipulator
+                                           : self->params_.manipulability_min_camera_arm;
+  double m;
+  if (grad) {
+    Eigen::Map<Eigen::VectorXd> g(grad, n);
+    g.setZero();
+    self->grad_eval_.setZero();
+    m = manipulability(model, self->kin_.data(arm), model.tip().body, p_tip, self->manip_ws_[arm],
+                       self->grad_eval_.segment(self->kin_.offset(arm), model.numJoints()));
+    g = -self->grad_eval_;
+  } else {
+    m = manipulability(model, self->kin_.data(arm), model.tip().body, p_tip, self->manip_ws_[arm],
+                       self->no_grad_);
+  }
+  return floor - m;  // NLopt's form: constraint(x) <= 0
+}
+
+void DualArmSolver::fillResult(const Eigen::VectorXd& theta, const DistanceReport& distances) {
+  kin_.update(theta);
+  const ObjectiveContext ctx{kin_,       collision_, params_, ee_goal_,
+                             view_goal_, history_,   theta,   occluder_capsules_};
+  double total = 0.0;
+  for (size_t i = 0; i < objectives_.size(); ++i) {
+    ObjectiveValue& v = result_.objectives[i];
+    v.chi = objectives_[i]->chi(ctx, nullptr);
+    v.loss = groove(v.chi, params_.objectives[i].groove, nullptr);
+    v.weighted = weights_[i] * v.loss;
+    total += v.weighted;
+  }
+  result_.objective = total;
+  for (int arm = 0; arm < 2; ++arm) {
+    const RobotModel& model = kin_.model(arm);
+    const Eigen::Vector3d p_tip = linkPose(kin_.data(arm), model.tip()).translation();
+    result_.manipulability[arm] =
+        manipulability(model, kin_.data(arm), model.tip().body, p_tip, manip_ws_[arm], no_grad_);
+  }
+  result_.below_manipulability_floor =
+      result_.manipulability[0] < params_.manipulability_min_manipulator - 1e-6 ||
+      result_.manipulability[1] < params_.manipulability_min_camera_arm - 1e-6;
+  result_.distances = distances;
+}
+
+void DualArmSolver::pushHistory(const Eigen::VectorXd& theta) {
+  history_.ff2 = history_.ff1;
+  history_.ff1 = history_.ff0;
+  history_.ff0.setZero();  // until the next update computes its own
+  history_.theta3 = history_.theta2;
+  history_.theta2 = history_.theta1;
+  history_.theta1 = theta;
+  kin_.update(theta);
+  history_.camera_position_prev_W = kin_.p_W_camera;
+  history_.camera_rotation_prev_W = kin_.R_W_camera;
+  history_.visual_target_prev_W = kin_.p_W_visual_target;
+  history_.manipulation_axis_prev_W = kin_.manipulation_axis_W;
+  for (size_t i = 0; i < kin_.capsules.size(); ++i) {
+    history_.capsule_a_prev_W[i] = kin_.capsules[i].a_W;
+    history_.capsule_b_prev_W[i] = kin_.capsules[i].b_W;
+  }
+}
+
+void DualArmSolver::manipulatorDlsStep(const Eigen::Matrix<double, 6, 1>& twist,
+                                       Eigen::Ref<Eigen::VectorXd> dq) {
+  constexpr double kDamping = 0.02;  // keeps the step bounded near singularities
+  kin_.update(history_.theta1);
+  auto& J = manip_ws_[kManipulator].J;
+  pointJacobian(pair_.manipulator.model, kin_.data(kManipulator), kin_.tipBody(), kin_.p_W_tip, J);
+  Eigen::Matrix<double, 6, 6> A = J * J.transpose();
+  A.diagonal().array() += kDamping * kDamping;
+  const Eigen::Matrix<double, 6, 1> y = A.ldlt().solve(twist);
+  dq.noalias() = J.transpose() * y;
+}
+
+void DualArmSolver::ikSeed(Eigen::VectorXd& seed) {
+  kin_.update(history_.theta1);
+  Eigen::Matrix<double, 6, 1> error;
+  error.head<3>() = ee_goal_.position_W - kin_.p_W_tip;
+  const Eigen::AngleAxisd rot(ee_goal_.orientation_W.toRotationMatrix() * kin_.R_W_tip.transpose());
+  error.tail<3>() = rot.angle() * rot.axis();
+  manipulatorDlsStep(error, seed_step_);
+  seed = history_.theta1;
+  seed.head(pair_.manipulatorDof()) += seed_step_;
+  seed = seed.cwiseMax(lower_).cwiseMin(upper_);
+}
+
+void DualArmSolver::updateFeedforward(const EeGoal& goal) {
+  history_.ff0.setZero();
+  if (params_.feedforward_max_speed_m_s > 0.0 && has_previous_goal_) {
+    Eigen::Matrix<double, 6, 1> twist;
+    twist.head<3>() = goal.position_W - previous_goal_.position_W;
+    const Eigen::AngleAxisd rot(goal.orientation_W.toRotationMatrix() *
+                                previous_goal_.orientation_W.toRotationMatrix().transpose());
+    twist.tail<3>() = rot.angle() * rot.axis();
+    // Cap the goal's speed (1 rad counted like 1 m): a jump is then smoothed like the paper's term would.
+    const double step = twist.norm(), max_step = params_.feedforward_max_speed_m_s * params_.dt();
+    if (step > max_step) twist *= max_step / step;
+    manipulatorDlsStep(twist, seed_step_);
+    history_.ff0.head(pair_.manipulatorDof()) = seed_step_;
+  }
+  previous_goal_ = goal;
+  has_previous_goal_ = true;
+}
+
+const SolveResult& DualArmSolver::hold(SolveStatus status, const char* message,
+                                       std::chrono::steady_clock::time_point t0) {
+  result_.status = status;
+  result_.message = message;
+  result_.theta = history_.theta1;
+  result_.joints_at_velocity_clamp = 0;
+  kin_.update(result_.theta);
+  fillResult(result_.theta, collision_.distances(kin_));
+  pushHistory(result_.theta);
+  result_.evaluations = evaluations_;
+  result_.solve_time_us =
+      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+  return result_;
+}
+
+const SolveResult& DualArmSolver::solve(const EeGoal& ee_goal, const ViewpointGoal& view_goal) {
+  const auto t0 = std::chrono::steady_clock::now();
+  evaluations_ = 0;
+  if (const char* why = validateGoals(ee_goal, view_goal)) return hold(SolveStatus::kInvalidGoal, why, t0);
+  setGoals(ee_goal, view_goal);
+  updateFeedforward(ee_goal_);
+
+  // Per-update bounds: joint limits intersected with the velocity clamp around the previous solution.
+  int k = 0;
+  for (const RobotModel* m : {&pair_.manipulator.model, &pair_.camera_arm.model}) {
+    for (const JointInfo& j : m->joints()) {
+      lower_[k] = std::max(j.lower, history_.theta1[k] - max_step_[k]);
+      upper_[k] = std::min(j.upper, history_.theta1[k] + max_step_[k]);
+      ++k;
+    }
+  }
+  nlopt_set_lower_bounds(opt_, lower_.data());
+  nlopt_set_upper_bounds(opt_, upper_.data());
+
+  const double previous_clearance = result_.distances.minClearance();
+  const double previous_penetration = result_.distances.total_penetration_m;
+  x_ = history_.theta1;
+  if (params_.seed_with_ik_step) {
+    ikSeed(seed_);
+    evaluations_ += 2;
+    if (evaluateValue(seed_) < evaluateValue(x_)) x_ = seed_;
+  }
+  double min_objective = 0.0;
+  const nlopt_result rc = nlopt_optimize(opt_, x_.data(), &min_objective);
+  evaluations_total_ += evaluations_;
+  if ((rc < 0 && rc != NLOPT_ROUNDOFF_LIMITED) || !x_.allFinite()) {
+    return hold(SolveStatus::kOptimizerFailed, "NLopt SLSQP failed or returned non-finite joint values", t0);
+  }
+  // SLSQP keeps to the bounds up to round-off; make it exact.
+  x_ = x_.cwiseMax(lower_).cwiseMin(upper_);
+
+  kin_.update(x_);
+  const DistanceReport d = collision_.distances(kin_);
+  SolveStatus status = rc == NLOPT_MAXEVAL_REACHED || rc == NLOPT_MAXTIME_REACHED
+                           ? SolveStatus::kBudgetExhausted
+                           : SolveStatus::kConverged;
+  const char* message =
+      status == SolveStatus::kConverged ? "converged" : "stopped at the evaluation/time budget";
+  const double threshold = params_.collision_clearance_m;
+  if (d.minClearance() < threshold) {
+    if (previous_clearance >= threshold) {
+      return hold(SolveStatus::kCollisionHeld,
+                  "the optimised configuration would collide; holding the previous one", t0);
+    }
+    // Already in contact: accept only motion that does not deepen the total penetration.
+    if (d.total_penetration_m > previous_penetration + 1e-9) {
+      return hold(SolveStatus::kInCollision,
+                  "in collision before this update and the result penetrates deeper; holding", t0);
+    }
+    status = SolveStatus::kInCollision;
+    message = "in collision before this update; moving out";
+  }
+
+  result_.status = status;
+  result_.message = message;
+  result_.theta = x_;
+  result_.joints_at_velocity_clamp = 0;
+  for (Eigen::Index i = 0; i < x_.size(); ++i) {
+    if (std::abs(x_[i] - history_.theta1[i]) >= max_step_[i] * (1.0 - 1e-6))
+      ++result_.joints_at_velocity_clamp;
+  }
+  fillResult(x_, d);
+  pushHistory(x_);
+  result_.evaluations = evaluations_;
+  result_.solve_time_us =
+      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+  return result_;
+}
+
+}  // namespace vpsc

@@ -1,0 +1,173 @@
+#include "vpsc/yaml_util.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+#include "vpsc/errors.hpp"
+#include "vpsc/geometry.hpp"
+
+namespace vpsc {
+
+YamlMap YamlMap::loadFile(const std::string& path) {
+  if (!std::filesystem::is_regular_file(path)) throw ConfigError(path + ": file not found");
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(path + ": YAML syntax error: " + e.what());
+  }
+  if (!root.IsMap()) throw ConfigError(path + ": the top level must be a map of keys");
+  return YamlMap(root, path, "");
+}
+
+YamlMap::YamlMap(YAML::Node node, std::string file, std::string path)
+    : node_(std::move(node)), file_(std::move(file)), path_(std::move(path)) {}
+
+std::string YamlMap::where(const std::string& key) const {
+  std::string full = path_;
+  if (!key.empty()) full += (full.empty() ? "" : ".") + key;
+  return file_ + ": " + (full.empty() ? "(top level)" : full);
+}
+
+bool YamlMap::has(const std::string& key) const {
+  return node_[key].IsDefined() && !node_[key].IsNull();
+}
+
+std::vector<std::string> YamlMap::keys() const {
+  std::vector<std::string> out;
+  for (const auto& kv : node_) out.push_back(kv.first.as<std::string>());
+  return out;
+}
+
+void YamlMap::allowOnly(std::initializer_list<const char*> allowed) const {
+  allowOnly(std::vector<std::string>(allowed.begin(), allowed.end()));
+}
+
+void YamlMap::allowOnly(const std::vector<std::string>& allowed) const {
+  for (const auto& key : keys()) {
+    if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
+      std::string valid;
+      for (const auto& a : allowed) valid += (valid.empty() ? "" : ", ") + a;
+      throw ConfigError(where(key) + ": unknown key; valid keys here: " + valid);
+    }
+  }
+}
+
+YAML::Node YamlMap::child(const std::string& key) const {
+  if (!has(key)) throw ConfigError(where(key) + ": required key is missing");
+  return node_[key];
+}
+
+YamlMap YamlMap::map(const std::string& key) const {
+  const YAML::Node n = child(key);
+  if (!n.IsMap()) throw ConfigError(where(key) + ": expected a map");
+  return YamlMap(n, file_, path_.empty() ? key : path_ + "." + key);
+}
+
+std::string YamlMap::string(const std::string& key) const {
+  const YAML::Node n = child(key);
+  if (!n.IsScalar()) throw ConfigError(where(key) + ": expected a string");
+  return n.as<std::string>();
+}
+
+double YamlMap::number(const std::string& key, double lo, double hi, const char* unit) const {
+  const YAML::Node n = child(key);
+  double v = 0.0;
+  if (!n.IsScalar() || !YAML::convert<double>::decode(n, v) || !std::isfinite(v)) {
+    throw ConfigError(where(key) + ": expected a finite number, got '" +
+                      (n.IsScalar() ? n.Scalar() : "(not a scalar)") + "'");
+  }
+  if (v < lo || v > hi) {
+    std::ostringstream msg;
+    msg << where(key) << ": value " << v << unit << " is out of range; valid: [" << lo << ", " << hi << "]"
+        << unit;
+    throw ConfigError(msg.str());
+  }
+  return v;
+}
+
+int YamlMap::integer(const std::string& key, int lo, int hi) const {
+  const YAML::Node n = child(key);
+  int v = 0;
+  if (!n.IsScalar() || !YAML::convert<int>::decode(n, v)) {
+    throw ConfigError(where(key) + ": expected an integer, got '" +
+                      (n.IsScalar() ? n.Scalar() : "(not a scalar)") + "'");
+  }
+  if (v < lo || v > hi) {
+    throw ConfigError(where(key) + ": value " + std::to_string(v) + " is out of range; valid: [" +
+                      std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  }
+  return v;
+}
+
+bool YamlMap::boolean(const std::string& key) const {
+  const YAML::Node n = child(key);
+  bool v = false;
+  if (!n.IsScalar() || !YAML::convert<bool>::decode(n, v)) {
+    throw ConfigError(where(key) + ": expected true or false, got '" +
+                      (n.IsScalar() ? n.Scalar() : "(not a scalar)") + "'");
+  }
+  return v;
+}
+
+Eigen::VectorXd YamlMap::vector(const std::string& key, int expected_size) const {
+  const YAML::Node n = child(key);
+  if (!n.IsSequence()) throw ConfigError(where(key) + ": expected a list of numbers");
+  if (expected_size >= 0 && static_cast<int>(n.size()) != expected_size) {
+    throw ConfigError(where(key) + ": expected " + std::to_string(expected_size) + " numbers, got " +
+                      std::to_string(n.size()));
+  }
+  Eigen::VectorXd v(static_cast<Eigen::Index>(n.size()));
+  for (size_t i = 0; i < n.size(); ++i) {
+    double x = 0.0;
+    if (!n[i].IsScalar() || !YAML::convert<double>::decode(n[i], x) || !std::isfinite(x)) {
+      throw ConfigError(where(key) + ": element " + std::to_string(i) + " is not a finite number");
+    }
+    v[static_cast<Eigen::Index>(i)] = x;
+  }
+  return v;
+}
+
+Eigen::Isometry3d YamlMap::pose(const std::string& key) const {
+  const YamlMap m = map(key);
+  m.allowOnly({"xyz", "rpy"});
+  const Eigen::Vector3d xyz = m.vector3("xyz");
+  const Eigen::Vector3d rpy = m.vector3("rpy");
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation() = xyz;
+  X.linear() = rotationFromRpy(rpy[0], rpy[1], rpy[2]);
+  return X;
+}
+
+std::vector<YamlMap> YamlMap::mapList(const std::string& key) const {
+  const YAML::Node n = child(key);
+  if (!n.IsSequence()) throw ConfigError(where(key) + ": expected a list of maps");
+  std::vector<YamlMap> out;
+  for (size_t i = 0; i < n.size(); ++i) {
+    const std::string p = (path_.empty() ? key : path_ + "." + key) + "[" + std::to_string(i) + "]";
+    if (!n[i].IsMap()) throw ConfigError(file_ + ": " + p + ": expected a map");
+    out.emplace_back(n[i], file_, p);
+  }
+  return out;
+}
+
+std::vector<std::string> YamlMap::stringList(const std::string& key) const {
+  const YAML::Node n = child(key);
+  if (!n.IsSequence()) throw ConfigError(where(key) + ": expected a list of strings");
+  std::vector<std::string> out;
+  for (const auto& e : n) {
+    if (!e.IsScalar()) throw ConfigError(where(key) + ": expected a list of strings");
+    out.push_back(e.as<std::string>());
+  }
+  return out;
+}
+
+std::string resolveRelativeTo(const std::string& file, const std::string& relative) {
+  const std::filesystem::path p(relative);
+  if (p.is_absolute()) return relative;
+  return (std::filesystem::path(file).parent_path() / p).lexically_normal().string();
+}
+
+}  // namespace vpsc

@@ -1,0 +1,61 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One executable per module under test; each test case is its own ctest entry.
+set(VPSC_UNIT_TESTS geometry robot_model params objectives solver no_allocation)
+foreach(name ${VPSC_UNIT_TESTS})
+  add_executable(test_${name} unit/test_${name}.cpp)
+  target_link_libraries(test_${name} PRIVATE vpsc_solver GTest::gtest GTest::gtest_main)
+  target_compile_definitions(test_${name} PRIVATE VPSC_TEST_DATA_DIR="${VPSC_TEST_DATA_DIR}")
+  gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endforeach()
+target_link_libraries(test_geometry PRIVATE fcl)
+
+# vpsc-kin is a user-facing tool: check its output and its errors from the command line.
+add_test(NAME vpsc_kin.fk_matches_fact_sheet
+  COMMAND $<TARGET_FILE:vpsc-kin> fk ${VPSC_PARAMS_DIR}/robots/ur5.urdf base_link tool0 0.3 -1.2 1.1 -0.9 1.4 0.5)
+set_tests_properties(vpsc_kin.fk_matches_fact_sheet PROPERTIES
+  PASS_REGULAR_EXPRESSION "position_m 0\\.601543 0\\.314974 0\\.541541\nquaternion_xyzw 0\\.165358 0\\.240921 0\\.894953 0\\.337155")
+add_test(NAME vpsc_kin.wrong_joint_count_is_an_error
+  COMMAND $<TARGET_FILE:vpsc-kin> fk ${VPSC_PARAMS_DIR}/robots/ur5.urdf base_link tool0 0.1 0.2)
+set_tests_properties(vpsc_kin.wrong_joint_count_is_an_error PROPERTIES
+  PASS_REGULAR_EXPRESSION "has 6 movable joints .*got 2 joint values")
+add_test(NAME vpsc_kin.unknown_link_is_an_error
+  COMMAND $<TARGET_FILE:vpsc-kin> fk ${VPSC_PARAMS_DIR}/robots/ur5.urdf base_link no_such_link 0 0 0 0 0 0)
+set_tests_properties(vpsc_kin.unknown_link_is_an_error PROPERTIES
+  PASS_REGULAR_EXPRESSION "ur5\\.urdf: unknown link 'no_such_link'; the URDF has: .*tool0")
+add_test(NAME vpsc_kin.info_lists_chain_and_capsules
+  COMMAND $<TARGET_FILE:vpsc-kin> info ${VPSC_PARAMS_DIR}/robots/jaco7.urdf)
+set_tests_properties(vpsc_kin.info_lists_chain_and_capsules PROPERTIES
+  PASS_REGULAR_EXPRESSION "chain root -> j2s7s300_end_effector, 7 movable joints, 9 capsules.*j2s7s300_joint_1 +continuous +-inf +inf +0\\.6283.*j2s7s300_hand +body 7")
+
+# The solver benchmark is not a test, but its pipeline is: a short run must complete with no limit violation
+# and no collision (--check), and its goal-file reader must refuse bad files clearly. Timings are not checked.
+if(VPSC_BUILD_BENCHMARKS)
+  add_test(NAME bench_solver.short_sweep_is_safe
+    COMMAND $<TARGET_FILE:vpsc-bench-solver> --duration 3 --no-scale --check)
+  set_tests_properties(bench_solver.short_sweep_is_safe PROPERTIES
+    PASS_REGULAR_EXPRESSION "safety: 0 updates with a limit violation or a collision")
+  add_test(NAME bench_solver.reads_goal_csv
+    COMMAND $<TARGET_FILE:vpsc-bench-solver> --pair ${VPSC_PARAMS_DIR}/pairs/ur5_sawyer.yaml
+            --goals ${VPSC_TEST_DATA_DIR}/goals_example.csv --no-scale --check)
+  set_tests_properties(bench_solver.reads_goal_csv PROPERTIES
+    PASS_REGULAR_EXPRESSION "goals_example.csv.*\nur5_sawyer .*safety: 0 updates")
+  add_test(NAME bench_solver.rejects_unnormalised_goal
+    COMMAND $<TARGET_FILE:vpsc-bench-solver> --pair ${VPSC_PARAMS_DIR}/pairs/ur5_sawyer.yaml
+            --goals ${VPSC_TEST_DATA_DIR}/bad/goals_unnormalised.csv)
+  set_tests_properties(bench_solver.rejects_unnormalised_goal PROPERTIES
+    PASS_REGULAR_EXPRESSION "goals_unnormalised.csv:3: quaternion .* unit norm within 1e-3, got norm 2")
+  add_test(NAME bench_solver.goals_need_a_pair
+    COMMAND $<TARGET_FILE:vpsc-bench-solver> --goals ${VPSC_TEST_DATA_DIR}/goals_example.csv)
+  set_tests_properties(bench_solver.goals_need_a_pair PROPERTIES PASS_REGULAR_EXPRESSION "--goals needs --pair")
+endif()
+
+# The shipped robot-pair files start collision-free in the shipped scene (vpsc-kin pair exits 1 otherwise).
+foreach(pair ur5_sawyer jaco7_pair)
+  add_test(NAME vpsc_kin.${pair}_starts_collision_free
+    COMMAND $<TARGET_FILE:vpsc-kin> pair ${VPSC_PARAMS_DIR}/pairs/${pair}.yaml ${VPSC_PARAMS_DIR}/scenes/tabletop_occluder.yaml)
+  set_tests_properties(vpsc_kin.${pair}_starts_collision_free PROPERTIES
+    PASS_REGULAR_EXPRESSION "checked: [0-9]+ arm-arm/self pairs, [0-9]+ arm-scene pairs.*start configuration: arm-arm 0\\.[0-9]+ m"
+    FAIL_REGULAR_EXPRESSION "IN COLLISION")
+endforeach()

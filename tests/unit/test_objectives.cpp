@@ -1,0 +1,139 @@
+// Every objective's gradient, the total objective's gradient and the manipulability constraint's gradient
+// against central differences, for both robot pairs, at seeded random states.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "test_support.hpp"
+#include "vpsc/groove.hpp"
+#include "vpsc/solver.hpp"
+
+namespace vpsc {
+namespace {
+
+using test::centralDifference;
+using test::paramsPath;
+
+TEST(Groove, DerivativeMatchesCentralDifferences) {
+  const GrooveParams shapes[] = {
+      {0, 2, 0.1, 10, 2}, {0, 2, 1.1, 0.4, 2}, {-3, 60, 1e14, 1e-5, 10}, {0.2, 4, 0.3, 2, 3}};
+  for (const GrooveParams& p : shapes) {
+    for (double x = -2.9; x < 1.5; x += 0.173) {
+      double d = 0;
+      groove(x, p, &d);
+      constexpr double h = 1e-6;
+      const double fd = (groove(x + h, p, nullptr) - groove(x - h, p, nullptr)) / (2 * h);
+      EXPECT_NEAR(d, fd, 1e-5 * std::max(1.0, std::abs(fd))) << "x " << x << " d " << p.d << " g " << p.g;
+    }
+  }
+  // Value -1 at the target for the default shape, and the general g f (x - t)^(g - 1) term for g != 2.
+  EXPECT_DOUBLE_EQ(groove(0.0, GrooveParams{}, nullptr), -1.0);
+  double d = 0;
+  groove(2.0, GrooveParams{0, 2, 1e-3, 1.0, 3}, &d);
+  EXPECT_NEAR(d, 3.0 * 4.0, 1e-12);
+}
+
+class ObjectiveGradients : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(ObjectiveGradients, EveryTermMatchesCentralDifferences) {
+  const RobotPair pair = RobotPair::loadFile(paramsPath(GetParam()));
+  const Scene scene = Scene::loadFile(paramsPath("scenes/tabletop_occluder.yaml"));
+  SolverParams params = SolverParams::loadFile(paramsPath("solver.yaml"));
+  params.collision_margins = CollisionMargins{0.3, 0.1, 0.3};  // wide margins so the collision term is active
+  params.manipulability_min_manipulator = params.manipulability_min_camera_arm = 0.0;
+  DualArmSolver solver(pair, scene, params);
+  std::mt19937_64 rng(21);
+  std::normal_distribution<double> noise(0.0, 0.15);
+
+  // A non-trivial history: three solves towards a moving goal.
+  const Eigen::VectorXd start = pair.startConfiguration();
+  EeGoal ee;
+  ViewpointGoal view;
+  view.target_W = Eigen::Vector3d(0.6, -0.3, 0.2);
+  view.ee_blend = 0.6;
+  view.outer_cone_rad = 0.5;
+  view.inner_cone_rad = 0.25;
+  view.goal_distance_m = 0.7;
+  view.nudge_camera = Eigen::Vector3d(0.3, -0.2, 0.5);
+  solver.kinematics();
+  for (int i = 0; i < 3; ++i) {
+    DualArmKinematics k(pair);
+    k.update(start);
+    ee.position_W = k.p_W_tip + Eigen::Vector3d(0.02 * i, -0.01, 0.015 * i);
+    ee.orientation_W = Eigen::Quaterniond(Eigen::AngleAxisd(0.05 * i, Eigen::Vector3d::UnitX()) *
+                                          Eigen::Quaterniond(k.R_W_tip));
+    solver.solve(ee, view);
+  }
+  ASSERT_TRUE(solver.setGoals(ee, view));
+
+  std::vector<int> nonzero(params.objectives.size(), 0);
+  for (int trial = 0; trial < 25; ++trial) {
+    Eigen::VectorXd theta = start;
+    for (Eigen::Index i = 0; i < theta.size(); ++i) theta[i] += noise(rng);
+    for (int i = 0; i < pair.manipulatorDof(); ++i) {
+      const auto& j = pair.manipulator.model.joints()[i];
+      theta[i] = std::min(j.upper, std::max(j.lower, theta[i]));
+    }
+    for (int i = 0; i < pair.cameraDof(); ++i) {
+      const auto& j = pair.camera_arm.model.joints()[i];
+      theta[pair.manipulatorDof() + i] =
+          std::min(j.upper, std::max(j.lower, theta[pair.manipulatorDof() + i]));
+    }
+    DualArmKinematics k(pair);
+    k.update(theta);
+    // Penetrating states sit on kinks of the signed distance (medial axes); gradients are checked where the
+    // distance is smooth, which is every state the solver is allowed to return.
+    const bool penetrating = solver.collision().distances(k).minClearance() < 1e-3;
+    for (size_t o = 0; o < params.objectives.size(); ++o) {
+      const std::string& name = params.objectives[o].name;
+      if (name == "collision" && penetrating) continue;
+      Eigen::VectorXd grad;
+      const double chi = solver.evaluateChi(static_cast<int>(o), theta, &grad);
+      if (std::abs(chi) > 1e-9) ++nonzero[o];
+      const Eigen::VectorXd fd = centralDifference(
+          [&](const Eigen::VectorXd& t) { return solver.evaluateChi(static_cast<int>(o), t, nullptr); },
+          theta);
+      EXPECT_LT((grad - fd).norm(), 2e-6 * std::max(1.0, fd.norm())) << name << " trial " << trial << "\n"
+                                                                     << grad.transpose() << "\n"
+                                                                     << fd.transpose();
+    }
+    Eigen::VectorXd total_grad(theta.size());
+    solver.evaluate(theta, &total_grad);
+    const Eigen::VectorXd total_fd =
+        centralDifference([&](const Eigen::VectorXd& t) { return solver.evaluate(t, nullptr); }, theta);
+    if (!penetrating) {
+      EXPECT_LT((total_grad - total_fd).norm(), 1e-5 * std::max(1.0, total_fd.norm()))
+          << "total, trial " << trial;
+    }
+    for (int arm = 0; arm < 2; ++arm) {
+      Eigen::VectorXd mg;
+      solver.evaluateManipulability(arm, theta, &mg);
+      const Eigen::VectorXd mfd = centralDifference(
+          [&](const Eigen::VectorXd& t) { return solver.evaluateManipulability(arm, t, nullptr); }, theta);
+      EXPECT_LT((mg - mfd).norm(), 1e-6 * std::max(1.0, mfd.norm())) << "manipulability arm " << arm;
+    }
+  }
+  // Every term was exercised away from a trivial zero at least once (the collision term included).
+  for (size_t o = 0; o < params.objectives.size(); ++o) EXPECT_GT(nonzero[o], 0) << params.objectives[o].name;
+}
+
+INSTANTIATE_TEST_SUITE_P(BothPairs, ObjectiveGradients,
+                         ::testing::Values("pairs/ur5_sawyer.yaml", "pairs/jaco7_pair.yaml"));
+
+TEST(Objectives, CentralDifferenceModeAgreesWithAnalytic) {
+  const RobotPair pair = RobotPair::loadFile(paramsPath("pairs/ur5_sawyer.yaml"));
+  const Scene scene = Scene::loadFile(paramsPath("scenes/tabletop_occluder.yaml"));
+  SolverParams params = SolverParams::loadFile(paramsPath("solver.yaml"));
+  DualArmSolver analytic(pair, scene, params);
+  params.gradient_mode = GradientMode::kCentralDifference;
+  DualArmSolver numeric(pair, scene, params);
+  Eigen::VectorXd theta = pair.startConfiguration();
+  theta[1] += 0.05;
+  theta[8] -= 0.05;
+  Eigen::VectorXd g1(theta.size()), g2(theta.size());
+  EXPECT_NEAR(analytic.evaluate(theta, &g1), numeric.evaluate(theta, &g2), 1e-12);
+  EXPECT_LT((g1 - g2).norm(), 1e-5 * std::max(1.0, g1.norm()));
+}
+
+}  // namespace
+}  // namespace vpsc

@@ -1,0 +1,144 @@
+// Strict loading of solver params, robot-pair files and scene files: the shipped files load, and every kind
+// of mistake is an error that names the file, the key and what is valid.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+#include <filesystem>
+#include <fstream>
+
+#include "test_support.hpp"
+#include "vpsc/errors.hpp"
+#include "vpsc/robot_pair.hpp"
+#include "vpsc/scene.hpp"
+#include "vpsc/solver_params.hpp"
+
+namespace vpsc {
+namespace {
+
+using test::paramsPath;
+
+std::string readFile(const std::string& path) {
+  std::ifstream f(path);
+  return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+}
+
+/// Writes `text` to a unique temporary file, with the shipped files' relative URDF paths made absolute.
+std::string writeVariant(const std::string& text) {
+  static int counter = 0;
+  const std::string path = ::testing::TempDir() + "vpsc_variant_" + std::to_string(::getpid()) + "_" +
+                           std::to_string(counter++) + ".yaml";
+  std::string fixed = text;
+  const std::string rel = "urdf: ../robots/", abs = "urdf: " + paramsPath("robots/");
+  for (size_t at = fixed.find(rel); at != std::string::npos; at = fixed.find(rel, at + abs.size())) {
+    fixed.replace(at, rel.size(), abs);
+  }
+  std::ofstream(path) << fixed;
+  return path;
+}
+
+/// Loads a modified copy of a shipped file and expects an error containing all fragments.
+template <class Loader>
+void expectError(const std::string& shipped, const std::string& from, const std::string& to, Loader load,
+                 const std::vector<std::string>& fragments) {
+  const std::string original = readFile(paramsPath(shipped));
+  const size_t at = original.find(from);
+  ASSERT_NE(at, std::string::npos) << "'" << from << "' not in " << shipped;
+  std::string text = original;
+  text.replace(at, from.size(), to);
+  const std::string path = writeVariant(text);
+  try {
+    load(path);
+    ADD_FAILURE() << "expected an error after replacing '" << from << "' with '" << to << "'";
+  } catch (const ConfigError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find(path), std::string::npos) << msg;
+    for (const auto& f : fragments)
+      EXPECT_NE(msg.find(f), std::string::npos) << "'" << f << "' not in: " << msg;
+  }
+  std::filesystem::remove(path);
+}
+
+TEST(Params, ShippedFilesLoad) {
+  const SolverParams p = SolverParams::loadFile(paramsPath("solver.yaml"));
+  EXPECT_EQ(p.objectives.size(), 13u);
+  EXPECT_EQ(p.objectives.front().name, "ee_position");
+  EXPECT_DOUBLE_EQ(p.objectives.front().weight, 15.0);
+  EXPECT_EQ(p.objectives[9].name, "cone_outer");
+  EXPECT_EQ(p.objectives[9].groove.d, 60);
+  EXPECT_DOUBLE_EQ(p.objectives[9].groove.c, 1e14);
+  EXPECT_DOUBLE_EQ(p.dt(), 1.0 / 125.0);
+  for (const char* pair : {"pairs/ur5_sawyer.yaml", "pairs/jaco7_pair.yaml"}) {
+    const RobotPair rp = RobotPair::loadFile(paramsPath(pair));
+    EXPECT_GT(rp.dof(), 12);
+  }
+  const Scene s = Scene::loadFile(paramsPath("scenes/tabletop_occluder.yaml"));
+  EXPECT_EQ(s.objects.size(), 4u);
+}
+
+TEST(Params, SolverParamsErrorsNameTheKey) {
+  auto load = [](const std::string& p) { SolverParams::loadFile(p); };
+  expectError("solver.yaml", "max_evaluations: 25", "max_evaluations: 0", load,
+              {"max_evaluations", "out of range", "[1, 100000]"});
+  expectError("solver.yaml", "update_rate_hz: 125", "update_rate_hz: fast", load,
+              {"update_rate_hz", "expected a finite number", "'fast'"});
+  expectError("solver.yaml", "time_budget_ms: 2.0", "time_budget_mss: 2.0", load,
+              {"time_budget_mss", "unknown key", "time_budget_ms"});
+  expectError("solver.yaml", "xtol_rel: 1.0e-4\n", "", load, {"xtol_rel", "required key is missing"});
+  expectError("solver.yaml", "  ee_position: ", "  ee_positon: ", load,
+              {"objectives.ee_positon", "unknown key", "ee_position, ee_orientation"});
+  expectError("solver.yaml", "weight: 15.0", "weight: -1", load,
+              {"objectives.ee_position.weight", "out of range"});
+  expectError("solver.yaml", "{t: -3.0, d: 60,", "{t: -3.0, d: 60.5,", load,
+              {"objectives.cone_outer.groove.d", "expected an integer", "'60.5'"});
+  expectError("solver.yaml", "scene_margin_m: 0.05", "scene_margin_m: 0.05\n  extra: 1", load,
+              {"collision.extra", "unknown key"});
+}
+
+TEST(Params, RobotPairErrorsNameTheKey) {
+  auto load = [](const std::string& p) { RobotPair::loadFile(p); };
+  expectError("pairs/ur5_sawyer.yaml", "manipulation_axis: [0.0, 0.0, 1.0]",
+              "manipulation_axis: [0.0, 0.0, 2.0]", load, {"manipulator.manipulation_axis", "unit vector"});
+  expectError("pairs/ur5_sawyer.yaml", "[-0.6526, -1.3353, 2.0379,", "[-0.6526, -1.3353, 3.5,", load,
+              {"manipulator.start_configuration", "elbow_joint", "outside its limits"});
+  expectError("pairs/ur5_sawyer.yaml", "[-0.6526, -1.3353, 2.0379, -2.9442, -1.1266, 1.0751]", "[0, 0, 0]",
+              load, {"manipulator.start_configuration", "expected 6 joint values", "got 3"});
+  expectError("pairs/ur5_sawyer.yaml", "tip_link: right_hand", "tip_link: right_palm", load,
+              {"sawyer.urdf", "unknown link 'right_palm'"});
+  expectError("pairs/ur5_sawyer.yaml", "urdf: ../robots/ur5.urdf", "urdf: ../robots/ur6.urdf", load,
+              {"ur6.urdf", "cannot open URDF"});
+  expectError("pairs/ur5_sawyer.yaml", "up_axis: [0.0, -1.0, 0.0]", "up_axis: [0.0, 0.0, 1.0]", load,
+              {"camera_arm.camera.up_axis", "orthogonal to optical_axis"});
+  expectError("pairs/ur5_sawyer.yaml", "occlusion_links: [upper_arm_link,", "occlusion_links: [elbow_link,",
+              load, {"link 'elbow_link' is not on the chain"});
+  expectError("pairs/ur5_sawyer.yaml", "    link: right_hand\n", "    link: right_hand\n    fov: 90\n", load,
+              {"camera_arm.camera.fov", "unknown key"});
+}
+
+TEST(Params, SceneErrorsNameTheKey) {
+  auto load = [](const std::string& p) { Scene::loadFile(p); };
+  expectError("scenes/tabletop_occluder.yaml", "type: sphere", "type: cone", load,
+              {"objects[3].type", "unknown object type 'cone'", "box, cylinder, sphere"});
+  expectError("scenes/tabletop_occluder.yaml", "size: [0.12, 0.12, 0.30]", "size: [0.12, -0.12, 0.30]", load,
+              {"objects[1].size", "(0, 100] m"});
+  expectError("scenes/tabletop_occluder.yaml", "name: post", "name: table", load,
+              {"objects[2].name", "duplicate"});
+  expectError("scenes/tabletop_occluder.yaml", "radius: 0.04", "radius: 0.04\n    size: [1, 1, 1]", load,
+              {"objects[2].size", "unknown key"});
+  expectError("scenes/tabletop_occluder.yaml", "rpy: [0, 0, 0.3]", "rpy: [0, 0]", load,
+              {"objects[1].pose.rpy", "expected 3 numbers, got 2"});
+}
+
+TEST(Params, MissingAndMalformedFiles) {
+  EXPECT_THROW(SolverParams::loadFile("/nonexistent/solver.yaml"), ConfigError);
+  const std::string path = writeVariant("update_rate_hz: [1, 2\n");
+  try {
+    SolverParams::loadFile(path);
+    ADD_FAILURE();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("YAML syntax error"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(path);
+}
+
+}  // namespace
+}  // namespace vpsc

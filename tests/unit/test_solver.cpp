@@ -1,0 +1,221 @@
+// Solver behaviour and the safety of what it returns: joint limits, velocity clamp, invalid goals,
+// collisions, singularities, continuous joints, tracking accuracy.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "test_support.hpp"
+#include "vpsc/errors.hpp"
+#include "vpsc/solver.hpp"
+
+namespace vpsc {
+namespace {
+
+using test::paramsPath;
+
+struct World {
+  explicit World(const char* pair_file = "pairs/ur5_sawyer.yaml",
+                 SolverParams p = SolverParams::loadFile(paramsPath("solver.yaml")))
+      : pair(RobotPair::loadFile(paramsPath(pair_file))),
+        scene(Scene::loadFile(paramsPath("scenes/tabletop_occluder.yaml"))),
+        params(std::move(p)) {}
+  RobotPair pair;
+  Scene scene;
+  SolverParams params;
+};
+
+EeGoal currentEe(const DualArmSolver& s) {
+  DualArmKinematics k(s.pair());
+  k.update(s.history().theta1);
+  return EeGoal{k.p_W_tip, Eigen::Quaterniond(k.R_W_tip)};
+}
+
+double eeError(const DualArmSolver& s, const EeGoal& g) {
+  DualArmKinematics k(s.pair());
+  k.update(s.history().theta1);
+  return (k.p_W_tip - g.position_W).norm();
+}
+
+/// Every accepted result is inside the joint limits, within the velocity clamp of the previous one, finite,
+/// and collision-free.
+void expectSafe(const DualArmSolver& s, const Eigen::VectorXd& previous, const SolveResult& r) {
+  ASSERT_TRUE(r.theta.allFinite());
+  int k = 0;
+  for (const RobotModel* m : {&s.pair().manipulator.model, &s.pair().camera_arm.model}) {
+    for (const JointInfo& j : m->joints()) {
+      EXPECT_GE(r.theta[k], j.lower) << j.name;
+      EXPECT_LE(r.theta[k], j.upper) << j.name;
+      EXPECT_LE(std::abs(r.theta[k] - previous[k]), j.max_velocity * s.params().dt() * (1 + 1e-12)) << j.name;
+      ++k;
+    }
+  }
+  if (r.status != SolveStatus::kInCollision) {
+    EXPECT_GE(r.distances.minClearance(), s.params().collision_clearance_m)
+        << solveStatusName(r.status) << ": " << s.collision().describe(s.kinematics(), r.distances);
+  }
+}
+
+TEST(Solver, TracksAReachableGoalToSubMillimetre) {
+  for (const char* pair : {"pairs/ur5_sawyer.yaml", "pairs/jaco7_pair.yaml"}) {
+    World setup(pair);
+    DualArmSolver s(setup.pair, setup.scene, setup.params);
+    EeGoal goal = currentEe(s);
+    goal.position_W += Eigen::Vector3d(0.04, 0.03, -0.03);
+    goal.orientation_W =
+        Eigen::Quaterniond(Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitY())) * goal.orientation_W;
+    for (int i = 0; i < 300; ++i) s.solve(goal, ViewpointGoal());
+    EXPECT_LT(eeError(s, goal), 1e-3) << pair;
+  }
+}
+
+TEST(Solver, RandomGoalsNeverBreakLimitsClampOrCollisions) {
+  World setup;
+  DualArmSolver s(setup.pair, setup.scene, setup.params);
+  std::mt19937_64 rng(31);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const EeGoal home = currentEe(s);
+  EeGoal goal = home;
+  int held = 0;
+  for (int i = 0; i < 600; ++i) {
+    if (i % 60 == 0) {  // jump the goal, sometimes far out of reach or into the table and the occluder
+      goal.position_W = home.position_W + Eigen::Vector3d(0.6 * u(rng), 0.6 * u(rng), 0.4 * u(rng));
+      goal.orientation_W = Eigen::Quaterniond(Eigen::Vector4d::Random()).normalized();
+    }
+    const Eigen::VectorXd previous = s.history().theta1;
+    const SolveResult& r = s.solve(goal, ViewpointGoal());
+    expectSafe(s, previous, r);
+    if (r.held()) ++held;
+  }
+  EXPECT_LT(held, 600);
+}
+
+TEST(Solver, InvalidGoalsAreRejectedAndThePreviousSolutionHeld) {
+  World setup;
+  DualArmSolver s(setup.pair, setup.scene, setup.params);
+  const EeGoal good = currentEe(s);
+  s.solve(good, ViewpointGoal());
+  struct Case {
+    EeGoal ee;
+    ViewpointGoal view;
+    const char* expect;
+  };
+  std::vector<Case> cases;
+  EeGoal nan_pos = good;
+  nan_pos.position_W.x() = std::nan("");
+  cases.push_back({nan_pos, ViewpointGoal(), "position is not finite"});
+  EeGoal inf_q = good;
+  inf_q.orientation_W.w() = INFINITY;
+  cases.push_back({inf_q, ViewpointGoal(), "orientation is not finite"});
+  EeGoal unnormalised = good;
+  unnormalised.orientation_W.coeffs() *= 1.1;
+  cases.push_back({unnormalised, ViewpointGoal(), "not normalised"});
+  ViewpointGoal bad_cone;
+  bad_cone.outer_cone_rad = 0.1;  // below the inner cone
+  cases.push_back({good, bad_cone, "outer cone"});
+  ViewpointGoal bad_distance;
+  bad_distance.goal_distance_m = -1;
+  cases.push_back({good, bad_distance, "distance"});
+  ViewpointGoal nan_target;
+  nan_target.target_W.y() = std::nan("");
+  cases.push_back({good, nan_target, "visual target"});
+  for (const Case& c : cases) {
+    const Eigen::VectorXd before = s.history().theta1;
+    const SolveResult& r = s.solve(c.ee, c.view);
+    EXPECT_EQ(r.status, SolveStatus::kInvalidGoal) << c.expect;
+    EXPECT_NE(std::string(r.message).find(c.expect), std::string::npos) << r.message;
+    EXPECT_EQ(r.theta, before);
+    EXPECT_TRUE(r.held());
+  }
+  // A good goal afterwards is solved normally.
+  EXPECT_FALSE(s.solve(good, ViewpointGoal()).held());
+}
+
+TEST(Solver, WouldBeCollisionsAreHeldNotCommanded) {
+  // With the collision objective switched off nothing steers around the occluder: the safety check must stop
+  // the arm at the surface instead of commanding a penetrating configuration.
+  World setup;
+  DualArmSolver s(setup.pair, setup.scene, setup.params);
+  s.setObjectiveWeight("collision", 0.0);
+  EeGoal goal = currentEe(s);
+  goal.position_W = setup.scene.objects[1].X_W_shape.translation();  // the occluder's centre
+  int collision_held = 0;
+  for (int i = 0; i < 400; ++i) {
+    const Eigen::VectorXd previous = s.history().theta1;
+    const SolveResult& r = s.solve(goal, ViewpointGoal());
+    expectSafe(s, previous, r);
+    if (r.status == SolveStatus::kCollisionHeld) ++collision_held;
+  }
+  EXPECT_GT(collision_held, 0);
+}
+
+TEST(Solver, StaysAboveTheManipulabilityFloor) {
+  World setup;
+  setup.params.manipulability_min_manipulator = 0.05;
+  DualArmSolver s(setup.pair, setup.scene, setup.params);
+  ASSERT_GT(s.solve(currentEe(s), ViewpointGoal()).manipulability[0], 0.05);
+  EeGoal far = currentEe(s);
+  far.position_W = Eigen::Vector3d(1.5, 0.2, 0.4);  // out of reach: the arm would stretch into a singularity
+  double lowest = 1e9;
+  for (int i = 0; i < 400; ++i) lowest = std::min(lowest, s.solve(far, ViewpointGoal()).manipulability[0]);
+  EXPECT_GT(lowest, 0.05 - 1e-3);
+  // Without the floor the same goal drives it lower.
+  setup.params.manipulability_min_manipulator = 0.0;
+  DualArmSolver free_solver(setup.pair, setup.scene, setup.params);
+  double free_lowest = 1e9;
+  for (int i = 0; i < 400; ++i)
+    free_lowest = std::min(free_lowest, free_solver.solve(far, ViewpointGoal()).manipulability[0]);
+  EXPECT_LT(free_lowest, 0.05);
+}
+
+TEST(Solver, ContinuousJointsAreNotWrapped) {
+  World setup("pairs/jaco7_pair.yaml");
+  DualArmSolver s(setup.pair, setup.scene, setup.params);
+  Eigen::VectorXd theta = setup.pair.startConfiguration();
+  theta[0] += 4 * M_PI;  // joint 1 of the manipulator, continuous, unwrapped
+  theta[6] -= 2 * M_PI;
+  s.reset(theta);
+  EeGoal goal = currentEe(s);
+  goal.position_W += Eigen::Vector3d(0.02, 0.0, 0.02);
+  for (int i = 0; i < 400; ++i) {
+    const Eigen::VectorXd previous = s.history().theta1;
+    expectSafe(s, previous, s.solve(goal, ViewpointGoal()));
+  }
+  // Still near the unwrapped values (no jump to the wrapped equivalent), and the goal is reached.
+  EXPECT_NEAR(s.history().theta1[0], theta[0], 0.5);
+  EXPECT_NEAR(s.history().theta1[6], theta[6], 0.5);
+  EXPECT_LT(eeError(s, goal), 1e-3);
+}
+
+TEST(Solver, ResetAndWeightsValidateTheirInputs) {
+  World setup;
+  DualArmSolver s(setup.pair, setup.scene, setup.params);
+  EXPECT_THROW(s.reset(Eigen::VectorXd::Zero(3)), ConfigError);
+  Eigen::VectorXd bad = setup.pair.startConfiguration();
+  bad[2] = 4.0;  // UR5 elbow beyond +-pi
+  EXPECT_THROW(s.reset(bad), ConfigError);
+  EXPECT_THROW(s.setObjectiveWeight("no_such_term", 1.0), ConfigError);
+  EXPECT_THROW(s.setObjectiveWeight("look_at", -1.0), ConfigError);
+  s.setObjectiveWeight("look_at", 0.0);
+  const SolveResult& r = s.solve(currentEe(s), ViewpointGoal());
+  for (const ObjectiveValue& v : r.objectives) {
+    if (*v.name == "look_at") {
+      EXPECT_EQ(v.weighted, 0.0);
+    }
+  }
+}
+
+TEST(Solver, ReportsEvaluationsTimeAndPerObjectiveValues) {
+  World setup;
+  DualArmSolver s(setup.pair, setup.scene, setup.params);
+  const SolveResult& r = s.solve(currentEe(s), ViewpointGoal());
+  EXPECT_GT(r.evaluations, 0);
+  EXPECT_LE(r.evaluations, setup.params.max_evaluations);
+  EXPECT_GT(r.solve_time_us, 0.0);
+  ASSERT_EQ(r.objectives.size(), setup.params.objectives.size());
+  double total = 0;
+  for (const ObjectiveValue& v : r.objectives) total += v.weighted;
+  EXPECT_NEAR(total, r.objective, 1e-9);
+}
+
+}  // namespace
+}  // namespace vpsc
