@@ -1,10 +1,10 @@
 # Dual-arm solver parameters. Every key is required; unknown keys are errors. Units in the key names.
 # Weights and Groove shapes (t, d, c, f, g) are the paper's / the public 2019 camera set (see README).
 update_rate_hz: 125          # updates per second; the velocity clamp allows v_max / rate per update
-max_evaluations: 25          # SLSQP objective evaluations per update (the public code capped at 11; see README)
+max_evaluations: 30          # SLSQP objective evaluations per update (public code: 11; typically 10-20 used)
 time_budget_ms: 2.0          # wall-clock cap per update
-xtol_abs: 1.0e-4             # rad
-xtol_rel: 1.0e-4
+xtol_abs: 1.0e-5             # rad: stop when no joint moves more than this between iterations
+xtol_rel: 0.0                # relative to |theta|, which is meaningless for joint angles: off
 manipulability_min:          # floor on sqrt(det(J J^T)) at each arm's tip (SLSQP inequality constraint)
   manipulator: 0.01
   camera_arm: 0.01
@@ -19,14 +19,11 @@ occlusion:
   sigma_m: 0.2               # width of exp(-d^2 / (2 sigma^2)) for objective 8
 nudge:
   gain_m: 0.05               # lambda of eq. (4): metres the camera goal moves per update per unit nudge
-# false: the viewpoint terms (look-at, cones, distance, occlusion sight line) use the tool pose of the previous
-# update, so they steer the camera and the manipulator's redundant links but never pull the end effector off the
-# operator's goal. true: the paper's literal coupling (the viewpoint terms may move the end effector too).
+# false: the viewpoint terms (look-at, cones, distance, occlusion) see the manipulator as it was at the previous
+# update, so they steer the camera arm and never pull the end effector off the operator's goal. true: the
+# paper's literal coupling (the viewpoint terms may move the manipulator, and on a 6-DOF arm its end effector).
 viewpoint_moves_manipulator: false
-# Try a damped-least-squares IK step of the manipulator towards the EE goal as SLSQP's starting point (kept only
-# if it scores better than the previous solution; 2 extra objective evaluations per update).
-seed_with_ik_step: true
-# The joint-velocity term measures motion beyond what following the EE goal's own motion needs (damped least
+# The smoothness terms (velocity, acceleration, jerk) measure motion beyond what following the EE goal's own motion needs (damped least
 # squares of the goal's motion since the last update, its speed capped at this value so goal jumps are still
 # smoothed). 0: the paper's plain |theta - theta1|, which makes the arm lag a moving goal by millimetres.
 feedforward_max_speed_m_s: 0.5

@@ -26,6 +26,7 @@ constexpr const char* kUsage =
     "  --goals FILE      track t,x,y,z,qx,qy,qz,qw rows (world frame) instead of the scripted sweep; needs "
     "--pair\n"
     "  --duration S      length of the scripted sweep in seconds (default 20)\n"
+    "  --slowdown K      run the scripted sweep K times slower (default 1: peak speed about 0.17 m/s)\n"
     "  --out FILE        write one CSV row per update (time, solve us, evaluations, errors, status) for "
     "plotting\n"
     "  --no-scale        skip the scale rows (extra obstacle boxes) and the central-difference row\n"
@@ -84,7 +85,7 @@ int objectiveIndex(const SolverParams& p, const std::string& name) {
 }
 
 Stats runCase(const Case& c, const Scene& base_scene, const SolverParams& base_params,
-              const std::string& goals_file, double duration_s, std::ofstream* csv) {
+              const std::string& goals_file, double duration_s, double slowdown, std::ofstream* csv) {
   const RobotPair pair = RobotPair::loadFile(c.pair_file);
   Scene scene = base_scene;
   addObstacleBoxes(scene, pair, c.extra_boxes);
@@ -99,7 +100,7 @@ Stats runCase(const Case& c, const Scene& base_scene, const SolverParams& base_p
   kin.update(pair.startConfiguration());
   const std::vector<TimedGoal> goals =
       goals_file.empty() ? bench::scriptedSweep(kin.p_W_tip, Eigen::Quaterniond(kin.R_W_tip), duration_s,
-                                                params.update_rate_hz)
+                                                params.update_rate_hz, slowdown)
                          : bench::resample(bench::readGoalsCsv(goals_file), params.update_rate_hz);
   const int lookat = objectiveIndex(params, "look_at");
   ViewpointGoal view;
@@ -139,8 +140,8 @@ Stats runCase(const Case& c, const Scene& base_scene, const SolverParams& base_p
     if (csv) {
       *csv << c.label << ',' << g.t << ',' << r.solve_time_us << ',' << r.evaluations << ',' << ee_mm << ','
            << st.ori_deg.back() << ',' << lookat_mm << ',' << r.distances.min_arm_arm_m << ','
-           << r.distances.min_arm_scene_m << ',' << r.joints_at_velocity_clamp << ','
-           << solveStatusName(r.status) << '\n';
+           << r.distances.min_arm_scene_m << ',' << r.joints_at_velocity_clamp << ',' << r.manipulability[0]
+           << ',' << r.manipulability[1] << ',' << solveStatusName(r.status) << '\n';
     }
   }
   return st;
@@ -162,6 +163,7 @@ int main(int argc, char** argv) {
   std::string scene_file = std::string(VPSC_PARAMS_DIR) + "/scenes/tabletop_occluder.yaml";
   std::string params_file = std::string(VPSC_PARAMS_DIR) + "/solver.yaml";
   double duration_s = 20.0;
+  double slowdown = 1.0;
   bool scale = true;
   bool check = false;
   for (int i = 1; i < argc; ++i) {
@@ -194,6 +196,14 @@ int main(int argc, char** argv) {
       if (*end != '\0' || !(duration_s > 0.0 && duration_s <= 3600.0)) {
         std::cerr << "vpsc-bench-solver: --duration must be a number of seconds in (0, 3600], got '" << v
                   << "'\n";
+        return 2;
+      }
+    } else if (a == "--slowdown") {
+      const std::string v = value("--slowdown");
+      char* end = nullptr;
+      slowdown = std::strtod(v.c_str(), &end);
+      if (*end != '\0' || !(slowdown >= 0.1 && slowdown <= 100.0)) {
+        std::cerr << "vpsc-bench-solver: --slowdown must be a number in [0.1, 100], got '" << v << "'\n";
         return 2;
       }
     } else if (a == "--help" || a == "-h") {
@@ -230,18 +240,22 @@ int main(int argc, char** argv) {
       csv.open(out_file);
       if (!csv) throw ConfigError(out_file + ": cannot write");
       csv << "case,t_s,solve_us,evaluations,ee_error_mm,orientation_error_deg,lookat_error_mm,min_arm_arm_m,"
-             "min_arm_scene_m,joints_at_velocity_clamp,status\n";
+             "min_arm_scene_m,joints_at_velocity_clamp,manipulability_manipulator,manipulability_camera_arm,"
+             "status\n";
     }
+    char source[64];
+    std::snprintf(source, sizeof source, "scripted sweep (slowdown %.2g)", slowdown);
     std::printf("vpsc-bench-solver: %s, %s, %.0f Hz, max %d evaluations, budget %.1f ms, single thread\n",
-                goals_file.empty() ? "scripted sweep" : goals_file.c_str(), scene.name.c_str(),
-                params.update_rate_hz, params.max_evaluations, params.time_budget_ms);
+                goals_file.empty() ? source : goals_file.c_str(), scene.name.c_str(), params.update_rate_hz,
+                params.max_evaluations, params.time_budget_ms);
     std::printf("%-30s %7s %7s %7s %6s %7s %7s %7s %7s %6s %5s %5s %8s %8s %7s %5s\n", "case", "med_us",
                 "p99_us", "max_us", "evals", "ee_mm", "ee_p99", "ori_deg", "ori_p99", "clamp", "viol", "coll",
                 "arm_mm", "scene_mm", "look_mm", "held");
     double analytic_median = 0.0;
     int unsafe_updates = 0;
     for (const Case& c : cases) {
-      const Stats s = runCase(c, scene, params, goals_file, duration_s, out_file.empty() ? nullptr : &csv);
+      const Stats s =
+          runCase(c, scene, params, goals_file, duration_s, slowdown, out_file.empty() ? nullptr : &csv);
       printRow(c, s);
       unsafe_updates += s.violations + s.collisions;
       std::fflush(stdout);

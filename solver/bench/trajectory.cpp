@@ -9,14 +9,14 @@
 namespace vpsc::bench {
 
 std::vector<TimedGoal> scriptedSweep(const Eigen::Vector3d& p0_W, const Eigen::Quaterniond& q0_W,
-                                     double duration_s, double rate_hz) {
+                                     double duration_s, double rate_hz, double slowdown) {
   std::vector<TimedGoal> out;
   const int n = static_cast<int>(std::lround(duration_s * rate_hz));
   for (int k = 0; k < n; ++k) {
     const double t = k / rate_hz;
     // Smooth ramp-in so the first second does not ask for an infinite acceleration.
     const double s = t < 1.0 ? 0.5 - 0.5 * std::cos(M_PI * t) : 1.0;
-    const double w = 2.0 * M_PI / 10.0;
+    const double w = 2.0 * M_PI / (10.0 * slowdown);
     const Eigen::Vector3d offset(0.15 * std::sin(w * t), -0.15 * std::sin(1.5 * w * t),
                                  0.08 * std::sin(2.0 * w * t));
     const Eigen::AngleAxisd tilt_x(0.2 * s * std::sin(w * t), Eigen::Vector3d::UnitX());

@@ -121,12 +121,14 @@ bool CollisionModel::scenePairContact(const DualArmKinematics& kin, const SceneP
                                       Contact* c) const {
   const WorldCapsule& a = kin.capsules[p.capsule];
   const Shape& shape = scene_.objects[p.object];
-  // Broad phase: bounding spheres of the capsule and the shape.
+  // Broad phase: the capsule's bounding sphere against the shape itself. The signed distance is 1-Lipschitz,
+  // so no point of the capsule is closer than sd(mid) - (half length + radius). A bounding sphere of the
+  // shape would be useless for large flat objects such as a table.
   const Eigen::Vector3d mid = 0.5 * (a.a_W + a.b_W);
   const double capsule_bound = 0.5 * (a.b_W - a.a_W).norm() + a.radius;
-  if ((mid - shape.X_W_shape.translation()).norm() - capsule_bound - shape.boundingRadius() >= margin_m) {
-    return false;
-  }
+  const double centre_distance = (mid - shape.X_W_shape.translation()).norm() - shape.boundingRadius();
+  if (centre_distance - capsule_bound >= margin_m) return false;  // cheapest test first
+  if (signedDistancePointShape(shape, mid).signed_distance - capsule_bound >= margin_m) return false;
   const SegmentShapeResult r = signedDistanceSegmentShape(shape, a.a_W, a.b_W);
   const double clearance = r.signed_distance - a.radius;
   if (clearance >= margin_m) return false;

@@ -71,8 +71,10 @@ DualArmSolver::DualArmSolver(const RobotPair& pair, const Scene& scene, SolverPa
       upper_(Eigen::VectorXd::Zero(pair.dof())),
       x_(Eigen::VectorXd::Zero(pair.dof())),
       max_step_(Eigen::VectorXd::Zero(pair.dof())),
-      seed_(Eigen::VectorXd::Zero(pair.dof())),
-      seed_step_(Eigen::VectorXd::Zero(pair.manipulatorDof())),
+      ff_step_(Eigen::VectorXd::Zero(pair.manipulatorDof())),
+      z_(Eigen::VectorXd::Zero(pair.dof())),
+      z_lower_(Eigen::VectorXd::Zero(pair.dof())),
+      z_upper_(Eigen::VectorXd::Zero(pair.dof())),
       manip_ws_{ManipulabilityWorkspace(pair.manipulatorDof()), ManipulabilityWorkspace(pair.cameraDof())} {
   if (params_.objectives.empty())
     throw ConfigError(params_.file + ": objectives: at least one objective is required");
@@ -108,7 +110,8 @@ DualArmSolver::DualArmSolver(const RobotPair& pair, const Scene& scene, SolverPa
   if (!opt_) throw ConfigError("NLopt could not create an SLSQP optimiser");
   nlopt_set_min_objective(opt_, &DualArmSolver::nloptObjective, this);
   nlopt_set_xtol_rel(opt_, params_.xtol_rel);
-  nlopt_set_xtol_abs1(opt_, params_.xtol_abs);
+  const Eigen::VectorXd xtol_step = params_.xtol_abs * max_step_.cwiseInverse();  // rad -> scaled step units
+  nlopt_set_xtol_abs(opt_, xtol_step.data());
   nlopt_set_maxeval(opt_, params_.max_evaluations);
   nlopt_set_maxtime(opt_, params_.time_budget_ms * 1e-3);
   const double floors[2] = {params_.manipulability_min_manipulator, params_.manipulability_min_camera_arm};
@@ -248,32 +251,47 @@ double DualArmSolver::evaluateManipulability(int arm, const Eigen::VectorXd& the
                         grad->segment(kin_.offset(arm), model.numJoints()));
 }
 
-double DualArmSolver::nloptObjective(unsigned n, const double* x, double* grad, void* data) {
-  auto* self = static_cast<DualArmSolver*>(data);
-  ++self->evaluations_;
-  std::copy(x, x + n, self->theta_eval_.data());
-  if (!grad || self->params_.gradient_mode == GradientMode::kAnalytic) {
-    return self->evaluateAnalytic(self->theta_eval_, grad);
-  }
-  Eigen::Map<Eigen::VectorXd> g(grad, n);
-  Eigen::VectorXd& fd = self->fd_theta_;
-  fd = self->theta_eval_;
-  for (unsigned i = 0; i < n; ++i) {
-    fd[i] = x[i] + kCentralDifferenceStep;
-    const double fp = self->evaluateValue(fd);
-    fd[i] = x[i] - kCentralDifferenceStep;
-    const double fm = self->evaluateValue(fd);
-    fd[i] = x[i];
-    g[i] = (fp - fm) / (2.0 * kCentralDifferenceStep);
-  }
-  return self->evaluateValue(self->theta_eval_);
+// NLopt works on the scaled step z = (theta - theta1) / max_step, so every variable's box is [-1, 1] whatever
+// the joint's velocity limit (the Sawyer's differ 3.5x, and the UR5's are twice the Sawyer's): SLSQP starts
+// each update from an identity Hessian, which is only a sensible guess when the variables have comparable
+// scales.
+void DualArmSolver::thetaFromStep(const double* z) {
+  for (Eigen::Index i = 0; i < theta_eval_.size(); ++i)
+    theta_eval_[i] = history_.theta1[i] + max_step_[i] * z[i];
 }
 
-double DualArmSolver::nloptManipulability(unsigned n, const double* x, double* grad, void* data) {
+double DualArmSolver::nloptObjective(unsigned n, const double* z, double* grad, void* data) {
+  auto* self = static_cast<DualArmSolver*>(data);
+  ++self->evaluations_;
+  self->thetaFromStep(z);
+  double f;
+  if (!grad || self->params_.gradient_mode == GradientMode::kAnalytic) {
+    f = self->evaluateAnalytic(self->theta_eval_, grad);
+  } else {
+    Eigen::Map<Eigen::VectorXd> g(grad, n);
+    Eigen::VectorXd& fd = self->fd_theta_;
+    fd = self->theta_eval_;
+    for (unsigned i = 0; i < n; ++i) {
+      fd[i] = self->theta_eval_[i] + kCentralDifferenceStep;
+      const double fp = self->evaluateValue(fd);
+      fd[i] = self->theta_eval_[i] - kCentralDifferenceStep;
+      const double fm = self->evaluateValue(fd);
+      fd[i] = self->theta_eval_[i];
+      g[i] = (fp - fm) / (2.0 * kCentralDifferenceStep);
+    }
+    f = self->evaluateValue(self->theta_eval_);
+  }
+  if (grad) {
+    for (unsigned i = 0; i < n; ++i) grad[i] *= self->max_step_[i];  // chain rule for the scaling
+  }
+  return f;
+}
+
+double DualArmSolver::nloptManipulability(unsigned n, const double* z, double* grad, void* data) {
   const auto* cd = static_cast<const ConstraintData*>(data);
   DualArmSolver* self = cd->solver;
   const int arm = cd->arm;
-  std::copy(x, x + n, self->theta_eval_.data());
+  self->thetaFromStep(z);
   self->kin_.update(self->theta_eval_);
   const RobotModel& model = self->kin_.model(arm);
   const Eigen::Vector3d p_tip = linkPose(self->kin_.data(arm), model.tip()).translation();
@@ -281,12 +299,10 @@ double DualArmSolver::nloptManipulability(unsigned n, const double* x, double* g
                                            : self->params_.manipulability_min_camera_arm;
   double m;
   if (grad) {
-    Eigen::Map<Eigen::VectorXd> g(grad, n);
-    g.setZero();
     self->grad_eval_.setZero();
     m = manipulability(model, self->kin_.data(arm), model.tip().body, p_tip, self->manip_ws_[arm],
                        self->grad_eval_.segment(self->kin_.offset(arm), model.numJoints()));
-    g = -self->grad_eval_;
+    for (unsigned i = 0; i < n; ++i) grad[i] = -self->grad_eval_[i] * self->max_step_[i];
   } else {
     m = manipulability(model, self->kin_.data(arm), model.tip().body, p_tip, self->manip_ws_[arm],
                        self->no_grad_);
@@ -349,18 +365,6 @@ void DualArmSolver::manipulatorDlsStep(const Eigen::Matrix<double, 6, 1>& twist,
   dq.noalias() = J.transpose() * y;
 }
 
-void DualArmSolver::ikSeed(Eigen::VectorXd& seed) {
-  kin_.update(history_.theta1);
-  Eigen::Matrix<double, 6, 1> error;
-  error.head<3>() = ee_goal_.position_W - kin_.p_W_tip;
-  const Eigen::AngleAxisd rot(ee_goal_.orientation_W.toRotationMatrix() * kin_.R_W_tip.transpose());
-  error.tail<3>() = rot.angle() * rot.axis();
-  manipulatorDlsStep(error, seed_step_);
-  seed = history_.theta1;
-  seed.head(pair_.manipulatorDof()) += seed_step_;
-  seed = seed.cwiseMax(lower_).cwiseMin(upper_);
-}
-
 void DualArmSolver::updateFeedforward(const EeGoal& goal) {
   history_.ff0.setZero();
   if (params_.feedforward_max_speed_m_s > 0.0 && has_previous_goal_) {
@@ -372,8 +376,8 @@ void DualArmSolver::updateFeedforward(const EeGoal& goal) {
     // Cap the goal's speed (1 rad counted like 1 m): a jump is then smoothed like the paper's term would.
     const double step = twist.norm(), max_step = params_.feedforward_max_speed_m_s * params_.dt();
     if (step > max_step) twist *= max_step / step;
-    manipulatorDlsStep(twist, seed_step_);
-    history_.ff0.head(pair_.manipulatorDof()) = seed_step_;
+    manipulatorDlsStep(twist, ff_step_);
+    history_.ff0.head(pair_.manipulatorDof()) = ff_step_;
   }
   previous_goal_ = goal;
   has_previous_goal_ = true;
@@ -410,20 +414,18 @@ const SolveResult& DualArmSolver::solve(const EeGoal& ee_goal, const ViewpointGo
       ++k;
     }
   }
-  nlopt_set_lower_bounds(opt_, lower_.data());
-  nlopt_set_upper_bounds(opt_, upper_.data());
+  z_lower_ = (lower_ - history_.theta1).cwiseQuotient(max_step_);
+  z_upper_ = (upper_ - history_.theta1).cwiseQuotient(max_step_);
+  nlopt_set_lower_bounds(opt_, z_lower_.data());
+  nlopt_set_upper_bounds(opt_, z_upper_.data());
 
   const double previous_clearance = result_.distances.minClearance();
   const double previous_penetration = result_.distances.total_penetration_m;
-  x_ = history_.theta1;
-  if (params_.seed_with_ik_step) {
-    ikSeed(seed_);
-    evaluations_ += 2;
-    if (evaluateValue(seed_) < evaluateValue(x_)) x_ = seed_;
-  }
+  z_.setZero();  // start at the previous solution
   double min_objective = 0.0;
-  const nlopt_result rc = nlopt_optimize(opt_, x_.data(), &min_objective);
+  const nlopt_result rc = nlopt_optimize(opt_, z_.data(), &min_objective);
   evaluations_total_ += evaluations_;
+  x_ = history_.theta1 + max_step_.cwiseProduct(z_);
   if ((rc < 0 && rc != NLOPT_ROUNDOFF_LIMITED) || !x_.allFinite()) {
     return hold(SolveStatus::kOptimizerFailed, "NLopt SLSQP failed or returned non-finite joint values", t0);
   }

@@ -12,8 +12,7 @@ SolverParams SolverParams::loadFile(const std::string& path) {
   const YamlMap root = YamlMap::loadFile(path);
   root.allowOnly({"update_rate_hz", "max_evaluations", "time_budget_ms", "xtol_abs", "xtol_rel",
                   "manipulability_min", "collision", "look_at", "occlusion", "nudge",
-                  "viewpoint_moves_manipulator", "seed_with_ik_step", "feedforward_max_speed_m_s",
-                  "objectives"});
+                  "viewpoint_moves_manipulator", "feedforward_max_speed_m_s", "objectives"});
   SolverParams p;
   p.file = path;
   p.update_rate_hz = root.number("update_rate_hz", 1.0, 10000.0, " Hz");
@@ -47,7 +46,6 @@ SolverParams SolverParams::loadFile(const std::string& path) {
   p.nudge_gain_m = nudge.number("gain_m", 0.0, 1.0, " m");
 
   p.viewpoint_moves_manipulator = root.boolean("viewpoint_moves_manipulator");
-  p.seed_with_ik_step = root.boolean("seed_with_ik_step");
   p.feedforward_max_speed_m_s = root.number("feedforward_max_speed_m_s", 0.0, 10.0, " m/s");
 
   const YamlMap objs = root.map("objectives");

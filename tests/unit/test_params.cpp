@@ -77,13 +77,13 @@ TEST(Params, ShippedFilesLoad) {
 
 TEST(Params, SolverParamsErrorsNameTheKey) {
   auto load = [](const std::string& p) { SolverParams::loadFile(p); };
-  expectError("solver.yaml", "max_evaluations: 25", "max_evaluations: 0", load,
+  expectError("solver.yaml", "max_evaluations: 30", "max_evaluations: 0", load,
               {"max_evaluations", "out of range", "[1, 100000]"});
   expectError("solver.yaml", "update_rate_hz: 125", "update_rate_hz: fast", load,
               {"update_rate_hz", "expected a finite number", "'fast'"});
   expectError("solver.yaml", "time_budget_ms: 2.0", "time_budget_mss: 2.0", load,
               {"time_budget_mss", "unknown key", "time_budget_ms"});
-  expectError("solver.yaml", "xtol_rel: 1.0e-4\n", "", load, {"xtol_rel", "required key is missing"});
+  expectError("solver.yaml", "xtol_abs: 1.0e-5 ", "", load, {"xtol_abs", "required key is missing"});
   expectError("solver.yaml", "  ee_position: ", "  ee_positon: ", load,
               {"objectives.ee_positon", "unknown key", "ee_position, ee_orientation"});
   expectError("solver.yaml", "weight: 15.0", "weight: -1", load,

@@ -100,15 +100,14 @@ class DualArmSolver {
   int numEvaluationsTotal() const { return evaluations_total_; }
 
  private:
-  static double nloptObjective(unsigned n, const double* x, double* grad, void* data);
-  static double nloptManipulability(unsigned n, const double* x, double* grad, void* data);
+  static double nloptObjective(unsigned n, const double* z, double* grad, void* data);
+  static double nloptManipulability(unsigned n, const double* z, double* grad, void* data);
+  void thetaFromStep(const double* z);  ///< theta_eval_ = theta1 + max_step .* z
   double evaluateAnalytic(const Eigen::VectorXd& theta, double* grad);
   double evaluateValue(const Eigen::VectorXd& theta) { return evaluateAnalytic(theta, nullptr); }
   /// Per-objective values, manipulability and `distances` (already computed at theta) into result_.
   void fillResult(const Eigen::VectorXd& theta, const DistanceReport& distances);
   void pushHistory(const Eigen::VectorXd& theta);
-  /// Damped-least-squares step of the manipulator from theta1 towards the EE goal, clamped to the bounds.
-  void ikSeed(Eigen::VectorXd& seed);
   /// Damped-least-squares joint step of the manipulator at theta1 for a world-frame twist (dp; dphi).
   void manipulatorDlsStep(const Eigen::Matrix<double, 6, 1>& twist, Eigen::Ref<Eigen::VectorXd> dq);
   void updateFeedforward(const EeGoal& goal);
@@ -128,7 +127,9 @@ class DualArmSolver {
   ViewpointGoal view_goal_;
   ChiGradient scratch_;
   BodyWrenches total_wrench_[2];
-  Eigen::VectorXd theta_eval_, grad_eval_, fd_theta_, lower_, upper_, x_, max_step_, seed_, seed_step_;
+  Eigen::VectorXd theta_eval_, grad_eval_, fd_theta_, lower_, upper_, x_, max_step_, ff_step_;
+  Eigen::VectorXd z_, z_lower_,
+      z_upper_;  ///< SLSQP's scaled variables (theta - theta1) / max_step and bounds
   ManipulabilityWorkspace manip_ws_[2];
   Eigen::VectorXd no_grad_;  // size 0: "no gradient wanted"
   struct ConstraintData {

@@ -23,10 +23,10 @@ enum class GradientMode {
 struct SolverParams {
   std::string file;
   double update_rate_hz = 125.0;  ///< sets the per-update velocity clamp dt = 1 / rate
-  int max_evaluations = 11;       ///< NLopt SLSQP objective evaluations per update
+  int max_evaluations = 30;       ///< SLSQP objective evaluations per update
   double time_budget_ms = 2.0;    ///< wall-clock budget per update (NLopt maxtime)
-  double xtol_abs = 1e-4;         ///< rad
-  double xtol_rel = 1e-4;
+  double xtol_abs = 1e-5;         ///< rad
+  double xtol_rel = 0.0;
   double manipulability_min_manipulator = 0.0;  ///< floor on sqrt(det(J J^T)) of the manipulator
   double manipulability_min_camera_arm = 0.0;   ///< same for the camera arm
   CollisionMargins collision_margins;           ///< the collision penalty starts below these clearances
@@ -41,10 +41,6 @@ struct SolverParams {
   /// all the viewpoint work and the end effector follows only the operator. Collision avoidance couples both
   /// arms either way.
   bool viewpoint_moves_manipulator = false;
-  /// If true, each update also tries a damped-least-squares IK step of the manipulator towards the EE goal
-  /// as SLSQP's starting point, and keeps it if it scores better than the previous solution (2 extra
-  /// objective evaluations). SLSQP restarts its quasi-Newton model every update, so a good start matters.
-  bool seed_with_ik_step = true;
   /// Velocity feed-forward cap, m/s: the joint-velocity term is measured relative to the joint motion that
   /// follows the EE goal's own motion since the previous update (damped least squares), with the goal's speed
   /// capped here so that jumps in the goal are still smoothed. 0 disables the feed-forward (the paper's
