@@ -23,9 +23,9 @@ nudge:
 # update, so they steer the camera arm and never pull the end effector off the operator's goal. true: the
 # paper's literal coupling (the viewpoint terms may move the manipulator, and on a 6-DOF arm its end effector).
 viewpoint_moves_manipulator: false
-# The smoothness terms (velocity, acceleration, jerk) measure motion beyond what following the EE goal's own motion needs (damped least
-# squares of the goal's motion since the last update, its speed capped at this value so goal jumps are still
-# smoothed). 0: the paper's plain |theta - theta1|, which makes the arm lag a moving goal by millimetres.
+# The smoothness terms (velocity, acceleration, jerk) measure motion beyond what following the EE goal's own
+# motion needs (damped least squares of the goal's motion since the last update, its speed capped at this value
+# so goal jumps are still smoothed). 0: the paper's terms, which make the arm lag a moving goal by millimetres.
 feedforward_max_speed_m_s: 0.5
 objectives:
   ee_position:           {weight: 15.0, groove: {t: 0.0, d: 2, c: 0.1, f: 10.0, g: 2}}

@@ -33,14 +33,16 @@ TEST(Groove, DerivativeMatchesCentralDifferences) {
   EXPECT_NEAR(d, 3.0 * 4.0, 1e-12);
 }
 
-class ObjectiveGradients : public ::testing::TestWithParam<const char*> {};
+/// (pair file, viewpoint_moves_manipulator): both couplings of the viewpoint terms have their own gradients.
+class ObjectiveGradients : public ::testing::TestWithParam<std::tuple<const char*, bool>> {};
 
 TEST_P(ObjectiveGradients, EveryTermMatchesCentralDifferences) {
-  const RobotPair pair = RobotPair::loadFile(paramsPath(GetParam()));
+  const RobotPair pair = RobotPair::loadFile(paramsPath(std::get<0>(GetParam())));
   const Scene scene = Scene::loadFile(paramsPath("scenes/tabletop_occluder.yaml"));
   SolverParams params = SolverParams::loadFile(paramsPath("solver.yaml"));
   params.collision_margins = CollisionMargins{0.3, 0.1, 0.3};  // wide margins so the collision term is active
   params.manipulability_min_manipulator = params.manipulability_min_camera_arm = 0.0;
+  params.viewpoint_moves_manipulator = std::get<1>(GetParam());
   DualArmSolver solver(pair, scene, params);
   std::mt19937_64 rng(21);
   std::normal_distribution<double> noise(0.0, 0.15);
@@ -117,8 +119,70 @@ TEST_P(ObjectiveGradients, EveryTermMatchesCentralDifferences) {
   for (size_t o = 0; o < params.objectives.size(); ++o) EXPECT_GT(nonzero[o], 0) << params.objectives[o].name;
 }
 
-INSTANTIATE_TEST_SUITE_P(BothPairs, ObjectiveGradients,
-                         ::testing::Values("pairs/ur5_sawyer.yaml", "pairs/jaco7_pair.yaml"));
+INSTANTIATE_TEST_SUITE_P(BothPairsBothCouplings, ObjectiveGradients,
+                         ::testing::Combine(::testing::Values("pairs/ur5_sawyer.yaml",
+                                                              "pairs/jaco7_pair.yaml"),
+                                            ::testing::Bool()));
+
+/// The viewpoint terms' dependence on the manipulator joints is exactly what viewpoint_moves_manipulator
+/// says.
+TEST(Objectives, ViewpointTermsMoveTheManipulatorOnlyWhenCoupled) {
+  const RobotPair pair = RobotPair::loadFile(paramsPath("pairs/ur5_sawyer.yaml"));
+  const Scene scene = Scene::loadFile(paramsPath("scenes/tabletop_occluder.yaml"));
+  for (bool coupled : {false, true}) {
+    SolverParams params = SolverParams::loadFile(paramsPath("solver.yaml"));
+    params.viewpoint_moves_manipulator = coupled;
+    DualArmSolver solver(pair, scene, params);
+    ViewpointGoal view;
+    view.outer_cone_rad = 0.3;  // make the cone term active
+    Eigen::VectorXd theta = pair.startConfiguration();
+    DualArmKinematics k(pair);
+    k.update(theta);
+    ASSERT_TRUE(solver.setGoals(EeGoal{k.p_W_tip, Eigen::Quaterniond(k.R_W_tip)}, view));
+    theta[1] += 0.1;  // move the manipulator away from where the history has it
+    theta[9] += 0.1;
+    for (size_t o = 0; o < params.objectives.size(); ++o) {
+      const std::string& name = params.objectives[o].name;
+      if (name != "look_at" && name != "cone_outer" && name != "camera_distance" &&
+          name != "manipulator_occlusion") {
+        continue;
+      }
+      Eigen::VectorXd grad;
+      solver.evaluateChi(static_cast<int>(o), theta, &grad);
+      const double manipulator_part = grad.head(pair.manipulatorDof()).norm();
+      if (coupled) {
+        EXPECT_GT(manipulator_part, 1e-6) << name;
+      } else {
+        EXPECT_EQ(manipulator_part, 0.0) << name;
+      }
+      EXPECT_GT(grad.tail(pair.cameraDof()).norm(), 1e-6) << name;
+    }
+  }
+}
+
+/// With the feed-forward off, the smoothness terms are exactly the paper's finite differences.
+TEST(Objectives, SmoothnessTermsAreThePapersWithoutFeedforward) {
+  const RobotPair pair = RobotPair::loadFile(paramsPath("pairs/ur5_sawyer.yaml"));
+  const Scene scene = Scene::loadFile(paramsPath("scenes/tabletop_occluder.yaml"));
+  SolverParams params = SolverParams::loadFile(paramsPath("solver.yaml"));
+  params.feedforward_max_speed_m_s = 0.0;
+  DualArmSolver solver(pair, scene, params);
+  DualArmKinematics k(pair);
+  k.update(pair.startConfiguration());
+  for (int i = 0; i < 3; ++i) {
+    solver.solve(EeGoal{k.p_W_tip + Eigen::Vector3d(0.01 * (i + 1), 0, 0), Eigen::Quaterniond(k.R_W_tip)},
+                 ViewpointGoal());
+  }
+  const SolveHistory& h = solver.history();
+  Eigen::VectorXd theta = h.theta1;
+  theta[0] += 0.01;
+  theta[7] -= 0.02;
+  const double expected[3] = {(theta - h.theta1).norm(), (theta - 2 * h.theta1 + h.theta2).norm(),
+                              (theta - 3 * h.theta1 + 3 * h.theta2 - h.theta3).norm()};
+  EXPECT_NEAR(solver.evaluateChi(2, theta, nullptr), expected[0], 1e-15);
+  EXPECT_NEAR(solver.evaluateChi(3, theta, nullptr), expected[1], 1e-15);
+  EXPECT_NEAR(solver.evaluateChi(4, theta, nullptr), expected[2], 1e-15);
+}
 
 TEST(Objectives, CentralDifferenceModeAgreesWithAnalytic) {
   const RobotPair pair = RobotPair::loadFile(paramsPath("pairs/ur5_sawyer.yaml"));

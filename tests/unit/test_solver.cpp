@@ -2,6 +2,7 @@
 // collisions, singularities, continuous joints, tracking accuracy.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <random>
 
 #include "test_support.hpp"
@@ -66,6 +67,27 @@ TEST(Solver, TracksAReachableGoalToSubMillimetre) {
     for (int i = 0; i < 300; ++i) s.solve(goal, ViewpointGoal());
     EXPECT_LT(eeError(s, goal), 1e-3) << pair;
   }
+}
+
+TEST(Solver, FeedforwardRemovesTheLagBehindAMovingGoal) {
+  // A goal moving at 5 cm/s along x: with the paper's smoothness terms the arm trails it; with the
+  // feed-forward it keeps up.
+  double lag_mm[2];
+  for (int with_ff = 0; with_ff < 2; ++with_ff) {
+    World setup;
+    setup.params.feedforward_max_speed_m_s = with_ff ? 0.5 : 0.0;
+    DualArmSolver s(setup.pair, setup.scene, setup.params);
+    EeGoal goal = currentEe(s);
+    for (int i = 0; i < 250; ++i) {
+      goal.position_W.x() += 0.05 * setup.params.dt();
+      s.solve(goal, ViewpointGoal());
+    }
+    lag_mm[with_ff] = 1000 * eeError(s, goal);
+  }
+  std::printf("lag without feed-forward %.3f mm, with %.3f mm\n", lag_mm[0], lag_mm[1]);
+  EXPECT_GT(lag_mm[0], 1.0);
+  EXPECT_LT(lag_mm[1], 0.2);
+  EXPECT_LT(lag_mm[1], 0.1 * lag_mm[0]);
 }
 
 TEST(Solver, RandomGoalsNeverBreakLimitsClampOrCollisions) {
