@@ -208,10 +208,8 @@ double DualArmSolver::evaluateAnalytic(const Eigen::VectorXd& theta, double* gra
   return total;
 }
 
-double DualArmSolver::evaluate(const Eigen::VectorXd& theta, Eigen::VectorXd* grad) {
-  if (!grad || params_.gradient_mode == GradientMode::kAnalytic) {
-    return evaluateAnalytic(theta, grad ? grad->data() : nullptr);
-  }
+double DualArmSolver::evaluateInMode(const Eigen::VectorXd& theta, double* grad) {
+  if (!grad || params_.gradient_mode == GradientMode::kAnalytic) return evaluateAnalytic(theta, grad);
   fd_theta_ = theta;
   for (Eigen::Index i = 0; i < theta.size(); ++i) {
     fd_theta_[i] = theta[i] + kCentralDifferenceStep;
@@ -219,9 +217,13 @@ double DualArmSolver::evaluate(const Eigen::VectorXd& theta, Eigen::VectorXd* gr
     fd_theta_[i] = theta[i] - kCentralDifferenceStep;
     const double fm = evaluateValue(fd_theta_);
     fd_theta_[i] = theta[i];
-    (*grad)[i] = (fp - fm) / (2.0 * kCentralDifferenceStep);
+    grad[i] = (fp - fm) / (2.0 * kCentralDifferenceStep);
   }
   return evaluateValue(theta);
+}
+
+double DualArmSolver::evaluate(const Eigen::VectorXd& theta, Eigen::VectorXd* grad) {
+  return evaluateInMode(theta, grad ? grad->data() : nullptr);
 }
 
 double DualArmSolver::evaluateChi(int objective_index, const Eigen::VectorXd& theta, Eigen::VectorXd* grad) {
@@ -264,23 +266,7 @@ double DualArmSolver::nloptObjective(unsigned n, const double* z, double* grad, 
   auto* self = static_cast<DualArmSolver*>(data);
   ++self->evaluations_;
   self->thetaFromStep(z);
-  double f;
-  if (!grad || self->params_.gradient_mode == GradientMode::kAnalytic) {
-    f = self->evaluateAnalytic(self->theta_eval_, grad);
-  } else {
-    Eigen::Map<Eigen::VectorXd> g(grad, n);
-    Eigen::VectorXd& fd = self->fd_theta_;
-    fd = self->theta_eval_;
-    for (unsigned i = 0; i < n; ++i) {
-      fd[i] = self->theta_eval_[i] + kCentralDifferenceStep;
-      const double fp = self->evaluateValue(fd);
-      fd[i] = self->theta_eval_[i] - kCentralDifferenceStep;
-      const double fm = self->evaluateValue(fd);
-      fd[i] = self->theta_eval_[i];
-      g[i] = (fp - fm) / (2.0 * kCentralDifferenceStep);
-    }
-    f = self->evaluateValue(self->theta_eval_);
-  }
+  const double f = self->evaluateInMode(self->theta_eval_, grad);
   if (grad) {
     for (unsigned i = 0; i < n; ++i) grad[i] *= self->max_step_[i];  // chain rule for the scaling
   }

@@ -105,6 +105,8 @@ class DualArmSolver {
   void thetaFromStep(const double* z);  ///< theta_eval_ = theta1 + max_step .* z
   double evaluateAnalytic(const Eigen::VectorXd& theta, double* grad);
   double evaluateValue(const Eigen::VectorXd& theta) { return evaluateAnalytic(theta, nullptr); }
+  /// Value, and the gradient into grad (if non-null) analytically or by central differences per params.
+  double evaluateInMode(const Eigen::VectorXd& theta, double* grad);
   /// Per-objective values, manipulability and `distances` (already computed at theta) into result_.
   void fillResult(const Eigen::VectorXd& theta, const DistanceReport& distances);
   void pushHistory(const Eigen::VectorXd& theta);
