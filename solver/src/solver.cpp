@@ -106,28 +106,29 @@ DualArmSolver::DualArmSolver(const RobotPair& pair, const Scene& scene, SolverPa
   for (size_t i = 0; i < params_.objectives.size(); ++i)
     result_.objectives[i].name = &params_.objectives[i].name;
 
-  opt_ = nlopt_create(NLOPT_LD_SLSQP, static_cast<unsigned>(pair.dof()));
+  opt_.reset(nlopt_create(NLOPT_LD_SLSQP, static_cast<unsigned>(pair.dof())));
   if (!opt_) throw ConfigError("NLopt could not create an SLSQP optimiser");
-  nlopt_set_min_objective(opt_, &DualArmSolver::nloptObjective, this);
-  nlopt_set_xtol_rel(opt_, params_.xtol_rel);
+  nlopt_opt opt = opt_.get();
+  nlopt_set_min_objective(opt, &DualArmSolver::nloptObjective, this);
+  nlopt_set_xtol_rel(opt, params_.xtol_rel);
   const Eigen::VectorXd xtol_step = params_.xtol_abs * max_step_.cwiseInverse();  // rad -> scaled step units
-  nlopt_set_xtol_abs(opt_, xtol_step.data());
-  nlopt_set_maxeval(opt_, params_.max_evaluations);
-  nlopt_set_maxtime(opt_, params_.time_budget_ms * 1e-3);
+  nlopt_set_xtol_abs(opt, xtol_step.data());
+  nlopt_set_maxeval(opt, params_.max_evaluations);
+  nlopt_set_maxtime(opt, params_.time_budget_ms * 1e-3);
   const double floors[2] = {params_.manipulability_min_manipulator, params_.manipulability_min_camera_arm};
   for (int arm = 0; arm < 2; ++arm) {
     constraint_data_[arm] = ConstraintData{this, arm};
     if (floors[arm] > 0.0) {
-      nlopt_add_inequality_constraint(opt_, &DualArmSolver::nloptManipulability, &constraint_data_[arm],
+      nlopt_add_inequality_constraint(opt, &DualArmSolver::nloptManipulability, &constraint_data_[arm],
                                       1e-8);
     }
   }
   reset(pair.startConfiguration());
 }
 
-DualArmSolver::~DualArmSolver() {
-  if (opt_) nlopt_destroy(opt_);
-}
+DualArmSolver::~DualArmSolver() = default;
+
+void DualArmSolver::NloptDeleter::operator()(nlopt_opt_s* opt) const { nlopt_destroy(opt); }
 
 void DualArmSolver::reset(const Eigen::VectorXd& theta) {
   if (theta.size() != pair_.dof()) {
@@ -402,14 +403,14 @@ const SolveResult& DualArmSolver::solve(const EeGoal& ee_goal, const ViewpointGo
   }
   z_lower_ = (lower_ - history_.theta1).cwiseQuotient(max_step_);
   z_upper_ = (upper_ - history_.theta1).cwiseQuotient(max_step_);
-  nlopt_set_lower_bounds(opt_, z_lower_.data());
-  nlopt_set_upper_bounds(opt_, z_upper_.data());
+  nlopt_set_lower_bounds(opt_.get(), z_lower_.data());
+  nlopt_set_upper_bounds(opt_.get(), z_upper_.data());
 
   const double previous_clearance = result_.distances.minClearance();
   const double previous_penetration = result_.distances.total_penetration_m;
   z_.setZero();  // start at the previous solution
   double min_objective = 0.0;
-  const nlopt_result rc = nlopt_optimize(opt_, z_.data(), &min_objective);
+  const nlopt_result rc = nlopt_optimize(opt_.get(), z_.data(), &min_objective);
   evaluations_total_ += evaluations_;
   x_ = history_.theta1 + max_step_.cwiseProduct(z_);
   if ((rc < 0 && rc != NLOPT_ROUNDOFF_LIMITED) || !x_.allFinite()) {

@@ -138,7 +138,10 @@ class DualArmSolver {
     DualArmSolver* solver;
     int arm;
   } constraint_data_[2];
-  nlopt_opt_s* opt_ = nullptr;
+  struct NloptDeleter {
+    void operator()(nlopt_opt_s* opt) const;
+  };
+  std::unique_ptr<nlopt_opt_s, NloptDeleter> opt_;
   SolveResult result_;
   int evaluations_ = 0;
   int evaluations_total_ = 0;
