@@ -57,7 +57,6 @@ TEST_P(ObjectiveGradients, EveryTermMatchesCentralDifferences) {
   view.inner_cone_rad = 0.25;
   view.goal_distance_m = 0.7;
   view.nudge_camera = Eigen::Vector3d(0.3, -0.2, 0.5);
-  solver.kinematics();
   for (int i = 0; i < 3; ++i) {
     DualArmKinematics k(pair);
     k.update(start);
