@@ -1,7 +1,8 @@
 name: tabletop_occluder
 description: >
-  Both arms stand on a table top (z = 0 in the world frame). A 30 cm tall block stands in the manipulator's
-  workspace between the arms, so the end effector passes behind it as seen from the camera arm's side.
+  Both arms stand on a table top (z = 0 in the world frame). A 30 cm tall block stands between the camera arm
+  and the manipulator's workspace: a camera placed low on the camera arm's side loses sight of the tool behind
+  it. A thin post and a lamp stand off to the sides.
 objects:
   - name: table
     type: box
