@@ -2,8 +2,11 @@
 // collisions, singularities, continuous joints, tracking accuracy.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <cstdio>
+#include <fstream>
 #include <random>
+#include <sstream>
 
 #include "test_support.hpp"
 #include "vpsc/errors.hpp"
@@ -19,7 +22,11 @@ struct World {
                  SolverParams p = SolverParams::loadFile(paramsPath("solver.yaml")))
       : pair(RobotPair::loadFile(paramsPath(pair_file))),
         scene(Scene::loadFile(paramsPath("scenes/tabletop_occluder.yaml"))),
-        params(std::move(p)) {}
+        params(std::move(p)) {
+    // Tests must not depend on the machine's speed: a loaded CI machine would otherwise cut solves short at
+    // the 2 ms wall-clock budget and change the results. Evaluation counts still bound every solve.
+    params.time_budget_ms = 10000.0;
+  }
   RobotPair pair;
   Scene scene;
   SolverParams params;
@@ -224,6 +231,35 @@ TEST(Solver, ResetAndWeightsValidateTheirInputs) {
       EXPECT_EQ(v.weighted, 0.0);
     }
   }
+}
+
+TEST(Solver, AnObjectiveSetIsJustAListInTheParamsFile) {
+  // Keep only the manipulator's pose and smoothness terms: a different objective set, no code change.
+  std::ifstream in(paramsPath("solver.yaml"));
+  std::stringstream text;
+  std::string line;
+  bool in_objectives = false;
+  while (std::getline(in, line)) {
+    if (line.rfind("objectives:", 0) == 0) in_objectives = true;
+    const bool keep = !in_objectives || line.rfind("objectives:", 0) == 0 ||
+                      line.find("ee_position:") != std::string::npos ||
+                      line.find("ee_orientation:") != std::string::npos ||
+                      line.find("joint_velocity:") != std::string::npos;
+    if (keep) text << line << "\n";
+  }
+  const std::string path =
+      ::testing::TempDir() + "vpsc_three_objectives_" + std::to_string(::getpid()) + ".yaml";
+  std::ofstream(path) << text.str();
+  World setup("pairs/ur5_sawyer.yaml", SolverParams::loadFile(path));
+  std::remove(path.c_str());
+  ASSERT_EQ(setup.params.objectives.size(), 3u);
+  DualArmSolver s(setup.pair, setup.scene, setup.params);
+  EeGoal goal = currentEe(s);
+  goal.position_W += Eigen::Vector3d(0.03, 0.0, 0.02);
+  for (int i = 0; i < 200; ++i) s.solve(goal, ViewpointGoal());
+  EXPECT_LT(eeError(s, goal), 1e-3);
+  EXPECT_EQ(s.solve(goal, ViewpointGoal()).objectives.size(), 3u);
+  EXPECT_THROW(s.setObjectiveWeight("look_at", 1.0), ConfigError);  // not in this set
 }
 
 TEST(Solver, ReportsEvaluationsTimeAndPerObjectiveValues) {
