@@ -142,6 +142,7 @@ void DualArmSolver::reset(const Eigen::VectorXd& theta) {
   history_.capsule_b_prev_W.resize(kin_.capsules.size());
   history_.ff0 = history_.ff1 = history_.ff2 = Eigen::VectorXd::Zero(pair_.dof());
   has_previous_goal_ = false;
+  kin_.update(theta);
   pushHistory(theta);
   ee_goal_.position_W = kin_.p_W_tip;
   ee_goal_.orientation_W = Eigen::Quaterniond(kin_.R_W_tip);
@@ -298,7 +299,6 @@ double DualArmSolver::nloptManipulability(unsigned n, const double* z, double* g
 }
 
 void DualArmSolver::fillResult(const Eigen::VectorXd& theta, const DistanceReport& distances) {
-  kin_.update(theta);
   const ObjectiveContext ctx{kin_,       collision_, params_, ee_goal_,
                              view_goal_, history_,   theta,   occluder_capsules_};
   double total = 0.0;
@@ -329,7 +329,6 @@ void DualArmSolver::pushHistory(const Eigen::VectorXd& theta) {
   history_.theta3 = history_.theta2;
   history_.theta2 = history_.theta1;
   history_.theta1 = theta;
-  kin_.update(theta);
   history_.camera_position_prev_W = kin_.p_W_camera;
   history_.camera_rotation_prev_W = kin_.R_W_camera;
   history_.visual_target_prev_W = kin_.p_W_visual_target;
@@ -411,7 +410,6 @@ const SolveResult& DualArmSolver::solve(const EeGoal& ee_goal, const ViewpointGo
   z_.setZero();  // start at the previous solution
   double min_objective = 0.0;
   const nlopt_result rc = nlopt_optimize(opt_.get(), z_.data(), &min_objective);
-  evaluations_total_ += evaluations_;
   x_ = history_.theta1 + max_step_.cwiseProduct(z_);
   if ((rc < 0 && rc != NLOPT_ROUNDOFF_LIMITED) || !x_.allFinite()) {
     return hold(SolveStatus::kOptimizerFailed, "NLopt SLSQP failed or returned non-finite joint values", t0);

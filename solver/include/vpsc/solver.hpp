@@ -95,9 +95,6 @@ class DualArmSolver {
   const SolveHistory& history() const { return history_; }
   const DualArmKinematics& kinematics() const { return kin_; }
   const CollisionModel& collision() const { return collision_; }
-  const Eigen::VectorXd& lowerBounds() const { return lower_; }  ///< bounds of the last solve
-  const Eigen::VectorXd& upperBounds() const { return upper_; }
-  int numEvaluationsTotal() const { return evaluations_total_; }
 
  private:
   static double nloptObjective(unsigned n, const double* z, double* grad, void* data);
@@ -108,7 +105,9 @@ class DualArmSolver {
   /// Value, and the gradient into grad (if non-null) analytically or by central differences per params.
   double evaluateInMode(const Eigen::VectorXd& theta, double* grad);
   /// Per-objective values, manipulability and `distances` (already computed at theta) into result_.
+  /// Precondition: kin_ is at theta.
   void fillResult(const Eigen::VectorXd& theta, const DistanceReport& distances);
+  /// Shifts the history by theta. Precondition: kin_ is at theta.
   void pushHistory(const Eigen::VectorXd& theta);
   /// Damped-least-squares joint step of the manipulator at theta1 for a world-frame twist (dp; dphi).
   void manipulatorDlsStep(const Eigen::Matrix<double, 6, 1>& twist, Eigen::Ref<Eigen::VectorXd> dq);
@@ -144,7 +143,6 @@ class DualArmSolver {
   std::unique_ptr<nlopt_opt_s, NloptDeleter> opt_;
   SolveResult result_;
   int evaluations_ = 0;
-  int evaluations_total_ = 0;
 };
 
 }  // namespace vpsc
