@@ -119,8 +119,7 @@ DualArmSolver::DualArmSolver(const RobotPair& pair, const Scene& scene, SolverPa
   for (int arm = 0; arm < 2; ++arm) {
     constraint_data_[arm] = ConstraintData{this, arm};
     if (floors[arm] > 0.0) {
-      nlopt_add_inequality_constraint(opt, &DualArmSolver::nloptManipulability, &constraint_data_[arm],
-                                      1e-8);
+      nlopt_add_inequality_constraint(opt, &DualArmSolver::nloptManipulability, &constraint_data_[arm], 1e-8);
     }
   }
   reset(pair.startConfiguration());
@@ -128,7 +127,9 @@ DualArmSolver::DualArmSolver(const RobotPair& pair, const Scene& scene, SolverPa
 
 DualArmSolver::~DualArmSolver() = default;
 
-void DualArmSolver::NloptDeleter::operator()(nlopt_opt_s* opt) const { nlopt_destroy(opt); }
+void DualArmSolver::NloptDeleter::operator()(nlopt_opt_s* opt) const {
+  nlopt_destroy(opt);
+}
 
 void DualArmSolver::reset(const Eigen::VectorXd& theta) {
   if (theta.size() != pair_.dof()) {
