@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include <cstdio>
 #include <random>
 
 #include "test_support.hpp"
@@ -41,6 +42,7 @@ Eigen::VectorXd randomConfiguration(const RobotModel& m, std::mt19937_64& rng) {
 TEST(RobotModel, ForwardKinematicsMatchesFactSheet) {
   const YAML::Node root = YAML::LoadFile(dataPath("fk_sanity.yaml"))["robots"];
   int checked = 0;
+  double worst_position = 0.0, worst_rotation = 0.0;
   for (const auto& robot : root) {
     const std::string urdf = robot.first.as<std::string>();
     const std::string base = robot.second["base"].as<std::string>();
@@ -60,14 +62,21 @@ TEST(RobotModel, ForwardKinematicsMatchesFactSheet) {
         for (int k = 0; k < 3; ++k) R(r, k) = row[k];
       }
       const std::string what = urdf + " " + c["name"].as<std::string>() + " " + tip;
-      // The fact sheet prints 6 decimals: 1e-6 m and 1e-6 rad are the resolution of the reference.
-      EXPECT_LT((X.translation() - Eigen::Vector3d(xyz[0], xyz[1], xyz[2])).norm(), 1.5e-6) << what;
-      const double angle = Eigen::AngleAxisd(X.linear().transpose() * R).angle();
-      EXPECT_LT(angle, 2e-6) << what;
+      // Each coordinate (m) and each rotation-matrix element (rad for small angles) to 1e-6; the fact sheet
+      // prints 6 decimals, so its own rounding is 5e-7.
+      constexpr double kTolerance = 1e-6;
+      const Eigen::Vector3d dp = X.translation() - Eigen::Vector3d(xyz[0], xyz[1], xyz[2]);
+      EXPECT_LE(dp.cwiseAbs().maxCoeff(), kTolerance) << what << ": position error " << dp.transpose();
+      const double dR = (X.linear() - R).cwiseAbs().maxCoeff();
+      EXPECT_LE(dR, kTolerance) << what << ": largest rotation-matrix element error " << dR;
+      worst_position = std::max(worst_position, dp.cwiseAbs().maxCoeff());
+      worst_rotation = std::max(worst_rotation, dR);
       ++checked;
     }
   }
   EXPECT_EQ(checked, 38);
+  std::printf("worst coordinate error %.2e m, worst rotation-matrix element error %.2e\n", worst_position,
+              worst_rotation);
 }
 
 TEST(RobotModel, CapsulesMatchFactSheetEstimates) {
