@@ -177,6 +177,34 @@ TEST(Solver, WouldBeCollisionsAreHeldNotCommanded) {
   EXPECT_GT(collision_held, 0);
 }
 
+TEST(Solver, StartingInCollisionOnlyEverReducesPenetration) {
+  World setup;
+  DualArmSolver s(setup.pair, setup.scene, setup.params);
+  // Lower the UR5's shoulder until the arm is in the table.
+  Eigen::VectorXd theta = setup.pair.startConfiguration();
+  DualArmKinematics k(setup.pair);
+  double penetration = 0.0;
+  for (int i = 0; i < 300 && penetration < 0.08; ++i) {
+    theta[1] += 0.01;
+    k.update(theta);
+    penetration = s.collision().distances(k).total_penetration_m;
+  }
+  ASSERT_GE(penetration, 0.08) << "no colliding configuration found";
+  s.reset(theta);
+  const EeGoal goal = currentEe(s);  // the operator keeps asking for the pose inside the table
+  int in_collision = 0;
+  for (int i = 0; i < 300; ++i) {
+    const Eigen::VectorXd previous = s.history().theta1;
+    const SolveResult& r = s.solve(goal, ViewpointGoal());
+    expectSafe(s, previous, r);
+    if (r.status == SolveStatus::kInCollision) ++in_collision;
+    EXPECT_LE(r.distances.total_penetration_m, penetration + 1e-9) << "update " << i;
+    penetration = r.distances.total_penetration_m;
+  }
+  EXPECT_GT(in_collision, 0);
+  EXPECT_LT(penetration, 1e-3);  // the collision term got it out, although the goal stays inside
+}
+
 TEST(Solver, StaysAboveTheManipulabilityFloor) {
   World setup;
   setup.params.manipulability_min_manipulator = 0.05;
