@@ -63,6 +63,14 @@ void expectSafe(const DualArmSolver& s, const Eigen::VectorXd& previous, const S
   }
 }
 
+/// One update towards `goal`, checked with expectSafe against the solution before it.
+const SolveResult& solveSafely(DualArmSolver& s, const EeGoal& goal) {
+  const Eigen::VectorXd previous = s.history().theta1;
+  const SolveResult& r = s.solve(goal, ViewpointGoal());
+  expectSafe(s, previous, r);
+  return r;
+}
+
 TEST(Solver, TracksAReachableGoalToSubMillimetre) {
   for (const char* pair : {"pairs/ur5_sawyer.yaml", "pairs/jaco7_pair.yaml"}) {
     World setup(pair);
@@ -110,9 +118,7 @@ TEST(Solver, RandomGoalsNeverBreakLimitsClampOrCollisions) {
       goal.position_W = home.position_W + Eigen::Vector3d(0.6 * u(rng), 0.6 * u(rng), 0.4 * u(rng));
       goal.orientation_W = Eigen::Quaterniond(Eigen::Vector4d::Random()).normalized();
     }
-    const Eigen::VectorXd previous = s.history().theta1;
-    const SolveResult& r = s.solve(goal, ViewpointGoal());
-    expectSafe(s, previous, r);
+    const SolveResult& r = solveSafely(s, goal);
     if (r.held()) ++held;
   }
   EXPECT_LT(held, 600);
@@ -169,9 +175,7 @@ TEST(Solver, WouldBeCollisionsAreHeldNotCommanded) {
   goal.position_W = setup.scene.objects[1].X_W_shape.translation();  // the occluder's centre
   int collision_held = 0;
   for (int i = 0; i < 400; ++i) {
-    const Eigen::VectorXd previous = s.history().theta1;
-    const SolveResult& r = s.solve(goal, ViewpointGoal());
-    expectSafe(s, previous, r);
+    const SolveResult& r = solveSafely(s, goal);
     if (r.status == SolveStatus::kCollisionHeld) ++collision_held;
   }
   EXPECT_GT(collision_held, 0);
@@ -194,9 +198,7 @@ TEST(Solver, StartingInCollisionOnlyEverReducesPenetration) {
   const EeGoal goal = currentEe(s);  // the operator keeps asking for the pose inside the table
   int in_collision = 0;
   for (int i = 0; i < 300; ++i) {
-    const Eigen::VectorXd previous = s.history().theta1;
-    const SolveResult& r = s.solve(goal, ViewpointGoal());
-    expectSafe(s, previous, r);
+    const SolveResult& r = solveSafely(s, goal);
     if (r.status == SolveStatus::kInCollision) ++in_collision;
     EXPECT_LE(r.distances.total_penetration_m, penetration + 1e-9) << "update " << i;
     penetration = r.distances.total_penetration_m;
@@ -234,8 +236,7 @@ TEST(Solver, ContinuousJointsAreNotWrapped) {
   EeGoal goal = currentEe(s);
   goal.position_W += Eigen::Vector3d(0.02, 0.0, 0.02);
   for (int i = 0; i < 400; ++i) {
-    const Eigen::VectorXd previous = s.history().theta1;
-    expectSafe(s, previous, s.solve(goal, ViewpointGoal()));
+    solveSafely(s, goal);
   }
   // Still near the unwrapped values (no jump to the wrapped equivalent), and the goal is reached.
   EXPECT_NEAR(s.history().theta1[0], theta[0], 0.5);

@@ -129,8 +129,8 @@ class DualArmSolver {
   ChiGradient scratch_;
   BodyWrenches total_wrench_[2];
   Eigen::VectorXd theta_eval_, grad_eval_, fd_theta_, lower_, upper_, x_, max_step_, ff_step_;
-  Eigen::VectorXd z_, z_lower_,
-      z_upper_;  ///< SLSQP's scaled variables (theta - theta1) / max_step and bounds
+  /// SLSQP's scaled variables (theta - theta1) / max_step, and their bounds.
+  Eigen::VectorXd z_, z_lower_, z_upper_;
   ManipulabilityWorkspace manip_ws_[2];
   Eigen::VectorXd no_grad_;  // size 0: "no gradient wanted"
   struct ConstraintData {

@@ -41,10 +41,10 @@ struct SolverParams {
   /// all the viewpoint work and the end effector follows only the operator. Collision avoidance couples both
   /// arms either way.
   bool viewpoint_moves_manipulator = false;
-  /// Velocity feed-forward cap, m/s: the joint-velocity term is measured relative to the joint motion that
-  /// follows the EE goal's own motion since the previous update (damped least squares), with the goal's speed
-  /// capped here so that jumps in the goal are still smoothed. 0 disables the feed-forward (the paper's
-  /// plain |theta - theta1|, which makes the arm lag a moving goal).
+  /// Velocity feed-forward cap, m/s: the smoothness terms (velocity, acceleration, jerk) act on motion beyond
+  /// the joint motion that follows the EE goal's own motion since the previous update (damped least squares),
+  /// with the goal's speed capped here so that jumps in the goal are still smoothed. 0 disables the
+  /// feed-forward (the paper's terms, which make the arm lag a moving goal).
   double feedforward_max_speed_m_s = 0.5;
   std::vector<ObjectiveSettings> objectives;
   GradientMode gradient_mode = GradientMode::kAnalytic;  ///< not settable from the file
