@@ -19,6 +19,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(NLopt 2.7 REQUIRED)
 find_package(urdfdom REQUIRED)
 find_package(yaml-cpp REQUIRED)
+find_package(Threads REQUIRED)
 find_package(fcl REQUIRED)  # reference geometry for the distance tests and the distance benchmark
 # Cyclone DDS and OpenCV are found by the components that use them (the DDS graph and the camera issues).
 

@@ -1,1 +1,2 @@
 add_subdirectory(vpsc-kin)
+add_subdirectory(vpsc-scene-check)

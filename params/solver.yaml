@@ -23,6 +23,10 @@ nudge:
 # update, so they steer the camera arm and never pull the end effector off the operator's goal. true: the
 # paper's literal coupling (the viewpoint terms may move the manipulator, and on a 6-DOF arm its end effector).
 viewpoint_moves_manipulator: false
+# false: in the collision term, pairs of a manipulator link and a camera-arm link see the manipulator as it was
+# at the previous update, so the camera arm yields and the end effector stays on the operator's goal. true: the
+# paper's coupling (both arms pushed apart). Either way a result that would collide is held.
+arm_collision_moves_manipulator: false
 # The smoothness terms (velocity, acceleration, jerk) measure motion beyond what following the EE goal's own
 # motion needs (damped least squares of the goal's motion since the last update, its speed capped at this value
 # so goal jumps are still smoothed). 0: the paper's terms, which make the arm lag a moving goal by millimetres.

@@ -6,8 +6,11 @@ add_library(vpsc_solver STATIC
   src/robot_model.cpp
   src/robot_pair.cpp
   src/scene.cpp
+  src/simulated_arms.cpp
   src/solver.cpp
   src/solver_params.cpp
+  src/viewpoint_arbiter.cpp
+  src/visibility.cpp
   src/yaml_util.cpp
 )
 target_include_directories(vpsc_solver PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
@@ -21,3 +24,6 @@ if(VPSC_BUILD_BENCHMARKS)
   add_executable(vpsc-bench-distance bench/bench_distance.cpp)
   target_link_libraries(vpsc-bench-distance PRIVATE vpsc_solver fcl)
 endif()
+
+add_executable(vpsc-eval-occlusion eval/eval_occlusion.cpp)
+target_link_libraries(vpsc-eval-occlusion PRIVATE vpsc_solver Threads::Threads)

@@ -10,7 +10,11 @@ manipulator:
   start_configuration: [0.7647, 2.7776, -0.0407, 5.1446, -1.3118, 2.6457, 3.4199]
   manipulation_axis: [0.0, 0.0, 1.0]      # end-effector z: out of the hand
   visual_target_offset: [0.0, 0.0, 0.02]  # m: between the finger tips
-  occlusion_links: [j2s7s300_link_3, j2s7s300_link_4, j2s7s300_link_5]
+  occlusion_links: [j2s7s300_link_3, j2s7s300_link_4, j2s7s300_link_5, j2s7s300_link_6]
+  # m in the end-effector frame, flattened [x, y, z, ...]: the visual target, four points around the fingers,
+  # the palm. A view counts only when rays to all of them are clear.
+  visibility_points: [0.0, 0.0, 0.02,  0.04, 0.0, -0.02,  -0.04, 0.0, -0.02,  0.0, 0.04, -0.02,
+                      0.0, -0.04, -0.02,  0.0, 0.0, -0.07]
 camera_arm:
   urdf: ../robots/jaco7.urdf
   base_link: root
@@ -22,3 +26,5 @@ camera_arm:
     position: [0.0, 0.0, 0.11]             # m: held in the hand, just beyond the fingers
     optical_axis: [0.0, 0.0, 1.0]
     up_axis: [1.0, 0.0, 0.0]
+    image_size: [1280, 720]                # px
+    diagonal_fov_deg: 90.0

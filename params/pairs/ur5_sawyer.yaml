@@ -14,6 +14,10 @@ manipulator:
   extra_capsules:                          # a generic two-finger gripper body on the flange
     - {link: tool0, a: [0.0, 0.0, 0.02], b: [0.0, 0.0, 0.09], radius: 0.045}
   occlusion_links: [upper_arm_link, forearm_link]
+  # m in tool0, flattened [x, y, z, ...]: the visual target, four points around the fingers, the gripper root.
+  # A view counts only when rays to all of them are clear.
+  visibility_points: [0.0, 0.0, 0.11,  0.04, 0.0, 0.08,  -0.04, 0.0, 0.08,  0.0, 0.04, 0.08,  0.0, -0.04, 0.08,
+                      0.0, 0.0, 0.03]
 camera_arm:
   urdf: ../robots/sawyer.urdf
   base_link: base
@@ -27,3 +31,5 @@ camera_arm:
     position: [0.0, 0.0, 0.08]             # m: optical centre, just ahead of the housing
     optical_axis: [0.0, 0.0, 1.0]
     up_axis: [0.0, -1.0, 0.0]
+    image_size: [1280, 720]                # px (Logitech C920-class webcam)
+    diagonal_fov_deg: 90.0

@@ -97,10 +97,17 @@ std::string CollisionModel::capsuleName(const DualArmKinematics& kin, int capsul
 }
 
 bool CollisionModel::armPairContact(const DualArmKinematics& kin, const ArmPair& p, double margin_m,
-                                    Contact* c) const {
+                                    Contact* c, const std::vector<Eigen::Vector3d>* manipulator_a_W,
+                                    const std::vector<Eigen::Vector3d>* manipulator_b_W) const {
   const WorldCapsule& a = kin.capsules[p.a];
   const WorldCapsule& b = kin.capsules[p.b];
-  const SegmentSegmentResult r = closestSegmentSegment(a.a_W, a.b_W, b.a_W, b.b_W);
+  const bool override_a = manipulator_a_W && a.arm == kManipulator;
+  const bool override_b = manipulator_a_W && b.arm == kManipulator;
+  const Eigen::Vector3d& a0 = override_a ? (*manipulator_a_W)[p.a] : a.a_W;
+  const Eigen::Vector3d& a1 = override_a ? (*manipulator_b_W)[p.a] : a.b_W;
+  const Eigen::Vector3d& b0 = override_b ? (*manipulator_a_W)[p.b] : b.a_W;
+  const Eigen::Vector3d& b1 = override_b ? (*manipulator_b_W)[p.b] : b.b_W;
+  const SegmentSegmentResult r = closestSegmentSegment(a0, a1, b0, b1);
   const double clearance = r.distance - a.radius - b.radius;
   if (clearance >= margin_m) return false;
   c->clearance_m = clearance;

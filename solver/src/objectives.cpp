@@ -133,19 +133,34 @@ class Collision final : public Objective {
  public:
   double chi(const ObjectiveContext& ctx, ChiGradient* grad) const override {
     double total = 0.0;
-    ctx.collision.forEachClosePair(ctx.kin, ctx.params.collision_margins, [&](const Contact& c) {
+    // Decoupled (arm_collision_moves_manipulator false): in manipulator-camera pairs the manipulator is
+    // taken as it was at the previous update, so only the camera arm moves to keep them apart.
+    const bool decoupled = !ctx.params.arm_collision_moves_manipulator;
+    auto add = [&](const Contact& c) {
       const double m = c.margin_m;
       const double u = 1.0 - c.clearance_m / m;
       total += u * u * u;
       if (!grad) return;
       const double dchi_dd = -3.0 * u * u / m;
       const WorldCapsule& a = ctx.kin.capsules[c.capsule];
-      grad->wrench[a.arm].addPointGradient(a.body, c.point_W, dchi_dd * c.normal_W);
+      const bool cross_arm = c.other_capsule >= 0 && !c.same_arm;
+      if (!(decoupled && cross_arm && a.arm == kManipulator)) {
+        grad->wrench[a.arm].addPointGradient(a.body, c.point_W, dchi_dd * c.normal_W);
+      }
       if (c.other_capsule >= 0) {
         const WorldCapsule& b = ctx.kin.capsules[c.other_capsule];
-        grad->wrench[b.arm].addPointGradient(b.body, c.other_point_W, -dchi_dd * c.normal_W);
+        if (!(decoupled && cross_arm && b.arm == kManipulator)) {
+          grad->wrench[b.arm].addPointGradient(b.body, c.other_point_W, -dchi_dd * c.normal_W);
+        }
       }
-    });
+    };
+    if (decoupled) {
+      ctx.collision.forEachClosePairManipulatorAt(ctx.kin, ctx.params.collision_margins,
+                                                  ctx.history.capsule_a_prev_W, ctx.history.capsule_b_prev_W,
+                                                  add);
+    } else {
+      ctx.collision.forEachClosePair(ctx.kin, ctx.params.collision_margins, add);
+    }
     return total;
   }
 };
@@ -269,6 +284,25 @@ class CameraNudge final : public Objective {
   }
 };
 
+// Keep the end effectors apart (the ADC baseline's term, method notes section 5): exp(-d^2 / (2 sigma^2)),
+// d the distance between the camera and the tool's visual target, sigma the occlusion width.
+class KeepApart final : public Objective {
+ public:
+  double chi(const ObjectiveContext& ctx, ChiGradient* grad) const override {
+    const double two_sigma2 = 2.0 * ctx.params.occlusion_sigma_m * ctx.params.occlusion_sigma_m;
+    const Eigen::Vector3d diff = ctx.kin.p_W_camera - toolVisualTarget(ctx);
+    const double e = std::exp(-diff.squaredNorm() / two_sigma2);
+    if (grad) {
+      const Eigen::Vector3d g = -2.0 * e / two_sigma2 * diff;  // d chi / d p_camera
+      grad->wrench[kCameraArm].addPointGradient(ctx.kin.cameraBody(), ctx.kin.p_W_camera, g);
+      if (ctx.params.viewpoint_moves_manipulator) {
+        grad->wrench[kManipulator].addPointGradient(ctx.kin.tipBody(), ctx.kin.p_W_visual_target, -g);
+      }
+    }
+    return e;
+  }
+};
+
 struct Registration {
   std::string name;
   ObjectiveFactory make;
@@ -289,6 +323,7 @@ const std::vector<Registration>& registry() {
       {"cone_inner", [] { return std::make_unique<Cone>(false); }},
       {"camera_distance", [] { return std::make_unique<CameraDistance>(); }},
       {"camera_nudge", [] { return std::make_unique<CameraNudge>(); }},
+      {"keep_apart", [] { return std::make_unique<KeepApart>(); }},
   };
   return r;
 }

@@ -388,4 +388,15 @@ double manipulability(const RobotModel& model, const KinematicsData& data, int b
   return m;
 }
 
+Eigen::VectorXd RobotModel::sampleConfiguration(std::mt19937_64& rng) const {
+  Eigen::VectorXd q(numJoints());
+  for (int j = 0; j < numJoints(); ++j) {
+    const JointInfo& joint = joints_[size_t(j)];
+    const double lo = std::isfinite(joint.lower) ? joint.lower : -M_PI;
+    const double hi = std::isfinite(joint.upper) ? joint.upper : M_PI;
+    q[j] = std::uniform_real_distribution<double>(lo, hi)(rng);
+  }
+  return q;
+}
+
 }  // namespace vpsc

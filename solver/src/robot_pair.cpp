@@ -53,6 +53,17 @@ ArmSetup loadArm(const YamlMap& m, const std::vector<const char*>& extra_keys) {
 
 }  // namespace
 
+double CameraIntrinsics::focalLengthPx() const {
+  const double half_diagonal_px = 0.5 * std::hypot(double(width_px), double(height_px));
+  return half_diagonal_px / std::tan(0.5 * diagonal_fov_rad);
+}
+double CameraIntrinsics::tanHalfFovX() const {
+  return 0.5 * width_px / focalLengthPx();
+}
+double CameraIntrinsics::tanHalfFovY() const {
+  return 0.5 * height_px / focalLengthPx();
+}
+
 Eigen::VectorXd RobotPair::startConfiguration() const {
   Eigen::VectorXd q(dof());
   q << manipulator.start_configuration, camera_arm.start_configuration;
@@ -68,7 +79,8 @@ RobotPair RobotPair::loadFile(const std::string& path) {
   if (root.has("description")) root.string("description");
 
   const YamlMap man = root.map("manipulator");
-  pair.manipulator = loadArm(man, {"manipulation_axis", "visual_target_offset", "occlusion_links"});
+  pair.manipulator =
+      loadArm(man, {"manipulation_axis", "visual_target_offset", "occlusion_links", "visibility_points"});
   pair.manipulation_axis_tip = unitVector(man, "manipulation_axis");
   pair.visual_target_tip = man.vector3("visual_target_offset");
   if (pair.visual_target_tip.norm() > 1.0) {
@@ -80,10 +92,31 @@ RobotPair RobotPair::loadFile(const std::string& path) {
     inContext(man.where("occlusion_links"), [&] { pair.manipulator.model.link(l); });
   }
 
+  pair.visibility_points_tip = {pair.visual_target_tip};
+  if (man.has("visibility_points")) {
+    pair.visibility_points_tip.clear();
+    const Eigen::VectorXd flat = man.vector("visibility_points");
+    if (flat.size() % 3 != 0 || flat.size() == 0 || flat.size() > 3 * 32) {
+      throw ConfigError(
+          man.where("visibility_points") +
+          ": must be 1 to 32 points [x, y, z, x, y, z, ...] in metres (a multiple of 3 numbers), "
+          "got " +
+          std::to_string(flat.size()) + " numbers");
+    }
+    for (int i = 0; i < flat.size(); i += 3) {
+      const Eigen::Vector3d p = flat.segment<3>(i);
+      if (p.norm() > 0.5) {
+        throw ConfigError(man.where("visibility_points") + ": point " + std::to_string(i / 3) +
+                          " is more than 0.5 m from the tip link; is it in metres?");
+      }
+      pair.visibility_points_tip.push_back(p);
+    }
+  }
+
   const YamlMap cam = root.map("camera_arm");
   pair.camera_arm = loadArm(cam, {"camera"});
   const YamlMap c = cam.map("camera");
-  c.allowOnly({"link", "position", "optical_axis", "up_axis"});
+  c.allowOnly({"link", "position", "optical_axis", "up_axis", "image_size", "diagonal_fov_deg"});
   pair.camera_link = c.string("link");
   inContext(c.where("link"), [&] { pair.camera_arm.model.link(pair.camera_link); });
   pair.camera_position_link = c.vector3("position");
@@ -91,6 +124,21 @@ RobotPair RobotPair::loadFile(const std::string& path) {
   pair.camera_up_axis_link = unitVector(c, "up_axis");
   if (std::abs(pair.camera_optical_axis_link.dot(pair.camera_up_axis_link)) > 1e-6) {
     throw ConfigError(c.where("up_axis") + ": must be orthogonal to optical_axis (|dot| <= 1e-6)");
+  }
+  if (c.has("image_size")) {
+    const Eigen::VectorXd size = c.vector("image_size", 2);
+    for (int i = 0; i < 2; ++i) {
+      if (!(size[i] >= 16 && size[i] <= 16384 && size[i] == std::floor(size[i]))) {
+        throw ConfigError(c.where("image_size") + ": width and height must be whole numbers of pixels in " +
+                          "[16, 16384], got " + std::to_string(size[i]));
+      }
+    }
+    pair.camera_intrinsics.width_px = static_cast<int>(size[0]);
+    pair.camera_intrinsics.height_px = static_cast<int>(size[1]);
+  }
+  if (c.has("diagonal_fov_deg")) {
+    pair.camera_intrinsics.diagonal_fov_rad =
+        c.number("diagonal_fov_deg", 10.0, 170.0, " deg") * M_PI / 180.0;
   }
   return pair;
 }

@@ -1,17 +1,36 @@
 #include "vpsc/scene.hpp"
 
+#include <cmath>
+
 #include "vpsc/errors.hpp"
+#include "vpsc/robot_pair.hpp"
 #include "vpsc/yaml_util.hpp"
 
 namespace vpsc {
 
 Scene Scene::loadFile(const std::string& path) {
   const YamlMap root = YamlMap::loadFile(path);
-  root.allowOnly({"name", "description", "objects"});
+  root.allowOnly(
+      {"name", "description", "notes", "manipulator_configurations", "expected_view_direction", "objects"});
   Scene scene;
   scene.file = path;
   scene.name = root.string("name");
   if (root.has("description")) root.string("description");
+  if (root.has("notes")) scene.notes = root.string("notes");
+  if (root.has("expected_view_direction")) {
+    const Eigen::Vector3d d = root.vector3("expected_view_direction");
+    if (std::abs(d.norm() - 1.0) > 1e-6) {
+      throw ConfigError(root.where("expected_view_direction") +
+                        ": must be a unit vector (norm 1 within 1e-6)");
+    }
+    scene.expected_view_direction = d;
+  }
+  if (root.has("manipulator_configurations")) {
+    const YamlMap configs = root.map("manipulator_configurations");
+    for (const std::string& pair_name : configs.keys()) {
+      scene.manipulator_configurations[pair_name] = configs.vector(pair_name);
+    }
+  }
   constexpr double kMaxSize = 100.0;  // m: anything larger is a typo, not furniture
   for (const YamlMap& obj : root.mapList("objects")) {
     Shape shape;
@@ -46,6 +65,18 @@ Scene Scene::loadFile(const std::string& path) {
     scene.objects.push_back(shape);
   }
   return scene;
+}
+
+Eigen::VectorXd Scene::manipulatorConfiguration(const RobotPair& pair) const {
+  const auto it = manipulator_configurations.find(pair.name);
+  if (it == manipulator_configurations.end()) {
+    std::string have;
+    for (const auto& kv : manipulator_configurations) have += (have.empty() ? "" : ", ") + kv.first;
+    throw ConfigError(file + ": manipulator_configurations has no entry for robot pair '" + pair.name +
+                      "' (it has: " + (have.empty() ? "none" : have) + ")");
+  }
+  pair.manipulator.model.checkConfiguration(it->second, file + ": manipulator_configurations." + pair.name);
+  return it->second;
 }
 
 }  // namespace vpsc

@@ -164,6 +164,10 @@ void DualArmSolver::setObjectiveWeight(const std::string& name, double weight) {
   throw ConfigError("objective '" + name + "' is not in the objective list of " + params_.file);
 }
 
+void DualArmSolver::setArmFrozen(int arm, bool frozen) {
+  frozen_[arm == kManipulator ? 0 : 1] = frozen;
+}
+
 double DualArmSolver::objectiveWeight(const std::string& name) const {
   for (size_t i = 0; i < params_.objectives.size(); ++i) {
     if (params_.objectives[i].name == name) return weights_[i];
@@ -394,10 +398,11 @@ const SolveResult& DualArmSolver::solve(const EeGoal& ee_goal, const ViewpointGo
 
   // Per-update bounds: joint limits intersected with the velocity clamp around the previous solution.
   int k = 0;
-  for (const RobotModel* m : {&pair_.manipulator.model, &pair_.camera_arm.model}) {
-    for (const JointInfo& j : m->joints()) {
-      lower_[k] = std::max(j.lower, history_.theta1[k] - max_step_[k]);
-      upper_[k] = std::min(j.upper, history_.theta1[k] + max_step_[k]);
+  for (int arm = 0; arm < 2; ++arm) {
+    for (const JointInfo& j : kin_.model(arm).joints()) {
+      const double step = frozen_[arm] ? 0.0 : max_step_[k];
+      lower_[k] = std::max(j.lower, history_.theta1[k] - step);
+      upper_[k] = std::min(j.upper, history_.theta1[k] + step);
       ++k;
     }
   }

@@ -12,7 +12,8 @@ SolverParams SolverParams::loadFile(const std::string& path) {
   const YamlMap root = YamlMap::loadFile(path);
   root.allowOnly({"update_rate_hz", "max_evaluations", "time_budget_ms", "xtol_abs", "xtol_rel",
                   "manipulability_min", "collision", "look_at", "occlusion", "nudge",
-                  "viewpoint_moves_manipulator", "feedforward_max_speed_m_s", "objectives"});
+                  "viewpoint_moves_manipulator", "arm_collision_moves_manipulator",
+                  "feedforward_max_speed_m_s", "objectives"});
   SolverParams p;
   p.file = path;
   p.update_rate_hz = root.number("update_rate_hz", 1.0, 10000.0, " Hz");
@@ -46,6 +47,7 @@ SolverParams SolverParams::loadFile(const std::string& path) {
   p.nudge_gain_m = nudge.number("gain_m", 0.0, 1.0, " m");
 
   p.viewpoint_moves_manipulator = root.boolean("viewpoint_moves_manipulator");
+  p.arm_collision_moves_manipulator = root.boolean("arm_collision_moves_manipulator");
   p.feedforward_max_speed_m_s = root.number("feedforward_max_speed_m_s", 0.0, 10.0, " m/s");
 
   const YamlMap objs = root.map("objectives");

@@ -43,6 +43,11 @@ TEST_P(ObjectiveGradients, EveryTermMatchesCentralDifferences) {
   params.collision_margins = CollisionMargins{0.3, 0.1, 0.3};  // wide margins so the collision term is active
   params.manipulability_min_manipulator = params.manipulability_min_camera_arm = 0.0;
   params.viewpoint_moves_manipulator = std::get<1>(GetParam());
+  params.arm_collision_moves_manipulator = std::get<1>(GetParam());  // both couplings of the collision term
+  ObjectiveSettings keep_apart;  // the ADC baseline's term (params/adc.yaml), not in solver.yaml's set
+  keep_apart.name = "keep_apart";
+  keep_apart.weight = 2.0;
+  params.objectives.push_back(keep_apart);
   DualArmSolver solver(pair, scene, params);
   std::mt19937_64 rng(21);
   std::normal_distribution<double> noise(0.0, 0.15);

@@ -62,6 +62,14 @@ class CollisionModel {
   template <class F>
   void forEachClosePair(const DualArmKinematics& kin, const CollisionMargins& margins, F&& f) const;
 
+  /// Same, except that in pairs of a manipulator capsule and a camera-arm capsule the manipulator capsule is
+  /// taken at the given world endpoints (indexed like kin.capsules; e.g. the previous update's) instead of
+  /// kin's: the camera arm yields to a manipulator that does not move for it.
+  template <class F>
+  void forEachClosePairManipulatorAt(const DualArmKinematics& kin, const CollisionMargins& margins,
+                                     const std::vector<Eigen::Vector3d>& manipulator_a_W,
+                                     const std::vector<Eigen::Vector3d>& manipulator_b_W, F&& f) const;
+
   /// Exact smallest clearances over all checked pairs.
   DistanceReport distances(const DualArmKinematics& kin) const;
 
@@ -82,7 +90,9 @@ class CollisionModel {
   struct ScenePair {
     int capsule, object;
   };
-  bool armPairContact(const DualArmKinematics& kin, const ArmPair& p, double margin_m, Contact* c) const;
+  bool armPairContact(const DualArmKinematics& kin, const ArmPair& p, double margin_m, Contact* c,
+                      const std::vector<Eigen::Vector3d>* manipulator_a_W = nullptr,
+                      const std::vector<Eigen::Vector3d>* manipulator_b_W = nullptr) const;
   bool scenePairContact(const DualArmKinematics& kin, const ScenePair& p, double margin_m, Contact* c) const;
 
   const Scene& scene_;
@@ -97,6 +107,24 @@ void CollisionModel::forEachClosePair(const DualArmKinematics& kin, const Collis
   Contact c;
   for (const ArmPair& p : arm_pairs_) {
     if (armPairContact(kin, p, p.same_arm ? margins.self_m : margins.arm_arm_m, &c)) f(c);
+  }
+  for (const ScenePair& p : scene_pairs_) {
+    if (scenePairContact(kin, p, margins.scene_m, &c)) f(c);
+  }
+}
+
+template <class F>
+void CollisionModel::forEachClosePairManipulatorAt(const DualArmKinematics& kin,
+                                                   const CollisionMargins& margins,
+                                                   const std::vector<Eigen::Vector3d>& manipulator_a_W,
+                                                   const std::vector<Eigen::Vector3d>& manipulator_b_W,
+                                                   F&& f) const {
+  Contact c;
+  for (const ArmPair& p : arm_pairs_) {
+    if (p.same_arm ? armPairContact(kin, p, margins.self_m, &c)
+                   : armPairContact(kin, p, margins.arm_arm_m, &c, &manipulator_a_W, &manipulator_b_W)) {
+      f(c);
+    }
   }
   for (const ScenePair& p : scene_pairs_) {
     if (scenePairContact(kin, p, margins.scene_m, &c)) f(c);

@@ -81,7 +81,7 @@ class Objective {
 using ObjectiveFactory = std::function<std::unique_ptr<Objective>()>;
 
 /// Registered objective names, in the paper's order (1..12; objective 10 is two terms, cone_outer and
-/// cone_inner).
+/// cone_inner), then keep_apart (the ADC baseline's term, not in the paper's set).
 const std::vector<std::string>& registeredObjectiveNames();
 /// Creates a registered objective; throws ConfigError for an unknown name.
 std::unique_ptr<Objective> makeObjective(const std::string& name);

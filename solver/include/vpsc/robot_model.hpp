@@ -9,6 +9,7 @@
 
 #include <Eigen/Geometry>
 #include <limits>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -80,6 +81,9 @@ class RobotModel {
 
   /// Throws ConfigError if q has the wrong size or a joint value is outside its limits (tolerance in rad).
   void checkConfiguration(const Eigen::VectorXd& q, const std::string& what, double tolerance = 1e-9) const;
+
+  /// A configuration drawn uniformly within the joint limits ([-pi, pi] for continuous joints).
+  Eigen::VectorXd sampleConfiguration(std::mt19937_64& rng) const;
 
  private:
   std::string name_, source_path_, base_link_, tip_link_;

@@ -16,6 +16,18 @@ struct ArmSetup {
   Eigen::VectorXd start_configuration;                         ///< rad, within the joint limits
 };
 
+/// Pinhole intrinsics of the arm camera (no distortion): focal length from the diagonal field of view.
+struct CameraIntrinsics {
+  int width_px = 1280;
+  int height_px = 720;
+  double diagonal_fov_rad = 1.5707963267948966;  ///< 90 degrees, like the paper's webcams
+  /// Focal length in pixels (square pixels, principal point at the image centre).
+  double focalLengthPx() const;
+  /// tan of half the horizontal / vertical field of view.
+  double tanHalfFovX() const;
+  double tanHalfFovY() const;
+};
+
 struct RobotPair {
   std::string name;
   std::string file;
@@ -27,12 +39,17 @@ struct RobotPair {
   Eigen::Vector3d visual_target_tip = Eigen::Vector3d::Zero();       ///< m, the point the camera looks at
   /// Manipulator links whose capsules count for the occlusion objective (the line of sight must avoid them).
   std::vector<std::string> occlusion_links;
+  /// Points spread over the end effector (tip-link frame, m) that the visibility check casts rays to (the
+  /// pair file's `visibility_points`; just the visual target if absent). A view that reaches only some of
+  /// them is a sliver, not a view.
+  std::vector<Eigen::Vector3d> visibility_points_tip;
 
   // Camera (all in the frame of `camera_link` on the camera arm).
   std::string camera_link;
   Eigen::Vector3d camera_position_link = Eigen::Vector3d::Zero();       ///< m, optical centre
   Eigen::Vector3d camera_optical_axis_link = Eigen::Vector3d::UnitZ();  ///< unit, viewing direction
   Eigen::Vector3d camera_up_axis_link = Eigen::Vector3d::UnitX();  ///< unit, image up, orthogonal to optical
+  CameraIntrinsics camera_intrinsics;
 
   int manipulatorDof() const { return manipulator.model.numJoints(); }
   int cameraDof() const { return camera_arm.model.numJoints(); }

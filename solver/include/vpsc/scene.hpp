@@ -2,19 +2,36 @@
 // file.
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "vpsc/geometry.hpp"
 
 namespace vpsc {
 
+struct RobotPair;
+
 struct Scene {
   std::string name;
   std::string file;  ///< where it was loaded from ("" for scenes built in code)
+  std::string notes;
   std::vector<Shape> objects;
+  /// The manipulator's task configuration in this scene, per robot-pair name (rad); empty for scenes without
+  /// a task (the solver benchmark's table top).
+  std::map<std::string, Eigen::VectorXd> manipulator_configurations;
+  /// Unit direction from the end effector towards the viewpoints that can see it, as the scene's author
+  /// states it (vpsc-scene-check compares it with the sampled one); zero if not stated.
+  Eigen::Vector3d expected_view_direction = Eigen::Vector3d::Zero();
 
-  /// Loads `params/scenes/*.yaml` (format in the README): keys `name`, `description`, `objects`; each object
+  /// The task configuration for `pair`, checked against its joint limits. Throws ConfigError naming the
+  /// scene file if the scene has none for the pair (listing the pairs it has) or it is invalid.
+  Eigen::VectorXd manipulatorConfiguration(const RobotPair& pair) const;
+
+  /// Loads `params/scenes/*.yaml` (format in the README): keys `name`, `description`, `notes`,
+  /// `manipulator_configurations` {pair name: [rad...]}, `expected_view_direction`, `objects`; each object
   /// has `name`, `type` (box | cylinder | sphere), `pose` {xyz, rpy} of its centre in the world frame, and
   /// `size` [x, y, z] full extents (box), `radius` (sphere), `radius` + `length` (cylinder along local z).
   /// Throws ConfigError naming the file and key for anything malformed.

@@ -79,6 +79,12 @@ class DualArmSolver {
   void setObjectiveWeight(const std::string& name, double weight);
   double objectiveWeight(const std::string& name) const;
 
+  /// Freezes one arm (kManipulator or kCameraArm) at its current configuration from now on: the
+  /// optimisation moves only the other arm (the ADC baseline, whose camera arm runs in its own optimisation
+  /// and only reacts to the manipulator).
+  void setArmFrozen(int arm, bool frozen);
+  bool armFrozen(int arm) const { return frozen_[arm]; }
+
   // ---- Introspection, for tests and benchmarks ----
   /// Sets the goals used by evaluate() (solve() sets them itself). Returns false if they are invalid.
   bool setGoals(const EeGoal& ee_goal, const ViewpointGoal& view_goal);
@@ -143,6 +149,7 @@ class DualArmSolver {
   std::unique_ptr<nlopt_opt_s, NloptDeleter> opt_;
   SolveResult result_;
   int evaluations_ = 0;
+  bool frozen_[2] = {false, false};
 };
 
 }  // namespace vpsc

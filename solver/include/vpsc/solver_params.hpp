@@ -41,6 +41,11 @@ struct SolverParams {
   /// all the viewpoint work and the end effector follows only the operator. Collision avoidance couples both
   /// arms either way.
   bool viewpoint_moves_manipulator = false;
+  /// If true, the collision term pushes both arms apart (the paper's coupling). If false (the default), in
+  /// pairs of a manipulator link and a camera-arm link it sees the manipulator as it was at the previous
+  /// update, so the camera arm yields and the end effector stays on the operator's goal; the manipulator
+  /// still avoids the scene and itself. Safety does not depend on it: a result that would collide is held.
+  bool arm_collision_moves_manipulator = false;
   /// Velocity feed-forward cap, m/s: the smoothness terms (velocity, acceleration, jerk) act on motion beyond
   /// the joint motion that follows the EE goal's own motion since the previous update (damped least squares),
   /// with the goal's speed capped here so that jumps in the goal are still smoothed. 0 disables the

@@ -1,0 +1,291 @@
+// vpsc-scene-check: shows what each task scene demands of the camera, and finds manipulator task
+// configurations for new scenes.
+//
+//   vpsc-scene-check [check] [--scenes a,b] [--pairs p,q] [--samples N] [--radii r1,r2]
+//     For each scene and robot pair: places the manipulator at the scene's task configuration, checks it is
+//     collision-free, samples free camera viewpoints on spheres around the visual target (each looking at it,
+//     upright) and prints the fraction that see the end effector (all visibility rays clear) and the mean
+//     direction of those that do, beside the scene's expected_view_direction.
+//   vpsc-scene-check solve --pair P --scene S --goal x,y,z,roll,pitch,yaw [--goal ...]
+//     Drives the manipulator from the pair's start configuration through the goals (tool-link pose, world
+//     frame, m and rad) with the solver (scene collisions on, camera terms off) and prints the configuration.
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <map>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "../common/cli.hpp"
+#include "vpsc/errors.hpp"
+#include "vpsc/solver.hpp"
+#include "vpsc/visibility.hpp"
+
+namespace {
+
+using namespace vpsc;
+
+constexpr const char* kUsage =
+    "usage: vpsc-scene-check [check] [--scenes refrigerator,light_bulb,box] [--pairs ur5_sawyer,jaco7_pair]\n"
+    "                        [--samples N (default 4000 per radius)] [--radii 0.4,0.6,0.8,1.0 (m)]\n"
+    "                        [--max-fraction F] (exit 3 if a scene is visible from more than F of the\n"
+    "                        viewpoints or its mean direction is more than 35 deg from the expected one)\n"
+    "       vpsc-scene-check solve --pair FILE --scene FILE [--start q1,q2,...] --goal x,y,z,roll,pitch,yaw\n"
+    "                        [--goal ...]\n";
+
+std::string paramsPath(const std::string& rel) {
+  return std::string(VPSC_PARAMS_DIR) + "/" + rel;
+}
+
+/// Smallest clearance over the checked pairs that do not involve the camera arm (whose start configuration
+/// is irrelevant to the task), with the pair's description.
+double manipulatorClearance(const DualArmKinematics& kin, const CollisionModel& collision,
+                            std::string* what) {
+  const CollisionMargins far{10.0, 10.0, 10.0};
+  double best = 1e9;
+  collision.forEachClosePair(kin, far, [&](const Contact& c) {
+    if (kin.capsules[c.capsule].arm != kManipulator) return;
+    if (c.other_capsule >= 0 && kin.capsules[c.other_capsule].arm != kManipulator) return;
+    if (c.clearance_m < best) {
+      best = c.clearance_m;
+      *what = collision.capsuleName(kin, c.capsule) + " <-> " +
+              (c.other_capsule >= 0 ? collision.capsuleName(kin, c.other_capsule)
+                                    : collision.scene().objects[c.object].name);
+    }
+  });
+  return best;
+}
+
+/// An upright camera at p looking along forward (optical frame: x right, y down, z forward).
+Eigen::Matrix3d lookRotation(const Eigen::Vector3d& forward) {
+  const Eigen::Vector3d ref =
+      std::abs(forward.z()) > 0.99 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d up = (ref - ref.dot(forward) * forward).normalized();
+  Eigen::Matrix3d R;
+  R.col(0) = forward.cross(up);
+  R.col(1) = -up;
+  R.col(2) = forward;
+  return R;
+}
+
+int runCheck(cli::Args& args) {
+  std::vector<std::string> scenes = {"refrigerator", "light_bulb", "box"};
+  std::vector<std::string> pairs = {"ur5_sawyer", "jaco7_pair"};
+  long samples = 4000;
+  std::vector<double> radii = {0.4, 0.6, 0.8, 1.0};
+  double max_fraction = -1.0;
+  while (!args.done()) {
+    const std::string a = args.next();
+    if (a == "--scenes") {
+      scenes = cli::parseList(a, args.value(a));
+    } else if (a == "--pairs") {
+      pairs = cli::parseList(a, args.value(a));
+    } else if (a == "--samples") {
+      samples = cli::parseInteger(a, args.value(a), 10, 1000000);
+    } else if (a == "--radii") {
+      radii.clear();
+      for (const std::string& r : cli::parseList(a, args.value(a)))
+        radii.push_back(cli::parseNumber(a, r, 0.05, 5.0));
+    } else if (a == "--max-fraction") {
+      max_fraction = cli::parseNumber(a, args.value(a), 0.0, 1.0);
+    } else {
+      throw cli::UsageError("unknown option '" + a + "'");
+    }
+  }
+  bool ok = true;
+  std::printf("%-13s %-11s %8s %9s %-22s %-22s %9s  %s\n", "scene", "pair", "samples", "visible",
+              "mean view direction", "expected", "angle", "most common blocker");
+  for (const std::string& scene_name : scenes) {
+    const Scene scene = Scene::loadFile(paramsPath("scenes/" + scene_name + ".yaml"));
+    for (const std::string& pair_name : pairs) {
+      const RobotPair pair = RobotPair::loadFile(paramsPath("pairs/" + pair_name + ".yaml"));
+      DualArmKinematics kin(pair);
+      Eigen::VectorXd theta = pair.startConfiguration();
+      theta.head(pair.manipulatorDof()) = scene.manipulatorConfiguration(pair);
+      kin.update(theta);
+      const CollisionModel collision(kin, scene);
+      std::string closest;
+      const double clearance = manipulatorClearance(kin, collision, &closest);
+      if (clearance < 0.0) {
+        std::printf("%-13s %-11s the task configuration is in collision: %s %.4f m\n", scene_name.c_str(),
+                    pair_name.c_str(), closest.c_str(), clearance);
+        ok = false;
+        continue;
+      }
+      const VisibilityChecker checker(kin, scene);
+      const Eigen::Vector3d target = kin.p_W_visual_target;
+      long total = 0, visible = 0;
+      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+      std::map<std::string, long> blockers;
+      const double golden = M_PI * (3.0 - std::sqrt(5.0));
+      for (double r : radii) {
+        for (long i = 0; i < samples; ++i) {  // Fibonacci sphere: near-uniform directions
+          const double z = 1.0 - 2.0 * (double(i) + 0.5) / double(samples);
+          const double rho = std::sqrt(std::max(0.0, 1.0 - z * z));
+          const Eigen::Vector3d u(rho * std::cos(golden * double(i)), rho * std::sin(golden * double(i)), z);
+          const Eigen::Vector3d camera = target + r * u;
+          ++total;
+          bool inside = false;
+          for (const Shape& s : scene.objects)
+            inside = inside || signedDistancePointShape(s, camera).signed_distance < 0.0;
+          if (inside) {
+            ++blockers["(camera inside an object)"];
+            continue;
+          }
+          const VisibilityReport rep = checker.checkFrom(kin, camera, lookRotation(-u), false);
+          if (rep.visible) {
+            ++visible;
+            mean += u;
+          } else {
+            ++blockers[checker.describeBlocker(kin, rep)];
+          }
+        }
+      }
+      const double fraction = double(visible) / double(total);
+      std::string worst = "-";
+      long worst_n = 0;
+      for (const auto& kv : blockers) {
+        if (kv.second > worst_n) worst = kv.first, worst_n = kv.second;
+      }
+      char mean_s[64] = "-", expected_s[64] = "-", angle_s[32] = "-";
+      double angle = 0.0;
+      if (visible > 0) {
+        mean.normalize();
+        std::snprintf(mean_s, sizeof mean_s, "[%+.2f %+.2f %+.2f]", mean.x(), mean.y(), mean.z());
+      }
+      if (scene.expected_view_direction.norm() > 0.5) {
+        const Eigen::Vector3d& e = scene.expected_view_direction;
+        std::snprintf(expected_s, sizeof expected_s, "[%+.2f %+.2f %+.2f]", e.x(), e.y(), e.z());
+        if (visible > 0) {
+          angle = std::acos(std::clamp(mean.dot(e), -1.0, 1.0)) * 180.0 / M_PI;
+          std::snprintf(angle_s, sizeof angle_s, "%.1f deg", angle);
+        }
+      }
+      std::printf("%-13s %-11s %8ld %8.1f%% %-22s %-22s %9s  %s (%.0f%%)\n", scene_name.c_str(),
+                  pair_name.c_str(), total, 100.0 * fraction, mean_s, expected_s, angle_s, worst.c_str(),
+                  100.0 * double(worst_n) / double(total));
+      if (max_fraction >= 0.0 && (fraction > max_fraction || visible == 0 || angle > 35.0)) ok = false;
+    }
+  }
+  return ok ? 0 : 3;
+}
+
+int runSolve(cli::Args& args) {
+  std::string pair_file, scene_file, params_file = paramsPath("solver.yaml");
+  std::vector<Eigen::Matrix<double, 6, 1>> goals;
+  std::vector<double> start;  // manipulator start configuration (rad), default the pair's
+  while (!args.done()) {
+    const std::string a = args.next();
+    if (a == "--pair") {
+      pair_file = args.value(a);
+    } else if (a == "--scene") {
+      scene_file = args.value(a);
+    } else if (a == "--params") {
+      params_file = args.value(a);
+    } else if (a == "--start") {
+      for (const std::string& v : cli::parseList(a, args.value(a)))
+        start.push_back(cli::parseNumber(a, v, -20.0, 20.0));
+    } else if (a == "--goal") {
+      const std::vector<std::string> items = cli::parseList(a, args.value(a));
+      if (items.size() != 6) throw cli::UsageError("--goal: expected x,y,z,roll,pitch,yaw (6 numbers)");
+      Eigen::Matrix<double, 6, 1> g;
+      for (int k = 0; k < 6; ++k) g[k] = cli::parseNumber(a, items[size_t(k)], -10.0, 10.0);
+      goals.push_back(g);
+    } else {
+      throw cli::UsageError("unknown option '" + a + "'");
+    }
+  }
+  if (pair_file.empty() || scene_file.empty() || goals.empty()) {
+    throw cli::UsageError("solve needs --pair, --scene and at least one --goal");
+  }
+  const RobotPair pair = RobotPair::loadFile(pair_file);
+  const Scene scene = Scene::loadFile(scene_file);
+  SolverParams params = SolverParams::loadFile(params_file);
+  params.time_budget_ms = 1e4;  // deterministic: the evaluation cap alone ends each update
+  DualArmSolver solver(pair, scene, params);
+  {
+    // The camera arm's start configuration may collide with a new scene; park it at a seeded random
+    // configuration that is clear of the scene and the manipulator.
+    std::mt19937_64 rng(1);
+    Eigen::VectorXd theta = pair.startConfiguration();
+    if (!start.empty()) {
+      const Eigen::VectorXd q = Eigen::Map<const Eigen::VectorXd>(start.data(), Eigen::Index(start.size()));
+      pair.manipulator.model.checkConfiguration(q, "--start");
+      theta.head(pair.manipulatorDof()) = q;
+    }
+    DualArmKinematics kin(pair);
+    const CollisionModel& collision = solver.collision();
+    for (int attempt = 0; attempt < 100000; ++attempt) {
+      kin.update(theta);
+      if (!collision.distances(kin).inCollision(0.05)) break;
+      theta.tail(pair.cameraDof()) = pair.camera_arm.model.sampleConfiguration(rng);
+    }
+    solver.reset(theta);
+  }
+  for (const char* term : {"camera_upright", "manipulator_occlusion", "look_at", "cone_outer", "cone_inner",
+                           "camera_distance", "camera_nudge"}) {
+    solver.setObjectiveWeight(term, 0.0);
+  }
+  ViewpointGoal view;
+  view.target_W = solver.kinematics().p_W_visual_target;
+  for (const auto& g : goals) {
+    EeGoal goal;
+    goal.position_W = g.head<3>();
+    goal.orientation_W = Eigen::Quaterniond(rotationFromRpy(g[3], g[4], g[5]));
+    const SolveResult* last = nullptr;
+    for (int k = 0; k < 4000; ++k) last = &solver.solve(goal, view);
+    const DualArmKinematics& kin = solver.kinematics();
+    const double pos_mm = 1000.0 * (kin.p_W_tip - goal.position_W).norm();
+    const double ori_deg =
+        Eigen::AngleAxisd(Eigen::Quaterniond(kin.R_W_tip) * goal.orientation_W.inverse()).angle() * 180.0 /
+        M_PI;
+    std::printf("goal [%.3f %.3f %.3f | %.3f %.3f %.3f]: error %.3f mm, %.3f deg, status %s\n", g[0], g[1],
+                g[2], g[3], g[4], g[5], pos_mm, ori_deg, solveStatusName(last->status));
+    for (const ObjectiveValue& o : last->objectives) {
+      if (o.weighted != 0.0)
+        std::printf("    %-22s chi %10.5f  weighted %9.4f\n", o.name->c_str(), o.chi, o.weighted);
+    }
+    std::printf("    manipulability %.4f %.4f; %s\n", last->manipulability[0], last->manipulability[1],
+                solver.collision().describe(kin, last->distances).c_str());
+  }
+  const DualArmKinematics& kin = solver.kinematics();
+  std::string closest;
+  const double clearance = manipulatorClearance(kin, solver.collision(), &closest);
+  std::printf("manipulator clearance %.4f m (%s)\n", clearance, closest.c_str());
+  std::printf("visual target [%.4f %.4f %.4f]\n", kin.p_W_visual_target.x(), kin.p_W_visual_target.y(),
+              kin.p_W_visual_target.z());
+  std::printf("  %s: [", pair.name.c_str());
+  const Eigen::VectorXd q = solver.history().theta1.head(pair.manipulatorDof());
+  for (int i = 0; i < q.size(); ++i) std::printf("%s%.4f", i ? ", " : "", q[i]);
+  std::printf("]\n");
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    cli::Args args(argc, argv);
+    if (!args.done()) {
+      // Peek at a subcommand.
+      cli::Args probe(argc, argv);
+      const std::string first = probe.next();
+      if (first == "--help" || first == "-h") {
+        std::cout << kUsage;
+        return 0;
+      }
+      if (first == "solve" || first == "check") {
+        args.next();
+        return first == "solve" ? runSolve(args) : runCheck(args);
+      }
+    }
+    return runCheck(args);
+  } catch (const cli::UsageError& e) {
+    std::cerr << "vpsc-scene-check: " << e.what() << "\n" << kUsage;
+    return 2;
+  } catch (const ConfigError& e) {
+    std::cerr << "vpsc-scene-check: " << e.what() << "\n";
+    return 1;
+  }
+}

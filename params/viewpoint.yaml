@@ -1,0 +1,30 @@
+# Viewpoint arbiter parameters (paper section IV; method notes section 3). Every key is required, unknown keys
+# are errors; rates are per second of update time, so they do not depend on the update rate.
+inner_cone_rad: 0.2             # r_i: views closer than this to the manipulation axis are blocked by the tool
+outer_cone:
+  default_rad: 0.6              # r_o at start and after reset
+  max_rad: 1.3                  # r_o never grows beyond this
+  grow_rate_rad_s: 0.25         # while the end effector is visible, r_o grows (the operator gets slack)
+  shrink_rate_rad_s: 0.8        # while it is not, r_o shrinks towards r_i (towards the approach direction)
+goal_distance:
+  default_m: 0.8                # d at start; d relaxes back to it while visible
+  min_m: 0.4                    # d never shrinks below this
+  max_m: 1.2                    # a nudge away from the target never sets d beyond this
+  shrink_rate_m_s: 0.25         # while not visible with r_o = r_i, d shrinks (the camera moves closer)
+  relax_rate_m_s: 0.1           # while visible, d returns towards default_m
+nudge:
+  outer_cone_rate_rad_s: 0.5    # while nudging, r_o grows at this rate (up to max_rad)
+  release_s: 0.1                # nudging ends this long after the last non-zero nudge input
+  max_norm: 1.0                 # nudge inputs longer than this are scaled down to it
+exploration:
+  target_speed_m_s: 0.4         # look-at point speed at full input (|input| = 1)
+  max_target_distance_m: 2.0    # the look-at point stays within this distance of the end effector
+  exit_duration_s: 1.0          # on exit the look-at point returns to the end effector over this time
+# Per mode, the solver objective weights that replace params/solver.yaml's while the mode is active (terms not
+# named keep their solver.yaml weight). auto: no nudge term (with g = 0 it would only hold the camera still).
+# exploration: the public code's set -- look-at 2, upright 10, collision 2 -- with the search terms off.
+weights:
+  auto: {camera_nudge: 0.0}
+  nudge: {}
+  exploration: {look_at: 2.0, collision: 2.0, camera_upright: 10.0, cone_outer: 0.0, cone_inner: 0.0,
+                camera_distance: 0.0, manipulator_occlusion: 0.0, camera_nudge: 0.0}

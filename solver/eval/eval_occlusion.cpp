@@ -1,0 +1,384 @@
+// vpsc-eval-occlusion: the paper's Table I evaluation of the viewpoint search (section VI-A; method notes
+// section 4), with the prior-work baseline (ADC, method notes section 5) and an ablation on the same starts.
+//
+// Per robot pair and scene: N random camera-arm starts (uniform within the joint limits, rejecting any in
+// collision), the manipulator at the scene's task configuration holding its end-effector pose; then a closed
+// loop at the solver's update rate in simulated time: visibility -> arbiter -> solver -> simulated arms, for
+// up to 10 s. A trial succeeds when the end effector is fully visible (every visibility ray clear, in the
+// image) before the time limit with no collision at any step. Deterministic for a given --seed: the solvers
+// run on their evaluation cap alone (no wall-clock budget) and every trial has its own seeded generator.
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <random>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "../../components/common/cli.hpp"
+#include "vpsc/errors.hpp"
+#include "vpsc/simulated_arms.hpp"
+#include "vpsc/solver.hpp"
+#include "vpsc/viewpoint_arbiter.hpp"
+#include "vpsc/visibility.hpp"
+
+namespace {
+
+using namespace vpsc;
+
+constexpr const char* kUsage =
+    "usage: vpsc-eval-occlusion [options]\n"
+    "  --trials N        random camera-arm starts per pair and scene (default 500)\n"
+    "  --seed S          base seed (default 1); the same seed gives the same starts and results\n"
+    "  --scenes LIST     comma-separated from refrigerator,light_bulb,box (default all)\n"
+    "  --pairs LIST      comma-separated from ur5_sawyer,jaco7_pair (default both)\n"
+    "  --methods LIST    comma-separated from vsms,adc,vsms-no-distance (default all)\n"
+    "  --time-limit S    simulated seconds per trial (default 10)\n"
+    "  --threads N       worker threads (default: all cores)\n"
+    "  --out FILE        write one CSV row per trial\n"
+    "  --params-dir DIR  where pairs/, scenes/, solver.yaml, adc.yaml and viewpoint.yaml are (default: the\n"
+    "                    project's params/)\n"
+    "  --check           exit 3 if any trial collided or a method found no clear view at all\n"
+    "  --help\n";
+
+const std::map<std::string, std::map<std::string, int>> kPaperTableI = {
+    {"ur5_sawyer", {{"refrigerator", 491}, {"light_bulb", 500}, {"box", 494}}},
+    {"jaco7_pair", {{"refrigerator", 500}, {"light_bulb", 500}, {"box", 500}}}};
+constexpr int kPaperTrials = 500;
+constexpr double kAdcCameraDistance_m = 1.2;  // method notes section 5
+
+struct Options {
+  long trials = 500;
+  unsigned long seed = 1;
+  std::vector<std::string> scenes = {"refrigerator", "light_bulb", "box"};
+  std::vector<std::string> pairs = {"ur5_sawyer", "jaco7_pair"};
+  std::vector<std::string> methods = {"vsms", "adc", "vsms-no-distance"};
+  double time_limit_s = 10.0;
+  int threads = 0;
+  std::string out;
+  std::string params_dir = VPSC_PARAMS_DIR;
+  bool check = false;
+};
+
+struct TrialResult {
+  bool success = false;
+  bool clear_at_start = false;
+  bool collision = false;
+  double time_to_clear_s = -1.0;
+  double max_ee_deviation_mm = 0.0;
+  int steps = 0;
+  std::string failure;  ///< "" on success
+};
+
+struct Trial {
+  unsigned long seed = 0;
+  Eigen::VectorXd start;             ///< [theta_m; theta_c]
+  std::vector<TrialResult> results;  ///< per method
+};
+
+/// Everything one worker needs for one pair and scene; the pair and scene are shared read-only.
+struct Worker {
+  Worker(const RobotPair& pair, const Scene& scene, const Options& opt,
+         const std::vector<std::string>& methods)
+      : kin(pair), collision(kin, scene), checker(kin, scene), sim(pair) {
+    SolverParams vsms = SolverParams::loadFile(opt.params_dir + "/solver.yaml");
+    SolverParams adc = SolverParams::loadFile(opt.params_dir + "/adc.yaml");
+    vsms.time_budget_ms = adc.time_budget_ms = 1e6;  // deterministic: the evaluation cap ends each update
+    ViewpointParams view = ViewpointParams::loadFile(opt.params_dir + "/viewpoint.yaml");
+    for (const std::string& m : methods) {
+      solvers.push_back(std::make_unique<DualArmSolver>(pair, scene, m == "adc" ? adc : vsms));
+      if (m == "adc") solvers.back()->setArmFrozen(kManipulator, true);
+      ViewpointParams v = view;
+      if (m == "vsms-no-distance") v.distance_shrink_rate_m_s = 0.0;
+      arbiters.emplace_back(v);
+      for (const ObjectiveSettings& o : solvers.back()->params().objectives)
+        base_weights.emplace_back(o.name, o.weight);
+      base_weight_end.push_back(base_weights.size());
+    }
+  }
+  DualArmKinematics kin;
+  CollisionModel collision;
+  VisibilityChecker checker;
+  SimulatedArms sim;
+  std::vector<std::unique_ptr<DualArmSolver>> solvers;
+  std::vector<ViewpointArbiter> arbiters;
+  std::vector<std::pair<std::string, double>> base_weights;
+  std::vector<size_t> base_weight_end;
+};
+
+/// A camera-arm start: uniform within the limits, rejected while anything is in collision.
+Eigen::VectorXd sampleStart(Worker& w, const RobotPair& pair, const Eigen::VectorXd& manipulator_q,
+                            std::mt19937_64& rng) {
+  Eigen::VectorXd theta(pair.dof());
+  theta.head(pair.manipulatorDof()) = manipulator_q;
+  for (int attempt = 0; attempt < 1000000; ++attempt) {
+    theta.tail(pair.cameraDof()) = pair.camera_arm.model.sampleConfiguration(rng);
+    w.kin.update(theta);
+    if (!w.collision.distances(w.kin).inCollision(0.0)) return theta;
+  }
+  throw ConfigError("no collision-free camera-arm start found in 1e6 samples");
+}
+
+TrialResult runTrial(Worker& w, size_t method_index, const std::string& method, const Eigen::VectorXd& start,
+                     const Options& opt) {
+  DualArmSolver& solver = *w.solvers[method_index];
+  ViewpointArbiter& arbiter = w.arbiters[method_index];
+  const bool adc = method == "adc";
+  const double dt = solver.params().dt();
+  const int max_steps = static_cast<int>(std::lround(opt.time_limit_s / dt));
+  solver.reset(start);
+  // Restore the params' weights (a previous trial may have left mode overrides).
+  const size_t begin = method_index == 0 ? 0 : w.base_weight_end[method_index - 1];
+  for (size_t k = begin; k < w.base_weight_end[method_index]; ++k) {
+    solver.setObjectiveWeight(w.base_weights[k].first, w.base_weights[k].second);
+  }
+  arbiter.reset();
+  w.sim.reset(start);
+  w.kin.update(start);
+  EeGoal ee_goal;
+  ee_goal.position_W = w.kin.p_W_tip;
+  ee_goal.orientation_W = Eigen::Quaterniond(w.kin.R_W_tip);
+  ViewpointGoal adc_goal;
+  adc_goal.outer_cone_rad = M_PI;
+  adc_goal.inner_cone_rad = 0.0;
+  adc_goal.goal_distance_m = kAdcCameraDistance_m;
+
+  TrialResult r;
+  VisibilityReport vis;
+  for (int k = 0;; ++k) {
+    w.kin.update(w.sim.state());
+    vis = w.checker.check(w.kin);
+    if (k == 0) r.clear_at_start = vis.visible;
+    if (vis.visible) {
+      r.success = true;
+      r.time_to_clear_s = k * dt;
+      r.steps = k;
+      return r;
+    }
+    if (k >= max_steps) break;
+    const ViewpointGoal* view = &adc_goal;
+    if (!adc) {
+      ArbiterInput in;
+      in.dt_s = dt;
+      in.ee_visible = vis.visible;
+      in.ee_visual_target_W = w.kin.p_W_visual_target;
+      in.camera_position_W = w.kin.p_W_camera;
+      in.camera_rotation_W = w.kin.R_W_camera;
+      const ArbiterOutput& out = arbiter.update(in);
+      if (out.weights_changed) {
+        for (size_t j = begin; j < w.base_weight_end[method_index]; ++j) {
+          solver.setObjectiveWeight(w.base_weights[j].first, w.base_weights[j].second);
+        }
+        for (const auto& [name, weight] : *out.weights) {
+          for (size_t j = begin; j < w.base_weight_end[method_index]; ++j) {
+            if (w.base_weights[j].first == name) solver.setObjectiveWeight(name, weight);
+          }
+        }
+      }
+      view = &out.goal;
+    }
+    const SolveResult& res = solver.solve(ee_goal, *view);
+    w.sim.step(res.theta, dt);
+    w.kin.update(w.sim.state());
+    const DistanceReport d = w.collision.distances(w.kin);
+    r.max_ee_deviation_mm =
+        std::max(r.max_ee_deviation_mm, 1000.0 * (w.kin.p_W_tip - ee_goal.position_W).norm());
+    if (d.inCollision(0.0)) {
+      r.collision = true;
+      r.failure = "collision: " + w.collision.describe(w.kin, d);
+      r.steps = k + 1;
+      return r;
+    }
+  }
+  r.steps = max_steps;
+  r.failure = "timeout: " + w.checker.describeBlocker(w.kin, vis);
+  return r;
+}
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return -1.0;
+  std::sort(v.begin(), v.end());
+  const size_t i =
+      static_cast<size_t>(std::min<double>(double(v.size() - 1), std::floor(p * double(v.size() - 1) + 0.5)));
+  return v[i];
+}
+
+Options parseOptions(int argc, char** argv) {
+  Options o;
+  cli::Args args(argc, argv);
+  while (!args.done()) {
+    const std::string a = args.next();
+    if (a == "--help" || a == "-h") {
+      std::cout << kUsage;
+      std::exit(0);
+    } else if (a == "--trials") {
+      o.trials = cli::parseInteger(a, args.value(a), 1, 100000);
+    } else if (a == "--seed") {
+      o.seed = static_cast<unsigned long>(cli::parseInteger(a, args.value(a), 0, 2147483647));
+    } else if (a == "--scenes") {
+      o.scenes = cli::parseList(a, args.value(a));
+      cli::checkChoices(a, o.scenes, {"refrigerator", "light_bulb", "box"});
+    } else if (a == "--pairs") {
+      o.pairs = cli::parseList(a, args.value(a));
+      cli::checkChoices(a, o.pairs, {"ur5_sawyer", "jaco7_pair"});
+    } else if (a == "--methods") {
+      o.methods = cli::parseList(a, args.value(a));
+      cli::checkChoices(a, o.methods, {"vsms", "adc", "vsms-no-distance"});
+    } else if (a == "--time-limit") {
+      o.time_limit_s = cli::parseNumber(a, args.value(a), 0.01, 600.0);
+    } else if (a == "--threads") {
+      o.threads = static_cast<int>(cli::parseInteger(a, args.value(a), 1, 256));
+    } else if (a == "--out") {
+      o.out = args.value(a);
+    } else if (a == "--params-dir") {
+      o.params_dir = args.value(a);
+    } else if (a == "--check") {
+      o.check = true;
+    } else {
+      throw cli::UsageError("unknown option '" + a + "'");
+    }
+  }
+  return o;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    const Options opt = parseOptions(argc, argv);
+    std::ofstream csv;
+    if (!opt.out.empty()) {
+      csv.open(opt.out);
+      if (!csv) throw ConfigError("--out: cannot write '" + opt.out + "'");
+      csv << "pair,scene,method,trial,seed,success,clear_at_start,time_to_clear_s,collision,max_ee_deviation_"
+             "mm,"
+             "steps,failure,camera_start_rad\n";
+    }
+    const int threads = opt.threads > 0 ? opt.threads : std::max(1u, std::thread::hardware_concurrency());
+    bool check_ok = true;
+    const auto wall0 = std::chrono::steady_clock::now();
+    for (size_t pi = 0; pi < opt.pairs.size(); ++pi) {
+      const RobotPair pair = RobotPair::loadFile(opt.params_dir + "/pairs/" + opt.pairs[pi] + ".yaml");
+      for (size_t si = 0; si < opt.scenes.size(); ++si) {
+        const Scene scene = Scene::loadFile(opt.params_dir + "/scenes/" + opt.scenes[si] + ".yaml");
+        const Eigen::VectorXd manipulator_q = scene.manipulatorConfiguration(pair);
+        std::vector<Trial> trials(static_cast<size_t>(opt.trials));
+        std::atomic<long> next{0}, done{0};
+        std::mutex error_mutex;
+        std::string error;
+        auto work = [&] {
+          try {
+            Worker w(pair, scene, opt, opt.methods);
+            for (long i; (i = next++) < opt.trials;) {
+              Trial& t = trials[size_t(i)];
+              // One generator per trial, from (seed, pair, scene, trial): the same starts for every method
+              // and every thread count.
+              std::seed_seq seq{opt.seed, static_cast<unsigned long>(pi), static_cast<unsigned long>(si),
+                                static_cast<unsigned long>(i)};
+              std::mt19937_64 rng(seq);
+              t.seed = rng();
+              t.start = sampleStart(w, pair, manipulator_q, rng);
+              for (size_t m = 0; m < opt.methods.size(); ++m)
+                t.results.push_back(runTrial(w, m, opt.methods[m], t.start, opt));
+              ++done;
+            }
+          } catch (const std::exception& e) {
+            std::lock_guard<std::mutex> lock(error_mutex);
+            error = e.what();
+            next = opt.trials;
+          }
+        };
+        std::vector<std::thread> pool;
+        for (int k = 0; k < threads; ++k) pool.emplace_back(work);
+        while (done < opt.trials && error.empty()) {
+          std::this_thread::sleep_for(std::chrono::milliseconds(500));
+          const double elapsed =
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+          std::fprintf(stderr, "\r%s / %s: %ld/%ld trials (%.0f s elapsed)   ", pair.name.c_str(),
+                       scene.name.c_str(), done.load(), opt.trials, elapsed);
+        }
+        for (auto& th : pool) th.join();
+        std::fprintf(stderr, "\r%80s\r", "");
+        if (!error.empty()) throw ConfigError(error);
+
+        // The table for this pair and scene.
+        const int paper = kPaperTableI.at(pair.name).at(scene.name);
+        std::printf("\n%s / %s (%ld trials; paper's Table I: %d/%d)\n", pair.name.c_str(), scene.name.c_str(),
+                    opt.trials, paper, kPaperTrials);
+        std::printf("  %-17s %11s %9s %13s %9s %9s %10s %11s  %s\n", "method", "successes", "clear@0",
+                    "occluded ok", "median s", "p90 s", "collisions", "max EE mm", "failures by cause");
+        for (size_t m = 0; m < opt.methods.size(); ++m) {
+          long ok = 0, clear0 = 0, occluded = 0, occluded_ok = 0, collisions = 0;
+          double max_dev = 0.0;
+          std::vector<double> times;
+          std::map<std::string, long> causes;
+          for (const Trial& t : trials) {
+            const TrialResult& r = t.results[m];
+            ok += r.success;
+            clear0 += r.clear_at_start;
+            if (!r.clear_at_start) {
+              ++occluded;
+              occluded_ok += r.success;
+            }
+            collisions += r.collision;
+            max_dev = std::max(max_dev, r.max_ee_deviation_mm);
+            if (r.success) times.push_back(r.time_to_clear_s);
+            if (!r.success) {
+              // Group by the cause's kind and the object or link named (drop clearances).
+              std::string key = r.failure.substr(0, r.failure.find(" m ("));
+              if (r.collision) key = "collision";
+              ++causes[key];
+            }
+          }
+          std::string cause_text;
+          for (const auto& [k, n] : causes)
+            cause_text += (cause_text.empty() ? "" : "; ") + k + " x" + std::to_string(n);
+          char occ[32];
+          std::snprintf(occ, sizeof occ, "%ld/%ld", occluded_ok, occluded);
+          char succ[32];
+          std::snprintf(succ, sizeof succ, "%ld/%ld", ok, opt.trials);
+          std::printf("  %-17s %11s %9ld %13s %9.2f %9.2f %10ld %11.2f  %s\n", opt.methods[m].c_str(), succ,
+                      clear0, occ, percentile(times, 0.5), percentile(times, 0.9), collisions, max_dev,
+                      cause_text.empty() ? "-" : cause_text.c_str());
+          if (collisions > 0 || ok == 0) check_ok = false;
+        }
+        std::fflush(stdout);
+        if (csv) {
+          for (size_t i = 0; i < trials.size(); ++i) {
+            const Trial& t = trials[i];
+            std::ostringstream start;
+            for (Eigen::Index j = pair.manipulatorDof(); j < t.start.size(); ++j)
+              start << (j > pair.manipulatorDof() ? " " : "") << t.start[j];
+            for (size_t m = 0; m < opt.methods.size(); ++m) {
+              const TrialResult& r = t.results[m];
+              csv << pair.name << ',' << scene.name << ',' << opt.methods[m] << ',' << i << ',' << t.seed
+                  << ',' << r.success << ',' << r.clear_at_start << ',' << r.time_to_clear_s << ','
+                  << r.collision << ',' << r.max_ee_deviation_mm << ',' << r.steps << ",\"" << r.failure
+                  << "\"," << start.str() << '\n';
+            }
+          }
+        }
+      }
+    }
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    std::printf("\nwall time %.1f s on %d threads\n", wall, threads);
+    if (opt.check && !check_ok) {
+      std::fprintf(stderr,
+                   "vpsc-eval-occlusion: --check failed: a trial collided or a method never found a view\n");
+      return 3;
+    }
+    return 0;
+  } catch (const cli::UsageError& e) {
+    std::cerr << "vpsc-eval-occlusion: " << e.what() << "\n" << kUsage;
+    return 2;
+  } catch (const ConfigError& e) {
+    std::cerr << "vpsc-eval-occlusion: " << e.what() << "\n";
+    return 1;
+  }
+}

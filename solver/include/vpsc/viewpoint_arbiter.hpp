@@ -1,0 +1,85 @@
+// The viewpoint arbiter (paper section IV): decides, every update, what the camera should do -- the automatic
+// geometric search (auto), the operator's camera-space nudges (nudge), or free look-around (exploration) --
+// and turns it into the solver's viewpoint goal and per-mode objective weights. DDS-free and allocation-free
+// per update; a later component wraps it.
+#pragma once
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "vpsc/objectives.hpp"
+
+namespace vpsc {
+
+enum class ViewpointMode { kAuto, kNudge, kExploration };
+const char* viewpointModeName(ViewpointMode mode);
+
+/// Objective weights that replace the solver params' while a mode is active: (objective name, weight).
+using WeightOverrides = std::vector<std::pair<std::string, double>>;
+
+/// params/viewpoint.yaml (format and meaning of every key in the file's comments and the README).
+struct ViewpointParams {
+  std::string file;
+  double inner_cone_rad = 0.2;
+  double outer_cone_default_rad = 0.6, outer_cone_max_rad = 1.3;
+  double outer_cone_grow_rate_rad_s = 0.25, outer_cone_shrink_rate_rad_s = 0.8;
+  double distance_default_m = 0.8, distance_min_m = 0.4, distance_max_m = 1.2;
+  double distance_shrink_rate_m_s = 0.25, distance_relax_rate_m_s = 0.1;
+  double nudge_outer_cone_rate_rad_s = 0.5, nudge_release_s = 0.1, nudge_max_norm = 1.0;
+  double exploration_target_speed_m_s = 0.4, exploration_max_target_distance_m = 2.0;
+  double exploration_exit_duration_s = 1.0;
+  WeightOverrides weights[3];  ///< indexed by ViewpointMode
+
+  /// Loads and validates; throws ConfigError naming the file, key, value and valid range. Objective names in
+  /// `weights` are checked against the registered objectives.
+  static ViewpointParams loadFile(const std::string& path);
+};
+
+/// One update's inputs. Directions in the camera optical frame (x right, y down, z forward).
+struct ArbiterInput {
+  double dt_s = 0.008;
+  bool ee_visible = false;  ///< the visibility sensor's verdict for the current state
+  /// Operator nudge g (zero: none). Scaled down to nudge.max_norm if longer.
+  Eigen::Vector3d nudge_camera = Eigen::Vector3d::Zero();
+  bool exploration_requested = false;  ///< the operator holds exploration mode on
+  /// Look-at point velocity input in exploration, |.| <= 1 (times exploration.target_speed_m_s).
+  Eigen::Vector3d exploration_input_camera = Eigen::Vector3d::Zero();
+  Eigen::Vector3d ee_visual_target_W = Eigen::Vector3d::Zero();  ///< the tool's visual target now, m
+  Eigen::Vector3d camera_position_W = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d camera_rotation_W = Eigen::Matrix3d::Identity();  ///< optical frame in world
+};
+
+struct ArbiterOutput {
+  ViewpointMode mode = ViewpointMode::kAuto;
+  ViewpointGoal goal;                        ///< r_o, r_i, d, t (target_W + ee_blend), g (scaled)
+  const WeightOverrides* weights = nullptr;  ///< the mode's weight overrides (owned by the params)
+  /// The mode changed (or the arbiter was reset) since the previous update: re-apply the weights.
+  bool weights_changed = true;
+  bool returning = false;  ///< after exploration: t is blending back to the end effector
+  /// The visual target the camera is asked to look at, world frame (t of the goal, evaluated).
+  Eigen::Vector3d visual_target_W = Eigen::Vector3d::Zero();
+  const char* input_warning = "";  ///< non-empty if an input was rejected (non-finite) this update
+};
+
+class ViewpointArbiter {
+ public:
+  explicit ViewpointArbiter(ViewpointParams params);
+  /// Back to auto with default r_o and d, looking at the end effector.
+  void reset();
+  /// One update. Never throws; non-finite inputs are ignored (reported in input_warning).
+  const ArbiterOutput& update(const ArbiterInput& input);
+  const ArbiterOutput& output() const { return out_; }
+  const ViewpointParams& params() const { return params_; }
+
+ private:
+  void setMode(ViewpointMode mode);
+  void updateState(const ArbiterInput& input);
+  ViewpointParams params_;
+  bool weights_pending_ = true;
+  ArbiterOutput out_;
+  double since_nudge_s_ = 1e9;
+  double return_elapsed_s_ = 0.0;
+};
+
+}  // namespace vpsc

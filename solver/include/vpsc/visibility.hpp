@@ -1,0 +1,69 @@
+// Geometric visibility of the end effector from the arm camera (issue 3): is the tool inside the camera's
+// field of view, and are the lines of sight from the optical centre to points spread over it free of the
+// scene and of both arms' collision geometry? Exact ray-primitive intersection (segment against box,
+// cylinder, sphere and capsule), no allocation per query.
+//
+// The end effector's own geometry (the capsules on the manipulator's tip body) is excluded: the rays end on
+// it. Everything else blocks, including the manipulator's other links and the camera arm itself.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "vpsc/dual_arm.hpp"
+#include "vpsc/scene.hpp"
+
+namespace vpsc {
+
+/// The result of one visibility query. `visible` is the success criterion of the evaluation: every sample
+/// point inside the image and every ray to it clear.
+struct VisibilityReport {
+  bool visible = false;
+  bool target_in_view = false;  ///< the visual target (the first point) projects inside the image
+  int num_points = 0;
+  int points_in_view = 0;  ///< in front of the camera and inside the image
+  int clear_rays = 0;      ///< in view and unblocked
+  double clear_fraction = 0.0;
+  /// What blocks (the first blocked ray's first hit found): a scene object index or a capsule index into
+  /// DualArmKinematics::capsules; both -1 when nothing blocks.
+  int blocking_object = -1;
+  int blocking_capsule = -1;
+  Eigen::Vector2d target_pixel =
+      Eigen::Vector2d::Zero();  ///< the visual target in the image, px (u right, v down)
+};
+
+class VisibilityChecker {
+ public:
+  /// Keeps references to the pair (through kin) and the scene. Throws ConfigError if the camera's optical
+  /// centre lies inside a capsule of its own body (every ray would be blocked by the housing).
+  VisibilityChecker(const DualArmKinematics& kin, const Scene& scene);
+
+  /// The arm camera's view at the configuration kin was last updated to.
+  VisibilityReport check(const DualArmKinematics& kin) const;
+
+  /// The view from a free camera (optical frame R_W_camera: x right, y down, z forward, the pair's
+  /// intrinsics) with the manipulator at kin's configuration; the camera arm blocks only if
+  /// include_camera_arm (vpsc-scene-check samples free viewpoints without it).
+  VisibilityReport checkFrom(const DualArmKinematics& kin, const Eigen::Vector3d& p_W_camera,
+                             const Eigen::Matrix3d& R_W_camera, bool include_camera_arm) const;
+
+  /// Whether the segment [from, to] passes through a scene object or a checked capsule; the hit into
+  /// *object / *capsule. Exposed for tests and tools.
+  bool segmentBlocked(const DualArmKinematics& kin, const Eigen::Vector3d& from_W,
+                      const Eigen::Vector3d& to_W, bool include_camera_arm, int* object, int* capsule) const;
+
+  /// "scene object 'shelf'" / "arm link 'forearm_link' (manipulator)" / "nothing".
+  std::string describeBlocker(const DualArmKinematics& kin, const VisibilityReport& report) const;
+  /// The sample points in world coordinates at kin's configuration, the visual target first.
+  void samplePoints(const DualArmKinematics& kin, std::vector<Eigen::Vector3d>* points_W) const;
+
+ private:
+  const Scene& scene_;
+  std::vector<int> blocking_capsules_;  ///< kin capsule indices that can block (not on the tip body)
+  std::vector<double> object_bound_radius_;
+};
+
+/// Whether the segment [p0, p1] (world) intersects the solid shape. Exact.
+bool segmentIntersectsShape(const Shape& shape, const Eigen::Vector3d& p0_W, const Eigen::Vector3d& p1_W);
+
+}  // namespace vpsc

@@ -1,0 +1,184 @@
+#include "vpsc/viewpoint_arbiter.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "vpsc/errors.hpp"
+#include "vpsc/yaml_util.hpp"
+
+namespace vpsc {
+
+const char* viewpointModeName(ViewpointMode mode) {
+  switch (mode) {
+    case ViewpointMode::kAuto:
+      return "auto";
+    case ViewpointMode::kNudge:
+      return "nudge";
+    case ViewpointMode::kExploration:
+      return "exploration";
+  }
+  return "?";
+}
+
+ViewpointParams ViewpointParams::loadFile(const std::string& path) {
+  const YamlMap root = YamlMap::loadFile(path);
+  root.allowOnly({"inner_cone_rad", "outer_cone", "goal_distance", "nudge", "exploration", "weights"});
+  ViewpointParams p;
+  p.file = path;
+  p.inner_cone_rad = root.number("inner_cone_rad", 0.0, M_PI / 2, " rad");
+  const YamlMap oc = root.map("outer_cone");
+  oc.allowOnly({"default_rad", "max_rad", "grow_rate_rad_s", "shrink_rate_rad_s"});
+  p.outer_cone_max_rad = oc.number("max_rad", p.inner_cone_rad, M_PI, " rad");
+  p.outer_cone_default_rad = oc.number("default_rad", p.inner_cone_rad, p.outer_cone_max_rad, " rad");
+  p.outer_cone_grow_rate_rad_s = oc.number("grow_rate_rad_s", 0.0, 10.0, " rad/s");
+  p.outer_cone_shrink_rate_rad_s = oc.number("shrink_rate_rad_s", 0.0, 10.0, " rad/s");
+  const YamlMap gd = root.map("goal_distance");
+  gd.allowOnly({"default_m", "min_m", "max_m", "shrink_rate_m_s", "relax_rate_m_s"});
+  p.distance_min_m = gd.number("min_m", 0.05, 5.0, " m");
+  p.distance_max_m = gd.number("max_m", p.distance_min_m, 5.0, " m");
+  p.distance_default_m = gd.number("default_m", p.distance_min_m, p.distance_max_m, " m");
+  p.distance_shrink_rate_m_s = gd.number("shrink_rate_m_s", 0.0, 5.0, " m/s");
+  p.distance_relax_rate_m_s = gd.number("relax_rate_m_s", 0.0, 5.0, " m/s");
+  const YamlMap nu = root.map("nudge");
+  nu.allowOnly({"outer_cone_rate_rad_s", "release_s", "max_norm"});
+  p.nudge_outer_cone_rate_rad_s = nu.number("outer_cone_rate_rad_s", 0.0, 10.0, " rad/s");
+  p.nudge_release_s = nu.number("release_s", 0.0, 10.0, " s");
+  p.nudge_max_norm = nu.number("max_norm", 1e-3, 10.0);
+  const YamlMap ex = root.map("exploration");
+  ex.allowOnly({"target_speed_m_s", "max_target_distance_m", "exit_duration_s"});
+  p.exploration_target_speed_m_s = ex.number("target_speed_m_s", 0.0, 5.0, " m/s");
+  p.exploration_max_target_distance_m = ex.number("max_target_distance_m", 0.0, 20.0, " m");
+  p.exploration_exit_duration_s = ex.number("exit_duration_s", 0.0, 20.0, " s");
+  const YamlMap w = root.map("weights");
+  w.allowOnly({"auto", "nudge", "exploration"});
+  const char* modes[3] = {"auto", "nudge", "exploration"};
+  for (int m = 0; m < 3; ++m) {
+    const YamlMap mw = w.map(modes[m]);
+    const auto& names = registeredObjectiveNames();
+    mw.allowOnly(names);
+    for (const std::string& name : mw.keys()) p.weights[m].emplace_back(name, mw.number(name, 0.0, 1e6));
+  }
+  return p;
+}
+
+ViewpointArbiter::ViewpointArbiter(ViewpointParams params) : params_(std::move(params)) {
+  reset();
+}
+
+void ViewpointArbiter::reset() {
+  out_ = ArbiterOutput();
+  out_.goal.inner_cone_rad = params_.inner_cone_rad;
+  out_.goal.outer_cone_rad = params_.outer_cone_default_rad;
+  out_.goal.goal_distance_m = params_.distance_default_m;
+  out_.goal.ee_blend = 1.0;
+  setMode(ViewpointMode::kAuto);
+  since_nudge_s_ = 1e9;
+  return_elapsed_s_ = 0.0;
+}
+
+void ViewpointArbiter::setMode(ViewpointMode mode) {
+  if (out_.weights != nullptr && out_.mode == mode) return;
+  out_.mode = mode;
+  out_.weights = &params_.weights[static_cast<int>(mode)];
+  weights_pending_ = true;
+}
+
+const ArbiterOutput& ViewpointArbiter::update(const ArbiterInput& in) {
+  updateState(in);
+  out_.weights_changed = weights_pending_;
+  weights_pending_ = false;
+  return out_;
+}
+
+void ViewpointArbiter::updateState(const ArbiterInput& in) {
+  out_.input_warning = "";
+  ViewpointGoal& g = out_.goal;
+  const double dt = std::isfinite(in.dt_s) ? std::clamp(in.dt_s, 0.0, 1.0) : 0.0;
+  const bool pose_ok = in.ee_visual_target_W.allFinite() && in.camera_position_W.allFinite() &&
+                       in.camera_rotation_W.allFinite();
+  Eigen::Vector3d nudge = in.nudge_camera;
+  if (!nudge.allFinite()) {
+    nudge.setZero();
+    out_.input_warning = "non-finite nudge ignored";
+  } else if (nudge.norm() > params_.nudge_max_norm) {
+    nudge *= params_.nudge_max_norm / nudge.norm();
+  }
+  Eigen::Vector3d look = in.exploration_input_camera;
+  if (!look.allFinite()) {
+    look.setZero();
+    out_.input_warning = "non-finite exploration input ignored";
+  } else if (look.norm() > 1.0) {
+    look.normalize();
+  }
+  if (!pose_ok) {
+    out_.input_warning = "non-finite pose input: goal held";
+    return;
+  }
+  const Eigen::Vector3d ee = in.ee_visual_target_W;
+  const Eigen::Vector3d t_now = (1.0 - g.ee_blend) * g.target_W + g.ee_blend * ee;
+
+  if (in.exploration_requested) {
+    if (out_.mode != ViewpointMode::kExploration) {
+      g.target_W = t_now;  // start from where the camera looks now: no jump
+      g.ee_blend = 0.0;
+      out_.returning = false;
+      setMode(ViewpointMode::kExploration);
+    }
+    g.target_W += in.camera_rotation_W * (params_.exploration_target_speed_m_s * dt * look);
+    const Eigen::Vector3d off = g.target_W - ee;
+    if (off.norm() > params_.exploration_max_target_distance_m) {
+      g.target_W = ee + off * (params_.exploration_max_target_distance_m / off.norm());
+    }
+    g.nudge_camera.setZero();
+    out_.visual_target_W = g.target_W;
+    return;
+  }
+
+  if (out_.mode == ViewpointMode::kExploration) {  // exit: blend t back to the end effector
+    out_.returning = true;
+    return_elapsed_s_ = 0.0;
+    setMode(ViewpointMode::kAuto);
+  }
+  if (out_.returning) {
+    return_elapsed_s_ += dt;
+    const double T = params_.exploration_exit_duration_s;
+    const double tau = T > 0.0 ? std::min(1.0, return_elapsed_s_ / T) : 1.0;
+    g.ee_blend = tau * tau * (3.0 - 2.0 * tau);  // smoothstep: the look-at point starts and ends at rest
+    if (tau >= 1.0) {
+      g.ee_blend = 1.0;
+      out_.returning = false;
+    }
+  }
+
+  since_nudge_s_ = nudge.squaredNorm() > 0.0 ? 0.0 : since_nudge_s_ + dt;
+  if (since_nudge_s_ <= params_.nudge_release_s) {
+    setMode(ViewpointMode::kNudge);
+    g.nudge_camera = nudge;
+    g.outer_cone_rad =
+        std::min(params_.outer_cone_max_rad, g.outer_cone_rad + params_.nudge_outer_cone_rate_rad_s * dt);
+    // The camera goes where the operator pushes it; the distance goal follows so it does not pull back.
+    g.goal_distance_m =
+        std::clamp((in.camera_position_W - t_now).norm(), params_.distance_min_m, params_.distance_max_m);
+  } else {
+    setMode(ViewpointMode::kAuto);
+    g.nudge_camera.setZero();
+    if (!out_.returning) {  // the search acts on the end effector's visibility: not while looking elsewhere
+      if (in.ee_visible) {
+        g.outer_cone_rad =
+            std::min(params_.outer_cone_max_rad, g.outer_cone_rad + params_.outer_cone_grow_rate_rad_s * dt);
+        const double step = params_.distance_relax_rate_m_s * dt;
+        const double d = g.goal_distance_m, d0 = params_.distance_default_m;
+        g.goal_distance_m = d < d0 ? std::min(d0, d + step) : std::max(d0, d - step);
+      } else if (g.outer_cone_rad > params_.inner_cone_rad) {
+        g.outer_cone_rad =
+            std::max(params_.inner_cone_rad, g.outer_cone_rad - params_.outer_cone_shrink_rate_rad_s * dt);
+      } else {
+        g.goal_distance_m =
+            std::max(params_.distance_min_m, g.goal_distance_m - params_.distance_shrink_rate_m_s * dt);
+      }
+    }
+  }
+  out_.visual_target_W = (1.0 - g.ee_blend) * g.target_W + g.ee_blend * ee;
+}
+
+}  // namespace vpsc

@@ -1,0 +1,164 @@
+#include "vpsc/visibility.hpp"
+
+#include <array>
+#include <cmath>
+
+#include "vpsc/errors.hpp"
+
+namespace vpsc {
+namespace {
+
+constexpr int kMaxPoints = 32;            // the pair loader allows at most 32 visibility points
+constexpr double kEndClearance_m = 1e-3;  // rays stop 1 mm short of their point (it lies on the excluded EE)
+constexpr double kNearPlane_m = 0.01;     // points closer to the lens than this are not in view
+
+/// Clips the parameter interval [*t0, *t1] of p(t) = o + t d to the slab |p_axis| <= h; false if empty.
+bool clipSlab(double o, double d, double h, double* t0, double* t1) {
+  if (std::abs(d) < 1e-15) return std::abs(o) <= h;
+  double a = (-h - o) / d, b = (h - o) / d;
+  if (a > b) std::swap(a, b);
+  *t0 = std::max(*t0, a);
+  *t1 = std::min(*t1, b);
+  return *t0 <= *t1;
+}
+
+}  // namespace
+
+bool segmentIntersectsShape(const Shape& shape, const Eigen::Vector3d& p0_W, const Eigen::Vector3d& p1_W) {
+  if (shape.type == ShapeType::kSphere) {
+    const Eigen::Vector3d centre = shape.X_W_shape.translation();
+    const double s = closestParameterPointSegment(centre, p0_W, p1_W);
+    return (p0_W + s * (p1_W - p0_W) - centre).norm() <= shape.radius;
+  }
+  // Boxes and cylinders in the shape's frame: p(t) = o + t d, t in [0, 1].
+  const Eigen::Vector3d o = shape.X_W_shape.inverse() * p0_W;
+  const Eigen::Vector3d d = shape.X_W_shape.linear().transpose() * (p1_W - p0_W);
+  double t0 = 0.0, t1 = 1.0;
+  if (shape.type == ShapeType::kBox) {
+    for (int i = 0; i < 3; ++i) {
+      if (!clipSlab(o[i], d[i], shape.half_extents[i], &t0, &t1)) return false;
+    }
+    return true;
+  }
+  if (!clipSlab(o.z(), d.z(), shape.half_length, &t0, &t1)) return false;
+  // Radial: |o_xy + t d_xy|^2 <= r^2, i.e. a t^2 + 2 b t + c <= 0.
+  const double a = d.x() * d.x() + d.y() * d.y();
+  const double b = o.x() * d.x() + o.y() * d.y();
+  const double c = o.x() * o.x() + o.y() * o.y() - shape.radius * shape.radius;
+  if (a < 1e-30) return c <= 0.0;
+  const double disc = b * b - a * c;
+  if (disc < 0.0) return false;
+  const double root = std::sqrt(disc);
+  t0 = std::max(t0, (-b - root) / a);
+  t1 = std::min(t1, (-b + root) / a);
+  return t0 <= t1;
+}
+
+VisibilityChecker::VisibilityChecker(const DualArmKinematics& kin, const Scene& scene) : scene_(scene) {
+  for (size_t i = 0; i < kin.capsules.size(); ++i) {
+    const WorldCapsule& w = kin.capsules[i];
+    if (w.arm == kManipulator && w.body == kin.tipBody()) continue;  // the end effector itself
+    if (w.arm == kCameraArm && w.body == kin.cameraBody()) {
+      // Rigid with the camera: check once that the optical centre is outside it.
+      const SegmentSegmentResult r = closestSegmentSegment(kin.p_W_camera, kin.p_W_camera, w.a_W, w.b_W);
+      if (r.distance <= w.radius) {
+        throw ConfigError(
+            kin.pair().file + ": camera.position lies inside a collision capsule of link '" +
+            kin.pair().camera_link +
+            "' (every line of sight would be blocked); move the optical centre out of the housing");
+      }
+    }
+    blocking_capsules_.push_back(static_cast<int>(i));
+  }
+  for (const Shape& s : scene.objects) object_bound_radius_.push_back(s.boundingRadius());
+}
+
+bool VisibilityChecker::segmentBlocked(const DualArmKinematics& kin, const Eigen::Vector3d& from_W,
+                                       const Eigen::Vector3d& to_W, bool include_camera_arm, int* object,
+                                       int* capsule) const {
+  for (size_t i = 0; i < scene_.objects.size(); ++i) {
+    const Shape& shape = scene_.objects[i];
+    const Eigen::Vector3d centre = shape.X_W_shape.translation();
+    const double s = closestParameterPointSegment(centre, from_W, to_W);
+    if ((from_W + s * (to_W - from_W) - centre).norm() > object_bound_radius_[i]) continue;  // broad phase
+    if (segmentIntersectsShape(shape, from_W, to_W)) {
+      *object = static_cast<int>(i);
+      return true;
+    }
+  }
+  for (int idx : blocking_capsules_) {
+    const WorldCapsule& w = kin.capsules[idx];
+    if (w.arm == kCameraArm && !include_camera_arm) continue;
+    if (closestSegmentSegment(from_W, to_W, w.a_W, w.b_W).distance <= w.radius) {
+      *capsule = idx;
+      return true;
+    }
+  }
+  return false;
+}
+
+void VisibilityChecker::samplePoints(const DualArmKinematics& kin,
+                                     std::vector<Eigen::Vector3d>* points_W) const {
+  points_W->clear();
+  for (const Eigen::Vector3d& p : kin.pair().visibility_points_tip)
+    points_W->push_back(kin.p_W_tip + kin.R_W_tip * p);
+}
+
+VisibilityReport VisibilityChecker::check(const DualArmKinematics& kin) const {
+  return checkFrom(kin, kin.p_W_camera, kin.R_W_camera, true);
+}
+
+VisibilityReport VisibilityChecker::checkFrom(const DualArmKinematics& kin, const Eigen::Vector3d& p_W_camera,
+                                              const Eigen::Matrix3d& R_W_camera,
+                                              bool include_camera_arm) const {
+  const RobotPair& pair = kin.pair();
+  const CameraIntrinsics& intr = pair.camera_intrinsics;
+  const double tan_x = intr.tanHalfFovX(), tan_y = intr.tanHalfFovY(), f_px = intr.focalLengthPx();
+  VisibilityReport report;
+  report.num_points = std::min(kMaxPoints, static_cast<int>(pair.visibility_points_tip.size()));
+  for (int k = 0; k < report.num_points; ++k) {
+    const Eigen::Vector3d p_W = kin.p_W_tip + kin.R_W_tip * pair.visibility_points_tip[k];
+    const Eigen::Vector3d p_C = R_W_camera.transpose() * (p_W - p_W_camera);
+    const bool in_view = p_C.z() > kNearPlane_m && std::abs(p_C.x()) <= tan_x * p_C.z() &&
+                         std::abs(p_C.y()) <= tan_y * p_C.z();
+    if (k == 0) {
+      report.target_in_view = in_view;
+      if (p_C.z() > 1e-9) {
+        report.target_pixel = Eigen::Vector2d(0.5 * intr.width_px + f_px * p_C.x() / p_C.z(),
+                                              0.5 * intr.height_px + f_px * p_C.y() / p_C.z());
+      }
+    }
+    if (!in_view) continue;
+    ++report.points_in_view;
+    const double length = (p_W - p_W_camera).norm();
+    const Eigen::Vector3d end_W =
+        p_W_camera + (p_W - p_W_camera) * std::max(0.0, 1.0 - kEndClearance_m / length);
+    int object = -1, capsule = -1;
+    if (segmentBlocked(kin, p_W_camera, end_W, include_camera_arm, &object, &capsule)) {
+      if (report.blocking_object < 0 && report.blocking_capsule < 0) {
+        report.blocking_object = object;
+        report.blocking_capsule = capsule;
+      }
+      continue;
+    }
+    ++report.clear_rays;
+  }
+  report.clear_fraction = report.num_points > 0 ? double(report.clear_rays) / report.num_points : 0.0;
+  report.visible = report.num_points > 0 && report.clear_rays == report.num_points;
+  return report;
+}
+
+std::string VisibilityChecker::describeBlocker(const DualArmKinematics& kin,
+                                               const VisibilityReport& report) const {
+  if (report.blocking_object >= 0)
+    return "scene object '" + scene_.objects[report.blocking_object].name + "'";
+  if (report.blocking_capsule >= 0) {
+    const WorldCapsule& w = kin.capsules[report.blocking_capsule];
+    return std::string(w.arm == kManipulator ? "manipulator" : "camera arm") + " link '" +
+           kin.model(w.arm).capsules()[w.model_index].link + "'";
+  }
+  if (report.points_in_view < report.num_points) return "out of view";
+  return "nothing";
+}
+
+}  // namespace vpsc
