@@ -19,6 +19,7 @@ look_at:
   ray_length_m: 100.0        # gamma of eq. (5): length of the viewing segment
 occlusion:
   sigma_m: 0.2               # width of exp(-d^2 / (2 sigma^2)) for objective 8
+  scene_margin_m: 0.05       # scene_occlusion is active while the line of sight passes closer than this to an object
 nudge:
   gain_m: 0.05               # lambda of eq. (4): metres the camera goal moves per update per unit nudge
 # false: the viewpoint terms (look-at, cones, distance, occlusion) see the manipulator as it was at the previous

@@ -17,6 +17,7 @@ look_at:
   ray_length_m: 100.0        # gamma of eq. (5): length of the viewing segment
 occlusion:
   sigma_m: 0.2               # width of exp(-d^2 / (2 sigma^2)) for objective 8
+  scene_margin_m: 0.05       # scene_occlusion is active while the line of sight passes closer than this to an object
 nudge:
   gain_m: 0.05               # lambda of eq. (4): metres the camera goal moves per update per unit nudge
 # false: the viewpoint terms (look-at, cones, distance, occlusion) see the manipulator as it was at the previous
@@ -45,3 +46,7 @@ objectives:
   cone_inner:            {weight: 2.0, groove: {t: -3.0, d: 60, c: 1.0e14, f: 1.0e-5, g: 10}}
   camera_distance:       {weight: 3.0, groove: {t: 0.0, d: 2, c: 0.5, f: 35.0, g: 2}}
   camera_nudge:          {weight: 4.0, groove: {t: 0.0, d: 2, c: 0.5, f: 35.0, g: 2}}
+  # Not in the paper: keeps the line of sight out of scene objects (objective 8 only covers the manipulator).
+  scene_occlusion:       {weight: 3.0, groove: {t: 0.0, d: 2, c: 0.1, f: 10.0, g: 2}}
+  # Not in the paper: pulls the camera to the ray-cast viewpoint search's candidate while one is active.
+  camera_position:       {weight: 4.0, groove: {t: 0.0, d: 2, c: 0.5, f: 35.0, g: 2}}

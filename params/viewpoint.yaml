@@ -20,6 +20,25 @@ exploration:
   target_speed_m_s: 0.4         # look-at point speed at full input (|input| = 1)
   max_target_distance_m: 2.0    # the look-at point stays within this distance of the end effector
   exit_duration_s: 1.0          # on exit the look-at point returns to the end effector over this time
+# The ray-cast viewpoint search (not in the paper; it replaces the paper's assumption that the manipulator's
+# approach direction is free, its stated limitation): while the end effector is hidden in auto mode, candidate
+# viewpoints on spheres around the visual target are ray cast and the camera is pulled to the cheapest visible
+# one (the camera_position term); the cones are widened to admit it.
+viewpoint_search:
+  enabled: true
+  period_s: 0.25                # a new candidate this often while hidden
+  hold_visible_s: 0.5           # the candidate is released after the end effector was visible this long
+  cone_margin_rad: 0.1          # the cones admit the candidate's direction with this margin
+  directions: 256               # sample directions per radius (Fibonacci sphere)
+  radii_m: [0.45, 0.6, 0.8]     # candidate distances from the visual target, within goal_distance [min, max]
+  approach_weight_m_per_rad: 0.3  # cost = travel (m) + this * angle from the approach direction (rad)
+  clearance_m: 0.06             # candidates this close to the scene or the manipulator are skipped
+  reach_fraction: 0.85          # of the camera arm's chain length, measured from its first joint
+  robust_offset_m: 0.05         # the view must also hold from 4 points this far around a candidate (no slivers)
+  wrist_length_m: 0.15          # the camera arm's wrist behind a candidate must be clear too (this long, m)
+  stall_s: 1.0                  # a candidate the camera has not got stall_progress_m closer to in this long is
+  stall_progress_m: 0.01        #   given up (the arm cannot get there from here) ...
+  avoid_radius_m: 0.15          #   and the next searches skip candidates this close to it
 # Per mode, the solver objective weights that replace params/solver.yaml's while the mode is active (terms not
 # named keep their solver.yaml weight). auto: no nudge term (with g = 0 it would only hold the camera still).
 # exploration: the public code's set -- look-at 2, upright 10, collision 2 -- with the search terms off.
@@ -27,4 +46,5 @@ weights:
   auto: {camera_nudge: 0.0}
   nudge: {}
   exploration: {look_at: 2.0, collision: 2.0, camera_upright: 10.0, cone_outer: 0.0, cone_inner: 0.0,
-                camera_distance: 0.0, manipulator_occlusion: 0.0, camera_nudge: 0.0}
+                camera_distance: 0.0, manipulator_occlusion: 0.0, camera_nudge: 0.0, scene_occlusion: 0.0,
+                camera_position: 0.0}

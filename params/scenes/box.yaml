@@ -13,7 +13,7 @@ manipulator_configurations:
   ur5_sawyer: [-0.8523, -1.2302, 1.8299, -2.1703, -1.5705, -2.4231]
   jaco7_pair: [0.7915, 2.2740, -0.2828, 4.4367, 0.2534, 2.1279, 5.1821]
 objects:
-  - {name: table, type: box, pose: {xyz: [0.45, -0.45, -0.03], rpy: [0, 0, 0]}, size: [1.5, 1.9, 0.06]}
+  - {name: table, type: box, pose: {xyz: [0.45, -0.45, -0.38], rpy: [0, 0, 0]}, size: [1.5, 1.9, 0.76]}  # a solid bench down to the floor
   - {name: box_wall_front, type: box, pose: {xyz: [0.2275, -0.35, 0.12], rpy: [0, 0, 0]}, size: [0.015, 0.46, 0.24]}
   - {name: box_wall_back, type: box, pose: {xyz: [0.6725, -0.35, 0.12], rpy: [0, 0, 0]}, size: [0.015, 0.46, 0.24]}
   - {name: box_wall_left, type: box, pose: {xyz: [0.45, -0.5725, 0.12], rpy: [0, 0, 0]}, size: [0.46, 0.015, 0.24]}

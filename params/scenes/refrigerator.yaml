@@ -14,7 +14,7 @@ manipulator_configurations:
   ur5_sawyer: [-0.9945, -1.1523, 1.7880, -0.6357, 0.5763, -1.5708]
   jaco7_pair: [1.2184, 1.9598, -0.4708, 4.9348, -2.0773, 2.0472, 4.7516]
 objects:
-  - {name: table, type: box, pose: {xyz: [0.45, -0.45, -0.03], rpy: [0, 0, 0]}, size: [1.5, 1.9, 0.06]}
+  - {name: table, type: box, pose: {xyz: [0.45, -0.45, -0.38], rpy: [0, 0, 0]}, size: [1.5, 1.9, 0.76]}  # a solid bench down to the floor
   - {name: fridge_plinth, type: box, pose: {xyz: [0.625, -0.35, 0.025], rpy: [0, 0, 0]}, size: [0.55, 0.6, 0.05]}
   - {name: fridge_left_wall, type: box, pose: {xyz: [0.625, -0.635, 0.425], rpy: [0, 0, 0]}, size: [0.55, 0.03, 0.85]}
   - {name: fridge_right_wall, type: box, pose: {xyz: [0.625, -0.065, 0.425], rpy: [0, 0, 0]}, size: [0.55, 0.03, 0.85]}

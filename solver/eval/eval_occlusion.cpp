@@ -38,13 +38,19 @@ constexpr const char* kUsage =
     "  --seed S          base seed (default 1); the same seed gives the same starts and results\n"
     "  --scenes LIST     comma-separated from refrigerator,light_bulb,box (default all)\n"
     "  --pairs LIST      comma-separated from ur5_sawyer,jaco7_pair (default both)\n"
-    "  --methods LIST    comma-separated from vsms,adc,vsms-no-distance (default all)\n"
+    "  --methods LIST    comma-separated from vsms,adc,vsms-no-distance,vsms-paper (default the first "
+    "three):\n"
+    "                    vsms is ours (one dual-arm optimisation, the paper's cone/distance search plus the\n"
+    "                    ray-cast viewpoint search); adc the prior work; vsms-paper the paper's search "
+    "alone;\n"
+    "                    vsms-no-distance the paper's search without its distance step (cones only)\n"
     "  --time-limit S    simulated seconds per trial (default 10)\n"
     "  --threads N       worker threads (default: all cores)\n"
     "  --out FILE        write one CSV row per trial\n"
     "  --params-dir DIR  where pairs/, scenes/, solver.yaml, adc.yaml and viewpoint.yaml are (default: the\n"
     "                    project's params/)\n"
     "  --check           exit 3 if any trial collided or a method found no clear view at all\n"
+    "  --trace I         print the closed loop of trial I every 0.1 s (stderr), for diagnosing failures\n"
     "  --help\n";
 
 const std::map<std::string, std::map<std::string, int>> kPaperTableI = {
@@ -64,6 +70,7 @@ struct Options {
   std::string out;
   std::string params_dir = VPSC_PARAMS_DIR;
   bool check = false;
+  long trace = -1;  ///< trial index to trace (one line per 0.1 s on stderr), -1: none
 };
 
 struct TrialResult {
@@ -86,16 +93,21 @@ struct Trial {
 struct Worker {
   Worker(const RobotPair& pair, const Scene& scene, const Options& opt,
          const std::vector<std::string>& methods)
-      : kin(pair), collision(kin, scene), checker(kin, scene), sim(pair) {
+      : kin(pair),
+        collision(kin, scene),
+        checker(kin, scene),
+        sim(pair),
+        view_params(ViewpointParams::loadFile(opt.params_dir + "/viewpoint.yaml")),
+        sampler(kin, checker, scene, view_params.sampler) {
     SolverParams vsms = SolverParams::loadFile(opt.params_dir + "/solver.yaml");
     SolverParams adc = SolverParams::loadFile(opt.params_dir + "/adc.yaml");
     vsms.time_budget_ms = adc.time_budget_ms = 1e6;  // deterministic: the evaluation cap ends each update
-    ViewpointParams view = ViewpointParams::loadFile(opt.params_dir + "/viewpoint.yaml");
     for (const std::string& m : methods) {
       solvers.push_back(std::make_unique<DualArmSolver>(pair, scene, m == "adc" ? adc : vsms));
       if (m == "adc") solvers.back()->setArmFrozen(kManipulator, true);
-      ViewpointParams v = view;
-      if (m == "vsms-no-distance") v.distance_shrink_rate_m_s = 0.0;
+      ViewpointParams v = view_params;
+      if (m == "vsms-paper" || m == "vsms-no-distance") v.search_enabled = false;  // the paper's search alone
+      if (m == "vsms-no-distance") v.distance_shrink_rate_m_s = 0.0;  // ... without its distance step
       arbiters.emplace_back(v);
       for (const ObjectiveSettings& o : solvers.back()->params().objectives)
         base_weights.emplace_back(o.name, o.weight);
@@ -106,6 +118,8 @@ struct Worker {
   CollisionModel collision;
   VisibilityChecker checker;
   SimulatedArms sim;
+  ViewpointParams view_params;
+  ViewpointSampler sampler;
   std::vector<std::unique_ptr<DualArmSolver>> solvers;
   std::vector<ViewpointArbiter> arbiters;
   std::vector<std::pair<std::string, double>> base_weights;
@@ -126,7 +140,7 @@ Eigen::VectorXd sampleStart(Worker& w, const RobotPair& pair, const Eigen::Vecto
 }
 
 TrialResult runTrial(Worker& w, size_t method_index, const std::string& method, const Eigen::VectorXd& start,
-                     const Options& opt) {
+                     const Options& opt, bool trace) {
   DualArmSolver& solver = *w.solvers[method_index];
   ViewpointArbiter& arbiter = w.arbiters[method_index];
   const bool adc = method == "adc";
@@ -151,6 +165,7 @@ TrialResult runTrial(Worker& w, size_t method_index, const std::string& method, 
 
   TrialResult r;
   VisibilityReport vis;
+  bool candidate_requested = false;
   for (int k = 0;; ++k) {
     w.kin.update(w.sim.state());
     vis = w.checker.check(w.kin);
@@ -170,7 +185,12 @@ TrialResult runTrial(Worker& w, size_t method_index, const std::string& method, 
       in.ee_visual_target_W = w.kin.p_W_visual_target;
       in.camera_position_W = w.kin.p_W_camera;
       in.camera_rotation_W = w.kin.R_W_camera;
+      if (candidate_requested) {
+        const ArbiterOutput& prev = arbiter.output();
+        in.candidate = w.sampler.best(w.kin, prev.avoid_W, prev.num_avoid);
+      }
       const ArbiterOutput& out = arbiter.update(in);
+      candidate_requested = out.request_candidate;
       if (out.weights_changed) {
         for (size_t j = begin; j < w.base_weight_end[method_index]; ++j) {
           solver.setObjectiveWeight(w.base_weights[j].first, w.base_weights[j].second);
@@ -184,6 +204,27 @@ TrialResult runTrial(Worker& w, size_t method_index, const std::string& method, 
       view = &out.goal;
     }
     const SolveResult& res = solver.solve(ee_goal, *view);
+    if (trace && k % 12 == 0) {
+      const double cone =
+          std::acos(std::clamp(w.kin.manipulation_axis_W.dot(w.kin.camera_forward_W), -1.0, 1.0));
+      std::fprintf(stderr,
+                   "%-6s t %5.2f r_o %.2f d %.2f | cam [%+.2f %+.2f %+.2f] dist %.2f cone %.2f | clear %d/%d "
+                   "in view %d "
+                   "%s | %s obj %.2f",
+                   method.c_str(), k * dt, view->outer_cone_rad, view->goal_distance_m, w.kin.p_W_camera.x(),
+                   w.kin.p_W_camera.y(), w.kin.p_W_camera.z(),
+                   (w.kin.p_W_camera - w.kin.p_W_visual_target).norm(), cone, vis.clear_rays, vis.num_points,
+                   vis.points_in_view, w.checker.describeBlocker(w.kin, vis).c_str(),
+                   solveStatusName(res.status), res.objective);
+      if (view->camera_position_goal_active) {
+        std::fprintf(stderr, " goal [%+.2f %+.2f %+.2f]", view->camera_position_goal_W.x(),
+                     view->camera_position_goal_W.y(), view->camera_position_goal_W.z());
+      }
+      for (const ObjectiveValue& o : res.objectives) {
+        if (o.weighted != 0.0) std::fprintf(stderr, " %s=%.3f", o.name->c_str(), o.chi);
+      }
+      std::fprintf(stderr, "\n");
+    }
     w.sim.step(res.theta, dt);
     w.kin.update(w.sim.state());
     const DistanceReport d = w.collision.distances(w.kin);
@@ -229,7 +270,7 @@ Options parseOptions(int argc, char** argv) {
       cli::checkChoices(a, o.pairs, {"ur5_sawyer", "jaco7_pair"});
     } else if (a == "--methods") {
       o.methods = cli::parseList(a, args.value(a));
-      cli::checkChoices(a, o.methods, {"vsms", "adc", "vsms-no-distance"});
+      cli::checkChoices(a, o.methods, {"vsms", "adc", "vsms-no-distance", "vsms-paper"});
     } else if (a == "--time-limit") {
       o.time_limit_s = cli::parseNumber(a, args.value(a), 0.01, 600.0);
     } else if (a == "--threads") {
@@ -240,6 +281,8 @@ Options parseOptions(int argc, char** argv) {
       o.params_dir = args.value(a);
     } else if (a == "--check") {
       o.check = true;
+    } else if (a == "--trace") {
+      o.trace = cli::parseInteger(a, args.value(a), 0, 100000);
     } else {
       throw cli::UsageError("unknown option '" + a + "'");
     }
@@ -285,7 +328,7 @@ int main(int argc, char** argv) {
               t.seed = rng();
               t.start = sampleStart(w, pair, manipulator_q, rng);
               for (size_t m = 0; m < opt.methods.size(); ++m)
-                t.results.push_back(runTrial(w, m, opt.methods[m], t.start, opt));
+                t.results.push_back(runTrial(w, m, opt.methods[m], t.start, opt, long(i) == opt.trace));
               ++done;
             }
           } catch (const std::exception& e) {
@@ -339,9 +382,9 @@ int main(int argc, char** argv) {
           std::string cause_text;
           for (const auto& [k, n] : causes)
             cause_text += (cause_text.empty() ? "" : "; ") + k + " x" + std::to_string(n);
-          char occ[32];
+          char occ[64];
           std::snprintf(occ, sizeof occ, "%ld/%ld", occluded_ok, occluded);
-          char succ[32];
+          char succ[64];
           std::snprintf(succ, sizeof succ, "%ld/%ld", ok, opt.trials);
           std::printf("  %-17s %11s %9ld %13s %9.2f %9.2f %10ld %11.2f  %s\n", opt.methods[m].c_str(), succ,
                       clear0, occ, percentile(times, 0.5), percentile(times, 0.9), collisions, max_dev,

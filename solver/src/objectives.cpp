@@ -284,6 +284,55 @@ class CameraNudge final : public Objective {
   }
 };
 
+// Scene occlusion (not in the paper, whose objective 8 covers only the manipulator's links): sum over scene
+// objects of max(0, m - sd), sd the signed distance between the object and the line of sight from the camera
+// to the visual target (stopped m short of the target, so that furniture the tool itself is near does not
+// count), m the margin. Negative sd means the line of sight passes through the object; its gradient moves
+// the camera so the line of sight slips out of the object by the shortest way. Objects further than m from
+// the line of sight cost nothing (a bounding-sphere test skips them).
+class SceneOcclusion final : public Objective {
+ public:
+  double chi(const ObjectiveContext& ctx, ChiGradient* grad) const override {
+    const double m = ctx.params.scene_occlusion_margin_m;
+    const Eigen::Vector3d c = ctx.kin.p_W_camera;
+    const Eigen::Vector3d t = visualTarget(ctx);
+    const double len = (t - c).norm();
+    if (len <= 2.0 * m) return 0.0;
+    const Eigen::Vector3d end = c + (t - c) * ((len - m) / len);
+    double total = 0.0;
+    for (const Shape& shape : ctx.collision.scene().objects) {
+      const Eigen::Vector3d centre = shape.X_W_shape.translation();
+      const double s0 = closestParameterPointSegment(centre, c, end);
+      if ((c + s0 * (end - c) - centre).norm() > shape.boundingRadius() + m) continue;
+      const SegmentShapeResult r = signedDistanceSegmentShape(shape, c, end);
+      if (r.signed_distance >= m) continue;
+      total += m - r.signed_distance;
+      if (!grad) continue;
+      // The closest point is P = c + s (1 - m / len) (t - c) (envelope theorem: s held); differentiate it in
+      // c and t, including the shortening's dependence on len = |t - c|.
+      const double s_full = r.s * (len - m) / len;
+      const Eigen::Vector3d extra = (r.s * m * r.normal_W.dot(t - c) / (len * len * len)) * (t - c);
+      grad->wrench[kCameraArm].addPointGradient(ctx.kin.cameraBody(), c,
+                                                -((1.0 - s_full) * r.normal_W - extra));
+      addVisualTargetGradient(ctx, -(s_full * r.normal_W + extra), grad);
+    }
+    return total;
+  }
+};
+
+// Camera position goal (the ray-cast viewpoint search): |p_cam - candidate| while a candidate is active.
+class CameraPosition final : public Objective {
+ public:
+  double chi(const ObjectiveContext& ctx, ChiGradient* grad) const override {
+    if (!ctx.view.camera_position_goal_active) return 0.0;
+    const Eigen::Vector3d diff = ctx.kin.p_W_camera - ctx.view.camera_position_goal_W;
+    const double n = diff.norm();
+    if (grad && n > 1e-15)
+      grad->wrench[kCameraArm].addPointGradient(ctx.kin.cameraBody(), ctx.kin.p_W_camera, diff / n);
+    return n;
+  }
+};
+
 // Keep the end effectors apart (the ADC baseline's term, method notes section 5): exp(-d^2 / (2 sigma^2)),
 // d the distance between the camera and the tool's visual target, sigma the occlusion width.
 class KeepApart final : public Objective {
@@ -324,6 +373,8 @@ const std::vector<Registration>& registry() {
       {"camera_distance", [] { return std::make_unique<CameraDistance>(); }},
       {"camera_nudge", [] { return std::make_unique<CameraNudge>(); }},
       {"keep_apart", [] { return std::make_unique<KeepApart>(); }},
+      {"scene_occlusion", [] { return std::make_unique<SceneOcclusion>(); }},
+      {"camera_position", [] { return std::make_unique<CameraPosition>(); }},
   };
   return r;
 }

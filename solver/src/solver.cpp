@@ -40,6 +40,8 @@ const char* validateGoals(const EeGoal& ee, const ViewpointGoal& v) {
     return "end-effector goal quaternion is not normalised (|q| must be 1 within 1e-3)";
   }
   if (!v.target_W.allFinite()) return "visual target is not finite";
+  if (v.camera_position_goal_active && !v.camera_position_goal_W.allFinite())
+    return "camera position goal is not finite";
   if (!(v.ee_blend >= 0.0 && v.ee_blend <= 1.0)) return "visual target ee_blend must be in [0, 1]";
   if (!(v.inner_cone_rad >= 0.0 && v.inner_cone_rad <= M_PI))
     return "inner cone radius must be in [0, pi] rad";

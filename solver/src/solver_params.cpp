@@ -40,8 +40,9 @@ SolverParams SolverParams::loadFile(const std::string& path) {
   look.allowOnly({"ray_length_m"});
   p.lookat_ray_length_m = look.number("ray_length_m", 1.0, 1e4, " m");
   const YamlMap occ = root.map("occlusion");
-  occ.allowOnly({"sigma_m"});
+  occ.allowOnly({"sigma_m", "scene_margin_m"});
   p.occlusion_sigma_m = occ.number("sigma_m", 1e-3, 10.0, " m");
+  p.scene_occlusion_margin_m = occ.number("scene_margin_m", 1e-3, 1.0, " m");
   const YamlMap nudge = root.map("nudge");
   nudge.allowOnly({"gain_m"});
   p.nudge_gain_m = nudge.number("gain_m", 0.0, 1.0, " m");

@@ -22,7 +22,8 @@ const char* viewpointModeName(ViewpointMode mode) {
 
 ViewpointParams ViewpointParams::loadFile(const std::string& path) {
   const YamlMap root = YamlMap::loadFile(path);
-  root.allowOnly({"inner_cone_rad", "outer_cone", "goal_distance", "nudge", "exploration", "weights"});
+  root.allowOnly({"inner_cone_rad", "outer_cone", "goal_distance", "nudge", "exploration", "viewpoint_search",
+                  "weights"});
   ViewpointParams p;
   p.file = path;
   p.inner_cone_rad = root.number("inner_cone_rad", 0.0, M_PI / 2, " rad");
@@ -49,6 +50,36 @@ ViewpointParams ViewpointParams::loadFile(const std::string& path) {
   p.exploration_target_speed_m_s = ex.number("target_speed_m_s", 0.0, 5.0, " m/s");
   p.exploration_max_target_distance_m = ex.number("max_target_distance_m", 0.0, 20.0, " m");
   p.exploration_exit_duration_s = ex.number("exit_duration_s", 0.0, 20.0, " s");
+  const YamlMap vs = root.map("viewpoint_search");
+  vs.allowOnly({"enabled", "period_s", "hold_visible_s", "cone_margin_rad", "directions", "radii_m",
+                "approach_weight_m_per_rad", "clearance_m", "reach_fraction", "robust_offset_m",
+                "wrist_length_m", "avoid_radius_m", "stall_s", "stall_progress_m"});
+  p.search_enabled = vs.boolean("enabled");
+  p.search_period_s = vs.number("period_s", 0.0, 10.0, " s");
+  p.search_hold_visible_s = vs.number("hold_visible_s", 0.0, 10.0, " s");
+  p.search_cone_margin_rad = vs.number("cone_margin_rad", 0.0, 1.0, " rad");
+  p.sampler.directions = vs.integer("directions", 8, 100000);
+  const Eigen::VectorXd radii = vs.vector("radii_m");
+  if (radii.size() < 1 || radii.size() > 16) {
+    throw ConfigError(vs.where("radii_m") + ": expected 1 to 16 radii, got " + std::to_string(radii.size()));
+  }
+  p.sampler.radii_m.clear();
+  for (Eigen::Index i = 0; i < radii.size(); ++i) {
+    if (!(radii[i] >= p.distance_min_m && radii[i] <= p.distance_max_m)) {
+      throw ConfigError(vs.where("radii_m") + ": radius " + std::to_string(radii[i]) +
+                        " m is outside goal_distance [min_m, max_m] = [" + std::to_string(p.distance_min_m) +
+                        ", " + std::to_string(p.distance_max_m) + "]");
+    }
+    p.sampler.radii_m.push_back(radii[i]);
+  }
+  p.sampler.approach_weight_m_per_rad = vs.number("approach_weight_m_per_rad", 0.0, 10.0, " m/rad");
+  p.sampler.clearance_m = vs.number("clearance_m", 0.0, 1.0, " m");
+  p.sampler.reach_fraction = vs.number("reach_fraction", 0.1, 1.5);
+  p.sampler.robust_offset_m = vs.number("robust_offset_m", 0.0, 0.5, " m");
+  p.sampler.wrist_length_m = vs.number("wrist_length_m", 0.0, 2.0, " m");
+  p.sampler.avoid_radius_m = vs.number("avoid_radius_m", 0.0, 2.0, " m");
+  p.search_stall_s = vs.number("stall_s", 0.01, 60.0, " s");
+  p.search_stall_progress_m = vs.number("stall_progress_m", 0.0, 1.0, " m");
   const YamlMap w = root.map("weights");
   w.allowOnly({"auto", "nudge", "exploration"});
   const char* modes[3] = {"auto", "nudge", "exploration"};
@@ -74,6 +105,9 @@ void ViewpointArbiter::reset() {
   setMode(ViewpointMode::kAuto);
   since_nudge_s_ = 1e9;
   return_elapsed_s_ = 0.0;
+  since_search_s_ = 1e9;
+  visible_for_s_ = 0.0;
+  next_avoid_ = 0;
 }
 
 void ViewpointArbiter::setMode(ViewpointMode mode) {
@@ -92,6 +126,7 @@ const ArbiterOutput& ViewpointArbiter::update(const ArbiterInput& in) {
 
 void ViewpointArbiter::updateState(const ArbiterInput& in) {
   out_.input_warning = "";
+  out_.request_candidate = false;
   ViewpointGoal& g = out_.goal;
   const double dt = std::isfinite(in.dt_s) ? std::clamp(in.dt_s, 0.0, 1.0) : 0.0;
   const bool pose_ok = in.ee_visual_target_W.allFinite() && in.camera_position_W.allFinite() &&
@@ -130,6 +165,7 @@ void ViewpointArbiter::updateState(const ArbiterInput& in) {
       g.target_W = ee + off * (params_.exploration_max_target_distance_m / off.norm());
     }
     g.nudge_camera.setZero();
+    g.camera_position_goal_active = false;
     out_.visual_target_W = g.target_W;
     return;
   }
@@ -154,6 +190,8 @@ void ViewpointArbiter::updateState(const ArbiterInput& in) {
   if (since_nudge_s_ <= params_.nudge_release_s) {
     setMode(ViewpointMode::kNudge);
     g.nudge_camera = nudge;
+    g.camera_position_goal_active = false;  // the operator's hint overrides the search
+    g.inner_cone_rad = params_.inner_cone_rad;
     g.outer_cone_rad =
         std::min(params_.outer_cone_max_rad, g.outer_cone_rad + params_.nudge_outer_cone_rate_rad_s * dt);
     // The camera goes where the operator pushes it; the distance goal follows so it does not pull back.
@@ -163,6 +201,55 @@ void ViewpointArbiter::updateState(const ArbiterInput& in) {
     setMode(ViewpointMode::kAuto);
     g.nudge_camera.setZero();
     if (!out_.returning) {  // the search acts on the end effector's visibility: not while looking elsewhere
+      since_search_s_ += dt;
+      visible_for_s_ = in.ee_visible ? visible_for_s_ + dt : 0.0;
+      if (in.candidate.found && in.candidate.position_W.allFinite()) {
+        if (!g.camera_position_goal_active ||
+            (in.candidate.position_W - g.camera_position_goal_W).norm() > 1e-9) {
+          candidate_best_distance_m_ = 1e9;
+          since_progress_s_ = 0.0;
+        }
+        g.camera_position_goal_active = true;
+        g.camera_position_goal_W = in.candidate.position_W;
+        candidate_angle_rad_ = in.candidate.angle_from_approach_rad;
+        g.goal_distance_m =
+            std::clamp(in.candidate.distance_m, params_.distance_min_m, params_.distance_max_m);
+      }
+      if (g.camera_position_goal_active && visible_for_s_ >= params_.search_hold_visible_s) {
+        g.camera_position_goal_active = false;  // seen for long enough: the paper's search takes over
+        g.inner_cone_rad = params_.inner_cone_rad;
+        out_.num_avoid = 0;
+        next_avoid_ = 0;
+      }
+      if (g.camera_position_goal_active && !in.ee_visible) {
+        const double dist = (in.camera_position_W - g.camera_position_goal_W).norm();
+        if (dist < candidate_best_distance_m_ - params_.search_stall_progress_m) {
+          candidate_best_distance_m_ = dist;
+          since_progress_s_ = 0.0;
+        } else {
+          since_progress_s_ += dt;
+        }
+        if (since_progress_s_ >= params_.search_stall_s) {  // stuck: give it up and look elsewhere
+          out_.avoid_W[next_avoid_] = g.camera_position_goal_W;
+          next_avoid_ = (next_avoid_ + 1) % ArbiterOutput::kMaxAvoid;
+          out_.num_avoid = std::min(out_.num_avoid + 1, ArbiterOutput::kMaxAvoid);
+          g.camera_position_goal_active = false;
+          g.inner_cone_rad = params_.inner_cone_rad;
+          since_search_s_ = 1e9;  // search again now
+        }
+      }
+      if (params_.search_enabled && !in.ee_visible && since_search_s_ >= params_.search_period_s) {
+        out_.request_candidate = true;
+        since_search_s_ = 0.0;
+      }
+    }
+    if (!out_.returning && g.camera_position_goal_active) {
+      // Admit the candidate's direction in the cones (the camera looks back along it at the target).
+      g.outer_cone_rad = std::clamp(candidate_angle_rad_ + params_.search_cone_margin_rad, g.outer_cone_rad,
+                                    params_.outer_cone_max_rad);
+      g.inner_cone_rad = std::min(params_.inner_cone_rad,
+                                  std::max(0.0, candidate_angle_rad_ - params_.search_cone_margin_rad));
+    } else if (!out_.returning) {
       if (in.ee_visible) {
         g.outer_cone_rad =
             std::min(params_.outer_cone_max_rad, g.outer_cone_rad + params_.outer_cone_grow_rate_rad_s * dt);

@@ -162,3 +162,101 @@ std::string VisibilityChecker::describeBlocker(const DualArmKinematics& kin,
 }
 
 }  // namespace vpsc
+
+namespace vpsc {
+
+Eigen::Matrix3d uprightLookRotation(const Eigen::Vector3d& forward) {
+  const Eigen::Vector3d ref =
+      std::abs(forward.z()) > 0.99 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d up = (ref - ref.dot(forward) * forward).normalized();
+  Eigen::Matrix3d R;
+  R.col(0) = forward.cross(up);
+  R.col(1) = -up;
+  R.col(2) = forward;
+  return R;
+}
+
+ViewpointSampler::ViewpointSampler(const DualArmKinematics& kin, const VisibilityChecker& checker,
+                                   const Scene& scene, ViewpointSamplerParams params)
+    : checker_(checker), scene_(scene), params_(std::move(params)) {
+  const double golden = M_PI * (3.0 - std::sqrt(5.0));
+  const int n = std::max(1, params_.directions);
+  for (int i = 0; i < n; ++i) {  // Fibonacci sphere
+    const double z = 1.0 - 2.0 * (i + 0.5) / n;
+    const double rho = std::sqrt(std::max(0.0, 1.0 - z * z));
+    directions_.emplace_back(rho * std::cos(golden * i), rho * std::sin(golden * i), z);
+  }
+  // Reach: the chain's joint-to-joint offsets from the first joint on, plus the camera's offset.
+  const RobotModel& cam = kin.model(kCameraArm);
+  const auto& joints = cam.joints();
+  p_W_shoulder_ = kin.basePose(kCameraArm) * joints.front().X_parentbody_joint.translation();
+  for (size_t j = 1; j < joints.size(); ++j) reach_m_ += joints[j].X_parentbody_joint.translation().norm();
+  const LinkFrame& link = cam.link(kin.pair().camera_link);
+  reach_m_ += (link.X_body_link * kin.pair().camera_position_link).norm();
+}
+
+bool ViewpointSampler::segmentClear(const DualArmKinematics& kin, const Eigen::Vector3d& a,
+                                    const Eigen::Vector3d& b) const {
+  const double c = params_.clearance_m;
+  for (const Shape& s : scene_.objects) {
+    const double bound =
+        (0.5 * (a + b) - s.X_W_shape.translation()).norm() - s.boundingRadius() - 0.5 * (b - a).norm();
+    if (bound >= c) continue;
+    const double sd = a == b ? signedDistancePointShape(s, a).signed_distance
+                             : signedDistanceSegmentShape(s, a, b).signed_distance;
+    if (sd < c) return false;
+  }
+  for (const WorldCapsule& w : kin.capsules) {
+    // The manipulator, and the camera arm's base and first link (which the arm cannot move out of the way).
+    if (w.arm == kCameraArm && w.body > 1) continue;
+    if (closestSegmentSegment(a, b, w.a_W, w.b_W).distance < w.radius + c) return false;
+  }
+  return true;
+}
+
+ViewpointCandidate ViewpointSampler::best(const DualArmKinematics& kin, const Eigen::Vector3d* avoid,
+                                          int num_avoid) const {
+  ViewpointCandidate best;
+  double best_cost = 1e18;
+  const Eigen::Vector3d target = kin.p_W_visual_target;
+  const Eigen::Vector3d behind = -kin.manipulation_axis_W;  // the approach direction, seen from the target
+  const double max_reach = params_.reach_fraction * reach_m_;
+  for (double r : params_.radii_m) {
+    for (const Eigen::Vector3d& u : directions_) {
+      const Eigen::Vector3d p = target + r * u;
+      if ((p - p_W_shoulder_).norm() > max_reach) continue;
+      const double angle = std::acos(std::clamp(u.dot(behind), -1.0, 1.0));
+      const double cost = (p - kin.p_W_camera).norm() + params_.approach_weight_m_per_rad * angle;
+      if (cost >= best_cost) continue;  // cheap tests first: ray casting only for would-be winners
+      bool avoided = false;
+      for (int a = 0; a < num_avoid; ++a) avoided = avoided || (avoid[a] - p).norm() < params_.avoid_radius_m;
+      if (avoided) continue;
+      if (!segmentClear(kin, p, p)) continue;
+      if (params_.wrist_length_m > 0.0 && !segmentClear(kin, p, p + params_.wrist_length_m * u)) continue;
+      ++best.evaluated;
+      if (!checker_.checkFrom(kin, p, uprightLookRotation(-u), false).visible) continue;
+      // Robustness: the view must also hold from points around the candidate (the camera will not stop
+      // exactly on it), or it is a sliver between obstacles.
+      if (params_.robust_offset_m > 0.0) {
+        const Eigen::Vector3d e1 = u.unitOrthogonal(), e2 = u.cross(e1);
+        bool robust = true;
+        for (const Eigen::Vector3d& e : {e1, Eigen::Vector3d(-e1), e2, Eigen::Vector3d(-e2)}) {
+          const Eigen::Vector3d q = p + params_.robust_offset_m * e;
+          if (!checker_.checkFrom(kin, q, uprightLookRotation((target - q).normalized()), false).visible) {
+            robust = false;
+            break;
+          }
+        }
+        if (!robust) continue;
+      }
+      best_cost = cost;
+      best.found = true;
+      best.position_W = p;
+      best.angle_from_approach_rad = angle;
+      best.distance_m = r;
+    }
+  }
+  return best;
+}
+
+}  // namespace vpsc

@@ -48,6 +48,17 @@ TEST_P(ObjectiveGradients, EveryTermMatchesCentralDifferences) {
   keep_apart.name = "keep_apart";
   keep_apart.weight = 2.0;
   params.objectives.push_back(keep_apart);
+  ObjectiveSettings
+      scene_occlusion;  // in solver.yaml only once it is part of the set; tested here either way
+  scene_occlusion.name = "scene_occlusion";
+  scene_occlusion.weight = 1.0;
+  params.scene_occlusion_margin_m =
+      0.3;  // wide, so that the lines of sight of the random states pass near objects
+  params.objectives.push_back(scene_occlusion);
+  ObjectiveSettings camera_position;
+  camera_position.name = "camera_position";
+  camera_position.weight = 1.0;
+  params.objectives.push_back(camera_position);
   DualArmSolver solver(pair, scene, params);
   std::mt19937_64 rng(21);
   std::normal_distribution<double> noise(0.0, 0.15);
@@ -62,6 +73,8 @@ TEST_P(ObjectiveGradients, EveryTermMatchesCentralDifferences) {
   view.inner_cone_rad = 0.25;
   view.goal_distance_m = 0.7;
   view.nudge_camera = Eigen::Vector3d(0.3, -0.2, 0.5);
+  view.camera_position_goal_active = true;
+  view.camera_position_goal_W = Eigen::Vector3d(0.3, -0.5, 0.7);
   for (int i = 0; i < 3; ++i) {
     DualArmKinematics k(pair);
     k.update(start);

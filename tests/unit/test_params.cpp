@@ -60,7 +60,7 @@ void expectError(const std::string& shipped, const std::string& from, const std:
 
 TEST(Params, ShippedFilesLoad) {
   const SolverParams p = SolverParams::loadFile(paramsPath("solver.yaml"));
-  EXPECT_EQ(p.objectives.size(), 13u);
+  EXPECT_EQ(p.objectives.size(), 15u);  // the paper's 13 terms, scene_occlusion and camera_position
   EXPECT_EQ(p.objectives.front().name, "ee_position");
   EXPECT_DOUBLE_EQ(p.objectives.front().weight, 15.0);
   EXPECT_EQ(p.objectives[9].name, "cone_outer");

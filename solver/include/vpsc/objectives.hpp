@@ -31,6 +31,10 @@ struct ViewpointGoal {
   double goal_distance_m = 0.8;  ///< d, camera to visual target, > 0
   Eigen::Vector3d nudge_camera =
       Eigen::Vector3d::Zero();  ///< g, in the camera optical frame (x right, y down, z forward)
+  /// A viewpoint the camera should move to (the ray-cast viewpoint search's candidate), world frame, m; the
+  /// camera_position term pulls the optical centre there while active.
+  bool camera_position_goal_active = false;
+  Eigen::Vector3d camera_position_goal_W = Eigen::Vector3d::Zero();
 };
 
 /// History the smoothness and nudge terms read: the last three solutions and the previous camera frame.
@@ -81,7 +85,8 @@ class Objective {
 using ObjectiveFactory = std::function<std::unique_ptr<Objective>()>;
 
 /// Registered objective names, in the paper's order (1..12; objective 10 is two terms, cone_outer and
-/// cone_inner), then keep_apart (the ADC baseline's term, not in the paper's set).
+/// cone_inner), then the project's additions: keep_apart (the ADC baseline's term), scene_occlusion and
+/// camera_position (the ray-cast viewpoint search).
 const std::vector<std::string>& registeredObjectiveNames();
 /// Creates a registered objective; throws ConfigError for an unknown name.
 std::unique_ptr<Objective> makeObjective(const std::string& name);

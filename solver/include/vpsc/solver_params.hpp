@@ -33,6 +33,8 @@ struct SolverParams {
   double collision_clearance_m = 0.005;         ///< a result closer than this counts as a collision (held)
   double lookat_ray_length_m = 100.0;           ///< gamma of paper eq. (5)
   double occlusion_sigma_m = 0.2;               ///< width of the occlusion penalty exp(-d^2 / (2 sigma^2))
+  /// The scene-occlusion term is active while the line of sight passes closer than this to a scene object.
+  double scene_occlusion_margin_m = 0.05;
   double nudge_gain_m = 0.05;  ///< lambda of paper eq. (4): metres per unit of nudge per update
   /// If true, the viewpoint terms (look-at, cones, camera distance, occlusion) see the manipulator as a
   /// function of theta_m, so they may move it -- and, on an arm without redundancy, pull its end effector off

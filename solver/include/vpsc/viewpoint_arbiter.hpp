@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "vpsc/objectives.hpp"
+#include "vpsc/visibility.hpp"
 
 namespace vpsc {
 
@@ -29,6 +30,19 @@ struct ViewpointParams {
   double nudge_outer_cone_rate_rad_s = 0.5, nudge_release_s = 0.1, nudge_max_norm = 1.0;
   double exploration_target_speed_m_s = 0.4, exploration_max_target_distance_m = 2.0;
   double exploration_exit_duration_s = 1.0;
+  /// The ray-cast viewpoint search (ViewpointSampler): while the end effector is hidden in auto mode, a
+  /// candidate viewpoint is requested every search_period_s and the camera is pulled to it; released after
+  /// the end effector has been visible for search_hold_visible_s. Off: the paper's cone/distance search
+  /// alone.
+  bool search_enabled = true;
+  double search_period_s = 0.25;
+  double search_hold_visible_s = 0.5;
+  double search_cone_margin_rad = 0.1;  ///< the cones are widened to admit the candidate with this margin
+  /// A candidate the camera has not got search_stall_progress_m closer to for search_stall_s is given up
+  /// (the arm cannot get there from here) and avoided by the next searches.
+  double search_stall_s = 1.0;
+  double search_stall_progress_m = 0.01;
+  ViewpointSamplerParams sampler;
   WeightOverrides weights[3];  ///< indexed by ViewpointMode
 
   /// Loads and validates; throws ConfigError naming the file, key, value and valid range. Objective names in
@@ -48,6 +62,8 @@ struct ArbiterInput {
   Eigen::Vector3d ee_visual_target_W = Eigen::Vector3d::Zero();  ///< the tool's visual target now, m
   Eigen::Vector3d camera_position_W = Eigen::Vector3d::Zero();
   Eigen::Matrix3d camera_rotation_W = Eigen::Matrix3d::Identity();  ///< optical frame in world
+  /// The viewpoint search's answer, if the previous output requested one (else found = false).
+  ViewpointCandidate candidate;
 };
 
 struct ArbiterOutput {
@@ -60,6 +76,12 @@ struct ArbiterOutput {
   /// The visual target the camera is asked to look at, world frame (t of the goal, evaluated).
   Eigen::Vector3d visual_target_W = Eigen::Vector3d::Zero();
   const char* input_warning = "";  ///< non-empty if an input was rejected (non-finite) this update
+  /// Ask the viewpoint search for a candidate and pass it in the next update's input.
+  bool request_candidate = false;
+  /// Candidates given up on since the end effector was last seen: the search should skip their surroundings.
+  static constexpr int kMaxAvoid = 8;
+  Eigen::Vector3d avoid_W[kMaxAvoid];
+  int num_avoid = 0;
 };
 
 class ViewpointArbiter {
@@ -80,6 +102,12 @@ class ViewpointArbiter {
   ArbiterOutput out_;
   double since_nudge_s_ = 1e9;
   double return_elapsed_s_ = 0.0;
+  double since_search_s_ = 1e9;
+  double visible_for_s_ = 0.0;
+  double candidate_angle_rad_ = 0.0;
+  double candidate_best_distance_m_ = 1e9;
+  double since_progress_s_ = 0.0;
+  int next_avoid_ = 0;
 };
 
 }  // namespace vpsc

@@ -67,3 +67,59 @@ class VisibilityChecker {
 bool segmentIntersectsShape(const Shape& shape, const Eigen::Vector3d& p0_W, const Eigen::Vector3d& p1_W);
 
 }  // namespace vpsc
+
+namespace vpsc {
+
+/// Where could the camera see the end effector from? Samples upright viewpoints on spheres around the visual
+/// target (near-uniform directions, a few radii), keeps those that are clear of the scene and the
+/// manipulator, within the camera arm's reach, and fully visible (the same test as VisibilityChecker::check,
+/// the camera arm itself excluded), and returns the one that is cheapest to go to: the distance from the
+/// camera's current position plus approach_weight times the angle from the manipulator's approach direction
+/// (the paper's prior: views along the approach direction are usually free). This replaces the paper's
+/// assumption that the approach direction is free -- its stated limitation -- with a ray-cast estimate.
+struct ViewpointCandidate {
+  bool found = false;
+  Eigen::Vector3d position_W = Eigen::Vector3d::Zero();  ///< camera optical centre, m
+  double angle_from_approach_rad = 0.0;                  ///< between (target -> candidate) and -f_m
+  double distance_m = 0.0;                               ///< candidate to visual target
+  int evaluated = 0;                                     ///< candidates ray cast
+};
+
+struct ViewpointSamplerParams {
+  int directions = 256;  ///< per radius
+  std::vector<double> radii_m = {0.45, 0.6, 0.8};
+  double approach_weight_m_per_rad = 0.3;
+  double clearance_m = 0.1;       ///< from scene objects and manipulator capsules
+  double reach_fraction = 0.85;   ///< of the camera arm's chain length from its first joint
+  double robust_offset_m = 0.05;  ///< the view must also hold from 4 points this far around the candidate
+  /// The camera arm's wrist behind the camera: a segment this long from the candidate away from the target
+  /// must keep clearance_m from the scene, the manipulator and the camera arm's base links.
+  double wrist_length_m = 0.25;
+  double avoid_radius_m = 0.15;  ///< candidates this close to an avoided (failed) one are skipped
+};
+
+class ViewpointSampler {
+ public:
+  ViewpointSampler(const DualArmKinematics& kin, const VisibilityChecker& checker, const Scene& scene,
+                   ViewpointSamplerParams params);
+  /// The best candidate for kin's configuration, skipping those near the `avoid` points (candidates the
+  /// camera failed to reach). Allocation-free.
+  ViewpointCandidate best(const DualArmKinematics& kin, const Eigen::Vector3d* avoid = nullptr,
+                          int num_avoid = 0) const;
+  double cameraArmReach() const { return reach_m_; }
+
+ private:
+  const VisibilityChecker& checker_;
+  const Scene& scene_;
+  ViewpointSamplerParams params_;
+  std::vector<Eigen::Vector3d> directions_;
+  bool segmentClear(const DualArmKinematics& kin, const Eigen::Vector3d& a, const Eigen::Vector3d& b) const;
+  Eigen::Vector3d p_W_shoulder_ = Eigen::Vector3d::Zero();
+  double reach_m_ = 0.0;
+};
+
+/// An upright camera looking along `forward` (unit): optical frame x right, y down, z forward; image up is
+/// world z projected (world x when looking straight up or down).
+Eigen::Matrix3d uprightLookRotation(const Eigen::Vector3d& forward);
+
+}  // namespace vpsc
