@@ -49,4 +49,6 @@ objectives:
   # Not in the paper: keeps the line of sight out of scene objects (objective 8 only covers the manipulator).
   scene_occlusion:       {weight: 3.0, groove: {t: 0.0, d: 2, c: 0.1, f: 10.0, g: 2}}
   # Not in the paper: pulls the camera to the ray-cast viewpoint search's candidate while one is active.
-  camera_position:       {weight: 4.0, groove: {t: 0.0, d: 2, c: 0.5, f: 35.0, g: 2}}
+  camera_position:       {weight: 10.0, groove: {t: 0.0, d: 2, c: 0.5, f: 35.0, g: 2}}
+  # Not in the paper: pulls the camera arm to the search's recovery posture (joint distance, rad) while active.
+  camera_posture:        {weight: 10.0, groove: {t: 0.0, d: 2, c: 0.5, f: 35.0, g: 2}}

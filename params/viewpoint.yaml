@@ -36,9 +36,18 @@ viewpoint_search:
   reach_fraction: 0.85          # of the camera arm's chain length, measured from its first joint
   robust_offset_m: 0.05         # the view must also hold from 4 points this far around a candidate (no slivers)
   wrist_length_m: 0.15          # the camera arm's wrist behind a candidate must be clear too (this long, m)
-  stall_s: 1.0                  # a candidate the camera has not got stall_progress_m closer to in this long is
-  stall_progress_m: 0.01        #   given up (the arm cannot get there from here) ...
+  stall_s: 1.0                  # when the camera has not moved stall_progress_m in this long, the candidate is
+  stall_progress_m: 0.03        #   given up (the arm cannot get there from here) ...
   avoid_radius_m: 0.15          #   and the next searches skip candidates this close to it
+  recovery_after_stalls: 2      # after this many given-up candidates, send the camera arm to the quickest-to-
+                                #   reach joint configuration known to see the end effector (0: never)
+  posture_stall_progress_rad: 0.02  # ... given up when its joint distance does not shrink by this in stall_s
+  path:                         # free-space paths for the camera (a voxel grid over the camera arm's reach)
+    enabled: true               # rank candidates by path length and lead the camera along the path
+    cell_m: 0.08
+    clearance_m: 0.08           # cells this close to the scene or the manipulator cost occupied_cost_factor
+    occupied_cost_factor: 20.0  #   times their length
+    carrot_m: 0.25              # the camera is pulled to the point this far along the path
 # Per mode, the solver objective weights that replace params/solver.yaml's while the mode is active (terms not
 # named keep their solver.yaml weight). auto: no nudge term (with g = 0 it would only hold the camera still).
 # exploration: the public code's set -- look-at 2, upright 10, collision 2 -- with the search terms off.
@@ -47,4 +56,4 @@ weights:
   nudge: {}
   exploration: {look_at: 2.0, collision: 2.0, camera_upright: 10.0, cone_outer: 0.0, cone_inner: 0.0,
                 camera_distance: 0.0, manipulator_occlusion: 0.0, camera_nudge: 0.0, scene_occlusion: 0.0,
-                camera_position: 0.0}
+                camera_position: 0.0, camera_posture: 0.0}

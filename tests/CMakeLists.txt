@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # One executable per module under test; each test case is its own ctest entry.
-set(VPSC_UNIT_TESTS geometry robot_model params objectives solver no_allocation)
+set(VPSC_UNIT_TESTS geometry robot_model params objectives solver no_allocation visibility arbiter)
 foreach(name ${VPSC_UNIT_TESTS})
   add_executable(test_${name} unit/test_${name}.cpp)
   target_link_libraries(test_${name} PRIVATE vpsc_solver GTest::gtest GTest::gtest_main)
@@ -59,3 +59,24 @@ foreach(pair ur5_sawyer jaco7_pair)
     PASS_REGULAR_EXPRESSION "checked: [0-9]+ arm-arm/self pairs, [0-9]+ arm-scene pairs.*start configuration: arm-arm 0\\.[0-9]+ m"
     FAIL_REGULAR_EXPRESSION "IN COLLISION")
 endforeach()
+
+# The task scenes really demand their stated viewpoint: few free viewpoints see the end effector, and those
+# that do are around the expected direction (vpsc-scene-check exits 3 otherwise).
+add_test(NAME scene_check.scenes_demand_their_viewpoint
+  COMMAND $<TARGET_FILE:vpsc-scene-check> --samples 500 --max-fraction 0.35)
+set_tests_properties(scene_check.scenes_demand_their_viewpoint PROPERTIES
+  PASS_REGULAR_EXPRESSION "refrigerator +ur5_sawyer.*light_bulb +jaco7_pair.*box +jaco7_pair"
+  FAIL_REGULAR_EXPRESSION "check failed")
+add_test(NAME scene_check.unknown_option_is_an_error COMMAND $<TARGET_FILE:vpsc-scene-check> --sample 5)
+set_tests_properties(scene_check.unknown_option_is_an_error PROPERTIES
+  PASS_REGULAR_EXPRESSION "unknown option '--sample'")
+
+# A small Table I evaluation: the closed loop produces clear views and never a collision (--check).
+add_test(NAME eval_occlusion.small_run_finds_views_without_collisions
+  COMMAND $<TARGET_FILE:vpsc-eval-occlusion> --trials 6 --methods vsms,adc --check)
+set_tests_properties(eval_occlusion.small_run_finds_views_without_collisions PROPERTIES TIMEOUT 600
+  PASS_REGULAR_EXPRESSION "jaco7_pair / box.*vsms +[1-6]/6"
+  FAIL_REGULAR_EXPRESSION "check failed")
+add_test(NAME eval_occlusion.bad_method_is_an_error COMMAND $<TARGET_FILE:vpsc-eval-occlusion> --methods vsm)
+set_tests_properties(eval_occlusion.bad_method_is_an_error PROPERTIES
+  PASS_REGULAR_EXPRESSION "--methods: unknown value 'vsm'; valid: vsms, adc, vsms-no-distance, vsms-paper")

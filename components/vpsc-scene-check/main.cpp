@@ -9,6 +9,7 @@
 //   vpsc-scene-check solve --pair P --scene S --goal x,y,z,roll,pitch,yaw [--goal ...]
 //     Drives the manipulator from the pair's start configuration through the goals (tool-link pose, world
 //     frame, m and rad) with the solver (scene collisions on, camera terms off) and prints the configuration.
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -57,18 +58,6 @@ double manipulatorClearance(const DualArmKinematics& kin, const CollisionModel& 
   return best;
 }
 
-/// An upright camera at p looking along forward (optical frame: x right, y down, z forward).
-Eigen::Matrix3d lookRotation(const Eigen::Vector3d& forward) {
-  const Eigen::Vector3d ref =
-      std::abs(forward.z()) > 0.99 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitZ();
-  const Eigen::Vector3d up = (ref - ref.dot(forward) * forward).normalized();
-  Eigen::Matrix3d R;
-  R.col(0) = forward.cross(up);
-  R.col(1) = -up;
-  R.col(2) = forward;
-  return R;
-}
-
 int runCheck(cli::Args& args) {
   std::vector<std::string> scenes = {"refrigerator", "light_bulb", "box"};
   std::vector<std::string> pairs = {"ur5_sawyer", "jaco7_pair"};
@@ -94,6 +83,8 @@ int runCheck(cli::Args& args) {
     }
   }
   bool ok = true;
+  long queries = 0;
+  double query_seconds = 0.0;
   std::printf("%-13s %-11s %8s %9s %-22s %-22s %9s  %s\n", "scene", "pair", "samples", "visible",
               "mean view direction", "expected", "angle", "most common blocker");
   for (const std::string& scene_name : scenes) {
@@ -108,8 +99,8 @@ int runCheck(cli::Args& args) {
       std::string closest;
       const double clearance = manipulatorClearance(kin, collision, &closest);
       if (clearance < 0.0) {
-        std::printf("%-13s %-11s the task configuration is in collision: %s %.4f m\n", scene_name.c_str(),
-                    pair_name.c_str(), closest.c_str(), clearance);
+        std::printf("%-13s %-11s check failed: the task configuration is in collision: %s %.4f m\n",
+                    scene_name.c_str(), pair_name.c_str(), closest.c_str(), clearance);
         ok = false;
         continue;
       }
@@ -133,7 +124,10 @@ int runCheck(cli::Args& args) {
             ++blockers["(camera inside an object)"];
             continue;
           }
-          const VisibilityReport rep = checker.checkFrom(kin, camera, lookRotation(-u), false);
+          const auto q0 = std::chrono::steady_clock::now();
+          const VisibilityReport rep = checker.checkFrom(kin, camera, uprightLookRotation(-u), false);
+          query_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - q0).count();
+          ++queries;
           if (rep.visible) {
             ++visible;
             mean += u;
@@ -165,8 +159,20 @@ int runCheck(cli::Args& args) {
       std::printf("%-13s %-11s %8ld %8.1f%% %-22s %-22s %9s  %s (%.0f%%)\n", scene_name.c_str(),
                   pair_name.c_str(), total, 100.0 * fraction, mean_s, expected_s, angle_s, worst.c_str(),
                   100.0 * double(worst_n) / double(total));
-      if (max_fraction >= 0.0 && (fraction > max_fraction || visible == 0 || angle > 35.0)) ok = false;
+      if (max_fraction >= 0.0 && (fraction > max_fraction || visible == 0 || angle > 35.0)) {
+        std::fprintf(stderr,
+                     "check failed: %s / %s: visible from %.1f%% (max %.1f%%), %.1f deg from the expected "
+                     "direction (max 35)\n",
+                     scene_name.c_str(), pair_name.c_str(), 100.0 * fraction, 100.0 * max_fraction, angle);
+        ok = false;
+      }
     }
+  }
+  if (queries > 0) {
+    std::printf(
+        "visibility queries: %ld in %.3f s, %.0f per second (%.1f us each; a benchmark figure, not "
+        "checked)\n",
+        queries, query_seconds, double(queries) / query_seconds, 1e6 * query_seconds / double(queries));
   }
   return ok ? 0 : 3;
 }

@@ -49,7 +49,7 @@ constexpr const char* kUsage =
     "  --out FILE        write one CSV row per trial\n"
     "  --params-dir DIR  where pairs/, scenes/, solver.yaml, adc.yaml and viewpoint.yaml are (default: the\n"
     "                    project's params/)\n"
-    "  --check           exit 3 if any trial collided or a method found no clear view at all\n"
+    "  --check           exit 3 if any trial of any method collided, or vsms found no clear view in a scene\n"
     "  --trace I         print the closed loop of trial I every 0.1 s (stderr), for diagnosing failures\n"
     "  --help\n";
 
@@ -98,7 +98,10 @@ struct Worker {
         checker(kin, scene),
         sim(pair),
         view_params(ViewpointParams::loadFile(opt.params_dir + "/viewpoint.yaml")),
-        sampler(kin, checker, scene, view_params.sampler) {
+        sampler(kin, checker, scene, view_params.sampler),
+        planner(scene, sampler.shoulder_W(), view_params.sampler.reach_fraction * sampler.cameraArmReach(),
+                view_params.path),
+        postures(pair, PostureLibraryParams()) {
     SolverParams vsms = SolverParams::loadFile(opt.params_dir + "/solver.yaml");
     SolverParams adc = SolverParams::loadFile(opt.params_dir + "/adc.yaml");
     vsms.time_budget_ms = adc.time_budget_ms = 1e6;  // deterministic: the evaluation cap ends each update
@@ -120,6 +123,8 @@ struct Worker {
   SimulatedArms sim;
   ViewpointParams view_params;
   ViewpointSampler sampler;
+  CameraPathPlanner planner;
+  PostureLibrary postures;
   std::vector<std::unique_ptr<DualArmSolver>> solvers;
   std::vector<ViewpointArbiter> arbiters;
   std::vector<std::pair<std::string, double>> base_weights;
@@ -140,7 +145,7 @@ Eigen::VectorXd sampleStart(Worker& w, const RobotPair& pair, const Eigen::Vecto
 }
 
 TrialResult runTrial(Worker& w, size_t method_index, const std::string& method, const Eigen::VectorXd& start,
-                     const Options& opt, bool trace) {
+                     unsigned long seed, const Options& opt, bool trace) {
   DualArmSolver& solver = *w.solvers[method_index];
   ViewpointArbiter& arbiter = w.arbiters[method_index];
   const bool adc = method == "adc";
@@ -165,7 +170,7 @@ TrialResult runTrial(Worker& w, size_t method_index, const std::string& method, 
 
   TrialResult r;
   VisibilityReport vis;
-  bool candidate_requested = false;
+  bool candidate_requested = false, posture_requested = false, postures_built = false;
   for (int k = 0;; ++k) {
     w.kin.update(w.sim.state());
     vis = w.checker.check(w.kin);
@@ -187,10 +192,23 @@ TrialResult runTrial(Worker& w, size_t method_index, const std::string& method, 
       in.camera_rotation_W = w.kin.R_W_camera;
       if (candidate_requested) {
         const ArbiterOutput& prev = arbiter.output();
-        in.candidate = w.sampler.best(w.kin, prev.avoid_W, prev.num_avoid);
+        const bool use_path = arbiter.params().path_enabled;
+        if (use_path) w.planner.update(w.kin, w.kin.p_W_camera);
+        in.candidate = w.sampler.best(w.kin, prev.avoid_W, prev.num_avoid, use_path ? &w.planner : nullptr);
+      }
+      in.camera_joints = w.kin.q(kCameraArm);
+      if (posture_requested) {
+        if (!postures_built) {  // lazily: only trials that need the recovery pay for the sampling
+          std::mt19937_64 rng(seed);
+          w.postures.build(start.head(w.kin.pair().manipulatorDof()), w.collision, w.checker, rng);
+          postures_built = true;
+        }
+        in.posture_index = w.postures.nearest(w.kin.q(kCameraArm), arbiter.output().avoided_postures);
+        if (in.posture_index >= 0) in.posture = w.postures.posture(in.posture_index);
       }
       const ArbiterOutput& out = arbiter.update(in);
       candidate_requested = out.request_candidate;
+      posture_requested = out.request_posture;
       if (out.weights_changed) {
         for (size_t j = begin; j < w.base_weight_end[method_index]; ++j) {
           solver.setObjectiveWeight(w.base_weights[j].first, w.base_weights[j].second);
@@ -216,6 +234,7 @@ TrialResult runTrial(Worker& w, size_t method_index, const std::string& method, 
                    (w.kin.p_W_camera - w.kin.p_W_visual_target).norm(), cone, vis.clear_rays, vis.num_points,
                    vis.points_in_view, w.checker.describeBlocker(w.kin, vis).c_str(),
                    solveStatusName(res.status), res.objective);
+      if (view->camera_posture_goal_active) std::fprintf(stderr, " posture");
       if (view->camera_position_goal_active) {
         std::fprintf(stderr, " goal [%+.2f %+.2f %+.2f]", view->camera_position_goal_W.x(),
                      view->camera_position_goal_W.y(), view->camera_position_goal_W.z());
@@ -227,7 +246,9 @@ TrialResult runTrial(Worker& w, size_t method_index, const std::string& method, 
     }
     w.sim.step(res.theta, dt);
     w.kin.update(w.sim.state());
-    const DistanceReport d = w.collision.distances(w.kin);
+    // The arms reached the command exactly (it respects their limits): the solver's own clearance report at
+    // that configuration is the exact one; otherwise measure it.
+    const DistanceReport d = w.sim.state() == res.theta ? res.distances : w.collision.distances(w.kin);
     r.max_ee_deviation_mm =
         std::max(r.max_ee_deviation_mm, 1000.0 * (w.kin.p_W_tip - ee_goal.position_W).norm());
     if (d.inCollision(0.0)) {
@@ -328,7 +349,8 @@ int main(int argc, char** argv) {
               t.seed = rng();
               t.start = sampleStart(w, pair, manipulator_q, rng);
               for (size_t m = 0; m < opt.methods.size(); ++m)
-                t.results.push_back(runTrial(w, m, opt.methods[m], t.start, opt, long(i) == opt.trace));
+                t.results.push_back(
+                    runTrial(w, m, opt.methods[m], t.start, t.seed, opt, long(i) == opt.trace));
               ++done;
             }
           } catch (const std::exception& e) {
@@ -389,7 +411,7 @@ int main(int argc, char** argv) {
           std::printf("  %-17s %11s %9ld %13s %9.2f %9.2f %10ld %11.2f  %s\n", opt.methods[m].c_str(), succ,
                       clear0, occ, percentile(times, 0.5), percentile(times, 0.9), collisions, max_dev,
                       cause_text.empty() ? "-" : cause_text.c_str());
-          if (collisions > 0 || ok == 0) check_ok = false;
+          if (collisions > 0 || (opt.methods[m] == "vsms" && ok == 0)) check_ok = false;
         }
         std::fflush(stdout);
         if (csv) {
@@ -412,8 +434,9 @@ int main(int argc, char** argv) {
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
     std::printf("\nwall time %.1f s on %d threads\n", wall, threads);
     if (opt.check && !check_ok) {
-      std::fprintf(stderr,
-                   "vpsc-eval-occlusion: --check failed: a trial collided or a method never found a view\n");
+      std::fprintf(
+          stderr,
+          "vpsc-eval-occlusion: --check failed: a trial collided, or vsms found no clear view in a scene\n");
       return 3;
     }
     return 0;

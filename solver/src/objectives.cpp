@@ -333,6 +333,26 @@ class CameraPosition final : public Objective {
   }
 };
 
+// Camera posture goal (the viewpoint search's recovery): |theta_c - posture| while active, rad.
+class CameraPosture final : public Objective {
+ public:
+  double chi(const ObjectiveContext& ctx, ChiGradient* grad) const override {
+    if (!ctx.view.camera_posture_goal_active) return 0.0;
+    const int off = ctx.kin.offset(kCameraArm), n = ctx.kin.pair().cameraDof();
+    double sq = 0.0;
+    for (int j = 0; j < n; ++j) {
+      const double e = ctx.theta[off + j] - ctx.view.camera_posture_goal[j];
+      sq += e * e;
+    }
+    const double norm = std::sqrt(sq);
+    if (grad && norm > 1e-15) {
+      for (int j = 0; j < n; ++j)
+        grad->theta[off + j] += (ctx.theta[off + j] - ctx.view.camera_posture_goal[j]) / norm;
+    }
+    return norm;
+  }
+};
+
 // Keep the end effectors apart (the ADC baseline's term, method notes section 5): exp(-d^2 / (2 sigma^2)),
 // d the distance between the camera and the tool's visual target, sigma the occlusion width.
 class KeepApart final : public Objective {
@@ -375,6 +395,7 @@ const std::vector<Registration>& registry() {
       {"keep_apart", [] { return std::make_unique<KeepApart>(); }},
       {"scene_occlusion", [] { return std::make_unique<SceneOcclusion>(); }},
       {"camera_position", [] { return std::make_unique<CameraPosition>(); }},
+      {"camera_posture", [] { return std::make_unique<CameraPosture>(); }},
   };
   return r;
 }

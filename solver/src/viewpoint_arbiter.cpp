@@ -53,7 +53,8 @@ ViewpointParams ViewpointParams::loadFile(const std::string& path) {
   const YamlMap vs = root.map("viewpoint_search");
   vs.allowOnly({"enabled", "period_s", "hold_visible_s", "cone_margin_rad", "directions", "radii_m",
                 "approach_weight_m_per_rad", "clearance_m", "reach_fraction", "robust_offset_m",
-                "wrist_length_m", "avoid_radius_m", "stall_s", "stall_progress_m"});
+                "wrist_length_m", "avoid_radius_m", "stall_s", "stall_progress_m", "path",
+                "recovery_after_stalls", "posture_stall_progress_rad"});
   p.search_enabled = vs.boolean("enabled");
   p.search_period_s = vs.number("period_s", 0.0, 10.0, " s");
   p.search_hold_visible_s = vs.number("hold_visible_s", 0.0, 10.0, " s");
@@ -80,6 +81,15 @@ ViewpointParams ViewpointParams::loadFile(const std::string& path) {
   p.sampler.avoid_radius_m = vs.number("avoid_radius_m", 0.0, 2.0, " m");
   p.search_stall_s = vs.number("stall_s", 0.01, 60.0, " s");
   p.search_stall_progress_m = vs.number("stall_progress_m", 0.0, 1.0, " m");
+  p.recovery_after_stalls = vs.integer("recovery_after_stalls", 0, 100);
+  p.posture_stall_progress_rad = vs.number("posture_stall_progress_rad", 0.0, 10.0, " rad");
+  const YamlMap pm = vs.map("path");
+  pm.allowOnly({"enabled", "cell_m", "clearance_m", "occupied_cost_factor", "carrot_m"});
+  p.path_enabled = pm.boolean("enabled");
+  p.path.cell_m = pm.number("cell_m", 0.02, 0.5, " m");
+  p.path.clearance_m = pm.number("clearance_m", 0.0, 0.5, " m");
+  p.path.occupied_cost_factor = pm.number("occupied_cost_factor", 1.0, 1e4);
+  p.path.carrot_m = pm.number("carrot_m", 0.01, 2.0, " m");
   const YamlMap w = root.map("weights");
   w.allowOnly({"auto", "nudge", "exploration"});
   const char* modes[3] = {"auto", "nudge", "exploration"};
@@ -108,6 +118,8 @@ void ViewpointArbiter::reset() {
   since_search_s_ = 1e9;
   visible_for_s_ = 0.0;
   next_avoid_ = 0;
+  stalls_ = 0;
+  posture_index_ = -1;
 }
 
 void ViewpointArbiter::setMode(ViewpointMode mode) {
@@ -127,6 +139,7 @@ const ArbiterOutput& ViewpointArbiter::update(const ArbiterInput& in) {
 void ViewpointArbiter::updateState(const ArbiterInput& in) {
   out_.input_warning = "";
   out_.request_candidate = false;
+  out_.request_posture = false;
   ViewpointGoal& g = out_.goal;
   const double dt = std::isfinite(in.dt_s) ? std::clamp(in.dt_s, 0.0, 1.0) : 0.0;
   const bool pose_ok = in.ee_visual_target_W.allFinite() && in.camera_position_W.allFinite() &&
@@ -166,6 +179,8 @@ void ViewpointArbiter::updateState(const ArbiterInput& in) {
     }
     g.nudge_camera.setZero();
     g.camera_position_goal_active = false;
+    g.camera_posture_goal_active = false;
+    posture_index_ = -1;
     out_.visual_target_W = g.target_W;
     return;
   }
@@ -191,6 +206,8 @@ void ViewpointArbiter::updateState(const ArbiterInput& in) {
     setMode(ViewpointMode::kNudge);
     g.nudge_camera = nudge;
     g.camera_position_goal_active = false;  // the operator's hint overrides the search
+    g.camera_posture_goal_active = false;
+    posture_index_ = -1;
     g.inner_cone_rad = params_.inner_cone_rad;
     g.outer_cone_rad =
         std::min(params_.outer_cone_max_rad, g.outer_cone_rad + params_.nudge_outer_cone_rate_rad_s * dt);
@@ -203,47 +220,94 @@ void ViewpointArbiter::updateState(const ArbiterInput& in) {
     if (!out_.returning) {  // the search acts on the end effector's visibility: not while looking elsewhere
       since_search_s_ += dt;
       visible_for_s_ = in.ee_visible ? visible_for_s_ + dt : 0.0;
-      if (in.candidate.found && in.candidate.position_W.allFinite()) {
-        if (!g.camera_position_goal_active ||
-            (in.candidate.position_W - g.camera_position_goal_W).norm() > 1e-9) {
-          candidate_best_distance_m_ = 1e9;
+      if (in.candidate.found && in.candidate.position_W.allFinite() && in.candidate.waypoint_W.allFinite()) {
+        if (!g.camera_position_goal_active) {  // a search starts: measure the camera's motion from here
+          stall_anchor_W_ = in.camera_position_W;
           since_progress_s_ = 0.0;
         }
+        candidate_W_ = in.candidate.position_W;
         g.camera_position_goal_active = true;
-        g.camera_position_goal_W = in.candidate.position_W;
+        g.camera_position_goal_W = in.candidate.waypoint_W;
         candidate_angle_rad_ = in.candidate.angle_from_approach_rad;
         g.goal_distance_m =
             std::clamp(in.candidate.distance_m, params_.distance_min_m, params_.distance_max_m);
       }
-      if (g.camera_position_goal_active && visible_for_s_ >= params_.search_hold_visible_s) {
+      if ((g.camera_position_goal_active || g.camera_posture_goal_active) &&
+          visible_for_s_ >= params_.search_hold_visible_s) {
         g.camera_position_goal_active = false;  // seen for long enough: the paper's search takes over
+        g.camera_posture_goal_active = false;
+        posture_index_ = -1;
         g.inner_cone_rad = params_.inner_cone_rad;
+      }
+      if (visible_for_s_ >= params_.search_hold_visible_s) {  // a new situation: forget what failed
         out_.num_avoid = 0;
         next_avoid_ = 0;
+        stalls_ = 0;
+        out_.avoided_postures = 0;
       }
-      if (g.camera_position_goal_active && !in.ee_visible) {
-        const double dist = (in.camera_position_W - g.camera_position_goal_W).norm();
-        if (dist < candidate_best_distance_m_ - params_.search_stall_progress_m) {
-          candidate_best_distance_m_ = dist;
+      // Recovery posture: start it when one arrives; give it up when the arm stops getting closer.
+      if (in.posture_index >= 0 && in.posture.size() == in.camera_joints.size() && in.posture.allFinite()) {
+        posture_index_ = in.posture_index;
+        g.camera_posture_goal_active = true;
+        g.camera_posture_goal = in.posture;
+        g.camera_position_goal_active = false;
+        posture_best_rad_ = 1e9;
+        since_progress_s_ = 0.0;
+      }
+      if (g.camera_posture_goal_active && !in.ee_visible) {
+        const double d = in.camera_joints.size() == g.camera_posture_goal.size()
+                             ? (in.camera_joints - g.camera_posture_goal).norm()
+                             : 0.0;
+        if (d < posture_best_rad_ - params_.posture_stall_progress_rad) {
+          posture_best_rad_ = d;
           since_progress_s_ = 0.0;
         } else {
           since_progress_s_ += dt;
         }
+        if (since_progress_s_ >= params_.search_stall_s) {
+          if (posture_index_ >= 0 && posture_index_ < 64) out_.avoided_postures |= 1ull << posture_index_;
+          g.camera_posture_goal_active = false;
+          posture_index_ = -1;
+          stalls_ = 0;  // back to the Cartesian search from where the arm is now
+          since_search_s_ = 1e9;
+        }
+      }
+      if (g.camera_position_goal_active && !in.ee_visible) {
+        // Stalled = the camera has not moved stall_progress_m in stall_s, whichever candidates it was given
+        // (successive candidates may differ while their way leads into the same dead end).
+        if ((in.camera_position_W - stall_anchor_W_).norm() > params_.search_stall_progress_m) {
+          stall_anchor_W_ = in.camera_position_W;
+          since_progress_s_ = 0.0;
+        }
+        since_progress_s_ += dt;
         if (since_progress_s_ >= params_.search_stall_s) {  // stuck: give it up and look elsewhere
-          out_.avoid_W[next_avoid_] = g.camera_position_goal_W;
+          out_.avoid_W[next_avoid_] = candidate_W_;
           next_avoid_ = (next_avoid_ + 1) % ArbiterOutput::kMaxAvoid;
           out_.num_avoid = std::min(out_.num_avoid + 1, ArbiterOutput::kMaxAvoid);
           g.camera_position_goal_active = false;
           g.inner_cone_rad = params_.inner_cone_rad;
           since_search_s_ = 1e9;  // search again now
+          ++stalls_;
         }
       }
-      if (params_.search_enabled && !in.ee_visible && since_search_s_ >= params_.search_period_s) {
+      const bool recovering = g.camera_posture_goal_active;
+      if (params_.search_enabled && !in.ee_visible && !recovering && params_.recovery_after_stalls > 0 &&
+          stalls_ >= params_.recovery_after_stalls) {
+        out_.request_posture = true;
+        stalls_ = 0;
+      } else if (params_.search_enabled && !in.ee_visible && !recovering &&
+                 since_search_s_ >= params_.search_period_s) {
         out_.request_candidate = true;
         since_search_s_ = 0.0;
       }
     }
-    if (!out_.returning && g.camera_position_goal_active) {
+    if (!out_.returning && g.camera_posture_goal_active) {
+      // The posture's view direction is not the approach direction: the cones and distance do not pull.
+      g.outer_cone_rad = params_.outer_cone_max_rad;
+      g.inner_cone_rad = 0.0;
+      g.goal_distance_m =
+          std::clamp((in.camera_position_W - t_now).norm(), params_.distance_min_m, params_.distance_max_m);
+    } else if (!out_.returning && g.camera_position_goal_active) {
       // Admit the candidate's direction in the cones (the camera looks back along it at the target).
       g.outer_cone_rad = std::clamp(candidate_angle_rad_ + params_.search_cone_margin_rad, g.outer_cone_rad,
                                     params_.outer_cone_max_rad);

@@ -1,7 +1,9 @@
 #include "vpsc/visibility.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 
 #include "vpsc/errors.hpp"
 
@@ -215,7 +217,7 @@ bool ViewpointSampler::segmentClear(const DualArmKinematics& kin, const Eigen::V
 }
 
 ViewpointCandidate ViewpointSampler::best(const DualArmKinematics& kin, const Eigen::Vector3d* avoid,
-                                          int num_avoid) const {
+                                          int num_avoid, const CameraPathPlanner* planner) const {
   ViewpointCandidate best;
   double best_cost = 1e18;
   const Eigen::Vector3d target = kin.p_W_visual_target;
@@ -226,8 +228,9 @@ ViewpointCandidate ViewpointSampler::best(const DualArmKinematics& kin, const Ei
       const Eigen::Vector3d p = target + r * u;
       if ((p - p_W_shoulder_).norm() > max_reach) continue;
       const double angle = std::acos(std::clamp(u.dot(behind), -1.0, 1.0));
-      const double cost = (p - kin.p_W_camera).norm() + params_.approach_weight_m_per_rad * angle;
-      if (cost >= best_cost) continue;  // cheap tests first: ray casting only for would-be winners
+      const double travel = planner ? planner->pathLength(p) : (p - kin.p_W_camera).norm();
+      const double cost = travel + params_.approach_weight_m_per_rad * angle;
+      if (!(cost < best_cost)) continue;  // cheap tests first: ray casting only for would-be winners
       bool avoided = false;
       for (int a = 0; a < num_avoid; ++a) avoided = avoided || (avoid[a] - p).norm() < params_.avoid_radius_m;
       if (avoided) continue;
@@ -254,6 +257,160 @@ ViewpointCandidate ViewpointSampler::best(const DualArmKinematics& kin, const Ei
       best.position_W = p;
       best.angle_from_approach_rad = angle;
       best.distance_m = r;
+      best.path_length_m = travel;
+    }
+  }
+  best.waypoint_W = best.found && planner ? planner->carrot(best.position_W) : best.position_W;
+  return best;
+}
+
+}  // namespace vpsc
+
+namespace vpsc {
+
+CameraPathPlanner::CameraPathPlanner(const Scene& scene, const Eigen::Vector3d& p_W_centre, double reach_m,
+                                     CameraPathParams params)
+    : scene_(scene), params_(params) {
+  n_ = std::max(2, static_cast<int>(std::ceil(2.0 * reach_m / params_.cell_m)));
+  origin_W_ = p_W_centre - Eigen::Vector3d::Constant(0.5 * n_ * params_.cell_m);
+  const size_t cells = static_cast<size_t>(n_) * n_ * n_;
+  cost_.assign(cells, 1.0f);
+  dist_.assign(cells, 0.0f);
+  parent_.assign(cells, -1);
+  heap_.reserve(cells * 4);
+}
+
+int CameraPathPlanner::cellIndex(const Eigen::Vector3d& p_W) const {
+  const Eigen::Vector3d g = (p_W - origin_W_) / params_.cell_m;
+  const int i = static_cast<int>(std::floor(g.x())), j = static_cast<int>(std::floor(g.y())),
+            k = static_cast<int>(std::floor(g.z()));
+  if (i < 0 || j < 0 || k < 0 || i >= n_ || j >= n_ || k >= n_) return -1;
+  return (k * n_ + j) * n_ + i;
+}
+
+Eigen::Vector3d CameraPathPlanner::cellCentre(int index) const {
+  const int i = index % n_, j = (index / n_) % n_, k = index / (n_ * n_);
+  return origin_W_ + params_.cell_m * Eigen::Vector3d(i + 0.5, j + 0.5, k + 0.5);
+}
+
+void CameraPathPlanner::update(const DualArmKinematics& kin, const Eigen::Vector3d& p_W_from) {
+  const double c = params_.clearance_m;
+  const double half_diag = 0.5 * std::sqrt(3.0) * params_.cell_m;
+  for (size_t idx = 0; idx < cost_.size(); ++idx) {
+    const Eigen::Vector3d p = cellCentre(static_cast<int>(idx));
+    double nearest = 1e9;
+    for (const Shape& s : scene_.objects) {
+      if ((p - s.X_W_shape.translation()).norm() - s.boundingRadius() > c + half_diag) continue;
+      nearest = std::min(nearest, signedDistancePointShape(s, p).signed_distance);
+    }
+    for (const WorldCapsule& w : kin.capsules) {
+      if (w.arm != kManipulator) continue;
+      const double t = closestParameterPointSegment(p, w.a_W, w.b_W);
+      nearest = std::min(nearest, (w.a_W + t * (w.b_W - w.a_W) - p).norm() - w.radius);
+    }
+    cost_[idx] = nearest < 0.0 ? -1.0f
+                 : nearest < c ? static_cast<float>(params_.occupied_cost_factor)
+                               : 1.0f;
+  }
+  std::fill(dist_.begin(), dist_.end(), std::numeric_limits<float>::infinity());
+  std::fill(parent_.begin(), parent_.end(), -1);
+  start_ = cellIndex(p_W_from);
+  if (start_ < 0) return;
+  // Dijkstra (a binary heap in a preallocated vector; stale entries are skipped).
+  heap_.clear();
+  dist_[static_cast<size_t>(start_)] = 0.0f;
+  heap_.emplace_back(0.0f, start_);
+  auto cmp = [](const std::pair<float, int>& a, const std::pair<float, int>& b) { return a.first > b.first; };
+  while (!heap_.empty()) {
+    std::pop_heap(heap_.begin(), heap_.end(), cmp);
+    const auto [d, u] = heap_.back();
+    heap_.pop_back();
+    if (d > dist_[static_cast<size_t>(u)]) continue;
+    const int ui = u % n_, uj = (u / n_) % n_, uk = u / (n_ * n_);
+    for (int dk = -1; dk <= 1; ++dk) {
+      for (int dj = -1; dj <= 1; ++dj) {
+        for (int di = -1; di <= 1; ++di) {
+          if (!di && !dj && !dk) continue;
+          const int vi = ui + di, vj = uj + dj, vk = uk + dk;
+          if (vi < 0 || vj < 0 || vk < 0 || vi >= n_ || vj >= n_ || vk >= n_) continue;
+          const int v = (vk * n_ + vj) * n_ + vi;
+          const float cv = cost_[static_cast<size_t>(v)];
+          if (cv < 0.0f) continue;  // inside an obstacle
+          const float step =
+              static_cast<float>(params_.cell_m * std::sqrt(double(di * di + dj * dj + dk * dk)));
+          const float nd =
+              d + step * std::max(
+                             cv, cost_[static_cast<size_t>(u)] < 0.0f ? 1.0f : cost_[static_cast<size_t>(u)]);
+          if (nd < dist_[static_cast<size_t>(v)]) {
+            dist_[static_cast<size_t>(v)] = nd;
+            parent_[static_cast<size_t>(v)] = u;
+            if (heap_.size() < heap_.capacity()) {
+              heap_.emplace_back(nd, v);
+              std::push_heap(heap_.begin(), heap_.end(), cmp);
+            }
+          }
+        }
+      }
+    }
+  }
+}
+
+double CameraPathPlanner::pathLength(const Eigen::Vector3d& p_W) const {
+  const int idx = cellIndex(p_W);
+  if (idx < 0 || start_ < 0) return std::numeric_limits<double>::infinity();
+  return dist_[static_cast<size_t>(idx)];
+}
+
+Eigen::Vector3d CameraPathPlanner::carrot(const Eigen::Vector3d& p_W) const {
+  int idx = cellIndex(p_W);
+  if (idx < 0 || start_ < 0 || !std::isfinite(dist_[static_cast<size_t>(idx)])) return p_W;
+  // Walk back from the goal to the first cell within carrot_m (geometric length) of the start.
+  Eigen::Vector3d start = cellCentre(start_);
+  if ((p_W - start).norm() <= params_.carrot_m) return p_W;
+  Eigen::Vector3d best = p_W;
+  for (int guard = 0; idx >= 0 && guard < numCells(); ++guard) {
+    const Eigen::Vector3d c = cellCentre(idx);
+    best = c;
+    if ((c - start).norm() <= params_.carrot_m) break;
+    idx = parent_[static_cast<size_t>(idx)];
+  }
+  return best;
+}
+
+}  // namespace vpsc
+
+namespace vpsc {
+
+PostureLibrary::PostureLibrary(const RobotPair& pair, PostureLibraryParams params)
+    : pair_(pair), params_(params), kin_(pair), max_velocity_(pair.cameraDof()) {
+  for (int j = 0; j < pair.cameraDof(); ++j)
+    max_velocity_[j] = pair.camera_arm.model.joints()[size_t(j)].max_velocity;
+}
+
+void PostureLibrary::build(const Eigen::VectorXd& theta_manipulator, const CollisionModel& collision,
+                           const VisibilityChecker& checker, std::mt19937_64& rng) {
+  postures_.clear();
+  Eigen::VectorXd theta(pair_.dof());
+  theta.head(pair_.manipulatorDof()) = theta_manipulator;
+  for (int i = 0; i < params_.samples && static_cast<int>(postures_.size()) < params_.max_postures; ++i) {
+    theta.tail(pair_.cameraDof()) = pair_.camera_arm.model.sampleConfiguration(rng);
+    kin_.update(theta);
+    if (std::abs(kin_.camera_side_W.z()) > params_.max_upright_error) continue;  // cheapest test first
+    if (!checker.check(kin_).visible) continue;
+    if (collision.distances(kin_).inCollision(params_.clearance_m)) continue;
+    postures_.emplace_back(theta.tail(pair_.cameraDof()));
+  }
+}
+
+int PostureLibrary::nearest(const Eigen::VectorXd& q_camera, unsigned long long avoided) const {
+  int best = -1;
+  double best_time = 1e18;
+  for (int i = 0; i < size(); ++i) {
+    if (i < 64 && ((avoided >> i) & 1ull)) continue;
+    const double t = ((postures_[size_t(i)] - q_camera).cwiseAbs().cwiseQuotient(max_velocity_)).maxCoeff();
+    if (t < best_time) {
+      best_time = t;
+      best = i;
     }
   }
   return best;

@@ -55,10 +55,6 @@ TEST_P(ObjectiveGradients, EveryTermMatchesCentralDifferences) {
   params.scene_occlusion_margin_m =
       0.3;  // wide, so that the lines of sight of the random states pass near objects
   params.objectives.push_back(scene_occlusion);
-  ObjectiveSettings camera_position;
-  camera_position.name = "camera_position";
-  camera_position.weight = 1.0;
-  params.objectives.push_back(camera_position);
   DualArmSolver solver(pair, scene, params);
   std::mt19937_64 rng(21);
   std::normal_distribution<double> noise(0.0, 0.15);
@@ -75,6 +71,9 @@ TEST_P(ObjectiveGradients, EveryTermMatchesCentralDifferences) {
   view.nudge_camera = Eigen::Vector3d(0.3, -0.2, 0.5);
   view.camera_position_goal_active = true;
   view.camera_position_goal_W = Eigen::Vector3d(0.3, -0.5, 0.7);
+  view.camera_posture_goal_active = true;
+  view.camera_posture_goal = pair.camera_arm.start_configuration;
+  view.camera_posture_goal[0] += 0.3;
   for (int i = 0; i < 3; ++i) {
     DualArmKinematics k(pair);
     k.update(start);

@@ -60,7 +60,8 @@ void expectError(const std::string& shipped, const std::string& from, const std:
 
 TEST(Params, ShippedFilesLoad) {
   const SolverParams p = SolverParams::loadFile(paramsPath("solver.yaml"));
-  EXPECT_EQ(p.objectives.size(), 15u);  // the paper's 13 terms, scene_occlusion and camera_position
+  EXPECT_EQ(p.objectives.size(),
+            16u);  // the paper's 13 terms, scene_occlusion, camera_position, camera_posture
   EXPECT_EQ(p.objectives.front().name, "ee_position");
   EXPECT_DOUBLE_EQ(p.objectives.front().weight, 15.0);
   EXPECT_EQ(p.objectives[9].name, "cone_outer");
@@ -112,6 +113,55 @@ TEST(Params, RobotPairErrorsNameTheKey) {
               load, {"link 'elbow_link' is not on the chain"});
   expectError("pairs/ur5_sawyer.yaml", "    link: right_hand\n", "    link: right_hand\n    fov: 90\n", load,
               {"camera_arm.camera.fov", "unknown key"});
+}
+
+TEST(Params, CameraIntrinsicsAndVisibilityPoints) {
+  const RobotPair rp = RobotPair::loadFile(paramsPath("pairs/ur5_sawyer.yaml"));
+  EXPECT_EQ(rp.camera_intrinsics.width_px, 1280);
+  EXPECT_EQ(rp.camera_intrinsics.height_px, 720);
+  EXPECT_NEAR(rp.camera_intrinsics.diagonal_fov_rad, M_PI / 2, 1e-12);
+  ASSERT_EQ(rp.visibility_points_tip.size(), 6u);
+  EXPECT_TRUE(rp.visibility_points_tip[0].isApprox(rp.visual_target_tip));
+  auto load = [](const std::string& p) { RobotPair::loadFile(p); };
+  expectError("pairs/ur5_sawyer.yaml", "image_size: [1280, 720]", "image_size: [1280.5, 720]", load,
+              {"camera_arm.camera.image_size", "whole numbers of pixels"});
+  expectError("pairs/ur5_sawyer.yaml", "diagonal_fov_deg: 90.0", "diagonal_fov_deg: 180.0", load,
+              {"camera_arm.camera.diagonal_fov_deg", "out of range"});
+  expectError("pairs/ur5_sawyer.yaml", "0.0, 0.0, 0.03]", "0.0, 0.0]", load,
+              {"manipulator.visibility_points", "a multiple of 3 numbers", "got 17 numbers"});
+  expectError("pairs/ur5_sawyer.yaml", "0.0, 0.0, 0.03]", "0.0, 0.0, 3.0]", load,
+              {"manipulator.visibility_points", "point 5 is more than 0.5 m"});
+}
+
+TEST(Params, TaskScenesHaveAConfigurationForEveryPair) {
+  for (const char* name : {"refrigerator", "light_bulb", "box"}) {
+    const Scene s = Scene::loadFile(paramsPath(std::string("scenes/") + name + ".yaml"));
+    EXPECT_FALSE(s.notes.empty()) << name;
+    EXPECT_NEAR(s.expected_view_direction.norm(), 1.0, 1e-9) << name;
+    for (const char* pair : {"pairs/ur5_sawyer.yaml", "pairs/jaco7_pair.yaml"}) {
+      const RobotPair rp = RobotPair::loadFile(paramsPath(pair));
+      EXPECT_EQ(s.manipulatorConfiguration(rp).size(), rp.manipulatorDof()) << name << " " << pair;
+    }
+  }
+  // A scene without one for the pair says which it has.
+  const Scene table = Scene::loadFile(paramsPath("scenes/tabletop_occluder.yaml"));
+  try {
+    table.manipulatorConfiguration(RobotPair::loadFile(paramsPath("pairs/ur5_sawyer.yaml")));
+    ADD_FAILURE() << "expected a ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("no entry for robot pair 'ur5_sawyer' (it has: none)"),
+              std::string::npos)
+        << e.what();
+  }
+  auto load = [](const std::string& p) {
+    const Scene s = Scene::loadFile(p);
+    s.manipulatorConfiguration(RobotPair::loadFile(paramsPath("pairs/ur5_sawyer.yaml")));
+  };
+  expectError("scenes/box.yaml", "ur5_sawyer: [-0.8523, -1.2302, 1.8299,",
+              "ur5_sawyer: [-0.8523, -1.2302, 4.8299,", load,
+              {"manipulator_configurations.ur5_sawyer", "elbow_joint", "outside its limits"});
+  expectError("scenes/box.yaml", "expected_view_direction: [0.0, 0.0, 1.0]",
+              "expected_view_direction: [0.0, 0.0, 2.0]", load, {"expected_view_direction", "unit vector"});
 }
 
 TEST(Params, SceneErrorsNameTheKey) {

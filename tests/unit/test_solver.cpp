@@ -207,6 +207,27 @@ TEST(Solver, StartingInCollisionOnlyEverReducesPenetration) {
   EXPECT_LT(penetration, 1e-3);  // the collision term got it out, although the goal stays inside
 }
 
+TEST(Solver, AFrozenArmDoesNotMove) {
+  World setup;
+  DualArmSolver s(setup.pair, setup.scene, setup.params);
+  s.setArmFrozen(kManipulator, true);
+  EXPECT_TRUE(s.armFrozen(kManipulator));
+  const Eigen::VectorXd start = setup.pair.startConfiguration();
+  EeGoal moved = currentEe(s);
+  moved.position_W += Eigen::Vector3d(0.05, 0.0, 0.0);  // it would follow this if it could
+  ViewpointGoal view;
+  view.target_W = Eigen::Vector3d(0.4, -0.2, 0.3);
+  view.ee_blend = 0.0;  // look somewhere else, so the camera arm has work to do
+  Eigen::VectorXd last = start;
+  for (int i = 0; i < 50; ++i) last = s.solve(moved, view).theta;
+  const int m = setup.pair.manipulatorDof();
+  EXPECT_EQ((last.head(m) - start.head(m)).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_GT((last.tail(setup.pair.cameraDof()) - start.tail(setup.pair.cameraDof())).norm(), 1e-3);
+  s.setArmFrozen(kManipulator, false);
+  for (int i = 0; i < 50; ++i) last = s.solve(moved, view).theta;
+  EXPECT_GT((last.head(m) - start.head(m)).norm(), 1e-3);
+}
+
 TEST(Solver, StaysAboveTheManipulabilityFloor) {
   World setup;
   setup.params.manipulability_min_manipulator = 0.05;

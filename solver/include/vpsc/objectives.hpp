@@ -20,6 +20,9 @@ struct EeGoal {
   Eigen::Quaterniond orientation_W = Eigen::Quaterniond::Identity();  ///< unit
 };
 
+/// A camera-arm configuration (rad), stored without heap allocation (arms of up to 12 joints).
+using CameraPosture = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 12, 1>;
+
 /// What the viewpoint arbiter decides for one update.
 struct ViewpointGoal {
   /// Visual target t = (1 - ee_blend) * target_W + ee_blend * (the tool's visual target point). 1 tracks the
@@ -35,6 +38,10 @@ struct ViewpointGoal {
   /// camera_position term pulls the optical centre there while active.
   bool camera_position_goal_active = false;
   Eigen::Vector3d camera_position_goal_W = Eigen::Vector3d::Zero();
+  /// A camera-arm configuration to move to (the recovery of the viewpoint search: a configuration known to
+  /// see the end effector); the camera_posture term pulls the camera arm's joints there while active.
+  bool camera_posture_goal_active = false;
+  CameraPosture camera_posture_goal;
 };
 
 /// History the smoothness and nudge terms read: the last three solutions and the previous camera frame.
@@ -86,7 +93,7 @@ using ObjectiveFactory = std::function<std::unique_ptr<Objective>()>;
 
 /// Registered objective names, in the paper's order (1..12; objective 10 is two terms, cone_outer and
 /// cone_inner), then the project's additions: keep_apart (the ADC baseline's term), scene_occlusion and
-/// camera_position (the ray-cast viewpoint search).
+/// camera_position and camera_posture (the ray-cast viewpoint search).
 const std::vector<std::string>& registeredObjectiveNames();
 /// Creates a registered objective; throws ConfigError for an unknown name.
 std::unique_ptr<Objective> makeObjective(const std::string& name);

@@ -38,11 +38,18 @@ struct ViewpointParams {
   double search_period_s = 0.25;
   double search_hold_visible_s = 0.5;
   double search_cone_margin_rad = 0.1;  ///< the cones are widened to admit the candidate with this margin
-  /// A candidate the camera has not got search_stall_progress_m closer to for search_stall_s is given up
-  /// (the arm cannot get there from here) and avoided by the next searches.
+  /// When the camera has not moved search_stall_progress_m in search_stall_s while led to a candidate, the
+  /// candidate is given up (the arm cannot get there from here) and avoided by the next searches.
   double search_stall_s = 1.0;
   double search_stall_progress_m = 0.01;
   ViewpointSamplerParams sampler;
+  /// Recovery: after this many given-up candidates the camera arm is sent to the quickest-to-reach posture
+  /// known to see the end effector (PostureLibrary); a posture it makes no progress towards for stall_s
+  /// (posture_stall_progress_rad in joint distance) is given up in turn. 0 disables the recovery.
+  int recovery_after_stalls = 2;
+  double posture_stall_progress_rad = 0.02;
+  bool path_enabled = true;  ///< rank candidates by free-space path length and lead the camera along the path
+  CameraPathParams path;
   WeightOverrides weights[3];  ///< indexed by ViewpointMode
 
   /// Loads and validates; throws ConfigError naming the file, key, value and valid range. Objective names in
@@ -64,6 +71,11 @@ struct ArbiterInput {
   Eigen::Matrix3d camera_rotation_W = Eigen::Matrix3d::Identity();  ///< optical frame in world
   /// The viewpoint search's answer, if the previous output requested one (else found = false).
   ViewpointCandidate candidate;
+  /// The camera arm's joints now (for the recovery's progress), and the recovery posture if the previous
+  /// output requested one (posture_index -1: none available).
+  CameraPosture camera_joints;
+  int posture_index = -1;
+  CameraPosture posture;
 };
 
 struct ArbiterOutput {
@@ -82,6 +94,9 @@ struct ArbiterOutput {
   static constexpr int kMaxAvoid = 8;
   Eigen::Vector3d avoid_W[kMaxAvoid];
   int num_avoid = 0;
+  /// Ask for a recovery posture (PostureLibrary::nearest, skipping avoided_postures) in the next input.
+  bool request_posture = false;
+  unsigned long long avoided_postures = 0;  ///< bit i: posture i was given up
 };
 
 class ViewpointArbiter {
@@ -105,9 +120,14 @@ class ViewpointArbiter {
   double since_search_s_ = 1e9;
   double visible_for_s_ = 0.0;
   double candidate_angle_rad_ = 0.0;
-  double candidate_best_distance_m_ = 1e9;
+  Eigen::Vector3d stall_anchor_W_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d candidate_W_ =
+      Eigen::Vector3d::Zero();  ///< the active candidate (the goal may be a waypoint)
   double since_progress_s_ = 0.0;
   int next_avoid_ = 0;
+  int stalls_ = 0;  ///< candidates given up since the end effector was last seen
+  int posture_index_ = -1;
+  double posture_best_rad_ = 1e9;
 };
 
 }  // namespace vpsc

@@ -10,7 +10,11 @@
 #include <string>
 #include <vector>
 
+#include <random>
+
+#include "vpsc/collision.hpp"
 #include "vpsc/dual_arm.hpp"
+#include "vpsc/objectives.hpp"
 #include "vpsc/scene.hpp"
 
 namespace vpsc {
@@ -77,12 +81,18 @@ namespace vpsc {
 /// camera's current position plus approach_weight times the angle from the manipulator's approach direction
 /// (the paper's prior: views along the approach direction are usually free). This replaces the paper's
 /// assumption that the approach direction is free -- its stated limitation -- with a ray-cast estimate.
+class CameraPathPlanner;
+
 struct ViewpointCandidate {
   bool found = false;
   Eigen::Vector3d position_W = Eigen::Vector3d::Zero();  ///< camera optical centre, m
-  double angle_from_approach_rad = 0.0;                  ///< between (target -> candidate) and -f_m
-  double distance_m = 0.0;                               ///< candidate to visual target
-  int evaluated = 0;                                     ///< candidates ray cast
+  /// Where to pull the camera now: the candidate itself, or the point some way along the free-space path to
+  /// it (CameraPathPlanner::carrot).
+  Eigen::Vector3d waypoint_W = Eigen::Vector3d::Zero();
+  double path_length_m = 0.0;  ///< from the camera to the candidate (straight line, or along the path)
+  double angle_from_approach_rad = 0.0;  ///< between (target -> candidate) and -f_m
+  double distance_m = 0.0;               ///< candidate to visual target
+  int evaluated = 0;                     ///< candidates ray cast
 };
 
 struct ViewpointSamplerParams {
@@ -104,8 +114,11 @@ class ViewpointSampler {
                    ViewpointSamplerParams params);
   /// The best candidate for kin's configuration, skipping those near the `avoid` points (candidates the
   /// camera failed to reach). Allocation-free.
+  /// With a planner (updated from the camera's position), candidates are ranked by path length through
+  /// free space and the waypoint leads along the path.
   ViewpointCandidate best(const DualArmKinematics& kin, const Eigen::Vector3d* avoid = nullptr,
-                          int num_avoid = 0) const;
+                          int num_avoid = 0, const CameraPathPlanner* planner = nullptr) const;
+  const Eigen::Vector3d& shoulder_W() const { return p_W_shoulder_; }
   double cameraArmReach() const { return reach_m_; }
 
  private:
@@ -121,5 +134,85 @@ class ViewpointSampler {
 /// An upright camera looking along `forward` (unit): optical frame x right, y down, z forward; image up is
 /// world z projected (world x when looking straight up or down).
 Eigen::Matrix3d uprightLookRotation(const Eigen::Vector3d& forward);
+
+}  // namespace vpsc
+
+namespace vpsc {
+
+/// Paths for the camera through free space: a voxel grid over the camera arm's reach (scene objects and the
+/// manipulator are obstacles, inflated by a clearance), with shortest-path lengths from the camera's current
+/// position (Dijkstra over the 26-neighbourhood). The viewpoint search ranks candidates by this path length
+/// instead of the straight-line distance, and the camera is led along the path (a "carrot" some way ahead),
+/// so that it goes around a wall instead of pressing against it. Allocation-free after construction.
+struct CameraPathParams {
+  double cell_m = 0.06;
+  double clearance_m = 0.08;  ///< cells closer than this to an obstacle cost occupied_cost_factor per metre
+  double occupied_cost_factor = 20.0;
+  double carrot_m = 0.25;  ///< the camera is pulled to the point this far along the path
+};
+
+class CameraPathPlanner {
+ public:
+  /// The grid covers the cube of half-width reach_m around p_W_centre (the camera arm's shoulder).
+  CameraPathPlanner(const Scene& scene, const Eigen::Vector3d& p_W_centre, double reach_m,
+                    CameraPathParams params);
+  /// Recomputes the obstacles (scene, and the manipulator at kin's configuration) and the path lengths from
+  /// p_W_from.
+  void update(const DualArmKinematics& kin, const Eigen::Vector3d& p_W_from);
+  /// Path length from the last update's start to p, m; +inf if p is outside the grid or inside an obstacle.
+  double pathLength(const Eigen::Vector3d& p_W) const;
+  /// The point carrot_m along the path from the start towards p (p itself if nearer or outside the grid).
+  Eigen::Vector3d carrot(const Eigen::Vector3d& p_W) const;
+  int numCells() const { return static_cast<int>(cost_.size()); }
+
+ private:
+  int cellIndex(const Eigen::Vector3d& p_W) const;  ///< -1 outside the grid
+  Eigen::Vector3d cellCentre(int index) const;
+  const Scene& scene_;
+  CameraPathParams params_;
+  Eigen::Vector3d origin_W_;  ///< corner of cell 0
+  int n_ = 0;                 ///< cells per axis
+  std::vector<float> cost_;   ///< per metre: 1 free, factor near obstacles, <0 inside
+  std::vector<float> dist_;
+  std::vector<int> parent_;
+  std::vector<std::pair<float, int>> heap_;
+  int start_ = -1;
+};
+
+}  // namespace vpsc
+
+namespace vpsc {
+
+/// Camera-arm configurations known to see the end effector, for the viewpoint search's recovery: when the
+/// camera has failed to reach several viewpoint candidates (the arm is caught in a local minimum of the
+/// optimisation, e.g. folded against a wall), it is sent to the nearest of these in joint space, where the
+/// optimisation no longer has to untangle the arm through Cartesian goals. Built by seeded sampling with the
+/// manipulator fixed: collision-free, fully visible (camera arm included), upright.
+struct PostureLibraryParams {
+  int samples = 4000;
+  int max_postures = 32;
+  double clearance_m = 0.03;
+  double max_upright_error = 0.1;  ///< |image-right . world up| at most this
+};
+
+class PostureLibrary {
+ public:
+  PostureLibrary(const RobotPair& pair, PostureLibraryParams params);
+  /// Rebuilds for the manipulator at theta_manipulator. Allocates; takes tens of milliseconds.
+  void build(const Eigen::VectorXd& theta_manipulator, const CollisionModel& collision,
+             const VisibilityChecker& checker, std::mt19937_64& rng);
+  /// The posture quickest to reach from q_camera (joint distances over velocity limits, the slowest joint
+  /// counts), skipping those whose bit is set in avoided; -1 if none.
+  int nearest(const Eigen::VectorXd& q_camera, unsigned long long avoided) const;
+  const CameraPosture& posture(int i) const { return postures_[static_cast<size_t>(i)]; }
+  int size() const { return static_cast<int>(postures_.size()); }
+
+ private:
+  const RobotPair& pair_;
+  PostureLibraryParams params_;
+  DualArmKinematics kin_;
+  std::vector<CameraPosture> postures_;
+  Eigen::VectorXd max_velocity_;
+};
 
 }  // namespace vpsc
