@@ -32,7 +32,8 @@ viewpoint_search:
   directions: 256               # sample directions per radius (Fibonacci sphere)
   radii_m: [0.45, 0.6, 0.8]     # candidate distances from the visual target, within goal_distance [min, max]
   approach_weight_m_per_rad: 0.3  # cost = travel (m) + this * angle from the approach direction (rad)
-  clearance_m: 0.06             # candidates this close to the scene or the manipulator are skipped
+  clearance_m: 0.06             # candidates this close to the scene are skipped ...
+  arm_clearance_m: 0.06         # ... or this close to the manipulator or the camera arm's base links
   reach_fraction: 0.85          # of the camera arm's chain length, measured from its first joint
   robust_offset_m: 0.05         # the view must also hold from 4 points this far around a candidate (no slivers)
   wrist_length_m: 0.15          # the camera arm's wrist behind a candidate must be clear too (this long, m)

@@ -52,8 +52,8 @@ ViewpointParams ViewpointParams::loadFile(const std::string& path) {
   p.exploration_exit_duration_s = ex.number("exit_duration_s", 0.0, 20.0, " s");
   const YamlMap vs = root.map("viewpoint_search");
   vs.allowOnly({"enabled", "period_s", "hold_visible_s", "cone_margin_rad", "directions", "radii_m",
-                "approach_weight_m_per_rad", "clearance_m", "reach_fraction", "robust_offset_m",
-                "wrist_length_m", "avoid_radius_m", "stall_s", "stall_progress_m", "path",
+                "approach_weight_m_per_rad", "clearance_m", "arm_clearance_m", "reach_fraction",
+                "robust_offset_m", "wrist_length_m", "avoid_radius_m", "stall_s", "stall_progress_m", "path",
                 "recovery_after_stalls", "posture_stall_progress_rad"});
   p.search_enabled = vs.boolean("enabled");
   p.search_period_s = vs.number("period_s", 0.0, 10.0, " s");
@@ -75,6 +75,7 @@ ViewpointParams ViewpointParams::loadFile(const std::string& path) {
   }
   p.sampler.approach_weight_m_per_rad = vs.number("approach_weight_m_per_rad", 0.0, 10.0, " m/rad");
   p.sampler.clearance_m = vs.number("clearance_m", 0.0, 1.0, " m");
+  p.sampler.arm_clearance_m = vs.number("arm_clearance_m", 0.0, 1.0, " m");
   p.sampler.reach_fraction = vs.number("reach_fraction", 0.1, 1.5);
   p.sampler.robust_offset_m = vs.number("robust_offset_m", 0.0, 0.5, " m");
   p.sampler.wrist_length_m = vs.number("wrist_length_m", 0.0, 2.0, " m");

@@ -211,7 +211,7 @@ bool ViewpointSampler::segmentClear(const DualArmKinematics& kin, const Eigen::V
   for (const WorldCapsule& w : kin.capsules) {
     // The manipulator, and the camera arm's base and first link (which the arm cannot move out of the way).
     if (w.arm == kCameraArm && w.body > 1) continue;
-    if (closestSegmentSegment(a, b, w.a_W, w.b_W).distance < w.radius + c) return false;
+    if (closestSegmentSegment(a, b, w.a_W, w.b_W).distance < w.radius + params_.arm_clearance_m) return false;
   }
   return true;
 }

@@ -99,7 +99,10 @@ struct ViewpointSamplerParams {
   int directions = 256;  ///< per radius
   std::vector<double> radii_m = {0.45, 0.6, 0.8};
   double approach_weight_m_per_rad = 0.3;
-  double clearance_m = 0.1;       ///< from scene objects and manipulator capsules
+  double clearance_m = 0.1;  ///< from scene objects
+  /// From the manipulator's and the camera arm's base capsules. (Raising it to the solver's arm-arm margin,
+  /// 0.1 m, excludes most views into the refrigerator, where the manipulator's own arm fills the opening.)
+  double arm_clearance_m = 0.06;
   double reach_fraction = 0.85;   ///< of the camera arm's chain length from its first joint
   double robust_offset_m = 0.05;  ///< the view must also hold from 4 points this far around the candidate
   /// The camera arm's wrist behind the camera: a segment this long from the candidate away from the target
