@@ -112,9 +112,6 @@ struct Worker {
       if (m == "vsms-paper" || m == "vsms-no-distance") v.search_enabled = false;  // the paper's search alone
       if (m == "vsms-no-distance") v.distance_shrink_rate_m_s = 0.0;  // ... without its distance step
       arbiters.emplace_back(v);
-      for (const ObjectiveSettings& o : solvers.back()->params().objectives)
-        base_weights.emplace_back(o.name, o.weight);
-      base_weight_end.push_back(base_weights.size());
     }
   }
   DualArmKinematics kin;
@@ -127,8 +124,6 @@ struct Worker {
   PostureLibrary postures;
   std::vector<std::unique_ptr<DualArmSolver>> solvers;
   std::vector<ViewpointArbiter> arbiters;
-  std::vector<std::pair<std::string, double>> base_weights;
-  std::vector<size_t> base_weight_end;
 };
 
 /// A camera-arm start: uniform within the limits, rejected while anything is in collision.
@@ -152,11 +147,7 @@ TrialResult runTrial(Worker& w, size_t method_index, const std::string& method, 
   const double dt = solver.params().dt();
   const int max_steps = static_cast<int>(std::lround(opt.time_limit_s / dt));
   solver.reset(start);
-  // Restore the params' weights (a previous trial may have left mode overrides).
-  const size_t begin = method_index == 0 ? 0 : w.base_weight_end[method_index - 1];
-  for (size_t k = begin; k < w.base_weight_end[method_index]; ++k) {
-    solver.setObjectiveWeight(w.base_weights[k].first, w.base_weights[k].second);
-  }
+  applyModeWeights(solver, {});  // the params' weights (a previous trial may have left mode overrides)
   arbiter.reset();
   w.sim.reset(start);
   w.kin.update(start);
@@ -209,16 +200,7 @@ TrialResult runTrial(Worker& w, size_t method_index, const std::string& method, 
       const ArbiterOutput& out = arbiter.update(in);
       candidate_requested = out.request_candidate;
       posture_requested = out.request_posture;
-      if (out.weights_changed) {
-        for (size_t j = begin; j < w.base_weight_end[method_index]; ++j) {
-          solver.setObjectiveWeight(w.base_weights[j].first, w.base_weights[j].second);
-        }
-        for (const auto& [name, weight] : *out.weights) {
-          for (size_t j = begin; j < w.base_weight_end[method_index]; ++j) {
-            if (w.base_weights[j].first == name) solver.setObjectiveWeight(name, weight);
-          }
-        }
-      }
+      if (out.weights_changed) applyModeWeights(solver, *out.weights);
       view = &out.goal;
     }
     const SolveResult& res = solver.solve(ee_goal, *view);

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "vpsc/errors.hpp"
+#include "vpsc/solver.hpp"
 #include "vpsc/yaml_util.hpp"
 
 namespace vpsc {
@@ -101,6 +102,16 @@ ViewpointParams ViewpointParams::loadFile(const std::string& path) {
     for (const std::string& name : mw.keys()) p.weights[m].emplace_back(name, mw.number(name, 0.0, 1e6));
   }
   return p;
+}
+
+void applyModeWeights(DualArmSolver& solver, const WeightOverrides& overrides) {
+  for (const ObjectiveSettings& o : solver.params().objectives) {
+    double weight = o.weight;
+    for (const auto& [name, w] : overrides) {
+      if (name == o.name) weight = w;
+    }
+    solver.setObjectiveWeight(o.name, weight);
+  }
 }
 
 ViewpointArbiter::ViewpointArbiter(ViewpointParams params) : params_(std::move(params)) {

@@ -99,6 +99,13 @@ struct ArbiterOutput {
   unsigned long long avoided_postures = 0;  ///< bit i: posture i was given up
 };
 
+class DualArmSolver;
+
+/// Sets every objective of the solver to its weight in the solver's params file, then the overrides for the
+/// terms the solver has (overrides for terms not in its set are skipped: e.g. the ADC set has no cones).
+/// Allocation-free; call it when ArbiterOutput::weights_changed.
+void applyModeWeights(DualArmSolver& solver, const WeightOverrides& overrides);
+
 class ViewpointArbiter {
  public:
   explicit ViewpointArbiter(ViewpointParams params);
