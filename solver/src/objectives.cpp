@@ -206,7 +206,11 @@ class ManipulatorOcclusion final : public Objective {
   }
 };
 
-// (9) Look-at (paper eq. 5): distance from the visual target to the segment [c, c + gamma f_c].
+// (9) Look-at (paper eq. 5): distance from the visual target to the segment [c, c + gamma f_c]. With the
+// target behind the camera (s = (t - c) . f_c < 0) that distance is |t - c| whatever the camera's
+// orientation: the paper's term gives a camera facing away no reason to turn. There vpsc uses
+// |t - c| + s^2 / |t - c| instead, equal to it (with the same derivative) at s = 0 and growing to 2 |t - c|
+// when the camera faces straight away, so the gradient turns the camera towards the target.
 class LookAt final : public Objective {
  public:
   double chi(const ObjectiveContext& ctx, ChiGradient* grad) const override {
@@ -214,7 +218,20 @@ class LookAt final : public Objective {
     const Eigen::Vector3d c = ctx.kin.p_W_camera;
     const Eigen::Vector3d f = ctx.kin.camera_forward_W;
     const Eigen::Vector3d t = visualTarget(ctx);
-    const double s = std::min(gamma, std::max(0.0, (t - c).dot(f)));  // distance along the ray, m
+    const Eigen::Vector3d r = t - c;
+    const double along = r.dot(f);
+    if (along < 0.0) {
+      const double len = r.norm();
+      if (len < 1e-15) return 0.0;
+      if (grad) {
+        const Eigen::Vector3d d_t = (1.0 - along * along / (len * len)) * r / len + (2.0 * along / len) * f;
+        grad->wrench[kCameraArm].addPointGradient(ctx.kin.cameraBody(), c, -d_t);
+        grad->wrench[kCameraArm].addDirectionGradient(ctx.kin.cameraBody(), f, (2.0 * along / len) * r);
+        addVisualTargetGradient(ctx, d_t, grad);
+      }
+      return len + along * along / len;
+    }
+    const double s = std::min(gamma, along);  // distance along the ray, m
     const Eigen::Vector3d diff = t - (c + s * f);
     const double d = diff.norm();
     if (grad && d > 1e-15) {

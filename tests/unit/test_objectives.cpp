@@ -135,6 +135,46 @@ TEST_P(ObjectiveGradients, EveryTermMatchesCentralDifferences) {
   for (size_t o = 0; o < params.objectives.size(); ++o) EXPECT_GT(nonzero[o], 0) << params.objectives[o].name;
 }
 
+TEST(Objectives, LookAtTurnsACameraThatFacesAway) {
+  // The paper's eq. (5) is flat in the camera's orientation while the target is behind the camera; vpsc's
+  // extension there must be continuous, have the right gradient, and prefer facing the target.
+  const RobotPair pair = RobotPair::loadFile(paramsPath("pairs/ur5_sawyer.yaml"));
+  const Scene scene = Scene::loadFile(paramsPath("scenes/tabletop_occluder.yaml"));
+  SolverParams params = SolverParams::loadFile(paramsPath("solver.yaml"));
+  DualArmSolver solver(pair, scene, params);
+  int look_at = -1;
+  for (size_t o = 0; o < params.objectives.size(); ++o) {
+    if (params.objectives[o].name == "look_at") look_at = static_cast<int>(o);
+  }
+  ASSERT_GE(look_at, 0);
+  DualArmKinematics kin(pair);
+  EeGoal ee;
+  ViewpointGoal view;
+  std::mt19937_64 rng(8);
+  int behind = 0;
+  for (int i = 0; i < 200 && behind < 5; ++i) {
+    Eigen::VectorXd theta = pair.startConfiguration();
+    theta.tail(pair.cameraDof()) = pair.camera_arm.model.sampleConfiguration(rng);
+    kin.update(theta);
+    const Eigen::Vector3d r = kin.p_W_visual_target - kin.p_W_camera;
+    if (r.dot(kin.camera_forward_W) > -0.3 * r.norm()) continue;  // only clearly-behind targets
+    ++behind;
+    solver.reset(theta);
+    ee.position_W = kin.p_W_tip;
+    ee.orientation_W = Eigen::Quaterniond(kin.R_W_tip);
+    ASSERT_TRUE(solver.setGoals(ee, view));
+    Eigen::VectorXd grad;
+    const double chi = solver.evaluateChi(look_at, theta, &grad);
+    EXPECT_GT(chi, r.norm());  // more than the paper's flat |t - c|
+    EXPECT_LE(chi, 2.0 * r.norm() + 1e-12);
+    const Eigen::VectorXd fd = test::centralDifference(
+        [&](const Eigen::VectorXd& x) { return solver.evaluateChi(look_at, x, nullptr); }, theta);
+    EXPECT_LT((grad - fd).norm(), 1e-6 * std::max(1.0, fd.norm())) << "state " << i;
+    EXPECT_GT(grad.tail(pair.cameraDof()).norm(), 1e-3);  // there is a way to turn
+  }
+  EXPECT_EQ(behind, 5);
+}
+
 INSTANTIATE_TEST_SUITE_P(BothPairsBothCouplings, ObjectiveGradients,
                          ::testing::Combine(::testing::Values("pairs/ur5_sawyer.yaml",
                                                               "pairs/jaco7_pair.yaml"),
