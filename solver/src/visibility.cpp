@@ -99,13 +99,6 @@ bool VisibilityChecker::segmentBlocked(const DualArmKinematics& kin, const Eigen
   return false;
 }
 
-void VisibilityChecker::samplePoints(const DualArmKinematics& kin,
-                                     std::vector<Eigen::Vector3d>* points_W) const {
-  points_W->clear();
-  for (const Eigen::Vector3d& p : kin.pair().visibility_points_tip)
-    points_W->push_back(kin.p_W_tip + kin.R_W_tip * p);
-}
-
 VisibilityReport VisibilityChecker::check(const DualArmKinematics& kin) const {
   return checkFrom(kin, kin.p_W_camera, kin.R_W_camera, true);
 }
@@ -162,10 +155,6 @@ std::string VisibilityChecker::describeBlocker(const DualArmKinematics& kin,
   if (report.points_in_view < report.num_points) return "out of view";
   return "nothing";
 }
-
-}  // namespace vpsc
-
-namespace vpsc {
 
 Eigen::Matrix3d uprightLookRotation(const Eigen::Vector3d& forward) {
   const Eigen::Vector3d ref =
@@ -263,10 +252,6 @@ ViewpointCandidate ViewpointSampler::best(const DualArmKinematics& kin, const Ei
   best.waypoint_W = best.found && planner ? planner->carrot(best.position_W) : best.position_W;
   return best;
 }
-
-}  // namespace vpsc
-
-namespace vpsc {
 
 CameraPathPlanner::CameraPathPlanner(const Scene& scene, const Eigen::Vector3d& p_W_centre, double reach_m,
                                      CameraPathParams params)
@@ -376,10 +361,6 @@ Eigen::Vector3d CameraPathPlanner::carrot(const Eigen::Vector3d& p_W) const {
   }
   return best;
 }
-
-}  // namespace vpsc
-
-namespace vpsc {
 
 PostureLibrary::PostureLibrary(const RobotPair& pair, PostureLibraryParams params)
     : pair_(pair), params_(params), kin_(pair), max_velocity_(pair.cameraDof()) {

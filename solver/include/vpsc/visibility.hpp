@@ -1,16 +1,15 @@
-// Geometric visibility of the end effector from the arm camera (issue 3): is the tool inside the camera's
-// field of view, and are the lines of sight from the optical centre to points spread over it free of the
-// scene and of both arms' collision geometry? Exact ray-primitive intersection (segment against box,
-// cylinder, sphere and capsule), no allocation per query.
+// Geometric visibility of the end effector from the arm camera, and the viewpoint search built on it: is the
+// tool inside the camera's field of view, and are the lines of sight from the optical centre to points spread
+// over it free of the scene and of both arms' collision geometry? Exact ray-primitive intersection (segment
+// against box, cylinder, sphere and capsule), no allocation per query.
 //
 // The end effector's own geometry (the capsules on the manipulator's tip body) is excluded: the rays end on
 // it. Everything else blocks, including the manipulator's other links and the camera arm itself.
 #pragma once
 
+#include <random>
 #include <string>
 #include <vector>
-
-#include <random>
 
 #include "vpsc/collision.hpp"
 #include "vpsc/dual_arm.hpp"
@@ -56,10 +55,9 @@ class VisibilityChecker {
   bool segmentBlocked(const DualArmKinematics& kin, const Eigen::Vector3d& from_W,
                       const Eigen::Vector3d& to_W, bool include_camera_arm, int* object, int* capsule) const;
 
-  /// "scene object 'shelf'" / "arm link 'forearm_link' (manipulator)" / "nothing".
+  /// "scene object 'fridge_shelf'", "manipulator link 'forearm_link'", "camera arm link 'right_l2'",
+  /// "out of view" or "nothing".
   std::string describeBlocker(const DualArmKinematics& kin, const VisibilityReport& report) const;
-  /// The sample points in world coordinates at kin's configuration, the visual target first.
-  void samplePoints(const DualArmKinematics& kin, std::vector<Eigen::Vector3d>* points_W) const;
 
  private:
   const Scene& scene_;
@@ -69,10 +67,6 @@ class VisibilityChecker {
 
 /// Whether the segment [p0, p1] (world) intersects the solid shape. Exact.
 bool segmentIntersectsShape(const Shape& shape, const Eigen::Vector3d& p0_W, const Eigen::Vector3d& p1_W);
-
-}  // namespace vpsc
-
-namespace vpsc {
 
 /// Where could the camera see the end effector from? Samples upright viewpoints on spheres around the visual
 /// target (near-uniform directions, a few radii), keeps those that are clear of the scene and the
@@ -138,10 +132,6 @@ class ViewpointSampler {
 /// world z projected (world x when looking straight up or down).
 Eigen::Matrix3d uprightLookRotation(const Eigen::Vector3d& forward);
 
-}  // namespace vpsc
-
-namespace vpsc {
-
 /// Paths for the camera through free space: a voxel grid over the camera arm's reach (scene objects and the
 /// manipulator are obstacles, inflated by a clearance), with shortest-path lengths from the camera's current
 /// position (Dijkstra over the 26-neighbourhood). The viewpoint search ranks candidates by this path length
@@ -181,10 +171,6 @@ class CameraPathPlanner {
   std::vector<std::pair<float, int>> heap_;
   int start_ = -1;
 };
-
-}  // namespace vpsc
-
-namespace vpsc {
 
 /// Camera-arm configurations known to see the end effector, for the viewpoint search's recovery: when the
 /// camera has failed to reach several viewpoint candidates (the arm is caught in a local minimum of the
