@@ -80,3 +80,18 @@ set_tests_properties(eval_occlusion.small_run_finds_views_without_collisions PRO
 add_test(NAME eval_occlusion.bad_method_is_an_error COMMAND $<TARGET_FILE:vpsc-eval-occlusion> --methods vsm)
 set_tests_properties(eval_occlusion.bad_method_is_an_error PROPERTIES
   PASS_REGULAR_EXPRESSION "--methods: unknown value 'vsm'; valid: vsms, adc, vsms-no-distance, vsms-paper")
+
+# The evaluation is deterministic: the same seed gives the same CSV, whatever the thread count.
+set(VPSC_EVAL_DET_DIR ${CMAKE_CURRENT_BINARY_DIR}/eval_determinism)
+file(MAKE_DIRECTORY ${VPSC_EVAL_DET_DIR})
+add_test(NAME eval_occlusion.determinism_one_thread
+  COMMAND $<TARGET_FILE:vpsc-eval-occlusion> --trials 4 --pairs jaco7_pair --scenes box --methods vsms,adc
+          --seed 7 --threads 1 --out ${VPSC_EVAL_DET_DIR}/one_thread.csv)
+add_test(NAME eval_occlusion.determinism_two_threads
+  COMMAND $<TARGET_FILE:vpsc-eval-occlusion> --trials 4 --pairs jaco7_pair --scenes box --methods vsms,adc
+          --seed 7 --threads 2 --out ${VPSC_EVAL_DET_DIR}/two_threads.csv)
+add_test(NAME eval_occlusion.same_seed_same_results
+  COMMAND ${CMAKE_COMMAND} -E compare_files ${VPSC_EVAL_DET_DIR}/one_thread.csv ${VPSC_EVAL_DET_DIR}/two_threads.csv)
+set_tests_properties(eval_occlusion.determinism_one_thread eval_occlusion.determinism_two_threads PROPERTIES
+  FIXTURES_SETUP eval_determinism)
+set_tests_properties(eval_occlusion.same_seed_same_results PROPERTIES FIXTURES_REQUIRED eval_determinism)
