@@ -122,6 +122,8 @@ struct Worker {
   ViewpointSampler sampler;
   CameraPathPlanner planner;
   PostureLibrary postures;
+  bool postures_valid = false;
+  unsigned long postures_seed = 0;  ///< the trial seed the library was built for
   std::vector<std::unique_ptr<DualArmSolver>> solvers;
   std::vector<ViewpointArbiter> arbiters;
 };
@@ -161,10 +163,9 @@ TrialResult runTrial(Worker& w, size_t method_index, const std::string& method, 
 
   TrialResult r;
   VisibilityReport vis;
-  bool candidate_requested = false, posture_requested = false, postures_built = false;
+  bool candidate_requested = false, posture_requested = false;
   for (int k = 0;; ++k) {
-    w.kin.update(w.sim.state());
-    vis = w.checker.check(w.kin);
+    vis = w.checker.check(w.kin);  // w.kin is at the arms' state: set above, and after every step below
     if (k == 0) r.clear_at_start = vis.visible;
     if (vis.visible) {
       r.success = true;
@@ -189,10 +190,13 @@ TrialResult runTrial(Worker& w, size_t method_index, const std::string& method, 
       }
       in.camera_joints = w.kin.q(kCameraArm);
       if (posture_requested) {
-        if (!postures_built) {  // lazily: only trials that need the recovery pay for the sampling
+        // Lazily, and once per trial for all methods (the library depends only on the trial's seed and the
+        // manipulator's fixed configuration): only trials that need the recovery pay for the sampling.
+        if (!w.postures_valid || w.postures_seed != seed) {
           std::mt19937_64 rng(seed);
           w.postures.build(start.head(w.kin.pair().manipulatorDof()), w.collision, w.checker, rng);
-          postures_built = true;
+          w.postures_valid = true;
+          w.postures_seed = seed;
         }
         in.posture_index = w.postures.nearest(w.kin.q(kCameraArm), arbiter.output().avoided_postures);
         if (in.posture_index >= 0) in.posture = w.postures.posture(in.posture_index);
