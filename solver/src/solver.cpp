@@ -122,7 +122,7 @@ DualArmSolver::DualArmSolver(const RobotPair& pair, const Scene& scene, SolverPa
   nlopt_set_maxtime(opt, params_.time_budget_ms * 1e-3);
   const double floors[2] = {params_.manipulability_min_manipulator, params_.manipulability_min_camera_arm};
   for (int arm = 0; arm < 2; ++arm) {
-    constraint_data_[arm] = ConstraintData{this, arm};
+    constraint_data_[arm] = ConstraintData{this, arm, floors[arm]};
     if (floors[arm] > 0.0) {
       nlopt_add_inequality_constraint(opt, &DualArmSolver::nloptManipulability, &constraint_data_[arm], 1e-8);
     }
@@ -155,6 +155,12 @@ void DualArmSolver::reset(const Eigen::VectorXd& theta) {
   view_goal_ = ViewpointGoal();
   result_.theta = theta;
   result_.distances = collision_.distances(kin_);
+  for (int arm = 0; arm < 2; ++arm) {  // the next update's manipulability floors start from here
+    const RobotModel& model = kin_.model(arm);
+    const Eigen::Vector3d p_tip = linkPose(kin_.data(arm), model.tip()).translation();
+    result_.manipulability[arm] =
+        manipulability(model, kin_.data(arm), model.tip().body, p_tip, manip_ws_[arm], no_grad_);
+  }
 }
 
 void DualArmSolver::setObjectiveWeight(const std::string& name, double weight) {
@@ -293,8 +299,7 @@ double DualArmSolver::nloptManipulability(unsigned n, const double* z, double* g
   self->kin_.update(self->theta_eval_);
   const RobotModel& model = self->kin_.model(arm);
   const Eigen::Vector3d p_tip = linkPose(self->kin_.data(arm), model.tip()).translation();
-  const double floor = arm == kManipulator ? self->params_.manipulability_min_manipulator
-                                           : self->params_.manipulability_min_camera_arm;
+  const double floor = cd->floor;
   double m;
   if (grad) {
     self->grad_eval_.setZero();
@@ -417,6 +422,13 @@ const SolveResult& DualArmSolver::solve(const EeGoal& ee_goal, const ViewpointGo
   nlopt_set_lower_bounds(opt_.get(), z_lower_.data());
   nlopt_set_upper_bounds(opt_.get(), z_upper_.data());
 
+  // Below a manipulability floor (a random start can be): SLSQP would take its whole step to restore the
+  // constraint, whatever the objective -- straight into the table, every update, each one held. Instead
+  // the arm may not get worse than it is, and the objective is free to raise it.
+  const double floors[2] = {params_.manipulability_min_manipulator, params_.manipulability_min_camera_arm};
+  for (int arm = 0; arm < 2; ++arm) {
+    constraint_data_[arm].floor = std::min(floors[arm], result_.manipulability[arm]);
+  }
   const double previous_clearance = result_.distances.minClearance();
   const double previous_penetration = result_.distances.total_penetration_m;
   z_.setZero();  // start at the previous solution

@@ -247,6 +247,39 @@ TEST(Solver, StaysAboveTheManipulabilityFloor) {
   EXPECT_LT(free_lowest, 0.05);
 }
 
+TEST(Solver, AStartBelowTheManipulabilityFloorMayNotGetWorseButMoves) {
+  // A random start of the Jaco camera arm 3 mm above the table at manipulability 0.0076 (floor 0.01): a
+  // hard floor made SLSQP spend every update restoring it -- each time into the table, each result held, the
+  // arm frozen for good. Now the floor for an update is min(floor, where the arm is).
+  World setup("pairs/jaco7_pair.yaml");
+  const Scene fridge = Scene::loadFile(paramsPath("scenes/refrigerator.yaml"));
+  DualArmSolver s(setup.pair, fridge, setup.params);
+  Eigen::VectorXd start(setup.pair.dof());
+  start.head(setup.pair.manipulatorDof()) = fridge.manipulatorConfiguration(setup.pair);
+  start.tail(setup.pair.cameraDof()) << -1.02028, 1.38286, -2.19203, 0.559664, -1.84854, 3.29985, 2.88248;
+  s.reset(start);
+  ViewpointGoal view;
+  view.camera_posture_goal_active = true;  // somewhere else: the arm has to move
+  view.camera_posture_goal = start.tail(setup.pair.cameraDof());
+  view.camera_posture_goal[1] += 0.8;
+  view.camera_posture_goal[3] += 0.8;
+  const EeGoal ee = currentEe(s);
+  double lowest = 1e9, first = -1.0;
+  int held = 0;
+  for (int i = 0; i < 250; ++i) {
+    const SolveResult& r = s.solve(ee, view);
+    if (first < 0.0) first = r.manipulability[1];
+    lowest = std::min(lowest, r.manipulability[1]);
+    held += r.status == SolveStatus::kCollisionHeld;
+    ASSERT_FALSE(r.distances.inCollision(0.0));
+  }
+  EXPECT_LT(first, 0.01);
+  EXPECT_GT(lowest, first - 1e-4);  // never worse than the start
+  EXPECT_LT(held, 25);
+  EXPECT_GT((s.history().theta1.tail(setup.pair.cameraDof()) - start.tail(setup.pair.cameraDof())).norm(),
+            0.5);
+}
+
 TEST(Solver, ContinuousJointsAreNotWrapped) {
   World setup("pairs/jaco7_pair.yaml");
   DualArmSolver s(setup.pair, setup.scene, setup.params);

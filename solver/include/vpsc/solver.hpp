@@ -142,6 +142,9 @@ class DualArmSolver {
   struct ConstraintData {
     DualArmSolver* solver;
     int arm;
+    /// This update's floor: the params' floor, or the arm's manipulability at the previous solution if that
+    /// is lower (a start below the floor may not get worse, but is not forced back in one step).
+    double floor;
   } constraint_data_[2];
   struct NloptDeleter {
     void operator()(nlopt_opt_s* opt) const;
