@@ -3,6 +3,7 @@ add_library(vpsc_solver STATIC
   src/dual_arm.cpp
   src/geometry.cpp
   src/objectives.cpp
+  src/recovery.cpp
   src/robot_model.cpp
   src/robot_pair.cpp
   src/scene.cpp

@@ -2,7 +2,8 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # One executable per module under test; each test case is its own ctest entry.
-set(VPSC_UNIT_TESTS geometry robot_model params objectives solver no_allocation visibility arbiter)
+set(VPSC_UNIT_TESTS geometry robot_model params objectives solver no_allocation visibility arbiter
+    recovery)
 foreach(name ${VPSC_UNIT_TESTS})
   add_executable(test_${name} unit/test_${name}.cpp)
   target_link_libraries(test_${name} PRIVATE vpsc_solver GTest::gtest GTest::gtest_main)
@@ -92,6 +93,18 @@ add_test(NAME eval_occlusion.determinism_two_threads
           --seed 7 --threads 2 --out ${VPSC_EVAL_DET_DIR}/two_threads.csv)
 add_test(NAME eval_occlusion.same_seed_same_results
   COMMAND ${CMAKE_COMMAND} -E compare_files ${VPSC_EVAL_DET_DIR}/one_thread.csv ${VPSC_EVAL_DET_DIR}/two_threads.csv)
-set_tests_properties(eval_occlusion.determinism_one_thread eval_occlusion.determinism_two_threads PROPERTIES
-  FIXTURES_SETUP eval_determinism)
-set_tests_properties(eval_occlusion.same_seed_same_results PROPERTIES FIXTURES_REQUIRED eval_determinism)
+# ... and a selection (--only, other scenes listed too) reruns exactly those trials, with the same starts.
+add_test(NAME eval_occlusion.selection_runs_the_same_trials
+  COMMAND $<TARGET_FILE:vpsc-eval-occlusion> --trials 4 --pairs jaco7_pair --scenes light_bulb,box
+          --methods vsms,adc --seed 7 --only 3,1 --out ${VPSC_EVAL_DET_DIR}/selection.csv)
+add_test(NAME eval_occlusion.selection_matches_the_full_run
+  COMMAND ${CMAKE_COMMAND} -DFULL=${VPSC_EVAL_DET_DIR}/one_thread.csv
+          -DSUBSET=${VPSC_EVAL_DET_DIR}/selection.csv -DFILTER=,box, -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/compare_csv_rows.cmake)
+set_tests_properties(eval_occlusion.determinism_one_thread eval_occlusion.determinism_two_threads
+  eval_occlusion.selection_runs_the_same_trials PROPERTIES FIXTURES_SETUP eval_determinism)
+set_tests_properties(eval_occlusion.same_seed_same_results eval_occlusion.selection_matches_the_full_run
+  PROPERTIES FIXTURES_REQUIRED eval_determinism)
+add_test(NAME eval_occlusion.selection_beyond_trials_is_an_error
+  COMMAND $<TARGET_FILE:vpsc-eval-occlusion> --trials 4 --only 4)
+set_tests_properties(eval_occlusion.selection_beyond_trials_is_an_error PROPERTIES
+  PASS_REGULAR_EXPRESSION "--only: trial 4 is not below --trials 4")

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -23,6 +24,7 @@
 
 #include "../../components/common/cli.hpp"
 #include "vpsc/errors.hpp"
+#include "vpsc/recovery.hpp"
 #include "vpsc/simulated_arms.hpp"
 #include "vpsc/solver.hpp"
 #include "vpsc/viewpoint_arbiter.hpp"
@@ -44,6 +46,8 @@ constexpr const char* kUsage =
     "                    ray-cast viewpoint search); adc the prior work; vsms-paper the paper's search "
     "alone;\n"
     "                    vsms-no-distance the paper's search without its distance step (cones only)\n"
+    "  --only LIST       run only these trial indices (comma-separated, each below --trials): e.g. the\n"
+    "                    failures listed in a CSV, with the same starts as in the full run\n"
     "  --time-limit S    simulated seconds per trial (default 10)\n"
     "  --threads N       worker threads (default: all cores)\n"
     "  --out FILE        write one CSV row per trial\n"
@@ -70,7 +74,8 @@ struct Options {
   std::string out;
   std::string params_dir = VPSC_PARAMS_DIR;
   bool check = false;
-  long trace = -1;  ///< trial index to trace (one line per 0.1 s on stderr), -1: none
+  long trace = -1;         ///< trial index to trace (one line per 0.1 s on stderr), -1: none
+  std::vector<long> only;  ///< trial indices to run; empty: all of 0 .. trials-1
 };
 
 struct TrialResult {
@@ -84,6 +89,7 @@ struct TrialResult {
 };
 
 struct Trial {
+  long index = 0;  ///< the trial's number in the full run (it determines the start)
   unsigned long seed = 0;
   Eigen::VectorXd start;             ///< [theta_m; theta_c]
   std::vector<TrialResult> results;  ///< per method
@@ -101,7 +107,7 @@ struct Worker {
         sampler(kin, checker, scene, view_params.sampler),
         planner(scene, sampler.shoulder_W(), view_params.sampler.reach_fraction * sampler.cameraArmReach(),
                 view_params.path),
-        postures(pair, PostureLibraryParams()) {
+        recovery(pair, collision, checker, view_params.recovery) {
     SolverParams vsms = SolverParams::loadFile(opt.params_dir + "/solver.yaml");
     SolverParams adc = SolverParams::loadFile(opt.params_dir + "/adc.yaml");
     vsms.time_budget_ms = adc.time_budget_ms = 1e6;  // deterministic: the evaluation cap ends each update
@@ -121,12 +127,24 @@ struct Worker {
   ViewpointParams view_params;
   ViewpointSampler sampler;
   CameraPathPlanner planner;
-  PostureLibrary postures;
-  bool postures_valid = false;
-  unsigned long postures_seed = 0;  ///< the trial seed the library was built for
+  ViewRecovery recovery;
+  RecoveryPlan plan;
+  JointHistory history;             ///< the camera arm's path in the current trial
+  unsigned long recovery_seed = 0;  ///< the trial seed the posture library was built for
   std::vector<std::unique_ptr<DualArmSolver>> solvers;
   std::vector<ViewpointArbiter> arbiters;
 };
+
+/// FNV-1a of a name (std::hash is not specified to be the same across library implementations), folded to
+/// 32 bits for std::seed_seq.
+unsigned long stableHash(const std::string& name) {
+  std::uint64_t h = 14695981039346656037ull;
+  for (const char c : name) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 1099511628211ull;
+  }
+  return static_cast<unsigned long>((h ^ (h >> 32)) & 0xffffffffull);
+}
 
 /// A camera-arm start: uniform within the limits, rejected while anything is in collision.
 Eigen::VectorXd sampleStart(Worker& w, const RobotPair& pair, const Eigen::VectorXd& manipulator_q,
@@ -153,6 +171,8 @@ TrialResult runTrial(Worker& w, size_t method_index, const std::string& method, 
   arbiter.reset();
   w.sim.reset(start);
   w.kin.update(start);
+  w.history.reset();
+  w.recovery.resetEpisode();
   EeGoal ee_goal;
   ee_goal.position_W = w.kin.p_W_tip;
   ee_goal.orientation_W = Eigen::Quaterniond(w.kin.R_W_tip);
@@ -163,7 +183,8 @@ TrialResult runTrial(Worker& w, size_t method_index, const std::string& method, 
 
   TrialResult r;
   VisibilityReport vis;
-  bool candidate_requested = false, posture_requested = false;
+  bool candidate_requested = false, recovery_requested = false;
+  std::mt19937_64 plan_rng(seed + 1);  // the recovery planner's samples: per trial and method, reproducible
   for (int k = 0;; ++k) {
     vis = w.checker.check(w.kin);  // w.kin is at the arms' state: set above, and after every step below
     if (k == 0) r.clear_at_start = vis.visible;
@@ -189,21 +210,30 @@ TrialResult runTrial(Worker& w, size_t method_index, const std::string& method, 
         in.candidate = w.sampler.best(w.kin, prev.avoid_W, prev.num_avoid, use_path ? &w.planner : nullptr);
       }
       in.camera_joints = w.kin.q(kCameraArm);
-      if (posture_requested) {
-        // Lazily, and once per trial for all methods (the library depends only on the trial's seed and the
-        // manipulator's fixed configuration): only trials that need the recovery pay for the sampling.
-        if (!w.postures_valid || w.postures_seed != seed) {
-          std::mt19937_64 rng(seed);
-          w.postures.build(start.head(w.kin.pair().manipulatorDof()), w.collision, w.checker, rng);
-          w.postures_valid = true;
-          w.postures_seed = seed;
+      w.history.record(in.camera_joints);
+      if (recovery_requested) {
+        // The posture library lazily, and once per trial for all methods (it depends only on the trial's
+        // seed and the manipulator's fixed configuration): only trials that need the recovery pay for it.
+        if (!w.recovery.built() || w.recovery_seed != seed) {
+          std::mt19937_64 library_rng(seed);
+          w.recovery.build(start.head(w.kin.pair().manipulatorDof()), library_rng);
+          w.recovery_seed = seed;
         }
-        in.posture_index = w.postures.nearest(w.kin.q(kCameraArm), arbiter.output().avoided_postures);
-        if (in.posture_index >= 0) in.posture = w.postures.posture(in.posture_index);
+        const bool found =
+            w.recovery.plan(w.sim.state(), arbiter.output().avoided_postures, plan_rng, &w.plan, &w.history);
+        if (trace) {
+          std::fprintf(
+              stderr,
+              "%-6s t %5.2f recovery plan: %s, posture %d of %d, %zu waypoints, %d iterations, %ld checks\n",
+              method.c_str(), k * dt, found ? "found" : "none", w.plan.posture_index,
+              w.recovery.library().size(), w.plan.path.size(), w.recovery.planner().lastIterations(),
+              w.recovery.planner().lastChecks());
+        }
+        in.recovery = &w.plan;
       }
       const ArbiterOutput& out = arbiter.update(in);
       candidate_requested = out.request_candidate;
-      posture_requested = out.request_posture;
+      recovery_requested = out.request_recovery;
       if (out.weights_changed) applyModeWeights(solver, *out.weights);
       view = &out.goal;
     }
@@ -278,6 +308,9 @@ Options parseOptions(int argc, char** argv) {
     } else if (a == "--methods") {
       o.methods = cli::parseList(a, args.value(a));
       cli::checkChoices(a, o.methods, {"vsms", "adc", "vsms-no-distance", "vsms-paper"});
+    } else if (a == "--only") {
+      for (const std::string& item : cli::parseList(a, args.value(a)))
+        o.only.push_back(cli::parseInteger(a, item, 0, 99999));
     } else if (a == "--time-limit") {
       o.time_limit_s = cli::parseNumber(a, args.value(a), 0.01, 600.0);
     } else if (a == "--threads") {
@@ -292,6 +325,14 @@ Options parseOptions(int argc, char** argv) {
       o.trace = cli::parseInteger(a, args.value(a), 0, 100000);
     } else {
       throw cli::UsageError("unknown option '" + a + "'");
+    }
+  }
+  std::sort(o.only.begin(), o.only.end());  // the CSV lists trials in order, as in the full run
+  o.only.erase(std::unique(o.only.begin(), o.only.end()), o.only.end());
+  for (long i : o.only) {
+    if (i >= o.trials) {
+      throw cli::UsageError("--only: trial " + std::to_string(i) + " is not below --trials " +
+                            std::to_string(o.trials));
     }
   }
   return o;
@@ -318,18 +359,21 @@ int main(int argc, char** argv) {
       for (size_t si = 0; si < opt.scenes.size(); ++si) {
         const Scene scene = Scene::loadFile(opt.params_dir + "/scenes/" + opt.scenes[si] + ".yaml");
         const Eigen::VectorXd manipulator_q = scene.manipulatorConfiguration(pair);
-        std::vector<Trial> trials(static_cast<size_t>(opt.trials));
+        std::vector<Trial> trials(opt.only.empty() ? static_cast<size_t>(opt.trials) : opt.only.size());
+        for (size_t i = 0; i < trials.size(); ++i) trials[i].index = opt.only.empty() ? long(i) : opt.only[i];
+        const long count = static_cast<long>(trials.size());
         std::atomic<long> next{0}, done{0};
         std::mutex error_mutex;
         std::string error;
         auto work = [&] {
           try {
             Worker w(pair, scene, opt, opt.methods);
-            for (long i; (i = next++) < opt.trials;) {
-              Trial& t = trials[size_t(i)];
-              // One generator per trial, from (seed, pair, scene, trial): the same starts for every method
-              // and every thread count.
-              std::seed_seq seq{opt.seed, static_cast<unsigned long>(pi), static_cast<unsigned long>(si),
+            for (long n; (n = next++) < count;) {
+              Trial& t = trials[size_t(n)];
+              const long i = t.index;
+              // One generator per trial, from (seed, pair name, scene name, trial): the same starts for
+              // every method, every thread count, and whichever pairs, scenes or trials are selected.
+              std::seed_seq seq{opt.seed, stableHash(pair.name), stableHash(scene.name),
                                 static_cast<unsigned long>(i)};
               std::mt19937_64 rng(seq);
               t.seed = rng();
@@ -342,17 +386,17 @@ int main(int argc, char** argv) {
           } catch (const std::exception& e) {
             std::lock_guard<std::mutex> lock(error_mutex);
             error = e.what();
-            next = opt.trials;
+            next = count;
           }
         };
         std::vector<std::thread> pool;
         for (int k = 0; k < threads; ++k) pool.emplace_back(work);
-        while (done < opt.trials && error.empty()) {
+        while (done < count && error.empty()) {
           std::this_thread::sleep_for(std::chrono::milliseconds(500));
           const double elapsed =
               std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
           std::fprintf(stderr, "\r%s / %s: %ld/%ld trials (%.0f s elapsed)   ", pair.name.c_str(),
-                       scene.name.c_str(), done.load(), opt.trials, elapsed);
+                       scene.name.c_str(), done.load(), count, elapsed);
         }
         for (auto& th : pool) th.join();
         std::fprintf(stderr, "\r%80s\r", "");
@@ -361,7 +405,7 @@ int main(int argc, char** argv) {
         // The table for this pair and scene.
         const int paper = kPaperTableI.at(pair.name).at(scene.name);
         std::printf("\n%s / %s (%ld trials; paper's Table I: %d/%d)\n", pair.name.c_str(), scene.name.c_str(),
-                    opt.trials, paper, kPaperTrials);
+                    count, paper, kPaperTrials);
         std::printf("  %-17s %11s %9s %13s %9s %9s %10s %11s  %s\n", "method", "successes", "clear@0",
                     "occluded ok", "median s", "p90 s", "collisions", "max EE mm", "failures by cause");
         for (size_t m = 0; m < opt.methods.size(); ++m) {
@@ -393,7 +437,7 @@ int main(int argc, char** argv) {
           char occ[64];
           std::snprintf(occ, sizeof occ, "%ld/%ld", occluded_ok, occluded);
           char succ[64];
-          std::snprintf(succ, sizeof succ, "%ld/%ld", ok, opt.trials);
+          std::snprintf(succ, sizeof succ, "%ld/%ld", ok, count);
           std::printf("  %-17s %11s %9ld %13s %9.2f %9.2f %10ld %11.2f  %s\n", opt.methods[m].c_str(), succ,
                       clear0, occ, percentile(times, 0.5), percentile(times, 0.9), collisions, max_dev,
                       cause_text.empty() ? "-" : cause_text.c_str());
@@ -408,8 +452,8 @@ int main(int argc, char** argv) {
               start << (j > pair.manipulatorDof() ? " " : "") << t.start[j];
             for (size_t m = 0; m < opt.methods.size(); ++m) {
               const TrialResult& r = t.results[m];
-              csv << pair.name << ',' << scene.name << ',' << opt.methods[m] << ',' << i << ',' << t.seed
-                  << ',' << r.success << ',' << r.clear_at_start << ',' << r.time_to_clear_s << ','
+              csv << pair.name << ',' << scene.name << ',' << opt.methods[m] << ',' << t.index << ','
+                  << t.seed << ',' << r.success << ',' << r.clear_at_start << ',' << r.time_to_clear_s << ','
                   << r.collision << ',' << r.max_ee_deviation_mm << ',' << r.steps << ",\"" << r.failure
                   << "\"," << start.str() << '\n';
             }

@@ -55,7 +55,7 @@ ViewpointParams ViewpointParams::loadFile(const std::string& path) {
   vs.allowOnly({"enabled", "period_s", "hold_visible_s", "cone_margin_rad", "directions", "radii_m",
                 "approach_weight_m_per_rad", "clearance_m", "arm_clearance_m", "reach_fraction",
                 "robust_offset_m", "wrist_length_m", "avoid_radius_m", "stall_s", "stall_progress_m", "path",
-                "recovery_after_stalls", "posture_stall_progress_rad"});
+                "recovery"});
   p.search_enabled = vs.boolean("enabled");
   p.search_period_s = vs.number("period_s", 0.0, 10.0, " s");
   p.search_hold_visible_s = vs.number("hold_visible_s", 0.0, 10.0, " s");
@@ -83,8 +83,53 @@ ViewpointParams ViewpointParams::loadFile(const std::string& path) {
   p.sampler.avoid_radius_m = vs.number("avoid_radius_m", 0.0, 2.0, " m");
   p.search_stall_s = vs.number("stall_s", 0.01, 60.0, " s");
   p.search_stall_progress_m = vs.number("stall_progress_m", 0.0, 1.0, " m");
-  p.recovery_after_stalls = vs.integer("recovery_after_stalls", 0, 100);
-  p.posture_stall_progress_rad = vs.number("posture_stall_progress_rad", 0.0, 10.0, " rad");
+  const YamlMap rc = vs.map("recovery");
+  rc.allowOnly({"after_stalls", "after_hidden_s", "stall_progress_rad", "carrot_rad", "goals",
+                "local_postures", "local_tries", "postures", "planner"});
+  p.recovery_after_stalls = rc.integer("after_stalls", 0, 100);
+  p.recovery_after_hidden_s = rc.number("after_hidden_s", 0.0, 600.0, " s");
+  p.recovery_stall_progress_rad = rc.number("stall_progress_rad", 0.0, 10.0, " rad");
+  p.recovery_carrot_rad = rc.number("carrot_rad", 0.01, 10.0, " rad");
+  p.recovery.goals = rc.integer("goals", 1, 64);
+  p.recovery.local_postures = rc.integer("local_postures", 0, 32);
+  p.recovery.local_tries = rc.integer("local_tries", 0, 100000);
+  const YamlMap rp = rc.map("postures");
+  rp.allowOnly({"view_directions", "view_radii_m", "ik_seeds", "samples", "max", "clearance_m",
+                "self_clearance_m", "max_upright_error", "min_separation_rad"});
+  // (postures.min_manipulability is the planner's: a goal the planner could not reach is no goal)
+  p.recovery.postures.view_directions = rp.integer("view_directions", 0, 100000);
+  const Eigen::VectorXd view_radii = rp.vector("view_radii_m");
+  if (view_radii.size() > 16) {
+    throw ConfigError(rp.where("view_radii_m") + ": expected at most 16 radii, got " +
+                      std::to_string(view_radii.size()));
+  }
+  p.recovery.postures.view_radii_m.clear();
+  for (Eigen::Index i = 0; i < view_radii.size(); ++i) {
+    if (!(view_radii[i] > 0.0 && view_radii[i] <= 5.0)) {
+      throw ConfigError(rp.where("view_radii_m") + ": radius " + std::to_string(view_radii[i]) +
+                        " m is outside (0, 5]");
+    }
+    p.recovery.postures.view_radii_m.push_back(view_radii[i]);
+  }
+  p.recovery.postures.ik_seeds = rp.integer("ik_seeds", 0, 1000);
+  p.recovery.postures.min_separation_rad = rp.number("min_separation_rad", 0.0, 10.0, " rad");
+  p.recovery.postures.samples = rp.integer("samples", 0, 10000000);
+  p.recovery.postures.max_postures = rp.integer("max", 1, 64);  // avoided_postures has 64 bits
+  p.recovery.postures.clearance_m = rp.number("clearance_m", 0.0, 1.0, " m");
+  p.recovery.postures.self_clearance_m = rp.number("self_clearance_m", 0.0, 1.0, " m");
+  p.recovery.postures.max_upright_error = rp.number("max_upright_error", 0.0, 1.0);
+  const YamlMap pl = rc.map("planner");
+  pl.allowOnly({"clearance_m", "self_clearance_m", "min_manipulability", "extend_rad", "resolution_rad",
+                "max_iterations", "shortcut_rounds"});
+  p.recovery.planner.min_manipulability = pl.number("min_manipulability", 0.0, 1.0);
+  p.recovery.postures.min_manipulability = p.recovery.planner.min_manipulability;
+  p.recovery.planner.clearance_m = pl.number("clearance_m", 0.0, 1.0, " m");
+  p.recovery.planner.self_clearance_m = pl.number("self_clearance_m", 0.0, 1.0, " m");
+  p.recovery.planner.extend_rad = pl.number("extend_rad", 0.01, 10.0, " rad");
+  p.recovery.planner.resolution_rad =
+      pl.number("resolution_rad", 0.001, p.recovery.planner.extend_rad, " rad");
+  p.recovery.planner.max_iterations = pl.integer("max_iterations", 1, 1000000);
+  p.recovery.planner.shortcut_rounds = pl.integer("shortcut_rounds", 0, 100000);
   const YamlMap pm = vs.map("path");
   pm.allowOnly({"enabled", "cell_m", "clearance_m", "occupied_cost_factor", "carrot_m"});
   p.path_enabled = pm.boolean("enabled");
@@ -93,13 +138,13 @@ ViewpointParams ViewpointParams::loadFile(const std::string& path) {
   p.path.occupied_cost_factor = pm.number("occupied_cost_factor", 1.0, 1e4);
   p.path.carrot_m = pm.number("carrot_m", 0.01, 2.0, " m");
   const YamlMap w = root.map("weights");
-  w.allowOnly({"auto", "nudge", "exploration"});
-  const char* modes[3] = {"auto", "nudge", "exploration"};
-  for (int m = 0; m < 3; ++m) {
-    const YamlMap mw = w.map(modes[m]);
-    const auto& names = registeredObjectiveNames();
-    mw.allowOnly(names);
-    for (const std::string& name : mw.keys()) p.weights[m].emplace_back(name, mw.number(name, 0.0, 1e6));
+  w.allowOnly({"auto", "nudge", "exploration", "recovery"});
+  const char* sets[4] = {"auto", "nudge", "exploration", "recovery"};
+  for (int m = 0; m < 4; ++m) {
+    const YamlMap mw = w.map(sets[m]);
+    mw.allowOnly(registeredObjectiveNames());
+    WeightOverrides& out = m < 3 ? p.weights[m] : p.recovery_weights;
+    for (const std::string& name : mw.keys()) out.emplace_back(name, mw.number(name, 0.0, 1e6));
   }
   return p;
 }
@@ -115,6 +160,7 @@ void applyModeWeights(DualArmSolver& solver, const WeightOverrides& overrides) {
 }
 
 ViewpointArbiter::ViewpointArbiter(ViewpointParams params) : params_(std::move(params)) {
+  path_.reserve(256);  // plans are a few to a few tens of waypoints: no allocation when one arrives
   reset();
 }
 
@@ -132,17 +178,25 @@ void ViewpointArbiter::reset() {
   next_avoid_ = 0;
   stalls_ = 0;
   posture_index_ = -1;
+  path_.clear();
+  since_recovery_s_ = 0.0;
+  replan_ = false;
 }
 
 void ViewpointArbiter::setMode(ViewpointMode mode) {
-  if (out_.weights != nullptr && out_.mode == mode) return;
   out_.mode = mode;
-  out_.weights = &params_.weights[static_cast<int>(mode)];
-  weights_pending_ = true;
 }
 
 const ArbiterOutput& ViewpointArbiter::update(const ArbiterInput& in) {
   updateState(in);
+  const bool recovering = out_.mode == ViewpointMode::kAuto && out_.goal.camera_posture_goal_active;
+  const WeightOverrides* weights =
+      recovering ? &params_.recovery_weights : &params_.weights[static_cast<int>(out_.mode)];
+  if (weights != out_.weights) {
+    out_.weights = weights;
+    weights_pending_ = true;
+  }
+  out_.recovering = recovering;
   out_.weights_changed = weights_pending_;
   weights_pending_ = false;
   return out_;
@@ -151,7 +205,7 @@ const ArbiterOutput& ViewpointArbiter::update(const ArbiterInput& in) {
 void ViewpointArbiter::updateState(const ArbiterInput& in) {
   out_.input_warning = "";
   out_.request_candidate = false;
-  out_.request_posture = false;
+  out_.request_recovery = false;
   ViewpointGoal& g = out_.goal;
   const double dt = std::isfinite(in.dt_s) ? std::clamp(in.dt_s, 0.0, 1.0) : 0.0;
   const bool pose_ok = in.ee_visual_target_W.allFinite() && in.camera_position_W.allFinite() &&
@@ -256,32 +310,41 @@ void ViewpointArbiter::updateState(const ArbiterInput& in) {
         next_avoid_ = 0;
         stalls_ = 0;
         out_.avoided_postures = 0;
+        replan_ = false;
       }
-      // Recovery posture: start it when one arrives; give it up when the arm stops getting closer.
-      if (in.posture_index >= 0 && in.posture.size() == in.camera_joints.size() && in.posture.allFinite()) {
-        posture_index_ = in.posture_index;
-        g.camera_posture_goal_active = true;
-        g.camera_posture_goal = in.posture;
-        g.camera_position_goal_active = false;
-        posture_best_rad_ = 1e9;
-        since_progress_s_ = 0.0;
+      // Recovery: follow the plan when one arrives; give it up when the arm stops getting closer along it.
+      if (in.recovery != nullptr && in.recovery->posture_index >= 0 && !in.recovery->path.empty() &&
+          in.recovery->path.front().size() == in.camera_joints.size()) {
+        bool finite = true;
+        for (const CameraPosture& q : in.recovery->path) finite = finite && q.allFinite();
+        if (finite) {
+          posture_index_ = in.recovery->posture_index;
+          path_.assign(in.recovery->path.begin(), in.recovery->path.end());
+          path_segment_ = 0;
+          path_fraction_ = 0.0;
+          g.camera_posture_goal_active = true;
+          g.camera_posture_goal = path_.front();
+          g.camera_position_goal_active = false;
+          recovery_best_rad_ = 1e9;
+          since_progress_s_ = 0.0;
+        } else {
+          out_.input_warning = "non-finite recovery plan ignored";
+        }
       }
       if (g.camera_posture_goal_active && !in.ee_visible) {
-        const double d = in.camera_joints.size() == g.camera_posture_goal.size()
-                             ? (in.camera_joints - g.camera_posture_goal).norm()
-                             : 0.0;
-        if (d < posture_best_rad_ - params_.posture_stall_progress_rad) {
-          posture_best_rad_ = d;
+        double remaining = 0.0;
+        followPath(in.camera_joints, &g.camera_posture_goal, &remaining);
+        if (remaining < recovery_best_rad_ - params_.recovery_stall_progress_rad) {
+          recovery_best_rad_ = remaining;
           since_progress_s_ = 0.0;
         } else {
           since_progress_s_ += dt;
         }
-        if (since_progress_s_ >= params_.search_stall_s) {
+        if (since_progress_s_ >= params_.search_stall_s) {  // stuck on the way: plan again from here
           if (posture_index_ >= 0 && posture_index_ < 64) out_.avoided_postures |= 1ull << posture_index_;
           g.camera_posture_goal_active = false;
           posture_index_ = -1;
-          stalls_ = 0;  // back to the Cartesian search from where the arm is now
-          since_search_s_ = 1e9;
+          replan_ = true;
         }
       }
       if (g.camera_position_goal_active && !in.ee_visible) {
@@ -303,10 +366,15 @@ void ViewpointArbiter::updateState(const ArbiterInput& in) {
         }
       }
       const bool recovering = g.camera_posture_goal_active;
-      if (params_.search_enabled && !in.ee_visible && !recovering && params_.recovery_after_stalls > 0 &&
-          stalls_ >= params_.recovery_after_stalls) {
-        out_.request_posture = true;
+      since_recovery_s_ = in.ee_visible || recovering ? 0.0 : since_recovery_s_ + dt;
+      const bool stalled_out = params_.recovery_after_stalls > 0 && stalls_ >= params_.recovery_after_stalls;
+      const bool hidden_out =
+          params_.recovery_after_hidden_s > 0.0 && since_recovery_s_ >= params_.recovery_after_hidden_s;
+      if (params_.search_enabled && !in.ee_visible && !recovering && (stalled_out || hidden_out || replan_)) {
+        out_.request_recovery = true;
         stalls_ = 0;
+        since_recovery_s_ = 0.0;
+        replan_ = false;
       } else if (params_.search_enabled && !in.ee_visible && !recovering &&
                  since_search_s_ >= params_.search_period_s) {
         out_.request_candidate = true;
@@ -342,6 +410,56 @@ void ViewpointArbiter::updateState(const ArbiterInput& in) {
     }
   }
   out_.visual_target_W = (1.0 - g.ee_blend) * g.target_W + g.ee_blend * ee;
+}
+
+void ViewpointArbiter::followPath(const CameraPosture& q, CameraPosture* carrot, double* remaining_rad) {
+  const int segments = static_cast<int>(path_.size()) - 1;
+  if (segments < 1 || q.size() != path_.front().size()) {
+    *carrot = path_.back();
+    *remaining_rad = q.size() == carrot->size() ? (q - *carrot).norm() : 0.0;
+    return;
+  }
+  // Project onto the current segment and the next few (the arm may cut a corner), never backwards.
+  double best = 1e18;
+  int best_segment = path_segment_;
+  double best_fraction = path_fraction_;
+  for (int k = path_segment_; k < std::min(segments, path_segment_ + 3); ++k) {
+    const CameraPosture& a = path_[size_t(k)];
+    const CameraPosture& b = path_[size_t(k) + 1];
+    const double len2 = (b - a).squaredNorm();
+    double t = len2 > 0.0 ? std::clamp((q - a).dot(b - a) / len2, 0.0, 1.0) : 1.0;
+    if (k == path_segment_) t = std::max(t, path_fraction_);
+    const double d = (q - (a + t * (b - a))).norm();
+    if (d < best) {
+      best = d;
+      best_segment = k;
+      best_fraction = t;
+    }
+  }
+  path_segment_ = best_segment;
+  path_fraction_ = best_fraction;
+  // Remaining = off the path + along it to the end; the carrot is recovery_carrot_rad along from the
+  // projection.
+  double along = params_.recovery_carrot_rad;
+  *remaining_rad = best;
+  bool carrot_set = false;
+  for (int k = path_segment_; k < segments; ++k) {
+    const CameraPosture& a = path_[size_t(k)];
+    const CameraPosture& b = path_[size_t(k) + 1];
+    const double len = (b - a).norm();
+    const double t0 = k == path_segment_ ? path_fraction_ : 0.0;
+    const double left = (1.0 - t0) * len;
+    *remaining_rad += left;
+    if (!carrot_set) {
+      if (left >= along && len > 0.0) {
+        *carrot = a + (t0 + along / len) * (b - a);
+        carrot_set = true;
+      } else {
+        along -= left;
+      }
+    }
+  }
+  if (!carrot_set) *carrot = path_.back();
 }
 
 }  // namespace vpsc

@@ -156,6 +156,18 @@ std::string VisibilityChecker::describeBlocker(const DualArmKinematics& kin,
   return "nothing";
 }
 
+std::vector<Eigen::Vector3d> fibonacciSphere(int n) {
+  std::vector<Eigen::Vector3d> directions;
+  const double golden = M_PI * (3.0 - std::sqrt(5.0));
+  n = std::max(1, n);
+  for (int i = 0; i < n; ++i) {
+    const double z = 1.0 - 2.0 * (i + 0.5) / n;
+    const double rho = std::sqrt(std::max(0.0, 1.0 - z * z));
+    directions.emplace_back(rho * std::cos(golden * i), rho * std::sin(golden * i), z);
+  }
+  return directions;
+}
+
 Eigen::Matrix3d uprightLookRotation(const Eigen::Vector3d& forward) {
   const Eigen::Vector3d ref =
       std::abs(forward.z()) > 0.99 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitZ();
@@ -170,13 +182,7 @@ Eigen::Matrix3d uprightLookRotation(const Eigen::Vector3d& forward) {
 ViewpointSampler::ViewpointSampler(const DualArmKinematics& kin, const VisibilityChecker& checker,
                                    const Scene& scene, ViewpointSamplerParams params)
     : checker_(checker), scene_(scene), params_(std::move(params)) {
-  const double golden = M_PI * (3.0 - std::sqrt(5.0));
-  const int n = std::max(1, params_.directions);
-  for (int i = 0; i < n; ++i) {  // Fibonacci sphere
-    const double z = 1.0 - 2.0 * (i + 0.5) / n;
-    const double rho = std::sqrt(std::max(0.0, 1.0 - z * z));
-    directions_.emplace_back(rho * std::cos(golden * i), rho * std::sin(golden * i), z);
-  }
+  directions_ = fibonacciSphere(params_.directions);
   // Reach: the chain's joint-to-joint offsets from the first joint on, plus the camera's offset.
   const RobotModel& cam = kin.model(kCameraArm);
   const auto& joints = cam.joints();
@@ -358,41 +364,6 @@ Eigen::Vector3d CameraPathPlanner::carrot(const Eigen::Vector3d& p_W) const {
     best = c;
     if ((c - start).norm() <= params_.carrot_m) break;
     idx = parent_[static_cast<size_t>(idx)];
-  }
-  return best;
-}
-
-PostureLibrary::PostureLibrary(const RobotPair& pair, PostureLibraryParams params)
-    : pair_(pair), params_(params), kin_(pair), max_velocity_(pair.cameraDof()) {
-  for (int j = 0; j < pair.cameraDof(); ++j)
-    max_velocity_[j] = pair.camera_arm.model.joints()[size_t(j)].max_velocity;
-}
-
-void PostureLibrary::build(const Eigen::VectorXd& theta_manipulator, const CollisionModel& collision,
-                           const VisibilityChecker& checker, std::mt19937_64& rng) {
-  postures_.clear();
-  Eigen::VectorXd theta(pair_.dof());
-  theta.head(pair_.manipulatorDof()) = theta_manipulator;
-  for (int i = 0; i < params_.samples && static_cast<int>(postures_.size()) < params_.max_postures; ++i) {
-    theta.tail(pair_.cameraDof()) = pair_.camera_arm.model.sampleConfiguration(rng);
-    kin_.update(theta);
-    if (std::abs(kin_.camera_side_W.z()) > params_.max_upright_error) continue;  // cheapest test first
-    if (!checker.check(kin_).visible) continue;
-    if (collision.distances(kin_).inCollision(params_.clearance_m)) continue;
-    postures_.emplace_back(theta.tail(pair_.cameraDof()));
-  }
-}
-
-int PostureLibrary::nearest(const Eigen::VectorXd& q_camera, unsigned long long avoided) const {
-  int best = -1;
-  double best_time = 1e18;
-  for (int i = 0; i < size(); ++i) {
-    if (i < 64 && ((avoided >> i) & 1ull)) continue;
-    const double t = ((postures_[size_t(i)] - q_camera).cwiseAbs().cwiseQuotient(max_velocity_)).maxCoeff();
-    if (t < best_time) {
-      best_time = t;
-      best = i;
-    }
   }
   return best;
 }

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "vpsc/objectives.hpp"
+#include "vpsc/recovery.hpp"
 #include "vpsc/visibility.hpp"
 
 namespace vpsc {
@@ -43,14 +44,23 @@ struct ViewpointParams {
   double search_stall_s = 1.0;
   double search_stall_progress_m = 0.01;
   ViewpointSamplerParams sampler;
-  /// Recovery: after this many given-up candidates the camera arm is sent to the quickest-to-reach posture
-  /// known to see the end effector (PostureLibrary); a posture it makes no progress towards for stall_s
-  /// (posture_stall_progress_rad in joint distance) is given up in turn. 0 disables the recovery.
+  /// Recovery: after this many given-up candidates the camera arm follows a planned joint-space path
+  /// (ViewRecovery) to one of the quickest-to-reach postures known to see the end effector, pulled to the
+  /// point recovery_carrot_rad along it. When the remaining joint distance along the path does not shrink by
+  /// recovery_stall_progress_rad in search_stall_s, that posture is given up and a new path is requested from
+  /// where the arm is. 0 disables this trigger.
   int recovery_after_stalls = 2;
-  double posture_stall_progress_rad = 0.02;
+  /// The recovery also starts when the end effector has been hidden this long in auto mode without one
+  /// (the search may alternate between candidates without ever stalling). 0: only after stalls.
+  double recovery_after_hidden_s = 3.0;
+  double recovery_stall_progress_rad = 0.02;
+  double recovery_carrot_rad = 0.3;
+  ViewRecoveryParams recovery;
   bool path_enabled = true;  ///< rank candidates by free-space path length and lead the camera along the path
   CameraPathParams path;
   WeightOverrides weights[3];  ///< indexed by ViewpointMode
+  /// While the camera arm follows a recovery path (in auto mode): the path term leads, the view terms yield.
+  WeightOverrides recovery_weights;
 
   /// Loads and validates; throws ConfigError naming the file, key, value and valid range. Objective names in
   /// `weights` are checked against the registered objectives.
@@ -71,18 +81,20 @@ struct ArbiterInput {
   Eigen::Matrix3d camera_rotation_W = Eigen::Matrix3d::Identity();  ///< optical frame in world
   /// The viewpoint search's answer, if the previous output requested one (else found = false).
   ViewpointCandidate candidate;
-  /// The camera arm's joints now (for the recovery's progress), and the recovery posture if the previous
-  /// output requested one (posture_index -1: none available).
+  /// The camera arm's joints now (for the recovery's progress along its path).
   CameraPosture camera_joints;
-  int posture_index = -1;
-  CameraPosture posture;
+  /// The recovery plan, if the previous output requested one (nullptr, or posture_index -1: none found).
+  /// Copied; it need not outlive the update.
+  const RecoveryPlan* recovery = nullptr;
 };
 
 struct ArbiterOutput {
   ViewpointMode mode = ViewpointMode::kAuto;
-  ViewpointGoal goal;                        ///< r_o, r_i, d, t (target_W + ee_blend), g (scaled)
-  const WeightOverrides* weights = nullptr;  ///< the mode's weight overrides (owned by the params)
-  /// The mode changed (or the arbiter was reset) since the previous update: re-apply the weights.
+  ViewpointGoal goal;  ///< r_o, r_i, d, t (target_W + ee_blend), g (scaled)
+  /// The weight overrides of the mode, or of the recovery while one is followed (owned by the params).
+  const WeightOverrides* weights = nullptr;
+  bool recovering = false;  ///< the camera arm follows a recovery path
+  /// The weights changed (mode or recovery, or the arbiter was reset) since the previous update: re-apply.
   bool weights_changed = true;
   bool returning = false;  ///< after exploration: t is blending back to the end effector
   /// The visual target the camera is asked to look at, world frame (t of the goal, evaluated).
@@ -94,8 +106,8 @@ struct ArbiterOutput {
   static constexpr int kMaxAvoid = 8;
   Eigen::Vector3d avoid_W[kMaxAvoid];
   int num_avoid = 0;
-  /// Ask for a recovery posture (PostureLibrary::nearest, skipping avoided_postures) in the next input.
-  bool request_posture = false;
+  /// Ask for a recovery plan (ViewRecovery::plan, skipping avoided_postures) in the next input.
+  bool request_recovery = false;
   unsigned long long avoided_postures = 0;  ///< bit i: posture i was given up
 };
 
@@ -133,8 +145,17 @@ class ViewpointArbiter {
   double since_progress_s_ = 0.0;
   int next_avoid_ = 0;
   int stalls_ = 0;  ///< candidates given up since the end effector was last seen
+  /// Follows path_ (the active recovery plan): the projection of the camera arm's joints onto it only moves
+  /// forward, and the goal is the point recovery_carrot_rad further on.
+  void followPath(const CameraPosture& q, CameraPosture* carrot, double* remaining_rad);
   int posture_index_ = -1;
-  double posture_best_rad_ = 1e9;
+  std::vector<CameraPosture> path_;
+  int path_segment_ = 0;
+  double path_fraction_ = 0.0;
+  double recovery_best_rad_ = 1e9;
+  double since_recovery_s_ = 0.0;
+  bool replan_ = false;  ///< a recovery path was given up: ask for a new one at once  ///< hidden in auto
+                         ///< mode since the last recovery request (or sight)
 };
 
 }  // namespace vpsc

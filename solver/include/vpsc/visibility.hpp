@@ -7,7 +7,6 @@
 // it. Everything else blocks, including the manipulator's other links and the camera arm itself.
 #pragma once
 
-#include <random>
 #include <string>
 #include <vector>
 
@@ -128,6 +127,9 @@ class ViewpointSampler {
   double reach_m_ = 0.0;
 };
 
+/// n near-uniform unit directions (a Fibonacci sphere), deterministic.
+std::vector<Eigen::Vector3d> fibonacciSphere(int n);
+
 /// An upright camera looking along `forward` (unit): optical frame x right, y down, z forward; image up is
 /// world z projected (world x when looking straight up or down).
 Eigen::Matrix3d uprightLookRotation(const Eigen::Vector3d& forward);
@@ -170,38 +172,6 @@ class CameraPathPlanner {
   std::vector<int> parent_;
   std::vector<std::pair<float, int>> heap_;
   int start_ = -1;
-};
-
-/// Camera-arm configurations known to see the end effector, for the viewpoint search's recovery: when the
-/// camera has failed to reach several viewpoint candidates (the arm is caught in a local minimum of the
-/// optimisation, e.g. folded against a wall), it is sent to the nearest of these in joint space, where the
-/// optimisation no longer has to untangle the arm through Cartesian goals. Built by seeded sampling with the
-/// manipulator fixed: collision-free, fully visible (camera arm included), upright.
-struct PostureLibraryParams {
-  int samples = 4000;
-  int max_postures = 32;
-  double clearance_m = 0.03;
-  double max_upright_error = 0.1;  ///< |image-right . world up| at most this
-};
-
-class PostureLibrary {
- public:
-  PostureLibrary(const RobotPair& pair, PostureLibraryParams params);
-  /// Rebuilds for the manipulator at theta_manipulator. Allocates; takes tens of milliseconds.
-  void build(const Eigen::VectorXd& theta_manipulator, const CollisionModel& collision,
-             const VisibilityChecker& checker, std::mt19937_64& rng);
-  /// The posture quickest to reach from q_camera (joint distances over velocity limits, the slowest joint
-  /// counts), skipping those whose bit is set in avoided; -1 if none.
-  int nearest(const Eigen::VectorXd& q_camera, unsigned long long avoided) const;
-  const CameraPosture& posture(int i) const { return postures_[static_cast<size_t>(i)]; }
-  int size() const { return static_cast<int>(postures_.size()); }
-
- private:
-  const RobotPair& pair_;
-  PostureLibraryParams params_;
-  DualArmKinematics kin_;
-  std::vector<CameraPosture> postures_;
-  Eigen::VectorXd max_velocity_;
 };
 
 }  // namespace vpsc
