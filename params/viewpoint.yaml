@@ -48,6 +48,7 @@ viewpoint_search:
                                 #   stall_s
     carrot_rad: 0.3             # the camera arm is pulled to the point this far along the path (joint space)
     goals: 32                   # the path may end at any of the library postures this quickest to reach,
+    attempts: 3                 #   plans made from other samples; the quickest at the velocity limits is kept
     local_postures: 4           #   or at up to this many found by IK from the arm's joints (reachable where
     local_tries: 24             #   random ones are not), trying this many views nearest the camera
     postures:                   # the library of postures that see the end effector (seeded): inverse

@@ -129,8 +129,8 @@ struct Worker {
   CameraPathPlanner planner;
   ViewRecovery recovery;
   RecoveryPlan plan;
-  JointHistory history;             ///< the camera arm's path in the current trial
-  unsigned long recovery_seed = 0;  ///< the trial seed the posture library was built for
+  JointHistory history;            ///< the camera arm's path in the current trial
+  unsigned long library_seed = 0;  ///< for the posture library: from the base seed, pair and scene
   std::vector<std::unique_ptr<DualArmSolver>> solvers;
   std::vector<ViewpointArbiter> arbiters;
 };
@@ -212,22 +212,24 @@ TrialResult runTrial(Worker& w, size_t method_index, const std::string& method, 
       in.camera_joints = w.kin.q(kCameraArm);
       w.history.record(in.camera_joints);
       if (recovery_requested) {
-        // The posture library lazily, and once per trial for all methods (it depends only on the trial's
-        // seed and the manipulator's fixed configuration): only trials that need the recovery pay for it.
-        if (!w.recovery.built() || w.recovery_seed != seed) {
-          std::mt19937_64 library_rng(seed);
+        // The posture library depends only on the manipulator's configuration, which is the scene's in
+        // every trial: built once per worker, lazily, from a seed of the pair and scene alone (every worker
+        // builds the same one, so the results do not depend on the thread count).
+        if (!w.recovery.built()) {
+          std::mt19937_64 library_rng(w.library_seed);
           w.recovery.build(start.head(w.kin.pair().manipulatorDof()), library_rng);
-          w.recovery_seed = seed;
         }
         const bool found =
             w.recovery.plan(w.sim.state(), arbiter.output().avoided_postures, plan_rng, &w.plan, &w.history);
         if (trace) {
-          std::fprintf(
-              stderr,
-              "%-6s t %5.2f recovery plan: %s, posture %d of %d, %zu waypoints, %d iterations, %ld checks\n",
-              method.c_str(), k * dt, found ? "found" : "none", w.plan.posture_index,
-              w.recovery.library().size(), w.plan.path.size(), w.recovery.planner().lastIterations(),
-              w.recovery.planner().lastChecks());
+          std::fprintf(stderr,
+                       "%-6s t %5.2f recovery plan: %s, posture %d of %d, %zu waypoints, %.1f s at the "
+                       "velocity limits, "
+                       "%d iterations, %ld checks (last attempt)\n",
+                       method.c_str(), k * dt, found ? "found" : "none", w.plan.posture_index,
+                       w.recovery.library().size(), w.plan.path.size(),
+                       pathDuration(w.kin.pair().camera_arm.model, w.plan.path),
+                       w.recovery.planner().lastIterations(), w.recovery.planner().lastChecks());
         }
         in.recovery = &w.plan;
       }
@@ -368,6 +370,8 @@ int main(int argc, char** argv) {
         auto work = [&] {
           try {
             Worker w(pair, scene, opt, opt.methods);
+            std::seed_seq library_seq{opt.seed, stableHash(pair.name), stableHash(scene.name), 0xffffffffUL};
+            w.library_seed = std::mt19937_64(library_seq)();
             for (long n; (n = next++) < count;) {
               Trial& t = trials[size_t(n)];
               const long i = t.index;

@@ -112,7 +112,7 @@ void PostureLibrary::build(const Eigen::VectorXd& theta_manipulator, const Colli
   // Viewpoints a free camera sees the target from, in a seeded random order (so that a full library is not
   // all from one side of the sphere).
   views_.clear();
-  for (double r : params_.view_radii_m) {
+  for (double r : params_.view_directions > 0 ? params_.view_radii_m : std::vector<double>{}) {
     for (const Eigen::Vector3d& u : fibonacciSphere(params_.view_directions)) {
       const Eigen::Vector3d p = target + r * u;
       const Eigen::Matrix3d R = uprightLookRotation(-u);
@@ -162,20 +162,6 @@ int PostureLibrary::addFrom(const Eigen::VectorXd& theta_now, int max_new, int m
 double PostureLibrary::timeTo(int i, const Eigen::VectorXd& q_camera) const {
   const CameraPosture goal = nearestEquivalent(pair_.camera_arm.model, postures_[size_t(i)], q_camera);
   return ((goal - q_camera).cwiseAbs().cwiseQuotient(max_velocity_)).maxCoeff();
-}
-
-int PostureLibrary::nearest(const Eigen::VectorXd& q_camera, unsigned long long avoided) const {
-  int best = -1;
-  double best_time = std::numeric_limits<double>::infinity();
-  for (int i = 0; i < size(); ++i) {
-    if (i < 64 && ((avoided >> i) & 1ull)) continue;
-    const double t = timeTo(i, q_camera);
-    if (t < best_time) {
-      best_time = t;
-      best = i;
-    }
-  }
-  return best;
 }
 
 CameraArmPlanner::CameraArmPlanner(const RobotPair& pair, const CollisionModel& collision,
@@ -369,6 +355,19 @@ bool CameraArmPlanner::plan(const Eigen::VectorXd& theta_manipulator, const Eige
   return true;
 }
 
+double pathDuration(const RobotModel& model, const std::vector<CameraPosture>& path) {
+  double total = 0.0;
+  for (size_t k = 0; k + 1 < path.size(); ++k) {
+    double segment = 0.0;
+    for (int j = 0; j < path[k].size(); ++j) {
+      segment =
+          std::max(segment, std::abs(path[k + 1][j] - path[k][j]) / model.joints()[size_t(j)].max_velocity);
+    }
+    total += segment;
+  }
+  return total;
+}
+
 JointHistory::JointHistory(double spacing_rad, int capacity)
     : spacing_rad_(spacing_rad), capacity_(static_cast<size_t>(std::max(2, capacity))) {
   poses_.reserve(capacity_);
@@ -426,13 +425,24 @@ bool ViewRecovery::plan(const Eigen::VectorXd& theta, unsigned long long avoided
   goals_.clear();
   for (int i : goal_indices_)
     goals_.push_back(nearestEquivalent(pair_.camera_arm.model, library_.posture(i), q));
-  int reached = -1;
-  if (!planner_.plan(theta.head(pair_.manipulatorDof()), q, goals_, rng, &out->path, &reached,
-                     history != nullptr ? &history->poses() : nullptr)) {
-    return false;
+  // Several plans, the quickest kept: RRT-Connect returns the first connection it finds, to whichever goal,
+  // and with many goals that is sometimes a long way round (a Jaco, at 0.63 rad/s, then runs out of time).
+  const std::vector<CameraPosture>* past = history != nullptr ? &history->poses() : nullptr;
+  double best = std::numeric_limits<double>::infinity();
+  for (int attempt = 0; attempt < std::max(1, params_.attempts); ++attempt) {
+    int reached = -1;
+    if (!planner_.plan(theta.head(pair_.manipulatorDof()), q, goals_, rng, &candidate_, &reached, past)) {
+      break;  // not found within the budget: another attempt would most likely fail as well
+    }
+    const double duration = pathDuration(pair_.camera_arm.model, candidate_);
+    if (duration < best) {
+      best = duration;
+      out->path = candidate_;
+      out->posture_index = goal_indices_[size_t(reached)];
+    }
+    if (planner_.lastIterations() == 0) break;  // a direct edge: nothing quicker to find
   }
-  out->posture_index = goal_indices_[size_t(reached)];
-  return true;
+  return out->posture_index >= 0;
 }
 
 }  // namespace vpsc

@@ -84,19 +84,19 @@ ViewpointParams ViewpointParams::loadFile(const std::string& path) {
   p.search_stall_s = vs.number("stall_s", 0.01, 60.0, " s");
   p.search_stall_progress_m = vs.number("stall_progress_m", 0.0, 1.0, " m");
   const YamlMap rc = vs.map("recovery");
-  rc.allowOnly({"after_stalls", "after_hidden_s", "stall_progress_rad", "carrot_rad", "goals",
+  rc.allowOnly({"after_stalls", "after_hidden_s", "stall_progress_rad", "carrot_rad", "goals", "attempts",
                 "local_postures", "local_tries", "postures", "planner"});
   p.recovery_after_stalls = rc.integer("after_stalls", 0, 100);
   p.recovery_after_hidden_s = rc.number("after_hidden_s", 0.0, 600.0, " s");
   p.recovery_stall_progress_rad = rc.number("stall_progress_rad", 0.0, 10.0, " rad");
   p.recovery_carrot_rad = rc.number("carrot_rad", 0.01, 10.0, " rad");
   p.recovery.goals = rc.integer("goals", 1, 64);
+  p.recovery.attempts = rc.integer("attempts", 1, 100);
   p.recovery.local_postures = rc.integer("local_postures", 0, 32);
   p.recovery.local_tries = rc.integer("local_tries", 0, 100000);
   const YamlMap rp = rc.map("postures");
   rp.allowOnly({"view_directions", "view_radii_m", "ik_seeds", "samples", "max", "clearance_m",
                 "self_clearance_m", "max_upright_error", "min_separation_rad"});
-  // (postures.min_manipulability is the planner's: a goal the planner could not reach is no goal)
   p.recovery.postures.view_directions = rp.integer("view_directions", 0, 100000);
   const Eigen::VectorXd view_radii = rp.vector("view_radii_m");
   if (view_radii.size() > 16) {
@@ -122,6 +122,7 @@ ViewpointParams ViewpointParams::loadFile(const std::string& path) {
   pl.allowOnly({"clearance_m", "self_clearance_m", "min_manipulability", "extend_rad", "resolution_rad",
                 "max_iterations", "shortcut_rounds"});
   p.recovery.planner.min_manipulability = pl.number("min_manipulability", 0.0, 1.0);
+  // The postures share the planner's floor: a goal the planner may not reach is no goal.
   p.recovery.postures.min_manipulability = p.recovery.planner.min_manipulability;
   p.recovery.planner.clearance_m = pl.number("clearance_m", 0.0, 1.0, " m");
   p.recovery.planner.self_clearance_m = pl.number("self_clearance_m", 0.0, 1.0, " m");

@@ -249,12 +249,14 @@ TEST(ViewpointParamsFile, BadValuesAreNamed) {
               "radius 3.000000 m is outside goal_distance");
   expectError(writeVariant("vp_enabled.yaml", "  enabled: true", "  enabled: yes please"), "enabled");
   expectError(writeVariant("vp_postures.yaml", "      max: 32 ", "      max: 65 "), "recovery.postures.max");
-  expectError(writeVariant("vp_view_radii.yaml", "view_radii_m: [0.35, 0.45, 0.6, 0.8]", "view_radii_m: [0.35, -1]"),
-              "radius -1.000000 m is outside (0, 5]");
+  expectError(
+      writeVariant("vp_view_radii.yaml", "view_radii_m: [0.35, 0.45, 0.6, 0.8]", "view_radii_m: [0.35, -1]"),
+      "radius -1.000000 m is outside (0, 5]");
   expectError(writeVariant("vp_resolution.yaml", "resolution_rad: 0.03", "resolution_rad: 0.5"),
               "recovery.planner.resolution_rad");
   expectError(writeVariant("vp_recovery_key.yaml", "    goals: 32", "    goals: 32\n    goal: 3"), "goal");
-  expectError(writeVariant("vp_recovery_set.yaml", "  recovery: {camera_posture: 20.0,", "  recovery: {camera_postur: 20.0,"),
+  expectError(writeVariant("vp_recovery_set.yaml", "  recovery: {camera_posture: 20.0,",
+                           "  recovery: {camera_postur: 20.0,"),
               "camera_postur");
 }
 

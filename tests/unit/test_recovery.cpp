@@ -209,6 +209,44 @@ TEST(CameraArmPlanner, DeterministicForASeedAndRefusesImpossibleRequests) {
   EXPECT_TRUE(path.empty());
 }
 
+TEST(ViewRecovery, MorePlanAttemptsNeverGiveASlowerPath) {
+  FridgeFixture f;
+  ViewRecoveryParams one = f.params.recovery, several = f.params.recovery;
+  one.attempts = 1;
+  several.attempts = 5;
+  ViewRecovery a(f.pair, f.collision, f.checker, one), b(f.pair, f.collision, f.checker, several);
+  std::mt19937_64 build_a(13), build_b(13), rng(14);
+  a.build(f.manipulator(), build_a);
+  b.build(f.manipulator(), build_b);
+  int compared = 0;
+  for (int trial = 0; trial < 8; ++trial) {
+    const Eigen::VectorXd start = f.randomFreeState(rng);
+    RecoveryPlan pa, pb;
+    std::mt19937_64 ra(100 + trial), rb(100 + trial);  // the first attempt of both is the same plan
+    a.resetEpisode();
+    b.resetEpisode();
+    const bool fa = a.plan(start, 0, ra, &pa), fb = b.plan(start, 0, rb, &pb);
+    ASSERT_EQ(fa, fb);
+    if (!fa) continue;
+    ++compared;
+    EXPECT_LE(pathDuration(f.pair.camera_arm.model, pb.path),
+              pathDuration(f.pair.camera_arm.model, pa.path) + 1e-12);
+  }
+  EXPECT_GE(compared, 4);
+}
+
+TEST(PathDuration, EachSegmentTakesItsSlowestJoint) {
+  const RobotPair pair = RobotPair::loadFile(paramsPath("pairs/jaco7_pair.yaml"));
+  const RobotModel& jaco = pair.camera_arm.model;  // joints 0-3 at 0.628 rad/s, 4-6 at 0.838 rad/s
+  std::vector<CameraPosture> path(3, CameraPosture::Zero(7));
+  path[1][0] = 0.6283185307179586;  // 1 s for joint 0
+  path[1][5] = 0.4188790204786391;  // 0.5 s for joint 5, in parallel
+  path[2] = path[1];
+  path[2][6] = 1.6755160819145563;  // then 2 s for joint 6
+  EXPECT_NEAR(pathDuration(jaco, path), 3.0, 1e-9);
+  EXPECT_EQ(pathDuration(jaco, {path[0]}), 0.0);
+}
+
 TEST(CameraArmPlanner, TheArmsHistoryJoinsTheStartTree) {
   // A random walk of small, checked steps; the plan back to its beginning, with no room for sampling (one
   // iteration), goes along the history or straight, and is collision-free either way.

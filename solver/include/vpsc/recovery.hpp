@@ -4,16 +4,17 @@
 // camera_posture term pulls towards a point a little way along it); the solver keeps every other objective,
 // so the manipulator still holds its pose and collisions are still avoided at every update.
 //
-//  - PostureLibrary: seeded samples of camera-arm configurations that are collision-free with clearance,
-//    upright and see the end effector fully, for the manipulator's configuration.
-//  - CameraArmPlanner: RRT-Connect (Kuffner and LaValle 2000) in the camera arm's joint space from the
-//  current
-//    configuration to any of several goal postures (a multi-root goal tree), every edge checked for
-//    collision at a fixed joint resolution with the manipulator fixed, then shortcut.
-//  - ViewRecovery: the two together -- the goals are the postures quickest to reach, skipping given-up ones.
+//  - PostureLibrary: camera-arm configurations that see the end effector fully, upright, collision-free
+//    with clearance and away from singularities: IK to the views a free camera has, then random samples.
+//  - CameraArmPlanner: RRT-Connect (Kuffner and LaValle 2000) in the camera arm's joint space, manipulator
+//    fixed, from the current configuration (and the way the arm came) to any of several goal postures (a
+//    multi-root goal tree); every edge checked at a fixed joint resolution; then shortcut.
+//  - ViewRecovery: the two together -- goals are postures found from the arm's current joints and the
+//    library postures quickest to reach, skipping given-up ones.
 //
-// Deterministic for a given generator. Allocates (tens of milliseconds at most): it runs only when the
-// viewpoint search has given up, not every update.
+// Deterministic for a given generator. Allocates, and takes milliseconds to a few hundred (the library
+// build, once per episode; a hard plan): it runs only when the viewpoint search has given up, not every
+// update.
 #pragma once
 
 #include <random>
@@ -81,17 +82,16 @@ class PostureLibrary {
   void dropAdded() { postures_.resize(built_size_); }
   /// Minimum time to reach posture i from q_camera at the joints' velocity limits (the slowest joint counts).
   double timeTo(int i, const Eigen::VectorXd& q_camera) const;
-  /// The posture quickest to reach from q_camera, skipping those whose bit is set in avoided; -1 if none.
-  int nearest(const Eigen::VectorXd& q_camera, unsigned long long avoided) const;
   const CameraPosture& posture(int i) const { return postures_[static_cast<size_t>(i)]; }
   int size() const { return static_cast<int>(postures_.size()); }
   int fromInverseKinematics() const { return from_ik_; }  ///< of size(), found by the IK phase
 
  private:
-  /// Damped least squares on the camera arm from q (in/out) towards the camera pose, within the limits;
+  /// Damped least squares on the camera arm from theta (in/out) towards the camera pose, within the limits;
   /// true when it converges (1 mm, 0.01 rad).
   bool solveCameraIk(Eigen::VectorXd& theta, const Eigen::Vector3d& p_W, const Eigen::Matrix3d& R_W);
-  /// Upright, visible, collision-free and not a duplicate: then kept.
+  /// Upright, not a duplicate, visible, above the manipulability floor, collision-free with the clearances:
+  /// then kept.
   bool accept(const Eigen::VectorXd& theta, const CollisionModel& collision,
               const VisibilityChecker& checker);
   const RobotPair& pair_;
@@ -116,8 +116,8 @@ struct CameraArmPlannerParams {
   /// manipulability_min), and a path through a singularity would stop the arm there. Keep it above that
   /// floor.
   double min_manipulability = 0.02;
-  double extend_rad =
-      0.3;  ///< longest tree edge (joint space, each joint scaled by mean / its velocity limit)
+  /// Longest tree edge, in joint space with each joint scaled by the mean velocity limit over its own.
+  double extend_rad = 0.3;
   double resolution_rad = 0.03;  ///< edges are checked at this spacing (largest joint step)
   int max_iterations = 4000;     ///< RRT-Connect iterations before giving up
   int shortcut_rounds = 200;     ///< random shortcut attempts on the found path
@@ -138,7 +138,7 @@ class CameraArmPlanner {
   bool plan(const Eigen::VectorXd& theta_manipulator, const Eigen::VectorXd& q_start,
             const std::vector<CameraPosture>& goals, std::mt19937_64& rng, std::vector<CameraPosture>* path,
             int* goal_reached, const std::vector<CameraPosture>* history = nullptr);
-  /// Configurations checked by the last plan (for the benchmark line and tests).
+  /// Configurations checked and RRT iterations of the last plan (0 iterations: a direct edge sufficed).
   long lastChecks() const { return checks_; }
   int lastIterations() const { return iterations_; }
   /// Is the whole straight edge from a to b clear by these camera-arm clearances (checked at resolution_rad)?
@@ -174,6 +174,10 @@ class CameraArmPlanner {
   int iterations_ = 0;
 };
 
+/// Time to run the path at the joints' velocity limits, straight segment by segment (each as long as its
+/// slowest joint needs), s: what the plan costs the operator at best.
+double pathDuration(const RobotModel& model, const std::vector<CameraPosture>& path);
+
 /// The camera arm's recent path, for CameraArmPlanner's start tree: a configuration is kept each time the
 /// arm has moved spacing_rad (joint-space distance) from the last kept one. When full, every other one is
 /// dropped, so the history still reaches back to the start of the episode at a coarser spacing.
@@ -194,6 +198,7 @@ struct ViewRecoveryParams {
   PostureLibraryParams postures;
   CameraArmPlannerParams planner;
   int goals = 6;           ///< the plan may end at any of the postures this quickest to reach
+  int attempts = 3;        ///< plans made (from other samples); the quickest (pathDuration) is kept
   int local_postures = 4;  ///< postures added by IK from the arm's joints before each plan (addFrom) ...
   int local_tries = 24;    ///< ... trying at most this many views
 };
@@ -230,6 +235,7 @@ class ViewRecovery {
   bool built_ = false;
   std::vector<CameraPosture> goals_;
   std::vector<int> goal_indices_;
+  std::vector<CameraPosture> candidate_;
 };
 
 }  // namespace vpsc
