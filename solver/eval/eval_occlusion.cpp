@@ -86,6 +86,10 @@ struct TrialResult {
   double max_ee_deviation_mm = 0.0;
   int steps = 0;
   std::string failure;  ///< "" on success
+  /// Wall-clock times of the recovery's work in this trial, ms (not in the CSV: they vary run to run). The
+  /// simulation charges them no time; a real-time host must run them off its control loop.
+  std::vector<double> plan_ms;
+  double library_ms = 0.0;  ///< the posture library's build, if this trial triggered it
 };
 
 struct Trial {
@@ -216,11 +220,17 @@ TrialResult runTrial(Worker& w, size_t method_index, const std::string& method, 
         // every trial: built once per worker, lazily, from a seed of the pair and scene alone (every worker
         // builds the same one, so the results do not depend on the thread count).
         if (!w.recovery.built()) {
+          const auto t0 = std::chrono::steady_clock::now();
           std::mt19937_64 library_rng(w.library_seed);
           w.recovery.build(start.head(w.kin.pair().manipulatorDof()), library_rng);
+          r.library_ms =
+              std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
         }
+        const auto t0 = std::chrono::steady_clock::now();
         const bool found =
             w.recovery.plan(w.sim.state(), arbiter.output().avoided_postures, plan_rng, &w.plan, &w.history);
+        r.plan_ms.push_back(
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
         if (trace) {
           std::fprintf(stderr,
                        "%-6s t %5.2f recovery plan: %s, posture %d of %d, %zu waypoints, %.1f s at the "
@@ -446,6 +456,21 @@ int main(int argc, char** argv) {
                       clear0, occ, percentile(times, 0.5), percentile(times, 0.9), collisions, max_dev,
                       cause_text.empty() ? "-" : cause_text.c_str());
           if (collisions > 0 || (opt.methods[m] == "vsms" && ok == 0)) check_ok = false;
+          std::vector<double> plans;
+          double library_ms = 0.0;
+          long trials_with_plans = 0;
+          for (const Trial& t : trials) {
+            plans.insert(plans.end(), t.results[m].plan_ms.begin(), t.results[m].plan_ms.end());
+            library_ms = std::max(library_ms, t.results[m].library_ms);
+            trials_with_plans += !t.results[m].plan_ms.empty();
+          }
+          if (!plans.empty()) {
+            std::printf(
+                "  %-17s recovery planned in %ld trials: %zu plans, wall-clock median %.0f ms, p90 %.0f ms, "
+                "max %.0f ms; posture library built in %.0f ms\n",
+                "", trials_with_plans, plans.size(), percentile(plans, 0.5), percentile(plans, 0.9),
+                percentile(plans, 1.0), library_ms);
+          }
         }
         std::fflush(stdout);
         if (csv) {
