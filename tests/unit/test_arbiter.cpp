@@ -2,8 +2,7 @@
 // arms.
 #include <gtest/gtest.h>
 
-#include <fstream>
-
+#include "params_variant.hpp"
 #include "test_support.hpp"
 #include "vpsc/errors.hpp"
 #include "vpsc/simulated_arms.hpp"
@@ -219,45 +218,24 @@ TEST(Arbiter, NonFiniteInputsAreIgnored) {
   EXPECT_GE(a.output().goal.outer_cone_rad, before.outer_cone_rad);
 }
 
-std::string writeVariant(const std::string& name, const std::string& from, const std::string& to) {
-  std::ifstream in(paramsPath("viewpoint.yaml"));
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const size_t at = text.find(from);
-  EXPECT_NE(at, std::string::npos) << from;
-  text.replace(at, from.size(), to);
-  const std::string path = ::testing::TempDir() + name;
-  std::ofstream(path) << text;
-  return path;
-}
-
-void expectError(const std::string& path, const std::string& fragment) {
-  try {
-    ViewpointParams::loadFile(path);
-    ADD_FAILURE() << "expected a ConfigError containing: " << fragment;
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
-  }
-}
-
 TEST(ViewpointParamsFile, BadValuesAreNamed) {
-  expectError(writeVariant("vp_max.yaml", "max_rad: 1.3", "max_rad: 4.0"), "outer_cone.max_rad");
-  expectError(writeVariant("vp_default.yaml", "default_m: 0.8", "default_m: 2.0"), "goal_distance.default_m");
-  expectError(writeVariant("vp_unknown.yaml", "  release_s: 0.1", "  release_s: 0.1\n  relase: 1"), "relase");
-  expectError(writeVariant("vp_term.yaml", "auto: {camera_nudge: 0.0}", "auto: {camera_nugde: 0.0}"),
-              "camera_nugde");
-  expectError(writeVariant("vp_radii.yaml", "radii_m: [0.45, 0.6, 0.8]", "radii_m: [0.45, 3.0]"),
-              "radius 3.000000 m is outside goal_distance");
-  expectError(writeVariant("vp_enabled.yaml", "  enabled: true", "  enabled: yes please"), "enabled");
-  expectError(writeVariant("vp_postures.yaml", "      max: 32 ", "      max: 65 "), "recovery.postures.max");
-  expectError(
-      writeVariant("vp_view_radii.yaml", "view_radii_m: [0.35, 0.45, 0.6, 0.8]", "view_radii_m: [0.35, -1]"),
-      "radius -1.000000 m is outside (0, 5]");
-  expectError(writeVariant("vp_resolution.yaml", "resolution_rad: 0.03", "resolution_rad: 0.5"),
-              "recovery.planner.resolution_rad");
-  expectError(writeVariant("vp_recovery_key.yaml", "    goals: 32", "    goals: 32\n    goal: 3"), "goal");
-  expectError(writeVariant("vp_recovery_set.yaml", "  recovery: {camera_posture: 20.0,",
-                           "  recovery: {camera_postur: 20.0,"),
-              "camera_postur");
+  auto load = [](const std::string& p) { ViewpointParams::loadFile(p); };
+  const char* vp = "viewpoint.yaml";
+  test::expectError(vp, "max_rad: 1.3", "max_rad: 4.0", load, {"outer_cone.max_rad"});
+  test::expectError(vp, "default_m: 0.8", "default_m: 2.0", load, {"goal_distance.default_m"});
+  test::expectError(vp, "  release_s: 0.1", "  release_s: 0.1\n  relase: 1", load, {"relase"});
+  test::expectError(vp, "auto: {camera_nudge: 0.0}", "auto: {camera_nugde: 0.0}", load, {"camera_nugde"});
+  test::expectError(vp, "radii_m: [0.45, 0.6, 0.8]", "radii_m: [0.45, 3.0]", load,
+                    {"radius 3.000000 m is outside goal_distance"});
+  test::expectError(vp, "  enabled: true", "  enabled: yes please", load, {"enabled"});
+  test::expectError(vp, "      max: 32 ", "      max: 65 ", load, {"recovery.postures.max"});
+  test::expectError(vp, "view_radii_m: [0.35, 0.45, 0.6, 0.8]", "view_radii_m: [0.35, -1]", load,
+                    {"radius -1.000000 m is outside (0, 5]"});
+  test::expectError(vp, "resolution_rad: 0.03", "resolution_rad: 0.5", load,
+                    {"recovery.planner.resolution_rad"});
+  test::expectError(vp, "    goals: 32", "    goals: 32\n    goal: 3", load, {"goal"});
+  test::expectError(vp, "  recovery: {camera_posture: 20.0,", "  recovery: {camera_postur: 20.0,", load,
+                    {"camera_postur"});
 }
 
 TEST(SimulatedArms, TrackWithinVelocityAndPositionLimits) {

@@ -2,10 +2,9 @@
 // of mistake is an error that names the file, the key and what is valid.
 #include <gtest/gtest.h>
 
-#include <unistd.h>
 #include <filesystem>
-#include <fstream>
 
+#include "params_variant.hpp"
 #include "test_support.hpp"
 #include "vpsc/errors.hpp"
 #include "vpsc/robot_pair.hpp"
@@ -17,46 +16,9 @@ namespace {
 
 using test::paramsPath;
 
-std::string readFile(const std::string& path) {
-  std::ifstream f(path);
-  return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
-}
-
-/// Writes `text` to a unique temporary file, with the shipped files' relative URDF paths made absolute.
-std::string writeVariant(const std::string& text) {
-  static int counter = 0;
-  const std::string path = ::testing::TempDir() + "vpsc_variant_" + std::to_string(::getpid()) + "_" +
-                           std::to_string(counter++) + ".yaml";
-  std::string fixed = text;
-  const std::string rel = "urdf: ../robots/", abs = "urdf: " + paramsPath("robots/");
-  for (size_t at = fixed.find(rel); at != std::string::npos; at = fixed.find(rel, at + abs.size())) {
-    fixed.replace(at, rel.size(), abs);
-  }
-  std::ofstream(path) << fixed;
-  return path;
-}
-
-/// Loads a modified copy of a shipped file and expects an error containing all fragments.
-template <class Loader>
-void expectError(const std::string& shipped, const std::string& from, const std::string& to, Loader load,
-                 const std::vector<std::string>& fragments) {
-  const std::string original = readFile(paramsPath(shipped));
-  const size_t at = original.find(from);
-  ASSERT_NE(at, std::string::npos) << "'" << from << "' not in " << shipped;
-  std::string text = original;
-  text.replace(at, from.size(), to);
-  const std::string path = writeVariant(text);
-  try {
-    load(path);
-    ADD_FAILURE() << "expected an error after replacing '" << from << "' with '" << to << "'";
-  } catch (const ConfigError& e) {
-    const std::string msg = e.what();
-    EXPECT_NE(msg.find(path), std::string::npos) << msg;
-    for (const auto& f : fragments)
-      EXPECT_NE(msg.find(f), std::string::npos) << "'" << f << "' not in: " << msg;
-  }
-  std::filesystem::remove(path);
-}
+using test::expectError;
+using test::readFile;
+using test::writeVariant;
 
 TEST(Params, ShippedFilesLoad) {
   const SolverParams p = SolverParams::loadFile(paramsPath("solver.yaml"));
