@@ -27,9 +27,10 @@ double cameraArmManipulability(const DualArmKinematics& kin, ManipulabilityWorks
 
 CameraArmClearances cameraArmClearances(const CollisionModel& collision, const DualArmKinematics& kin,
                                         double cap_m) {
-  CameraArmClearances out{cap_m, cap_m};
+  CameraArmClearances out{cap_m, cap_m, cap_m};
   const CollisionMargins margins{cap_m, cap_m, cap_m};
   collision.forEachClosePair(kin, margins, [&](const Contact& c) {
+    out.all_m = std::min(out.all_m, c.clearance_m);
     const bool first = kin.capsules[size_t(c.capsule)].arm == kCameraArm;
     const bool second = c.other_capsule >= 0 && kin.capsules[size_t(c.other_capsule)].arm == kCameraArm;
     if (first && second) {
@@ -90,8 +91,8 @@ bool PostureLibrary::accept(const Eigen::VectorXd& theta, const CollisionModel& 
   Eigen::VectorXd no_gradient;
   if (cameraArmManipulability(kin_, manipulability_ws_, no_gradient) < params_.min_manipulability)
     return false;
-  if (collision.distances(kin_).inCollision(0.0)) return false;
   const CameraArmClearances c = cameraArmClearances(collision, kin_, params_.clearance_m);
+  if (c.all_m < 0.0) return false;  // in collision (any pair)
   if (c.others_m < params_.clearance_m || c.self_m < params_.self_clearance_m) return false;
   postures_.push_back(q);
   return true;
@@ -263,10 +264,9 @@ bool CameraArmPlanner::plan(const Eigen::VectorXd& theta_manipulator, const Eige
   theta_.head(pair_.manipulatorDof()) = theta_manipulator;
   theta_.tail(n) = q_start;
   kin_.update(theta_);
-  if (collision_.distances(kin_).inCollision(0.0)) return false;
   const CameraArmClearances start_clearance =
       cameraArmClearances(collision_, kin_, std::max(params_.clearance_m, params_.self_clearance_m));
-  if (goals.empty()) return false;
+  if (start_clearance.all_m < 0.0 || goals.empty()) return false;
   // An arm near a wall or a singularity must be able to leave it: the start's own margins cap the demands.
   const double start_manipulability = cameraArmManipulability(kin_, manipulability_ws_, no_gradient_);
   const Clearance clearance{std::min(params_.clearance_m, 0.5 * start_clearance.others_m),

@@ -36,6 +36,7 @@ namespace vpsc {
 struct CameraArmClearances {
   double others_m;
   double self_m;
+  double all_m;  ///< over every checked pair, the manipulator's own included (negative: in collision)
 };
 CameraArmClearances cameraArmClearances(const CollisionModel& collision, const DualArmKinematics& kin,
                                         double cap_m);
