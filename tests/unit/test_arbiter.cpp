@@ -2,6 +2,7 @@
 // arms.
 #include <gtest/gtest.h>
 
+#include "arbiter_input.hpp"
 #include "params_variant.hpp"
 #include "test_support.hpp"
 #include "vpsc/errors.hpp"
@@ -19,13 +20,7 @@ ViewpointParams shipped() {
 }
 
 ArbiterInput input(bool visible) {
-  ArbiterInput in;
-  in.dt_s = 0.008;
-  in.ee_visible = visible;
-  in.ee_visual_target_W = Eigen::Vector3d(0.5, -0.3, 0.2);
-  in.camera_position_W = Eigen::Vector3d(0.5, -0.3, 0.9);
-  in.camera_rotation_W = uprightLookRotation(Eigen::Vector3d(0, 0, -1));
-  return in;
+  return test::arbiterInput(visible);
 }
 
 TEST(Arbiter, AutoVisibleGrowsTheOuterConeToItsMaximum) {

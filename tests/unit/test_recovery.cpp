@@ -5,6 +5,7 @@
 
 #include <random>
 
+#include "arbiter_input.hpp"
 #include "test_support.hpp"
 #include "vpsc/collision.hpp"
 #include "vpsc/recovery.hpp"
@@ -320,12 +321,7 @@ TEST(JointHistory, KeepsAPoseEverySpacingAndThinsOutWhenFull) {
 }
 
 ArbiterInput hiddenInput(const CameraPosture& joints) {
-  ArbiterInput in;
-  in.dt_s = 0.008;
-  in.ee_visible = false;
-  in.ee_visual_target_W = Eigen::Vector3d(0.5, -0.3, 0.2);
-  in.camera_position_W = Eigen::Vector3d(0.5, -0.3, 0.9);
-  in.camera_rotation_W = uprightLookRotation(Eigen::Vector3d(0, 0, -1));
+  ArbiterInput in = test::arbiterInput(false);
   in.camera_joints = joints;
   return in;
 }
