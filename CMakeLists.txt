@@ -12,7 +12,7 @@ endif()
 option(VPSC_BUILD_TESTS "Build the unit tests" ON)
 option(VPSC_BUILD_BENCHMARKS "Build the benchmark programs" ON)
 
-add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wconversion -Wno-sign-conversion)
+add_compile_options("$<$<COMPILE_LANGUAGE:CXX>:-Wall;-Wextra;-Wpedantic;-Wshadow;-Wnon-virtual-dtor;-Wconversion;-Wno-sign-conversion>")
 
 # Every dependency comes from a Debian 12 package (launch-scripts/setup.sh installs them).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -21,13 +21,15 @@ find_package(urdfdom REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(Threads REQUIRED)
 find_package(fcl REQUIRED)  # reference geometry for the distance tests and the distance benchmark
-# Cyclone DDS and OpenCV are found by the components that use them (the DDS graph and the camera issues).
+find_package(CycloneDDS 0.10 REQUIRED)  # the component graph (C API; idlc generates the topic types)
+# OpenCV is found by the camera issue's components.
 
 # Directories the project reads at run time; tests and tools get them as compile-time defaults so that they
 # work from the build tree, and every program also accepts explicit paths.
 set(VPSC_PARAMS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/params")
 set(VPSC_TEST_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/tests/data")
 
+add_subdirectory(idl)
 add_subdirectory(solver)
 add_subdirectory(components)
 

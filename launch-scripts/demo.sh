@@ -1,11 +1,96 @@
 #!/usr/bin/env bash
-# The README's main-job command. Sets up and builds if needed, then runs the dual-arm solver benchmark on the
-# default robot pairs and prints its table (until the DDS component graph lands, this is the main job).
-#   launch-scripts/demo.sh [vpsc-bench-solver options, e.g. --pair params/pairs/jaco7_pair.yaml --out run.csv]
+# The README's main-job command. Sets up and builds if needed, starts the whole graph in simulation on a
+# private DDS domain with a loopback-only Cyclone config, plays a scripted operator (~30 s: the tool lifted
+# out of the box scene, moved along the rim and back in past the wall, a camera nudge, an exploration
+# excursion and its return), shows a live status line, prints a summary, keeps the logs in a run folder and
+# stops every process it started -- also on Ctrl-C.
+#   launch-scripts/demo.sh [--scene NAME|FILE] [--pair NAME|FILE] [--scenario FILE] [--without LIST]
+#                          [--run-dir DIR] [--domain N] [--no-build]
+#   --scene       box (default), refrigerator, light_bulb, tabletop_occluder, or a scene file
+#   --pair        ur5_sawyer (default), jaco7_pair, or a pair file
+#   --scenario    operator scenario (default params/scenarios/box_demo.yaml)
+#   --without     components not to start because real ones (or your own) provide their topics, e.g.
+#                 robot-sim (real arm drivers) or operator-sim (the input PC); without operator-sim the demo
+#                 runs until Ctrl-C
+#   --run-dir     logs and summary (default runs/demo-YYYYmmdd-HHMMSS)
+#   --domain      DDS domain id (default: a private one, 100 + pid % 100)
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
-bench="$here/../build/solver/vpsc-bench-solver"
-if [ ! -x "$bench" ] || [ -n "$(find "$here/../solver" "$here/../params" "$here/../CMakeLists.txt" -newer "$bench" -print -quit)" ]; then
-  "$here/setup.sh"
+root="$(cd "$here/.." && pwd)"
+scene="box" pair="ur5_sawyer" scenario="$root/params/scenarios/box_demo.yaml" without="" build=1
+run_dir="$root/runs/demo-$(date +%Y%m%d-%H%M%S)" domain=$((100 + $$ % 100))
+die() { echo "demo.sh: $*" >&2; exit 2; }
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --scene) scene="$2"; shift 2 ;;
+    --pair) pair="$2"; shift 2 ;;
+    --scenario) scenario="$2"; shift 2 ;;
+    --without) without="$2"; shift 2 ;;
+    --run-dir) run_dir="$2"; shift 2 ;;
+    --domain) domain="$2"; shift 2 ;;
+    --no-build) build=0; shift ;;
+    -h|--help) sed -n '2,17p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    *) die "unknown option '$1' (see --help)" ;;
+  esac
+done
+resolve() {  # NAME or FILE -> file: $1 kind dir, $2 value
+  if [ -f "$2" ]; then echo "$(cd "$(dirname "$2")" && pwd)/$(basename "$2")";
+  elif [ -f "$root/params/$1/$2.yaml" ]; then echo "$root/params/$1/$2.yaml";
+  else die "--${1%s}: no file or shipped name '$2' (shipped: $(cd "$root/params/$1" && ls *.yaml | sed 's/\.yaml$//' | tr '\n' ' '))"; fi
+}
+scene_file="$(resolve scenes "$scene")"
+pair_file="$(resolve pairs "$pair")"
+[ -f "$scenario" ] || die "--scenario: no such file '$scenario'"
+
+components=()
+for c in robot-sim solver arbiter visibility input-mapper operator-sim; do
+  [[ ",$without," == *",$c,"* ]] || components+=("$c")
+done
+for c in ${without//,/ }; do
+  case "$c" in robot-sim|solver|arbiter|visibility|input-mapper|operator-sim) ;; *) die "--without: unknown component '$c'" ;; esac
+done
+
+if [ $build = 1 ]; then
+  stamp="$root/build/components/vpsc-monitor"
+  if [ ! -x "$stamp" ] || [ -n "$(find "$root/components" "$root/solver" "$root/idl" "$root/CMakeLists.txt" -newer "$stamp" -print -quit)" ]; then
+    "$here/setup.sh"
+  fi
 fi
-exec "$bench" "$@"
+
+mkdir -p "$run_dir"
+graph() { "$here/graph.sh" "$@" --run-dir "$run_dir"; }
+cleanup() { trap - EXIT INT TERM; graph stop > /dev/null || true; }
+trap cleanup EXIT
+trap 'exit 130' INT TERM
+
+# Everything except the operator first, so that the operator's script starts on a running graph (it also
+# waits for the input mapper itself).
+graph_components=() ; operator=0
+for c in "${components[@]}"; do if [ "$c" = operator-sim ]; then operator=1; else graph_components+=("$c"); fi; done
+if [ ${#graph_components[@]} -gt 0 ]; then
+  graph start --components "$(IFS=,; echo "${graph_components[*]}")" --pair "$pair_file" --scene "$scene_file" --domain "$domain"
+fi
+monitor_args=(--params "$root/params/nodes/monitor.yaml" --pair "$pair_file" --scene "$scene_file" --summary "$run_dir/summary.yaml")
+if [ $operator = 1 ]; then
+  # A separate run folder entry for the operator: it ends by itself when its script is done.
+  VPSC_DOMAIN_ID="$domain" CYCLONEDDS_URI="file://$root/params/dds/loopback.xml" \
+    "$root/build/components/vpsc-operator-sim" --params "$scenario" > "$run_dir/operator-sim.log" 2>&1 < /dev/null &
+  echo $! > "$run_dir/operator-sim.pid"
+  monitor_args+=(--until-done vpsc-operator-sim --duration 600)
+  echo "demo.sh: playing $(basename "$scenario") with $(basename "$pair_file" .yaml) in scene $(basename "$scene_file" .yaml); Ctrl-C stops"
+else
+  echo "demo.sh: graph running on DDS domain $domain without a scripted operator; Ctrl-C stops"
+fi
+VPSC_DOMAIN_ID="$domain" CYCLONEDDS_URI="file://$root/params/dds/loopback.xml" \
+  "$root/build/components/vpsc-monitor" "${monitor_args[@]}" 2> >(tee "$run_dir/monitor.log" >&2) || true
+
+# Report components that died during the run (the operator ends by design).
+rm -f "$run_dir/operator-sim.pid"
+status=0
+if ! graph status > "$run_dir/status.txt" 2>&1; then
+  echo "demo.sh: components stopped during the run:" >&2
+  grep "not running" "$run_dir/status.txt" >&2 || true
+  status=1
+fi
+echo "demo.sh: logs and summary.yaml in $run_dir"
+exit $status

@@ -21,10 +21,12 @@ case "$build_type" in
   *) echo "setup.sh: --build-type must be Release, Debug or RelWithDebInfo, got '$build_type'" >&2; exit 2 ;;
 esac
 
-# Toolchain, the libraries of the solver (Eigen, NLopt, urdfdom, FCL, yaml-cpp) and the test framework.
+# Toolchain, the libraries of the solver (Eigen, NLopt, urdfdom, FCL, yaml-cpp), Cyclone DDS (C library, idlc,
+# ddsperf) and the test framework.
 packages=(
   build-essential cmake ninja-build pkg-config git
   libeigen3-dev libnlopt-dev liburdfdom-dev libfcl-dev libyaml-cpp-dev
+  cyclonedds-dev cyclonedds-tools
   libgtest-dev
 )
 

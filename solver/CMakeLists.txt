@@ -2,6 +2,7 @@ add_library(vpsc_solver STATIC
   src/collision.cpp
   src/dual_arm.cpp
   src/geometry.cpp
+  src/input_mapping.cpp
   src/objectives.cpp
   src/recovery.cpp
   src/robot_model.cpp

@@ -1,0 +1,147 @@
+#include "node.hpp"
+
+#include <unistd.h>
+
+#include <ctime>
+#include <iostream>
+#include <mutex>
+
+#include "cli.hpp"
+#include "vpsc/errors.hpp"
+
+namespace vpsc::node {
+
+namespace {
+std::string g_component = "vpsc";
+std::mutex g_log_mutex;
+}  // namespace
+
+void setComponentName(const std::string& name) { g_component = name; }
+const std::string& componentName() { return g_component; }
+
+void log(Level level, const std::string& message) {
+  const dds_time_t now = dds_time();
+  const std::time_t secs = static_cast<std::time_t>(now / DDS_NSECS_IN_SEC);
+  std::tm tm{};
+  gmtime_r(&secs, &tm);
+  char when[32];
+  std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%S", &tm);
+  const char* name = level == Level::kInfo ? "INFO " : level == Level::kWarn ? "WARN " : "ERROR";
+  std::lock_guard<std::mutex> lock(g_log_mutex);
+  std::fprintf(stderr, "%s.%03dZ %s %s %s\n", when, static_cast<int>((now / 1000000) % 1000),
+               g_component.c_str(), name, message.c_str());
+  std::fflush(stderr);
+}
+
+CommonOptions parseCommonOptions(
+    int argc, char** argv, const std::string& usage,
+    const std::function<bool(const std::string&, std::function<std::string()>)>& extra) {
+  CommonOptions o;
+  cli::Args args(argc, argv);
+  while (!args.done()) {
+    const std::string a = args.next();
+    if (a == "--help" || a == "-h") {
+      std::cout << usage;
+      std::exit(0);
+    } else if (a == "--params") {
+      o.params_file = args.value(a);
+    } else if (a == "--pair") {
+      o.pair_file = args.value(a);
+    } else if (a == "--scene") {
+      o.scene_file = args.value(a);
+    } else if (!extra || !extra(a, [&args, a] { return args.value(a); })) {
+      throw cli::UsageError("unknown option '" + a + "' (see --help)");
+    }
+  }
+  if (o.params_file.empty()) throw cli::UsageError("--params FILE is required");
+  return o;
+}
+
+ParamsFile::ParamsFile(const CommonOptions& options)
+    : options_(options), map_(YamlMap::loadFile(options.params_file)) {}
+
+std::string ParamsFile::path(const std::string& key) const {
+  return resolveRelativeTo(map_.file(), map_.string(key));
+}
+
+std::string ParamsFile::pairFile() const { return options_.pair_file.empty() ? path("pair") : options_.pair_file; }
+
+std::string ParamsFile::sceneFile() const {
+  return options_.scene_file.empty() ? path("scene") : options_.scene_file;
+}
+
+int runMain(const std::string& component, const std::string& usage, const std::function<int()>& body) {
+  setComponentName(component);
+  try {
+    dds::installShutdownHandler();
+    return body();
+  } catch (const cli::UsageError& e) {
+    log(Level::kError, e.what());
+    std::cerr << usage;
+    return 2;
+  } catch (const ConfigError& e) {
+    log(Level::kError, e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    log(Level::kError, e.what());
+    return 1;
+  }
+}
+
+vpsc_msgs_Time nowStamp() {
+  const dds_time_t t = dds_time();
+  return {static_cast<int32_t>(t / DDS_NSECS_IN_SEC), static_cast<uint32_t>(t % DDS_NSECS_IN_SEC)};
+}
+
+void fillHeader(vpsc_msgs_MsgHeader& header, const char* frame_id, const vpsc_msgs_Time& stamp) {
+  header.stamp = stamp;
+  copyString(header.frame_id, frame_id);
+}
+
+vpsc_msgs_Pose3d toMsg(const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
+  vpsc_msgs_Pose3d m;
+  m.position = toMsg(p);
+  m.orientation = {q.x(), q.y(), q.z(), q.w()};
+  return m;
+}
+
+StatusReporter::StatusReporter(const dds::Participant& participant)
+    : writer_(participant, dds::topics::kComponentStatus) {
+  char host[64] = "";
+  gethostname(host, sizeof host - 1);
+  host_ = host;
+  publish();
+}
+
+void StatusReporter::set(vpsc_msgs_StatusLevel level, const std::string& message) {
+  if (level == level_ && message == message_) return;
+  level_ = level;
+  message_ = message;
+  log(level == vpsc_msgs_STATUS_OK ? Level::kInfo : level == vpsc_msgs_STATUS_WARN ? Level::kWarn : Level::kError,
+      message);
+  publish();
+}
+
+void StatusReporter::tick() {
+  const double elapsed = secondsSince(last_);
+  if (elapsed < 1.0) return;
+  rate_hz_ = double(cycles_ - cycles_at_last_) / elapsed;
+  cycles_at_last_ = cycles_;
+  last_ = SteadyClock::now();
+  publish();
+}
+
+void StatusReporter::publish() {
+  vpsc_msgs_ComponentStatus s{};
+  copyString(s.component, g_component);
+  fillHeader(s.header, "", nowStamp());
+  s.level = level_;
+  copyString(s.message, message_);
+  s.cycles = cycles_;
+  s.rate_hz = rate_hz_;
+  s.pid = static_cast<int32_t>(getpid());
+  copyString(s.host, host_);
+  writer_.write(s);
+}
+
+}  // namespace vpsc::node

@@ -1,0 +1,108 @@
+// What every vpsc component shares around its DDS-free core: the command line (--params FILE, --pair, --scene,
+// --help), strict params files, the log line format, the component-status heartbeat, message conversions and
+// a main() wrapper that turns errors into exit codes (2: bad params or flags, 1: runtime/DDS failure).
+#pragma once
+
+#include <Eigen/Geometry>
+#include <chrono>
+#include <cstdio>
+#include <functional>
+#include <string>
+
+#include "dds.hpp"
+#include "vpsc/yaml_util.hpp"
+
+namespace vpsc::node {
+
+// ---- log lines: "<UTC time> <component> <LEVEL> <message>" on stderr ----
+enum class Level { kInfo, kWarn, kError };
+void setComponentName(const std::string& name);
+const std::string& componentName();
+void log(Level level, const std::string& message);
+inline void info(const std::string& m) { log(Level::kInfo, m); }
+inline void warn(const std::string& m) { log(Level::kWarn, m); }
+
+// ---- command line ----
+struct CommonOptions {
+  std::string params_file;  ///< --params FILE (required unless the component has a default)
+  std::string pair_file;    ///< --pair FILE: overrides the params file's `pair`
+  std::string scene_file;   ///< --scene FILE: overrides the params file's `scene`
+};
+
+/// Parses --params/--pair/--scene/--help; `extra` handles a component's own flags (return false for unknown).
+/// --help prints `usage` and exits 0; a bad flag throws cli::UsageError.
+CommonOptions parseCommonOptions(int argc, char** argv, const std::string& usage,
+                                 const std::function<bool(const std::string&, std::function<std::string()>)>&
+                                     extra = nullptr);
+
+/// The params file of a component: a strict YAML map; `pair` and `scene` paths resolved relative to it and
+/// overridable from the command line.
+class ParamsFile {
+ public:
+  explicit ParamsFile(const CommonOptions& options);
+  const YamlMap& map() const { return map_; }
+  /// The robot-pair file: --pair, else the file's `pair` (relative to the params file).
+  std::string pairFile() const;
+  std::string sceneFile() const;
+  /// A path key of the params file, resolved relative to it.
+  std::string path(const std::string& key) const;
+
+ private:
+  CommonOptions options_;
+  YamlMap map_;
+};
+
+/// Runs body(); exits 2 with the message for ConfigError/UsageError (and the usage line for the latter), 1 for
+/// any other error. Installs the shutdown handler first.
+int runMain(const std::string& component, const std::string& usage, const std::function<int()>& body);
+
+// ---- time ----
+vpsc_msgs_Time nowStamp();  ///< wall clock (dds_time)
+inline double toSeconds(const vpsc_msgs_Time& t) { return t.sec + 1e-9 * t.nanosec; }
+inline dds_time_t toNanoseconds(const vpsc_msgs_Time& t) { return DDS_SECS(t.sec) + t.nanosec; }
+void fillHeader(vpsc_msgs_MsgHeader& header, const char* frame_id, const vpsc_msgs_Time& stamp);
+using SteadyClock = std::chrono::steady_clock;
+inline double secondsSince(SteadyClock::time_point t) {
+  return std::chrono::duration<double>(SteadyClock::now() - t).count();
+}
+
+// ---- conversions ----
+inline vpsc_msgs_Vector3 toMsg(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+inline Eigen::Vector3d fromMsg(const vpsc_msgs_Vector3& v) { return {v.x, v.y, v.z}; }
+vpsc_msgs_Pose3d toMsg(const Eigen::Vector3d& p, const Eigen::Quaterniond& q);
+inline Eigen::Vector3d positionOf(const vpsc_msgs_Pose3d& p) { return fromMsg(p.position); }
+/// The pose's quaternion (as sent: not normalised).
+inline Eigen::Quaterniond orientationOf(const vpsc_msgs_Pose3d& p) {
+  return Eigen::Quaterniond(p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z);
+}
+/// Copies a C string into a fixed char array, truncating.
+template <size_t N>
+void copyString(char (&dst)[N], const std::string& src) {
+  const size_t n = std::min(src.size(), N - 1);
+  src.copy(dst, n);
+  dst[n] = '\0';
+}
+
+// ---- component status heartbeat ----
+class StatusReporter {
+ public:
+  explicit StatusReporter(const dds::Participant& participant);
+  /// Sets the level and message; logs and publishes at once when either changed.
+  void set(vpsc_msgs_StatusLevel level, const std::string& message);
+  void countCycle() { ++cycles_; }
+  /// Publishes the heartbeat when its 1 s period is due. Call from the component's loop.
+  void tick();
+  unsigned long long cycles() const { return cycles_; }
+
+ private:
+  void publish();
+  dds::Writer<vpsc_msgs_ComponentStatus> writer_;
+  vpsc_msgs_StatusLevel level_ = vpsc_msgs_STATUS_OK;
+  std::string message_ = "starting";
+  unsigned long long cycles_ = 0, cycles_at_last_ = 0;
+  SteadyClock::time_point last_ = SteadyClock::now();
+  double rate_hz_ = 0.0;
+  std::string host_;
+};
+
+}  // namespace vpsc::node

@@ -1,0 +1,50 @@
+// Every topic of the vpsc graph in one place: its name, type and QoS profile. Readers and writers are made
+// from these specs only (components/common/dds.hpp), so both ends of a topic always share one QoS -- a
+// best-effort writer never meets a reliable reader. The README's "DDS topics" table lists the same.
+#pragma once
+
+#include <dds/dds.h>
+
+#include "vpsc_msgs.h"
+
+namespace vpsc::dds {
+
+enum class QosProfile {
+  /// Streams at the control rate (goals, joint states and commands): BEST_EFFORT, KEEP_LAST 1 (per
+  /// instance), VOLATILE. A late sample is worse than none; receivers time out on their own clock.
+  kControlStream,
+  /// State that changes rarely and that late joiners need (mode, component status): RELIABLE,
+  /// TRANSIENT_LOCAL, KEEP_LAST 1 (per instance) on both sides.
+  kLatched,
+};
+
+struct TopicSpec {
+  const char* name;
+  const dds_topic_descriptor_t* descriptor;
+  QosProfile qos;
+};
+
+namespace topics {
+inline const TopicSpec kOperatorInput{"vpsc/operator_input", &vpsc_msgs_OperatorInput_desc,
+                                      QosProfile::kControlStream};
+inline const TopicSpec kEeGoal{"vpsc/ee_goal", &vpsc_msgs_EndEffectorGoal_desc, QosProfile::kControlStream};
+inline const TopicSpec kCameraNudge{"vpsc/camera_nudge", &vpsc_msgs_CameraNudge_desc,
+                                    QosProfile::kControlStream};
+inline const TopicSpec kExploration{"vpsc/exploration", &vpsc_msgs_ExplorationCommand_desc,
+                                    QosProfile::kControlStream};
+inline const TopicSpec kVisibility{"vpsc/visibility", &vpsc_msgs_Visibility_desc, QosProfile::kControlStream};
+inline const TopicSpec kViewpointGoal{"vpsc/viewpoint_goal", &vpsc_msgs_ViewpointGoal_desc,
+                                      QosProfile::kControlStream};
+inline const TopicSpec kMode{"vpsc/mode", &vpsc_msgs_ModeState_desc, QosProfile::kLatched};
+inline const TopicSpec kJointStates{"vpsc/joint_states", &vpsc_msgs_JointState_desc,
+                                    QosProfile::kControlStream};
+inline const TopicSpec kJointCommands{"vpsc/joint_commands", &vpsc_msgs_JointCommand_desc,
+                                      QosProfile::kControlStream};
+inline const TopicSpec kCameraPose{"vpsc/camera_pose", &vpsc_msgs_CameraPose_desc, QosProfile::kControlStream};
+inline const TopicSpec kSolverStatus{"vpsc/solver_status", &vpsc_msgs_SolverStatus_desc,
+                                     QosProfile::kControlStream};
+inline const TopicSpec kComponentStatus{"vpsc/component_status", &vpsc_msgs_ComponentStatus_desc,
+                                        QosProfile::kLatched};
+}  // namespace topics
+
+}  // namespace vpsc::dds

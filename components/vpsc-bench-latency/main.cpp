@@ -1,0 +1,237 @@
+// vpsc-bench-latency: end-to-end latency of the graph on loopback -- operator input published -> the joint
+// command made from it received -- over many samples, beside the DDS round trip measured in the same run
+// (its own ping-pong through a second process) and the solver's solve time. Starts the components itself
+// (robot-sim, solver, arbiter, visibility, input-mapper) on a private domain. A benchmark: it prints figures
+// and never fails on a timing.
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <map>
+
+#include "cli.hpp"
+#include "node.hpp"
+#include "process.hpp"
+
+namespace {
+
+using namespace vpsc;
+using node::SteadyClock;
+
+constexpr const char* kUsage =
+    "usage: vpsc-bench-latency [--samples N] [--rate HZ] [--pings N] [--params-dir DIR] [--bin-dir DIR]\n"
+    "                          [--log-dir DIR]\n"
+    "  --samples N     operator samples to time (default 10000)\n"
+    "  --rate HZ       operator input rate (default 100; the solver's rate is its params file's)\n"
+    "  --pings N       DDS ping-pong round trips (default 10000)\n"
+    "  --params-dir    the params directory (default: the source tree's)\n"
+    "  --bin-dir       where the component executables are (default: next to this one)\n"
+    "  --log-dir       component logs (default: a new directory under /tmp)\n";
+
+const dds::TopicSpec kPing{"vpsc_bench/ping", &vpsc_msgs_OperatorInput_desc, dds::QosProfile::kControlStream};
+const dds::TopicSpec kPong{"vpsc_bench/pong", &vpsc_msgs_OperatorInput_desc, dds::QosProfile::kControlStream};
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  return v[static_cast<size_t>(std::min<double>(double(v.size() - 1), std::floor(p * double(v.size() - 1) + 0.5)))];
+}
+
+void printRow(const char* what, const std::vector<double>& v) {
+  std::printf("  %-44s %8zu %9.3f %9.3f %9.3f\n", what, v.size(), percentile(v, 0.5), percentile(v, 0.99),
+              v.empty() ? std::nan("") : *std::max_element(v.begin(), v.end()));
+}
+
+/// The echo side of the ping-pong (a child process): returns every ping on the pong topic.
+int echo() {
+  dds::Participant participant;
+  dds::Reader<vpsc_msgs_OperatorInput> ping(participant, kPing);
+  dds::Writer<vpsc_msgs_OperatorInput> pong(participant, kPong);
+  dds::WaitSet ws(participant);
+  ws.attach(ping.condition());
+  while (ws.waitUntil(SteadyClock::now() + std::chrono::seconds(1))) {
+    ping.take([&](const vpsc_msgs_OperatorInput& m, const dds_sample_info_t&) { pong.write(m); });
+  }
+  return 0;
+}
+
+int run(int argc, char** argv) {
+  long samples = 10000, pings = 10000;
+  double rate_hz = 100.0;
+  std::string params_dir = VPSC_PARAMS_DIR;
+  std::string bin_dir = std::filesystem::path(argv[0]).parent_path().parent_path().string() + "/components";
+  if (!std::filesystem::exists(bin_dir + "/vpsc-solver")) bin_dir = std::filesystem::path(argv[0]).parent_path().string();
+  std::string log_dir;
+  cli::Args args(argc, argv);
+  while (!args.done()) {
+    const std::string a = args.next();
+    if (a == "--help" || a == "-h") {
+      std::cout << kUsage;
+      return 0;
+    } else if (a == "--echo") {
+      return echo();
+    } else if (a == "--samples") {
+      samples = cli::parseInteger(a, args.value(a), 10, 10000000);
+    } else if (a == "--pings") {
+      pings = cli::parseInteger(a, args.value(a), 0, 10000000);
+    } else if (a == "--rate") {
+      rate_hz = cli::parseNumber(a, args.value(a), 1.0, 1000.0);
+    } else if (a == "--params-dir") {
+      params_dir = args.value(a);
+    } else if (a == "--bin-dir") {
+      bin_dir = args.value(a);
+    } else if (a == "--log-dir") {
+      log_dir = args.value(a);
+    } else {
+      throw cli::UsageError("unknown option '" + a + "'");
+    }
+  }
+  if (log_dir.empty()) {
+    char tmpl[] = "/tmp/vpsc-bench-latency-XXXXXX";
+    if (mkdtemp(tmpl) == nullptr) throw std::runtime_error("cannot create a log directory under /tmp");
+    log_dir = tmpl;
+  }
+  std::filesystem::create_directories(log_dir);
+  // A private domain on the loopback config: nothing else on this machine sees these samples.
+  const std::string domain = std::to_string(150 + getpid() % 50);
+  const std::string uri = "file://" + std::filesystem::absolute(params_dir + "/dds/loopback.xml").string();
+  setenv("VPSC_DOMAIN_ID", domain.c_str(), 1);
+  setenv("CYCLONEDDS_URI", uri.c_str(), 1);
+  const std::vector<std::string> env{"VPSC_DOMAIN_ID=" + domain, "CYCLONEDDS_URI=" + uri};
+
+  std::vector<node::ChildProcess> children;
+  for (const char* c : {"robot-sim", "solver", "arbiter", "visibility", "input-mapper"}) {
+    children.emplace_back(bin_dir + "/vpsc-" + c, std::vector<std::string>{"--params", params_dir + "/nodes/" + c + ".yaml"},
+                          env, log_dir + "/" + c + ".log");
+  }
+  children.emplace_back(std::string(argv[0]), std::vector<std::string>{"--echo"}, env, log_dir + "/echo.log");
+
+  dds::Participant participant;
+  dds::Writer<vpsc_msgs_OperatorInput> input(participant, dds::topics::kOperatorInput);
+  dds::Reader<vpsc_msgs_EndEffectorGoal> goals(participant, dds::topics::kEeGoal);
+  dds::Reader<vpsc_msgs_JointCommand> commands(participant, dds::topics::kJointCommands);
+  dds::Reader<vpsc_msgs_SolverStatus> status(participant, dds::topics::kSolverStatus);
+  dds::Writer<vpsc_msgs_OperatorInput> ping(participant, kPing);
+  dds::Reader<vpsc_msgs_OperatorInput> pong(participant, kPong);
+  dds::WaitSet ws(participant);
+  ws.attach(commands.condition());
+  ws.attach(goals.condition());
+  dds::WaitSet pong_ws(participant);
+  pong_ws.attach(pong.condition());
+
+  // Ready when the mapper and the solver are matched and commands flow.
+  std::fprintf(stderr, "starting the graph on DDS domain %s (logs in %s)...\n", domain.c_str(), log_dir.c_str());
+  const auto ready_by = SteadyClock::now() + std::chrono::seconds(60);
+  bool flowing = false;
+  while (!flowing || input.matchedReaders() == 0 || ping.matchedReaders() == 0) {
+    if (!ws.waitUntil(SteadyClock::now() + std::chrono::milliseconds(100))) return 1;
+    commands.take([&](const vpsc_msgs_JointCommand&, const dds_sample_info_t&) { flowing = true; });
+    goals.take([](const vpsc_msgs_EndEffectorGoal&, const dds_sample_info_t&) {});
+    for (node::ChildProcess& c : children) {
+      if (!c.running()) throw std::runtime_error("a component exited at start; see " + c.logFile());
+    }
+    if (SteadyClock::now() > ready_by) throw std::runtime_error("the graph did not start within 60 s; logs in " + log_dir);
+  }
+
+  // The operator: clutch held, the hand on a 3 cm circle at 0.25 Hz (real solves, not a resting arm).
+  std::map<long long, SteadyClock::time_point> sent, warmup_sent;  // source stamp (ns) -> when published
+  std::vector<double> e2e_ms, mapper_ms, solve_ms;
+  long commands_without_sample = 0;
+  const auto period = std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(1.0 / rate_hz));
+  const long warmup = 50;
+  auto next = SteadyClock::now();
+  std::fprintf(stderr, "timing %ld operator samples at %.0f Hz (%.0f s)...\n", samples, rate_hz, double(samples + warmup) / rate_hz);
+  for (long i = 0; i < samples + warmup + 20; ++i) {
+    if (i < samples + warmup) {
+      vpsc_msgs_OperatorInput m{};
+      const vpsc_msgs_Time stamp = node::nowStamp();
+      node::fillHeader(m.header, "tracking", stamp);
+      m.sample_number = static_cast<uint32_t>(i);
+      const double t = double(i) / rate_hz, a = 2.0 * M_PI * 0.25 * t;
+      m.controllers[0].tracking_valid = m.controllers[1].tracking_valid = true;
+      m.controllers[0].pose = node::toMsg(Eigen::Vector3d(0.2 + 0.03 * std::cos(a), 1.0 + 0.03 * std::sin(a), -0.3),
+                                          Eigen::Quaterniond::Identity());
+      m.controllers[1].pose = node::toMsg(Eigen::Vector3d(-0.2, 1.0, -0.3), Eigen::Quaterniond::Identity());
+      m.controllers[0].buttons = i >= 5 ? 1u : 0u;  // clutch after a few samples (press edge needed)
+      (i >= warmup ? sent : warmup_sent)[node::toNanoseconds(stamp)] = SteadyClock::now();
+      input.write(m);
+    }
+    next += period;
+    while (SteadyClock::now() < next) {
+      if (!ws.waitUntil(next)) return 1;
+      const auto now = SteadyClock::now();
+      goals.take([&](const vpsc_msgs_EndEffectorGoal& g, const dds_sample_info_t&) {
+        auto it = sent.find(node::toNanoseconds(g.source_stamp));
+        if (it != sent.end()) mapper_ms.push_back(std::chrono::duration<double, std::milli>(now - it->second).count());
+      });
+      commands.take([&](const vpsc_msgs_JointCommand& c, const dds_sample_info_t&) {
+        if (std::string(c.arm) != "manipulator" || (c.source_stamp.sec == 0 && c.source_stamp.nanosec == 0)) return;
+        auto it = sent.find(node::toNanoseconds(c.source_stamp));
+        if (it == sent.end()) {
+          if (warmup_sent.count(node::toNanoseconds(c.source_stamp)) == 0) ++commands_without_sample;
+          return;
+        }
+        e2e_ms.push_back(std::chrono::duration<double, std::milli>(now - it->second).count());
+        sent.erase(it);  // the first command made from a sample counts
+      });
+    }
+    status.take([&](const vpsc_msgs_SolverStatus& s, const dds_sample_info_t&) {
+      if (s.state != vpsc_msgs_SOLVER_WAITING && s.state != vpsc_msgs_SOLVER_INPUTS_STALE && i >= warmup)
+        solve_ms.push_back(s.solve_time_ms);
+    });
+  }
+  const long lost = static_cast<long>(sent.size());
+
+  // DDS round trip in the same run, with the graph still running: ping -> echo process -> pong.
+  std::vector<double> rtt_ms;
+  long ping_lost = 0;
+  for (long i = 0; i < pings; ++i) {
+    vpsc_msgs_OperatorInput m{};
+    m.sample_number = static_cast<uint32_t>(i);
+    const auto t0 = SteadyClock::now();
+    ping.write(m);
+    bool got = false;
+    const auto until = t0 + std::chrono::milliseconds(100);
+    while (!got && SteadyClock::now() < until) {
+      if (!pong_ws.waitUntil(until)) return 1;
+      pong.take([&](const vpsc_msgs_OperatorInput& r, const dds_sample_info_t&) {
+        if (r.sample_number == static_cast<uint32_t>(i)) got = true;
+      });
+    }
+    if (got) {
+      rtt_ms.push_back(std::chrono::duration<double, std::milli>(SteadyClock::now() - t0).count());
+    } else {
+      ++ping_lost;
+    }
+    // Paced like the operator input: each ping finds the processes idle, as each operator sample does.
+    if (!pong_ws.waitUntil(t0 + period)) return 1;
+    pong.take([](const vpsc_msgs_OperatorInput&, const dds_sample_info_t&) {});
+  }
+  for (node::ChildProcess& c : children) c.stop();
+
+  char host[64] = "";
+  gethostname(host, sizeof host - 1);
+  std::printf("vpsc-bench-latency on %s (%ld cores), loopback, DDS domain %s\n", host, sysconf(_SC_NPROCESSORS_ONLN),
+              domain.c_str());
+  std::printf("  %-44s %8s %9s %9s %9s\n", "ms", "samples", "median", "p99", "max");
+  printRow("operator input -> joint command (end to end)", e2e_ms);
+  printRow("operator input -> EE goal (input mapper hop)", mapper_ms);
+  printRow("solve time (solver status)", solve_ms);
+  printRow("DDS round trip (ping-pong via a 2nd process)", rtt_ms);
+  std::printf("  samples without a command: %ld of %ld; pings lost: %ld\n", lost, samples, ping_lost);
+  if (commands_without_sample > 0) std::printf("  commands with an unknown source stamp: %ld\n", commands_without_sample);
+  const double target = percentile(solve_ms, 0.99) + 1.0;
+  std::printf("  target: end-to-end p99 <= solve p99 + 1 ms = %.3f ms: %s (%.3f ms)\n", target,
+              percentile(e2e_ms, 0.99) <= target ? "met" : "NOT met", percentile(e2e_ms, 0.99));
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return vpsc::node::runMain("vpsc-bench-latency", kUsage, [&] { return run(argc, argv); });
+}

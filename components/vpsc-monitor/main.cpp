@@ -1,0 +1,234 @@
+// vpsc-monitor: watches a running graph and reports on it -- a live status line (mode, visible, r_o, d,
+// solve time, EE error), every component's warnings and errors as they change, and at the end a summary: time
+// the end effector was visible, collisions (its own check of the measured joint states against the scene),
+// solve time, EE error and the end-to-end latency from operator input to joint command. Only reads topics.
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "arms.hpp"
+#include "cli.hpp"
+#include "node.hpp"
+#include "vpsc/collision.hpp"
+#include "vpsc/scene.hpp"
+
+namespace {
+
+using namespace vpsc;
+
+constexpr const char* kUsage =
+    "usage: vpsc-monitor --params FILE [--pair FILE] [--scene FILE] [--duration S] [--until-done COMPONENT]\n"
+    "                    [--summary FILE] [--quiet]\n"
+    "  Live status line and end-of-run summary of a running graph. Ends after --duration s (default: on\n"
+    "  Ctrl-C), or once COMPONENT (e.g. vpsc-operator-sim) reports 'done'. --summary also writes the summary\n"
+    "  as YAML. Params (params/nodes/monitor.yaml): pair, scene, collision_check_rate_hz, status_period_s.\n";
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  return v[static_cast<size_t>(std::min<double>(double(v.size() - 1), std::floor(p * double(v.size() - 1) + 0.5)))];
+}
+
+const char* modeName(vpsc_msgs_ViewpointMode m) {
+  return m == vpsc_msgs_MODE_NUDGE ? "nudge" : m == vpsc_msgs_MODE_EXPLORATION ? "exploration" : "auto";
+}
+
+const char* solverStateName(vpsc_msgs_SolverState s) {
+  switch (s) {
+    case vpsc_msgs_SOLVER_CONVERGED: return "converged";
+    case vpsc_msgs_SOLVER_BUDGET_EXHAUSTED: return "budget_exhausted";
+    case vpsc_msgs_SOLVER_INVALID_GOAL: return "invalid_goal";
+    case vpsc_msgs_SOLVER_OPTIMIZER_FAILED: return "optimizer_failed";
+    case vpsc_msgs_SOLVER_COLLISION_HELD: return "collision_held";
+    case vpsc_msgs_SOLVER_IN_COLLISION: return "in_collision";
+    case vpsc_msgs_SOLVER_WAITING: return "waiting";
+    case vpsc_msgs_SOLVER_INPUTS_STALE: return "inputs_stale";
+  }
+  return "unknown";
+}
+
+int run(int argc, char** argv) {
+  using node::SteadyClock;
+  double duration_s = 0.0;
+  std::string until_done, summary_file;
+  bool quiet = false;
+  const node::CommonOptions options =
+      node::parseCommonOptions(argc, argv, kUsage, [&](const std::string& flag, std::function<std::string()> value) {
+        if (flag == "--duration") {
+          duration_s = cli::parseNumber(flag, value(), 0.0, 1e6);
+        } else if (flag == "--until-done") {
+          until_done = value();
+        } else if (flag == "--summary") {
+          summary_file = value();
+        } else if (flag == "--quiet") {
+          quiet = true;
+        } else {
+          return false;
+        }
+        return true;
+      });
+  const node::ParamsFile file(options);
+  const YamlMap& m = file.map();
+  m.allowOnly({"pair", "scene", "collision_check_rate_hz", "status_period_s"});
+  const double check_rate_hz = m.number("collision_check_rate_hz", 1.0, 1000.0, "Hz");
+  const double status_period_s = m.number("status_period_s", 0.05, 60.0, "s");
+  const RobotPair pair = RobotPair::loadFile(file.pairFile());
+  const Scene scene = Scene::loadFile(file.sceneFile());
+  DualArmKinematics kin(pair);
+  CollisionModel collision(kin, scene);
+
+  dds::Participant participant;
+  dds::Reader<vpsc_msgs_Visibility> visibility(participant, dds::topics::kVisibility);
+  dds::Reader<vpsc_msgs_SolverStatus> solver_status(participant, dds::topics::kSolverStatus);
+  dds::Reader<vpsc_msgs_ViewpointGoal> view_goals(participant, dds::topics::kViewpointGoal);
+  dds::Reader<vpsc_msgs_JointCommand> commands(participant, dds::topics::kJointCommands);
+  dds::Reader<vpsc_msgs_JointState> joint_states(participant, dds::topics::kJointStates);
+  dds::Reader<vpsc_msgs_ComponentStatus> components(participant, dds::topics::kComponentStatus);
+  dds::WaitSet waitset(participant);
+  waitset.attach(commands.condition());  // woken by each command: the latency is measured on arrival
+  node::JointStateCache measured(pair);
+
+  const auto t0 = SteadyClock::now();
+  const bool tty = isatty(STDERR_FILENO) && !quiet;
+  bool visible = false, have_visibility = false, in_collision = false, done = false;
+  double visible_s = 0.0, observed_s = 0.0, hidden_run_s = 0.0, longest_hidden_s = 0.0;
+  SteadyClock::time_point last_visibility;
+  long collisions = 0;
+  double min_clearance = 1e9;
+  std::string first_collision;
+  std::vector<double> solve_ms, ee_error_mm, latency_ms;
+  std::map<std::string, long> solver_states;
+  std::map<std::string, double> mode_s;
+  std::string mode = "-", solver_message;
+  double r_o = std::nan(""), d = std::nan(""), last_solve = std::nan(""), last_ee = std::nan("");
+  bool recovering = false;
+  std::map<std::string, std::string> component_message;
+  std::map<std::string, int> component_level;
+  auto last_check = t0, last_status = t0, last_mode_at = t0;
+  std::string error;
+
+  while (waitset.waitUntil(SteadyClock::now() + std::chrono::milliseconds(10))) {
+    const auto now = SteadyClock::now();
+    const double t = std::chrono::duration<double>(now - t0).count();
+    visibility.take([&](const vpsc_msgs_Visibility& v, const dds_sample_info_t&) {
+      if (have_visibility) {
+        const double dt = std::min(std::chrono::duration<double>(now - last_visibility).count(), 0.25);
+        observed_s += dt;
+        if (visible) visible_s += dt;
+        hidden_run_s = visible ? 0.0 : hidden_run_s + dt;
+        longest_hidden_s = std::max(longest_hidden_s, hidden_run_s);
+      }
+      have_visibility = true;
+      last_visibility = now;
+      visible = v.visible;
+    });
+    solver_status.take([&](const vpsc_msgs_SolverStatus& s, const dds_sample_info_t&) {
+      ++solver_states[solverStateName(s.state)];
+      solver_message = s.message;
+      if (s.state == vpsc_msgs_SOLVER_WAITING || s.state == vpsc_msgs_SOLVER_INPUTS_STALE) return;
+      solve_ms.push_back(s.solve_time_ms);
+      ee_error_mm.push_back(1000.0 * s.ee_position_error_m);
+      last_solve = s.solve_time_ms;
+      last_ee = 1000.0 * s.ee_position_error_m;
+    });
+    view_goals.take([&](const vpsc_msgs_ViewpointGoal& g, const dds_sample_info_t&) {
+      r_o = g.outer_cone_rad;
+      d = g.goal_distance_m;
+      mode_s[mode] += std::chrono::duration<double>(now - last_mode_at).count();
+      last_mode_at = now;
+      mode = modeName(g.mode);
+      recovering = g.recovering;
+    });
+    commands.take([&](const vpsc_msgs_JointCommand& c, const dds_sample_info_t&) {
+      if (node::armFromKey(c.arm) != kManipulator || (c.source_stamp.sec == 0 && c.source_stamp.nanosec == 0))
+        return;
+      latency_ms.push_back(1e-6 * double(dds_time() - node::toNanoseconds(c.source_stamp)));
+    });
+    joint_states.take([&](const vpsc_msgs_JointState& js, const dds_sample_info_t&) { measured.add(js, &error); });
+    components.take([&](const vpsc_msgs_ComponentStatus& s, const dds_sample_info_t&) {
+      const std::string name = s.component;
+      if (component_message[name] != s.message || component_level[name] != s.level) {
+        if (s.level != vpsc_msgs_STATUS_OK) {
+          std::fprintf(stderr, "%s[%6.2f s] %s %s: %s\n", tty ? "\r\033[K" : "", t, name.c_str(),
+                       s.level == vpsc_msgs_STATUS_WARN ? "WARN" : "ERROR", s.message);
+        }
+        component_message[name] = s.message;
+        component_level[name] = s.level;
+      }
+      if (!until_done.empty() && name == until_done && std::string(s.message) == "done") done = true;
+    });
+    if (measured.complete() && std::chrono::duration<double>(now - last_check).count() >= 1.0 / check_rate_hz) {
+      last_check = now;
+      kin.update(measured.theta());
+      const DistanceReport r = collision.distances(kin);
+      min_clearance = std::min(min_clearance, r.minClearance());
+      if (r.inCollision(0.0) && !in_collision) {
+        ++collisions;
+        if (first_collision.empty()) first_collision = collision.describe(kin, r);
+      }
+      in_collision = r.inCollision(0.0);
+    }
+    if (!quiet && std::chrono::duration<double>(now - last_status).count() >= status_period_s) {
+      last_status = now;
+      std::fprintf(stderr, "%st %6.1f s | %-11s%s | visible %-3s | r_o %.2f d %.2f | solve %.2f ms | EE err %5.1f mm%s",
+                   tty ? "\r\033[K" : "", t, mode.c_str(), recovering ? " (recovering)" : "",
+                   have_visibility ? (visible ? "yes" : "no") : "-", r_o, d, last_solve, last_ee, tty ? "" : "\n");
+    }
+    if (done || (duration_s > 0.0 && t >= duration_s)) break;
+  }
+  if (tty) std::fprintf(stderr, "\n");
+  mode_s[mode] += std::chrono::duration<double>(SteadyClock::now() - last_mode_at).count();
+  mode_s.erase("-");
+  const double total_s = std::chrono::duration<double>(SteadyClock::now() - t0).count();
+
+  std::ostringstream y;  // the summary as YAML: the same figures, machine-readable (tests read it)
+  y.precision(6);
+  y << "pair: " << pair.name << "\nscene: " << scene.name << "\nduration_s: " << total_s
+    << "\nvisibility_observed_s: " << observed_s << "\nvisible_s: " << visible_s
+    << "\nvisible_fraction: " << (observed_s > 0 ? visible_s / observed_s : 0.0)
+    << "\nlongest_hidden_s: " << longest_hidden_s << "\ncollisions: " << collisions
+    << "\nmin_clearance_m: " << (min_clearance < 1e8 ? min_clearance : -1.0) << "\nsolver_cycles: " << solve_ms.size()
+    << "\nsolve_ms_median: " << percentile(solve_ms, 0.5) << "\nsolve_ms_p99: " << percentile(solve_ms, 0.99)
+    << "\nee_error_mm_median: " << percentile(ee_error_mm, 0.5) << "\nee_error_mm_p95: " << percentile(ee_error_mm, 0.95)
+    << "\nlatency_samples: " << latency_ms.size() << "\nlatency_ms_median: " << percentile(latency_ms, 0.5)
+    << "\nlatency_ms_p99: " << percentile(latency_ms, 0.99) << "\nmode_s:";
+  for (const auto& [name, s] : mode_s) y << "\n  " << name << ": " << s;
+  y << "\nsolver_states:";
+  for (const auto& [name, n] : solver_states) y << "\n  " << name << ": " << n;
+  y << "\n";
+  if (!summary_file.empty()) {
+    std::ofstream out(summary_file);
+    out << y.str();
+    if (!out) throw std::runtime_error("--summary: cannot write '" + summary_file + "'");
+  }
+
+  std::printf("\nvpsc run summary: %s in scene '%s', %.1f s\n", pair.name.c_str(), scene.name.c_str(), total_s);
+  std::printf("  end effector visible   %.1f s of %.1f s (%.1f %%), longest hidden stretch %.1f s\n", visible_s,
+              observed_s, observed_s > 0 ? 100.0 * visible_s / observed_s : 0.0, longest_hidden_s);
+  std::printf("  collisions             %ld (closest approach %.3f m)%s%s\n", collisions,
+              min_clearance < 1e8 ? min_clearance : -1.0, first_collision.empty() ? "" : ", first: ",
+              first_collision.c_str());
+  std::printf("  solver                 %zu cycles, solve median %.2f ms, p99 %.2f ms\n", solve_ms.size(),
+              percentile(solve_ms, 0.5), percentile(solve_ms, 0.99));
+  std::printf("  EE error               median %.1f mm, p95 %.1f mm\n", percentile(ee_error_mm, 0.5),
+              percentile(ee_error_mm, 0.95));
+  std::printf("  end-to-end latency     median %.2f ms, p99 %.2f ms (operator input -> joint command, %zu samples)\n",
+              percentile(latency_ms, 0.5), percentile(latency_ms, 0.99), latency_ms.size());
+  std::printf("  time per mode         ");
+  for (const auto& [name, s] : mode_s) std::printf(" %s %.1f s", name.c_str(), s);
+  std::printf("\n  solver states         ");
+  for (const auto& [name, n] : solver_states) std::printf(" %s %ld", name.c_str(), n);
+  std::printf("\n");
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return vpsc::node::runMain("vpsc-monitor", kUsage, [&] { return run(argc, argv); });
+}

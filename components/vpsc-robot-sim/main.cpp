@@ -1,0 +1,190 @@
+// vpsc-robot-sim: the stand-in for both arms' drivers. Integrates the joint commands (vpsc/joint_commands, one
+// instance per arm) within every joint's velocity and position limits, publishes the joint states
+// (vpsc/joint_states) a real driver would, holds position when commands stop (timeout on this process's own
+// clock), refuses commands outside the joint limits, and checks the arms against each other and the scene.
+#include <cmath>
+#include <sstream>
+
+#include "arms.hpp"
+#include "node.hpp"
+#include "vpsc/collision.hpp"
+#include "vpsc/errors.hpp"
+#include "vpsc/scene.hpp"
+#include "vpsc/simulated_arms.hpp"
+
+namespace {
+
+constexpr const char* kUsage =
+    "usage: vpsc-robot-sim --params FILE [--pair FILE] [--scene FILE]\n"
+    "  Simulates both arms: integrates vpsc/joint_commands within the joint limits, publishes\n"
+    "  vpsc/joint_states. Params (params/nodes/robot-sim.yaml): pair, scene, rate_hz, publish_rate_hz,\n"
+    "  command_timeout_s, collision_check_rate_hz, start {manipulator, camera_arm}.\n";
+
+struct Params {
+  double rate_hz = 500.0, publish_rate_hz = 125.0, command_timeout_s = 0.1, collision_check_rate_hz = 50.0;
+  std::string start[2] = {"scene", "pair"};
+};
+
+Params loadParams(const vpsc::node::ParamsFile& file) {
+  const vpsc::YamlMap& m = file.map();
+  m.allowOnly({"pair", "scene", "rate_hz", "publish_rate_hz", "command_timeout_s", "collision_check_rate_hz",
+               "start"});
+  Params p;
+  p.rate_hz = m.number("rate_hz", 10.0, 5000.0, "Hz");
+  p.publish_rate_hz = m.number("publish_rate_hz", 1.0, 2000.0, "Hz");
+  p.command_timeout_s = m.number("command_timeout_s", 0.005, 10.0, "s");
+  p.collision_check_rate_hz = m.number("collision_check_rate_hz", 0.0, 1000.0, "Hz");
+  const vpsc::YamlMap start = m.map("start");
+  start.allowOnly({"manipulator", "camera_arm"});
+  int arm = 0;
+  for (const char* key : {"manipulator", "camera_arm"}) {
+    p.start[arm] = start.string(key);
+    if (p.start[arm] != "pair" && p.start[arm] != "scene") {
+      throw vpsc::ConfigError(start.where(key) + ": expected 'pair' (the pair file's start configuration) or "
+                              "'scene' (the scene's task configuration), got '" + p.start[arm] + "'");
+    }
+    ++arm;
+  }
+  return p;
+}
+
+int run(int argc, char** argv) {
+  using namespace vpsc;
+  using node::SteadyClock;
+  const node::ParamsFile file(node::parseCommonOptions(argc, argv, kUsage));
+  const Params p = loadParams(file);
+  const RobotPair pair = RobotPair::loadFile(file.pairFile());
+  const Scene scene = Scene::loadFile(file.sceneFile());
+
+  Eigen::VectorXd theta = pair.startConfiguration();
+  const int nm = pair.manipulatorDof(), nc = pair.cameraDof();
+  if (p.start[kManipulator] == "scene") theta.head(nm) = scene.manipulatorConfiguration(pair);
+  if (p.start[kCameraArm] == "scene") {
+    throw ConfigError(file.map().where("start.camera_arm") + ": scenes give only manipulator configurations");
+  }
+  SimulatedArms arms(pair);
+  arms.reset(theta);
+  DualArmKinematics kin(pair);
+  CollisionModel collision(kin, scene);
+
+  dds::Participant participant;
+  node::StatusReporter status(participant);
+  dds::Reader<vpsc_msgs_JointCommand> commands(participant, dds::topics::kJointCommands);
+  dds::Writer<vpsc_msgs_JointState> states(participant, dds::topics::kJointStates);
+  dds::WaitSet waitset(participant);
+  waitset.attach(commands.condition());
+  node::JointMessageBuilder builders[2] = {{pair, kManipulator}, {pair, kCameraArm}};
+
+  Eigen::VectorXd target = arms.state(), previous = arms.state(), velocity = Eigen::VectorXd::Zero(pair.dof());
+  Eigen::VectorXd lower(pair.dof()), upper(pair.dof()), q;
+  {
+    int k = 0;
+    for (const RobotModel* m : {&pair.manipulator.model, &pair.camera_arm.model})
+      for (const JointInfo& j : m->joints()) lower[k] = j.lower, upper[k++] = j.upper;
+  }
+  SteadyClock::time_point last_command[2] = {SteadyClock::time_point::min(), SteadyClock::time_point::min()};
+  bool ever_commanded[2] = {false, false};
+  long rejected = 0, collisions = 0;
+  bool in_collision = false;
+  std::string last_error;
+
+  const auto step_period = std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(1.0 / p.rate_hz));
+  const double publish_period_s = 1.0 / p.publish_rate_hz;
+  const double check_period_s = p.collision_check_rate_hz > 0 ? 1.0 / p.collision_check_rate_hz : 1e18;
+  auto next_step = SteadyClock::now();
+  auto last_step = next_step, last_publish = next_step - std::chrono::seconds(1), last_check = next_step;
+  node::info("simulating " + pair.name + " in scene '" + scene.name + "' at " + std::to_string(int(p.rate_hz)) +
+             " Hz on DDS domain " + std::to_string(participant.domain()));
+
+  while (waitset.waitUntil(next_step)) {
+    commands.take([&](const vpsc_msgs_JointCommand& c, const dds_sample_info_t&) {
+      const int arm = node::armFromKey(c.arm);
+      std::string error;
+      if (arm < 0) {
+        error = std::string("command for unknown arm '") + c.arm + "'";
+      } else if (node::readJoints(pair, arm, c.name, c.position, &q, &error)) {
+        const int offset = arm == kManipulator ? 0 : nm;
+        for (int i = 0; i < q.size() && error.empty(); ++i) {
+          if (q[i] < lower[offset + i] - 1e-9 || q[i] > upper[offset + i] + 1e-9) {
+            std::ostringstream os;
+            os << node::armKey(arm) << ": joint '" << c.name._buffer[i] << "' command " << q[i]
+               << " rad is outside its limits [" << lower[offset + i] << ", " << upper[offset + i] << "]";
+            error = os.str();
+          }
+        }
+        if (error.empty()) {
+          target.segment(offset, q.size()) = q;
+          last_command[arm] = SteadyClock::now();
+          ever_commanded[arm] = true;
+        }
+      }
+      if (!error.empty()) {
+        ++rejected;
+        if (error != last_error) node::warn("command rejected: " + error);
+        last_error = error;
+      }
+    });
+    const auto now = SteadyClock::now();
+    if (now < next_step) continue;  // woken by a command: it takes effect at the next step
+    next_step += step_period;
+    if (next_step < now) next_step = now + step_period;  // fell behind (suspended): do not race to catch up
+
+    std::string hold;
+    for (int arm = 0; arm < 2; ++arm) {
+      const int offset = arm == kManipulator ? 0 : nm, n = arm == kManipulator ? nm : nc;
+      const double age = std::chrono::duration<double>(now - last_command[arm]).count();
+      if (ever_commanded[arm] && age > p.command_timeout_s) {
+        target.segment(offset, n) = arms.state().segment(offset, n);  // hold where the arm is
+        hold += std::string(hold.empty() ? "" : "; ") + node::armKey(arm) + ": no command within " +
+                std::to_string(p.command_timeout_s).substr(0, 5) + " s, holding position";
+      }
+    }
+    const double dt = std::min(std::chrono::duration<double>(now - last_step).count(), 0.05);
+    last_step = now;
+    previous = arms.state();
+    arms.step(target, dt);
+    if (dt > 0) velocity = (arms.state() - previous) / dt;
+    status.countCycle();
+
+    if (std::chrono::duration<double>(now - last_check).count() >= check_period_s) {
+      last_check = now;
+      kin.update(arms.state());
+      const DistanceReport d = collision.distances(kin);
+      if (d.inCollision(0.0) && !in_collision) {
+        ++collisions;
+        node::log(node::Level::kError, "collision: " + collision.describe(kin, d));
+      }
+      in_collision = d.inCollision(0.0);
+    }
+    if (std::chrono::duration<double>(now - last_publish).count() >= publish_period_s) {
+      last_publish = now;
+      const vpsc_msgs_Time stamp = node::nowStamp();
+      states.write(builders[kManipulator].state(arms.state().head(nm), velocity.head(nm), stamp));
+      states.write(builders[kCameraArm].state(arms.state().tail(nc), velocity.tail(nc), stamp));
+    }
+    std::ostringstream msg;
+    if (in_collision) {
+      msg << "in collision";
+    } else if (!hold.empty()) {
+      msg << hold;
+    } else if (!ever_commanded[0] || !ever_commanded[1]) {
+      msg << "waiting for joint commands (holding the start configuration)";
+    } else {
+      msg << "following commands";
+    }
+    msg << " | collisions " << collisions << ", rejected commands " << rejected;
+    status.set(in_collision ? vpsc_msgs_STATUS_ERROR
+               : hold.empty() && rejected == 0 ? vpsc_msgs_STATUS_OK : vpsc_msgs_STATUS_WARN,
+               msg.str());
+    status.tick();
+  }
+  node::info("stopped: " + std::to_string(collisions) + " collisions, " + std::to_string(rejected) +
+             " rejected commands");
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return vpsc::node::runMain("vpsc-robot-sim", kUsage, [&] { return run(argc, argv); });
+}

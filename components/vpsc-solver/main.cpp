@@ -1,0 +1,276 @@
+// vpsc-solver: the dual-arm viewpoint solver as a DDS component. EE goal (vpsc/ee_goal) + viewpoint goal
+// (vpsc/viewpoint_goal) + joint states (vpsc/joint_states) -> joint commands for both arms
+// (vpsc/joint_commands), the camera pose (vpsc/camera_pose) and a status per cycle (vpsc/solver_status).
+// It starts from the measured joint states, re-syncs to them whenever the arms are not where it commanded them
+// (an arm that held position, a restart), and holds position -- saying which input -- when an input is stale.
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "arms.hpp"
+#include "node.hpp"
+#include "vpsc/errors.hpp"
+#include "vpsc/scene.hpp"
+#include "vpsc/solver.hpp"
+#include "vpsc/viewpoint_arbiter.hpp"
+
+namespace {
+
+constexpr const char* kUsage =
+    "usage: vpsc-solver --params FILE [--pair FILE] [--scene FILE]\n"
+    "  EE goal + viewpoint goal + joint states -> joint commands, camera pose, solver status.\n"
+    "  Params (params/nodes/solver.yaml): pair, scene, solver (objectives file), rate_hz (10-1000),\n"
+    "  trigger (timer | ee_goal), ee_goal_timeout_s, viewpoint_goal_timeout_s, joint_state_timeout_s,\n"
+    "  resync_tolerance_rad.\n";
+
+struct Params {
+  std::string solver_file;
+  double rate_hz = 125.0;
+  bool trigger_on_ee_goal = false;
+  double ee_goal_timeout_s = 0.25, viewpoint_goal_timeout_s = 0.25, joint_state_timeout_s = 0.1;
+  double resync_tolerance_rad = 0.1;
+};
+
+Params loadParams(const vpsc::node::ParamsFile& file) {
+  const vpsc::YamlMap& m = file.map();
+  m.allowOnly({"pair", "scene", "solver", "rate_hz", "trigger", "ee_goal_timeout_s", "viewpoint_goal_timeout_s",
+               "joint_state_timeout_s", "resync_tolerance_rad"});
+  Params p;
+  p.solver_file = file.path("solver");
+  p.rate_hz = m.number("rate_hz", 10.0, 1000.0, "Hz");
+  const std::string trigger = m.string("trigger");
+  if (trigger != "timer" && trigger != "ee_goal") {
+    throw vpsc::ConfigError(m.where("trigger") + ": expected 'timer' (cycles at rate_hz) or 'ee_goal' (a cycle "
+                            "per new EE goal, at most rate_hz), got '" + trigger + "'");
+  }
+  p.trigger_on_ee_goal = trigger == "ee_goal";
+  p.ee_goal_timeout_s = m.number("ee_goal_timeout_s", 0.001, 10.0, "s");
+  p.viewpoint_goal_timeout_s = m.number("viewpoint_goal_timeout_s", 0.001, 10.0, "s");
+  p.joint_state_timeout_s = m.number("joint_state_timeout_s", 0.001, 10.0, "s");
+  p.resync_tolerance_rad = m.number("resync_tolerance_rad", 0.001, 1.0, "rad");
+  return p;
+}
+
+vpsc_msgs_SolverState stateOf(vpsc::SolveStatus s) {
+  switch (s) {
+    case vpsc::SolveStatus::kConverged: return vpsc_msgs_SOLVER_CONVERGED;
+    case vpsc::SolveStatus::kBudgetExhausted: return vpsc_msgs_SOLVER_BUDGET_EXHAUSTED;
+    case vpsc::SolveStatus::kInvalidGoal: return vpsc_msgs_SOLVER_INVALID_GOAL;
+    case vpsc::SolveStatus::kOptimizerFailed: return vpsc_msgs_SOLVER_OPTIMIZER_FAILED;
+    case vpsc::SolveStatus::kCollisionHeld: return vpsc_msgs_SOLVER_COLLISION_HELD;
+    case vpsc::SolveStatus::kInCollision: return vpsc_msgs_SOLVER_IN_COLLISION;
+  }
+  return vpsc_msgs_SOLVER_OPTIMIZER_FAILED;
+}
+
+/// The arbiter's goal message -> the solver's goal; false (with *error) if it does not fit this pair.
+bool goalFromMsg(const vpsc_msgs_ViewpointGoal& m, int camera_dof, vpsc::ViewpointGoal* g,
+                 vpsc::WeightOverrides* weights, std::string* error) {
+  g->target_W = vpsc::node::fromMsg(m.target);
+  g->ee_blend = m.ee_blend;
+  g->outer_cone_rad = m.outer_cone_rad;
+  g->inner_cone_rad = m.inner_cone_rad;
+  g->goal_distance_m = m.goal_distance_m;
+  g->nudge_camera = vpsc::node::fromMsg(m.nudge);
+  g->camera_position_goal_active = m.camera_position_goal_active;
+  g->camera_position_goal_W = vpsc::node::fromMsg(m.camera_position_goal);
+  g->camera_posture_goal_active = m.camera_posture_goal_active;
+  if (m.camera_posture_goal_active) {
+    if (static_cast<int>(m.camera_posture_goal._length) != camera_dof) {
+      *error = "viewpoint goal: camera_posture_goal has " + std::to_string(m.camera_posture_goal._length) +
+               " joints, the camera arm " + std::to_string(camera_dof);
+      return false;
+    }
+    g->camera_posture_goal.resize(camera_dof);
+    for (int i = 0; i < camera_dof; ++i) g->camera_posture_goal[i] = m.camera_posture_goal._buffer[i];
+  }
+  weights->clear();
+  for (uint32_t i = 0; i < m.weights._length; ++i) {
+    const double w = m.weights._buffer[i].weight;
+    if (!std::isfinite(w) || w < 0.0) {
+      *error = std::string("viewpoint goal: weight of '") + m.weights._buffer[i].name + "' must be >= 0";
+      return false;
+    }
+    weights->emplace_back(m.weights._buffer[i].name, w);
+  }
+  return true;
+}
+
+int run(int argc, char** argv) {
+  using namespace vpsc;
+  using node::SteadyClock;
+  const node::ParamsFile file(node::parseCommonOptions(argc, argv, kUsage));
+  const Params p = loadParams(file);
+  const RobotPair pair = RobotPair::loadFile(file.pairFile());
+  const Scene scene = Scene::loadFile(file.sceneFile());
+  SolverParams solver_params = SolverParams::loadFile(p.solver_file);
+  solver_params.update_rate_hz = p.rate_hz;  // the velocity clamp per cycle follows the node's rate
+  DualArmSolver solver(pair, scene, solver_params);
+  DualArmKinematics kin(pair);
+  const int nm = pair.manipulatorDof(), nc = pair.cameraDof();
+
+  dds::Participant participant;
+  node::StatusReporter status(participant);
+  dds::Reader<vpsc_msgs_JointState> joint_states(participant, dds::topics::kJointStates);
+  dds::Reader<vpsc_msgs_EndEffectorGoal> ee_goals(participant, dds::topics::kEeGoal);
+  dds::Reader<vpsc_msgs_ViewpointGoal> view_goals(participant, dds::topics::kViewpointGoal);
+  dds::Writer<vpsc_msgs_JointCommand> commands(participant, dds::topics::kJointCommands);
+  dds::Writer<vpsc_msgs_CameraPose> camera_pose(participant, dds::topics::kCameraPose);
+  dds::Writer<vpsc_msgs_SolverStatus> solver_status(participant, dds::topics::kSolverStatus);
+  dds::WaitSet waitset(participant);
+  // Woken by EE goals (the trigger) and the cycle deadline only; joint states and viewpoint goals are read
+  // at each cycle (fewer context switches on a small machine: lower latency).
+  if (p.trigger_on_ee_goal) waitset.attach(ee_goals.condition());
+  node::JointMessageBuilder builders[2] = {{pair, kManipulator}, {pair, kCameraArm}};
+  node::JointStateCache measured(pair);
+
+  EeGoal ee_goal;
+  ViewpointGoal view_goal;
+  WeightOverrides weights, applied_weights;
+  bool weights_applied = false;
+  vpsc_msgs_Time source_stamp{};
+  SteadyClock::time_point ee_goal_at = SteadyClock::time_point::min(), view_goal_at = ee_goal_at;
+  bool synced = false, new_ee_goal = false;
+  Eigen::VectorXd command = pair.startConfiguration(), previous_command = command;
+  unsigned long long cycle = 0;
+  std::vector<vpsc_msgs_ObjectiveValue> objective_values(solver_params.objectives.size());
+  std::string input_error;
+
+  const auto period = std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(1.0 / p.rate_hz));
+  auto last_cycle = SteadyClock::now();
+  auto deadline = last_cycle + period;
+  node::info("solving " + pair.name + " in scene '" + scene.name + "' at up to " + std::to_string(int(p.rate_hz)) +
+             " Hz (" + (p.trigger_on_ee_goal ? "a cycle per EE goal" : "timer") + ") on DDS domain " +
+             std::to_string(participant.domain()));
+
+  while (waitset.waitUntil(deadline)) {
+    std::string error;
+    joint_states.take([&](const vpsc_msgs_JointState& m, const dds_sample_info_t&) {
+      if (!measured.add(m, &error)) input_error = error;
+    });
+    ee_goals.take([&](const vpsc_msgs_EndEffectorGoal& m, const dds_sample_info_t&) {
+      ee_goal.position_W = node::positionOf(m.pose);
+      ee_goal.orientation_W = node::orientationOf(m.pose);  // the solver rejects non-unit ones (held)
+      source_stamp = m.source_stamp;
+      ee_goal_at = SteadyClock::now();
+      new_ee_goal = true;
+    });
+    view_goals.take([&](const vpsc_msgs_ViewpointGoal& m, const dds_sample_info_t&) {
+      ViewpointGoal g;
+      if (goalFromMsg(m, nc, &g, &weights, &error)) {
+        view_goal = g;
+        view_goal_at = SteadyClock::now();
+      } else {
+        input_error = error;
+      }
+    });
+    const auto now = SteadyClock::now();
+    const bool due = now >= deadline || (p.trigger_on_ee_goal && new_ee_goal && now >= last_cycle + period);
+    if (!due) {
+      if (p.trigger_on_ee_goal && new_ee_goal) deadline = std::min(deadline, last_cycle + period);
+      continue;
+    }
+    last_cycle = now;
+    deadline = p.trigger_on_ee_goal ? now + 2 * period : std::max(deadline + period, now);
+    new_ee_goal = false;
+    ++cycle;
+    status.countCycle();
+
+    vpsc_msgs_SolverStatus st{};
+    node::fillHeader(st.header, "world", node::nowStamp());
+    st.cycle = cycle;
+    st.source_stamp = source_stamp;
+    std::string why;
+    if (!measured.complete()) {
+      why = "waiting for joint states of both arms";
+      st.state = vpsc_msgs_SOLVER_WAITING;
+    } else if (measured.ageSeconds() > p.joint_state_timeout_s) {
+      why = "joint states stale (none within " + std::to_string(p.joint_state_timeout_s).substr(0, 5) + " s)";
+    } else if (node::secondsSince(ee_goal_at) > p.ee_goal_timeout_s) {
+      why = "EE goal stale (none within " + std::to_string(p.ee_goal_timeout_s).substr(0, 5) + " s)";
+    } else if (node::secondsSince(view_goal_at) > p.viewpoint_goal_timeout_s) {
+      why = "viewpoint goal stale (none within " + std::to_string(p.viewpoint_goal_timeout_s).substr(0, 5) +
+            " s)";
+    }
+    if (measured.complete()) {
+      // Start, and re-start after the arms did not follow (held on a timeout, moved by hand, a restarted
+      // solver): from where the arms are, so the first command is no jump.
+      const double offset = (measured.theta() - command).cwiseAbs().maxCoeff();
+      if (!synced || (why.empty() && offset > p.resync_tolerance_rad)) {
+        if (synced) node::warn("arms are " + std::to_string(offset) + " rad from the last command: re-syncing");
+        solver.reset(measured.theta());
+        command = previous_command = measured.theta();
+        synced = true;
+      }
+    }
+    if (!why.empty()) {
+      if (st.state != vpsc_msgs_SOLVER_WAITING) st.state = vpsc_msgs_SOLVER_INPUTS_STALE;
+      node::copyString(st.message, why + ": holding position");
+      status.set(vpsc_msgs_STATUS_WARN, why + ": holding position");
+      if (synced) {  // hold: repeat the last command with zero velocity
+        const vpsc_msgs_Time stamp = node::nowStamp();
+        const Eigen::VectorXd zero = Eigen::VectorXd::Zero(pair.dof());
+        commands.write(builders[kManipulator].command(command.head(nm), zero.head(nm), stamp, source_stamp, cycle));
+        commands.write(builders[kCameraArm].command(command.tail(nc), zero.tail(nc), stamp, source_stamp, cycle));
+      }
+      solver_status.write(st);
+      status.tick();
+      continue;
+    }
+    if (!weights_applied || weights != applied_weights) {
+      applyModeWeights(solver, weights);
+      applied_weights = weights;
+      weights_applied = true;
+    }
+    const SolveResult& r = solver.solve(ee_goal, view_goal);
+    previous_command = command;
+    command = r.theta;
+    const double dt = 1.0 / p.rate_hz;
+    const Eigen::VectorXd velocity = (command - previous_command) / dt;
+    const vpsc_msgs_Time stamp = node::nowStamp();
+    commands.write(builders[kManipulator].command(command.head(nm), velocity.head(nm), stamp, source_stamp, cycle));
+    commands.write(builders[kCameraArm].command(command.tail(nc), velocity.tail(nc), stamp, source_stamp, cycle));
+
+    kin.update(command);
+    vpsc_msgs_CameraPose cp{};
+    node::fillHeader(cp.header, "world", stamp);
+    cp.pose = node::toMsg(kin.p_W_camera, Eigen::Quaterniond(kin.R_W_camera));
+    camera_pose.write(cp);
+
+    st.state = stateOf(r.status);
+    node::copyString(st.message, r.message);
+    st.solve_time_ms = r.solve_time_us / 1000.0;
+    st.evaluations = static_cast<uint32_t>(r.evaluations);
+    st.objective = r.objective;
+    for (size_t i = 0; i < r.objectives.size() && i < objective_values.size(); ++i) {
+      node::copyString(objective_values[i].name, *r.objectives[i].name);
+      objective_values[i].chi = r.objectives[i].chi;
+      objective_values[i].weighted = r.objectives[i].weighted;
+    }
+    st.objectives._buffer = objective_values.data();
+    st.objectives._length = st.objectives._maximum =
+        static_cast<uint32_t>(std::min<size_t>(r.objectives.size(), 24));
+    st.objectives._release = false;
+    st.ee_position_error_m = (kin.p_W_tip - ee_goal.position_W).norm();
+    st.ee_orientation_error_rad =
+        Eigen::Quaterniond(kin.R_W_tip).angularDistance(ee_goal.orientation_W.normalized());
+    st.min_clearance_m = r.distances.minClearance();
+    solver_status.write(st);
+    if (!input_error.empty()) {
+      status.set(vpsc_msgs_STATUS_WARN, "input ignored: " + input_error);
+      input_error.clear();
+    } else {
+      status.set(r.held() ? vpsc_msgs_STATUS_WARN : vpsc_msgs_STATUS_OK,
+                 r.held() ? std::string(solveStatusName(r.status)) + ": " + r.message : "solving");
+    }
+    status.tick();
+  }
+  node::info("stopped after " + std::to_string(cycle) + " cycles");
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return vpsc::node::runMain("vpsc-solver", kUsage, [&] { return run(argc, argv); });
+}

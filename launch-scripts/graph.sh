@@ -1,0 +1,108 @@
+#!/usr/bin/env bash
+# Starts, stops and reports a set of vpsc components (each its own process, one log and pid file per
+# component in a run folder). demo.sh uses it; so do the multi-host scripts.
+#   graph.sh start  --run-dir DIR [--components LIST] [--pair FILE] [--scene FILE] [--params-dir DIR]
+#                   [--domain N] [--dds-config FILE]
+#   graph.sh stop   --run-dir DIR      (SIGTERM, then SIGKILL after 5 s)
+#   graph.sh status --run-dir DIR      (exit 0 if every component started there still runs)
+# LIST: comma-separated of robot-sim, solver, arbiter, visibility, input-mapper, operator-sim, monitor
+# (default: robot-sim,solver,arbiter,visibility,input-mapper). Each runs build/components/vpsc-NAME with
+# --params PARAMS_DIR/nodes/NAME.yaml (operator-sim: --params the scenario file, see --scenario).
+# The domain defaults to $VPSC_DOMAIN_ID or 0; the DDS config to params/dds/loopback.xml.
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+root="$(cd "$here/.." && pwd)"
+bin_dir="${VPSC_BIN_DIR:-$root/build/components}"
+valid="robot-sim solver arbiter visibility input-mapper operator-sim monitor"
+
+usage() { sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//'; }
+die() { echo "graph.sh: $*" >&2; exit 2; }
+
+[ $# -ge 1 ] || { usage >&2; exit 2; }
+cmd="$1"; shift
+run_dir="" components="robot-sim,solver,arbiter,visibility,input-mapper" pair="" scene=""
+params_dir="$root/params" domain="${VPSC_DOMAIN_ID:-0}" dds_config="$root/params/dds/loopback.xml" scenario=""
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --run-dir) run_dir="$2"; shift 2 ;;
+    --components) components="$2"; shift 2 ;;
+    --pair) pair="$2"; shift 2 ;;
+    --scene) scene="$2"; shift 2 ;;
+    --params-dir) params_dir="$2"; shift 2 ;;
+    --domain) domain="$2"; shift 2 ;;
+    --dds-config) dds_config="$2"; shift 2 ;;
+    --scenario) scenario="$2"; shift 2 ;;
+    -h|--help) usage; exit 0 ;;
+    *) die "unknown option '$1' (see --help)" ;;
+  esac
+done
+[ -n "$run_dir" ] || die "--run-dir DIR is required"
+case "$cmd" in start|stop|status) ;; *) die "unknown command '$cmd' (valid: start, stop, status)" ;; esac
+
+alive() { [ -f "$1" ] && kill -0 "$(cat "$1")" 2>/dev/null; }
+
+if [ "$cmd" = start ]; then
+  [[ "$domain" =~ ^[0-9]+$ ]] && [ "$domain" -le 232 ] || die "--domain: expected a DDS domain id in [0, 232], got '$domain'"
+  [ -f "$dds_config" ] || die "--dds-config: no such file '$dds_config'"
+  for f in "$pair" "$scene" "$scenario"; do [ -z "$f" ] || [ -f "$f" ] || die "no such file '$f'"; done
+  IFS=',' read -r -a list <<< "$components"
+  for c in "${list[@]}"; do
+    [[ " $valid " == *" $c "* ]] || die "--components: unknown component '$c' (valid: ${valid// /, })"
+    [ -x "$bin_dir/vpsc-$c" ] || die "no executable $bin_dir/vpsc-$c (build first: launch-scripts/setup.sh)"
+  done
+  mkdir -p "$run_dir"
+  export VPSC_DOMAIN_ID="$domain" CYCLONEDDS_URI="file://$(cd "$(dirname "$dds_config")" && pwd)/$(basename "$dds_config")"
+  printf 'VPSC_DOMAIN_ID=%s\nCYCLONEDDS_URI=%s\n' "$VPSC_DOMAIN_ID" "$CYCLONEDDS_URI" > "$run_dir/graph.env"
+  started=()
+  for c in "${list[@]}"; do
+    if alive "$run_dir/$c.pid"; then die "$c already runs in $run_dir (pid $(cat "$run_dir/$c.pid"))"; fi
+    args=(--params "$params_dir/nodes/$c.yaml")
+    if [ "$c" = operator-sim ]; then args=(--params "${scenario:-$params_dir/scenarios/box_demo.yaml}"); fi
+    case "$c" in robot-sim|solver|arbiter|visibility|input-mapper|monitor) [ -z "$pair" ] || args+=(--pair "$pair") ;; esac
+    case "$c" in robot-sim|solver|arbiter|visibility|monitor) [ -z "$scene" ] || args+=(--scene "$scene") ;; esac
+    echo "$bin_dir/vpsc-$c ${args[*]}" > "$run_dir/$c.cmd"
+    "$bin_dir/vpsc-$c" "${args[@]}" > "$run_dir/$c.log" 2>&1 < /dev/null &
+    echo $! > "$run_dir/$c.pid"
+    started+=("$c")
+  done
+  # A component that cannot start (bad params, no DDS) exits at once: report it and stop the rest.
+  sleep 0.5
+  for c in "${started[@]}"; do
+    if ! alive "$run_dir/$c.pid"; then
+      rc=0; wait "$(cat "$run_dir/$c.pid")" || rc=$?
+      echo "graph.sh: vpsc-$c exited at start with status $rc:" >&2
+      tail -n 5 "$run_dir/$c.log" >&2
+      "$0" stop --run-dir "$run_dir" >/dev/null
+      exit 1
+    fi
+  done
+  echo "graph.sh: started ${started[*]} on DDS domain $domain (logs in $run_dir)"
+  exit 0
+fi
+
+shopt -s nullglob
+pids=("$run_dir"/*.pid)
+if [ "$cmd" = status ]; then
+  rc=0
+  for f in "${pids[@]}"; do
+    c="$(basename "$f" .pid)"
+    if alive "$f"; then echo "$c: running (pid $(cat "$f"))"; else echo "$c: not running (log: $run_dir/$c.log)"; rc=1; fi
+  done
+  [ ${#pids[@]} -gt 0 ] || { echo "graph.sh: nothing was started in $run_dir"; rc=1; }
+  exit $rc
+fi
+
+# stop: SIGTERM (the components shut down cleanly on it; SIGINT may be ignored in background jobs), then
+# SIGKILL for whatever still runs after 5 s.
+for f in "${pids[@]}"; do alive "$f" && kill -TERM "$(cat "$f")" 2>/dev/null || true; done
+for _ in $(seq 50); do
+  any=0
+  for f in "${pids[@]}"; do alive "$f" && any=1; done
+  [ $any = 0 ] && break
+  sleep 0.1
+done
+for f in "${pids[@]}"; do
+  if alive "$f"; then echo "graph.sh: $(basename "$f" .pid) did not stop on SIGTERM: killed" >&2; kill -KILL "$(cat "$f")" 2>/dev/null || true; fi
+  rm -f "$f"
+done
+echo "graph.sh: stopped ${#pids[@]} components in $run_dir"

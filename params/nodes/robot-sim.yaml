@@ -1,0 +1,11 @@
+# vpsc-robot-sim: both arms, simulated (the stand-in for the arm drivers). Paths are relative to this file;
+# --pair / --scene on the command line override `pair` / `scene`.
+pair: ../pairs/ur5_sawyer.yaml
+scene: ../scenes/box.yaml
+rate_hz: 500                 # integration steps per second
+publish_rate_hz: 125         # joint states per second (per arm)
+command_timeout_s: 0.1       # no command for this long (this process's clock): hold position
+collision_check_rate_hz: 50  # collision checks of the simulated arms per second (0: off)
+start:
+  manipulator: scene         # scene: the scene's task configuration | pair: the pair file's start
+  camera_arm: pair           # pair (scenes have no camera-arm configurations)
