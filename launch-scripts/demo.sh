@@ -82,7 +82,7 @@ else
   echo "demo.sh: graph running on DDS domain $domain without a scripted operator; Ctrl-C stops"
 fi
 VPSC_DOMAIN_ID="$domain" CYCLONEDDS_URI="file://$root/params/dds/loopback.xml" \
-  "$root/build/components/vpsc-monitor" "${monitor_args[@]}" 2> >(tee "$run_dir/monitor.log" >&2) || true
+  "$root/build/components/vpsc-monitor" "${monitor_args[@]}" 2> >(trap '' INT; exec tee "$run_dir/monitor.log" >&2) || true
 
 # Report components that died during the run (the operator ends by design).
 rm -f "$run_dir/operator-sim.pid"

@@ -3,7 +3,7 @@ include(GoogleTest)
 
 # One executable per module under test; each test case is its own ctest entry.
 set(VPSC_UNIT_TESTS geometry robot_model params objectives solver no_allocation visibility arbiter
-    recovery)
+    recovery input_mapping)
 foreach(name ${VPSC_UNIT_TESTS})
   add_executable(test_${name} unit/test_${name}.cpp)
   target_link_libraries(test_${name} PRIVATE vpsc_solver GTest::gtest GTest::gtest_main)
@@ -108,3 +108,14 @@ add_test(NAME eval_occlusion.selection_beyond_trials_is_an_error
   COMMAND $<TARGET_FILE:vpsc-eval-occlusion> --trials 4 --only 4)
 set_tests_properties(eval_occlusion.selection_beyond_trials_is_an_error PROPERTIES
   PASS_REGULAR_EXPRESSION "--only: trial 4 is not below --trials 4")
+
+# Integration: the real executables on a private DDS domain (loopback config). Run one at a time: each starts
+# a whole graph, and two at once would share the 2 cores of the CI machine.
+foreach(name graph launch)
+  add_executable(test_${name} integration/test_${name}.cpp)
+  target_link_libraries(test_${name} PRIVATE vpsc_node GTest::gtest GTest::gtest_main)
+  target_include_directories(test_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/integration)
+  target_compile_definitions(test_${name} PRIVATE VPSC_TEST_DATA_DIR="${VPSC_TEST_DATA_DIR}"
+    VPSC_BIN_DIR="${CMAKE_BINARY_DIR}/components" VPSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE LABELS integration)
+endforeach()

@@ -8,6 +8,8 @@
 #include <cstdlib>
 #include <thread>
 
+#include "vpsc/errors.hpp"
+
 namespace vpsc::dds {
 
 Qos::Qos(QosProfile profile) : q_(dds_create_qos()) {
@@ -31,7 +33,8 @@ dds_domainid_t domainFromEnvironment() {
   char* end = nullptr;
   const long v = std::strtol(text, &end, 10);
   if (*end != '\0' || v < 0 || v > 232) {
-    throw DdsError(std::string("VPSC_DOMAIN_ID: expected a DDS domain id in [0, 232], got '") + text + "'");
+    throw ConfigError(std::string("VPSC_DOMAIN_ID: expected a DDS domain id in [0, 232], got '") + text +
+                      "'");
   }
   return static_cast<dds_domainid_t>(v);
 }
@@ -67,7 +70,9 @@ void installShutdownHandler() {
   std::thread(signalThread, set).detach();
 }
 
-bool shutdownRequested() { return g_shutdown.load(); }
+bool shutdownRequested() {
+  return g_shutdown.load();
+}
 
 void requestShutdown() {
   g_shutdown = true;

@@ -65,7 +65,7 @@ class Qos {
 };
 
 /// The DDS domain of this process: $VPSC_DOMAIN_ID (0-232) if set, else Cyclone's default (its config's
-/// Domain id, 0 without one). Throws DdsError for a malformed value.
+/// Domain id, 0 without one). Throws ConfigError for a malformed value.
 dds_domainid_t domainFromEnvironment();
 
 class Participant {

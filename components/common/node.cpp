@@ -1,5 +1,6 @@
 #include "node.hpp"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <ctime>
@@ -16,8 +17,12 @@ std::string g_component = "vpsc";
 std::mutex g_log_mutex;
 }  // namespace
 
-void setComponentName(const std::string& name) { g_component = name; }
-const std::string& componentName() { return g_component; }
+void setComponentName(const std::string& name) {
+  g_component = name;
+}
+const std::string& componentName() {
+  return g_component;
+}
 
 void log(Level level, const std::string& message) {
   const dds_time_t now = dds_time();
@@ -64,7 +69,9 @@ std::string ParamsFile::path(const std::string& key) const {
   return resolveRelativeTo(map_.file(), map_.string(key));
 }
 
-std::string ParamsFile::pairFile() const { return options_.pair_file.empty() ? path("pair") : options_.pair_file; }
+std::string ParamsFile::pairFile() const {
+  return options_.pair_file.empty() ? path("pair") : options_.pair_file;
+}
 
 std::string ParamsFile::sceneFile() const {
   return options_.scene_file.empty() ? path("scene") : options_.scene_file;
@@ -72,6 +79,8 @@ std::string ParamsFile::sceneFile() const {
 
 int runMain(const std::string& component, const std::string& usage, const std::function<int()>& body) {
   setComponentName(component);
+  // A closed log pipe (a terminal gone, a tee stopped by Ctrl-C) must not kill a component mid-run.
+  ::signal(SIGPIPE, SIG_IGN);
   try {
     dds::installShutdownHandler();
     return body();
@@ -117,7 +126,9 @@ void StatusReporter::set(vpsc_msgs_StatusLevel level, const std::string& message
   if (level == level_ && message == message_) return;
   level_ = level;
   message_ = message;
-  log(level == vpsc_msgs_STATUS_OK ? Level::kInfo : level == vpsc_msgs_STATUS_WARN ? Level::kWarn : Level::kError,
+  log(level == vpsc_msgs_STATUS_OK     ? Level::kInfo
+      : level == vpsc_msgs_STATUS_WARN ? Level::kWarn
+                                       : Level::kError,
       message);
   publish();
 }

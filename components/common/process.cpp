@@ -19,8 +19,9 @@ extern char** environ;
 namespace vpsc::node {
 
 ChildProcess::ChildProcess(const std::string& program, const std::vector<std::string>& args,
-                           const std::vector<std::string>& env, const std::string& log_file)
-    : log_file_(log_file) {
+                           const std::vector<std::string>& env, const std::string& log_file,
+                           bool new_process_group)
+    : group_(new_process_group), log_file_(log_file) {
   std::vector<std::string> argv_s{program};
   argv_s.insert(argv_s.end(), args.begin(), args.end());
   std::vector<char*> argv;
@@ -30,7 +31,8 @@ ChildProcess::ChildProcess(const std::string& program, const std::vector<std::st
   for (char** e = environ; *e != nullptr; ++e) {
     const std::string entry = *e;
     bool overridden = false;
-    for (const std::string& x : env) overridden = overridden || entry.rfind(x.substr(0, x.find('=') + 1), 0) == 0;
+    for (const std::string& x : env)
+      overridden = overridden || entry.rfind(x.substr(0, x.find('=') + 1), 0) == 0;
     if (!overridden) env_s.push_back(entry);
   }
   env_s.insert(env_s.end(), env.begin(), env.end());
@@ -41,7 +43,8 @@ ChildProcess::ChildProcess(const std::string& program, const std::vector<std::st
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                   0644);
   posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
   // The child starts with default signal handling and an empty mask (this process may block SIGINT/SIGTERM).
   posix_spawnattr_t attr;
@@ -53,7 +56,12 @@ ChildProcess::ChildProcess(const std::string& program, const std::vector<std::st
   sigaddset(&all, SIGTERM);
   posix_spawnattr_setsigmask(&attr, &none);
   posix_spawnattr_setsigdefault(&attr, &all);
-  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
+  short flags = POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF;
+  if (new_process_group) {
+    flags |= POSIX_SPAWN_SETPGROUP;
+    posix_spawnattr_setpgroup(&attr, 0);
+  }
+  posix_spawnattr_setflags(&attr, flags);
   const int rc = posix_spawn(&pid_, program.c_str(), &actions, &attr, argv.data(), envp.data());
   posix_spawn_file_actions_destroy(&actions);
   posix_spawnattr_destroy(&attr);
@@ -65,13 +73,17 @@ ChildProcess::~ChildProcess() {
 }
 
 ChildProcess::ChildProcess(ChildProcess&& o) noexcept
-    : pid_(std::exchange(o.pid_, -1)), exit_code_(o.exit_code_), log_file_(std::move(o.log_file_)) {}
+    : pid_(std::exchange(o.pid_, -1)),
+      exit_code_(o.exit_code_),
+      group_(o.group_),
+      log_file_(std::move(o.log_file_)) {}
 
 ChildProcess& ChildProcess::operator=(ChildProcess&& o) noexcept {
   if (this != &o) {
     if (pid_ > 0 && exit_code_ < 0) stop(2.0);
     pid_ = std::exchange(o.pid_, -1);
     exit_code_ = o.exit_code_;
+    group_ = o.group_;
     log_file_ = std::move(o.log_file_);
   }
   return *this;
@@ -87,7 +99,9 @@ bool ChildProcess::reap(bool block) {
   return true;
 }
 
-bool ChildProcess::running() { return pid_ > 0 && !reap(false); }
+bool ChildProcess::running() {
+  return pid_ > 0 && !reap(false);
+}
 
 bool ChildProcess::waitExit(double timeout_s) {
   const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
@@ -108,6 +122,10 @@ int ChildProcess::stop(double grace_s) {
     }
   }
   return exit_code_;
+}
+
+void ChildProcess::signal(int sig) {
+  if (running()) ::kill(group_ ? -pid_ : pid_, sig);
 }
 
 void ChildProcess::kill() {

@@ -13,9 +13,11 @@ class ChildProcess {
  public:
   ChildProcess() = default;
   /// Starts `program` with `args`; `env` entries ("NAME=value") are added to this process's environment;
-  /// stdout and stderr go to log_file. Throws std::runtime_error if it cannot be started.
+  /// stdout and stderr go to log_file. With new_process_group it leads its own process group (signal()
+  /// reaches it and its children, like a Ctrl-C in a terminal). Throws std::runtime_error if it cannot start.
   ChildProcess(const std::string& program, const std::vector<std::string>& args,
-               const std::vector<std::string>& env, const std::string& log_file);
+               const std::vector<std::string>& env, const std::string& log_file,
+               bool new_process_group = false);
   ~ChildProcess();  ///< stops it if it still runs
   ChildProcess(ChildProcess&& o) noexcept;
   ChildProcess& operator=(ChildProcess&& o) noexcept;
@@ -31,6 +33,8 @@ class ChildProcess {
   int stop(double grace_s = 5.0);
   /// SIGKILL at once (a crash, for tests).
   void kill();
+  /// Sends sig to the process, or to its whole process group if it leads one.
+  void signal(int sig);
   pid_t pid() const { return pid_; }
   const std::string& logFile() const { return log_file_; }
 
@@ -38,6 +42,7 @@ class ChildProcess {
   bool reap(bool block);
   pid_t pid_ = -1;
   int exit_code_ = -1;
+  bool group_ = false;
   std::string log_file_;
 };
 

@@ -1,8 +1,8 @@
-// vpsc-input-mapper: operator input (vpsc/operator_input: two motion controllers) -> the manipulator's EE goal
-// (vpsc/ee_goal), the camera nudge (vpsc/camera_nudge) and exploration commands (vpsc/exploration), with the
-// InputMapper core: clutch-engaged relative motion in the current camera view's frame. Each operator sample
-// is mapped and published at once (latency); when samples pause (3 periods) the held goal is republished at
-// rate_hz.
+// vpsc-input-mapper: operator input (vpsc/operator_input: two motion controllers) -> the manipulator's EE
+// goal (vpsc/ee_goal), the camera nudge (vpsc/camera_nudge) and exploration commands (vpsc/exploration), with
+// the InputMapper core: clutch-engaged relative motion in the current camera view's frame. Each operator
+// sample is mapped and published at once (latency); when samples pause (3 periods) the held goal is
+// republished at rate_hz.
 #include <sstream>
 
 #include "arms.hpp"
@@ -51,12 +51,14 @@ int run(int argc, char** argv) {
   // Woken only by operator samples (and the republish timer): the joint states are read when needed.
   waitset.attach(operator_input.condition());
   node::JointStateCache measured(pair);
-  const auto period = std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(1.0 / rate_hz));
+  const auto period =
+      std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(1.0 / rate_hz));
   auto next = SteadyClock::now() + period;
   SteadyClock::time_point input_at = SteadyClock::time_point::min();
   const auto t0 = SteadyClock::now();
   std::string error;
-  node::info("mapping operator input for " + pair.name + " on DDS domain " + std::to_string(participant.domain()));
+  node::info("mapping operator input for " + pair.name + " on DDS domain " +
+             std::to_string(participant.domain()));
 
   auto publish = [&](const MapperOutput& out, const vpsc_msgs_Time& source) {
     const vpsc_msgs_Time stamp = node::nowStamp();
@@ -114,7 +116,8 @@ int run(int argc, char** argv) {
     const auto now = SteadyClock::now();
     const bool input_stale = node::secondsSince(input_at) > input_timeout_s;
     if (input_stale && mapper.output().engaged) {
-      MapperInput lost;  // both controllers invalid: disengages, the goal holds, the clutch must be re-pressed
+      MapperInput
+          lost;  // both controllers invalid: disengages, the goal holds, the clutch must be re-pressed
       mapper.update(lost);
     }
     // Republish the held goal only once operator samples have paused for three periods: an extra goal just
@@ -130,6 +133,7 @@ int run(int argc, char** argv) {
     status.set(why.empty() ? vpsc_msgs_STATUS_OK : vpsc_msgs_STATUS_WARN,
                why.empty() ? (mapper.output().engaged ? "engaged" : "clutch released") : why);
   }
+  node::info("stopped after " + std::to_string(status.cycles()) + " goals");
   return 0;
 }
 

@@ -1,7 +1,7 @@
 // vpsc-visibility: the simulated visibility sensor. Joint states (vpsc/joint_states) + the scene -> can the
-// arm camera see the end effector (vpsc/visibility), by ray casting from the camera's optical centre to points
-// spread over the tool against the scene and both arms (VisibilityChecker). On hardware the ArUco detector
-// publishes the same topic from camera images.
+// arm camera see the end effector (vpsc/visibility), by ray casting from the camera's optical centre to
+// points spread over the tool against the scene and both arms (VisibilityChecker). On hardware the ArUco
+// detector publishes the same topic from camera images.
 #include <sstream>
 
 #include "arms.hpp"
@@ -42,7 +42,8 @@ int run(int argc, char** argv) {
   // On a timer at max_rate_hz, reporting on the newest joint states.
   auto next = node::SteadyClock::now();
   while (waitset.waitUntil(next)) {
-    next = std::max(next + std::chrono::duration_cast<node::SteadyClock::duration>(period), node::SteadyClock::now());
+    next = std::max(next + std::chrono::duration_cast<node::SteadyClock::duration>(period),
+                    node::SteadyClock::now());
     joint_states.take([&](const vpsc_msgs_JointState& js, const dds_sample_info_t&) {
       if (measured.add(js, &error)) {
         fresh = true;
@@ -82,6 +83,7 @@ int run(int argc, char** argv) {
     }
     status.set(vpsc_msgs_STATUS_OK, "publishing");
   }
+  node::info("stopped after " + std::to_string(status.cycles()) + " reports");
   return 0;
 }
 

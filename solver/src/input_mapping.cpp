@@ -52,7 +52,7 @@ void InputMapper::reset(const EeGoal& current_ee) {
   out_.goal.orientation_W.normalize();
   initialized_ = true;
   have_previous_ = false;
-  clutch_armed_ = false;
+  clutch_armed_ = true;  // a clutch already held at start engages (motion is relative: no jump)
   nudge_held_ = false;
   exploration_button_ = false;
 }

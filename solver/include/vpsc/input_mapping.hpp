@@ -1,9 +1,9 @@
 // Operator input -> manipulator EE goal, camera nudge and exploration commands (the input mapper's DDS-free
 // core). Mimicry-style relative control (paper section VI-A): while the clutch is held the EE goal moves by
-// the controller's motion since the previous sample, expressed in the *current camera view* -- moving the hand
-// to the right moves the tool to the right on the operator's screen, moving it away from the operator moves
-// the tool away from the camera, whatever the camera's pose. Releasing the clutch freezes the goal, so the
-// operator can reposition the hand. Allocation-free per update.
+// the controller's motion since the previous sample, expressed in the *current camera view* -- moving the
+// hand to the right moves the tool to the right on the operator's screen, moving it away from the operator
+// moves the tool away from the camera, whatever the camera's pose. Releasing the clutch freezes the goal, so
+// the operator can reposition the hand. Allocation-free per update.
 //
 // Frames: controller poses are in the input device's tracking frame, x = operator's right, y = up, z =
 // towards the operator (OpenVR). The screen shows the camera's optical frame (x right, y down, z forward), so
@@ -43,15 +43,15 @@ struct ControllerSample {
 };
 
 struct MapperInput {
-  double time_s = 0.0;            ///< receiver's clock, s (for the hand-speed check)
+  double time_s = 0.0;              ///< receiver's clock, s (for the hand-speed check)
   ControllerSample controllers[2];  ///< [0] manipulator hand, [1] camera hand
   /// The camera's optical frame in the world now (for the view-relative mapping).
   Eigen::Matrix3d R_W_camera = Eigen::Matrix3d::Identity();
 };
 
 struct MapperOutput {
-  EeGoal goal;            ///< the manipulator's tip-link goal, world frame
-  bool engaged = false;   ///< the clutch is engaged: the goal follows the hand
+  EeGoal goal;           ///< the manipulator's tip-link goal, world frame
+  bool engaged = false;  ///< the clutch is engaged: the goal follows the hand
   Eigen::Vector3d nudge_camera = Eigen::Vector3d::Zero();  ///< optical frame, |.| <= 1
   bool exploration = false;
   Eigen::Vector3d exploration_velocity_camera = Eigen::Vector3d::Zero();  ///< optical frame, |.| <= 1
@@ -62,7 +62,8 @@ struct MapperOutput {
 class InputMapper {
  public:
   explicit InputMapper(InputMappingParams params) : params_(params) {}
-  /// The goal starts at `current_ee` (the manipulator's measured pose); the clutch must be pressed anew.
+  /// The goal starts at `current_ee` (the manipulator's measured pose). A clutch held at that moment engages
+  /// (the motion is relative, so there is no jump); after lost tracking or a glitch it must be pressed anew.
   void reset(const EeGoal& current_ee);
   bool initialized() const { return initialized_; }
   /// One operator sample. Non-finite or non-unit poses count as lost tracking. Never throws.
@@ -84,7 +85,8 @@ class InputMapper {
   Eigen::Quaterniond exploration_reference_T_ = Eigen::Quaterniond::Identity();
 };
 
-/// Tracking frame (x right, y up, z towards the operator) -> camera optical frame (x right, y down, z forward).
+/// Tracking frame (x right, y up, z towards the operator) -> camera optical frame (x right, y down, z
+/// forward).
 const Eigen::Matrix3d& trackingToOptical();
 
 }  // namespace vpsc

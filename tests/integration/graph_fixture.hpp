@@ -1,0 +1,148 @@
+// The integration tests' harness: the real component executables as child processes on a private DDS domain
+// (loopback-only config, domain from the test's pid), a test-side participant that reads the graph's topics,
+// and waits on conditions (matched endpoints, samples) with generous timeouts -- never on sleeps alone.
+#pragma once
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include "arms.hpp"
+#include "dds.hpp"
+#include "node.hpp"
+#include "process.hpp"
+
+namespace vpsc::test {
+
+inline const std::string kBinDir = VPSC_BIN_DIR;
+inline const std::string kParamsDir = VPSC_PARAMS_DIR;
+inline const std::string kTestData = VPSC_TEST_DATA_DIR;
+inline const std::string kSourceDir = VPSC_SOURCE_DIR;
+
+/// Sets the private domain and loopback config in this process's environment (before any participant) and
+/// keeps the children and their logs.
+class Graph {
+ public:
+  explicit Graph(const std::string& name) {
+    // Separate from other test processes on this host, and from other runs of this suite at the same time.
+    domain_ = std::to_string(10 + getpid() % 140);
+    uri_ = "file://" + kParamsDir + "/dds/loopback.xml";
+    setenv("VPSC_DOMAIN_ID", domain_.c_str(), 1);
+    setenv("CYCLONEDDS_URI", uri_.c_str(), 1);
+    log_dir_ =
+        std::filesystem::temp_directory_path().string() + "/vpsc-it-" + name + "-" + std::to_string(getpid());
+    std::filesystem::create_directories(log_dir_);
+  }
+  ~Graph() {
+    for (auto& [name, p] : children_) p->stop(3.0);
+    // Logs are kept for a failed test (the failure messages name the folder).
+    if (!::testing::Test::HasFailure()) {
+      std::error_code ignored;
+      std::filesystem::remove_all(log_dir_, ignored);
+    }
+  }
+  std::vector<std::string> env() const { return {"VPSC_DOMAIN_ID=" + domain_, "CYCLONEDDS_URI=" + uri_}; }
+  const std::string& logDir() const { return log_dir_; }
+  const std::string& domain() const { return domain_; }
+
+  /// Starts build/components/vpsc-NAME --params PARAMS (default params/nodes/NAME.yaml) plus extra args.
+  node::ChildProcess& start(const std::string& name, std::vector<std::string> args = {},
+                            std::string params = "") {
+    if (params.empty()) params = kParamsDir + "/nodes/" + name + ".yaml";
+    args.insert(args.begin(), {"--params", params});
+    auto p = std::make_unique<node::ChildProcess>(
+        kBinDir + "/vpsc-" + name, args, env(),
+        log_dir_ + "/" + name + "-" + std::to_string(++starts_) + ".log");
+    node::ChildProcess& ref = *p;
+    children_[name] = std::move(p);
+    return ref;
+  }
+  node::ChildProcess& child(const std::string& name) { return *children_.at(name); }
+  std::string log(const std::string& name) { return node::readFile(children_.at(name)->logFile()); }
+
+ private:
+  std::string domain_, uri_, log_dir_;
+  int starts_ = 0;
+  std::map<std::string, std::unique_ptr<node::ChildProcess>> children_;
+};
+
+/// Polls `step` (which takes what arrived) every 5 ms until `done` or the timeout; false on timeout.
+inline bool waitFor(const std::function<void()>& step, const std::function<bool()>& done, double timeout_s) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  for (;;) {
+    step();
+    if (done()) return true;
+    if (std::chrono::steady_clock::now() >= until) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+}
+
+/// The graph's state as the test sees it, refreshed by poll().
+struct Observer {
+  explicit Observer(const RobotPair& robot_pair)
+      : pair(robot_pair),
+        measured(robot_pair),
+        joint_states(participant, dds::topics::kJointStates),
+        commands(participant, dds::topics::kJointCommands),
+        goals(participant, dds::topics::kEeGoal),
+        visibility(participant, dds::topics::kVisibility),
+        status(participant, dds::topics::kComponentStatus),
+        command_theta(robot_pair.startConfiguration()) {}
+
+  void poll() {
+    std::string error;
+    joint_states.take([&](const vpsc_msgs_JointState& m, const dds_sample_info_t&) {
+      if (measured.add(m, &error)) ++joint_state_count;
+    });
+    commands.take([&](const vpsc_msgs_JointCommand& m, const dds_sample_info_t&) {
+      const int arm = node::armFromKey(m.arm);
+      Eigen::VectorXd q;
+      if (arm < 0 || !node::readJoints(pair, arm, m.name, m.position, &q, &error)) return;
+      command_theta.segment(arm == kManipulator ? 0 : pair.manipulatorDof(), q.size()) = q;
+      ++command_count;
+      if (on_command) on_command(arm, q);
+    });
+    goals.take([&](const vpsc_msgs_EndEffectorGoal& m, const dds_sample_info_t&) {
+      goal_W = node::positionOf(m.pose);
+      ++goal_count;
+    });
+    visibility.take([&](const vpsc_msgs_Visibility& m, const dds_sample_info_t&) {
+      visible = m.visible;
+      blocker = m.blocker;
+      ++visibility_count;
+      if (on_visibility) on_visibility(m.visible, m.blocker);
+    });
+    status.take([&](const vpsc_msgs_ComponentStatus& m, const dds_sample_info_t&) {
+      status_message[m.component] = m.message;
+      status_cycles[m.component] = m.cycles;
+    });
+  }
+
+  const RobotPair& pair;
+  dds::Participant participant;
+  node::JointStateCache measured;
+  dds::Reader<vpsc_msgs_JointState> joint_states;
+  dds::Reader<vpsc_msgs_JointCommand> commands;
+  dds::Reader<vpsc_msgs_EndEffectorGoal> goals;
+  dds::Reader<vpsc_msgs_Visibility> visibility;
+  dds::Reader<vpsc_msgs_ComponentStatus> status;
+  long joint_state_count = 0, command_count = 0, goal_count = 0, visibility_count = 0;
+  Eigen::VectorXd command_theta;
+  Eigen::Vector3d goal_W = Eigen::Vector3d::Zero();
+  bool visible = false;
+  std::string blocker;
+  std::map<std::string, std::string> status_message;
+  std::map<std::string, unsigned long long> status_cycles;
+  std::function<void(int, const Eigen::VectorXd&)> on_command;
+  std::function<void(bool, const std::string&)> on_visibility;
+};
+
+}  // namespace vpsc::test

@@ -1,0 +1,251 @@
+// The component graph end to end: the real executables on a private DDS domain.
+#include <signal.h>
+
+#include <fstream>
+#include <regex>
+
+#include "graph_fixture.hpp"
+#include "vpsc/dual_arm.hpp"
+#include "vpsc/robot_pair.hpp"
+
+namespace vpsc::test {
+namespace {
+
+const std::vector<std::string> kCore = {"robot-sim", "solver", "arbiter", "visibility", "input-mapper"};
+
+RobotPair ur5Pair() {
+  return RobotPair::loadFile(kParamsDir + "/pairs/ur5_sawyer.yaml");
+}
+
+/// Starts the core components and waits until commands flow to the arms.
+void startCore(Graph& g, Observer& o) {
+  for (const std::string& c : kCore) g.start(c);
+  const bool up = waitFor([&] { o.poll(); }, [&] { return o.command_count > 0 && o.goal_count > 0; }, 60.0);
+  ASSERT_TRUE(up) << "no joint commands within 60 s; logs in " << g.logDir();
+}
+
+Eigen::Isometry3d eePose(const RobotPair& pair, const Eigen::VectorXd& theta) {
+  DualArmKinematics kin(pair);
+  kin.update(theta);
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = kin.R_W_tip;
+  X.translation() = kin.p_W_tip;
+  return X;
+}
+
+TEST(Graph, CameraRecoversAClearViewOfTheOccludedTool) {
+  // The box scene's task configuration with the camera arm at the pair's start: the tool is hidden (the
+  // UR5's own wrist is in the line of sight). The arbiter and solver must find a clear view.
+  const RobotPair pair = ur5Pair();
+  Graph g("recover");
+  Observer o(pair);
+  int reports = 0, first_visible_report = -1, visible_after = 0, reports_after = 0;
+  std::string first_blocker;
+  bool first_visible = true;
+  o.on_visibility = [&](bool visible, const std::string& blocker) {
+    if (reports == 0) {
+      first_visible = visible;
+      first_blocker = blocker;
+    }
+    if (visible && first_visible_report < 0) first_visible_report = reports;
+    if (first_visible_report >= 0) {
+      ++reports_after;
+      visible_after += visible;
+    }
+    ++reports;
+  };
+  startCore(g, o);
+  ASSERT_TRUE(waitFor([&] { o.poll(); }, [&] { return reports > 0; }, 10.0));
+  EXPECT_FALSE(first_visible) << "the test needs an occluded start";
+  EXPECT_NE(first_blocker, "nothing");
+  ASSERT_TRUE(waitFor([&] { o.poll(); }, [&] { return first_visible_report >= 0; }, 30.0))
+      << "no clear view within 30 s; last blocker: " << o.blocker << "; logs in " << g.logDir();
+  // ... and it holds: two seconds of reports (125 Hz) after the first clear one, nearly all clear.
+  ASSERT_TRUE(waitFor([&] { o.poll(); }, [&] { return reports_after >= 250; }, 10.0));
+  EXPECT_GE(visible_after, 0.9 * reports_after)
+      << visible_after << " of " << reports_after << " reports clear";
+}
+
+TEST(Graph, ManipulatorFollowsTheScriptedOperator) {
+  const RobotPair pair = ur5Pair();
+  Graph g("follow");
+  Observer o(pair);
+  startCore(g, o);
+  // Let the camera settle on a view first (the mapping is relative to it).
+  int visible_run = 0;
+  o.on_visibility = [&](bool v, const std::string&) { visible_run = v ? visible_run + 1 : 0; };
+  ASSERT_TRUE(waitFor([&] { o.poll(); }, [&] { return visible_run >= 125; }, 40.0))
+      << "logs in " << g.logDir();
+  const Eigen::Vector3d goal0 = o.goal_W;
+  const Eigen::Isometry3d ee0 = eePose(pair, o.measured.theta());
+  DualArmKinematics kin(pair);
+  kin.update(o.measured.theta());
+  const Eigen::Vector3d camera_right_W = kin.R_W_camera.col(0);
+
+  node::ChildProcess& op = g.start("operator-sim", {}, kTestData + "/scenarios/reach_right.yaml");
+  ASSERT_TRUE(waitFor([&] { o.poll(); }, [&] { return !op.running(); }, 60.0)) << "the scenario did not end";
+  EXPECT_EQ(op.exitCode(), 0) << g.log("operator-sim");
+  // The arm reaches the final goal.
+  const bool reached = waitFor(
+      [&] { o.poll(); },
+      [&] { return (eePose(pair, o.measured.theta()).translation() - o.goal_W).norm() < 0.005; }, 10.0);
+  const Eigen::Vector3d moved_goal = o.goal_W - goal0;
+  const Eigen::Vector3d moved_ee = eePose(pair, o.measured.theta()).translation() - ee0.translation();
+  EXPECT_TRUE(reached) << "EE " << (eePose(pair, o.measured.theta()).translation() - o.goal_W).norm()
+                       << " m from the goal; logs in " << g.logDir();
+  // 10 cm of hand motion to the right, at scale 1: 10 cm of goal motion (less only if the camera turned while
+  // the hand moved), to the right in the camera's view.
+  EXPECT_LE(moved_goal.norm(), 0.1 + 1e-3);
+  EXPECT_GE(moved_goal.norm(), 0.09);
+  EXPECT_GT(moved_goal.normalized().dot(camera_right_W), 0.8) << "goal moved " << moved_goal.transpose();
+  EXPECT_GE(moved_ee.norm(), 0.085);
+}
+
+TEST(Graph, KillingTheSolverHoldsTheArmsAndARestartResumesWithoutAJump) {
+  const RobotPair pair = ur5Pair();
+  Graph g("kill");
+  Observer o(pair);
+  startCore(g, o);
+  node::ChildProcess& op = g.start("operator-sim", {}, kTestData + "/scenarios/circle.yaml");
+  // Moving: the manipulator's joints change while the operator circles.
+  ASSERT_TRUE(waitFor([&] { o.poll(); },
+                      [&] { return o.status_message["vpsc-operator-sim"] == "playing circle"; }, 30.0));
+  const Eigen::VectorXd q_moving = o.measured.theta();
+  ASSERT_TRUE(waitFor([&] { o.poll(); },
+                      [&] { return (o.measured.theta() - q_moving).head(6).cwiseAbs().maxCoeff() > 0.01; },
+                      20.0))
+      << "the manipulator does not follow the operator; logs in " << g.logDir();
+
+  g.child("solver").kill();  // a crash: no goodbye
+  const auto killed = std::chrono::steady_clock::now();
+  auto since_kill = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - killed).count();
+  };
+  // The robot simulator times out (0.1 s on its own clock) and holds: the joint states stop changing.
+  ASSERT_TRUE(waitFor([&] { o.poll(); }, [&] { return since_kill() > 0.5; }, 5.0));
+  const Eigen::VectorXd q_held = o.measured.theta();
+  const long states_before = o.joint_state_count;
+  std::map<std::string, unsigned long long> cycles_before = o.status_cycles;
+  ASSERT_TRUE(waitFor([&] { o.poll(); }, [&] { return since_kill() > 2.6; }, 5.0));
+  EXPECT_GT(o.joint_state_count, states_before + 100) << "the robot simulator stopped publishing";
+  EXPECT_LT((o.measured.theta() - q_held).cwiseAbs().maxCoeff(), 1e-12) << "the arms kept moving";
+  EXPECT_NE(o.status_message["vpsc-robot-sim"].find("holding position"), std::string::npos)
+      << o.status_message["vpsc-robot-sim"];
+  // The other components keep running and working (their heartbeat counts go on).
+  for (const char* c : {"arbiter", "visibility", "input-mapper", "robot-sim"}) {
+    EXPECT_TRUE(g.child(c).running()) << c;
+    const std::string name = std::string("vpsc-") + c;
+    EXPECT_GT(o.status_cycles[name], cycles_before[name]) << name << " stopped working";
+  }
+  EXPECT_TRUE(op.running());
+
+  // Restart: the first command must start from where the arms are (no jump), then the arm follows again.
+  Eigen::VectorXd first_command;
+  bool got_manipulator = false, got_camera = false;
+  Eigen::VectorXd first(pair.dof());
+  o.on_command = [&](int arm, const Eigen::VectorXd& q) {
+    if (arm == kManipulator && !got_manipulator) first.head(q.size()) = q, got_manipulator = true;
+    if (arm == kCameraArm && !got_camera) first.tail(q.size()) = q, got_camera = true;
+  };
+  g.start("solver");
+  ASSERT_TRUE(waitFor([&] { o.poll(); }, [&] { return got_manipulator && got_camera; }, 30.0))
+      << "the restarted solver sends no commands; logs in " << g.logDir();
+  const Eigen::VectorXd q_now = o.measured.theta();
+  int k = 0;
+  for (const RobotModel* m : {&pair.manipulator.model, &pair.camera_arm.model}) {
+    for (const JointInfo& j : m->joints()) {
+      // One 125 Hz cycle at the joint's velocity limit, plus what the arm may have moved meanwhile (none:
+      // it holds).
+      EXPECT_LE(std::abs(first[k] - q_now[k]), j.max_velocity / 125.0 + 1e-6) << j.name;
+      ++k;
+    }
+  }
+  o.on_command = nullptr;
+  const Eigen::VectorXd q_restart = o.measured.theta();
+  EXPECT_TRUE(waitFor([&] { o.poll(); },
+                      [&] { return (o.measured.theta() - q_restart).head(6).cwiseAbs().maxCoeff() > 0.01; },
+                      20.0))
+      << "the arm does not follow the operator after the restart";
+}
+
+/// Writes a copy of a shipped params file with one line replaced (or a line appended if `old_line` is empty).
+std::string variant(const std::string& file, const std::string& old_line, const std::string& new_line,
+                    const std::string& dir) {
+  std::string text = node::readFile(file);
+  if (old_line.empty()) {
+    text += new_line + "\n";
+  } else {
+    const size_t at = text.find(old_line);
+    EXPECT_NE(at, std::string::npos) << old_line << " not in " << file;
+    if (at != std::string::npos) text.replace(at, old_line.size(), new_line);
+  }
+  // Relative paths in the file stay valid: the copy goes next to the original's directory layout.
+  const std::string out = dir + "/" + std::filesystem::path(file).filename().string();
+  std::ofstream(out) << text;
+  return out;
+}
+
+TEST(Graph, MalformedParamsMakeEachComponentExitNonZeroNamingTheKey) {
+  Graph g("params");
+  // Copies live in a params/nodes-like folder so that "../pairs/..." still resolves.
+  const std::string nodes = kParamsDir + "/nodes";
+  const std::string dir = g.logDir() + "/nodes";
+  std::filesystem::create_directories(dir);
+  for (const char* sub : {"pairs", "scenes", "robots"}) {
+    std::filesystem::remove(g.logDir() + "/" + sub);
+    std::filesystem::create_directory_symlink(kParamsDir + "/" + sub, g.logDir() + "/" + sub);
+  }
+  for (const char* f : {"solver.yaml", "viewpoint.yaml"})
+    std::filesystem::copy_file(kParamsDir + "/" + f, g.logDir() + "/" + f,
+                               std::filesystem::copy_options::overwrite_existing);
+  struct Case {
+    std::string component, old_line, new_line, expected;
+  };
+  const std::vector<Case> cases = {
+      {"robot-sim", "rate_hz: 500 ", "rate_hz: -5 ", "rate_hz"},
+      {"robot-sim", "  camera_arm: pair", "  camera_arm: elsewhere", "start.camera_arm"},
+      {"solver", "trigger: ee_goal", "trigger: sometimes", "trigger"},
+      {"solver", "", "max_speed: 3", "max_speed: unknown key"},
+      {"arbiter", "rate_hz: 125 ", "rate_hz: fast ", "rate_hz"},
+      {"visibility", "joint_state_timeout_s: 0.2", "joint_state_timeout_s: 0", "joint_state_timeout_s"},
+      {"input-mapper", "  translation_scale: 1.0", "  translation_scale: 0", "mapping.translation_scale"},
+      {"monitor", "status_period_s: 0.5", "status_period_s: [1]", "status_period_s"},
+  };
+  for (const Case& c : cases) {
+    const std::string file = variant(nodes + "/" + c.component + ".yaml", c.old_line, c.new_line, dir);
+    node::ChildProcess& p = g.start(c.component, {}, file);
+    ASSERT_TRUE(p.waitExit(30.0)) << c.component << " did not exit";
+    EXPECT_EQ(p.exitCode(), 2) << c.component << ": " << g.log(c.component);
+    EXPECT_NE(g.log(c.component).find(c.expected), std::string::npos)
+        << c.component << " should name '" << c.expected << "': " << g.log(c.component);
+    EXPECT_NE(g.log(c.component).find(file), std::string::npos) << "the message names the file";
+  }
+  // A scenario with key frames out of order.
+  const std::string bad = g.logDir() + "/bad_scenario.yaml";
+  std::ofstream(bad) << "name: bad\nrate_hz: 90\nkeyframes:\n  - {t: 1.0}\n  - {t: 0.5}\n";
+  node::ChildProcess& p = g.start("operator-sim", {}, bad);
+  ASSERT_TRUE(p.waitExit(30.0));
+  EXPECT_EQ(p.exitCode(), 2);
+  EXPECT_NE(g.log("operator-sim").find("keyframes[1].t: key frames must be in increasing time"),
+            std::string::npos)
+      << g.log("operator-sim");
+  // A bad flag and a bad domain id.
+  node::ChildProcess& q = g.start("solver", {"--rate", "3"});
+  ASSERT_TRUE(q.waitExit(30.0));
+  EXPECT_EQ(q.exitCode(), 2);
+  EXPECT_NE(g.log("solver").find("unknown option '--rate'"), std::string::npos) << g.log("solver");
+}
+
+TEST(Graph, AnInvalidDomainIdIsAnErrorNamingTheVariable) {
+  Graph g("domain");
+  node::ChildProcess p(kBinDir + "/vpsc-visibility", {"--params", kParamsDir + "/nodes/visibility.yaml"},
+                       {"VPSC_DOMAIN_ID=300"}, g.logDir() + "/visibility.log");
+  ASSERT_TRUE(p.waitExit(30.0));
+  EXPECT_EQ(p.exitCode(), 2);
+  EXPECT_NE(node::readFile(g.logDir() + "/visibility.log")
+                .find("VPSC_DOMAIN_ID: expected a DDS domain id in [0, 232], got '300'"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace vpsc::test
