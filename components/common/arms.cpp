@@ -8,7 +8,9 @@
 
 namespace vpsc::node {
 
-const char* armKey(int arm) { return arm == kManipulator ? "manipulator" : "camera_arm"; }
+const char* armKey(int arm) {
+  return arm == kManipulator ? "manipulator" : "camera_arm";
+}
 
 int armFromKey(const char* key) {
   if (std::strcmp(key, "manipulator") == 0) return kManipulator;
@@ -25,7 +27,8 @@ const RobotModel& modelOf(const RobotPair& pair, int arm) {
 JointMessageBuilder::JointMessageBuilder(const RobotPair& pair, int arm) : arm_(arm) {
   const RobotModel& model = modelOf(pair, arm);
   n_ = model.numJoints();
-  if (n_ > 16) throw ConfigError(model.sourcePath() + ": more than 16 joints do not fit the JointState message");
+  if (n_ > 16)
+    throw ConfigError(model.sourcePath() + ": more than 16 joints do not fit the JointState message");
   for (int i = 0; i < n_; ++i) copyString(names_[i], model.joints()[i].name);
   for (auto* names : {&state_.name, &command_.name}) {
     names->_buffer = names_;
@@ -99,7 +102,8 @@ JointStateCache::JointStateCache(const RobotPair& pair) : pair_(pair), theta_(pa
 bool JointStateCache::add(const vpsc_msgs_JointState& msg, std::string* error) {
   const int arm = armFromKey(msg.arm);
   if (arm < 0) {
-    *error = std::string("joint state for unknown arm '") + msg.arm + "' (expected manipulator or camera_arm)";
+    *error =
+        std::string("joint state for unknown arm '") + msg.arm + "' (expected manipulator or camera_arm)";
     return false;
   }
   if (!readJoints(pair_, arm, msg.name, msg.position, &q_, error)) return false;

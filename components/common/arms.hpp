@@ -16,8 +16,8 @@ const char* armKey(int arm);
 /// kManipulator / kCameraArm for a key, -1 for anything else.
 int armFromKey(const char* key);
 
-/// Fills joint messages for one arm of a pair; the buffers live here, so the messages are valid until the next
-/// call.
+/// Fills joint messages for one arm of a pair; the buffers live here, so the messages are valid until the
+/// next call.
 class JointMessageBuilder {
  public:
   JointMessageBuilder(const RobotPair& pair, int arm);

@@ -1,4 +1,5 @@
-// What every vpsc component shares around its DDS-free core: the command line (--params FILE, --pair, --scene,
+// What every vpsc component shares around its DDS-free core: the command line (--params FILE, --pair,
+// --scene,
 // --help), strict params files, the log line format, the component-status heartbeat, message conversions and
 // a main() wrapper that turns errors into exit codes (2: bad params or flags, 1: runtime/DDS failure).
 #pragma once
@@ -19,8 +20,12 @@ enum class Level { kInfo, kWarn, kError };
 void setComponentName(const std::string& name);
 const std::string& componentName();
 void log(Level level, const std::string& message);
-inline void info(const std::string& m) { log(Level::kInfo, m); }
-inline void warn(const std::string& m) { log(Level::kWarn, m); }
+inline void info(const std::string& m) {
+  log(Level::kInfo, m);
+}
+inline void warn(const std::string& m) {
+  log(Level::kWarn, m);
+}
 
 // ---- command line ----
 struct CommonOptions {
@@ -31,9 +36,9 @@ struct CommonOptions {
 
 /// Parses --params/--pair/--scene/--help; `extra` handles a component's own flags (return false for unknown).
 /// --help prints `usage` and exits 0; a bad flag throws cli::UsageError.
-CommonOptions parseCommonOptions(int argc, char** argv, const std::string& usage,
-                                 const std::function<bool(const std::string&, std::function<std::string()>)>&
-                                     extra = nullptr);
+CommonOptions parseCommonOptions(
+    int argc, char** argv, const std::string& usage,
+    const std::function<bool(const std::string&, std::function<std::string()>)>& extra = nullptr);
 
 /// The params file of a component: a strict YAML map; `pair` and `scene` paths resolved relative to it and
 /// overridable from the command line.
@@ -52,14 +57,18 @@ class ParamsFile {
   YamlMap map_;
 };
 
-/// Runs body(); exits 2 with the message for ConfigError/UsageError (and the usage line for the latter), 1 for
-/// any other error. Installs the shutdown handler first.
+/// Runs body(); exits 2 with the message for ConfigError/UsageError (and the usage line for the latter), 1
+/// for any other error. Installs the shutdown handler first.
 int runMain(const std::string& component, const std::string& usage, const std::function<int()>& body);
 
 // ---- time ----
 vpsc_msgs_Time nowStamp();  ///< wall clock (dds_time)
-inline double toSeconds(const vpsc_msgs_Time& t) { return t.sec + 1e-9 * t.nanosec; }
-inline dds_time_t toNanoseconds(const vpsc_msgs_Time& t) { return DDS_SECS(t.sec) + t.nanosec; }
+inline double toSeconds(const vpsc_msgs_Time& t) {
+  return t.sec + 1e-9 * t.nanosec;
+}
+inline dds_time_t toNanoseconds(const vpsc_msgs_Time& t) {
+  return DDS_SECS(t.sec) + t.nanosec;
+}
 void fillHeader(vpsc_msgs_MsgHeader& header, const char* frame_id, const vpsc_msgs_Time& stamp);
 using SteadyClock = std::chrono::steady_clock;
 inline double secondsSince(SteadyClock::time_point t) {
@@ -67,10 +76,16 @@ inline double secondsSince(SteadyClock::time_point t) {
 }
 
 // ---- conversions ----
-inline vpsc_msgs_Vector3 toMsg(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
-inline Eigen::Vector3d fromMsg(const vpsc_msgs_Vector3& v) { return {v.x, v.y, v.z}; }
+inline vpsc_msgs_Vector3 toMsg(const Eigen::Vector3d& v) {
+  return {v.x(), v.y(), v.z()};
+}
+inline Eigen::Vector3d fromMsg(const vpsc_msgs_Vector3& v) {
+  return {v.x, v.y, v.z};
+}
 vpsc_msgs_Pose3d toMsg(const Eigen::Vector3d& p, const Eigen::Quaterniond& q);
-inline Eigen::Vector3d positionOf(const vpsc_msgs_Pose3d& p) { return fromMsg(p.position); }
+inline Eigen::Vector3d positionOf(const vpsc_msgs_Pose3d& p) {
+  return fromMsg(p.position);
+}
 /// The pose's quaternion (as sent: not normalised).
 inline Eigen::Quaterniond orientationOf(const vpsc_msgs_Pose3d& p) {
   return Eigen::Quaterniond(p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z);

@@ -40,7 +40,8 @@ inline const TopicSpec kJointStates{"vpsc/joint_states", &vpsc_msgs_JointState_d
                                     QosProfile::kControlStream};
 inline const TopicSpec kJointCommands{"vpsc/joint_commands", &vpsc_msgs_JointCommand_desc,
                                       QosProfile::kControlStream};
-inline const TopicSpec kCameraPose{"vpsc/camera_pose", &vpsc_msgs_CameraPose_desc, QosProfile::kControlStream};
+inline const TopicSpec kCameraPose{"vpsc/camera_pose", &vpsc_msgs_CameraPose_desc,
+                                   QosProfile::kControlStream};
 inline const TopicSpec kSolverStatus{"vpsc/solver_status", &vpsc_msgs_SolverStatus_desc,
                                      QosProfile::kControlStream};
 inline const TopicSpec kComponentStatus{"vpsc/component_status", &vpsc_msgs_ComponentStatus_desc,

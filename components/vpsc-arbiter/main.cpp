@@ -1,8 +1,9 @@
 // vpsc-arbiter: viewpoint-mode arbitration as a DDS component. Visibility (vpsc/visibility) + the operator's
-// camera nudge (vpsc/camera_nudge) and exploration commands (vpsc/exploration) + joint states -> the viewpoint
-// goal (vpsc/viewpoint_goal) at a fixed rate and the mode (vpsc/mode, on change). The ViewpointArbiter core
-// decides; the ray-cast viewpoint search and the camera arm's recovery planning (up to ~2 s) run on a worker
-// thread, and their answers go into the first update after they are ready, so the goal stream never waits.
+// camera nudge (vpsc/camera_nudge) and exploration commands (vpsc/exploration) + joint states -> the
+// viewpoint goal (vpsc/viewpoint_goal) at a fixed rate and the mode (vpsc/mode, on change). The
+// ViewpointArbiter core decides; the ray-cast viewpoint search and the camera arm's recovery planning (up to
+// ~2 s) run on a worker thread, and their answers go into the first update after they are ready, so the goal
+// stream never waits.
 #include <atomic>
 #include <condition_variable>
 #include <mutex>
@@ -194,12 +195,13 @@ int run(int argc, char** argv) {
   bool mode_published = false;
   std::vector<vpsc_msgs_ObjectiveWeight> weight_msgs;
   double posture_goal[12];
-  const auto period = std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(1.0 / rate_hz));
+  const auto period =
+      std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(1.0 / rate_hz));
   auto next = SteadyClock::now() + period, last = SteadyClock::now();
   std::string error;
   long plans = 0, searches = 0;
-  node::info("arbitrating for " + pair.name + " in scene '" + scene.name + "' at " + std::to_string(int(rate_hz)) +
-             " Hz on DDS domain " + std::to_string(participant.domain()));
+  node::info("arbitrating for " + pair.name + " in scene '" + scene.name + "' at " +
+             std::to_string(int(rate_hz)) + " Hz on DDS domain " + std::to_string(participant.domain()));
 
   while (waitset.waitUntil(next)) {
     next = std::max(next + period, SteadyClock::now());
@@ -224,8 +226,9 @@ int run(int argc, char** argv) {
     const double dt = std::min(std::chrono::duration<double>(now - last).count(), 0.1);
     last = now;
     if (!measured.complete() || measured.ageSeconds() > joint_state_timeout_s) {
-      status.set(vpsc_msgs_STATUS_WARN, measured.complete() ? "joint states stale: no viewpoint goal published"
-                                                            : "waiting for joint states of both arms");
+      status.set(vpsc_msgs_STATUS_WARN, measured.complete()
+                                            ? "joint states stale: no viewpoint goal published"
+                                            : "waiting for joint states of both arms");
       continue;
     }
     kin.update(measured.theta());
@@ -253,10 +256,10 @@ int run(int argc, char** argv) {
         in.candidate = candidate;
       } else {
         in.recovery = &plan;
-        node::info(plan.posture_index >= 0 ? "recovery path planned in " + std::to_string(int(job_ms)) + " ms (" +
-                                                 std::to_string(plan.path.size()) + " waypoints)"
-                                           : "recovery planning found no path (" + std::to_string(int(job_ms)) +
-                                                 " ms)");
+        node::info(plan.posture_index >= 0
+                       ? "recovery path planned in " + std::to_string(int(job_ms)) + " ms (" +
+                             std::to_string(plan.path.size()) + " waypoints)"
+                       : "recovery planning found no path (" + std::to_string(int(job_ms)) + " ms)");
       }
     }
     const ArbiterOutput& out = arbiter.update(in);
@@ -287,9 +290,11 @@ int run(int argc, char** argv) {
     g.camera_position_goal_active = out.goal.camera_position_goal_active;
     g.camera_position_goal = node::toMsg(out.goal.camera_position_goal_W);
     g.camera_posture_goal_active = out.goal.camera_posture_goal_active;
-    const int n_posture = out.goal.camera_posture_goal_active ? static_cast<int>(out.goal.camera_posture_goal.size()) : 0;
+    const int n_posture =
+        out.goal.camera_posture_goal_active ? static_cast<int>(out.goal.camera_posture_goal.size()) : 0;
     for (int i = 0; i < n_posture; ++i) posture_goal[i] = out.goal.camera_posture_goal[i];
-    g.camera_posture_goal = {static_cast<uint32_t>(n_posture), static_cast<uint32_t>(n_posture), posture_goal, false};
+    g.camera_posture_goal = {static_cast<uint32_t>(n_posture), static_cast<uint32_t>(n_posture), posture_goal,
+                             false};
     g.recovering = out.recovering;
     weight_msgs.resize(out.weights ? std::min<size_t>(out.weights->size(), 24) : 0);
     for (size_t i = 0; i < weight_msgs.size(); ++i) {
@@ -301,7 +306,8 @@ int run(int argc, char** argv) {
     goals.write(g);
     status.countCycle();
 
-    if (!mode_published || last_mode.mode != g.mode || last_mode.recovering != out.recovering || last_mode.returning != out.returning) {
+    if (!mode_published || last_mode.mode != g.mode || last_mode.recovering != out.recovering ||
+        last_mode.returning != out.returning) {
       mode_published = true;
       last_mode.mode = g.mode;
       last_mode.recovering = out.recovering;
@@ -314,7 +320,8 @@ int run(int argc, char** argv) {
         << (out.returning ? ", returning" : "");
     if (!visibility_fresh) msg << "; visibility stale: assuming visible (no viewpoint search)";
     if (*out.input_warning) msg << "; " << out.input_warning;
-    status.set(visibility_fresh && !*out.input_warning ? vpsc_msgs_STATUS_OK : vpsc_msgs_STATUS_WARN, msg.str());
+    status.set(visibility_fresh && !*out.input_warning ? vpsc_msgs_STATUS_OK : vpsc_msgs_STATUS_WARN,
+               msg.str());
   }
   node::info("stopped: " + std::to_string(searches) + " viewpoint searches, " + std::to_string(plans) +
              " recovery plans");

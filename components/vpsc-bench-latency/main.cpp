@@ -38,7 +38,8 @@ const dds::TopicSpec kPong{"vpsc_bench/pong", &vpsc_msgs_OperatorInput_desc, dds
 double percentile(std::vector<double> v, double p) {
   if (v.empty()) return std::nan("");
   std::sort(v.begin(), v.end());
-  return v[static_cast<size_t>(std::min<double>(double(v.size() - 1), std::floor(p * double(v.size() - 1) + 0.5)))];
+  return v[static_cast<size_t>(
+      std::min<double>(double(v.size() - 1), std::floor(p * double(v.size() - 1) + 0.5)))];
 }
 
 void printRow(const char* what, const std::vector<double>& v) {
@@ -64,7 +65,8 @@ int run(int argc, char** argv) {
   double rate_hz = 100.0;
   std::string params_dir = VPSC_PARAMS_DIR;
   std::string bin_dir = std::filesystem::path(argv[0]).parent_path().parent_path().string() + "/components";
-  if (!std::filesystem::exists(bin_dir + "/vpsc-solver")) bin_dir = std::filesystem::path(argv[0]).parent_path().string();
+  if (!std::filesystem::exists(bin_dir + "/vpsc-solver"))
+    bin_dir = std::filesystem::path(argv[0]).parent_path().string();
   std::string log_dir;
   cli::Args args(argc, argv);
   while (!args.done()) {
@@ -105,8 +107,9 @@ int run(int argc, char** argv) {
 
   std::vector<node::ChildProcess> children;
   for (const char* c : {"robot-sim", "solver", "arbiter", "visibility", "input-mapper"}) {
-    children.emplace_back(bin_dir + "/vpsc-" + c, std::vector<std::string>{"--params", params_dir + "/nodes/" + c + ".yaml"},
-                          env, log_dir + "/" + c + ".log");
+    children.emplace_back(bin_dir + "/vpsc-" + c,
+                          std::vector<std::string>{"--params", params_dir + "/nodes/" + c + ".yaml"}, env,
+                          log_dir + "/" + c + ".log");
   }
   children.emplace_back(std::string(argv[0]), std::vector<std::string>{"--echo"}, env, log_dir + "/echo.log");
 
@@ -124,7 +127,8 @@ int run(int argc, char** argv) {
   pong_ws.attach(pong.condition());
 
   // Ready when the mapper and the solver are matched and commands flow.
-  std::fprintf(stderr, "starting the graph on DDS domain %s (logs in %s)...\n", domain.c_str(), log_dir.c_str());
+  std::fprintf(stderr, "starting the graph on DDS domain %s (logs in %s)...\n", domain.c_str(),
+               log_dir.c_str());
   const auto ready_by = SteadyClock::now() + std::chrono::seconds(60);
   bool flowing = false;
   while (!flowing || input.matchedReaders() == 0 || ping.matchedReaders() == 0) {
@@ -134,17 +138,20 @@ int run(int argc, char** argv) {
     for (node::ChildProcess& c : children) {
       if (!c.running()) throw std::runtime_error("a component exited at start; see " + c.logFile());
     }
-    if (SteadyClock::now() > ready_by) throw std::runtime_error("the graph did not start within 60 s; logs in " + log_dir);
+    if (SteadyClock::now() > ready_by)
+      throw std::runtime_error("the graph did not start within 60 s; logs in " + log_dir);
   }
 
   // The operator: clutch held, the hand on a 3 cm circle at 0.25 Hz (real solves, not a resting arm).
   std::map<long long, SteadyClock::time_point> sent, warmup_sent;  // source stamp (ns) -> when published
   std::vector<double> e2e_ms, mapper_ms, solve_ms;
   long commands_without_sample = 0;
-  const auto period = std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(1.0 / rate_hz));
+  const auto period =
+      std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(1.0 / rate_hz));
   const long warmup = 50;
   auto next = SteadyClock::now();
-  std::fprintf(stderr, "timing %ld operator samples at %.0f Hz (%.0f s)...\n", samples, rate_hz, double(samples + warmup) / rate_hz);
+  std::fprintf(stderr, "timing %ld operator samples at %.0f Hz (%.0f s)...\n", samples, rate_hz,
+               double(samples + warmup) / rate_hz);
   for (long i = 0; i < samples + warmup + 20; ++i) {
     if (i < samples + warmup) {
       vpsc_msgs_OperatorInput m{};
@@ -153,8 +160,9 @@ int run(int argc, char** argv) {
       m.sample_number = static_cast<uint32_t>(i);
       const double t = double(i) / rate_hz, a = 2.0 * M_PI * 0.25 * t;
       m.controllers[0].tracking_valid = m.controllers[1].tracking_valid = true;
-      m.controllers[0].pose = node::toMsg(Eigen::Vector3d(0.2 + 0.03 * std::cos(a), 1.0 + 0.03 * std::sin(a), -0.3),
-                                          Eigen::Quaterniond::Identity());
+      m.controllers[0].pose =
+          node::toMsg(Eigen::Vector3d(0.2 + 0.03 * std::cos(a), 1.0 + 0.03 * std::sin(a), -0.3),
+                      Eigen::Quaterniond::Identity());
       m.controllers[1].pose = node::toMsg(Eigen::Vector3d(-0.2, 1.0, -0.3), Eigen::Quaterniond::Identity());
       m.controllers[0].buttons = i >= 5 ? 1u : 0u;  // clutch after a few samples (press edge needed)
       (i >= warmup ? sent : warmup_sent)[node::toNanoseconds(stamp)] = SteadyClock::now();
@@ -166,10 +174,12 @@ int run(int argc, char** argv) {
       const auto now = SteadyClock::now();
       goals.take([&](const vpsc_msgs_EndEffectorGoal& g, const dds_sample_info_t&) {
         auto it = sent.find(node::toNanoseconds(g.source_stamp));
-        if (it != sent.end()) mapper_ms.push_back(std::chrono::duration<double, std::milli>(now - it->second).count());
+        if (it != sent.end())
+          mapper_ms.push_back(std::chrono::duration<double, std::milli>(now - it->second).count());
       });
       commands.take([&](const vpsc_msgs_JointCommand& c, const dds_sample_info_t&) {
-        if (std::string(c.arm) != "manipulator" || (c.source_stamp.sec == 0 && c.source_stamp.nanosec == 0)) return;
+        if (std::string(c.arm) != "manipulator" || (c.source_stamp.sec == 0 && c.source_stamp.nanosec == 0))
+          return;
         auto it = sent.find(node::toNanoseconds(c.source_stamp));
         if (it == sent.end()) {
           if (warmup_sent.count(node::toNanoseconds(c.source_stamp)) == 0) ++commands_without_sample;
@@ -215,15 +225,16 @@ int run(int argc, char** argv) {
 
   char host[64] = "";
   gethostname(host, sizeof host - 1);
-  std::printf("vpsc-bench-latency on %s (%ld cores), loopback, DDS domain %s\n", host, sysconf(_SC_NPROCESSORS_ONLN),
-              domain.c_str());
+  std::printf("vpsc-bench-latency on %s (%ld cores), loopback, DDS domain %s\n", host,
+              sysconf(_SC_NPROCESSORS_ONLN), domain.c_str());
   std::printf("  %-44s %8s %9s %9s %9s\n", "ms", "samples", "median", "p99", "max");
   printRow("operator input -> joint command (end to end)", e2e_ms);
   printRow("operator input -> EE goal (input mapper hop)", mapper_ms);
   printRow("solve time (solver status)", solve_ms);
   printRow("DDS round trip (ping-pong via a 2nd process)", rtt_ms);
   std::printf("  samples without a command: %ld of %ld; pings lost: %ld\n", lost, samples, ping_lost);
-  if (commands_without_sample > 0) std::printf("  commands with an unknown source stamp: %ld\n", commands_without_sample);
+  if (commands_without_sample > 0)
+    std::printf("  commands with an unknown source stamp: %ld\n", commands_without_sample);
   const double target = percentile(solve_ms, 0.99) + 1.0;
   std::printf("  target: end-to-end p99 <= solve p99 + 1 ms = %.3f ms: %s (%.3f ms)\n", target,
               percentile(e2e_ms, 0.99) <= target ? "met" : "NOT met", percentile(e2e_ms, 0.99));

@@ -25,13 +25,15 @@ constexpr const char* kUsage =
     "usage: vpsc-monitor --params FILE [--pair FILE] [--scene FILE] [--duration S] [--until-done COMPONENT]\n"
     "                    [--summary FILE] [--quiet]\n"
     "  Live status line and end-of-run summary of a running graph. Ends after --duration s (default: on\n"
-    "  Ctrl-C), or once COMPONENT (e.g. vpsc-operator-sim) reports 'done'. --summary also writes the summary\n"
+    "  Ctrl-C), or once COMPONENT (e.g. vpsc-operator-sim) reports 'done'. --summary also writes the "
+    "summary\n"
     "  as YAML. Params (params/nodes/monitor.yaml): pair, scene, collision_check_rate_hz, status_period_s.\n";
 
 double percentile(std::vector<double> v, double p) {
   if (v.empty()) return std::nan("");
   std::sort(v.begin(), v.end());
-  return v[static_cast<size_t>(std::min<double>(double(v.size() - 1), std::floor(p * double(v.size() - 1) + 0.5)))];
+  return v[static_cast<size_t>(
+      std::min<double>(double(v.size() - 1), std::floor(p * double(v.size() - 1) + 0.5)))];
 }
 
 const char* modeName(vpsc_msgs_ViewpointMode m) {
@@ -40,14 +42,22 @@ const char* modeName(vpsc_msgs_ViewpointMode m) {
 
 const char* solverStateName(vpsc_msgs_SolverState s) {
   switch (s) {
-    case vpsc_msgs_SOLVER_CONVERGED: return "converged";
-    case vpsc_msgs_SOLVER_BUDGET_EXHAUSTED: return "budget_exhausted";
-    case vpsc_msgs_SOLVER_INVALID_GOAL: return "invalid_goal";
-    case vpsc_msgs_SOLVER_OPTIMIZER_FAILED: return "optimizer_failed";
-    case vpsc_msgs_SOLVER_COLLISION_HELD: return "collision_held";
-    case vpsc_msgs_SOLVER_IN_COLLISION: return "in_collision";
-    case vpsc_msgs_SOLVER_WAITING: return "waiting";
-    case vpsc_msgs_SOLVER_INPUTS_STALE: return "inputs_stale";
+    case vpsc_msgs_SOLVER_CONVERGED:
+      return "converged";
+    case vpsc_msgs_SOLVER_BUDGET_EXHAUSTED:
+      return "budget_exhausted";
+    case vpsc_msgs_SOLVER_INVALID_GOAL:
+      return "invalid_goal";
+    case vpsc_msgs_SOLVER_OPTIMIZER_FAILED:
+      return "optimizer_failed";
+    case vpsc_msgs_SOLVER_COLLISION_HELD:
+      return "collision_held";
+    case vpsc_msgs_SOLVER_IN_COLLISION:
+      return "in_collision";
+    case vpsc_msgs_SOLVER_WAITING:
+      return "waiting";
+    case vpsc_msgs_SOLVER_INPUTS_STALE:
+      return "inputs_stale";
   }
   return "unknown";
 }
@@ -57,8 +67,8 @@ int run(int argc, char** argv) {
   double duration_s = 0.0;
   std::string until_done, summary_file;
   bool quiet = false;
-  const node::CommonOptions options =
-      node::parseCommonOptions(argc, argv, kUsage, [&](const std::string& flag, std::function<std::string()> value) {
+  const node::CommonOptions options = node::parseCommonOptions(
+      argc, argv, kUsage, [&](const std::string& flag, std::function<std::string()> value) {
         if (flag == "--duration") {
           duration_s = cli::parseNumber(flag, value(), 0.0, 1e6);
         } else if (flag == "--until-done") {
@@ -149,7 +159,8 @@ int run(int argc, char** argv) {
         return;
       latency_ms.push_back(1e-6 * double(dds_time() - node::toNanoseconds(c.source_stamp)));
     });
-    joint_states.take([&](const vpsc_msgs_JointState& js, const dds_sample_info_t&) { measured.add(js, &error); });
+    joint_states.take(
+        [&](const vpsc_msgs_JointState& js, const dds_sample_info_t&) { measured.add(js, &error); });
     components.take([&](const vpsc_msgs_ComponentStatus& s, const dds_sample_info_t&) {
       const std::string name = s.component;
       if (component_message[name] != s.message || component_level[name] != s.level) {
@@ -162,7 +173,8 @@ int run(int argc, char** argv) {
       }
       if (!until_done.empty() && name == until_done && std::string(s.message) == "done") done = true;
     });
-    if (measured.complete() && std::chrono::duration<double>(now - last_check).count() >= 1.0 / check_rate_hz) {
+    if (measured.complete() &&
+        std::chrono::duration<double>(now - last_check).count() >= 1.0 / check_rate_hz) {
       last_check = now;
       kin.update(measured.theta());
       const DistanceReport r = collision.distances(kin);
@@ -175,9 +187,11 @@ int run(int argc, char** argv) {
     }
     if (!quiet && std::chrono::duration<double>(now - last_status).count() >= status_period_s) {
       last_status = now;
-      std::fprintf(stderr, "%st %6.1f s | %-11s%s | visible %-3s | r_o %.2f d %.2f | solve %.2f ms | EE err %5.1f mm%s",
-                   tty ? "\r\033[K" : "", t, mode.c_str(), recovering ? " (recovering)" : "",
-                   have_visibility ? (visible ? "yes" : "no") : "-", r_o, d, last_solve, last_ee, tty ? "" : "\n");
+      std::fprintf(
+          stderr,
+          "%st %6.1f s | %-11s%s | visible %-3s | r_o %.2f d %.2f | solve %.2f ms | EE err %5.1f mm%s",
+          tty ? "\r\033[K" : "", t, mode.c_str(), recovering ? " (recovering)" : "",
+          have_visibility ? (visible ? "yes" : "no") : "-", r_o, d, last_solve, last_ee, tty ? "" : "\n");
     }
     if (done || (duration_s > 0.0 && t >= duration_s)) break;
   }
@@ -192,10 +206,12 @@ int run(int argc, char** argv) {
     << "\nvisibility_observed_s: " << observed_s << "\nvisible_s: " << visible_s
     << "\nvisible_fraction: " << (observed_s > 0 ? visible_s / observed_s : 0.0)
     << "\nlongest_hidden_s: " << longest_hidden_s << "\ncollisions: " << collisions
-    << "\nmin_clearance_m: " << (min_clearance < 1e8 ? min_clearance : -1.0) << "\nsolver_cycles: " << solve_ms.size()
-    << "\nsolve_ms_median: " << percentile(solve_ms, 0.5) << "\nsolve_ms_p99: " << percentile(solve_ms, 0.99)
-    << "\nee_error_mm_median: " << percentile(ee_error_mm, 0.5) << "\nee_error_mm_p95: " << percentile(ee_error_mm, 0.95)
-    << "\nlatency_samples: " << latency_ms.size() << "\nlatency_ms_median: " << percentile(latency_ms, 0.5)
+    << "\nmin_clearance_m: " << (min_clearance < 1e8 ? min_clearance : -1.0)
+    << "\nsolver_cycles: " << solve_ms.size() << "\nsolve_ms_median: " << percentile(solve_ms, 0.5)
+    << "\nsolve_ms_p99: " << percentile(solve_ms, 0.99)
+    << "\nee_error_mm_median: " << percentile(ee_error_mm, 0.5)
+    << "\nee_error_mm_p95: " << percentile(ee_error_mm, 0.95) << "\nlatency_samples: " << latency_ms.size()
+    << "\nlatency_ms_median: " << percentile(latency_ms, 0.5)
     << "\nlatency_ms_p99: " << percentile(latency_ms, 0.99) << "\nmode_s:";
   for (const auto& [name, s] : mode_s) y << "\n  " << name << ": " << s;
   y << "\nsolver_states:";
@@ -207,18 +223,20 @@ int run(int argc, char** argv) {
     if (!out) throw std::runtime_error("--summary: cannot write '" + summary_file + "'");
   }
 
-  std::printf("\nvpsc run summary: %s in scene '%s', %.1f s\n", pair.name.c_str(), scene.name.c_str(), total_s);
-  std::printf("  end effector visible   %.1f s of %.1f s (%.1f %%), longest hidden stretch %.1f s\n", visible_s,
-              observed_s, observed_s > 0 ? 100.0 * visible_s / observed_s : 0.0, longest_hidden_s);
+  std::printf("\nvpsc run summary: %s in scene '%s', %.1f s\n", pair.name.c_str(), scene.name.c_str(),
+              total_s);
+  std::printf("  end effector visible   %.1f s of %.1f s (%.1f %%), longest hidden stretch %.1f s\n",
+              visible_s, observed_s, observed_s > 0 ? 100.0 * visible_s / observed_s : 0.0, longest_hidden_s);
   std::printf("  collisions             %ld (closest approach %.3f m)%s%s\n", collisions,
-              min_clearance < 1e8 ? min_clearance : -1.0, first_collision.empty() ? "" : ", first: ",
-              first_collision.c_str());
+              min_clearance < 1e8 ? min_clearance : -1.0,
+              first_collision.empty() ? "" : ", first: ", first_collision.c_str());
   std::printf("  solver                 %zu cycles, solve median %.2f ms, p99 %.2f ms\n", solve_ms.size(),
               percentile(solve_ms, 0.5), percentile(solve_ms, 0.99));
   std::printf("  EE error               median %.1f mm, p95 %.1f mm\n", percentile(ee_error_mm, 0.5),
               percentile(ee_error_mm, 0.95));
-  std::printf("  end-to-end latency     median %.2f ms, p99 %.2f ms (operator input -> joint command, %zu samples)\n",
-              percentile(latency_ms, 0.5), percentile(latency_ms, 0.99), latency_ms.size());
+  std::printf(
+      "  end-to-end latency     median %.2f ms, p99 %.2f ms (operator input -> joint command, %zu samples)\n",
+      percentile(latency_ms, 0.5), percentile(latency_ms, 0.99), latency_ms.size());
   std::printf("  time per mode         ");
   for (const auto& [name, s] : mode_s) std::printf(" %s %.1f s", name.c_str(), s);
   std::printf("\n  solver states         ");

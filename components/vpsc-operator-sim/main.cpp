@@ -72,8 +72,8 @@ Scenario loadScenario(const YamlMap& m) {
     }
     auto button = [&](int hand_index, const char* key, unsigned bit) {
       if (!k.has(key)) return;
-      current.buttons[hand_index] = k.boolean(key) ? current.buttons[hand_index] | bit
-                                                   : current.buttons[hand_index] & ~bit;
+      current.buttons[hand_index] =
+          k.boolean(key) ? current.buttons[hand_index] | bit : current.buttons[hand_index] & ~bit;
     };
     button(0, "clutch", kButtonClutch);
     button(1, "nudge", kButtonNudge);
@@ -105,8 +105,8 @@ KeyFrame at(const Scenario& s, double t) {
 int run(int argc, char** argv) {
   using node::SteadyClock;
   double start_timeout_s = 60.0, speed = 1.0;
-  const node::CommonOptions options =
-      node::parseCommonOptions(argc, argv, kUsage, [&](const std::string& flag, std::function<std::string()> value) {
+  const node::CommonOptions options = node::parseCommonOptions(
+      argc, argv, kUsage, [&](const std::string& flag, std::function<std::string()> value) {
         if (flag == "--start-timeout") {
           start_timeout_s = cli::parseNumber(flag, value(), 0.0, 3600.0);
         } else if (flag == "--speed") {
@@ -129,7 +129,8 @@ int run(int argc, char** argv) {
                                                    std::chrono::duration<double>(start_timeout_s));
   bool mapper_ready = false;
   while (!mapper_ready) {
-    if (!waitset.waitUntil(std::min(wait_until, SteadyClock::now() + std::chrono::milliseconds(100)))) return 0;
+    if (!waitset.waitUntil(std::min(wait_until, SteadyClock::now() + std::chrono::milliseconds(100))))
+      return 0;
     ee_goals.take([&](const vpsc_msgs_EndEffectorGoal&, const dds_sample_info_t&) { mapper_ready = true; });
     mapper_ready = mapper_ready && writer.matchedReaders() > 0;
     if (!mapper_ready && SteadyClock::now() >= wait_until) {

@@ -1,5 +1,5 @@
-// vpsc-robot-sim: the stand-in for both arms' drivers. Integrates the joint commands (vpsc/joint_commands, one
-// instance per arm) within every joint's velocity and position limits, publishes the joint states
+// vpsc-robot-sim: the stand-in for both arms' drivers. Integrates the joint commands (vpsc/joint_commands,
+// one instance per arm) within every joint's velocity and position limits, publishes the joint states
 // (vpsc/joint_states) a real driver would, holds position when commands stop (timeout on this process's own
 // clock), refuses commands outside the joint limits, and checks the arms against each other and the scene.
 #include <cmath>
@@ -40,8 +40,10 @@ Params loadParams(const vpsc::node::ParamsFile& file) {
   for (const char* key : {"manipulator", "camera_arm"}) {
     p.start[arm] = start.string(key);
     if (p.start[arm] != "pair" && p.start[arm] != "scene") {
-      throw vpsc::ConfigError(start.where(key) + ": expected 'pair' (the pair file's start configuration) or "
-                              "'scene' (the scene's task configuration), got '" + p.start[arm] + "'");
+      throw vpsc::ConfigError(start.where(key) +
+                              ": expected 'pair' (the pair file's start configuration) or "
+                              "'scene' (the scene's task configuration), got '" +
+                              p.start[arm] + "'");
     }
     ++arm;
   }
@@ -75,7 +77,8 @@ int run(int argc, char** argv) {
   waitset.attach(commands.condition());
   node::JointMessageBuilder builders[2] = {{pair, kManipulator}, {pair, kCameraArm}};
 
-  Eigen::VectorXd target = arms.state(), previous = arms.state(), velocity = Eigen::VectorXd::Zero(pair.dof());
+  Eigen::VectorXd target = arms.state(), previous = arms.state(),
+                  velocity = Eigen::VectorXd::Zero(pair.dof());
   Eigen::VectorXd lower(pair.dof()), upper(pair.dof()), q;
   {
     int k = 0;
@@ -88,13 +91,14 @@ int run(int argc, char** argv) {
   bool in_collision = false;
   std::string last_error;
 
-  const auto step_period = std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(1.0 / p.rate_hz));
+  const auto step_period =
+      std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(1.0 / p.rate_hz));
   const double publish_period_s = 1.0 / p.publish_rate_hz;
   const double check_period_s = p.collision_check_rate_hz > 0 ? 1.0 / p.collision_check_rate_hz : 1e18;
   auto next_step = SteadyClock::now();
   auto last_step = next_step, last_publish = next_step - std::chrono::seconds(1), last_check = next_step;
-  node::info("simulating " + pair.name + " in scene '" + scene.name + "' at " + std::to_string(int(p.rate_hz)) +
-             " Hz on DDS domain " + std::to_string(participant.domain()));
+  node::info("simulating " + pair.name + " in scene '" + scene.name + "' at " +
+             std::to_string(int(p.rate_hz)) + " Hz on DDS domain " + std::to_string(participant.domain()));
 
   while (waitset.waitUntil(next_step)) {
     commands.take([&](const vpsc_msgs_JointCommand& c, const dds_sample_info_t&) {
@@ -173,8 +177,9 @@ int run(int argc, char** argv) {
       msg << "following commands";
     }
     msg << " | collisions " << collisions << ", rejected commands " << rejected;
-    status.set(in_collision ? vpsc_msgs_STATUS_ERROR
-               : hold.empty() && rejected == 0 ? vpsc_msgs_STATUS_OK : vpsc_msgs_STATUS_WARN,
+    status.set(in_collision                    ? vpsc_msgs_STATUS_ERROR
+               : hold.empty() && rejected == 0 ? vpsc_msgs_STATUS_OK
+                                               : vpsc_msgs_STATUS_WARN,
                msg.str());
     status.tick();
   }

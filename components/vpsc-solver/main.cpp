@@ -1,8 +1,9 @@
 // vpsc-solver: the dual-arm viewpoint solver as a DDS component. EE goal (vpsc/ee_goal) + viewpoint goal
 // (vpsc/viewpoint_goal) + joint states (vpsc/joint_states) -> joint commands for both arms
 // (vpsc/joint_commands), the camera pose (vpsc/camera_pose) and a status per cycle (vpsc/solver_status).
-// It starts from the measured joint states, re-syncs to them whenever the arms are not where it commanded them
-// (an arm that held position, a restart), and holds position -- saying which input -- when an input is stale.
+// It starts from the measured joint states, re-syncs to them whenever the arms are not where it commanded
+// them (an arm that held position, a restart), and holds position -- saying which input -- when an input is
+// stale.
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -33,15 +34,17 @@ struct Params {
 
 Params loadParams(const vpsc::node::ParamsFile& file) {
   const vpsc::YamlMap& m = file.map();
-  m.allowOnly({"pair", "scene", "solver", "rate_hz", "trigger", "ee_goal_timeout_s", "viewpoint_goal_timeout_s",
-               "joint_state_timeout_s", "resync_tolerance_rad"});
+  m.allowOnly({"pair", "scene", "solver", "rate_hz", "trigger", "ee_goal_timeout_s",
+               "viewpoint_goal_timeout_s", "joint_state_timeout_s", "resync_tolerance_rad"});
   Params p;
   p.solver_file = file.path("solver");
   p.rate_hz = m.number("rate_hz", 10.0, 1000.0, "Hz");
   const std::string trigger = m.string("trigger");
   if (trigger != "timer" && trigger != "ee_goal") {
-    throw vpsc::ConfigError(m.where("trigger") + ": expected 'timer' (cycles at rate_hz) or 'ee_goal' (a cycle "
-                            "per new EE goal, at most rate_hz), got '" + trigger + "'");
+    throw vpsc::ConfigError(m.where("trigger") +
+                            ": expected 'timer' (cycles at rate_hz) or 'ee_goal' (a cycle "
+                            "per new EE goal, at most rate_hz), got '" +
+                            trigger + "'");
   }
   p.trigger_on_ee_goal = trigger == "ee_goal";
   p.ee_goal_timeout_s = m.number("ee_goal_timeout_s", 0.001, 10.0, "s");
@@ -53,12 +56,18 @@ Params loadParams(const vpsc::node::ParamsFile& file) {
 
 vpsc_msgs_SolverState stateOf(vpsc::SolveStatus s) {
   switch (s) {
-    case vpsc::SolveStatus::kConverged: return vpsc_msgs_SOLVER_CONVERGED;
-    case vpsc::SolveStatus::kBudgetExhausted: return vpsc_msgs_SOLVER_BUDGET_EXHAUSTED;
-    case vpsc::SolveStatus::kInvalidGoal: return vpsc_msgs_SOLVER_INVALID_GOAL;
-    case vpsc::SolveStatus::kOptimizerFailed: return vpsc_msgs_SOLVER_OPTIMIZER_FAILED;
-    case vpsc::SolveStatus::kCollisionHeld: return vpsc_msgs_SOLVER_COLLISION_HELD;
-    case vpsc::SolveStatus::kInCollision: return vpsc_msgs_SOLVER_IN_COLLISION;
+    case vpsc::SolveStatus::kConverged:
+      return vpsc_msgs_SOLVER_CONVERGED;
+    case vpsc::SolveStatus::kBudgetExhausted:
+      return vpsc_msgs_SOLVER_BUDGET_EXHAUSTED;
+    case vpsc::SolveStatus::kInvalidGoal:
+      return vpsc_msgs_SOLVER_INVALID_GOAL;
+    case vpsc::SolveStatus::kOptimizerFailed:
+      return vpsc_msgs_SOLVER_OPTIMIZER_FAILED;
+    case vpsc::SolveStatus::kCollisionHeld:
+      return vpsc_msgs_SOLVER_COLLISION_HELD;
+    case vpsc::SolveStatus::kInCollision:
+      return vpsc_msgs_SOLVER_IN_COLLISION;
   }
   return vpsc_msgs_SOLVER_OPTIMIZER_FAILED;
 }
@@ -136,11 +145,13 @@ int run(int argc, char** argv) {
   std::vector<vpsc_msgs_ObjectiveValue> objective_values(solver_params.objectives.size());
   std::string input_error;
 
-  const auto period = std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(1.0 / p.rate_hz));
+  const auto period =
+      std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(1.0 / p.rate_hz));
   auto last_cycle = SteadyClock::now();
   auto deadline = last_cycle + period;
-  node::info("solving " + pair.name + " in scene '" + scene.name + "' at up to " + std::to_string(int(p.rate_hz)) +
-             " Hz (" + (p.trigger_on_ee_goal ? "a cycle per EE goal" : "timer") + ") on DDS domain " +
+  node::info("solving " + pair.name + " in scene '" + scene.name + "' at up to " +
+             std::to_string(int(p.rate_hz)) + " Hz (" +
+             (p.trigger_on_ee_goal ? "a cycle per EE goal" : "timer") + ") on DDS domain " +
              std::to_string(participant.domain()));
 
   while (waitset.waitUntil(deadline)) {
@@ -197,7 +208,8 @@ int run(int argc, char** argv) {
       // solver): from where the arms are, so the first command is no jump.
       const double offset = (measured.theta() - command).cwiseAbs().maxCoeff();
       if (!synced || (why.empty() && offset > p.resync_tolerance_rad)) {
-        if (synced) node::warn("arms are " + std::to_string(offset) + " rad from the last command: re-syncing");
+        if (synced)
+          node::warn("arms are " + std::to_string(offset) + " rad from the last command: re-syncing");
         solver.reset(measured.theta());
         command = previous_command = measured.theta();
         synced = true;
@@ -210,8 +222,10 @@ int run(int argc, char** argv) {
       if (synced) {  // hold: repeat the last command with zero velocity
         const vpsc_msgs_Time stamp = node::nowStamp();
         const Eigen::VectorXd zero = Eigen::VectorXd::Zero(pair.dof());
-        commands.write(builders[kManipulator].command(command.head(nm), zero.head(nm), stamp, source_stamp, cycle));
-        commands.write(builders[kCameraArm].command(command.tail(nc), zero.tail(nc), stamp, source_stamp, cycle));
+        commands.write(
+            builders[kManipulator].command(command.head(nm), zero.head(nm), stamp, source_stamp, cycle));
+        commands.write(
+            builders[kCameraArm].command(command.tail(nc), zero.tail(nc), stamp, source_stamp, cycle));
       }
       solver_status.write(st);
       status.tick();
@@ -228,8 +242,10 @@ int run(int argc, char** argv) {
     const double dt = 1.0 / p.rate_hz;
     const Eigen::VectorXd velocity = (command - previous_command) / dt;
     const vpsc_msgs_Time stamp = node::nowStamp();
-    commands.write(builders[kManipulator].command(command.head(nm), velocity.head(nm), stamp, source_stamp, cycle));
-    commands.write(builders[kCameraArm].command(command.tail(nc), velocity.tail(nc), stamp, source_stamp, cycle));
+    commands.write(
+        builders[kManipulator].command(command.head(nm), velocity.head(nm), stamp, source_stamp, cycle));
+    commands.write(
+        builders[kCameraArm].command(command.tail(nc), velocity.tail(nc), stamp, source_stamp, cycle));
 
     kin.update(command);
     vpsc_msgs_CameraPose cp{};
