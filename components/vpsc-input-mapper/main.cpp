@@ -55,6 +55,8 @@ int run(int argc, char** argv) {
       std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(1.0 / rate_hz));
   auto next = SteadyClock::now() + period;
   SteadyClock::time_point input_at = SteadyClock::time_point::min();
+  dds_instance_handle_t followed_writer = 0;  // one operator at a time: the writer being followed
+  SteadyClock::time_point ignored_at = SteadyClock::time_point::min();
   const auto t0 = SteadyClock::now();
   std::string error;
   node::info("mapping operator input for " + pair.name + " on DDS domain " +
@@ -97,7 +99,18 @@ int run(int argc, char** argv) {
       }
     }
     bool mapped = false;
-    operator_input.take([&](const vpsc_msgs_OperatorInput& in, const dds_sample_info_t&) {
+    operator_input.take([&](const vpsc_msgs_OperatorInput& in, const dds_sample_info_t& info) {
+      // One operator at a time: samples from a second writer are ignored until the first one has been
+      // silent for input_timeout_s (two interleaved hands would look like tracking glitches).
+      if (followed_writer != 0 && info.publication_handle != followed_writer &&
+          node::secondsSince(input_at) <= input_timeout_s) {
+        ignored_at = SteadyClock::now();
+        return;
+      }
+      if (followed_writer != 0 && info.publication_handle != followed_writer) {
+        node::warn("following another operator input writer (the previous one went silent)");
+      }
+      followed_writer = info.publication_handle;
       input_at = SteadyClock::now();
       if (!mapper.initialized()) return;
       MapperInput mi;
@@ -129,6 +142,7 @@ int run(int argc, char** argv) {
       next = std::max(next + period, now);
     }
     std::string why = input_stale ? "no operator input: EE goal held" : mapper.output().status;
+    if (why.empty() && node::secondsSince(ignored_at) < 1.0) why = "ignoring a second operator input writer";
     if (!joints_ok) why = "joint states stale: EE goal held";
     status.set(why.empty() ? vpsc_msgs_STATUS_OK : vpsc_msgs_STATUS_WARN,
                why.empty() ? (mapper.output().engaged ? "engaged" : "clutch released") : why);

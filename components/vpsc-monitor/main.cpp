@@ -23,11 +23,12 @@ using namespace vpsc;
 
 constexpr const char* kUsage =
     "usage: vpsc-monitor --params FILE [--pair FILE] [--scene FILE] [--duration S] [--until-done COMPONENT]\n"
-    "                    [--summary FILE] [--quiet]\n"
+    "                    [--summary FILE] [--quiet] [--objectives]\n"
     "  Live status line and end-of-run summary of a running graph. Ends after --duration s (default: on\n"
     "  Ctrl-C), or once COMPONENT (e.g. vpsc-operator-sim) reports 'done'. --summary also writes the "
     "summary\n"
-    "  as YAML. Params (params/nodes/monitor.yaml): pair, scene, collision_check_rate_hz, status_period_s.\n";
+    "  as YAML. --objectives adds the four costliest solver terms (name=raw value) to the status line.\n"
+    "  Params (params/nodes/monitor.yaml): pair, scene, collision_check_rate_hz, status_period_s.\n";
 
 double percentile(std::vector<double> v, double p) {
   if (v.empty()) return std::nan("");
@@ -66,7 +67,7 @@ int run(int argc, char** argv) {
   using node::SteadyClock;
   double duration_s = 0.0;
   std::string until_done, summary_file;
-  bool quiet = false;
+  bool quiet = false, objectives = false;
   const node::CommonOptions options = node::parseCommonOptions(
       argc, argv, kUsage, [&](const std::string& flag, std::function<std::string()> value) {
         if (flag == "--duration") {
@@ -77,6 +78,8 @@ int run(int argc, char** argv) {
           summary_file = value();
         } else if (flag == "--quiet") {
           quiet = true;
+        } else if (flag == "--objectives") {
+          objectives = true;
         } else {
           return false;
         }
@@ -114,7 +117,7 @@ int run(int argc, char** argv) {
   std::vector<double> solve_ms, ee_error_mm, latency_ms;
   std::map<std::string, long> solver_states;
   std::map<std::string, double> mode_s;
-  std::string mode = "-", solver_message;
+  std::string mode = "-", solver_message, top_terms;
   double r_o = std::nan(""), d = std::nan(""), last_solve = std::nan(""), last_ee = std::nan("");
   bool recovering = false;
   std::map<std::string, std::string> component_message;
@@ -145,6 +148,18 @@ int run(int argc, char** argv) {
       ee_error_mm.push_back(1000.0 * s.ee_position_error_m);
       last_solve = s.solve_time_ms;
       last_ee = 1000.0 * s.ee_position_error_m;
+      if (objectives) {
+        // The terms that cost most (weighted loss, highest first), each with its raw value chi.
+        std::vector<std::pair<double, int>> terms;
+        for (uint32_t i = 0; i < s.objectives._length; ++i)
+          terms.emplace_back(s.objectives._buffer[i].weighted, static_cast<int>(i));
+        std::sort(terms.rbegin(), terms.rend());
+        std::ostringstream os;
+        os.precision(3);
+        for (size_t i = 0; i < terms.size() && i < 4; ++i)
+          os << " " << s.objectives._buffer[terms[i].second].name << "=" << s.objectives._buffer[terms[i].second].chi;
+        top_terms = " |" + os.str();
+      }
     });
     view_goals.take([&](const vpsc_msgs_ViewpointGoal& g, const dds_sample_info_t&) {
       r_o = g.outer_cone_rad;
@@ -187,11 +202,16 @@ int run(int argc, char** argv) {
     }
     if (!quiet && std::chrono::duration<double>(now - last_status).count() >= status_period_s) {
       last_status = now;
-      std::fprintf(
-          stderr,
-          "%st %6.1f s | %-11s%s | visible %-3s | r_o %.2f d %.2f | solve %.2f ms | EE err %5.1f mm%s",
-          tty ? "\r\033[K" : "", t, mode.c_str(), recovering ? " (recovering)" : "",
-          have_visibility ? (visible ? "yes" : "no") : "-", r_o, d, last_solve, last_ee, tty ? "" : "\n");
+      auto num = [](double v, int decimals) {  // "-" until a value arrived
+        char buf[32];
+        std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+        return std::isfinite(v) ? std::string(buf) : std::string("-");
+      };
+      std::fprintf(stderr, "%st %6.1f s | %-11s%s | visible %-3s | r_o %s d %s | solve %s ms | EE err %s mm%s",
+                   tty ? "\r\033[K" : "", t, mode.c_str(), recovering ? " (recovering)" : "",
+                   have_visibility ? (visible ? "yes" : "no") : "-", num(r_o, 2).c_str(), num(d, 2).c_str(),
+                   num(last_solve, 2).c_str(), num(last_ee, 1).c_str(), top_terms.c_str());
+      if (!tty) std::fprintf(stderr, "\n");
     }
     if (done || (duration_s > 0.0 && t >= duration_s)) break;
   }

@@ -14,8 +14,8 @@ keyframes:
   - {t: 0.0, right: {position: [0.2, 1.0, -0.3], rpy: [0, 0, 0]}, left: {position: [-0.2, 1.0, -0.3], rpy: [0, 0, 0]}}
   - {t: 2.0, clutch: true}
   - {t: 5.0, right: {position: [0.2, 1.12, -0.3]}}         # lift the tool 12 cm (up on the screen)
-  - {t: 8.0, right: {position: [0.32, 1.12, -0.3]}}        # along the rim, to the right on the screen
-  - {t: 11.0, right: {position: [0.32, 1.0, -0.3]}}        # reach back into the box, past the wall
+  - {t: 8.0, right: {position: [0.28, 1.12, -0.3]}}        # along the rim, to the right on the screen
+  - {t: 11.0, right: {position: [0.28, 1.0, -0.3]}}        # reach back into the box, past the wall
   - {t: 13.0, right: {position: [0.2, 1.0, -0.3]}}
   - {t: 13.5, clutch: false}
   - {t: 14.0, nudge: true}                                  # trigger: push the camera in, towards the screen
