@@ -4,6 +4,10 @@
 // ViewpointArbiter core decides; the ray-cast viewpoint search and the camera arm's recovery planning (up to
 // ~2 s) run on a worker thread, and their answers go into the first update after they are ready, so the goal
 // stream never waits.
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 #include <atomic>
 #include <condition_variable>
 #include <mutex>
@@ -82,6 +86,11 @@ class SearchWorker {
 
  private:
   void loop() {
+    // Background work: below the control path's priority (Linux nice is per thread), so that a planning
+    // burst on a small machine delays the next plan, not the solver's next cycle.
+    if (setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), 10) != 0) {
+      node::warn("could not lower the search thread's priority");
+    }
     for (;;) {
       Job job;
       Eigen::VectorXd theta;

@@ -122,7 +122,6 @@ int run(int argc, char** argv) {
   dds::Reader<vpsc_msgs_OperatorInput> pong(participant, kPong);
   dds::WaitSet ws(participant);
   ws.attach(commands.condition());
-  ws.attach(goals.condition());
   dds::WaitSet pong_ws(participant);
   pong_ws.attach(pong.condition());
 
@@ -148,7 +147,7 @@ int run(int argc, char** argv) {
   long commands_without_sample = 0;
   const auto period =
       std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(1.0 / rate_hz));
-  const long warmup = 50;
+  const long warmup = 300;  // 3 s: the camera's first view search and recovery are not the steady state
   auto next = SteadyClock::now();
   std::fprintf(stderr, "timing %ld operator samples at %.0f Hz (%.0f s)...\n", samples, rate_hz,
                double(samples + warmup) / rate_hz);
@@ -172,10 +171,12 @@ int run(int argc, char** argv) {
     while (SteadyClock::now() < next) {
       if (!ws.waitUntil(next)) return 1;
       const auto now = SteadyClock::now();
+      // The mapper's hop from its own stamps (same host clock): published minus the operator sample's stamp.
+      // Read here, not woken for: a wake-up of this process per goal would compete with the solver.
       goals.take([&](const vpsc_msgs_EndEffectorGoal& g, const dds_sample_info_t&) {
-        auto it = sent.find(node::toNanoseconds(g.source_stamp));
-        if (it != sent.end())
-          mapper_ms.push_back(std::chrono::duration<double, std::milli>(now - it->second).count());
+        if (sent.count(node::toNanoseconds(g.source_stamp)) != 0)
+          mapper_ms.push_back(
+              1e-6 * double(node::toNanoseconds(g.header.stamp) - node::toNanoseconds(g.source_stamp)));
       });
       commands.take([&](const vpsc_msgs_JointCommand& c, const dds_sample_info_t&) {
         if (std::string(c.arm) != "manipulator" || (c.source_stamp.sec == 0 && c.source_stamp.nanosec == 0))
@@ -229,7 +230,7 @@ int run(int argc, char** argv) {
               sysconf(_SC_NPROCESSORS_ONLN), domain.c_str());
   std::printf("  %-44s %8s %9s %9s %9s\n", "ms", "samples", "median", "p99", "max");
   printRow("operator input -> joint command (end to end)", e2e_ms);
-  printRow("operator input -> EE goal (input mapper hop)", mapper_ms);
+  printRow("operator input -> EE goal published (mapper)", mapper_ms);
   printRow("solve time (solver status)", solve_ms);
   printRow("DDS round trip (ping-pong via a 2nd process)", rtt_ms);
   std::printf("  samples without a command: %ld of %ld; pings lost: %ld\n", lost, samples, ping_lost);

@@ -147,7 +147,10 @@ int run(int argc, char** argv) {
 
   const auto period =
       std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(1.0 / p.rate_hz));
+  constexpr auto kMinSpacing = std::chrono::milliseconds(1);  // at most 1 kHz, whatever the goal rate
+  double goal_interval_s = 0.0;                               // measured EE goal interval (ee_goal mode)
   auto last_cycle = SteadyClock::now();
+  auto last_goal_cycle = last_cycle - std::chrono::seconds(1);
   auto deadline = last_cycle + period;
   node::info("solving " + pair.name + " in scene '" + scene.name + "' at up to " +
              std::to_string(int(p.rate_hz)) + " Hz (" +
@@ -176,13 +179,36 @@ int run(int argc, char** argv) {
       }
     });
     const auto now = SteadyClock::now();
-    const bool due = now >= deadline || (p.trigger_on_ee_goal && new_ee_goal && now >= last_cycle + period);
+    // timer: cycles at rate_hz. ee_goal: a cycle as soon as a new EE goal arrives (at most 1 kHz), and on the
+    // timer only when goals are overdue: half an interval late (their interval measured), or a period
+    // without goals. Either way the velocity clamp uses the real time since the previous command.
+    const bool due =
+        now >= deadline || (p.trigger_on_ee_goal && new_ee_goal && now >= last_cycle + kMinSpacing);
     if (!due) {
-      if (p.trigger_on_ee_goal && new_ee_goal) deadline = std::min(deadline, last_cycle + period);
+      if (p.trigger_on_ee_goal && new_ee_goal) deadline = std::min(deadline, last_cycle + kMinSpacing);
       continue;
     }
+    const double elapsed_s = std::chrono::duration<double>(now - last_cycle).count();
+    double cycle_dt_s = p.trigger_on_ee_goal ? std::clamp(elapsed_s, 1e-3, 2.0 / p.rate_hz) : 1.0 / p.rate_hz;
+    if (p.trigger_on_ee_goal && new_ee_goal) {
+      const double interval = std::chrono::duration<double>(now - last_goal_cycle).count();
+      goal_interval_s = goal_interval_s > 0.0 && interval < 0.25 ? 0.9 * goal_interval_s + 0.1 * interval
+                                                                 : std::min(interval, 0.25);
+      last_goal_cycle = now;
+    }
     last_cycle = now;
-    deadline = p.trigger_on_ee_goal ? now + 2 * period : std::max(deadline + period, now);
+    if (!p.trigger_on_ee_goal) {
+      deadline = std::max(deadline + period, now);
+    } else {
+      const bool goals_flowing = node::secondsSince(last_goal_cycle) < 0.1;
+      const double wait_s =
+          goals_flowing ? std::max(1.0 / p.rate_hz, 1.5 * goal_interval_s) : 1.0 / p.rate_hz;
+      deadline =
+          now + std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(wait_s));
+    }
+    // The operator sample behind this cycle's goal, for latency tracing: only on the first cycle that uses
+    // the goal (a cycle without a new goal has none).
+    const vpsc_msgs_Time cycle_source = new_ee_goal ? source_stamp : vpsc_msgs_Time{0, 0};
     new_ee_goal = false;
     ++cycle;
     status.countCycle();
@@ -190,7 +216,7 @@ int run(int argc, char** argv) {
     vpsc_msgs_SolverStatus st{};
     node::fillHeader(st.header, "world", node::nowStamp());
     st.cycle = cycle;
-    st.source_stamp = source_stamp;
+    st.source_stamp = cycle_source;
     std::string why;
     if (!measured.complete()) {
       why = "waiting for joint states of both arms";
@@ -213,6 +239,7 @@ int run(int argc, char** argv) {
         solver.reset(measured.theta());
         command = previous_command = measured.theta();
         synced = true;
+        cycle_dt_s = 1.0 / p.rate_hz;  // no previous command: the first step is one period's worth
       }
     }
     if (!why.empty()) {
@@ -223,9 +250,9 @@ int run(int argc, char** argv) {
         const vpsc_msgs_Time stamp = node::nowStamp();
         const Eigen::VectorXd zero = Eigen::VectorXd::Zero(pair.dof());
         commands.write(
-            builders[kManipulator].command(command.head(nm), zero.head(nm), stamp, source_stamp, cycle));
+            builders[kManipulator].command(command.head(nm), zero.head(nm), stamp, cycle_source, cycle));
         commands.write(
-            builders[kCameraArm].command(command.tail(nc), zero.tail(nc), stamp, source_stamp, cycle));
+            builders[kCameraArm].command(command.tail(nc), zero.tail(nc), stamp, cycle_source, cycle));
       }
       solver_status.write(st);
       status.tick();
@@ -236,16 +263,16 @@ int run(int argc, char** argv) {
       applied_weights = weights;
       weights_applied = true;
     }
+    solver.setCycleTime(cycle_dt_s);
     const SolveResult& r = solver.solve(ee_goal, view_goal);
     previous_command = command;
     command = r.theta;
-    const double dt = 1.0 / p.rate_hz;
-    const Eigen::VectorXd velocity = (command - previous_command) / dt;
+    const Eigen::VectorXd velocity = (command - previous_command) / cycle_dt_s;
     const vpsc_msgs_Time stamp = node::nowStamp();
     commands.write(
-        builders[kManipulator].command(command.head(nm), velocity.head(nm), stamp, source_stamp, cycle));
+        builders[kManipulator].command(command.head(nm), velocity.head(nm), stamp, cycle_source, cycle));
     commands.write(
-        builders[kCameraArm].command(command.tail(nc), velocity.tail(nc), stamp, source_stamp, cycle));
+        builders[kCameraArm].command(command.tail(nc), velocity.tail(nc), stamp, cycle_source, cycle));
 
     kin.update(command);
     vpsc_msgs_CameraPose cp{};

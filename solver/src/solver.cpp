@@ -101,10 +101,14 @@ DualArmSolver::DualArmSolver(const RobotPair& pair, const Scene& scene, SolverPa
                         "' has no collision capsule, so it cannot occlude; give it geometry or remove it");
     }
   }
+  max_velocity_.resize(pair.dof());
+  xtol_step_.resize(pair.dof());
   int k = 0;
   for (const RobotModel* m : {&pair.manipulator.model, &pair.camera_arm.model}) {
-    for (const JointInfo& j : m->joints()) max_step_[k++] = j.max_velocity * params_.dt();
+    for (const JointInfo& j : m->joints()) max_velocity_[k++] = j.max_velocity;
   }
+  cycle_dt_ = params_.dt();
+  max_step_ = max_velocity_ * cycle_dt_;
 
   result_.theta = Eigen::VectorXd::Zero(pair.dof());
   result_.objectives.resize(params_.objectives.size());
@@ -116,8 +120,8 @@ DualArmSolver::DualArmSolver(const RobotPair& pair, const Scene& scene, SolverPa
   nlopt_opt opt = opt_.get();
   nlopt_set_min_objective(opt, &DualArmSolver::nloptObjective, this);
   nlopt_set_xtol_rel(opt, params_.xtol_rel);
-  const Eigen::VectorXd xtol_step = params_.xtol_abs * max_step_.cwiseInverse();  // rad -> scaled step units
-  nlopt_set_xtol_abs(opt, xtol_step.data());
+  xtol_step_ = params_.xtol_abs * max_step_.cwiseInverse();  // rad -> scaled step units
+  nlopt_set_xtol_abs(opt, xtol_step_.data());
   nlopt_set_maxeval(opt, params_.max_evaluations);
   nlopt_set_maxtime(opt, params_.time_budget_ms * 1e-3);
   const double floors[2] = {params_.manipulability_min_manipulator, params_.manipulability_min_camera_arm};
@@ -173,6 +177,17 @@ void DualArmSolver::setObjectiveWeight(const std::string& name, double weight) {
     }
   }
   throw ConfigError("objective '" + name + "' is not in the objective list of " + params_.file);
+}
+
+void DualArmSolver::setCycleTime(double dt_s) {
+  if (!(dt_s > 0.0 && dt_s <= 1.0)) {
+    throw ConfigError("solver cycle time must be in (0, 1] s, got " + std::to_string(dt_s));
+  }
+  if (dt_s == cycle_dt_) return;
+  cycle_dt_ = dt_s;
+  max_step_ = max_velocity_ * cycle_dt_;
+  xtol_step_ = params_.xtol_abs * max_step_.cwiseInverse();
+  nlopt_set_xtol_abs(opt_.get(), xtol_step_.data());
 }
 
 void DualArmSolver::setArmFrozen(int arm, bool frozen) {
@@ -375,7 +390,7 @@ void DualArmSolver::updateFeedforward(const EeGoal& goal) {
                                 previous_goal_.orientation_W.toRotationMatrix().transpose());
     twist.tail<3>() = rot.angle() * rot.axis();
     // Cap the goal's speed (1 rad counted like 1 m): a jump is then smoothed like the paper's term would.
-    const double step = twist.norm(), max_step = params_.feedforward_max_speed_m_s * params_.dt();
+    const double step = twist.norm(), max_step = params_.feedforward_max_speed_m_s * cycle_dt_;
     if (step > max_step) twist *= max_step / step;
     manipulatorDlsStep(twist, ff_step_);
     history_.ff0.head(pair_.manipulatorDof()) = ff_step_;

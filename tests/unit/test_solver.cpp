@@ -53,7 +53,7 @@ void expectSafe(const DualArmSolver& s, const Eigen::VectorXd& previous, const S
     for (const JointInfo& j : m->joints()) {
       EXPECT_GE(r.theta[k], j.lower) << j.name;
       EXPECT_LE(r.theta[k], j.upper) << j.name;
-      EXPECT_LE(std::abs(r.theta[k] - previous[k]), j.max_velocity * s.params().dt() * (1 + 1e-12)) << j.name;
+      EXPECT_LE(std::abs(r.theta[k] - previous[k]), j.max_velocity * s.cycleTime() * (1 + 1e-12)) << j.name;
       ++k;
     }
   }
@@ -226,6 +226,25 @@ TEST(Solver, AFrozenArmDoesNotMove) {
   s.setArmFrozen(kManipulator, false);
   for (int i = 0; i < 50; ++i) last = s.solve(moved, view).theta;
   EXPECT_GT((last.head(m) - start.head(m)).norm(), 1e-3);
+}
+
+TEST(Solver, TheCycleTimeSetsTheVelocityClampOfEachSolve) {
+  // The event-driven solver node sets the real time since its previous command: a short cycle may move
+  // each joint only that much further, a long one more, and every result stays safe.
+  World setup;
+  DualArmSolver s(setup.pair, setup.scene, setup.params);
+  EXPECT_DOUBLE_EQ(s.cycleTime(), setup.params.dt());
+  EeGoal far = currentEe(s);
+  far.position_W += Eigen::Vector3d(0.0, 0.25, 0.1);  // out of reach within one cycle
+  int at_clamp = 0;
+  for (const double dt : {0.002, 0.0125, 0.004, 0.008}) {
+    s.setCycleTime(dt);
+    EXPECT_DOUBLE_EQ(s.cycleTime(), dt);
+    for (int i = 0; i < 5; ++i) at_clamp += solveSafely(s, far).joints_at_velocity_clamp > 0;
+  }
+  EXPECT_GT(at_clamp, 10) << "the goal should pull some joint to its clamp in most updates";
+  for (const double bad : {0.0, -0.01, 1.5, std::nan("")}) EXPECT_THROW(s.setCycleTime(bad), ConfigError);
+  EXPECT_DOUBLE_EQ(s.cycleTime(), 0.008);
 }
 
 TEST(Solver, StaysAboveTheManipulabilityFloor) {

@@ -79,6 +79,13 @@ class DualArmSolver {
   void setObjectiveWeight(const std::string& name, double weight);
   double objectiveWeight(const std::string& name) const;
 
+  /// The time to the previous solve's command, s: from now on each joint moves at most v_max * dt_s per solve
+  /// (default and initial value: 1 / params.update_rate_hz). An event-driven caller (a cycle per new goal)
+  /// sets the real elapsed time, so the commands keep within the velocity limits whatever the spacing.
+  /// Allocation-free; throws ConfigError for dt_s outside (0, 1].
+  void setCycleTime(double dt_s);
+  double cycleTime() const { return cycle_dt_; }
+
   /// Freezes one arm (kManipulator or kCameraArm) at its current configuration from now on: the
   /// optimisation moves only the other arm (the ADC baseline, whose camera arm runs in its own optimisation
   /// and only reacts to the manipulator).
@@ -153,6 +160,8 @@ class DualArmSolver {
   SolveResult result_;
   int evaluations_ = 0;
   bool frozen_[2] = {false, false};
+  double cycle_dt_ = 0.008;  ///< s, the velocity clamp's time step (setCycleTime)
+  Eigen::VectorXd max_velocity_, xtol_step_;
 };
 
 }  // namespace vpsc
