@@ -74,6 +74,10 @@ using SteadyClock = std::chrono::steady_clock;
 inline double secondsSince(SteadyClock::time_point t) {
   return std::chrono::duration<double>(SteadyClock::now() - t).count();
 }
+/// "Never happened": a day before now. (time_point::min() would overflow in now - t and look recent.)
+inline SteadyClock::time_point longAgo() {
+  return SteadyClock::now() - std::chrono::hours(24);
+}
 
 // ---- conversions ----
 inline vpsc_msgs_Vector3 toMsg(const Eigen::Vector3d& v) {

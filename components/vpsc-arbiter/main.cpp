@@ -197,7 +197,7 @@ int run(int argc, char** argv) {
   bool visible = false;
   Eigen::Vector3d nudge = Eigen::Vector3d::Zero(), look = Eigen::Vector3d::Zero();
   bool explore = false;
-  SteadyClock::time_point visibility_at = SteadyClock::time_point::min(), nudge_at = visibility_at,
+  SteadyClock::time_point visibility_at = node::longAgo(), nudge_at = visibility_at,
                           exploration_at = visibility_at;
   bool want_candidate = false, want_recovery = false;
   vpsc_msgs_ModeState last_mode{};

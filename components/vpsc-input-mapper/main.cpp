@@ -54,9 +54,9 @@ int run(int argc, char** argv) {
   const auto period =
       std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(1.0 / rate_hz));
   auto next = SteadyClock::now() + period;
-  SteadyClock::time_point input_at = SteadyClock::time_point::min();
+  SteadyClock::time_point input_at = node::longAgo();
   dds_instance_handle_t followed_writer = 0;  // one operator at a time: the writer being followed
-  SteadyClock::time_point ignored_at = SteadyClock::time_point::min();
+  SteadyClock::time_point ignored_at = node::longAgo();
   const auto t0 = SteadyClock::now();
   std::string error;
   node::info("mapping operator input for " + pair.name + " on DDS domain " +

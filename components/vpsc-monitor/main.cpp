@@ -157,7 +157,8 @@ int run(int argc, char** argv) {
         std::ostringstream os;
         os.precision(3);
         for (size_t i = 0; i < terms.size() && i < 4; ++i)
-          os << " " << s.objectives._buffer[terms[i].second].name << "=" << s.objectives._buffer[terms[i].second].chi;
+          os << " " << s.objectives._buffer[terms[i].second].name << "="
+             << s.objectives._buffer[terms[i].second].chi;
         top_terms = " |" + os.str();
       }
     });
@@ -207,7 +208,8 @@ int run(int argc, char** argv) {
         std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
         return std::isfinite(v) ? std::string(buf) : std::string("-");
       };
-      std::fprintf(stderr, "%st %6.1f s | %-11s%s | visible %-3s | r_o %s d %s | solve %s ms | EE err %s mm%s",
+      std::fprintf(stderr,
+                   "%st %6.1f s | %-11s%s | visible %-3s | r_o %s d %s | solve %s ms | EE err %s mm%s",
                    tty ? "\r\033[K" : "", t, mode.c_str(), recovering ? " (recovering)" : "",
                    have_visibility ? (visible ? "yes" : "no") : "-", num(r_o, 2).c_str(), num(d, 2).c_str(),
                    num(last_solve, 2).c_str(), num(last_ee, 1).c_str(), top_terms.c_str());

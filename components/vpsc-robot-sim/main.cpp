@@ -85,7 +85,7 @@ int run(int argc, char** argv) {
     for (const RobotModel* m : {&pair.manipulator.model, &pair.camera_arm.model})
       for (const JointInfo& j : m->joints()) lower[k] = j.lower, upper[k++] = j.upper;
   }
-  SteadyClock::time_point last_command[2] = {SteadyClock::time_point::min(), SteadyClock::time_point::min()};
+  SteadyClock::time_point last_command[2] = {node::longAgo(), node::longAgo()};
   bool ever_commanded[2] = {false, false};
   long rejected = 0, collisions = 0;
   bool in_collision = false;

@@ -138,7 +138,7 @@ int run(int argc, char** argv) {
   WeightOverrides weights, applied_weights;
   bool weights_applied = false;
   vpsc_msgs_Time source_stamp{};
-  SteadyClock::time_point ee_goal_at = SteadyClock::time_point::min(), view_goal_at = ee_goal_at;
+  SteadyClock::time_point ee_goal_at = node::longAgo(), view_goal_at = ee_goal_at;
   bool synced = false, new_ee_goal = false;
   Eigen::VectorXd command = pair.startConfiguration(), previous_command = command;
   unsigned long long cycle = 0;

@@ -95,6 +95,7 @@ struct Observer {
         goals(participant, dds::topics::kEeGoal),
         visibility(participant, dds::topics::kVisibility),
         status(participant, dds::topics::kComponentStatus),
+        solver_status(participant, dds::topics::kSolverStatus),
         command_theta(robot_pair.startConfiguration()) {}
 
   void poll() {
@@ -120,6 +121,11 @@ struct Observer {
       ++visibility_count;
       if (on_visibility) on_visibility(m.visible, m.blocker);
     });
+    solver_status.take([&](const vpsc_msgs_SolverStatus& m, const dds_sample_info_t&) {
+      solver_state = m.state;
+      solver_message = m.message;
+      ++solver_status_count;
+    });
     status.take([&](const vpsc_msgs_ComponentStatus& m, const dds_sample_info_t&) {
       status_message[m.component] = m.message;
       status_cycles[m.component] = m.cycles;
@@ -134,6 +140,10 @@ struct Observer {
   dds::Reader<vpsc_msgs_EndEffectorGoal> goals;
   dds::Reader<vpsc_msgs_Visibility> visibility;
   dds::Reader<vpsc_msgs_ComponentStatus> status;
+  dds::Reader<vpsc_msgs_SolverStatus> solver_status;
+  vpsc_msgs_SolverState solver_state = vpsc_msgs_SOLVER_WAITING;
+  std::string solver_message;
+  long solver_status_count = 0;
   long joint_state_count = 0, command_count = 0, goal_count = 0, visibility_count = 0;
   Eigen::VectorXd command_theta;
   Eigen::Vector3d goal_W = Eigen::Vector3d::Zero();

@@ -168,6 +168,25 @@ TEST(Graph, KillingTheSolverHoldsTheArmsAndARestartResumesWithoutAJump) {
       << "the arm does not follow the operator after the restart";
 }
 
+TEST(Graph, WithoutAnEeGoalTheSolverHoldsTheArmsAndSaysWhy) {
+  // No input mapper: the solver has joint states and viewpoint goals but no EE goal. It must not solve
+  // towards a default goal; it holds the measured configuration and reports the stale input.
+  const RobotPair pair = ur5Pair();
+  Graph g("nogoal");
+  Observer o(pair);
+  for (const char* c : {"robot-sim", "solver", "arbiter", "visibility"}) g.start(c);
+  ASSERT_TRUE(
+      waitFor([&] { o.poll(); }, [&] { return o.measured.complete() && o.solver_status_count > 50; }, 60.0))
+      << "logs in " << g.logDir();
+  const Eigen::VectorXd q0 = o.measured.theta();
+  const long count0 = o.solver_status_count;
+  ASSERT_TRUE(waitFor([&] { o.poll(); }, [&] { return o.solver_status_count > count0 + 100; }, 20.0));
+  EXPECT_EQ(o.solver_state, vpsc_msgs_SOLVER_INPUTS_STALE);
+  EXPECT_NE(o.solver_message.find("EE goal stale"), std::string::npos) << o.solver_message;
+  EXPECT_LT((o.measured.theta() - q0).cwiseAbs().maxCoeff(), 1e-12) << "the arms moved without a goal";
+  EXPECT_LT((o.command_theta - q0).cwiseAbs().maxCoeff(), 1e-12) << "commands differ from the held state";
+}
+
 /// Writes a copy of a shipped params file with one line replaced (or a line appended if `old_line` is empty).
 std::string variant(const std::string& file, const std::string& old_line, const std::string& new_line,
                     const std::string& dir) {
