@@ -110,6 +110,7 @@ int run(int argc, char** argv) {
   const bool tty = isatty(STDERR_FILENO) && !quiet;
   bool visible = false, have_visibility = false, in_collision = false, done = false;
   double visible_s = 0.0, observed_s = 0.0, hidden_run_s = 0.0, longest_hidden_s = 0.0;
+  double visible_outside_exploration_s = 0.0, observed_outside_exploration_s = 0.0;
   SteadyClock::time_point last_visibility;
   long collisions = 0;
   double min_clearance = 1e9;
@@ -133,6 +134,10 @@ int run(int argc, char** argv) {
         const double dt = std::min(std::chrono::duration<double>(now - last_visibility).count(), 0.25);
         observed_s += dt;
         if (visible) visible_s += dt;
+        if (mode != "exploration") {  // looking away in exploration is the operator's choice
+          observed_outside_exploration_s += dt;
+          if (visible) visible_outside_exploration_s += dt;
+        }
         hidden_run_s = visible ? 0.0 : hidden_run_s + dt;
         longest_hidden_s = std::max(longest_hidden_s, hidden_run_s);
       }
@@ -227,6 +232,9 @@ int run(int argc, char** argv) {
   y << "pair: " << pair.name << "\nscene: " << scene.name << "\nduration_s: " << total_s
     << "\nvisibility_observed_s: " << observed_s << "\nvisible_s: " << visible_s
     << "\nvisible_fraction: " << (observed_s > 0 ? visible_s / observed_s : 0.0)
+    << "\nvisible_fraction_outside_exploration: "
+    << (observed_outside_exploration_s > 0 ? visible_outside_exploration_s / observed_outside_exploration_s
+                                           : 0.0)
     << "\nlongest_hidden_s: " << longest_hidden_s << "\ncollisions: " << collisions
     << "\nmin_clearance_m: " << (min_clearance < 1e8 ? min_clearance : -1.0)
     << "\nsolver_cycles: " << solve_ms.size() << "\nsolve_ms_median: " << percentile(solve_ms, 0.5)
@@ -247,8 +255,12 @@ int run(int argc, char** argv) {
 
   std::printf("\nvpsc run summary: %s in scene '%s', %.1f s\n", pair.name.c_str(), scene.name.c_str(),
               total_s);
-  std::printf("  end effector visible   %.1f s of %.1f s (%.1f %%), longest hidden stretch %.1f s\n",
-              visible_s, observed_s, observed_s > 0 ? 100.0 * visible_s / observed_s : 0.0, longest_hidden_s);
+  auto percent = [](double part, double whole) { return whole > 0 ? 100.0 * part / whole : 0.0; };
+  std::printf(
+      "  end effector visible   %.1f s of %.1f s (%.1f %%); outside exploration %.1f of %.1f s (%.1f %%)\n",
+      visible_s, observed_s, percent(visible_s, observed_s), visible_outside_exploration_s,
+      observed_outside_exploration_s, percent(visible_outside_exploration_s, observed_outside_exploration_s));
+  std::printf("  longest hidden stretch %.1f s\n", longest_hidden_s);
   std::printf("  collisions             %ld (closest approach %.3f m)%s%s\n", collisions,
               min_clearance < 1e8 ? min_clearance : -1.0,
               first_collision.empty() ? "" : ", first: ", first_collision.c_str());
