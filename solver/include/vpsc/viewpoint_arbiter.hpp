@@ -1,7 +1,7 @@
 // The viewpoint arbiter (paper section IV): decides, every update, what the camera should do -- the automatic
 // geometric search (auto), the operator's camera-space nudges (nudge), or free look-around (exploration) --
 // and turns it into the solver's viewpoint goal and per-mode objective weights. DDS-free and allocation-free
-// per update; a later component wraps it.
+// per update; vpsc-arbiter wraps it.
 #pragma once
 
 #include <string>
