@@ -75,7 +75,7 @@ if [ $operator = 1 ]; then
   # A separate run folder entry for the operator: it ends by itself when its script is done.
   VPSC_DOMAIN_ID="$domain" CYCLONEDDS_URI="file://$root/params/dds/loopback.xml" \
     "$root/build/components/vpsc-operator-sim" --params "$scenario" > "$run_dir/operator-sim.log" 2>&1 < /dev/null &
-  echo $! > "$run_dir/operator-sim.pid"
+  echo $! > "$run_dir/operator-sim.pid.tmp" && mv "$run_dir/operator-sim.pid.tmp" "$run_dir/operator-sim.pid"
   monitor_args+=(--until-done vpsc-operator-sim --duration 600)
   echo "demo.sh: playing $(basename "$scenario") with $(basename "$pair_file" .yaml) in scene $(basename "$scene_file" .yaml); Ctrl-C stops"
 else

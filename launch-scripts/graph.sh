@@ -62,7 +62,7 @@ if [ "$cmd" = start ]; then
     case "$c" in robot-sim|solver|arbiter|visibility|monitor) [ -z "$scene" ] || args+=(--scene "$scene") ;; esac
     echo "$bin_dir/vpsc-$c ${args[*]}" > "$run_dir/$c.cmd"
     "$bin_dir/vpsc-$c" "${args[@]}" > "$run_dir/$c.log" 2>&1 < /dev/null &
-    echo $! > "$run_dir/$c.pid"
+    echo $! > "$run_dir/$c.pid.tmp" && mv "$run_dir/$c.pid.tmp" "$run_dir/$c.pid"  # never seen half-written
     started+=("$c")
   done
   # A component that cannot start (bad params, no DDS) exits at once: report it and stop the rest.

@@ -39,7 +39,7 @@ void log(Level level, const std::string& message) {
 }
 
 CommonOptions parseCommonOptions(
-    int argc, char** argv, const std::string& usage,
+    int argc, char** argv, const std::string& usage, unsigned uses,
     const std::function<bool(const std::string&, std::function<std::string()>)>& extra) {
   CommonOptions o;
   cli::Args args(argc, argv);
@@ -50,9 +50,9 @@ CommonOptions parseCommonOptions(
       std::exit(0);
     } else if (a == "--params") {
       o.params_file = args.value(a);
-    } else if (a == "--pair") {
+    } else if (a == "--pair" && (uses & kUsesPair)) {
       o.pair_file = args.value(a);
-    } else if (a == "--scene") {
+    } else if (a == "--scene" && (uses & kUsesScene)) {
       o.scene_file = args.value(a);
     } else if (!extra || !extra(a, [&args, a] { return args.value(a); })) {
       throw cli::UsageError("unknown option '" + a + "' (see --help)");

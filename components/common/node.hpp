@@ -36,8 +36,10 @@ struct CommonOptions {
 
 /// Parses --params/--pair/--scene/--help; `extra` handles a component's own flags (return false for unknown).
 /// --help prints `usage` and exits 0; a bad flag throws cli::UsageError.
+/// Which of --pair / --scene a component takes (the others are unknown options for it).
+enum Uses : unsigned { kUsesNone = 0u, kUsesPair = 1u, kUsesScene = 2u, kUsesPairAndScene = 3u };
 CommonOptions parseCommonOptions(
-    int argc, char** argv, const std::string& usage,
+    int argc, char** argv, const std::string& usage, unsigned uses = kUsesPairAndScene,
     const std::function<bool(const std::string&, std::function<std::string()>)>& extra = nullptr);
 
 /// The params file of a component: a strict YAML map; `pair` and `scene` paths resolved relative to it and

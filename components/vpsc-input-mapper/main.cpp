@@ -30,7 +30,7 @@ vpsc::ControllerSample sampleFrom(const vpsc_msgs_OperatorController& c) {
 int run(int argc, char** argv) {
   using namespace vpsc;
   using node::SteadyClock;
-  const node::ParamsFile file(node::parseCommonOptions(argc, argv, kUsage));
+  const node::ParamsFile file(node::parseCommonOptions(argc, argv, kUsage, node::kUsesPair));
   const YamlMap& m = file.map();
   m.allowOnly({"pair", "rate_hz", "input_timeout_s", "joint_state_timeout_s", "mapping"});
   const double rate_hz = m.number("rate_hz", 1.0, 1000.0, "Hz");

@@ -68,23 +68,24 @@ int run(int argc, char** argv) {
   double duration_s = 0.0;
   std::string until_done, summary_file;
   bool quiet = false, objectives = false;
-  const node::CommonOptions options = node::parseCommonOptions(
-      argc, argv, kUsage, [&](const std::string& flag, std::function<std::string()> value) {
-        if (flag == "--duration") {
-          duration_s = cli::parseNumber(flag, value(), 0.0, 1e6);
-        } else if (flag == "--until-done") {
-          until_done = value();
-        } else if (flag == "--summary") {
-          summary_file = value();
-        } else if (flag == "--quiet") {
-          quiet = true;
-        } else if (flag == "--objectives") {
-          objectives = true;
-        } else {
-          return false;
-        }
-        return true;
-      });
+  const node::CommonOptions options =
+      node::parseCommonOptions(argc, argv, kUsage, node::kUsesPairAndScene,
+                               [&](const std::string& flag, std::function<std::string()> value) {
+                                 if (flag == "--duration") {
+                                   duration_s = cli::parseNumber(flag, value(), 0.0, 1e6);
+                                 } else if (flag == "--until-done") {
+                                   until_done = value();
+                                 } else if (flag == "--summary") {
+                                   summary_file = value();
+                                 } else if (flag == "--quiet") {
+                                   quiet = true;
+                                 } else if (flag == "--objectives") {
+                                   objectives = true;
+                                 } else {
+                                   return false;
+                                 }
+                                 return true;
+                               });
   const node::ParamsFile file(options);
   const YamlMap& m = file.map();
   m.allowOnly({"pair", "scene", "collision_check_rate_hz", "status_period_s"});

@@ -106,7 +106,7 @@ int run(int argc, char** argv) {
   using node::SteadyClock;
   double start_timeout_s = 60.0, speed = 1.0;
   const node::CommonOptions options = node::parseCommonOptions(
-      argc, argv, kUsage, [&](const std::string& flag, std::function<std::string()> value) {
+      argc, argv, kUsage, node::kUsesNone, [&](const std::string& flag, std::function<std::string()> value) {
         if (flag == "--start-timeout") {
           start_timeout_s = cli::parseNumber(flag, value(), 0.0, 3600.0);
         } else if (flag == "--speed") {

@@ -253,6 +253,12 @@ TEST(Graph, MalformedParamsMakeEachComponentExitNonZeroNamingTheKey) {
   ASSERT_TRUE(q.waitExit(30.0));
   EXPECT_EQ(q.exitCode(), 2);
   EXPECT_NE(g.log("solver").find("unknown option '--rate'"), std::string::npos) << g.log("solver");
+  // The input mapper has no scene: --scene is an unknown option for it, not silently ignored.
+  node::ChildProcess& r = g.start("input-mapper", {"--scene", kParamsDir + "/scenes/box.yaml"});
+  ASSERT_TRUE(r.waitExit(30.0));
+  EXPECT_EQ(r.exitCode(), 2);
+  EXPECT_NE(g.log("input-mapper").find("unknown option '--scene'"), std::string::npos)
+      << g.log("input-mapper");
 }
 
 TEST(Graph, AnInvalidDomainIdIsAnErrorNamingTheVariable) {

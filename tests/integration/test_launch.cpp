@@ -2,6 +2,7 @@
 // stops every process it started -- also on Ctrl-C; graph.sh starts, reports and stops a chosen set.
 #include <signal.h>
 
+#include <cctype>
 #include <cerrno>
 #include <regex>
 
@@ -13,8 +14,10 @@ namespace {
 std::vector<pid_t> pidsIn(const std::string& dir) {
   std::vector<pid_t> pids;
   for (const auto& e : std::filesystem::directory_iterator(dir)) {
-    if (e.path().extension() == ".pid")
-      pids.push_back(static_cast<pid_t>(std::stol(node::readFile(e.path()))));
+    if (e.path().extension() != ".pid") continue;
+    const std::string text = node::readFile(e.path());  // graph.sh writes them whole (mv), but be safe
+    if (!text.empty() && std::isdigit(static_cast<unsigned char>(text[0])))
+      pids.push_back(static_cast<pid_t>(std::stol(text)));
   }
   return pids;
 }
