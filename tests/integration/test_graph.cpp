@@ -66,6 +66,32 @@ TEST(Graph, CameraRecoversAClearViewOfTheOccludedTool) {
       << visible_after << " of " << reports_after << " reports clear";
 }
 
+TEST(Graph, CameraRecoversAClearViewAfterAnOccludingNudge) {
+  // The operator pushes the camera down the screen with the nudge for 4 s: the camera, looking down into the
+  // box, is driven until its own arm (the Sawyer's head) hides the tool. Once the nudge is released (or as
+  // soon as the search finds a way while it lasts), the tool must be seen again and stay in view.
+  const RobotPair pair = ur5Pair();
+  Graph g("nudge");
+  Observer o(pair);
+  int visible_run = 0, hidden_reports = 0;
+  bool playing = false;
+  o.on_visibility = [&](bool v, const std::string&) {
+    visible_run = v ? visible_run + 1 : 0;
+    if (playing && !v) ++hidden_reports;
+  };
+  startCore(g, o);
+  ASSERT_TRUE(waitFor([&] { o.poll(); }, [&] { return visible_run >= 375; }, 40.0))  // settled: 3 s in view
+      << "logs in " << g.logDir();
+  node::ChildProcess& op = g.start("operator-sim", {}, kTestData + "/scenarios/nudge_down.yaml");
+  playing = true;
+  ASSERT_TRUE(waitFor([&] { o.poll(); }, [&] { return !op.running(); }, 60.0));
+  EXPECT_EQ(op.exitCode(), 0);
+  EXPECT_GT(hidden_reports, 0) << "the nudge did not hide the tool: the test lost its premise";
+  EXPECT_TRUE(waitFor([&] { o.poll(); }, [&] { return visible_run >= 125; }, 20.0))
+      << "no clear view held for 1 s within 20 s after the nudge; last blocker " << o.blocker << "; logs in "
+      << g.logDir();
+}
+
 TEST(Graph, ManipulatorFollowsTheScriptedOperator) {
   const RobotPair pair = ur5Pair();
   Graph g("follow");
