@@ -22,7 +22,7 @@ constexpr const char* kUsage =
 
 struct Params {
   double rate_hz = 500.0, publish_rate_hz = 125.0, command_timeout_s = 0.1, collision_check_rate_hz = 50.0;
-  std::string start[2] = {"scene", "pair"};
+  std::string start[2] = {"auto", "auto"};
 };
 
 Params loadParams(const vpsc::node::ParamsFile& file) {
@@ -39,10 +39,11 @@ Params loadParams(const vpsc::node::ParamsFile& file) {
   int arm = 0;
   for (const char* key : {"manipulator", "camera_arm"}) {
     p.start[arm] = start.string(key);
-    if (p.start[arm] != "pair" && p.start[arm] != "scene") {
+    if (p.start[arm] != "pair" && p.start[arm] != "scene" && p.start[arm] != "auto") {
       throw vpsc::ConfigError(start.where(key) +
-                              ": expected 'pair' (the pair file's start configuration) or "
-                              "'scene' (the scene's task configuration), got '" +
+                              ": expected 'pair' (the pair file's start configuration), 'scene' (the scene "
+                              "file's configuration for the pair) or 'auto' (the scene's if it has one, else "
+                              "the pair's), got '" +
                               p.start[arm] + "'");
     }
     ++arm;
@@ -60,14 +61,35 @@ int run(int argc, char** argv) {
 
   Eigen::VectorXd theta = pair.startConfiguration();
   const int nm = pair.manipulatorDof(), nc = pair.cameraDof();
-  if (p.start[kManipulator] == "scene") theta.head(nm) = scene.manipulatorConfiguration(pair);
-  if (p.start[kCameraArm] == "scene") {
-    throw ConfigError(file.map().where("start.camera_arm") + ": scenes give only manipulator configurations");
+  std::string source[2] = {"the pair file's start", "the pair file's start"};
+  const bool scene_has[2] = {scene.manipulator_configurations.count(pair.name) > 0,
+                             scene.camera_arm_configurations.count(pair.name) > 0};
+  for (int arm = 0; arm < 2; ++arm) {
+    if (p.start[arm] == "pair" || (p.start[arm] == "auto" && !scene_has[arm])) continue;
+    source[arm] = "the scene file's configuration";
+    if (arm == kManipulator) {
+      theta.head(nm) = scene.manipulatorConfiguration(pair);  // throws naming the file if it has none
+    } else if (const auto q = scene.cameraArmConfiguration(pair)) {
+      theta.tail(nc) = *q;
+    } else {
+      throw ConfigError(file.map().where("start.camera_arm") + ": " + scene.file +
+                        " has no camera_arm_configurations entry for '" + pair.name + "'");
+    }
   }
   SimulatedArms arms(pair);
   arms.reset(theta);
   DualArmKinematics kin(pair);
   CollisionModel collision(kin, scene);
+  // Real arms cannot start inside the furniture: a start in collision is a configuration error.
+  kin.update(theta);
+  const DistanceReport start_clearance = collision.distances(kin);
+  if (start_clearance.inCollision(0.0)) {
+    throw ConfigError(file.map().file() + ": the start configuration (manipulator: " + source[kManipulator] +
+                      ", camera arm: " + source[kCameraArm] + ") collides in scene '" + scene.name +
+                      "': " + collision.describe(kin, start_clearance) + "; give " + scene.file +
+                      " a collision-free manipulator_configurations / camera_arm_configurations entry for '" +
+                      pair.name + "' and start from it");
+  }
 
   dds::Participant participant;
   node::StatusReporter status(participant);
@@ -97,6 +119,8 @@ int run(int argc, char** argv) {
   const double check_period_s = p.collision_check_rate_hz > 0 ? 1.0 / p.collision_check_rate_hz : 1e18;
   auto next_step = SteadyClock::now();
   auto last_step = next_step, last_publish = next_step - std::chrono::seconds(1), last_check = next_step;
+  node::info("starting from " + source[kManipulator] + " (manipulator) and " + source[kCameraArm] +
+             " (camera arm)");
   node::info("simulating " + pair.name + " in scene '" + scene.name + "' at " +
              std::to_string(int(p.rate_hz)) + " Hz on DDS domain " + std::to_string(participant.domain()));
 

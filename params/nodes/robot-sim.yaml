@@ -6,6 +6,6 @@ rate_hz: 500                 # integration steps per second
 publish_rate_hz: 125         # joint states per second (per arm)
 command_timeout_s: 0.1       # no command for this long (this process's clock): hold position
 collision_check_rate_hz: 50  # collision checks of the simulated arms per second (0: off)
-start:
-  manipulator: scene         # scene: the scene's task configuration | pair: the pair file's start
-  camera_arm: pair           # pair (scenes have no camera-arm configurations)
+start:                       # per arm: auto (the scene file's configuration for the pair if it has one,
+  manipulator: auto          # else the pair file's start) | scene | pair. A start in collision is refused.
+  camera_arm: auto

@@ -13,6 +13,10 @@ expected_view_direction: [0.0, 0.0, -1.0]
 manipulator_configurations:
   ur5_sawyer: [-0.7288, -1.3663, 1.4124, -1.6168, 1.5704, -0.8420]
   jaco7_pair: [1.0595, 1.8577, -1.3771, 4.3928, -1.9049, 1.4843, 4.8615]
+# A collision-free camera-arm start for the live graph (vpsc-robot-sim), where the pair file's own start
+# collides with this scene (found by seeded random sampling, >= 4 cm from the scene).
+camera_arm_configurations:
+  ur5_sawyer: [-0.8534, -0.8378, 2.6667, 2.0408, -2.0365, 0.3468, 0.6167]
 objects:
   - {name: table, type: box, pose: {xyz: [0.45, -0.45, -0.38], rpy: [0, 0, 0]}, size: [1.5, 1.9, 0.76]}  # a solid bench down to the floor
   - {name: ceiling, type: box, pose: {xyz: [0.3, -0.5, 0.925], rpy: [0, 0, 0]}, size: [2.4, 2.6, 0.05]}

@@ -13,6 +13,10 @@ expected_view_direction: [-1.0, 0.0, 0.0]   # unit, from the end effector toward
 manipulator_configurations:
   ur5_sawyer: [-0.9945, -1.1523, 1.7880, -0.6357, 0.5763, -1.5708]
   jaco7_pair: [1.2184, 1.9598, -0.4708, 4.9348, -2.0773, 2.0472, 4.7516]
+# A collision-free camera-arm start for the live graph (vpsc-robot-sim), where the pair file's own start
+# collides with this scene (found by seeded random sampling, >= 4 cm from the scene).
+camera_arm_configurations:
+  ur5_sawyer: [-0.0567, -3.1089, 2.5764, 2.7192, -1.8575, 0.3140, 3.5926]
 objects:
   - {name: table, type: box, pose: {xyz: [0.45, -0.45, -0.38], rpy: [0, 0, 0]}, size: [1.5, 1.9, 0.76]}  # a solid bench down to the floor
   - {name: fridge_plinth, type: box, pose: {xyz: [0.625, -0.35, 0.025], rpy: [0, 0, 0]}, size: [0.55, 0.6, 0.05]}

@@ -11,7 +11,8 @@ namespace vpsc {
 Scene Scene::loadFile(const std::string& path) {
   const YamlMap root = YamlMap::loadFile(path);
   root.allowOnly(
-      {"name", "description", "notes", "manipulator_configurations", "expected_view_direction", "objects"});
+      {"name", "description", "notes", "manipulator_configurations", "camera_arm_configurations",
+       "expected_view_direction", "objects"});
   Scene scene;
   scene.file = path;
   scene.name = root.string("name");
@@ -29,6 +30,12 @@ Scene Scene::loadFile(const std::string& path) {
     const YamlMap configs = root.map("manipulator_configurations");
     for (const std::string& pair_name : configs.keys()) {
       scene.manipulator_configurations[pair_name] = configs.vector(pair_name);
+    }
+  }
+  if (root.has("camera_arm_configurations")) {
+    const YamlMap configs = root.map("camera_arm_configurations");
+    for (const std::string& pair_name : configs.keys()) {
+      scene.camera_arm_configurations[pair_name] = configs.vector(pair_name);
     }
   }
   constexpr double kMaxSize = 100.0;  // m: anything larger is a typo, not furniture
@@ -65,6 +72,13 @@ Scene Scene::loadFile(const std::string& path) {
     scene.objects.push_back(shape);
   }
   return scene;
+}
+
+std::optional<Eigen::VectorXd> Scene::cameraArmConfiguration(const RobotPair& pair) const {
+  const auto it = camera_arm_configurations.find(pair.name);
+  if (it == camera_arm_configurations.end()) return std::nullopt;
+  pair.camera_arm.model.checkConfiguration(it->second, file + ": camera_arm_configurations." + pair.name);
+  return it->second;
 }
 
 Eigen::VectorXd Scene::manipulatorConfiguration(const RobotPair& pair) const {

@@ -248,7 +248,7 @@ TEST(Graph, MalformedParamsMakeEachComponentExitNonZeroNamingTheKey) {
   };
   const std::vector<Case> cases = {
       {"robot-sim", "rate_hz: 500 ", "rate_hz: -5 ", "rate_hz"},
-      {"robot-sim", "  camera_arm: pair", "  camera_arm: elsewhere", "start.camera_arm"},
+      {"robot-sim", "  camera_arm: auto", "  camera_arm: elsewhere", "start.camera_arm"},
       {"solver", "trigger: ee_goal", "trigger: sometimes", "trigger"},
       {"solver", "", "max_speed: 3", "max_speed: unknown key"},
       {"arbiter", "rate_hz: 125 ", "rate_hz: fast ", "rate_hz"},
@@ -279,6 +279,16 @@ TEST(Graph, MalformedParamsMakeEachComponentExitNonZeroNamingTheKey) {
   ASSERT_TRUE(q.waitExit(30.0));
   EXPECT_EQ(q.exitCode(), 2);
   EXPECT_NE(g.log("solver").find("unknown option '--rate'"), std::string::npos) << g.log("solver");
+  // A start in collision: the pair's own camera-arm start goes through the light-bulb scene's ceiling.
+  const std::string colliding =
+      variant(nodes + "/robot-sim.yaml", "  camera_arm: auto", "  camera_arm: pair", dir);
+  node::ChildProcess& c =
+      g.start("robot-sim", {"--scene", kParamsDir + "/scenes/light_bulb.yaml"}, colliding);
+  ASSERT_TRUE(c.waitExit(30.0));
+  EXPECT_EQ(c.exitCode(), 2);
+  EXPECT_NE(g.log("robot-sim").find("collides in scene 'light_bulb'"), std::string::npos)
+      << g.log("robot-sim");
+  EXPECT_NE(g.log("robot-sim").find("ceiling"), std::string::npos) << g.log("robot-sim");
   // The input mapper has no scene: --scene is an unknown option for it, not silently ignored.
   node::ChildProcess& r = g.start("input-mapper", {"--scene", kParamsDir + "/scenes/box.yaml"});
   ASSERT_TRUE(r.waitExit(30.0));

@@ -6,6 +6,7 @@
 
 #include "params_variant.hpp"
 #include "test_support.hpp"
+#include "vpsc/collision.hpp"
 #include "vpsc/errors.hpp"
 #include "vpsc/robot_pair.hpp"
 #include "vpsc/scene.hpp"
@@ -124,6 +125,32 @@ TEST(Params, TaskScenesHaveAConfigurationForEveryPair) {
               {"manipulator_configurations.ur5_sawyer", "elbow_joint", "outside its limits"});
   expectError("scenes/box.yaml", "expected_view_direction: [0.0, 0.0, 1.0]",
               "expected_view_direction: [0.0, 0.0, 2.0]", load, {"expected_view_direction", "unit vector"});
+}
+
+TEST(Params, TheLiveGraphStartsCollisionFreeInEveryScene) {
+  // vpsc-robot-sim's default start (start: auto): the scene's configuration of each arm if it has one, else
+  // the pair file's. It refuses a start in collision, so every shipped scene and pair must give a free one.
+  for (const char* name : {"refrigerator", "light_bulb", "box", "tabletop_occluder"}) {
+    const Scene s = Scene::loadFile(paramsPath(std::string("scenes/") + name + ".yaml"));
+    for (const char* pair : {"pairs/ur5_sawyer.yaml", "pairs/jaco7_pair.yaml"}) {
+      const RobotPair rp = RobotPair::loadFile(paramsPath(pair));
+      Eigen::VectorXd theta = rp.startConfiguration();
+      if (s.manipulator_configurations.count(rp.name))
+        theta.head(rp.manipulatorDof()) = s.manipulatorConfiguration(rp);
+      if (const auto q = s.cameraArmConfiguration(rp)) theta.tail(rp.cameraDof()) = *q;
+      DualArmKinematics kin(rp);
+      const CollisionModel collision(kin, s);
+      kin.update(theta);
+      const DistanceReport d = collision.distances(kin);
+      EXPECT_FALSE(d.inCollision(0.0)) << name << " " << pair << ": " << collision.describe(kin, d);
+    }
+  }
+  auto load = [](const std::string& p) {
+    const Scene s = Scene::loadFile(p);
+    s.cameraArmConfiguration(RobotPair::loadFile(paramsPath("pairs/ur5_sawyer.yaml")));
+  };
+  expectError("scenes/light_bulb.yaml", "ur5_sawyer: [-0.8534, -0.8378, 2.6667,",
+              "ur5_sawyer: [-0.8534, -0.8378,", load, {"camera_arm_configurations.ur5_sawyer", "7"});
 }
 
 TEST(Params, SceneErrorsNameTheKey) {

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,9 @@ struct Scene {
   /// The manipulator's task configuration in this scene, per robot-pair name (rad); empty for scenes without
   /// a task (the solver benchmark's table top).
   std::map<std::string, Eigen::VectorXd> manipulator_configurations;
+  /// A collision-free camera-arm configuration to start the live graph from (vpsc-robot-sim), per robot-pair
+  /// name (rad); optional -- for scenes where the pair's own start configuration collides.
+  std::map<std::string, Eigen::VectorXd> camera_arm_configurations;
   /// Unit direction from the end effector towards the viewpoints that can see it, as the scene's author
   /// states it (vpsc-scene-check compares it with the sampled one); zero if not stated.
   Eigen::Vector3d expected_view_direction = Eigen::Vector3d::Zero();
@@ -29,9 +33,13 @@ struct Scene {
   /// The task configuration for `pair`, checked against its joint limits. Throws ConfigError naming the
   /// scene file if the scene has none for the pair (listing the pairs it has) or it is invalid.
   Eigen::VectorXd manipulatorConfiguration(const RobotPair& pair) const;
+  /// The scene's camera-arm start for `pair`, checked against its joint limits (ConfigError naming the
+  /// file), or none.
+  std::optional<Eigen::VectorXd> cameraArmConfiguration(const RobotPair& pair) const;
 
   /// Loads `params/scenes/*.yaml` (format in the README): keys `name`, `description`, `notes`,
-  /// `manipulator_configurations` {pair name: [rad...]}, `expected_view_direction`, `objects`; each object
+  /// `manipulator_configurations` and `camera_arm_configurations` {pair name: [rad...]},
+  /// `expected_view_direction`, `objects`; each object
   /// has `name`, `type` (box | cylinder | sphere), `pose` {xyz, rpy} of its centre in the world frame, and
   /// `size` [x, y, z] full extents (box), `radius` (sphere), `radius` + `length` (cylinder along local z).
   /// Throws ConfigError naming the file and key for anything malformed.
