@@ -119,3 +119,9 @@ foreach(name graph launch)
     VPSC_BIN_DIR="${CMAKE_BINARY_DIR}/components" VPSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE LABELS integration)
 endforeach()
+
+# Every executable of the graph answers --help with its usage (exit 0).
+foreach(component robot-sim solver arbiter visibility input-mapper operator-sim monitor bench-latency)
+  add_test(NAME help.vpsc-${component} COMMAND $<TARGET_FILE:vpsc-${component}> --help)
+  set_tests_properties(help.vpsc-${component} PROPERTIES PASS_REGULAR_EXPRESSION "usage: vpsc-${component} ")
+endforeach()
