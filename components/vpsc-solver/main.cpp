@@ -192,8 +192,10 @@ int run(int argc, char** argv) {
     double cycle_dt_s = p.trigger_on_ee_goal ? std::clamp(elapsed_s, 1e-3, 2.0 / p.rate_hz) : 1.0 / p.rate_hz;
     if (p.trigger_on_ee_goal && new_ee_goal) {
       const double interval = std::chrono::duration<double>(now - last_goal_cycle).count();
-      goal_interval_s = goal_interval_s > 0.0 && interval < 0.25 ? 0.9 * goal_interval_s + 0.1 * interval
-                                                                 : std::min(interval, 0.25);
+      // Smoothed; a gap of 0.25 s or more (the first goal, a pause) restarts the estimate.
+      goal_interval_s = interval >= 0.25        ? 0.0
+                        : goal_interval_s > 0.0 ? 0.9 * goal_interval_s + 0.1 * interval
+                                                : interval;
       last_goal_cycle = now;
     }
     last_cycle = now;
