@@ -12,12 +12,13 @@ add_library(vpsc_solver STATIC
   src/solver.cpp
   src/solver_params.cpp
   src/viewpoint_arbiter.cpp
+  src/view_search_worker.cpp
   src/visibility.cpp
   src/yaml_util.cpp
 )
 target_include_directories(vpsc_solver PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(vpsc_solver SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
-target_link_libraries(vpsc_solver PUBLIC Eigen3::Eigen yaml-cpp PRIVATE NLopt::nlopt ${urdfdom_LIBRARIES})
+target_link_libraries(vpsc_solver PUBLIC Eigen3::Eigen yaml-cpp Threads::Threads PRIVATE NLopt::nlopt ${urdfdom_LIBRARIES})
 target_compile_definitions(vpsc_solver PUBLIC VPSC_PARAMS_DIR="${VPSC_PARAMS_DIR}")
 
 if(VPSC_BUILD_BENCHMARKS)

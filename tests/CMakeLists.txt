@@ -3,7 +3,7 @@ include(GoogleTest)
 
 # One executable per module under test; each test case is its own ctest entry.
 set(VPSC_UNIT_TESTS geometry robot_model params objectives solver no_allocation visibility arbiter
-    recovery input_mapping)
+    recovery input_mapping view_search_worker)
 foreach(name ${VPSC_UNIT_TESTS})
   add_executable(test_${name} unit/test_${name}.cpp)
   target_link_libraries(test_${name} PRIVATE vpsc_solver GTest::gtest GTest::gtest_main)

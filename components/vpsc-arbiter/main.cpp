@@ -4,16 +4,8 @@
 // ViewpointArbiter core decides; the ray-cast viewpoint search and the camera arm's recovery planning (up to
 // ~2 s) run on a worker thread, and their answers go into the first update after they are ready, so the goal
 // stream never waits.
-#include <sys/resource.h>
-#include <sys/syscall.h>
-#include <unistd.h>
 
-#include <atomic>
-#include <condition_variable>
-#include <mutex>
-#include <random>
 #include <sstream>
-#include <thread>
 
 #include "arms.hpp"
 #include "node.hpp"
@@ -21,6 +13,7 @@
 #include "vpsc/errors.hpp"
 #include "vpsc/recovery.hpp"
 #include "vpsc/scene.hpp"
+#include "vpsc/view_search_worker.hpp"
 #include "vpsc/viewpoint_arbiter.hpp"
 #include "vpsc/visibility.hpp"
 
@@ -33,130 +26,6 @@ constexpr const char* kUsage =
     "  Visibility + nudge + exploration -> viewpoint goal and mode. Params (params/nodes/arbiter.yaml):\n"
     "  pair, scene, viewpoint (the arbiter's file), rate_hz, visibility_timeout_s, operator_timeout_s,\n"
     "  joint_state_timeout_s, seed.\n";
-
-/// The viewpoint search and the recovery planner, on their own thread with their own kinematics.
-class SearchWorker {
- public:
-  SearchWorker(const RobotPair& pair, const Scene& scene, const ViewpointParams& params, unsigned long seed)
-      : kin_(pair),
-        collision_(kin_, scene),
-        checker_(kin_, scene),
-        sampler_(kin_, checker_, scene, params.sampler),
-        planner_(scene, sampler_.shoulder_W(), params.sampler.reach_fraction * sampler_.cameraArmReach(),
-                 params.path),
-        recovery_(pair, collision_, checker_, params.recovery),
-        use_path_(params.path_enabled),
-        rng_(seed),
-        thread_([this] { loop(); }) {}
-  ~SearchWorker() {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      stop_ = true;
-    }
-    cv_.notify_all();
-    thread_.join();
-  }
-
-  enum class Job { kNone, kCandidate, kRecovery };
-  /// Starts a job unless one is running (then false: the arbiter asks again later).
-  bool request(Job job, const Eigen::VectorXd& theta, const ArbiterOutput& out,
-               const std::vector<CameraPosture>& history) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (job_ != Job::kNone) return false;
-    job_ = job;
-    theta_ = theta;
-    num_avoid_ = out.num_avoid;
-    for (int i = 0; i < out.num_avoid; ++i) avoid_[i] = out.avoid_W[i];
-    avoided_postures_ = out.avoided_postures;
-    history_ = history;
-    cv_.notify_all();
-    return true;
-  }
-  /// A finished job's answer, once: true and the result for its kind.
-  bool poll(Job* kind, ViewpointCandidate* candidate, RecoveryPlan* plan, double* ms) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (done_ == Job::kNone) return false;
-    *kind = done_;
-    *candidate = candidate_;
-    *plan = plan_;
-    *ms = job_ms_;
-    done_ = Job::kNone;
-    return true;
-  }
-
- private:
-  void loop() {
-    // Background work: below the control path's priority (Linux nice is per thread), so that a planning
-    // burst on a small machine delays the next plan, not the solver's next cycle.
-    if (setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), 10) != 0) {
-      node::warn("could not lower the search thread's priority");
-    }
-    for (;;) {
-      Job job;
-      Eigen::VectorXd theta;
-      {
-        std::unique_lock<std::mutex> lock(mutex_);
-        cv_.wait(lock, [this] { return stop_ || (job_ != Job::kNone && done_ == Job::kNone); });
-        if (stop_) return;
-        job = job_;
-        theta = theta_;
-      }
-      const auto t0 = node::SteadyClock::now();
-      ViewpointCandidate candidate;
-      RecoveryPlan plan;
-      try {
-        kin_.update(theta);
-        if (job == Job::kCandidate) {
-          if (use_path_) planner_.update(kin_, kin_.p_W_camera);
-          candidate = sampler_.best(kin_, avoid_, num_avoid_, use_path_ ? &planner_ : nullptr);
-        } else {
-          const int nm = kin_.pair().manipulatorDof();
-          // The posture library depends on the manipulator: rebuilt when it has moved.
-          if (!recovery_.built() || (theta.head(nm) - library_manipulator_).cwiseAbs().maxCoeff() > 0.05) {
-            recovery_.build(theta.head(nm), rng_);
-            library_manipulator_ = theta.head(nm);
-          }
-          history_log_.reset();
-          for (const CameraPosture& q : history_) history_log_.record(q);
-          recovery_.plan(theta, avoided_postures_, rng_, &plan, &history_log_);
-        }
-      } catch (const std::exception& e) {
-        node::warn(std::string("viewpoint search failed: ") + e.what());
-      }
-      std::lock_guard<std::mutex> lock(mutex_);
-      candidate_ = candidate;
-      plan_ = plan;
-      job_ms_ = std::chrono::duration<double, std::milli>(node::SteadyClock::now() - t0).count();
-      done_ = job;
-      job_ = Job::kNone;
-    }
-  }
-
-  DualArmKinematics kin_;
-  CollisionModel collision_;
-  VisibilityChecker checker_;
-  ViewpointSampler sampler_;
-  CameraPathPlanner planner_;
-  ViewRecovery recovery_;
-  JointHistory history_log_;
-  Eigen::VectorXd library_manipulator_;
-  bool use_path_;
-  std::mt19937_64 rng_;
-
-  std::mutex mutex_;
-  std::condition_variable cv_;
-  bool stop_ = false;
-  Job job_ = Job::kNone, done_ = Job::kNone;
-  Eigen::VectorXd theta_;
-  Eigen::Vector3d avoid_[ArbiterOutput::kMaxAvoid];
-  int num_avoid_ = 0;
-  unsigned long long avoided_postures_ = 0;
-  std::vector<CameraPosture> history_;
-  ViewpointCandidate candidate_;
-  RecoveryPlan plan_;
-  double job_ms_ = 0.0;
-  std::thread thread_;  // last: starts after everything it uses
-};
 
 vpsc_msgs_ViewpointMode modeMsg(ViewpointMode m) {
   return m == ViewpointMode::kNudge         ? vpsc_msgs_MODE_NUDGE
@@ -180,7 +49,7 @@ int run(int argc, char** argv) {
   const Scene scene = Scene::loadFile(file.sceneFile());
   DualArmKinematics kin(pair);
   ViewpointArbiter arbiter(view_params);
-  SearchWorker worker(pair, scene, view_params, seed);
+  ViewSearchWorker worker(pair, scene, view_params, seed);
   JointHistory history;
 
   dds::Participant participant;
@@ -209,6 +78,7 @@ int run(int argc, char** argv) {
   auto next = SteadyClock::now() + period, last = SteadyClock::now();
   std::string error;
   long plans = 0, searches = 0;
+  if (!worker.lowPriority()) node::warn("could not lower the search thread's priority");
   node::info("arbitrating for " + pair.name + " in scene '" + scene.name + "' at " +
              std::to_string(int(rate_hz)) + " Hz on DDS domain " + std::to_string(participant.domain()));
 
@@ -256,31 +126,30 @@ int run(int argc, char** argv) {
     in.camera_joints = kin.q(kCameraArm);
     history.record(in.camera_joints);
 
-    SearchWorker::Job kind;
-    ViewpointCandidate candidate;
-    RecoveryPlan plan;
-    double job_ms = 0.0;
-    if (worker.poll(&kind, &candidate, &plan, &job_ms) && !in.ee_visible) {  // seen meanwhile: not needed
-      if (kind == SearchWorker::Job::kCandidate) {
-        in.candidate = candidate;
+    ViewSearchWorker::Result found;
+    if (worker.poll(&found) && !in.ee_visible) {  // seen meanwhile: not needed any more
+      if (!found.error.empty()) {
+        node::warn("viewpoint search failed: " + found.error);
+      } else if (found.kind == ViewSearchWorker::Job::kCandidate) {
+        in.candidate = found.candidate;
       } else {
-        in.recovery = &plan;
-        node::info(plan.posture_index >= 0
-                       ? "recovery path planned in " + std::to_string(int(job_ms)) + " ms (" +
-                             std::to_string(plan.path.size()) + " waypoints)"
-                       : "recovery planning found no path (" + std::to_string(int(job_ms)) + " ms)");
+        in.recovery = &found.plan;
+        node::info(found.plan.posture_index >= 0
+                       ? "recovery path planned in " + std::to_string(int(found.wall_ms)) + " ms (" +
+                             std::to_string(found.plan.path.size()) + " waypoints)"
+                       : "recovery planning found no path (" + std::to_string(int(found.wall_ms)) + " ms)");
       }
     }
     const ArbiterOutput& out = arbiter.update(in);
     want_candidate = want_candidate || out.request_candidate;
     want_recovery = want_recovery || out.request_recovery;
     if (want_recovery) {
-      if (worker.request(SearchWorker::Job::kRecovery, measured.theta(), out, history.poses())) {
+      if (worker.request(ViewSearchWorker::Job::kRecovery, measured.theta(), out, history.poses())) {
         want_recovery = want_candidate = false;
         ++plans;
       }
     } else if (want_candidate) {
-      if (worker.request(SearchWorker::Job::kCandidate, measured.theta(), out, history.poses())) {
+      if (worker.request(ViewSearchWorker::Job::kCandidate, measured.theta(), out, history.poses())) {
         want_candidate = false;
         ++searches;
       }

@@ -165,25 +165,31 @@ TEST(Graph, KillingTheSolverHoldsTheArmsAndARestartResumesWithoutAJump) {
   }
   EXPECT_TRUE(op.running());
 
-  // Restart: the first command must start from where the arms are (no jump), then the arm follows again.
-  Eigen::VectorXd first_command;
-  bool got_manipulator = false, got_camera = false;
-  Eigen::VectorXd first(pair.dof());
+  // Restart: the commands must start from where the arms hold (no jump) and ramp up within the velocity
+  // limits -- each command at most two 125 Hz periods of motion (the solver's cap on its cycle time) from
+  // the one before -- after which the arm follows the operator again.
+  std::vector<Eigen::VectorXd> manipulator_commands;
+  Eigen::VectorXd first_camera;
   o.on_command = [&](int arm, const Eigen::VectorXd& q) {
-    if (arm == kManipulator && !got_manipulator) first.head(q.size()) = q, got_manipulator = true;
-    if (arm == kCameraArm && !got_camera) first.tail(q.size()) = q, got_camera = true;
+    if (arm == kManipulator && manipulator_commands.size() < 25) manipulator_commands.push_back(q);
+    if (arm == kCameraArm && first_camera.size() == 0) first_camera = q;
   };
   g.start("solver");
-  ASSERT_TRUE(waitFor([&] { o.poll(); }, [&] { return got_manipulator && got_camera; }, 30.0))
+  ASSERT_TRUE(waitFor([&] { o.poll(); },
+                      [&] { return manipulator_commands.size() >= 25 && first_camera.size() > 0; }, 30.0))
       << "the restarted solver sends no commands; logs in " << g.logDir();
-  const Eigen::VectorXd q_now = o.measured.theta();
-  int k = 0;
-  for (const RobotModel* m : {&pair.manipulator.model, &pair.camera_arm.model}) {
-    for (const JointInfo& j : m->joints()) {
-      // One 125 Hz cycle at the joint's velocity limit, plus what the arm may have moved meanwhile (none:
-      // it holds).
-      EXPECT_LE(std::abs(first[k] - q_now[k]), j.max_velocity / 125.0 + 1e-6) << j.name;
-      ++k;
+  const int nm = pair.manipulatorDof();
+  const double cap = 2.0 / 125.0;  // s
+  for (int i = 0; i < pair.cameraDof(); ++i) {
+    const JointInfo& j = pair.camera_arm.model.joints()[i];
+    EXPECT_LE(std::abs(first_camera[i] - q_held[nm + i]), j.max_velocity * cap + 1e-6) << j.name;
+  }
+  for (size_t c = 0; c < manipulator_commands.size(); ++c) {
+    const Eigen::VectorXd& before = c == 0 ? Eigen::VectorXd(q_held.head(nm)) : manipulator_commands[c - 1];
+    for (int i = 0; i < nm; ++i) {
+      const JointInfo& j = pair.manipulator.model.joints()[i];
+      EXPECT_LE(std::abs(manipulator_commands[c][i] - before[i]), j.max_velocity * cap + 1e-6)
+          << j.name << ", command " << c << " after the restart";
     }
   }
   o.on_command = nullptr;

@@ -1,0 +1,85 @@
+// The viewpoint search (ViewpointSampler + CameraPathPlanner) and the camera arm's recovery planning
+// (ViewRecovery) on a background thread with their own kinematics, so that a caller running at the control
+// rate (vpsc-arbiter) never waits for them: request a job with a snapshot of the arms, poll for the answer
+// in a later update and hand it to the ViewpointArbiter (which accepts a candidate or a plan in any update).
+// The thread runs below the caller's priority (Linux nice 10): a planning burst on a small machine delays
+// the next plan, not the solver's next cycle.
+#pragma once
+
+#include <Eigen/Core>
+#include <condition_variable>
+#include <mutex>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "vpsc/collision.hpp"
+#include "vpsc/recovery.hpp"
+#include "vpsc/viewpoint_arbiter.hpp"
+#include "vpsc/visibility.hpp"
+
+namespace vpsc {
+
+class ViewSearchWorker {
+ public:
+  /// `pair` and `scene` must outlive the worker. The recovery planner draws from a generator seeded with
+  /// `seed`.
+  ViewSearchWorker(const RobotPair& pair, const Scene& scene, const ViewpointParams& params,
+                   unsigned long seed);
+  ~ViewSearchWorker();  ///< waits for a running job to finish
+  ViewSearchWorker(const ViewSearchWorker&) = delete;
+  ViewSearchWorker& operator=(const ViewSearchWorker&) = delete;
+
+  enum class Job { kNone, kCandidate, kRecovery };
+  /// Starts a job for the arms at theta = [manipulator; camera arm], skipping what `out` says was given up
+  /// (avoid_W, avoided_postures); `history` is the camera arm's recent path (JointHistory::poses). False if a
+  /// job is running or its answer has not been polled yet (ask again later).
+  bool request(Job job, const Eigen::VectorXd& theta, const ArbiterOutput& out,
+               const std::vector<CameraPosture>& history);
+
+  struct Result {
+    Job kind = Job::kNone;
+    ViewpointCandidate candidate;  ///< kCandidate: the search's answer (found = false: none)
+    RecoveryPlan plan;             ///< kRecovery: the plan (posture_index -1: none)
+    double wall_ms = 0.0;          ///< how long the job took
+    std::string error;             ///< non-empty if the job failed (an exception); the answer is then empty
+  };
+  /// The answer of a finished job, once. False while none is ready.
+  bool poll(Result* out);
+  bool busy() const;
+  /// False if the thread's priority could not be lowered (then it competes with the caller).
+  bool lowPriority() const;
+
+ private:
+  void loop();
+
+  DualArmKinematics kin_;
+  CollisionModel collision_;
+  VisibilityChecker checker_;
+  ViewpointSampler sampler_;
+  CameraPathPlanner planner_;
+  ViewRecovery recovery_;
+  JointHistory history_log_;
+  Eigen::VectorXd library_manipulator_;  ///< the manipulator configuration the posture library was built for
+  bool use_path_;
+  std::mt19937_64 rng_;
+  bool low_priority_ = true;  ///< set by the thread before `started_`
+  bool started_ = false;
+
+  mutable std::mutex mutex_;
+  std::condition_variable cv_;
+  bool stop_ = false;
+  Job job_ = Job::kNone;  ///< running (or waiting to run)
+  bool ready_ = false;    ///< result_ holds an answer not yet polled
+  // The job's inputs: written by request() only while no job runs.
+  Eigen::VectorXd theta_;
+  Eigen::Vector3d avoid_[ArbiterOutput::kMaxAvoid];
+  int num_avoid_ = 0;
+  unsigned long long avoided_postures_ = 0;
+  std::vector<CameraPosture> history_;
+  Result result_;
+  std::thread thread_;  // last: starts after everything it uses
+};
+
+}  // namespace vpsc

@@ -1,0 +1,125 @@
+#include "vpsc/view_search_worker.hpp"
+
+#include <chrono>
+#include <exception>
+
+#if defined(__linux__)
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+#endif
+
+namespace vpsc {
+
+ViewSearchWorker::ViewSearchWorker(const RobotPair& pair, const Scene& scene, const ViewpointParams& params,
+                                   unsigned long seed)
+    : kin_(pair),
+      collision_(kin_, scene),
+      checker_(kin_, scene),
+      sampler_(kin_, checker_, scene, params.sampler),
+      planner_(scene, sampler_.shoulder_W(), params.sampler.reach_fraction * sampler_.cameraArmReach(),
+               params.path),
+      recovery_(pair, collision_, checker_, params.recovery),
+      use_path_(params.path_enabled),
+      rng_(seed),
+      thread_([this] { loop(); }) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  cv_.wait(lock, [this] { return started_; });  // the thread has set its priority
+}
+
+bool ViewSearchWorker::lowPriority() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return low_priority_;
+}
+
+ViewSearchWorker::~ViewSearchWorker() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+  }
+  cv_.notify_all();
+  thread_.join();
+}
+
+bool ViewSearchWorker::request(Job job, const Eigen::VectorXd& theta, const ArbiterOutput& out,
+                               const std::vector<CameraPosture>& history) {
+  if (job == Job::kNone) return false;
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (job_ != Job::kNone || ready_) return false;
+  job_ = job;
+  theta_ = theta;
+  num_avoid_ = std::min(out.num_avoid, ArbiterOutput::kMaxAvoid);
+  for (int i = 0; i < num_avoid_; ++i) avoid_[i] = out.avoid_W[i];
+  avoided_postures_ = out.avoided_postures;
+  history_ = history;
+  cv_.notify_all();
+  return true;
+}
+
+bool ViewSearchWorker::poll(Result* out) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!ready_) return false;
+  *out = result_;
+  ready_ = false;
+  return true;
+}
+
+bool ViewSearchWorker::busy() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return job_ != Job::kNone;
+}
+
+void ViewSearchWorker::loop() {
+  bool lowered = false;
+#if defined(__linux__)
+  // Linux nice values are per thread.
+  lowered = setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), 10) == 0;
+#endif
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    low_priority_ = lowered;
+    started_ = true;
+  }
+  cv_.notify_all();
+  for (;;) {
+    Job job;
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      cv_.wait(lock, [this] { return stop_ || job_ != Job::kNone; });
+      if (stop_) return;
+      job = job_;
+    }
+    // The inputs are not written while job_ is set (request() refuses), so they are read without the lock.
+    const auto t0 = std::chrono::steady_clock::now();
+    Result r;
+    r.kind = job;
+    try {
+      kin_.update(theta_);
+      if (job == Job::kCandidate) {
+        if (use_path_) planner_.update(kin_, kin_.p_W_camera);
+        r.candidate = sampler_.best(kin_, avoid_, num_avoid_, use_path_ ? &planner_ : nullptr);
+      } else {
+        const int nm = kin_.pair().manipulatorDof();
+        // The posture library depends on the manipulator: rebuilt when it has moved.
+        if (!recovery_.built() || (theta_.head(nm) - library_manipulator_).cwiseAbs().maxCoeff() > 0.05) {
+          recovery_.build(theta_.head(nm), rng_);
+          library_manipulator_ = theta_.head(nm);
+        }
+        history_log_.reset();
+        for (const CameraPosture& q : history_) history_log_.record(q);
+        recovery_.plan(theta_, avoided_postures_, rng_, &r.plan, &history_log_);
+      }
+    } catch (const std::exception& e) {
+      r.candidate = ViewpointCandidate();
+      r.plan = RecoveryPlan();
+      r.error = e.what();
+    }
+    r.wall_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    std::lock_guard<std::mutex> lock(mutex_);
+    result_ = std::move(r);
+    ready_ = true;
+    job_ = Job::kNone;
+  }
+}
+
+}  // namespace vpsc
