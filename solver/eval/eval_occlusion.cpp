@@ -27,6 +27,7 @@
 #include "vpsc/recovery.hpp"
 #include "vpsc/simulated_arms.hpp"
 #include "vpsc/solver.hpp"
+#include "vpsc/view_search_worker.hpp"
 #include "vpsc/viewpoint_arbiter.hpp"
 #include "vpsc/visibility.hpp"
 
@@ -108,10 +109,7 @@ struct Worker {
         checker(kin, scene),
         sim(pair),
         view_params(ViewpointParams::loadFile(opt.params_dir + "/viewpoint.yaml")),
-        sampler(kin, checker, scene, view_params.sampler),
-        planner(scene, sampler.shoulder_W(), view_params.sampler.reach_fraction * sampler.cameraArmReach(),
-                view_params.path),
-        recovery(pair, collision, checker, view_params.recovery) {
+        search(pair, scene, view_params) {
     SolverParams vsms = SolverParams::loadFile(opt.params_dir + "/solver.yaml");
     SolverParams adc = SolverParams::loadFile(opt.params_dir + "/adc.yaml");
     vsms.time_budget_ms = adc.time_budget_ms = 1e6;  // deterministic: the evaluation cap ends each update
@@ -129,9 +127,7 @@ struct Worker {
   VisibilityChecker checker;
   SimulatedArms sim;
   ViewpointParams view_params;
-  ViewpointSampler sampler;
-  CameraPathPlanner planner;
-  ViewRecovery recovery;
+  ViewSearch search;  ///< the viewpoint search and the recovery planner (as vpsc-arbiter runs them)
   RecoveryPlan plan;
   JointHistory history;            ///< the camera arm's path in the current trial
   unsigned long library_seed = 0;  ///< for the posture library: from the base seed, pair and scene
@@ -176,7 +172,7 @@ TrialResult runTrial(Worker& w, size_t method_index, const std::string& method, 
   w.sim.reset(start);
   w.kin.update(start);
   w.history.reset();
-  w.recovery.resetEpisode();
+  w.search.recovery().resetEpisode();
   EeGoal ee_goal;
   ee_goal.position_W = w.kin.p_W_tip;
   ee_goal.orientation_W = Eigen::Quaterniond(w.kin.R_W_tip);
@@ -209,9 +205,8 @@ TrialResult runTrial(Worker& w, size_t method_index, const std::string& method, 
       in.camera_rotation_W = w.kin.R_W_camera;
       if (candidate_requested) {
         const ArbiterOutput& prev = arbiter.output();
-        const bool use_path = arbiter.params().path_enabled;
-        if (use_path) w.planner.update(w.kin, w.kin.p_W_camera);
-        in.candidate = w.sampler.best(w.kin, prev.avoid_W, prev.num_avoid, use_path ? &w.planner : nullptr);
+        in.candidate =
+            w.search.candidate(w.sim.state(), prev.avoid_W, prev.num_avoid, arbiter.params().path_enabled);
       }
       in.camera_joints = w.kin.q(kCameraArm);
       w.history.record(in.camera_joints);
@@ -219,16 +214,16 @@ TrialResult runTrial(Worker& w, size_t method_index, const std::string& method, 
         // The posture library depends only on the manipulator's configuration, which is the scene's in
         // every trial: built once per worker, lazily, from a seed of the pair and scene alone (every worker
         // builds the same one, so the results do not depend on the thread count).
-        if (!w.recovery.built()) {
+        if (!w.search.recovery().built()) {
           const auto t0 = std::chrono::steady_clock::now();
           std::mt19937_64 library_rng(w.library_seed);
-          w.recovery.build(start.head(w.kin.pair().manipulatorDof()), library_rng);
+          w.search.buildLibrary(start.head(w.kin.pair().manipulatorDof()), library_rng);
           r.library_ms =
               std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
         }
         const auto t0 = std::chrono::steady_clock::now();
         const bool found =
-            w.recovery.plan(w.sim.state(), arbiter.output().avoided_postures, plan_rng, &w.plan, &w.history);
+            w.search.plan(w.sim.state(), arbiter.output().avoided_postures, plan_rng, &w.plan, &w.history);
         r.plan_ms.push_back(
             std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
         if (trace) {
@@ -237,9 +232,10 @@ TrialResult runTrial(Worker& w, size_t method_index, const std::string& method, 
                        "velocity limits, "
                        "%d iterations, %ld checks (last attempt)\n",
                        method.c_str(), k * dt, found ? "found" : "none", w.plan.posture_index,
-                       w.recovery.library().size(), w.plan.path.size(),
+                       w.search.recovery().library().size(), w.plan.path.size(),
                        pathDuration(w.kin.pair().camera_arm.model, w.plan.path),
-                       w.recovery.planner().lastIterations(), w.recovery.planner().lastChecks());
+                       w.search.recovery().planner().lastIterations(),
+                       w.search.recovery().planner().lastChecks());
         }
         in.recovery = &w.plan;
       }

@@ -11,18 +11,41 @@
 
 namespace vpsc {
 
-ViewSearchWorker::ViewSearchWorker(const RobotPair& pair, const Scene& scene, const ViewpointParams& params,
-                                   unsigned long seed)
+ViewSearch::ViewSearch(const RobotPair& pair, const Scene& scene, const ViewpointParams& params)
     : kin_(pair),
       collision_(kin_, scene),
       checker_(kin_, scene),
       sampler_(kin_, checker_, scene, params.sampler),
       planner_(scene, sampler_.shoulder_W(), params.sampler.reach_fraction * sampler_.cameraArmReach(),
                params.path),
-      recovery_(pair, collision_, checker_, params.recovery),
-      use_path_(params.path_enabled),
-      rng_(seed),
-      thread_([this] { loop(); }) {
+      recovery_(pair, collision_, checker_, params.recovery) {}
+
+ViewpointCandidate ViewSearch::candidate(const Eigen::VectorXd& theta, const Eigen::Vector3d* avoid,
+                                         int num_avoid, bool use_path) {
+  kin_.update(theta);
+  if (use_path) planner_.update(kin_, kin_.p_W_camera);
+  return sampler_.best(kin_, avoid, num_avoid, use_path ? &planner_ : nullptr);
+}
+
+void ViewSearch::buildLibrary(const Eigen::VectorXd& theta_manipulator, std::mt19937_64& rng) {
+  recovery_.build(theta_manipulator, rng);
+  library_manipulator_ = theta_manipulator;
+}
+
+void ViewSearch::buildLibraryIfMoved(const Eigen::VectorXd& theta_manipulator, std::mt19937_64& rng) {
+  if (!recovery_.built() || (theta_manipulator - library_manipulator_).cwiseAbs().maxCoeff() > 0.05) {
+    buildLibrary(theta_manipulator, rng);
+  }
+}
+
+bool ViewSearch::plan(const Eigen::VectorXd& theta, unsigned long long avoided, std::mt19937_64& rng,
+                      RecoveryPlan* out, const JointHistory* history) {
+  return recovery_.plan(theta, avoided, rng, out, history);
+}
+
+ViewSearchWorker::ViewSearchWorker(const RobotPair& pair, const Scene& scene, const ViewpointParams& params,
+                                   unsigned long seed)
+    : search_(pair, scene, params), use_path_(params.path_enabled), rng_(seed), thread_([this] { loop(); }) {
   std::unique_lock<std::mutex> lock(mutex_);
   cv_.wait(lock, [this] { return started_; });  // the thread has set its priority
 }
@@ -94,20 +117,13 @@ void ViewSearchWorker::loop() {
     Result r;
     r.kind = job;
     try {
-      kin_.update(theta_);
       if (job == Job::kCandidate) {
-        if (use_path_) planner_.update(kin_, kin_.p_W_camera);
-        r.candidate = sampler_.best(kin_, avoid_, num_avoid_, use_path_ ? &planner_ : nullptr);
+        r.candidate = search_.candidate(theta_, avoid_, num_avoid_, use_path_);
       } else {
-        const int nm = kin_.pair().manipulatorDof();
-        // The posture library depends on the manipulator: rebuilt when it has moved.
-        if (!recovery_.built() || (theta_.head(nm) - library_manipulator_).cwiseAbs().maxCoeff() > 0.05) {
-          recovery_.build(theta_.head(nm), rng_);
-          library_manipulator_ = theta_.head(nm);
-        }
+        search_.buildLibraryIfMoved(theta_.head(search_.pair().manipulatorDof()), rng_);
         history_log_.reset();
         for (const CameraPosture& q : history_) history_log_.record(q);
-        recovery_.plan(theta_, avoided_postures_, rng_, &r.plan, &history_log_);
+        search_.plan(theta_, avoided_postures_, rng_, &r.plan, &history_log_);
       }
     } catch (const std::exception& e) {
       r.candidate = ViewpointCandidate();

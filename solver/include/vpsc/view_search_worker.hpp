@@ -15,11 +15,44 @@
 #include <vector>
 
 #include "vpsc/collision.hpp"
+#include "vpsc/dual_arm.hpp"
 #include "vpsc/recovery.hpp"
 #include "vpsc/viewpoint_arbiter.hpp"
 #include "vpsc/visibility.hpp"
 
 namespace vpsc {
+
+/// The viewpoint search and the recovery planner with their own kinematics, synchronous: what the
+/// evaluation calls step by step, and what ViewSearchWorker runs on its thread.
+class ViewSearch {
+ public:
+  /// `pair` and `scene` must outlive it.
+  ViewSearch(const RobotPair& pair, const Scene& scene, const ViewpointParams& params);
+  ViewSearch(const ViewSearch&) = delete;
+  ViewSearch& operator=(const ViewSearch&) = delete;
+  /// The viewpoint search's best candidate for the arms at theta = [manipulator; camera arm], skipping the
+  /// surroundings of `avoid`; ranked by free-space path length (and led along the path) if use_path.
+  ViewpointCandidate candidate(const Eigen::VectorXd& theta, const Eigen::Vector3d* avoid, int num_avoid,
+                               bool use_path);
+  /// (Re)builds the recovery's posture library for this manipulator configuration.
+  void buildLibrary(const Eigen::VectorXd& theta_manipulator, std::mt19937_64& rng);
+  /// Rebuilds it only if it was not built or was built for a manipulator more than 0.05 rad away.
+  void buildLibraryIfMoved(const Eigen::VectorXd& theta_manipulator, std::mt19937_64& rng);
+  /// ViewRecovery::plan from theta (the library must be built).
+  bool plan(const Eigen::VectorXd& theta, unsigned long long avoided, std::mt19937_64& rng, RecoveryPlan* out,
+            const JointHistory* history);
+  ViewRecovery& recovery() { return recovery_; }
+  const RobotPair& pair() const { return kin_.pair(); }
+
+ private:
+  DualArmKinematics kin_;
+  CollisionModel collision_;
+  VisibilityChecker checker_;
+  ViewpointSampler sampler_;
+  CameraPathPlanner planner_;
+  ViewRecovery recovery_;
+  Eigen::VectorXd library_manipulator_;  ///< the manipulator configuration the posture library was built for
+};
 
 class ViewSearchWorker {
  public:
@@ -54,14 +87,8 @@ class ViewSearchWorker {
  private:
   void loop();
 
-  DualArmKinematics kin_;
-  CollisionModel collision_;
-  VisibilityChecker checker_;
-  ViewpointSampler sampler_;
-  CameraPathPlanner planner_;
-  ViewRecovery recovery_;
+  ViewSearch search_;
   JointHistory history_log_;
-  Eigen::VectorXd library_manipulator_;  ///< the manipulator configuration the posture library was built for
   bool use_path_;
   std::mt19937_64 rng_;
   bool low_priority_ = true;  ///< set by the thread before `started_`
