@@ -16,6 +16,7 @@
 #include "cli.hpp"
 #include "node.hpp"
 #include "process.hpp"
+#include "vpsc/statistics.hpp"
 
 namespace {
 
@@ -35,11 +36,9 @@ constexpr const char* kUsage =
 const dds::TopicSpec kPing{"vpsc_bench/ping", &vpsc_msgs_OperatorInput_desc, dds::QosProfile::kControlStream};
 const dds::TopicSpec kPong{"vpsc_bench/pong", &vpsc_msgs_OperatorInput_desc, dds::QosProfile::kControlStream};
 
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return std::nan("");
-  std::sort(v.begin(), v.end());
-  return v[static_cast<size_t>(
-      std::min<double>(double(v.size() - 1), std::floor(p * double(v.size() - 1) + 0.5)))];
+/// Nearest-rank percentile; NaN (printed as such) when there are no values.
+double percentile(const std::vector<double>& v, double p) {
+  return vpsc::percentile(v, p, std::nan(""));
 }
 
 void printRow(const char* what, const std::vector<double>& v) {

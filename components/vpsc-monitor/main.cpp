@@ -16,6 +16,7 @@
 #include "node.hpp"
 #include "vpsc/collision.hpp"
 #include "vpsc/scene.hpp"
+#include "vpsc/statistics.hpp"
 
 namespace {
 
@@ -30,11 +31,9 @@ constexpr const char* kUsage =
     "  as YAML. --objectives adds the four costliest solver terms (name=raw value) to the status line.\n"
     "  Params (params/nodes/monitor.yaml): pair, scene, collision_check_rate_hz, status_period_s.\n";
 
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return std::nan("");
-  std::sort(v.begin(), v.end());
-  return v[static_cast<size_t>(
-      std::min<double>(double(v.size() - 1), std::floor(p * double(v.size() - 1) + 0.5)))];
+/// Nearest-rank percentile; NaN (printed as such) when there are no values.
+double percentile(const std::vector<double>& v, double p) {
+  return vpsc::percentile(v, p, std::nan(""));
 }
 
 const char* modeName(vpsc_msgs_ViewpointMode m) {

@@ -12,6 +12,7 @@
 #include "trajectory.hpp"
 #include "vpsc/errors.hpp"
 #include "vpsc/solver.hpp"
+#include "vpsc/statistics.hpp"
 
 namespace {
 
@@ -46,12 +47,9 @@ struct Stats {
   double min_arm_arm = 1e9, min_arm_scene = 1e9;
 };
 
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const double last = static_cast<double>(v.size() - 1);
-  const size_t i = static_cast<size_t>(std::min(last, std::floor(p * last + 0.5)));
-  return v[i];
+/// Nearest-rank percentile; 0.0 when there are no values.
+double percentile(const std::vector<double>& v, double p) {
+  return vpsc::percentile(v, p, 0.0);
 }
 
 /// Boxes 0.1-0.3 m in size, seeded, outside both arms' reach (1.3-2.5 m from either base): they load the

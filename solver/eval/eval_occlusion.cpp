@@ -27,6 +27,7 @@
 #include "vpsc/recovery.hpp"
 #include "vpsc/simulated_arms.hpp"
 #include "vpsc/solver.hpp"
+#include "vpsc/statistics.hpp"
 #include "vpsc/view_search_worker.hpp"
 #include "vpsc/viewpoint_arbiter.hpp"
 #include "vpsc/visibility.hpp"
@@ -287,12 +288,9 @@ TrialResult runTrial(Worker& w, size_t method_index, const std::string& method, 
   return r;
 }
 
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return -1.0;
-  std::sort(v.begin(), v.end());
-  const size_t i =
-      static_cast<size_t>(std::min<double>(double(v.size() - 1), std::floor(p * double(v.size() - 1) + 0.5)));
-  return v[i];
+/// Nearest-rank percentile; -1.0 when there are no values.
+double percentile(const std::vector<double>& v, double p) {
+  return vpsc::percentile(v, p, -1.0);
 }
 
 Options parseOptions(int argc, char** argv) {
