@@ -110,6 +110,10 @@ int run(int argc, char** argv) {
   SteadyClock::time_point last_command[2] = {node::longAgo(), node::longAgo()};
   bool ever_commanded[2] = {false, false};
   long rejected = 0, collisions = 0;
+  // What the status message last said (it is rebuilt only when one of these changes).
+  bool status_built = false, said_collision = false, said_waiting = false;
+  std::string said_hold;
+  long said_collisions = 0, said_rejected = 0;
   bool in_collision = false;
   std::string last_error;
 
@@ -190,12 +194,25 @@ int run(int argc, char** argv) {
       states.write(builders[kManipulator].state(arms.state().head(nm), velocity.head(nm), stamp));
       states.write(builders[kCameraArm].state(arms.state().tail(nc), velocity.tail(nc), stamp));
     }
+    // The status message changes rarely: rebuilt only when what it says changed (this loop runs at 500 Hz).
+    const bool waiting = !ever_commanded[0] || !ever_commanded[1];
+    if (status_built && in_collision == said_collision && waiting == said_waiting && hold == said_hold &&
+        collisions == said_collisions && rejected == said_rejected) {
+      status.tick();
+      continue;
+    }
+    status_built = true;
+    said_collision = in_collision;
+    said_waiting = waiting;
+    said_hold = hold;
+    said_collisions = collisions;
+    said_rejected = rejected;
     std::ostringstream msg;
     if (in_collision) {
       msg << "in collision";
     } else if (!hold.empty()) {
       msg << hold;
-    } else if (!ever_commanded[0] || !ever_commanded[1]) {
+    } else if (waiting) {
       msg << "waiting for joint commands (holding the start configuration)";
     } else {
       msg << "following commands";
