@@ -18,8 +18,18 @@ RobotPair ur5Pair() {
 }
 
 /// Starts the core components and waits until commands flow to the arms.
+/// Starts the core components and waits until the test's readers are matched with their writers and commands
+/// flow to the arms.
 void startCore(Graph& g, Observer& o) {
   for (const std::string& c : kCore) g.start(c);
+  const bool matched = waitFor([&] { o.poll(); },
+                               [&] {
+                                 return o.joint_states.matchedWriters() > 0 &&
+                                        o.commands.matchedWriters() > 0 && o.goals.matchedWriters() > 0 &&
+                                        o.visibility.matchedWriters() > 0;
+                               },
+                               60.0);
+  ASSERT_TRUE(matched) << "the components' writers were not discovered within 60 s; logs in " << g.logDir();
   const bool up = waitFor([&] { o.poll(); }, [&] { return o.command_count > 0 && o.goal_count > 0; }, 60.0);
   ASSERT_TRUE(up) << "no joint commands within 60 s; logs in " << g.logDir();
 }
