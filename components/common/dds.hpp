@@ -112,11 +112,13 @@ class Writer {
 template <class T>
 class Reader {
  public:
-  Reader(const Participant& participant, const TopicSpec& spec) : spec_(&spec) {
+  /// With a listener, Cyclone calls it on its receive thread when data arrives (the reader copies it).
+  Reader(const Participant& participant, const TopicSpec& spec, const dds_listener_t* listener = nullptr)
+      : spec_(&spec) {
     topic_ = Entity(check(dds_create_topic(participant.get(), spec.descriptor, spec.name, nullptr, nullptr),
                           std::string("create topic ") + spec.name));
     Qos qos(spec.qos);
-    reader_ = Entity(check(dds_create_reader(participant.get(), topic_.get(), qos.get(), nullptr),
+    reader_ = Entity(check(dds_create_reader(participant.get(), topic_.get(), qos.get(), listener),
                            std::string("create reader on ") + spec.name));
     condition_ = Entity(check(dds_create_readcondition(reader_.get(), DDS_ANY_STATE),
                               std::string("create read condition on ") + spec.name));

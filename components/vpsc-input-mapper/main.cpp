@@ -3,6 +3,9 @@
 // the InputMapper core: clutch-engaged relative motion in the current camera view's frame. Each operator
 // sample is mapped and published at once (latency); when samples pause (3 periods) the held goal is
 // republished at rate_hz.
+#include <functional>
+#include <memory>
+#include <mutex>
 #include <sstream>
 
 #include "arms.hpp"
@@ -42,14 +45,24 @@ int run(int argc, char** argv) {
 
   dds::Participant participant;
   node::StatusReporter status(participant);
-  dds::Reader<vpsc_msgs_OperatorInput> operator_input(participant, dds::topics::kOperatorInput);
+  // Operator samples are mapped on Cyclone's receive thread, in a data-available listener: one thread
+  // wake-up less per sample than waking this thread (the mapper's work is a few microseconds). The timer
+  // work below runs under the same lock.
+  std::mutex mutex;
+  std::function<void()> step;
+  struct ListenerDeleter {
+    void operator()(dds_listener_t* l) const { dds_delete_listener(l); }
+  };
+  std::unique_ptr<dds_listener_t, ListenerDeleter> listener(dds_create_listener(&step));
+  dds_lset_data_available(listener.get(),
+                          [](dds_entity_t, void* arg) { (*static_cast<std::function<void()>*>(arg))(); });
+  dds::Reader<vpsc_msgs_OperatorInput> operator_input(participant, dds::topics::kOperatorInput,
+                                                      listener.get());
   dds::Reader<vpsc_msgs_JointState> joint_states(participant, dds::topics::kJointStates);
   dds::Writer<vpsc_msgs_EndEffectorGoal> ee_goal(participant, dds::topics::kEeGoal);
   dds::Writer<vpsc_msgs_CameraNudge> nudge(participant, dds::topics::kCameraNudge);
   dds::Writer<vpsc_msgs_ExplorationCommand> exploration(participant, dds::topics::kExploration);
-  dds::WaitSet waitset(participant);
-  // Woken only by operator samples (and the republish timer): the joint states are read when needed.
-  waitset.attach(operator_input.condition());
+  dds::WaitSet waitset(participant);  // the republish timer only
   node::JointStateCache measured(pair);
   const auto period =
       std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(1.0 / rate_hz));
@@ -82,7 +95,10 @@ int run(int argc, char** argv) {
     status.countCycle();
   };
 
-  while (waitset.waitUntil(next)) {
+  bool ready = false;  // the listener waits until everything it uses is constructed
+  step = [&] {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (!ready) return;
     joint_states.take([&](const vpsc_msgs_JointState& js, const dds_sample_info_t&) {
       if (!measured.add(js, &error)) status.set(vpsc_msgs_STATUS_WARN, "joint state ignored: " + error);
     });
@@ -124,7 +140,7 @@ int run(int argc, char** argv) {
     });
     if (!mapper.initialized()) {
       status.set(vpsc_msgs_STATUS_WARN, "waiting for joint states of both arms");
-      continue;
+      return;
     }
     const auto now = SteadyClock::now();
     const bool input_stale = node::secondsSince(input_at) > input_timeout_s;
@@ -146,6 +162,23 @@ int run(int argc, char** argv) {
     if (!joints_ok) why = "joint states stale: EE goal held";
     status.set(why.empty() ? vpsc_msgs_STATUS_OK : vpsc_msgs_STATUS_WARN,
                why.empty() ? (mapper.output().engaged ? "engaged" : "clutch released") : why);
+  };
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    ready = true;
+  }
+  for (;;) {
+    SteadyClock::time_point wake;
+    {
+      std::lock_guard<std::mutex> lock(mutex);  // the listener moves `next` when it maps a sample
+      wake = next;
+    }
+    if (!waitset.waitUntil(wake)) break;
+    step();
+  }
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    ready = false;  // no more mapping from the listener while this thread shuts down
   }
   node::info("stopped after " + std::to_string(status.cycles()) + " goals");
   return 0;
