@@ -17,3 +17,12 @@ if(VPSC_BUILD_BENCHMARKS)
   add_executable(vpsc-bench-latency vpsc-bench-latency/main.cpp)
   target_link_libraries(vpsc-bench-latency PRIVATE vpsc_node)
 endif()
+
+# Recording and replay: MCAP and the OMG IDL/CDR decoder are DDS-free (tests use them directly); the raw-CDR
+# DDS layer and the compiled-in type table make vpsc_bag.
+add_library(vpsc_mcap STATIC bag/mcap.cpp bag/omgidl.cpp bag/bag_file.cpp)
+target_include_directories(vpsc_mcap PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/bag)
+add_library(vpsc_bag STATIC bag/dds_raw.cpp bag/known_types.cpp bag/recorder.cpp)
+target_link_libraries(vpsc_bag PUBLIC vpsc_mcap vpsc_node vpsc_msgs_idl_text)
+add_executable(vpsc-bag vpsc-bag/main.cpp)
+target_link_libraries(vpsc-bag PRIVATE vpsc_bag)

@@ -6,3 +6,10 @@ target_link_libraries(vpsc_msgs PUBLIC vpsc_msgs_idl CycloneDDS::ddsc)
 set_target_properties(vpsc_msgs PROPERTIES LINKER_LANGUAGE C POSITION_INDEPENDENT_CODE ON)
 # The generated C is not ours to fix: no project warnings on it.
 target_compile_options(vpsc_msgs PRIVATE -w)
+
+# The IDL text itself, compiled in: vpsc-bag stores it as each recorded type's MCAP schema (encoding omgidl),
+# so that any MCAP reader can decode our recordings with nothing but the file.
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/vpsc_msgs.idl VPSC_MSGS_IDL_TEXT)
+configure_file(${CMAKE_CURRENT_SOURCE_DIR}/idl_text.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/vpsc_msgs_idl_text.cpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/vpsc_msgs.idl)
+add_library(vpsc_msgs_idl_text STATIC ${CMAKE_CURRENT_BINARY_DIR}/vpsc_msgs_idl_text.cpp)

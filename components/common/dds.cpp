@@ -24,6 +24,11 @@ Qos::Qos(QosProfile profile) : q_(dds_create_qos()) {
       dds_qset_history(q_, DDS_HISTORY_KEEP_LAST, 1);
       dds_qset_durability(q_, DDS_DURABILITY_TRANSIENT_LOCAL);
       break;
+    case QosProfile::kStepLog:
+      dds_qset_reliability(q_, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
+      dds_qset_history(q_, DDS_HISTORY_KEEP_LAST, 256);
+      dds_qset_durability(q_, DDS_DURABILITY_VOLATILE);
+      break;
   }
 }
 

@@ -16,6 +16,9 @@ enum class QosProfile {
   /// State that changes rarely and that late joiners need (mode, component status): RELIABLE,
   /// TRANSIENT_LOCAL, KEEP_LAST 1 (per instance) on both sides.
   kLatched,
+  /// Per-cycle records that must not be lost but must never block the sender (vpsc/steps, vpsc/lockstep):
+  /// RELIABLE, KEEP_LAST 256 (per instance), VOLATILE. A reader more than 256 cycles behind loses the oldest.
+  kStepLog,
 };
 
 struct TopicSpec {
@@ -46,6 +49,10 @@ inline const TopicSpec kSolverStatus{"vpsc/solver_status", &vpsc_msgs_SolverStat
                                      QosProfile::kControlStream};
 inline const TopicSpec kComponentStatus{"vpsc/component_status", &vpsc_msgs_ComponentStatus_desc,
                                         QosProfile::kLatched};
+/// What the solver and the arbiter used each cycle (published in normal operation; recorded for replay).
+inline const TopicSpec kSteps{"vpsc/steps", &vpsc_msgs_ComponentStep_desc, QosProfile::kStepLog};
+/// The cycles a component started with --lockstep must run (sent by vpsc-bag play --lockstep).
+inline const TopicSpec kLockstep{"vpsc/lockstep", &vpsc_msgs_ComponentStep_desc, QosProfile::kStepLog};
 }  // namespace topics
 
 }  // namespace vpsc::dds

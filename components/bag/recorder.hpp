@@ -1,0 +1,69 @@
+// The recorder behind `vpsc-bag record`: discovers topics as their writers appear (the DCPSPublication
+// built-in topic), creates a reader of each with the writer's reliability and durability (KEEP_ALL), and
+// writes every sample's raw CDR into MCAP with the receive time as log time and the DDS source timestamp as
+// publish time.
+#pragma once
+
+#include <dds/dds.h>
+
+#include <map>
+#include <memory>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "dds.hpp"
+#include "mcap.hpp"
+
+namespace vpsc::bag {
+
+struct RecorderOptions {
+  std::string output;               ///< the MCAP file to write (created or truncated)
+  std::vector<std::string> topics;  ///< exact topic names; empty: every topic that appears
+  double duration_s = 0.0;          ///< stop after this long; 0: until SIGINT/SIGTERM
+  double flush_interval_s = 0.5;    ///< a killed recorder loses at most this much
+  size_t chunk_bytes = 1 << 20;
+  bool quiet = false;
+};
+
+class Recorder {
+ public:
+  Recorder(const dds::Participant& participant, RecorderOptions options);
+  ~Recorder();
+  Recorder(const Recorder&) = delete;
+  Recorder& operator=(const Recorder&) = delete;
+  /// Records until the duration passes or shutdown is requested, then closes the file (summary, footer).
+  void run();
+
+  struct TopicStats {
+    std::string type_name;
+    uint64_t messages = 0;
+    uint64_t bytes = 0;
+  };
+  const std::map<std::string, TopicStats>& stats() const { return stats_; }
+
+ private:
+  struct Stream {
+    std::string topic;
+    uint16_t channel = 0;
+    dds_entity_t topic_entity = 0, reader = 0, condition = 0;
+    dds_topic_descriptor_t* discovered = nullptr;  // owned, when the type came from discovery
+    dds_reliability_kind_t reliability;
+    dds_durability_kind_t durability;
+  };
+  void discover(dds::WaitSet& waitset);
+  void addStream(const dds_builtintopic_endpoint_t& writer, dds::WaitSet& waitset);
+  void drain(Stream& s);
+
+  const dds::Participant& participant_;
+  RecorderOptions options_;
+  McapWriter mcap_;
+  dds_entity_t publications_ = 0, publications_condition_ = 0;
+  std::vector<std::unique_ptr<Stream>> streams_;
+  std::set<std::string> refused_;  // topics that could not be recorded (said once)
+  std::map<std::string, uint16_t> schema_of_type_;
+  std::map<std::string, TopicStats> stats_;
+  std::string buffer_;
+};
+
+}  // namespace vpsc::bag

@@ -1,0 +1,661 @@
+// vpsc-bag: records the graph's DDS topics into MCAP files (the ROS 2 / Foxglove recording format), shows
+// what a file holds, replays it (with the recorded timing, or in lockstep with one component), exports a
+// topic as CSV, and compares two recordings of a topic field by field.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "bag_file.hpp"
+#include "cli.hpp"
+#include "dds.hpp"
+#include "dds_raw.hpp"
+#include "node.hpp"
+#include "recorder.hpp"
+
+namespace {
+
+using namespace vpsc;
+using namespace vpsc::bag;
+using cli::UsageError;
+
+constexpr const char* kUsage =
+    "usage: vpsc-bag COMMAND ...\n"
+    "  record [-o FILE] [--topics T1,T2 | --all] [--duration S] [--flush-interval S]\n"
+    "      record the live graph (every topic by default) until Ctrl-C or S seconds; FILE default\n"
+    "      vpsc-<date>-<time>.mcap\n"
+    "  info FILE\n"
+    "      duration, topics, types, message counts, rates, QoS\n"
+    "  play FILE [--rate R | --fast] [--loop] [--topics T1,T2] [--start S] [--delay S]\n"
+    "      republish the recorded bytes with the recorded timing (R times as fast), each topic with its\n"
+    "      recorded QoS; --delay: wait S seconds for readers to be discovered first (default 1)\n"
+    "  play FILE --lockstep COMPONENT [--step-timeout S]\n"
+    "      drive COMPONENT (vpsc-solver, vpsc-arbiter; started with --lockstep) through its recorded\n"
+    "      cycles: for each recorded vpsc/steps record, send the inputs it used, then the step, and\n"
+    "      wait until the component has run it\n"
+    "  export FILE --topic T --csv [-o OUT]\n"
+    "      decoded samples as CSV (log_time_ns, publish_time_ns, then one column per field)\n"
+    "  compare EXPECTED ACTUAL --topic T --match F1[,F2] [--ignore P1,P2] [--tolerance X]\n"
+    "      match samples by the fields F (e.g. cycle,arm) and compare every other field: numbers within\n"
+    "      X (default 1e-9), text exactly; --ignore skips fields by path prefix. Exit 1 on a difference\n"
+    "      or an unmatched expected sample\n"
+    "  DDS domain: VPSC_DOMAIN_ID (default 0); DDS config: CYCLONEDDS_URI.\n";
+
+// ------------------------------------------------------------------------------------------------ record
+
+int record(cli::Args& args) {
+  RecorderOptions o;
+  bool all = false;
+  while (!args.done()) {
+    const std::string a = args.next();
+    if (a == "-o" || a == "--output")
+      o.output = args.value(a);
+    else if (a == "--topics")
+      o.topics = cli::parseList(a, args.value(a));
+    else if (a == "--all")
+      all = true;
+    else if (a == "--duration")
+      o.duration_s = cli::parseNumber(a, args.value(a), 0.001, 1e7);
+    else if (a == "--flush-interval")
+      o.flush_interval_s = cli::parseNumber(a, args.value(a), 0.01, 60.0);
+    else if (a == "--quiet")
+      o.quiet = true;
+    else
+      throw UsageError("record: unknown option '" + a + "'");
+  }
+  if (all && !o.topics.empty()) throw UsageError("record: --all and --topics exclude each other");
+  if (o.output.empty()) {
+    const std::time_t t = std::time(nullptr);
+    char name[64];
+    std::strftime(name, sizeof name, "vpsc-%Y%m%d-%H%M%S.mcap", std::localtime(&t));
+    o.output = name;
+  }
+  dds::Participant participant;
+  Recorder recorder(participant, o);
+  recorder.run();
+  uint64_t total = 0, bytes = 0;
+  for (const auto& [topic, st] : recorder.stats()) {
+    total += st.messages;
+    bytes += st.bytes;
+  }
+  node::info("recorded " + std::to_string(total) + " messages (" + std::to_string(bytes) +
+             " bytes of CDR) on " + std::to_string(recorder.stats().size()) + " topics into " + o.output);
+  return 0;
+}
+
+// -------------------------------------------------------------------------------------------------- info
+
+std::string fixed(double v, int digits) {
+  std::ostringstream os;
+  os << std::fixed << std::setprecision(digits) << v;
+  return os.str();
+}
+
+int info(cli::Args& args) {
+  if (args.done()) throw UsageError("info: missing FILE");
+  const std::string path = args.next();
+  if (!args.done()) throw UsageError("info: unexpected argument '" + args.next() + "'");
+  const BagFile bag(path);
+  const McapFile& f = bag.file();
+  uint64_t first = 0, last = 0;
+  std::map<uint16_t, uint64_t> counts, bytes;
+  for (const Message& m : f.messages) {
+    if (counts.empty() && first == 0) first = last = m.log_time_ns;
+    first = std::min(first, m.log_time_ns);
+    last = std::max(last, m.log_time_ns);
+    ++counts[m.channel_id];
+    bytes[m.channel_id] += m.data.size();
+  }
+  const double duration = f.messages.empty() ? 0.0 : 1e-9 * static_cast<double>(last - first);
+  std::cout << "file:      " << path << " (" << f.size_bytes << " bytes, written by '" << f.library << "')\n"
+            << "summary:   "
+            << (f.has_summary ? "yes"
+                              : "none: the recording was interrupted; read up to its last complete record")
+            << "\n"
+            << "duration:  " << fixed(duration, 3) << " s\n"
+            << "messages:  " << f.messages.size() << " in " << f.chunk_count << " chunks\n"
+            << "topics:    " << f.channels.size() << "\n";
+  size_t width = 5;
+  for (const auto& [id, c] : f.channels) width = std::max(width, c.topic.size());
+  for (const auto& [id, c] : f.channels) {
+    const uint64_t n = counts[id];
+    const double rate = duration > 0.0 ? static_cast<double>(n) / duration : 0.0;
+    std::string qos;
+    for (const char* k : {"reliability", "durability"}) {
+      auto it = c.metadata.find(k);
+      if (it != c.metadata.end()) qos += (qos.empty() ? "" : "/") + it->second;
+    }
+    const std::string type = bag.typeNameOf(id);
+    std::cout << "  " << std::left << std::setw(static_cast<int>(width)) << c.topic << std::right
+              << std::setw(8) << n << " msgs " << std::setw(9) << fixed(rate, 1) << " Hz " << std::setw(10)
+              << bytes[id] << " B  " << (type.empty() ? "(no type)" : type)
+              << (c.schema_id ? "" : " [no schema]") << (qos.empty() ? "" : "  " + qos) << "\n";
+  }
+  if (f.skipped_private_records)
+    std::cout << "skipped:   " << f.skipped_private_records << " private records\n";
+  return 0;
+}
+
+// -------------------------------------------------------------------------------------------------- play
+
+struct Output {
+  std::unique_ptr<BlobTopic> topic;
+  dds::Entity writer;
+};
+
+dds_qos_t* qosFromMetadata(const Channel& c) {
+  dds_qos_t* q = dds_create_qos();
+  auto get = [&](const char* k) {
+    auto it = c.metadata.find(k);
+    return it == c.metadata.end() ? std::string() : it->second;
+  };
+  const std::string rel = get("reliability"), dur = get("durability"), hist = get("history");
+  dds_qset_reliability(q, rel == "reliable" ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT,
+                       DDS_MSECS(100));
+  dds_qset_durability(q, dur == "transient_local" || dur == "transient" || dur == "persistent"
+                             ? DDS_DURABILITY_TRANSIENT_LOCAL
+                             : DDS_DURABILITY_VOLATILE);
+  int depth = 1;
+  try {
+    if (!get("history_depth").empty()) depth = std::max(1, std::stoi(get("history_depth")));
+  } catch (const std::exception&) {
+    throw McapError("channel '" + c.topic + "': metadata history_depth '" + get("history_depth") +
+                    "' is not a number");
+  }
+  if (hist == "keep_all")
+    dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
+  else
+    dds_qset_history(q, DDS_HISTORY_KEEP_LAST, depth);
+  return q;
+}
+
+/// Everything `play` needs, checked before anything is sent: every selected message decodes (when its
+/// channel has a schema) and every channel has a type name.
+struct PlayPlan {
+  std::vector<size_t> order;      // message indexes, by log time
+  std::vector<std::string> keys;  // per message index
+  std::map<uint16_t, Output> outputs;
+};
+
+PlayPlan preparePlay(const BagFile& bag, const dds::Participant& participant,
+                     const std::vector<std::string>& topics) {
+  const McapFile& f = bag.file();
+  PlayPlan plan;
+  plan.keys.resize(f.messages.size());
+  for (const std::string& t : topics) {
+    if (!f.channelOf(t)) throw UsageError("play: --topics: '" + t + "' is not in " + f.path);
+  }
+  std::set<uint16_t> selected;
+  for (const auto& [id, c] : f.channels) {
+    if (!topics.empty() && std::find(topics.begin(), topics.end(), c.topic) == topics.end()) continue;
+    if (bag.typeNameOf(id).empty()) {
+      throw McapError(f.path + ": channel " + std::to_string(id) + " ('" + c.topic +
+                      "') has no schema and no dds_type_name metadata: its DDS type name is unknown, so it "
+                      "cannot be published (select other topics with --topics)");
+    }
+    selected.insert(id);
+  }
+  for (size_t i = 0; i < f.messages.size(); ++i) {
+    if (!selected.count(f.messages[i].channel_id)) continue;
+    if (bag.typeOf(f.messages[i].channel_id)) plan.keys[i] = bag.keyOf(i, bag.decode(i));
+    plan.order.push_back(i);
+  }
+  std::stable_sort(plan.order.begin(), plan.order.end(),
+                   [&](size_t a, size_t b) { return f.messages[a].log_time_ns < f.messages[b].log_time_ns; });
+  for (uint16_t id : selected) {
+    const Channel& c = f.channels.at(id);
+    Output o;
+    o.topic = std::make_unique<BlobTopic>(participant.get(), c.topic, bag.typeNameOf(id));
+    dds_qos_t* q = qosFromMetadata(c);
+    o.writer = dds::Entity(dds::check(dds_create_writer(participant.get(), o.topic->get(), q, nullptr),
+                                      "create writer on " + c.topic));
+    dds_delete_qos(q);
+    plan.outputs.emplace(id, std::move(o));
+  }
+  return plan;
+}
+
+void sleepUntil(std::chrono::steady_clock::time_point t) {
+  while (!dds::shutdownRequested() && std::chrono::steady_clock::now() < t) {
+    std::this_thread::sleep_until(
+        std::min(t, std::chrono::steady_clock::now() + std::chrono::milliseconds(50)));
+  }
+}
+
+int playTimed(const BagFile& bag, const std::vector<std::string>& topics, double rate, bool loop,
+              double start_s, double delay_s) {
+  const McapFile& f = bag.file();
+  dds::Participant participant;
+  PlayPlan plan = preparePlay(bag, participant, topics);
+  if (plan.order.empty()) throw UsageError("play: no messages to play in " + f.path);
+  const uint64_t t_first = f.messages[plan.order.front()].log_time_ns;
+  const uint64_t t_begin = t_first + static_cast<uint64_t>(start_s * 1e9);
+  node::info("play: " + std::to_string(plan.order.size()) + " messages on " +
+             std::to_string(plan.outputs.size()) + " topics" +
+             (rate > 0.0 ? " at " + fixed(rate, 2) + "x" : " as fast as possible") + " on DDS domain " +
+             std::to_string(participant.domain()));
+  sleepUntil(std::chrono::steady_clock::now() +
+             std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                 std::chrono::duration<double>(delay_s)));
+  uint64_t sent = 0, failed = 0;
+  do {
+    const auto wall0 = std::chrono::steady_clock::now();
+    for (size_t i : plan.order) {
+      if (dds::shutdownRequested()) break;
+      const Message& m = f.messages[i];
+      if (m.log_time_ns < t_begin) continue;
+      if (rate > 0.0) {
+        sleepUntil(wall0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                               std::chrono::duration<double>(1e-9 * double(m.log_time_ns - t_begin) / rate)));
+      }
+      const Output& o = plan.outputs.at(m.channel_id);
+      if (o.topic->write(o.writer.get(), m.data, plan.keys[i]) < 0)
+        ++failed;
+      else
+        ++sent;
+    }
+  } while (loop && !dds::shutdownRequested());
+  // Let reliable readers catch up before the writers go away.
+  for (auto& [id, o] : plan.outputs) dds_wait_for_acks(o.writer.get(), DDS_SECS(2));
+  node::info("play: sent " + std::to_string(sent) + " messages" +
+             (failed ? ", " + std::to_string(failed) + " writes failed" : std::string()));
+  return failed ? 1 : 0;
+}
+
+/// The lockstep player: see kUsage and idl/vpsc_msgs.idl (ComponentStep).
+int playLockstep(const BagFile& bag, const std::string& component, double step_timeout_s) {
+  const McapFile& f = bag.file();
+  const Channel* steps_channel = f.channelOf(dds::topics::kSteps.name);
+  if (!steps_channel) {
+    throw McapError(f.path + ": no '" + std::string(dds::topics::kSteps.name) +
+                    "' topic: the recording has no cycle records to replay in lockstep (record it with the "
+                    "steps topic)");
+  }
+  struct Step {
+    size_t message;
+    uint64_t index;
+    std::vector<std::pair<std::string, std::string>> inputs;  // (topic, key)
+    std::vector<int64_t> stamps;
+  };
+  std::vector<Step> steps;
+  // Input samples by (topic, key, stamp).
+  std::map<std::tuple<std::string, std::string, int64_t>, size_t> samples;
+  std::set<std::string> input_topics;
+  for (size_t i = 0; i < f.messages.size(); ++i) {
+    const Message& m = f.messages[i];
+    if (m.channel_id == steps_channel->id) {
+      const auto fields = bag.decode(i);
+      if (idl::findField(fields, "component")->text != component) continue;
+      Step s;
+      s.message = i;
+      s.index = std::stoull(idl::findField(fields, "index")->text);
+      for (int k = 0;; ++k) {
+        const std::string p = "inputs[" + std::to_string(k) + "].";
+        const idl::Field* topic = idl::findField(fields, p + "topic");
+        if (!topic) break;
+        s.inputs.emplace_back(topic->text, idl::findField(fields, p + "key")->text);
+        s.stamps.push_back(std::stoll(idl::findField(fields, p + "stamp.sec")->text) * 1000000000LL +
+                           std::stoll(idl::findField(fields, p + "stamp.nanosec")->text));
+        input_topics.insert(topic->text);
+      }
+      steps.push_back(std::move(s));
+    }
+  }
+  if (steps.empty())
+    throw McapError(f.path + ": no steps of '" + component + "' on " + dds::topics::kSteps.name);
+  std::stable_sort(steps.begin(), steps.end(),
+                   [](const Step& a, const Step& b) { return a.index < b.index; });
+  for (size_t i = 0; i < f.messages.size(); ++i) {
+    const Channel& c = f.channels.at(f.messages[i].channel_id);
+    if (!input_topics.count(c.topic)) continue;
+    const auto fields = bag.decode(i);
+    samples[{c.topic, bag.keyOf(i, fields), BagFile::stampOf(fields)}] = i;
+  }
+  // Every listed input must be in the file: refuse before sending anything.
+  uint64_t gaps = 0;
+  for (size_t k = 0; k < steps.size(); ++k) {
+    if (k > 0 && steps[k].index != steps[k - 1].index + 1) gaps += steps[k].index - steps[k - 1].index - 1;
+    for (size_t j = 0; j < steps[k].inputs.size(); ++j) {
+      const auto& [topic, key] = steps[k].inputs[j];
+      if (!samples.count({topic, key, steps[k].stamps[j]})) {
+        throw McapError(f.path + ": step " + std::to_string(steps[k].index) + " of " + component + " used '" +
+                        topic + "'" + (key.empty() ? "" : " [" + key + "]") + " stamped " +
+                        std::to_string(steps[k].stamps[j]) + " ns, which the recording does not hold");
+      }
+    }
+  }
+  if (gaps) {
+    node::warn("lockstep: " + std::to_string(gaps) +
+               " steps are missing from the recording (lost while recording?): the replay skips them and "
+               "the outputs after a gap may differ");
+  }
+
+  dds::Participant participant;
+  std::vector<std::string> topics(input_topics.begin(), input_topics.end());
+  PlayPlan plan = preparePlay(bag, participant, topics);
+  BlobTopic lockstep_topic(participant.get(), dds::topics::kLockstep.name, "vpsc_msgs::ComponentStep");
+  dds::Qos lockstep_qos(dds::topics::kLockstep.qos);
+  dds::Entity lockstep_writer(
+      dds::check(dds_create_writer(participant.get(), lockstep_topic.get(), lockstep_qos.get(), nullptr),
+                 "create lockstep writer"));
+  dds::Reader<vpsc_msgs_ComponentStep> done(participant, dds::topics::kSteps);
+  std::map<std::string, uint16_t> channel_of;
+  for (const auto& [id, c] : f.channels) channel_of[c.topic] = id;
+
+  // The component must be there: its lockstep reader, its input readers and its steps writer.
+  const auto discovery_deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  auto matched = [](dds_entity_t w) {
+    dds_publication_matched_status_t st{};
+    dds_get_publication_matched_status(w, &st);
+    return st.current_count > 0;
+  };
+  for (;;) {
+    std::string missing;
+    if (!matched(lockstep_writer.get())) missing = dds::topics::kLockstep.name;
+    for (const auto& [id, o] : plan.outputs) {
+      if (!matched(o.writer.get())) missing += (missing.empty() ? "" : ", ") + f.channels.at(id).topic;
+    }
+    if (done.matchedWriters() == 0)
+      missing += (missing.empty() ? "" : ", ") + std::string(dds::topics::kSteps.name);
+    if (missing.empty()) break;
+    if (std::chrono::steady_clock::now() > discovery_deadline || dds::shutdownRequested()) {
+      throw std::runtime_error("lockstep: no " + component + " started with --lockstep found on DDS domain " +
+                               std::to_string(participant.domain()) + " within 10 s (unmatched: " + missing +
+                               ")");
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+
+  node::info("lockstep: replaying " + std::to_string(steps.size()) + " steps of " + component);
+  const auto t0 = std::chrono::steady_clock::now();
+  std::map<std::pair<std::string, std::string>, int64_t> last_sent;
+  uint64_t resends = 0;
+  for (const Step& s : steps) {
+    auto send = [&](bool all) {
+      for (size_t j = 0; j < s.inputs.size(); ++j) {
+        auto& last = last_sent[s.inputs[j]];
+        if (!all && last == s.stamps[j]) continue;  // the component holds it already
+        const size_t i = samples.at({s.inputs[j].first, s.inputs[j].second, s.stamps[j]});
+        const Output& o = plan.outputs.at(channel_of.at(s.inputs[j].first));
+        dds::check(o.topic->write(o.writer.get(), f.messages[i].data, plan.keys[i]),
+                   "write " + s.inputs[j].first);
+        last = s.stamps[j];
+      }
+      dds::check(lockstep_topic.write(lockstep_writer.get(), f.messages[s.message].data, component),
+                 "write step");
+    };
+    send(false);
+    const auto give_up =
+        std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                               std::chrono::duration<double>(step_timeout_s));
+    auto resend_at = std::chrono::steady_clock::now() + std::chrono::milliseconds(200);
+    bool acknowledged = false;
+    while (!acknowledged) {
+      done.take([&](const vpsc_msgs_ComponentStep& d, const dds_sample_info_t&) {
+        if (component == d.component && d.index == s.index) acknowledged = true;
+      });
+      if (acknowledged) break;
+      const auto now = std::chrono::steady_clock::now();
+      if (dds::shutdownRequested()) return 130;
+      if (now > give_up) {
+        throw std::runtime_error("lockstep: " + component + " did not complete step " +
+                                 std::to_string(s.index) + " within " + fixed(step_timeout_s, 1) + " s");
+      }
+      if (now > resend_at) {  // a best-effort input lost: send them all again (the component waits for them)
+        send(true);
+        ++resends;
+        resend_at = now + std::chrono::milliseconds(200);
+      }
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  node::info("lockstep: " + std::to_string(steps.size()) + " steps of " + component + " replayed in " +
+             fixed(wall, 2) + " s (" + std::to_string(resends) + " resends)");
+  return 0;
+}
+
+int play(cli::Args& args) {
+  if (args.done()) throw UsageError("play: missing FILE");
+  const std::string path = args.next();
+  double rate = 1.0, start = 0.0, delay = 1.0, step_timeout = 10.0;
+  bool loop = false, fast = false;
+  std::vector<std::string> topics;
+  std::string lockstep;
+  while (!args.done()) {
+    const std::string a = args.next();
+    if (a == "--rate")
+      rate = cli::parseNumber(a, args.value(a), 0.01, 1000.0);
+    else if (a == "--fast")
+      fast = true;
+    else if (a == "--loop")
+      loop = true;
+    else if (a == "--topics")
+      topics = cli::parseList(a, args.value(a));
+    else if (a == "--start")
+      start = cli::parseNumber(a, args.value(a), 0.0, 1e7);
+    else if (a == "--delay")
+      delay = cli::parseNumber(a, args.value(a), 0.0, 60.0);
+    else if (a == "--lockstep")
+      lockstep = args.value(a);
+    else if (a == "--step-timeout")
+      step_timeout = cli::parseNumber(a, args.value(a), 0.1, 600.0);
+    else
+      throw UsageError("play: unknown option '" + a + "'");
+  }
+  const BagFile bag(path);  // validated before any DDS entity exists
+  if (!lockstep.empty()) {
+    cli::checkChoices("--lockstep", {lockstep}, {"vpsc-solver", "vpsc-arbiter"});
+    if (loop || fast || !topics.empty() || start > 0.0)
+      throw UsageError(
+          "play: --lockstep replays every recorded step once; --loop/--fast/--topics/--start do not apply");
+    return playLockstep(bag, lockstep, step_timeout);
+  }
+  return playTimed(bag, topics, fast ? 0.0 : rate, loop, start, delay);
+}
+
+// ------------------------------------------------------------------------------------------------ export
+
+std::string csvCell(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+int exportCsv(cli::Args& args) {
+  if (args.done()) throw UsageError("export: missing FILE");
+  const std::string path = args.next();
+  std::string topic, out;
+  bool csv = false;
+  while (!args.done()) {
+    const std::string a = args.next();
+    if (a == "--topic")
+      topic = args.value(a);
+    else if (a == "--csv")
+      csv = true;
+    else if (a == "-o" || a == "--output")
+      out = args.value(a);
+    else
+      throw UsageError("export: unknown option '" + a + "'");
+  }
+  if (topic.empty()) throw UsageError("export: --topic T is required");
+  if (!csv) throw UsageError("export: --csv is required (the only export format)");
+  const BagFile bag(path);
+  const Channel* c = bag.file().channelOf(topic);
+  if (!c) {
+    std::string list;
+    for (const auto& [id, ch] : bag.file().channels) list += (list.empty() ? "" : ", ") + ch.topic;
+    throw UsageError("export: '" + topic + "' is not in " + path + "; it has: " + list);
+  }
+  std::vector<std::string> columns;
+  std::map<std::string, size_t> column_of;
+  std::vector<std::pair<size_t, std::vector<idl::Field>>> rows;
+  for (size_t i = 0; i < bag.file().messages.size(); ++i) {
+    if (bag.file().messages[i].channel_id != c->id) continue;
+    auto fields = bag.decode(i);
+    for (const idl::Field& fl : fields) {
+      if (column_of.emplace(fl.path, columns.size()).second) columns.push_back(fl.path);
+    }
+    rows.emplace_back(i, std::move(fields));
+  }
+  std::ofstream file;
+  if (!out.empty()) {
+    file.open(out);
+    if (!file) throw std::runtime_error("export: cannot write " + out);
+  }
+  std::ostream& os = out.empty() ? std::cout : file;
+  os << "log_time_ns,publish_time_ns";
+  for (const std::string& col : columns) os << "," << csvCell(col);
+  os << "\n";
+  std::vector<std::string> cells(columns.size());
+  for (const auto& [i, fields] : rows) {
+    std::fill(cells.begin(), cells.end(), std::string());
+    for (const idl::Field& fl : fields) cells[column_of.at(fl.path)] = fl.text;
+    const Message& m = bag.file().messages[i];
+    os << m.log_time_ns << "," << m.publish_time_ns;
+    for (const std::string& cell : cells) os << "," << csvCell(cell);
+    os << "\n";
+  }
+  if (!os) throw std::runtime_error("export: write failed");
+  if (!out.empty())
+    node::info("export: " + std::to_string(rows.size()) + " samples of " + topic + " to " + out);
+  return 0;
+}
+
+// ----------------------------------------------------------------------------------------------- compare
+
+int compare(cli::Args& args) {
+  std::vector<std::string> files;
+  std::string topic;
+  std::vector<std::string> match, ignore;
+  double tolerance = 1e-9;
+  while (!args.done()) {
+    const std::string a = args.next();
+    if (a == "--topic")
+      topic = args.value(a);
+    else if (a == "--match")
+      match = cli::parseList(a, args.value(a));
+    else if (a == "--ignore")
+      ignore = cli::parseList(a, args.value(a));
+    else if (a == "--tolerance")
+      tolerance = cli::parseNumber(a, args.value(a), 0.0, 1e9);
+    else if (!a.empty() && a[0] == '-')
+      throw UsageError("compare: unknown option '" + a + "'");
+    else
+      files.push_back(a);
+  }
+  if (files.size() != 2) throw UsageError("compare: expected two files (EXPECTED ACTUAL)");
+  if (topic.empty() || match.empty()) throw UsageError("compare: --topic and --match are required");
+  struct Side {
+    std::map<std::string, std::vector<idl::Field>> by_key;
+    size_t count = 0;
+  };
+  auto load = [&](const std::string& path) {
+    const BagFile bag(path);
+    const Channel* c = bag.file().channelOf(topic);
+    if (!c) throw UsageError("compare: '" + topic + "' is not in " + path);
+    Side side;
+    for (size_t i = 0; i < bag.file().messages.size(); ++i) {
+      if (bag.file().messages[i].channel_id != c->id) continue;
+      auto fields = bag.decode(i);
+      std::string key;
+      for (const std::string& m : match) {
+        const idl::Field* fl = idl::findField(fields, m);
+        if (!fl) throw UsageError("compare: --match: " + topic + " has no field '" + m + "'");
+        key += fl->text + "|";
+      }
+      ++side.count;
+      side.by_key[key] = std::move(fields);  // a repeated key: the last sample counts
+    }
+    return side;
+  };
+  const Side expected = load(files[0]), actual = load(files[1]);
+  auto ignored = [&](const std::string& path) {
+    for (const std::string& p : ignore) {
+      if (path.compare(0, p.size(), p) == 0 &&
+          (path.size() == p.size() || path[p.size()] == '.' || path[p.size()] == '['))
+        return true;
+    }
+    return false;
+  };
+  size_t matched = 0, unmatched = 0, differing = 0;
+  double max_diff = 0.0;
+  std::string max_where, first_text_diff;
+  for (const auto& [key, ef] : expected.by_key) {
+    auto it = actual.by_key.find(key);
+    if (it == actual.by_key.end()) {
+      if (unmatched++ < 5) node::warn("compare: no actual sample for " + key);
+      continue;
+    }
+    ++matched;
+    bool differs = false;
+    std::map<std::string, const idl::Field*> af;
+    for (const idl::Field& fl : it->second) af[fl.path] = &fl;
+    for (const idl::Field& e : ef) {
+      if (ignored(e.path)) continue;
+      auto a = af.find(e.path);
+      if (a == af.end()) {
+        differs = true;
+        if (first_text_diff.empty()) first_text_diff = key + " " + e.path + ": missing in actual";
+        continue;
+      }
+      if (e.numeric && a->second->numeric) {
+        const double d = std::abs(std::stod(e.text) - std::stod(a->second->text));
+        if (d > max_diff || std::isnan(d)) {
+          max_diff = std::isnan(d) ? INFINITY : d;
+          max_where = key + " " + e.path + ": expected " + e.text + ", actual " + a->second->text;
+        }
+        differs = differs || !(d <= tolerance);
+      } else if (e.text != a->second->text) {
+        differs = true;
+        if (first_text_diff.empty())
+          first_text_diff =
+              key + " " + e.path + ": expected '" + e.text + "', actual '" + a->second->text + "'";
+      }
+    }
+    differing += differs;
+  }
+  std::cout << "compare " << topic << ": " << expected.count << " expected, " << actual.count
+            << " actual samples; " << matched << " matched by " << match.size() << " field(s), " << unmatched
+            << " expected unmatched\n"
+            << "  max |difference| " << max_diff << (max_where.empty() ? "" : " at " + max_where) << "\n"
+            << "  " << differing << " matched samples differ beyond tolerance " << tolerance << "\n";
+  if (!first_text_diff.empty()) std::cout << "  first non-numeric difference: " << first_text_diff << "\n";
+  const bool ok = matched > 0 && unmatched == 0 && differing == 0;
+  std::cout << (ok ? "compare: identical within tolerance\n" : "compare: DIFFERENT\n");
+  return ok ? 0 : 1;
+}
+
+int run(int argc, char** argv) {
+  cli::Args args(argc, argv);
+  if (args.done()) throw UsageError("missing COMMAND (record, info, play, export, compare)");
+  const std::string command = args.next();
+  if (command == "-h" || command == "--help") {
+    std::cout << kUsage;
+    return 0;
+  }
+  try {
+    if (command == "record") return record(args);
+    if (command == "info") return info(args);
+    if (command == "play") return play(args);
+    if (command == "export") return exportCsv(args);
+    if (command == "compare") return compare(args);
+  } catch (const McapError& e) {
+    node::log(node::Level::kError, std::string("bad recording: ") + e.what());
+    return 3;
+  }
+  throw UsageError("unknown command '" + command + "' (valid: record, info, play, export, compare)");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return vpsc::node::runMain("vpsc-bag", kUsage, [&] { return run(argc, argv); });
+}
