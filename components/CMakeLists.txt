@@ -2,7 +2,7 @@ add_subdirectory(vpsc-kin)
 add_subdirectory(vpsc-scene-check)
 
 # The DDS graph: the runtime every node shares, then one executable per component.
-add_library(vpsc_node STATIC common/dds.cpp common/node.cpp common/arms.cpp common/process.cpp)
+add_library(vpsc_node STATIC common/dds.cpp common/node.cpp common/arms.cpp common/process.cpp common/steps.cpp)
 target_include_directories(vpsc_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
 target_link_libraries(vpsc_node PUBLIC vpsc_msgs vpsc_solver CycloneDDS::ddsc Threads::Threads)
 

@@ -68,6 +68,15 @@ std::string BagFile::keyOf(size_t i, const std::vector<idl::Field>& fields) cons
   return key;
 }
 
+bool BagFile::keyed(uint16_t channel) const {
+  const idl::Type* t = typeOf(channel);
+  if (!t) return false;
+  for (const idl::Member& m : t->members) {
+    if (m.key) return true;
+  }
+  return false;
+}
+
 int64_t BagFile::stampOf(const std::vector<idl::Field>& fields) {
   const idl::Field* sec = idl::findField(fields, "header.stamp.sec");
   const idl::Field* nsec = idl::findField(fields, "header.stamp.nanosec");

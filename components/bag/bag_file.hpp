@@ -29,6 +29,8 @@ class BagFile {
   /// The message's instance key: its top-level @key members' values joined with '/' ("" if none or no
   /// schema).
   std::string keyOf(size_t i, const std::vector<idl::Field>& fields) const;
+  /// Whether the channel's type has @key members (false without a schema: the key is unknown).
+  bool keyed(uint16_t channel) const;
   /// header.stamp in ns since the epoch, or -1 if the type has none.
   static int64_t stampOf(const std::vector<idl::Field>& fields);
 

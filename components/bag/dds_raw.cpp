@@ -170,9 +170,11 @@ const ddsi_sertype_ops kSertypeOps = [] {
 
 }  // namespace
 
-BlobTopic::BlobTopic(dds_entity_t participant, const std::string& topic_name, const std::string& type_name) {
+BlobTopic::BlobTopic(dds_entity_t participant, const std::string& topic_name, const std::string& type_name,
+                     bool keyed) {
   auto* st = new ddsi_sertype;
-  ddsi_sertype_init_flags(st, type_name.c_str(), &kSertypeOps, &kSerdataOps, 0);
+  ddsi_sertype_init_flags(st, type_name.c_str(), &kSertypeOps, &kSerdataOps,
+                          keyed ? 0u : DDSI_SERTYPE_FLAG_TOPICKIND_NO_KEY);
   ddsi_sertype* created = st;
   topic_ = dds_create_topic_sertype(participant, topic_name.c_str(), &created, nullptr, nullptr, nullptr);
   if (topic_ < 0) {

@@ -613,11 +613,14 @@ class Parser {
     const auto* data = reinterpret_cast<const uint8_t*>(bytes_.data());
     const size_t n = bytes_.size();
     // Footer (9 + 20 bytes) then the magic.
-    if (n < after_data_end + 29 + sizeof kMagic) {
-      fail(after_data_end, "the file ends after DataEnd without a complete Footer and closing magic");
-    }
-    if (std::memcmp(data + n - sizeof kMagic, kMagic, sizeof kMagic) != 0) {
-      fail(n - sizeof kMagic, "the file does not end with the MCAP magic (truncated?)");
+    // A recorder killed while closing leaves a complete, CRC-checked data section and part of the summary:
+    // the data is good; only the index is missing.
+    if (n < after_data_end + 29 + sizeof kMagic ||
+        std::memcmp(data + n - sizeof kMagic, kMagic, sizeof kMagic) != 0) {
+      out_->has_summary = false;
+      out_->note = "the file ends inside its summary section (the recorder was stopped while closing it); "
+                   "its data section is complete";
+      return;
     }
     const uint64_t footer_at = n - sizeof kMagic - 29;
     Cursor f(name_, data + footer_at, 29, footer_at, "Footer");

@@ -113,6 +113,7 @@ struct McapFile {
   uint64_t skipped_private_records = 0;  ///< opcodes 0x80-0xFF (user records), skipped as the spec says
   std::string library;                   ///< the Header's library string
   std::string profile;
+  std::string note;  ///< why the summary is missing, when it is
   /// The channel of a topic name, or nullptr.
   const Channel* channelOf(const std::string& topic) const;
 };

@@ -39,6 +39,20 @@ Recorder::Recorder(const dds::Participant& participant, RecorderOptions options)
                  "create DCPSPublication reader");
   publications_condition_ =
       dds::check(dds_create_readcondition(publications_, DDS_ANY_STATE), "create DCPSPublication condition");
+  // Named topics of the graph get their readers now, with the topic table's QoS, so that they are matched
+  // as soon as a component's writer is discovered: a recording started before the graph then holds the
+  // session from its first sample (what lockstep replay of the whole session needs).
+  for (const std::string& name : options_.topics) {
+    for (const dds::TopicSpec* spec : dds::topics::kAll) {
+      if (name != spec->name) continue;
+      dds::Qos qos(spec->qos);
+      dds_builtintopic_endpoint_t ep{};
+      ep.topic_name = const_cast<char*>(spec->name);
+      ep.type_name = const_cast<char*>(spec->descriptor->m_typename);
+      ep.qos = const_cast<dds_qos_t*>(qos.get());
+      addStream(ep, nullptr);
+    }
+  }
 }
 
 Recorder::~Recorder() {
@@ -50,7 +64,7 @@ Recorder::~Recorder() {
   if (publications_ > 0) dds_delete(publications_);
 }
 
-void Recorder::addStream(const dds_builtintopic_endpoint_t& w, dds::WaitSet& waitset) {
+void Recorder::addStream(const dds_builtintopic_endpoint_t& w, dds::WaitSet* waitset) {
   const std::string topic = w.topic_name, type = w.type_name;
   dds_reliability_kind_t reliability = DDS_RELIABILITY_BEST_EFFORT;
   dds_duration_t blocking = 0;
@@ -81,11 +95,13 @@ void Recorder::addStream(const dds_builtintopic_endpoint_t& w, dds::WaitSet& wai
   s->durability = durability;
   std::string type_source;
   const dds_typeinfo_t* type_info = nullptr;
+  dds_topic_descriptor_t* discovered = nullptr;  // not touched unless the call succeeds
   if (dds_builtintopic_get_endpoint_type_info(const_cast<dds_builtintopic_endpoint_t*>(&w), &type_info) ==
           DDS_RETCODE_OK &&
       type_info != nullptr &&
       dds_create_topic_descriptor(DDS_FIND_SCOPE_GLOBAL, participant_.get(), type_info, DDS_SECS(2),
-                                  &s->discovered) == DDS_RETCODE_OK) {
+                                  &discovered) == DDS_RETCODE_OK) {
+    s->discovered = discovered;
     type_source = "discovery";
     s->topic_entity = dds_create_topic(participant_.get(), s->discovered, topic.c_str(), nullptr, nullptr);
   } else if (const dds_topic_descriptor_t* d = compiledDescriptor(type)) {
@@ -124,7 +140,11 @@ void Recorder::addStream(const dds_builtintopic_endpoint_t& w, dds::WaitSet& wai
     return;
   }
   s->condition = dds::check(dds_create_readcondition(s->reader, DDS_ANY_STATE), "create read condition");
-  waitset.attach(s->condition);
+  if (waitset) {
+    waitset->attach(s->condition);
+  } else {
+    pending_conditions_.push_back(s->condition);
+  }
 
   uint16_t schema = 0;
   if (projectDefinitions().find(type)) {
@@ -173,7 +193,7 @@ void Recorder::discover(dds::WaitSet& waitset) {
           std::find(options_.topics.begin(), options_.topics.end(), topic) == options_.topics.end()) {
         continue;
       }
-      addStream(*ep, waitset);
+      addStream(*ep, &waitset);
     }
     dds_return_loan(publications_, samples, n);
     if (n < 16) break;
@@ -197,6 +217,7 @@ void Recorder::run() {
   using Clock = std::chrono::steady_clock;
   dds::WaitSet waitset(participant_);
   waitset.attach(publications_condition_);
+  for (dds_entity_t c : pending_conditions_) waitset.attach(c);
   const auto start = Clock::now();
   const auto flush_period =
       std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options_.flush_interval_s));

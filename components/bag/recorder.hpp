@@ -52,7 +52,7 @@ class Recorder {
     dds_durability_kind_t durability;
   };
   void discover(dds::WaitSet& waitset);
-  void addStream(const dds_builtintopic_endpoint_t& writer, dds::WaitSet& waitset);
+  void addStream(const dds_builtintopic_endpoint_t& writer, dds::WaitSet* waitset);
   void drain(Stream& s);
 
   const dds::Participant& participant_;
@@ -64,6 +64,7 @@ class Recorder {
   std::map<std::string, uint16_t> schema_of_type_;
   std::map<std::string, TopicStats> stats_;
   std::string buffer_;
+  std::vector<dds_entity_t> pending_conditions_;  // made before run() has a waitset
 };
 
 }  // namespace vpsc::bag

@@ -9,6 +9,7 @@
 
 #include "arms.hpp"
 #include "node.hpp"
+#include "steps.hpp"
 #include "vpsc/collision.hpp"
 #include "vpsc/errors.hpp"
 #include "vpsc/recovery.hpp"
@@ -22,10 +23,13 @@ namespace {
 using namespace vpsc;
 
 constexpr const char* kUsage =
-    "usage: vpsc-arbiter --params FILE [--pair FILE] [--scene FILE]\n"
+    "usage: vpsc-arbiter --params FILE [--pair FILE] [--scene FILE] [--lockstep]\n"
     "  Visibility + nudge + exploration -> viewpoint goal and mode. Params (params/nodes/arbiter.yaml):\n"
     "  pair, scene, viewpoint (the arbiter's file), rate_hz, visibility_timeout_s, operator_timeout_s,\n"
-    "  joint_state_timeout_s, seed.\n";
+    "  joint_state_timeout_s, seed.\n"
+    "  --lockstep: run exactly the updates vpsc-bag play --lockstep sends (deterministic replay of a\n"
+    "  recording); the viewpoint search then runs synchronously, its answers used where the recording\n"
+    "  used them.\n";
 
 vpsc_msgs_ViewpointMode modeMsg(ViewpointMode m) {
   return m == ViewpointMode::kNudge         ? vpsc_msgs_MODE_NUDGE
@@ -35,7 +39,11 @@ vpsc_msgs_ViewpointMode modeMsg(ViewpointMode m) {
 
 int run(int argc, char** argv) {
   using node::SteadyClock;
-  const node::ParamsFile file(node::parseCommonOptions(argc, argv, kUsage));
+  bool lockstep = false;
+  const node::ParamsFile file(node::parseCommonOptions(
+      argc, argv, kUsage, node::kUsesPairAndScene, [&](const std::string& flag, const auto&) {
+        return flag == "--lockstep" && (lockstep = true);
+      }));
   const YamlMap& m = file.map();
   m.allowOnly({"pair", "scene", "viewpoint", "rate_hz", "visibility_timeout_s", "operator_timeout_s",
                "joint_state_timeout_s", "seed"});
@@ -49,7 +57,9 @@ int run(int argc, char** argv) {
   const Scene scene = Scene::loadFile(file.sceneFile());
   DualArmKinematics kin(pair);
   ViewpointArbiter arbiter(view_params);
-  ViewSearchWorker worker(pair, scene, view_params, seed);
+  ViewSearchWorker worker(pair, scene, view_params, seed,
+                          lockstep ? ViewSearchWorker::Threading::kSynchronous
+                                   : ViewSearchWorker::Threading::kBackground);
   JointHistory history;
 
   dds::Participant participant;
@@ -60,7 +70,14 @@ int run(int argc, char** argv) {
   dds::Reader<vpsc_msgs_ExplorationCommand> exploration(participant, dds::topics::kExploration);
   dds::Writer<vpsc_msgs_ViewpointGoal> goals(participant, dds::topics::kViewpointGoal);
   dds::Writer<vpsc_msgs_ModeState> mode(participant, dds::topics::kMode);
-  dds::WaitSet waitset(participant);  // nothing attached: the loop runs on its timer, reading what arrived
+  node::StepLog steps(participant, "vpsc-arbiter", lockstep);
+  dds::WaitSet waitset(participant);  // normally nothing attached: the loop runs on its timer
+  if (lockstep) {
+    for (dds_entity_t c : {steps.condition(), joint_states.condition(), visibility.condition(),
+                           nudges.condition(), exploration.condition()}) {
+      waitset.attach(c);
+    }
+  }
   node::JointStateCache measured(pair);
 
   bool visible = false;
@@ -78,47 +95,84 @@ int run(int argc, char** argv) {
   auto next = SteadyClock::now() + period, last = SteadyClock::now();
   std::string error;
   long plans = 0, searches = 0;
-  if (!worker.lowPriority()) node::warn("could not lower the search thread's priority");
-  node::info("arbitrating for " + pair.name + " in scene '" + scene.name + "' at " +
-             std::to_string(int(rate_hz)) + " Hz on DDS domain " + std::to_string(participant.domain()));
-
-  while (waitset.waitUntil(next)) {
-    next = std::max(next + period, SteadyClock::now());
+  if (!lockstep && !worker.lowPriority()) node::warn("could not lower the search thread's priority");
+  auto take_inputs = [&] {
     joint_states.take([&](const vpsc_msgs_JointState& js, const dds_sample_info_t&) {
       if (!measured.add(js, &error)) status.set(vpsc_msgs_STATUS_WARN, "joint state ignored: " + error);
+      steps.saw(dds::topics::kJointStates.name, js.arm, js.header.stamp);
     });
     visibility.take([&](const vpsc_msgs_Visibility& v, const dds_sample_info_t&) {
       visible = v.visible;
       visibility_at = SteadyClock::now();
+      steps.saw(dds::topics::kVisibility.name, "", v.header.stamp);
     });
     nudges.take([&](const vpsc_msgs_CameraNudge& n, const dds_sample_info_t&) {
       nudge = node::fromMsg(n.direction);  // the core rejects non-finite and scales down long ones
       nudge_at = SteadyClock::now();
+      steps.saw(dds::topics::kCameraNudge.name, "", n.header.stamp);
     });
     exploration.take([&](const vpsc_msgs_ExplorationCommand& e, const dds_sample_info_t&) {
       explore = e.enabled;
       look = node::fromMsg(e.target_velocity);
       exploration_at = SteadyClock::now();
+      steps.saw(dds::topics::kExploration.name, "", e.header.stamp);
     });
+  };
+  const std::string manipulator_key = node::armKey(kManipulator), camera_key = node::armKey(kCameraArm);
+  unsigned long long update = 0;
+  node::info("arbitrating for " + pair.name + " in scene '" + scene.name + "' at " +
+             std::to_string(int(rate_hz)) + " Hz on DDS domain " + std::to_string(participant.domain()));
+
+  for (;;) {
+    double dt;
+    bool joints_fresh, visibility_fresh, nudge_fresh, exploration_fresh;
+    if (lockstep) {
+      if (!steps.next(waitset, take_inputs)) break;
+      update = steps.index();
+      dt = steps.dtSeconds();
+      joints_fresh = steps.listed(dds::topics::kJointStates.name, manipulator_key) &&
+                     steps.listed(dds::topics::kJointStates.name, camera_key);
+      visibility_fresh = steps.listed(dds::topics::kVisibility.name);
+      nudge_fresh = steps.listed(dds::topics::kCameraNudge.name);
+      exploration_fresh = steps.listed(dds::topics::kExploration.name);
+    } else {
+      if (!waitset.waitUntil(next)) break;
+      next = std::max(next + period, SteadyClock::now());
+      take_inputs();
+      const auto now = SteadyClock::now();
+      dt = std::min(std::chrono::duration<double>(now - last).count(), 0.1);
+      last = now;
+      ++update;
+      joints_fresh = measured.complete() && measured.ageSeconds() <= joint_state_timeout_s;
+      visibility_fresh = node::secondsSince(visibility_at) <= visibility_timeout_s;
+      nudge_fresh = node::secondsSince(nudge_at) <= operator_timeout_s;
+      exploration_fresh = node::secondsSince(exploration_at) <= operator_timeout_s;
+      steps.begin(update, node::nowStamp(), dt);
+      if (joints_fresh) {
+        steps.used(dds::topics::kJointStates.name, manipulator_key);
+        steps.used(dds::topics::kJointStates.name, camera_key);
+      }
+      if (visibility_fresh) steps.used(dds::topics::kVisibility.name);
+      if (nudge_fresh) steps.used(dds::topics::kCameraNudge.name);
+      if (exploration_fresh) steps.used(dds::topics::kExploration.name);
+    }
+    const vpsc_msgs_Time stamp = steps.stamp();
     status.tick();
-    const auto now = SteadyClock::now();
-    const double dt = std::min(std::chrono::duration<double>(now - last).count(), 0.1);
-    last = now;
-    if (!measured.complete() || measured.ageSeconds() > joint_state_timeout_s) {
+    if (!joints_fresh) {
       status.set(vpsc_msgs_STATUS_WARN, measured.complete()
                                             ? "joint states stale: no viewpoint goal published"
                                             : "waiting for joint states of both arms");
+      steps.publish();
       continue;
     }
     kin.update(measured.theta());
     ArbiterInput in;
     in.dt_s = dt;
-    const bool visibility_fresh = node::secondsSince(visibility_at) <= visibility_timeout_s;
     // Without a visibility sensor, the paper's geometric terms still aim the camera along the approach
     // direction; only the search (which acts on "hidden") is off.
     in.ee_visible = visibility_fresh ? visible : true;
-    if (node::secondsSince(nudge_at) <= operator_timeout_s) in.nudge_camera = nudge;
-    in.exploration_requested = node::secondsSince(exploration_at) <= operator_timeout_s && explore;
+    if (nudge_fresh) in.nudge_camera = nudge;
+    in.exploration_requested = exploration_fresh && explore;
     if (in.exploration_requested) in.exploration_input_camera = look;
     in.ee_visual_target_W = kin.p_W_visual_target;
     in.camera_position_W = kin.p_W_camera;
@@ -126,8 +180,13 @@ int run(int argc, char** argv) {
     in.camera_joints = kin.q(kCameraArm);
     history.record(in.camera_joints);
 
+    // The search's answer goes into the first update after it is ready; in lockstep, into the update that
+    // used it in the recording (the synchronous worker has it ready since its request).
+    uint32_t events = 0;
     ViewSearchWorker::Result found;
-    if (worker.poll(&found) && !in.ee_visible) {  // seen meanwhile: not needed any more
+    const bool answer = (!lockstep || (steps.events() & vpsc_msgs_STEP_SEARCH_ANSWER_TAKEN)) && worker.poll(&found);
+    if (answer) events |= vpsc_msgs_STEP_SEARCH_ANSWER_TAKEN;
+    if (answer && !in.ee_visible) {  // seen meanwhile: not needed any more
       if (!found.error.empty()) {
         node::warn("viewpoint search failed: " + found.error);
       } else if (found.kind == ViewSearchWorker::Job::kCandidate) {
@@ -143,21 +202,30 @@ int run(int argc, char** argv) {
     const ArbiterOutput& out = arbiter.update(in);
     want_candidate = want_candidate || out.request_candidate;
     want_recovery = want_recovery || out.request_recovery;
-    if (want_recovery) {
+    // A job starts when the worker is free; in lockstep, where the recording says one started.
+    const bool may_start = !lockstep || (steps.events() & vpsc_msgs_STEP_SEARCH_STARTED);
+    if (lockstep && may_start && !want_recovery && !want_candidate) {
+      node::warn("lockstep: update " + std::to_string(update) +
+                 " started a viewpoint search in the recording but asks for none here: the replay diverged");
+    }
+    if (want_recovery && may_start) {
       if (worker.request(ViewSearchWorker::Job::kRecovery, measured.theta(), out, history.poses())) {
         want_recovery = want_candidate = false;
         ++plans;
+        events |= vpsc_msgs_STEP_SEARCH_STARTED;
       }
-    } else if (want_candidate) {
+    } else if (want_candidate && may_start) {
       if (worker.request(ViewSearchWorker::Job::kCandidate, measured.theta(), out, history.poses())) {
         want_candidate = false;
         ++searches;
+        events |= vpsc_msgs_STEP_SEARCH_STARTED;
       }
     }
     if (in.ee_visible) want_candidate = want_recovery = false;
 
     vpsc_msgs_ViewpointGoal g{};
-    node::fillHeader(g.header, "world", node::nowStamp());
+    node::fillHeader(g.header, "world", stamp);
+    g.cycle = update;
     g.mode = modeMsg(out.mode);
     g.outer_cone_rad = out.goal.outer_cone_rad;
     g.inner_cone_rad = out.goal.inner_cone_rad;
@@ -182,6 +250,8 @@ int run(int argc, char** argv) {
     g.weights = {static_cast<uint32_t>(weight_msgs.size()), static_cast<uint32_t>(weight_msgs.size()),
                  weight_msgs.data(), false};
     goals.write(g);
+    steps.setEvents(events);
+    steps.publish();
     status.countCycle();
 
     if (!mode_published || last_mode.mode != g.mode || last_mode.recovering != out.recovering ||
@@ -190,7 +260,7 @@ int run(int argc, char** argv) {
       last_mode.mode = g.mode;
       last_mode.recovering = out.recovering;
       last_mode.returning = out.returning;
-      node::fillHeader(last_mode.header, "", node::nowStamp());
+      node::fillHeader(last_mode.header, "", stamp);
       mode.write(last_mode);
     }
     std::ostringstream msg;

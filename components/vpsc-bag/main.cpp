@@ -44,7 +44,7 @@ constexpr const char* kUsage =
     "  compare EXPECTED ACTUAL --topic T --match F1[,F2] [--ignore P1,P2] [--tolerance X]\n"
     "      match samples by the fields F (e.g. cycle,arm) and compare every other field: numbers within\n"
     "      X (default 1e-9), text exactly; --ignore skips fields by path prefix. Exit 1 on a difference\n"
-    "      or an unmatched expected sample\n"
+    "      or more than N (--allow-unmatched N, default 0) expected samples without an actual one\n"
     "  DDS domain: VPSC_DOMAIN_ID (default 0); DDS config: CYCLONEDDS_URI.\n";
 
 // ------------------------------------------------------------------------------------------------ record
@@ -115,8 +115,10 @@ int info(cli::Args& args) {
   const double duration = f.messages.empty() ? 0.0 : 1e-9 * static_cast<double>(last - first);
   std::cout << "file:      " << path << " (" << f.size_bytes << " bytes, written by '" << f.library << "')\n"
             << "summary:   "
-            << (f.has_summary ? "yes"
-                              : "none: the recording was interrupted; read up to its last complete record")
+            << (f.has_summary      ? std::string("yes")
+                : !f.note.empty() ? "none: " + f.note
+                                  : std::string("none: the recording was interrupted; read up to its last "
+                                                "complete record"))
             << "\n"
             << "duration:  " << fixed(duration, 3) << " s\n"
             << "messages:  " << f.messages.size() << " in " << f.chunk_count << " chunks\n"
@@ -211,7 +213,7 @@ PlayPlan preparePlay(const BagFile& bag, const dds::Participant& participant,
   for (uint16_t id : selected) {
     const Channel& c = f.channels.at(id);
     Output o;
-    o.topic = std::make_unique<BlobTopic>(participant.get(), c.topic, bag.typeNameOf(id));
+    o.topic = std::make_unique<BlobTopic>(participant.get(), c.topic, bag.typeNameOf(id), bag.keyed(id));
     dds_qos_t* q = qosFromMetadata(c);
     o.writer = dds::Entity(dds::check(dds_create_writer(participant.get(), o.topic->get(), q, nullptr),
                                       "create writer on " + c.topic));
@@ -317,29 +319,46 @@ int playLockstep(const BagFile& bag, const std::string& component, double step_t
     const auto fields = bag.decode(i);
     samples[{c.topic, bag.keyOf(i, fields), BagFile::stampOf(fields)}] = i;
   }
-  // Every listed input must be in the file: refuse before sending anything.
-  uint64_t gaps = 0;
-  for (size_t k = 0; k < steps.size(); ++k) {
-    if (k > 0 && steps[k].index != steps[k - 1].index + 1) gaps += steps[k].index - steps[k - 1].index - 1;
-    for (size_t j = 0; j < steps[k].inputs.size(); ++j) {
-      const auto& [topic, key] = steps[k].inputs[j];
-      if (!samples.count({topic, key, steps[k].stamps[j]})) {
-        throw McapError(f.path + ": step " + std::to_string(steps[k].index) + " of " + component + " used '" +
-                        topic + "'" + (key.empty() ? "" : " [" + key + "]") + " stamped " +
-                        std::to_string(steps[k].stamps[j]) + " ns, which the recording does not hold");
-      }
+  // A step can be replayed when the file holds every input it lists. Steps whose inputs arrived before the
+  // recorder started (or that best-effort delivery lost to it) cannot: leading ones are skipped -- the
+  // component then starts from the recorded joint states, mid-session -- and any later one is skipped with
+  // a warning (the outputs after it may differ).
+  auto complete = [&](const Step& s) {
+    for (size_t j = 0; j < s.inputs.size(); ++j) {
+      if (!samples.count({s.inputs[j].first, s.inputs[j].second, s.stamps[j]})) return false;
     }
+    return true;
+  };
+  size_t leading = 0;
+  while (leading < steps.size() && !complete(steps[leading])) ++leading;
+  if (leading == steps.size()) {
+    throw McapError(f.path + ": no step of " + component + " has all its inputs in the recording");
   }
-  if (gaps) {
-    node::warn("lockstep: " + std::to_string(gaps) +
-               " steps are missing from the recording (lost while recording?): the replay skips them and "
-               "the outputs after a gap may differ");
+  std::vector<Step> playable;
+  uint64_t gaps = 0, incomplete = 0;
+  for (size_t k = leading; k < steps.size(); ++k) {
+    if (!complete(steps[k])) {
+      ++incomplete;
+      continue;
+    }
+    if (!playable.empty() && steps[k].index != playable.back().index + 1)
+      gaps += steps[k].index - playable.back().index - 1;
+    playable.push_back(std::move(steps[k]));
   }
-
+  steps = std::move(playable);
+  if (leading > 0) {
+    node::warn("lockstep: the first " + std::to_string(leading) +
+               " recorded steps used inputs from before the recording started: starting at step " +
+               std::to_string(steps.front().index) + " (mid-session: the first outputs may differ)");
+  }
+  if (gaps > 0) {
+    node::warn("lockstep: " + std::to_string(gaps) + " steps are missing or incomplete in the recording (" +
+               std::to_string(incomplete) + " incomplete): the replay skips them and the outputs after a gap may differ");
+  }
   dds::Participant participant;
   std::vector<std::string> topics(input_topics.begin(), input_topics.end());
   PlayPlan plan = preparePlay(bag, participant, topics);
-  BlobTopic lockstep_topic(participant.get(), dds::topics::kLockstep.name, "vpsc_msgs::ComponentStep");
+  BlobTopic lockstep_topic(participant.get(), dds::topics::kLockstep.name, "vpsc_msgs::ComponentStep", true);
   dds::Qos lockstep_qos(dds::topics::kLockstep.qos);
   dds::Entity lockstep_writer(
       dds::check(dds_create_writer(participant.get(), lockstep_topic.get(), lockstep_qos.get(), nullptr),
@@ -536,6 +555,7 @@ int compare(cli::Args& args) {
   std::string topic;
   std::vector<std::string> match, ignore;
   double tolerance = 1e-9;
+  size_t allow_unmatched = 0;
   while (!args.done()) {
     const std::string a = args.next();
     if (a == "--topic")
@@ -628,7 +648,7 @@ int compare(cli::Args& args) {
             << "  max |difference| " << max_diff << (max_where.empty() ? "" : " at " + max_where) << "\n"
             << "  " << differing << " matched samples differ beyond tolerance " << tolerance << "\n";
   if (!first_text_diff.empty()) std::cout << "  first non-numeric difference: " << first_text_diff << "\n";
-  const bool ok = matched > 0 && unmatched == 0 && differing == 0;
+  const bool ok = matched > 0 && unmatched <= allow_unmatched && differing == 0;
   std::cout << (ok ? "compare: identical within tolerance\n" : "compare: DIFFERENT\n");
   return ok ? 0 : 1;
 }

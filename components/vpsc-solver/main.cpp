@@ -10,6 +10,7 @@
 
 #include "arms.hpp"
 #include "node.hpp"
+#include "steps.hpp"
 #include "vpsc/errors.hpp"
 #include "vpsc/scene.hpp"
 #include "vpsc/solver.hpp"
@@ -18,8 +19,10 @@
 namespace {
 
 constexpr const char* kUsage =
-    "usage: vpsc-solver --params FILE [--pair FILE] [--scene FILE]\n"
+    "usage: vpsc-solver --params FILE [--pair FILE] [--scene FILE] [--lockstep]\n"
     "  EE goal + viewpoint goal + joint states -> joint commands, camera pose, solver status.\n"
+    "  --lockstep: run exactly the cycles vpsc-bag play --lockstep sends (deterministic replay of a\n"
+    "  recording) instead of the timer/trigger; no wall-clock time budget per solve.\n"
     "  Params (params/nodes/solver.yaml): pair, scene, solver (objectives file), rate_hz (10-1000),\n"
     "  trigger (timer | ee_goal), ee_goal_timeout_s, viewpoint_goal_timeout_s, joint_state_timeout_s,\n"
     "  resync_tolerance_rad.\n";
@@ -108,12 +111,19 @@ bool goalFromMsg(const vpsc_msgs_ViewpointGoal& m, int camera_dof, vpsc::Viewpoi
 int run(int argc, char** argv) {
   using namespace vpsc;
   using node::SteadyClock;
-  const node::ParamsFile file(node::parseCommonOptions(argc, argv, kUsage));
+  bool lockstep = false;
+  const node::ParamsFile file(node::parseCommonOptions(
+      argc, argv, kUsage, node::kUsesPairAndScene, [&](const std::string& flag, const auto&) {
+        return flag == "--lockstep" && (lockstep = true);
+      }));
   const Params p = loadParams(file);
   const RobotPair pair = RobotPair::loadFile(file.pairFile());
   const Scene scene = Scene::loadFile(file.sceneFile());
   SolverParams solver_params = SolverParams::loadFile(p.solver_file);
   solver_params.update_rate_hz = p.rate_hz;  // the velocity clamp per cycle follows the node's rate
+  // A replay must not depend on this machine's speed: the evaluation budget alone bounds each solve (a
+  // recorded cycle that stopped at the time budget is the one kind of cycle a replay does not reproduce).
+  if (lockstep) solver_params.time_budget_ms = 1000.0;
   DualArmSolver solver(pair, scene, solver_params);
   DualArmKinematics kin(pair);
   const int nm = pair.manipulatorDof(), nc = pair.cameraDof();
@@ -126,10 +136,16 @@ int run(int argc, char** argv) {
   dds::Writer<vpsc_msgs_JointCommand> commands(participant, dds::topics::kJointCommands);
   dds::Writer<vpsc_msgs_CameraPose> camera_pose(participant, dds::topics::kCameraPose);
   dds::Writer<vpsc_msgs_SolverStatus> solver_status(participant, dds::topics::kSolverStatus);
+  node::StepLog steps(participant, "vpsc-solver", lockstep);
   dds::WaitSet waitset(participant);
   // Woken by EE goals (the trigger) and the cycle deadline only; joint states and viewpoint goals are read
   // at each cycle (fewer context switches on a small machine: lower latency).
-  if (p.trigger_on_ee_goal) waitset.attach(ee_goals.condition());
+  if (p.trigger_on_ee_goal || lockstep) waitset.attach(ee_goals.condition());
+  if (lockstep) {
+    waitset.attach(steps.condition());
+    waitset.attach(joint_states.condition());
+    waitset.attach(view_goals.condition());
+  }
   node::JointMessageBuilder builders[2] = {{pair, kManipulator}, {pair, kCameraArm}};
   node::JointStateCache measured(pair);
 
@@ -137,7 +153,7 @@ int run(int argc, char** argv) {
   ViewpointGoal view_goal;
   WeightOverrides weights, applied_weights;
   bool weights_applied = false;
-  vpsc_msgs_Time source_stamp{};
+  vpsc_msgs_Time source_stamp{}, ee_goal_stamp{}, last_cycle_ee_goal_stamp{};
   SteadyClock::time_point ee_goal_at = node::longAgo(), view_goal_at = ee_goal_at;
   bool synced = false, new_ee_goal = false;
   Eigen::VectorXd command = pair.startConfiguration(), previous_command = command;
@@ -152,82 +168,123 @@ int run(int argc, char** argv) {
   auto last_cycle = SteadyClock::now();
   auto last_goal_cycle = last_cycle - std::chrono::seconds(1);
   auto deadline = last_cycle + period;
-  node::info("solving " + pair.name + " in scene '" + scene.name + "' at up to " +
-             std::to_string(int(p.rate_hz)) + " Hz (" +
-             (p.trigger_on_ee_goal ? "a cycle per EE goal" : "timer") + ") on DDS domain " +
-             std::to_string(participant.domain()));
-
-  while (waitset.waitUntil(deadline)) {
+  auto take_inputs = [&] {
     std::string error;
     joint_states.take([&](const vpsc_msgs_JointState& m, const dds_sample_info_t&) {
       if (!measured.add(m, &error)) input_error = error;
+      steps.saw(dds::topics::kJointStates.name, m.arm, m.header.stamp);
     });
     ee_goals.take([&](const vpsc_msgs_EndEffectorGoal& m, const dds_sample_info_t&) {
       ee_goal.position_W = node::positionOf(m.pose);
       ee_goal.orientation_W = node::orientationOf(m.pose);  // the solver rejects non-unit ones (held)
       source_stamp = m.source_stamp;
+      ee_goal_stamp = m.header.stamp;
       ee_goal_at = SteadyClock::now();
       new_ee_goal = true;
+      steps.saw(dds::topics::kEeGoal.name, "", m.header.stamp);
     });
     view_goals.take([&](const vpsc_msgs_ViewpointGoal& m, const dds_sample_info_t&) {
       ViewpointGoal g;
       if (goalFromMsg(m, nc, &g, &weights, &error)) {
         view_goal = g;
         view_goal_at = SteadyClock::now();
+        steps.saw(dds::topics::kViewpointGoal.name, "", m.header.stamp);
       } else {
         input_error = error;
       }
     });
-    const auto now = SteadyClock::now();
-    // timer: cycles at rate_hz. ee_goal: a cycle as soon as a new EE goal arrives (at most 1 kHz), and on the
-    // timer only when goals are overdue: half an interval late (their interval measured), or a period
-    // without goals. Either way the velocity clamp uses the real time since the previous command.
-    const bool due =
-        now >= deadline || (p.trigger_on_ee_goal && new_ee_goal && now >= last_cycle + kMinSpacing);
-    if (!due) {
-      if (p.trigger_on_ee_goal && new_ee_goal) deadline = std::min(deadline, last_cycle + kMinSpacing);
-      continue;
-    }
-    const double elapsed_s = std::chrono::duration<double>(now - last_cycle).count();
-    double cycle_dt_s = p.trigger_on_ee_goal ? std::clamp(elapsed_s, 1e-3, 2.0 / p.rate_hz) : 1.0 / p.rate_hz;
-    if (p.trigger_on_ee_goal && new_ee_goal) {
-      const double interval = std::chrono::duration<double>(now - last_goal_cycle).count();
-      // Smoothed; a gap of 0.25 s or more (the first goal, a pause) restarts the estimate.
-      goal_interval_s = interval >= 0.25        ? 0.0
-                        : goal_interval_s > 0.0 ? 0.9 * goal_interval_s + 0.1 * interval
-                                                : interval;
-      last_goal_cycle = now;
-    }
-    last_cycle = now;
-    if (!p.trigger_on_ee_goal) {
-      deadline = std::max(deadline + period, now);
+  };
+  const std::string manipulator_key = node::armKey(kManipulator), camera_key = node::armKey(kCameraArm);
+  node::info("solving " + pair.name + " in scene '" + scene.name + "' at up to " +
+             std::to_string(int(p.rate_hz)) + " Hz (" +
+             (p.trigger_on_ee_goal ? "a cycle per EE goal" : "timer") + ") on DDS domain " +
+             std::to_string(participant.domain()));
+
+  for (;;) {
+    double cycle_dt_s = 1.0 / p.rate_hz;
+    if (lockstep) {
+      if (!steps.next(waitset, take_inputs)) break;
+      cycle_dt_s = steps.dtSeconds();
     } else {
-      const bool goals_flowing = node::secondsSince(last_goal_cycle) < 0.1;
-      const double wait_s =
-          goals_flowing ? std::max(1.0 / p.rate_hz, 1.5 * goal_interval_s) : 1.0 / p.rate_hz;
-      deadline =
-          now + std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(wait_s));
+      if (!waitset.waitUntil(deadline)) break;
+      take_inputs();
+      const auto now = SteadyClock::now();
+      // timer: cycles at rate_hz. ee_goal: a cycle as soon as a new EE goal arrives (at most 1 kHz), and on
+      // the timer only when goals are overdue: half an interval late (their interval measured), or a period
+      // without goals. Either way the velocity clamp uses the real time since the previous command.
+      const bool due =
+          now >= deadline || (p.trigger_on_ee_goal && new_ee_goal && now >= last_cycle + kMinSpacing);
+      if (!due) {
+        if (p.trigger_on_ee_goal && new_ee_goal) deadline = std::min(deadline, last_cycle + kMinSpacing);
+        continue;
+      }
+      const double elapsed_s = std::chrono::duration<double>(now - last_cycle).count();
+      if (p.trigger_on_ee_goal) cycle_dt_s = std::clamp(elapsed_s, 1e-3, 2.0 / p.rate_hz);
+      if (p.trigger_on_ee_goal && new_ee_goal) {
+        const double interval = std::chrono::duration<double>(now - last_goal_cycle).count();
+        // Smoothed; a gap of 0.25 s or more (the first goal, a pause) restarts the estimate.
+        goal_interval_s = interval >= 0.25        ? 0.0
+                          : goal_interval_s > 0.0 ? 0.9 * goal_interval_s + 0.1 * interval
+                                                  : interval;
+        last_goal_cycle = now;
+      }
+      last_cycle = now;
+      if (!p.trigger_on_ee_goal) {
+        deadline = std::max(deadline + period, now);
+      } else {
+        const bool goals_flowing = node::secondsSince(last_goal_cycle) < 0.1;
+        const double wait_s =
+            goals_flowing ? std::max(1.0 / p.rate_hz, 1.5 * goal_interval_s) : 1.0 / p.rate_hz;
+        deadline =
+            now + std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(wait_s));
+      }
+    }
+    new_ee_goal = false;
+    // Which inputs are fresh: on this process's clock, or (lockstep) as the recorded step says.
+    bool joints_fresh, ee_fresh, view_fresh;
+    if (lockstep) {
+      joints_fresh = steps.listed(dds::topics::kJointStates.name, manipulator_key) &&
+                     steps.listed(dds::topics::kJointStates.name, camera_key);
+      ee_fresh = steps.listed(dds::topics::kEeGoal.name);
+      view_fresh = steps.listed(dds::topics::kViewpointGoal.name);
+      cycle = steps.index();
+    } else {
+      joints_fresh = measured.complete() && measured.ageSeconds() <= p.joint_state_timeout_s;
+      ee_fresh = node::secondsSince(ee_goal_at) <= p.ee_goal_timeout_s;
+      view_fresh = node::secondsSince(view_goal_at) <= p.viewpoint_goal_timeout_s;
+      ++cycle;
+    }
+    const vpsc_msgs_Time stamp = lockstep ? steps.stamp() : node::nowStamp();
+    if (!lockstep) {
+      steps.begin(cycle, stamp, cycle_dt_s);
+      if (joints_fresh) {
+        steps.used(dds::topics::kJointStates.name, manipulator_key);
+        steps.used(dds::topics::kJointStates.name, camera_key);
+      }
+      if (ee_fresh) steps.used(dds::topics::kEeGoal.name);
+      if (view_fresh) steps.used(dds::topics::kViewpointGoal.name);
     }
     // The operator sample behind this cycle's goal, for latency tracing: only on the first cycle that uses
     // the goal (a cycle without a new goal has none).
-    const vpsc_msgs_Time cycle_source = new_ee_goal ? source_stamp : vpsc_msgs_Time{0, 0};
-    new_ee_goal = false;
-    ++cycle;
+    const bool goal_is_new = ee_fresh && (ee_goal_stamp.sec != last_cycle_ee_goal_stamp.sec ||
+                                          ee_goal_stamp.nanosec != last_cycle_ee_goal_stamp.nanosec);
+    if (ee_fresh) last_cycle_ee_goal_stamp = ee_goal_stamp;
+    const vpsc_msgs_Time cycle_source = goal_is_new ? source_stamp : vpsc_msgs_Time{0, 0};
     status.countCycle();
 
     vpsc_msgs_SolverStatus st{};
-    node::fillHeader(st.header, "world", node::nowStamp());
+    node::fillHeader(st.header, "world", stamp);
     st.cycle = cycle;
     st.source_stamp = cycle_source;
     std::string why;
     if (!measured.complete()) {
       why = "waiting for joint states of both arms";
       st.state = vpsc_msgs_SOLVER_WAITING;
-    } else if (measured.ageSeconds() > p.joint_state_timeout_s) {
+    } else if (!joints_fresh) {
       why = "joint states stale (none within " + std::to_string(p.joint_state_timeout_s).substr(0, 5) + " s)";
-    } else if (node::secondsSince(ee_goal_at) > p.ee_goal_timeout_s) {
+    } else if (!ee_fresh) {
       why = "EE goal stale (none within " + std::to_string(p.ee_goal_timeout_s).substr(0, 5) + " s)";
-    } else if (node::secondsSince(view_goal_at) > p.viewpoint_goal_timeout_s) {
+    } else if (!view_fresh) {
       why = "viewpoint goal stale (none within " + std::to_string(p.viewpoint_goal_timeout_s).substr(0, 5) +
             " s)";
     }
@@ -249,7 +306,6 @@ int run(int argc, char** argv) {
       node::copyString(st.message, why + ": holding position");
       status.set(vpsc_msgs_STATUS_WARN, why + ": holding position");
       if (synced) {  // hold: repeat the last command with zero velocity
-        const vpsc_msgs_Time stamp = node::nowStamp();
         const Eigen::VectorXd zero = Eigen::VectorXd::Zero(pair.dof());
         commands.write(
             builders[kManipulator].command(command.head(nm), zero.head(nm), stamp, cycle_source, cycle));
@@ -257,6 +313,7 @@ int run(int argc, char** argv) {
             builders[kCameraArm].command(command.tail(nc), zero.tail(nc), stamp, cycle_source, cycle));
       }
       solver_status.write(st);
+      steps.publish();
       status.tick();
       continue;
     }
@@ -270,7 +327,6 @@ int run(int argc, char** argv) {
     previous_command = command;
     command = r.theta;
     const Eigen::VectorXd velocity = (command - previous_command) / cycle_dt_s;
-    const vpsc_msgs_Time stamp = node::nowStamp();
     commands.write(
         builders[kManipulator].command(command.head(nm), velocity.head(nm), stamp, cycle_source, cycle));
     commands.write(
@@ -301,6 +357,7 @@ int run(int argc, char** argv) {
         Eigen::Quaterniond(kin.R_W_tip).angularDistance(ee_goal.orientation_W.normalized());
     st.min_clearance_m = r.distances.minClearance();
     solver_status.write(st);
+    steps.publish();
     if (!input_error.empty()) {
       status.set(vpsc_msgs_STATUS_WARN, "input ignored: " + input_error);
       input_error.clear();

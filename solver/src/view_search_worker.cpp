@@ -44,8 +44,10 @@ bool ViewSearch::plan(const Eigen::VectorXd& theta, unsigned long long avoided, 
 }
 
 ViewSearchWorker::ViewSearchWorker(const RobotPair& pair, const Scene& scene, const ViewpointParams& params,
-                                   unsigned long seed)
-    : search_(pair, scene, params), use_path_(params.path_enabled), rng_(seed), thread_([this] { loop(); }) {
+                                   unsigned long seed, Threading threading)
+    : search_(pair, scene, params), use_path_(params.path_enabled), rng_(seed) {
+  if (threading == Threading::kSynchronous) return;
+  thread_ = std::thread([this] { loop(); });
   std::unique_lock<std::mutex> lock(mutex_);
   cv_.wait(lock, [this] { return started_; });  // the thread has set its priority
 }
@@ -61,7 +63,7 @@ ViewSearchWorker::~ViewSearchWorker() {
     stop_ = true;
   }
   cv_.notify_all();
-  thread_.join();
+  if (thread_.joinable()) thread_.join();
 }
 
 bool ViewSearchWorker::request(Job job, const Eigen::VectorXd& theta, const ArbiterOutput& out,
@@ -75,6 +77,12 @@ bool ViewSearchWorker::request(Job job, const Eigen::VectorXd& theta, const Arbi
   for (int i = 0; i < num_avoid_; ++i) avoid_[i] = out.avoid_W[i];
   avoided_postures_ = out.avoided_postures;
   history_ = history;
+  if (!thread_.joinable()) {  // synchronous: the answer is ready when request() returns
+    result_ = runJob(job);
+    ready_ = true;
+    job_ = Job::kNone;
+    return true;
+  }
   cv_.notify_all();
   return true;
 }
@@ -90,6 +98,28 @@ bool ViewSearchWorker::poll(Result* out) {
 bool ViewSearchWorker::busy() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return job_ != Job::kNone;
+}
+
+ViewSearchWorker::Result ViewSearchWorker::runJob(Job job) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Result r;
+  r.kind = job;
+  try {
+    if (job == Job::kCandidate) {
+      r.candidate = search_.candidate(theta_, avoid_, num_avoid_, use_path_);
+    } else {
+      search_.buildLibraryIfMoved(theta_.head(search_.pair().manipulatorDof()), rng_);
+      history_log_.reset();
+      for (const CameraPosture& q : history_) history_log_.record(q);
+      search_.plan(theta_, avoided_postures_, rng_, &r.plan, &history_log_);
+    }
+  } catch (const std::exception& e) {
+    r.candidate = ViewpointCandidate();
+    r.plan = RecoveryPlan();
+    r.error = e.what();
+  }
+  r.wall_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return r;
 }
 
 void ViewSearchWorker::loop() {
@@ -113,24 +143,7 @@ void ViewSearchWorker::loop() {
       job = job_;
     }
     // The inputs are not written while job_ is set (request() refuses), so they are read without the lock.
-    const auto t0 = std::chrono::steady_clock::now();
-    Result r;
-    r.kind = job;
-    try {
-      if (job == Job::kCandidate) {
-        r.candidate = search_.candidate(theta_, avoid_, num_avoid_, use_path_);
-      } else {
-        search_.buildLibraryIfMoved(theta_.head(search_.pair().manipulatorDof()), rng_);
-        history_log_.reset();
-        for (const CameraPosture& q : history_) history_log_.record(q);
-        search_.plan(theta_, avoided_postures_, rng_, &r.plan, &history_log_);
-      }
-    } catch (const std::exception& e) {
-      r.candidate = ViewpointCandidate();
-      r.plan = RecoveryPlan();
-      r.error = e.what();
-    }
-    r.wall_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    Result r = runJob(job);
     std::lock_guard<std::mutex> lock(mutex_);
     result_ = std::move(r);
     ready_ = true;

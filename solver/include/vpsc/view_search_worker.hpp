@@ -56,10 +56,14 @@ class ViewSearch {
 
 class ViewSearchWorker {
  public:
+  enum class Threading {
+    kBackground,   ///< jobs run on the worker's thread (nice 10); answers are polled in a later update
+    kSynchronous,  ///< request() runs the job before it returns (deterministic replay: vpsc-arbiter --lockstep)
+  };
   /// `pair` and `scene` must outlive the worker. The recovery planner draws from a generator seeded with
   /// `seed`.
   ViewSearchWorker(const RobotPair& pair, const Scene& scene, const ViewpointParams& params,
-                   unsigned long seed);
+                   unsigned long seed, Threading threading = Threading::kBackground);
   ~ViewSearchWorker();  ///< waits for a running job to finish
   ViewSearchWorker(const ViewSearchWorker&) = delete;
   ViewSearchWorker& operator=(const ViewSearchWorker&) = delete;
@@ -86,6 +90,7 @@ class ViewSearchWorker {
 
  private:
   void loop();
+  Result runJob(Job job);  // on the inputs request() stored
 
   ViewSearch search_;
   JointHistory history_log_;
@@ -106,7 +111,7 @@ class ViewSearchWorker {
   unsigned long long avoided_postures_ = 0;
   std::vector<CameraPosture> history_;
   Result result_;
-  std::thread thread_;  // last: starts after everything it uses
+  std::thread thread_;  // started in the constructor body (kBackground), after every member is built
 };
 
 }  // namespace vpsc
