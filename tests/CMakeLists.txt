@@ -121,7 +121,77 @@ foreach(name graph launch)
 endforeach()
 
 # Every executable of the graph answers --help with its usage (exit 0).
-foreach(component robot-sim solver arbiter visibility input-mapper operator-sim monitor bench-latency)
+foreach(component robot-sim solver arbiter visibility input-mapper operator-sim monitor bench-latency bag)
   add_test(NAME help.vpsc-${component} COMMAND $<TARGET_FILE:vpsc-${component}> --help)
   set_tests_properties(help.vpsc-${component} PROPERTIES PASS_REGULAR_EXPRESSION "usage: vpsc-${component} ")
 endforeach()
+
+# ---- Recording and replay (vpsc-bag, MCAP) ----
+add_executable(test_mcap unit/test_mcap.cpp)
+target_link_libraries(test_mcap PRIVATE vpsc_bag GTest::gtest GTest::gtest_main)
+target_compile_definitions(test_mcap PRIVATE VPSC_TEST_DATA_DIR="${VPSC_TEST_DATA_DIR}")
+gtest_discover_tests(test_mcap DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+set(VPSC_BAGS ${VPSC_TEST_DATA_DIR}/bags)
+# Bad files: a clear error (exit 3) naming the offset, from every command that reads; play refuses before
+# it creates any DDS entity.
+foreach(case "not_mcap;offset 0: not an MCAP file" "truncated;truncated Chunk record"
+             "bad_chunk_crc;Chunk CRC mismatch" "unknown_opcode;opcode 0x42"
+             "channel_without_schema;refers to schema 99")
+  list(GET case 0 file)
+  list(GET case 1 expected)
+  foreach(command info play)
+    add_test(NAME vpsc_bag.${command}_refuses_${file}
+      COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:vpsc-bag>\;${command}\;${VPSC_BAGS}/corrupt/${file}.mcap
+              -DEXPECT_RC=3 -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/expect_exit.cmake)
+    set_tests_properties(vpsc_bag.${command}_refuses_${file} PROPERTIES PASS_REGULAR_EXPRESSION "${expected}")
+  endforeach()
+endforeach()
+add_test(NAME vpsc_bag.info_reads_an_interrupted_recording
+  COMMAND $<TARGET_FILE:vpsc-bag> info ${VPSC_BAGS}/corrupt/interrupted.mcap)
+set_tests_properties(vpsc_bag.info_reads_an_interrupted_recording PROPERTIES
+  PASS_REGULAR_EXPRESSION "summary: +none: the recording was interrupted.*vpsc/joint_states +[1-9]")
+add_test(NAME vpsc_bag.info_lists_topics_types_counts
+  COMMAND $<TARGET_FILE:vpsc-bag> info ${VPSC_BAGS}/box_session.mcap)
+set_tests_properties(vpsc_bag.info_lists_topics_types_counts PROPERTIES
+  PASS_REGULAR_EXPRESSION "summary: +yes.*vpsc/joint_states +[0-9]+ msgs +[0-9.]+ Hz +[0-9]+ B  vpsc_msgs::JointState  best_effort/volatile")
+add_test(NAME vpsc_bag.export_csv_has_decoded_columns
+  COMMAND $<TARGET_FILE:vpsc-bag> export ${VPSC_BAGS}/box_session.mcap --topic vpsc/joint_commands --csv)
+set_tests_properties(vpsc_bag.export_csv_has_decoded_columns PROPERTIES
+  PASS_REGULAR_EXPRESSION "^log_time_ns,publish_time_ns,arm,header\\.stamp\\.sec,header\\.stamp\\.nanosec,header\\.frame_id,name\\[0\\],.*position\\[0\\].*\n[0-9]+,[0-9]+,(manipulator|camera_arm),")
+add_test(NAME vpsc_bag.export_unknown_topic_is_an_error
+  COMMAND $<TARGET_FILE:vpsc-bag> export ${VPSC_BAGS}/box_session.mcap --topic vpsc/nope --csv)
+set_tests_properties(vpsc_bag.export_unknown_topic_is_an_error PROPERTIES
+  PASS_REGULAR_EXPRESSION "'vpsc/nope' is not in .*box_session.mcap; it has: .*vpsc/joint_states")
+add_test(NAME vpsc_bag.compare_a_file_with_itself
+  COMMAND $<TARGET_FILE:vpsc-bag> compare ${VPSC_BAGS}/box_session.mcap ${VPSC_BAGS}/box_session.mcap
+          --topic vpsc/joint_states --match header.stamp.sec,header.stamp.nanosec,arm)
+set_tests_properties(vpsc_bag.compare_a_file_with_itself PROPERTIES
+  PASS_REGULAR_EXPRESSION "0 expected unmatched.*identical within tolerance")
+
+# Deterministic replay: the recorded session replayed in lockstep into a fresh solver / arbiter reproduces
+# their recorded outputs exactly (tolerance 1e-9: bit-identical in practice); with one objective weight
+# changed the same test reports a difference (it can fail).
+set(VPSC_LOCKSTEP ${CMAKE_CURRENT_SOURCE_DIR}/integration/lockstep_replay.sh --build ${CMAKE_BINARY_DIR}
+    --fixture ${VPSC_BAGS}/box_session.mcap)
+add_test(NAME lockstep.solver_reproduces_recorded_joint_commands
+  COMMAND ${VPSC_LOCKSTEP} --component vpsc-solver --topic vpsc/joint_commands --match cycle,arm --domain 181)
+add_test(NAME lockstep.arbiter_reproduces_recorded_viewpoint_goals
+  COMMAND ${VPSC_LOCKSTEP} --component vpsc-arbiter --topic vpsc/viewpoint_goal --match cycle --domain 182)
+add_test(NAME lockstep.changed_solver_weight_is_detected
+  COMMAND ${VPSC_LOCKSTEP} --component vpsc-solver --topic vpsc/joint_commands --match cycle,arm --domain 183
+          --weight ee_position=10.0 --expect different)
+set_tests_properties(lockstep.solver_reproduces_recorded_joint_commands
+  lockstep.arbiter_reproduces_recorded_viewpoint_goals lockstep.changed_solver_weight_is_detected
+  PROPERTIES TIMEOUT 120 LABELS integration PASS_REGULAR_EXPRESSION "lockstep replay reproduces|the replay test can fail")
+
+# Round trip (live graph -> MCAP -> replay into a fresh domain -> MCAP: same messages, byte for byte) and a
+# SIGKILLed recorder's file; then the reference TypeScript reader on the files (tests/mcap-check).
+add_test(NAME vpsc_bag.round_trip_and_killed_recorder
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/bag_roundtrip.sh ${CMAKE_BINARY_DIR} 184 185)
+set_tests_properties(vpsc_bag.round_trip_and_killed_recorder PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE
+  LABELS integration PASS_REGULAR_EXPRESSION "round trip: every topic identical")
+add_test(NAME vpsc_bag.reference_reader_decodes_the_session
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mcap-check/run.sh ${VPSC_BAGS}/box_session.mcap $<TARGET_FILE:vpsc-bag>)
+set_tests_properties(vpsc_bag.reference_reader_decodes_the_session PROPERTIES
+  PASS_REGULAR_EXPRESSION "mcap-check: OK" SKIP_RETURN_CODE 77)

@@ -21,7 +21,8 @@ namespace vpsc::bag {
 class BlobTopic {
  public:
   /// `keyed`: the type has @key members (DDS matches keyed and keyless topic kinds separately).
-  BlobTopic(dds_entity_t participant, const std::string& topic_name, const std::string& type_name, bool keyed);
+  BlobTopic(dds_entity_t participant, const std::string& topic_name, const std::string& type_name,
+            bool keyed);
   dds_entity_t get() const { return topic_; }
   /// Writes one recorded message (encapsulation header included) with `key` as its instance; the source
   /// timestamp is now. Returns the DDS return code.

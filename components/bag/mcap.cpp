@@ -182,7 +182,7 @@ bool nextRecord(Cursor& c, RawRecord* r, const char* where) {
     std::ostringstream os;
     os << "truncated " << opcodeName(r->op) << " record (opcode 0x" << std::hex << int(r->op) << std::dec
        << ") at offset " << r->offset << ": its length is " << r->length << " bytes, " << c.left()
-       << " are left in " << where;
+       << " bytes are left in " << where;
     c.fail(os.str());
   }
   r->body = c.here();
@@ -514,7 +514,7 @@ class Parser {
       ++out_->skipped_private_records;
       return;
     }
-    fail(r.offset, "unknown opcode " + describe(r.op) + ": not a record type of MCAP version 0");
+    fail(r.offset, "a record with opcode " + hex(r.op) + ": not a record type of MCAP version 0");
   }
 
   void schema(const RawRecord& r) {
@@ -618,8 +618,9 @@ class Parser {
     if (n < after_data_end + 29 + sizeof kMagic ||
         std::memcmp(data + n - sizeof kMagic, kMagic, sizeof kMagic) != 0) {
       out_->has_summary = false;
-      out_->note = "the file ends inside its summary section (the recorder was stopped while closing it); "
-                   "its data section is complete";
+      out_->note =
+          "the file ends inside its summary section (the recorder was stopped while closing it); "
+          "its data section is complete";
       return;
     }
     const uint64_t footer_at = n - sizeof kMagic - 29;

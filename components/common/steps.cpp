@@ -9,7 +9,8 @@ namespace vpsc::node {
 StepLog::StepLog(const dds::Participant& participant, const std::string& component, bool lockstep)
     : component_(component), lockstep_(lockstep), writer_(participant, dds::topics::kSteps) {
   if (lockstep) {
-    lockstep_reader_ = std::make_unique<dds::Reader<vpsc_msgs_ComponentStep>>(participant, dds::topics::kLockstep);
+    lockstep_reader_ =
+        std::make_unique<dds::Reader<vpsc_msgs_ComponentStep>>(participant, dds::topics::kLockstep);
   }
   copyString(step_.component, component);
   step_.inputs._buffer = inputs_;
@@ -26,6 +27,7 @@ void StepLog::begin(unsigned long long index, const vpsc_msgs_Time& stamp, doubl
   fillHeader(step_.header, "", stamp);
   step_.dt_s = dt_s;
   step_.events = 0;
+  step_.evaluation_limit = 0;
   step_.inputs._length = 0;
 }
 
@@ -41,7 +43,7 @@ void StepLog::used(const char* topic, const std::string& key) {
 bool StepLog::takeStep() {
   bool got = false;
   lockstep_reader_->take([&](const vpsc_msgs_ComponentStep& s, const dds_sample_info_t&) {
-    if (got || component_ != s.component) return;  // one step at a time (the player waits for each)
+    if (got || component_ != s.component) return;    // one step at a time (the player waits for each)
     if (any_done_ && s.index <= last_done_) return;  // a resend of a step already run
     if (s.inputs._length > 8) {
       warn("lockstep: step " + std::to_string(s.index) + " lists more than 8 inputs: ignored");
@@ -51,6 +53,7 @@ bool StepLog::takeStep() {
     step_.header = s.header;
     step_.dt_s = s.dt_s;
     step_.events = s.events;
+    step_.evaluation_limit = s.evaluation_limit;
     step_.inputs._length = s.inputs._length;
     for (uint32_t i = 0; i < s.inputs._length; ++i) inputs_[i] = s.inputs._buffer[i];
     got = true;

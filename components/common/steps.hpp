@@ -32,6 +32,7 @@ class StepLog {
   /// The latest sample of (topic, key) was used (it was fresh).
   void used(const char* topic, const std::string& key = "");
   void setEvents(uint32_t events) { step_.events = events; }
+  void setEvaluationLimit(uint32_t n) { step_.evaluation_limit = n; }
 
   // ---- lockstep ----
   /// The condition to attach to the component's waitset (triggers when a step arrives).
@@ -44,6 +45,7 @@ class StepLog {
   /// Whether the current step lists (topic, key): in lockstep, "the input was fresh".
   bool listed(const char* topic, const std::string& key = "") const;
   uint32_t events() const { return step_.events; }
+  uint32_t evaluationLimit() const { return step_.evaluation_limit; }
   unsigned long long index() const { return step_.index; }
   double dtSeconds() const { return step_.dt_s; }
   vpsc_msgs_Time stamp() const { return step_.header.stamp; }

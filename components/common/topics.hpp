@@ -54,9 +54,9 @@ inline const TopicSpec kSteps{"vpsc/steps", &vpsc_msgs_ComponentStep_desc, QosPr
 /// The cycles a component started with --lockstep must run (sent by vpsc-bag play --lockstep).
 inline const TopicSpec kLockstep{"vpsc/lockstep", &vpsc_msgs_ComponentStep_desc, QosProfile::kStepLog};
 /// Every topic of the graph.
-inline const TopicSpec* const kAll[] = {&kOperatorInput, &kEeGoal,         &kCameraNudge,   &kExploration,
-                                        &kVisibility,    &kViewpointGoal,  &kMode,          &kJointStates,
-                                        &kJointCommands, &kCameraPose,     &kSolverStatus,  &kComponentStatus,
+inline const TopicSpec* const kAll[] = {&kOperatorInput, &kEeGoal,        &kCameraNudge,  &kExploration,
+                                        &kVisibility,    &kViewpointGoal, &kMode,         &kJointStates,
+                                        &kJointCommands, &kCameraPose,    &kSolverStatus, &kComponentStatus,
                                         &kSteps,         &kLockstep};
 }  // namespace topics
 

@@ -41,9 +41,8 @@ int run(int argc, char** argv) {
   using node::SteadyClock;
   bool lockstep = false;
   const node::ParamsFile file(node::parseCommonOptions(
-      argc, argv, kUsage, node::kUsesPairAndScene, [&](const std::string& flag, const auto&) {
-        return flag == "--lockstep" && (lockstep = true);
-      }));
+      argc, argv, kUsage, node::kUsesPairAndScene,
+      [&](const std::string& flag, const auto&) { return flag == "--lockstep" && (lockstep = true); }));
   const YamlMap& m = file.map();
   m.allowOnly({"pair", "scene", "viewpoint", "rate_hz", "visibility_timeout_s", "operator_timeout_s",
                "joint_state_timeout_s", "seed"});
@@ -57,9 +56,9 @@ int run(int argc, char** argv) {
   const Scene scene = Scene::loadFile(file.sceneFile());
   DualArmKinematics kin(pair);
   ViewpointArbiter arbiter(view_params);
-  ViewSearchWorker worker(pair, scene, view_params, seed,
-                          lockstep ? ViewSearchWorker::Threading::kSynchronous
-                                   : ViewSearchWorker::Threading::kBackground);
+  ViewSearchWorker worker(
+      pair, scene, view_params, seed,
+      lockstep ? ViewSearchWorker::Threading::kSynchronous : ViewSearchWorker::Threading::kBackground);
   JointHistory history;
 
   dds::Participant participant;
@@ -184,7 +183,8 @@ int run(int argc, char** argv) {
     // used it in the recording (the synchronous worker has it ready since its request).
     uint32_t events = 0;
     ViewSearchWorker::Result found;
-    const bool answer = (!lockstep || (steps.events() & vpsc_msgs_STEP_SEARCH_ANSWER_TAKEN)) && worker.poll(&found);
+    const bool answer =
+        (!lockstep || (steps.events() & vpsc_msgs_STEP_SEARCH_ANSWER_TAKEN)) && worker.poll(&found);
     if (answer) events |= vpsc_msgs_STEP_SEARCH_ANSWER_TAKEN;
     if (answer && !in.ee_visible) {  // seen meanwhile: not needed any more
       if (!found.error.empty()) {

@@ -115,7 +115,7 @@ int info(cli::Args& args) {
   const double duration = f.messages.empty() ? 0.0 : 1e-9 * static_cast<double>(last - first);
   std::cout << "file:      " << path << " (" << f.size_bytes << " bytes, written by '" << f.library << "')\n"
             << "summary:   "
-            << (f.has_summary      ? std::string("yes")
+            << (f.has_summary     ? std::string("yes")
                 : !f.note.empty() ? "none: " + f.note
                                   : std::string("none: the recording was interrupted; read up to its last "
                                                 "complete record"))
@@ -353,7 +353,8 @@ int playLockstep(const BagFile& bag, const std::string& component, double step_t
   }
   if (gaps > 0) {
     node::warn("lockstep: " + std::to_string(gaps) + " steps are missing or incomplete in the recording (" +
-               std::to_string(incomplete) + " incomplete): the replay skips them and the outputs after a gap may differ");
+               std::to_string(incomplete) +
+               " incomplete): the replay skips them and the outputs after a gap may differ");
   }
   dds::Participant participant;
   std::vector<std::string> topics(input_topics.begin(), input_topics.end());

@@ -113,9 +113,8 @@ int run(int argc, char** argv) {
   using node::SteadyClock;
   bool lockstep = false;
   const node::ParamsFile file(node::parseCommonOptions(
-      argc, argv, kUsage, node::kUsesPairAndScene, [&](const std::string& flag, const auto&) {
-        return flag == "--lockstep" && (lockstep = true);
-      }));
+      argc, argv, kUsage, node::kUsesPairAndScene,
+      [&](const std::string& flag, const auto&) { return flag == "--lockstep" && (lockstep = true); }));
   const Params p = loadParams(file);
   const RobotPair pair = RobotPair::loadFile(file.pairFile());
   const Scene scene = Scene::loadFile(file.sceneFile());
@@ -323,7 +322,9 @@ int run(int argc, char** argv) {
       weights_applied = true;
     }
     solver.setCycleTime(cycle_dt_s);
+    if (lockstep) solver.setEvaluationLimit(static_cast<int>(steps.evaluationLimit()));
     const SolveResult& r = solver.solve(ee_goal, view_goal);
+    if (!lockstep && r.stopped_by_time) steps.setEvaluationLimit(static_cast<uint32_t>(r.evaluations));
     previous_command = command;
     command = r.theta;
     const Eigen::VectorXd velocity = (command - previous_command) / cycle_dt_s;

@@ -136,6 +136,10 @@ DualArmSolver::DualArmSolver(const RobotPair& pair, const Scene& scene, SolverPa
 
 DualArmSolver::~DualArmSolver() = default;
 
+void DualArmSolver::setEvaluationLimit(int n) {
+  nlopt_set_maxeval(opt_.get(), n > 0 ? std::min(n, params_.max_evaluations) : params_.max_evaluations);
+}
+
 void DualArmSolver::NloptDeleter::operator()(nlopt_opt_s* opt) const {
   nlopt_destroy(opt);
 }
@@ -458,6 +462,7 @@ const SolveResult& DualArmSolver::solve(const EeGoal& ee_goal, const ViewpointGo
 
   kin_.update(x_);
   const DistanceReport d = collision_.distances(kin_);
+  result_.stopped_by_time = rc == NLOPT_MAXTIME_REACHED;
   SolveStatus status = rc == NLOPT_MAXEVAL_REACHED || rc == NLOPT_MAXTIME_REACHED
                            ? SolveStatus::kBudgetExhausted
                            : SolveStatus::kConverged;

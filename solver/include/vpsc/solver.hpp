@@ -45,6 +45,7 @@ struct SolveResult {
   const char* message = "";                ///< static text: why the status (for logs)
   Eigen::VectorXd theta;                   ///< the configuration to command, [theta_m; theta_c], rad
   int evaluations = 0;                     ///< objective evaluations used
+  bool stopped_by_time = false;            ///< the wall-clock budget (time_budget_ms) ended the optimisation
   double solve_time_us = 0.0;              ///< wall clock of solve(), microseconds
   double objective = 0.0;                  ///< total weighted loss at theta
   std::vector<ObjectiveValue> objectives;  ///< per term at theta, in params order
@@ -85,6 +86,10 @@ class DualArmSolver {
   /// Allocation-free; throws ConfigError for dt_s outside (0, 1].
   void setCycleTime(double dt_s);
   double cycleTime() const { return cycle_dt_; }
+
+  /// Caps the objective evaluations of the following solves at n (0: the params' max_evaluations again).
+  /// Deterministic replay uses it to cut a solve where the recorded one was cut by its time budget.
+  void setEvaluationLimit(int n);
 
   /// Freezes one arm (kManipulator or kCameraArm) at its current configuration from now on: the
   /// optimisation moves only the other arm (the ADC baseline, whose camera arm runs in its own optimisation

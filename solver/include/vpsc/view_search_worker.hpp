@@ -58,7 +58,8 @@ class ViewSearchWorker {
  public:
   enum class Threading {
     kBackground,   ///< jobs run on the worker's thread (nice 10); answers are polled in a later update
-    kSynchronous,  ///< request() runs the job before it returns (deterministic replay: vpsc-arbiter --lockstep)
+    kSynchronous,  ///< request() runs the job before it returns (deterministic replay: vpsc-arbiter
+                   ///< --lockstep)
   };
   /// `pair` and `scene` must outlive the worker. The recovery planner draws from a generator seeded with
   /// `seed`.
