@@ -16,6 +16,9 @@ endforeach()
 if(VPSC_BUILD_BENCHMARKS)
   add_executable(vpsc-bench-latency vpsc-bench-latency/main.cpp)
   target_link_libraries(vpsc-bench-latency PRIVATE vpsc_node)
+  add_executable(vpsc-bench-record vpsc-bench-record/main.cpp)
+  target_link_libraries(vpsc-bench-record PRIVATE vpsc_bag)
+  target_compile_definitions(vpsc-bench-record PRIVATE VPSC_PARAMS_DIR="${VPSC_PARAMS_DIR}")
 endif()
 
 # Recording and replay: MCAP and the OMG IDL/CDR decoder are DDS-free (tests use them directly); the raw-CDR

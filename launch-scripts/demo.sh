@@ -2,10 +2,10 @@
 # The README's main-job command. Sets up and builds if needed, starts the whole graph in simulation on a
 # private DDS domain with a loopback-only Cyclone config, plays a scripted operator (~30 s: the tool lifted
 # out of the box scene, moved along the rim and back in past the wall, a camera nudge, an exploration
-# excursion and its return), shows a live status line, prints a summary, keeps the logs in a run folder and
-# stops every process it started -- also on Ctrl-C.
+# excursion and its return), shows a live status line, prints a summary, keeps the logs and a recording of
+# every topic (session.mcap, MCAP) in a run folder and stops every process it started -- also on Ctrl-C.
 #   launch-scripts/demo.sh [--scene NAME|FILE] [--pair NAME|FILE] [--scenario FILE] [--without LIST]
-#                          [--run-dir DIR] [--domain N] [--no-build]
+#                          [--run-dir DIR] [--domain N] [--no-build] [--no-record]
 #   --scene       box (default), refrigerator, light_bulb, tabletop_occluder, or a scene file
 #   --pair        ur5_sawyer (default), jaco7_pair, or a pair file
 #   --scenario    operator scenario (default params/scenarios/box_demo.yaml)
@@ -14,10 +14,11 @@
 #                 runs until Ctrl-C
 #   --run-dir     logs and summary (default runs/demo-YYYYmmdd-HHMMSS)
 #   --domain      DDS domain id (default: a private one, 100 + pid % 100)
+#   --no-record   do not record the session (default: vpsc-bag record into RUN_DIR/session.mcap)
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/.." && pwd)"
-scene="box" pair="ur5_sawyer" scenario="$root/params/scenarios/box_demo.yaml" without="" build=1
+scene="box" pair="ur5_sawyer" scenario="$root/params/scenarios/box_demo.yaml" without="" build=1 record=1
 run_dir="$root/runs/demo-$(date +%Y%m%d-%H%M%S)" domain=$((100 + $$ % 100))
 die() { echo "demo.sh: $*" >&2; exit 2; }
 while [ $# -gt 0 ]; do
@@ -29,7 +30,8 @@ while [ $# -gt 0 ]; do
     --run-dir) run_dir="$2"; shift 2 ;;
     --domain) domain="$2"; shift 2 ;;
     --no-build) build=0; shift ;;
-    -h|--help) sed -n '2,17p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    --no-record) record=0; shift ;;
+    -h|--help) sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) die "unknown option '$1' (see --help)" ;;
   esac
 done
@@ -59,10 +61,23 @@ fi
 
 mkdir -p "$run_dir"
 graph() { "$here/graph.sh" "$@" --run-dir "$run_dir"; }
-cleanup() { trap - EXIT INT TERM; graph stop > /dev/null || true; }
+recorder=""
+stop_recorder() {  # last, so the recording holds the graph's whole run; SIGTERM lets it write its summary
+  [ -n "$recorder" ] || return 0
+  kill -TERM "$recorder" 2>/dev/null || true
+  wait "$recorder" 2>/dev/null || true
+  recorder=""
+}
+cleanup() { trap - EXIT INT TERM; graph stop > /dev/null || true; stop_recorder; }
 trap cleanup EXIT
 trap 'exit 130' INT TERM
 
+# The recorder first: it subscribes to every topic of the graph before the components start.
+if [ $record = 1 ]; then
+  VPSC_DOMAIN_ID="$domain" CYCLONEDDS_URI="file://$root/params/dds/loopback.xml" \
+    "$root/build/components/vpsc-bag" record --quiet -o "$run_dir/session.mcap" > "$run_dir/bag.log" 2>&1 < /dev/null &
+  recorder=$!
+fi
 # Everything except the operator first, so that the operator's script starts on a running graph (it also
 # waits for the input mapper itself).
 graph_components=() ; operator=0
@@ -91,6 +106,11 @@ if ! graph status > "$run_dir/status.txt" 2>&1; then
   echo "demo.sh: components stopped during the run:" >&2
   grep "not running" "$run_dir/status.txt" >&2 || true
   status=1
+fi
+graph stop > /dev/null || true
+stop_recorder
+if [ $record = 1 ]; then
+  echo "demo.sh: recorded every topic into $run_dir/session.mcap (build/components/vpsc-bag info, play, export)"
 fi
 echo "demo.sh: logs and summary.yaml in $run_dir"
 exit $status

@@ -39,12 +39,14 @@ Recorder::Recorder(const dds::Participant& participant, RecorderOptions options)
                  "create DCPSPublication reader");
   publications_condition_ =
       dds::check(dds_create_readcondition(publications_, DDS_ANY_STATE), "create DCPSPublication condition");
-  // Named topics of the graph get their readers now, with the topic table's QoS, so that they are matched
+  // The graph's topics get their readers now, with the topic table's QoS, so that they are matched
   // as soon as a component's writer is discovered: a recording started before the graph then holds the
   // session from its first sample (what lockstep replay of the whole session needs).
-  for (const std::string& name : options_.topics) {
-    for (const dds::TopicSpec* spec : dds::topics::kAll) {
-      if (name != spec->name) continue;
+  // Without --topics: every topic of the graph (vpsc/lockstep only exists in a replay), plus whatever else
+  // appears.
+  for (const dds::TopicSpec* spec : dds::topics::kAll) {
+    const bool named = std::find(options_.topics.begin(), options_.topics.end(), spec->name) != options_.topics.end();
+    if (named || (options_.topics.empty() && spec != &dds::topics::kLockstep)) {
       dds::Qos qos(spec->qos);
       dds_builtintopic_endpoint_t ep{};
       ep.topic_name = const_cast<char*>(spec->name);

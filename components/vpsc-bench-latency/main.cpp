@@ -25,13 +25,15 @@ using node::SteadyClock;
 
 constexpr const char* kUsage =
     "usage: vpsc-bench-latency [--samples N] [--rate HZ] [--pings N] [--params-dir DIR] [--bin-dir DIR]\n"
-    "                          [--log-dir DIR]\n"
+    "                          [--log-dir DIR] [--record FILE]\n"
     "  --samples N     operator samples to time (default 10000)\n"
     "  --rate HZ       operator input rate (default 100; the solver's rate is its params file's)\n"
     "  --pings N       DDS ping-pong round trips (default 10000)\n"
     "  --params-dir    the params directory (default: the source tree's)\n"
     "  --bin-dir       where the component executables are (default: next to this one)\n"
-    "  --log-dir       component logs (default: a new directory under /tmp)\n";
+    "  --log-dir       component logs (default: a new directory under /tmp)\n"
+    "  --record FILE   also run `vpsc-bag record --all -o FILE` during the run (the recorder's overhead:\n"
+    "                  compare with a run without it)\n";
 
 const dds::TopicSpec kPing{"vpsc_bench/ping", &vpsc_msgs_OperatorInput_desc, dds::QosProfile::kControlStream};
 const dds::TopicSpec kPong{"vpsc_bench/pong", &vpsc_msgs_OperatorInput_desc, dds::QosProfile::kControlStream};
@@ -66,7 +68,7 @@ int run(int argc, char** argv) {
   std::string bin_dir = std::filesystem::path(argv[0]).parent_path().parent_path().string() + "/components";
   if (!std::filesystem::exists(bin_dir + "/vpsc-solver"))
     bin_dir = std::filesystem::path(argv[0]).parent_path().string();
-  std::string log_dir;
+  std::string log_dir, record_file;
   cli::Args args(argc, argv);
   while (!args.done()) {
     const std::string a = args.next();
@@ -85,6 +87,8 @@ int run(int argc, char** argv) {
       params_dir = args.value(a);
     } else if (a == "--bin-dir") {
       bin_dir = args.value(a);
+    } else if (a == "--record") {
+      record_file = args.value(a);
     } else if (a == "--log-dir") {
       log_dir = args.value(a);
     } else {
@@ -111,6 +115,10 @@ int run(int argc, char** argv) {
                           log_dir + "/" + c + ".log");
   }
   children.emplace_back(std::string(argv[0]), std::vector<std::string>{"--echo"}, env, log_dir + "/echo.log");
+  if (!record_file.empty()) {
+    children.emplace_back(bin_dir + "/vpsc-bag", std::vector<std::string>{"record", "--all", "-o", record_file}, env,
+                          log_dir + "/bag.log");
+  }
 
   dds::Participant participant;
   dds::Writer<vpsc_msgs_OperatorInput> input(participant, dds::topics::kOperatorInput);
@@ -225,8 +233,9 @@ int run(int argc, char** argv) {
 
   char host[64] = "";
   gethostname(host, sizeof host - 1);
-  std::printf("vpsc-bench-latency on %s (%ld cores), loopback, DDS domain %s\n", host,
-              sysconf(_SC_NPROCESSORS_ONLN), domain.c_str());
+  std::printf("vpsc-bench-latency on %s (%ld cores), loopback, DDS domain %s%s\n", host,
+              sysconf(_SC_NPROCESSORS_ONLN), domain.c_str(),
+              record_file.empty() ? "" : (", recording every topic to " + record_file).c_str());
   std::printf("  %-44s %8s %9s %9s %9s\n", "ms", "samples", "median", "p99", "max");
   printRow("operator input -> joint command (end to end)", e2e_ms);
   printRow("operator input -> EE goal published (mapper)", mapper_ms);

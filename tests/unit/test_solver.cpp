@@ -247,6 +247,31 @@ TEST(Solver, TheCycleTimeSetsTheVelocityClampOfEachSolve) {
   EXPECT_DOUBLE_EQ(s.cycleTime(), 0.008);
 }
 
+TEST(Solver, AnEvaluationLimitReproducesASolveCutByItsTimeBudget) {
+  // Lockstep replay re-runs a solve that the wall-clock budget cut at n evaluations by capping it at n:
+  // the same configuration, bit for bit, whatever the machine's speed.
+  World setup;
+  SolverParams rushed = setup.params;
+  rushed.time_budget_ms = 1e-4;  // 0.1 us: cut after the first evaluation(s)
+  DualArmSolver cut(setup.pair, setup.scene, rushed);
+  DualArmSolver replay(setup.pair, setup.scene, setup.params);  // 10 s budget: never cut by time
+  EeGoal far = currentEe(cut);
+  far.position_W += Eigen::Vector3d(0.0, 0.1, 0.05);
+  int cut_by_time = 0;
+  for (int i = 0; i < 20; ++i) {
+    const SolveResult& a = cut.solve(far, ViewpointGoal());
+    replay.setEvaluationLimit(a.stopped_by_time ? a.evaluations : 0);
+    const SolveResult& b = replay.solve(far, ViewpointGoal());
+    cut_by_time += a.stopped_by_time;
+    EXPECT_EQ(a.evaluations, b.evaluations) << "update " << i;
+    EXPECT_EQ((a.theta - b.theta).cwiseAbs().maxCoeff(), 0.0) << "update " << i;
+  }
+  EXPECT_GT(cut_by_time, 10) << "the 0.1 us budget should cut most solves";
+  // Without a limit the replaying solver uses more evaluations again.
+  replay.setEvaluationLimit(0);
+  EXPECT_GT(replay.solve(far, ViewpointGoal()).evaluations, 1);
+}
+
 TEST(Solver, StaysAboveTheManipulabilityFloor) {
   World setup;
   setup.params.manipulability_min_manipulator = 0.05;
