@@ -45,7 +45,8 @@ Recorder::Recorder(const dds::Participant& participant, RecorderOptions options)
   // Without --topics: every topic of the graph (vpsc/lockstep only exists in a replay), plus whatever else
   // appears.
   for (const dds::TopicSpec* spec : dds::topics::kAll) {
-    const bool named = std::find(options_.topics.begin(), options_.topics.end(), spec->name) != options_.topics.end();
+    const bool named =
+        std::find(options_.topics.begin(), options_.topics.end(), spec->name) != options_.topics.end();
     if (named || (options_.topics.empty() && spec != &dds::topics::kLockstep)) {
       dds::Qos qos(spec->qos);
       dds_builtintopic_endpoint_t ep{};
@@ -142,7 +143,9 @@ void Recorder::addStream(const dds_builtintopic_endpoint_t& w, dds::WaitSet* wai
     return;
   }
   s->condition = dds::check(dds_create_readcondition(s->reader, DDS_ANY_STATE), "create read condition");
-  if (waitset) {
+  if (options_.batch_ms > 0.0) {
+    // polled: nothing to attach
+  } else if (waitset) {
     waitset->attach(s->condition);
   } else {
     pending_conditions_.push_back(s->condition);
@@ -230,7 +233,11 @@ void Recorder::run() {
   if (!options_.quiet)
     node::info("recording to " + options_.output + " on DDS domain " + std::to_string(participant_.domain()));
   for (;;) {
-    const bool running = waitset.waitUntil(std::min(next_flush, end));
+    const auto wake = options_.batch_ms > 0.0
+                          ? Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                               std::chrono::duration<double, std::milli>(options_.batch_ms))
+                          : next_flush;
+    const bool running = waitset.waitUntil(std::min({wake, next_flush, end}));
     discover(waitset);
     for (auto& s : streams_) drain(*s);
     const auto now = Clock::now();

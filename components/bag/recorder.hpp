@@ -22,6 +22,9 @@ struct RecorderOptions {
   std::vector<std::string> topics;  ///< exact topic names; empty: every topic that appears
   double duration_s = 0.0;          ///< stop after this long; 0: until SIGINT/SIGTERM
   double flush_interval_s = 0.5;    ///< a killed recorder loses at most this much
+  /// 0: woken by every sample (log time = receive time). > 0: takes what arrived every batch_ms instead
+  /// (far fewer wake-ups on a small machine; log times are then up to batch_ms late).
+  double batch_ms = 0.0;
   size_t chunk_bytes = 1 << 20;
   bool quiet = false;
 };

@@ -27,9 +27,10 @@ using cli::UsageError;
 
 constexpr const char* kUsage =
     "usage: vpsc-bag COMMAND ...\n"
-    "  record [-o FILE] [--topics T1,T2 | --all] [--duration S] [--flush-interval S]\n"
+    "  record [-o FILE] [--topics T1,T2 | --all] [--duration S] [--flush-interval S] [--batch-ms MS]\n"
     "      record the live graph (every topic by default) until Ctrl-C or S seconds; FILE default\n"
-    "      vpsc-<date>-<time>.mcap\n"
+    "      vpsc-<date>-<time>.mcap; --batch-ms: take samples every MS instead of on each one (fewer\n"
+    "      wake-ups; log times up to MS late)\n"
     "  info FILE\n"
     "      duration, topics, types, message counts, rates, QoS\n"
     "  play FILE [--rate R | --fast] [--loop] [--topics T1,T2] [--start S] [--delay S]\n"
@@ -66,6 +67,8 @@ int record(cli::Args& args) {
       o.flush_interval_s = cli::parseNumber(a, args.value(a), 0.01, 60.0);
     else if (a == "--quiet")
       o.quiet = true;
+    else if (a == "--batch-ms")
+      o.batch_ms = cli::parseNumber(a, args.value(a), 0.0, 1000.0);
     else
       throw UsageError("record: unknown option '" + a + "'");
   }

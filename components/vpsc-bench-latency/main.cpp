@@ -33,7 +33,8 @@ constexpr const char* kUsage =
     "  --bin-dir       where the component executables are (default: next to this one)\n"
     "  --log-dir       component logs (default: a new directory under /tmp)\n"
     "  --record FILE   also run `vpsc-bag record --all -o FILE` during the run (the recorder's overhead:\n"
-    "                  compare with a run without it)\n";
+    "                  compare with a run without it)\n"
+    "  --record-batch-ms MS  the recorder's --batch-ms (default 0: woken by every sample)\n";
 
 const dds::TopicSpec kPing{"vpsc_bench/ping", &vpsc_msgs_OperatorInput_desc, dds::QosProfile::kControlStream};
 const dds::TopicSpec kPong{"vpsc_bench/pong", &vpsc_msgs_OperatorInput_desc, dds::QosProfile::kControlStream};
@@ -68,7 +69,7 @@ int run(int argc, char** argv) {
   std::string bin_dir = std::filesystem::path(argv[0]).parent_path().parent_path().string() + "/components";
   if (!std::filesystem::exists(bin_dir + "/vpsc-solver"))
     bin_dir = std::filesystem::path(argv[0]).parent_path().string();
-  std::string log_dir, record_file;
+  std::string log_dir, record_file, record_batch_ms = "0";
   cli::Args args(argc, argv);
   while (!args.done()) {
     const std::string a = args.next();
@@ -89,6 +90,9 @@ int run(int argc, char** argv) {
       bin_dir = args.value(a);
     } else if (a == "--record") {
       record_file = args.value(a);
+    } else if (a == "--record-batch-ms") {
+      record_batch_ms = args.value(a);
+      cli::parseNumber(a, record_batch_ms, 0.0, 1000.0);
     } else if (a == "--log-dir") {
       log_dir = args.value(a);
     } else {
@@ -116,8 +120,10 @@ int run(int argc, char** argv) {
   }
   children.emplace_back(std::string(argv[0]), std::vector<std::string>{"--echo"}, env, log_dir + "/echo.log");
   if (!record_file.empty()) {
-    children.emplace_back(bin_dir + "/vpsc-bag", std::vector<std::string>{"record", "--all", "-o", record_file}, env,
-                          log_dir + "/bag.log");
+    children.emplace_back(
+        bin_dir + "/vpsc-bag",
+        std::vector<std::string>{"record", "--all", "-o", record_file, "--batch-ms", record_batch_ms}, env,
+        log_dir + "/bag.log");
   }
 
   dds::Participant participant;

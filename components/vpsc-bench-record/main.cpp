@@ -5,9 +5,9 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <thread>
 #include <cstdio>
 #include <filesystem>
+#include <thread>
 
 #include "cli.hpp"
 #include "mcap.hpp"
@@ -61,7 +61,8 @@ int run(int argc, char** argv) {
 
   dds::Participant participant;
   const dds_topic_descriptor_t* desc = large ? &vpsc_msgs_SolverStatus_desc : &vpsc_msgs_ComponentStatus_desc;
-  dds::Entity t(dds::check(dds_create_topic(participant.get(), desc, topic.c_str(), nullptr, nullptr), "topic"));
+  dds::Entity t(
+      dds::check(dds_create_topic(participant.get(), desc, topic.c_str(), nullptr, nullptr), "topic"));
   dds_qos_t* qos = dds_create_qos();
   dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(10));
   dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, 0);
@@ -76,7 +77,8 @@ int run(int argc, char** argv) {
     dds_get_publication_matched_status(writer.get(), &st);
     if (st.current_count > 0) break;
     if (!recorder.running()) throw std::runtime_error("vpsc-bag record exited; see " + file + ".log");
-    if (std::chrono::steady_clock::now() > ready_by) throw std::runtime_error("the recorder did not subscribe within 20 s");
+    if (std::chrono::steady_clock::now() > ready_by)
+      throw std::runtime_error("the recorder did not subscribe within 20 s");
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
 
@@ -92,8 +94,8 @@ int run(int argc, char** argv) {
   vpsc_msgs_ComponentStatus small{};
   node::copyString(small.component, "vpsc-bench-record");
   node::copyString(small.message, "ok");
-  std::fprintf(stderr, "publishing %s samples for %.1f s on DDS domain %s...\n", large ? "large" : "small", seconds,
-               domain.c_str());
+  std::fprintf(stderr, "publishing %s samples for %.1f s on DDS domain %s...\n", large ? "large" : "small",
+               seconds, domain.c_str());
   long sent = 0;
   const auto t0 = std::chrono::steady_clock::now();
   const auto end = t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
@@ -126,14 +128,16 @@ int run(int argc, char** argv) {
   const double span_s = f.messages.size() > 1 ? 1e-9 * double(last - first) : publish_s;
   char host[64] = "";
   gethostname(host, sizeof host - 1);
-  std::printf("vpsc-bench-record on %s (%ld cores), loopback, DDS domain %s\n", host, sysconf(_SC_NPROCESSORS_ONLN),
-              domain.c_str());
-  std::printf("  %s samples: %zu of %ld published recorded (%ld lost), %.0f B of CDR each\n", large ? "large" : "small",
-              f.messages.size(), sent, sent - static_cast<long>(f.messages.size()),
+  std::printf("vpsc-bench-record on %s (%ld cores), loopback, DDS domain %s\n", host,
+              sysconf(_SC_NPROCESSORS_ONLN), domain.c_str());
+  std::printf("  %s samples: %zu of %ld published recorded (%ld lost), %.0f B of CDR each\n",
+              large ? "large" : "small", f.messages.size(), sent, sent - static_cast<long>(f.messages.size()),
               f.messages.empty() ? 0.0 : double(bytes) / double(f.messages.size()));
-  std::printf("  record throughput: %.0f messages/s, %.2f MB/s of CDR, %.2f MB/s written to the file (%.1f MB in %.2f s)\n",
-              double(f.messages.size()) / span_s, 1e-6 * double(bytes) / span_s,
-              1e-6 * double(f.size_bytes) / span_s, 1e-6 * double(f.size_bytes), span_s);
+  std::printf(
+      "  record throughput: %.0f messages/s, %.2f MB/s of CDR, %.2f MB/s written to the file (%.1f MB in "
+      "%.2f s)\n",
+      double(f.messages.size()) / span_s, 1e-6 * double(bytes) / span_s, 1e-6 * double(f.size_bytes) / span_s,
+      1e-6 * double(f.size_bytes), span_s);
   if (keep.empty()) {
     std::filesystem::remove(file);
     std::filesystem::remove(file + ".log");
