@@ -120,8 +120,8 @@ int run(int argc, char** argv) {
   const Scene scene = Scene::loadFile(file.sceneFile());
   SolverParams solver_params = SolverParams::loadFile(p.solver_file);
   solver_params.update_rate_hz = p.rate_hz;  // the velocity clamp per cycle follows the node's rate
-  // A replay must not depend on this machine's speed: the evaluation budget alone bounds each solve (a
-  // recorded cycle that stopped at the time budget is the one kind of cycle a replay does not reproduce).
+  // A replay must not depend on this machine's speed: evaluations alone bound each solve, and a solve the
+  // recording's time budget cut is cut at the evaluation count the step records.
   if (lockstep) solver_params.time_budget_ms = 1000.0;
   DualArmSolver solver(pair, scene, solver_params);
   DualArmKinematics kin(pair);
