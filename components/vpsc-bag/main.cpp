@@ -665,8 +665,8 @@ int run(int argc, char** argv) {
     std::cout << kUsage;
     return 0;
   }
+  if (command == "record") return record(args);  // its errors are about the output, not a recording read
   try {
-    if (command == "record") return record(args);
     if (command == "info") return info(args);
     if (command == "play") return play(args);
     if (command == "export") return exportCsv(args);
