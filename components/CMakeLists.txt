@@ -1,6 +1,10 @@
 add_subdirectory(vpsc-kin)
 add_subdirectory(vpsc-scene-check)
 
+# Portable helpers without dependencies (also in the input-side build).
+add_library(vpsc_crc STATIC common/crc32.cpp)
+target_include_directories(vpsc_crc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
+
 # The DDS graph: the runtime every node shares, then one executable per component.
 add_library(vpsc_node STATIC common/dds.cpp common/node.cpp common/arms.cpp common/process.cpp common/steps.cpp)
 target_include_directories(vpsc_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
@@ -25,6 +29,7 @@ endif()
 # DDS layer and the compiled-in type table make vpsc_bag.
 add_library(vpsc_mcap STATIC bag/mcap.cpp bag/omgidl.cpp bag/bag_file.cpp)
 target_include_directories(vpsc_mcap PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/bag)
+target_link_libraries(vpsc_mcap PUBLIC vpsc_crc)
 add_library(vpsc_bag STATIC bag/dds_raw.cpp bag/known_types.cpp bag/recorder.cpp)
 target_link_libraries(vpsc_bag PUBLIC vpsc_mcap vpsc_node vpsc_msgs_idl_text)
 add_executable(vpsc-bag vpsc-bag/main.cpp)

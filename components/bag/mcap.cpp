@@ -1,5 +1,7 @@
 #include "mcap.hpp"
 
+#include "crc32.hpp"
+
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -40,19 +42,6 @@ const char* opcodeName(uint8_t op) {
                                 "ChunkIndex", "Attachment",    "AttachmentIndex", "Statistics",
                                 "Metadata",   "MetadataIndex", "SummaryOffset",   "DataEnd"};
   return op < 16 ? names[op] : op >= 0x80 ? "private" : "unknown";
-}
-
-const std::array<uint32_t, 256>& crcTable() {
-  static const std::array<uint32_t, 256> table = [] {
-    std::array<uint32_t, 256> t{};
-    for (uint32_t i = 0; i < 256; ++i) {
-      uint32_t c = i;
-      for (int k = 0; k < 8; ++k) c = (c & 1u) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-      t[i] = c;
-    }
-    return t;
-  }();
-  return table;
 }
 
 // ---- encoding (little-endian, as the format says) ----
@@ -191,13 +180,6 @@ bool nextRecord(Cursor& c, RawRecord* r, const char* where) {
 }
 
 }  // namespace
-
-uint32_t crc32(const uint8_t* data, size_t size, uint32_t crc) {
-  const auto& t = crcTable();
-  crc = ~crc;
-  for (size_t i = 0; i < size; ++i) crc = t[(crc ^ data[i]) & 0xFFu] ^ (crc >> 8);
-  return ~crc;
-}
 
 // ------------------------------------------------------------------------------------------------ writer
 

@@ -20,14 +20,16 @@
 #include <string>
 #include <vector>
 
+#include "crc32.hpp"  // vpsc::crc32, in this namespace as bag::crc32 for the format code
+
 namespace vpsc::bag {
+
+using vpsc::crc32;
 
 /// A malformed or unreadable file: what.what() names the file, the byte offset and what was expected.
 struct McapError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
-
-uint32_t crc32(const uint8_t* data, size_t size, uint32_t crc = 0);
 
 struct Schema {
   uint16_t id = 0;
