@@ -10,10 +10,29 @@ add_library(vpsc_node STATIC common/dds.cpp common/node.cpp common/arms.cpp comm
 target_include_directories(vpsc_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
 target_link_libraries(vpsc_node PUBLIC vpsc_msgs vpsc_solver CycloneDDS::ddsc Threads::Threads)
 
+# The input side: the packet format and UDP (portable, no dependencies beyond the CRC), and the scripted
+# operator (scenario files).
+add_library(vpsc_input STATIC input/operator_packet.cpp input/udp.cpp)
+target_include_directories(vpsc_input PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/input)
+target_link_libraries(vpsc_input PUBLIC vpsc_crc)
+if(WIN32)
+  target_link_libraries(vpsc_input PUBLIC ws2_32)
+endif()
+add_library(vpsc_scenario STATIC input/scenario.cpp)
+target_include_directories(vpsc_scenario PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/input)
+target_link_libraries(vpsc_scenario PUBLIC vpsc_solver)
+
 foreach(component robot-sim solver arbiter visibility input-mapper operator-sim monitor)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/vpsc-${component}/main.cpp)
     add_executable(vpsc-${component} vpsc-${component}/main.cpp)
     target_link_libraries(vpsc-${component} PRIVATE vpsc_node)
+  endif()
+endforeach()
+target_link_libraries(vpsc-operator-sim PRIVATE vpsc_scenario)
+foreach(component input-bridge input-send)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/vpsc-${component}/main.cpp)
+    add_executable(vpsc-${component} vpsc-${component}/main.cpp)
+    target_link_libraries(vpsc-${component} PRIVATE vpsc_node vpsc_input vpsc_scenario)
   endif()
 endforeach()
 

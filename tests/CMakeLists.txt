@@ -111,9 +111,9 @@ set_tests_properties(eval_occlusion.selection_beyond_trials_is_an_error PROPERTI
 
 # Integration: the real executables on a private DDS domain (loopback config). Run one at a time: each starts
 # a whole graph, and two at once would share the 2 cores of the CI machine.
-foreach(name graph launch)
+foreach(name graph launch input_bridge)
   add_executable(test_${name} integration/test_${name}.cpp)
-  target_link_libraries(test_${name} PRIVATE vpsc_node GTest::gtest GTest::gtest_main)
+  target_link_libraries(test_${name} PRIVATE vpsc_node vpsc_input GTest::gtest GTest::gtest_main)
   target_include_directories(test_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/integration)
   target_compile_definitions(test_${name} PRIVATE VPSC_TEST_DATA_DIR="${VPSC_TEST_DATA_DIR}"
     VPSC_BIN_DIR="${CMAKE_BINARY_DIR}/components" VPSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
@@ -121,7 +121,8 @@ foreach(name graph launch)
 endforeach()
 
 # Every executable of the graph answers --help with its usage (exit 0).
-foreach(component robot-sim solver arbiter visibility input-mapper operator-sim monitor bench-latency bag)
+foreach(component robot-sim solver arbiter visibility input-mapper operator-sim monitor bench-latency bag
+        input-bridge input-send)
   add_test(NAME help.vpsc-${component} COMMAND $<TARGET_FILE:vpsc-${component}> --help)
   set_tests_properties(help.vpsc-${component} PROPERTIES PASS_REGULAR_EXPRESSION "usage: vpsc-${component} ")
 endforeach()
@@ -195,3 +196,20 @@ add_test(NAME vpsc_bag.reference_reader_decodes_the_session
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mcap-check/run.sh ${VPSC_BAGS}/box_session.mcap $<TARGET_FILE:vpsc-bag>)
 set_tests_properties(vpsc_bag.reference_reader_decodes_the_session PROPERTIES
   PASS_REGULAR_EXPRESSION "mcap-check: OK" SKIP_RETURN_CODE 77)
+
+# ---- The input PC's link (components/input, vpsc-input-bridge, vpsc-input-send) ----
+add_executable(test_operator_packet unit/test_operator_packet.cpp)
+target_link_libraries(test_operator_packet PRIVATE vpsc_input GTest::gtest GTest::gtest_main)
+gtest_discover_tests(test_operator_packet DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+add_test(NAME vpsc_input_send.bad_csv_names_line_and_column
+  COMMAND $<TARGET_FILE:vpsc-input-send> --to 127.0.0.1:9 --csv ${VPSC_TEST_DATA_DIR}/bad/input_bad_row.csv)
+set_tests_properties(vpsc_input_send.bad_csv_names_line_and_column PROPERTIES
+  PASS_REGULAR_EXPRESSION "input_bad_row.csv:3: column right_qw: not a finite number: 'x'")
+add_test(NAME vpsc_input_send.bad_address_is_a_usage_error
+  COMMAND $<TARGET_FILE:vpsc-input-send> --to 127.0.0.1 --scenario ${VPSC_TEST_DATA_DIR}/scenarios/reach_right.yaml)
+set_tests_properties(vpsc_input_send.bad_address_is_a_usage_error PROPERTIES
+  PASS_REGULAR_EXPRESSION "--to: expected HOST:PORT, got '127.0.0.1'")
+add_test(NAME vpsc_input_bridge.bad_listen_address_names_the_file
+  COMMAND $<TARGET_FILE:vpsc-input-bridge> --params ${VPSC_TEST_DATA_DIR}/bad/input_bridge_bad_address.yaml)
+set_tests_properties(vpsc_input_bridge.bad_listen_address_names_the_file PROPERTIES
+  PASS_REGULAR_EXPRESSION "input_bridge_bad_address.yaml: listen address '10.0.0.300' is not an IPv4 address")

@@ -133,6 +133,14 @@ void StatusReporter::set(vpsc_msgs_StatusLevel level, const std::string& message
   publish();
 }
 
+void StatusReporter::update(vpsc_msgs_StatusLevel level, const std::string& message) {
+  if (level != level_) {
+    set(level, message);
+  } else {
+    message_ = message;
+  }
+}
+
 void StatusReporter::tick() {
   const double elapsed = secondsSince(last_);
   if (elapsed < 1.0) return;

@@ -110,6 +110,9 @@ class StatusReporter {
   explicit StatusReporter(const dds::Participant& participant);
   /// Sets the level and message; logs and publishes at once when either changed.
   void set(vpsc_msgs_StatusLevel level, const std::string& message);
+  /// Like set(), but a changed message alone (running counts) is only carried by the next heartbeat; a
+  /// changed level is logged and published at once.
+  void update(vpsc_msgs_StatusLevel level, const std::string& message);
   void countCycle() { ++cycles_; }
   /// Publishes the heartbeat when its 1 s period is due. Call from the component's loop.
   void tick();

@@ -19,6 +19,7 @@
 #include "dds.hpp"
 #include "node.hpp"
 #include "process.hpp"
+#include "vpsc/dual_arm.hpp"
 
 namespace vpsc::test {
 
@@ -154,5 +155,37 @@ struct Observer {
   std::function<void(int, const Eigen::VectorXd&)> on_command;
   std::function<void(bool, const std::string&)> on_visibility;
 };
+
+inline const std::vector<std::string> kCore = {"robot-sim", "solver", "arbiter", "visibility",
+                                               "input-mapper"};
+
+inline RobotPair ur5Pair() {
+  return RobotPair::loadFile(kParamsDir + "/pairs/ur5_sawyer.yaml");
+}
+
+/// Starts the core components and waits until the test's readers are matched with their writers and commands
+/// flow to the arms.
+inline void startCore(Graph& g, Observer& o) {
+  for (const std::string& c : kCore) g.start(c);
+  const bool matched = waitFor([&] { o.poll(); },
+                               [&] {
+                                 return o.joint_states.matchedWriters() > 0 &&
+                                        o.commands.matchedWriters() > 0 && o.goals.matchedWriters() > 0 &&
+                                        o.visibility.matchedWriters() > 0;
+                               },
+                               60.0);
+  ASSERT_TRUE(matched) << "the components' writers were not discovered within 60 s; logs in " << g.logDir();
+  const bool up = waitFor([&] { o.poll(); }, [&] { return o.command_count > 0 && o.goal_count > 0; }, 60.0);
+  ASSERT_TRUE(up) << "no joint commands within 60 s; logs in " << g.logDir();
+}
+
+inline Eigen::Isometry3d eePose(const RobotPair& pair, const Eigen::VectorXd& theta) {
+  DualArmKinematics kin(pair);
+  kin.update(theta);
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = kin.R_W_tip;
+  X.translation() = kin.p_W_tip;
+  return X;
+}
 
 }  // namespace vpsc::test

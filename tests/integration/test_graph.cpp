@@ -11,38 +11,6 @@
 namespace vpsc::test {
 namespace {
 
-const std::vector<std::string> kCore = {"robot-sim", "solver", "arbiter", "visibility", "input-mapper"};
-
-RobotPair ur5Pair() {
-  return RobotPair::loadFile(kParamsDir + "/pairs/ur5_sawyer.yaml");
-}
-
-/// Starts the core components and waits until commands flow to the arms.
-/// Starts the core components and waits until the test's readers are matched with their writers and commands
-/// flow to the arms.
-void startCore(Graph& g, Observer& o) {
-  for (const std::string& c : kCore) g.start(c);
-  const bool matched = waitFor([&] { o.poll(); },
-                               [&] {
-                                 return o.joint_states.matchedWriters() > 0 &&
-                                        o.commands.matchedWriters() > 0 && o.goals.matchedWriters() > 0 &&
-                                        o.visibility.matchedWriters() > 0;
-                               },
-                               60.0);
-  ASSERT_TRUE(matched) << "the components' writers were not discovered within 60 s; logs in " << g.logDir();
-  const bool up = waitFor([&] { o.poll(); }, [&] { return o.command_count > 0 && o.goal_count > 0; }, 60.0);
-  ASSERT_TRUE(up) << "no joint commands within 60 s; logs in " << g.logDir();
-}
-
-Eigen::Isometry3d eePose(const RobotPair& pair, const Eigen::VectorXd& theta) {
-  DualArmKinematics kin(pair);
-  kin.update(theta);
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() = kin.R_W_tip;
-  X.translation() = kin.p_W_tip;
-  return X;
-}
-
 TEST(Graph, CameraRecoversAClearViewOfTheOccludedTool) {
   // The box scene's task configuration with the camera arm at the pair's start: the tool is hidden (the
   // UR5's own wrist is in the line of sight). The arbiter and solver must find a clear view.

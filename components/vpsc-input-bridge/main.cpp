@@ -1,0 +1,135 @@
+// vpsc-input-bridge: the solver host's end of the input PC's link. Receives operator-input UDP packets
+// (components/input/operator_packet.hpp; README "The operator-input packet"), rejects malformed, truncated,
+// oversized, damaged, out-of-order and duplicate ones and those of a second sender (each kind counted and
+// reported in its status: truncated, oversized, magic, version, crc, field, duplicate, order, sender), and
+// publishes every accepted packet on vpsc/operator_input, stamped with its
+// receive time on this host's clock. It never judges poses: the input mapper holds the EE goal for lost
+// tracking, non-finite or non-unit poses and jumps, and when the stream stops.
+#include <map>
+#include <sstream>
+
+#include "cli.hpp"
+#include "node.hpp"
+#include "operator_packet.hpp"
+#include "udp.hpp"
+#include "vpsc/errors.hpp"
+
+namespace {
+
+using namespace vpsc;
+using node::SteadyClock;
+
+constexpr const char* kUsage =
+    "usage: vpsc-input-bridge --params FILE [--port N]\n"
+    "  Operator-input UDP packets -> vpsc/operator_input. Params (params/nodes/input-bridge.yaml):\n"
+    "  listen_address, port, restart_after_s, silence_warning_s. --port overrides the file's port\n"
+    "  (0: any free port, printed at start).\n";
+
+int run(int argc, char** argv) {
+  long port_override = -1;
+  const node::CommonOptions options = node::parseCommonOptions(
+      argc, argv, kUsage, node::kUsesNone, [&](const std::string& flag, std::function<std::string()> value) {
+        if (flag != "--port") return false;
+        port_override = cli::parseInteger(flag, value(), 0, 65535);
+        return true;
+      });
+  const YamlMap m = YamlMap::loadFile(options.params_file);
+  m.allowOnly({"listen_address", "port", "restart_after_s", "silence_warning_s"});
+  const std::string address = m.string("listen_address");
+  const auto port = static_cast<uint16_t>(port_override >= 0 ? port_override : m.integer("port", 1, 65535));
+  const double restart_after_s = m.number("restart_after_s", 0.01, 60.0, "s");
+  const double silence_warning_s = m.number("silence_warning_s", 0.01, 60.0, "s");
+  input::UdpSocket socket = [&] {
+    try {
+      return input::UdpSocket::bound(address, port);
+    } catch (const std::runtime_error& e) {
+      throw ConfigError(options.params_file + ": " + e.what());
+    }
+  }();
+
+  dds::Participant participant;
+  node::StatusReporter status(participant);
+  dds::Writer<vpsc_msgs_OperatorInput> writer(participant, dds::topics::kOperatorInput);
+  node::info("listening on UDP " + address + ":" + std::to_string(socket.localPort()) +
+             " for operator-input packets (format version " + std::to_string(input::kPacketVersion) +
+             "); publishing on DDS domain " + std::to_string(participant.domain()));
+
+  input::PacketSequence sequence(restart_after_s);
+  std::map<std::string, uint64_t> rejected;  // reason -> count
+  uint64_t accepted = 0;
+  std::string sender;
+  auto last_accepted = node::longAgo();
+  const auto t0 = SteadyClock::now();
+  uint8_t buffer[input::kPacketSize + 1];  // one byte more: an oversized datagram shows as such
+  while (!dds::shutdownRequested()) {
+    std::string from;
+    const long n = socket.receive(buffer, sizeof buffer, 100, &from);
+    const auto now = SteadyClock::now();
+    if (n >= 0) {
+      input::OperatorSample s;
+      const input::PacketError e = input::decodePacket(buffer, static_cast<size_t>(n), &s);
+      const bool silent = node::secondsSince(last_accepted) > restart_after_s;
+      const char* reason = nullptr;
+      if (e != input::PacketError::kNone) {
+        reason = input::packetErrorName(e);
+      } else if (!sender.empty() && from != sender && !silent) {
+        reason = "sender";  // one input PC at a time; another may take over after restart_after_s
+      } else {
+        if (from != sender) {
+          if (!sender.empty()) node::warn("input PC changed from " + sender + " to " + from);
+          sender = from;
+          sequence = input::PacketSequence(restart_after_s);
+        }
+        const auto v = sequence.check(s.sequence, std::chrono::duration<double>(now - t0).count());
+        if (v == input::PacketSequence::Verdict::kDuplicate) reason = "duplicate";
+        if (v == input::PacketSequence::Verdict::kOutOfOrder) reason = "order";
+      }
+      if (reason) {
+        ++rejected[reason];
+      } else {
+        if (accepted == 0) node::info("first packet from " + from);
+        ++accepted;
+        last_accepted = now;
+        vpsc_msgs_OperatorInput msg{};
+        node::fillHeader(msg.header, "tracking", node::nowStamp());
+        msg.sample_number = s.sequence;
+        for (int c = 0; c < 2; ++c) {
+          const input::ControllerSample& cs = s.controllers[c];
+          msg.controllers[c].tracking_valid = cs.tracking_valid;
+          msg.controllers[c].buttons = cs.buttons;
+          msg.controllers[c].pose.position = {cs.position[0], cs.position[1], cs.position[2]};
+          msg.controllers[c].pose.orientation = {cs.orientation[0], cs.orientation[1], cs.orientation[2],
+                                                 cs.orientation[3]};
+        }
+        writer.write(msg);
+        status.countCycle();
+      }
+    }
+    std::ostringstream os;
+    const bool quiet = node::secondsSince(last_accepted) > silence_warning_s;
+    if (accepted == 0) {
+      os << "waiting for operator-input packets on UDP port " << socket.localPort();
+    } else if (quiet) {
+      os << "no valid packet from " << sender << " for " << int(node::secondsSince(last_accepted) * 1000)
+         << " ms";
+    } else {
+      os << "receiving from " << sender;
+    }
+    os << "; accepted " << accepted << ", gaps " << sequence.gaps();
+    if (!rejected.empty()) {
+      os << "; rejected:";
+      for (const auto& [why, count] : rejected) os << " " << why << " " << count;
+    }
+    // The level (and the log line) change only with the state; the counts ride along in the heartbeat.
+    status.update(accepted > 0 && !quiet ? vpsc_msgs_STATUS_OK : vpsc_msgs_STATUS_WARN, os.str());
+    status.tick();
+  }
+  node::info("stopped: accepted " + std::to_string(accepted) + " packets");
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return vpsc::node::runMain("vpsc-input-bridge", kUsage, [&] { return run(argc, argv); });
+}

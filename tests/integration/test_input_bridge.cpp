@@ -1,0 +1,150 @@
+// The input PC's link: operator-input UDP packets -> vpsc-input-bridge -> DDS, on this machine (loopback).
+#include <cmath>
+#include <random>
+
+#include "crc32.hpp"
+#include "graph_fixture.hpp"
+#include "operator_packet.hpp"
+#include "udp.hpp"
+#include "vpsc/robot_pair.hpp"
+
+namespace vpsc::test {
+namespace {
+
+uint16_t testPort() {
+  return static_cast<uint16_t>(20000 + getpid() % 20000);
+}
+
+input::OperatorSample sample(uint32_t sequence) {
+  input::OperatorSample s;
+  s.sequence = sequence;
+  s.sender_time_ns = 1;
+  for (auto& c : s.controllers) c.tracking_valid = true;
+  s.controllers[0].position[1] = 1.0;
+  return s;
+}
+
+TEST(InputBridge, ForwardsValidPacketsInOrderAndCountsEveryRejection) {
+  Graph g("bridge");
+  dds::Participant participant;
+  dds::Reader<vpsc_msgs_OperatorInput> inputs(participant, dds::topics::kOperatorInput);
+  dds::Reader<vpsc_msgs_ComponentStatus> status(participant, dds::topics::kComponentStatus);
+  const uint16_t port = testPort();
+  g.start("input-bridge", {"--port", std::to_string(port)});
+  ASSERT_TRUE(waitFor([] {}, [&] { return inputs.matchedWriters() > 0; }, 30.0)) << "logs in " << g.logDir();
+  input::UdpSocket pc = input::UdpSocket::connectedTo("127.0.0.1", port);
+  input::UdpSocket other_pc = input::UdpSocket::connectedTo("127.0.0.1", port);
+  std::vector<uint32_t> received;
+  auto take = [&] {
+    inputs.take([&](const vpsc_msgs_OperatorInput& m, const dds_sample_info_t&) {
+      received.push_back(m.sample_number);
+    });
+  };
+  // One datagram at a time, taking what the bridge published in between (the control-stream reader keeps only
+  // the latest sample).
+  auto send = [&](input::UdpSocket& s, const uint8_t* d, size_t n) {
+    ASSERT_TRUE(s.send(d, n));
+    std::this_thread::sleep_for(std::chrono::milliseconds(3));
+    take();
+  };
+  auto sendPacket = [&](const input::Packet& p) { send(pc, p.data(), p.size()); };
+
+  sendPacket(input::encodePacket(sample(10)));
+  sendPacket(input::encodePacket(sample(10)));  // duplicate
+  sendPacket(input::encodePacket(sample(9)));   // out of order
+  input::Packet p = input::encodePacket(sample(11));
+  send(pc, p.data(), 100);  // truncated
+  std::vector<uint8_t> big(p.begin(), p.end());
+  big.resize(200, 0);
+  send(pc, big.data(), big.size());  // oversized
+  input::Packet bad = p;
+  bad[60] ^= 0x10;  // damaged: the CRC no longer matches
+  sendPacket(bad);
+  bad = p;
+  bad[0] = 'X';
+  sendPacket(bad);  // not ours
+  bad = p;
+  bad[4] = 2;
+  sendPacket(bad);  // a future version
+  input::OperatorSample weird = sample(11);
+  input::Packet field = input::encodePacket(weird);
+  field[24] = 2;  // tracking flag 2, CRC recomputed: a well-formed packet with a bad field
+  const uint32_t crc = crc32(field.data(), 152);
+  for (int i = 0; i < 4; ++i) field[152 + i] = static_cast<uint8_t>(crc >> (8 * i));
+  sendPacket(field);
+  std::mt19937 rng(42);  // random datagrams: counted, never forwarded, never a crash
+  for (int i = 0; i < 200; ++i) {
+    std::vector<uint8_t> junk(rng() % 300);
+    for (auto& b : junk) b = static_cast<uint8_t>(rng());
+    if (!junk.empty()) send(pc, junk.data(), junk.size());
+  }
+  const input::Packet from_other = input::encodePacket(sample(50));
+  send(other_pc, from_other.data(), from_other.size());  // a second input PC while the first is active
+  sendPacket(input::encodePacket(sample(11)));
+  input::OperatorSample nan = sample(12);
+  nan.controllers[0].position[0] = std::nan("");  // forwarded: the mapper judges poses
+  sendPacket(input::encodePacket(nan));
+
+  std::string message;
+  const bool done = waitFor(
+      [&] {
+        take();
+        status.take([&](const vpsc_msgs_ComponentStatus& m, const dds_sample_info_t&) {
+          if (std::string(m.component) == "vpsc-input-bridge") message = m.message;
+        });
+      },
+      [&] { return received.size() >= 3 && message.find("accepted 3,") != std::string::npos; }, 10.0);
+  ASSERT_TRUE(done) << "received " << received.size() << "; status '" << message << "'; logs in "
+                    << g.logDir();
+  EXPECT_EQ(received, (std::vector<uint32_t>{10, 11, 12}));
+  for (const char* kind : {"duplicate 1", "order 1", "truncated", "oversized 1", "crc 1", "magic",
+                           "version 1", "field 1", "sender 1"}) {
+    EXPECT_NE(message.find(kind), std::string::npos) << kind << " not in '" << message << "'";
+  }
+  EXPECT_TRUE(g.child("input-bridge").running()) << g.log("input-bridge");
+}
+
+TEST(InputBridge, ManipulatorFollowsTheInputPcOverUdpAndHoldsWhenItStops) {
+  const RobotPair pair = ur5Pair();
+  Graph g("bridge-follow");
+  Observer o(pair);
+  const uint16_t port = testPort();
+  g.start("input-bridge", {"--port", std::to_string(port)});
+  startCore(g, o);
+  int visible_run = 0;
+  o.on_visibility = [&](bool v, const std::string&) { visible_run = v ? visible_run + 1 : 0; };
+  ASSERT_TRUE(waitFor([&] { o.poll(); }, [&] { return visible_run >= 125; }, 40.0))
+      << "logs in " << g.logDir();
+  const Eigen::Vector3d goal0 = o.goal_W;
+  DualArmKinematics kin(pair);
+  kin.update(o.measured.theta());
+  const Eigen::Vector3d camera_right_W = kin.R_W_camera.col(0);
+
+  node::ChildProcess sender(
+      kBinDir + "/vpsc-input-send",
+      {"--to", "127.0.0.1:" + std::to_string(port), "--scenario", kTestData + "/scenarios/reach_right.yaml"},
+      g.env(), g.logDir() + "/input-send.log");
+  ASSERT_TRUE(waitFor([&] { o.poll(); }, [&] { return !sender.running(); }, 60.0));
+  EXPECT_EQ(sender.exitCode(), 0) << node::readFile(g.logDir() + "/input-send.log");
+  const bool reached = waitFor(
+      [&] { o.poll(); },
+      [&] { return (eePose(pair, o.measured.theta()).translation() - o.goal_W).norm() < 0.005; }, 10.0);
+  EXPECT_TRUE(reached) << "logs in " << g.logDir();
+  const Eigen::Vector3d moved_goal = o.goal_W - goal0;
+  EXPECT_GE(moved_goal.norm(), 0.09);
+  EXPECT_LE(moved_goal.norm(), 0.1 + 1e-3);
+  EXPECT_GT(moved_goal.normalized().dot(camera_right_W), 0.8) << "goal moved " << moved_goal.transpose();
+  // The input PC has stopped: the bridge says so, and the arm stays where the goal froze.
+  ASSERT_TRUE(waitFor(
+      [&] { o.poll(); },
+      [&] { return o.status_message["vpsc-input-bridge"].find("no valid packet") != std::string::npos; },
+      5.0))
+      << o.status_message["vpsc-input-bridge"];
+  const Eigen::Vector3d held = eePose(pair, o.measured.theta()).translation();
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(1);
+  while (std::chrono::steady_clock::now() < until) o.poll();
+  EXPECT_LT((eePose(pair, o.measured.theta()).translation() - held).norm(), 0.002);
+}
+
+}  // namespace
+}  // namespace vpsc::test
