@@ -5,7 +5,8 @@
 #                   [--domain N] [--dds-config FILE]
 #   graph.sh stop   --run-dir DIR      (SIGTERM, then SIGKILL after 5 s)
 #   graph.sh status --run-dir DIR      (exit 0 if every component started there still runs)
-# LIST: comma-separated of robot-sim, solver, arbiter, visibility, input-mapper, operator-sim, monitor
+# LIST: comma-separated of robot-sim, solver, arbiter, visibility, input-mapper, operator-sim, monitor,
+# input-bridge
 # (default: robot-sim,solver,arbiter,visibility,input-mapper). Each runs build/components/vpsc-NAME with
 # --params PARAMS_DIR/nodes/NAME.yaml (operator-sim: --params the scenario file, see --scenario).
 # The domain defaults to $VPSC_DOMAIN_ID or 0; the DDS config to params/dds/loopback.xml.
@@ -13,9 +14,9 @@ set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/.." && pwd)"
 bin_dir="${VPSC_BIN_DIR:-$root/build/components}"
-valid="robot-sim solver arbiter visibility input-mapper operator-sim monitor"
+valid="robot-sim solver arbiter visibility input-mapper operator-sim monitor input-bridge"
 
-usage() { sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//'; }
 die() { echo "graph.sh: $*" >&2; exit 2; }
 
 [ $# -ge 1 ] || { usage >&2; exit 2; }

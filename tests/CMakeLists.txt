@@ -213,3 +213,10 @@ add_test(NAME vpsc_input_bridge.bad_listen_address_names_the_file
   COMMAND $<TARGET_FILE:vpsc-input-bridge> --params ${VPSC_TEST_DATA_DIR}/bad/input_bridge_bad_address.yaml)
 set_tests_properties(vpsc_input_bridge.bad_listen_address_names_the_file PROPERTIES
   PASS_REGULAR_EXPRESSION "input_bridge_bad_address.yaml: listen address '10.0.0.300' is not an IPv4 address")
+# Two hosts on one machine: network namespaces joined by a veth pair, DDS across it with multicast off, the
+# link cut and restored mid-motion (needs root; skipped with exit 77 and a message otherwise).
+add_test(NAME two_hosts.follows_holds_on_a_cut_link_and_resumes_without_a_jump
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/two_hosts_netns.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(two_hosts.follows_holds_on_a_cut_link_and_resumes_without_a_jump PROPERTIES
+  TIMEOUT 180 RUN_SERIAL TRUE LABELS integration SKIP_RETURN_CODE 77
+  PASS_REGULAR_EXPRESSION "two hosts: the manipulator followed across the link")

@@ -1,0 +1,53 @@
+# Shared by solver-host.sh and input-host.sh (sourced): address checks and the run loop.
+check_addresses() {
+  local a
+  for a in "$1" "$2"; do
+    [[ "$a" =~ ^([0-9]{1,3}\.){3}[0-9]{1,3}$ ]] || die "--self and --peer need IPv4 addresses, got '${a}'"
+  done
+  [ "$1" != "$2" ] || die "--self and --peer are the same address ($1)"
+  [[ "$domain" =~ ^[0-9]+$ ]] && [ "$domain" -le 232 ] || die "--domain: expected a DDS domain id in [0, 232], got '$domain'"
+  if command -v ip >/dev/null && ! ip -4 -o addr show | grep -q " $1/"; then
+    die "--self $1 is not an address of this host (ip -4 addr: $(ip -4 -o addr show | awk '{print $4}' | paste -sd' '))"
+  fi
+  export VPSC_DDS_SELF="$1" VPSC_DDS_PEER="$2" VPSC_DOMAIN_ID="$domain"
+  export CYCLONEDDS_URI="file://$root/params/dds/two-hosts.xml"
+}
+
+# run_host NAME COMPONENTS RECORD [graph.sh start options...]: starts them, waits, stops them.
+run_host() {
+  local name="$1" components="$2" rec="$3"
+  shift 3
+  mkdir -p "$run_dir"
+  recorder="" sender_pid=""  # globals: the EXIT trap runs after this function returned
+  stop_all() {
+    trap - EXIT INT TERM
+    [ -z "$sender_pid" ] || kill -TERM "$sender_pid" 2>/dev/null || true
+    "$here/graph.sh" stop --run-dir "$run_dir" >/dev/null || true
+    if [ -n "$recorder" ]; then kill -TERM "$recorder" 2>/dev/null || true; wait "$recorder" 2>/dev/null || true; fi
+  }
+  trap stop_all EXIT
+  trap 'exit 130' INT TERM
+  if [ "$rec" = 1 ]; then
+    "$root/build/components/vpsc-bag" record --quiet -o "$run_dir/session.mcap" > "$run_dir/bag.log" 2>&1 < /dev/null &
+    recorder=$!
+  fi
+  "$here/graph.sh" start --run-dir "$run_dir" --components "$components" --domain "$domain" \
+    --dds-config "$root/params/dds/two-hosts.xml" "$@"
+  echo "$name: DDS domain $domain on $VPSC_DDS_SELF, peer $VPSC_DDS_PEER; Ctrl-C stops (logs in $run_dir)"
+  if [ -n "${sender:-}" ]; then
+    "${sender[@]}" > "$run_dir/input-send.log" 2>&1 < /dev/null &
+    sender_pid=$!
+  fi
+  while "$here/graph.sh" status --run-dir "$run_dir" > /dev/null; do
+    if [ -n "$sender_pid" ] && ! kill -0 "$sender_pid" 2>/dev/null; then
+      wait "$sender_pid" || echo "$name: vpsc-input-send failed: $(tail -1 "$run_dir/input-send.log")" >&2
+      sender_pid=""
+      [ "${until_done:-0}" = 0 ] || { echo "$name: scripted operator done"; return 0; }
+    fi
+    sleep 0.5 &
+    wait $! || true
+  done
+  echo "$name: a component stopped:" >&2
+  "$here/graph.sh" status --run-dir "$run_dir" >&2 || true
+  return 1
+}

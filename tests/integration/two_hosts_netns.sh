@@ -1,0 +1,123 @@
+#!/usr/bin/env bash
+# Two hosts on one Linux machine (a ctest; needs root, else skipped with exit 77): two network namespaces
+# joined by a veth pair with private test addresses, made and removed here. The input side
+# (launch-scripts/input-host.sh: vpsc-input-bridge + vpsc-input-send playing tests/data/scenarios/link_cut.yaml)
+# in one, the solver side (launch-scripts/solver-host.sh: robot-sim, solver, arbiter, visibility, mapper,
+# recording every topic) in the other, DDS across the link with multicast off (params/dds/two-hosts.xml).
+# The test cuts the link for 2 s mid-motion, then restores it. From the solver side's recording it checks:
+#   - the manipulator followed the operator across the link (the EE goal moved >= 8 cm, the commands moved);
+#   - within the mapper's timeout (0.25 s, + 0.15 s margin) of the last sample before the cut the EE goal is
+#     disengaged and frozen, and stays so for the rest of the cut (the hand's 5 cm then never arrive);
+#   - after the link is back and the operator re-clutches, the goal moves on from where it froze (no jump:
+#     the first engaged goal within 2 mm of the frozen one) and the joint commands never jump (every step
+#     below 0.02 rad);
+#   two_hosts_netns.sh BUILD_DIR
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+build="$(cd "$1" && pwd)"
+bin="$build/components"
+[ "$(id -u)" = 0 ] || { echo "two_hosts_netns: skipped: needs root (network namespaces)"; exit 77; }
+command -v ip >/dev/null || { echo "two_hosts_netns: skipped: no 'ip' command (iproute2)"; exit 77; }
+id=$(( $$ % 200 + 20 ))
+ns_in="vpsc-in-$$" ns_sv="vpsc-sv-$$" if_in="vpi$$" if_sv="vps$$"
+a_in="10.213.$id.1" a_sv="10.213.$id.2" domain=$(( 200 + $$ % 30 ))
+tmp="$(mktemp -d)"
+pids=()
+cleanup() {
+  for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
+  for p in "${pids[@]}"; do
+    for _ in $(seq 100); do kill -0 "$p" 2>/dev/null || break; sleep 0.1; done
+    kill -KILL "$p" 2>/dev/null || true
+  done
+  wait 2>/dev/null || true
+  ip netns del "$ns_in" 2>/dev/null || true
+  ip netns del "$ns_sv" 2>/dev/null || true
+  rm -rf "$tmp"
+}
+trap cleanup EXIT
+ip netns add "$ns_in" && ip netns add "$ns_sv" || { echo "two_hosts_netns: skipped: cannot create network namespaces"; exit 77; }
+ip link add "$if_in" type veth peer name "$if_sv"
+ip link set "$if_in" netns "$ns_in"
+ip link set "$if_sv" netns "$ns_sv"
+ip -n "$ns_in" addr add "$a_in/24" dev "$if_in"
+ip -n "$ns_sv" addr add "$a_sv/24" dev "$if_sv"
+for ns in "$ns_in" "$ns_sv"; do ip -n "$ns" link set lo up; done
+ip -n "$ns_in" link set "$if_in" up
+ip -n "$ns_sv" link set "$if_sv" up
+
+ip netns exec "$ns_sv" "$root/launch-scripts/solver-host.sh" --self "$a_sv" --peer "$a_in" --domain "$domain" \
+  --run-dir "$tmp/solver" --record > "$tmp/solver-host.log" 2>&1 &
+pids+=($!)
+sleep 4  # the solver side is up and the camera has a view before the operator starts
+ip netns exec "$ns_in" "$root/launch-scripts/input-host.sh" --self "$a_in" --peer "$a_sv" --domain "$domain" \
+  --run-dir "$tmp/input" --scenario "$root/tests/data/scenarios/link_cut.yaml" --until-done > "$tmp/input-host.log" 2>&1 &
+input=$!
+pids+=($input)
+t0=$(date +%s%N)
+elapsed() { awk -v a="$t0" -v b="$(date +%s%N)" 'BEGIN { printf "%.2f", (b - a) / 1e9 }'; }
+sleep_until() { local d; d=$(awk -v a="$t0" -v b="$(date +%s%N)" -v s="$1" 'BEGIN { printf "%.3f", s - (b - a) / 1e9 }'); [ "${d:0:1}" = "-" ] || sleep "$d"; }
+sleep_until 10.5
+ip -n "$ns_in" link set "$if_in" down
+echo "link cut at +$(elapsed) s"
+sleep_until 12.5
+ip -n "$ns_in" link set "$if_in" up
+echo "link restored at +$(elapsed) s"
+wait "$input" || { echo "input host failed:"; cat "$tmp/input-host.log"; for f in "$tmp"/input/*.log; do tail -n 5 "$f"; done; exit 1; }
+sleep 1.5
+kill -TERM "${pids[0]}"
+wait "${pids[0]}" || true
+pids=()
+[ -s "$tmp/solver/session.mcap" ] || { echo "no recording on the solver side"; cat "$tmp/solver-host.log"; exit 1; }
+"$bin/vpsc-bag" info "$tmp/solver/session.mcap" | sed -n '1,5p'
+for t in operator_input ee_goal joint_commands; do
+  "$bin/vpsc-bag" export "$tmp/solver/session.mcap" --topic "vpsc/$t" --csv -o "$tmp/$t.csv" 2>/dev/null
+done
+/usr/bin/python3 - "$tmp" <<'PY'
+import csv, sys
+tmp = sys.argv[1]
+def rows(name):
+    with open(f"{tmp}/{name}.csv") as f:
+        return list(csv.DictReader(f))
+ops, goals, cmds = rows("operator_input"), rows("ee_goal"), rows("joint_commands")
+t = lambda r: int(r["log_time_ns"]) * 1e-9
+failures = []
+def check(ok, what):
+    print(("ok   " if ok else "FAIL ") + what)
+    if not ok: failures.append(what)
+check(len(ops) > 500, f"operator input crossed the link: {len(ops)} samples on the solver side")
+gaps = [(t(a), t(b)) for a, b in zip(ops, ops[1:]) if t(b) - t(a) > 0.5]
+check(len(gaps) == 1, f"one gap in the operator stream (the cut): {[(round(b - a, 2)) for a, b in gaps]}")
+if failures: sys.exit(1)
+cut_start, cut_end = gaps[0]
+pos = lambda r: [float(r[f"pose.position.{k}"]) for k in "xyz"]
+dist = lambda a, b: sum((x - y) ** 2 for x, y in zip(a, b)) ** 0.5
+before = [g for g in goals if t(g) <= cut_start]
+first_engaged = next(g for g in goals if g["engaged"] == "1")
+moved = dist(pos(before[-1]), pos(first_engaged))
+check(moved >= 0.08, f"the EE goal followed the operator before the cut: moved {moved * 100:.1f} cm")
+held_from = cut_start + 0.4
+during = [g for g in goals if held_from <= t(g) <= cut_end]
+check(len(during) > 50, f"the mapper kept publishing the held goal during the cut ({len(during)} goals)")
+frozen = pos(during[0])
+check(all(g["engaged"] == "0" for g in during), "disengaged within 0.4 s of the last sample before the cut, and stayed so")
+spread = max(dist(pos(g), frozen) for g in during)
+check(spread < 1e-4, f"the goal stayed frozen during the cut (spread {spread * 1000:.3f} mm)")
+after = [g for g in goals if t(g) > cut_end]
+re = next((g for g in after if g["engaged"] == "1"), None)
+check(re is not None, "the operator re-engaged after the link came back")
+if re is not None:
+    jump = dist(pos(re), frozen)
+    check(jump < 0.002, f"no jump on re-engaging: first engaged goal {jump * 1000:.2f} mm from the frozen one")
+    final = dist(pos(after[-1]), frozen)
+    check(final >= 0.04, f"the goal moved on after re-clutching: {final * 100:.1f} cm")
+    check(t(re) - cut_end < 3.0, f"resumed {t(re) - cut_end:.2f} s after the link came back (at the re-clutch)")
+manip = [c for c in cmds if c["arm"] == "manipulator"]
+cols = [k for k in manip[0] if k.startswith("position[") and manip[0][k] != ""]
+q = lambda r: [float(r[k]) for k in cols]
+step = max(max(abs(x - y) for x, y in zip(q(a), q(b))) for a, b in zip(manip, manip[1:]))
+check(step < 0.02, f"joint commands never jump: largest step {step:.4f} rad")
+travel = max(abs(x - y) for x, y in zip(q(manip[0]), q(manip[-1])))
+check(travel > 0.05, f"the manipulator's commands followed the goal: up to {travel:.3f} rad per joint")
+sys.exit(1 if failures else 0)
+PY
+echo "two hosts: the manipulator followed across the link, held on the cut and resumed without a jump"
