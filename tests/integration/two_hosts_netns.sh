@@ -18,9 +18,8 @@ build="$(cd "$1" && pwd)"
 bin="$build/components"
 [ "$(id -u)" = 0 ] || { echo "two_hosts_netns: skipped: needs root (network namespaces)"; exit 77; }
 command -v ip >/dev/null || { echo "two_hosts_netns: skipped: no 'ip' command (iproute2)"; exit 77; }
-id=$(( $$ % 200 + 20 ))
-ns_in="vpsc-in-$$" ns_sv="vpsc-sv-$$" if_in="vpi$$" if_sv="vps$$"
-a_in="10.213.$id.1" a_sv="10.213.$id.2" domain=$(( 200 + $$ % 30 ))
+domain=$(( 200 + $$ % 30 ))
+source "$root/launch-scripts/netns-pair.sh"
 tmp="$(mktemp -d)"
 pids=()
 cleanup() {
@@ -30,20 +29,11 @@ cleanup() {
     kill -KILL "$p" 2>/dev/null || true
   done
   wait 2>/dev/null || true
-  ip netns del "$ns_in" 2>/dev/null || true
-  ip netns del "$ns_sv" 2>/dev/null || true
+  netns_pair_down
   rm -rf "$tmp"
 }
 trap cleanup EXIT
-ip netns add "$ns_in" && ip netns add "$ns_sv" || { echo "two_hosts_netns: skipped: cannot create network namespaces"; exit 77; }
-ip link add "$if_in" type veth peer name "$if_sv"
-ip link set "$if_in" netns "$ns_in"
-ip link set "$if_sv" netns "$ns_sv"
-ip -n "$ns_in" addr add "$a_in/24" dev "$if_in"
-ip -n "$ns_sv" addr add "$a_sv/24" dev "$if_sv"
-for ns in "$ns_in" "$ns_sv"; do ip -n "$ns" link set lo up; done
-ip -n "$ns_in" link set "$if_in" up
-ip -n "$ns_sv" link set "$if_sv" up
+netns_pair_up || { echo "two_hosts_netns: skipped: cannot create network namespaces and a veth pair"; exit 77; }
 
 ip netns exec "$ns_sv" "$root/launch-scripts/solver-host.sh" --self "$a_sv" --peer "$a_in" --domain "$domain" \
   --run-dir "$tmp/solver" --record > "$tmp/solver-host.log" 2>&1 &
