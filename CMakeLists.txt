@@ -11,17 +11,22 @@ endif()
 
 option(VPSC_BUILD_TESTS "Build the unit tests" ON)
 option(VPSC_BUILD_BENCHMARKS "Build the benchmark programs" ON)
+# The input PC's programs alone (vpsc-input-bridge, vpsc-input-send): Cyclone DDS, Eigen and yaml-cpp only,
+# portable to Windows (README "The input PC on Windows").
+option(VPSC_INPUT_ONLY "Build only the input-side executables" OFF)
 
 add_compile_options("$<$<COMPILE_LANGUAGE:CXX>:-Wall;-Wextra;-Wpedantic;-Wshadow;-Wnon-virtual-dtor;-Wconversion;-Wno-sign-conversion>")
 
 # Every dependency comes from a Debian 12 package (launch-scripts/setup.sh installs them).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(NLopt 2.7 REQUIRED)
-find_package(urdfdom REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(Threads REQUIRED)
-find_package(fcl REQUIRED)  # reference geometry for the distance tests and the distance benchmark
 find_package(CycloneDDS 0.10 REQUIRED)  # the component graph (C API; idlc generates the topic types)
+if(NOT VPSC_INPUT_ONLY)
+  find_package(NLopt 2.7 REQUIRED)
+  find_package(urdfdom REQUIRED)
+  find_package(fcl REQUIRED)  # reference geometry for the distance tests and the distance benchmark
+endif()
 # OpenCV is found by the camera issue's components.
 
 # Directories the project reads at run time; tests and tools get them as compile-time defaults so that they
@@ -33,7 +38,7 @@ add_subdirectory(idl)
 add_subdirectory(solver)
 add_subdirectory(components)
 
-if(VPSC_BUILD_TESTS)
+if(VPSC_BUILD_TESTS AND NOT VPSC_INPUT_ONLY)
   enable_testing()
   add_subdirectory(tests)
 endif()

@@ -1,17 +1,16 @@
-add_subdirectory(vpsc-kin)
-add_subdirectory(vpsc-scene-check)
-
-# Portable helpers without dependencies (also in the input-side build).
+# ---- The input side: everything the input PC needs (VPSC_INPUT_ONLY builds just this) ----
+# Portable: no POSIX-only call outside common/platform.cpp and input/udp.cpp; dependencies Cyclone DDS, Eigen,
+# yaml-cpp (params and scenario files).
 add_library(vpsc_crc STATIC common/crc32.cpp)
 target_include_directories(vpsc_crc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
 
-# The DDS graph: the runtime every node shares, then one executable per component.
-add_library(vpsc_node STATIC common/dds.cpp common/node.cpp common/arms.cpp common/process.cpp common/steps.cpp)
-target_include_directories(vpsc_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
-target_link_libraries(vpsc_node PUBLIC vpsc_msgs vpsc_solver CycloneDDS::ddsc Threads::Threads)
+# The node runtime's core: RAII over the Cyclone C API, the topic table, params files, logs, the status
+# heartbeat, shutdown signals.
+add_library(vpsc_node_core STATIC common/dds.cpp common/node.cpp common/platform.cpp)
+target_include_directories(vpsc_node_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
+target_link_libraries(vpsc_node_core PUBLIC vpsc_msgs vpsc_yaml CycloneDDS::ddsc Threads::Threads)
 
-# The input side: the packet format and UDP (portable, no dependencies beyond the CRC), and the scripted
-# operator (scenario files).
+# The packet format and UDP, and the scripted operator (scenario files).
 add_library(vpsc_input STATIC input/operator_packet.cpp input/udp.cpp)
 target_include_directories(vpsc_input PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/input)
 target_link_libraries(vpsc_input PUBLIC vpsc_crc)
@@ -20,28 +19,36 @@ if(WIN32)
 endif()
 add_library(vpsc_scenario STATIC input/scenario.cpp)
 target_include_directories(vpsc_scenario PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/input)
-target_link_libraries(vpsc_scenario PUBLIC vpsc_solver)
+target_link_libraries(vpsc_scenario PUBLIC vpsc_yaml vpsc_msgs)
+
+foreach(component input-bridge input-send)
+  add_executable(vpsc-${component} vpsc-${component}/main.cpp)
+  target_link_libraries(vpsc-${component} PRIVATE vpsc_node_core vpsc_input vpsc_scenario)
+endforeach()
+
+if(VPSC_INPUT_ONLY)
+  return()
+endif()
+
+# ---- Everything else ----
+add_subdirectory(vpsc-kin)
+add_subdirectory(vpsc-scene-check)
+
+# The DDS graph: the runtime every node shares, then one executable per component.
+add_library(vpsc_node STATIC common/arms.cpp common/process.cpp common/steps.cpp)
+target_link_libraries(vpsc_node PUBLIC vpsc_node_core vpsc_solver)
 
 foreach(component robot-sim solver arbiter visibility input-mapper operator-sim monitor)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/vpsc-${component}/main.cpp)
-    add_executable(vpsc-${component} vpsc-${component}/main.cpp)
-    target_link_libraries(vpsc-${component} PRIVATE vpsc_node)
-  endif()
+  add_executable(vpsc-${component} vpsc-${component}/main.cpp)
+  target_link_libraries(vpsc-${component} PRIVATE vpsc_node)
 endforeach()
 target_link_libraries(vpsc-operator-sim PRIVATE vpsc_scenario)
-foreach(component input-bridge input-send)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/vpsc-${component}/main.cpp)
-    add_executable(vpsc-${component} vpsc-${component}/main.cpp)
-    target_link_libraries(vpsc-${component} PRIVATE vpsc_node vpsc_input vpsc_scenario)
-  endif()
-endforeach()
 
 if(VPSC_BUILD_BENCHMARKS)
   add_executable(vpsc-bench-latency vpsc-bench-latency/main.cpp)
   target_link_libraries(vpsc-bench-latency PRIVATE vpsc_node)
   add_executable(vpsc-bench-record vpsc-bench-record/main.cpp)
   target_link_libraries(vpsc-bench-record PRIVATE vpsc_bag)
-  target_compile_definitions(vpsc-bench-record PRIVATE VPSC_PARAMS_DIR="${VPSC_PARAMS_DIR}")
 endif()
 
 # Recording and replay: MCAP and the OMG IDL/CDR decoder are DDS-free (tests use them directly); the raw-CDR

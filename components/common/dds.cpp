@@ -1,12 +1,11 @@
 #include "dds.hpp"
 
-#include <pthread.h>
-#include <signal.h>
-
 #include <atomic>
 #include <cerrno>
 #include <cstdlib>
 #include <thread>
+
+#include "platform.hpp"
 
 #include "vpsc/errors.hpp"
 
@@ -53,26 +52,17 @@ namespace {
 std::atomic<bool> g_shutdown{false};
 std::atomic<dds_entity_t> g_guard{0};
 
-void signalThread(sigset_t set) {
-  for (;;) {
-    int sig = 0;
-    if (sigwait(&set, &sig) != 0) continue;
-    if (g_shutdown.exchange(true)) std::_Exit(128 + sig);  // a second signal: the shutdown hangs, stop now
-    const dds_entity_t guard = g_guard.load();
-    if (guard > 0) dds_set_guardcondition(guard, true);
-  }
+void onSignal(int sig) {
+  if (g_shutdown.exchange(true)) std::_Exit(128 + sig);  // a second signal: the shutdown hangs, stop now
+  const dds_entity_t guard = g_guard.load();
+  if (guard > 0) dds_set_guardcondition(guard, true);
 }
 }  // namespace
 
 void installShutdownHandler() {
-  sigset_t set;
-  sigemptyset(&set);
-  sigaddset(&set, SIGINT);
-  sigaddset(&set, SIGTERM);
-  pthread_sigmask(SIG_BLOCK, &set, nullptr);
   // The guard condition belongs to the library, not to a participant: it outlives them all.
   g_guard = check(dds_create_guardcondition(DDS_CYCLONEDDS_HANDLE), "create shutdown guard condition");
-  std::thread(signalThread, set).detach();
+  platform::watchShutdownSignals(onSignal);
 }
 
 bool shutdownRequested() {

@@ -1,13 +1,11 @@
 #include "node.hpp"
 
-#include <signal.h>
-#include <unistd.h>
-
 #include <ctime>
 #include <iostream>
 #include <mutex>
 
 #include "cli.hpp"
+#include "platform.hpp"
 #include "vpsc/errors.hpp"
 
 namespace vpsc::node {
@@ -27,8 +25,7 @@ const std::string& componentName() {
 void log(Level level, const std::string& message) {
   const dds_time_t now = dds_time();
   const std::time_t secs = static_cast<std::time_t>(now / DDS_NSECS_IN_SEC);
-  std::tm tm{};
-  gmtime_r(&secs, &tm);
+  const std::tm tm = platform::utcTime(secs);
   char when[32];
   std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%S", &tm);
   const char* name = level == Level::kInfo ? "INFO " : level == Level::kWarn ? "WARN " : "ERROR";
@@ -80,7 +77,7 @@ std::string ParamsFile::sceneFile() const {
 int runMain(const std::string& component, const std::string& usage, const std::function<int()>& body) {
   setComponentName(component);
   // A closed log pipe (a terminal gone, a tee stopped by Ctrl-C) must not kill a component mid-run.
-  ::signal(SIGPIPE, SIG_IGN);
+  platform::ignoreBrokenPipe();
   try {
     dds::installShutdownHandler();
     return body();
@@ -116,9 +113,7 @@ vpsc_msgs_Pose3d toMsg(const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
 
 StatusReporter::StatusReporter(const dds::Participant& participant)
     : writer_(participant, dds::topics::kComponentStatus) {
-  char host[64] = "";
-  gethostname(host, sizeof host - 1);
-  host_ = host;
+  host_ = platform::hostName();
   publish();
 }
 
@@ -158,7 +153,7 @@ void StatusReporter::publish() {
   copyString(s.message, message_);
   s.cycles = cycles_;
   s.rate_hz = rate_hz_;
-  s.pid = static_cast<int32_t>(getpid());
+  s.pid = static_cast<int32_t>(platform::processId());
   copyString(s.host, host_);
   writer_.write(s);
 }
