@@ -7,7 +7,8 @@
 # joint command received on the solver host, median/p99; and the stream's health: gaps in the operator
 # input, the mapper's holds (engaged -> disengaged while the operator holds the clutch) and recoveries.
 #   launch-scripts/bench-two-hosts.sh [--loss PERCENT] [--delay-ms MS]
-# --loss/--delay-ms add packet loss / delay to both ends of the link with tc netem, where the kernel has it.
+# --loss/--delay-ms add packet loss / delay to both ends of the link with tc netem, where the kernel has it;
+# without netem, loss alone with nftables (if installed: apt-get install nftables).
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/.." && pwd)"
@@ -32,15 +33,37 @@ trap cleanup EXIT
 netns_pair_up
 impaired="none"
 if [ "$loss" != 0 ] || [ "$delay" != 0 ]; then
+  netem=1
   for pair in "$ns_in:$if_in" "$ns_sv:$if_sv"; do
     if ! ip netns exec "${pair%%:*}" tc qdisc add dev "${pair##*:}" root netem delay "${delay}ms" loss "${loss}%" 2> "$tmp/tc.err"; then
-      echo "bench-two-hosts.sh: cannot add tc netem ($(cat "$tmp/tc.err")): this kernel has no netem" \
-           "(CONFIG_NET_SCH_NETEM); measuring without loss/delay" >&2
-      loss=0 delay=0
+      netem=0
       break
     fi
   done
-  [ "$loss" = 0 ] && [ "$delay" = 0 ] || impaired="netem ${loss}% loss, ${delay} ms delay each way"
+  if [ $netem = 1 ]; then
+    impaired="netem ${loss}% loss, ${delay} ms delay each way"
+  else
+    echo "bench-two-hosts.sh: cannot add tc netem ($(cat "$tmp/tc.err")): this kernel has no netem" \
+         "(CONFIG_NET_SCH_NETEM)" >&2
+    # Loss without netem: nftables drops that fraction of each side's outgoing UDP at random. Delay cannot be
+    # added this way.
+    if [ "$loss" != 0 ] && command -v nft > /dev/null; then
+      for ns in "$ns_in" "$ns_sv"; do
+        ip netns exec "$ns" nft -f - <<NFT
+table inet vpsc_bench {
+  chain out {
+    type filter hook output priority 0;
+    meta l4proto udp numgen random mod 1000 < $(awk -v l="$loss" 'BEGIN { printf "%d", l * 10 }') drop
+  }
+}
+NFT
+      done
+      impaired="nftables ${loss}% random UDP loss each way; delay not emulated (no netem)"
+      echo "bench-two-hosts.sh: using nftables for the loss; the ${delay} ms delay is not emulated" >&2
+    else
+      echo "bench-two-hosts.sh: measuring without impairment (for loss without netem install nftables)" >&2
+    fi
+  fi
 fi
 ip netns exec "$ns_sv" "$here/solver-host.sh" --self "$a_sv" --peer "$a_in" --domain "$domain" \
   --run-dir "$tmp/solver" --record > "$tmp/solver-host.log" 2>&1 &
