@@ -7,8 +7,9 @@
 # joint command received on the solver host, median/p99; and the stream's health: gaps in the operator
 # input, the mapper's holds (engaged -> disengaged while the operator holds the clutch) and recoveries.
 #   launch-scripts/bench-two-hosts.sh [--loss PERCENT] [--delay-ms MS]
-# --loss/--delay-ms add packet loss / delay to both ends of the link with tc netem, where the kernel has it;
-# without netem, loss alone with nftables (if installed: apt-get install nftables).
+# --loss/--delay-ms add packet loss / delay to both directions of the link: with tc netem where the kernel
+# has it, else through a relay namespace between the two (tests/tools/udp_impair_relay.py; each host then
+# advertises the relay's address, so every DDS datagram crosses it).
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/.." && pwd)"
@@ -26,54 +27,49 @@ tmp="$(mktemp -d)" domain=$(( 200 + $$ % 30 )) pids=()
 cleanup() {
   for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
   wait 2>/dev/null || true
-  netns_pair_down
+  if [ -n "${ns_rt:-}" ]; then netns_relay_down; else netns_pair_down; fi
+  [ ! -s "$tmp/relay.log" ] || cat "$tmp/relay.log" >&2
   rm -rf "$tmp"
 }
 trap cleanup EXIT
-netns_pair_up
-impaired="none"
-if [ "$loss" != 0 ] || [ "$delay" != 0 ]; then
+impaired="none" peer_in="" peer_sv="" advertise_in=() advertise_sv=()
+if [ "$loss" = 0 ] && [ "$delay" = 0 ]; then
+  netns_pair_up
+  peer_in="$a_sv" peer_sv="$a_in"
+else
+  # Prefer the kernel's netem on a direct link; without it, a relay namespace that delays and drops.
+  netns_pair_up
   netem=1
   for pair in "$ns_in:$if_in" "$ns_sv:$if_sv"; do
-    if ! ip netns exec "${pair%%:*}" tc qdisc add dev "${pair##*:}" root netem delay "${delay}ms" loss "${loss}%" 2> "$tmp/tc.err"; then
-      netem=0
-      break
-    fi
+    ip netns exec "${pair%%:*}" tc qdisc add dev "${pair##*:}" root netem delay "${delay}ms" loss "${loss}%" 2> "$tmp/tc.err" || { netem=0; break; }
   done
   if [ $netem = 1 ]; then
-    impaired="netem ${loss}% loss, ${delay} ms delay each way"
+    impaired="netem: ${loss}% loss, ${delay} ms delay each way"
+    peer_in="$a_sv" peer_sv="$a_in"
   else
-    echo "bench-two-hosts.sh: cannot add tc netem ($(cat "$tmp/tc.err")): this kernel has no netem" \
-         "(CONFIG_NET_SCH_NETEM)" >&2
-    # Loss without netem: nftables drops that fraction of each side's outgoing UDP at random. Delay cannot be
-    # added this way.
-    if [ "$loss" != 0 ] && command -v nft > /dev/null; then
-      for ns in "$ns_in" "$ns_sv"; do
-        ip netns exec "$ns" nft -f - <<NFT
-table inet vpsc_bench {
-  chain out {
-    type filter hook output priority 0;
-    meta l4proto udp numgen random mod 1000 < $(awk -v l="$loss" 'BEGIN { printf "%d", l * 10 }') drop
-  }
-}
-NFT
-      done
-      impaired="nftables ${loss}% random UDP loss each way; delay not emulated (no netem)"
-      echo "bench-two-hosts.sh: using nftables for the loss; the ${delay} ms delay is not emulated" >&2
-    else
-      echo "bench-two-hosts.sh: measuring without impairment (for loss without netem install nftables)" >&2
-    fi
+    echo "bench-two-hosts.sh: no tc netem in this kernel ($(cat "$tmp/tc.err")): using a userspace relay" >&2
+    netns_pair_down
+    netns_relay_up
+    ports="$(( 7400 + 250 * domain + 10 ))-$(( 7400 + 250 * domain + 51 ))"
+    ip netns exec "$ns_rt" /usr/bin/python3 "$root/tests/tools/udp_impair_relay.py" --ports "$ports" \
+      --delay-ms "$delay" --loss "$loss" --seed 7 \
+      --forward "$relay_for_sv=$a_in" --forward "$relay_for_in=$a_sv" 2> "$tmp/relay.log" &
+    pids+=($!)
+    impaired="userspace relay: ${loss}% loss, ${delay} ms delay each way"
+    peer_in="$relay_for_in" peer_sv="$relay_for_sv"
+    advertise_in=(--advertise "$relay_for_sv") advertise_sv=(--advertise "$relay_for_in")
   fi
 fi
-ip netns exec "$ns_sv" "$here/solver-host.sh" --self "$a_sv" --peer "$a_in" --domain "$domain" \
-  --run-dir "$tmp/solver" --record > "$tmp/solver-host.log" 2>&1 &
+ip netns exec "$ns_sv" "$here/solver-host.sh" --self "$a_sv" --peer "$peer_sv" "${advertise_sv[@]}" \
+  --domain "$domain" --run-dir "$tmp/solver" --record > "$tmp/solver-host.log" 2>&1 &
 pids+=($!)
 sleep 4
 echo "bench-two-hosts.sh: playing ~46 s of operator input across the link (impairment: $impaired)..." >&2
-ip netns exec "$ns_in" "$here/input-host.sh" --self "$a_in" --peer "$a_sv" --domain "$domain" \
+ip netns exec "$ns_in" "$here/input-host.sh" --self "$a_in" --peer "$peer_in" "${advertise_in[@]}" --domain "$domain" \
   --run-dir "$tmp/input" --scenario "$root/params/scenarios/two_hosts_circle.yaml" --until-done > "$tmp/input-host.log" 2>&1
 sleep 1
-kill -TERM "${pids[0]}"; wait "${pids[0]}" || true; pids=()
+solver_pid=${pids[-1]}
+kill -TERM "$solver_pid"; wait "$solver_pid" || true
 for t in operator_input ee_goal joint_commands; do
   "$root/build/components/vpsc-bag" export "$tmp/solver/session.mcap" --topic "vpsc/$t" --csv -o "$tmp/$t.csv" 2>/dev/null
 done

@@ -4,19 +4,21 @@
 # this machine, or from vpsc-input-send -- and publishes them over DDS to the solver laptop), optionally
 # plays a scripted operator into it, then waits until Ctrl-C / SIGTERM and stops everything.
 # (On Windows, run the same two programs by hand: README "The input PC on Windows".)
-#   launch-scripts/input-host.sh --self ADDR --peer ADDR [--domain N] [--run-dir DIR]
+#   launch-scripts/input-host.sh --self ADDR --peer ADDR [--advertise ADDR] [--domain N] [--run-dir DIR]
 #                                [--scenario FILE | --csv FILE] [--until-done]
+#   --advertise ADDR  announce this address to the peer instead of --self (a NAT's, a relay's)
 #   --scenario/--csv  play this scripted operator with vpsc-input-send into the local bridge
 #   --until-done      stop when the scripted operator has finished (default: wait for Ctrl-C)
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/.." && pwd)"
-self="" peer="" domain="${VPSC_DOMAIN_ID:-0}" run_dir="$root/runs/input-host-$(date +%Y%m%d-%H%M%S)"
+self="" peer="" advertise="" domain="${VPSC_DOMAIN_ID:-0}" run_dir="$root/runs/input-host-$(date +%Y%m%d-%H%M%S)"
 script=() until_done=0
 die() { echo "input-host.sh: $*" >&2; exit 2; }
 while [ $# -gt 0 ]; do
   case "$1" in
     --self) self="$2"; shift 2 ;; --peer) peer="$2"; shift 2 ;; --domain) domain="$2"; shift 2 ;;
+    --advertise) advertise="$2"; shift 2 ;;
     --run-dir) run_dir="$2"; shift 2 ;;
     --scenario|--csv) [ -f "$2" ] || die "$1: no such file '$2'"; script=("$1" "$2"); shift 2 ;;
     --until-done) until_done=1; shift ;;
@@ -25,7 +27,7 @@ while [ $# -gt 0 ]; do
   esac
 done
 source "$here/two-hosts.sh"
-check_addresses "$self" "$peer"
+check_addresses "$self" "$peer" "$advertise"
 if [ ${#script[@]} -gt 0 ]; then
   port=$(awk '/^port:/ {print $2}' "$root/params/nodes/input-bridge.yaml")
   sender=("$root/build/components/vpsc-input-send" --to "127.0.0.1:$port" "${script[@]}")

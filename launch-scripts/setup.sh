@@ -22,12 +22,13 @@ case "$build_type" in
 esac
 
 # Toolchain, the libraries of the solver (Eigen, NLopt, urdfdom, FCL, yaml-cpp), Cyclone DDS (C library, idlc,
-# ddsperf) and the test framework.
+# ddsperf), the test framework and what the test scripts use.
 packages=(
   build-essential cmake ninja-build pkg-config git
   libeigen3-dev libnlopt-dev liburdfdom-dev libfcl-dev libyaml-cpp-dev
   cyclonedds-dev cyclonedds-tools
   libgtest-dev
+  python3 iproute2   # test/benchmark scripts: result analysis, network namespaces for the two-host test
 )
 
 missing=()

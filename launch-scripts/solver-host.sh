@@ -3,10 +3,12 @@
 # with --without robot-sim, your arm drivers provide the joint topics), solver, arbiter, visibility and
 # input-mapper with the two-host Cyclone config, then waits until Ctrl-C / SIGTERM (or until a component
 # dies) and stops them all.
-#   launch-scripts/solver-host.sh --self ADDR --peer ADDR [--domain N] [--run-dir DIR] [--pair FILE]
+#   launch-scripts/solver-host.sh --self ADDR --peer ADDR [--advertise ADDR] [--domain N] [--run-dir DIR] [--pair FILE]
 #                                 [--scene FILE] [--without LIST] [--with-bridge] [--record]
 #   --self ADDR     this host's IPv4 address on the link to the input PC (the interface DDS uses)
 #   --peer ADDR     the input PC's address
+#   --advertise ADDR  announce this address to the peer instead of --self (a NAT's outside address; the
+#                   impairment relay of bench-two-hosts.sh)
 #   --domain N      DDS domain id, the same on both hosts (default $VPSC_DOMAIN_ID or 0)
 #   --with-bridge   also run vpsc-input-bridge here (the input PC then sends its UDP packets to ADDR:7870
 #                   instead of running the bridge itself)
@@ -14,20 +16,21 @@
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/.." && pwd)"
-self="" peer="" domain="${VPSC_DOMAIN_ID:-0}" run_dir="$root/runs/solver-host-$(date +%Y%m%d-%H%M%S)"
+self="" peer="" advertise="" domain="${VPSC_DOMAIN_ID:-0}" run_dir="$root/runs/solver-host-$(date +%Y%m%d-%H%M%S)"
 pair="" scene="" without="" bridge=0 record=0
 die() { echo "solver-host.sh: $*" >&2; exit 2; }
 while [ $# -gt 0 ]; do
   case "$1" in
     --self) self="$2"; shift 2 ;; --peer) peer="$2"; shift 2 ;; --domain) domain="$2"; shift 2 ;;
+    --advertise) advertise="$2"; shift 2 ;;
     --run-dir) run_dir="$2"; shift 2 ;; --pair) pair="$2"; shift 2 ;; --scene) scene="$2"; shift 2 ;;
     --without) without="$2"; shift 2 ;; --with-bridge) bridge=1; shift ;; --record) record=1; shift ;;
-    -h|--help) sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) die "unknown option '$1' (see --help)" ;;
   esac
 done
 source "$here/two-hosts.sh"
-check_addresses "$self" "$peer"
+check_addresses "$self" "$peer" "$advertise"
 components=()
 for c in robot-sim solver arbiter visibility input-mapper; do
   [[ ",$without," == *",$c,"* ]] || components+=("$c")

@@ -10,6 +10,10 @@ check_addresses() {
     die "--self $1 is not an address of this host (ip -4 addr: $(ip -4 -o addr show | awk '{print $4}' | paste -sd' '))"
   fi
   export VPSC_DDS_SELF="$1" VPSC_DDS_PEER="$2" VPSC_DOMAIN_ID="$domain"
+  if [ -n "${3:-}" ]; then
+    [[ "$3" =~ ^([0-9]{1,3}\.){3}[0-9]{1,3}$ ]] || die "--advertise needs an IPv4 address, got '$3'"
+    export VPSC_DDS_ADVERTISE="$3"  # the address the peer must send to (a NAT's, or a relay's)
+  fi
   export CYCLONEDDS_URI="file://$root/params/dds/two-hosts.xml"
 }
 

@@ -22,6 +22,9 @@
         <NetworkInterface address="${VPSC_DDS_SELF}"/>
       </Interfaces>
       <AllowMulticast>false</AllowMulticast>
+      <!-- The address announced to the peer: this host's own unless VPSC_DDS_ADVERTISE says otherwise (a NAT,
+           or the impairment relay of launch-scripts/bench-two-hosts.sh). -->
+      <ExternalNetworkAddress>${VPSC_DDS_ADVERTISE:-auto}</ExternalNetworkAddress>
     </General>
     <Discovery>
       <ParticipantIndex>auto</ParticipantIndex>
