@@ -29,6 +29,7 @@ packages=(
   cyclonedds-dev cyclonedds-tools
   libgtest-dev
   python3 iproute2   # test/benchmark scripts: result analysis, network namespaces for the two-host test
+  g++-mingw-w64-x86-64-posix   # a test compiles the input side's Windows code paths
 )
 
 missing=()

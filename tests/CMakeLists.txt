@@ -224,3 +224,7 @@ add_test(NAME input_only_build.builds_the_input_side_alone
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/input_only_build.sh ${CMAKE_SOURCE_DIR})
 set_tests_properties(input_only_build.builds_the_input_side_alone PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE
   PASS_REGULAR_EXPRESSION "input-only build: vpsc-input-bridge and vpsc-input-send")
+add_test(NAME input_only_build.windows_code_paths_compile
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/windows_syntax_check.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(input_only_build.windows_code_paths_compile PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77
+  PASS_REGULAR_EXPRESSION "input-side sources compile for Windows")
