@@ -39,11 +39,10 @@ Recorder::Recorder(const dds::Participant& participant, RecorderOptions options)
                  "create DCPSPublication reader");
   publications_condition_ =
       dds::check(dds_create_readcondition(publications_, DDS_ANY_STATE), "create DCPSPublication condition");
-  // The graph's topics get their readers now, with the topic table's QoS, so that they are matched
-  // as soon as a component's writer is discovered: a recording started before the graph then holds the
-  // session from its first sample (what lockstep replay of the whole session needs).
-  // Without --topics: every topic of the graph (vpsc/lockstep only exists in a replay), plus whatever else
-  // appears.
+  // The graph's topics (those named with --topics; without it all of them but vpsc/lockstep, which only a
+  // replay has) get their readers now, with the topic table's QoS, so that they are matched as soon as a
+  // component's writer is discovered: a recording started before the graph holds the session from its first
+  // sample, which lockstep replay of a whole session needs. Other topics are added as their writers appear.
   for (const dds::TopicSpec* spec : dds::topics::kAll) {
     const bool named =
         std::find(options_.topics.begin(), options_.topics.end(), spec->name) != options_.topics.end();
