@@ -34,6 +34,12 @@ endif()
 add_subdirectory(vpsc-kin)
 add_subdirectory(vpsc-scene-check)
 
+# The camera: marker-based visibility (ArUco) on camera images, DDS-free.
+add_library(vpsc_camera STATIC camera/marker_visibility.cpp)
+target_include_directories(vpsc_camera PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/camera)
+target_include_directories(vpsc_camera SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(vpsc_camera PUBLIC vpsc_solver ${OpenCV_LIBS})
+
 # The DDS graph: the runtime every node shares, then one executable per component.
 add_library(vpsc_node STATIC common/arms.cpp common/process.cpp common/steps.cpp)
 target_link_libraries(vpsc_node PUBLIC vpsc_node_core vpsc_solver)

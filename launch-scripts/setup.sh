@@ -27,6 +27,7 @@ packages=(
   build-essential cmake ninja-build pkg-config git
   libeigen3-dev libnlopt-dev liburdfdom-dev libfcl-dev libyaml-cpp-dev
   cyclonedds-dev cyclonedds-tools
+  libopencv-dev libopencv-contrib-dev   # ArUco marker detection (OpenCV 4.6's aruco is in contrib)
   libgtest-dev
   python3 iproute2   # test/benchmark scripts: result analysis, network namespaces for the two-host test
   g++-mingw-w64-x86-64-posix   # a test compiles the input side's Windows code paths

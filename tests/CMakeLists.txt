@@ -228,3 +228,8 @@ add_test(NAME input_only_build.windows_code_paths_compile
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/windows_syntax_check.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(input_only_build.windows_code_paths_compile PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77
   PASS_REGULAR_EXPRESSION "input-side sources compile for Windows")
+
+# ---- The camera: marker-based visibility ----
+add_executable(test_marker_visibility unit/test_marker_visibility.cpp)
+target_link_libraries(test_marker_visibility PRIVATE vpsc_camera GTest::gtest GTest::gtest_main)
+gtest_discover_tests(test_marker_visibility DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
