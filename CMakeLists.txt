@@ -27,7 +27,7 @@ if(NOT VPSC_INPUT_ONLY)
   find_package(urdfdom REQUIRED)
   find_package(fcl REQUIRED)  # reference geometry for the distance tests and the distance benchmark
   # Marker-based visibility (ArUco: the contrib module in Debian's OpenCV 4.6).
-  find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc calib3d aruco)
+  find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc calib3d aruco videoio)
 endif()
 
 # Directories the project reads at run time; tests and tools get them as compile-time defaults so that they

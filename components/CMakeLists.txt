@@ -35,7 +35,7 @@ add_subdirectory(vpsc-kin)
 add_subdirectory(vpsc-scene-check)
 
 # The camera: marker-based visibility (ArUco) on camera images, DDS-free.
-add_library(vpsc_camera STATIC camera/marker_visibility.cpp)
+add_library(vpsc_camera STATIC camera/marker_visibility.cpp camera/image.cpp)
 target_include_directories(vpsc_camera PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/camera)
 target_include_directories(vpsc_camera SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(vpsc_camera PUBLIC vpsc_solver ${OpenCV_LIBS})
@@ -49,6 +49,9 @@ foreach(component robot-sim solver arbiter visibility input-mapper operator-sim 
   target_link_libraries(vpsc-${component} PRIVATE vpsc_node)
 endforeach()
 target_link_libraries(vpsc-operator-sim PRIVATE vpsc_scenario)
+target_link_libraries(vpsc-visibility PRIVATE vpsc_camera)
+add_executable(vpsc-camera-capture vpsc-camera-capture/main.cpp)
+target_link_libraries(vpsc-camera-capture PRIVATE vpsc_node vpsc_camera)
 
 if(VPSC_BUILD_BENCHMARKS)
   add_executable(vpsc-bench-latency vpsc-bench-latency/main.cpp)

@@ -122,7 +122,7 @@ endforeach()
 
 # Every executable of the graph answers --help with its usage (exit 0).
 foreach(component robot-sim solver arbiter visibility input-mapper operator-sim monitor bench-latency bag
-        input-bridge input-send)
+        input-bridge input-send camera-capture)
   add_test(NAME help.vpsc-${component} COMMAND $<TARGET_FILE:vpsc-${component}> --help)
   set_tests_properties(help.vpsc-${component} PROPERTIES PASS_REGULAR_EXPRESSION "usage: vpsc-${component} ")
 endforeach()
@@ -232,4 +232,21 @@ set_tests_properties(input_only_build.windows_code_paths_compile PROPERTIES TIME
 # ---- The camera: marker-based visibility ----
 add_executable(test_marker_visibility unit/test_marker_visibility.cpp)
 target_link_libraries(test_marker_visibility PRIVATE vpsc_camera GTest::gtest GTest::gtest_main)
+target_include_directories(test_marker_visibility PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/unit)
 gtest_discover_tests(test_marker_visibility DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+add_executable(test_marker_backend integration/test_marker_backend.cpp)
+target_link_libraries(test_marker_backend PRIVATE vpsc_node vpsc_camera GTest::gtest GTest::gtest_main)
+target_include_directories(test_marker_backend PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/integration ${CMAKE_CURRENT_SOURCE_DIR}/unit)
+target_compile_definitions(test_marker_backend PRIVATE VPSC_TEST_DATA_DIR="${VPSC_TEST_DATA_DIR}"
+  VPSC_BIN_DIR="${CMAKE_BINARY_DIR}/components" VPSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+gtest_discover_tests(test_marker_backend DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS integration)
+add_test(NAME vpsc_camera_capture.absent_device_is_a_clear_error
+  COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:vpsc-camera-capture>\;--params\;${VPSC_TEST_DATA_DIR}/bad/camera_absent.yaml
+          -DEXPECT_RC=1 -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/expect_exit.cmake)
+set_tests_properties(vpsc_camera_capture.absent_device_is_a_clear_error PROPERTIES
+  PASS_REGULAR_EXPRESSION "camera device '/dev/video_vpsc_absent' .*camera_absent.yaml.* cannot be opened: absent, busy or not permitted")
+add_test(NAME vpsc_visibility.unknown_backend_names_the_key
+  COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:vpsc-visibility>\;--params\;${VPSC_TEST_DATA_DIR}/bad/visibility_bad_backend.yaml
+          -DEXPECT_RC=2 -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/expect_exit.cmake)
+set_tests_properties(vpsc_visibility.unknown_backend_names_the_key PROPERTIES
+  PASS_REGULAR_EXPRESSION "visibility_bad_backend.yaml: backend: expected 'ray_cast' .* or 'marker' .*, got 'lidar'")

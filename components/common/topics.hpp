@@ -53,11 +53,14 @@ inline const TopicSpec kComponentStatus{"vpsc/component_status", &vpsc_msgs_Comp
 inline const TopicSpec kSteps{"vpsc/steps", &vpsc_msgs_ComponentStep_desc, QosProfile::kStepLog};
 /// The cycles a component started with --lockstep must run (sent by vpsc-bag play --lockstep).
 inline const TopicSpec kLockstep{"vpsc/lockstep", &vpsc_msgs_ComponentStep_desc, QosProfile::kStepLog};
+/// Camera images (raw, uncompressed: the marker detector needs every pixel, and on the solver host there is
+/// no network hop to save).
+inline const TopicSpec kCameraImage{"vpsc/camera/image", &vpsc_msgs_Image_desc, QosProfile::kControlStream};
 /// Every topic of the graph.
 inline const TopicSpec* const kAll[] = {&kOperatorInput, &kEeGoal,        &kCameraNudge,  &kExploration,
                                         &kVisibility,    &kViewpointGoal, &kMode,         &kJointStates,
                                         &kJointCommands, &kCameraPose,    &kSolverStatus, &kComponentStatus,
-                                        &kSteps,         &kLockstep};
+                                        &kSteps,         &kLockstep,      &kCameraImage};
 }  // namespace topics
 
 }  // namespace vpsc::dds

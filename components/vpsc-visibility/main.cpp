@@ -1,29 +1,113 @@
-// vpsc-visibility: the simulated visibility sensor. Joint states (vpsc/joint_states) + the scene -> can the
-// arm camera see the end effector (vpsc/visibility), by ray casting from the camera's optical centre to
-// points spread over the tool against the scene and both arms (VisibilityChecker). On hardware the ArUco
-// detector publishes the same topic from camera images.
+// vpsc-visibility: can the arm camera see the end effector? Publishes vpsc/visibility with one of two
+// backends (params `backend`):
+// - ray_cast (simulation): joint states + the scene -> rays from the camera's optical centre to points spread
+//   over the tool, against the scene and both arms (VisibilityChecker);
+// - marker (hardware, or a rendered camera): ArUco detection of the end effector's marker on each image of
+//   vpsc/camera/image (camera::MarkerVisibility), with its image position, size and reason when not seen.
+#include <memory>
 #include <sstream>
 
 #include "arms.hpp"
+#include "image.hpp"
+#include "marker_visibility.hpp"
 #include "node.hpp"
+#include "vpsc/errors.hpp"
 #include "vpsc/scene.hpp"
 #include "vpsc/visibility.hpp"
 
 namespace {
 
+using namespace vpsc;
+
 constexpr const char* kUsage =
     "usage: vpsc-visibility --params FILE [--pair FILE] [--scene FILE]\n"
-    "  Joint states + scene -> vpsc/visibility (ray casting). Params (params/nodes/visibility.yaml): pair,\n"
-    "  scene, max_rate_hz, joint_state_timeout_s.\n";
+    "  -> vpsc/visibility. Params (params/nodes/visibility.yaml): pair, scene, backend (ray_cast: joint\n"
+    "  states + scene, ray casting | marker: ArUco on vpsc/camera/image), max_rate_hz,\n"
+    "  joint_state_timeout_s, marker {dictionary, id, side_m, min_side_px}.\n";
+
+/// The marker backend: a report per camera image (ArUco detection on it), stamped with the image's stamp.
+int runMarker(const camera::MarkerVisibility& detector, const RobotPair& pair) {
+  dds::Participant participant;
+  node::StatusReporter status(participant);
+  dds::Reader<vpsc_msgs_Image> images(participant, dds::topics::kCameraImage);
+  dds::Writer<vpsc_msgs_Visibility> visibility(participant, dds::topics::kVisibility);
+  dds::WaitSet waitset(participant);
+  waitset.attach(images.condition());
+  node::info("marker visibility (ArUco) for " + pair.name + " on vpsc/camera/image, DDS domain " +
+             std::to_string(participant.domain()));
+  bool was_visible = false;
+  auto last_image = node::longAgo();
+  while (waitset.waitUntil(node::SteadyClock::now() + std::chrono::milliseconds(500))) {
+    images.take([&](const vpsc_msgs_Image& img, const dds_sample_info_t&) {
+      std::string error;
+      const cv::Mat mat = camera::imageFromMessage(img.width, img.height, img.encoding, img.step,
+                                                   img.data._buffer, img.data._length, &error);
+      if (mat.empty()) {
+        status.set(vpsc_msgs_STATUS_WARN, "image ignored: " + error);
+        return;
+      }
+      camera::MarkerObservation o;
+      try {
+        o = detector.observe(mat);
+      } catch (const std::invalid_argument& e) {
+        status.set(vpsc_msgs_STATUS_WARN, std::string("image ignored: ") + e.what());
+        return;
+      }
+      last_image = node::SteadyClock::now();
+      vpsc_msgs_Visibility v{};
+      node::fillHeader(v.header, "camera_optical", img.header.stamp);
+      v.visible = o.visible;
+      v.target_in_view = o.side_px > 0.0;
+      v.num_points = 4;
+      v.clear_rays = o.visible ? 4 : 0;
+      v.clear_fraction = o.visible ? 1.0 : 0.0;
+      v.target_u_px = o.centre_px.x();
+      v.target_v_px = o.centre_px.y();
+      node::copyString(v.blocker, o.visible ? std::string("nothing") : o.reason);
+      node::copyString(v.source, "aruco");
+      visibility.write(v);
+      status.countCycle();
+      if (o.visible != was_visible) {
+        node::info(o.visible ? "marker seen" : "marker not seen: " + o.reason);
+        was_visible = o.visible;
+      }
+      status.set(vpsc_msgs_STATUS_OK, "publishing");
+    });
+    if (node::secondsSince(last_image) > 1.0) status.set(vpsc_msgs_STATUS_WARN, "no camera images for 1 s");
+    status.tick();
+  }
+  return 0;
+}
 
 int run(int argc, char** argv) {
-  using namespace vpsc;
   const node::ParamsFile file(node::parseCommonOptions(argc, argv, kUsage));
   const YamlMap& m = file.map();
-  m.allowOnly({"pair", "scene", "max_rate_hz", "joint_state_timeout_s"});
+  m.allowOnly({"pair", "scene", "backend", "max_rate_hz", "joint_state_timeout_s", "marker"});
+  const std::string backend = m.string("backend");
+  if (backend != "ray_cast" && backend != "marker") {
+    throw ConfigError(m.where("backend") +
+                      ": expected 'ray_cast' (geometry, simulation) or 'marker' (ArUco on " +
+                      "vpsc/camera/image), got '" + backend + "'");
+  }
   const double max_rate_hz = m.number("max_rate_hz", 1.0, 1000.0, "Hz");
   const double timeout_s = m.number("joint_state_timeout_s", 0.001, 10.0, "s");
   const RobotPair pair = RobotPair::loadFile(file.pairFile());
+  if (backend == "marker") {
+    const YamlMap mk = m.map("marker");
+    mk.allowOnly({"dictionary", "id", "side_m", "min_side_px"});
+    camera::MarkerParams mp;
+    mp.dictionary = mk.string("dictionary");
+    mp.id = static_cast<int>(mk.integer("id", 0, 1023));
+    mp.side_m = mk.number("side_m", 0.001, 1.0, "m");
+    mp.min_side_px = mk.number("min_side_px", 1.0, 1000.0, "px");
+    std::unique_ptr<camera::MarkerVisibility> detector;
+    try {
+      detector = std::make_unique<camera::MarkerVisibility>(mp, pair.camera_intrinsics);
+    } catch (const ConfigError& e) {
+      throw ConfigError(mk.where("dictionary") + ": " + e.what());
+    }
+    return runMarker(*detector, pair);
+  }
   const Scene scene = Scene::loadFile(file.sceneFile());
   DualArmKinematics kin(pair);
   const VisibilityChecker checker(kin, scene);

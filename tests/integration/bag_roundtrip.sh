@@ -37,7 +37,8 @@ echo "killed recorder: $(grep '^messages' "$tmp/killed.txt") readable without it
 
 export VPSC_DOMAIN_ID="$replay"
 "$bin/vpsc-bag" info "$tmp/live.mcap" > "$tmp/live.txt"
-topics=$(awk '/^  vpsc\// {print $1}' "$tmp/live.txt" | paste -sd, -)
+# Topics that had messages (the recorder subscribes every graph topic, also those nobody published).
+topics=$(awk '/^  vpsc\// && $2 > 0 {print $1}' "$tmp/live.txt" | paste -sd, -)
 [ -n "$topics" ] || { cat "$tmp/live.txt"; echo "nothing recorded"; exit 1; }
 "$bin/vpsc-bag" record -o "$tmp/replayed.mcap" --quiet --topics "$topics" &
 recorder=$!
@@ -48,7 +49,7 @@ wait "$recorder"
 "$bin/vpsc-bag" info "$tmp/replayed.mcap" > "$tmp/replayed.txt"
 
 # counts and bytes per topic (columns: topic, count, "msgs", rate, "Hz", bytes)
-counts() { awk '/^  vpsc\// {print $1, $2, $6}' "$1" | sort; }
+counts() { awk '/^  vpsc\// && $2 > 0 {print $1, $2, $6}' "$1" | sort; }
 if ! diff <(counts "$tmp/live.txt") <(counts "$tmp/replayed.txt"); then
   echo "round trip: per-topic message counts or bytes differ (live < >, replayed)"; exit 1
 fi

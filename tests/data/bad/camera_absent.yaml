@@ -1,0 +1,5 @@
+# vpsc-camera-capture: a real camera on vpsc/camera/image (README "Marker-based visibility").
+device: /dev/video_vpsc_absent
+width: 1280           # must match the robot pair's camera intrinsics (params/pairs/*.yaml)
+height: 720
+rate_hz: 30

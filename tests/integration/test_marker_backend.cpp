@@ -1,0 +1,104 @@
+// vpsc-visibility's marker backend: camera images on vpsc/camera/image -> vpsc/visibility from ArUco
+// detection (the real executable on a private domain; the images synthetic, placed by the pinhole model).
+#include <fstream>
+
+#include "graph_fixture.hpp"
+#include "synthetic_marker.hpp"
+#include "vpsc/robot_pair.hpp"
+
+namespace vpsc::test {
+namespace {
+
+void publish(dds::Writer<vpsc_msgs_Image>& w, const cv::Mat& image, uint32_t step_override = 0) {
+  vpsc_msgs_Image m{};
+  node::fillHeader(m.header, "camera_optical", node::nowStamp());
+  m.width = static_cast<uint32_t>(image.cols);
+  m.height = static_cast<uint32_t>(image.rows);
+  node::copyString(m.encoding, image.channels() == 1 ? "mono8" : "bgr8");
+  m.step = step_override ? step_override : static_cast<uint32_t>(image.step);
+  m.data._buffer = const_cast<uint8_t*>(image.data);
+  m.data._length = m.data._maximum = static_cast<uint32_t>(image.step * image.rows);
+  m.data._release = false;
+  w.write(m);
+}
+
+TEST(MarkerBackend, ReportsTheMarkerFromCameraImagesAndRefusesBadOnes) {
+  const RobotPair pair = RobotPair::loadFile(kParamsDir + "/pairs/ur5_sawyer.yaml");
+  Graph g("marker");
+  // The shipped params with the marker backend (paths made absolute).
+  const std::string params = g.logDir() + "/visibility-marker.yaml";
+  {
+    std::ifstream in(kParamsDir + "/nodes/visibility.yaml");
+    std::ofstream out(params);
+    for (std::string line; std::getline(in, line);) {
+      if (line.rfind("pair:", 0) == 0) line = "pair: " + kParamsDir + "/pairs/ur5_sawyer.yaml";
+      if (line.rfind("scene:", 0) == 0) line = "scene: " + kParamsDir + "/scenes/box.yaml";
+      if (line.rfind("backend:", 0) == 0) line = "backend: marker";
+      out << line << "\n";
+    }
+  }
+  dds::Participant participant;
+  dds::Writer<vpsc_msgs_Image> images(participant, dds::topics::kCameraImage);
+  dds::Reader<vpsc_msgs_Visibility> visibility(participant, dds::topics::kVisibility);
+  dds::Reader<vpsc_msgs_ComponentStatus> status(participant, dds::topics::kComponentStatus);
+  g.start("visibility", {}, params);
+  ASSERT_TRUE(
+      waitFor([] {}, [&] { return images.matchedReaders() > 0 && visibility.matchedWriters() > 0; }, 30.0))
+      << "logs in " << g.logDir();
+
+  camera::MarkerVisibility mv({"DICT_4X4_50", 7, 0.05, 10.0}, pair.camera_intrinsics);
+  std::array<Eigen::Vector2d, 4> corners;
+  const cv::Mat seen = camera::test::render(mv, 7, 0.05, camera::test::facing(0.2, -0.1),
+                                            Eigen::Vector3d(0.1, 0.05, 0.5), &corners);
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  for (const auto& c : corners) centre += 0.25 * c;
+  vpsc_msgs_Visibility last{};
+  long reports = 0;
+  auto take = [&] {
+    visibility.take([&](const vpsc_msgs_Visibility& v, const dds_sample_info_t&) {
+      last = v;
+      ++reports;
+    });
+  };
+  ASSERT_TRUE(waitFor(
+      [&] {
+        publish(images, seen);
+        take();
+      },
+      [&] { return reports > 0 && last.visible; }, 10.0))
+      << g.log("visibility");
+  EXPECT_STREQ(last.source, "aruco");
+  EXPECT_LT(std::hypot(last.target_u_px - centre.x(), last.target_v_px - centre.y()), 2.0);
+
+  // The marker hidden (a box in front of it): not visible, and why.
+  cv::Mat hidden = seen.clone();
+  cv::rectangle(hidden, cv::Point(int(centre.x()) - 60, int(centre.y()) - 60),
+                cv::Point(int(centre.x()) + 10, int(centre.y()) + 60), cv::Scalar(60), cv::FILLED);
+  ASSERT_TRUE(waitFor(
+      [&] {
+        publish(images, hidden);
+        take();
+      },
+      [&] { return !last.visible; }, 10.0));
+  EXPECT_STREQ(last.blocker, "not detected");
+
+  // Bad images: reported in the status, no report, no crash.
+  std::string message;
+  auto status_says = [&](const std::string& what) {
+    return waitFor(
+        [&] {
+          status.take([&](const vpsc_msgs_ComponentStatus& s, const dds_sample_info_t&) {
+            if (std::string(s.component) == "vpsc-visibility") message = s.message;
+          });
+        },
+        [&] { return message.find(what) != std::string::npos; }, 5.0);
+  };
+  publish(images, seen, 100);  // step shorter than a row
+  EXPECT_TRUE(status_says("step 100 is shorter than a row")) << message;
+  publish(images, cv::Mat(100, 100, CV_8UC1, cv::Scalar(0)));  // not the camera's size
+  EXPECT_TRUE(status_says("image is 100x100, the camera's intrinsics 1280x720")) << message;
+  EXPECT_TRUE(g.child("visibility").running()) << g.log("visibility");
+}
+
+}  // namespace
+}  // namespace vpsc::test
