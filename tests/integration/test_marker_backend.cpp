@@ -82,21 +82,25 @@ TEST(MarkerBackend, ReportsTheMarkerFromCameraImagesAndRefusesBadOnes) {
       [&] { return !last.visible; }, 10.0));
   EXPECT_STREQ(last.blocker, "not detected");
 
-  // Bad images: reported in the status, no report, no crash.
+  // Bad images: reported in the status, no report, no crash. (Sent again every 100 ms: a large best-effort
+  // sample can be lost on a loaded machine.)
   std::string message;
-  auto status_says = [&](const std::string& what) {
+  auto status_says = [&](const std::string& what, const std::function<void()>& send) {
+    int polls = 0;
     return waitFor(
         [&] {
-          status.take([&](const vpsc_msgs_ComponentStatus& s, const dds_sample_info_t&) {
-            if (std::string(s.component) == "vpsc-visibility") message = s.message;
+          if (polls++ % 20 == 0) send();
+          status.take([&](const vpsc_msgs_ComponentStatus& st, const dds_sample_info_t&) {
+            if (std::string(st.component) == "vpsc-visibility") message = st.message;
           });
         },
-        [&] { return message.find(what) != std::string::npos; }, 5.0);
+        [&] { return message.find(what) != std::string::npos; }, 10.0);
   };
-  publish(images, seen, 100);  // step shorter than a row
-  EXPECT_TRUE(status_says("step 100 is shorter than a row")) << message;
-  publish(images, cv::Mat(100, 100, CV_8UC1, cv::Scalar(0)));  // not the camera's size
-  EXPECT_TRUE(status_says("image is 100x100, the camera's intrinsics 1280x720")) << message;
+  EXPECT_TRUE(status_says("step 100 is shorter than a row", [&] { publish(images, seen, 100); })) << message;
+  const cv::Mat small(100, 100, CV_8UC1, cv::Scalar(0));  // not the camera's size
+  EXPECT_TRUE(status_says("image is 100x100, the camera's intrinsics 1280x720", [&] {
+    publish(images, small);
+  })) << message;
   EXPECT_TRUE(g.child("visibility").running()) << g.log("visibility");
 }
 
