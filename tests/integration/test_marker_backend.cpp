@@ -53,6 +53,7 @@ TEST(MarkerBackend, ReportsTheMarkerFromCameraImagesAndRefusesBadOnes) {
   Eigen::Vector2d centre = Eigen::Vector2d::Zero();
   for (const auto& c : corners) centre += 0.25 * c;
   vpsc_msgs_Visibility last{};
+  int polls = 0;
   long reports = 0;
   auto take = [&] {
     visibility.take([&](const vpsc_msgs_Visibility& v, const dds_sample_info_t&) {
@@ -62,7 +63,7 @@ TEST(MarkerBackend, ReportsTheMarkerFromCameraImagesAndRefusesBadOnes) {
   };
   ASSERT_TRUE(waitFor(
       [&] {
-        publish(images, seen);
+        if (polls++ % 20 == 0) publish(images, seen);  // an image every 100 ms until the answer comes
         take();
       },
       [&] { return reports > 0 && last.visible; }, 10.0))
@@ -74,9 +75,10 @@ TEST(MarkerBackend, ReportsTheMarkerFromCameraImagesAndRefusesBadOnes) {
   cv::Mat hidden = seen.clone();
   cv::rectangle(hidden, cv::Point(int(centre.x()) - 60, int(centre.y()) - 60),
                 cv::Point(int(centre.x()) + 10, int(centre.y()) + 60), cv::Scalar(60), cv::FILLED);
+  polls = 0;
   ASSERT_TRUE(waitFor(
       [&] {
-        publish(images, hidden);
+        if (polls++ % 20 == 0) publish(images, hidden);
         take();
       },
       [&] { return !last.visible; }, 10.0));
@@ -86,10 +88,10 @@ TEST(MarkerBackend, ReportsTheMarkerFromCameraImagesAndRefusesBadOnes) {
   // sample can be lost on a loaded machine.)
   std::string message;
   auto status_says = [&](const std::string& what, const std::function<void()>& send) {
-    int polls = 0;
+    int tries = 0;
     return waitFor(
         [&] {
-          if (polls++ % 20 == 0) send();
+          if (tries++ % 20 == 0) send();
           status.take([&](const vpsc_msgs_ComponentStatus& st, const dds_sample_info_t&) {
             if (std::string(st.component) == "vpsc-visibility") message = st.message;
           });
