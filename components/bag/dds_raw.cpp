@@ -36,7 +36,7 @@ BlobData* makeData(const ddsi_sertype* type, ddsi_serdata_kind kind, const unsig
   d->size = size;
   d->key_size = key_size;
   d->bytes = reinterpret_cast<unsigned char*>(d + 1);
-  if (size) std::memcpy(d->bytes, cdr, size);
+  if (size && cdr) std::memcpy(d->bytes, cdr, size);  // cdr null: the caller fills the bytes
   if (key_size) std::memcpy(d->bytes + size, key, key_size);
   d->c.hash = hashKey(key, key_size) ^ type->serdata_basehash;
   return d;
@@ -59,19 +59,14 @@ void sdFree(ddsi_serdata* d) {
 ddsi_serdata* sdFromSerIov(const ddsi_sertype* type, ddsi_serdata_kind kind, ddsrt_msg_iovlen_t niov,
                            const ddsrt_iovec_t* iov, size_t size) {
   // Only used for local construction (the blob topic has writers only); the key is unknown: one instance.
-  auto* d = static_cast<BlobData*>(std::malloc(sizeof(BlobData) + size));
+  BlobData* d = makeData(type, kind, nullptr, static_cast<uint32_t>(size), nullptr, 0);
   if (!d) return nullptr;
-  ddsi_serdata_init(&d->c, type, kind);
-  d->size = static_cast<uint32_t>(size);
-  d->key_size = 0;
-  d->bytes = reinterpret_cast<unsigned char*>(d + 1);
   size_t off = 0;
   for (ddsrt_msg_iovlen_t i = 0; i < niov && off < size; ++i) {
     const size_t n = std::min(static_cast<size_t>(iov[i].iov_len), size - off);
     std::memcpy(d->bytes + off, iov[i].iov_base, n);
     off += n;
   }
-  d->c.hash = type->serdata_basehash;
   return &d->c;
 }
 ddsi_serdata* sdFromSer(const ddsi_sertype*, ddsi_serdata_kind, const struct nn_rdata*, size_t) {
