@@ -27,7 +27,9 @@ if(NOT VPSC_INPUT_ONLY)
   find_package(urdfdom REQUIRED)
   find_package(fcl REQUIRED)  # reference geometry for the distance tests and the distance benchmark
   # Marker-based visibility (ArUco: the contrib module in Debian's OpenCV 4.6).
-  find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc calib3d aruco videoio)
+  find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc calib3d aruco videoio imgcodecs)
+  # The simulated camera: OpenGL 3.3 core through EGL, headless (Mesa's llvmpipe without a GPU).
+  find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
 endif()
 
 # Directories the project reads at run time; tests and tools get them as compile-time defaults so that they

@@ -40,6 +40,10 @@ target_include_directories(vpsc_camera PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/camera
 target_include_directories(vpsc_camera SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(vpsc_camera PUBLIC vpsc_solver ${OpenCV_LIBS})
 
+# The simulated camera: OpenGL through EGL (headless), DDS-free.
+add_library(vpsc_render STATIC camera/renderer.cpp)
+target_link_libraries(vpsc_render PUBLIC vpsc_camera OpenGL::OpenGL OpenGL::EGL)
+
 # The DDS graph: the runtime every node shares, then one executable per component.
 add_library(vpsc_node STATIC common/arms.cpp common/process.cpp common/steps.cpp)
 target_link_libraries(vpsc_node PUBLIC vpsc_node_core vpsc_solver)

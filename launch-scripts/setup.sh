@@ -28,6 +28,7 @@ packages=(
   libeigen3-dev libnlopt-dev liburdfdom-dev libfcl-dev libyaml-cpp-dev
   cyclonedds-dev cyclonedds-tools
   libopencv-dev libopencv-contrib-dev   # ArUco marker detection (OpenCV 4.6's aruco is in contrib)
+  libegl-dev libopengl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri   # vpsc-camera-sim: headless OpenGL (llvmpipe)
   libgtest-dev
   python3 iproute2   # test/benchmark scripts: result analysis, network namespaces for the two-host test
   g++-mingw-w64-x86-64-posix   # a test compiles the input side's Windows code paths

@@ -1,5 +1,7 @@
 #include "marker_visibility.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <opencv2/aruco.hpp>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
@@ -40,10 +42,56 @@ int dictionaryId(const std::string& name) {
   throw ConfigError("unknown ArUco dictionary '" + name + "'; valid: " + valid);
 }
 
+MarkerParams markerParamsOf(const RobotPair& pair, double min_side_px) {
+  if (pair.markers.placements.empty()) {
+    throw ConfigError(pair.file + ": manipulator.markers: the marker visibility needs the end effector's " +
+                      "markers (dictionary, side, placements)");
+  }
+  MarkerParams params;
+  params.dictionary = pair.markers.dictionary;
+  try {
+    dictionaryId(params.dictionary);
+  } catch (const ConfigError& e) {
+    throw ConfigError(pair.file + ": manipulator.markers.dictionary: " + e.what());
+  }
+  params.ids.clear();
+  for (const MarkerPlacement& p : pair.markers.placements) params.ids.push_back(p.id);
+  params.side_m = pair.markers.side_m;
+  params.min_side_px = min_side_px;
+  return params;
+}
+
+CameraIntrinsics intrinsicsForImage(const CameraIntrinsics& intrinsics, int width_px, int height_px,
+                                    const std::string& what) {
+  const double expected_height = double(width_px) * intrinsics.height_px / intrinsics.width_px;
+  if (width_px < 16 || height_px < 16 || std::abs(expected_height - height_px) > 1.0) {
+    std::ostringstream os;
+    os << what << ": " << width_px << "x" << height_px << " is not the camera's " << intrinsics.width_px
+       << "x" << intrinsics.height_px << " scaled (same aspect ratio within 1 px; for width " << width_px
+       << " the height would be " << std::lround(expected_height) << ")";
+    throw ConfigError(os.str());
+  }
+  CameraIntrinsics scaled = intrinsics;
+  scaled.width_px = width_px;
+  scaled.height_px = height_px;
+  return scaled;
+}
+
+MarkerObservation withArmOcclusion(MarkerObservation marker, const VisibilityReport& arms,
+                                   const std::string& arms_blocker) {
+  if (!marker.visible || arms.visible) return marker;
+  marker.visible = false;
+  marker.reason = "marker seen, but the tool is hidden by " + arms_blocker;
+  return marker;
+}
+
 MarkerVisibility::MarkerVisibility(const MarkerParams& params, const CameraIntrinsics& intrinsics)
     : params_(params), intrinsics_(intrinsics), dictionary_(dictionaryId(params.dictionary)) {
   if (!(params.side_m > 0.0)) throw ConfigError("marker side_m must be > 0");
-  if (params.id < 0) throw ConfigError("marker id must be >= 0");
+  if (params.ids.empty()) throw ConfigError("marker ids: needs at least one");
+  for (int id : params.ids) {
+    if (id < 0) throw ConfigError("marker ids must be >= 0, got " + std::to_string(id));
+  }
   const double f = intrinsics.focalLengthPx();
   K_ = cv::Matx33d(f, 0, 0.5 * intrinsics.width_px, 0, f, 0.5 * intrinsics.height_px, 0, 0, 1);
 }
@@ -67,23 +115,34 @@ MarkerObservation MarkerVisibility::observe(const cv::Mat& image) const {
   const cv::Ptr<cv::aruco::Dictionary> dict = cv::aruco::getPredefinedDictionary(dictionary_);
   std::vector<int> ids;
   std::vector<std::vector<cv::Point2f>> corners, rejected;
-  cv::aruco::detectMarkers(gray, dict, corners, ids, cv::aruco::DetectorParameters::create(), rejected);
+  // Sub-pixel corner refinement: without it the corners are the contour polygon's, about 1 px off at
+  // 100 px markers, and the pose estimate inherits that.
+  const cv::Ptr<cv::aruco::DetectorParameters> detector = cv::aruco::DetectorParameters::create();
+  detector->cornerRefinementMethod = cv::aruco::CORNER_REFINE_SUBPIX;
+  cv::aruco::detectMarkers(gray, dict, corners, ids, detector, rejected);
   MarkerObservation o;
+  // Of the end effector's markers detected, the largest in the image: the most reliable pose.
   size_t k = ids.size();
+  double side = 0.0;
   for (size_t i = 0; i < ids.size(); ++i) {
-    if (ids[i] == params_.id) k = i;
+    if (std::find(params_.ids.begin(), params_.ids.end(), ids[i]) == params_.ids.end()) continue;
+    double s = 0.0;
+    for (int c = 0; c < 4; ++c) s += 0.25 * cv::norm(corners[i][(c + 1) % 4] - corners[i][c]);
+    if (k == ids.size() || s > side) {
+      k = i;
+      side = s;
+    }
   }
   if (k == ids.size()) {
     o.reason =
         ids.empty() ? "not detected" : "not detected (other markers: " + std::to_string(ids.size()) + ")";
     return o;
   }
-  double side = 0.0;
+  o.id = ids[k];
   for (int c = 0; c < 4; ++c) {
     o.corners_px[c] = Eigen::Vector2d(corners[k][c].x, corners[k][c].y);
     o.centre_px += 0.25 * o.corners_px[c];
   }
-  for (int c = 0; c < 4; ++c) side += 0.25 * (o.corners_px[(c + 1) % 4] - o.corners_px[c]).norm();
   o.side_px = side;
   // The marker's own frame: centre at the origin, corners in OpenCV's order (top-left, clockwise), z out of
   // it.

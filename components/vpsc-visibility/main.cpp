@@ -23,22 +23,43 @@ constexpr const char* kUsage =
     "usage: vpsc-visibility --params FILE [--pair FILE] [--scene FILE]\n"
     "  -> vpsc/visibility. Params (params/nodes/visibility.yaml): pair, scene, backend (ray_cast: joint\n"
     "  states + scene, ray casting | marker: ArUco on vpsc/camera/image), max_rate_hz,\n"
-    "  joint_state_timeout_s, marker {dictionary, id, side_m, min_side_px}.\n";
+    "  joint_state_timeout_s, marker {min_side_px, arm_occlusion}; the markers themselves (dictionary,\n"
+    "  side, ids) are the pair file's manipulator.markers.\n";
 
 /// The marker backend: a report per camera image (ArUco detection on it), stamped with the image's stamp.
-int runMarker(const camera::MarkerVisibility& detector, const RobotPair& pair) {
+/// Images may be the camera's size or scaled down (same aspect ratio): the intrinsics are scaled to match.
+/// With arm_occlusion, a seen marker counts only if the arms' own links (robot model, the newest joint
+/// states) leave the tool in view; no report while those joint states are missing or stale.
+int runMarker(const camera::MarkerParams& marker_params, const RobotPair& pair, bool arm_occlusion,
+              double joint_state_timeout_s) {
+  std::unique_ptr<camera::MarkerVisibility> detector;
+  const Scene no_scene;  // the robots are known on hardware, the scene is not
+  DualArmKinematics kin(pair);
+  const VisibilityChecker arms_only(kin, no_scene);
+  node::JointStateCache measured(pair);
   dds::Participant participant;
   node::StatusReporter status(participant);
   dds::Reader<vpsc_msgs_Image> images(participant, dds::topics::kCameraImage);
+  dds::Reader<vpsc_msgs_JointState> joint_states(participant, dds::topics::kJointStates);
   dds::Writer<vpsc_msgs_Visibility> visibility(participant, dds::topics::kVisibility);
   dds::WaitSet waitset(participant);
   waitset.attach(images.condition());
-  node::info("marker visibility (ArUco) for " + pair.name + " on vpsc/camera/image, DDS domain " +
+  node::info(std::string("marker visibility (ArUco") + (arm_occlusion ? " + the arms' self-occlusion" : "") +
+             ") for " + pair.name + " on vpsc/camera/image, DDS domain " +
              std::to_string(participant.domain()));
+  std::string joint_error;
   bool was_visible = false;
   auto last_image = node::longAgo();
   while (waitset.waitUntil(node::SteadyClock::now() + std::chrono::milliseconds(500))) {
+    joint_states.take([&](const vpsc_msgs_JointState& js, const dds_sample_info_t&) {
+      if (!measured.add(js, &joint_error))
+        status.set(vpsc_msgs_STATUS_WARN, "joint state ignored: " + joint_error);
+    });
     images.take([&](const vpsc_msgs_Image& img, const dds_sample_info_t&) {
+      if (arm_occlusion && (!measured.complete() || measured.ageSeconds() > joint_state_timeout_s)) {
+        status.set(vpsc_msgs_STATUS_WARN, "no fresh joint states of both arms for the arm check: no report");
+        return;
+      }
       std::string error;
       const cv::Mat mat = camera::imageFromMessage(img.width, img.height, img.encoding, img.step,
                                                    img.data._buffer, img.data._length, &error);
@@ -48,7 +69,21 @@ int runMarker(const camera::MarkerVisibility& detector, const RobotPair& pair) {
       }
       camera::MarkerObservation o;
       try {
-        o = detector.observe(mat);
+        if (!detector || detector->intrinsics().width_px != mat.cols ||
+            detector->intrinsics().height_px != mat.rows) {
+          detector = std::make_unique<camera::MarkerVisibility>(
+              marker_params,
+              camera::intrinsicsForImage(pair.camera_intrinsics, mat.cols, mat.rows, "image size"));
+        }
+        o = detector->observe(mat);
+        if (arm_occlusion) {
+          kin.update(measured.theta());
+          const VisibilityReport arms = arms_only.check(kin);
+          o = camera::withArmOcclusion(o, arms, arms_only.describeBlocker(kin, arms));
+        }
+      } catch (const ConfigError& e) {
+        status.set(vpsc_msgs_STATUS_WARN, std::string("image ignored: ") + e.what());
+        return;
       } catch (const std::invalid_argument& e) {
         status.set(vpsc_msgs_STATUS_WARN, std::string("image ignored: ") + e.what());
         return;
@@ -94,19 +129,10 @@ int run(int argc, char** argv) {
   const RobotPair pair = RobotPair::loadFile(file.pairFile());
   if (backend == "marker") {
     const YamlMap mk = m.map("marker");
-    mk.allowOnly({"dictionary", "id", "side_m", "min_side_px"});
-    camera::MarkerParams mp;
-    mp.dictionary = mk.string("dictionary");
-    mp.id = static_cast<int>(mk.integer("id", 0, 1023));
-    mp.side_m = mk.number("side_m", 0.001, 1.0, "m");
-    mp.min_side_px = mk.number("min_side_px", 1.0, 1000.0, "px");
-    std::unique_ptr<camera::MarkerVisibility> detector;
-    try {
-      detector = std::make_unique<camera::MarkerVisibility>(mp, pair.camera_intrinsics);
-    } catch (const ConfigError& e) {
-      throw ConfigError(mk.where("dictionary") + ": " + e.what());
-    }
-    return runMarker(*detector, pair);
+    mk.allowOnly({"min_side_px", "arm_occlusion"});
+    const camera::MarkerParams mp = camera::markerParamsOf(pair, mk.number("min_side_px", 1.0, 1000.0, "px"));
+    camera::MarkerVisibility check(mp, pair.camera_intrinsics);  // every params error before any DDS entity
+    return runMarker(mp, pair, mk.boolean("arm_occlusion"), timeout_s);
   }
   const Scene scene = Scene::loadFile(file.sceneFile());
   DualArmKinematics kin(pair);

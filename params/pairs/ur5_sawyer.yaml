@@ -18,6 +18,18 @@ manipulator:
   # A view counts only when rays to all of them are clear.
   visibility_points: [0.0, 0.0, 0.11,  0.04, 0.0, 0.08,  -0.04, 0.0, 0.08,  0.0, 0.04, 0.08,  0.0, -0.04, 0.08,
                       0.0, 0.0, 0.03]
+  # ArUco markers on the four sides of the gripper body, flat on its capsule (the paper's hardware had markers
+  # around the gripper): vpsc-camera-sim renders them, the marker visibility backend looks for any of them.
+  # Centred between the gripper root and the fingers, where a seen marker best stands for the whole tool
+  # (tests/unit/test_marker_agreement.cpp: 97-100 % agreement with the ray casting in the three scenes).
+  markers:
+    dictionary: DICT_4X4_50
+    side: 0.04                             # m, the black square (a white quiet zone of one module around it)
+    placements:                            # tool0 frame: the square's centre, its normal and its top edge
+      - {id: 0, centre: [0.046, 0.0, 0.065], normal: [1.0, 0.0, 0.0], up: [0.0, 0.0, -1.0]}
+      - {id: 1, centre: [0.0, 0.046, 0.065], normal: [0.0, 1.0, 0.0], up: [0.0, 0.0, -1.0]}
+      - {id: 2, centre: [-0.046, 0.0, 0.065], normal: [-1.0, 0.0, 0.0], up: [0.0, 0.0, -1.0]}
+      - {id: 3, centre: [0.0, -0.046, 0.065], normal: [0.0, -1.0, 0.0], up: [0.0, 0.0, -1.0]}
 camera_arm:
   urdf: ../robots/sawyer.urdf
   base_link: base

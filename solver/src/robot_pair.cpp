@@ -51,6 +51,37 @@ ArmSetup loadArm(const YamlMap& m, const std::vector<const char*>& extra_keys) {
   return arm;
 }
 
+EndEffectorMarkers loadMarkers(const YamlMap& m) {
+  m.allowOnly({"dictionary", "side", "placements"});
+  EndEffectorMarkers markers;
+  markers.dictionary = m.string("dictionary");
+  markers.side_m = m.number("side", 0.005, 0.5, " m");
+  for (const YamlMap& p : m.mapList("placements")) {
+    p.allowOnly({"id", "centre", "normal", "up"});
+    MarkerPlacement placement;
+    placement.id = p.integer("id", 0, 1023);
+    for (const MarkerPlacement& other : markers.placements) {
+      if (other.id == placement.id) {
+        throw ConfigError(p.where("id") + ": marker id " + std::to_string(placement.id) + " is placed twice");
+      }
+    }
+    const Eigen::Vector3d centre = p.vector3("centre");
+    if (centre.norm() > 0.5) {
+      throw ConfigError(p.where("centre") + ": more than 0.5 m from the tip link; is it in metres?");
+    }
+    const Eigen::Vector3d z = unitVector(p, "normal");
+    const Eigen::Vector3d y = unitVector(p, "up");
+    if (std::abs(z.dot(y)) > 1e-6) {
+      throw ConfigError(p.where("up") + ": must be orthogonal to normal (|dot| <= 1e-6)");
+    }
+    placement.X_tip_marker.linear() << y.cross(z), y, z;
+    placement.X_tip_marker.translation() = centre;
+    markers.placements.push_back(placement);
+  }
+  if (markers.placements.empty()) throw ConfigError(m.where("placements") + ": needs at least one marker");
+  return markers;
+}
+
 }  // namespace
 
 double CameraIntrinsics::focalLengthPx() const {
@@ -79,8 +110,8 @@ RobotPair RobotPair::loadFile(const std::string& path) {
   if (root.has("description")) root.string("description");
 
   const YamlMap man = root.map("manipulator");
-  pair.manipulator =
-      loadArm(man, {"manipulation_axis", "visual_target_offset", "occlusion_links", "visibility_points"});
+  pair.manipulator = loadArm(
+      man, {"manipulation_axis", "visual_target_offset", "occlusion_links", "visibility_points", "markers"});
   pair.manipulation_axis_tip = unitVector(man, "manipulation_axis");
   pair.visual_target_tip = man.vector3("visual_target_offset");
   if (pair.visual_target_tip.norm() > 1.0) {
@@ -112,6 +143,8 @@ RobotPair RobotPair::loadFile(const std::string& path) {
       pair.visibility_points_tip.push_back(p);
     }
   }
+
+  if (man.has("markers")) pair.markers = loadMarkers(man.map("markers"));
 
   const YamlMap cam = root.map("camera_arm");
   pair.camera_arm = loadArm(cam, {"camera"});

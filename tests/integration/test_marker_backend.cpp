@@ -34,6 +34,8 @@ TEST(MarkerBackend, ReportsTheMarkerFromCameraImagesAndRefusesBadOnes) {
       if (line.rfind("pair:", 0) == 0) line = "pair: " + kParamsDir + "/pairs/ur5_sawyer.yaml";
       if (line.rfind("scene:", 0) == 0) line = "scene: " + kParamsDir + "/scenes/box.yaml";
       if (line.rfind("backend:", 0) == 0) line = "backend: marker";
+      // Synthetic images of a marker alone, no robot: the detection only.
+      if (line.find("arm_occlusion:") != std::string::npos) line = "  arm_occlusion: false";
       out << line << "\n";
     }
   }
@@ -46,9 +48,9 @@ TEST(MarkerBackend, ReportsTheMarkerFromCameraImagesAndRefusesBadOnes) {
       waitFor([] {}, [&] { return images.matchedReaders() > 0 && visibility.matchedWriters() > 0; }, 30.0))
       << "logs in " << g.logDir();
 
-  camera::MarkerVisibility mv({"DICT_4X4_50", 7, 0.05, 10.0}, pair.camera_intrinsics);
+  camera::MarkerVisibility mv(camera::markerParamsOf(pair, 10.0), pair.camera_intrinsics);
   std::array<Eigen::Vector2d, 4> corners;
-  const cv::Mat seen = camera::test::render(mv, 7, 0.05, camera::test::facing(0.2, -0.1),
+  const cv::Mat seen = camera::test::render(mv, 2, pair.markers.side_m, camera::test::facing(0.2, -0.1),
                                             Eigen::Vector3d(0.1, 0.05, 0.5), &corners);
   Eigen::Vector2d centre = Eigen::Vector2d::Zero();
   for (const auto& c : corners) centre += 0.25 * c;
@@ -100,9 +102,8 @@ TEST(MarkerBackend, ReportsTheMarkerFromCameraImagesAndRefusesBadOnes) {
   };
   EXPECT_TRUE(status_says("step 100 is shorter than a row", [&] { publish(images, seen, 100); })) << message;
   const cv::Mat small(100, 100, CV_8UC1, cv::Scalar(0));  // not the camera's size
-  EXPECT_TRUE(status_says("image is 100x100, the camera's intrinsics 1280x720", [&] {
-    publish(images, small);
-  })) << message;
+  EXPECT_TRUE(status_says("100x100 is not the camera's 1280x720 scaled", [&] { publish(images, small); }))
+      << message;
   EXPECT_TRUE(g.child("visibility").running()) << g.log("visibility");
 }
 

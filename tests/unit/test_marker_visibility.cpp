@@ -13,7 +13,7 @@ using namespace vpsc::camera;
 using namespace vpsc::camera::test;
 
 TEST(MarkerVisibility, SeesTheMarkerWhereThePinholeProjectionPutsIt) {
-  MarkerVisibility mv({"DICT_4X4_50", 7, 0.05, 10.0}, intrinsics());
+  MarkerVisibility mv({"DICT_4X4_50", {7}, 0.05, 10.0}, intrinsics());
   const Eigen::Matrix3d R = facing(0.2, 0.3);
   const Eigen::Vector3d p(0.05, -0.03, 0.35);
   std::array<Eigen::Vector2d, 4> expected;
@@ -27,7 +27,7 @@ TEST(MarkerVisibility, SeesTheMarkerWhereThePinholeProjectionPutsIt) {
 }
 
 TEST(MarkerVisibility, OcclusionDistanceAndOtherIdsMakeItNotVisible) {
-  MarkerVisibility mv({"DICT_4X4_50", 7, 0.05, 10.0}, intrinsics());
+  MarkerVisibility mv({"DICT_4X4_50", {7}, 0.05, 10.0}, intrinsics());
   std::array<Eigen::Vector2d, 4> c;
   cv::Mat image = render(mv, 7, 0.05, facing(0.0, 0.0), Eigen::Vector3d(0, 0, 0.5), &c);
   cv::Mat covered = image.clone();
@@ -39,7 +39,7 @@ TEST(MarkerVisibility, OcclusionDistanceAndOtherIdsMakeItNotVisible) {
   const MarkerObservation far =
       mv.observe(render(mv, 7, 0.05, facing(0.0, 0.0), Eigen::Vector3d(0, 0, 6.0), &c));
   EXPECT_FALSE(far.visible) << far.reason;
-  MarkerVisibility strict({"DICT_4X4_50", 7, 0.05, 60.0}, intrinsics());
+  MarkerVisibility strict({"DICT_4X4_50", {7}, 0.05, 60.0}, intrinsics());
   const MarkerObservation small = strict.observe(image);
   EXPECT_FALSE(small.visible);
   EXPECT_NE(small.reason.find("too small"), std::string::npos) << small.reason;
@@ -52,7 +52,7 @@ TEST(MarkerVisibility, OcclusionDistanceAndOtherIdsMakeItNotVisible) {
 TEST(MarkerVisibility, RandomPosesAreDetectedWithAccurateCorners) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  MarkerVisibility mv({"DICT_4X4_50", 7, 0.05, 10.0}, intrinsics());
+  MarkerVisibility mv({"DICT_4X4_50", {7}, 0.05, 10.0}, intrinsics());
   int tried = 0, seen = 0;
   double worst = 0.0;
   while (tried < 60) {
@@ -74,7 +74,7 @@ TEST(MarkerVisibility, RandomPosesAreDetectedWithAccurateCorners) {
 }
 
 TEST(MarkerVisibility, BadImagesAndParamsAreClearErrors) {
-  MarkerVisibility mv({"DICT_4X4_50", 7, 0.05, 10.0}, intrinsics());
+  MarkerVisibility mv({"DICT_4X4_50", {7}, 0.05, 10.0}, intrinsics());
   try {
     mv.observe(cv::Mat(100, 100, CV_8UC1, cv::Scalar(0)));
     ADD_FAILURE() << "a wrong size was accepted";
@@ -85,11 +85,11 @@ TEST(MarkerVisibility, BadImagesAndParamsAreClearErrors) {
   EXPECT_THROW(mv.observe(cv::Mat(480, 640, CV_16UC1)), std::invalid_argument);
   EXPECT_THROW(mv.observe(cv::Mat()), std::invalid_argument);
   try {
-    MarkerVisibility bad({"DICT_9X9_1", 7, 0.05, 10.0}, intrinsics());
+    MarkerVisibility bad({"DICT_9X9_1", {7}, 0.05, 10.0}, intrinsics());
     ADD_FAILURE();
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("unknown ArUco dictionary 'DICT_9X9_1'; valid: DICT_4X4_50"),
               std::string::npos);
   }
-  EXPECT_THROW(MarkerVisibility({"DICT_4X4_50", 7, 0.0, 10.0}, intrinsics()), ConfigError);
+  EXPECT_THROW(MarkerVisibility({"DICT_4X4_50", {7}, 0.0, 10.0}, intrinsics()), ConfigError);
 }

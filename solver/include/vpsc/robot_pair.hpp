@@ -28,6 +28,21 @@ struct CameraIntrinsics {
   double tanHalfFovY() const;
 };
 
+/// One ArUco marker fixed to the manipulator's tip link. Its frame is OpenCV's marker frame: origin at the
+/// centre of the black square, x to its right edge, y to its top edge, z out of the printed face.
+struct MarkerPlacement {
+  int id = 0;
+  Eigen::Isometry3d X_tip_marker = Eigen::Isometry3d::Identity();
+};
+
+/// The markers on the end effector (the pair file's `manipulator.markers`): what the simulated camera
+/// renders and what the marker visibility backend looks for. Any one of them seen is the tool seen.
+struct EndEffectorMarkers {
+  std::string dictionary;  ///< an OpenCV predefined dictionary name ("DICT_4X4_50"); checked by vpsc_camera
+  double side_m = 0.0;     ///< the black square's side, m (the printed quiet zone around it is extra)
+  std::vector<MarkerPlacement> placements;
+};
+
 struct RobotPair {
   std::string name;
   std::string file;
@@ -43,6 +58,8 @@ struct RobotPair {
   /// pair file's `visibility_points`; just the visual target if absent). A view that reaches only some of
   /// them is a sliver, not a view.
   std::vector<Eigen::Vector3d> visibility_points_tip;
+  /// Empty placements if the pair file has no `markers`.
+  EndEffectorMarkers markers;
 
   // Camera (all in the frame of `camera_link` on the camera arm).
   std::string camera_link;
