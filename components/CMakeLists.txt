@@ -54,6 +54,8 @@ foreach(component robot-sim solver arbiter visibility input-mapper operator-sim 
 endforeach()
 target_link_libraries(vpsc-operator-sim PRIVATE vpsc_scenario)
 target_link_libraries(vpsc-visibility PRIVATE vpsc_camera)
+add_executable(vpsc-camera-sim vpsc-camera-sim/main.cpp)
+target_link_libraries(vpsc-camera-sim PRIVATE vpsc_node vpsc_render)
 add_executable(vpsc-camera-capture vpsc-camera-capture/main.cpp)
 target_link_libraries(vpsc-camera-capture PRIVATE vpsc_node vpsc_camera)
 

@@ -2,16 +2,20 @@
 # The README's main-job command. Sets up and builds if needed, starts the whole graph in simulation on a
 # private DDS domain with a loopback-only Cyclone config, plays a scripted operator (~30 s: the tool lifted
 # out of the box scene, moved along the rim and back in past the wall, a camera nudge, an exploration
-# excursion and its return), shows a live status line, prints a summary, keeps the logs and a recording of
-# every topic (session.mcap, MCAP) in a run folder and stops every process it started -- also on Ctrl-C.
+# excursion and its return), shows a live status line, prints a summary, keeps the logs, a recording of
+# every topic (session.mcap, MCAP) and the operator's view (operator-view.mp4, the simulated camera with a
+# status overlay, and a PNG every 5 s in views/) in a run folder and stops every process it started -- also
+# on Ctrl-C.
 #   launch-scripts/demo.sh [--scene NAME|FILE] [--pair NAME|FILE] [--scenario FILE] [--without LIST]
-#                          [--run-dir DIR] [--domain N] [--no-build] [--no-record]
+#                          [--visibility ray_cast|marker] [--run-dir DIR] [--domain N] [--no-build]
+#                          [--no-record]
 #   --scene       box (default), refrigerator, light_bulb, tabletop_occluder, or a scene file
 #   --pair        ur5_sawyer (default), jaco7_pair, or a pair file
 #   --scenario    operator scenario (default params/scenarios/box_demo.yaml)
 #   --without     components not to start because real ones (or your own) provide their topics, e.g.
-#                 robot-sim (real arm drivers) or operator-sim (the input PC); without operator-sim the demo
-#                 runs until Ctrl-C
+#                 robot-sim (real arm drivers), operator-sim (the input PC) or camera-sim (a real camera,
+#                 vpsc-camera-capture); without operator-sim the demo runs until Ctrl-C
+#   --visibility  ray_cast (default: geometry) or marker (ArUco detection on the camera images)
 #   --run-dir     logs and summary (default runs/demo-YYYYmmdd-HHMMSS)
 #   --domain      DDS domain id (default: a private one, 100 + pid % 100)
 #   --no-record   do not record the session (default: vpsc-bag record into RUN_DIR/session.mcap)
@@ -19,6 +23,7 @@ set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/.." && pwd)"
 scene="box" pair="ur5_sawyer" scenario="$root/params/scenarios/box_demo.yaml" without="" build=1 record=1
+visibility=ray_cast
 run_dir="$root/runs/demo-$(date +%Y%m%d-%H%M%S)" domain=$((100 + $$ % 100))
 die() { echo "demo.sh: $*" >&2; exit 2; }
 while [ $# -gt 0 ]; do
@@ -27,6 +32,7 @@ while [ $# -gt 0 ]; do
     --pair) pair="$2"; shift 2 ;;
     --scenario) scenario="$2"; shift 2 ;;
     --without) without="$2"; shift 2 ;;
+    --visibility) visibility="$2"; shift 2 ;;
     --run-dir) run_dir="$2"; shift 2 ;;
     --domain) domain="$2"; shift 2 ;;
     --no-build) build=0; shift ;;
@@ -42,14 +48,15 @@ resolve() {  # NAME or FILE -> file: $1 kind dir, $2 value
 }
 scene_file="$(resolve scenes "$scene")"
 pair_file="$(resolve pairs "$pair")"
+case "$visibility" in ray_cast|marker) ;; *) die "--visibility: expected ray_cast or marker, got '$visibility'" ;; esac
 [ -f "$scenario" ] || die "--scenario: no such file '$scenario'"
 
 components=()
-for c in robot-sim solver arbiter visibility input-mapper operator-sim; do
+for c in robot-sim solver arbiter visibility input-mapper camera-sim operator-sim; do
   [[ ",$without," == *",$c,"* ]] || components+=("$c")
 done
 for c in ${without//,/ }; do
-  case "$c" in robot-sim|solver|arbiter|visibility|input-mapper|operator-sim) ;; *) die "--without: unknown component '$c'" ;; esac
+  case "$c" in robot-sim|solver|arbiter|visibility|input-mapper|camera-sim|operator-sim) ;; *) die "--without: unknown component '$c'" ;; esac
 done
 
 if [ $build = 1 ]; then
@@ -83,7 +90,8 @@ fi
 graph_components=() ; operator=0
 for c in "${components[@]}"; do if [ "$c" = operator-sim ]; then operator=1; else graph_components+=("$c"); fi; done
 if [ ${#graph_components[@]} -gt 0 ]; then
-  graph start --components "$(IFS=,; echo "${graph_components[*]}")" --pair "$pair_file" --scene "$scene_file" --domain "$domain"
+  graph start --components "$(IFS=,; echo "${graph_components[*]}")" --pair "$pair_file" --scene "$scene_file" --domain "$domain" \
+    --visibility "$visibility"
 fi
 monitor_args=(--params "$root/params/nodes/monitor.yaml" --pair "$pair_file" --scene "$scene_file" --summary "$run_dir/summary.yaml")
 if [ $operator = 1 ]; then
@@ -111,6 +119,9 @@ graph stop > /dev/null || true
 stop_recorder
 if [ $record = 1 ]; then
   echo "demo.sh: recorded every topic into $run_dir/session.mcap (build/components/vpsc-bag info, play, export)"
+fi
+if [ -s "$run_dir/operator-view.mp4" ]; then
+  echo "demo.sh: the operator's view is in $run_dir/operator-view.mp4 (snapshots in $run_dir/views/)"
 fi
 echo "demo.sh: logs and summary.yaml in $run_dir"
 exit $status

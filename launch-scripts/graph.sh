@@ -2,27 +2,30 @@
 # Starts, stops and reports a set of vpsc components (each its own process, one log and pid file per
 # component in a run folder). demo.sh uses it; so do the multi-host scripts.
 #   graph.sh start  --run-dir DIR [--components LIST] [--pair FILE] [--scene FILE] [--params-dir DIR]
-#                   [--domain N] [--dds-config FILE]
+#                   [--domain N] [--dds-config FILE] [--visibility ray_cast|marker]
 #   graph.sh stop   --run-dir DIR      (SIGTERM, then SIGKILL after 5 s)
 #   graph.sh status --run-dir DIR      (exit 0 if every component started there still runs)
 # LIST: comma-separated of robot-sim, solver, arbiter, visibility, input-mapper, operator-sim, monitor,
-# input-bridge
+# input-bridge, camera-sim (which writes the operator's view to DIR/operator-view.mp4 and a PNG every 5 s
+# to DIR/views/)
 # (default: robot-sim,solver,arbiter,visibility,input-mapper). Each runs build/components/vpsc-NAME with
 # --params PARAMS_DIR/nodes/NAME.yaml (operator-sim: --params the scenario file, see --scenario).
-# The domain defaults to $VPSC_DOMAIN_ID or 0; the DDS config to params/dds/loopback.xml.
+# The domain defaults to $VPSC_DOMAIN_ID or 0; the DDS config to params/dds/loopback.xml. --visibility
+# marker runs vpsc-visibility's ArUco backend on vpsc/camera/image (with camera-sim or a real camera).
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/.." && pwd)"
 bin_dir="${VPSC_BIN_DIR:-$root/build/components}"
-valid="robot-sim solver arbiter visibility input-mapper operator-sim monitor input-bridge"
+valid="robot-sim solver arbiter visibility input-mapper operator-sim monitor input-bridge camera-sim"
 
-usage() { sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'; }
 die() { echo "graph.sh: $*" >&2; exit 2; }
 
 [ $# -ge 1 ] || { usage >&2; exit 2; }
 cmd="$1"; shift
 run_dir="" components="robot-sim,solver,arbiter,visibility,input-mapper" pair="" scene=""
 params_dir="$root/params" domain="${VPSC_DOMAIN_ID:-0}" dds_config="$root/params/dds/loopback.xml" scenario=""
+visibility_backend=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --run-dir) run_dir="$2"; shift 2 ;;
@@ -33,12 +36,14 @@ while [ $# -gt 0 ]; do
     --domain) domain="$2"; shift 2 ;;
     --dds-config) dds_config="$2"; shift 2 ;;
     --scenario) scenario="$2"; shift 2 ;;
+    --visibility) visibility_backend="$2"; shift 2 ;;
     -h|--help) usage; exit 0 ;;
     *) die "unknown option '$1' (see --help)" ;;
   esac
 done
 [ -n "$run_dir" ] || die "--run-dir DIR is required"
 case "$cmd" in start|stop|status) ;; *) die "unknown command '$cmd' (valid: start, stop, status)" ;; esac
+case "$visibility_backend" in ""|ray_cast|marker) ;; *) die "--visibility: expected ray_cast or marker, got '$visibility_backend'" ;; esac
 
 alive() { [ -f "$1" ] && kill -0 "$(cat "$1")" 2>/dev/null; }
 
@@ -59,8 +64,19 @@ if [ "$cmd" = start ]; then
     if alive "$run_dir/$c.pid"; then die "$c already runs in $run_dir (pid $(cat "$run_dir/$c.pid"))"; fi
     args=(--params "$params_dir/nodes/$c.yaml")
     if [ "$c" = operator-sim ]; then args=(--params "${scenario:-$params_dir/scenarios/box_demo.yaml}"); fi
-    case "$c" in robot-sim|solver|arbiter|visibility|input-mapper|monitor) [ -z "$pair" ] || args+=(--pair "$pair") ;; esac
-    case "$c" in robot-sim|solver|arbiter|visibility|monitor) [ -z "$scene" ] || args+=(--scene "$scene") ;; esac
+    if [ "$c" = visibility ] && [ -n "$visibility_backend" ]; then
+      # The shipped params with the backend chosen here; its relative paths made absolute.
+      nodes="$(cd "$params_dir/nodes" && pwd)"
+      sed -e "s|^backend:.*|backend: $visibility_backend|" -e "s|^pair: \.\./|pair: $nodes/../|" \
+          -e "s|^scene: \.\./|scene: $nodes/../|" "$params_dir/nodes/visibility.yaml" > "$run_dir/visibility.yaml"
+      args=(--params "$run_dir/visibility.yaml")
+    fi
+    if [ "$c" = camera-sim ]; then
+      mkdir -p "$run_dir/views"
+      args+=(--video "$run_dir/operator-view.mp4" --snapshots "$run_dir/views")
+    fi
+    case "$c" in robot-sim|solver|arbiter|visibility|input-mapper|monitor|camera-sim) [ -z "$pair" ] || args+=(--pair "$pair") ;; esac
+    case "$c" in robot-sim|solver|arbiter|visibility|monitor|camera-sim) [ -z "$scene" ] || args+=(--scene "$scene") ;; esac
     echo "$bin_dir/vpsc-$c ${args[*]}" > "$run_dir/$c.cmd"
     "$bin_dir/vpsc-$c" "${args[@]}" > "$run_dir/$c.log" 2>&1 < /dev/null &
     echo $! > "$run_dir/$c.pid.tmp" && mv "$run_dir/$c.pid.tmp" "$run_dir/$c.pid"  # never seen half-written

@@ -122,7 +122,7 @@ endforeach()
 
 # Every executable of the graph answers --help with its usage (exit 0).
 foreach(component robot-sim solver arbiter visibility input-mapper operator-sim monitor bench-latency bag
-        input-bridge input-send camera-capture)
+        input-bridge input-send camera-capture camera-sim)
   add_test(NAME help.vpsc-${component} COMMAND $<TARGET_FILE:vpsc-${component}> --help)
   set_tests_properties(help.vpsc-${component} PROPERTIES PASS_REGULAR_EXPRESSION "usage: vpsc-${component} ")
 endforeach()
@@ -240,6 +240,12 @@ foreach(name renderer marker_agreement)
   target_compile_definitions(test_${name} PRIVATE VPSC_PARAMS_DIR="${VPSC_PARAMS_DIR}")
   gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
+add_executable(test_camera_sim integration/test_camera_sim.cpp)
+target_link_libraries(test_camera_sim PRIVATE vpsc_node vpsc_camera GTest::gtest GTest::gtest_main)
+target_include_directories(test_camera_sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/integration)
+target_compile_definitions(test_camera_sim PRIVATE VPSC_TEST_DATA_DIR="${VPSC_TEST_DATA_DIR}"
+  VPSC_BIN_DIR="${CMAKE_BINARY_DIR}/components" VPSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+gtest_discover_tests(test_camera_sim DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE LABELS integration)
 add_executable(test_marker_backend integration/test_marker_backend.cpp)
 target_link_libraries(test_marker_backend PRIVATE vpsc_node vpsc_camera GTest::gtest GTest::gtest_main)
 target_include_directories(test_marker_backend PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/integration ${CMAKE_CURRENT_SOURCE_DIR}/unit)
@@ -251,6 +257,21 @@ add_test(NAME vpsc_camera_capture.absent_device_is_a_clear_error
           -DEXPECT_RC=1 -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/expect_exit.cmake)
 set_tests_properties(vpsc_camera_capture.absent_device_is_a_clear_error PROPERTIES
   PASS_REGULAR_EXPRESSION "camera device '/dev/video_vpsc_absent' .*camera_absent.yaml.* cannot be opened: absent, busy or not permitted")
+add_test(NAME vpsc_camera_sim.wrong_aspect_ratio_names_the_key
+  COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:vpsc-camera-sim>\;--params\;${VPSC_TEST_DATA_DIR}/bad/camera_sim_bad_size.yaml
+          -DEXPECT_RC=2 -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/expect_exit.cmake)
+set_tests_properties(vpsc_camera_sim.wrong_aspect_ratio_names_the_key PROPERTIES
+  PASS_REGULAR_EXPRESSION "camera_sim_bad_size.yaml: image_size: renderer image size: 640x480 is not the camera's 1280x720 scaled .*for width 640 the height would be 360")
+add_test(NAME vpsc_camera_sim.bad_video_file_is_a_usage_error
+  COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:vpsc-camera-sim>\;--params\;${VPSC_PARAMS_DIR}/nodes/camera-sim.yaml\;--video\;/tmp/vpsc-view.mkv
+          -DEXPECT_RC=2 -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/expect_exit.cmake)
+set_tests_properties(vpsc_camera_sim.bad_video_file_is_a_usage_error PROPERTIES
+  PASS_REGULAR_EXPRESSION "--video: '/tmp/vpsc-view.mkv' must end in .mp4 or .avi")
+add_test(NAME vpsc_camera_sim.video_folder_must_exist
+  COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:vpsc-camera-sim>\;--params\;${VPSC_PARAMS_DIR}/nodes/camera-sim.yaml\;--video\;/nonexistent-vpsc/view.mp4
+          -DEXPECT_RC=2 -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/expect_exit.cmake)
+set_tests_properties(vpsc_camera_sim.video_folder_must_exist PROPERTIES
+  PASS_REGULAR_EXPRESSION "--video: the folder '/nonexistent-vpsc' of '/nonexistent-vpsc/view.mp4' does not exist")
 add_test(NAME vpsc_visibility.unknown_backend_names_the_key
   COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:vpsc-visibility>\;--params\;${VPSC_TEST_DATA_DIR}/bad/visibility_bad_backend.yaml
           -DEXPECT_RC=2 -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/expect_exit.cmake)

@@ -39,14 +39,17 @@ Recorder::Recorder(const dds::Participant& participant, RecorderOptions options)
                  "create DCPSPublication reader");
   publications_condition_ =
       dds::check(dds_create_readcondition(publications_, DDS_ANY_STATE), "create DCPSPublication condition");
-  // The graph's topics (those named with --topics; without it all of them but vpsc/lockstep, which only a
-  // replay has) get their readers now, with the topic table's QoS, so that they are matched as soon as a
-  // component's writer is discovered: a recording started before the graph holds the session from its first
-  // sample, which lockstep replay of a whole session needs. Other topics are added as their writers appear.
+  // The graph's topics (those named with --topics; without it all of them but the excluded ones and
+  // vpsc/lockstep, which only a replay has) get their readers now, with the topic table's QoS, so that they
+  // are matched as soon as a component's writer is discovered: a recording started before the graph holds the
+  // session from its first sample, which lockstep replay of a whole session needs. Other topics are added as
+  // their writers appear.
   for (const dds::TopicSpec* spec : dds::topics::kAll) {
     const bool named =
         std::find(options_.topics.begin(), options_.topics.end(), spec->name) != options_.topics.end();
-    if (named || (options_.topics.empty() && spec != &dds::topics::kLockstep)) {
+    const bool excluded =
+        std::find(options_.exclude.begin(), options_.exclude.end(), spec->name) != options_.exclude.end();
+    if (named || (options_.topics.empty() && !excluded && spec != &dds::topics::kLockstep)) {
       dds::Qos qos(spec->qos);
       dds_builtintopic_endpoint_t ep{};
       ep.topic_name = const_cast<char*>(spec->name);
@@ -195,6 +198,10 @@ void Recorder::discover(dds::WaitSet& waitset) {
       if (topic.rfind("DCPS", 0) == 0) continue;
       if (!options_.topics.empty() &&
           std::find(options_.topics.begin(), options_.topics.end(), topic) == options_.topics.end()) {
+        continue;
+      }
+      if (options_.topics.empty() &&
+          std::find(options_.exclude.begin(), options_.exclude.end(), topic) != options_.exclude.end()) {
         continue;
       }
       addStream(*ep, &waitset);

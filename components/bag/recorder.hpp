@@ -18,10 +18,11 @@
 namespace vpsc::bag {
 
 struct RecorderOptions {
-  std::string output;               ///< the MCAP file to write (created or truncated)
-  std::vector<std::string> topics;  ///< exact topic names; empty: every topic that appears
-  double duration_s = 0.0;          ///< stop after this long; 0: until SIGINT/SIGTERM
-  double flush_interval_s = 0.5;    ///< a killed recorder loses at most this much
+  std::string output;                ///< the MCAP file to write (created or truncated)
+  std::vector<std::string> topics;   ///< exact topic names; empty: every topic that appears
+  std::vector<std::string> exclude;  ///< with topics empty: these are not recorded (vpsc-bag: camera images)
+  double duration_s = 0.0;           ///< stop after this long; 0: until SIGINT/SIGTERM
+  double flush_interval_s = 0.5;     ///< a killed recorder loses at most this much
   /// 0: woken by every sample (log time = receive time). > 0: takes what arrived every batch_ms instead
   /// (far fewer wake-ups on a small machine; log times are then up to batch_ms late).
   double batch_ms = 0.0;

@@ -81,7 +81,8 @@ MarkerObservation withArmOcclusion(MarkerObservation marker, const VisibilityRep
                                    const std::string& arms_blocker) {
   if (!marker.visible || arms.visible) return marker;
   marker.visible = false;
-  marker.reason = "marker seen, but the tool is hidden by " + arms_blocker;
+  marker.reason = arms_blocker == "out of view" ? "marker seen, but the tool is partly out of view"
+                                                : "marker seen, but the tool is hidden by " + arms_blocker;
   return marker;
 }
 

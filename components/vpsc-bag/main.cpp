@@ -28,7 +28,8 @@ using cli::UsageError;
 constexpr const char* kUsage =
     "usage: vpsc-bag COMMAND ...\n"
     "  record [-o FILE] [--topics T1,T2 | --all] [--duration S] [--flush-interval S] [--batch-ms MS]\n"
-    "      record the live graph (every topic by default) until Ctrl-C or S seconds; FILE default\n"
+    "      record the live graph (every topic but the camera images by default; --all: those too) until\n"
+    "      Ctrl-C or S seconds; FILE default\n"
     "      vpsc-<date>-<time>.mcap; --batch-ms: take samples every MS instead of on each one (fewer\n"
     "      wake-ups; log times up to MS late)\n"
     "  info FILE\n"
@@ -73,6 +74,8 @@ int record(cli::Args& args) {
       throw UsageError("record: unknown option '" + a + "'");
   }
   if (all && !o.topics.empty()) throw UsageError("record: --all and --topics exclude each other");
+  // Raw camera frames are ~20 MB/s (640x360 bgr8 at 30 Hz): recorded only when asked for.
+  if (!all) o.exclude = {dds::topics::kCameraImage.name};
   if (o.output.empty()) {
     const std::time_t t = std::time(nullptr);
     char name[64];

@@ -1,0 +1,121 @@
+// The simulated camera in the live graph: vpsc-camera-sim renders the arm camera's view from the joint
+// states onto vpsc/camera/image, vpsc-visibility's marker backend reads it, and the arbiter and solver find
+// a clear view of the occluded tool with it -- the hardware's visibility path, closed in simulation. The
+// operator's view is written as a video and PNG snapshots.
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "graph_fixture.hpp"
+#include "vpsc/robot_pair.hpp"
+
+namespace vpsc::test {
+namespace {
+
+TEST(CameraSim, TheMarkerBackendOnRenderedImagesFindsAClearViewAndTheViewIsRecorded) {
+  const RobotPair pair = ur5Pair();
+  Graph g("camera-sim");
+  // The shipped visibility params with the marker backend (paths made absolute).
+  const std::string params = g.logDir() + "/visibility-marker.yaml";
+  {
+    std::ifstream in(kParamsDir + "/nodes/visibility.yaml");
+    std::ofstream out(params);
+    for (std::string line; std::getline(in, line);) {
+      if (line.rfind("pair:", 0) == 0) line = "pair: " + kParamsDir + "/pairs/ur5_sawyer.yaml";
+      if (line.rfind("scene:", 0) == 0) line = "scene: " + kParamsDir + "/scenes/box.yaml";
+      if (line.rfind("backend:", 0) == 0) line = "backend: marker";
+      out << line << "\n";
+    }
+  }
+  const std::string video = g.logDir() + "/view.avi", snapshots = g.logDir() + "/views";
+  std::filesystem::create_directories(snapshots);
+  Observer o(pair);
+  dds::Reader<vpsc_msgs_Image> images(o.participant, dds::topics::kCameraImage);
+  int reports = 0, aruco_reports = 0, first_visible_report = -1, visible_after = 0, reports_after = 0;
+  bool first_visible = true;
+  std::string first_blocker;
+  o.on_visibility = [&](bool visible, const std::string& blocker) {
+    if (reports == 0) {
+      first_visible = visible;
+      first_blocker = blocker;
+    }
+    if (visible && first_visible_report < 0) first_visible_report = reports;
+    if (first_visible_report >= 0) {
+      ++reports_after;
+      visible_after += visible;
+    }
+    ++reports;
+  };
+  long frames = 0;
+  uint32_t width = 0, height = 0, step = 0;
+  std::string encoding;
+  auto poll = [&] {
+    o.poll();
+    images.take([&](const vpsc_msgs_Image& img, const dds_sample_info_t&) {
+      ++frames;
+      width = img.width, height = img.height, step = img.step, encoding = img.encoding;
+    });
+  };
+  g.start("camera-sim", {"--video", video, "--snapshots", snapshots});
+  for (const std::string& c : kCore) {
+    if (c == "visibility") {
+      g.start(c, {}, params);
+    } else {
+      g.start(c);
+    }
+  }
+  ASSERT_TRUE(waitFor(
+      poll, [&] { return frames > 0 && reports > 0; }, 60.0))
+      << "no images or no visibility reports within 60 s; logs in " << g.logDir();
+  EXPECT_EQ(width, 640u);
+  EXPECT_EQ(height, 360u);
+  EXPECT_EQ(step, 640u * 3u);
+  EXPECT_EQ(encoding, "bgr8");
+  EXPECT_FALSE(first_visible) << "the test needs an occluded start";
+  // The marker backend reports on images, not geometry.
+  dds::Reader<vpsc_msgs_Visibility> vis(o.participant, dds::topics::kVisibility);
+  ASSERT_TRUE(waitFor(
+      [&] {
+        poll();
+        vis.take([&](const vpsc_msgs_Visibility& v, const dds_sample_info_t&) {
+          aruco_reports += std::string(v.source) == "aruco";
+        });
+      },
+      [&] { return aruco_reports > 0; }, 10.0));
+  ASSERT_TRUE(waitFor(
+      poll, [&] { return first_visible_report >= 0; }, 40.0))
+      << "no clear view within 40 s on rendered images; first blocker: " << first_blocker
+      << ", last: " << o.blocker << "; logs in " << g.logDir();
+  // It holds: two seconds of reports (30 images/s) after the first clear one, nearly all clear.
+  ASSERT_TRUE(waitFor(
+      poll, [&] { return reports_after >= 40; }, 10.0));
+  EXPECT_GE(visible_after, 0.8 * reports_after) << visible_after << " of " << reports_after << " clear";
+
+  // Without joint states the camera shows nothing (a frozen view would lie).
+  g.child("robot-sim").stop(3.0);
+  waitFor(
+      poll, [] { return false; }, 0.5);
+  const long before = frames;
+  waitFor(
+      poll, [] { return false; }, 1.0);
+  EXPECT_EQ(frames, before) << "images kept coming without joint states";
+  EXPECT_EQ(g.child("camera-sim").stop(5.0), 0) << g.log("camera-sim");
+
+  cv::VideoCapture capture(video);
+  ASSERT_TRUE(capture.isOpened()) << video;
+  cv::Mat frame;
+  int video_frames = 0;
+  while (capture.read(frame)) {
+    ASSERT_EQ(frame.cols, 640);
+    ASSERT_EQ(frame.rows, 360);
+    ++video_frames;
+  }
+  EXPECT_GE(video_frames, 60) << "a video of a run of several seconds at 30 Hz";
+  const cv::Mat snapshot = cv::imread(snapshots + "/view-0000.png");
+  EXPECT_EQ(snapshot.cols, 640);
+  EXPECT_EQ(snapshot.rows, 360);
+}
+
+}  // namespace
+}  // namespace vpsc::test
