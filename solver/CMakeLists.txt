@@ -36,4 +36,5 @@ if(VPSC_BUILD_BENCHMARKS)
 endif()
 
 add_executable(vpsc-eval-occlusion eval/eval_occlusion.cpp)
-target_link_libraries(vpsc-eval-occlusion PRIVATE vpsc_solver Threads::Threads)
+# --visibility marker renders the camera and runs the marker backend (components/camera).
+target_link_libraries(vpsc-eval-occlusion PRIVATE vpsc_solver vpsc_render Threads::Threads)

@@ -78,6 +78,13 @@ add_test(NAME eval_occlusion.small_run_finds_views_without_collisions
 set_tests_properties(eval_occlusion.small_run_finds_views_without_collisions PROPERTIES TIMEOUT 600
   PASS_REGULAR_EXPRESSION "jaco7_pair / box.*vsms +[1-6]/6"
   FAIL_REGULAR_EXPRESSION "check failed")
+# The closed loop through the camera: rendered frames, the ArUco marker backend's verdict to the arbiter.
+add_test(NAME eval_occlusion.marker_backend_on_rendered_images_finds_clear_views
+  COMMAND $<TARGET_FILE:vpsc-eval-occlusion> --trials 3 --methods vsms --visibility marker
+          --check --min-success 0.66)
+set_tests_properties(eval_occlusion.marker_backend_on_rendered_images_finds_clear_views PROPERTIES TIMEOUT 600
+  PASS_REGULAR_EXPRESSION "jaco7_pair / box.*marker backend on [0-9]+ rendered frames"
+  FAIL_REGULAR_EXPRESSION "check failed")
 add_test(NAME eval_occlusion.bad_method_is_an_error COMMAND $<TARGET_FILE:vpsc-eval-occlusion> --methods vsm)
 set_tests_properties(eval_occlusion.bad_method_is_an_error PROPERTIES
   PASS_REGULAR_EXPRESSION "--methods: unknown value 'vsm'; valid: vsms, adc, vsms-no-distance, vsms-paper")

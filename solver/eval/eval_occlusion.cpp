@@ -7,9 +7,16 @@
 // up to 10 s. A trial succeeds when the end effector is fully visible (every visibility ray clear, in the
 // image) before the time limit with no collision at any step. Deterministic for a given --seed: the solvers
 // run on their evaluation cap alone (no wall-clock budget) and every trial has its own seeded generator.
+//
+// --visibility marker closes the loop through the camera instead: the arm camera's view is rendered
+// (camera::SceneRenderer, params/nodes/camera-sim.yaml's size and rate) and the verdict the arbiter gets, and
+// the success criterion, is the marker backend's on it (ArUco detection with the arms' self-occlusion,
+// params/nodes/visibility.yaml) -- what vpsc-visibility reports on hardware. The ray casting is then only
+// measured: whether it also called the view clear when the marker backend first did.
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <fstream>
@@ -23,6 +30,8 @@
 #include <vector>
 
 #include "../../components/common/cli.hpp"
+#include "marker_visibility.hpp"
+#include "renderer.hpp"
 #include "vpsc/errors.hpp"
 #include "vpsc/recovery.hpp"
 #include "vpsc/simulated_arms.hpp"
@@ -31,6 +40,7 @@
 #include "vpsc/view_search_worker.hpp"
 #include "vpsc/viewpoint_arbiter.hpp"
 #include "vpsc/visibility.hpp"
+#include "vpsc/yaml_util.hpp"
 
 namespace {
 
@@ -56,7 +66,10 @@ constexpr const char* kUsage =
     "  --params-dir DIR  where pairs/, scenes/, solver.yaml, adc.yaml and viewpoint.yaml are (default: the\n"
     "                    project's params/)\n"
     "  --check           exit 3 if any trial of any method collided, or vsms found no clear view in a scene\n"
+    "  --min-success F   with --check: vsms must also clear at least the fraction F of each scene's trials\n"
     "  --trace I         print the closed loop of trial I every 0.1 s (stderr), for diagnosing failures\n"
+    "  --visibility B    ray_cast (default: geometry) or marker: the loop sees the end effector through the\n"
+    "                    rendered camera and the ArUco marker backend (slower: a render per camera frame)\n"
     "  --help\n";
 
 const std::map<std::string, std::map<std::string, int>> kPaperTableI = {
@@ -76,8 +89,10 @@ struct Options {
   std::string out;
   std::string params_dir = VPSC_PARAMS_DIR;
   bool check = false;
-  long trace = -1;         ///< trial index to trace (one line per 0.1 s on stderr), -1: none
-  std::vector<long> only;  ///< trial indices to run; empty: all of 0 .. trials-1
+  long trace = -1;                      ///< trial index to trace (one line per 0.1 s on stderr), -1: none
+  std::vector<long> only;               ///< trial indices to run; empty: all of 0 .. trials-1
+  std::string visibility = "ray_cast";  ///< or "marker": rendered images + the ArUco backend
+  double min_success = 0.0;  ///< --check: vsms must clear at least this fraction of each scene's trials
 };
 
 struct TrialResult {
@@ -92,6 +107,47 @@ struct TrialResult {
   /// simulation charges them no time; a real-time host must run them off its control loop.
   std::vector<double> plan_ms;
   double library_ms = 0.0;  ///< the posture library's build, if this trial triggered it
+  // --visibility marker:
+  bool ray_cast_clear_at_success = false;  ///< the ray casting also saw the whole tool then
+  int frames = 0;                          ///< camera frames rendered and detected
+};
+
+/// The marker backend as the graph runs it: the camera's size, anti-aliasing and rate of
+/// nodes/camera-sim.yaml, the detector threshold and arm check of nodes/visibility.yaml.
+struct CameraLoop {
+  CameraLoop(const RobotPair& pair, const Scene& scene, DualArmKinematics& kin, const std::string& params_dir)
+      : arms_only(kin, no_scene) {
+    const YamlMap sim = YamlMap::loadFile(params_dir + "/nodes/camera-sim.yaml");
+    const Eigen::VectorXd size = sim.vector("image_size", 2);
+    options.width_px = static_cast<int>(size[0]);
+    options.height_px = static_cast<int>(size[1]);
+    options.samples = sim.integer("samples", 1, 8);
+    rate_hz = sim.number("rate_hz", 1.0, 120.0, "Hz");
+    const YamlMap marker = YamlMap::loadFile(params_dir + "/nodes/visibility.yaml").map("marker");
+    arm_occlusion = marker.boolean("arm_occlusion");
+    renderer = std::make_unique<camera::SceneRenderer>(pair, scene, options);
+    detector = std::make_unique<camera::MarkerVisibility>(
+        camera::markerParamsOf(pair, marker.number("min_side_px", 1.0, 1000.0, "px")),
+        renderer->intrinsics());
+  }
+  /// The marker backend's verdict on the arm camera's view at kin's configuration.
+  bool visible(const DualArmKinematics& kin) {
+    renderer->renderArmCamera(kin, image);
+    camera::MarkerObservation o = detector->observe(image);
+    if (arm_occlusion) {
+      const VisibilityReport arms = arms_only.check(kin);
+      o = camera::withArmOcclusion(o, arms, arms_only.describeBlocker(kin, arms));
+    }
+    return o.visible;
+  }
+  Scene no_scene;
+  VisibilityChecker arms_only;
+  camera::RenderOptions options;
+  double rate_hz = 30.0;
+  bool arm_occlusion = true;
+  std::unique_ptr<camera::SceneRenderer> renderer;
+  std::unique_ptr<camera::MarkerVisibility> detector;
+  cv::Mat image;
 };
 
 struct Trial {
@@ -111,6 +167,7 @@ struct Worker {
         sim(pair),
         view_params(ViewpointParams::loadFile(opt.params_dir + "/viewpoint.yaml")),
         search(pair, scene, view_params) {
+    if (opt.visibility == "marker") camera = std::make_unique<CameraLoop>(pair, scene, kin, opt.params_dir);
     SolverParams vsms = SolverParams::loadFile(opt.params_dir + "/solver.yaml");
     SolverParams adc = SolverParams::loadFile(opt.params_dir + "/adc.yaml");
     vsms.time_budget_ms = adc.time_budget_ms = 1e6;  // deterministic: the evaluation cap ends each update
@@ -134,6 +191,7 @@ struct Worker {
   unsigned long library_seed = 0;  ///< for the posture library: from the base seed, pair and scene
   std::vector<std::unique_ptr<DualArmSolver>> solvers;
   std::vector<ViewpointArbiter> arbiters;
+  std::unique_ptr<CameraLoop> camera;  ///< --visibility marker
 };
 
 /// FNV-1a of a name (std::hash is not specified to be the same across library implementations), folded to
@@ -186,13 +244,23 @@ TrialResult runTrial(Worker& w, size_t method_index, const std::string& method, 
   VisibilityReport vis;
   bool candidate_requested = false, recovery_requested = false;
   std::mt19937_64 plan_rng(seed + 1);  // the recovery planner's samples: per trial and method, reproducible
+  // With the camera loop, a frame every 1 / rate_hz of simulated time; its verdict holds until the next.
+  const int steps_per_frame = w.camera ? std::max(1, int(std::lround(1.0 / (w.camera->rate_hz * dt)))) : 0;
+  bool seen = false;
   for (int k = 0;; ++k) {
     vis = w.checker.check(w.kin);  // w.kin is at the arms' state: set above, and after every step below
-    if (k == 0) r.clear_at_start = vis.visible;
-    if (vis.visible) {
+    if (!w.camera) {
+      seen = vis.visible;
+    } else if (k % steps_per_frame == 0) {
+      seen = w.camera->visible(w.kin);
+      ++r.frames;
+    }
+    if (k == 0) r.clear_at_start = seen;
+    if (seen) {
       r.success = true;
       r.time_to_clear_s = k * dt;
       r.steps = k;
+      r.ray_cast_clear_at_success = vis.visible;
       return r;
     }
     if (k >= max_steps) break;
@@ -200,7 +268,7 @@ TrialResult runTrial(Worker& w, size_t method_index, const std::string& method, 
     if (!adc) {
       ArbiterInput in;
       in.dt_s = dt;
-      in.ee_visible = vis.visible;
+      in.ee_visible = seen;
       in.ee_visual_target_W = w.kin.p_W_visual_target;
       in.camera_position_W = w.kin.p_W_camera;
       in.camera_rotation_W = w.kin.R_W_camera;
@@ -327,8 +395,13 @@ Options parseOptions(int argc, char** argv) {
       o.params_dir = args.value(a);
     } else if (a == "--check") {
       o.check = true;
+    } else if (a == "--min-success") {
+      o.min_success = cli::parseNumber(a, args.value(a), 0.0, 1.0);
     } else if (a == "--trace") {
       o.trace = cli::parseInteger(a, args.value(a), 0, 100000);
+    } else if (a == "--visibility") {
+      o.visibility = args.value(a);
+      cli::checkChoices(a, {o.visibility}, {"ray_cast", "marker"});
     } else {
       throw cli::UsageError("unknown option '" + a + "'");
     }
@@ -355,7 +428,8 @@ int main(int argc, char** argv) {
       if (!csv) throw ConfigError("--out: cannot write '" + opt.out + "'");
       csv << "pair,scene,method,trial,seed,success,clear_at_start,time_to_clear_s,collision,max_ee_deviation_"
              "mm,"
-             "steps,failure,camera_start_rad\n";
+             "steps,failure,camera_start_rad"
+          << (opt.visibility == "marker" ? ",ray_cast_clear_at_success,frames" : "") << '\n';
     }
     const int threads = opt.threads > 0 ? opt.threads : std::max(1u, std::thread::hardware_concurrency());
     bool check_ok = true;
@@ -449,7 +523,9 @@ int main(int argc, char** argv) {
           std::printf("  %-17s %11s %9ld %13s %9.2f %9.2f %10ld %11.2f  %s\n", opt.methods[m].c_str(), succ,
                       clear0, occ, percentile(times, 0.5), percentile(times, 0.9), collisions, max_dev,
                       cause_text.empty() ? "-" : cause_text.c_str());
-          if (collisions > 0 || (opt.methods[m] == "vsms" && ok == 0)) check_ok = false;
+          const long needed =
+              std::max(1L, static_cast<long>(std::ceil(opt.min_success * static_cast<double>(count) - 1e-9)));
+          if (collisions > 0 || (opt.methods[m] == "vsms" && ok < needed)) check_ok = false;
           std::vector<double> plans;
           double library_ms = 0.0;
           long trials_with_plans = 0;
@@ -457,6 +533,17 @@ int main(int argc, char** argv) {
             plans.insert(plans.end(), t.results[m].plan_ms.begin(), t.results[m].plan_ms.end());
             library_ms = std::max(library_ms, t.results[m].library_ms);
             trials_with_plans += !t.results[m].plan_ms.empty();
+          }
+          if (opt.visibility == "marker") {
+            long agreed = 0, frames = 0;
+            for (const Trial& t : trials) {
+              agreed += t.results[m].success && t.results[m].ray_cast_clear_at_success;
+              frames += t.results[m].frames;
+            }
+            std::printf(
+                "  %-17s marker backend on %ld rendered frames; at %ld of its %ld clear views the ray "
+                "casting saw the whole tool too\n",
+                "", frames, agreed, ok);
           }
           if (!plans.empty()) {
             std::printf(
@@ -478,7 +565,9 @@ int main(int argc, char** argv) {
               csv << pair.name << ',' << scene.name << ',' << opt.methods[m] << ',' << t.index << ','
                   << t.seed << ',' << r.success << ',' << r.clear_at_start << ',' << r.time_to_clear_s << ','
                   << r.collision << ',' << r.max_ee_deviation_mm << ',' << r.steps << ",\"" << r.failure
-                  << "\"," << start.str() << '\n';
+                  << "\"," << start.str();
+              if (opt.visibility == "marker") csv << ',' << r.ray_cast_clear_at_success << ',' << r.frames;
+              csv << '\n';
             }
           }
         }
@@ -489,7 +578,8 @@ int main(int argc, char** argv) {
     if (opt.check && !check_ok) {
       std::fprintf(
           stderr,
-          "vpsc-eval-occlusion: --check failed: a trial collided, or vsms found no clear view in a scene\n");
+          "vpsc-eval-occlusion: --check failed: a trial collided, or vsms found too few clear views in a "
+          "scene\n");
       return 3;
     }
     return 0;
