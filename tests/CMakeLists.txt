@@ -244,7 +244,8 @@ gtest_discover_tests(test_marker_visibility DISCOVERY_TIMEOUT 60 PROPERTIES TIME
 foreach(name renderer marker_agreement)
   add_executable(test_${name} unit/test_${name}.cpp)
   target_link_libraries(test_${name} PRIVATE vpsc_render GTest::gtest GTest::gtest_main)
-  target_compile_definitions(test_${name} PRIVATE VPSC_PARAMS_DIR="${VPSC_PARAMS_DIR}")
+  target_compile_definitions(test_${name} PRIVATE VPSC_PARAMS_DIR="${VPSC_PARAMS_DIR}"
+    VPSC_TEST_DATA_DIR="${VPSC_TEST_DATA_DIR}")
   gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
 add_executable(test_camera_sim integration/test_camera_sim.cpp)

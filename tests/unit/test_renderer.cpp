@@ -2,6 +2,9 @@
 // effector's markers where the pinhole model projects them, hide them behind objects, and are repeatable.
 #include <gtest/gtest.h>
 
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
 #include "marker_visibility.hpp"
 #include "renderer.hpp"
 #include "vpsc/errors.hpp"
@@ -151,4 +154,37 @@ TEST(Renderer, BadOptionsAreClearErrors) {
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("id 50 is not in DICT_4X4_50 (ids 0..49)"), std::string::npos);
   }
+}
+
+// The arm camera's view in the demo (box scene, 6 s into params/scenarios/box_demo.yaml: the tool lifted
+// out of the box, the camera found a clear view) against the committed reference frame, which is also the
+// README's picture. VPSC_WRITE_REFERENCE=1 rewrites the reference (after a deliberate change of the look).
+TEST(Renderer, TheDemoViewMatchesTheCommittedReferenceFrame) {
+  MarkerRig s;
+  const Scene box = Scene::loadFile(kParams + "/scenes/box.yaml");
+  Eigen::VectorXd q(s.pair.dof());
+  q << -0.956, -1.2677, 1.608, -1.9109, -1.57, -2.5268,         // manipulator
+      1.3851, -1.068, -1.807, 1.7321, 1.1874, 1.5738, -1.3813;  // camera arm
+  s.kin.update(q);
+  SceneRenderer renderer(s.pair, box, {640, 360, 4});
+  cv::Mat image;
+  renderer.renderArmCamera(s.kin, image);
+  const std::string reference = std::string(VPSC_TEST_DATA_DIR) + "/camera/box_operator_view.png";
+  if (std::getenv("VPSC_WRITE_REFERENCE")) {
+    ASSERT_TRUE(cv::imwrite(reference, image, {cv::IMWRITE_PNG_COMPRESSION, 9}));
+  }
+  const cv::Mat expected = cv::imread(reference);
+  ASSERT_FALSE(expected.empty()) << reference;
+  ASSERT_EQ(expected.size(), image.size());
+  cv::Mat diff;
+  cv::absdiff(image, expected, diff);
+  EXPECT_LT(cv::mean(diff)[0] + cv::mean(diff)[1] + cv::mean(diff)[2], 3.0) << "mean difference per pixel";
+  cv::Mat gray, large;
+  cv::cvtColor(diff, gray, cv::COLOR_BGR2GRAY);
+  cv::threshold(gray, large, 24, 255, cv::THRESH_BINARY);
+  EXPECT_LT(cv::countNonZero(large), int(image.total() / 100)) << "pixels more than 24 levels off";
+  // The marker backend sees the tool in it.
+  const MarkerVisibility detector(markerParamsOf(s.pair, 10.0), renderer.intrinsics());
+  const MarkerObservation o = detector.observe(image);
+  EXPECT_TRUE(o.visible) << o.reason;
 }
