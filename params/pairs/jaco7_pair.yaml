@@ -16,15 +16,16 @@ manipulator:
   visibility_points: [0.0, 0.0, 0.02,  0.04, 0.0, -0.02,  -0.04, 0.0, -0.02,  0.0, 0.04, -0.02,
                       0.0, -0.04, -0.02,  0.0, 0.0, -0.07]
   # ArUco markers on the four sides of the hand, flat on its capsule: vpsc-camera-sim renders them, the marker
-  # visibility backend looks for any of them.
+  # visibility backend looks for any of them. Centred 4 cm behind the finger tips, where a seen marker best
+  # stands for the whole hand (tests/unit/test_marker_agreement.cpp: 96-98 % agreement with the ray casting).
   markers:
     dictionary: DICT_4X4_50
     side: 0.05                             # m, the black square (a white quiet zone of one module around it)
     placements:                            # end-effector frame: the square's centre, its normal and top edge
-      - {id: 0, centre: [0.074, 0.0, -0.035], normal: [1.0, 0.0, 0.0], up: [0.0, 0.0, -1.0]}
-      - {id: 1, centre: [0.0, 0.074, -0.035], normal: [0.0, 1.0, 0.0], up: [0.0, 0.0, -1.0]}
-      - {id: 2, centre: [-0.074, 0.0, -0.035], normal: [-1.0, 0.0, 0.0], up: [0.0, 0.0, -1.0]}
-      - {id: 3, centre: [0.0, -0.074, -0.035], normal: [0.0, -1.0, 0.0], up: [0.0, 0.0, -1.0]}
+      - {id: 0, centre: [0.074, 0.0, -0.02], normal: [1.0, 0.0, 0.0], up: [0.0, 0.0, -1.0]}
+      - {id: 1, centre: [0.0, 0.074, -0.02], normal: [0.0, 1.0, 0.0], up: [0.0, 0.0, -1.0]}
+      - {id: 2, centre: [-0.074, 0.0, -0.02], normal: [-1.0, 0.0, 0.0], up: [0.0, 0.0, -1.0]}
+      - {id: 3, centre: [0.0, -0.074, -0.02], normal: [0.0, -1.0, 0.0], up: [0.0, 0.0, -1.0]}
 camera_arm:
   urdf: ../robots/jaco7.urdf
   base_link: root

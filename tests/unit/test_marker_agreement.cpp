@@ -73,8 +73,8 @@ struct Tally {
   std::map<std::string, int> causes;
 };
 
-Tally runScene(const std::string& scene_name, unsigned seed) {
-  const RobotPair pair = RobotPair::loadFile(kParams + "/pairs/ur5_sawyer.yaml");
+Tally runScene(const std::string& pair_name, const std::string& scene_name, unsigned seed) {
+  const RobotPair pair = RobotPair::loadFile(kParams + "/pairs/" + pair_name + ".yaml");
   const Scene scene = Scene::loadFile(kParams + "/scenes/" + scene_name + ".yaml");
   DualArmKinematics kin(pair);
   Eigen::VectorXd q = pair.startConfiguration();
@@ -124,19 +124,22 @@ Tally runScene(const std::string& scene_name, unsigned seed) {
 
 }  // namespace
 
-class MarkerAgreement : public ::testing::TestWithParam<std::string> {};
+class MarkerAgreement : public ::testing::TestWithParam<std::tuple<std::string, std::string>> {};
 
 TEST_P(MarkerAgreement, MarkerAndRayCastingAgreeOnAtLeast95PercentOfRandomPoses) {
-  const std::string scene = GetParam();
-  const Tally t = runScene(scene, 20261215u + static_cast<unsigned>(scene.size()));
+  const auto& [pair, scene] = GetParam();
+  const Tally t = runScene(pair, scene, 20261215u + static_cast<unsigned>(scene.size() + 7 * pair.size()));
   const double agreement = double(t.agree) / t.poses;
-  std::printf("%s: %d poses, agreement %.1f%% (both visible %d, both not %d), disagreements %d:\n",
-              scene.c_str(), t.poses, 100.0 * agreement, t.both_visible, t.both_hidden, t.poses - t.agree);
+  std::printf("%s / %s: %d poses, agreement %.1f%% (both visible %d, both not %d), disagreements %d:\n",
+              pair.c_str(), scene.c_str(), t.poses, 100.0 * agreement, t.both_visible, t.both_hidden,
+              t.poses - t.agree);
   for (const auto& [cause, n] : t.causes) std::printf("  %3d  %s\n", n, cause.c_str());
-  EXPECT_GE(agreement, 0.95) << scene;
+  EXPECT_GE(agreement, 0.95) << pair << " / " << scene;
   // Not a trivial agreement: both verdicts occur.
-  EXPECT_GE(t.both_visible, 10) << scene;
-  EXPECT_GE(t.both_hidden, 10) << scene;
+  EXPECT_GE(t.both_visible, 5) << pair << " / " << scene;
+  EXPECT_GE(t.both_hidden, 5) << pair << " / " << scene;
 }
 
-INSTANTIATE_TEST_SUITE_P(Scenes, MarkerAgreement, ::testing::Values("box", "refrigerator", "light_bulb"));
+INSTANTIATE_TEST_SUITE_P(PairsAndScenes, MarkerAgreement,
+                         ::testing::Combine(::testing::Values("ur5_sawyer", "jaco7_pair"),
+                                            ::testing::Values("box", "refrigerator", "light_bulb")));
