@@ -1,5 +1,8 @@
 // The input PC's link: operator-input UDP packets -> vpsc-input-bridge -> DDS, on this machine (loopback).
 #include <cmath>
+#include <functional>
+#include <memory>
+#include <mutex>
 #include <random>
 
 #include "crc32.hpp"
@@ -27,25 +30,46 @@ input::OperatorSample sample(uint32_t sequence) {
 TEST(InputBridge, ForwardsValidPacketsInOrderAndCountsEveryRejection) {
   Graph g("bridge");
   dds::Participant participant;
-  dds::Reader<vpsc_msgs_OperatorInput> inputs(participant, dds::topics::kOperatorInput);
+  // Every forwarded sample is taken on arrival, in a data-available listener on Cyclone's receive thread:
+  // the control-stream reader keeps only the latest sample, so a test thread polling under load could miss
+  // one that was overwritten before its turn.
+  std::mutex mutex;
+  std::vector<uint32_t> received;
+  dds::Reader<vpsc_msgs_OperatorInput>* reader = nullptr;
+  std::function<void()> on_data = [&] {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (!reader) return;
+    reader->take([&](const vpsc_msgs_OperatorInput& m, const dds_sample_info_t&) {
+      received.push_back(m.sample_number);
+    });
+  };
+  struct ListenerDeleter {
+    void operator()(dds_listener_t* l) const { dds_delete_listener(l); }
+  };
+  std::unique_ptr<dds_listener_t, ListenerDeleter> listener(dds_create_listener(&on_data));
+  dds_lset_data_available(listener.get(),
+                          [](dds_entity_t, void* arg) { (*static_cast<std::function<void()>*>(arg))(); });
+  dds::Reader<vpsc_msgs_OperatorInput> inputs(participant, dds::topics::kOperatorInput, listener.get());
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    reader = &inputs;
+  }
   dds::Reader<vpsc_msgs_ComponentStatus> status(participant, dds::topics::kComponentStatus);
   const uint16_t port = testPort();
   g.start("input-bridge", {"--port", std::to_string(port)});
   ASSERT_TRUE(waitFor([] {}, [&] { return inputs.matchedWriters() > 0; }, 30.0)) << "logs in " << g.logDir();
+  // The bridge's writer learns of this reader from the same discovery round, not always in the same
+  // instant: a moment for it before the first packet.
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
   input::UdpSocket pc = input::UdpSocket::connectedTo("127.0.0.1", port);
   input::UdpSocket other_pc = input::UdpSocket::connectedTo("127.0.0.1", port);
-  std::vector<uint32_t> received;
-  auto take = [&] {
-    inputs.take([&](const vpsc_msgs_OperatorInput& m, const dds_sample_info_t&) {
-      received.push_back(m.sample_number);
-    });
+  auto count = [&] {
+    std::lock_guard<std::mutex> lock(mutex);
+    return received.size();
   };
-  // One datagram at a time, taking what the bridge published in between (the control-stream reader keeps only
-  // the latest sample).
   auto send = [&](input::UdpSocket& s, const uint8_t* d, size_t n) {
     ASSERT_TRUE(s.send(d, n));
     std::this_thread::sleep_for(std::chrono::milliseconds(3));
-    take();
   };
   auto sendPacket = [&](const input::Packet& p) { send(pc, p.data(), p.size()); };
 
@@ -88,14 +112,13 @@ TEST(InputBridge, ForwardsValidPacketsInOrderAndCountsEveryRejection) {
   std::string message;
   const bool done = waitFor(
       [&] {
-        take();
         status.take([&](const vpsc_msgs_ComponentStatus& m, const dds_sample_info_t&) {
           if (std::string(m.component) == "vpsc-input-bridge") message = m.message;
         });
       },
-      [&] { return received.size() >= 3 && message.find("accepted 3,") != std::string::npos; }, 10.0);
-  ASSERT_TRUE(done) << "received " << received.size() << "; status '" << message << "'; logs in "
-                    << g.logDir();
+      [&] { return count() >= 3 && message.find("accepted 3,") != std::string::npos; }, 10.0);
+  ASSERT_TRUE(done) << "received " << count() << "; status '" << message << "'; logs in " << g.logDir();
+  std::lock_guard<std::mutex> lock(mutex);
   EXPECT_EQ(received, (std::vector<uint32_t>{10, 11, 12}));
   for (const char* kind : {"duplicate 1", "order 1", "truncated", "oversized 1", "crc 1", "magic",
                            "version 1", "field 1", "sender 1"}) {
