@@ -56,11 +56,14 @@ inline const TopicSpec kLockstep{"vpsc/lockstep", &vpsc_msgs_ComponentStep_desc,
 /// Camera images (raw, uncompressed: the marker detector needs every pixel, and on the solver host there is
 /// no network hop to save).
 inline const TopicSpec kCameraImage{"vpsc/camera/image", &vpsc_msgs_Image_desc, QosProfile::kControlStream};
+/// The marker backend's detection per image (corners, size, pose), beside its verdict on vpsc/visibility.
+inline const TopicSpec kMarkerDetection{"vpsc/marker_detection", &vpsc_msgs_MarkerDetection_desc,
+                                        QosProfile::kControlStream};
 /// Every topic of the graph.
 inline const TopicSpec* const kAll[] = {&kOperatorInput, &kEeGoal,        &kCameraNudge,  &kExploration,
                                         &kVisibility,    &kViewpointGoal, &kMode,         &kJointStates,
                                         &kJointCommands, &kCameraPose,    &kSolverStatus, &kComponentStatus,
-                                        &kSteps,         &kLockstep,      &kCameraImage};
+                                        &kSteps,         &kLockstep,      &kCameraImage,  &kMarkerDetection};
 }  // namespace topics
 
 }  // namespace vpsc::dds

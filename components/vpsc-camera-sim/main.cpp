@@ -15,6 +15,7 @@
 #include "arms.hpp"
 #include "cli.hpp"
 #include "image.hpp"
+#include "marker_visibility.hpp"
 #include "node.hpp"
 #include "renderer.hpp"
 #include "vpsc/errors.hpp"
@@ -108,12 +109,13 @@ int run(int argc, char** argv) {
   // Below the solver: rendering is the software rasterizer's work on the same cores, and a late frame costs
   // less than a late joint command. Before the renderer and DDS start their threads, which inherit it.
   if (nice > 0 && setpriority(PRIO_PROCESS, 0, nice) != 0) node::warn("cannot lower the priority (nice)");
-  std::unique_ptr<camera::SceneRenderer> renderer;
   try {
-    renderer = std::make_unique<camera::SceneRenderer>(pair, scene, options);
+    camera::intrinsicsForImage(pair.camera_intrinsics, options.width_px, options.height_px,
+                               "renderer image size");
   } catch (const ConfigError& e) {
     throw ConfigError(m.where("image_size") + ": " + e.what());
   }
+  const auto renderer = std::make_unique<camera::SceneRenderer>(pair, scene, options);
   cv::VideoWriter video;
   if (!video_file.empty()) {
     const std::filesystem::path path(video_file);

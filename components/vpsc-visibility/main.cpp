@@ -2,8 +2,9 @@
 // backends (params `backend`):
 // - ray_cast (simulation): joint states + the scene -> rays from the camera's optical centre to points spread
 //   over the tool, against the scene and both arms (VisibilityChecker);
-// - marker (hardware, or a rendered camera): ArUco detection of the end effector's marker on each image of
-//   vpsc/camera/image (camera::MarkerVisibility), with its image position, size and reason when not seen.
+// - marker (hardware, or a rendered camera): ArUco detection of the end effector's markers on each image of
+//   vpsc/camera/image (camera::MarkerVisibility) with the arms' self-occlusion from the robot model; the
+//   detection itself (corners, size, pose from the corners, reason) on vpsc/marker_detection.
 #include <memory>
 #include <sstream>
 
@@ -21,8 +22,9 @@ using namespace vpsc;
 
 constexpr const char* kUsage =
     "usage: vpsc-visibility --params FILE [--pair FILE] [--scene FILE]\n"
-    "  -> vpsc/visibility. Params (params/nodes/visibility.yaml): pair, scene, backend (ray_cast: joint\n"
-    "  states + scene, ray casting | marker: ArUco on vpsc/camera/image), max_rate_hz,\n"
+    "  -> vpsc/visibility (the marker backend also vpsc/marker_detection). Params\n"
+    "  (params/nodes/visibility.yaml): pair, scene, backend (ray_cast: joint states + scene, ray casting |\n"
+    "  marker: ArUco on vpsc/camera/image), max_rate_hz,\n"
     "  joint_state_timeout_s, marker {min_side_px, arm_occlusion}; the markers themselves (dictionary,\n"
     "  side, ids) are the pair file's manipulator.markers.\n";
 
@@ -42,6 +44,7 @@ int runMarker(const camera::MarkerParams& marker_params, const RobotPair& pair, 
   dds::Reader<vpsc_msgs_Image> images(participant, dds::topics::kCameraImage);
   dds::Reader<vpsc_msgs_JointState> joint_states(participant, dds::topics::kJointStates);
   dds::Writer<vpsc_msgs_Visibility> visibility(participant, dds::topics::kVisibility);
+  dds::Writer<vpsc_msgs_MarkerDetection> detections(participant, dds::topics::kMarkerDetection);
   dds::WaitSet waitset(participant);
   waitset.attach(images.condition());
   node::info(std::string("marker visibility (ArUco") + (arm_occlusion ? " + the arms' self-occlusion" : "") +
@@ -101,6 +104,21 @@ int runMarker(const camera::MarkerParams& marker_params, const RobotPair& pair, 
       node::copyString(v.blocker, o.visible ? std::string("nothing") : o.reason);
       node::copyString(v.source, "aruco");
       visibility.write(v);
+      vpsc_msgs_MarkerDetection d{};
+      node::fillHeader(d.header, "camera_optical", img.header.stamp);
+      d.image_width = static_cast<uint32_t>(mat.cols);
+      d.image_height = static_cast<uint32_t>(mat.rows);
+      d.detected = o.id >= 0;
+      d.visible = o.visible;
+      node::copyString(d.reason, o.reason);
+      d.marker_id = o.id;
+      for (int c = 0; c < 4; ++c) d.corners[c] = {o.corners_px[c].x(), o.corners_px[c].y()};
+      d.centre = {o.centre_px.x(), o.centre_px.y()};
+      d.side_px = o.side_px;
+      d.pose_valid = o.pose_valid;
+      d.marker_pose.position = {o.p_C_marker.x(), o.p_C_marker.y(), o.p_C_marker.z()};
+      d.marker_pose.orientation = {o.q_C_marker.x(), o.q_C_marker.y(), o.q_C_marker.z(), o.q_C_marker.w()};
+      detections.write(d);
       status.countCycle();
       if (o.visible != was_visible) {
         node::info(o.visible ? "marker seen" : "marker not seen: " + o.reason);

@@ -42,6 +42,7 @@ TEST(MarkerBackend, ReportsTheMarkerFromCameraImagesAndRefusesBadOnes) {
   dds::Participant participant;
   dds::Writer<vpsc_msgs_Image> images(participant, dds::topics::kCameraImage);
   dds::Reader<vpsc_msgs_Visibility> visibility(participant, dds::topics::kVisibility);
+  dds::Reader<vpsc_msgs_MarkerDetection> detections(participant, dds::topics::kMarkerDetection);
   dds::Reader<vpsc_msgs_ComponentStatus> status(participant, dds::topics::kComponentStatus);
   g.start("visibility", {}, params);
   ASSERT_TRUE(
@@ -55,12 +56,17 @@ TEST(MarkerBackend, ReportsTheMarkerFromCameraImagesAndRefusesBadOnes) {
   Eigen::Vector2d centre = Eigen::Vector2d::Zero();
   for (const auto& c : corners) centre += 0.25 * c;
   vpsc_msgs_Visibility last{};
+  vpsc_msgs_MarkerDetection detection{};
   int polls = 0;
-  long reports = 0;
+  long reports = 0, detection_reports = 0;
   auto take = [&] {
     visibility.take([&](const vpsc_msgs_Visibility& v, const dds_sample_info_t&) {
       last = v;
       ++reports;
+    });
+    detections.take([&](const vpsc_msgs_MarkerDetection& d, const dds_sample_info_t&) {
+      detection = d;
+      ++detection_reports;
     });
   };
   ASSERT_TRUE(waitFor(
@@ -68,10 +74,24 @@ TEST(MarkerBackend, ReportsTheMarkerFromCameraImagesAndRefusesBadOnes) {
         if (polls++ % 20 == 0) publish(images, seen);  // an image every 100 ms until the answer comes
         take();
       },
-      [&] { return reports > 0 && last.visible; }, 10.0))
+      [&] { return reports > 0 && last.visible && detection_reports > 0 && detection.visible; }, 10.0))
       << g.log("visibility");
   EXPECT_STREQ(last.source, "aruco");
   EXPECT_LT(std::hypot(last.target_u_px - centre.x(), last.target_v_px - centre.y()), 2.0);
+  // The detection itself: which marker, its corners, size and pose (placed 0.5 m ahead, tilted).
+  EXPECT_TRUE(detection.detected);
+  EXPECT_EQ(detection.marker_id, 2);
+  EXPECT_STREQ(detection.reason, "seen");
+  EXPECT_EQ(detection.image_width, 1280u);
+  for (int c = 0; c < 4; ++c) {
+    EXPECT_LT(std::hypot(detection.corners[c].u - corners[c].x(), detection.corners[c].v - corners[c].y()),
+              2.0)
+        << "corner " << c;
+  }
+  EXPECT_NEAR(detection.side_px, (corners[1] - corners[0]).norm(), 5.0);
+  ASSERT_TRUE(detection.pose_valid);
+  const vpsc_msgs_Vector3& p = detection.marker_pose.position;
+  EXPECT_LT((Eigen::Vector3d(p.x, p.y, p.z) - Eigen::Vector3d(0.1, 0.05, 0.5)).norm(), 0.01);
 
   // The marker hidden (a box in front of it): not visible, and why.
   cv::Mat hidden = seen.clone();
@@ -83,8 +103,10 @@ TEST(MarkerBackend, ReportsTheMarkerFromCameraImagesAndRefusesBadOnes) {
         if (polls++ % 20 == 0) publish(images, hidden);
         take();
       },
-      [&] { return !last.visible; }, 10.0));
+      [&] { return !last.visible && detection_reports > 0 && !detection.detected; }, 10.0));
   EXPECT_STREQ(last.blocker, "not detected");
+  EXPECT_EQ(detection.marker_id, -1);
+  EXPECT_STREQ(detection.reason, "not detected");
 
   // Bad images: reported in the status, no report, no crash. (Sent again every 100 ms: a large best-effort
   // sample can be lost on a loaded machine.)

@@ -96,6 +96,37 @@ TEST(Params, CameraIntrinsicsAndVisibilityPoints) {
               {"manipulator.visibility_points", "point 5 is more than 0.5 m"});
 }
 
+TEST(Params, EndEffectorMarkers) {
+  const RobotPair rp = RobotPair::loadFile(paramsPath("pairs/ur5_sawyer.yaml"));
+  EXPECT_EQ(rp.markers.dictionary, "DICT_4X4_50");
+  EXPECT_DOUBLE_EQ(rp.markers.side_m, 0.04);
+  ASSERT_EQ(rp.markers.placements.size(), 4u);
+  // Marker 0: centre on the gripper's +x side, its face out along +x, its top edge towards the flange.
+  const Eigen::Isometry3d& X = rp.markers.placements[0].X_tip_marker;
+  EXPECT_TRUE(X.translation().isApprox(Eigen::Vector3d(0.046, 0.0, 0.065)));
+  EXPECT_TRUE(X.linear().col(2).isApprox(Eigen::Vector3d::UnitX()));
+  EXPECT_TRUE(X.linear().col(1).isApprox(-Eigen::Vector3d::UnitZ()));
+  EXPECT_NEAR(X.linear().determinant(), 1.0, 1e-12);  // right-handed: x = y cross z
+  auto load = [](const std::string& p) { RobotPair::loadFile(p); };
+  const std::string m0 =
+      "{id: 0, centre: [0.046, 0.0, 0.065], normal: [1.0, 0.0, 0.0], up: [0.0, 0.0, -1.0]}";
+  expectError("pairs/ur5_sawyer.yaml", "{id: 1,", "{id: 0,", load,
+              {"manipulator.markers.placements", "marker id 0 is placed twice"});
+  expectError("pairs/ur5_sawyer.yaml", m0,
+              "{id: 0, centre: [0.046, 0.0, 0.065], normal: [2.0, 0.0, 0.0], up: [0.0, 0.0, -1.0]}", load,
+              {"normal", "must be a unit vector"});
+  expectError("pairs/ur5_sawyer.yaml", m0,
+              "{id: 0, centre: [0.046, 0.0, 0.065], normal: [1.0, 0.0, 0.0], up: [1.0, 0.0, 0.0]}", load,
+              {"up", "must be orthogonal to normal"});
+  expectError("pairs/ur5_sawyer.yaml", m0,
+              "{id: 0, centre: [4.6, 0.0, 0.065], normal: [1.0, 0.0, 0.0], up: [0.0, 0.0, -1.0]}", load,
+              {"centre", "more than 0.5 m from the tip link"});
+  expectError("pairs/ur5_sawyer.yaml", "    side: 0.04 ", "    side: 4.0 ", load,
+              {"manipulator.markers.side", "out of range"});
+  expectError("pairs/ur5_sawyer.yaml", "    dictionary: DICT_4X4_50\n",
+              "    dictionary: DICT_4X4_50\n    size: 2\n", load, {"manipulator.markers", "size"});
+}
+
 TEST(Params, TaskScenesHaveAConfigurationForEveryPair) {
   for (const char* name : {"refrigerator", "light_bulb", "box"}) {
     const Scene s = Scene::loadFile(paramsPath(std::string("scenes/") + name + ".yaml"));
