@@ -121,6 +121,9 @@ set_tests_properties(eval_occlusion.selection_beyond_trials_is_an_error PROPERTI
 foreach(name graph launch input_bridge)
   add_executable(test_${name} integration/test_${name}.cpp)
   target_link_libraries(test_${name} PRIVATE vpsc_node vpsc_input GTest::gtest GTest::gtest_main)
+  if(name STREQUAL "launch")
+    target_link_libraries(test_${name} PRIVATE vpsc_camera)  # reads the demo's video
+  endif()
   target_include_directories(test_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/integration)
   target_compile_definitions(test_${name} PRIVATE VPSC_TEST_DATA_DIR="${VPSC_TEST_DATA_DIR}"
     VPSC_BIN_DIR="${CMAKE_BINARY_DIR}/components" VPSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -6,6 +6,9 @@
 #include <cerrno>
 #include <regex>
 
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+
 #include "graph_fixture.hpp"
 
 namespace vpsc::test {
@@ -46,10 +49,18 @@ TEST(Demo, ShortScenarioRunsToTheEndWritesTheSummaryAndStopsEveryComponent) {
   ASSERT_TRUE(std::regex_search(summary, m, std::regex("latency_samples: ([0-9]+)"))) << summary;
   EXPECT_GT(std::stol(m[1]), 200);  // the operator's 90 Hz samples reached the arms
   // Every component shut down cleanly on the script's SIGTERM (each logs "stopped" on its way out).
-  for (const char* c : {"robot-sim", "solver", "arbiter", "visibility", "input-mapper"}) {
+  for (const char* c : {"robot-sim", "solver", "arbiter", "visibility", "input-mapper", "camera-sim"}) {
     EXPECT_NE(node::readFile(run + "/" + c + ".log").find("stopped"), std::string::npos) << c;
   }
   EXPECT_TRUE(pidsIn(run).empty()) << "pid files left in " << run;
+  // The operator's view: a video of the run (6 s at 30 Hz) and a first snapshot.
+  cv::VideoCapture video(run + "/operator-view.mp4");
+  ASSERT_TRUE(video.isOpened()) << run << "/operator-view.mp4";
+  int frames = 0;
+  for (cv::Mat frame; video.read(frame); ++frames) ASSERT_EQ(frame.size(), cv::Size(640, 360));
+  EXPECT_GE(frames, 90);
+  EXPECT_EQ(cv::imread(run + "/views/view-0000.png").size(), cv::Size(640, 360));
+  EXPECT_NE(out.find("the operator's view is in " + run + "/operator-view.mp4"), std::string::npos) << out;
 }
 
 TEST(Demo, CtrlCStopsEveryProcessItStarted) {
@@ -66,7 +77,8 @@ TEST(Demo, CtrlCStopsEveryProcessItStarted) {
         if (std::filesystem::exists(run)) pids = pidsIn(run);
       },
       [&] {
-        return pids.size() == 6 &&
+        return pids.size() ==
+                   7 &&  // robot-sim, solver, arbiter, visibility, input-mapper, camera-sim, operator
                node::readFile(run + "/operator-sim.log").find("playing") != std::string::npos &&
                node::readFile(run + "/monitor.log").find("visible") != std::string::npos;
       },
