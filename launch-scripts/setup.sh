@@ -32,6 +32,7 @@ packages=(
   libgtest-dev
   python3 iproute2   # test/benchmark scripts: result analysis, network namespaces for the two-host test
   g++-mingw-w64-x86-64-posix   # a test compiles the input side's Windows code paths
+  clang libclang-rt-14-dev     # the fuzz targets (libFuzzer, tests/fuzz)
 )
 
 missing=()

@@ -288,3 +288,9 @@ add_test(NAME vpsc_visibility.unknown_backend_names_the_key
           -DEXPECT_RC=2 -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/expect_exit.cmake)
 set_tests_properties(vpsc_visibility.unknown_backend_names_the_key PROPERTIES
   PASS_REGULAR_EXPRESSION "visibility_bad_backend.yaml: backend: expected 'ray_cast' .* or 'marker' .*, got 'lidar'")
+
+# ---- Fuzzing: every parser of outside input, a bounded libFuzzer run each (a separate clang build) ----
+add_test(NAME fuzz.bounded_run_of_every_parser
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run.sh --build-dir ${CMAKE_BINARY_DIR}/fuzz --seconds 30)
+set_tests_properties(fuzz.bounded_run_of_every_parser PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE SKIP_RETURN_CODE 77
+  PASS_REGULAR_EXPRESSION "fuzz_mcap: 30 s, .* nothing found" FAIL_REGULAR_EXPRESSION "FOUND a problem|fails again")

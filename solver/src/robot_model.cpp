@@ -58,6 +58,18 @@ urdf::ModelInterfaceSharedPtr parseUrdf(const std::string& path) {
                       (handler.messages().empty() ? std::string(" (urdfdom could not parse it)")
                                                   : ": " + handler.messages()));
   }
+  // urdfdom accepts joints that form a loop (a link that is its own ancestor, cut off from the root); every
+  // walk up the tree would then run forever. (Found by tests/fuzz: fuzz_urdf.)
+  const size_t max_depth = model->links_.size();
+  for (const auto& kv : model->links_) {
+    size_t depth = 0;
+    for (urdf::LinkConstSharedPtr l = kv.second; l; l = l->getParent()) {
+      if (++depth > max_depth) {
+        throw ConfigError(path + ": malformed URDF: the joints form a loop through link '" + kv.first +
+                          "' (a URDF must be a tree)");
+      }
+    }
+  }
   return model;
 }
 

@@ -37,7 +37,18 @@ bool YamlMap::has(const std::string& key) const {
 
 std::vector<std::string> YamlMap::keys() const {
   std::vector<std::string> out;
-  for (const auto& kv : node_) out.push_back(kv.first.as<std::string>());
+  for (const auto& kv : node_) {
+    // A key that is not a scalar (a null, a sequence, a map) has no name to check or to report. (Found by
+    // tests/fuzz: fuzz_params; yaml-cpp's conversion exception escaped the loaders.)
+    if (!kv.first.IsScalar()) {
+      throw ConfigError(where() + ": a key that is not a plain name (" +
+                        (kv.first.IsNull()       ? "empty"
+                         : kv.first.IsSequence() ? "a list"
+                                                 : "a map") +
+                        ")");
+    }
+    out.push_back(kv.first.Scalar());
+  }
   return out;
 }
 

@@ -127,6 +127,15 @@ TEST(Params, EndEffectorMarkers) {
               "    dictionary: DICT_4X4_50\n    size: 2\n", load, {"manipulator.markers", "size"});
 }
 
+TEST(Params, AKeyThatIsNotANameIsAConfigError) {
+  // Found by tests/fuzz (fuzz_params): yaml-cpp's conversion exception escaped the loaders.
+  auto load = [](const std::string& p) { RobotPair::loadFile(p); };
+  expectError("pairs/ur5_sawyer.yaml", "name: ur5_sawyer\n", "name: ur5_sawyer\n? [a, b]\n: 3\n", load,
+              {"(top level)", "a key that is not a plain name (a list)"});
+  expectError("pairs/ur5_sawyer.yaml", "{id: 2, centre:", "{id: 2,!centre:", load,
+              {"manipulator.markers.placements", "a key that is not a plain name"});
+}
+
 TEST(Params, TaskScenesHaveAConfigurationForEveryPair) {
   for (const char* name : {"refrigerator", "light_bulb", "box"}) {
     const Scene s = Scene::loadFile(paramsPath(std::string("scenes/") + name + ".yaml"));

@@ -241,6 +241,11 @@ TEST(RobotModel, BadUrdfsFailWithFileAndProblem) {
       {"continuous_without_velocity.urdf", "'j1'", "positive finite velocity limit", "velocity=0"});
   expectConfigError([] { RobotModel::fromUrdfFile(dataPath("bad/inverted_limits.urdf"), "base", "l1"); },
                     {"inverted_limits.urdf", "'j1'", "lower < upper", "lower=1 upper=-1"});
+  // Found by tests/fuzz (fuzz_urdf): urdfdom accepts a loop of joints, and walking up the tree never ended.
+  expectConfigError([] { RobotModel::fromUrdfFile(dataPath("bad/joint_loop.urdf"), "base", "tip"); },
+                    {"joint_loop.urdf", "the joints form a loop through link"});
+  expectConfigError([] { RobotModel::fromUrdfFileLongestChain(dataPath("bad/joint_loop.urdf")); },
+                    {"joint_loop.urdf", "the joints form a loop through link"});
   expectConfigError([] { RobotModel::fromUrdfFile(dataPath("bad/mesh_collision.urdf"), "base", "l1"); },
                     {"mesh_collision.urdf", "link 'l1'", "cylinder or a sphere"});
   expectConfigError([] { RobotModel::fromUrdfFile(paramsPath("robots/ur5.urdf"), "base_link", "gripper"); },
