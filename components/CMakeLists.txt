@@ -40,6 +40,11 @@ target_include_directories(vpsc_camera PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/camera
 target_include_directories(vpsc_camera SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(vpsc_camera PUBLIC vpsc_solver ${OpenCV_LIBS})
 
+# The safety gate's core (joint limits, velocity, acceleration, exact collision, freshness), DDS-free.
+add_library(vpsc_safety STATIC safety/safety_gate.cpp)
+target_include_directories(vpsc_safety PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/safety)
+target_link_libraries(vpsc_safety PUBLIC vpsc_solver)
+
 # The simulated camera: OpenGL through EGL (headless), DDS-free.
 add_library(vpsc_render STATIC camera/renderer.cpp)
 target_link_libraries(vpsc_render PUBLIC vpsc_camera OpenGL::OpenGL OpenGL::EGL)

@@ -1,0 +1,106 @@
+// The safety gate's core: is a joint command safe to send to the arms? Independent of the solver -- it
+// shares the robot-pair and scene files and the geometry code, never the solver's state -- it checks every
+// command against the joint limits, the velocity and acceleration limits, self / arm-arm / scene collision
+// with the exact capsule geometry (no margins of the solver's), and its freshness on the gate's own clock.
+// A command that fails is not forwarded: the arm it was for brakes from its last safe motion within the
+// acceleration limit (every braking step collision-checked) and holds; after repeated violations the gate
+// latches and forwards nothing until an explicit reset. DDS-free; vpsc-safety-gate will wrap it.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+
+#include "vpsc/collision.hpp"
+#include "vpsc/dual_arm.hpp"
+#include "vpsc/robot_pair.hpp"
+#include "vpsc/scene.hpp"
+
+namespace vpsc::safety {
+
+struct SafetyGateParams {
+  /// No new command for an arm for this long (gate clock) -> it brakes and holds.
+  double command_timeout_s = 0.05;
+  /// A command may move a joint at most velocity limit x tolerance x the time since the arm's previous
+  /// forwarded command, that time taken within [min_step_time_s, max_step_time_s] (commands arrive with
+  /// jitter; after a gap no catching up at once).
+  double velocity_tolerance = 1.05;
+  double min_step_time_s = 0.004;
+  double max_step_time_s = 0.02;
+  /// Per joint, rad/s^2 (URDFs carry no acceleration limits): the change of velocity between forwarded
+  /// commands, and the braking.
+  double acceleration_limit_rad_s2 = 40.0;
+  /// A commanded configuration with any checked capsule pair closer than this is refused (0: contact).
+  double collision_clearance_m = 0.0;
+  /// This many refused commands within latch_window_s latch the gate (reset() needed).
+  int violations_to_latch = 3;
+  double latch_window_s = 1.0;
+};
+
+/// Why a command was refused.
+enum class Violation {
+  kNone,
+  kNotFinite,
+  kWrongSize,
+  kJointLimit,
+  kVelocity,
+  kAcceleration,
+  kCollision,
+  kLatched
+};
+const char* violationName(Violation v);
+
+struct GateDecision {
+  bool forwarded = false;
+  Violation violation = Violation::kNone;
+  std::string
+      reason;  ///< "" when forwarded; else e.g. "joint 'elbow_joint' at 3.5 rad beyond its limit 3.14"
+};
+
+class SafetyGate {
+ public:
+  /// Keeps references to pair and scene (they must outlive the gate). Throws ConfigError for bad params.
+  SafetyGate(const RobotPair& pair, const Scene& scene, const SafetyGateParams& params);
+
+  /// Starts (or restarts after a latch) from the arms' measured configuration [manipulator; camera arm], at
+  /// rest. Clears the latch and the violation history.
+  void reset(const Eigen::VectorXd& theta_measured, double now_s);
+  bool initialized() const { return initialized_; }
+  bool latched() const { return latched_; }
+
+  /// A command for one arm (kManipulator / kCameraArm) that arrived at now_s (gate clock, s). Forwarded if
+  /// every check passes, with the other arm at its current safe configuration.
+  GateDecision submit(int arm, const Eigen::VectorXd& q_command, double now_s);
+
+  /// Advances to now_s: an arm without a fresh command (or after a refused one) brakes from its last safe
+  /// velocity within the acceleration limit and holds. Call at the control rate before reading safe().
+  void tick(double now_s);
+
+  /// The configuration to send to the arm now (the last forwarded command, or the braking / holding one).
+  Eigen::VectorXd safe(int arm) const;
+  const Eigen::VectorXd& safeVelocity(int arm) const { return v_[arm]; }
+  bool holding(int arm) const { return holding_[arm]; }
+  /// Refused commands since the start, and the latest reason.
+  long violations() const { return violations_total_; }
+  const std::string& lastReason() const { return last_reason_; }
+
+ private:
+  GateDecision refuse(Violation v, const std::string& reason, double now_s);
+  bool collides(const Eigen::VectorXd& theta, std::string* what);
+
+  const RobotPair& pair_;
+  SafetyGateParams params_;
+  DualArmKinematics kin_;
+  CollisionModel collision_;
+  bool initialized_ = false;
+  bool latched_ = false;
+  Eigen::VectorXd theta_;  ///< [manipulator; camera arm]: the safe configuration
+  Eigen::VectorXd v_[2];   ///< per arm: the velocity of the last safe motion, rad/s
+  double last_command_s_[2] = {0.0, 0.0};
+  double last_tick_s_ = 0.0;
+  bool holding_[2] = {true, true};
+  std::vector<double> violation_times_s_;
+  long violations_total_ = 0;
+  std::string last_reason_;
+};
+
+}  // namespace vpsc::safety
