@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <map>
 #include <memory>
@@ -158,6 +159,23 @@ struct Observer {
 
 inline const std::vector<std::string> kCore = {"robot-sim", "solver", "arbiter", "visibility",
                                                "input-mapper"};
+
+/// The shipped vpsc-visibility params (UR5 + Sawyer in the box scene, paths made absolute) with the marker
+/// backend, written into `dir`; returns the file's path. Without arm_occlusion the backend judges the
+/// images alone (synthetic images of a marker without a robot).
+inline std::string writeMarkerVisibilityParams(const std::string& dir, bool arm_occlusion) {
+  const std::string path = dir + "/visibility-marker.yaml";
+  std::ifstream in(kParamsDir + "/nodes/visibility.yaml");
+  std::ofstream out(path);
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("pair:", 0) == 0) line = "pair: " + kParamsDir + "/pairs/ur5_sawyer.yaml";
+    if (line.rfind("scene:", 0) == 0) line = "scene: " + kParamsDir + "/scenes/box.yaml";
+    if (line.rfind("backend:", 0) == 0) line = "backend: marker";
+    if (!arm_occlusion && line.find("arm_occlusion:") != std::string::npos) line = "  arm_occlusion: false";
+    out << line << "\n";
+  }
+  return path;
+}
 
 inline RobotPair ur5Pair() {
   return RobotPair::loadFile(kParamsDir + "/pairs/ur5_sawyer.yaml");

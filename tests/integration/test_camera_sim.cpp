@@ -3,7 +3,6 @@
 // a clear view of the occluded tool with it -- the hardware's visibility path, closed in simulation. The
 // operator's view is written as a video and PNG snapshots.
 #include <filesystem>
-#include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
@@ -16,18 +15,7 @@ namespace {
 TEST(CameraSim, TheMarkerBackendOnRenderedImagesFindsAClearViewAndTheViewIsRecorded) {
   const RobotPair pair = ur5Pair();
   Graph g("camera-sim");
-  // The shipped visibility params with the marker backend (paths made absolute).
-  const std::string params = g.logDir() + "/visibility-marker.yaml";
-  {
-    std::ifstream in(kParamsDir + "/nodes/visibility.yaml");
-    std::ofstream out(params);
-    for (std::string line; std::getline(in, line);) {
-      if (line.rfind("pair:", 0) == 0) line = "pair: " + kParamsDir + "/pairs/ur5_sawyer.yaml";
-      if (line.rfind("scene:", 0) == 0) line = "scene: " + kParamsDir + "/scenes/box.yaml";
-      if (line.rfind("backend:", 0) == 0) line = "backend: marker";
-      out << line << "\n";
-    }
-  }
+  const std::string params = writeMarkerVisibilityParams(g.logDir(), true);
   const std::string video = g.logDir() + "/view.avi", snapshots = g.logDir() + "/views";
   std::filesystem::create_directories(snapshots);
   Observer o(pair);

@@ -1,6 +1,5 @@
 // vpsc-visibility's marker backend: camera images on vpsc/camera/image -> vpsc/visibility from ArUco
 // detection (the real executable on a private domain; the images synthetic, placed by the pinhole model).
-#include <fstream>
 
 #include "graph_fixture.hpp"
 #include "synthetic_marker.hpp"
@@ -25,20 +24,8 @@ void publish(dds::Writer<vpsc_msgs_Image>& w, const cv::Mat& image, uint32_t ste
 TEST(MarkerBackend, ReportsTheMarkerFromCameraImagesAndRefusesBadOnes) {
   const RobotPair pair = RobotPair::loadFile(kParamsDir + "/pairs/ur5_sawyer.yaml");
   Graph g("marker");
-  // The shipped params with the marker backend (paths made absolute).
-  const std::string params = g.logDir() + "/visibility-marker.yaml";
-  {
-    std::ifstream in(kParamsDir + "/nodes/visibility.yaml");
-    std::ofstream out(params);
-    for (std::string line; std::getline(in, line);) {
-      if (line.rfind("pair:", 0) == 0) line = "pair: " + kParamsDir + "/pairs/ur5_sawyer.yaml";
-      if (line.rfind("scene:", 0) == 0) line = "scene: " + kParamsDir + "/scenes/box.yaml";
-      if (line.rfind("backend:", 0) == 0) line = "backend: marker";
-      // Synthetic images of a marker alone, no robot: the detection only.
-      if (line.find("arm_occlusion:") != std::string::npos) line = "  arm_occlusion: false";
-      out << line << "\n";
-    }
-  }
+  // Synthetic images of a marker alone, no robot: the detection only.
+  const std::string params = writeMarkerVisibilityParams(g.logDir(), false);
   dds::Participant participant;
   dds::Writer<vpsc_msgs_Image> images(participant, dds::topics::kCameraImage);
   dds::Reader<vpsc_msgs_Visibility> visibility(participant, dds::topics::kVisibility);
