@@ -45,6 +45,7 @@ fi
 "$bin/$component" --params "$params" --lockstep 2> "$tmp/component.log" & pids+=($!)
 "$bin/vpsc-bag" record -o "$tmp/replay.mcap" --quiet --topics "$topic,vpsc/steps" 2> "$tmp/record.log" &
 recorder=$!
+pids+=("$recorder")  # stopped by cleanup too if play fails (set -e): no recorder left running
 timeout 60 "$bin/vpsc-bag" play "$fixture" --lockstep "$component" 2>&1 | tee "$tmp/play.log"
 sleep 0.3  # the last outputs reach the recorder
 stop_pid "$recorder" recorder
