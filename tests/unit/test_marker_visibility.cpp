@@ -4,6 +4,7 @@
 
 #include <random>
 
+#include "image.hpp"
 #include "marker_visibility.hpp"
 #include "synthetic_marker.hpp"
 #include "vpsc/errors.hpp"
@@ -92,4 +93,32 @@ TEST(MarkerVisibility, BadImagesAndParamsAreClearErrors) {
               std::string::npos);
   }
   EXPECT_THROW(MarkerVisibility({"DICT_4X4_50", {7}, 0.0, 10.0}, intrinsics()), ConfigError);
+}
+
+TEST(ImageMessage, BadMessagesAreRefusedWithTheReasonAndGoodOnesViewTheirBytes) {
+  std::vector<uint8_t> data(4 * 3 * 2, 0);  // 4x2 px, 3 bytes per px
+  data[0] = 10, data[2] = 30;               // first pixel: R=10, B=30 if read as rgb8
+  std::string error;
+  auto refused = [&](uint32_t w, uint32_t h, const std::string& enc, uint32_t step, size_t size,
+                     const std::string& fragment) {
+    error.clear();
+    const cv::Mat m = imageFromMessage(w, h, enc, step, data.data(), size, &error);
+    EXPECT_TRUE(m.empty()) << enc;
+    EXPECT_NE(error.find(fragment), std::string::npos) << error;
+  };
+  refused(4, 2, "yuv422", 12, 24, "image 4x2 'yuv422': unknown encoding (valid: mono8, bgr8, rgb8)");
+  refused(0, 2, "bgr8", 12, 24, "width and height must be 1-8192 px");
+  refused(9000, 2, "bgr8", 27000, 24, "width and height must be 1-8192 px");
+  refused(4, 2, "bgr8", 8, 16, "step 8 is shorter than a row (12 bytes)");
+  refused(4, 2, "bgr8", 12, 20, "20 bytes of data, step * height is 24");
+  const cv::Mat bgr = imageFromMessage(4, 2, "bgr8", 12, data.data(), data.size(), &error);
+  ASSERT_EQ(bgr.size(), cv::Size(4, 2));
+  EXPECT_EQ(bgr.data, data.data()) << "bgr8 is viewed, not copied";
+  const cv::Mat rgb = imageFromMessage(4, 2, "rgb8", 12, data.data(), data.size(), &error);
+  ASSERT_EQ(rgb.type(), CV_8UC3);
+  EXPECT_EQ(rgb.at<cv::Vec3b>(0, 0), cv::Vec3b(30, 0, 10)) << "rgb8 converted to BGR";
+  const cv::Mat mono = imageFromMessage(8, 3, "mono8", 8, data.data(), 24, &error);
+  EXPECT_EQ(mono.type(), CV_8UC1);
+  EXPECT_EQ(encodingOf(mono), "mono8");
+  EXPECT_EQ(encodingOf(bgr), "bgr8");
 }
