@@ -116,7 +116,6 @@ GateDecision SafetyGate::submit(int arm, const Eigen::VectorXd& q, double now_s)
   const Eigen::VectorXd q_safe = safe(arm);
   const double since = now_s - last_command_s_[arm];
   const double dt = std::clamp(since, params_.min_step_time_s, params_.max_step_time_s);
-  const bool resting = holding_[arm] || since > params_.command_timeout_s;
   Eigen::VectorXd v = (q - q_safe) / dt;
   for (int j = 0; j < n; ++j) {
     const JointInfo& joint = model.joints()[size_t(j)];
@@ -130,8 +129,9 @@ GateDecision SafetyGate::submit(int arm, const Eigen::VectorXd& q, double now_s)
           << " rad in " << dt << " s, above its velocity limit " << joint.max_velocity << " rad/s";
       return refuse(Violation::kVelocity, why.str(), now_s);
     }
-    // Against the previous forwarded velocity; from rest (a start, a hold) against zero.
-    const double v_before = resting ? 0.0 : v_[arm][j];
+    // Against the arm's current safe velocity: the last forwarded command's, the braking one, or zero at rest
+    // (a reset, a finished hold) -- so a command cannot stop a braking arm faster than the limit either.
+    const double v_before = v_[arm][j];
     if (std::abs(v[j] - v_before) > params_.acceleration_limit_rad_s2 * dt + 1e-9) {
       why << arm_name << ": joint '" << joint.name << "' velocity change " << (v[j] - v_before)
           << " rad/s in " << dt << " s, above the acceleration limit " << params_.acceleration_limit_rad_s2
