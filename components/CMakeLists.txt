@@ -59,6 +59,8 @@ foreach(component robot-sim solver arbiter visibility input-mapper operator-sim 
 endforeach()
 target_link_libraries(vpsc-operator-sim PRIVATE vpsc_scenario)
 target_link_libraries(vpsc-visibility PRIVATE vpsc_camera)
+add_executable(vpsc-safety-gate vpsc-safety-gate/main.cpp)
+target_link_libraries(vpsc-safety-gate PRIVATE vpsc_node vpsc_safety)
 add_executable(vpsc-camera-sim vpsc-camera-sim/main.cpp)
 target_link_libraries(vpsc-camera-sim PRIVATE vpsc_node vpsc_render)
 add_executable(vpsc-camera-capture vpsc-camera-capture/main.cpp)

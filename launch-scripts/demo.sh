@@ -52,11 +52,11 @@ case "$visibility" in ray_cast|marker) ;; *) die "--visibility: expected ray_cas
 [ -f "$scenario" ] || die "--scenario: no such file '$scenario'"
 
 components=()
-for c in robot-sim solver arbiter visibility input-mapper camera-sim operator-sim; do
+for c in robot-sim safety-gate solver arbiter visibility input-mapper camera-sim operator-sim; do
   [[ ",$without," == *",$c,"* ]] || components+=("$c")
 done
 for c in ${without//,/ }; do
-  case "$c" in robot-sim|solver|arbiter|visibility|input-mapper|camera-sim|operator-sim) ;; *) die "--without: unknown component '$c'" ;; esac
+  case "$c" in robot-sim|safety-gate|solver|arbiter|visibility|input-mapper|camera-sim|operator-sim) ;; *) die "--without: unknown component '$c'" ;; esac
 done
 
 if [ $build = 1 ]; then

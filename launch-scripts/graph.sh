@@ -5,10 +5,10 @@
 #                   [--domain N] [--dds-config FILE] [--visibility ray_cast|marker]
 #   graph.sh stop   --run-dir DIR      (SIGTERM, then SIGKILL after 5 s)
 #   graph.sh status --run-dir DIR      (exit 0 if every component started there still runs)
-# LIST: comma-separated of robot-sim, solver, arbiter, visibility, input-mapper, operator-sim, monitor,
-# input-bridge, camera-sim (which writes the operator's view to DIR/operator-view.mp4 and a PNG every 5 s
-# to DIR/views/)
-# (default: robot-sim,solver,arbiter,visibility,input-mapper). Each runs build/components/vpsc-NAME with
+# LIST: comma-separated of robot-sim, safety-gate, solver, arbiter, visibility, input-mapper, operator-sim,
+# monitor, input-bridge, camera-sim (which writes the operator's view to DIR/operator-view.mp4 and a PNG
+# every 5 s to DIR/views/)
+# (default: robot-sim,safety-gate,solver,arbiter,visibility,input-mapper; robot-sim follows the gate). Each runs build/components/vpsc-NAME with
 # --params PARAMS_DIR/nodes/NAME.yaml (operator-sim: --params the scenario file, see --scenario).
 # The domain defaults to $VPSC_DOMAIN_ID or 0; the DDS config to params/dds/loopback.xml. --visibility
 # marker runs vpsc-visibility's ArUco backend on vpsc/camera/image (with camera-sim or a real camera).
@@ -16,14 +16,14 @@ set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/.." && pwd)"
 bin_dir="${VPSC_BIN_DIR:-$root/build/components}"
-valid="robot-sim solver arbiter visibility input-mapper operator-sim monitor input-bridge camera-sim"
+valid="robot-sim safety-gate solver arbiter visibility input-mapper operator-sim monitor input-bridge camera-sim"
 
 usage() { sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'; }
 die() { echo "graph.sh: $*" >&2; exit 2; }
 
 [ $# -ge 1 ] || { usage >&2; exit 2; }
 cmd="$1"; shift
-run_dir="" components="robot-sim,solver,arbiter,visibility,input-mapper" pair="" scene=""
+run_dir="" components="robot-sim,safety-gate,solver,arbiter,visibility,input-mapper" pair="" scene=""
 params_dir="$root/params" domain="${VPSC_DOMAIN_ID:-0}" dds_config="$root/params/dds/loopback.xml" scenario=""
 visibility_backend=""
 while [ $# -gt 0 ]; do
@@ -75,8 +75,8 @@ if [ "$cmd" = start ]; then
       mkdir -p "$run_dir/views"
       args+=(--video "$run_dir/operator-view.mp4" --snapshots "$run_dir/views")
     fi
-    case "$c" in robot-sim|solver|arbiter|visibility|input-mapper|monitor|camera-sim) [ -z "$pair" ] || args+=(--pair "$pair") ;; esac
-    case "$c" in robot-sim|solver|arbiter|visibility|monitor|camera-sim) [ -z "$scene" ] || args+=(--scene "$scene") ;; esac
+    case "$c" in robot-sim|safety-gate|solver|arbiter|visibility|input-mapper|monitor|camera-sim) [ -z "$pair" ] || args+=(--pair "$pair") ;; esac
+    case "$c" in robot-sim|safety-gate|solver|arbiter|visibility|monitor|camera-sim) [ -z "$scene" ] || args+=(--scene "$scene") ;; esac
     echo "$bin_dir/vpsc-$c ${args[*]}" > "$run_dir/$c.cmd"
     "$bin_dir/vpsc-$c" "${args[@]}" > "$run_dir/$c.log" 2>&1 < /dev/null &
     echo $! > "$run_dir/$c.pid.tmp" && mv "$run_dir/$c.pid.tmp" "$run_dir/$c.pid"  # never seen half-written

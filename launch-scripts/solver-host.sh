@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The solver laptop's side of the two-machine deployment (README "Two machines"): starts robot-sim (or,
-# with --without robot-sim, your arm drivers provide the joint topics), solver, arbiter, visibility and
-# input-mapper with the two-host Cyclone config, then waits until Ctrl-C / SIGTERM (or until a component
+# with --without robot-sim, your arm drivers provide the joint topics and follow vpsc/safe_joint_commands),
+# the safety gate, solver, arbiter, visibility and input-mapper with the two-host Cyclone config, then waits until Ctrl-C / SIGTERM (or until a component
 # dies) and stops them all.
 #   launch-scripts/solver-host.sh --self ADDR --peer ADDR [--advertise ADDR] [--domain N] [--run-dir DIR] [--pair FILE]
 #                                 [--scene FILE] [--without LIST] [--with-bridge] [--record]
@@ -32,7 +32,7 @@ done
 source "$here/two-hosts.sh"
 check_addresses "$self" "$peer" "$advertise"
 components=()
-for c in robot-sim solver arbiter visibility input-mapper; do
+for c in robot-sim safety-gate solver arbiter visibility input-mapper; do
   [[ ",$without," == *",$c,"* ]] || components+=("$c")
 done
 [ $bridge = 0 ] || components+=(input-bridge)

@@ -5,6 +5,7 @@
 update_rate_hz: 125          # updates per second; the velocity clamp allows v_max / rate per update
 max_evaluations: 30          # SLSQP objective evaluations per update (public code: 11; typically 10-20 used)
 time_budget_ms: 2.0          # wall-clock cap per update
+max_joint_acceleration_rad_s2: 20.0  # per joint; holds brake at it (the safety gate refuses above 40)
 xtol_abs: 1.0e-5             # rad: stop when no joint moves more than this between iterations
 xtol_rel: 0.0                # relative to |theta|, which is meaningless for joint angles: off
 manipulability_min:          # floor on sqrt(det(J J^T)) at each arm's tip (SLSQP inequality constraint)

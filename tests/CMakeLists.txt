@@ -118,7 +118,7 @@ set_tests_properties(eval_occlusion.selection_beyond_trials_is_an_error PROPERTI
 
 # Integration: the real executables on a private DDS domain (loopback config). Run one at a time: each starts
 # a whole graph, and two at once would share the 2 cores of the CI machine.
-foreach(name graph launch input_bridge)
+foreach(name graph launch input_bridge safety_gate_node)
   add_executable(test_${name} integration/test_${name}.cpp)
   target_link_libraries(test_${name} PRIVATE vpsc_node vpsc_input GTest::gtest GTest::gtest_main)
   if(name STREQUAL "launch")
@@ -207,6 +207,18 @@ add_test(NAME vpsc_bag.reference_reader_decodes_the_session
 set_tests_properties(vpsc_bag.reference_reader_decodes_the_session PROPERTIES
   PASS_REGULAR_EXPRESSION "mcap-check: OK" SKIP_RETURN_CODE 77)
 
+# ---- Reliability: the soak run, short (the full 10 minutes: launch-scripts/soak.sh) ----
+add_test(NAME soak.short_run_holds_every_bound
+  COMMAND ${CMAKE_SOURCE_DIR}/launch-scripts/soak.sh --duration 60 --domain 186
+    --run-dir ${CMAKE_BINARY_DIR}/soak-short)
+set_tests_properties(soak.short_run_holds_every_bound PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE
+  LABELS integration ENVIRONMENT "VPSC_BIN_DIR=${CMAKE_BINARY_DIR}/components"
+  PASS_REGULAR_EXPRESSION "verdict: pass")
+add_test(NAME soak.bad_arguments_are_refused
+  COMMAND ${CMAKE_SOURCE_DIR}/launch-scripts/soak.sh --duration 5)
+set_tests_properties(soak.bad_arguments_are_refused PROPERTIES
+  PASS_REGULAR_EXPRESSION "--duration: at least 10 s, got 5")
+
 # ---- The input PC's link (components/input, vpsc-input-bridge, vpsc-input-send) ----
 add_executable(test_operator_packet unit/test_operator_packet.cpp)
 target_link_libraries(test_operator_packet PRIVATE vpsc_input GTest::gtest GTest::gtest_main)
@@ -255,6 +267,13 @@ foreach(name renderer marker_agreement)
     VPSC_TEST_DATA_DIR="${VPSC_TEST_DATA_DIR}")
   gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
+# Fault injection: every component killed in turn; the recording read back with vpsc_bag.
+add_executable(test_faults integration/test_faults.cpp)
+target_link_libraries(test_faults PRIVATE vpsc_node vpsc_bag GTest::gtest GTest::gtest_main)
+target_include_directories(test_faults PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/integration)
+target_compile_definitions(test_faults PRIVATE VPSC_TEST_DATA_DIR="${VPSC_TEST_DATA_DIR}"
+  VPSC_BIN_DIR="${CMAKE_BINARY_DIR}/components" VPSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+gtest_discover_tests(test_faults DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 400 RUN_SERIAL TRUE LABELS integration)
 add_executable(test_camera_sim integration/test_camera_sim.cpp)
 target_link_libraries(test_camera_sim PRIVATE vpsc_node vpsc_camera GTest::gtest GTest::gtest_main)
 target_include_directories(test_camera_sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/integration)

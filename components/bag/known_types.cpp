@@ -15,6 +15,7 @@ const dds_topic_descriptor_t* compiledDescriptor(const std::string& type_name) {
       &vpsc_msgs_ModeState_desc,          &vpsc_msgs_JointState_desc,      &vpsc_msgs_JointCommand_desc,
       &vpsc_msgs_CameraPose_desc,         &vpsc_msgs_SolverStatus_desc,    &vpsc_msgs_ComponentStatus_desc,
       &vpsc_msgs_ComponentStep_desc,      &vpsc_msgs_Image_desc,           &vpsc_msgs_MarkerDetection_desc,
+      &vpsc_msgs_SafetyStatus_desc,       &vpsc_msgs_SafetyReset_desc,
   };
   for (const dds_topic_descriptor_t* d : kDescriptors) {
     if (type_name == d->m_typename) return d;

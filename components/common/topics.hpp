@@ -59,11 +59,33 @@ inline const TopicSpec kCameraImage{"vpsc/camera/image", &vpsc_msgs_Image_desc, 
 /// The marker backend's detection per image (corners, size, pose), beside its verdict on vpsc/visibility.
 inline const TopicSpec kMarkerDetection{"vpsc/marker_detection", &vpsc_msgs_MarkerDetection_desc,
                                         QosProfile::kControlStream};
+/// What vpsc-safety-gate lets through to the arm drivers / vpsc-robot-sim (same type as the solver's).
+inline const TopicSpec kSafeJointCommands{"vpsc/safe_joint_commands", &vpsc_msgs_JointCommand_desc,
+                                          QosProfile::kControlStream};
+inline const TopicSpec kSafetyStatus{"vpsc/safety_status", &vpsc_msgs_SafetyStatus_desc,
+                                     QosProfile::kLatched};
+/// Reliable so that a reset is not lost, volatile so that a restarted gate never sees an old one.
+inline const TopicSpec kSafetyReset{"vpsc/safety_reset", &vpsc_msgs_SafetyReset_desc, QosProfile::kStepLog};
 /// Every topic of the graph.
-inline const TopicSpec* const kAll[] = {&kOperatorInput, &kEeGoal,        &kCameraNudge,  &kExploration,
-                                        &kVisibility,    &kViewpointGoal, &kMode,         &kJointStates,
-                                        &kJointCommands, &kCameraPose,    &kSolverStatus, &kComponentStatus,
-                                        &kSteps,         &kLockstep,      &kCameraImage,  &kMarkerDetection};
+inline const TopicSpec* const kAll[] = {&kOperatorInput,
+                                        &kEeGoal,
+                                        &kCameraNudge,
+                                        &kExploration,
+                                        &kVisibility,
+                                        &kViewpointGoal,
+                                        &kMode,
+                                        &kJointStates,
+                                        &kJointCommands,
+                                        &kCameraPose,
+                                        &kSolverStatus,
+                                        &kComponentStatus,
+                                        &kSteps,
+                                        &kLockstep,
+                                        &kCameraImage,
+                                        &kMarkerDetection,
+                                        &kSafeJointCommands,
+                                        &kSafetyStatus,
+                                        &kSafetyReset};
 }  // namespace topics
 
 }  // namespace vpsc::dds

@@ -14,6 +14,12 @@ const char* violationName(Violation v) {
       return "none";
     case Violation::kNotFinite:
       return "not finite";
+    case Violation::kMalformed:
+      return "malformed";
+    case Violation::kStale:
+      return "stale";
+    case Violation::kRejoin:
+      return "rejoin";
     case Violation::kWrongSize:
       return "wrong size";
     case Violation::kJointLimit:
@@ -36,11 +42,12 @@ SafetyGate::SafetyGate(const RobotPair& pair, const Scene& scene, const SafetyGa
   if (!positive(params.command_timeout_s) || !positive(params.min_step_time_s) ||
       !(params.max_step_time_s >= params.min_step_time_s) || !(params.velocity_tolerance >= 1.0) ||
       !positive(params.acceleration_limit_rad_s2) || !(params.collision_clearance_m >= 0.0) ||
-      params.violations_to_latch < 1 || !positive(params.latch_window_s)) {
+      params.violations_to_latch < 1 || !positive(params.latch_window_s) ||
+      !positive(params.max_command_age_s) || !(params.velocity_change_tolerance_rad_s >= 0.0)) {
     throw ConfigError(
         "safety gate params: timeouts, step times, the acceleration limit and the latch window "
-        "must be > 0, max_step_time_s >= min_step_time_s, velocity_tolerance >= 1, "
-        "collision_clearance_m >= 0, violations_to_latch >= 1");
+        "and the command age must be > 0, max_step_time_s >= min_step_time_s, velocity_tolerance >= 1, "
+        "collision_clearance_m >= 0, velocity_change_tolerance_rad_s >= 0, violations_to_latch >= 1");
   }
   theta_ = pair.startConfiguration();
   for (int arm = 0; arm < 2; ++arm) v_[arm] = Eigen::VectorXd::Zero(kin_.model(arm).numJoints());
@@ -54,7 +61,9 @@ void SafetyGate::reset(const Eigen::VectorXd& theta_measured, double now_s) {
   for (int arm = 0; arm < 2; ++arm) {
     v_[arm].setZero();
     last_command_s_[arm] = now_s;
+    have_stamp_[arm] = false;
     holding_[arm] = true;
+    rejoin_[arm] = true;
   }
   last_tick_s_ = now_s;
   violation_times_s_.clear();
@@ -74,12 +83,13 @@ bool SafetyGate::collides(const Eigen::VectorXd& theta, std::string* what) {
   return true;
 }
 
-GateDecision SafetyGate::refuse(Violation v, const std::string& reason, double now_s) {
+GateDecision SafetyGate::refuse(Violation v, const std::string& reason, double now_s, bool counts) {
   GateDecision d;
   d.violation = v;
   d.reason = reason;
   last_reason_ = reason;
   ++violations_total_;
+  if (!counts) return d;
   violation_times_s_.push_back(now_s);
   violation_times_s_.erase(std::remove_if(violation_times_s_.begin(), violation_times_s_.end(),
                                           [&](double t) { return t < now_s - params_.latch_window_s; }),
@@ -92,7 +102,24 @@ GateDecision SafetyGate::refuse(Violation v, const std::string& reason, double n
   return d;
 }
 
-GateDecision SafetyGate::submit(int arm, const Eigen::VectorXd& q, double now_s) {
+GateDecision SafetyGate::submit(int arm, const Eigen::VectorXd& q, double now_s, double stamp_s,
+                                double age_s) {
+  GateDecision d = check(arm, q, now_s, stamp_s, age_s);
+  // A command refused for its own fault: the arm brakes from now on (not only after the timeout), and its
+  // sender must continue from where it stops without further faults.
+  if (!d.forwarded && (arm == kManipulator || arm == kCameraArm) && d.violation != Violation::kRejoin &&
+      d.violation != Violation::kLatched) {
+    holding_[arm] = true;
+    rejoin_[arm] = false;
+  }
+  return d;
+}
+
+GateDecision SafetyGate::check(int arm, const Eigen::VectorXd& q, double now_s, double stamp_s,
+                               double age_s) {
+  if (arm != kManipulator && arm != kCameraArm) {
+    return refuse(Violation::kMalformed, "command for arm index " + std::to_string(arm), now_s);
+  }
   if (!initialized_) return refuse(Violation::kLatched, "no measured configuration yet (reset)", now_s);
   if (latched_) {
     GateDecision d;
@@ -113,10 +140,30 @@ GateDecision SafetyGate::submit(int arm, const Eigen::VectorXd& q, double now_s)
     why << arm_name << ": a joint value is not finite";
     return refuse(Violation::kNotFinite, why.str(), now_s);
   }
+  if (!std::isfinite(stamp_s) || !(std::abs(age_s) <= params_.max_command_age_s)) {
+    why << arm_name << ": stamped " << age_s << " s from the gate's clock (at most "
+        << params_.max_command_age_s << " s either way)";
+    return refuse(Violation::kStale, why.str(), now_s);
+  }
+  if (have_stamp_[arm] && !(stamp_s > last_stamp_s_[arm])) {
+    why << arm_name << ": stamped " << (last_stamp_s_[arm] - stamp_s)
+        << " s before the previous command (out of order or repeated)";
+    return refuse(Violation::kStale, why.str(), now_s);
+  }
   const Eigen::VectorXd q_safe = safe(arm);
-  const double since = now_s - last_command_s_[arm];
+  // A first command after a reset has no previous stamp: one long step's worth.
+  const double since = have_stamp_[arm] ? stamp_s - last_stamp_s_[arm] : params_.max_step_time_s;
   const double dt = std::clamp(since, params_.min_step_time_s, params_.max_step_time_s);
   Eigen::VectorXd v = (q - q_safe) / dt;
+  // A motion check failing on an arm held after the start or a timeout: the sender (a restarted solver, one
+  // that paused) has not caught up with where the arm is yet. Refused, not counted toward the latch.
+  const bool rejoining = holding_[arm] && rejoin_[arm];
+  auto motionRefusal = [&](Violation violation) {
+    if (!rejoining) return refuse(violation, why.str(), now_s);
+    why << " -- the arm is held after " << (have_stamp_[arm] ? "a timeout" : "the start")
+        << ": waiting for commands from its held configuration";
+    return refuse(Violation::kRejoin, why.str(), now_s, false);
+  };
   for (int j = 0; j < n; ++j) {
     const JointInfo& joint = model.joints()[size_t(j)];
     if (q[j] < joint.lower || q[j] > joint.upper) {
@@ -127,16 +174,17 @@ GateDecision SafetyGate::submit(int arm, const Eigen::VectorXd& q, double now_s)
     if (std::abs(q[j] - q_safe[j]) > params_.velocity_tolerance * joint.max_velocity * dt) {
       why << arm_name << ": joint '" << joint.name << "' would move " << std::abs(q[j] - q_safe[j])
           << " rad in " << dt << " s, above its velocity limit " << joint.max_velocity << " rad/s";
-      return refuse(Violation::kVelocity, why.str(), now_s);
+      return motionRefusal(Violation::kVelocity);
     }
     // Against the arm's current safe velocity: the last forwarded command's, the braking one, or zero at rest
     // (a reset, a finished hold) -- so a command cannot stop a braking arm faster than the limit either.
     const double v_before = v_[arm][j];
-    if (std::abs(v[j] - v_before) > params_.acceleration_limit_rad_s2 * dt + 1e-9) {
+    if (std::abs(v[j] - v_before) >
+        params_.acceleration_limit_rad_s2 * dt + params_.velocity_change_tolerance_rad_s + 1e-9) {
       why << arm_name << ": joint '" << joint.name << "' velocity change " << (v[j] - v_before)
           << " rad/s in " << dt << " s, above the acceleration limit " << params_.acceleration_limit_rad_s2
           << " rad/s^2";
-      return refuse(Violation::kAcceleration, why.str(), now_s);
+      return motionRefusal(Violation::kAcceleration);
     }
   }
   Eigen::VectorXd theta = theta_;
@@ -149,7 +197,10 @@ GateDecision SafetyGate::submit(int arm, const Eigen::VectorXd& q, double now_s)
   theta_ = theta;
   v_[arm] = v;
   last_command_s_[arm] = now_s;
+  last_stamp_s_[arm] = stamp_s;
+  have_stamp_[arm] = true;
   holding_[arm] = false;
+  rejoin_[arm] = false;
   GateDecision d;
   d.forwarded = true;
   return d;
@@ -161,7 +212,8 @@ void SafetyGate::tick(double now_s) {
   if (!initialized_ || !(dt > 0.0)) return;
   for (int arm = 0; arm < 2; ++arm) {
     const bool stale = now_s - last_command_s_[arm] > params_.command_timeout_s;
-    if (!stale && !latched_) continue;  // following commands
+    if (!stale && !latched_ && !holding_[arm]) continue;            // following commands
+    if (!holding_[arm] && stale && !latched_) rejoin_[arm] = true;  // the commands stopped (not refused)
     holding_[arm] = true;
     if (v_[arm].isZero()) continue;
     // Brake: every joint's speed falls by the acceleration limit per second, the arm moving on meanwhile;

@@ -20,15 +20,23 @@ namespace vpsc::safety {
 struct SafetyGateParams {
   /// No new command for an arm for this long (gate clock) -> it brakes and holds.
   double command_timeout_s = 0.05;
-  /// A command may move a joint at most velocity limit x tolerance x the time since the arm's previous
-  /// forwarded command, that time taken within [min_step_time_s, max_step_time_s] (commands arrive with
-  /// jitter; after a gap no catching up at once).
+  /// A command may move a joint at most velocity limit x tolerance x its time step: the time between its
+  /// header stamp and the arm's previous forwarded command's (the sender's spacing -- arrival times carry
+  /// the network's jitter), taken within [min_step_time_s, max_step_time_s]. These match the solver's own
+  /// cycle-time clamp (1 ms .. 2 / its rate): after a longer gap the solver moves one long cycle's worth,
+  /// and so may the command.
   double velocity_tolerance = 1.05;
-  double min_step_time_s = 0.004;
-  double max_step_time_s = 0.02;
+  double min_step_time_s = 0.001;
+  double max_step_time_s = 0.016;
+  /// A command whose stamp is further than this from the gate's wall clock is stale (the gate runs on the
+  /// solver's host, so both stamp with one clock).
+  double max_command_age_s = 0.1;
   /// Per joint, rad/s^2 (URDFs carry no acceleration limits): the change of velocity between forwarded
   /// commands, and the braking.
   double acceleration_limit_rad_s2 = 40.0;
+  /// A velocity change this small is always allowed (rad/s): at the shortest steps (1 ms) the stamps' and the
+  /// sender's own clock differ by a few per cent of the step, which alone would read as a large acceleration.
+  double velocity_change_tolerance_rad_s = 0.1;
   /// A commanded configuration with any checked capsule pair closer than this is refused (0: contact).
   double collision_clearance_m = 0.0;
   /// This many refused commands within latch_window_s latch the gate (reset() needed).
@@ -40,6 +48,9 @@ struct SafetyGateParams {
 enum class Violation {
   kNone,
   kNotFinite,
+  kMalformed,
+  kStale,
+  kRejoin,  ///< not continuing from an arm held after a timeout or the start (not counted toward the latch)
   kWrongSize,
   kJointLimit,
   kVelocity,
@@ -67,9 +78,27 @@ class SafetyGate {
   bool initialized() const { return initialized_; }
   bool latched() const { return latched_; }
 
-  /// A command for one arm (kManipulator / kCameraArm) that arrived at now_s (gate clock, s). Forwarded if
-  /// every check passes, with the other arm at its current safe configuration.
-  GateDecision submit(int arm, const Eigen::VectorXd& q_command, double now_s);
+  /// A command for one arm (kManipulator / kCameraArm) that arrived at now_s (gate clock, s), stamped
+  /// stamp_s by its sender (s; only differences count) and age_s old on the gate's wall clock (now - stamp).
+  /// Forwarded if every check passes, with the other arm at its current safe configuration.
+  GateDecision submit(int arm, const Eigen::VectorXd& q_command, double now_s, double stamp_s, double age_s);
+  /// The same for a sender on the gate's own clock (stamp = arrival, age 0): tests and simulations.
+  GateDecision submit(int arm, const Eigen::VectorXd& q_command, double now_s) {
+    return submit(arm, q_command, now_s, now_s, 0.0);
+  }
+
+  /// Refuses a command the caller could not even read (unknown arm, joint names not the model's), counted
+  /// like any other refusal (it may latch the gate).
+  GateDecision refuseMalformed(const std::string& reason, double now_s) {
+    return refuse(Violation::kMalformed, reason, now_s);
+  }
+
+  /// Latches the gate at once (forwarding nothing until reset()) for a reason found outside the command
+  /// checks, e.g. the arms far from where the gate had them.
+  void latch(const std::string& reason) {
+    latched_ = true;
+    last_reason_ = reason + ": latched until a reset";
+  }
 
   /// Advances to now_s: an arm without a fresh command (or after a refused one) brakes from its last safe
   /// velocity within the acceleration limit and holds. Call at the control rate before reading safe().
@@ -84,7 +113,8 @@ class SafetyGate {
   const std::string& lastReason() const { return last_reason_; }
 
  private:
-  GateDecision refuse(Violation v, const std::string& reason, double now_s);
+  GateDecision refuse(Violation v, const std::string& reason, double now_s, bool counts = true);
+  GateDecision check(int arm, const Eigen::VectorXd& q, double now_s, double stamp_s, double age_s);
   bool collides(const Eigen::VectorXd& theta, std::string* what);
 
   const RobotPair& pair_;
@@ -93,11 +123,16 @@ class SafetyGate {
   CollisionModel collision_;
   bool initialized_ = false;
   bool latched_ = false;
-  Eigen::VectorXd theta_;  ///< [manipulator; camera arm]: the safe configuration
-  Eigen::VectorXd v_[2];   ///< per arm: the velocity of the last safe motion, rad/s
-  double last_command_s_[2] = {0.0, 0.0};
+  Eigen::VectorXd theta_;                  ///< [manipulator; camera arm]: the safe configuration
+  Eigen::VectorXd v_[2];                   ///< per arm: the velocity of the last safe motion, rad/s
+  double last_command_s_[2] = {0.0, 0.0};  ///< gate clock: arrival of the last forwarded command
+  double last_stamp_s_[2] = {0.0, 0.0};    ///< its sender's stamp
+  bool have_stamp_[2] = {false, false};
   double last_tick_s_ = 0.0;
   bool holding_[2] = {true, true};
+  /// Held after the start or a timeout (not after a refusal): a sender that restarts or resumes must first
+  /// command the held configuration; until then its commands are refused without counting toward the latch.
+  bool rejoin_[2] = {true, true};
   std::vector<double> violation_times_s_;
   long violations_total_ = 0;
   std::string last_reason_;

@@ -113,7 +113,7 @@ int run(int argc, char** argv) {
   const std::vector<std::string> env{"VPSC_DOMAIN_ID=" + domain, "CYCLONEDDS_URI=" + uri};
 
   std::vector<node::ChildProcess> children;
-  for (const char* c : {"robot-sim", "solver", "arbiter", "visibility", "input-mapper"}) {
+  for (const char* c : {"robot-sim", "safety-gate", "solver", "arbiter", "visibility", "input-mapper"}) {
     children.emplace_back(bin_dir + "/vpsc-" + c,
                           std::vector<std::string>{"--params", params_dir + "/nodes/" + c + ".yaml"}, env,
                           log_dir + "/" + c + ".log");

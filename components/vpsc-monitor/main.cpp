@@ -24,11 +24,13 @@ using namespace vpsc;
 
 constexpr const char* kUsage =
     "usage: vpsc-monitor --params FILE [--pair FILE] [--scene FILE] [--duration S] [--until-done COMPONENT]\n"
-    "                    [--summary FILE] [--quiet] [--objectives]\n"
+    "                    [--summary FILE] [--quiet] [--objectives] [--deadline-ms D]\n"
     "  Live status line and end-of-run summary of a running graph. Ends after --duration s (default: on\n"
     "  Ctrl-C), or once COMPONENT (e.g. vpsc-operator-sim) reports 'done'. --summary also writes the "
     "summary\n"
     "  as YAML. --objectives adds the four costliest solver terms (name=raw value) to the status line.\n"
+    "  --deadline-ms: solves longer than this count as deadline misses (default 8, one 125 Hz period).\n"
+    "  A component whose heartbeat stops for 3 s is reported LOST (and 'back' when it returns).\n"
     "  Params (params/nodes/monitor.yaml): pair, scene, collision_check_rate_hz, status_period_s.\n";
 
 /// Nearest-rank percentile; NaN (printed as such) when there are no values.
@@ -65,12 +67,15 @@ const char* solverStateName(vpsc_msgs_SolverState s) {
 int run(int argc, char** argv) {
   using node::SteadyClock;
   double duration_s = 0.0;
+  double deadline_ms = 8.0;  // a solve longer than one 125 Hz period delays the next operator sample
   std::string until_done, summary_file;
   bool quiet = false, objectives = false;
   const node::CommonOptions options =
       node::parseCommonOptions(argc, argv, kUsage, node::kUsesPairAndScene,
                                [&](const std::string& flag, std::function<std::string()> value) {
-                                 if (flag == "--duration") {
+                                 if (flag == "--deadline-ms") {
+                                   deadline_ms = cli::parseNumber(flag, value(), 0.01, 1e4);
+                                 } else if (flag == "--duration") {
                                    duration_s = cli::parseNumber(flag, value(), 0.0, 1e6);
                                  } else if (flag == "--until-done") {
                                    until_done = value();
@@ -116,6 +121,7 @@ int run(int argc, char** argv) {
   double min_clearance = 1e9;
   std::string first_collision;
   std::vector<double> solve_ms, ee_error_mm, latency_ms;
+  long over_deadline = 0;
   std::map<std::string, long> solver_states;
   std::map<std::string, double> mode_s;
   std::string mode = "-", solver_message, top_terms;
@@ -123,6 +129,13 @@ int run(int argc, char** argv) {
   bool recovering = false;
   std::map<std::string, std::string> component_message;
   std::map<std::string, int> component_level;
+  // Heartbeats (1 Hz per component, receiver clock): three missed in a row report the component lost.
+  constexpr double kHeartbeatLostS = 3.0;
+  std::map<std::string, SteadyClock::time_point> last_heartbeat;
+  std::map<std::string, int> component_pid;
+  std::map<std::string, bool> component_lost;
+  long losses = 0;
+  std::vector<std::string> lost_names;
   auto last_check = t0, last_status = t0, last_mode_at = t0;
   std::string error;
 
@@ -150,6 +163,7 @@ int run(int argc, char** argv) {
       solver_message = s.message;
       if (s.state == vpsc_msgs_SOLVER_WAITING || s.state == vpsc_msgs_SOLVER_INPUTS_STALE) return;
       solve_ms.push_back(s.solve_time_ms);
+      if (s.solve_time_ms > deadline_ms) ++over_deadline;
       ee_error_mm.push_back(1000.0 * s.ee_position_error_m);
       last_solve = s.solve_time_ms;
       last_ee = 1000.0 * s.ee_position_error_m;
@@ -193,7 +207,23 @@ int run(int argc, char** argv) {
         component_level[name] = s.level;
       }
       if (!until_done.empty() && name == until_done && std::string(s.message) == "done") done = true;
+      last_heartbeat[name] = now;
+      if (component_lost[name]) {
+        std::fprintf(stderr, "%s[%6.2f s] %s back (pid %d)\n", tty ? "\r\033[K" : "", t, name.c_str(), s.pid);
+        component_lost[name] = false;
+      }
+      component_pid[name] = s.pid;
     });
+    for (const auto& [name, at] : last_heartbeat) {
+      if (component_lost[name] || component_message[name] == "done") continue;
+      const double silent_s = std::chrono::duration<double>(now - at).count();
+      if (silent_s < kHeartbeatLostS) continue;
+      component_lost[name] = true;
+      ++losses;
+      lost_names.push_back(name);
+      std::fprintf(stderr, "%s[%6.2f s] %s LOST: no heartbeat for %.1f s (pid %d)\n", tty ? "\r\033[K" : "",
+                   t, name.c_str(), silent_s, component_pid[name]);
+    }
     if (measured.complete() &&
         std::chrono::duration<double>(now - last_check).count() >= 1.0 / check_rate_hz) {
       last_check = now;
@@ -239,11 +269,16 @@ int run(int argc, char** argv) {
     << "\nmin_clearance_m: " << (min_clearance < 1e8 ? min_clearance : -1.0)
     << "\nsolver_cycles: " << solve_ms.size() << "\nsolve_ms_median: " << percentile(solve_ms, 0.5)
     << "\nsolve_ms_p99: " << percentile(solve_ms, 0.99)
+    << "\nsolve_ms_max: " << (solve_ms.empty() ? 0.0 : *std::max_element(solve_ms.begin(), solve_ms.end()))
+    << "\ndeadline_ms: " << deadline_ms << "\nsolves_over_deadline: " << over_deadline
     << "\nee_error_mm_median: " << percentile(ee_error_mm, 0.5)
     << "\nee_error_mm_p95: " << percentile(ee_error_mm, 0.95) << "\nlatency_samples: " << latency_ms.size()
     << "\nlatency_ms_median: " << percentile(latency_ms, 0.5)
     << "\nlatency_ms_p99: " << percentile(latency_ms, 0.99) << "\nmode_s:";
   for (const auto& [name, s] : mode_s) y << "\n  " << name << ": " << s;
+  y << "\ncomponents_lost: " << losses << "\nlost_components: [";
+  for (size_t i = 0; i < lost_names.size(); ++i) y << (i ? ", " : "") << lost_names[i];
+  y << "]";
   y << "\nsolver_states:";
   for (const auto& [name, n] : solver_states) y << "\n  " << name << ": " << n;
   y << "\n";

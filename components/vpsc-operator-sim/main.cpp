@@ -20,17 +20,21 @@ using input::KeyFrame;
 using input::Scenario;
 
 constexpr const char* kUsage =
-    "usage: vpsc-operator-sim --params SCENARIO.yaml [--start-timeout S] [--speed X]\n"
+    "usage: vpsc-operator-sim --params SCENARIO.yaml [--start-timeout S] [--speed X] [--loop]\n"
     "  Plays a scripted operator on vpsc/operator_input (format: README, params/scenarios/). Waits up to\n"
-    "  --start-timeout s (default 60) for the input mapper; --speed plays faster or slower (default 1).\n";
+    "  --start-timeout s (default 60) for the input mapper; --speed plays faster or slower (default 1);\n"
+    "  --loop plays it again and again until stopped (soak runs, fault injection).\n";
 
 int run(int argc, char** argv) {
   using node::SteadyClock;
   double start_timeout_s = 60.0, speed = 1.0;
+  bool loop = false;
   const node::CommonOptions options = node::parseCommonOptions(
       argc, argv, kUsage, node::kUsesNone, [&](const std::string& flag, std::function<std::string()> value) {
         if (flag == "--start-timeout") {
           start_timeout_s = cli::parseNumber(flag, value(), 0.0, 3600.0);
+        } else if (flag == "--loop") {
+          loop = true;
         } else if (flag == "--speed") {
           speed = cli::parseNumber(flag, value(), 0.01, 100.0);
         } else {
@@ -67,8 +71,9 @@ int run(int argc, char** argv) {
   const auto period = std::chrono::duration_cast<SteadyClock::duration>(
       std::chrono::duration<double>(1.0 / scenario.rate_hz));
   dds::WaitSet timer(participant);  // only the shutdown guard: wakes at the sample times
-  const auto t0 = SteadyClock::now();
+  auto t0 = SteadyClock::now();
   auto next = t0;
+  int plays = 1;
   uint32_t sample = 0;
   unsigned previous_buttons[2] = {0, 0};
   for (;;) {
@@ -91,7 +96,13 @@ int run(int argc, char** argv) {
     writer.write(msg);
     status.countCycle();
     status.tick();
-    if (t >= end_s) break;
+    if (t >= end_s) {
+      if (!loop) break;
+      // Again from the start: the mapper sees the hands jump back, holds its goal and waits for the clutch,
+      // as after a real operator's pause.
+      t0 = SteadyClock::now();
+      node::info("scenario '" + scenario.name + "': play " + std::to_string(++plays));
+    }
     next += period;
     if (!timer.waitUntil(next)) return 0;
   }

@@ -1,5 +1,6 @@
-// vpsc-robot-sim: the stand-in for both arms' drivers. Integrates the joint commands (vpsc/joint_commands,
-// one instance per arm) within every joint's velocity and position limits, publishes the joint states
+// vpsc-robot-sim: the stand-in for both arms' drivers. Integrates the joint commands (the safety gate's
+// vpsc/safe_joint_commands, or with `command_topic: vpsc/joint_commands` the solver's directly; one instance
+// per arm) within every joint's velocity and position limits, publishes the joint states
 // (vpsc/joint_states) a real driver would, holds position when commands stop (timeout on this process's own
 // clock), refuses commands outside the joint limits, and checks the arms against each other and the scene.
 #include <cmath>
@@ -16,23 +17,37 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: vpsc-robot-sim --params FILE [--pair FILE] [--scene FILE]\n"
-    "  Simulates both arms: integrates vpsc/joint_commands within the joint limits, publishes\n"
-    "  vpsc/joint_states. Params (params/nodes/robot-sim.yaml): pair, scene, rate_hz, publish_rate_hz,\n"
-    "  command_timeout_s, collision_check_rate_hz, start {manipulator, camera_arm}.\n";
+    "  Simulates both arms: integrates vpsc/safe_joint_commands (or vpsc/joint_commands) within the joint\n"
+    "  limits, publishes vpsc/joint_states. Params (params/nodes/robot-sim.yaml): pair, scene, "
+    "command_topic,\n"
+    "  rate_hz, publish_rate_hz, command_timeout_s, collision_check_rate_hz, start {manipulator, "
+    "camera_arm}.\n";
 
 struct Params {
   double rate_hz = 500.0, publish_rate_hz = 125.0, command_timeout_s = 0.1, collision_check_rate_hz = 50.0;
+  double max_command_offset_rad = 0.5;
   std::string start[2] = {"auto", "auto"};
+  const vpsc::dds::TopicSpec* command_topic = &vpsc::dds::topics::kSafeJointCommands;
 };
 
 Params loadParams(const vpsc::node::ParamsFile& file) {
   const vpsc::YamlMap& m = file.map();
-  m.allowOnly({"pair", "scene", "rate_hz", "publish_rate_hz", "command_timeout_s", "collision_check_rate_hz",
-               "start"});
+  m.allowOnly({"pair", "scene", "command_topic", "rate_hz", "publish_rate_hz", "command_timeout_s",
+               "max_command_offset_rad", "collision_check_rate_hz", "start"});
   Params p;
+  const std::string topic = m.string("command_topic");
+  if (topic == vpsc::dds::topics::kJointCommands.name) {
+    p.command_topic = &vpsc::dds::topics::kJointCommands;
+  } else if (topic != vpsc::dds::topics::kSafeJointCommands.name) {
+    throw vpsc::ConfigError(m.where("command_topic") + ": expected '" +
+                            vpsc::dds::topics::kSafeJointCommands.name + "' (behind vpsc-safety-gate) or '" +
+                            vpsc::dds::topics::kJointCommands.name + "' (the solver's, unchecked), got '" +
+                            topic + "'");
+  }
   p.rate_hz = m.number("rate_hz", 10.0, 5000.0, "Hz");
   p.publish_rate_hz = m.number("publish_rate_hz", 1.0, 2000.0, "Hz");
   p.command_timeout_s = m.number("command_timeout_s", 0.005, 10.0, "s");
+  p.max_command_offset_rad = m.number("max_command_offset_rad", 0.01, 10.0, " rad");
   p.collision_check_rate_hz = m.number("collision_check_rate_hz", 0.0, 1000.0, "Hz");
   const vpsc::YamlMap start = m.map("start");
   start.allowOnly({"manipulator", "camera_arm"});
@@ -93,7 +108,7 @@ int run(int argc, char** argv) {
 
   dds::Participant participant;
   node::StatusReporter status(participant);
-  dds::Reader<vpsc_msgs_JointCommand> commands(participant, dds::topics::kJointCommands);
+  dds::Reader<vpsc_msgs_JointCommand> commands(participant, *p.command_topic);
   dds::Writer<vpsc_msgs_JointState> states(participant, dds::topics::kJointStates);
   dds::WaitSet waitset(participant);
   waitset.attach(commands.condition());
@@ -126,7 +141,8 @@ int run(int argc, char** argv) {
   node::info("starting from " + source[kManipulator] + " (manipulator) and " + source[kCameraArm] +
              " (camera arm)");
   node::info("simulating " + pair.name + " in scene '" + scene.name + "' at " +
-             std::to_string(int(p.rate_hz)) + " Hz on DDS domain " + std::to_string(participant.domain()));
+             std::to_string(int(p.rate_hz)) + " Hz on DDS domain " + std::to_string(participant.domain()) +
+             ", following " + p.command_topic->name);
 
   while (waitset.waitUntil(next_step)) {
     commands.take([&](const vpsc_msgs_JointCommand& c, const dds_sample_info_t&) {
@@ -141,6 +157,14 @@ int run(int argc, char** argv) {
             std::ostringstream os;
             os << node::armKey(arm) << ": joint '" << c.name._buffer[i] << "' command " << q[i]
                << " rad is outside its limits [" << lower[offset + i] << ", " << upper[offset + i] << "]";
+            error = os.str();
+          }
+          // Like a real arm's servo interface: a target this far from the arm is a jump nobody planned.
+          const double offset_rad = std::abs(q[i] - arms.state()[offset + i]);
+          if (error.empty() && offset_rad > p.max_command_offset_rad) {
+            std::ostringstream os;
+            os << node::armKey(arm) << ": joint '" << c.name._buffer[i] << "' command " << offset_rad
+               << " rad from the arm (max_command_offset_rad " << p.max_command_offset_rad << ")";
             error = os.str();
           }
         }

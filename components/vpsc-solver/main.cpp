@@ -71,6 +71,8 @@ vpsc_msgs_SolverState stateOf(vpsc::SolveStatus s) {
       return vpsc_msgs_SOLVER_COLLISION_HELD;
     case vpsc::SolveStatus::kInCollision:
       return vpsc_msgs_SOLVER_IN_COLLISION;
+    case vpsc::SolveStatus::kInputsStale:
+      return vpsc_msgs_SOLVER_INPUTS_STALE;
   }
   return vpsc_msgs_SOLVER_OPTIMIZER_FAILED;
 }
@@ -132,6 +134,13 @@ int run(int argc, char** argv) {
   dds::Reader<vpsc_msgs_JointState> joint_states(participant, dds::topics::kJointStates);
   dds::Reader<vpsc_msgs_EndEffectorGoal> ee_goals(participant, dds::topics::kEeGoal);
   dds::Reader<vpsc_msgs_ViewpointGoal> view_goals(participant, dds::topics::kViewpointGoal);
+  // The safety gate's state: while it holds an arm (its start, a timeout, a refusal, a latch) the arms do not
+  // follow these commands, and the gate takes only commands from where they are -- so re-sync at once.
+  dds::Reader<vpsc_msgs_SafetyStatus> safety_status(participant, dds::topics::kSafetyStatus);
+  bool gate_holding = false;
+  // Held by the gate, the arms are where its hold commands put them (to round-off): any offset larger than
+  // this from the solver's last command means the commands are not being followed.
+  constexpr double kGateResyncToleranceRad = 0.002;
   dds::Writer<vpsc_msgs_JointCommand> commands(participant, dds::topics::kJointCommands);
   dds::Writer<vpsc_msgs_CameraPose> camera_pose(participant, dds::topics::kCameraPose);
   dds::Writer<vpsc_msgs_SolverStatus> solver_status(participant, dds::topics::kSolverStatus);
@@ -155,7 +164,7 @@ int run(int argc, char** argv) {
   vpsc_msgs_Time source_stamp{}, ee_goal_stamp{}, last_cycle_ee_goal_stamp{};
   SteadyClock::time_point ee_goal_at = node::longAgo(), view_goal_at = ee_goal_at;
   bool synced = false, new_ee_goal = false;
-  Eigen::VectorXd command = pair.startConfiguration(), previous_command = command;
+  Eigen::VectorXd command = pair.startConfiguration();
   unsigned long long cycle = 0;
   std::vector<vpsc_msgs_ObjectiveValue> objective_values(solver_params.objectives.size());
   std::string input_error;
@@ -169,6 +178,11 @@ int run(int argc, char** argv) {
   auto deadline = last_cycle + period;
   auto take_inputs = [&] {
     std::string error;
+    if (!lockstep) {  // a replay takes the recorded re-syncs from the steps instead
+      safety_status.take([&](const vpsc_msgs_SafetyStatus& m, const dds_sample_info_t&) {
+        gate_holding = m.initialized && (m.latched || m.holding_manipulator || m.holding_camera_arm);
+      });
+    }
     joint_states.take([&](const vpsc_msgs_JointState& m, const dds_sample_info_t&) {
       if (!measured.add(m, &error)) input_error = error;
       steps.saw(dds::topics::kJointStates.name, m.arm, m.header.stamp);
@@ -291,11 +305,20 @@ int run(int argc, char** argv) {
       // Start, and re-start after the arms did not follow (held on a timeout, moved by hand, a restarted
       // solver): from where the arms are, so the first command is no jump.
       const double offset = (measured.theta() - command).cwiseAbs().maxCoeff();
-      if (!synced || (why.empty() && offset > p.resync_tolerance_rad)) {
-        if (synced)
+      const bool resync =
+          lockstep ? !synced || (steps.events() & vpsc_msgs_STEP_RESYNC) != 0
+                   : !synced || (why.empty() && (offset > p.resync_tolerance_rad ||
+                                                 (gate_holding && offset > kGateResyncToleranceRad)));
+      if (resync) {
+        if (!lockstep) steps.setEvents(vpsc_msgs_STEP_RESYNC);
+        if (synced && offset > p.resync_tolerance_rad) {
           node::warn("arms are " + std::to_string(offset) + " rad from the last command: re-syncing");
+        } else if (synced) {
+          node::warn("the safety gate holds the arms " + std::to_string(offset) +
+                     " rad from the last command: re-syncing");
+        }
         solver.reset(measured.theta());
-        command = previous_command = measured.theta();
+        command = measured.theta();
         synced = true;
         cycle_dt_s = 1.0 / p.rate_hz;  // no previous command: the first step is one period's worth
       }
@@ -304,12 +327,15 @@ int run(int argc, char** argv) {
       if (st.state != vpsc_msgs_SOLVER_WAITING) st.state = vpsc_msgs_SOLVER_INPUTS_STALE;
       node::copyString(st.message, why + ": holding position");
       status.set(vpsc_msgs_STATUS_WARN, why + ": holding position");
-      if (synced) {  // hold: repeat the last command with zero velocity
-        const Eigen::VectorXd zero = Eigen::VectorXd::Zero(pair.dof());
+      if (synced) {  // hold: brake within the acceleration bound, then repeat the stopped configuration
+        solver.setCycleTime(cycle_dt_s);
+        const SolveResult& r = solver.brakeToHold("inputs stale: braking to a hold");
+        command = r.theta;
+        const Eigen::VectorXd& velocity = solver.commandedVelocity();
         commands.write(
-            builders[kManipulator].command(command.head(nm), zero.head(nm), stamp, cycle_source, cycle));
+            builders[kManipulator].command(command.head(nm), velocity.head(nm), stamp, cycle_source, cycle));
         commands.write(
-            builders[kCameraArm].command(command.tail(nc), zero.tail(nc), stamp, cycle_source, cycle));
+            builders[kCameraArm].command(command.tail(nc), velocity.tail(nc), stamp, cycle_source, cycle));
       }
       solver_status.write(st);
       steps.publish();
@@ -325,9 +351,8 @@ int run(int argc, char** argv) {
     if (lockstep) solver.setEvaluationLimit(static_cast<int>(steps.evaluationLimit()));
     const SolveResult& r = solver.solve(ee_goal, view_goal);
     if (!lockstep && r.stopped_by_time) steps.setEvaluationLimit(static_cast<uint32_t>(r.evaluations));
-    previous_command = command;
     command = r.theta;
-    const Eigen::VectorXd velocity = (command - previous_command) / cycle_dt_s;
+    const Eigen::VectorXd& velocity = solver.commandedVelocity();
     commands.write(
         builders[kManipulator].command(command.head(nm), velocity.head(nm), stamp, cycle_source, cycle));
     commands.write(

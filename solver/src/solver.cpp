@@ -23,6 +23,8 @@ const char* solveStatusName(SolveStatus status) {
       return "collision_held";
     case SolveStatus::kInCollision:
       return "in_collision";
+    case SolveStatus::kInputsStale:
+      return "inputs_stale";
   }
   return "unknown";
 }
@@ -152,6 +154,7 @@ void DualArmSolver::reset(const Eigen::VectorXd& theta) {
   pair_.manipulator.model.checkConfiguration(theta.head(pair_.manipulatorDof()), "reset (manipulator)");
   pair_.camera_arm.model.checkConfiguration(theta.tail(pair_.cameraDof()), "reset (camera arm)");
   history_.theta1 = history_.theta2 = history_.theta3 = theta;
+  velocity_ = Eigen::VectorXd::Zero(pair_.dof());
   history_.capsule_a_prev_W.resize(kin_.capsules.size());
   history_.capsule_b_prev_W.resize(kin_.capsules.size());
   history_.ff0 = history_.ff1 = history_.ff2 = Eigen::VectorXd::Zero(pair_.dof());
@@ -403,15 +406,49 @@ void DualArmSolver::updateFeedforward(const EeGoal& goal) {
   has_previous_goal_ = true;
 }
 
+void DualArmSolver::commit(const Eigen::VectorXd& theta) {
+  velocity_ = (theta - history_.theta1) / cycle_dt_;
+  pushHistory(theta);
+}
+
+const SolveResult& DualArmSolver::brakeToHold(const char* message) {
+  const auto t0 = std::chrono::steady_clock::now();
+  evaluations_ = 0;
+  return hold(SolveStatus::kInputsStale, message, t0);
+}
+
 const SolveResult& DualArmSolver::hold(SolveStatus status, const char* message,
                                        std::chrono::steady_clock::time_point t0) {
   result_.status = status;
   result_.message = message;
-  result_.theta = history_.theta1;
+  // Brake: every joint's speed falls by the acceleration bound per second (a stop at once would be an
+  // acceleration of v / dt -- hundreds of rad/s^2 -- which the arms cannot do and the safety gate refuses).
+  const double dv = params_.max_joint_acceleration_rad_s2 * cycle_dt_;
+  x_ = history_.theta1;
+  int k = 0;
+  for (int arm = 0; arm < 2; ++arm) {
+    for (const JointInfo& j : kin_.model(arm).joints()) {
+      const double v = velocity_[k];
+      const double slower = std::copysign(std::max(0.0, std::abs(v) - dv), v);
+      x_[k] = std::clamp(history_.theta1[k] + slower * cycle_dt_, j.lower, j.upper);
+      ++k;
+    }
+  }
+  kin_.update(x_);
+  DistanceReport d = collision_.distances(kin_);
+  const double threshold = params_.collision_clearance_m;
+  const bool was_clear = result_.distances.minClearance() >= threshold;  // the previous update's
+  if (d.minClearance() < threshold &&
+      (was_clear || d.total_penetration_m > result_.distances.total_penetration_m + 1e-9)) {
+    // Braking would run into something (or deeper in): stop where the arm is.
+    x_ = history_.theta1;
+    kin_.update(x_);
+    d = collision_.distances(kin_);
+  }
+  result_.theta = x_;
   result_.joints_at_velocity_clamp = 0;
-  kin_.update(result_.theta);
-  fillResult(result_.theta, collision_.distances(kin_));
-  pushHistory(result_.theta);
+  fillResult(result_.theta, d);
+  commit(result_.theta);
   result_.evaluations = evaluations_;
   result_.solve_time_us =
       std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
@@ -426,13 +463,29 @@ const SolveResult& DualArmSolver::solve(const EeGoal& ee_goal, const ViewpointGo
   setGoals(ee_goal, view_goal);
   updateFeedforward(ee_goal_);
 
-  // Per-update bounds: joint limits intersected with the velocity clamp around the previous solution.
+  // Per-update bounds: joint limits intersected with the velocity clamp and the acceleration bound around
+  // the previous command's velocity, and no faster towards a position limit than the arm could stop at it.
+  const double a = params_.max_joint_acceleration_rad_s2, dt = cycle_dt_;
   int k = 0;
   for (int arm = 0; arm < 2; ++arm) {
     for (const JointInfo& j : kin_.model(arm).joints()) {
-      const double step = frozen_[arm] ? 0.0 : max_step_[k];
-      lower_[k] = std::max(j.lower, history_.theta1[k] - step);
-      upper_[k] = std::min(j.upper, history_.theta1[k] + step);
+      if (frozen_[arm]) {
+        lower_[k] = upper_[k] = history_.theta1[k];
+        ++k;
+        continue;
+      }
+      // Largest speed v with which, after this step (v dt), braking at a still stops before the limit:
+      // v dt + v^2 / (2 a) = room.
+      auto stoppable = [&](double room) {
+        return a * (std::sqrt(dt * dt + 2.0 * std::max(0.0, room) / a) - dt);
+      };
+      const double v_max_up = std::min(max_velocity_[k], stoppable(j.upper - history_.theta1[k]));
+      const double v_max_down = std::min(max_velocity_[k], stoppable(history_.theta1[k] - j.lower));
+      double v_lo = std::max(-v_max_down, velocity_[k] - a * dt);
+      double v_hi = std::min(v_max_up, velocity_[k] + a * dt);
+      if (v_lo > v_hi) v_lo = v_hi = std::clamp(velocity_[k], -v_max_down, v_max_up);  // limits first
+      lower_[k] = std::max(j.lower, history_.theta1[k] + v_lo * dt);
+      upper_[k] = std::min(j.upper, history_.theta1[k] + v_hi * dt);
       ++k;
     }
   }
@@ -450,7 +503,9 @@ const SolveResult& DualArmSolver::solve(const EeGoal& ee_goal, const ViewpointGo
   }
   const double previous_clearance = result_.distances.minClearance();
   const double previous_penetration = result_.distances.total_penetration_m;
-  z_.setZero();  // start at the previous solution
+  // Start where the previous command's velocity leads (the middle of the acceleration box; the previous
+  // solution itself may be outside it), within the bounds.
+  z_ = (velocity_ * cycle_dt_).cwiseQuotient(max_step_).cwiseMax(z_lower_).cwiseMin(z_upper_);
   double min_objective = 0.0;
   const nlopt_result rc = nlopt_optimize(opt_.get(), z_.data(), &min_objective);
   x_ = history_.theta1 + max_step_.cwiseProduct(z_);
@@ -492,7 +547,7 @@ const SolveResult& DualArmSolver::solve(const EeGoal& ee_goal, const ViewpointGo
       ++result_.joints_at_velocity_clamp;
   }
   fillResult(x_, d);
-  pushHistory(x_);
+  commit(x_);
   result_.evaluations = evaluations_;
   result_.solve_time_us =
       std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();

@@ -10,8 +10,8 @@ namespace vpsc {
 
 SolverParams SolverParams::loadFile(const std::string& path) {
   const YamlMap root = YamlMap::loadFile(path);
-  root.allowOnly({"update_rate_hz", "max_evaluations", "time_budget_ms", "xtol_abs", "xtol_rel",
-                  "manipulability_min", "collision", "look_at", "occlusion", "nudge",
+  root.allowOnly({"update_rate_hz", "max_evaluations", "time_budget_ms", "max_joint_acceleration_rad_s2",
+                  "xtol_abs", "xtol_rel", "manipulability_min", "collision", "look_at", "occlusion", "nudge",
                   "viewpoint_moves_manipulator", "arm_collision_moves_manipulator",
                   "feedforward_max_speed_m_s", "objectives"});
   SolverParams p;
@@ -19,6 +19,7 @@ SolverParams SolverParams::loadFile(const std::string& path) {
   p.update_rate_hz = root.number("update_rate_hz", 1.0, 10000.0, " Hz");
   p.max_evaluations = root.integer("max_evaluations", 1, 100000);
   p.time_budget_ms = root.number("time_budget_ms", 0.01, 10000.0, " ms");
+  p.max_joint_acceleration_rad_s2 = root.number("max_joint_acceleration_rad_s2", 0.1, 1e5, " rad/s^2");
   p.xtol_abs = root.number("xtol_abs", 0.0, 1.0, " rad");
   p.xtol_rel = root.number("xtol_rel", 0.0, 1.0);
 

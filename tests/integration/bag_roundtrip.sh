@@ -22,7 +22,7 @@ export CYCLONEDDS_URI="file://$root/params/dds/loopback.xml"
 
 export VPSC_DOMAIN_ID="$live"
 "$root/launch-scripts/graph.sh" start --run-dir "$tmp/graph" --domain "$live" \
-  --components robot-sim,solver,arbiter,visibility,input-mapper,operator-sim >/dev/null
+  --components robot-sim,safety-gate,solver,arbiter,visibility,input-mapper,operator-sim >/dev/null
 "$bin/vpsc-bag" record -o "$tmp/killed.mcap" --quiet --flush-interval 0.5 2>/dev/null &
 killed=$!
 "$bin/vpsc-bag" record -o "$tmp/live.mcap" --quiet --duration 3

@@ -157,8 +157,8 @@ struct Observer {
   std::function<void(bool, const std::string&)> on_visibility;
 };
 
-inline const std::vector<std::string> kCore = {"robot-sim", "solver", "arbiter", "visibility",
-                                               "input-mapper"};
+inline const std::vector<std::string> kCore = {"robot-sim", "safety-gate", "solver",
+                                               "arbiter",   "visibility",  "input-mapper"};
 
 /// The shipped vpsc-visibility params (UR5 + Sawyer in the box scene, paths made absolute) with the marker
 /// backend, written into `dir`; returns the file's path. Without arm_occlusion the backend judges the

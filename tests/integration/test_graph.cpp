@@ -125,7 +125,8 @@ TEST(Graph, KillingTheSolverHoldsTheArmsAndARestartResumesWithoutAJump) {
   auto since_kill = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - killed).count();
   };
-  // The robot simulator times out (0.1 s on its own clock) and holds: the joint states stop changing.
+  // The safety gate times out (50 ms on its own clock), brakes the arms and holds them: the joint states stop
+  // changing.
   ASSERT_TRUE(waitFor([&] { o.poll(); }, [&] { return since_kill() > 0.5; }, 5.0));
   const Eigen::VectorXd q_held = o.measured.theta();
   const long states_before = o.joint_state_count;
@@ -133,10 +134,10 @@ TEST(Graph, KillingTheSolverHoldsTheArmsAndARestartResumesWithoutAJump) {
   ASSERT_TRUE(waitFor([&] { o.poll(); }, [&] { return since_kill() > 2.6; }, 5.0));
   EXPECT_GT(o.joint_state_count, states_before + 100) << "the robot simulator stopped publishing";
   EXPECT_LT((o.measured.theta() - q_held).cwiseAbs().maxCoeff(), 1e-12) << "the arms kept moving";
-  EXPECT_NE(o.status_message["vpsc-robot-sim"].find("holding position"), std::string::npos)
-      << o.status_message["vpsc-robot-sim"];
+  EXPECT_NE(o.status_message["vpsc-safety-gate"].find("holding both arms"), std::string::npos)
+      << o.status_message["vpsc-safety-gate"];
   // The other components keep running and working (their heartbeat counts go on).
-  for (const char* c : {"arbiter", "visibility", "input-mapper", "robot-sim"}) {
+  for (const char* c : {"arbiter", "visibility", "input-mapper", "robot-sim", "safety-gate"}) {
     EXPECT_TRUE(g.child(c).running()) << c;
     const std::string name = std::string("vpsc-") + c;
     EXPECT_GT(o.status_cycles[name], cycles_before[name]) << name << " stopped working";
@@ -184,7 +185,7 @@ TEST(Graph, WithoutAnEeGoalTheSolverHoldsTheArmsAndSaysWhy) {
   const RobotPair pair = ur5Pair();
   Graph g("nogoal");
   Observer o(pair);
-  for (const char* c : {"robot-sim", "solver", "arbiter", "visibility"}) g.start(c);
+  for (const char* c : {"robot-sim", "safety-gate", "solver", "arbiter", "visibility"}) g.start(c);
   ASSERT_TRUE(
       waitFor([&] { o.poll(); }, [&] { return o.measured.complete() && o.solver_status_count > 50; }, 60.0))
       << "logs in " << g.logDir();

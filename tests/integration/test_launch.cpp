@@ -77,8 +77,8 @@ TEST(Demo, CtrlCStopsEveryProcessItStarted) {
         if (std::filesystem::exists(run)) pids = pidsIn(run);
       },
       [&] {
-        return pids.size() ==
-                   7 &&  // robot-sim, solver, arbiter, visibility, input-mapper, camera-sim, operator
+        return pids.size() == 8 &&  // robot-sim, safety-gate, solver, arbiter, visibility, input-mapper,
+                                    // camera-sim, operator
                node::readFile(run + "/operator-sim.log").find("playing") != std::string::npos &&
                node::readFile(run + "/monitor.log").find("visible") != std::string::npos;
       },

@@ -73,9 +73,22 @@ TEST(SafetyGate, RefusesLimitJumpNanWrongSizeAndReversal) {
   q[1] = std::nan("");
   expectRefused(q, 0.024, Violation::kNotFinite, "not finite");
   expectRefused(Eigen::VectorXd::Zero(5), 0.032, Violation::kWrongSize, "5 joints, the model has 6");
+  // Stale: stamped long ago (or in the future) on the gate's wall clock, or not newer than the last command.
+  auto expectStale = [&](double stamp, double age, const std::string& fragment) {
+    const GateDecision d = gate.submit(kManipulator, q0, 0.033, stamp, age);
+    EXPECT_FALSE(d.forwarded);
+    EXPECT_EQ(d.violation, Violation::kStale) << d.reason;
+    EXPECT_NE(d.reason.find(fragment), std::string::npos) << d.reason;
+  };
+  expectStale(0.033, 0.5, "stamped 0.5 s from the gate's clock");
+  expectStale(0.033, -0.3, "stamped -0.3 s from the gate's clock");
+  expectStale(std::nan(""), 0.0, "from the gate's clock");
+  ASSERT_TRUE(gate.submit(kManipulator, q0, 0.034, 100.0, 0.001).forwarded);
+  expectStale(100.0, 0.001, "before the previous command (out of order or repeated)");
+  expectStale(99.99, 0.001, "0.01 s before the previous command");
   // Moving at 0.5 rad/s, then reversing at once: a velocity change of 1 rad/s in 8 ms (125 rad/s^2).
   q = q0;
-  double t = 0.032;
+  double t = 100.0;
   for (double v = 0.0; v < 0.5;) {
     v = std::min(0.5, v + 0.1);
     q[0] += v * 0.008;
@@ -185,6 +198,6 @@ TEST(SafetyGate, BadParamsAreConfigErrors) {
   p.acceleration_limit_rad_s2 = 0.0;
   EXPECT_THROW(SafetyGate(r.pair, r.scene, p), ConfigError);
   p = {};
-  p.max_step_time_s = 0.001;  // below min_step_time_s
+  p.max_step_time_s = 0.0005;  // below min_step_time_s
   EXPECT_THROW(SafetyGate(r.pair, r.scene, p), ConfigError);
 }

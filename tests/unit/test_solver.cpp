@@ -63,11 +63,23 @@ void expectSafe(const DualArmSolver& s, const Eigen::VectorXd& previous, const S
   }
 }
 
-/// One update towards `goal`, checked with expectSafe against the solution before it.
+/// The commanded velocity changed by at most the acceleration bound -- except a hold whose braking step would
+/// have collided, which stops at once (theta unchanged).
+void expectAccelerationBound(const DualArmSolver& s, const Eigen::VectorXd& previous,
+                             const Eigen::VectorXd& v_before, const SolveResult& r) {
+  if (r.held() && r.theta == previous) return;
+  const Eigen::VectorXd dv = s.commandedVelocity() - v_before;
+  EXPECT_LE(dv.cwiseAbs().maxCoeff(), s.params().max_joint_acceleration_rad_s2 * s.cycleTime() * (1 + 1e-9))
+      << solveStatusName(r.status);
+}
+
+/// One update towards `goal`, checked with expectSafe and expectAccelerationBound against the update before.
 const SolveResult& solveSafely(DualArmSolver& s, const EeGoal& goal) {
   const Eigen::VectorXd previous = s.history().theta1;
+  const Eigen::VectorXd v_before = s.commandedVelocity();
   const SolveResult& r = s.solve(goal, ViewpointGoal());
   expectSafe(s, previous, r);
+  expectAccelerationBound(s, previous, v_before, r);
   return r;
 }
 
@@ -129,6 +141,9 @@ TEST(Solver, InvalidGoalsAreRejectedAndThePreviousSolutionHeld) {
   DualArmSolver s(setup.pair, setup.scene, setup.params);
   const EeGoal good = currentEe(s);
   s.solve(good, ViewpointGoal());
+  // A hold brakes within the acceleration bound: bring the arms to rest first, so that a hold is no motion.
+  for (int i = 0; i < 100 && !s.commandedVelocity().isZero(); ++i) s.brakeToHold("test");
+  ASSERT_TRUE(s.commandedVelocity().isZero());
   struct Case {
     EeGoal ee;
     ViewpointGoal view;
@@ -163,6 +178,77 @@ TEST(Solver, InvalidGoalsAreRejectedAndThePreviousSolutionHeld) {
   }
   // A good goal afterwards is solved normally.
   EXPECT_FALSE(s.solve(good, ViewpointGoal()).held());
+}
+
+TEST(Solver, CommandsKeepTheAccelerationBoundAndHoldsBrakeWithinIt) {
+  for (const char* pair : {"pairs/ur5_sawyer.yaml", "pairs/jaco7_pair.yaml"}) {
+    World setup(pair);
+    setup.params.max_joint_acceleration_rad_s2 = 10.0;
+    DualArmSolver s(setup.pair, setup.scene, setup.params);
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    const EeGoal home = currentEe(s);
+    EeGoal goal = home;
+    double fastest = 0.0;
+    for (int i = 0; i < 300; ++i) {
+      if (i % 50 == 0)
+        goal.position_W = home.position_W + Eigen::Vector3d(0.3 * u(rng), 0.3 * u(rng), 0.2 * u(rng));
+      solveSafely(s, goal);
+      fastest = std::max(fastest, s.commandedVelocity().cwiseAbs().maxCoeff());
+    }
+    EXPECT_GT(fastest, 0.2) << pair << ": the goal jumps should have made the arms move";
+    // Goals stop: the arms brake at the bound -- every joint's speed falls by exactly a dt per update until
+    // it is zero -- and then stay.
+    s.solve(goal, ViewpointGoal());
+    const double dv = s.params().max_joint_acceleration_rad_s2 * s.cycleTime();
+    int updates = 0;
+    while (!s.commandedVelocity().isZero() && updates < 1000) {
+      const Eigen::VectorXd before = s.commandedVelocity(), previous = s.history().theta1;
+      const SolveResult& r = s.brakeToHold("test: inputs stale");
+      ASSERT_EQ(r.status, SolveStatus::kInputsStale);
+      expectSafe(s, previous, r);
+      for (Eigen::Index j = 0; j < before.size(); ++j) {
+        EXPECT_NEAR(std::abs(s.commandedVelocity()[j]), std::max(0.0, std::abs(before[j]) - dv), 1e-9);
+      }
+      ++updates;
+    }
+    EXPECT_LT(updates, 1000);
+    const Eigen::VectorXd rest = s.history().theta1;
+    s.brakeToHold("test: inputs stale");
+    EXPECT_EQ(s.history().theta1, rest);
+  }
+}
+
+TEST(Solver, JointsApproachTheirLimitsNoFasterThanTheyCanStop) {
+  // The posture term pulls the camera arm's first joint right onto its upper limit, 1 rad away: with a low
+  // acceleration bound the joint must start braking early enough to stop at the limit without a jolt.
+  World setup;
+  setup.params.max_joint_acceleration_rad_s2 = 2.0;
+  DualArmSolver s(setup.pair, setup.scene, setup.params);
+  const int nm = setup.pair.manipulatorDof(), nc = setup.pair.cameraDof();
+  const JointInfo& joint = setup.pair.camera_arm.model.joints()[0];
+  Eigen::VectorXd theta = setup.pair.startConfiguration();
+  theta[nm] = joint.upper - 1.0;
+  s.reset(theta);
+  ViewpointGoal view;
+  view.camera_posture_goal_active = true;
+  view.camera_posture_goal = theta.tail(nc);
+  view.camera_posture_goal[0] = joint.upper;
+  const EeGoal ee = currentEe(s);
+  double fastest = 0.0;
+  for (int i = 0; i < 400; ++i) {
+    const Eigen::VectorXd v_before = s.commandedVelocity(), previous = s.history().theta1;
+    const SolveResult& r = s.solve(ee, view);
+    expectSafe(s, previous, r);
+    expectAccelerationBound(s, previous, v_before, r);
+    const double room = joint.upper - s.history().theta1[nm], v = s.commandedVelocity()[nm];
+    fastest = std::max(fastest, v);
+    if (v > 0) {
+      ASSERT_LE(v * v / (2 * setup.params.max_joint_acceleration_rad_s2), room + 1e-9) << i;
+    }
+  }
+  EXPECT_GT(fastest, 0.3);
+  EXPECT_LT(joint.upper - s.history().theta1[nm], 0.2) << "the joint should have come close to its goal";
 }
 
 TEST(Solver, WouldBeCollisionsAreHeldNotCommanded) {
@@ -232,6 +318,7 @@ TEST(Solver, TheCycleTimeSetsTheVelocityClampOfEachSolve) {
   // The event-driven solver node sets the real time since its previous command: a short cycle may move
   // each joint only that much further, a long one more, and every result stays safe.
   World setup;
+  setup.params.max_joint_acceleration_rad_s2 = 1e5;  // the velocity clamp alone (no ramp-up to it)
   DualArmSolver s(setup.pair, setup.scene, setup.params);
   EXPECT_DOUBLE_EQ(s.cycleTime(), setup.params.dt());
   EeGoal far = currentEe(s);
@@ -273,7 +360,11 @@ TEST(Solver, AnEvaluationLimitReproducesASolveCutByItsTimeBudget) {
 }
 
 TEST(Solver, StaysAboveTheManipulabilityFloor) {
+  // The floor is an SLSQP constraint of each update; an arm at speed under the acceleration bound needs its
+  // braking distance to stop, so the floor holds exactly only with a bound high enough to stop in one update
+  // (with 20 rad/s^2 this out-of-reach goal takes the arm to 0.031 before it stops).
   World setup;
+  setup.params.max_joint_acceleration_rad_s2 = 1e5;
   setup.params.manipulability_min_manipulator = 0.05;
   DualArmSolver s(setup.pair, setup.scene, setup.params);
   ASSERT_GT(s.solve(currentEe(s), ViewpointGoal()).manipulability[0], 0.05);

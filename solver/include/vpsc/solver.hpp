@@ -4,8 +4,9 @@
 //
 // Real-time contract: after construction and reset(), solve() and evaluate() do not allocate in the project's
 // own code (NLopt allocates its SLSQP work arrays per call), never throw, and never return a configuration
-// outside the joint limits, beyond the velocity clamp, non-finite, or in collision when the previous one was
-// not (they hold the previous solution instead and say why in the status).
+// outside the joint limits, beyond the velocity clamp or the acceleration bound, non-finite, or in collision
+// when the previous one was not (they brake to a hold instead and say why in the status). A hold brakes
+// within the acceleration bound; only a braking step that would itself collide stops the arm at once.
 #pragma once
 
 #include <chrono>
@@ -30,6 +31,7 @@ enum class SolveStatus {
   kOptimizerFailed,  ///< NLopt failed or produced non-finite values; previous solution held
   kCollisionHeld,    ///< the result would collide; the previous (collision-free) solution held
   kInCollision,      ///< already in collision before this update; best effort to move out
+  kInputsStale,      ///< the caller's inputs are stale (brakeToHold); braking to a hold
 };
 const char* solveStatusName(SolveStatus status);
 
@@ -55,7 +57,7 @@ struct SolveResult {
   DistanceReport distances;  ///< clearances at theta
   bool held() const {
     return status == SolveStatus::kInvalidGoal || status == SolveStatus::kOptimizerFailed ||
-           status == SolveStatus::kCollisionHeld;
+           status == SolveStatus::kCollisionHeld || status == SolveStatus::kInputsStale;
   }
 };
 
@@ -74,6 +76,11 @@ class DualArmSolver {
 
   /// One update. Never throws.
   const SolveResult& solve(const EeGoal& ee_goal, const ViewpointGoal& view_goal);
+  /// One update without goals (the caller's inputs are stale): the arms brake from their commanded velocity
+  /// within the acceleration bound and then stay put. Status kInputsStale with `message` (static text).
+  const SolveResult& brakeToHold(const char* message);
+  /// The commanded joint velocity of the last update, rad/s ([manipulator; camera arm]).
+  const Eigen::VectorXd& commandedVelocity() const { return velocity_; }
 
   /// Scales one objective's weight from now on (the arbiter's per-mode term set); 0 disables it.
   /// Throws ConfigError for a name not in the params' objective list.
@@ -130,7 +137,10 @@ class DualArmSolver {
   /// Damped-least-squares joint step of the manipulator at theta1 for a world-frame twist (dp; dphi).
   void manipulatorDlsStep(const Eigen::Matrix<double, 6, 1>& twist, Eigen::Ref<Eigen::VectorXd> dq);
   void updateFeedforward(const EeGoal& goal);
+  /// Brakes to a hold (see brakeToHold) with the given status.
   const SolveResult& hold(SolveStatus status, const char* message, std::chrono::steady_clock::time_point t0);
+  /// Shifts the history by theta and records the velocity that moved there. Precondition: kin_ is at theta.
+  void commit(const Eigen::VectorXd& theta);
 
   const RobotPair& pair_;
   SolverParams params_;
@@ -167,6 +177,7 @@ class DualArmSolver {
   bool frozen_[2] = {false, false};
   double cycle_dt_ = 0.008;  ///< s, the velocity clamp's time step (setCycleTime)
   Eigen::VectorXd max_velocity_, xtol_step_;
+  Eigen::VectorXd velocity_;  ///< rad/s, the commanded velocity of the last update (theta1 - theta2) / dt
 };
 
 }  // namespace vpsc

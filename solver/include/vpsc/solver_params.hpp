@@ -25,7 +25,11 @@ struct SolverParams {
   double update_rate_hz = 125.0;  ///< sets the per-update velocity clamp dt = 1 / rate
   int max_evaluations = 30;       ///< SLSQP objective evaluations per update
   double time_budget_ms = 2.0;    ///< wall-clock budget per update (NLopt maxtime)
-  double xtol_abs = 1e-5;         ///< rad
+  /// rad/s^2 per joint: the commanded velocity changes by at most this per second, holds brake at it, and no
+  /// joint is moved faster than it could stop at its position limit. URDFs carry no acceleration limits; the
+  /// safety gate refuses commands above its own (higher) limit, so this must stay below the gate's.
+  double max_joint_acceleration_rad_s2 = 20.0;
+  double xtol_abs = 1e-5;  ///< rad
   double xtol_rel = 0.0;
   double manipulability_min_manipulator = 0.0;  ///< floor on sqrt(det(J J^T)) of the manipulator
   double manipulability_min_camera_arm = 0.0;   ///< same for the camera arm

@@ -22,14 +22,14 @@ trap 'rm -rf "$run"' EXIT
 rec=$!
 sleep 1
 "$root/launch-scripts/graph.sh" start --run-dir "$run/graph" --domain "$VPSC_DOMAIN_ID" \
-  --components robot-sim,solver,arbiter,visibility,input-mapper,operator-sim >/dev/null
+  --components robot-sim,safety-gate,solver,arbiter,visibility,input-mapper,operator-sim >/dev/null
 sleep 3
 "$root/launch-scripts/graph.sh" stop --run-dir "$run/graph" >/dev/null
 kill -INT "$rec"
 wait "$rec"
 
 "$root/launch-scripts/graph.sh" start --run-dir "$run/graph2" --domain "$VPSC_DOMAIN_ID" \
-  --components robot-sim,solver,arbiter >/dev/null
+  --components robot-sim,safety-gate,solver,arbiter >/dev/null
 sleep 1
 "$bin/vpsc-bag" record -o "$here/small.mcap" --quiet --duration 0.2 \
   --topics vpsc/mode,vpsc/component_status,vpsc/joint_states

@@ -1,0 +1,191 @@
+// Fault injection: the whole graph runs a looping operator scenario with a recorder and the monitor; each
+// component in turn is killed (SIGKILL, no goodbye) mid-run. The commands to the arms never jump and the arms
+// stay within their limits and out of collision; every other process keeps running; the monitor reports the
+// lost heartbeat; restarting the component resumes operation. Then the recorder itself is killed: what it
+// had written is readable and holds the whole faulty run up to its flush interval before the kill.
+#include <cmath>
+#include <sstream>
+
+#include "bag_file.hpp"
+#include "graph_fixture.hpp"
+
+namespace vpsc::test {
+namespace {
+
+/// What the arms get and say, plus the gate's and the solver's state.
+struct FaultObserver {
+  explicit FaultObserver(const RobotPair& robot_pair)
+      : pair(robot_pair),
+        safe(participant, dds::topics::kSafeJointCommands),
+        joint_states(participant, dds::topics::kJointStates),
+        safety(participant, dds::topics::kSafetyStatus),
+        solver(participant, dds::topics::kSolverStatus) {}
+
+  void poll() {
+    std::string error;
+    // The arms first: a command is judged against where the arm is by then.
+    joint_states.take([&](const vpsc_msgs_JointState& m, const dds_sample_info_t&) {
+      const int arm = node::armFromKey(m.arm);
+      if (arm < 0) return;
+      measured[arm] = Eigen::Map<const Eigen::VectorXd>(m.position._buffer, m.position._length);
+      const RobotModel& model = arm == kManipulator ? pair.manipulator.model : pair.camera_arm.model;
+      for (uint32_t i = 0; i < m.position._length && i < model.joints().size(); ++i) {
+        const JointInfo& j = model.joints()[i];
+        if (m.position._buffer[i] < j.lower - 1e-9 || m.position._buffer[i] > j.upper + 1e-9) ++out_of_limits;
+      }
+    });
+    safe.take([&](const vpsc_msgs_JointCommand& m, const dds_sample_info_t&) {
+      const int arm = node::armFromKey(m.arm);
+      Eigen::VectorXd q;
+      if (arm < 0 || !node::readJoints(pair, arm, m.name, m.position, &q, &error)) {
+        ++unreadable;
+        return;
+      }
+      if (last[arm].size() == q.size() && !judging_paused) {
+        const double step = (q - last[arm]).cwiseAbs().maxCoeff();
+        // A jump: far from the previous command and from where the arm is (a command to where the arm
+        // already is -- the gate holding a restarted simulator where it came up -- moves nothing).
+        const bool at_arm =
+            measured[arm].size() == q.size() && (q - measured[arm]).cwiseAbs().maxCoeff() < kJump;
+        max_step = std::max(max_step, step);
+        if (step > kJump && !at_arm && ++jumps == 1) {
+          std::ostringstream os;
+          os << phase << ": " << node::armKey(arm) << " step " << step << " rad, cycle " << m.cycle;
+          first_jump = os.str();
+        }
+      }
+      last[arm] = q;
+      if (m.cycle != 0) ++forwarded;  // the solver's, passed by the gate (its own holds have cycle 0)
+    });
+    safety.take([&](const vpsc_msgs_SafetyStatus& s, const dds_sample_info_t&) { latched = s.latched; });
+    solver.take([&](const vpsc_msgs_SolverStatus& s, const dds_sample_info_t&) {
+      solving = s.state == vpsc_msgs_SOLVER_CONVERGED || s.state == vpsc_msgs_SOLVER_BUDGET_EXHAUSTED;
+    });
+  }
+
+  /// No joint moves this far between two consecutive commands to the arms: at >= 125 Hz that would be
+  /// 6 rad/s, above every joint's velocity limit.
+  static constexpr double kJump = 0.05;
+  const RobotPair& pair;
+  dds::Participant participant;
+  dds::Reader<vpsc_msgs_JointCommand> safe;
+  dds::Reader<vpsc_msgs_JointState> joint_states;
+  dds::Reader<vpsc_msgs_SafetyStatus> safety;
+  dds::Reader<vpsc_msgs_SolverStatus> solver;
+  Eigen::VectorXd last[2], measured[2];
+  long forwarded = 0, jumps = 0, unreadable = 0, out_of_limits = 0;
+  double max_step = 0.0;
+  bool latched = false, solving = false;
+  std::string phase = "start", first_jump;
+  /// While a restarted simulator comes up somewhere else (see the test): no jump judged.
+  bool judging_paused = false;
+};
+
+double secondsSince(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+}  // namespace
+
+TEST(Faults, EveryComponentKilledInTurnTheArmsHoldSafelyAndARestartResumes) {
+  const RobotPair pair = ur5Pair();
+  Graph g("faults");
+  FaultObserver o(pair);
+  const std::string recording = g.logDir() + "/faults.mcap";
+  node::ChildProcess recorder(kBinDir + "/vpsc-bag",
+                              {"record", "-o", recording, "--quiet", "--flush-interval", "0.5"}, g.env(),
+                              g.logDir() + "/recorder.log");
+  for (const std::string& c : kCore) g.start(c);
+  g.start("monitor", {"--quiet", "--summary", g.logDir() + "/summary.yaml"});
+  const std::string scenario = kParamsDir + "/scenarios/box_demo.yaml";
+  g.start("operator-sim", {"--loop"}, scenario);
+  auto resumed = [&](const char* what) {
+    // Operation: the solver solving and its commands reaching the arms through the gate.
+    const long before = o.forwarded;
+    const bool ok = waitFor([&] { o.poll(); }, [&] { return o.solving && o.forwarded > before + 200; }, 40.0);
+    EXPECT_TRUE(ok) << "no operation " << what << "; logs in " << g.logDir();
+    return ok;
+  };
+  ASSERT_TRUE(resumed("at the start"));
+
+  const std::vector<std::string> victims = {"input-mapper", "visibility",   "arbiter",  "solver",
+                                            "safety-gate",  "operator-sim", "robot-sim"};
+  for (const std::string& victim : victims) {
+    SCOPED_TRACE("killed: " + victim);
+    o.phase = "killed " + victim;
+    g.child(victim).kill();
+    const auto killed = std::chrono::steady_clock::now();
+    // Four heartbeat periods: the monitor reports the loss after three.
+    waitFor([&] { o.poll(); }, [&] { return secondsSince(killed) > 4.0; }, 10.0);
+    for (const std::string& other : victims) {
+      if (other != victim) {
+        EXPECT_TRUE(g.child(other).running()) << "vpsc-" << other << " died too";
+      }
+    }
+    EXPECT_TRUE(g.child("monitor").running());
+    EXPECT_TRUE(recorder.running());
+    EXPECT_NE(g.log("monitor").find("vpsc-" + victim + " LOST: no heartbeat"), std::string::npos)
+        << g.log("monitor");
+    if (victim == "operator-sim") {
+      g.start(victim, {"--loop"}, scenario);
+    } else {
+      g.start(victim);
+    }
+    if (victim == "robot-sim") {
+      // The restarted simulator starts at the scene's configuration, far from where the gate held the arms
+      // (real arms do not move while their driver restarts; this one teleports): the gate must not drive
+      // them back but hold them there, latched, until a reset. Until the gate has seen the arms' new place,
+      // its holds are for the old one -- a step the simulator's teleport made, not the gate -- so the jump
+      // judging pauses from the restart to the reset.
+      o.judging_paused = true;
+      ASSERT_TRUE(waitFor([&] { o.poll(); }, [&] { return o.latched; }, 20.0))
+          << "the gate did not latch on the arms' jump; logs in " << g.logDir();
+      node::ChildProcess reset(kBinDir + "/vpsc-safety-gate",
+                               {"--send-reset", "--by", "test", "--timeout", "20"}, g.env(),
+                               g.logDir() + "/reset.log");
+      ASSERT_TRUE(reset.waitExit(30.0));
+      EXPECT_EQ(reset.exitCode(), 0) << node::readFile(reset.logFile());
+      o.poll();
+      o.last[0].resize(0);
+      o.last[1].resize(0);
+      o.judging_paused = false;
+    }
+    ASSERT_TRUE(resumed(("after restarting " + victim).c_str()));
+    EXPECT_NE(g.log("monitor").find("vpsc-" + victim + " back"), std::string::npos) << g.log("monitor");
+  }
+
+  // The recorder, last: everything it had written is readable, the faulty run included.
+  waitFor([&] { o.poll(); }, [&] { return false; }, 1.0);
+  recorder.kill();
+  const int64_t killed_ns = dds_time();
+  const bag::BagFile bag(recording);
+  ASSERT_FALSE(bag.file().messages.empty());
+  uint64_t newest_ns = 0;
+  std::map<std::string, long> per_topic;
+  for (const auto& m : bag.file().messages) {
+    newest_ns = std::max(newest_ns, m.log_time_ns);
+    ++per_topic[bag.file().channels.at(m.channel_id).topic];
+  }
+  const double lost_s = 1e-9 * double(killed_ns - int64_t(newest_ns));
+  EXPECT_LT(lost_s, 0.5 + 0.5) << "more than the flush interval (0.5 s) lost at the kill";
+  for (const char* topic : {"vpsc/joint_states", "vpsc/joint_commands", "vpsc/safe_joint_commands",
+                            "vpsc/safety_status", "vpsc/component_status"}) {
+    EXPECT_GT(per_topic[topic], 0) << topic << " not in the recording";
+  }
+  std::printf("recording: %zu messages, the newest %.2f s before the recorder's kill\n",
+              bag.file().messages.size(), lost_s);
+
+  // Throughout: no jump in the commands to the arms, the arms within their limits and never in contact.
+  o.poll();
+  std::printf("largest step between consecutive commands to the arms: %.4f rad (jumps: %ld)\n", o.max_step,
+              o.jumps);
+  EXPECT_EQ(o.jumps, 0) << "largest step " << o.max_step << " rad; the first: " << o.first_jump;
+  EXPECT_EQ(o.unreadable, 0);
+  EXPECT_EQ(o.out_of_limits, 0);
+  g.child("monitor").stop(5.0);
+  const std::string summary = node::readFile(g.logDir() + "/summary.yaml");
+  EXPECT_NE(summary.find("\ncollisions: 0\n"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("components_lost: 7"), std::string::npos) << summary;
+}
+
+}  // namespace vpsc::test

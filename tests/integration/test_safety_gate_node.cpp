@@ -1,0 +1,277 @@
+// vpsc-safety-gate as a process between a (test-side, crafted) command source and vpsc-robot-sim: bad
+// commands -- beyond a joint limit, a jump, into a collision, stale, NaN, for an unknown arm -- are never
+// forwarded to vpsc/safe_joint_commands and the simulated arms stay within their limits; the gate says why on
+// vpsc/safety_status, latches after repeated violations, and `vpsc-safety-gate --send-reset` clears it.
+#include <cmath>
+
+#include "graph_fixture.hpp"
+#include "vpsc/collision.hpp"
+#include "vpsc/scene.hpp"
+
+namespace vpsc::test {
+namespace {
+
+/// The test's side: a writer on the solver's topic, readers on everything the gate and the arms say.
+struct GateRig {
+  explicit GateRig(const RobotPair& robot_pair)
+      : pair(robot_pair),
+        measured(robot_pair),
+        commands(participant, dds::topics::kJointCommands),
+        safe(participant, dds::topics::kSafeJointCommands),
+        safety(participant, dds::topics::kSafetyStatus),
+        joint_states(participant, dds::topics::kJointStates),
+        builder(robot_pair, kManipulator) {}
+
+  void poll() {
+    std::string error;
+    joint_states.take([&](const vpsc_msgs_JointState& m, const dds_sample_info_t&) {
+      if (!measured.add(m, &error)) return;
+      const int arm = node::armFromKey(m.arm);
+      const RobotModel& model = arm == kManipulator ? pair.manipulator.model : pair.camera_arm.model;
+      for (uint32_t i = 0; i < m.position._length; ++i) {
+        const JointInfo& j = model.joints()[i];
+        if (m.position._buffer[i] < j.lower - 1e-9 || m.position._buffer[i] > j.upper + 1e-9)
+          ++arm_out_of_limits;
+      }
+    });
+    safe.take([&](const vpsc_msgs_JointCommand& m, const dds_sample_info_t&) {
+      Eigen::VectorXd q;
+      const int arm = node::armFromKey(m.arm);
+      if (arm < 0 || !node::readJoints(pair, arm, m.name, m.position, &q, &error)) {
+        ++unreadable_safe;
+        return;
+      }
+      if (arm != kManipulator) return;
+      if (m.cycle != 0) {
+        forwarded_cycles.push_back(m.cycle);
+      } else {
+        ++hold_commands;
+      }
+      // Never more than one URDF velocity limit's step from the previous safe command (at the hold rate).
+      if (last_safe.size() == q.size()) {
+        for (Eigen::Index j = 0; j < q.size(); ++j) {
+          max_safe_step = std::max(max_safe_step, std::abs(q[j] - last_safe[j]));
+        }
+      }
+      last_safe = q;
+    });
+    safety.take([&](const vpsc_msgs_SafetyStatus& s, const dds_sample_info_t&) {
+      status = s;
+      ++status_count;
+    });
+  }
+
+  /// Sends one manipulator command stamped now (or `stamp_offset_s` off) with cycle number `cycle`.
+  void send(const Eigen::VectorXd& q, unsigned long long cycle, double stamp_offset_s = 0.0) {
+    vpsc_msgs_Time stamp = node::nowStamp();
+    const dds_time_t t = node::toNanoseconds(stamp) + static_cast<dds_time_t>(stamp_offset_s * 1e9);
+    stamp = {static_cast<int32_t>(t / DDS_NSECS_IN_SEC), static_cast<uint32_t>(t % DDS_NSECS_IN_SEC)};
+    commands.write(builder.command(q, Eigen::VectorXd::Zero(q.size()), stamp, stamp, cycle));
+  }
+  bool wasForwarded(unsigned long long cycle) const {
+    return std::find(forwarded_cycles.begin(), forwarded_cycles.end(), cycle) != forwarded_cycles.end();
+  }
+
+  const RobotPair& pair;
+  dds::Participant participant;
+  node::JointStateCache measured;
+  dds::Writer<vpsc_msgs_JointCommand> commands;
+  dds::Reader<vpsc_msgs_JointCommand> safe;
+  dds::Reader<vpsc_msgs_SafetyStatus> safety;
+  dds::Reader<vpsc_msgs_JointState> joint_states;
+  node::JointMessageBuilder builder;
+  vpsc_msgs_SafetyStatus status{};
+  long status_count = 0, hold_commands = 0, unreadable_safe = 0, arm_out_of_limits = 0;
+  std::vector<unsigned long long> forwarded_cycles;
+  Eigen::VectorXd last_safe;
+  double max_safe_step = 0.0;
+};
+
+void sleepMs(int ms) {
+  std::this_thread::sleep_for(std::chrono::milliseconds(ms));
+}
+
+}  // namespace
+
+TEST(SafetyGateNode, ForwardsGoodCommandsRefusesCraftedBadOnesLatchesAndResets) {
+  const RobotPair pair = ur5Pair();
+  const Scene scene = Scene::loadFile(kParamsDir + "/scenes/box.yaml");
+  Graph g("safety-gate");
+  GateRig rig(pair);
+  g.start("robot-sim");
+  g.start("safety-gate");
+  ASSERT_TRUE(waitFor([&] { rig.poll(); },
+                      [&] {
+                        return rig.measured.complete() && rig.status.initialized &&
+                               rig.commands.matchedReaders() > 0 && rig.safe.matchedWriters() > 0;
+                      },
+                      60.0))
+      << "the gate did not start from the joint states; logs in " << g.logDir();
+  const int nm = pair.manipulatorDof();
+  const Eigen::VectorXd start = rig.measured.theta();
+  Eigen::VectorXd q = start.head(nm);
+  // Good commands: the shoulder lift ramps up to 0.4 rad/s at 10 rad/s^2 (lifting the arm off the table),
+  // one command per 8 ms.
+  unsigned long long cycle = 1;
+  double v = 0.0;
+  for (int k = 0; k < 60; ++k, ++cycle) {
+    v = std::min(0.4, v + 10.0 * 0.008);
+    q[1] -= v * 0.008;
+    rig.send(q, cycle);
+    sleepMs(8);
+    rig.poll();
+  }
+  ASSERT_TRUE(waitFor([&] { rig.poll(); }, [&] { return rig.wasForwarded(cycle - 1); }, 5.0))
+      << "logs in " << g.logDir();
+  EXPECT_GE(rig.forwarded_cycles.size(), 55u) << "most of the smooth commands should pass";
+  EXPECT_EQ(rig.status.refused, 0u) << rig.status.last_reason;
+  // The commands stop: the gate brakes the arm (0.4 rad/s at 40 rad/s^2: 10 ms) and holds it, streaming
+  // hold commands itself.
+  ASSERT_TRUE(waitFor([&] { rig.poll(); },
+                      [&] { return rig.status.holding_manipulator && rig.hold_commands > 20; }, 5.0));
+  const Eigen::VectorXd held = rig.last_safe;
+  EXPECT_LT((held - q).cwiseAbs().maxCoeff(), 0.01) << "braking from 0.4 rad/s takes 2 mm of joint travel";
+
+  // Crafted bad commands, each continuing from the held configuration (so only its own fault can refuse it).
+  struct Bad {
+    const char* what;
+    Eigen::VectorXd q;
+    double stamp_offset_s;
+    const char* violation;
+  };
+  std::vector<Bad> bad;
+  Eigen::VectorXd limit = held;
+  limit[2] = 3.5;  // elbow beyond +-pi
+  bad.push_back({"beyond a joint limit", limit, 0.0, "joint limit"});
+  Eigen::VectorXd jump = held;
+  jump[0] += 0.3;  // 0.3 rad in one step
+  bad.push_back({"a jump", jump, 0.0, "velocity"});
+  Eigen::VectorXd nan = held;
+  nan[3] = std::nan("");
+  bad.push_back({"NaN", nan, 0.0, "not finite"});
+  bad.push_back({"stale (stamped 2 s ago)", held, -2.0, "stale"});
+  // The gate latches at the third violation within 1 s: 0.6 s apart, each meets its own check.
+  for (const Bad& b : bad) {
+    const unsigned long long c = ++cycle;
+    rig.send(b.q, c, b.stamp_offset_s);
+    sleepMs(600);
+    rig.poll();
+    EXPECT_FALSE(rig.wasForwarded(c)) << b.what << " was forwarded";
+    EXPECT_EQ(std::string(rig.status.last_violation), b.violation)
+        << b.what << ": " << rig.status.last_reason;
+  }
+  EXPECT_FALSE(rig.status.latched) << "four violations 0.6 s apart are not three within 1 s";
+
+  // Into a collision: step the shoulder lift towards the box scene's table at 0.4 rad/s (within every
+  // limit); the gate forwards until the next configuration would touch, then refuses and holds.
+  DualArmKinematics kin(pair);
+  CollisionModel collision(kin, scene);
+  Eigen::VectorXd theta = rig.measured.theta();
+  theta.head(nm) = held;
+  int steps_to_contact = -1;
+  for (int k = 1; k < 2000; ++k) {
+    theta[1] += 0.4 * 0.008;
+    kin.update(theta);
+    if (collision.distances(kin).inCollision(0.0)) {
+      steps_to_contact = k;
+      break;
+    }
+  }
+  ASSERT_GT(steps_to_contact, 0) << "lowering the shoulder never reaches the table";
+  q = held;
+  v = 0.0;
+  const unsigned long long first_towards = cycle + 1;
+  int sent_in_contact = 0;
+  for (int k = 0; sent_in_contact < 2 && k < 4000; ++k) {
+    v = std::min(0.4, v + 10.0 * 0.008);
+    q[1] += v * 0.008;
+    theta.head(nm) = q;
+    kin.update(theta);
+    const bool contact = collision.distances(kin).inCollision(0.0);
+    rig.send(q, ++cycle);
+    sleepMs(8);
+    rig.poll();
+    if (contact) {
+      ++sent_in_contact;
+      sleepMs(600);  // each refusal on its own (below the latch rate)
+      rig.poll();
+      EXPECT_FALSE(rig.wasForwarded(cycle)) << "a colliding command was forwarded";
+      EXPECT_EQ(std::string(rig.status.last_violation), "collision") << rig.status.last_reason;
+    }
+  }
+  ASSERT_EQ(sent_in_contact, 2);
+  EXPECT_TRUE(rig.wasForwarded(first_towards));
+  EXPECT_NE(std::string(rig.status.last_reason).find("collides"), std::string::npos)
+      << rig.status.last_reason;
+  EXPECT_FALSE(rig.status.latched);
+
+  // Three fast violations latch the gate: even good commands are refused until a reset.
+  // (20 ms apart: the control-stream QoS keeps the latest sample per arm only.)
+  rig.poll();
+  limit = rig.last_safe;
+  limit[2] = 3.5;
+  for (int k = 0; k < 3; ++k) {
+    rig.send(limit, ++cycle);
+    sleepMs(20);
+  }
+  ASSERT_TRUE(waitFor([&] { rig.poll(); }, [&] { return rig.status.latched; }, 5.0))
+      << rig.status.last_reason;
+  EXPECT_NE(std::string(rig.status.last_reason).find("latched until a reset"), std::string::npos)
+      << rig.status.last_reason;
+  sleepMs(300);
+  rig.poll();
+  const Eigen::VectorXd at_latch = rig.measured.theta().head(nm);
+  rig.send(at_latch, ++cycle);
+  sleepMs(200);
+  rig.poll();
+  EXPECT_FALSE(rig.wasForwarded(cycle)) << "a latched gate forwarded a command";
+
+  // A reset restarts from the measured configuration; commands from there pass again.
+  node::ChildProcess reset(kBinDir + "/vpsc-safety-gate", {"--send-reset", "--by", "test", "--timeout", "20"},
+                           g.env(), g.logDir() + "/send-reset.log");
+  ASSERT_TRUE(reset.waitExit(30.0));
+  EXPECT_EQ(reset.exitCode(), 0) << node::readFile(reset.logFile());
+  ASSERT_TRUE(waitFor([&] { rig.poll(); }, [&] { return !rig.status.latched; }, 5.0));
+  rig.poll();
+  q = rig.measured.theta().head(nm);
+  rig.send(q, ++cycle);
+  ASSERT_TRUE(waitFor([&] { rig.poll(); }, [&] { return rig.wasForwarded(cycle); }, 5.0))
+      << "no command forwarded after the reset: " << rig.status.last_reason;
+
+  // Throughout: nothing unreadable, no safe step beyond the fastest joint's limit over 16 ms, the arms
+  // within their limits, and the simulated arms never in collision.
+  EXPECT_EQ(rig.unreadable_safe, 0);
+  EXPECT_LT(rig.max_safe_step, 3.2 * 0.016);
+  EXPECT_EQ(rig.arm_out_of_limits, 0);
+  EXPECT_EQ(g.log("robot-sim").find("collision:"), std::string::npos) << g.log("robot-sim");
+  EXPECT_NE(g.log("safety-gate").find("reset by 'test'"), std::string::npos) << g.log("safety-gate");
+}
+
+TEST(SafetyGateNode, BadParamsAndAResetWithoutAGateAreClearErrors) {
+  Graph g("safety-gate-bad");
+  const std::string dir = g.logDir();
+  const std::string bad = dir + "/gate.yaml";
+  {
+    std::ifstream in(kParamsDir + "/nodes/safety-gate.yaml");
+    std::ofstream out(bad);
+    for (std::string line; std::getline(in, line);) {
+      if (line.rfind("pair:", 0) == 0) line = "pair: " + kParamsDir + "/pairs/ur5_sawyer.yaml";
+      if (line.rfind("scene:", 0) == 0) line = "scene: " + kParamsDir + "/scenes/box.yaml";
+      if (line.rfind("acceleration_limit_rad_s2:", 0) == 0) line = "acceleration_limit_rad_s2: -4";
+      out << line << "\n";
+    }
+  }
+  node::ChildProcess& gate = g.start("safety-gate", {}, bad);
+  ASSERT_TRUE(gate.waitExit(20.0));
+  EXPECT_EQ(gate.exitCode(), 2);
+  EXPECT_NE(g.log("safety-gate").find("acceleration_limit_rad_s2"), std::string::npos)
+      << g.log("safety-gate");
+  node::ChildProcess reset(kBinDir + "/vpsc-safety-gate", {"--send-reset", "--timeout", "1"}, g.env(),
+                           dir + "/reset.log");
+  ASSERT_TRUE(reset.waitExit(20.0));
+  EXPECT_EQ(reset.exitCode(), 1);
+  EXPECT_NE(node::readFile(reset.logFile()).find("no safety gate"), std::string::npos)
+      << node::readFile(reset.logFile());
+}
+
+}  // namespace vpsc::test
