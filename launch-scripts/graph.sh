@@ -2,7 +2,7 @@
 # Starts, stops and reports a set of vpsc components (each its own process, one log and pid file per
 # component in a run folder). demo.sh uses it; so do the multi-host scripts.
 #   graph.sh start  --run-dir DIR [--components LIST] [--pair FILE] [--scene FILE] [--params-dir DIR]
-#                   [--domain N] [--dds-config FILE] [--visibility ray_cast|marker]
+#                   [--domain N] [--dds-config FILE] [--visibility ray_cast|marker] [--security DIR]
 #   graph.sh stop   --run-dir DIR      (SIGTERM, then SIGKILL after 5 s)
 #   graph.sh status --run-dir DIR      (exit 0 if every component started there still runs)
 # LIST: comma-separated of robot-sim, safety-gate, solver, arbiter, visibility, input-mapper, operator-sim,
@@ -12,20 +12,22 @@
 # --params PARAMS_DIR/nodes/NAME.yaml (operator-sim: --params the scenario file, see --scenario).
 # The domain defaults to $VPSC_DOMAIN_ID or 0; the DDS config to params/dds/loopback.xml. --visibility
 # marker runs vpsc-visibility's ArUco backend on vpsc/camera/image (with camera-sim or a real camera).
+# --security DIR (made by security.sh create) runs each component with DDS Security as its own identity
+# (DIR/config/vpsc-NAME.xml after the network config).
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/.." && pwd)"
 bin_dir="${VPSC_BIN_DIR:-$root/build/components}"
 valid="robot-sim safety-gate solver arbiter visibility input-mapper operator-sim monitor input-bridge camera-sim"
 
-usage() { sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//'; }
 die() { echo "graph.sh: $*" >&2; exit 2; }
 
 [ $# -ge 1 ] || { usage >&2; exit 2; }
 cmd="$1"; shift
 run_dir="" components="robot-sim,safety-gate,solver,arbiter,visibility,input-mapper" pair="" scene=""
 params_dir="$root/params" domain="${VPSC_DOMAIN_ID:-0}" dds_config="$root/params/dds/loopback.xml" scenario=""
-visibility_backend=""
+visibility_backend="" security_dir=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --run-dir) run_dir="$2"; shift 2 ;;
@@ -37,6 +39,7 @@ while [ $# -gt 0 ]; do
     --dds-config) dds_config="$2"; shift 2 ;;
     --scenario) scenario="$2"; shift 2 ;;
     --visibility) visibility_backend="$2"; shift 2 ;;
+    --security) security_dir="$2"; shift 2 ;;
     -h|--help) usage; exit 0 ;;
     *) die "unknown option '$1' (see --help)" ;;
   esac
@@ -55,7 +58,11 @@ if [ "$cmd" = start ]; then
   for c in "${list[@]}"; do
     [[ " $valid " == *" $c "* ]] || die "--components: unknown component '$c' (valid: ${valid// /, })"
     [ -x "$bin_dir/vpsc-$c" ] || die "no executable $bin_dir/vpsc-$c (build first: launch-scripts/setup.sh)"
+    if [ -n "$security_dir" ] && [ ! -f "$security_dir/config/vpsc-$c.xml" ]; then
+      die "--security: no identity for vpsc-$c in '$security_dir' (expected config/vpsc-$c.xml: launch-scripts/security.sh create --dir DIR)"
+    fi
   done
+  [ -z "$security_dir" ] || { security_dir="$(cd "$security_dir" && pwd)"; export VPSC_SECURITY_DIR="$security_dir"; }
   mkdir -p "$run_dir"
   export VPSC_DOMAIN_ID="$domain" CYCLONEDDS_URI="file://$(cd "$(dirname "$dds_config")" && pwd)/$(basename "$dds_config")"
   printf 'VPSC_DOMAIN_ID=%s\nCYCLONEDDS_URI=%s\n' "$VPSC_DOMAIN_ID" "$CYCLONEDDS_URI" > "$run_dir/graph.env"
@@ -78,7 +85,9 @@ if [ "$cmd" = start ]; then
     case "$c" in robot-sim|safety-gate|solver|arbiter|visibility|input-mapper|monitor|camera-sim) [ -z "$pair" ] || args+=(--pair "$pair") ;; esac
     case "$c" in robot-sim|safety-gate|solver|arbiter|visibility|monitor|camera-sim) [ -z "$scene" ] || args+=(--scene "$scene") ;; esac
     echo "$bin_dir/vpsc-$c ${args[*]}" > "$run_dir/$c.cmd"
-    "$bin_dir/vpsc-$c" "${args[@]}" > "$run_dir/$c.log" 2>&1 < /dev/null &
+    uri="$CYCLONEDDS_URI"
+    [ -z "$security_dir" ] || uri="$CYCLONEDDS_URI,file://$security_dir/config/vpsc-$c.xml"
+    CYCLONEDDS_URI="$uri" "$bin_dir/vpsc-$c" "${args[@]}" > "$run_dir/$c.log" 2>&1 < /dev/null &
     echo $! > "$run_dir/$c.pid.tmp" && mv "$run_dir/$c.pid.tmp" "$run_dir/$c.pid"  # never seen half-written
     started+=("$c")
   done

@@ -5,15 +5,16 @@
 # plays a scripted operator into it, then waits until Ctrl-C / SIGTERM and stops everything.
 # (On Windows, run the same two programs by hand: README "The input PC on Windows".)
 #   launch-scripts/input-host.sh --self ADDR --peer ADDR [--advertise ADDR] [--domain N] [--run-dir DIR]
-#                                [--scenario FILE | --csv FILE] [--until-done]
+#                                [--scenario FILE | --csv FILE] [--until-done] [--security DIR]
 #   --advertise ADDR  announce this address to the peer instead of --self (a NAT's, a relay's)
 #   --scenario/--csv  play this scripted operator with vpsc-input-send into the local bridge
 #   --until-done      stop when the scripted operator has finished (default: wait for Ctrl-C)
+#   --security DIR    DDS Security (README "Security"): the bridge as identity vpsc-input-bridge
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/.." && pwd)"
 self="" peer="" advertise="" domain="${VPSC_DOMAIN_ID:-0}" run_dir="$root/runs/input-host-$(date +%Y%m%d-%H%M%S)"
-script=() until_done=0
+script=() until_done=0 security_dir=""
 die() { echo "input-host.sh: $*" >&2; exit 2; }
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -22,7 +23,8 @@ while [ $# -gt 0 ]; do
     --run-dir) run_dir="$2"; shift 2 ;;
     --scenario|--csv) [ -f "$2" ] || die "$1: no such file '$2'"; script=("$1" "$2"); shift 2 ;;
     --until-done) until_done=1; shift ;;
-    -h|--help) sed -n '2,11p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    --security) [ -d "${2-}" ] || die "--security: no such folder '${2-}'"; security_dir="$2"; shift 2 ;;
+    -h|--help) sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) die "unknown option '$1' (see --help)" ;;
   esac
 done
@@ -32,4 +34,6 @@ if [ ${#script[@]} -gt 0 ]; then
   port=$(awk '/^port:/ {print $2}' "$root/params/nodes/input-bridge.yaml")
   sender=("$root/build/components/vpsc-input-send" --to "127.0.0.1:$port" "${script[@]}")
 fi
-run_host "input-host" "input-bridge" 0
+security_args=()
+[ -z "$security_dir" ] || security_args=(--security "$security_dir")
+run_host "input-host" "input-bridge" 0 "${security_args[@]}"

@@ -4,7 +4,7 @@
 # the safety gate, solver, arbiter, visibility and input-mapper with the two-host Cyclone config, then waits until Ctrl-C / SIGTERM (or until a component
 # dies) and stops them all.
 #   launch-scripts/solver-host.sh --self ADDR --peer ADDR [--advertise ADDR] [--domain N] [--run-dir DIR] [--pair FILE]
-#                                 [--scene FILE] [--without LIST] [--with-bridge] [--record]
+#                                 [--scene FILE] [--without LIST] [--with-bridge] [--record] [--security DIR]
 #   --self ADDR     this host's IPv4 address on the link to the input PC (the interface DDS uses)
 #   --peer ADDR     the input PC's address
 #   --advertise ADDR  announce this address to the peer instead of --self (a NAT's outside address; the
@@ -13,11 +13,12 @@
 #   --with-bridge   also run vpsc-input-bridge here (the input PC then sends its UDP packets to ADDR:7870
 #                   instead of running the bridge itself)
 #   --record        record every topic into RUN_DIR/session.mcap
+#   --security DIR  DDS Security (README "Security"): each component as its own identity from DIR
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/.." && pwd)"
 self="" peer="" advertise="" domain="${VPSC_DOMAIN_ID:-0}" run_dir="$root/runs/solver-host-$(date +%Y%m%d-%H%M%S)"
-pair="" scene="" without="" bridge=0 record=0
+pair="" scene="" without="" bridge=0 record=0 security_dir=""
 die() { echo "solver-host.sh: $*" >&2; exit 2; }
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -25,7 +26,8 @@ while [ $# -gt 0 ]; do
     --advertise) advertise="$2"; shift 2 ;;
     --run-dir) run_dir="$2"; shift 2 ;; --pair) pair="$2"; shift 2 ;; --scene) scene="$2"; shift 2 ;;
     --without) without="$2"; shift 2 ;; --with-bridge) bridge=1; shift ;; --record) record=1; shift ;;
-    -h|--help) sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    --security) [ -d "${2-}" ] || die "--security: no such folder '${2-}'"; security_dir="$2"; shift 2 ;;
+    -h|--help) sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) die "unknown option '$1' (see --help)" ;;
   esac
 done
@@ -39,4 +41,5 @@ done
 extra=()
 [ -z "$pair" ] || extra+=(--pair "$pair")
 [ -z "$scene" ] || extra+=(--scene "$scene")
+[ -z "$security_dir" ] || extra+=(--security "$security_dir")
 run_host "solver-host" "$(IFS=,; echo "${components[*]}")" "$record" "${extra[@]}"

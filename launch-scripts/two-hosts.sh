@@ -32,7 +32,12 @@ run_host() {
   trap stop_all EXIT
   trap 'exit 130' INT TERM
   if [ "$rec" = 1 ]; then
-    "$root/build/components/vpsc-bag" record --quiet -o "$run_dir/session.mcap" > "$run_dir/bag.log" 2>&1 < /dev/null &
+    local rec_uri="$CYCLONEDDS_URI"
+    if [ -n "${security_dir:-}" ]; then  # the recorder as its own identity (reads everything)
+      rec_uri="$CYCLONEDDS_URI,file://$(cd "$security_dir" && pwd)/config/vpsc-recorder.xml"
+      export VPSC_SECURITY_DIR="$(cd "$security_dir" && pwd)"
+    fi
+    CYCLONEDDS_URI="$rec_uri" "$root/build/components/vpsc-bag" record --quiet -o "$run_dir/session.mcap" > "$run_dir/bag.log" 2>&1 < /dev/null &
     recorder=$!
   fi
   "$here/graph.sh" start --run-dir "$run_dir" --components "$components" --domain "$domain" \

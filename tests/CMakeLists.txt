@@ -207,6 +207,12 @@ add_test(NAME vpsc_bag.reference_reader_decodes_the_session
 set_tests_properties(vpsc_bag.reference_reader_decodes_the_session PROPERTIES
   PASS_REGULAR_EXPRESSION "mcap-check: OK" SKIP_RETURN_CODE 77)
 
+# ---- Security: DDS Security on the loopback (launch-scripts/security.sh) ----
+add_test(NAME security.authorised_graph_works_and_everything_else_is_refused
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/security.sh ${CMAKE_BINARY_DIR} 187)
+set_tests_properties(security.authorised_graph_works_and_everything_else_is_refused PROPERTIES TIMEOUT 240
+  RUN_SERIAL TRUE LABELS integration PASS_REGULAR_EXPRESSION "security: every check passed")
+
 # ---- Reliability: the soak run, short (the full 10 minutes: launch-scripts/soak.sh) ----
 add_test(NAME soak.short_run_holds_every_bound
   COMMAND ${CMAKE_SOURCE_DIR}/launch-scripts/soak.sh --duration 60 --domain 186

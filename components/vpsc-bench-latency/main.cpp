@@ -25,7 +25,7 @@ using node::SteadyClock;
 
 constexpr const char* kUsage =
     "usage: vpsc-bench-latency [--samples N] [--rate HZ] [--pings N] [--params-dir DIR] [--bin-dir DIR]\n"
-    "                          [--log-dir DIR] [--record FILE]\n"
+    "                          [--log-dir DIR] [--record FILE] [--security DIR]\n"
     "  --samples N     operator samples to time (default 10000)\n"
     "  --rate HZ       operator input rate (default 100; the solver's rate is its params file's)\n"
     "  --pings N       DDS ping-pong round trips (default 10000)\n"
@@ -34,7 +34,9 @@ constexpr const char* kUsage =
     "  --log-dir       component logs (default: a new directory under /tmp)\n"
     "  --record FILE   also run `vpsc-bag record --all -o FILE` during the run (the recorder's overhead:\n"
     "                  compare with a run without it)\n"
-    "  --record-batch-ms MS  the recorder's --batch-ms (default 0: woken by every sample)\n";
+    "  --record-batch-ms MS  the recorder's --batch-ms (default 0: woken by every sample)\n"
+    "  --security DIR  run everything with DDS Security, each component as its own identity and this\n"
+    "                  benchmark as vpsc-bench (DIR made by launch-scripts/security.sh create)\n";
 
 const dds::TopicSpec kPing{"vpsc_bench/ping", &vpsc_msgs_OperatorInput_desc, dds::QosProfile::kControlStream};
 const dds::TopicSpec kPong{"vpsc_bench/pong", &vpsc_msgs_OperatorInput_desc, dds::QosProfile::kControlStream};
@@ -69,7 +71,7 @@ int run(int argc, char** argv) {
   std::string bin_dir = std::filesystem::path(argv[0]).parent_path().parent_path().string() + "/components";
   if (!std::filesystem::exists(bin_dir + "/vpsc-solver"))
     bin_dir = std::filesystem::path(argv[0]).parent_path().string();
-  std::string log_dir, record_file, record_batch_ms = "0";
+  std::string log_dir, record_file, record_batch_ms = "0", security_dir;
   cli::Args args(argc, argv);
   while (!args.done()) {
     const std::string a = args.next();
@@ -93,6 +95,13 @@ int run(int argc, char** argv) {
     } else if (a == "--record-batch-ms") {
       record_batch_ms = args.value(a);
       cli::parseNumber(a, record_batch_ms, 0.0, 1000.0);
+    } else if (a == "--security") {
+      security_dir = std::filesystem::absolute(args.value(a)).string();
+      if (!std::filesystem::exists(security_dir + "/config/vpsc-bench.xml")) {
+        throw cli::UsageError(
+            "--security: no identity vpsc-bench in '" + security_dir +
+            "' (expected config/vpsc-bench.xml: launch-scripts/security.sh create --dir DIR)");
+      }
     } else if (a == "--log-dir") {
       log_dir = args.value(a);
     } else {
@@ -108,33 +117,44 @@ int run(int argc, char** argv) {
   // A private domain on the loopback config: nothing else on this machine sees these samples.
   const std::string domain = std::to_string(150 + getpid() % 50);
   const std::string uri = "file://" + std::filesystem::absolute(params_dir + "/dds/loopback.xml").string();
+  // With --security every process gets its identity's config after the network config.
+  auto uriFor = [&](const std::string& identity) {
+    return security_dir.empty() ? uri : uri + ",file://" + security_dir + "/config/" + identity + ".xml";
+  };
+  auto envFor = [&](const std::string& identity) {
+    return std::vector<std::string>{"VPSC_DOMAIN_ID=" + domain, "CYCLONEDDS_URI=" + uriFor(identity)};
+  };
   setenv("VPSC_DOMAIN_ID", domain.c_str(), 1);
-  setenv("CYCLONEDDS_URI", uri.c_str(), 1);
-  const std::vector<std::string> env{"VPSC_DOMAIN_ID=" + domain, "CYCLONEDDS_URI=" + uri};
+  setenv("CYCLONEDDS_URI", uriFor("vpsc-bench").c_str(), 1);
+  if (!security_dir.empty()) setenv("VPSC_SECURITY_DIR", security_dir.c_str(), 1);  // the configs' ${...}
 
   std::vector<node::ChildProcess> children;
   for (const char* c : {"robot-sim", "safety-gate", "solver", "arbiter", "visibility", "input-mapper"}) {
     children.emplace_back(bin_dir + "/vpsc-" + c,
-                          std::vector<std::string>{"--params", params_dir + "/nodes/" + c + ".yaml"}, env,
-                          log_dir + "/" + c + ".log");
+                          std::vector<std::string>{"--params", params_dir + "/nodes/" + c + ".yaml"},
+                          envFor(std::string("vpsc-") + c), log_dir + "/" + c + ".log");
   }
-  children.emplace_back(std::string(argv[0]), std::vector<std::string>{"--echo"}, env, log_dir + "/echo.log");
+  children.emplace_back(std::string(argv[0]), std::vector<std::string>{"--echo"}, envFor("vpsc-bench"),
+                        log_dir + "/echo.log");
   if (!record_file.empty()) {
     children.emplace_back(
         bin_dir + "/vpsc-bag",
-        std::vector<std::string>{"record", "--all", "-o", record_file, "--batch-ms", record_batch_ms}, env,
-        log_dir + "/bag.log");
+        std::vector<std::string>{"record", "--all", "-o", record_file, "--batch-ms", record_batch_ms},
+        envFor("vpsc-recorder"), log_dir + "/bag.log");
   }
 
   dds::Participant participant;
   dds::Writer<vpsc_msgs_OperatorInput> input(participant, dds::topics::kOperatorInput);
   dds::Reader<vpsc_msgs_EndEffectorGoal> goals(participant, dds::topics::kEeGoal);
   dds::Reader<vpsc_msgs_JointCommand> commands(participant, dds::topics::kJointCommands);
+  // What the arms get: the safety gate's forwarded commands (the solver's, with their source stamps).
+  dds::Reader<vpsc_msgs_JointCommand> safe_commands(participant, dds::topics::kSafeJointCommands);
   dds::Reader<vpsc_msgs_SolverStatus> status(participant, dds::topics::kSolverStatus);
   dds::Writer<vpsc_msgs_OperatorInput> ping(participant, kPing);
   dds::Reader<vpsc_msgs_OperatorInput> pong(participant, kPong);
   dds::WaitSet ws(participant);
   ws.attach(commands.condition());
+  ws.attach(safe_commands.condition());
   dds::WaitSet pong_ws(participant);
   pong_ws.attach(pong.condition());
 
@@ -155,8 +175,9 @@ int run(int argc, char** argv) {
   }
 
   // The operator: clutch held, the hand on a 3 cm circle at 0.25 Hz (real solves, not a resting arm).
-  std::map<long long, SteadyClock::time_point> sent, warmup_sent;  // source stamp (ns) -> when published
-  std::vector<double> e2e_ms, mapper_ms, solve_ms;
+  std::map<long long, SteadyClock::time_point> sent, warmup_sent,
+      sent_safe;  // source stamp (ns) -> when published
+  std::vector<double> e2e_ms, e2e_safe_ms, mapper_ms, solve_ms;
   long commands_without_sample = 0;
   const auto period =
       std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(1.0 / rate_hz));
@@ -178,6 +199,7 @@ int run(int argc, char** argv) {
       m.controllers[1].pose = node::toMsg(Eigen::Vector3d(-0.2, 1.0, -0.3), Eigen::Quaterniond::Identity());
       m.controllers[0].buttons = i >= 5 ? 1u : 0u;  // clutch after a few samples (press edge needed)
       (i >= warmup ? sent : warmup_sent)[node::toNanoseconds(stamp)] = SteadyClock::now();
+      if (i >= warmup) sent_safe[node::toNanoseconds(stamp)] = sent[node::toNanoseconds(stamp)];
       input.write(m);
     }
     next += period;
@@ -201,6 +223,13 @@ int run(int argc, char** argv) {
         }
         e2e_ms.push_back(std::chrono::duration<double, std::milli>(now - it->second).count());
         sent.erase(it);  // the first command made from a sample counts
+      });
+      safe_commands.take([&](const vpsc_msgs_JointCommand& c, const dds_sample_info_t&) {
+        if (std::string(c.arm) != "manipulator") return;
+        auto it = sent_safe.find(node::toNanoseconds(c.source_stamp));
+        if (it == sent_safe.end()) return;  // the gate's own holds carry no source stamp
+        e2e_safe_ms.push_back(std::chrono::duration<double, std::milli>(now - it->second).count());
+        sent_safe.erase(it);
       });
     }
     status.take([&](const vpsc_msgs_SolverStatus& s, const dds_sample_info_t&) {
@@ -244,6 +273,7 @@ int run(int argc, char** argv) {
               record_file.empty() ? "" : (", recording every topic to " + record_file).c_str());
   std::printf("  %-44s %8s %9s %9s %9s\n", "ms", "samples", "median", "p99", "max");
   printRow("operator input -> joint command (end to end)", e2e_ms);
+  printRow("operator input -> safe command to the arms", e2e_safe_ms);
   printRow("operator input -> EE goal published (mapper)", mapper_ms);
   printRow("solve time (solver status)", solve_ms);
   printRow("DDS round trip (ping-pong via a 2nd process)", rtt_ms);

@@ -42,13 +42,20 @@ struct FaultObserver {
         return;
       }
       if (last[arm].size() == q.size() && !judging_paused) {
+        const RobotModel& model = arm == kManipulator ? pair.manipulator.model : pair.camera_arm.model;
+        // A jump: some joint beyond the largest step the gate can ever allow (its velocity limit x 1.05 x
+        // the longest step, 16 ms) from the previous command, and not to where the arm already is (a
+        // command to where the arm is -- the gate holding a restarted simulator where it came up -- moves
+        // nothing).
+        bool beyond = false, at_arm = measured[arm].size() == q.size();
+        for (Eigen::Index j = 0; j < q.size(); ++j) {
+          const double allowed = kLongestStepS * 1.05 * model.joints()[size_t(j)].max_velocity + 1e-9;
+          beyond = beyond || std::abs(q[j] - last[arm][j]) > allowed;
+          at_arm = at_arm && std::abs(q[j] - measured[arm][j]) <= allowed;
+        }
         const double step = (q - last[arm]).cwiseAbs().maxCoeff();
-        // A jump: far from the previous command and from where the arm is (a command to where the arm
-        // already is -- the gate holding a restarted simulator where it came up -- moves nothing).
-        const bool at_arm =
-            measured[arm].size() == q.size() && (q - measured[arm]).cwiseAbs().maxCoeff() < kJump;
         max_step = std::max(max_step, step);
-        if (step > kJump && !at_arm && ++jumps == 1) {
+        if (beyond && !at_arm && ++jumps == 1) {
           std::ostringstream os;
           os << phase << ": " << node::armKey(arm) << " step " << step << " rad, cycle " << m.cycle;
           first_jump = os.str();
@@ -63,9 +70,8 @@ struct FaultObserver {
     });
   }
 
-  /// No joint moves this far between two consecutive commands to the arms: at >= 125 Hz that would be
-  /// 6 rad/s, above every joint's velocity limit.
-  static constexpr double kJump = 0.05;
+  /// The gate's longest command step (max_step_time_s in params/nodes/safety-gate.yaml).
+  static constexpr double kLongestStepS = 0.016;
   const RobotPair& pair;
   dds::Participant participant;
   dds::Reader<vpsc_msgs_JointCommand> safe;
