@@ -4,7 +4,9 @@
 // with the exact capsule geometry (no margins of the solver's), and its freshness on the gate's own clock.
 // A command that fails is not forwarded: the arm it was for brakes from its last safe motion within the
 // acceleration limit (every braking step collision-checked) and holds; after repeated violations the gate
-// latches and forwards nothing until an explicit reset. DDS-free; vpsc-safety-gate will wrap it.
+// latches and forwards nothing until an explicit reset. An arm held after the start or a timeout takes up a
+// restarted sender without latching (rejoin). DDS-free; vpsc-safety-gate (components/vpsc-safety-gate)
+// wraps it.
 #pragma once
 
 #include <Eigen/Core>

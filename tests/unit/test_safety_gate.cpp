@@ -192,6 +192,42 @@ TEST(SafetyGate, RepeatedViolationsLatchUntilAReset) {
   EXPECT_TRUE(gate.submit(kManipulator, r.manipulator(), 0.07).forwarded);
 }
 
+TEST(SafetyGate, AHeldArmTakesUpARestartedSenderWithoutLatchingButFaultsAfterARefusalCount) {
+  Rig r;
+  SafetyGate gate(r.pair, r.scene, {});
+  gate.reset(r.start, 0.0);
+  const Eigen::VectorXd q0 = r.manipulator();
+  // After the start the arm is held: commands that do not continue from it (a sender still on its own
+  // trajectory) are refused as rejoin -- any number of them, no latch.
+  Eigen::VectorXd away = q0;
+  away[0] += 0.1;
+  for (int k = 1; k <= 10; ++k) {
+    const GateDecision d = gate.submit(kManipulator, away, 0.008 * k);
+    EXPECT_EQ(d.violation, Violation::kRejoin) << d.reason;
+    EXPECT_NE(d.reason.find("waiting for commands from its held configuration"), std::string::npos);
+  }
+  EXPECT_FALSE(gate.latched());
+  // The sender re-syncs: a command from the held configuration is forwarded.
+  EXPECT_TRUE(gate.submit(kManipulator, q0, 0.09).forwarded);
+  EXPECT_FALSE(gate.holding(kManipulator));
+  // A fault of the command's own (beyond a joint limit) holds the arm without rejoin: the next motion faults
+  // count, and three of them latch.
+  Eigen::VectorXd bad = q0;
+  bad[2] = 4.0;
+  EXPECT_EQ(gate.submit(kManipulator, bad, 0.1).violation, Violation::kJointLimit);
+  EXPECT_TRUE(gate.holding(kManipulator));
+  EXPECT_EQ(gate.submit(kManipulator, away, 0.11).violation, Violation::kVelocity);
+  EXPECT_EQ(gate.submit(kManipulator, away, 0.12).violation, Violation::kVelocity);
+  EXPECT_TRUE(gate.latched());
+  // Commands stopping (a timeout, not a refusal) hold the arm with rejoin again after a reset.
+  gate.reset(r.start, 1.0);
+  EXPECT_TRUE(gate.submit(kManipulator, q0, 1.008).forwarded);
+  gate.tick(1.2);  // 0.19 s without a command: braking, then holding
+  EXPECT_TRUE(gate.holding(kManipulator));
+  EXPECT_EQ(gate.submit(kManipulator, away, 1.21).violation, Violation::kRejoin);
+  EXPECT_FALSE(gate.latched());
+}
+
 TEST(SafetyGate, BadParamsAreConfigErrors) {
   Rig r;
   SafetyGateParams p;
