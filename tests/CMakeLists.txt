@@ -118,17 +118,30 @@ set_tests_properties(eval_occlusion.selection_beyond_trials_is_an_error PROPERTI
 
 # Integration: the real executables on a private DDS domain (loopback config). Run one at a time: each starts
 # a whole graph, and two at once would share the 2 cores of the CI machine.
-foreach(name graph launch input_bridge safety_gate_node)
-  add_executable(test_${name} integration/test_${name}.cpp)
-  target_link_libraries(test_${name} PRIVATE vpsc_node vpsc_input GTest::gtest GTest::gtest_main)
-  if(name STREQUAL "launch")
-    target_link_libraries(test_${name} PRIVATE vpsc_camera)  # reads the demo's video
+# vpsc_integration_test(NAME LIBS lib... [TIMEOUT s] [PARALLEL] [INCLUDES dir...]): test_NAME from
+# integration/test_NAME.cpp with the harness's paths; one at a time (RUN_SERIAL) unless PARALLEL.
+function(vpsc_integration_test name)
+  cmake_parse_arguments(ARG "PARALLEL" "TIMEOUT" "LIBS;INCLUDES" ${ARGN})
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 300)
   endif()
-  target_include_directories(test_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/integration)
+  add_executable(test_${name} integration/test_${name}.cpp)
+  target_link_libraries(test_${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
+  target_include_directories(test_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/integration ${ARG_INCLUDES})
   target_compile_definitions(test_${name} PRIVATE VPSC_TEST_DATA_DIR="${VPSC_TEST_DATA_DIR}"
     VPSC_BIN_DIR="${CMAKE_BINARY_DIR}/components" VPSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-  gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE LABELS integration)
+  set(serial TRUE)
+  if(ARG_PARALLEL)
+    set(serial FALSE)
+  endif()
+  gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60
+    PROPERTIES TIMEOUT ${ARG_TIMEOUT} RUN_SERIAL ${serial} LABELS integration)
+endfunction()
+
+foreach(name graph input_bridge safety_gate_node)
+  vpsc_integration_test(${name} LIBS vpsc_node vpsc_input)
 endforeach()
+vpsc_integration_test(launch LIBS vpsc_node vpsc_input vpsc_camera)  # vpsc_camera: reads the demo's video
 
 # Every executable of the graph answers --help with its usage (exit 0).
 foreach(component robot-sim solver arbiter visibility input-mapper operator-sim monitor bench-latency bag
@@ -274,24 +287,9 @@ foreach(name renderer marker_agreement)
   gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
 # Fault injection: every component killed in turn; the recording read back with vpsc_bag.
-add_executable(test_faults integration/test_faults.cpp)
-target_link_libraries(test_faults PRIVATE vpsc_node vpsc_bag GTest::gtest GTest::gtest_main)
-target_include_directories(test_faults PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/integration)
-target_compile_definitions(test_faults PRIVATE VPSC_TEST_DATA_DIR="${VPSC_TEST_DATA_DIR}"
-  VPSC_BIN_DIR="${CMAKE_BINARY_DIR}/components" VPSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-gtest_discover_tests(test_faults DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 400 RUN_SERIAL TRUE LABELS integration)
-add_executable(test_camera_sim integration/test_camera_sim.cpp)
-target_link_libraries(test_camera_sim PRIVATE vpsc_node vpsc_camera GTest::gtest GTest::gtest_main)
-target_include_directories(test_camera_sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/integration)
-target_compile_definitions(test_camera_sim PRIVATE VPSC_TEST_DATA_DIR="${VPSC_TEST_DATA_DIR}"
-  VPSC_BIN_DIR="${CMAKE_BINARY_DIR}/components" VPSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-gtest_discover_tests(test_camera_sim DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE LABELS integration)
-add_executable(test_marker_backend integration/test_marker_backend.cpp)
-target_link_libraries(test_marker_backend PRIVATE vpsc_node vpsc_camera GTest::gtest GTest::gtest_main)
-target_include_directories(test_marker_backend PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/integration ${CMAKE_CURRENT_SOURCE_DIR}/unit)
-target_compile_definitions(test_marker_backend PRIVATE VPSC_TEST_DATA_DIR="${VPSC_TEST_DATA_DIR}"
-  VPSC_BIN_DIR="${CMAKE_BINARY_DIR}/components" VPSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-gtest_discover_tests(test_marker_backend DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS integration)
+vpsc_integration_test(faults LIBS vpsc_node vpsc_bag TIMEOUT 400)
+vpsc_integration_test(camera_sim LIBS vpsc_node vpsc_camera)
+vpsc_integration_test(marker_backend LIBS vpsc_node vpsc_camera PARALLEL INCLUDES ${CMAKE_CURRENT_SOURCE_DIR}/unit)
 add_test(NAME vpsc_camera_capture.absent_device_is_a_clear_error
   COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:vpsc-camera-capture>\;--params\;${VPSC_TEST_DATA_DIR}/bad/camera_absent.yaml
           -DEXPECT_RC=1 -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/expect_exit.cmake)
