@@ -64,6 +64,7 @@ void SafetyGate::reset(const Eigen::VectorXd& theta_measured, double now_s) {
     have_stamp_[arm] = false;
     holding_[arm] = true;
     rejoin_[arm] = true;
+    taken_up_[arm] = 0;
   }
   last_tick_s_ = now_s;
   violation_times_s_.clear();
@@ -105,12 +106,13 @@ GateDecision SafetyGate::refuse(Violation v, const std::string& reason, double n
 GateDecision SafetyGate::submit(int arm, const Eigen::VectorXd& q, double now_s, double stamp_s,
                                 double age_s) {
   GateDecision d = check(arm, q, now_s, stamp_s, age_s);
-  // A command refused for its own fault: the arm brakes from now on (not only after the timeout), and its
-  // sender must continue from where it stops without further faults.
-  if (!d.forwarded && (arm == kManipulator || arm == kCameraArm) && d.violation != Violation::kRejoin &&
-      d.violation != Violation::kLatched) {
-    holding_[arm] = true;
-    rejoin_[arm] = false;
+  if (d.forwarded || (arm != kManipulator && arm != kCameraArm) || d.violation == Violation::kLatched)
+    return d;
+  holding_[arm] = true;  // refused: the arm brakes from now on (not only after the timeout)
+  if (d.violation == Violation::kRejoin) {
+    taken_up_[arm] = 0;  // not taken up yet: start counting again
+  } else {
+    rejoin_[arm] = false;  // its own fault: the sender must continue from where it stops without more faults
   }
   return d;
 }
@@ -157,7 +159,7 @@ GateDecision SafetyGate::check(int arm, const Eigen::VectorXd& q, double now_s, 
   Eigen::VectorXd v = (q - q_safe) / dt;
   // A motion check failing on an arm held after the start or a timeout: the sender (a restarted solver, one
   // that paused) has not caught up with where the arm is yet. Refused, not counted toward the latch.
-  const bool rejoining = holding_[arm] && rejoin_[arm];
+  const bool rejoining = rejoin_[arm];
   auto motionRefusal = [&](Violation violation) {
     if (!rejoining) return refuse(violation, why.str(), now_s);
     why << " -- the arm is held after " << (have_stamp_[arm] ? "a timeout" : "the start")
@@ -200,7 +202,9 @@ GateDecision SafetyGate::check(int arm, const Eigen::VectorXd& q, double now_s, 
   last_stamp_s_[arm] = stamp_s;
   have_stamp_[arm] = true;
   holding_[arm] = false;
-  rejoin_[arm] = false;
+  // Taken up after two forwarded commands in a row: only the second has a velocity between two of the
+  // sender's own commands (the first's is measured from the held configuration).
+  if (rejoin_[arm] && ++taken_up_[arm] >= 2) rejoin_[arm] = false;
   GateDecision d;
   d.forwarded = true;
   return d;
@@ -212,8 +216,12 @@ void SafetyGate::tick(double now_s) {
   if (!initialized_ || !(dt > 0.0)) return;
   for (int arm = 0; arm < 2; ++arm) {
     const bool stale = now_s - last_command_s_[arm] > params_.command_timeout_s;
-    if (!stale && !latched_ && !holding_[arm]) continue;            // following commands
-    if (!holding_[arm] && stale && !latched_) rejoin_[arm] = true;  // the commands stopped (not refused)
+    if (!stale && !latched_ && !holding_[arm]) continue;  // following commands
+    if (!holding_[arm] && stale &&
+        !latched_) {  // the commands stopped (not refused): take the sender up again
+      rejoin_[arm] = true;
+      taken_up_[arm] = 0;
+    }
     holding_[arm] = true;
     if (v_[arm].isZero()) continue;
     // Brake: every joint's speed falls by the acceleration limit per second, the arm moving on meanwhile;

@@ -133,8 +133,10 @@ class SafetyGate {
   double last_tick_s_ = 0.0;
   bool holding_[2] = {true, true};
   /// Held after the start or a timeout (not after a refusal): a sender that restarts or resumes must first
-  /// command the held configuration; until then its commands are refused without counting toward the latch.
+  /// command the held configuration; until it has been taken up (two commands forwarded in a row) a motion
+  /// fault is refused without counting toward the latch and the arm is held again.
   bool rejoin_[2] = {true, true};
+  int taken_up_[2] = {0, 0};  ///< commands forwarded in a row while rejoining
   std::vector<double> violation_times_s_;
   long violations_total_ = 0;
   std::string last_reason_;

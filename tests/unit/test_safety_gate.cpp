@@ -207,17 +207,24 @@ TEST(SafetyGate, AHeldArmTakesUpARestartedSenderWithoutLatchingButFaultsAfterARe
     EXPECT_NE(d.reason.find("waiting for commands from its held configuration"), std::string::npos);
   }
   EXPECT_FALSE(gate.latched());
-  // The sender re-syncs: a command from the held configuration is forwarded.
+  // One command from the held configuration, then a jump (a sender that had been moving before the gate
+  // started: the first step looked like one from rest): still taking it up -- rejoin, held again, no latch.
   EXPECT_TRUE(gate.submit(kManipulator, q0, 0.09).forwarded);
+  EXPECT_EQ(gate.submit(kManipulator, away, 0.098).violation, Violation::kRejoin);
+  EXPECT_TRUE(gate.holding(kManipulator));
+  EXPECT_FALSE(gate.latched());
+  // The sender re-syncs: two commands in a row from the held configuration take it up.
+  EXPECT_TRUE(gate.submit(kManipulator, q0, 0.106).forwarded);
+  EXPECT_TRUE(gate.submit(kManipulator, q0, 0.114).forwarded);
   EXPECT_FALSE(gate.holding(kManipulator));
   // A fault of the command's own (beyond a joint limit) holds the arm without rejoin: the next motion faults
   // count, and three of them latch.
   Eigen::VectorXd bad = q0;
   bad[2] = 4.0;
-  EXPECT_EQ(gate.submit(kManipulator, bad, 0.1).violation, Violation::kJointLimit);
+  EXPECT_EQ(gate.submit(kManipulator, bad, 0.12).violation, Violation::kJointLimit);
   EXPECT_TRUE(gate.holding(kManipulator));
-  EXPECT_EQ(gate.submit(kManipulator, away, 0.11).violation, Violation::kVelocity);
-  EXPECT_EQ(gate.submit(kManipulator, away, 0.12).violation, Violation::kVelocity);
+  EXPECT_EQ(gate.submit(kManipulator, away, 0.13).violation, Violation::kVelocity);
+  EXPECT_EQ(gate.submit(kManipulator, away, 0.14).violation, Violation::kVelocity);
   EXPECT_TRUE(gate.latched());
   // Commands stopping (a timeout, not a refusal) hold the arm with rejoin again after a reset.
   gate.reset(r.start, 1.0);
