@@ -59,6 +59,9 @@ class Qos {
   Qos(const Qos&) = delete;
   Qos& operator=(const Qos&) = delete;
   const dds_qos_t* get() const { return q_; }
+  /// Overrides the profile's history depth. History is not matched between reader and writer, so one reader
+  /// may keep more than its profile (e.g. a burst after a stall) without changing who it meets.
+  void keepLast(int depth) { dds_qset_history(q_, DDS_HISTORY_KEEP_LAST, depth); }
 
  private:
   dds_qos_t* q_;
@@ -113,11 +116,14 @@ template <class T>
 class Reader {
  public:
   /// With a listener, Cyclone calls it on its receive thread when data arrives (the reader copies it).
-  Reader(const Participant& participant, const TopicSpec& spec, const dds_listener_t* listener = nullptr)
+  /// keep_last > 0 overrides the profile's history depth (per instance) for this reader only.
+  Reader(const Participant& participant, const TopicSpec& spec, const dds_listener_t* listener = nullptr,
+         int keep_last = 0)
       : spec_(&spec) {
     topic_ = Entity(check(dds_create_topic(participant.get(), spec.descriptor, spec.name, nullptr, nullptr),
                           std::string("create topic ") + spec.name));
     Qos qos(spec.qos);
+    if (keep_last > 0) qos.keepLast(keep_last);
     reader_ = Entity(check(dds_create_reader(participant.get(), topic_.get(), qos.get(), listener),
                            std::string("create reader on ") + spec.name));
     condition_ = Entity(check(dds_create_readcondition(reader_.get(), DDS_ANY_STATE),

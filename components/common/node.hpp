@@ -71,6 +71,14 @@ inline double toSeconds(const vpsc_msgs_Time& t) {
 inline dds_time_t toNanoseconds(const vpsc_msgs_Time& t) {
   return DDS_SECS(t.sec) + t.nanosec;
 }
+/// A stamp from outside is usable only with nanosec below 1e9 (DDS's Time_t rule); others must be refused,
+/// not normalised -- a sender that writes them has a bug.
+inline bool validStamp(const vpsc_msgs_Time& t) {
+  return t.nanosec < 1000000000u;
+}
+inline vpsc_msgs_Time fromNanoseconds(long long ns) {
+  return {static_cast<int32_t>(ns / DDS_NSECS_IN_SEC), static_cast<uint32_t>(ns % DDS_NSECS_IN_SEC)};
+}
 void fillHeader(vpsc_msgs_MsgHeader& header, const char* frame_id, const vpsc_msgs_Time& stamp);
 using SteadyClock = std::chrono::steady_clock;
 inline double secondsSince(SteadyClock::time_point t) {

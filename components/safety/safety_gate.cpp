@@ -2,11 +2,24 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "vpsc/errors.hpp"
 
 namespace vpsc::safety {
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+/// Rounding allowance on position comparisons (rad): far below any encoder's resolution.
+constexpr double kEps = 1e-9;
+
+std::ostringstream message() {
+  std::ostringstream s;
+  s.precision(6);  // enough digits to see how far beyond a bound a value is
+  return s;
+}
+}  // namespace
 
 const char* violationName(Violation v) {
   switch (v) {
@@ -16,10 +29,6 @@ const char* violationName(Violation v) {
       return "not finite";
     case Violation::kMalformed:
       return "malformed";
-    case Violation::kStale:
-      return "stale";
-    case Violation::kRejoin:
-      return "rejoin";
     case Violation::kWrongSize:
       return "wrong size";
     case Violation::kJointLimit:
@@ -28,9 +37,51 @@ const char* violationName(Violation v) {
       return "velocity";
     case Violation::kAcceleration:
       return "acceleration";
+    case Violation::kCannotStop:
+      return "cannot stop";
     case Violation::kCollision:
       return "collision";
+    case Violation::kStale:
+      return "stale";
+    case Violation::kRejoin:
+      return "rejoin";
+    case Violation::kSecondWriter:
+      return "second writer";
+    case Violation::kTracking:
+      return "tracking";
     case Violation::kLatched:
+      return "latched";
+    case Violation::kCount:
+      break;
+  }
+  return "?";
+}
+
+bool countsTowardLatch(Violation v) {
+  switch (v) {
+    case Violation::kNotFinite:
+    case Violation::kMalformed:
+    case Violation::kWrongSize:
+    case Violation::kJointLimit:
+    case Violation::kVelocity:
+    case Violation::kAcceleration:
+    case Violation::kCannotStop:
+    case Violation::kCollision:
+      return true;
+    default:
+      return false;
+  }
+}
+
+const char* gateStateName(GateState s) {
+  switch (s) {
+    case GateState::kWaiting:
+      return "waiting";
+    case GateState::kForwarding:
+      return "forwarding";
+    case GateState::kHolding:
+      return "holding";
+    case GateState::kLatched:
       return "latched";
   }
   return "?";
@@ -39,217 +90,663 @@ const char* violationName(Violation v) {
 SafetyGate::SafetyGate(const RobotPair& pair, const Scene& scene, const SafetyGateParams& params)
     : pair_(pair), params_(params), kin_(pair), collision_(kin_, scene) {
   auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
-  if (!positive(params.command_timeout_s) || !positive(params.min_step_time_s) ||
+  if (!positive(params.tick_s) || !positive(params.command_timeout_s) || !positive(params.min_step_time_s) ||
       !(params.max_step_time_s >= params.min_step_time_s) || !(params.velocity_tolerance >= 1.0) ||
       !positive(params.acceleration_limit_rad_s2) || !(params.collision_clearance_m >= 0.0) ||
       params.violations_to_latch < 1 || !positive(params.latch_window_s) ||
-      !positive(params.max_command_age_s) || !(params.velocity_change_tolerance_rad_s >= 0.0)) {
+      !positive(params.max_command_age_s) || !(params.velocity_change_tolerance_rad_s >= 0.0) ||
+      !positive(params.joint_state_timeout_s) || !positive(params.tracking_tolerance_rad) ||
+      params.consistent_joint_states < 1 || !(params.joint_state_jitter_s >= 0.0) ||
+      !(params.rest_velocity_rad_s >= 0.0)) {
     throw ConfigError(
-        "safety gate params: timeouts, step times, the acceleration limit and the latch window "
-        "and the command age must be > 0, max_step_time_s >= min_step_time_s, velocity_tolerance >= 1, "
-        "collision_clearance_m >= 0, velocity_change_tolerance_rad_s >= 0, violations_to_latch >= 1");
+        "safety gate params: the tick, timeouts, step times, the acceleration limit, the latch window, the "
+        "command age and the tracking tolerance must be > 0, max_step_time_s >= min_step_time_s, "
+        "velocity_tolerance >= 1, collision_clearance_m, velocity_change_tolerance_rad_s, "
+        "joint_state_jitter_s and rest_velocity_rad_s >= 0, violations_to_latch and "
+        "consistent_joint_states >= 1");
   }
-  theta_ = pair.startConfiguration();
-  for (int arm = 0; arm < 2; ++arm) v_[arm] = Eigen::VectorXd::Zero(kin_.model(arm).numJoints());
+  // Real-time velocity is checked against every command sent within this window; longer windows follow
+  // from chaining (while an arm is followed or held, commands are never further apart than the timeout plus
+  // a tick).
+  history_s_ = 2.0 * (params.command_timeout_s + 2.0 * params.tick_s);
+  const Eigen::VectorXd start = pair.startConfiguration();
+  for (int arm = 0; arm < 2; ++arm) {
+    const int n = kin_.model(arm).numJoints();
+    out_[arm].q = start.segment(kin_.offset(arm), n);
+    out_[arm].v = Eigen::VectorXd::Zero(n);
+    accepted_q_[arm] = out_[arm].q;
+    accepted_v_[arm] = out_[arm].v;
+  }
 }
 
-void SafetyGate::reset(const Eigen::VectorXd& theta_measured, double now_s) {
-  if (theta_measured.size() != pair_.dof()) {
-    throw std::invalid_argument("safety gate reset: expected " + std::to_string(pair_.dof()) + " joints");
-  }
-  theta_ = theta_measured;
-  for (int arm = 0; arm < 2; ++arm) {
-    v_[arm].setZero();
-    last_command_s_[arm] = now_s;
-    have_stamp_[arm] = false;
-    holding_[arm] = true;
-    rejoin_[arm] = true;
-    taken_up_[arm] = 0;
-  }
-  last_tick_s_ = now_s;
-  violation_times_s_.clear();
-  latched_ = false;
-  initialized_ = true;
+const char* SafetyGate::armName(int arm) const {
+  return arm == kManipulator ? "manipulator" : "camera arm";
+}
+
+Eigen::VectorXd SafetyGate::theta() const {
+  Eigen::VectorXd t(pair_.dof());
+  t << out_[kManipulator].q, out_[kCameraArm].q;
+  return t;
 }
 
 Eigen::VectorXd SafetyGate::safe(int arm) const {
-  return theta_.segment(kin_.offset(arm), kin_.model(arm).numJoints());
+  return out_[arm].q;
 }
 
-bool SafetyGate::collides(const Eigen::VectorXd& theta, std::string* what) {
+GateState SafetyGate::state() const {
+  if (!initialized_) return GateState::kWaiting;
+  if (latched_) return GateState::kLatched;
+  if (holding_[kManipulator] || holding_[kCameraArm]) return GateState::kHolding;
+  return GateState::kForwarding;
+}
+
+DistanceReport SafetyGate::distances(const Eigen::VectorXd& theta) {
   kin_.update(theta);
-  const DistanceReport d = collision_.distances(kin_);
-  if (!d.inCollision(params_.collision_clearance_m)) return false;
-  if (what) *what = collision_.describe(kin_, d);
+  return collision_.distances(kin_);
+}
+
+// ---- joint states ---------------------------------------------------------------------------------------
+
+bool SafetyGate::plausible(const Eigen::VectorXd& from, double from_t, double from_stamp, int arm,
+                           const Eigen::VectorXd& q, double now_s, double stamp_s) const {
+  const double dt_receive = now_s - from_t;
+  double dt_stamp = stamp_s - from_stamp;
+  if (!std::isfinite(dt_stamp) || dt_stamp < 0.0) dt_stamp = 0.0;
+  // A burst after a stall arrives at once: the stamps' spacing counts, but never much more than the receive
+  // spacing (a sample with a made-up stamp cannot buy itself time).
+  const double dt =
+      std::max({dt_receive, std::min(dt_stamp, dt_receive + params_.joint_state_jitter_s), params_.tick_s});
+  const RobotModel& model = kin_.model(arm);
+  for (int j = 0; j < model.numJoints(); ++j) {
+    const double limit = params_.velocity_tolerance * model.joints()[size_t(j)].max_velocity * dt;
+    if (!(std::abs(q[j] - from[j]) <= limit + 1e-6)) return false;
+  }
   return true;
 }
 
-GateDecision SafetyGate::refuse(Violation v, const std::string& reason, double now_s, bool counts) {
+JointStateVerdict SafetyGate::observeJointState(int arm, const Eigen::VectorXd& q, double now_s,
+                                                double stamp_s) {
+  Believed& b = believed_[arm];
+  if (q.size() != kin_.model(arm).numJoints() || !q.allFinite()) {
+    ++implausible_joint_states_;
+    return JointStateVerdict::kImplausible;
+  }
+  JointStateVerdict verdict = JointStateVerdict::kBelieved;
+  auto believe = [&](const Eigen::VectorXd& from, double from_t) {
+    const double dt = std::max(now_s - from_t, params_.tick_s);
+    b.v_measured = b.have ? Eigen::VectorXd((q - from) / dt) : Eigen::VectorXd::Zero(q.size());
+    b.q = q;
+    b.t_s = now_s;
+    b.stamp_s = stamp_s;
+    b.have = true;
+  };
+  if (!b.have || plausible(b.q, b.t_s, b.stamp_s, arm, q, now_s, stamp_s)) {
+    believe(b.q, b.t_s);
+    ++b.consistent;
+    b.candidate_count = 0;
+  } else {
+    ++implausible_joint_states_;
+    const bool continues = b.candidate_count > 0 && plausible(b.candidate, b.candidate_t_s,
+                                                              b.candidate_stamp_s, arm, q, now_s, stamp_s);
+    const Eigen::VectorXd previous = b.candidate;
+    const double previous_t = b.candidate_t_s;
+    b.candidate_count = continues ? b.candidate_count + 1 : 1;
+    b.candidate = q;
+    b.candidate_t_s = now_s;
+    b.candidate_stamp_s = stamp_s;
+    if (b.candidate_count < params_.consistent_joint_states) return JointStateVerdict::kImplausible;
+    // Several samples in a row agree: the arm really is there (a restarted driver, an arm moved by hand).
+    believe(b.candidate_count > 1 ? previous : q, b.candidate_count > 1 ? previous_t : now_s);
+    b.consistent = b.candidate_count;
+    b.candidate_count = 0;
+    verdict = JointStateVerdict::kReanchored;
+  }
+  // Tracking: the arm is not where the gate sent it. Commanding it back would be a motion nobody planned,
+  // commanding where it is would trust a measurement the gate cannot check: stop sending, so that the
+  // driver's own command timeout holds the arm where it is.
+  if (initialized_ && !silent_) {
+    const double e = (b.q - out_[arm].q).cwiseAbs().maxCoeff();
+    if (e > params_.tracking_tolerance_rad) {
+      std::ostringstream why = message();
+      why << armName(arm) << ": measured " << e << " rad from the last command sent (tracking tolerance "
+          << params_.tracking_tolerance_rad
+          << " rad; a restarted driver, an arm moved by hand?): latched, sending nothing -- the driver's "
+             "command timeout holds the arms where they are";
+      latched_ = true;
+      silent_ = true;
+      ++refusals_[static_cast<int>(Violation::kTracking)];
+      last_violation_ = Violation::kTracking;
+      last_reason_ = why.str();
+      for (int a = 0; a < 2; ++a) queue_[a].clear();
+    }
+  }
+  return verdict;
+}
+
+std::string SafetyGate::notReadyToStart(double now_s) const {
+  std::ostringstream why = message();
+  for (int arm = 0; arm < 2; ++arm) {
+    const Believed& b = believed_[arm];
+    const RobotModel& model = kin_.model(arm);
+    if (!b.have) {
+      why << "no joint states of the " << armName(arm) << " yet";
+    } else if (now_s - b.t_s > params_.joint_state_timeout_s) {
+      why << "the " << armName(arm) << "'s joint states are " << (now_s - b.t_s) << " s old (at most "
+          << params_.joint_state_timeout_s << " s)";
+    } else if (b.candidate_count > 0) {
+      why << "the " << armName(arm) << "'s latest " << b.candidate_count
+          << " joint states jump from the ones before (implausible)";
+    } else if (b.consistent < params_.consistent_joint_states) {
+      why << "only " << b.consistent << " consistent joint states of the " << armName(arm) << " (need "
+          << params_.consistent_joint_states << ")";
+    } else if (b.v_measured.cwiseAbs().maxCoeff() > params_.rest_velocity_rad_s) {
+      why << "the " << armName(arm) << " is moving (" << b.v_measured.cwiseAbs().maxCoeff()
+          << " rad/s measured, at rest below " << params_.rest_velocity_rad_s << ")";
+    } else {
+      for (int j = 0; j < model.numJoints(); ++j) {
+        const JointInfo& joint = model.joints()[size_t(j)];
+        if (b.q[j] < joint.lower || b.q[j] > joint.upper) {
+          why << "the " << armName(arm) << "'s joint '" << joint.name << "' is measured at " << b.q[j]
+              << " rad, beyond its limits [" << joint.lower << ", " << joint.upper
+              << "]: move it back with the arm's own controls";
+          break;
+        }
+      }
+    }
+    if (why.tellp() > 0) return why.str();
+  }
+  return "";
+}
+
+// ---- start, reset ---------------------------------------------------------------------------------------
+
+void SafetyGate::restart(const Eigen::VectorXd& theta, double now_s) {
+  for (int arm = 0; arm < 2; ++arm) {
+    OutputState& o = out_[arm];
+    o.q = theta.segment(kin_.offset(arm), kin_.model(arm).numJoints());
+    o.v.setZero(o.q.size());
+    o.t_s = now_s;
+    o.history.clear();
+    o.history.push_back({now_s, o.q});
+    queue_[arm].clear();
+    holding_[arm] = true;
+    have_accepted_[arm] = false;
+    rejoin_[arm] = true;
+    taken_up_[arm] = 0;
+  }
+  writer_ = 0;
+  violation_times_s_.clear();
+  latched_ = false;
+  silent_ = false;
+  initialized_ = true;
+  in_contact_ = distances(theta).inCollision(params_.collision_clearance_m);
+  if (in_contact_) {
+    last_reason_ =
+        "started in contact: only commands that reduce the penetration pass (" +
+        collision_.describe(kin_, distances(theta)) + ")";
+  }
+}
+
+void SafetyGate::reset(const Eigen::VectorXd& theta, double now_s) {
+  if (theta.size() != pair_.dof()) {
+    throw std::invalid_argument("safety gate reset: expected " + std::to_string(pair_.dof()) + " joints");
+  }
+  restart(theta, now_s);
+}
+
+bool SafetyGate::startIfReady(double now_s) {
+  if (initialized_ || !notReadyToStart(now_s).empty()) return false;
+  Eigen::VectorXd theta(pair_.dof());
+  theta << believed_[kManipulator].q, believed_[kCameraArm].q;
+  restart(theta, now_s);
+  return true;
+}
+
+std::string SafetyGate::requestReset(double now_s) {
+  if (!initialized_) return "the gate has not started yet (it starts by itself from fresh joint states)";
+  const bool at_rest = holding_[kManipulator] && holding_[kCameraArm] && out_[kManipulator].v.isZero(0.0) &&
+                       out_[kCameraArm].v.isZero(0.0);
+  if (!latched_ && !at_rest) return "not latched and the arms are moving";
+  const std::string why = notReadyToStart(now_s);
+  if (!why.empty()) return why;
+  Eigen::VectorXd theta(pair_.dof());
+  theta << believed_[kManipulator].q, believed_[kCameraArm].q;
+  restart(theta, now_s);
+  return "";
+}
+
+// ---- commands -------------------------------------------------------------------------------------------
+
+GateDecision SafetyGate::refuse(Violation v, const std::string& reason, double now_s) {
   GateDecision d;
   d.violation = v;
   d.reason = reason;
   last_reason_ = reason;
+  last_violation_ = v;
   ++violations_total_;
-  if (!counts) return d;
+  ++refusals_[static_cast<int>(v)];
+  if (!countsTowardLatch(v)) return d;
   violation_times_s_.push_back(now_s);
   violation_times_s_.erase(std::remove_if(violation_times_s_.begin(), violation_times_s_.end(),
                                           [&](double t) { return t < now_s - params_.latch_window_s; }),
                            violation_times_s_.end());
   if (static_cast<int>(violation_times_s_.size()) >= params_.violations_to_latch && !latched_) {
     latched_ = true;
-    last_reason_ = reason + "; " + std::to_string(violation_times_s_.size()) + " violations within " +
-                   std::to_string(params_.latch_window_s).substr(0, 4) + " s: latched until a reset";
+    std::ostringstream why = message();
+    why << reason << "; " << violation_times_s_.size() << " violations within " << params_.latch_window_s
+        << " s: latched until a reset";
+    last_reason_ = why.str();
   }
   return d;
 }
 
-GateDecision SafetyGate::submit(int arm, const Eigen::VectorXd& q, double now_s, double stamp_s,
-                                double age_s) {
-  GateDecision d = check(arm, q, now_s, stamp_s, age_s);
-  if (d.forwarded || (arm != kManipulator && arm != kCameraArm) || d.violation == Violation::kLatched)
-    return d;
-  holding_[arm] = true;  // refused: the arm brakes from now on (not only after the timeout)
-  if (d.violation == Violation::kRejoin) {
-    taken_up_[arm] = 0;  // not taken up yet: start counting again
+GateDecision SafetyGate::refuseMalformed(const std::string& reason, double now_s, std::uint64_t writer) {
+  if (writer_ != 0 && writer != writer_ && now_s - writer_last_s_ <= params_.command_timeout_s) {
+    return refuse(Violation::kSecondWriter, "a second command writer (" + reason + ")", now_s);
+  }
+  return refuse(Violation::kMalformed, reason, now_s);
+}
+
+void SafetyGate::startHolding(int arm, bool rejoin) {
+  holding_[arm] = true;
+  queue_[arm].clear();
+  have_accepted_[arm] = false;
+  if (rejoin) {
+    rejoin_[arm] = true;
+    taken_up_[arm] = 0;
   } else {
     rejoin_[arm] = false;  // its own fault: the sender must continue from where it stops without more faults
   }
-  return d;
 }
 
-GateDecision SafetyGate::check(int arm, const Eigen::VectorXd& q, double now_s, double stamp_s,
-                               double age_s) {
+GateDecision SafetyGate::checkContent(const Command& c, double now_s) {
+  const int arm = c.arm;
   if (arm != kManipulator && arm != kCameraArm) {
-    return refuse(Violation::kMalformed, "command for arm index " + std::to_string(arm), now_s);
+    return refuseMalformed("command for arm index " + std::to_string(arm), now_s, c.writer);
   }
-  if (!initialized_) return refuse(Violation::kLatched, "no measured configuration yet (reset)", now_s);
+  if (!initialized_) {
+    GateDecision d;
+    d.violation = Violation::kLatched;
+    d.reason = "not started yet (no believed joint states of both arms)";
+    return d;
+  }
+  std::ostringstream why = message();
+  // One writer at a time: while the followed writer is active, another one's commands are refused (never
+  // mixed into the stream, never counted). Once it has been silent for the command timeout (the arms hold),
+  // a new writer is taken up like a restarted sender.
+  if (writer_ != 0 && c.writer != writer_) {
+    if (now_s - writer_last_s_ <= params_.command_timeout_s) {
+      why << armName(arm) << ": a second command writer while the followed one is active (ignored)";
+      return refuse(Violation::kSecondWriter, why.str(), now_s);
+    }
+    for (int a = 0; a < 2; ++a)
+      if (!holding_[a]) startHolding(a, true);
+  }
+  if (writer_ != c.writer) {
+    for (int a = 0; a < 2; ++a) have_accepted_[a] = false;
+  }
+  writer_ = c.writer;
+  writer_last_s_ = now_s;
   if (latched_) {
     GateDecision d;
     d.violation = Violation::kLatched;
-    d.reason = "latched after repeated violations (" + last_reason_ + "): reset needed";
+    d.reason = "latched (" + last_reason_ + "): reset needed";
     return d;
   }
+  // Nothing sent for the timeout (the gate itself was delayed, or the sender): the arm holds before this
+  // command is judged, so that it is taken up from the held configuration, not as if it were on time.
+  if (!holding_[arm] && now_s - out_[arm].t_s > params_.command_timeout_s) startHolding(arm, true);
   const RobotModel& model = kin_.model(arm);
   const int n = model.numJoints();
-  const char* arm_name = arm == kManipulator ? "manipulator" : "camera arm";
-  std::ostringstream why;
-  why.precision(4);
-  if (q.size() != n) {
-    why << arm_name << ": " << q.size() << " joints, the model has " << n;
+  if (c.q.size() != n) {
+    why << armName(arm) << ": " << c.q.size() << " joints, the model has " << n;
     return refuse(Violation::kWrongSize, why.str(), now_s);
   }
-  if (!q.allFinite()) {
-    why << arm_name << ": a joint value is not finite";
+  if (!c.q.allFinite()) {
+    for (int j = 0; j < n; ++j) {
+      if (!std::isfinite(c.q[j])) {
+        why << armName(arm) << ": joint '" << model.joints()[size_t(j)].name << "' is not finite (" << c.q[j]
+            << ")";
+        break;
+      }
+    }
     return refuse(Violation::kNotFinite, why.str(), now_s);
   }
-  if (!std::isfinite(stamp_s) || !(std::abs(age_s) <= params_.max_command_age_s)) {
-    why << arm_name << ": stamped " << age_s << " s from the gate's clock (at most "
+  if (!std::isfinite(c.stamp_s) || !(std::abs(c.age_s) <= params_.max_command_age_s)) {
+    why << armName(arm) << ": stamped " << c.age_s << " s from the gate's clock (at most "
         << params_.max_command_age_s << " s either way)";
     return refuse(Violation::kStale, why.str(), now_s);
   }
-  if (have_stamp_[arm] && !(stamp_s > last_stamp_s_[arm])) {
-    why << arm_name << ": stamped " << (last_stamp_s_[arm] - stamp_s)
+  if (have_accepted_[arm] && !(c.stamp_s > accepted_stamp_s_[arm])) {
+    why << armName(arm) << ": stamped " << (accepted_stamp_s_[arm] - c.stamp_s)
         << " s before the previous command (out of order or repeated)";
     return refuse(Violation::kStale, why.str(), now_s);
   }
-  const Eigen::VectorXd q_safe = safe(arm);
-  // A first command after a reset has no previous stamp: one long step's worth.
-  const double since = have_stamp_[arm] ? stamp_s - last_stamp_s_[arm] : params_.max_step_time_s;
-  const double dt = std::clamp(since, params_.min_step_time_s, params_.max_step_time_s);
-  Eigen::VectorXd v = (q - q_safe) / dt;
-  // A motion check failing on an arm held after the start or a timeout: the sender (a restarted solver, one
-  // that paused) has not caught up with where the arm is yet. Refused, not counted toward the latch.
-  const bool rejoining = rejoin_[arm];
+  // The sender's own time: from its previous accepted command, or -- from a held arm -- from where the arm
+  // is held, one long step's worth.
+  const Eigen::VectorXd& from = have_accepted_[arm] ? accepted_q_[arm] : out_[arm].q;
+  const Eigen::VectorXd& v_from = have_accepted_[arm] ? accepted_v_[arm] : out_[arm].v;
+  const double dt = have_accepted_[arm] ? std::clamp(c.stamp_s - accepted_stamp_s_[arm],
+                                                     params_.min_step_time_s, params_.command_timeout_s)
+                                        : params_.max_step_time_s;
+  const Eigen::VectorXd v = (c.q - from) / dt;
+  // v is the mean velocity over this step, v_from the previous step's mean (or an instantaneous one from a
+  // held arm): they are half a step each from the step's boundary, so the acceleration between them is
+  // over the mean of the two steps -- after a long step (commands lost) the plain step would read a
+  // smooth motion as a jerk.
+  const double dt_acceleration = 0.5 * (dt + (have_accepted_[arm] ? accepted_dt_s_[arm] : 0.0));
+  // Held after the start or a timeout, or still braking: the sender cannot be continuing anything yet (a
+  // re-syncing solver starts from rest while the gate brakes), so its motion faults only hold.
+  const bool rejoining = rejoin_[arm] || (holding_[arm] && !out_[arm].v.isZero(0.0));
   auto motionRefusal = [&](Violation violation) {
     if (!rejoining) return refuse(violation, why.str(), now_s);
-    why << " -- the arm is held after " << (have_stamp_[arm] ? "a timeout" : "the start")
-        << ": waiting for commands from its held configuration";
-    return refuse(Violation::kRejoin, why.str(), now_s, false);
+    why << " -- the arm is held after a timeout or the start: waiting for commands from its held "
+           "configuration";
+    return refuse(Violation::kRejoin, why.str(), now_s);
   };
+  const double a = params_.acceleration_limit_rad_s2;
   for (int j = 0; j < n; ++j) {
     const JointInfo& joint = model.joints()[size_t(j)];
-    if (q[j] < joint.lower || q[j] > joint.upper) {
-      why << arm_name << ": joint '" << joint.name << "' at " << q[j] << " rad, beyond its limits ["
+    if (c.q[j] < joint.lower || c.q[j] > joint.upper) {
+      why << armName(arm) << ": joint '" << joint.name << "' at " << c.q[j] << " rad, beyond its limits ["
           << joint.lower << ", " << joint.upper << "]";
       return refuse(Violation::kJointLimit, why.str(), now_s);
     }
-    if (std::abs(q[j] - q_safe[j]) > params_.velocity_tolerance * joint.max_velocity * dt) {
-      why << arm_name << ": joint '" << joint.name << "' would move " << std::abs(q[j] - q_safe[j])
-          << " rad in " << dt << " s, above its velocity limit " << joint.max_velocity << " rad/s";
+    if (std::abs(c.q[j] - from[j]) > params_.velocity_tolerance * joint.max_velocity * dt + kEps) {
+      why << armName(arm) << ": joint '" << joint.name << "' would move " << std::abs(c.q[j] - from[j])
+          << " rad in " << dt << " s (its sender's time), above its velocity limit " << joint.max_velocity
+          << " rad/s";
       return motionRefusal(Violation::kVelocity);
     }
-    // Against the arm's current safe velocity: the last forwarded command's, the braking one, or zero at rest
-    // (a reset, a finished hold) -- so a command cannot stop a braking arm faster than the limit either.
-    const double v_before = v_[arm][j];
-    if (std::abs(v[j] - v_before) >
-        params_.acceleration_limit_rad_s2 * dt + params_.velocity_change_tolerance_rad_s + 1e-9) {
-      why << arm_name << ": joint '" << joint.name << "' velocity change " << (v[j] - v_before)
-          << " rad/s in " << dt << " s, above the acceleration limit " << params_.acceleration_limit_rad_s2
+    if (std::abs(v[j] - v_from[j]) > a * dt_acceleration + params_.velocity_change_tolerance_rad_s + kEps) {
+      why << armName(arm) << ": joint '" << joint.name << "' velocity change " << (v[j] - v_from[j])
+          << " rad/s in " << dt_acceleration << " s (its sender's time), above the acceleration limit " << a
           << " rad/s^2";
       return motionRefusal(Violation::kAcceleration);
     }
+    const double stop = c.q[j] + v[j] * std::abs(v[j]) / (2.0 * a);
+    if (stop < joint.lower - kEps || stop > joint.upper + kEps) {
+      why << armName(arm) << ": joint '" << joint.name << "' at " << c.q[j] << " rad moving " << v[j]
+          << " rad/s cannot stop before its limit " << (v[j] < 0 ? joint.lower : joint.upper)
+          << " rad at " << a << " rad/s^2 (it would stop at " << stop << ")";
+      return refuse(Violation::kCannotStop, why.str(), now_s);
+    }
   }
-  Eigen::VectorXd theta = theta_;
-  theta.segment(kin_.offset(arm), n) = q;
-  std::string what;
-  if (collides(theta, &what)) {
-    why << arm_name << ": the commanded configuration collides: " << what;
-    return refuse(Violation::kCollision, why.str(), now_s);
-  }
-  theta_ = theta;
-  v_[arm] = v;
-  last_command_s_[arm] = now_s;
-  last_stamp_s_[arm] = stamp_s;
-  have_stamp_[arm] = true;
-  holding_[arm] = false;
-  // Taken up after two forwarded commands in a row: only the second has a velocity between two of the
-  // sender's own commands (the first's is measured from the held configuration).
-  if (rejoin_[arm] && ++taken_up_[arm] >= 2) rejoin_[arm] = false;
+  queue_[arm].push_back({c.q, now_s, c.age_s, next_seq_++, c.tag});
+  accepted_q_[arm] = c.q;
+  accepted_v_[arm] = v;
+  accepted_dt_s_[arm] = dt;
+  accepted_stamp_s_[arm] = c.stamp_s;
+  have_accepted_[arm] = true;
   GateDecision d;
-  d.forwarded = true;
+  d.queued = true;
   return d;
 }
 
-void SafetyGate::tick(double now_s) {
-  const double dt = now_s - last_tick_s_;
-  last_tick_s_ = now_s;
-  if (!initialized_ || !(dt > 0.0)) return;
-  for (int arm = 0; arm < 2; ++arm) {
-    const bool stale = now_s - last_command_s_[arm] > params_.command_timeout_s;
-    if (!stale && !latched_ && !holding_[arm]) continue;  // following commands
-    if (!holding_[arm] && stale &&
-        !latched_) {  // the commands stopped (not refused): take the sender up again
-      rejoin_[arm] = true;
-      taken_up_[arm] = 0;
+GateDecision SafetyGate::submit(const Command& c, double now_s) {
+  GateDecision d = checkContent(c, now_s);
+  if (d.queued) {
+    const std::uint64_t seq = queue_[c.arm].back().seq;
+    last_send_refusal_ = {};
+    release(c.arm, now_s);
+    if (last_sent_seq_[c.arm] >= seq) {
+      d.queued = false;
+      d.forwarded = true;
+    } else if (queue_[c.arm].empty()) {  // refused when its turn came
+      d = last_send_refusal_;
+    } else {
+      ++deferred_;
     }
-    holding_[arm] = true;
-    if (v_[arm].isZero()) continue;
-    // Brake: every joint's speed falls by the acceleration limit per second, the arm moving on meanwhile;
-    // a braking step that would collide stops the arm where it is.
-    const RobotModel& model = kin_.model(arm);
-    const int n = model.numJoints();
-    Eigen::VectorXd v = v_[arm];
-    for (int j = 0; j < n; ++j) {
-      const double s = std::max(0.0, std::abs(v[j]) - params_.acceleration_limit_rad_s2 * dt);
-      v[j] = std::copysign(s, v[j]);
-    }
-    Eigen::VectorXd theta = theta_;
-    Eigen::VectorXd q = safe(arm) + 0.5 * (v_[arm] + v) * dt;
-    for (int j = 0; j < n; ++j) {
-      const JointInfo& joint = model.joints()[size_t(j)];
-      if (q[j] <= joint.lower || q[j] >= joint.upper) {  // braking into a limit: stop at it
-        q[j] = std::clamp(q[j], joint.lower, joint.upper);
-        v[j] = 0.0;
+    return d;
+  }
+  const bool affects_arm = (c.arm == kManipulator || c.arm == kCameraArm) && initialized_ &&
+                           d.violation != Violation::kLatched && d.violation != Violation::kSecondWriter &&
+                           d.violation != Violation::kStale;
+  // A content fault holds the arm at once (braking) and makes the sender's next faults count; a rejoin
+  // refusal holds it and keeps waiting for the sender. A stale or out-of-order command is only dropped: the
+  // next one continues the stream (and the timeout holds the arm if none comes).
+  if (affects_arm) startHolding(c.arm, d.violation == Violation::kRejoin);
+  return d;
+}
+
+std::string SafetyGate::timingFault(int arm, const Eigen::VectorXd& q, double now_s,
+                                    Eigen::VectorXd* v_out) const {
+  const OutputState& o = out_[arm];
+  const RobotModel& model = kin_.model(arm);
+  const double dt = std::max(now_s - o.t_s, params_.tick_s);
+  const double a = params_.acceleration_limit_rad_s2;
+  std::ostringstream why = message();
+  for (const Sent& h : o.history) {
+    const double span = std::max(now_s - h.t_s, params_.tick_s);
+    for (int j = 0; j < model.numJoints(); ++j) {
+      const double limit = params_.velocity_tolerance * model.joints()[size_t(j)].max_velocity;
+      if (std::abs(q[j] - h.q[j]) > limit * span + kEps) {
+        why << "joint '" << model.joints()[size_t(j)].name << "' would move " << std::abs(q[j] - h.q[j])
+            << " rad in " << span << " s of real time";
+        return why.str();
       }
     }
-    theta.segment(kin_.offset(arm), n) = q;
-    if (collides(theta, nullptr)) {
-      v_[arm].setZero();
+  }
+  *v_out = (q - o.q) / dt;
+  for (int j = 0; j < model.numJoints(); ++j) {
+    const double vo = o.v[j], vn = (*v_out)[j];
+    const double allowed = a * dt + params_.velocity_change_tolerance_rad_s + kEps;
+    // Real time may only slow a motion down more than planned (a command that arrives late); speeding up
+    // and reversing stay within the acceleration limit.
+    const bool reverses = vo * vn < 0.0;
+    if ((reverses && std::abs(vn - vo) > allowed) || (!reverses && std::abs(vn) - std::abs(vo) > allowed)) {
+      why << "joint '" << model.joints()[size_t(j)].name << "' would change velocity from " << vo << " to " << vn
+          << " rad/s in " << dt << " s of real time";
+      return why.str();
+    }
+  }
+  return "";
+}
+
+Eigen::VectorXd SafetyGate::stopConfiguration(int arm, const Eigen::VectorXd& q,
+                                              const Eigen::VectorXd& v) const {
+  (void)arm;
+  return q + v.cwiseProduct(v.cwiseAbs()) / (2.0 * params_.acceleration_limit_rad_s2);
+}
+
+Violation SafetyGate::sendFault(int arm, const Eigen::VectorXd& q, const Eigen::VectorXd& v, std::string* why) {
+  const RobotModel& model = kin_.model(arm);
+  const Eigen::VectorXd q_stop = stopConfiguration(arm, q, v);
+  std::ostringstream msg = message();
+  for (int j = 0; j < model.numJoints(); ++j) {
+    const JointInfo& joint = model.joints()[size_t(j)];
+    if (q_stop[j] < joint.lower - kEps || q_stop[j] > joint.upper + kEps) {
+      msg << armName(arm) << ": joint '" << joint.name << "' at " << q[j] << " rad moving " << v[j]
+          << " rad/s (real time) cannot stop before its limit at " << params_.acceleration_limit_rad_s2
+          << " rad/s^2";
+      *why = msg.str();
+      return Violation::kCannotStop;
+    }
+  }
+  Eigen::VectorXd theta_now = theta();
+  Eigen::VectorXd theta_new = theta_now;
+  theta_new.segment(kin_.offset(arm), model.numJoints()) = q;
+  const DistanceReport d = distances(theta_new);
+  if (in_contact_) {
+    // Already in contact (a start or reset inside an obstacle): only motion that does not deepen the total
+    // penetration, as the solver does.
+    const DistanceReport d_now = distances(theta_now);
+    if (d.total_penetration_m > d_now.total_penetration_m + kEps) {
+      msg << armName(arm) << ": in contact, and the command deepens the penetration from "
+          << d_now.total_penetration_m << " to " << d.total_penetration_m << " m";
+      *why = msg.str();
+      return Violation::kCollision;
+    }
+    return Violation::kNone;
+  }
+  if (d.inCollision(params_.collision_clearance_m)) {
+    msg << armName(arm) << ": the commanded configuration collides: " << collision_.describe(kin_, d);
+    *why = msg.str();
+    return Violation::kCollision;
+  }
+  // Where the arm would stop if the gate had to brake now (the other arm braking too): it must be clear, so
+  // that the brake never has to stop dead.
+  if (!v.isZero(0.0)) {
+    const int other = 1 - arm;
+    Eigen::VectorXd theta_stop = theta_new;
+    theta_stop.segment(kin_.offset(arm), model.numJoints()) = q_stop;
+    theta_stop.segment(kin_.offset(other), kin_.model(other).numJoints()) =
+        stopConfiguration(other, out_[other].q, out_[other].v);
+    const DistanceReport ds = distances(theta_stop);
+    if (ds.inCollision(params_.collision_clearance_m)) {
+      msg << armName(arm) << ": moving at " << v.cwiseAbs().maxCoeff()
+          << " rad/s it could not stop before a contact at " << params_.acceleration_limit_rad_s2
+          << " rad/s^2: " << collision_.describe(kin_, ds);
+      *why = msg.str();
+      return Violation::kCannotStop;
+    }
+  }
+  return Violation::kNone;
+}
+
+void SafetyGate::emit(int arm, const Eigen::VectorXd& q, const Eigen::VectorXd& v, double now_s,
+                      bool forwarded, const CommandTag& tag) {
+  OutputState& o = out_[arm];
+  o.q = q;
+  o.v = v;
+  o.t_s = now_s;
+  o.history.push_back({now_s, q});
+  while (o.history.size() > 1 && o.history.front().t_s < now_s - history_s_) o.history.pop_front();
+  if (in_contact_ && !distances(theta()).inCollision(params_.collision_clearance_m)) in_contact_ = false;
+  GateOutput out;
+  out.arm = arm;
+  out.q = q;
+  out.v = v;
+  out.t_s = now_s;
+  out.forwarded = forwarded;
+  out.tag = tag;
+  outbox_.push_back(std::move(out));
+}
+
+void SafetyGate::poll(double now_s) {
+  for (int arm = 0; arm < 2; ++arm) release(arm, now_s);
+}
+
+void SafetyGate::release(int arm, double now_s) {
+  if (!initialized_) return;
+  {
+    std::deque<Queued>& queue = queue_[arm];
+    while (!queue.empty()) {
+      if (latched_) {
+        queue.clear();
+        break;
+      }
+      const Queued& head = queue.front();
+      if (now_s - head.arrival_s + head.age_at_arrival_s > params_.max_command_age_s) {
+        std::ostringstream why = message();
+        why << armName(arm) << ": a command waited " << (now_s - head.arrival_s)
+            << " s to be sent within the real-time limits and is now "
+            << (now_s - head.arrival_s + head.age_at_arrival_s) << " s old (at most "
+            << params_.max_command_age_s << " s): holding";
+        last_send_refusal_ = refuse(Violation::kStale, why.str(), now_s);
+        startHolding(arm, true);
+        break;
+      }
+      Eigen::VectorXd v;
+      if (!timingFault(arm, head.q, now_s, &v).empty()) break;  // not yet: nextReleaseS() says when
+      std::string why;
+      const Violation fault = sendFault(arm, head.q, v, &why);
+      if (fault != Violation::kNone) {
+        last_send_refusal_ = refuse(fault, why, now_s);
+        startHolding(arm, false);
+        break;
+      }
+      emit(arm, head.q, v, now_s, true, head.tag);
+      last_sent_seq_[arm] = head.seq;
+      queue.pop_front();
+      holding_[arm] = false;
+      // Taken up after two sent in a row: only the second has a velocity between two of the sender's own
+      // commands (the first's is measured from the held configuration).
+      if (rejoin_[arm] && ++taken_up_[arm] >= 2) rejoin_[arm] = false;
+    }
+  }
+}
+
+double SafetyGate::nextReleaseS() const {
+  double next = kInf;
+  for (int arm = 0; arm < 2; ++arm) {
+    if (queue_[arm].empty() || latched_) continue;
+    const Queued& head = queue_[arm].front();
+    const double stale_at = head.arrival_s - head.age_at_arrival_s + params_.max_command_age_s;
+    // Whether the head may be sent at t is monotone in t (every real-time bound grows with the time
+    // since the previous sent command): bisect for the earliest t.
+    double lo = out_[arm].t_s, hi = std::min(stale_at, out_[arm].t_s + 1.0);
+    Eigen::VectorXd v;
+    if (!timingFault(arm, head.q, hi, &v).empty()) {
+      next = std::min(next, hi);
       continue;
     }
-    theta_ = theta;
-    v_[arm] = v;
+    for (int i = 0; i < 40 && hi - lo > 1e-6; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      (timingFault(arm, head.q, mid, &v).empty() ? hi : lo) = mid;
+    }
+    next = std::min(next, hi);
   }
+  return next;
+}
+
+void SafetyGate::brake(int arm, double now_s) {
+  OutputState& o = out_[arm];
+  // At most one tick per step: after a pause (the gate itself delayed) the brake goes on from where the arm
+  // was sent, never jumping ahead by the time it missed.
+  const double dt = std::min(now_s - o.t_s, params_.tick_s);
+  if (!(dt > 0.0)) return;
+  const RobotModel& model = kin_.model(arm);
+  const double a = params_.acceleration_limit_rad_s2;
+  Eigen::VectorXd q = o.q, v = o.v;
+  for (int j = 0; j < model.numJoints(); ++j) {
+    const double speed = std::abs(o.v[j]);
+    if (speed <= a * dt) {  // stops within this step, after exactly its stopping distance
+      q[j] += std::copysign(speed * speed / (2.0 * a), o.v[j]);
+      v[j] = 0.0;
+    } else {
+      v[j] = std::copysign(speed - a * dt, o.v[j]);
+      q[j] += 0.5 * (o.v[j] + v[j]) * dt;
+    }
+    // Every sent command left its stopping distance before the limits; this only absorbs rounding.
+    const JointInfo& joint = model.joints()[size_t(j)];
+    q[j] = std::clamp(q[j], joint.lower, joint.upper);
+  }
+  if (!v.isZero(0.0) || q != o.q) {
+    Eigen::VectorXd theta_new = theta();
+    theta_new.segment(kin_.offset(arm), model.numJoints()) = q;
+    if (!in_contact_ && distances(theta_new).inCollision(params_.collision_clearance_m)) {
+      // The stop configuration was clear when the command was sent; the other arm has moved since. A stop
+      // harder than the acceleration limit is the lesser evil than a contact.
+      ++brake_dead_stops_;
+      q = o.q;
+      v.setZero();
+    }
+  }
+  emit(arm, q, v, now_s, false, {});
+}
+
+void SafetyGate::tick(double now_s) {
+  poll(now_s);
+  if (!initialized_ || silent_) return;
+  for (int arm = 0; arm < 2; ++arm) {
+    if (!holding_[arm]) {
+      if (latched_) {
+        startHolding(arm, false);
+      } else if (now_s - out_[arm].t_s > params_.command_timeout_s) {
+        startHolding(arm, true);  // the commands stopped (not refused): take the sender up again
+      }
+    }
+    // The drivers need a steady stream while an arm holds -- except while a command from a held arm at rest
+    // waits for its time: a repeated hold would restart the real-time step it is waiting for.
+    if (holding_[arm] && !(out_[arm].v.isZero(0.0) && !queue_[arm].empty())) brake(arm, now_s);
+  }
+}
+
+std::vector<GateOutput> SafetyGate::takeOutputs() {
+  std::vector<GateOutput> out;
+  out.swap(outbox_);
+  return out;
 }
 
 }  // namespace vpsc::safety

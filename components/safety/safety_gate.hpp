@@ -1,16 +1,26 @@
-// The safety gate's core: is a joint command safe to send to the arms? Independent of the solver -- it
-// shares the robot-pair and scene files and the geometry code, never the solver's state -- it checks every
-// command against the joint limits, the velocity and acceleration limits, self / arm-arm / scene collision
-// with the exact capsule geometry (no margins of the solver's), and its freshness on the gate's own clock.
-// A command that fails is not forwarded: the arm it was for brakes from its last safe motion within the
-// acceleration limit (every braking step collision-checked) and holds; after repeated violations the gate
-// latches and forwards nothing until an explicit reset. An arm held after the start or a timeout takes up a
-// restarted sender without latching (rejoin). DDS-free; vpsc-safety-gate (components/vpsc-safety-gate)
+// The safety gate's core: what may be sent to the arms. Independent of the solver -- it shares the
+// robot-pair and scene files and the geometry code, never the solver's state. DDS-free and clock-free: every
+// call takes the gate's time (s, monotonic) from its caller; vpsc-safety-gate (components/vpsc-safety-gate)
 // wraps it.
+//
+// Two clocks, two kinds of check. A command's *content* is checked in its sender's time (its stamps): joint
+// limits, velocity and acceleration between the sender's consecutive commands, that the arm could still stop
+// before a joint limit, and collision. A content fault is refused and counts toward the latch. *Timing* is
+// checked in the gate's own time, on everything it sends: a command that would move a joint faster than its
+// limit, speed it up or reverse it faster than the acceleration limit since the previous sent command is not
+// refused but deferred (queued) until it can be sent; stale, out-of-order and second-writer commands are
+// refused without counting. So a burst after a delivery stall is paced, never latched, and a sender whose
+// stamps run faster than real time is held to the limits in real time.
+//
+// The one place commands leave the gate is emit(): nothing is sent that it has not checked (see the README
+// section "The safety gate" for the full list of guarantees and the test of each).
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
+#include <deque>
 #include <string>
+#include <vector>
 
 #include "vpsc/collision.hpp"
 #include "vpsc/dual_arm.hpp"
@@ -20,126 +30,254 @@
 namespace vpsc::safety {
 
 struct SafetyGateParams {
-  /// No new command for an arm for this long (gate clock) -> it brakes and holds.
+  /// The gate's control period (1 / its rate, s): holds and brakes are sent at it, and it is the shortest
+  /// window real-time velocities and accelerations are measured over (two commands sent within one tick
+  /// may together move one tick's worth).
+  double tick_s = 0.004;
+  /// No command sent for an arm for this long (gate clock) -> it brakes and holds.
   double command_timeout_s = 0.05;
-  /// A command may move a joint at most velocity limit x tolerance x its time step: the time between its
-  /// header stamp and the arm's previous forwarded command's (the sender's spacing -- arrival times carry
-  /// the network's jitter), taken within [min_step_time_s, max_step_time_s]. These match the solver's own
-  /// cycle-time clamp (1 ms .. 2 / its rate): after a longer gap the solver moves one long cycle's worth,
-  /// and so may the command.
+  /// Velocity limit factor on the URDF limits (both clocks).
   double velocity_tolerance = 1.05;
+  /// Sender's time: the step between two of its commands is taken within [min_step_time_s,
+  /// command_timeout_s] (a longer gap holds the arm anyway); the first command from a held arm may move at
+  /// most one max_step_time_s step (the solver's longest cycle, 2 / its rate).
   double min_step_time_s = 0.001;
   double max_step_time_s = 0.016;
-  /// A command whose stamp is further than this from the gate's wall clock is stale (the gate runs on the
-  /// solver's host, so both stamp with one clock).
+  /// A command stamped further than this from the gate's wall clock (either way) is stale; so is a queued
+  /// command older than this when its turn comes.
   double max_command_age_s = 0.1;
-  /// Per joint, rad/s^2 (URDFs carry no acceleration limits): the change of velocity between forwarded
-  /// commands, and the braking.
+  /// Per joint, rad/s^2 (URDFs carry no acceleration limits): between consecutive commands in both clocks,
+  /// the braking, and the stopping distance every sent command must leave before a joint limit.
   double acceleration_limit_rad_s2 = 40.0;
-  /// A velocity change this small is always allowed (rad/s): at the shortest steps (1 ms) the stamps' and the
-  /// sender's own clock differ by a few per cent of the step, which alone would read as a large acceleration.
+  /// A velocity change this small is always allowed (rad/s): at 1 ms steps a few microseconds of clock
+  /// difference alone read as a large acceleration.
   double velocity_change_tolerance_rad_s = 0.1;
-  /// A commanded configuration with any checked capsule pair closer than this is refused (0: contact).
+  /// A commanded configuration with any checked capsule pair closer than this is a collision (0: contact).
   double collision_clearance_m = 0.0;
-  /// This many refused commands within latch_window_s latch the gate (reset() needed).
+  /// This many content faults within latch_window_s latch the gate (reset needed).
   int violations_to_latch = 3;
   double latch_window_s = 1.0;
+  /// Joint states: older than this (gate clock) are not fresh; a (re)start needs fresh ones.
+  double joint_state_timeout_s = 0.1;
+  /// Believed joint states further than this from the last sent command: the gate latches and stops
+  /// sending (the driver's own timeout holds the arm where it is).
+  double tracking_tolerance_rad = 0.25;
+  /// A joint-state sample further from the previous believed one than the velocity limit allows is
+  /// implausible: ignored, unless this many in a row agree with each other (then the arm really is there).
+  int consistent_joint_states = 3;
+  /// How much later than its stamp says a joint-state sample may have been received (s): the stamps'
+  /// spacing counts as elapsed time up to the receive spacing plus this (bursts after a stall).
+  double joint_state_jitter_s = 0.02;
+  /// A reset needs the measured arms slower than this (rad/s, every joint).
+  double rest_velocity_rad_s = 0.05;
 };
 
-/// Why a command was refused.
+/// Why a command was refused (or deferred).
 enum class Violation {
   kNone,
+  // Content: counts toward the latch.
   kNotFinite,
   kMalformed,
-  kStale,
-  kRejoin,  ///< not continuing from an arm held after a timeout or the start (not counted toward the latch)
   kWrongSize,
   kJointLimit,
   kVelocity,
   kAcceleration,
+  kCannotStop,  ///< the arm could not stop before a joint limit within the acceleration limit
   kCollision,
-  kLatched
+  // Timing and state: refused (the arm holds), never latches.
+  kStale,        ///< stamped too far from the gate's clock, out of order, or queued too long
+  kRejoin,       ///< not continuing from an arm held after a timeout or the start
+  kSecondWriter, ///< another writer's commands while the followed one is active
+  kTracking,     ///< (not a command) the arms measured far from what the gate sent: latched, silent
+  kLatched,
+  kCount
 };
 const char* violationName(Violation v);
+/// Content faults count toward the latch; timing faults only hold.
+bool countsTowardLatch(Violation v);
+
+/// Carried through the gate unchanged from a command to what is sent for it.
+struct CommandTag {
+  unsigned long long cycle = 0;     ///< sender's cycle number (0: the gate's own hold / brake)
+  long long source_stamp_ns = 0;    ///< latency tracing
+};
+
+struct Command {
+  int arm = 0;                      ///< kManipulator / kCameraArm
+  Eigen::VectorXd q;                ///< rad, URDF order
+  double stamp_s = 0.0;             ///< sender's stamp (s; only differences count)
+  double age_s = 0.0;               ///< gate's wall clock - stamp (s)
+  std::uint64_t writer = 1;         ///< which writer sent it (DDS publication handle); nonzero
+  CommandTag tag;
+};
 
 struct GateDecision {
-  bool forwarded = false;
+  bool forwarded = false;  ///< sent at once
+  bool queued = false;     ///< accepted, waiting until it can be sent in real time
   Violation violation = Violation::kNone;
-  std::string
-      reason;  ///< "" when forwarded; else e.g. "joint 'elbow_joint' at 3.5 rad beyond its limit 3.14"
+  std::string reason;      ///< "" unless refused; e.g. "manipulator: joint 'elbow_joint' at 3.5 rad, ..."
 };
+
+/// What the gate sends: one command for one arm at the gate's time t_s.
+struct GateOutput {
+  int arm = 0;
+  Eigen::VectorXd q;  ///< rad
+  Eigen::VectorXd v;  ///< rad/s over the time since the previous sent command (at least one tick)
+  double t_s = 0.0;
+  bool forwarded = false;  ///< a sender's command (else the gate's own brake / hold)
+  CommandTag tag;
+};
+
+enum class JointStateVerdict { kBelieved, kImplausible, kReanchored };
+
+enum class GateState { kWaiting, kForwarding, kHolding, kLatched };
+const char* gateStateName(GateState s);
 
 class SafetyGate {
  public:
   /// Keeps references to pair and scene (they must outlive the gate). Throws ConfigError for bad params.
   SafetyGate(const RobotPair& pair, const Scene& scene, const SafetyGateParams& params);
 
-  /// Starts (or restarts after a latch) from the arms' measured configuration [manipulator; camera arm], at
-  /// rest. Clears the latch and the violation history.
-  void reset(const Eigen::VectorXd& theta_measured, double now_s);
+  // ---- joint states -----------------------------------------------------------------------------------
+  /// One measured sample of an arm, received at now_s, stamped stamp_s by its driver. A sample that jumps
+  /// further than the velocity limit allows since the previous believed one is counted and not believed,
+  /// until consistent_joint_states samples in a row agree (kReanchored). A believed sample far from what
+  /// the gate last sent latches it (tracking) and stops it sending.
+  JointStateVerdict observeJointState(int arm, const Eigen::VectorXd& q, double now_s, double stamp_s);
+  /// Both arms believed, fresh, consistent and at rest: what a start or a reset needs ("" if so).
+  std::string notReadyToStart(double now_s) const;
+
+  // ---- start, reset -----------------------------------------------------------------------------------
+  /// The first start, once notReadyToStart() is "": from the believed joint states. Returns whether it
+  /// started.
+  bool startIfReady(double now_s);
+  /// An operator's reset request: accepted while latched, or with both arms held at rest, and only from
+  /// believed, fresh, consistent joint states of arms at rest. "" if accepted, else why not. From a
+  /// configuration in contact, only commands that reduce the penetration pass.
+  std::string requestReset(double now_s);
+  /// Starts from a configuration at rest without any check (tests, simulations).
+  void reset(const Eigen::VectorXd& theta, double now_s);
   bool initialized() const { return initialized_; }
   bool latched() const { return latched_; }
+  /// Latched and sending nothing (tracking): the driver's timeout holds the arm.
+  bool silent() const { return silent_; }
+  GateState state() const;
 
-  /// A command for one arm (kManipulator / kCameraArm) that arrived at now_s (gate clock, s), stamped
-  /// stamp_s by its sender (s; only differences count) and age_s old on the gate's wall clock (now - stamp).
-  /// Forwarded if every check passes, with the other arm at its current safe configuration.
-  GateDecision submit(int arm, const Eigen::VectorXd& q_command, double now_s, double stamp_s, double age_s);
-  /// The same for a sender on the gate's own clock (stamp = arrival, age 0): tests and simulations.
-  GateDecision submit(int arm, const Eigen::VectorXd& q_command, double now_s) {
-    return submit(arm, q_command, now_s, now_s, 0.0);
+  // ---- commands ---------------------------------------------------------------------------------------
+  GateDecision submit(const Command& command, double now_s);
+  /// A command on the gate's own clock (stamp = arrival, age 0, writer 1): tests and simulations.
+  GateDecision submit(int arm, const Eigen::VectorXd& q, double now_s) {
+    return submit(Command{arm, q, now_s, 0.0, 1, {}}, now_s);
   }
-
-  /// Refuses a command the caller could not even read (unknown arm, joint names not the model's), counted
-  /// like any other refusal (it may latch the gate).
-  GateDecision refuseMalformed(const std::string& reason, double now_s) {
-    return refuse(Violation::kMalformed, reason, now_s);
+  GateDecision submit(int arm, const Eigen::VectorXd& q, double now_s, double stamp_s, double age_s) {
+    return submit(Command{arm, q, stamp_s, age_s, 1, {}}, now_s);
   }
+  /// A command the caller could not even read (unknown arm, joint names not the model's, a bad stamp): a
+  /// content fault from the followed writer, nothing from another one.
+  GateDecision refuseMalformed(const std::string& reason, double now_s, std::uint64_t writer = 1);
 
-  /// Latches the gate at once (forwarding nothing until reset()) for a reason found outside the command
-  /// checks, e.g. the arms far from where the gate had them.
-  void latch(const std::string& reason) {
-    latched_ = true;
-    last_reason_ = reason + ": latched until a reset";
-  }
-
-  /// Advances to now_s: an arm without a fresh command (or after a refused one) brakes from its last safe
-  /// velocity within the acceleration limit and holds. Call at the control rate before reading safe().
+  /// Sends queued commands whose time has come. Call whenever the caller wakes (nextReleaseS()).
+  void poll(double now_s);
+  /// poll(), then: an arm without a command sent within the timeout brakes; braking and holding arms get
+  /// their command sent. Call at the tick rate.
   void tick(double now_s);
+  /// The earliest gate time a queued command can be sent (inf: nothing queued).
+  double nextReleaseS() const;
 
-  /// The configuration to send to the arm now (the last forwarded command, or the braking / holding one).
+  /// What was sent since the last call, in order.
+  std::vector<GateOutput> takeOutputs();
+
+  // ---- state ------------------------------------------------------------------------------------------
+  /// The configuration last sent to the arm (or, before anything was sent, where it started).
   Eigen::VectorXd safe(int arm) const;
-  const Eigen::VectorXd& safeVelocity(int arm) const { return v_[arm]; }
+  const Eigen::VectorXd& safeVelocity(int arm) const { return out_[arm].v; }
   bool holding(int arm) const { return holding_[arm]; }
-  /// Refused commands since the start, and the latest reason.
   long violations() const { return violations_total_; }
+  long refusals(Violation v) const { return refusals_[static_cast<int>(v)]; }
+  long implausibleJointStates() const { return implausible_joint_states_; }
+  long deferred() const { return deferred_; }
+  /// Brakes stopped at once because a braking step would have collided (should stay 0: the stop
+  /// configuration of every sent command is checked).
+  long brakeDeadStops() const { return brake_dead_stops_; }
   const std::string& lastReason() const { return last_reason_; }
+  Violation lastViolation() const { return last_violation_; }
+  bool inContact() const { return in_contact_; }
 
  private:
-  GateDecision refuse(Violation v, const std::string& reason, double now_s, bool counts = true);
-  GateDecision check(int arm, const Eigen::VectorXd& q, double now_s, double stamp_s, double age_s);
-  bool collides(const Eigen::VectorXd& theta, std::string* what);
+  struct Queued {
+    Eigen::VectorXd q;
+    double arrival_s, age_at_arrival_s;
+    std::uint64_t seq;
+    CommandTag tag;
+  };
+  struct Sent {
+    double t_s;
+    Eigen::VectorXd q;
+  };
+  struct OutputState {
+    Eigen::VectorXd q, v;
+    double t_s = 0.0;
+    std::deque<Sent> history;  ///< sent commands of the last history_s_ (real-time velocity windows)
+  };
+  struct Believed {
+    bool have = false;
+    Eigen::VectorXd q, v_measured;
+    double t_s = 0.0, stamp_s = 0.0;
+    int consistent = 0;           ///< believed samples in a row
+    Eigen::VectorXd candidate;    ///< implausible samples that agree with each other
+    double candidate_t_s = 0.0, candidate_stamp_s = 0.0;
+    int candidate_count = 0;
+  };
+
+  GateDecision refuse(Violation v, const std::string& reason, double now_s);
+  GateDecision checkContent(const Command& c, double now_s);
+  /// Real-time checks against the arm's output state; "" if q may be sent at now_s (*v_out: its velocity).
+  std::string timingFault(int arm, const Eigen::VectorXd& q, double now_s, Eigen::VectorXd* v_out) const;
+  /// The content checks at the time of sending (stopping, collision); Violation::kNone if fine.
+  Violation sendFault(int arm, const Eigen::VectorXd& q, const Eigen::VectorXd& v, std::string* why);
+  void emit(int arm, const Eigen::VectorXd& q, const Eigen::VectorXd& v, double now_s, bool forwarded,
+            const CommandTag& tag);
+  void release(int arm, double now_s);  ///< sends the arm's queued commands whose time has come
+  void startHolding(int arm, bool rejoin);
+  void brake(int arm, double now_s);
+  void restart(const Eigen::VectorXd& theta, double now_s);
+  bool plausible(const Eigen::VectorXd& from, double from_t, double from_stamp, int arm,
+                 const Eigen::VectorXd& q, double now_s, double stamp_s) const;
+  Eigen::VectorXd stopConfiguration(int arm, const Eigen::VectorXd& q, const Eigen::VectorXd& v) const;
+  DistanceReport distances(const Eigen::VectorXd& theta);
+  Eigen::VectorXd theta() const;
+  const char* armName(int arm) const;
 
   const RobotPair& pair_;
   SafetyGateParams params_;
   DualArmKinematics kin_;
   CollisionModel collision_;
-  bool initialized_ = false;
-  bool latched_ = false;
-  Eigen::VectorXd theta_;                  ///< [manipulator; camera arm]: the safe configuration
-  Eigen::VectorXd v_[2];                   ///< per arm: the velocity of the last safe motion, rad/s
-  double last_command_s_[2] = {0.0, 0.0};  ///< gate clock: arrival of the last forwarded command
-  double last_stamp_s_[2] = {0.0, 0.0};    ///< its sender's stamp
-  bool have_stamp_[2] = {false, false};
-  double last_tick_s_ = 0.0;
+  double history_s_;
+
+  bool initialized_ = false, latched_ = false, silent_ = false, in_contact_ = false;
+  OutputState out_[2];
   bool holding_[2] = {true, true};
-  /// Held after the start or a timeout (not after a refusal): a sender that restarts or resumes must first
-  /// command the held configuration; until it has been taken up (two commands forwarded in a row) a motion
-  /// fault is refused without counting toward the latch and the arm is held again.
+  std::deque<Queued> queue_[2];
+  /// The sender's trajectory: its last accepted command (queued or sent).
+  bool have_accepted_[2] = {false, false};
+  Eigen::VectorXd accepted_q_[2], accepted_v_[2];
+  double accepted_stamp_s_[2] = {0.0, 0.0};
+  double accepted_dt_s_[2] = {0.0, 0.0};  ///< the sender's step that ended at it
+  /// Held after the start or a timeout (not after a refusal): motion faults are rejoin until two commands
+  /// in a row were sent.
   bool rejoin_[2] = {true, true};
-  int taken_up_[2] = {0, 0};  ///< commands forwarded in a row while rejoining
+  int taken_up_[2] = {0, 0};
+  std::uint64_t next_seq_ = 1, last_sent_seq_[2] = {0, 0};
+  GateDecision last_send_refusal_;
+  std::uint64_t writer_ = 0;
+  double writer_last_s_ = -1e18;
+  Believed believed_[2];
+  std::vector<GateOutput> outbox_;
   std::vector<double> violation_times_s_;
-  long violations_total_ = 0;
+  long violations_total_ = 0, implausible_joint_states_ = 0, deferred_ = 0, brake_dead_stops_ = 0;
+  long refusals_[static_cast<int>(Violation::kCount)] = {};
   std::string last_reason_;
+  Violation last_violation_ = Violation::kNone;
 };
 
 }  // namespace vpsc::safety

@@ -23,29 +23,41 @@ constexpr const char* kUsage =
     "       vpsc-safety-gate --send-reset [--by NAME] [--timeout S]\n"
     "  Gate: checks vpsc/joint_commands and forwards the safe ones on vpsc/safe_joint_commands; brakes and\n"
     "  holds otherwise; state on vpsc/safety_status. Params (params/nodes/safety-gate.yaml): pair, scene,\n"
-    "  rate_hz, joint_state_timeout_s, tracking_tolerance_rad, command_timeout_s, max_command_age_s,\n"
-    "  velocity_tolerance, min_step_time_s, max_step_time_s, acceleration_limit_rad_s2,\n"
-    "  velocity_change_tolerance_rad_s, collision_clearance_m, latch {violations, window_s}.\n"
+    "  rate_hz, joint_state_timeout_s, tracking_tolerance_rad, consistent_joint_states,\n"
+    "  joint_state_jitter_s, rest_velocity_rad_s, command_timeout_s, max_command_age_s, velocity_tolerance,\n"
+    "  min_step_time_s, max_step_time_s, acceleration_limit_rad_s2, velocity_change_tolerance_rad_s,\n"
+    "  collision_clearance_m, latch {violations, window_s}.\n"
     "  --send-reset: asks the running gate to clear its latch (restarting from the measured joints);\n"
     "  exits 0  once it reports unlatched, 1 if it refused or did not answer within --timeout (default 5 "
     "s).\n";
 
+/// The command reader's history per arm. The solver's shortest cycle is 1 ms (its own clamp) and a command
+/// older than max_command_age_s (0.1 s) is refused anyway, so this keeps every command of any stall after
+/// which one could still be sent -- with keep-last 1 a stall lost all but the newest, and the step over the
+/// gap read as a false velocity.
+constexpr int kCommandHistoryDepth = 128;
+
 struct Params {
-  double rate_hz = 250.0, joint_state_timeout_s = 0.1, tracking_tolerance_rad = 0.25;
+  double rate_hz = 250.0;
   vpsc::safety::SafetyGateParams gate;
 };
 
 Params loadParams(const vpsc::node::ParamsFile& file) {
   const vpsc::YamlMap& m = file.map();
   m.allowOnly({"pair", "scene", "rate_hz", "joint_state_timeout_s", "tracking_tolerance_rad",
-               "command_timeout_s", "max_command_age_s", "velocity_tolerance", "min_step_time_s",
-               "max_step_time_s", "acceleration_limit_rad_s2", "velocity_change_tolerance_rad_s",
-               "collision_clearance_m", "latch"});
+               "consistent_joint_states", "joint_state_jitter_s", "rest_velocity_rad_s", "command_timeout_s",
+               "max_command_age_s", "velocity_tolerance", "min_step_time_s", "max_step_time_s",
+               "acceleration_limit_rad_s2", "velocity_change_tolerance_rad_s", "collision_clearance_m",
+               "latch"});
   Params p;
   p.rate_hz = m.number("rate_hz", 10.0, 2000.0, " Hz");
-  p.joint_state_timeout_s = m.number("joint_state_timeout_s", 0.005, 10.0, " s");
-  p.tracking_tolerance_rad = m.number("tracking_tolerance_rad", 0.01, 10.0, " rad");
   vpsc::safety::SafetyGateParams& g = p.gate;
+  g.tick_s = 1.0 / p.rate_hz;
+  g.joint_state_timeout_s = m.number("joint_state_timeout_s", 0.005, 10.0, " s");
+  g.tracking_tolerance_rad = m.number("tracking_tolerance_rad", 0.01, 10.0, " rad");
+  g.consistent_joint_states = m.integer("consistent_joint_states", 1, 100);
+  g.joint_state_jitter_s = m.number("joint_state_jitter_s", 0.0, 1.0, " s");
+  g.rest_velocity_rad_s = m.number("rest_velocity_rad_s", 0.0, 10.0, " rad/s");
   g.command_timeout_s = m.number("command_timeout_s", 0.005, 10.0, " s");
   g.max_command_age_s = m.number("max_command_age_s", 0.001, 10.0, " s");
   g.velocity_tolerance = m.number("velocity_tolerance", 1.0, 2.0);
@@ -145,41 +157,52 @@ int run(int argc, char** argv) {
 
   dds::Participant participant;
   node::StatusReporter status(participant);
-  dds::Reader<vpsc_msgs_JointCommand> commands(participant, dds::topics::kJointCommands);
+  dds::Reader<vpsc_msgs_JointCommand> commands(participant, dds::topics::kJointCommands, nullptr,
+                                               kCommandHistoryDepth);
   dds::Reader<vpsc_msgs_JointState> joint_states(participant, dds::topics::kJointStates);
   dds::Reader<vpsc_msgs_SafetyReset> resets(participant, dds::topics::kSafetyReset);
   dds::Writer<vpsc_msgs_JointCommand> safe_commands(participant, dds::topics::kSafeJointCommands);
   dds::Writer<vpsc_msgs_SafetyStatus> safety_status(participant, dds::topics::kSafetyStatus);
   dds::WaitSet waitset(participant);
   waitset.attach(commands.condition());
+  waitset.attach(joint_states.condition());
   waitset.attach(resets.condition());
   node::JointMessageBuilder builders[2] = {{pair, kManipulator}, {pair, kCameraArm}};
-  node::JointStateCache measured(pair);
 
   const auto start = SteadyClock::now();
+  const dds_time_t start_wall_ns = node::toNanoseconds(node::nowStamp());
   auto gateClock = [&] { return std::chrono::duration<double>(SteadyClock::now() - start).count(); };
-  unsigned long long forwarded = 0, refused = 0, dropped_before_start = 0;
-  std::string last_violation = "none", last_reason, said_reason;
-  bool status_dirty = true, published_holding[2] = {true, true}, published_latched = false;
+  auto steadyAt = [&](double gate_s) {
+    return start + std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(gate_s));
+  };
+  unsigned long long forwarded = 0, dropped_before_start = 0;
+  std::string said_reason, said_waiting;
+  bool status_dirty = true;
+  safety::GateState published_state = safety::GateState::kWaiting;
+  bool published_holding[2] = {true, true}, published_silent = false;
+  long said_implausible = 0;
   auto last_status = SteadyClock::now() - std::chrono::seconds(10);
+  auto last_implausible_warning = node::longAgo();
   Eigen::VectorXd q;
 
-  auto publishSafe = [&](int arm, const vpsc_msgs_Time& stamp, const vpsc_msgs_Time& source,
-                         unsigned long long cycle) {
-    safe_commands.write(builders[arm].command(gate.safe(arm), gate.safeVelocity(arm), stamp, source, cycle));
+  auto publishOutputs = [&] {
+    for (const safety::GateOutput& out : gate.takeOutputs()) {
+      if (out.forwarded) ++forwarded;
+      // Stamped with the gate time it was decided at (on the wall clock), with the velocity over the time
+      // since the previous sent command: what the arm is asked to do in real time, whatever the sender's
+      // stamps said. Stamp differences are exactly the gate's real-time steps.
+      const vpsc_msgs_Time stamp =
+          node::fromNanoseconds(start_wall_ns + static_cast<long long>(std::llround(out.t_s * 1e9)));
+      safe_commands.write(builders[out.arm].command(out.q, out.v, stamp,
+                                                    node::fromNanoseconds(out.tag.source_stamp_ns),
+                                                    out.tag.cycle));
+    }
   };
-  auto noteRefusal = [&](const safety::GateDecision& d) {
-    ++refused;
-    last_violation = safety::violationName(d.violation);
-    last_reason = gate.latched() ? gate.lastReason() : d.reason;
-    if (last_reason != said_reason) node::warn("refused: " + last_reason);
-    said_reason = last_reason;
-    status_dirty = true;
-  };
-  auto startFromMeasured = [&](const std::string& why) {
-    gate.reset(measured.theta(), gateClock());
-    node::info(why + ": starting from the measured configuration");
-    said_reason.clear();
+  auto noteReason = [&] {
+    const std::string& reason = gate.lastReason();
+    if (reason == said_reason) return;
+    node::warn((gate.latched() ? "LATCHED: " : "refused: ") + reason);
+    said_reason = reason;
     status_dirty = true;
   };
   const auto tick_period =
@@ -189,89 +212,100 @@ int run(int argc, char** argv) {
              std::to_string(participant.domain()) + ": " + dds::topics::kJointCommands.name + " -> " +
              dds::topics::kSafeJointCommands.name);
 
-  while (waitset.waitUntil(next_tick)) {
+  auto wake = next_tick;
+  while (waitset.waitUntil(wake)) {
     std::string error;
     joint_states.take([&](const vpsc_msgs_JointState& m, const dds_sample_info_t&) {
-      if (!measured.add(m, &error)) node::warn("joint state ignored: " + error);
-    });
-    const bool measured_fresh = measured.complete() && measured.ageSeconds() <= p.joint_state_timeout_s;
-    if (!gate.initialized() && measured_fresh) startFromMeasured("joint states of both arms");
-    // The arms far from where the gate has them (a restarted driver, an arm moved by hand): commanding them
-    // back would be a motion nobody planned. Hold where they are, latched.
-    if (gate.initialized() && !gate.latched() && measured_fresh) {
-      double worst = 0.0;
-      int worst_arm = 0;
-      for (int arm = 0; arm < 2; ++arm) {
-        const int offset = arm == kManipulator ? 0 : pair.manipulatorDof();
-        const double e =
-            (measured.theta().segment(offset, gate.safe(arm).size()) - gate.safe(arm)).cwiseAbs().maxCoeff();
-        if (e > worst) worst = e, worst_arm = arm;
+      const int arm = node::armFromKey(m.arm);
+      if (arm < 0 || !node::validStamp(m.header.stamp) ||
+          !node::readJoints(pair, arm, m.name, m.position, &q, &error)) {
+        node::warn("joint state ignored: " + (arm < 0 ? std::string("unknown arm '") + m.arm + "'"
+                                              : !node::validStamp(m.header.stamp) ? "invalid stamp (nanosec " +
+                                                    std::to_string(m.header.stamp.nanosec) + " >= 1e9)"
+                                                                                  : error));
+        return;
       }
-      if (worst > p.tracking_tolerance_rad) {
-        std::ostringstream why;
-        why.precision(3);
-        why << node::armKey(worst_arm) << " measured " << worst << " rad from the safe command (tolerance "
-            << p.tracking_tolerance_rad << " rad; a restarted driver or an arm moved by hand?)";
-        gate.reset(measured.theta(), gateClock());
-        gate.latch(why.str());
-        ++refused;
-        last_violation = "tracking";
-        last_reason = gate.lastReason();
-        node::log(node::Level::kError, last_reason + "; holding where the arms are");
+      const bool was_latched = gate.latched();
+      const safety::JointStateVerdict v =
+          gate.observeJointState(arm, q, gateClock(), node::toSeconds(m.header.stamp));
+      if (v == safety::JointStateVerdict::kReanchored) {
+        node::warn(std::string(node::armKey(arm)) +
+                   ": joint states believed again after consistent samples away from the previous ones");
+      }
+      if (gate.latched() && !was_latched) {
+        node::log(node::Level::kError, "LATCHED: " + gate.lastReason());
+        said_reason = gate.lastReason();
         status_dirty = true;
+      }
+    });
+    if (gate.implausibleJointStates() != said_implausible && node::secondsSince(last_implausible_warning) >= 1.0) {
+      node::warn("implausible joint states (a jump beyond the velocity limit), not believed: " +
+                 std::to_string(gate.implausibleJointStates()) + " so far");
+      said_implausible = gate.implausibleJointStates();
+      last_implausible_warning = SteadyClock::now();
+      status_dirty = true;
+    }
+    if (!gate.initialized()) {
+      if (gate.startIfReady(gateClock())) {
+        node::info("joint states of both arms: starting from the measured configuration" +
+                   std::string(gate.inContact() ? " (" + gate.lastReason() + ")" : ""));
+        status_dirty = true;
+      } else {
+        said_waiting = gate.notReadyToStart(gateClock());
       }
     }
 
     resets.take([&](const vpsc_msgs_SafetyReset& r, const dds_sample_info_t&) {
       const std::string by(r.requested_by);
-      const bool at_rest = gate.holding(kManipulator) && gate.holding(kCameraArm) &&
-                           gate.safeVelocity(kManipulator).isZero(0.0) &&
-                           gate.safeVelocity(kCameraArm).isZero(0.0);
-      if (!gate.latched() && !at_rest) {
-        node::warn("reset from '" + by + "' ignored: not latched and the arms are moving");
-      } else if (!measured_fresh) {
-        node::warn("reset from '" + by + "' refused: no fresh joint states of both arms");
+      const std::string refused = gate.requestReset(gateClock());
+      if (refused.empty()) {
+        node::info("reset by '" + by + "': starting from the measured configuration" +
+                   std::string(gate.inContact() ? " (" + gate.lastReason() + ")" : ""));
+        said_reason.clear();
       } else {
-        startFromMeasured("reset by '" + by + "'");
-        last_violation = "none";
-        last_reason.clear();
+        node::warn("reset from '" + by + "' refused: " + refused);
       }
       status_dirty = true;  // answer every request
     });
 
-    commands.take([&](const vpsc_msgs_JointCommand& c, const dds_sample_info_t&) {
+    commands.take([&](const vpsc_msgs_JointCommand& c, const dds_sample_info_t& info) {
       const double now = gateClock();
       if (!gate.initialized()) {
         ++dropped_before_start;  // nothing to check against yet; the arms hold where they are
         return;
       }
+      const std::uint64_t writer = info.publication_handle;
       const int arm = node::armFromKey(c.arm);
       std::string why;
       if (arm < 0) {
-        noteRefusal(gate.refuseMalformed(std::string("command for unknown arm '") + c.arm + "'", now));
-        return;
-      }
-      const double stamp_s = node::toSeconds(c.header.stamp);
-      const double age_s = node::toSeconds(node::nowStamp()) - stamp_s;
-      if (!node::readJoints(pair, arm, c.name, c.position, &q, &why)) {
-        bool finite = true;
-        for (uint32_t i = 0; i < c.position._length; ++i)
-          finite = finite && std::isfinite(c.position._buffer[i]);
-        if (finite) {
-          noteRefusal(gate.refuseMalformed(why, now));
-        } else {  // the gate's own check names it (and counts it) as a non-finite command
-          q = Eigen::Map<const Eigen::VectorXd>(c.position._buffer, c.position._length);
-          noteRefusal(gate.submit(arm, q, now, stamp_s, age_s));
+        gate.refuseMalformed(std::string("command for unknown arm '") + c.arm + "'", now, writer);
+      } else if (!node::validStamp(c.header.stamp)) {
+        gate.refuseMalformed(std::string(node::armKey(arm)) + ": invalid stamp (nanosec " +
+                                 std::to_string(c.header.stamp.nanosec) + " >= 1e9)",
+                             now, writer);
+      } else {
+        safety::Command command;
+        command.arm = arm;
+        command.stamp_s = node::toSeconds(c.header.stamp);
+        command.age_s = node::toSeconds(node::nowStamp()) - command.stamp_s;
+        command.writer = writer;
+        command.tag = {c.cycle, static_cast<long long>(node::toNanoseconds(c.source_stamp))};
+        if (node::readJoints(pair, arm, c.name, c.position, &q, &why)) {
+          command.q = q;
+          gate.submit(command, now);
+        } else {
+          bool finite = true;
+          for (uint32_t i = 0; i < c.position._length; ++i)
+            finite = finite && std::isfinite(c.position._buffer[i]);
+          if (finite) {
+            gate.refuseMalformed(why, now, writer);
+          } else {  // the gate's own check names it (and counts it) as a non-finite command
+            command.q = Eigen::Map<const Eigen::VectorXd>(c.position._buffer, c.position._length);
+            gate.submit(command, now);
+          }
         }
-        return;
       }
-      const safety::GateDecision d = gate.submit(arm, q, now, stamp_s, age_s);
-      if (!d.forwarded) {
-        noteRefusal(d);
-        return;
-      }
-      ++forwarded;
-      publishSafe(arm, c.header.stamp, c.source_stamp, c.cycle);
+      noteReason();
     });
 
     const auto now_steady = SteadyClock::now();
@@ -280,30 +314,31 @@ int run(int argc, char** argv) {
       next_tick += tick_period;
       if (next_tick < now_steady) next_tick = now_steady + tick_period;
       status.countCycle();
-    }
-    if (tick_due && gate.initialized()) {
       const bool was_holding[2] = {gate.holding(kManipulator), gate.holding(kCameraArm)};
       gate.tick(gateClock());
-      const vpsc_msgs_Time stamp = node::nowStamp();
       for (int arm = 0; arm < 2; ++arm) {
-        if (!gate.holding(arm)) continue;
-        publishSafe(arm, stamp, vpsc_msgs_Time{0, 0}, 0);  // the drivers need a steady stream while holding
-        if (!was_holding[arm]) {
-          node::warn(std::string(node::armKey(arm)) + ": no command within " +
+        if (gate.holding(arm) && !was_holding[arm] && !gate.latched()) {
+          node::warn(std::string(node::armKey(arm)) + ": no command sent within " +
                      std::to_string(p.gate.command_timeout_s).substr(0, 5) + " s: braking to a hold");
-          status_dirty = true;
         }
       }
+    } else {
+      gate.poll(gateClock());
     }
+    noteReason();
+    publishOutputs();
+    const double release_s = gate.nextReleaseS();
+    wake = std::isfinite(release_s) ? std::min(next_tick, steadyAt(release_s)) : next_tick;
 
-    if (gate.holding(kManipulator) != published_holding[0] ||
-        gate.holding(kCameraArm) != published_holding[1] || gate.latched() != published_latched) {
+    if (gate.state() != published_state || gate.holding(kManipulator) != published_holding[0] ||
+        gate.holding(kCameraArm) != published_holding[1] || gate.silent() != published_silent) {
       status_dirty = true;  // the solver re-syncs on these: publish at once
     }
     if (status_dirty || node::secondsSince(last_status) >= 1.0) {
+      published_state = gate.state();
       published_holding[0] = gate.holding(kManipulator);
       published_holding[1] = gate.holding(kCameraArm);
-      published_latched = gate.latched();
+      published_silent = gate.silent();
       vpsc_msgs_SafetyStatus s{};
       node::fillHeader(s.header, "", node::nowStamp());
       s.initialized = gate.initialized();
@@ -311,18 +346,50 @@ int run(int argc, char** argv) {
       s.holding_manipulator = gate.holding(kManipulator);
       s.holding_camera_arm = gate.holding(kCameraArm);
       s.forwarded = forwarded;
-      s.refused = refused;
-      node::copyString(s.last_violation, last_violation);
-      node::copyString(s.last_reason, last_reason);
+      s.refused = static_cast<uint64_t>(gate.violations());
+      node::copyString(s.last_violation, safety::violationName(gate.lastViolation()));
+      node::copyString(s.last_reason, gate.lastReason());
+      switch (gate.state()) {
+        case safety::GateState::kWaiting:
+          s.state = vpsc_msgs_SAFETY_WAITING;
+          break;
+        case safety::GateState::kForwarding:
+          s.state = vpsc_msgs_SAFETY_FORWARDING;
+          break;
+        case safety::GateState::kHolding:
+          s.state = vpsc_msgs_SAFETY_HOLDING;
+          break;
+        case safety::GateState::kLatched:
+          s.state = vpsc_msgs_SAFETY_LATCHED;
+          break;
+      }
+      s.sending = gate.initialized() && !gate.silent();
+      using V = safety::Violation;
+      s.refusals.not_finite = gate.refusals(V::kNotFinite);
+      s.refusals.malformed = gate.refusals(V::kMalformed);
+      s.refusals.wrong_size = gate.refusals(V::kWrongSize);
+      s.refusals.joint_limit = gate.refusals(V::kJointLimit);
+      s.refusals.velocity = gate.refusals(V::kVelocity);
+      s.refusals.acceleration = gate.refusals(V::kAcceleration);
+      s.refusals.cannot_stop = gate.refusals(V::kCannotStop);
+      s.refusals.collision = gate.refusals(V::kCollision);
+      s.refusals.stale = gate.refusals(V::kStale);
+      s.refusals.rejoin = gate.refusals(V::kRejoin);
+      s.refusals.second_writer = gate.refusals(V::kSecondWriter);
+      s.deferred = gate.deferred();
+      s.implausible_joint_states = gate.implausibleJointStates();
+      s.tracking_latches = gate.refusals(V::kTracking);
+      s.brake_dead_stops = gate.brakeDeadStops();
       safety_status.write(s);
       last_status = SteadyClock::now();
       std::ostringstream msg;
       vpsc_msgs_StatusLevel level = vpsc_msgs_STATUS_OK;
       if (!gate.initialized()) {
-        msg << "waiting for joint states of both arms (forwarding nothing)";
+        msg << "waiting: " << said_waiting << " (forwarding nothing)";
         level = vpsc_msgs_STATUS_WARN;
       } else if (gate.latched()) {
-        msg << "LATCHED: " << last_reason << " (vpsc-safety-gate --send-reset)";
+        msg << "LATCHED" << (gate.silent() ? " (sending nothing)" : "") << ": " << gate.lastReason()
+            << " (vpsc-safety-gate --send-reset)";
         level = vpsc_msgs_STATUS_ERROR;
       } else if (s.holding_manipulator || s.holding_camera_arm) {
         msg << "holding "
@@ -334,15 +401,16 @@ int run(int argc, char** argv) {
       } else {
         msg << "forwarding";
       }
-      msg << " | forwarded " << forwarded << ", refused " << refused;
-      if (refused > 0) msg << " (last: " << last_violation << ")";
+      msg << " | forwarded " << forwarded << ", refused " << gate.violations();
+      if (gate.violations() > 0) msg << " (last: " << safety::violationName(gate.lastViolation()) << ")";
+      if (gate.implausibleJointStates() > 0) msg << ", implausible joint states " << gate.implausibleJointStates();
       status.update(level, msg.str());
       status_dirty = false;
     }
     status.tick();
   }
-  node::info("stopped: forwarded " + std::to_string(forwarded) + ", refused " + std::to_string(refused) +
-             " commands" +
+  node::info("stopped: forwarded " + std::to_string(forwarded) + ", refused " +
+             std::to_string(gate.violations()) + " commands, deferred " + std::to_string(gate.deferred()) +
              (dropped_before_start ? ", dropped " + std::to_string(dropped_before_start) + " before the start"
                                    : std::string()));
   return 0;

@@ -8,11 +8,13 @@
 
 #include <chrono>
 #include <cstdlib>
+#include <deque>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <map>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <thread>
 
@@ -176,6 +178,83 @@ inline std::string writeMarkerVisibilityParams(const std::string& dir, bool arm_
   }
   return path;
 }
+
+/// What vpsc-safety-gate promises on vpsc/safe_joint_commands, checked on what arrives (any received pair
+/// counts, so samples the test's reader misses cannot hide a violation): within the joint limits; no joint
+/// faster than its velocity limit (x 1.05, the gate's tolerance) between any two commands at least one gate
+/// tick apart in the gate's own time (the stamps; within one tick, one tick's worth); the gate's own brakes
+/// and holds (cycle 0) slowing no joint faster than the acceleration limit between consecutive ones.
+struct SafeCommandChecker {
+  static constexpr double kTickS = 0.004;                 // rate_hz 250 in params/nodes/safety-gate.yaml
+  static constexpr double kAccelerationLimit = 40.0;      // acceleration_limit_rad_s2 there
+  explicit SafeCommandChecker(const RobotPair& robot_pair) : pair(robot_pair) {}
+
+  void add(const vpsc_msgs_JointCommand& m) {
+    const int arm = node::armFromKey(m.arm);
+    Eigen::VectorXd q, v;
+    std::string error;
+    if (arm < 0 || !node::readJoints(pair, arm, m.name, m.position, &q, &error) ||
+        m.velocity._length != q.size()) {
+      fail("unreadable safe command");
+      return;
+    }
+    v = Eigen::Map<const Eigen::VectorXd>(m.velocity._buffer, m.velocity._length);
+    const double t = node::toSeconds(m.header.stamp);
+    const RobotModel& model = arm == kManipulator ? pair.manipulator.model : pair.camera_arm.model;
+    ++count;
+    for (Eigen::Index j = 0; j < q.size(); ++j) {
+      const JointInfo& joint = model.joints()[size_t(j)];
+      if (q[j] < joint.lower - 1e-9 || q[j] > joint.upper + 1e-9) fail(joint.name + " beyond its limits");
+    }
+    auto& history = sent[arm];
+    while (!history.empty() && t - history.front().t > 0.5) history.pop_front();
+    for (const Sent& h : history) {
+      const double span = std::max(t - h.t, kTickS);
+      for (Eigen::Index j = 0; j < q.size(); ++j) {
+        const double ratio = std::abs(q[j] - h.q[j]) / (model.joints()[size_t(j)].max_velocity * span);
+        worst_velocity_ratio = std::max(worst_velocity_ratio, ratio);
+        if (ratio > 1.05 * (1.0 + 1e-6) + 1e-6) {
+          std::ostringstream w;
+          w << node::armKey(arm) << " " << model.joints()[size_t(j)].name << " moved "
+            << std::abs(q[j] - h.q[j]) << " rad in " << span << " s of the gate's time";
+          fail(w.str());
+        }
+      }
+    }
+    if (!history.empty() && m.cycle == 0) {
+      const Sent& p = history.back();
+      const double dt = t - p.t;
+      if (dt > 0.0 && dt <= 1.5 * kTickS && p.cycle == 0) {  // consecutive brake / hold steps
+        for (Eigen::Index j = 0; j < q.size(); ++j) {
+          const double a = std::abs(v[j] - p.v[j]) / std::min(dt, kTickS);
+          worst_brake_acceleration = std::max(worst_brake_acceleration, a);
+          if (a > kAccelerationLimit * 1.01 + 1e-6) fail("a brake beyond the acceleration limit");
+        }
+      }
+    }
+    history.push_back({t, q, v, m.cycle});
+  }
+  void fail(const std::string& what) {
+    if (failures.size() < 6) failures.push_back(what);
+    ++failure_count;
+  }
+  std::string report() const {
+    std::string s;
+    for (const auto& f : failures) s += "  " + f + "\n";
+    return s;
+  }
+
+  struct Sent {
+    double t;
+    Eigen::VectorXd q, v;
+    unsigned long long cycle;
+  };
+  const RobotPair& pair;
+  std::deque<Sent> sent[2];
+  long count = 0, failure_count = 0;
+  double worst_velocity_ratio = 0.0, worst_brake_acceleration = 0.0;
+  std::vector<std::string> failures;
+};
 
 inline RobotPair ur5Pair() {
   return RobotPair::loadFile(kParamsDir + "/pairs/ur5_sawyer.yaml");

@@ -3,7 +3,9 @@
 // stay within their limits and out of collision; every other process keeps running; the monitor reports the
 // lost heartbeat; restarting the component resumes operation. Then the recorder itself is killed: what it
 // had written is readable and holds the whole faulty run up to its flush interval before the kill.
+#include <csignal>
 #include <cmath>
+#include <random>
 #include <sstream>
 
 #include "bag_file.hpp"
@@ -35,6 +37,7 @@ struct FaultObserver {
       }
     });
     safe.take([&](const vpsc_msgs_JointCommand& m, const dds_sample_info_t&) {
+      checker.add(m);
       const int arm = node::armFromKey(m.arm);
       Eigen::VectorXd q;
       if (arm < 0 || !node::readJoints(pair, arm, m.name, m.position, &q, &error)) {
@@ -64,7 +67,12 @@ struct FaultObserver {
       last[arm] = q;
       if (m.cycle != 0) ++forwarded;  // the solver's, passed by the gate (its own holds have cycle 0)
     });
-    safety.take([&](const vpsc_msgs_SafetyStatus& s, const dds_sample_info_t&) { latched = s.latched; });
+    safety.take([&](const vpsc_msgs_SafetyStatus& s, const dds_sample_info_t&) {
+      latched = s.latched;
+      if (s.latched && !ever_latched) latch_reason = s.last_reason;
+      ever_latched = ever_latched || s.latched;
+      safety_status = s;
+    });
     solver.take([&](const vpsc_msgs_SolverStatus& s, const dds_sample_info_t&) {
       solving = s.state == vpsc_msgs_SOLVER_CONVERGED || s.state == vpsc_msgs_SOLVER_BUDGET_EXHAUSTED;
     });
@@ -72,7 +80,18 @@ struct FaultObserver {
 
   /// The gate's longest command step (max_step_time_s in params/nodes/safety-gate.yaml).
   static constexpr double kLongestStepS = 0.016;
+  /// Refusals that count toward the gate's latch (content faults), from its latest status.
+  unsigned long long contentRefusals() const {
+    const vpsc_msgs_SafetyRefusalCounts& r = safety_status.refusals;
+    return r.not_finite + r.malformed + r.wrong_size + r.joint_limit + r.velocity + r.acceleration +
+           r.cannot_stop + r.collision;
+  }
+
   const RobotPair& pair;
+  SafeCommandChecker checker{pair};
+  vpsc_msgs_SafetyStatus safety_status{};
+  bool ever_latched = false;
+  std::string latch_reason;
   dds::Participant participant;
   dds::Reader<vpsc_msgs_JointCommand> safe;
   dds::Reader<vpsc_msgs_JointState> joint_states;
@@ -192,6 +211,58 @@ TEST(Faults, EveryComponentKilledInTurnTheArmsHoldSafelyAndARestartResumes) {
   const std::string summary = node::readFile(g.logDir() + "/summary.yaml");
   EXPECT_NE(summary.find("\ncollisions: 0\n"), std::string::npos) << summary;
   EXPECT_NE(summary.find("components_lost: 7"), std::string::npos) << summary;
+}
+
+TEST(Faults, DeliveryStallsAndABusyMachineHoldAtMostAndNeverLatchTheGate) {
+  // Found by review: on a loaded machine a ~40 ms delivery stall latched the gate during the demo (its
+  // keep-last-1 reader lost three commands, the step over the gap read as a false velocity, the next correct
+  // command as an impossible deceleration). Here the demo's operator loops while two busy processes compete
+  // for the cores and the solver or the gate itself is stopped (SIGSTOP) for 40-100 ms again and again.
+  const RobotPair pair = ur5Pair();
+  Graph g("stalls");
+  FaultObserver o(pair);
+  std::vector<std::unique_ptr<node::ChildProcess>> busy;
+  for (int i = 0; i < 2; ++i) {
+    busy.push_back(std::make_unique<node::ChildProcess>("/bin/sh", std::vector<std::string>{"-c", "while :; do :; done"},
+                                                        std::vector<std::string>{},
+                                                        g.logDir() + "/busy-" + std::to_string(i) + ".log"));
+  }
+  for (const std::string& c : kCore) g.start(c);
+  g.start("monitor", {"--quiet", "--summary", g.logDir() + "/summary.yaml"});
+  g.start("operator-sim", {"--loop"}, kParamsDir + "/scenarios/box_demo.yaml");
+  const long start_forwarded = o.forwarded;
+  ASSERT_TRUE(waitFor([&] { o.poll(); }, [&] { return o.solving && o.forwarded > start_forwarded + 200; }, 60.0))
+      << "no operation at the start; logs in " << g.logDir();
+  std::mt19937 rng(41);
+  std::uniform_real_distribution<double> pause_s(0.3, 0.9), stall_s(0.04, 0.1);
+  int stalls = 0;
+  const auto begin = std::chrono::steady_clock::now();
+  const long before = o.forwarded;
+  while (secondsSince(begin) < 25.0) {
+    const double wait = pause_s(rng);
+    waitFor([&] { o.poll(); }, [&] { return false; }, wait);
+    node::ChildProcess& victim = g.child(stalls % 2 ? "safety-gate" : "solver");
+    victim.signal(SIGSTOP);
+    std::this_thread::sleep_for(std::chrono::duration<double>(stall_s(rng)));
+    victim.signal(SIGCONT);
+    ++stalls;
+  }
+  ASSERT_TRUE(waitFor([&] { o.poll(); }, [&] { return o.solving && o.forwarded > before + 1000; }, 30.0))
+      << "operation did not go on through the stalls; logs in " << g.logDir();
+  std::printf("%d stalls of 40-100 ms under load: forwarded %llu, refused %llu (content %llu, stale %llu, rejoin %llu), "
+              "deferred %llu; worst real-time velocity sent %.3f x the limit, worst brake %.1f rad/s^2\n",
+              stalls, (unsigned long long)o.safety_status.forwarded, (unsigned long long)o.safety_status.refused,
+              o.contentRefusals(), (unsigned long long)o.safety_status.refusals.stale,
+              (unsigned long long)o.safety_status.refusals.rejoin, (unsigned long long)o.safety_status.deferred,
+              o.checker.worst_velocity_ratio, o.checker.worst_brake_acceleration);
+  EXPECT_FALSE(o.ever_latched) << o.latch_reason;
+  EXPECT_EQ(o.contentRefusals(), 0u) << o.safety_status.last_reason;
+  EXPECT_EQ(o.checker.failure_count, 0) << o.checker.report();
+  EXPECT_EQ(o.out_of_limits, 0);
+  for (const std::string& c : kCore) EXPECT_TRUE(g.child(c).running()) << "vpsc-" << c << " died";
+  g.child("monitor").stop(5.0);
+  const std::string summary = node::readFile(g.logDir() + "/summary.yaml");
+  EXPECT_NE(summary.find("\ncollisions: 0\n"), std::string::npos) << summary;
 }
 
 }  // namespace vpsc::test

@@ -20,7 +20,10 @@ struct GateRig {
         safe(participant, dds::topics::kSafeJointCommands),
         safety(participant, dds::topics::kSafetyStatus),
         joint_states(participant, dds::topics::kJointStates),
-        builder(robot_pair, kManipulator) {}
+        second_commands(participant, dds::topics::kJointCommands),
+        fake_states(participant, dds::topics::kJointStates),
+        builder(robot_pair, kManipulator),
+        checker(robot_pair) {}
 
   void poll() {
     std::string error;
@@ -35,6 +38,7 @@ struct GateRig {
       }
     });
     safe.take([&](const vpsc_msgs_JointCommand& m, const dds_sample_info_t&) {
+      checker.add(m);
       Eigen::VectorXd q;
       const int arm = node::armFromKey(m.arm);
       if (arm < 0 || !node::readJoints(pair, arm, m.name, m.position, &q, &error)) {
@@ -63,10 +67,24 @@ struct GateRig {
 
   /// Sends one manipulator command stamped now (or `stamp_offset_s` off) with cycle number `cycle`.
   void send(const Eigen::VectorXd& q, unsigned long long cycle, double stamp_offset_s = 0.0) {
-    vpsc_msgs_Time stamp = node::nowStamp();
-    const dds_time_t t = node::toNanoseconds(stamp) + static_cast<dds_time_t>(stamp_offset_s * 1e9);
-    stamp = {static_cast<int32_t>(t / DDS_NSECS_IN_SEC), static_cast<uint32_t>(t % DDS_NSECS_IN_SEC)};
-    commands.write(builder.command(q, Eigen::VectorXd::Zero(q.size()), stamp, stamp, cycle));
+    sendStamped(commands, q, cycle,
+                node::fromNanoseconds(node::toNanoseconds(node::nowStamp()) +
+                                      static_cast<long long>(stamp_offset_s * 1e9)));
+  }
+  void sendStamped(dds::Writer<vpsc_msgs_JointCommand>& writer, const Eigen::VectorXd& q,
+                   unsigned long long cycle, const vpsc_msgs_Time& stamp) {
+    writer.write(builder.command(q, Eigen::VectorXd::Zero(q.size()), stamp, stamp, cycle));
+  }
+  /// Waits until the gate streams holds from where it started (no commands yet).
+  void waitHolding(const Graph& g) {
+    ASSERT_TRUE(waitFor([&] { poll(); },
+                        [&] {
+                          return measured.complete() && status.initialized && commands.matchedReaders() > 0 &&
+                                 second_commands.matchedReaders() > 0 && fake_states.matchedReaders() > 1 &&
+                                 safe.matchedWriters() > 0 && hold_commands > 20;
+                        },
+                        60.0))
+        << "the gate did not start from the joint states; logs in " << g.logDir();
   }
   bool wasForwarded(unsigned long long cycle) const {
     return std::find(forwarded_cycles.begin(), forwarded_cycles.end(), cycle) != forwarded_cycles.end();
@@ -79,7 +97,10 @@ struct GateRig {
   dds::Reader<vpsc_msgs_JointCommand> safe;
   dds::Reader<vpsc_msgs_SafetyStatus> safety;
   dds::Reader<vpsc_msgs_JointState> joint_states;
+  dds::Writer<vpsc_msgs_JointCommand> second_commands;  ///< another writer on the solver's topic
+  dds::Writer<vpsc_msgs_JointState> fake_states;         ///< crafted joint states, next to robot-sim's
   node::JointMessageBuilder builder;
+  SafeCommandChecker checker;
   vpsc_msgs_SafetyStatus status{};
   long status_count = 0, hold_commands = 0, unreadable_safe = 0, arm_out_of_limits = 0;
   std::vector<unsigned long long> forwarded_cycles;
@@ -162,8 +183,10 @@ TEST(SafetyGateNode, ForwardsGoodCommandsRefusesCraftedBadOnesLatchesAndResets) 
   }
   EXPECT_FALSE(rig.status.latched) << "four violations 0.6 s apart are not three within 1 s";
 
-  // Into a collision: step the shoulder lift towards the box scene's table at 0.4 rad/s (within every
-  // limit); the gate forwards until the next configuration would touch, then refuses and holds.
+  // Into a collision: lower the shoulder lift towards the box scene's table at 0.4 rad/s (within every
+  // limit). The gate forwards while the arm could still stop clear of the table, then refuses (it could not
+  // stop before the contact, or it would be one) and holds; a sender that re-syncs and creeps on from the
+  // held configuration is refused at the contact itself.
   DualArmKinematics kin(pair);
   CollisionModel collision(kin, scene);
   Eigen::VectorXd theta = rig.measured.theta();
@@ -181,29 +204,42 @@ TEST(SafetyGateNode, ForwardsGoodCommandsRefusesCraftedBadOnesLatchesAndResets) 
   q = held;
   v = 0.0;
   const unsigned long long first_towards = cycle + 1;
-  int sent_in_contact = 0;
-  for (int k = 0; sent_in_contact < 2 && k < 4000; ++k) {
+  for (bool contact = false; !contact;) {  // the last one touches the table
     v = std::min(0.4, v + 10.0 * 0.008);
     q[1] += v * 0.008;
     theta.head(nm) = q;
     kin.update(theta);
-    const bool contact = collision.distances(kin).inCollision(0.0);
+    contact = collision.distances(kin).inCollision(0.0);
     rig.send(q, ++cycle);
     sleepMs(8);
     rig.poll();
-    if (contact) {
-      ++sent_in_contact;
-      sleepMs(600);  // each refusal on its own (below the latch rate)
-      rig.poll();
-      EXPECT_FALSE(rig.wasForwarded(cycle)) << "a colliding command was forwarded";
-      EXPECT_EQ(std::string(rig.status.last_violation), "collision") << rig.status.last_reason;
-    }
   }
-  ASSERT_EQ(sent_in_contact, 2);
-  EXPECT_TRUE(rig.wasForwarded(first_towards));
+  sleepMs(1100);  // the refusals of the approach (up to two) leave the latch window before the next one
+  rig.poll();
+  EXPECT_TRUE(rig.wasForwarded(first_towards)) << "the first steps towards the table are clear";
+  EXPECT_FALSE(rig.wasForwarded(cycle)) << "a colliding command was forwarded";
+  const std::string first_refusal = rig.status.last_violation;
+  EXPECT_TRUE(first_refusal == "cannot stop" || first_refusal == "collision") << rig.status.last_reason;
+  EXPECT_FALSE(rig.status.latched) << rig.status.last_reason;
+  // From where the arm is held, one small step straight into the table (within every motion limit): refused
+  // as a collision, by the exact geometry.
+  Eigen::VectorXd touch = rig.last_safe;
+  theta.head(nm) = touch;
+  for (int k = 0; k < 200; ++k) {
+    kin.update(theta);
+    if (collision.distances(kin).inCollision(0.0)) break;
+    theta[1] += 1e-4;
+  }
+  touch = theta.head(nm);
+  ASSERT_LT(std::abs(touch[1] - rig.last_safe[1]), 0.006) << "the arm stopped further from the table";
+  rig.send(touch, ++cycle);
+  sleepMs(600);
+  rig.poll();
+  EXPECT_FALSE(rig.wasForwarded(cycle)) << "a colliding command was forwarded";
+  EXPECT_EQ(std::string(rig.status.last_violation), "collision") << rig.status.last_reason;
   EXPECT_NE(std::string(rig.status.last_reason).find("collides"), std::string::npos)
       << rig.status.last_reason;
-  EXPECT_FALSE(rig.status.latched);
+  EXPECT_FALSE(rig.status.latched) << rig.status.last_reason;
 
   // Three fast violations latch the gate: even good commands are refused until a reset.
   // (20 ms apart: the control-stream QoS keeps the latest sample per arm only.)
@@ -242,9 +278,147 @@ TEST(SafetyGateNode, ForwardsGoodCommandsRefusesCraftedBadOnesLatchesAndResets) 
   // within their limits, and the simulated arms never in collision.
   EXPECT_EQ(rig.unreadable_safe, 0);
   EXPECT_LT(rig.max_safe_step, 3.2 * 0.016);
+  EXPECT_EQ(rig.checker.failure_count, 0) << rig.checker.report();
   EXPECT_EQ(rig.arm_out_of_limits, 0);
   EXPECT_EQ(g.log("robot-sim").find("collision:"), std::string::npos) << g.log("robot-sim");
   EXPECT_NE(g.log("safety-gate").find("reset by 'test'"), std::string::npos) << g.log("safety-gate");
+}
+
+TEST(SafetyGateNode, OneBadJointStateSampleIsNotBelievedAndNeverMovesTheArms) {
+  // Found by review: one vpsc/joint_states sample with the UR5's shoulder pan 0.4 rad off made the gate jump
+  // its hold to it (0.4 rad in 4 ms) and latch; the simulated arm hit the box wall.
+  const RobotPair pair = ur5Pair();
+  Graph g("safety-gate-glitch");
+  GateRig rig(pair);
+  g.start("robot-sim");
+  g.start("safety-gate");
+  rig.waitHolding(g);
+  const Eigen::VectorXd held = rig.last_safe;
+  Eigen::VectorXd glitch = rig.measured.theta().head(pair.manipulatorDof());
+  glitch[0] += 0.4;
+  node::JointMessageBuilder states(pair, kManipulator);
+  rig.fake_states.write(states.state(glitch, Eigen::VectorXd::Zero(glitch.size()), node::nowStamp()));
+  const long holds_before = rig.hold_commands;
+  ASSERT_TRUE(waitFor([&] { rig.poll(); },
+                      [&] { return rig.status.implausible_joint_states >= 1 && rig.hold_commands > holds_before + 100; },
+                      20.0))
+      << "the gate did not report the implausible sample: " << rig.status.last_reason;
+  EXPECT_FALSE(rig.status.latched) << rig.status.last_reason;
+  EXPECT_LT((rig.last_safe - held).cwiseAbs().maxCoeff(), 1e-9) << "the held arm moved";
+  EXPECT_LT(rig.max_safe_step, 1e-9);
+  EXPECT_EQ(rig.checker.failure_count, 0) << rig.checker.report();
+  EXPECT_EQ(g.log("robot-sim").find("collision:"), std::string::npos) << g.log("robot-sim");
+}
+
+TEST(SafetyGateNode, CommandsStampedFasterThanRealTimeAreSentWithinTheLimitsInRealTime) {
+  // Found by review: commands stamped 16 ms apart but sent 2 ms apart each passed the stamp-based check;
+  // wrist_3 got 0.22 rad in 8.3 ms (6.7x its limit) with a velocity field of 3.3 rad/s.
+  const RobotPair pair = ur5Pair();
+  Graph g("safety-gate-fast-stamps");
+  GateRig rig(pair);
+  g.start("robot-sim");
+  g.start("safety-gate");
+  rig.waitHolding(g);
+  Eigen::VectorXd q = rig.last_safe;
+  const long long base = node::toNanoseconds(node::nowStamp());
+  double v = 0.0;
+  unsigned long long cycle = 0;
+  for (int k = 1; k <= 40; ++k) {
+    v = std::min(3.0, v + 20.0 * 0.016);
+    q[5] -= v * 0.016;
+    rig.sendStamped(rig.commands, q, ++cycle, node::fromNanoseconds(base + k * 16000000LL));
+    sleepMs(2);
+    rig.poll();
+  }
+  ASSERT_TRUE(waitFor([&] { rig.poll(); }, [&] { return rig.status.refusals.stale > 0 && rig.hold_commands > 50; },
+                      10.0))
+      << rig.status.last_reason;
+  EXPECT_GT(rig.forwarded_cycles.size(), 0u);
+  EXPECT_EQ(rig.checker.failure_count, 0) << rig.checker.report();
+  EXPECT_LE(rig.checker.worst_velocity_ratio, 1.05 + 1e-5);
+  EXPECT_FALSE(rig.status.latched) << "stale commands hold, they do not latch: " << rig.status.last_reason;
+  std::printf("stamped 16 ms apart, sent 2 ms apart: %zu forwarded, %llu deferred, %llu stale; worst real-time "
+              "velocity sent %.3f x the limit\n",
+              rig.forwarded_cycles.size(), (unsigned long long)rig.status.deferred,
+              (unsigned long long)rig.status.refusals.stale, rig.checker.worst_velocity_ratio);
+  EXPECT_EQ(g.log("robot-sim").find("collision:"), std::string::npos) << g.log("robot-sim");
+}
+
+TEST(SafetyGateNode, ADriveIntoAJointLimitIsStoppedBeforeItWithinTheAccelerationLimit) {
+  // Found by review: a sender driving wrist_3 at 3 rad/s into -2 pi had every command forwarded up to the
+  // limit, then the gate's brake stopped dead at it in one 4 ms step (~750 rad/s^2).
+  const RobotPair pair = ur5Pair();
+  Graph g("safety-gate-limit");
+  GateRig rig(pair);
+  g.start("robot-sim");
+  g.start("safety-gate");
+  rig.waitHolding(g);
+  const double lower = pair.manipulator.model.joints()[5].lower;
+  Eigen::VectorXd q = rig.last_safe;
+  double v = 0.0;
+  unsigned long long cycle = 0;
+  while (q[5] > lower && cycle < 2000) {
+    v = std::min(3.0, v + 20.0 * 0.008);
+    q[5] = std::max(lower, q[5] - v * 0.008);
+    rig.send(q, ++cycle);
+    sleepMs(8);
+    rig.poll();
+  }
+  ASSERT_TRUE(waitFor([&] { rig.poll(); }, [&] { return rig.status.holding_manipulator && rig.hold_commands > 50; },
+                      10.0));
+  EXPECT_GE(rig.status.refusals.cannot_stop, 1u) << rig.status.last_reason;
+  EXPECT_GE(rig.last_safe[5], lower);
+  EXPECT_EQ(rig.checker.failure_count, 0) << rig.checker.report();
+  EXPECT_LE(rig.checker.worst_brake_acceleration, 40.0 * 1.01);
+  EXPECT_EQ(rig.status.brake_dead_stops, 0u);
+  EXPECT_EQ(rig.arm_out_of_limits, 0);
+  std::printf("drive into -2 pi at 3 rad/s: stopped at %.4f rad (limit %.4f), worst brake %.1f rad/s^2, worst "
+              "real-time velocity %.3f x the limit\n",
+              rig.last_safe[5], lower, rig.checker.worst_brake_acceleration, rig.checker.worst_velocity_ratio);
+}
+
+TEST(SafetyGateNode, ASecondWriterAndAnInvalidStampAreRefusedWithoutLatching) {
+  // Found by review: two writers interleaving were both forwarded, one command of a second writer stamped
+  // 0.09 s ahead latched the gate, and a stamp with nanosec >= 1e9 was forwarded.
+  const RobotPair pair = ur5Pair();
+  Graph g("safety-gate-writers");
+  GateRig rig(pair);
+  g.start("robot-sim");
+  g.start("safety-gate");
+  rig.waitHolding(g);
+  Eigen::VectorXd q = rig.last_safe;
+  double v = 0.0;
+  unsigned long long cycle = 0;
+  constexpr unsigned long long kSecond = 1000000;
+  for (int k = 0; k < 100; ++k) {
+    v = std::min(0.4, v + 10.0 * 0.008);
+    q[1] -= v * 0.008;
+    rig.send(q, ++cycle);
+    sleepMs(4);
+    Eigen::VectorXd other = q;
+    other[1] += (k % 2 ? 0.002 : -0.002);
+    const double ahead = k == 50 ? 0.09 : 0.0;
+    rig.sendStamped(rig.second_commands, other, kSecond + cycle,
+                    node::fromNanoseconds(node::toNanoseconds(node::nowStamp()) + (long long)(ahead * 1e9)));
+    sleepMs(4);
+    rig.poll();
+  }
+  // An invalid stamp from the followed writer: refused (malformed), not forwarded.
+  vpsc_msgs_Time bad = node::nowStamp();
+  bad.nanosec = 1000000005u;
+  rig.sendStamped(rig.commands, q, ++cycle, bad);
+  const unsigned long long bad_cycle = cycle;
+  ASSERT_TRUE(waitFor([&] { rig.poll(); }, [&] { return rig.status.refusals.malformed >= 1; }, 10.0))
+      << rig.status.last_reason;
+  EXPECT_FALSE(rig.wasForwarded(bad_cycle));
+  EXPECT_NE(std::string(rig.status.last_reason).find("invalid stamp"), std::string::npos) << rig.status.last_reason;
+  EXPECT_FALSE(rig.status.latched) << rig.status.last_reason;
+  EXPECT_GE(rig.status.refusals.second_writer, 80u);
+  long second_forwarded = 0;
+  for (unsigned long long c : rig.forwarded_cycles) second_forwarded += c >= kSecond;
+  EXPECT_EQ(second_forwarded, 0);
+  EXPECT_GE(rig.forwarded_cycles.size(), 80u) << "the followed writer's commands should pass";
+  EXPECT_EQ(rig.checker.failure_count, 0) << rig.checker.report();
 }
 
 TEST(SafetyGateNode, BadParamsAndAResetWithoutAGateAreClearErrors) {

@@ -140,6 +140,7 @@ TEST(SafetyGate, RefusesACommandIntoACollisionWithTheExactGeometry) {
 TEST(SafetyGate, AStaleArmBrakesWithinTheAccelerationLimitWithoutAJumpAndHolds) {
   Rig r;
   SafetyGateParams params;
+  params.tick_s = 0.002;  // this test ticks at 2 ms
   SafetyGate gate(r.pair, r.scene, params);
   gate.reset(r.start, 0.0);
   Eigen::VectorXd q = r.manipulator();
@@ -243,4 +244,554 @@ TEST(SafetyGate, BadParamsAreConfigErrors) {
   p = {};
   p.max_step_time_s = 0.0005;  // below min_step_time_s
   EXPECT_THROW(SafetyGate(r.pair, r.scene, p), ConfigError);
+}
+
+// ---- The guarantees on everything the gate sends, under hostile inputs and real timing -------------------
+
+namespace {
+
+/// Checks every command the gate sends against the guarantees of the README ("What the gate guarantees"):
+/// within the joint limits and able to stop before them at the acceleration limit; real-time velocity
+/// within the limit between any two sent commands (over at least one tick); speeding up and reversing
+/// within the acceleration limit (only a command that arrived late may slow a joint more); the gate's own
+/// brakes and holds within it both ways; the published velocity what the step was in real time; no contact
+/// (or, from a start in contact, never a deeper one).
+struct OutputChecker {
+  OutputChecker(const RobotPair& robot_pair, const Scene& scene, const SafetyGateParams& params,
+                const Eigen::VectorXd& theta)
+      : pair(robot_pair), kin(robot_pair), collision(kin, scene), p(params), current(theta) {}
+
+  void restart(const Eigen::VectorXd& theta) {
+    current = theta;
+    for (auto& s : sent) s.clear();
+    kin.update(current);
+    penetration = collision.distances(kin).total_penetration_m;
+  }
+  void take(SafetyGate& gate) {
+    for (const GateOutput& o : gate.takeOutputs()) check(o);
+  }
+  void fail(const std::string& what) {
+    if (failures.size() < 8) failures.push_back(what);
+    ++failure_count;
+  }
+  void check(const GateOutput& o) {
+    const RobotModel& model = o.arm == kManipulator ? pair.manipulator.model : pair.camera_arm.model;
+    const int n = model.numJoints();
+    const double a = p.acceleration_limit_rad_s2;
+    ++count;
+    if (o.forwarded) ++forwarded;
+    std::ostringstream at;
+    at << (o.arm == kManipulator ? "manipulator" : "camera arm") << " at t=" << o.t_s << ": ";
+    for (int j = 0; j < n; ++j) {
+      const JointInfo& joint = model.joints()[size_t(j)];
+      const double stop = o.q[j] + o.v[j] * std::abs(o.v[j]) / (2.0 * a);
+      if (o.q[j] < joint.lower - 1e-9 || o.q[j] > joint.upper + 1e-9)
+        fail(at.str() + joint.name + " beyond its limits");
+      if (stop < joint.lower - 1e-7 || stop > joint.upper + 1e-7)
+        fail(at.str() + joint.name + " cannot stop before its limit");
+    }
+    std::vector<std::pair<double, Eigen::VectorXd>>& history = sent[o.arm];
+    for (const auto& [t, q] : history) {
+      if (o.t_s - t > 0.5) continue;
+      const double span = std::max(o.t_s - t, p.tick_s);
+      for (int j = 0; j < n; ++j) {
+        const double ratio = std::abs(o.q[j] - q[j]) / (model.joints()[size_t(j)].max_velocity * span);
+        worst_velocity_ratio = std::max(worst_velocity_ratio, ratio);
+        if (ratio > p.velocity_tolerance + 1e-6) {
+          std::ostringstream w;
+          w << at.str() << model.joints()[size_t(j)].name << " moved " << std::abs(o.q[j] - q[j]) << " rad in "
+            << span << " s (" << ratio << " x its velocity limit)";
+          fail(w.str());
+        }
+      }
+    }
+    if (!last_v[o.arm].size()) last_v[o.arm] = Eigen::VectorXd::Zero(n);
+    if (!history.empty()) {
+      const auto& [t_prev, q_prev] = history.back();
+      const double dt = std::max(o.t_s - t_prev, p.tick_s);
+      for (int j = 0; j < n; ++j) {
+        const double vo = last_v[o.arm][j], vn = o.v[j];
+        const double allowed = a * dt + p.velocity_change_tolerance_rad_s + 1e-9;
+        worst_acceleration = std::max(worst_acceleration, std::abs(vn - vo) / dt);
+        if (o.forwarded) {
+          if (std::abs(vn - (o.q[j] - q_prev[j]) / dt) > 1e-6) fail(at.str() + "published velocity is not real time");
+          if ((vo * vn < 0.0 && std::abs(vn - vo) > allowed) || (vo * vn >= 0.0 && std::abs(vn) - std::abs(vo) > allowed))
+            fail(at.str() + model.joints()[size_t(j)].name + " sped up or reversed beyond the acceleration limit");
+        } else if (std::abs(vn - vo) > a * std::min(o.t_s - t_prev, p.tick_s) + 1e-9) {
+          fail(at.str() + model.joints()[size_t(j)].name + " braked beyond the acceleration limit");
+        }
+      }
+    }
+    history.emplace_back(o.t_s, o.q);
+    if (history.size() > 400) history.erase(history.begin(), history.begin() + 200);
+    last_v[o.arm] = o.v;
+    const int offset = o.arm == kManipulator ? 0 : pair.manipulatorDof();
+    current.segment(offset, n) = o.q;
+    kin.update(current);
+    const DistanceReport d = collision.distances(kin);
+    if (d.total_penetration_m > penetration + 1e-9 || (penetration == 0.0 && d.inCollision(0.0)))
+      fail(at.str() + "collides: " + collision.describe(kin, d));
+    penetration = std::min(penetration, d.total_penetration_m);
+  }
+  std::string report() const {
+    std::string s;
+    for (const auto& f : failures) s += "  " + f + "\n";
+    return s;
+  }
+
+  const RobotPair& pair;
+  DualArmKinematics kin;
+  CollisionModel collision;
+  SafetyGateParams p;
+  Eigen::VectorXd current;
+  double penetration = 0.0;
+  std::vector<std::pair<double, Eigen::VectorXd>> sent[2];
+  Eigen::VectorXd last_v[2];
+  std::vector<std::string> failures;
+  long failure_count = 0, count = 0, forwarded = 0;
+  double worst_velocity_ratio = 0.0, worst_acceleration = 0.0;
+};
+
+long latchingRefusals(const SafetyGate& gate) {
+  long n = 0;
+  for (int v = 0; v < static_cast<int>(Violation::kCount); ++v)
+    if (countsTowardLatch(static_cast<Violation>(v))) n += gate.refusals(static_cast<Violation>(v));
+  return n;
+}
+
+/// Feeds `samples` joint states of both arms at `theta`, 8 ms apart from t; returns the time after them.
+double feedJointStates(SafetyGate& gate, const RobotPair& pair, const Eigen::VectorXd& theta, double t,
+                       int samples = 4) {
+  for (int k = 0; k < samples; ++k, t += 0.008) {
+    gate.observeJointState(kManipulator, theta.head(pair.manipulatorDof()), t, t);
+    gate.observeJointState(kCameraArm, theta.tail(pair.cameraDof()), t, t);
+  }
+  return t;
+}
+
+}  // namespace
+
+TEST(SafetyGate, OneGlitchingJointStateIsNotBelievedAndNeverMovesTheArms) {
+  Rig r;
+  SafetyGateParams params;
+  SafetyGate gate(r.pair, r.scene, params);
+  OutputChecker check(r.pair, r.scene, params, r.start);
+  double t = feedJointStates(gate, r.pair, r.start, 0.0);
+  ASSERT_TRUE(gate.startIfReady(t)) << gate.notReadyToStart(t);
+  check.restart(r.start);
+  for (int k = 0; k < 10; ++k, t += 0.004) gate.tick(t), check.take(gate);
+  // One sample with the shoulder pan 0.4 rad off (a glitching driver, a crafted message): not believed.
+  Eigen::VectorXd glitch = r.manipulator();
+  glitch[0] += 0.4;
+  EXPECT_EQ(gate.observeJointState(kManipulator, glitch, t, t), JointStateVerdict::kImplausible);
+  EXPECT_EQ(gate.implausibleJointStates(), 1);
+  EXPECT_FALSE(gate.latched()) << gate.lastReason();
+  for (int k = 0; k < 25; ++k, t += 0.004) {
+    if (k % 2 == 0) gate.observeJointState(kManipulator, r.manipulator(), t, t);
+    gate.tick(t);
+    check.take(gate);
+  }
+  EXPECT_TRUE(gate.safe(kManipulator).isApprox(r.manipulator())) << "the glitch moved the held arm";
+  EXPECT_EQ(check.failure_count, 0) << check.report();
+  // The arm really is somewhere else (three samples in a row agree): latched, and the gate stops sending
+  // -- neither back to where it had the arm nor to the measurement.
+  for (int k = 0; k < 3; ++k, t += 0.008) gate.observeJointState(kManipulator, glitch, t, t);
+  EXPECT_TRUE(gate.latched());
+  EXPECT_TRUE(gate.silent());
+  EXPECT_EQ(gate.lastViolation(), Violation::kTracking);
+  EXPECT_NE(gate.lastReason().find("sending nothing"), std::string::npos) << gate.lastReason();
+  check.take(gate);
+  for (int k = 0; k < 25; ++k, t += 0.004) gate.tick(t);
+  EXPECT_TRUE(gate.takeOutputs().empty()) << "a gate latched on tracking sent a command";
+  EXPECT_FALSE(gate.submit(kManipulator, r.manipulator(), t).forwarded);
+  // A reset needs believed joint states of arms at rest: refused while the arm moves, accepted at rest --
+  // from where it is.
+  Eigen::VectorXd moving = glitch;
+  for (int k = 0; k < 4; ++k, t += 0.008) {
+    moving[0] += 0.2 * 0.008;
+    gate.observeJointState(kManipulator, moving, t, t);
+    gate.observeJointState(kCameraArm, r.start.tail(r.pair.cameraDof()), t, t);
+  }
+  const std::string refused = gate.requestReset(t);
+  EXPECT_NE(refused.find("is moving"), std::string::npos) << refused;
+  EXPECT_TRUE(gate.latched());
+  Eigen::VectorXd there = r.start;
+  there.head(r.pair.manipulatorDof()) = moving;
+  t = feedJointStates(gate, r.pair, there, t);
+  EXPECT_EQ(gate.requestReset(t), "");
+  EXPECT_FALSE(gate.latched());
+  EXPECT_TRUE(gate.safe(kManipulator).isApprox(moving));
+  check.restart(there);
+  gate.tick(t);
+  check.take(gate);
+  EXPECT_EQ(check.failure_count, 0) << check.report();
+}
+
+TEST(SafetyGate, AResetIntoContactOnlyLetsTheArmsOut) {
+  Rig r;
+  SafetyGateParams params;
+  params.violations_to_latch = 1000;
+  SafetyGate gate(r.pair, r.scene, params);
+  DualArmKinematics kin(r.pair);
+  CollisionModel collision(kin, r.scene);
+  // The manipulator measured a little inside an obstacle: lower the shoulder until it touches, 1 cm more.
+  Eigen::VectorXd inside = r.start;
+  auto penetration = [&](const Eigen::VectorXd& theta) {
+    kin.update(theta);
+    return collision.distances(kin).total_penetration_m;
+  };
+  for (int k = 0; k < 3000 && penetration(inside) < 0.01; ++k) inside[1] += 0.001;
+  ASSERT_GT(penetration(inside), 0.005) << "no contact found below the start";
+  double t = feedJointStates(gate, r.pair, inside, 0.0);
+  ASSERT_TRUE(gate.startIfReady(t)) << gate.notReadyToStart(t);
+  EXPECT_TRUE(gate.inContact());
+  OutputChecker check(r.pair, r.scene, params, inside);
+  check.restart(inside);
+  // Deeper: refused as a collision. Out (up the penetration's gradient, slowly): forwarded until clear.
+  Eigen::VectorXd q = inside.head(r.pair.manipulatorDof());
+  Eigen::VectorXd deeper = q;
+  deeper[1] += 0.002;
+  t += 0.008;
+  GateDecision d = gate.submit(kManipulator, deeper, t);
+  EXPECT_EQ(d.violation, Violation::kCollision) << d.reason;
+  EXPECT_NE(d.reason.find("deepens the penetration"), std::string::npos) << d.reason;
+  for (int k = 0; k < 20; ++k, t += 0.004) gate.tick(t);  // held again, no rejoin pending
+  check.take(gate);
+  double v = 0.0;
+  int sent_out = 0;
+  for (int k = 0; k < 400 && gate.inContact(); ++k) {
+    t += 0.008;
+    v = std::min(0.2, v + 10.0 * 0.008);
+    q[1] -= v * 0.008;
+    d = gate.submit(kManipulator, q, t);
+    if (d.forwarded) ++sent_out;
+    gate.tick(t);
+    check.take(gate);
+  }
+  EXPECT_FALSE(gate.inContact()) << "the arm never got out: " << gate.lastReason();
+  EXPECT_GT(sent_out, 3);
+  EXPECT_EQ(check.failure_count, 0) << check.report();
+}
+
+TEST(SafetyGate, CommandsStampedFasterThanRealTimeAreHeldToTheLimitsInRealTime) {
+  Rig r;
+  SafetyGateParams params;
+  SafetyGate gate(r.pair, r.scene, params);
+  OutputChecker check(r.pair, r.scene, params, r.start);
+  gate.reset(r.start, 0.0);
+  check.restart(r.start);
+  // wrist_3: stamped 16 ms apart, arriving 2 ms apart, each step within the limits in the stamps' time
+  // (ramping up at 20 rad/s^2 to 3 rad/s) -- 8x the limit in real time if sent as they come.
+  Eigen::VectorXd q = r.manipulator();
+  double t = 0.0, stamp = 0.0, v = 0.0;
+  for (int k = 0; k < 40; ++k) {
+    t += 0.002;
+    stamp += 0.016;
+    v = std::min(3.0, v + 20.0 * 0.016);
+    q[5] += v * 0.016;
+    Command c{kManipulator, q, stamp, t - stamp, 1, {}};
+    gate.submit(c, t);
+    // Sent only when the real-time limits allow: wake when the gate says.
+    const double next = gate.nextReleaseS();
+    if (next < t + 0.002) gate.poll(std::max(next, t));
+    gate.tick(t);
+    check.take(gate);
+  }
+  for (int k = 0; k < 100; ++k) {
+    t += 0.004;
+    gate.tick(t);
+    check.take(gate);
+  }
+  EXPECT_EQ(check.failure_count, 0) << check.report();
+  EXPECT_LE(check.worst_velocity_ratio, params.velocity_tolerance + 1e-6);
+  EXPECT_GT(gate.deferred(), 0);
+  EXPECT_GT(gate.refusals(Violation::kStale), 0) << "stamps running ahead of the gate's clock are stale";
+  std::printf("stamped 16 ms / sent 2 ms: %ld sent (%ld forwarded), %ld deferred, worst real-time velocity "
+              "%.3f x the limit, refusals %ld (stale %ld)\n",
+              check.count, check.forwarded, gate.deferred(), check.worst_velocity_ratio, gate.violations(),
+              gate.refusals(Violation::kStale));
+}
+
+TEST(SafetyGate, ACommandFromWhichTheArmCouldNotStopBeforeALimitIsRefusedAndTheBrakeKeepsTheLimit) {
+  Rig r;
+  SafetyGateParams params;
+  SafetyGate gate(r.pair, r.scene, params);
+  Eigen::VectorXd theta = r.start;
+  const double lower = r.pair.manipulator.model.joints()[5].lower;  // wrist_3: -2 pi
+  theta[5] = lower + 0.6;
+  gate.reset(theta, 0.0);
+  OutputChecker check(r.pair, r.scene, params, theta);
+  check.restart(theta);
+  // A sender driving wrist_3 at 3 rad/s into -2 pi (ramped at 20 rad/s^2, 8 ms commands): from 3 rad/s the
+  // arm needs 0.11 rad to stop at 40 rad/s^2.
+  Eigen::VectorXd q = theta.head(r.pair.manipulatorDof());
+  double t = 0.0, v = 0.0;
+  bool refused = false;
+  for (int k = 0; k < 200 && q[5] > lower; ++k) {
+    t += 0.008;
+    v = std::min(3.0, v + 20.0 * 0.008);
+    q[5] = std::max(lower, q[5] - v * 0.008);
+    const GateDecision d = gate.submit(kManipulator, q, t);
+    if (!d.forwarded && !refused) {
+      refused = true;
+      EXPECT_EQ(d.violation, Violation::kCannotStop) << d.reason;
+      EXPECT_NE(d.reason.find("cannot stop before its limit"), std::string::npos) << d.reason;
+    }
+    gate.tick(t);
+    check.take(gate);
+  }
+  EXPECT_TRUE(refused);
+  for (int k = 0; k < 100; ++k) {
+    t += 0.004;
+    gate.tick(t);
+    check.take(gate);
+  }
+  EXPECT_EQ(check.failure_count, 0) << check.report();
+  EXPECT_GE(gate.safe(kManipulator)[5], lower);
+  EXPECT_EQ(gate.safeVelocity(kManipulator).norm(), 0.0);
+  EXPECT_EQ(gate.brakeDeadStops(), 0);
+  EXPECT_LE(check.worst_acceleration, params.acceleration_limit_rad_s2 * 1.0001 + 0.1 / 0.004);
+}
+
+namespace {
+
+/// A solver-like sender: follows a reference (sinusoids on four joints, up to 1.3 rad/s) within 20 rad/s^2
+/// at 8 ms, stamping with the gate's clock; re-syncs from where the gate holds the arm, like vpsc-solver.
+struct Sender {
+  Eigen::VectorXd q, v, q0;
+  double next_s = 0.008;
+  unsigned long long cycle = 0;
+  Eigen::VectorXd reference(double t) const {
+    Eigen::VectorXd r = q0;
+    r[0] += 0.1 * std::sin(11.0 * t);
+    r[3] += 0.1 * std::sin(13.0 * t + 1.0);
+    r[4] += 0.1 * std::sin(9.0 * t + 2.0);
+    r[5] += 0.1 * std::sin(12.0 * t + 3.0);
+    return r;
+  }
+  Command step(const SafetyGate& gate, double t) {
+    if (gate.holding(kManipulator) && (gate.safe(kManipulator) - q).cwiseAbs().maxCoeff() > 1e-4) {
+      q = gate.safe(kManipulator);
+      v.setZero();
+    }
+    const double T = 0.008;
+    const Eigen::VectorXd desired = (reference(t + T) - q) / T;
+    v += (desired - v).cwiseMax(-20.0 * T).cwiseMin(20.0 * T);
+    v = v.cwiseMax(-2.0).cwiseMin(2.0);
+    q += v * T;
+    return Command{kManipulator, q, t, 0.0, 1, {++cycle, 0}};
+  }
+};
+
+struct DeliveryResult {
+  long latched_refusals = 0, holds_started = 0;
+  bool latched = false;
+  OutputChecker* check;
+};
+
+/// Runs the sender against the gate for duration_s with the given delivery: arrival(stamp) -> arrival time
+/// or a negative number (lost). Ticks at 4 ms, wakes for releases. Returns what happened.
+template <class Delivery>
+DeliveryResult runDelivery(const Rig& r, SafetyGate& gate, OutputChecker& check, double duration_s,
+                           Delivery&& arrival) {
+  Sender sender;
+  sender.q0 = r.manipulator();
+  sender.q = sender.q0;
+  sender.v = Eigen::VectorXd::Zero(sender.q.size());
+  gate.reset(r.start, 0.0);
+  check.restart(r.start);
+  std::vector<std::pair<double, Command>> in_flight;
+  double t = 0.0, next_tick = 0.004;
+  DeliveryResult result;
+  bool was_holding = true;
+  while (t < duration_s) {
+    double next = std::min({next_tick, sender.next_s, gate.nextReleaseS()});
+    for (const auto& f : in_flight) next = std::min(next, f.first);
+    t = next;
+    if (t >= sender.next_s) {
+      Command c = sender.step(gate, sender.next_s);
+      const double at = arrival(sender.next_s);
+      if (at >= 0.0) in_flight.emplace_back(std::max(at, t), c);
+      sender.next_s += 0.008;
+    }
+    std::stable_sort(in_flight.begin(), in_flight.end(),
+                     [](const auto& a, const auto& b) { return a.first < b.first; });
+    while (!in_flight.empty() && in_flight.front().first <= t) {
+      Command c = in_flight.front().second;
+      c.age_s = t - c.stamp_s;
+      gate.submit(c, t);
+      in_flight.erase(in_flight.begin());
+    }
+    if (t >= next_tick) {
+      gate.tick(t);
+      next_tick += 0.004;
+    } else {
+      gate.poll(t);
+    }
+    check.take(gate);
+    if (gate.holding(kManipulator) && !was_holding) ++result.holds_started;
+    was_holding = gate.holding(kManipulator);
+  }
+  result.latched = gate.latched();
+  result.latched_refusals = latchingRefusals(gate);
+  return result;
+}
+
+}  // namespace
+
+TEST(SafetyGate, DeliveryStallsBurstsAndJitterHoldAtMostAndNeverLatch) {
+  Rig r;
+  SafetyGateParams params;
+  struct Case {
+    const char* name;
+    std::function<double(double)> arrival;
+    bool may_hold;
+  };
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> jitter(0.0, 0.006);
+  // Stalls every 1.3 s from 0.5 s on: commands stamped in the stall arrive at its end (a burst) or are lost
+  // but the newest (a keep-last-1 reader).
+  auto stalled = [](double stamp, double length, double* end) {
+    const double phase = std::fmod(stamp - 0.5, 1.3);
+    if (stamp < 0.5 || phase > length) return false;
+    *end = stamp - phase + length;
+    return true;
+  };
+  std::vector<Case> cases = {
+      {"regular delivery", [](double s) { return s + 0.0003; }, false},
+      {"jitter 0-6 ms", [&](double s) { return s + jitter(rng); }, false},
+      {"40 ms stall, then a burst", [&](double s) {
+         double end;
+         return stalled(s, 0.04, &end) ? end : s + 0.0003;
+       }, false},
+      {"40 ms stall, all but the newest lost", [&](double s) {
+         double end;
+         if (!stalled(s, 0.04, &end)) return s + 0.0003;
+         return end - s < 0.008 ? end : -1.0;
+       }, false},
+      {"100 ms stall, then a burst", [&](double s) {
+         double end;
+         return stalled(s, 0.1, &end) ? end : s + 0.0003;
+       }, true},
+      {"100 ms stall, all but the newest lost", [&](double s) {
+         double end;
+         if (!stalled(s, 0.1, &end)) return s + 0.0003;
+         return end - s < 0.008 ? end : -1.0;
+       }, true},
+  };
+  for (const Case& c : cases) {
+    SafetyGate gate(r.pair, r.scene, params);
+    OutputChecker check(r.pair, r.scene, params, r.start);
+    const DeliveryResult res = runDelivery(r, gate, check, 4.0, c.arrival);
+    EXPECT_FALSE(res.latched) << c.name << ": " << gate.lastReason();
+    EXPECT_EQ(res.latched_refusals, 0) << c.name << ": " << gate.lastReason();
+    EXPECT_EQ(check.failure_count, 0) << c.name << ":\n" << check.report();
+    EXPECT_GT(check.forwarded, 300) << c.name << ": the arm should follow most of the time";
+    if (!c.may_hold) EXPECT_LE(res.holds_started, 1) << c.name << ": " << gate.lastReason();
+    std::printf("%-38s sent %5ld (forwarded %4ld), deferred %4ld, holds %ld, refused %ld (stale %ld, rejoin "
+                "%ld), worst real-time velocity %.3f x the limit\n",
+                c.name, check.count, check.forwarded, gate.deferred(), res.holds_started, gate.violations(),
+                gate.refusals(Violation::kStale), gate.refusals(Violation::kRejoin),
+                check.worst_velocity_ratio);
+  }
+}
+
+TEST(SafetyGate, FollowsOneWriterAndRefusesASecondOneWithoutLatching) {
+  Rig r;
+  SafetyGateParams params;
+  SafetyGate gate(r.pair, r.scene, params);
+  OutputChecker check(r.pair, r.scene, params, r.start);
+  gate.reset(r.start, 0.0);
+  check.restart(r.start);
+  Eigen::VectorXd q = r.manipulator();
+  double t = 0.0, v = 0.0;
+  long first_forwarded = 0;
+  for (int k = 0; k < 100; ++k) {
+    t += 0.008;
+    v = std::min(0.3, v + 10.0 * 0.008);
+    q[0] += v * 0.008;
+    if (gate.submit(Command{kManipulator, q, t, 0.0, 1, {}}, t).forwarded) ++first_forwarded;
+    // A second writer interleaving a path of its own, and one command of it stamped 0.09 s ahead.
+    Eigen::VectorXd other = q;
+    other[0] += (k % 2 ? 0.001 : -0.001);
+    const GateDecision d = gate.submit(Command{kManipulator, other, t + 0.004 + (k == 50 ? 0.09 : 0.0), 0.0, 2, {}}, t + 0.004);
+    EXPECT_EQ(d.violation, Violation::kSecondWriter) << k << ": " << d.reason;
+    gate.tick(t + 0.004);
+    check.take(gate);
+  }
+  EXPECT_EQ(first_forwarded, 100);
+  EXPECT_FALSE(gate.latched()) << gate.lastReason();
+  EXPECT_EQ(gate.refusals(Violation::kSecondWriter), 100);
+  EXPECT_EQ(check.failure_count, 0) << check.report();
+  // The first writer goes silent: the arm brakes and holds; the second one is taken up like a restarted
+  // sender, from the held configuration.
+  for (int k = 0; k < 30; ++k, t += 0.004) gate.tick(t), check.take(gate);
+  ASSERT_TRUE(gate.holding(kManipulator));
+  Eigen::VectorXd held = gate.safe(kManipulator);
+  EXPECT_TRUE(gate.submit(Command{kManipulator, held, t, 0.0, 2, {}}, t).forwarded) << gate.lastReason();
+  t += 0.008;
+  EXPECT_TRUE(gate.submit(Command{kManipulator, held, t, 0.0, 2, {}}, t).forwarded) << gate.lastReason();
+  EXPECT_FALSE(gate.holding(kManipulator));
+  // Now the first writer is the second one.
+  EXPECT_EQ(gate.submit(Command{kManipulator, held, t + 0.001, 0.0, 1, {}}, t + 0.001).violation,
+            Violation::kSecondWriter);
+}
+
+TEST(SafetyGate, RandomHostileCommandStreamsNeverGetAnUnsafeCommandOut) {
+  // Seeded random streams mixing smooth motion, jumps, NaN, reversals, limit and collision targets, wrong
+  // sizes, stale, future and repeated stamps, second writers, bursts and gaps, and glitching joint states.
+  Rig r;
+  SafetyGateParams params;
+  std::mt19937_64 rng(2026);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  long total_sent = 0;
+  for (int run = 0; run < 12; ++run) {
+    SafetyGate gate(r.pair, r.scene, params);
+    OutputChecker check(r.pair, r.scene, params, r.start);
+    gate.reset(r.start, 0.0);
+    check.restart(r.start);
+    Eigen::VectorXd q = r.manipulator(), v = Eigen::VectorXd::Zero(q.size());
+    double t = 0.0, stamp = 0.0;
+    for (int k = 0; k < 600; ++k) {
+      const double gap = u(rng) < 0.1 ? u(rng) * 0.06 : 0.002 + u(rng) * 0.01;
+      t += gap;
+      stamp += u(rng) < 0.1 ? u(rng) * 0.03 : gap;
+      const double kind = u(rng);
+      Eigen::VectorXd c = q;
+      if (kind < 0.6) {  // smooth-ish: accelerate randomly
+        for (Eigen::Index j = 0; j < v.size(); ++j) v[j] = std::clamp(v[j] + (u(rng) - 0.5) * 0.6, -2.0, 2.0);
+        q += v * gap;
+        q = q.cwiseMax(-6.0).cwiseMin(6.0);
+        c = q;
+      } else if (kind < 0.7) {
+        c[int(u(rng) * c.size())] += (u(rng) - 0.5) * 2.0;  // a jump
+      } else if (kind < 0.75) {
+        c[int(u(rng) * c.size())] = std::nan("");
+      } else if (kind < 0.8) {
+        c = r.pair.manipulator.model.sampleConfiguration(rng);  // anywhere, maybe in collision
+      } else if (kind < 0.85) {
+        c = Eigen::VectorXd::Zero(int(u(rng) * 9));
+      } else if (kind < 0.9) {
+        c = gate.safe(kManipulator) - v * gap;  // a reversal
+      } else if (kind < 0.95) {  // a glitching or relocated measurement
+        Eigen::VectorXd m = gate.safe(kManipulator);
+        m[int(u(rng) * m.size())] += (u(rng) - 0.5);
+        gate.observeJointState(kManipulator, m, t, t);
+      }
+      Command cmd{kManipulator, c, stamp, t - stamp + (u(rng) < 0.05 ? (u(rng) - 0.5) : 0.0),
+                  u(rng) < 0.05 ? 2u : 1u, {}};
+      gate.submit(cmd, t);
+      if (gate.latched() && u(rng) < 0.05) {
+        t = feedJointStates(gate, r.pair, check.current, t);
+        if (gate.requestReset(t).empty()) check.restart(check.current);
+      }
+      const double next = gate.nextReleaseS();
+      if (next < t + 0.004) gate.poll(std::max(t, next));
+      gate.tick(t);
+      check.take(gate);
+    }
+    EXPECT_EQ(check.failure_count, 0) << "run " << run << ":\n" << check.report();
+    total_sent += check.count;
+  }
+  EXPECT_GT(total_sent, 1000);
 }
