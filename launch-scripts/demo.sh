@@ -5,7 +5,7 @@
 # excursion and its return), shows a live status line, prints a summary, keeps the logs, a recording of
 # every topic (session.mcap, MCAP) and the operator's view (operator-view.mp4, the simulated camera with a
 # status overlay, and a PNG every 5 s in views/) in a run folder and stops every process it started -- also
-# on Ctrl-C.
+# on Ctrl-C. Exits 1 if a component died or the safety gate latched (the arms were frozen), 0 otherwise.
 #   launch-scripts/demo.sh [--scene NAME|FILE] [--pair NAME|FILE] [--scenario FILE] [--without LIST]
 #                          [--visibility ray_cast|marker] [--run-dir DIR] [--domain N] [--no-build]
 #                          [--no-record]
@@ -114,6 +114,17 @@ if ! graph status > "$run_dir/status.txt" 2>&1; then
   echo "demo.sh: components stopped during the run:" >&2
   grep "not running" "$run_dir/status.txt" >&2 || true
   status=1
+fi
+# A latched safety gate froze the arms: the run did not do what it shows, whatever its other figures say.
+if [[ " ${components[*]} " == *" safety-gate "* ]] && [ -f "$run_dir/summary.yaml" ]; then
+  if grep -q '^  ever_latched: true' "$run_dir/summary.yaml"; then
+    echo "demo.sh: the safety gate LATCHED during the run and held the arms from then on:" \
+      "$(sed -n 's/^  latched_reason: //p' "$run_dir/summary.yaml")" >&2
+    status=1
+  elif grep -q '^  seen: false' "$run_dir/summary.yaml"; then
+    echo "demo.sh: the safety gate never reported its state (vpsc/safety_status)" >&2
+    status=1
+  fi
 fi
 graph stop > /dev/null || true
 stop_recorder

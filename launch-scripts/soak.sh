@@ -89,6 +89,9 @@ solves=$(value solver_cycles); misses=$(value solves_over_deadline); collisions=
 lost=$(value components_lost)
 miss_fraction=$(awk -v m="$misses" -v n="$solves" 'BEGIN { printf "%.6f", (n > 0 ? m / n : 1) }')
 refused=$(grep -ho "refused [0-9]* commands" "$run_dir"/safety-gate.log | awk '{ s += $2 } END { print s + 0 }')
+# The monitor's safety_gate section: a latch froze the arms (a soak that latched did not soak).
+gate_latched=$(awk -F': ' '$1 == "  ever_latched" { print ($2 == "true") ? 1 : 0 }' "$run_dir/summary.yaml")
+gate_latched=${gate_latched:-1}  # no gate section: not seen, count it as failed
 
 check() { if awk "BEGIN { exit !($1) }"; then echo "ok"; else echo "FAILED"; fi; }
 {
@@ -107,11 +110,12 @@ check() { if awk "BEGIN { exit !($1) }"; then echo "ok"; else echo "FAILED"; fi;
   echo "components_lost: $lost  # bound 0: $(check "$lost == 0")"
   echo "all_running_at_end: $alive_at_end  # $(check "$alive_at_end == 1")"
   echo "safety_gate_refused: $refused"
+  echo "safety_gate_latched: $gate_latched  # bound 0: $(check "$gate_latched == 0")"
   echo "visible_fraction_outside_exploration: $(value visible_fraction_outside_exploration)"
   echo "ee_error_mm_p95: $(value ee_error_mm_p95)"
 } > "$run_dir/soak-report.yaml.tmp"
 verdict=0
-awk "BEGIN { exit !($max_growth <= $max_growth_mb && $miss_fraction <= $max_miss && $collisions == 0 && $lost == 0 && $alive_at_end == 1) }" || verdict=1
+awk "BEGIN { exit !($max_growth <= $max_growth_mb && $miss_fraction <= $max_miss && $collisions == 0 && $lost == 0 && $alive_at_end == 1 && $gate_latched == 0) }" || verdict=1
 echo "verdict: $([ $verdict = 0 ] && echo pass || echo FAIL)" >> "$run_dir/soak-report.yaml.tmp"
 mv "$run_dir/soak-report.yaml.tmp" "$run_dir/soak-report.yaml"
 echo "soak report ($run_dir/soak-report.yaml):"

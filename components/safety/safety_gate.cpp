@@ -97,12 +97,12 @@ SafetyGate::SafetyGate(const RobotPair& pair, const Scene& scene, const SafetyGa
       !positive(params.max_command_age_s) || !(params.velocity_change_tolerance_rad_s >= 0.0) ||
       !positive(params.joint_state_timeout_s) || !positive(params.tracking_tolerance_rad) ||
       params.consistent_joint_states < 1 || !(params.joint_state_jitter_s >= 0.0) ||
-      !(params.rest_velocity_rad_s >= 0.0)) {
+      !(params.rest_velocity_rad_s >= 0.0) || !(params.rejoin_grace_s >= 0.0)) {
     throw ConfigError(
         "safety gate params: the tick, timeouts, step times, the acceleration limit, the latch window, the "
         "command age and the tracking tolerance must be > 0, max_step_time_s >= min_step_time_s, "
         "velocity_tolerance >= 1, collision_clearance_m, velocity_change_tolerance_rad_s, "
-        "joint_state_jitter_s and rest_velocity_rad_s >= 0, violations_to_latch and "
+        "joint_state_jitter_s, rest_velocity_rad_s and rejoin_grace_s >= 0, violations_to_latch and "
         "consistent_joint_states >= 1");
   }
   // Real-time velocity is checked against every command sent within this window; longer windows follow
@@ -445,13 +445,16 @@ GateDecision SafetyGate::checkContent(const Command& c, double now_s) {
     return refuse(Violation::kRejoin, why.str(), now_s);
   };
   const double a = params_.acceleration_limit_rad_s2;
-  for (int j = 0; j < n; ++j) {
+  for (int j = 0; j < n; ++j) {  // first: a position beyond a limit is that, whatever the motion
     const JointInfo& joint = model.joints()[size_t(j)];
     if (c.q[j] < joint.lower || c.q[j] > joint.upper) {
       why << armName(arm) << ": joint '" << joint.name << "' at " << c.q[j] << " rad, beyond its limits ["
           << joint.lower << ", " << joint.upper << "]";
       return refuse(Violation::kJointLimit, why.str(), now_s);
     }
+  }
+  for (int j = 0; j < n; ++j) {
+    const JointInfo& joint = model.joints()[size_t(j)];
     if (std::abs(c.q[j] - from[j]) > params_.velocity_tolerance * joint.max_velocity * dt + kEps) {
       why << armName(arm) << ": joint '" << joint.name << "' would move " << std::abs(c.q[j] - from[j])
           << " rad in " << dt << " s (its sender's time), above its velocity limit " << joint.max_velocity
@@ -464,7 +467,7 @@ GateDecision SafetyGate::checkContent(const Command& c, double now_s) {
           << " rad/s^2";
       return motionRefusal(Violation::kAcceleration);
     }
-    const double stop = c.q[j] + v[j] * std::abs(v[j]) / (2.0 * a);
+    const double stop = c.q[j] + stoppingDistance(v[j]);
     if (stop < joint.lower - kEps || stop > joint.upper + kEps) {
       why << armName(arm) << ": joint '" << joint.name << "' at " << c.q[j] << " rad moving " << v[j]
           << " rad/s cannot stop before its limit " << (v[j] < 0 ? joint.lower : joint.upper)
@@ -543,15 +546,22 @@ std::string SafetyGate::timingFault(int arm, const Eigen::VectorXd& q, double no
   return "";
 }
 
-Eigen::VectorXd SafetyGate::stopConfiguration(int arm, const Eigen::VectorXd& q,
-                                              const Eigen::VectorXd& v) const {
-  (void)arm;
-  return q + v.cwiseProduct(v.cwiseAbs()) / (2.0 * params_.acceleration_limit_rad_s2);
+double SafetyGate::stoppingDistance(double v) const {
+  // A speed of velocity_change_tolerance_rad_s may be dropped at once (as everywhere else); the rest takes
+  // the acceleration limit.
+  const double excess = std::max(0.0, std::abs(v) - params_.velocity_change_tolerance_rad_s);
+  return std::copysign(excess * excess / (2.0 * params_.acceleration_limit_rad_s2), v);
+}
+
+Eigen::VectorXd SafetyGate::stopConfiguration(const Eigen::VectorXd& q, const Eigen::VectorXd& v) const {
+  Eigen::VectorXd stop = q;
+  for (Eigen::Index j = 0; j < q.size(); ++j) stop[j] += stoppingDistance(v[j]);
+  return stop;
 }
 
 Violation SafetyGate::sendFault(int arm, const Eigen::VectorXd& q, const Eigen::VectorXd& v, std::string* why) {
   const RobotModel& model = kin_.model(arm);
-  const Eigen::VectorXd q_stop = stopConfiguration(arm, q, v);
+  const Eigen::VectorXd q_stop = stopConfiguration(q, v);
   std::ostringstream msg = message();
   for (int j = 0; j < model.numJoints(); ++j) {
     const JointInfo& joint = model.joints()[size_t(j)];
@@ -591,7 +601,7 @@ Violation SafetyGate::sendFault(int arm, const Eigen::VectorXd& q, const Eigen::
     Eigen::VectorXd theta_stop = theta_new;
     theta_stop.segment(kin_.offset(arm), model.numJoints()) = q_stop;
     theta_stop.segment(kin_.offset(other), kin_.model(other).numJoints()) =
-        stopConfiguration(other, out_[other].q, out_[other].v);
+        stopConfiguration(out_[other].q, out_[other].v);
     const DistanceReport ds = distances(theta_stop);
     if (ds.inCollision(params_.collision_clearance_m)) {
       msg << armName(arm) << ": moving at " << v.cwiseAbs().maxCoeff()
@@ -659,10 +669,13 @@ void SafetyGate::release(int arm, double now_s) {
       emit(arm, head.q, v, now_s, true, head.tag);
       last_sent_seq_[arm] = head.seq;
       queue.pop_front();
+      if (holding_[arm]) following_since_s_[arm] = now_s;
       holding_[arm] = false;
-      // Taken up after two sent in a row: only the second has a velocity between two of the sender's own
-      // commands (the first's is measured from the held configuration).
-      if (rejoin_[arm] && ++taken_up_[arm] >= 2) rejoin_[arm] = false;
+      // Taken up after two sent in a row (only the second has a velocity between two of the sender's own
+      // commands; the first's is measured from the held configuration) and the grace time.
+      ++taken_up_[arm];
+      if (rejoin_[arm] && taken_up_[arm] >= 2 && now_s - following_since_s_[arm] >= params_.rejoin_grace_s)
+        rejoin_[arm] = false;
     }
   }
 }
@@ -708,9 +721,13 @@ void SafetyGate::brake(int arm, double now_s) {
       v[j] = std::copysign(speed - a * dt, o.v[j]);
       q[j] += 0.5 * (o.v[j] + v[j]) * dt;
     }
-    // Every sent command left its stopping distance before the limits; this only absorbs rounding.
+    // Every sent command left its stopping distance before the limits, less what the velocity tolerance
+    // may drop at once: at a limit the rest of the speed (at most that tolerance) stops there.
     const JointInfo& joint = model.joints()[size_t(j)];
-    q[j] = std::clamp(q[j], joint.lower, joint.upper);
+    if (q[j] <= joint.lower || q[j] >= joint.upper) {
+      q[j] = std::clamp(q[j], joint.lower, joint.upper);
+      v[j] = 0.0;
+    }
   }
   if (!v.isZero(0.0) || q != o.q) {
     Eigen::VectorXd theta_new = theta();

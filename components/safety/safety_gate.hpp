@@ -70,6 +70,12 @@ struct SafetyGateParams {
   double joint_state_jitter_s = 0.02;
   /// A reset needs the measured arms slower than this (rad/s, every joint).
   double rest_velocity_rad_s = 0.05;
+  /// A sender taken up after a hold (two commands sent in a row) stays on probation this long (s): its
+  /// motion faults hold the arm without counting toward the latch. The solver learns of a hold from
+  /// vpsc/safety_status and re-syncs to the measured arms -- a jump back from the commands the gate may
+  /// already have taken up -- so the window must cover one status delivery and a solver cycle on a busy
+  /// machine.
+  double rejoin_grace_s = 0.25;
 };
 
 /// Why a command was refused (or deferred).
@@ -243,7 +249,9 @@ class SafetyGate {
   void restart(const Eigen::VectorXd& theta, double now_s);
   bool plausible(const Eigen::VectorXd& from, double from_t, double from_stamp, int arm,
                  const Eigen::VectorXd& q, double now_s, double stamp_s) const;
-  Eigen::VectorXd stopConfiguration(int arm, const Eigen::VectorXd& q, const Eigen::VectorXd& v) const;
+  /// Where a joint at velocity v (rad/s) stops, relative to where it is, braking from now.
+  double stoppingDistance(double v) const;
+  Eigen::VectorXd stopConfiguration(const Eigen::VectorXd& q, const Eigen::VectorXd& v) const;
   DistanceReport distances(const Eigen::VectorXd& theta);
   Eigen::VectorXd theta() const;
   const char* armName(int arm) const;
@@ -267,6 +275,7 @@ class SafetyGate {
   /// in a row were sent.
   bool rejoin_[2] = {true, true};
   int taken_up_[2] = {0, 0};
+  double following_since_s_[2] = {0.0, 0.0};  ///< when the arm last went from holding to following
   std::uint64_t next_seq_ = 1, last_sent_seq_[2] = {0, 0};
   GateDecision last_send_refusal_;
   std::uint64_t writer_ = 0;

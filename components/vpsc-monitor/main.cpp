@@ -1,7 +1,9 @@
 // vpsc-monitor: watches a running graph and reports on it -- a live status line (mode, visible, r_o, d,
-// solve time, EE error), every component's warnings and errors as they change, and at the end a summary: time
-// the end effector was visible, collisions (its own check of the measured joint states against the scene),
-// solve time, EE error and the end-to-end latency from operator input to joint command. Only reads topics.
+// solve time, EE error, the safety gate's state), every component's warnings and errors as they change, and
+// at the end a summary: time the end effector was visible, collisions (its own check of the measured joint
+// states against the scene), solve time, EE error, the end-to-end latency from operator input to joint
+// command, and the safety gate (its state, whether and why it latched, refusals by kind, deferred commands,
+// implausible joint states, time per state). Only reads topics.
 #include <unistd.h>
 
 #include <algorithm>
@@ -40,6 +42,38 @@ double percentile(const std::vector<double>& v, double p) {
 
 const char* modeName(vpsc_msgs_ViewpointMode m) {
   return m == vpsc_msgs_MODE_NUDGE ? "nudge" : m == vpsc_msgs_MODE_EXPLORATION ? "exploration" : "auto";
+}
+
+const char* safetyStateName(vpsc_msgs_SafetyState s) {
+  switch (s) {
+    case vpsc_msgs_SAFETY_WAITING:
+      return "waiting";
+    case vpsc_msgs_SAFETY_FORWARDING:
+      return "forwarding";
+    case vpsc_msgs_SAFETY_HOLDING:
+      return "holding";
+    case vpsc_msgs_SAFETY_LATCHED:
+      return "latched";
+  }
+  return "unknown";
+}
+
+/// A YAML double-quoted scalar (reasons carry colons, quotes and brackets).
+std::string yamlQuoted(const std::string& text) {
+  std::string out = "\"";
+  for (const char c : text) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
+/// The safety gate's refusals by kind, in the order of the IDL's SafetyRefusalCounts.
+std::vector<std::pair<const char*, unsigned long long>> refusalsByKind(const vpsc_msgs_SafetyRefusalCounts& r) {
+  return {{"not_finite", r.not_finite},   {"malformed", r.malformed},   {"wrong_size", r.wrong_size},
+          {"joint_limit", r.joint_limit}, {"velocity", r.velocity},     {"acceleration", r.acceleration},
+          {"cannot_stop", r.cannot_stop}, {"collision", r.collision},   {"stale", r.stale},
+          {"rejoin", r.rejoin},           {"second_writer", r.second_writer}};
 }
 
 const char* solverStateName(vpsc_msgs_SolverState s) {
@@ -107,6 +141,7 @@ int run(int argc, char** argv) {
   dds::Reader<vpsc_msgs_JointCommand> commands(participant, dds::topics::kJointCommands);
   dds::Reader<vpsc_msgs_JointState> joint_states(participant, dds::topics::kJointStates);
   dds::Reader<vpsc_msgs_ComponentStatus> components(participant, dds::topics::kComponentStatus);
+  dds::Reader<vpsc_msgs_SafetyStatus> safety(participant, dds::topics::kSafetyStatus);
   dds::WaitSet waitset(participant);
   waitset.attach(commands.condition());  // woken by each command: the latency is measured on arrival
   node::JointStateCache measured(pair);
@@ -136,6 +171,13 @@ int run(int argc, char** argv) {
   std::map<std::string, bool> component_lost;
   long losses = 0;
   std::vector<std::string> lost_names;
+  // The safety gate: its latest status, time in each state, and whether (and why) it ever latched.
+  bool gate_seen = false, gate_ever_latched = false;
+  vpsc_msgs_SafetyStatus gate{};
+  std::string gate_state = "-", gate_latch_reason;
+  double gate_latched_at_s = 0.0;
+  std::map<std::string, double> gate_state_s;
+  auto last_gate_at = t0;
   auto last_check = t0, last_status = t0, last_mode_at = t0;
   std::string error;
 
@@ -196,6 +238,24 @@ int run(int argc, char** argv) {
     });
     joint_states.take(
         [&](const vpsc_msgs_JointState& js, const dds_sample_info_t&) { measured.add(js, &error); });
+    safety.take([&](const vpsc_msgs_SafetyStatus& s, const dds_sample_info_t&) {
+      if (gate_seen) gate_state_s[gate_state] += std::chrono::duration<double>(now - last_gate_at).count();
+      last_gate_at = now;
+      gate_seen = true;
+      gate = s;
+      const std::string state = safetyStateName(s.state);
+      if (s.latched && !gate_ever_latched) {
+        gate_ever_latched = true;
+        gate_latch_reason = s.last_reason;
+        gate_latched_at_s = t;
+      }
+      if (state != gate_state && gate_state != "-" && (state == "latched" || gate_state == "latched")) {
+        std::fprintf(stderr, "%s[%6.2f s] safety gate %s%s%s\n", tty ? "\r\033[K" : "", t,
+                     state == "latched" ? "LATCHED: " : "unlatched (", state == "latched" ? s.last_reason : state.c_str(),
+                     state == "latched" ? "" : ")");
+      }
+      gate_state = state;
+    });
     components.take([&](const vpsc_msgs_ComponentStatus& s, const dds_sample_info_t&) {
       const std::string name = s.component;
       if (component_message[name] != s.message || component_level[name] != s.level) {
@@ -243,11 +303,13 @@ int run(int argc, char** argv) {
         std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
         return std::isfinite(v) ? std::string(buf) : std::string("-");
       };
+      std::string gate_text = gate_state == "latched" ? "LATCHED" : gate_state;
+      if (gate_seen && gate.refused > 0) gate_text += " (" + std::to_string(gate.refused) + " refused)";
       std::fprintf(stderr,
-                   "%st %6.1f s | %-11s%s | visible %-3s | r_o %s d %s | solve %s ms | EE err %s mm%s",
+                   "%st %6.1f s | %-11s%s | visible %-3s | r_o %s d %s | solve %s ms | EE err %s mm | gate %s%s",
                    tty ? "\r\033[K" : "", t, mode.c_str(), recovering ? " (recovering)" : "",
                    have_visibility ? (visible ? "yes" : "no") : "-", num(r_o, 2).c_str(), num(d, 2).c_str(),
-                   num(last_solve, 2).c_str(), num(last_ee, 1).c_str(), top_terms.c_str());
+                   num(last_solve, 2).c_str(), num(last_ee, 1).c_str(), gate_text.c_str(), top_terms.c_str());
       if (!tty) std::fprintf(stderr, "\n");
     }
     if (done || (duration_s > 0.0 && t >= duration_s)) break;
@@ -255,6 +317,7 @@ int run(int argc, char** argv) {
   if (tty) std::fprintf(stderr, "\n");
   mode_s[mode] += std::chrono::duration<double>(SteadyClock::now() - last_mode_at).count();
   mode_s.erase("-");
+  if (gate_seen) gate_state_s[gate_state] += std::chrono::duration<double>(SteadyClock::now() - last_gate_at).count();
   const double total_s = std::chrono::duration<double>(SteadyClock::now() - t0).count();
 
   std::ostringstream y;  // the summary as YAML: the same figures, machine-readable (tests read it)
@@ -281,6 +344,16 @@ int run(int argc, char** argv) {
   y << "]";
   y << "\nsolver_states:";
   for (const auto& [name, n] : solver_states) y << "\n  " << name << ": " << n;
+  y << "\nsafety_gate:\n  seen: " << (gate_seen ? "true" : "false") << "\n  final_state: " << gate_state
+    << "\n  ever_latched: " << (gate_ever_latched ? "true" : "false")
+    << "\n  latched_at_s: " << (gate_ever_latched ? gate_latched_at_s : -1.0)
+    << "\n  latched_reason: " << yamlQuoted(gate_latch_reason) << "\n  forwarded: " << gate.forwarded
+    << "\n  refused: " << gate.refused << "\n  refusals:";
+  for (const auto& [kind, n] : refusalsByKind(gate.refusals)) y << "\n    " << kind << ": " << n;
+  y << "\n  deferred: " << gate.deferred << "\n  implausible_joint_states: " << gate.implausible_joint_states
+    << "\n  tracking_latches: " << gate.tracking_latches << "\n  brake_dead_stops: " << gate.brake_dead_stops
+    << "\n  state_s:";
+  for (const auto& [state, s] : gate_state_s) y << "\n    " << state << ": " << s;
   y << "\n";
   if (!summary_file.empty()) {
     std::ofstream out(summary_file);
@@ -310,7 +383,27 @@ int run(int argc, char** argv) {
   for (const auto& [name, s] : mode_s) std::printf(" %s %.1f s", name.c_str(), s);
   std::printf("\n  solver states         ");
   for (const auto& [name, n] : solver_states) std::printf(" %s %ld", name.c_str(), n);
-  std::printf("\n");
+  if (!gate_seen) {
+    std::printf("\n  safety gate            not seen (not in the graph?)\n");
+  } else {
+    std::printf("\n  safety gate            %s at the end; %s\n", gate_state.c_str(),
+                gate_ever_latched ? ("LATCHED at " + std::to_string(gate_latched_at_s).substr(0, 6) +
+                                     " s: " + gate_latch_reason)
+                                        .c_str()
+                                  : "never latched");
+    std::printf("                         forwarded %llu, refused %llu", (unsigned long long)gate.forwarded,
+                (unsigned long long)gate.refused);
+    bool first = true;
+    for (const auto& [kind, n] : refusalsByKind(gate.refusals)) {
+      if (n == 0) continue;
+      std::printf("%s%s %llu", first ? " (" : ", ", kind, (unsigned long long)n);
+      first = false;
+    }
+    std::printf("%s, deferred %llu, implausible joint states %llu; time", first ? "" : ")",
+                (unsigned long long)gate.deferred, (unsigned long long)gate.implausible_joint_states);
+    for (const auto& [state, s] : gate_state_s) std::printf(" %s %.1f s", state.c_str(), s);
+    std::printf("\n");
+  }
   return 0;
 }
 

@@ -24,8 +24,8 @@ constexpr const char* kUsage =
     "  Gate: checks vpsc/joint_commands and forwards the safe ones on vpsc/safe_joint_commands; brakes and\n"
     "  holds otherwise; state on vpsc/safety_status. Params (params/nodes/safety-gate.yaml): pair, scene,\n"
     "  rate_hz, joint_state_timeout_s, tracking_tolerance_rad, consistent_joint_states,\n"
-    "  joint_state_jitter_s, rest_velocity_rad_s, command_timeout_s, max_command_age_s, velocity_tolerance,\n"
-    "  min_step_time_s, max_step_time_s, acceleration_limit_rad_s2, velocity_change_tolerance_rad_s,\n"
+    "  joint_state_jitter_s, rest_velocity_rad_s, rejoin_grace_s, command_timeout_s, max_command_age_s,\n"
+    "  velocity_tolerance, min_step_time_s, max_step_time_s, acceleration_limit_rad_s2, velocity_change_tolerance_rad_s,\n"
     "  collision_clearance_m, latch {violations, window_s}.\n"
     "  --send-reset: asks the running gate to clear its latch (restarting from the measured joints);\n"
     "  exits 0  once it reports unlatched, 1 if it refused or did not answer within --timeout (default 5 "
@@ -45,7 +45,8 @@ struct Params {
 Params loadParams(const vpsc::node::ParamsFile& file) {
   const vpsc::YamlMap& m = file.map();
   m.allowOnly({"pair", "scene", "rate_hz", "joint_state_timeout_s", "tracking_tolerance_rad",
-               "consistent_joint_states", "joint_state_jitter_s", "rest_velocity_rad_s", "command_timeout_s",
+               "consistent_joint_states", "joint_state_jitter_s", "rest_velocity_rad_s", "rejoin_grace_s",
+               "command_timeout_s",
                "max_command_age_s", "velocity_tolerance", "min_step_time_s", "max_step_time_s",
                "acceleration_limit_rad_s2", "velocity_change_tolerance_rad_s", "collision_clearance_m",
                "latch"});
@@ -58,6 +59,7 @@ Params loadParams(const vpsc::node::ParamsFile& file) {
   g.consistent_joint_states = m.integer("consistent_joint_states", 1, 100);
   g.joint_state_jitter_s = m.number("joint_state_jitter_s", 0.0, 1.0, " s");
   g.rest_velocity_rad_s = m.number("rest_velocity_rad_s", 0.0, 10.0, " rad/s");
+  g.rejoin_grace_s = m.number("rejoin_grace_s", 0.0, 10.0, " s");
   g.command_timeout_s = m.number("command_timeout_s", 0.005, 10.0, " s");
   g.max_command_age_s = m.number("max_command_age_s", 0.001, 10.0, " s");
   g.velocity_tolerance = m.number("velocity_tolerance", 1.0, 2.0);

@@ -11,6 +11,8 @@ consistent_joint_states: 3        # a sample that jumps beyond the velocity limi
                                   # many in a row agree; a (re)start needs this many consistent samples
 joint_state_jitter_s: 0.02        # stamp spacing counts as elapsed time up to receive spacing + this
 rest_velocity_rad_s: 0.05         # a reset needs the measured arms slower than this
+rejoin_grace_s: 0.25              # a sender taken up after a hold: its motion faults only hold for this long
+                                  # (the solver re-syncs once it sees the hold on vpsc/safety_status)
 command_timeout_s: 0.05           # no command for an arm for this long (gate clock): it brakes and holds
 max_command_age_s: 0.1            # a command stamped further than this from the gate's wall clock is stale
 velocity_tolerance: 1.05          # x the URDF velocity limit x the command's time step

@@ -183,10 +183,12 @@ inline std::string writeMarkerVisibilityParams(const std::string& dir, bool arm_
 /// counts, so samples the test's reader misses cannot hide a violation): within the joint limits; no joint
 /// faster than its velocity limit (x 1.05, the gate's tolerance) between any two commands at least one gate
 /// tick apart in the gate's own time (the stamps; within one tick, one tick's worth); the gate's own brakes
-/// and holds (cycle 0) slowing no joint faster than the acceleration limit between consecutive ones.
+/// and holds (cycle 0) slowing no joint faster than the acceleration limit between consecutive ones (beyond
+/// the 0.1 rad/s the gate always allows at once).
 struct SafeCommandChecker {
   static constexpr double kTickS = 0.004;                 // rate_hz 250 in params/nodes/safety-gate.yaml
   static constexpr double kAccelerationLimit = 40.0;      // acceleration_limit_rad_s2 there
+  static constexpr double kVelocityChangeTolerance = 0.1;  // velocity_change_tolerance_rad_s there
   explicit SafeCommandChecker(const RobotPair& robot_pair) : pair(robot_pair) {}
 
   void add(const vpsc_msgs_JointCommand& m) {
@@ -226,9 +228,12 @@ struct SafeCommandChecker {
       const double dt = t - p.t;
       if (dt > 0.0 && dt <= 1.5 * kTickS && p.cycle == 0) {  // consecutive brake / hold steps
         for (Eigen::Index j = 0; j < q.size(); ++j) {
-          const double a = std::abs(v[j] - p.v[j]) / std::min(dt, kTickS);
-          worst_brake_acceleration = std::max(worst_brake_acceleration, a);
-          if (a > kAccelerationLimit * 1.01 + 1e-6) fail("a brake beyond the acceleration limit");
+          // Beyond the velocity change the gate always allows (0.1 rad/s at once, e.g. the last of a speed
+          // at a joint limit).
+          const double change = std::abs(v[j] - p.v[j]), step = std::min(dt, kTickS);
+          worst_brake_acceleration = std::max(worst_brake_acceleration, change / step);
+          if (change > kAccelerationLimit * 1.01 * step + kVelocityChangeTolerance + 1e-6)
+            fail("a brake beyond the acceleration limit");
         }
       }
     }

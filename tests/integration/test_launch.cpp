@@ -48,6 +48,13 @@ TEST(Demo, ShortScenarioRunsToTheEndWritesTheSummaryAndStopsEveryComponent) {
   EXPECT_GT(std::stol(m[1]), 300);  // 6 s at 125 Hz, at least
   ASSERT_TRUE(std::regex_search(summary, m, std::regex("latency_samples: ([0-9]+)"))) << summary;
   EXPECT_GT(std::stol(m[1]), 200);  // the operator's 90 Hz samples reached the arms
+  // The safety gate's part: seen, never latched, forwarding at the end, its counts.
+  EXPECT_NE(summary.find("\nsafety_gate:\n  seen: true\n  final_state: forwarding\n  ever_latched: false\n"),
+            std::string::npos)
+      << summary;
+  ASSERT_TRUE(std::regex_search(summary, m, std::regex("\n  forwarded: ([0-9]+)"))) << summary;
+  EXPECT_GT(std::stol(m[1]), 300);
+  EXPECT_NE(out.find("safety gate            forwarding at the end; never latched"), std::string::npos) << out;
   // Every component shut down cleanly on the script's SIGTERM (each logs "stopped" on its way out).
   for (const char* c : {"robot-sim", "solver", "arbiter", "visibility", "input-mapper", "camera-sim"}) {
     EXPECT_NE(node::readFile(run + "/" + c + ".log").find("stopped"), std::string::npos) << c;
@@ -61,6 +68,46 @@ TEST(Demo, ShortScenarioRunsToTheEndWritesTheSummaryAndStopsEveryComponent) {
   EXPECT_GE(frames, 90);
   EXPECT_EQ(cv::imread(run + "/views/view-0000.png").size(), cv::Size(640, 360));
   EXPECT_NE(out.find("the operator's view is in " + run + "/operator-view.mp4"), std::string::npos) << out;
+}
+
+TEST(Demo, ALatchedSafetyGateFailsTheRunAndSaysWhy) {
+  // Found by review: the demo latched 16 s in on a loaded machine, held the arms for the rest of the run and
+  // exited 0 with a summary that did not mention the gate. Here the test itself is the command writer (the
+  // demo runs without its solver) and sends three commands beyond a joint limit.
+  Graph g("demo-latch");
+  const std::string run = g.logDir() + "/run";
+  node::ChildProcess demo(
+      "/bin/bash",
+      {kSourceDir + "/launch-scripts/demo.sh", "--no-build", "--no-record", "--without", "solver,camera-sim",
+       "--scenario", kTestData + "/scenarios/short_demo.yaml", "--run-dir", run, "--domain", g.domain()},
+      {}, g.logDir() + "/demo.log");
+  const RobotPair pair = ur5Pair();
+  dds::Participant participant;
+  dds::Writer<vpsc_msgs_JointCommand> commands(participant, dds::topics::kJointCommands);
+  dds::Reader<vpsc_msgs_SafetyStatus> safety(participant, dds::topics::kSafetyStatus);
+  vpsc_msgs_SafetyStatus status{};
+  auto poll = [&] { safety.take([&](const vpsc_msgs_SafetyStatus& s, const dds_sample_info_t&) { status = s; }); };
+  ASSERT_TRUE(waitFor(poll, [&] { return status.initialized && commands.matchedReaders() > 0; }, 60.0))
+      << node::readFile(g.logDir() + "/demo.log");
+  node::JointMessageBuilder builder(pair, kManipulator);
+  Eigen::VectorXd beyond = pair.startConfiguration().head(pair.manipulatorDof());
+  beyond[2] = 3.5;  // the elbow's limit is pi
+  for (unsigned long long k = 1; k <= 3; ++k) {
+    const vpsc_msgs_Time now = node::nowStamp();
+    commands.write(builder.command(beyond, Eigen::VectorXd::Zero(beyond.size()), now, now, k));
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ASSERT_TRUE(waitFor(poll, [&] { return status.latched; }, 10.0)) << status.last_reason;
+  ASSERT_TRUE(demo.waitExit(180.0)) << node::readFile(g.logDir() + "/demo.log");
+  const std::string out = node::readFile(g.logDir() + "/demo.log");
+  EXPECT_EQ(demo.exitCode(), 1) << out;
+  EXPECT_NE(out.find("demo.sh: the safety gate LATCHED during the run and held the arms from then on"),
+            std::string::npos)
+      << out;
+  EXPECT_NE(out.find("beyond its limits"), std::string::npos) << out;
+  const std::string summary = node::readFile(run + "/summary.yaml");
+  EXPECT_NE(summary.find("  ever_latched: true\n"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("    joint_limit: 3\n"), std::string::npos) << summary;
 }
 
 TEST(Demo, CtrlCStopsEveryProcessItStarted) {

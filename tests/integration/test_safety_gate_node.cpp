@@ -71,6 +71,22 @@ struct GateRig {
                 node::fromNanoseconds(node::toNanoseconds(node::nowStamp()) +
                                       static_cast<long long>(stamp_offset_s * 1e9)));
   }
+  /// A smooth stream like the solver's: the k-th command of a stream stamped k periods after its start and
+  /// sent then (sleeping until that moment), so that its stamps match its motion whatever this process's
+  /// sleeps do.
+  void beginStream(double period_s = 0.008) {
+    stream_period_s = period_s;
+    stream_k = 0;
+    stream_wall_ns = node::toNanoseconds(node::nowStamp());
+    stream_steady = std::chrono::steady_clock::now();
+  }
+  void sendPaced(const Eigen::VectorXd& q, unsigned long long cycle) {
+    ++stream_k;
+    const double at_s = stream_k * stream_period_s;
+    std::this_thread::sleep_until(stream_steady + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                                      std::chrono::duration<double>(at_s)));
+    sendStamped(commands, q, cycle, node::fromNanoseconds(stream_wall_ns + static_cast<long long>(at_s * 1e9)));
+  }
   void sendStamped(dds::Writer<vpsc_msgs_JointCommand>& writer, const Eigen::VectorXd& q,
                    unsigned long long cycle, const vpsc_msgs_Time& stamp) {
     writer.write(builder.command(q, Eigen::VectorXd::Zero(q.size()), stamp, stamp, cycle));
@@ -106,6 +122,10 @@ struct GateRig {
   std::vector<unsigned long long> forwarded_cycles;
   Eigen::VectorXd last_safe;
   double max_safe_step = 0.0;
+  double stream_period_s = 0.008;
+  int stream_k = 0;
+  long long stream_wall_ns = 0;
+  std::chrono::steady_clock::time_point stream_steady;
 };
 
 void sleepMs(int ms) {
@@ -135,11 +155,11 @@ TEST(SafetyGateNode, ForwardsGoodCommandsRefusesCraftedBadOnesLatchesAndResets) 
   // one command per 8 ms.
   unsigned long long cycle = 1;
   double v = 0.0;
+  rig.beginStream();
   for (int k = 0; k < 60; ++k, ++cycle) {
     v = std::min(0.4, v + 10.0 * 0.008);
     q[1] -= v * 0.008;
-    rig.send(q, cycle);
-    sleepMs(8);
+    rig.sendPaced(q, cycle);
     rig.poll();
   }
   ASSERT_TRUE(waitFor([&] { rig.poll(); }, [&] { return rig.wasForwarded(cycle - 1); }, 5.0))
@@ -204,14 +224,14 @@ TEST(SafetyGateNode, ForwardsGoodCommandsRefusesCraftedBadOnesLatchesAndResets) 
   q = held;
   v = 0.0;
   const unsigned long long first_towards = cycle + 1;
+  rig.beginStream();
   for (bool contact = false; !contact;) {  // the last one touches the table
     v = std::min(0.4, v + 10.0 * 0.008);
     q[1] += v * 0.008;
     theta.head(nm) = q;
     kin.update(theta);
     contact = collision.distances(kin).inCollision(0.0);
-    rig.send(q, ++cycle);
-    sleepMs(8);
+    rig.sendPaced(q, ++cycle);
     rig.poll();
   }
   sleepMs(1100);  // the refusals of the approach (up to two) leave the latch window before the next one
@@ -357,11 +377,11 @@ TEST(SafetyGateNode, ADriveIntoAJointLimitIsStoppedBeforeItWithinTheAcceleration
   Eigen::VectorXd q = rig.last_safe;
   double v = 0.0;
   unsigned long long cycle = 0;
+  rig.beginStream();
   while (q[5] > lower && cycle < 2000) {
     v = std::min(3.0, v + 20.0 * 0.008);
     q[5] = std::max(lower, q[5] - v * 0.008);
-    rig.send(q, ++cycle);
-    sleepMs(8);
+    rig.sendPaced(q, ++cycle);
     rig.poll();
   }
   ASSERT_TRUE(waitFor([&] { rig.poll(); }, [&] { return rig.status.holding_manipulator && rig.hold_commands > 50; },
@@ -390,17 +410,17 @@ TEST(SafetyGateNode, ASecondWriterAndAnInvalidStampAreRefusedWithoutLatching) {
   double v = 0.0;
   unsigned long long cycle = 0;
   constexpr unsigned long long kSecond = 1000000;
+  rig.beginStream();
   for (int k = 0; k < 100; ++k) {
     v = std::min(0.4, v + 10.0 * 0.008);
     q[1] -= v * 0.008;
-    rig.send(q, ++cycle);
+    rig.sendPaced(q, ++cycle);
     sleepMs(4);
     Eigen::VectorXd other = q;
     other[1] += (k % 2 ? 0.002 : -0.002);
     const double ahead = k == 50 ? 0.09 : 0.0;
     rig.sendStamped(rig.second_commands, other, kSecond + cycle,
                     node::fromNanoseconds(node::toNanoseconds(node::nowStamp()) + (long long)(ahead * 1e9)));
-    sleepMs(4);
     rig.poll();
   }
   // An invalid stamp from the followed writer: refused (malformed), not forwarded.

@@ -53,6 +53,7 @@ TEST(SafetyGate, RefusesLimitJumpNanWrongSizeAndReversal) {
   Rig r;
   SafetyGateParams params;
   params.violations_to_latch = 100;  // this test looks at each refusal, not the latch
+  params.rejoin_grace_s = 0.0;       // nor at the probation of a sender taken up after a hold
   SafetyGate gate(r.pair, r.scene, params);
   gate.reset(r.start, 0.0);
   const Eigen::VectorXd q0 = r.manipulator();
@@ -195,7 +196,9 @@ TEST(SafetyGate, RepeatedViolationsLatchUntilAReset) {
 
 TEST(SafetyGate, AHeldArmTakesUpARestartedSenderWithoutLatchingButFaultsAfterARefusalCount) {
   Rig r;
-  SafetyGate gate(r.pair, r.scene, {});
+  SafetyGateParams params;
+  params.rejoin_grace_s = 0.0;  // taken up at the second command (the grace has its own test)
+  SafetyGate gate(r.pair, r.scene, params);
   gate.reset(r.start, 0.0);
   const Eigen::VectorXd q0 = r.manipulator();
   // After the start the arm is held: commands that do not continue from it (a sender still on its own
@@ -234,6 +237,42 @@ TEST(SafetyGate, AHeldArmTakesUpARestartedSenderWithoutLatchingButFaultsAfterARe
   EXPECT_TRUE(gate.holding(kManipulator));
   EXPECT_EQ(gate.submit(kManipulator, away, 1.21).violation, Violation::kRejoin);
   EXPECT_FALSE(gate.latched());
+}
+
+TEST(SafetyGate, ASenderThatReSyncsJustAfterBeingTakenUpIsNotCounted) {
+  // The solver learns of a hold from vpsc/safety_status: by then the gate may have taken up two of its
+  // commands from before the re-sync, and the re-synced one jumps back. Within rejoin_grace_s that only
+  // holds; after it, the same fault counts.
+  Rig r;
+  SafetyGateParams params;
+  params.violations_to_latch = 1;
+  SafetyGate gate(r.pair, r.scene, params);
+  gate.reset(r.start, 0.0);
+  const Eigen::VectorXd q0 = r.manipulator();
+  Eigen::VectorXd q = q0;
+  double t = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    t += 0.008;
+    q[0] += 0.001 * (k + 1);
+    ASSERT_TRUE(gate.submit(kManipulator, q, t).forwarded) << gate.lastReason();
+  }
+  Eigen::VectorXd back = q0;
+  back[0] -= 0.02;  // re-synced to a measurement behind
+  t += 0.008;
+  EXPECT_EQ(gate.submit(kManipulator, back, t).violation, Violation::kRejoin);
+  EXPECT_FALSE(gate.latched());
+  // Taken up again, and followed past the grace: now a jump is the sender's own fault.
+  q = gate.safe(kManipulator);
+  for (int k = 0; k < 50; ++k) {
+    t += 0.008;
+    ASSERT_TRUE(gate.submit(kManipulator, q, t).forwarded) << k << ": " << gate.lastReason();
+    gate.tick(t);
+  }
+  Eigen::VectorXd jump = q;
+  jump[0] += 0.1;
+  t += 0.008;
+  EXPECT_EQ(gate.submit(kManipulator, jump, t).violation, Violation::kVelocity);
+  EXPECT_TRUE(gate.latched());
 }
 
 TEST(SafetyGate, BadParamsAreConfigErrors) {
@@ -284,7 +323,8 @@ struct OutputChecker {
     at << (o.arm == kManipulator ? "manipulator" : "camera arm") << " at t=" << o.t_s << ": ";
     for (int j = 0; j < n; ++j) {
       const JointInfo& joint = model.joints()[size_t(j)];
-      const double stop = o.q[j] + o.v[j] * std::abs(o.v[j]) / (2.0 * a);
+      const double excess = std::max(0.0, std::abs(o.v[j]) - p.velocity_change_tolerance_rad_s);
+      const double stop = o.q[j] + std::copysign(excess * excess / (2.0 * a), o.v[j]);
       if (o.q[j] < joint.lower - 1e-9 || o.q[j] > joint.upper + 1e-9)
         fail(at.str() + joint.name + " beyond its limits");
       if (stop < joint.lower - 1e-7 || stop > joint.upper + 1e-7)
@@ -317,7 +357,7 @@ struct OutputChecker {
           if (std::abs(vn - (o.q[j] - q_prev[j]) / dt) > 1e-6) fail(at.str() + "published velocity is not real time");
           if ((vo * vn < 0.0 && std::abs(vn - vo) > allowed) || (vo * vn >= 0.0 && std::abs(vn) - std::abs(vo) > allowed))
             fail(at.str() + model.joints()[size_t(j)].name + " sped up or reversed beyond the acceleration limit");
-        } else if (std::abs(vn - vo) > a * std::min(o.t_s - t_prev, p.tick_s) + 1e-9) {
+        } else if (std::abs(vn - vo) > a * std::min(o.t_s - t_prev, p.tick_s) + p.velocity_change_tolerance_rad_s + 1e-9) {
           fail(at.str() + model.joints()[size_t(j)].name + " braked beyond the acceleration limit");
         }
       }
@@ -550,7 +590,8 @@ TEST(SafetyGate, ACommandFromWhichTheArmCouldNotStopBeforeALimitIsRefusedAndTheB
   EXPECT_GE(gate.safe(kManipulator)[5], lower);
   EXPECT_EQ(gate.safeVelocity(kManipulator).norm(), 0.0);
   EXPECT_EQ(gate.brakeDeadStops(), 0);
-  EXPECT_LE(check.worst_acceleration, params.acceleration_limit_rad_s2 * 1.0001 + 0.1 / 0.004);
+  EXPECT_LE(check.worst_acceleration, params.acceleration_limit_rad_s2 * 1.0001 +
+                                          params.velocity_change_tolerance_rad_s / params.tick_s);
 }
 
 namespace {
