@@ -3,6 +3,7 @@
 // the InputMapper core: clutch-engaged relative motion in the current camera view's frame. Each operator
 // sample is mapped and published at once (latency); when samples pause (3 periods) the held goal is
 // republished at rate_hz.
+#include <atomic>
 #include <functional>
 #include <memory>
 #include <mutex>
@@ -49,13 +50,21 @@ int run(int argc, char** argv) {
   // wake-up less per sample than waking this thread (the mapper's work is a few microseconds). The timer
   // work below runs under the same lock.
   std::mutex mutex;
-  std::function<void()> step;
+  // The listener can fire as soon as the reader exists -- with an operator already streaming, before the
+  // step below is assigned (calling the empty std::function aborted a restarted mapper under load). It
+  // calls the step only once it is armed; samples that arrived before wait in the reader for the next one.
+  struct StepHook {
+    std::function<void()> step;
+    std::atomic<bool> armed{false};
+  } hook;
   struct ListenerDeleter {
     void operator()(dds_listener_t* l) const { dds_delete_listener(l); }
   };
-  std::unique_ptr<dds_listener_t, ListenerDeleter> listener(dds_create_listener(&step));
-  dds_lset_data_available(listener.get(),
-                          [](dds_entity_t, void* arg) { (*static_cast<std::function<void()>*>(arg))(); });
+  std::unique_ptr<dds_listener_t, ListenerDeleter> listener(dds_create_listener(&hook));
+  dds_lset_data_available(listener.get(), [](dds_entity_t, void* arg) {
+    StepHook* h = static_cast<StepHook*>(arg);
+    if (h->armed.load(std::memory_order_acquire)) h->step();
+  });
   dds::Reader<vpsc_msgs_OperatorInput> operator_input(participant, dds::topics::kOperatorInput,
                                                       listener.get());
   dds::Reader<vpsc_msgs_JointState> joint_states(participant, dds::topics::kJointStates);
@@ -96,7 +105,7 @@ int run(int argc, char** argv) {
   };
 
   bool ready = false;  // the listener waits until everything it uses is constructed
-  step = [&] {
+  hook.step = [&] {
     std::lock_guard<std::mutex> lock(mutex);
     if (!ready) return;
     joint_states.take([&](const vpsc_msgs_JointState& js, const dds_sample_info_t&) {
@@ -163,6 +172,7 @@ int run(int argc, char** argv) {
     status.set(why.empty() ? vpsc_msgs_STATUS_OK : vpsc_msgs_STATUS_WARN,
                why.empty() ? (mapper.output().engaged ? "engaged" : "clutch released") : why);
   };
+  hook.armed.store(true, std::memory_order_release);
   {
     std::lock_guard<std::mutex> lock(mutex);
     ready = true;
@@ -174,7 +184,7 @@ int run(int argc, char** argv) {
       wake = next;
     }
     if (!waitset.waitUntil(wake)) break;
-    step();
+    hook.step();
   }
   {
     std::lock_guard<std::mutex> lock(mutex);
