@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Soak run: the whole graph (robot-sim, safety-gate, solver, arbiter, visibility, input-mapper) with the
 # operator scenario on loop for a fixed time; samples every component's resident memory, and at the end
-# reports memory growth, solver deadline misses, collisions, the gate's refusals and lost components against
+# reports memory growth, solver deadline misses, collisions, the gate's refusals and latches and lost components against
 # stated bounds. Exit 0 if every bound holds, 1 if one does not, 2 for bad arguments.
 #   launch-scripts/soak.sh [--duration S] [--run-dir DIR] [--scenario FILE] [--domain N]
 #                          [--max-rss-growth-mb MB] [--max-deadline-miss-fraction F] [--deadline-ms D]

@@ -13,6 +13,9 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 /// Rounding allowance on position comparisons (rad): far below any encoder's resolution.
 constexpr double kEps = 1e-9;
+/// Commands an arm's queue may hold: a queued command goes stale after max_command_age_s anyway, so only a
+/// sender far faster than real time fills it -- the bound keeps it from growing without one.
+constexpr size_t kMaxQueued = 128;
 
 std::ostringstream message() {
   std::ostringstream s;
@@ -97,10 +100,11 @@ SafetyGate::SafetyGate(const RobotPair& pair, const Scene& scene, const SafetyGa
       !positive(params.max_command_age_s) || !(params.velocity_change_tolerance_rad_s >= 0.0) ||
       !positive(params.joint_state_timeout_s) || !positive(params.tracking_tolerance_rad) ||
       params.consistent_joint_states < 1 || !(params.joint_state_jitter_s >= 0.0) ||
-      !(params.rest_velocity_rad_s >= 0.0) || !(params.rejoin_grace_s >= 0.0)) {
+      !(params.rest_velocity_rad_s >= 0.0) || !(params.rejoin_grace_s >= 0.0) ||
+      !positive(params.reset_tolerance_rad)) {
     throw ConfigError(
         "safety gate params: the tick, timeouts, step times, the acceleration limit, the latch window, the "
-        "command age and the tracking tolerance must be > 0, max_step_time_s >= min_step_time_s, "
+        "command age, the tracking and reset tolerances must be > 0, max_step_time_s >= min_step_time_s, "
         "velocity_tolerance >= 1, collision_clearance_m, velocity_change_tolerance_rad_s, "
         "joint_state_jitter_s, rest_velocity_rad_s and rejoin_grace_s >= 0, violations_to_latch and "
         "consistent_joint_states >= 1");
@@ -165,7 +169,17 @@ bool SafetyGate::plausible(const Eigen::VectorXd& from, double from_t, double fr
 }
 
 JointStateVerdict SafetyGate::observeJointState(int arm, const Eigen::VectorXd& q, double now_s,
-                                                double stamp_s) {
+                                                double stamp_s, std::uint64_t writer) {
+  // One driver per arm: a second writer of joint states (a spoofer, a stale driver still running) is not
+  // mixed in while the followed one is heard; once it has been silent, the next one is followed -- and its
+  // samples must still be plausible against the believed ones.
+  if (joint_state_writer_[arm] != 0 && writer != joint_state_writer_[arm] &&
+      now_s - joint_state_writer_last_s_[arm] <= params_.joint_state_timeout_s) {
+    ++foreign_joint_states_;
+    return JointStateVerdict::kForeign;
+  }
+  joint_state_writer_[arm] = writer;
+  joint_state_writer_last_s_[arm] = now_s;
   Believed& b = believed_[arm];
   if (q.size() != kin_.model(arm).numJoints() || !q.allFinite()) {
     ++implausible_joint_states_;
@@ -309,9 +323,22 @@ std::string SafetyGate::requestReset(double now_s) {
   if (!latched_ && !at_rest) return "not latched and the arms are moving";
   const std::string why = notReadyToStart(now_s);
   if (!why.empty()) return why;
-  Eigen::VectorXd theta(pair_.dof());
-  theta << believed_[kManipulator].q, believed_[kCameraArm].q;
-  restart(theta, now_s);
+  Eigen::VectorXd measured(pair_.dof());
+  measured << believed_[kManipulator].q, believed_[kCameraArm].q;
+  if (silent_) {  // the drivers hold the arms where they are: start there
+    restart(measured, now_s);
+    return "";
+  }
+  // Still sending: the arms are where the gate holds them, and a reset must not move them -- the joint
+  // states only confirm that (a reset is no way to teleport the command stream).
+  const double e = (measured - theta()).cwiseAbs().maxCoeff();
+  if (e > params_.reset_tolerance_rad) {
+    std::ostringstream msg = message();
+    msg << "the arms are measured " << e << " rad from where the gate holds them (at most "
+        << params_.reset_tolerance_rad << " rad)";
+    return msg.str();
+  }
+  restart(theta(), now_s);
   return "";
 }
 
@@ -341,13 +368,18 @@ GateDecision SafetyGate::refuse(Violation v, const std::string& reason, double n
 }
 
 GateDecision SafetyGate::refuseMalformed(const std::string& reason, double now_s, std::uint64_t writer) {
-  if (writer_ != 0 && writer != writer_ && now_s - writer_last_s_ <= params_.command_timeout_s) {
-    return refuse(Violation::kSecondWriter, "a second command writer (" + reason + ")", now_s);
+  // Only the followed writer's faults count: anyone else's unreadable message must not latch the gate for
+  // it (nothing unreadable makes a writer the followed one).
+  if (writer_ == 0 || writer != writer_) {
+    return refuse(Violation::kSecondWriter, "a command writer the gate does not follow (" + reason + ")",
+                  now_s);
   }
+  writer_last_s_ = now_s;
   return refuse(Violation::kMalformed, reason, now_s);
 }
 
 void SafetyGate::startHolding(int arm, bool rejoin) {
+  if (!holding_[arm]) brake_fresh_[arm] = true;
   holding_[arm] = true;
   queue_[arm].clear();
   have_accepted_[arm] = false;
@@ -429,12 +461,6 @@ GateDecision SafetyGate::checkContent(const Command& c, double now_s) {
   const double dt = have_accepted_[arm] ? std::clamp(c.stamp_s - accepted_stamp_s_[arm],
                                                      params_.min_step_time_s, params_.command_timeout_s)
                                         : params_.max_step_time_s;
-  const Eigen::VectorXd v = (c.q - from) / dt;
-  // v is the mean velocity over this step, v_from the previous step's mean (or an instantaneous one from a
-  // held arm): they are half a step each from the step's boundary, so the acceleration between them is
-  // over the mean of the two steps -- after a long step (commands lost) the plain step would read a
-  // smooth motion as a jerk.
-  const double dt_acceleration = 0.5 * (dt + (have_accepted_[arm] ? accepted_dt_s_[arm] : 0.0));
   // Held after the start or a timeout, or still braking: the sender cannot be continuing anything yet (a
   // re-syncing solver starts from rest while the gate brakes), so its motion faults only hold.
   const bool rejoining = rejoin_[arm] || (holding_[arm] && !out_[arm].v.isZero(0.0));
@@ -461,12 +487,38 @@ GateDecision SafetyGate::checkContent(const Command& c, double now_s) {
           << " rad/s";
       return motionRefusal(Violation::kVelocity);
     }
-    if (std::abs(v[j] - v_from[j]) > a * dt_acceleration + params_.velocity_change_tolerance_rad_s + kEps) {
-      why << armName(arm) << ": joint '" << joint.name << "' velocity change " << (v[j] - v_from[j])
-          << " rad/s in " << dt_acceleration << " s (its sender's time), above the acceleration limit " << a
-          << " rad/s^2";
-      return motionRefusal(Violation::kAcceleration);
+  }
+  // The sender's step over a gap longer than its longest cycle means one of two things: commands were lost
+  // on the way (it moved over the whole gap) or it paused (the solver then moves one clamped cycle's worth,
+  // max_step_time_s). Either reading makes a consistent motion; its acceleration must pass in one of them.
+  // v is the mean velocity over this step, v_from the previous step's mean (or an instantaneous one from a
+  // held arm): they are half a step each from the step's boundary, so the acceleration between them is
+  // over the mean of the two steps.
+  const double steps[2] = {dt, std::min(dt, params_.max_step_time_s)};
+  const int readings = dt > params_.max_step_time_s ? 2 : 1;
+  Eigen::VectorXd v;
+  double step = dt, dt_acceleration = 0.0;
+  int bad_joint = -1;
+  for (int k = 0; k < readings; ++k) {
+    step = steps[k];
+    v = (c.q - from) / step;
+    dt_acceleration = 0.5 * (step + (have_accepted_[arm] ? accepted_dt_s_[arm] : 0.0));
+    bad_joint = -1;
+    for (int j = 0; j < n && bad_joint < 0; ++j) {
+      if (std::abs(v[j] - v_from[j]) > a * dt_acceleration + params_.velocity_change_tolerance_rad_s + kEps)
+        bad_joint = j;
     }
+    if (bad_joint < 0) break;
+  }
+  if (bad_joint >= 0) {
+    why << armName(arm) << ": joint '" << model.joints()[size_t(bad_joint)].name << "' velocity change "
+        << (v[bad_joint] - v_from[bad_joint]) << " rad/s in " << dt_acceleration
+        << " s (its sender's time" << (readings == 2 ? ", either reading of a longer gap" : "")
+        << "), above the acceleration limit " << a << " rad/s^2";
+    return motionRefusal(Violation::kAcceleration);
+  }
+  for (int j = 0; j < n; ++j) {
+    const JointInfo& joint = model.joints()[size_t(j)];
     const double stop = c.q[j] + stoppingDistance(v[j]);
     if (stop < joint.lower - kEps || stop > joint.upper + kEps) {
       why << armName(arm) << ": joint '" << joint.name << "' at " << c.q[j] << " rad moving " << v[j]
@@ -475,10 +527,15 @@ GateDecision SafetyGate::checkContent(const Command& c, double now_s) {
       return refuse(Violation::kCannotStop, why.str(), now_s);
     }
   }
+  if (queue_[arm].size() >= kMaxQueued) {
+    why << armName(arm) << ": " << queue_[arm].size()
+        << " commands already wait to be sent within the real-time limits (a sender faster than real time)";
+    return refuse(Violation::kStale, why.str(), now_s);
+  }
   queue_[arm].push_back({c.q, now_s, c.age_s, next_seq_++, c.tag});
   accepted_q_[arm] = c.q;
   accepted_v_[arm] = v;
-  accepted_dt_s_[arm] = dt;
+  accepted_dt_s_[arm] = step;
   accepted_stamp_s_[arm] = c.stamp_s;
   have_accepted_[arm] = true;
   GateDecision d;
@@ -559,6 +616,57 @@ Eigen::VectorXd SafetyGate::stopConfiguration(const Eigen::VectorXd& q, const Ei
   return stop;
 }
 
+Eigen::VectorXd SafetyGate::brakePosition(const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+                                          double t_s) const {
+  const double a = params_.acceleration_limit_rad_s2;
+  Eigen::VectorXd p = q;
+  for (Eigen::Index j = 0; j < q.size(); ++j) {
+    const double s0 = std::max(0.0, std::abs(v[j]) - params_.velocity_change_tolerance_rad_s);
+    const double tau = std::min(t_s, s0 / a);
+    p[j] += std::copysign(s0 * tau - 0.5 * a * tau * tau, v[j]);
+  }
+  return p;
+}
+
+std::string SafetyGate::collisionFault(const Eigen::VectorXd& theta_new) {
+  const double c = params_.collision_clearance_m;
+  const CollisionMargins margins{c, c, c};
+  if (!in_contact_) {
+    const DistanceReport d = distances(theta_new);
+    return d.inCollision(c) ? collision_.describe(kin_, d) : "";
+  }
+  // In contact (a start or reset inside an obstacle): every pair in contact now may only get shallower,
+  // and no other pair may touch -- one arm backing out must not pay for a new contact elsewhere.
+  struct PairDepth {
+    int capsule, other, object;
+    double clearance;
+  };
+  std::vector<PairDepth> now;
+  kin_.update(theta());
+  collision_.forEachClosePair(kin_, margins, [&](const Contact& k) {
+    now.push_back({k.capsule, k.other_capsule, k.object, k.clearance_m});
+  });
+  std::string fault;
+  kin_.update(theta_new);
+  collision_.forEachClosePair(kin_, margins, [&](const Contact& k) {
+    if (!fault.empty()) return;
+    const auto it = std::find_if(now.begin(), now.end(), [&](const PairDepth& p) {
+      return p.capsule == k.capsule && p.other == k.other_capsule && p.object == k.object;
+    });
+    std::ostringstream why = message();
+    if (it == now.end()) {
+      why << "a new contact (" << k.clearance_m << " m)";
+    } else if (k.clearance_m < it->clearance - kEps) {
+      why << "a contact deepens from " << it->clearance << " to " << k.clearance_m << " m";
+    } else {
+      return;
+    }
+    fault = why.str();
+  });
+  if (!fault.empty()) fault += ": " + collision_.describe(kin_, collision_.distances(kin_));
+  return fault;
+}
+
 Violation SafetyGate::sendFault(int arm, const Eigen::VectorXd& q, const Eigen::VectorXd& v, std::string* why) {
   const RobotModel& model = kin_.model(arm);
   const Eigen::VectorXd q_stop = stopConfiguration(q, v);
@@ -573,42 +681,33 @@ Violation SafetyGate::sendFault(int arm, const Eigen::VectorXd& q, const Eigen::
       return Violation::kCannotStop;
     }
   }
-  Eigen::VectorXd theta_now = theta();
-  Eigen::VectorXd theta_new = theta_now;
+  Eigen::VectorXd theta_new = theta();
   theta_new.segment(kin_.offset(arm), model.numJoints()) = q;
-  const DistanceReport d = distances(theta_new);
-  if (in_contact_) {
-    // Already in contact (a start or reset inside an obstacle): only motion that does not deepen the total
-    // penetration, as the solver does.
-    const DistanceReport d_now = distances(theta_now);
-    if (d.total_penetration_m > d_now.total_penetration_m + kEps) {
-      msg << armName(arm) << ": in contact, and the command deepens the penetration from "
-          << d_now.total_penetration_m << " to " << d.total_penetration_m << " m";
-      *why = msg.str();
-      return Violation::kCollision;
-    }
-    return Violation::kNone;
-  }
-  if (d.inCollision(params_.collision_clearance_m)) {
-    msg << armName(arm) << ": the commanded configuration collides: " << collision_.describe(kin_, d);
+  std::string fault = collisionFault(theta_new);
+  if (!fault.empty()) {
+    msg << armName(arm) << ": the commanded configuration collides: " << fault;
     *why = msg.str();
     return Violation::kCollision;
   }
-  // Where the arm would stop if the gate had to brake now (the other arm braking too): it must be clear, so
-  // that the brake never has to stop dead.
-  if (!v.isZero(0.0)) {
-    const int other = 1 - arm;
-    Eigen::VectorXd theta_stop = theta_new;
-    theta_stop.segment(kin_.offset(arm), model.numJoints()) = q_stop;
-    theta_stop.segment(kin_.offset(other), kin_.model(other).numJoints()) =
-        stopConfiguration(out_[other].q, out_[other].v);
-    const DistanceReport ds = distances(theta_stop);
-    if (ds.inCollision(params_.collision_clearance_m)) {
-      msg << armName(arm) << ": moving at " << v.cwiseAbs().maxCoeff()
-          << " rad/s it could not stop before a contact at " << params_.acceleration_limit_rad_s2
-          << " rad/s^2: " << collision_.describe(kin_, ds);
-      *why = msg.str();
-      return Violation::kCannotStop;
+  // The way the arm would stop if the gate had to brake now, the other arm braking too: sampled at a third,
+  // two thirds and the end of the longer stop, it must be clear, so that the brake never has to stop dead.
+  const int other = 1 - arm;
+  const double a = params_.acceleration_limit_rad_s2, tol = params_.velocity_change_tolerance_rad_s;
+  const double stop_s = std::max(std::max(0.0, v.cwiseAbs().maxCoeff() - tol),
+                                  std::max(0.0, out_[other].v.cwiseAbs().maxCoeff() - tol)) / a;
+  if (stop_s > 0.0) {
+    for (const double f : {1.0 / 3.0, 2.0 / 3.0, 1.0}) {
+      Eigen::VectorXd theta_stop = theta_new;
+      theta_stop.segment(kin_.offset(arm), model.numJoints()) = brakePosition(q, v, f * stop_s);
+      theta_stop.segment(kin_.offset(other), kin_.model(other).numJoints()) =
+          brakePosition(out_[other].q, out_[other].v, f * stop_s);
+      fault = collisionFault(theta_stop);
+      if (!fault.empty()) {
+        msg << armName(arm) << ": moving at " << v.cwiseAbs().maxCoeff()
+            << " rad/s it could not stop before a contact at " << a << " rad/s^2: " << fault;
+        *why = msg.str();
+        return Violation::kCannotStop;
+      }
     }
   }
   return Violation::kNone;
@@ -705,40 +804,59 @@ double SafetyGate::nextReleaseS() const {
 
 void SafetyGate::brake(int arm, double now_s) {
   OutputState& o = out_[arm];
-  // At most one tick per step: after a pause (the gate itself delayed) the brake goes on from where the arm
-  // was sent, never jumping ahead by the time it missed.
-  const double dt = std::min(now_s - o.t_s, params_.tick_s);
-  if (!(dt > 0.0)) return;
+  const double gap = now_s - o.t_s;
+  if (!(gap > 0.0)) return;
   const RobotModel& model = kin_.model(arm);
   const double a = params_.acceleration_limit_rad_s2;
   Eigen::VectorXd q = o.q, v = o.v;
+  // A motion goes on only while it is live: the arm was sent a command within its stream's own period (or
+  // two ticks). After a longer silence -- the commands timed out, the gate itself was delayed -- the
+  // arm's target has stood still, and braking from the old velocity would start it moving again: hold.
+  const double previous_gap = o.history.size() >= 2 ? o.t_s - o.history[o.history.size() - 2].t_s : 0.0;
+  const bool live = gap <= std::max(1.5 * previous_gap, 2.0 * params_.tick_s);
+  if (!live || v.isZero(0.0)) {
+    v.setZero();
+    brake_fresh_[arm] = false;
+    emit(arm, q, v, now_s, false, {});
+    return;
+  }
+  // The step covers the time since the last command (at most the stream's own period and a half: live),
+  // so the target keeps its real-time pace; the first step drops the velocity tolerance at once, as every
+  // stopping distance the gate checked assumed.
+  const double dt = gap;
   for (int j = 0; j < model.numJoints(); ++j) {
-    const double speed = std::abs(o.v[j]);
+    const JointInfo& joint = model.joints()[size_t(j)];
+    double speed = std::abs(o.v[j]);
+    if (brake_fresh_[arm]) speed = std::max(0.0, speed - params_.velocity_change_tolerance_rad_s);
+    // Never faster than it can still stop before the limit ahead (rounding only: sent commands kept room).
+    const double room = o.v[j] > 0.0 ? joint.upper - o.q[j] : o.q[j] - joint.lower;
+    speed = std::min(speed, std::sqrt(2.0 * a * std::max(0.0, room)));
+    double step;
     if (speed <= a * dt) {  // stops within this step, after exactly its stopping distance
-      q[j] += std::copysign(speed * speed / (2.0 * a), o.v[j]);
+      step = speed * speed / (2.0 * a);
       v[j] = 0.0;
     } else {
+      step = (speed - 0.5 * a * dt) * dt;
       v[j] = std::copysign(speed - a * dt, o.v[j]);
-      q[j] += 0.5 * (o.v[j] + v[j]) * dt;
     }
-    // Every sent command left its stopping distance before the limits, less what the velocity tolerance
-    // may drop at once: at a limit the rest of the speed (at most that tolerance) stops there.
-    const JointInfo& joint = model.joints()[size_t(j)];
-    if (q[j] <= joint.lower || q[j] >= joint.upper) {
-      q[j] = std::clamp(q[j], joint.lower, joint.upper);
-      v[j] = 0.0;
+    q[j] = std::clamp(o.q[j] + std::copysign(step, o.v[j]), joint.lower, joint.upper);
+    // Within the real-time velocity windows of the commands sent before (two sent within a tick leave
+    // less for the brake's next step).
+    for (const Sent& h : o.history) {
+      const double reach =
+          params_.velocity_tolerance * joint.max_velocity * std::max(now_s - h.t_s, params_.tick_s);
+      q[j] = std::clamp(q[j], h.q[j] - reach, h.q[j] + reach);
     }
   }
-  if (!v.isZero(0.0) || q != o.q) {
-    Eigen::VectorXd theta_new = theta();
-    theta_new.segment(kin_.offset(arm), model.numJoints()) = q;
-    if (!in_contact_ && distances(theta_new).inCollision(params_.collision_clearance_m)) {
-      // The stop configuration was clear when the command was sent; the other arm has moved since. A stop
-      // harder than the acceleration limit is the lesser evil than a contact.
-      ++brake_dead_stops_;
-      q = o.q;
-      v.setZero();
-    }
+  brake_fresh_[arm] = false;
+  Eigen::VectorXd theta_new = theta();
+  theta_new.segment(kin_.offset(arm), model.numJoints()) = q;
+  if (!collisionFault(theta_new).empty()) {
+    // The way to the stop was clear when the command was sent (sampled); the other arm has moved since.
+    // A stop harder than the acceleration limit is the lesser evil than a contact.
+    ++brake_dead_stops_;
+    q = o.q;
+    v.setZero();
   }
   emit(arm, q, v, now_s, false, {});
 }

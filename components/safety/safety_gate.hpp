@@ -76,6 +76,9 @@ struct SafetyGateParams {
   /// already have taken up -- so the window must cover one status delivery and a solver cycle on a busy
   /// machine.
   double rejoin_grace_s = 0.25;
+  /// A reset of a gate that is still sending (not latched on tracking) keeps its own configuration: the
+  /// believed joint states must agree with it within this (rad), else the reset is refused.
+  double reset_tolerance_rad = 0.02;
 };
 
 /// Why a command was refused (or deferred).
@@ -134,7 +137,7 @@ struct GateOutput {
   CommandTag tag;
 };
 
-enum class JointStateVerdict { kBelieved, kImplausible, kReanchored };
+enum class JointStateVerdict { kBelieved, kImplausible, kReanchored, kForeign };
 
 enum class GateState { kWaiting, kForwarding, kHolding, kLatched };
 const char* gateStateName(GateState s);
@@ -149,7 +152,10 @@ class SafetyGate {
   /// further than the velocity limit allows since the previous believed one is counted and not believed,
   /// until consistent_joint_states samples in a row agree (kReanchored). A believed sample far from what
   /// the gate last sent latches it (tracking) and stops it sending.
-  JointStateVerdict observeJointState(int arm, const Eigen::VectorXd& q, double now_s, double stamp_s);
+  /// It follows one joint-state writer per arm (writer: the DDS publication handle, nonzero): another one's
+  /// samples are ignored (kForeign) while the followed one has been heard within joint_state_timeout_s.
+  JointStateVerdict observeJointState(int arm, const Eigen::VectorXd& q, double now_s, double stamp_s,
+                                      std::uint64_t writer = 1);
   /// Both arms believed, fresh, consistent and at rest: what a start or a reset needs ("" if so).
   std::string notReadyToStart(double now_s) const;
 
@@ -158,8 +164,11 @@ class SafetyGate {
   /// started.
   bool startIfReady(double now_s);
   /// An operator's reset request: accepted while latched, or with both arms held at rest, and only from
-  /// believed, fresh, consistent joint states of arms at rest. "" if accepted, else why not. From a
-  /// configuration in contact, only commands that reduce the penetration pass.
+  /// believed, fresh, consistent joint states of arms at rest. "" if accepted, else why not. A gate latched
+  /// on tracking (sending nothing) restarts from the believed joint states -- the drivers hold the arms
+  /// there; any other keeps its own configuration, which the joint states must confirm
+  /// (reset_tolerance_rad). From a configuration in contact, only commands that deepen no contact and
+  /// touch nothing new pass.
   std::string requestReset(double now_s);
   /// Starts from a configuration at rest without any check (tests, simulations).
   void reset(const Eigen::VectorXd& theta, double now_s);
@@ -201,6 +210,7 @@ class SafetyGate {
   long violations() const { return violations_total_; }
   long refusals(Violation v) const { return refusals_[static_cast<int>(v)]; }
   long implausibleJointStates() const { return implausible_joint_states_; }
+  long foreignJointStates() const { return foreign_joint_states_; }
   long deferred() const { return deferred_; }
   /// Brakes stopped at once because a braking step would have collided (should stay 0: the stop
   /// configuration of every sent command is checked).
@@ -246,6 +256,11 @@ class SafetyGate {
   void release(int arm, double now_s);  ///< sends the arm's queued commands whose time has come
   void startHolding(int arm, bool rejoin);
   void brake(int arm, double now_s);
+  /// Contact-aware collision check of a configuration of both arms: "" if it may be sent. Clear of
+  /// everything; or, while the sent configuration is in contact, no contact deeper and none new.
+  std::string collisionFault(const Eigen::VectorXd& theta_new);
+  /// Where the arm would be t_s into braking from (q, v) (the tolerance dropped at once, then the limit).
+  Eigen::VectorXd brakePosition(const Eigen::VectorXd& q, const Eigen::VectorXd& v, double t_s) const;
   void restart(const Eigen::VectorXd& theta, double now_s);
   bool plausible(const Eigen::VectorXd& from, double from_t, double from_stamp, int arm,
                  const Eigen::VectorXd& q, double now_s, double stamp_s) const;
@@ -265,6 +280,7 @@ class SafetyGate {
   bool initialized_ = false, latched_ = false, silent_ = false, in_contact_ = false;
   OutputState out_[2];
   bool holding_[2] = {true, true};
+  bool brake_fresh_[2] = {false, false};  ///< holding began since the last brake step: drop the tolerance
   std::deque<Queued> queue_[2];
   /// The sender's trajectory: its last accepted command (queued or sent).
   bool have_accepted_[2] = {false, false};
@@ -279,11 +295,14 @@ class SafetyGate {
   std::uint64_t next_seq_ = 1, last_sent_seq_[2] = {0, 0};
   GateDecision last_send_refusal_;
   std::uint64_t writer_ = 0;
+  std::uint64_t joint_state_writer_[2] = {0, 0};
+  double joint_state_writer_last_s_[2] = {-1e18, -1e18};
   double writer_last_s_ = -1e18;
   Believed believed_[2];
   std::vector<GateOutput> outbox_;
   std::vector<double> violation_times_s_;
-  long violations_total_ = 0, implausible_joint_states_ = 0, deferred_ = 0, brake_dead_stops_ = 0;
+  long violations_total_ = 0, implausible_joint_states_ = 0, foreign_joint_states_ = 0, deferred_ = 0,
+       brake_dead_stops_ = 0;
   long refusals_[static_cast<int>(Violation::kCount)] = {};
   std::string last_reason_;
   Violation last_violation_ = Violation::kNone;

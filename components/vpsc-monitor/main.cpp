@@ -351,7 +351,8 @@ int run(int argc, char** argv) {
     << "\n  refused: " << gate.refused << "\n  refusals:";
   for (const auto& [kind, n] : refusalsByKind(gate.refusals)) y << "\n    " << kind << ": " << n;
   y << "\n  deferred: " << gate.deferred << "\n  implausible_joint_states: " << gate.implausible_joint_states
-    << "\n  tracking_latches: " << gate.tracking_latches << "\n  brake_dead_stops: " << gate.brake_dead_stops
+    << "\n  foreign_joint_states: " << gate.foreign_joint_states << "\n  tracking_latches: " << gate.tracking_latches
+    << "\n  brake_dead_stops: " << gate.brake_dead_stops
     << "\n  state_s:";
   for (const auto& [state, s] : gate_state_s) y << "\n    " << state << ": " << s;
   y << "\n";

@@ -24,8 +24,9 @@ constexpr const char* kUsage =
     "  Gate: checks vpsc/joint_commands and forwards the safe ones on vpsc/safe_joint_commands; brakes and\n"
     "  holds otherwise; state on vpsc/safety_status. Params (params/nodes/safety-gate.yaml): pair, scene,\n"
     "  rate_hz, joint_state_timeout_s, tracking_tolerance_rad, consistent_joint_states,\n"
-    "  joint_state_jitter_s, rest_velocity_rad_s, rejoin_grace_s, command_timeout_s, max_command_age_s,\n"
-    "  velocity_tolerance, min_step_time_s, max_step_time_s, acceleration_limit_rad_s2, velocity_change_tolerance_rad_s,\n"
+    "  joint_state_jitter_s, rest_velocity_rad_s, rejoin_grace_s, reset_tolerance_rad, command_timeout_s,\n"
+    "  max_command_age_s, velocity_tolerance, min_step_time_s, max_step_time_s, acceleration_limit_rad_s2,\n"
+    "  velocity_change_tolerance_rad_s,"
     "  collision_clearance_m, latch {violations, window_s}.\n"
     "  --send-reset: asks the running gate to clear its latch (restarting from the measured joints);\n"
     "  exits 0  once it reports unlatched, 1 if it refused or did not answer within --timeout (default 5 "
@@ -46,6 +47,7 @@ Params loadParams(const vpsc::node::ParamsFile& file) {
   const vpsc::YamlMap& m = file.map();
   m.allowOnly({"pair", "scene", "rate_hz", "joint_state_timeout_s", "tracking_tolerance_rad",
                "consistent_joint_states", "joint_state_jitter_s", "rest_velocity_rad_s", "rejoin_grace_s",
+               "reset_tolerance_rad",
                "command_timeout_s",
                "max_command_age_s", "velocity_tolerance", "min_step_time_s", "max_step_time_s",
                "acceleration_limit_rad_s2", "velocity_change_tolerance_rad_s", "collision_clearance_m",
@@ -60,6 +62,7 @@ Params loadParams(const vpsc::node::ParamsFile& file) {
   g.joint_state_jitter_s = m.number("joint_state_jitter_s", 0.0, 1.0, " s");
   g.rest_velocity_rad_s = m.number("rest_velocity_rad_s", 0.0, 10.0, " rad/s");
   g.rejoin_grace_s = m.number("rejoin_grace_s", 0.0, 10.0, " s");
+  g.reset_tolerance_rad = m.number("reset_tolerance_rad", 1e-4, 1.0, " rad");
   g.command_timeout_s = m.number("command_timeout_s", 0.005, 10.0, " s");
   g.max_command_age_s = m.number("max_command_age_s", 0.001, 10.0, " s");
   g.velocity_tolerance = m.number("velocity_tolerance", 1.0, 2.0);
@@ -182,7 +185,7 @@ int run(int argc, char** argv) {
   bool status_dirty = true;
   safety::GateState published_state = safety::GateState::kWaiting;
   bool published_holding[2] = {true, true}, published_silent = false;
-  long said_implausible = 0;
+  long said_implausible = 0, said_foreign = 0;
   auto last_status = SteadyClock::now() - std::chrono::seconds(10);
   auto last_implausible_warning = node::longAgo();
   Eigen::VectorXd q;
@@ -217,7 +220,7 @@ int run(int argc, char** argv) {
   auto wake = next_tick;
   while (waitset.waitUntil(wake)) {
     std::string error;
-    joint_states.take([&](const vpsc_msgs_JointState& m, const dds_sample_info_t&) {
+    joint_states.take([&](const vpsc_msgs_JointState& m, const dds_sample_info_t& info) {
       const int arm = node::armFromKey(m.arm);
       if (arm < 0 || !node::validStamp(m.header.stamp) ||
           !node::readJoints(pair, arm, m.name, m.position, &q, &error)) {
@@ -229,7 +232,7 @@ int run(int argc, char** argv) {
       }
       const bool was_latched = gate.latched();
       const safety::JointStateVerdict v =
-          gate.observeJointState(arm, q, gateClock(), node::toSeconds(m.header.stamp));
+          gate.observeJointState(arm, q, gateClock(), node::toSeconds(m.header.stamp), info.publication_handle);
       if (v == safety::JointStateVerdict::kReanchored) {
         node::warn(std::string(node::armKey(arm)) +
                    ": joint states believed again after consistent samples away from the previous ones");
@@ -240,10 +243,13 @@ int run(int argc, char** argv) {
         status_dirty = true;
       }
     });
-    if (gate.implausibleJointStates() != said_implausible && node::secondsSince(last_implausible_warning) >= 1.0) {
-      node::warn("implausible joint states (a jump beyond the velocity limit), not believed: " +
-                 std::to_string(gate.implausibleJointStates()) + " so far");
+    if ((gate.implausibleJointStates() != said_implausible || gate.foreignJointStates() != said_foreign) &&
+        node::secondsSince(last_implausible_warning) >= 1.0) {
+      node::warn("joint states not believed so far: " + std::to_string(gate.implausibleJointStates()) +
+                 " implausible (a jump beyond the velocity limit), " + std::to_string(gate.foreignJointStates()) +
+                 " from a second writer");
       said_implausible = gate.implausibleJointStates();
+      said_foreign = gate.foreignJointStates();
       last_implausible_warning = SteadyClock::now();
       status_dirty = true;
     }
@@ -382,6 +388,7 @@ int run(int argc, char** argv) {
       s.implausible_joint_states = gate.implausibleJointStates();
       s.tracking_latches = gate.refusals(V::kTracking);
       s.brake_dead_stops = gate.brakeDeadStops();
+      s.foreign_joint_states = gate.foreignJointStates();
       safety_status.write(s);
       last_status = SteadyClock::now();
       std::ostringstream msg;

@@ -13,6 +13,8 @@ joint_state_jitter_s: 0.02        # stamp spacing counts as elapsed time up to r
 rest_velocity_rad_s: 0.05         # a reset needs the measured arms slower than this
 rejoin_grace_s: 0.25              # a sender taken up after a hold: its motion faults only hold for this long
                                   # (the solver re-syncs once it sees the hold on vpsc/safety_status)
+reset_tolerance_rad: 0.02         # a reset of a gate still sending keeps its configuration: the joint states
+                                  # must agree with it within this
 command_timeout_s: 0.05           # no command for an arm for this long (gate clock): it brakes and holds
 max_command_age_s: 0.1            # a command stamped further than this from the gate's wall clock is stale
 velocity_tolerance: 1.05          # x the URDF velocity limit x the command's time step

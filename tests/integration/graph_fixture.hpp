@@ -183,8 +183,9 @@ inline std::string writeMarkerVisibilityParams(const std::string& dir, bool arm_
 /// counts, so samples the test's reader misses cannot hide a violation): within the joint limits; no joint
 /// faster than its velocity limit (x 1.05, the gate's tolerance) between any two commands at least one gate
 /// tick apart in the gate's own time (the stamps; within one tick, one tick's worth); the gate's own brakes
-/// and holds (cycle 0) slowing no joint faster than the acceleration limit between consecutive ones (beyond
-/// the 0.1 rad/s the gate always allows at once).
+/// and holds (cycle 0) slowing no joint faster than the acceleration limit from the command before (beyond
+/// the 0.1 rad/s the gate always allows at once); every command able to stop before the joint limits
+/// braking from the velocity it was sent with.
 struct SafeCommandChecker {
   static constexpr double kTickS = 0.004;                 // rate_hz 250 in params/nodes/safety-gate.yaml
   static constexpr double kAccelerationLimit = 40.0;      // acceleration_limit_rad_s2 there
@@ -207,6 +208,15 @@ struct SafeCommandChecker {
     for (Eigen::Index j = 0; j < q.size(); ++j) {
       const JointInfo& joint = model.joints()[size_t(j)];
       if (q[j] < joint.lower - 1e-9 || q[j] > joint.upper + 1e-9) fail(joint.name + " beyond its limits");
+      // Where it stops braking from the velocity it was sent with (the tolerance dropped at once).
+      const double excess = std::max(0.0, std::abs(v[j]) - kVelocityChangeTolerance);
+      const double stop = q[j] + std::copysign(excess * excess / (2.0 * kAccelerationLimit), v[j]);
+      if (stop < joint.lower - 1e-6 || stop > joint.upper + 1e-6) {
+        std::ostringstream w;
+        w << node::armKey(arm) << " " << joint.name << " at " << q[j] << " rad moving " << v[j]
+          << " rad/s cannot stop before its limit";
+        fail(w.str());
+      }
     }
     auto& history = sent[arm];
     while (!history.empty() && t - history.front().t > 0.5) history.pop_front();
@@ -226,11 +236,11 @@ struct SafeCommandChecker {
     if (!history.empty() && m.cycle == 0) {
       const Sent& p = history.back();
       const double dt = t - p.t;
-      if (dt > 0.0 && dt <= 1.5 * kTickS && p.cycle == 0) {  // consecutive brake / hold steps
+      if (dt > 0.0 && dt <= 1.5 * kTickS) {  // consecutive: a brake or hold after a command or another brake
         for (Eigen::Index j = 0; j < q.size(); ++j) {
           // Beyond the velocity change the gate always allows (0.1 rad/s at once, e.g. the last of a speed
           // at a joint limit).
-          const double change = std::abs(v[j] - p.v[j]), step = std::min(dt, kTickS);
+          const double change = std::abs(v[j] - p.v[j]), step = dt;
           worst_brake_acceleration = std::max(worst_brake_acceleration, change / step);
           if (change > kAccelerationLimit * 1.01 * step + kVelocityChangeTolerance + 1e-6)
             fail("a brake beyond the acceleration limit");

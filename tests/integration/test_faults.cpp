@@ -176,7 +176,12 @@ TEST(Faults, EveryComponentKilledInTurnTheArmsHoldSafelyAndARestartResumes) {
       o.judging_paused = false;
     }
     ASSERT_TRUE(resumed(("after restarting " + victim).c_str()));
-    EXPECT_NE(g.log("monitor").find("vpsc-" + victim + " back"), std::string::npos) << g.log("monitor");
+    // The monitor hears the restarted component's 1 Hz heartbeat in its own time (on a busy machine after
+    // operation has resumed): wait for it.
+    EXPECT_TRUE(waitFor([&] { o.poll(); },
+                        [&] { return g.log("monitor").find("vpsc-" + victim + " back") != std::string::npos; },
+                        10.0))
+        << g.log("monitor");
   }
 
   // The recorder, last: everything it had written is readable, the faulty run included.

@@ -306,7 +306,9 @@ TEST(SafetyGateNode, ForwardsGoodCommandsRefusesCraftedBadOnesLatchesAndResets) 
 
 TEST(SafetyGateNode, OneBadJointStateSampleIsNotBelievedAndNeverMovesTheArms) {
   // Found by review: one vpsc/joint_states sample with the UR5's shoulder pan 0.4 rad off made the gate jump
-  // its hold to it (0.4 rad in 4 ms) and latch; the simulated arm hit the box wall.
+  // its hold to it (0.4 rad in 4 ms) and latch; the simulated arm hit the box wall. Here the glitches come
+  // from a second joint-state writer next to vpsc-robot-sim (ignored while the simulator is heard); the
+  // next test glitches the driver's own stream.
   const RobotPair pair = ur5Pair();
   Graph g("safety-gate-glitch");
   GateRig rig(pair);
@@ -316,18 +318,66 @@ TEST(SafetyGateNode, OneBadJointStateSampleIsNotBelievedAndNeverMovesTheArms) {
   const Eigen::VectorXd held = rig.last_safe;
   Eigen::VectorXd glitch = rig.measured.theta().head(pair.manipulatorDof());
   glitch[0] += 0.4;
+  // Five single glitches 50 ms apart, each between the simulator's own samples (one is enough to break an
+  // unguarded gate; five make sure the gate's reader sees at least one before the next real sample).
   node::JointMessageBuilder states(pair, kManipulator);
-  rig.fake_states.write(states.state(glitch, Eigen::VectorXd::Zero(glitch.size()), node::nowStamp()));
   const long holds_before = rig.hold_commands;
+  for (int k = 0; k < 5; ++k) {
+    rig.fake_states.write(states.state(glitch, Eigen::VectorXd::Zero(glitch.size()), node::nowStamp()));
+    sleepMs(50);
+    rig.poll();
+  }
   ASSERT_TRUE(waitFor([&] { rig.poll(); },
-                      [&] { return rig.status.implausible_joint_states >= 1 && rig.hold_commands > holds_before + 100; },
+                      [&] { return rig.status.foreign_joint_states >= 1 && rig.hold_commands > holds_before + 100; },
                       20.0))
-      << "the gate did not report the implausible sample: " << rig.status.last_reason;
+      << "the gate did not report the second writer's samples: " << rig.status.last_reason;
   EXPECT_FALSE(rig.status.latched) << rig.status.last_reason;
   EXPECT_LT((rig.last_safe - held).cwiseAbs().maxCoeff(), 1e-9) << "the held arm moved";
   EXPECT_LT(rig.max_safe_step, 1e-9);
   EXPECT_EQ(rig.checker.failure_count, 0) << rig.checker.report();
   EXPECT_EQ(g.log("robot-sim").find("collision:"), std::string::npos) << g.log("robot-sim");
+}
+
+TEST(SafetyGateNode, AGlitchInTheDriversOwnJointStatesIsNotBelieved) {
+  // The test is the arms' driver (no simulator): joint states of both arms at 125 Hz, one of them with the
+  // shoulder pan 0.4 rad off. Not believed (implausible), the hold does not move, no latch.
+  const RobotPair pair = ur5Pair();
+  const Scene scene = Scene::loadFile(kParamsDir + "/scenes/box.yaml");
+  Graph g("safety-gate-driver-glitch");
+  GateRig rig(pair);
+  g.start("safety-gate");
+  Eigen::VectorXd theta = pair.startConfiguration();
+  theta.head(pair.manipulatorDof()) = scene.manipulatorConfiguration(pair);
+  if (auto c = scene.cameraArmConfiguration(pair)) theta.tail(pair.cameraDof()) = *c;
+  node::JointMessageBuilder manipulator(pair, kManipulator), camera(pair, kCameraArm);
+  const Eigen::VectorXd zero_m = Eigen::VectorXd::Zero(pair.manipulatorDof());
+  const Eigen::VectorXd zero_c = Eigen::VectorXd::Zero(pair.cameraDof());
+  auto publish = [&](const Eigen::VectorXd& q_manipulator) {
+    rig.fake_states.write(manipulator.state(q_manipulator, zero_m, node::nowStamp()));
+    rig.fake_states.write(camera.state(theta.tail(pair.cameraDof()), zero_c, node::nowStamp()));
+  };
+  ASSERT_TRUE(waitFor(
+      [&] {
+        publish(theta.head(pair.manipulatorDof()));
+        sleepMs(8);
+        rig.poll();
+      },
+      [&] { return rig.status.initialized && rig.hold_commands > 20; }, 60.0))
+      << "the gate did not start from the test's joint states; logs in " << g.logDir();
+  const Eigen::VectorXd held = rig.last_safe;
+  Eigen::VectorXd glitch = theta.head(pair.manipulatorDof());
+  glitch[0] += 0.4;
+  for (int k = 0; k < 100; ++k) {
+    publish(k == 20 ? glitch : Eigen::VectorXd(theta.head(pair.manipulatorDof())));
+    sleepMs(8);
+    rig.poll();
+  }
+  ASSERT_TRUE(waitFor([&] { rig.poll(); }, [&] { return rig.status.implausible_joint_states >= 1; }, 10.0))
+      << rig.status.last_reason;
+  EXPECT_FALSE(rig.status.latched) << rig.status.last_reason;
+  EXPECT_LT((rig.last_safe - held).cwiseAbs().maxCoeff(), 1e-9) << "the held arm moved";
+  EXPECT_LT(rig.max_safe_step, 1e-9);
+  EXPECT_EQ(rig.checker.failure_count, 0) << rig.checker.report();
 }
 
 TEST(SafetyGateNode, CommandsStampedFasterThanRealTimeAreSentWithinTheLimitsInRealTime) {
@@ -392,6 +442,7 @@ TEST(SafetyGateNode, ADriveIntoAJointLimitIsStoppedBeforeItWithinTheAcceleration
   EXPECT_LE(rig.checker.worst_brake_acceleration, 40.0 * 1.01);
   EXPECT_EQ(rig.status.brake_dead_stops, 0u);
   EXPECT_EQ(rig.arm_out_of_limits, 0);
+  EXPECT_EQ(g.log("robot-sim").find("collision:"), std::string::npos) << g.log("robot-sim");
   std::printf("drive into -2 pi at 3 rad/s: stopped at %.4f rad (limit %.4f), worst brake %.1f rad/s^2, worst "
               "real-time velocity %.3f x the limit\n",
               rig.last_safe[5], lower, rig.checker.worst_brake_acceleration, rig.checker.worst_velocity_ratio);
@@ -439,6 +490,7 @@ TEST(SafetyGateNode, ASecondWriterAndAnInvalidStampAreRefusedWithoutLatching) {
   EXPECT_EQ(second_forwarded, 0);
   EXPECT_GE(rig.forwarded_cycles.size(), 80u) << "the followed writer's commands should pass";
   EXPECT_EQ(rig.checker.failure_count, 0) << rig.checker.report();
+  EXPECT_EQ(g.log("robot-sim").find("collision:"), std::string::npos) << g.log("robot-sim");
 }
 
 TEST(SafetyGateNode, BadParamsAndAResetWithoutAGateAreClearErrors) {

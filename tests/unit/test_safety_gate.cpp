@@ -138,44 +138,6 @@ TEST(SafetyGate, RefusesACommandIntoACollisionWithTheExactGeometry) {
   EXPECT_GE(free, 20);
 }
 
-TEST(SafetyGate, AStaleArmBrakesWithinTheAccelerationLimitWithoutAJumpAndHolds) {
-  Rig r;
-  SafetyGateParams params;
-  params.tick_s = 0.002;  // this test ticks at 2 ms
-  SafetyGate gate(r.pair, r.scene, params);
-  gate.reset(r.start, 0.0);
-  Eigen::VectorXd q = r.manipulator();
-  double t = 0.0, v = 0.0;
-  for (int k = 0; k < 60; ++k) {  // up to 0.25 rad/s
-    t += 0.008;
-    v = std::min(0.25, v + 0.2);
-    q[0] += v * 0.008;
-    ASSERT_TRUE(gate.submit(kManipulator, q, t).forwarded);
-    gate.tick(t);
-  }
-  // The commands stop. Tick at 2 ms: the first joint slows by at most a*dt per tick, never jumps.
-  Eigen::VectorXd prev = gate.safe(kManipulator);
-  double prev_v = gate.safeVelocity(kManipulator)[0];
-  for (int k = 0; k < 200; ++k) {
-    t += 0.002;
-    gate.tick(t);
-    const Eigen::VectorXd now = gate.safe(kManipulator);
-    const double now_v = gate.safeVelocity(kManipulator)[0];
-    EXPECT_LE((now - prev).cwiseAbs().maxCoeff(), 0.25 * 0.002 + 1e-12) << k;
-    EXPECT_LE(std::abs(now_v - prev_v), params.acceleration_limit_rad_s2 * 0.002 + 1e-9) << k;
-    prev = now;
-    prev_v = now_v;
-  }
-  EXPECT_TRUE(gate.holding(kManipulator));
-  EXPECT_EQ(gate.safeVelocity(kManipulator).norm(), 0.0);
-  const Eigen::VectorXd held = gate.safe(kManipulator);
-  gate.tick(t + 1.0);
-  EXPECT_TRUE(gate.safe(kManipulator).isApprox(held));
-  // A late command continuing from the old trajectory is a jump now: refused.
-  q[0] += 0.3;
-  EXPECT_FALSE(gate.submit(kManipulator, q, t + 1.0).forwarded);
-}
-
 TEST(SafetyGate, RepeatedViolationsLatchUntilAReset) {
   Rig r;
   SafetyGate gate(r.pair, r.scene, {});
@@ -289,12 +251,13 @@ TEST(SafetyGate, BadParamsAreConfigErrors) {
 
 namespace {
 
-/// Checks every command the gate sends against the guarantees of the README ("What the gate guarantees"):
-/// within the joint limits and able to stop before them at the acceleration limit; real-time velocity
-/// within the limit between any two sent commands (over at least one tick); speeding up and reversing
-/// within the acceleration limit (only a command that arrived late may slow a joint more); the gate's own
-/// brakes and holds within it both ways; the published velocity what the step was in real time; no contact
-/// (or, from a start in contact, never a deeper one).
+/// Checks every command the gate sends against the guarantees of docs/safety-gate.md: within the joint
+/// limits and able to stop before them at the acceleration limit; real-time velocity within the limit
+/// between any two sent commands (over at least one tick); speeding up and reversing within the
+/// acceleration limit (only a command that arrived late may slow a joint more); the gate's own brakes within
+/// it, and after a silence longer than the stream's period a hold where the target stood, never a move;
+/// the published velocity what the step was in real time; no contact (or, from a start in contact, never a
+/// deeper one).
 struct OutputChecker {
   OutputChecker(const RobotPair& robot_pair, const Scene& scene, const SafetyGateParams& params,
                 const Eigen::VectorXd& theta)
@@ -349,6 +312,8 @@ struct OutputChecker {
     if (!history.empty()) {
       const auto& [t_prev, q_prev] = history.back();
       const double dt = std::max(o.t_s - t_prev, p.tick_s);
+      const double previous_gap = history.size() >= 2 ? t_prev - history[history.size() - 2].first : 0.0;
+      const bool live = o.t_s - t_prev <= std::max(1.5 * previous_gap, 2.0 * p.tick_s) + 1e-12;
       for (int j = 0; j < n; ++j) {
         const double vo = last_v[o.arm][j], vn = o.v[j];
         const double allowed = a * dt + p.velocity_change_tolerance_rad_s + 1e-9;
@@ -357,7 +322,11 @@ struct OutputChecker {
           if (std::abs(vn - (o.q[j] - q_prev[j]) / dt) > 1e-6) fail(at.str() + "published velocity is not real time");
           if ((vo * vn < 0.0 && std::abs(vn - vo) > allowed) || (vo * vn >= 0.0 && std::abs(vn) - std::abs(vo) > allowed))
             fail(at.str() + model.joints()[size_t(j)].name + " sped up or reversed beyond the acceleration limit");
-        } else if (std::abs(vn - vo) > a * std::min(o.t_s - t_prev, p.tick_s) + p.velocity_change_tolerance_rad_s + 1e-9) {
+        } else if (!live) {
+          // After a silence longer than the stream's period the target stood still: a hold, never a move.
+          if (std::abs(o.q[j] - q_prev[j]) > 1e-12 || vn != 0.0)
+            fail(at.str() + model.joints()[size_t(j)].name + " moved again after the target stood still");
+        } else if (std::abs(vn - vo) > a * (o.t_s - t_prev) + p.velocity_change_tolerance_rad_s + 1e-9) {
           fail(at.str() + model.joints()[size_t(j)].name + " braked beyond the acceleration limit");
         }
       }
@@ -494,7 +463,7 @@ TEST(SafetyGate, AResetIntoContactOnlyLetsTheArmsOut) {
   t += 0.008;
   GateDecision d = gate.submit(kManipulator, deeper, t);
   EXPECT_EQ(d.violation, Violation::kCollision) << d.reason;
-  EXPECT_NE(d.reason.find("deepens the penetration"), std::string::npos) << d.reason;
+  EXPECT_NE(d.reason.find("a contact deepens"), std::string::npos) << d.reason;
   for (int k = 0; k < 20; ++k, t += 0.004) gate.tick(t);  // held again, no rejoin pending
   check.take(gate);
   double v = 0.0;
@@ -550,6 +519,31 @@ TEST(SafetyGate, CommandsStampedFasterThanRealTimeAreHeldToTheLimitsInRealTime) 
               "%.3f x the limit, refusals %ld (stale %ld)\n",
               check.count, check.forwarded, gate.deferred(), check.worst_velocity_ratio, gate.violations(),
               gate.refusals(Violation::kStale));
+}
+
+TEST(SafetyGate, ASenderFarFasterThanRealTimeFillsABoundedQueue) {
+  // Steps of 0.1 mrad in one instant of the gate's time: one tick's worth of the joint's velocity limit is
+  // sent at once (13 mrad), the rest wait -- until the queue is full: then the next is refused as stale
+  // (not counted), and nothing latches.
+  Rig r;
+  SafetyGate gate(r.pair, r.scene, {});
+  gate.reset(r.start, 0.0);
+  Eigen::VectorXd q = r.manipulator();
+  int forwarded = 0, queued = 0;
+  GateDecision d;
+  for (int k = 1; k <= 1000; ++k) {
+    q[0] += 1e-4;
+    d = gate.submit(Command{kManipulator, q, 0.01 + 1e-4 * k, 0.0, 1, {}}, 0.01);
+    forwarded += d.forwarded;
+    queued += d.queued;
+    if (!d.forwarded && !d.queued) break;
+  }
+  EXPECT_GT(forwarded, 100);
+  EXPECT_EQ(queued, 128);
+  EXPECT_EQ(d.violation, Violation::kStale) << d.reason;
+  EXPECT_NE(d.reason.find("commands already wait"), std::string::npos) << d.reason;
+  EXPECT_EQ(latchingRefusals(gate), 0);
+  EXPECT_FALSE(gate.latched());
 }
 
 TEST(SafetyGate, ACommandFromWhichTheArmCouldNotStopBeforeALimitIsRefusedAndTheBrakeKeepsTheLimit) {
@@ -728,7 +722,9 @@ TEST(SafetyGate, DeliveryStallsBurstsAndJitterHoldAtMostAndNeverLatch) {
     EXPECT_EQ(res.latched_refusals, 0) << c.name << ": " << gate.lastReason();
     EXPECT_EQ(check.failure_count, 0) << c.name << ":\n" << check.report();
     EXPECT_GT(check.forwarded, 300) << c.name << ": the arm should follow most of the time";
-    if (!c.may_hold) EXPECT_LE(res.holds_started, 1) << c.name << ": " << gate.lastReason();
+    if (!c.may_hold) {
+      EXPECT_LE(res.holds_started, 1) << c.name << ": " << gate.lastReason();
+    }
     std::printf("%-38s sent %5ld (forwarded %4ld), deferred %4ld, holds %ld, refused %ld (stale %ld, rejoin "
                 "%ld), worst real-time velocity %.3f x the limit\n",
                 c.name, check.count, check.forwarded, gate.deferred(), res.holds_started, gate.violations(),
@@ -805,9 +801,9 @@ TEST(SafetyGate, RandomHostileCommandStreamsNeverGetAnUnsafeCommandOut) {
         q = q.cwiseMax(-6.0).cwiseMin(6.0);
         c = q;
       } else if (kind < 0.7) {
-        c[int(u(rng) * c.size())] += (u(rng) - 0.5) * 2.0;  // a jump
+        c[static_cast<int>(u(rng) * double(c.size()))] += (u(rng) - 0.5) * 2.0;  // a jump
       } else if (kind < 0.75) {
-        c[int(u(rng) * c.size())] = std::nan("");
+        c[static_cast<int>(u(rng) * double(c.size()))] = std::nan("");
       } else if (kind < 0.8) {
         c = r.pair.manipulator.model.sampleConfiguration(rng);  // anywhere, maybe in collision
       } else if (kind < 0.85) {
@@ -816,7 +812,7 @@ TEST(SafetyGate, RandomHostileCommandStreamsNeverGetAnUnsafeCommandOut) {
         c = gate.safe(kManipulator) - v * gap;  // a reversal
       } else if (kind < 0.95) {  // a glitching or relocated measurement
         Eigen::VectorXd m = gate.safe(kManipulator);
-        m[int(u(rng) * m.size())] += (u(rng) - 0.5);
+        m[static_cast<int>(u(rng) * double(m.size()))] += (u(rng) - 0.5);
         gate.observeJointState(kManipulator, m, t, t);
       }
       Command cmd{kManipulator, c, stamp, t - stamp + (u(rng) < 0.05 ? (u(rng) - 0.5) : 0.0),
@@ -835,4 +831,272 @@ TEST(SafetyGate, RandomHostileCommandStreamsNeverGetAnUnsafeCommandOut) {
     total_sent += check.count;
   }
   EXPECT_GT(total_sent, 1000);
+}
+
+// ---- Found by the outside review of the new gate ------------------------------------------------------
+
+TEST(SafetyGate, FullSpeedDrivesIntoLimitsAndObstaclesBrakeWithinTheLimitAndNeverStopDead) {
+  // Every one of the first four joints of each arm, both ways, from two starts, ramped at 38 rad/s^2 to its
+  // velocity limit, one command per 4 ms, until the gate refuses (a limit or a contact it could not stop
+  // before); then it brakes. Before: the brake reached limits at ~0.8 rad/s and stopped dead (175 rad/s^2),
+  // and 9 of 12 approaches to obstacles ended in a dead stop.
+  Rig r;
+  SafetyGateParams params;
+  long refused = 0, runs = 0;
+  for (int base = 0; base < 2; ++base) {
+    for (int arm = 0; arm < 2; ++arm) {
+      for (int j = 0; j < 4; ++j) {
+        for (const double dir : {-1.0, 1.0}) {
+          const Eigen::VectorXd theta = base ? r.pair.startConfiguration() : r.start;
+          SafetyGate gate(r.pair, r.scene, params);
+          gate.reset(theta, 0.0);
+          if (gate.inContact()) continue;
+          OutputChecker check(r.pair, r.scene, params, theta);
+          check.restart(theta);
+          const RobotModel& model = arm == kManipulator ? r.pair.manipulator.model : r.pair.camera_arm.model;
+          Eigen::VectorXd q = arm == kManipulator ? theta.head(r.pair.manipulatorDof())
+                                                  : theta.tail(r.pair.cameraDof());
+          double t = 0.0, v = 0.0;
+          const double v_max = model.joints()[size_t(j)].max_velocity * 1.04;
+          for (int k = 0; k < 1500; ++k) {
+            t += 0.004;
+            v = std::min(v_max, v + 38.0 * 0.004);
+            q[j] += dir * v * 0.004;
+            const GateDecision d = gate.submit(arm, q, t);
+            gate.tick(t);
+            check.take(gate);
+            if (!d.forwarded && !d.queued) {
+              ++refused;
+              break;
+            }
+          }
+          for (int k = 0; k < 60; ++k) {
+            t += 0.004;
+            gate.tick(t);
+            check.take(gate);
+          }
+          ++runs;
+          SCOPED_TRACE("base " + std::to_string(base) + " arm " + std::to_string(arm) + " joint " +
+                       std::to_string(j) + " dir " + std::to_string(dir));
+          EXPECT_EQ(gate.brakeDeadStops(), 0);
+          EXPECT_EQ(check.failure_count, 0) << check.report();
+        }
+      }
+    }
+  }
+  EXPECT_GE(runs, 16);  // the pair's own start is in contact in the box scene: only the scene's start counts
+  EXPECT_GE(refused, runs / 2) << "most drives should end at a limit or an obstacle";
+}
+
+TEST(SafetyGate, ABrakeAfterTwoCommandsWithinATickKeepsTheRealTimeVelocity) {
+  // Sawyer right_j3 at half its limit, a delivery stall, two commands 0.1-3 ms apart (both sent), then a
+  // refused one: the brake's first step must still keep every real-time window (before: 1.29 x the limit).
+  Rig r;
+  SafetyGateParams params;
+  double worst = 0.0;
+  for (double stall = 0.0; stall < 0.03; stall += 0.004) {
+    for (double delta = 0.0001; delta < 0.004; delta += 0.0009) {
+      SafetyGate gate(r.pair, r.scene, params);
+      gate.reset(r.start, 0.0);
+      OutputChecker check(r.pair, r.scene, params, r.start);
+      check.restart(r.start);
+      const double limit = r.pair.camera_arm.model.joints()[3].max_velocity * 1.05;
+      Eigen::VectorXd q = r.start.tail(r.pair.cameraDof());
+      double t = 0.0, stamp = 100.0, tick_at = 0.004, v = 0.0;
+      auto send = [&](double at) {
+        for (; tick_at <= at; tick_at += 0.004) gate.tick(tick_at), check.take(gate);
+        const GateDecision d = gate.submit(Command{kCameraArm, q, stamp, 0.0, 1, {}}, at);
+        check.take(gate);
+        return d;
+      };
+      for (int k = 0; k < 100; ++k) {
+        t += 0.004;
+        stamp += 0.004;
+        v = std::min(0.5 * limit, v + 35.0 * 0.004);
+        q[3] += v * 0.004;
+        send(t);
+      }
+      t += stall;
+      for (const double at : {t, t + delta}) {
+        stamp += 0.004;
+        q[3] += v * 0.004;
+        send(at);
+      }
+      Eigen::VectorXd bad = q;
+      bad[0] = 10.0;  // beyond its limit: refused, the arm brakes
+      stamp += 0.004;
+      gate.submit(Command{kCameraArm, bad, stamp, 0.0, 1, {}}, t + delta + 0.0002);
+      for (int k = 0; k < 40; ++k, tick_at += 0.004) gate.tick(tick_at), check.take(gate);
+      EXPECT_EQ(check.failure_count, 0) << "stall " << stall << " delta " << delta << ":\n" << check.report();
+      worst = std::max(worst, check.worst_velocity_ratio);
+    }
+  }
+  EXPECT_LE(worst, params.velocity_tolerance + 1e-6);
+}
+
+TEST(SafetyGate, ASecondJointStateWriterAndAResetCannotMoveTheArms) {
+  // Before: three samples of a second joint-state writer 0.2 rad off, then a reset request, made the gate
+  // restart at the fake configuration and send a 0.2 rad step (the UR5 went 12 cm into the table).
+  Rig r;
+  SafetyGateParams params;
+  SafetyGate gate(r.pair, r.scene, params);
+  OutputChecker check(r.pair, r.scene, params, r.start);
+  double t = feedJointStates(gate, r.pair, r.start, 0.0);
+  ASSERT_TRUE(gate.startIfReady(t));
+  check.restart(r.start);
+  for (int k = 0; k < 10; ++k, t += 0.004) gate.tick(t), check.take(gate);
+  Eigen::VectorXd fake = r.manipulator();
+  fake[1] += 0.2;
+  for (int k = 0; k < 3; ++k, t += 0.0012) {
+    EXPECT_EQ(gate.observeJointState(kManipulator, fake, t, t, /*writer=*/7), JointStateVerdict::kForeign);
+  }
+  EXPECT_EQ(gate.foreignJointStates(), 3);
+  t = feedJointStates(gate, r.pair, r.start, t);  // the real driver goes on
+  EXPECT_EQ(gate.requestReset(t), "");            // at rest: accepted -- from where the gate holds the arms
+  EXPECT_TRUE(gate.safe(kManipulator).isApprox(r.manipulator()));
+  for (int k = 0; k < 10; ++k, t += 0.004) gate.tick(t), check.take(gate);
+  EXPECT_EQ(check.failure_count, 0) << check.report();
+  // The followed driver itself measures the arm 0.1 rad away (under the tracking tolerance): a reset of a
+  // gate that is still sending does not move the command stream there -- refused.
+  for (int k = 0; k < 4; ++k, t += 0.008) {
+    Eigen::VectorXd off = r.manipulator();
+    off[1] += 0.1 * (k + 1) / 4.0;
+    gate.observeJointState(kManipulator, off, t, t);
+    gate.observeJointState(kCameraArm, r.start.tail(r.pair.cameraDof()), t, t);
+  }
+  Eigen::VectorXd off_theta = r.start;
+  off_theta[1] += 0.1;
+  t = feedJointStates(gate, r.pair, off_theta, t);
+  const std::string refused = gate.requestReset(t);
+  EXPECT_NE(refused.find("from where the gate holds them"), std::string::npos) << refused;
+  EXPECT_TRUE(gate.safe(kManipulator).isApprox(r.manipulator()));
+}
+
+TEST(SafetyGate, AWriterTheGateDoesNotFollowCannotLatchItWithUnreadableCommands) {
+  // Before: the followed writer paused 60 ms, another sent three malformed commands, and the gate latched.
+  Rig r;
+  SafetyGate gate(r.pair, r.scene, {});
+  gate.reset(r.start, 0.0);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_EQ(gate.refuseMalformed("unknown arm", 0.01 * k, /*writer=*/9).violation, Violation::kSecondWriter);
+  }
+  EXPECT_FALSE(gate.latched()) << "nobody followed yet: nothing unreadable counts";
+  EXPECT_TRUE(gate.submit(Command{kManipulator, r.manipulator(), 0.05, 0.0, 1, {}}, 0.05).forwarded);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_EQ(gate.refuseMalformed("unknown arm", 0.12 + 0.01 * k, 9).violation, Violation::kSecondWriter);
+  }
+  EXPECT_FALSE(gate.latched());
+  for (int k = 0; k < 3; ++k) gate.refuseMalformed("unknown arm", 0.2 + 0.01 * k, 1);  // the followed one
+  EXPECT_TRUE(gate.latched());
+}
+
+TEST(SafetyGate, FromAStartInContactTheOtherArmCannotMakeANewContact) {
+  // Before: with the UR5's tool 0.2 mm into the table, driving the Sawyer's right_j1 at 1.3 rad/s was refused
+  // at the first deeper command, but the brake carried the arm into a new contact (right_l2 <-> head):
+  // the penetration total grew from 0.22 to 1.9 mm.
+  Rig r;
+  SafetyGateParams params;
+  params.violations_to_latch = 1000;
+  DualArmKinematics kin(r.pair);
+  CollisionModel collision(kin, r.scene);
+  Eigen::VectorXd inside = r.start;
+  auto penetration = [&](const Eigen::VectorXd& theta) {
+    kin.update(theta);
+    return collision.distances(kin).total_penetration_m;
+  };
+  for (int k = 0; k < 3000 && penetration(inside) < 0.0002; ++k) inside[1] += 0.0001;
+  ASSERT_GT(penetration(inside), 0.0001);
+  SafetyGate gate(r.pair, r.scene, params);
+  gate.reset(inside, 0.0);
+  ASSERT_TRUE(gate.inContact());
+  OutputChecker check(r.pair, r.scene, params, inside);
+  check.restart(inside);
+  for (const double dir : {1.0, -1.0}) {
+    Eigen::VectorXd q = gate.safe(kCameraArm);
+    double t = dir > 0 ? 0.0 : 5.0, v = 0.0;
+    gate.reset(inside, t);
+    check.restart(inside);
+    for (int k = 0; k < 500; ++k) {
+      t += 0.004;
+      v = std::min(1.3, v + 30.0 * 0.004);
+      q[1] += dir * v * 0.004;
+      const GateDecision d = gate.submit(kCameraArm, q, t);
+      gate.tick(t);
+      check.take(gate);
+      if (!d.forwarded && !d.queued) break;
+    }
+    for (int k = 0; k < 60; ++k) {
+      t += 0.004;
+      gate.tick(t);
+      check.take(gate);
+    }
+  }
+  EXPECT_EQ(check.failure_count, 0) << check.report();
+  EXPECT_EQ(gate.brakeDeadStops(), 0);
+}
+
+TEST(SafetyGate, ARefusedCommandBrakesTheArmWithinTheLimitAndStoppedCommandsHoldWhereTheyStood) {
+  Rig r;
+  SafetyGateParams params;
+  params.tick_s = 0.002;        // this test ticks at 2 ms
+  params.rejoin_grace_s = 0.0;  // the jump below is the sender's own fault
+  SafetyGate gate(r.pair, r.scene, params);
+  auto rampUp = [&](double t0) {  // up to 0.6 rad/s on the first joint, commands every 8 ms
+    gate.reset(r.start, t0);
+    Eigen::VectorXd q = r.manipulator();
+    double t = t0, v = 0.0;
+    for (int k = 0; k < 30; ++k) {
+      t += 0.008;
+      v = std::min(0.6, v + 0.15);
+      q[0] += v * 0.008;
+      const GateDecision d = gate.submit(kManipulator, q, t);
+      EXPECT_TRUE(d.forwarded) << k << ": " << d.reason << (d.queued ? "(queued)" : "");
+      gate.tick(t);
+    }
+    return std::make_pair(t, q);
+  };
+  // A refused command (a jump): from the next tick the gate brakes -- the first step covers the time since
+  // the last command and drops the tolerance, then the first joint slows by at most a*dt per tick, never
+  // jumps (every sent command checked), and stops.
+  auto [t, q] = rampUp(0.0);
+  OutputChecker check(r.pair, r.scene, params, r.start);
+  gate.takeOutputs();
+  check.restart(r.start);
+  // The checker starts from the ramp's last two sent commands (0.6 rad/s, 8 ms apart).
+  Eigen::VectorXd before = gate.safe(kManipulator);
+  before[0] -= 0.6 * 0.008;
+  check.check(GateOutput{kManipulator, before, gate.safeVelocity(kManipulator), t - 0.008, true, {}});
+  check.check(GateOutput{kManipulator, gate.safe(kManipulator), gate.safeVelocity(kManipulator), t, true, {}});
+  Eigen::VectorXd jump = q;
+  jump[0] += 0.3;
+  t += 0.008;
+  EXPECT_EQ(gate.submit(kManipulator, jump, t).violation, Violation::kVelocity);
+  int moving_ticks = 0;
+  for (int k = 0; k < 100; ++k) {
+    t += 0.002;
+    gate.tick(t);
+    moving_ticks += gate.safeVelocity(kManipulator)[0] != 0.0;
+    check.take(gate);
+  }
+  EXPECT_EQ(check.failure_count, 0) << check.report();
+  EXPECT_GE(moving_ticks, 2) << "it should brake over about 12 ms, not stop at once";
+  EXPECT_TRUE(gate.holding(kManipulator));
+  EXPECT_EQ(gate.safeVelocity(kManipulator).norm(), 0.0);
+  const Eigen::VectorXd held = gate.safe(kManipulator);
+  gate.tick(t + 1.0);
+  EXPECT_TRUE(gate.safe(kManipulator).isApprox(held));
+  // The commands stop instead: after the timeout the arm's target has stood still for 50 ms -- the gate
+  // holds it there and never starts it moving again.
+  std::tie(t, q) = rampUp(10.0);
+  const Eigen::VectorXd last = gate.safe(kManipulator);
+  for (int k = 0; k < 100; ++k) {
+    t += 0.002;
+    gate.tick(t);
+    EXPECT_TRUE(gate.safe(kManipulator).isApprox(last)) << k;
+  }
+  EXPECT_TRUE(gate.holding(kManipulator));
+  EXPECT_EQ(gate.safeVelocity(kManipulator).norm(), 0.0);
+  // A late command continuing from the old trajectory is a jump now: refused.
+  q[0] += 0.3;
+  EXPECT_FALSE(gate.submit(kManipulator, q, t + 1.0).forwarded);
 }
