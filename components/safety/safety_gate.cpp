@@ -281,7 +281,7 @@ void SafetyGate::restart(const Eigen::VectorXd& theta, double now_s) {
     o.v.setZero(o.q.size());
     o.t_s = now_s;
     o.history.clear();
-    o.history.push_back({now_s, o.q});
+    o.history.push_back({now_s, o.q, o.v});
     queue_[arm].clear();
     holding_[arm] = true;
     have_accepted_[arm] = false;
@@ -321,6 +321,9 @@ std::string SafetyGate::requestReset(double now_s) {
   const bool at_rest = holding_[kManipulator] && holding_[kCameraArm] && out_[kManipulator].v.isZero(0.0) &&
                        out_[kCameraArm].v.isZero(0.0);
   if (!latched_ && !at_rest) return "not latched and the arms are moving";
+  if (!out_[kManipulator].v.isZero(0.0) || !out_[kCameraArm].v.isZero(0.0)) {
+    return "the arms are still braking (a reset waits until they stopped)";
+  }
   const std::string why = notReadyToStart(now_s);
   if (!why.empty()) return why;
   Eigen::VectorXd measured(pair_.dof());
@@ -378,8 +381,29 @@ GateDecision SafetyGate::refuseMalformed(const std::string& reason, double now_s
   return refuse(Violation::kMalformed, reason, now_s);
 }
 
-void SafetyGate::startHolding(int arm, bool rejoin) {
-  if (!holding_[arm]) brake_fresh_[arm] = true;
+bool SafetyGate::motionLive(int arm, double now_s) const {
+  const OutputState& o = out_[arm];
+  const double gap = now_s - o.t_s;
+  const double previous_gap = o.history.size() >= 2 ? o.t_s - o.history[o.history.size() - 2].t_s : 0.0;
+  // The stream's period and a half, or two ticks -- plus a tick for the phase of the gate's own ticks and
+  // its wake-up on a busy machine.
+  return gap <= std::max(1.5 * previous_gap, 2.0 * params_.tick_s) + params_.tick_s + 1e-9;
+}
+
+Eigen::VectorXd SafetyGate::windowVelocity(int arm, const Eigen::VectorXd& q, double now_s) const {
+  const OutputState& o = out_[arm];
+  for (auto h = o.history.rbegin(); h != o.history.rend(); ++h) {
+    if (now_s - h->t_s >= params_.tick_s) return (q - h->q) / (now_s - h->t_s);
+  }
+  const Sent& oldest = o.history.empty() ? Sent{o.t_s, o.q, o.v} : o.history.front();
+  return (q - oldest.q) / std::max(now_s - oldest.t_s, params_.tick_s);
+}
+
+void SafetyGate::startHolding(int arm, bool rejoin, double now_s) {
+  if (!holding_[arm]) {
+    brake_fresh_[arm] = true;
+    brake_live_[arm] = motionLive(arm, now_s);
+  }
   holding_[arm] = true;
   queue_[arm].clear();
   have_accepted_[arm] = false;
@@ -412,7 +436,7 @@ GateDecision SafetyGate::checkContent(const Command& c, double now_s) {
       return refuse(Violation::kSecondWriter, why.str(), now_s);
     }
     for (int a = 0; a < 2; ++a)
-      if (!holding_[a]) startHolding(a, true);
+      if (!holding_[a]) startHolding(a, true, now_s);
   }
   if (writer_ != c.writer) {
     for (int a = 0; a < 2; ++a) have_accepted_[a] = false;
@@ -427,7 +451,7 @@ GateDecision SafetyGate::checkContent(const Command& c, double now_s) {
   }
   // Nothing sent for the timeout (the gate itself was delayed, or the sender): the arm holds before this
   // command is judged, so that it is taken up from the held configuration, not as if it were on time.
-  if (!holding_[arm] && now_s - out_[arm].t_s > params_.command_timeout_s) startHolding(arm, true);
+  if (!holding_[arm] && now_s - out_[arm].t_s > params_.command_timeout_s) startHolding(arm, true, now_s);
   const RobotModel& model = kin_.model(arm);
   const int n = model.numJoints();
   if (c.q.size() != n) {
@@ -565,7 +589,7 @@ GateDecision SafetyGate::submit(const Command& c, double now_s) {
   // A content fault holds the arm at once (braking) and makes the sender's next faults count; a rejoin
   // refusal holds it and keeps waiting for the sender. A stale or out-of-order command is only dropped: the
   // next one continues the stream (and the timeout holds the arm if none comes).
-  if (affects_arm) startHolding(c.arm, d.violation == Violation::kRejoin);
+  if (affects_arm) startHolding(c.arm, d.violation == Violation::kRejoin, now_s);
   return d;
 }
 
@@ -573,7 +597,6 @@ std::string SafetyGate::timingFault(int arm, const Eigen::VectorXd& q, double no
                                     Eigen::VectorXd* v_out) const {
   const OutputState& o = out_[arm];
   const RobotModel& model = kin_.model(arm);
-  const double dt = std::max(now_s - o.t_s, params_.tick_s);
   const double a = params_.acceleration_limit_rad_s2;
   std::ostringstream why = message();
   for (const Sent& h : o.history) {
@@ -587,17 +610,22 @@ std::string SafetyGate::timingFault(int arm, const Eigen::VectorXd& q, double no
       }
     }
   }
-  *v_out = (q - o.q) / dt;
-  for (int j = 0; j < model.numJoints(); ++j) {
-    const double vo = o.v[j], vn = (*v_out)[j];
-    const double allowed = a * dt + params_.velocity_change_tolerance_rad_s + kEps;
-    // Real time may only slow a motion down more than planned (a command that arrives late); speeding up
-    // and reversing stay within the acceleration limit.
-    const bool reverses = vo * vn < 0.0;
-    if ((reverses && std::abs(vn - vo) > allowed) || (!reverses && std::abs(vn) - std::abs(vo) > allowed)) {
-      why << "joint '" << model.joints()[size_t(j)].name << "' would change velocity from " << vo << " to " << vn
-          << " rad/s in " << dt << " s of real time";
-      return why.str();
+  *v_out = windowVelocity(arm, q, now_s);
+  // Against every command sent in the window, not only the last one: the velocity tolerance is granted
+  // once per window, so a sender with short steps cannot add it up step by step into a faster ramp.
+  for (const Sent& h : o.history) {
+    const double span = std::max(now_s - h.t_s, params_.tick_s);
+    const double allowed = a * span + params_.velocity_change_tolerance_rad_s + kEps;
+    for (int j = 0; j < model.numJoints(); ++j) {
+      const double vo = h.v[j], vn = (*v_out)[j];
+      // Real time may only slow a motion down more than planned (a command that arrives late); speeding up
+      // and reversing stay within the acceleration limit.
+      const bool reverses = vo * vn < 0.0;
+      if ((reverses && std::abs(vn - vo) > allowed) || (!reverses && std::abs(vn) - std::abs(vo) > allowed)) {
+        why << "joint '" << model.joints()[size_t(j)].name << "' would change velocity from " << vo << " to "
+            << vn << " rad/s in " << span << " s of real time";
+        return why.str();
+      }
     }
   }
   return "";
@@ -719,7 +747,7 @@ void SafetyGate::emit(int arm, const Eigen::VectorXd& q, const Eigen::VectorXd& 
   o.q = q;
   o.v = v;
   o.t_s = now_s;
-  o.history.push_back({now_s, q});
+  o.history.push_back({now_s, q, v});
   while (o.history.size() > 1 && o.history.front().t_s < now_s - history_s_) o.history.pop_front();
   if (in_contact_ && !distances(theta()).inCollision(params_.collision_clearance_m)) in_contact_ = false;
   GateOutput out;
@@ -753,7 +781,7 @@ void SafetyGate::release(int arm, double now_s) {
             << (now_s - head.arrival_s + head.age_at_arrival_s) << " s old (at most "
             << params_.max_command_age_s << " s): holding";
         last_send_refusal_ = refuse(Violation::kStale, why.str(), now_s);
-        startHolding(arm, true);
+        startHolding(arm, true, now_s);
         break;
       }
       Eigen::VectorXd v;
@@ -762,7 +790,7 @@ void SafetyGate::release(int arm, double now_s) {
       const Violation fault = sendFault(arm, head.q, v, &why);
       if (fault != Violation::kNone) {
         last_send_refusal_ = refuse(fault, why, now_s);
-        startHolding(arm, false);
+        startHolding(arm, false, now_s);
         break;
       }
       emit(arm, head.q, v, now_s, true, head.tag);
@@ -809,11 +837,11 @@ void SafetyGate::brake(int arm, double now_s) {
   const RobotModel& model = kin_.model(arm);
   const double a = params_.acceleration_limit_rad_s2;
   Eigen::VectorXd q = o.q, v = o.v;
-  // A motion goes on only while it is live: the arm was sent a command within its stream's own period (or
-  // two ticks). After a longer silence -- the commands timed out, the gate itself was delayed -- the
-  // arm's target has stood still, and braking from the old velocity would start it moving again: hold.
-  const double previous_gap = o.history.size() >= 2 ? o.t_s - o.history[o.history.size() - 2].t_s : 0.0;
-  const bool live = gap <= std::max(1.5 * previous_gap, 2.0 * params_.tick_s);
+  // A motion goes on only while it is live: the arm was sent a command within its stream's own period
+  // (motionLive; for the first step judged when the hold began -- a refusal -- not at this tick). After a
+  // longer silence -- the commands timed out, the gate itself was delayed -- the arm's target has stood
+  // still, and braking from the old velocity would start it moving again: hold.
+  const bool live = brake_fresh_[arm] ? brake_live_[arm] : motionLive(arm, now_s);
   if (!live || v.isZero(0.0)) {
     v.setZero();
     brake_fresh_[arm] = false;
@@ -867,9 +895,9 @@ void SafetyGate::tick(double now_s) {
   for (int arm = 0; arm < 2; ++arm) {
     if (!holding_[arm]) {
       if (latched_) {
-        startHolding(arm, false);
+        startHolding(arm, false, now_s);
       } else if (now_s - out_[arm].t_s > params_.command_timeout_s) {
-        startHolding(arm, true);  // the commands stopped (not refused): take the sender up again
+        startHolding(arm, true, now_s);  // the commands stopped (not refused): take the sender up again
       }
     }
     // The drivers need a steady stream while an arm holds -- except while a command from a held arm at rest

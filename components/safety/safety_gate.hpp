@@ -228,7 +228,7 @@ class SafetyGate {
   };
   struct Sent {
     double t_s;
-    Eigen::VectorXd q;
+    Eigen::VectorXd q, v;
   };
   struct OutputState {
     Eigen::VectorXd q, v;
@@ -254,7 +254,13 @@ class SafetyGate {
   void emit(int arm, const Eigen::VectorXd& q, const Eigen::VectorXd& v, double now_s, bool forwarded,
             const CommandTag& tag);
   void release(int arm, double now_s);  ///< sends the arm's queued commands whose time has come
-  void startHolding(int arm, bool rejoin);
+  /// The arm starts to hold at now_s (a refusal, a timeout, a latch): its brake goes on from the last sent
+  /// velocity only if the motion is still live then -- a command was sent within the stream's own period.
+  void startHolding(int arm, bool rejoin, double now_s);
+  /// Velocity of q sent at now_s over the newest sent command at least one tick before (rad/s): two
+  /// commands sent within a tick must not hide a fast motion behind a short time.
+  Eigen::VectorXd windowVelocity(int arm, const Eigen::VectorXd& q, double now_s) const;
+  bool motionLive(int arm, double now_s) const;
   void brake(int arm, double now_s);
   /// Contact-aware collision check of a configuration of both arms: "" if it may be sent. Clear of
   /// everything; or, while the sent configuration is in contact, no contact deeper and none new.
@@ -281,6 +287,7 @@ class SafetyGate {
   OutputState out_[2];
   bool holding_[2] = {true, true};
   bool brake_fresh_[2] = {false, false};  ///< holding began since the last brake step: drop the tolerance
+  bool brake_live_[2] = {false, false};   ///< the motion was live when holding began: brake, else hold
   std::deque<Queued> queue_[2];
   /// The sender's trajectory: its last accepted command (queued or sent).
   bool have_accepted_[2] = {false, false};

@@ -64,13 +64,14 @@ grep -qi "joint_commands" "$tmp/play-monitor.log" || { cat "$tmp/play-monitor.lo
 after_monitor="$(grep -c 'refused:' "$gate_log" || true)"
 [ "$after_monitor" = "$before" ] || fail "the monitor's joint commands reached the gate"
 echo "identity without permission: refused ($(grep -i -m1 "joint_commands" "$tmp/play-monitor.log" | cut -c1-160))"
-# Positive control: the solver's identity may publish them; the gate gets them (and refuses them as stale).
+# Positive control: the solver's identity may publish them; the gate gets them (and refuses them: stale, or
+# from a second writer while the graph's own solver is followed).
 # (--delay 4: the authentication handshakes take longer than the default second to match the gate's reader.)
 as vpsc-solver "$bin/vpsc-bag" play "$root/tests/data/bags/box_session.mcap" --topics vpsc/joint_commands --delay 4 \
   > "$tmp/play-solver.log" 2>&1 || { cat "$tmp/play-solver.log"; fail "the solver's identity could not publish"; }
 sleep 1
-grep -q "refused: .*stamped .* from the gate's clock" "$gate_log" || fail "the gate did not get the solver identity's (stale) commands"
-echo "the solver's identity: its commands reach the gate (the replayed ones refused as stale)"
+grep -qE "refused: .*(stamped .* from the gate's clock|a second command writer)" "$gate_log" || fail "the gate did not get the solver identity's commands"
+echo "the solver's identity: its commands reach the gate (the replayed ones refused: $(grep -oE "(stamped .* from the gate's clock|a second command writer)" "$gate_log" | head -1))"
 
 # 4. Rejected certificates: expired, tampered, from another CA. Each a copy of the solver's identity.
 bad="$tmp/bad"

@@ -18,7 +18,7 @@ namespace {
 struct FaultObserver {
   explicit FaultObserver(const RobotPair& robot_pair)
       : pair(robot_pair),
-        safe(participant, dds::topics::kSafeJointCommands),
+        safe(participant, dds::topics::kSafeJointCommands, nullptr, /*keep_last=*/256),  // bursts of released commands
         joint_states(participant, dds::topics::kJointStates),
         safety(participant, dds::topics::kSafetyStatus),
         solver(participant, dds::topics::kSolverStatus) {}

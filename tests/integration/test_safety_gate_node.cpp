@@ -17,7 +17,7 @@ struct GateRig {
       : pair(robot_pair),
         measured(robot_pair),
         commands(participant, dds::topics::kJointCommands),
-        safe(participant, dds::topics::kSafeJointCommands),
+        safe(participant, dds::topics::kSafeJointCommands, nullptr, /*keep_last=*/256),  // bursts of released commands
         safety(participant, dds::topics::kSafetyStatus),
         joint_states(participant, dds::topics::kJointStates),
         second_commands(participant, dds::topics::kJointCommands),

@@ -263,9 +263,15 @@ struct OutputChecker {
                 const Eigen::VectorXd& theta)
       : pair(robot_pair), kin(robot_pair), collision(kin, scene), p(params), current(theta) {}
 
-  void restart(const Eigen::VectorXd& theta) {
+  /// A (re)start of the gate at t_s (its history then begins with the arms at rest there), or, with no
+  /// time, a checker that only starts watching.
+  void restart(const Eigen::VectorXd& theta, double t_s = std::nan("")) {
     current = theta;
     for (auto& s : sent) s.clear();
+    if (std::isfinite(t_s)) {
+      sent[kManipulator].push_back({t_s, theta.head(pair.manipulatorDof()), Eigen::VectorXd::Zero(pair.manipulatorDof())});
+      sent[kCameraArm].push_back({t_s, theta.tail(pair.cameraDof()), Eigen::VectorXd::Zero(pair.cameraDof())});
+    }
     kin.update(current);
     penetration = collision.distances(kin).total_penetration_m;
   }
@@ -293,47 +299,59 @@ struct OutputChecker {
       if (stop < joint.lower - 1e-7 || stop > joint.upper + 1e-7)
         fail(at.str() + joint.name + " cannot stop before its limit");
     }
-    std::vector<std::pair<double, Eigen::VectorXd>>& history = sent[o.arm];
-    for (const auto& [t, q] : history) {
-      if (o.t_s - t > 0.5) continue;
-      const double span = std::max(o.t_s - t, p.tick_s);
+    std::vector<Sent>& history = sent[o.arm];
+    for (const Sent& h : history) {
+      if (o.t_s - h.t > 0.5) continue;
+      const double span = std::max(o.t_s - h.t, p.tick_s);
       for (int j = 0; j < n; ++j) {
-        const double ratio = std::abs(o.q[j] - q[j]) / (model.joints()[size_t(j)].max_velocity * span);
+        const double ratio = std::abs(o.q[j] - h.q[j]) / (model.joints()[size_t(j)].max_velocity * span);
         worst_velocity_ratio = std::max(worst_velocity_ratio, ratio);
         if (ratio > p.velocity_tolerance + 1e-6) {
           std::ostringstream w;
-          w << at.str() << model.joints()[size_t(j)].name << " moved " << std::abs(o.q[j] - q[j]) << " rad in "
+          w << at.str() << model.joints()[size_t(j)].name << " moved " << std::abs(o.q[j] - h.q[j]) << " rad in "
             << span << " s (" << ratio << " x its velocity limit)";
           fail(w.str());
         }
       }
     }
-    if (!last_v[o.arm].size()) last_v[o.arm] = Eigen::VectorXd::Zero(n);
     if (!history.empty()) {
-      const auto& [t_prev, q_prev] = history.back();
-      const double dt = std::max(o.t_s - t_prev, p.tick_s);
-      const double previous_gap = history.size() >= 2 ? t_prev - history[history.size() - 2].first : 0.0;
-      const bool live = o.t_s - t_prev <= std::max(1.5 * previous_gap, 2.0 * p.tick_s) + 1e-12;
+      const Sent& last = history.back();
+      const double gap = o.t_s - last.t;
+      // The real-time velocity: over the newest sent command at least one tick before (two sent within a
+      // tick must not hide a fast motion behind a short time).
+      Eigen::VectorXd v_window = (o.q - history.front().q) / std::max(o.t_s - history.front().t, p.tick_s);
+      for (auto h = history.rbegin(); h != history.rend(); ++h) {
+        if (o.t_s - h->t >= p.tick_s) {
+          v_window = (o.q - h->q) / (o.t_s - h->t);
+          break;
+        }
+      }
+      const double previous_gap = history.size() >= 2 ? last.t - history[history.size() - 2].t : 0.0;
+      const bool moved = (o.q - last.q).cwiseAbs().maxCoeff() > 1e-12 || !o.v.isZero(0.0);
       for (int j = 0; j < n; ++j) {
-        const double vo = last_v[o.arm][j], vn = o.v[j];
-        const double allowed = a * dt + p.velocity_change_tolerance_rad_s + 1e-9;
-        worst_acceleration = std::max(worst_acceleration, std::abs(vn - vo) / dt);
+        const double vn = o.v[j];
+        worst_acceleration = std::max(worst_acceleration, std::abs(vn - last.v[j]) / std::max(gap, p.tick_s));
         if (o.forwarded) {
-          if (std::abs(vn - (o.q[j] - q_prev[j]) / dt) > 1e-6) fail(at.str() + "published velocity is not real time");
-          if ((vo * vn < 0.0 && std::abs(vn - vo) > allowed) || (vo * vn >= 0.0 && std::abs(vn) - std::abs(vo) > allowed))
-            fail(at.str() + model.joints()[size_t(j)].name + " sped up or reversed beyond the acceleration limit");
-        } else if (!live) {
+          if (std::abs(vn - v_window[j]) > 1e-6) fail(at.str() + "published velocity is not the real-time one");
+          for (const Sent& h : history) {  // speeding up or reversing, over every window
+            if (o.t_s - h.t > 0.5) continue;
+            const double allowed = a * std::max(o.t_s - h.t, p.tick_s) + p.velocity_change_tolerance_rad_s + 1e-9;
+            const double vo = h.v[j];
+            if ((vo * vn < 0.0 && std::abs(vn - vo) > allowed) || (vo * vn >= 0.0 && std::abs(vn) - std::abs(vo) > allowed)) {
+              fail(at.str() + model.joints()[size_t(j)].name + " sped up or reversed beyond the acceleration limit");
+              break;
+            }
+          }
+        } else if (moved && gap > std::max(1.5 * previous_gap, 2.0 * p.tick_s) + 2.0 * p.tick_s + 1e-9) {
           // After a silence longer than the stream's period the target stood still: a hold, never a move.
-          if (std::abs(o.q[j] - q_prev[j]) > 1e-12 || vn != 0.0)
-            fail(at.str() + model.joints()[size_t(j)].name + " moved again after the target stood still");
-        } else if (std::abs(vn - vo) > a * (o.t_s - t_prev) + p.velocity_change_tolerance_rad_s + 1e-9) {
+          fail(at.str() + model.joints()[size_t(j)].name + " moved again after the target stood still");
+        } else if (moved && std::abs(vn - last.v[j]) > a * gap + p.velocity_change_tolerance_rad_s + 1e-9) {
           fail(at.str() + model.joints()[size_t(j)].name + " braked beyond the acceleration limit");
         }
       }
     }
-    history.emplace_back(o.t_s, o.q);
+    history.push_back({o.t_s, o.q, o.v});
     if (history.size() > 400) history.erase(history.begin(), history.begin() + 200);
-    last_v[o.arm] = o.v;
     const int offset = o.arm == kManipulator ? 0 : pair.manipulatorDof();
     current.segment(offset, n) = o.q;
     kin.update(current);
@@ -354,8 +372,11 @@ struct OutputChecker {
   SafetyGateParams p;
   Eigen::VectorXd current;
   double penetration = 0.0;
-  std::vector<std::pair<double, Eigen::VectorXd>> sent[2];
-  Eigen::VectorXd last_v[2];
+  struct Sent {
+    double t;
+    Eigen::VectorXd q, v;
+  };
+  std::vector<Sent> sent[2];
   std::vector<std::string> failures;
   long failure_count = 0, count = 0, forwarded = 0;
   double worst_velocity_ratio = 0.0, worst_acceleration = 0.0;
@@ -387,7 +408,7 @@ TEST(SafetyGate, OneGlitchingJointStateIsNotBelievedAndNeverMovesTheArms) {
   OutputChecker check(r.pair, r.scene, params, r.start);
   double t = feedJointStates(gate, r.pair, r.start, 0.0);
   ASSERT_TRUE(gate.startIfReady(t)) << gate.notReadyToStart(t);
-  check.restart(r.start);
+  check.restart(r.start, t);
   for (int k = 0; k < 10; ++k, t += 0.004) gate.tick(t), check.take(gate);
   // One sample with the shoulder pan 0.4 rad off (a glitching driver, a crafted message): not believed.
   Eigen::VectorXd glitch = r.manipulator();
@@ -430,7 +451,7 @@ TEST(SafetyGate, OneGlitchingJointStateIsNotBelievedAndNeverMovesTheArms) {
   EXPECT_EQ(gate.requestReset(t), "");
   EXPECT_FALSE(gate.latched());
   EXPECT_TRUE(gate.safe(kManipulator).isApprox(moving));
-  check.restart(there);
+  check.restart(there, t);
   gate.tick(t);
   check.take(gate);
   EXPECT_EQ(check.failure_count, 0) << check.report();
@@ -455,7 +476,7 @@ TEST(SafetyGate, AResetIntoContactOnlyLetsTheArmsOut) {
   ASSERT_TRUE(gate.startIfReady(t)) << gate.notReadyToStart(t);
   EXPECT_TRUE(gate.inContact());
   OutputChecker check(r.pair, r.scene, params, inside);
-  check.restart(inside);
+  check.restart(inside, t);
   // Deeper: refused as a collision. Out (up the penetration's gradient, slowly): forwarded until clear.
   Eigen::VectorXd q = inside.head(r.pair.manipulatorDof());
   Eigen::VectorXd deeper = q;
@@ -488,7 +509,7 @@ TEST(SafetyGate, CommandsStampedFasterThanRealTimeAreHeldToTheLimitsInRealTime) 
   SafetyGate gate(r.pair, r.scene, params);
   OutputChecker check(r.pair, r.scene, params, r.start);
   gate.reset(r.start, 0.0);
-  check.restart(r.start);
+  check.restart(r.start, 0.0);
   // wrist_3: stamped 16 ms apart, arriving 2 ms apart, each step within the limits in the stamps' time
   // (ramping up at 20 rad/s^2 to 3 rad/s) -- 8x the limit in real time if sent as they come.
   Eigen::VectorXd q = r.manipulator();
@@ -522,9 +543,9 @@ TEST(SafetyGate, CommandsStampedFasterThanRealTimeAreHeldToTheLimitsInRealTime) 
 }
 
 TEST(SafetyGate, ASenderFarFasterThanRealTimeFillsABoundedQueue) {
-  // Steps of 0.1 mrad in one instant of the gate's time: one tick's worth of the joint's velocity limit is
-  // sent at once (13 mrad), the rest wait -- until the queue is full: then the next is refused as stale
-  // (not counted), and nothing latches.
+  // Steps of 0.1 mrad in one instant of the gate's time: what the real-time limits allow is sent at once
+  // (the acceleration from rest within a tick), the rest wait -- until the queue is full: then the next is
+  // refused as stale (not counted), and nothing latches.
   Rig r;
   SafetyGate gate(r.pair, r.scene, {});
   gate.reset(r.start, 0.0);
@@ -538,7 +559,7 @@ TEST(SafetyGate, ASenderFarFasterThanRealTimeFillsABoundedQueue) {
     queued += d.queued;
     if (!d.forwarded && !d.queued) break;
   }
-  EXPECT_GT(forwarded, 100);
+  EXPECT_GT(forwarded, 10);
   EXPECT_EQ(queued, 128);
   EXPECT_EQ(d.violation, Violation::kStale) << d.reason;
   EXPECT_NE(d.reason.find("commands already wait"), std::string::npos) << d.reason;
@@ -555,7 +576,7 @@ TEST(SafetyGate, ACommandFromWhichTheArmCouldNotStopBeforeALimitIsRefusedAndTheB
   theta[5] = lower + 0.6;
   gate.reset(theta, 0.0);
   OutputChecker check(r.pair, r.scene, params, theta);
-  check.restart(theta);
+  check.restart(theta, 0.0);
   // A sender driving wrist_3 at 3 rad/s into -2 pi (ramped at 20 rad/s^2, 8 ms commands): from 3 rad/s the
   // arm needs 0.11 rad to stop at 40 rad/s^2.
   Eigen::VectorXd q = theta.head(r.pair.manipulatorDof());
@@ -634,7 +655,7 @@ DeliveryResult runDelivery(const Rig& r, SafetyGate& gate, OutputChecker& check,
   sender.q = sender.q0;
   sender.v = Eigen::VectorXd::Zero(sender.q.size());
   gate.reset(r.start, 0.0);
-  check.restart(r.start);
+  check.restart(r.start, 0.0);
   std::vector<std::pair<double, Command>> in_flight;
   double t = 0.0, next_tick = 0.004;
   DeliveryResult result;
@@ -739,7 +760,7 @@ TEST(SafetyGate, FollowsOneWriterAndRefusesASecondOneWithoutLatching) {
   SafetyGate gate(r.pair, r.scene, params);
   OutputChecker check(r.pair, r.scene, params, r.start);
   gate.reset(r.start, 0.0);
-  check.restart(r.start);
+  check.restart(r.start, 0.0);
   Eigen::VectorXd q = r.manipulator();
   double t = 0.0, v = 0.0;
   long first_forwarded = 0;
@@ -786,7 +807,7 @@ TEST(SafetyGate, RandomHostileCommandStreamsNeverGetAnUnsafeCommandOut) {
     SafetyGate gate(r.pair, r.scene, params);
     OutputChecker check(r.pair, r.scene, params, r.start);
     gate.reset(r.start, 0.0);
-    check.restart(r.start);
+    check.restart(r.start, 0.0);
     Eigen::VectorXd q = r.manipulator(), v = Eigen::VectorXd::Zero(q.size());
     double t = 0.0, stamp = 0.0;
     for (int k = 0; k < 600; ++k) {
@@ -820,7 +841,7 @@ TEST(SafetyGate, RandomHostileCommandStreamsNeverGetAnUnsafeCommandOut) {
       gate.submit(cmd, t);
       if (gate.latched() && u(rng) < 0.05) {
         t = feedJointStates(gate, r.pair, check.current, t);
-        if (gate.requestReset(t).empty()) check.restart(check.current);
+        if (gate.requestReset(t).empty()) check.restart(check.current, t);
       }
       const double next = gate.nextReleaseS();
       if (next < t + 0.004) gate.poll(std::max(t, next));
@@ -852,7 +873,7 @@ TEST(SafetyGate, FullSpeedDrivesIntoLimitsAndObstaclesBrakeWithinTheLimitAndNeve
           gate.reset(theta, 0.0);
           if (gate.inContact()) continue;
           OutputChecker check(r.pair, r.scene, params, theta);
-          check.restart(theta);
+          check.restart(theta, 0.0);
           const RobotModel& model = arm == kManipulator ? r.pair.manipulator.model : r.pair.camera_arm.model;
           Eigen::VectorXd q = arm == kManipulator ? theta.head(r.pair.manipulatorDof())
                                                   : theta.tail(r.pair.cameraDof());
@@ -899,7 +920,7 @@ TEST(SafetyGate, ABrakeAfterTwoCommandsWithinATickKeepsTheRealTimeVelocity) {
       SafetyGate gate(r.pair, r.scene, params);
       gate.reset(r.start, 0.0);
       OutputChecker check(r.pair, r.scene, params, r.start);
-      check.restart(r.start);
+      check.restart(r.start, 0.0);
       const double limit = r.pair.camera_arm.model.joints()[3].max_velocity * 1.05;
       Eigen::VectorXd q = r.start.tail(r.pair.cameraDof());
       double t = 0.0, stamp = 100.0, tick_at = 0.004, v = 0.0;
@@ -943,7 +964,7 @@ TEST(SafetyGate, ASecondJointStateWriterAndAResetCannotMoveTheArms) {
   OutputChecker check(r.pair, r.scene, params, r.start);
   double t = feedJointStates(gate, r.pair, r.start, 0.0);
   ASSERT_TRUE(gate.startIfReady(t));
-  check.restart(r.start);
+  check.restart(r.start, t);
   for (int k = 0; k < 10; ++k, t += 0.004) gate.tick(t), check.take(gate);
   Eigen::VectorXd fake = r.manipulator();
   fake[1] += 0.2;
@@ -1010,12 +1031,12 @@ TEST(SafetyGate, FromAStartInContactTheOtherArmCannotMakeANewContact) {
   gate.reset(inside, 0.0);
   ASSERT_TRUE(gate.inContact());
   OutputChecker check(r.pair, r.scene, params, inside);
-  check.restart(inside);
+  check.restart(inside, 0.0);
   for (const double dir : {1.0, -1.0}) {
     Eigen::VectorXd q = gate.safe(kCameraArm);
     double t = dir > 0 ? 0.0 : 5.0, v = 0.0;
     gate.reset(inside, t);
-    check.restart(inside);
+    check.restart(inside, t);
     for (int k = 0; k < 500; ++k) {
       t += 0.004;
       v = std::min(1.3, v + 30.0 * 0.004);
