@@ -556,7 +556,7 @@ GateDecision SafetyGate::checkContent(const Command& c, double now_s) {
         << " commands already wait to be sent within the real-time limits (a sender faster than real time)";
     return refuse(Violation::kStale, why.str(), now_s);
   }
-  queue_[arm].push_back({c.q, now_s, c.age_s, next_seq_++, c.tag});
+  queue_[arm].push_back({c.q, v, now_s, c.age_s, next_seq_++, c.tag});
   accepted_q_[arm] = c.q;
   accepted_v_[arm] = v;
   accepted_dt_s_[arm] = step;
@@ -611,6 +611,9 @@ std::string SafetyGate::timingFault(int arm, const Eigen::VectorXd& q, double no
     }
   }
   *v_out = windowVelocity(arm, q, now_s);
+  // Sent sooner than planned (a burst after a stall), a motion is faster in real time than its sender made
+  // it: if it could not stop before a limit at that speed, waiting makes it slower.
+  if (!canStopBeforeLimits(arm, q, *v_out)) return "it could not stop before a joint limit at its real-time speed";
   // Against every command sent in the window, not only the last one: the velocity tolerance is granted
   // once per window, so a sender with short steps cannot add it up step by step into a faster ramp.
   for (const Sent& h : o.history) {
@@ -693,6 +696,16 @@ std::string SafetyGate::collisionFault(const Eigen::VectorXd& theta_new) {
   });
   if (!fault.empty()) fault += ": " + collision_.describe(kin_, collision_.distances(kin_));
   return fault;
+}
+
+bool SafetyGate::canStopBeforeLimits(int arm, const Eigen::VectorXd& q, const Eigen::VectorXd& v) const {
+  const RobotModel& model = kin_.model(arm);
+  for (int j = 0; j < model.numJoints(); ++j) {
+    const JointInfo& joint = model.joints()[size_t(j)];
+    const double stop = q[j] + stoppingDistance(v[j]);
+    if (stop < joint.lower - kEps || stop > joint.upper + kEps) return false;
+  }
+  return true;
 }
 
 Violation SafetyGate::sendFault(int arm, const Eigen::VectorXd& q, const Eigen::VectorXd& v, std::string* why) {
@@ -784,10 +797,36 @@ void SafetyGate::release(int arm, double now_s) {
         startHolding(arm, true, now_s);
         break;
       }
+      // One step never covers more than one of the sender's longest cycles: a longer one means a command in
+      // between was not sent (stale, dropped), and sending its successor would jump the arm's target.
+      const RobotModel& model = kin_.model(arm);
+      int too_far = -1;
+      for (int j = 0; j < model.numJoints() && too_far < 0; ++j) {
+        if (std::abs(head.q[j] - out_[arm].q[j]) >
+            params_.velocity_tolerance * model.joints()[size_t(j)].max_velocity * params_.max_step_time_s + kEps)
+          too_far = j;
+      }
+      if (too_far >= 0) {
+        std::ostringstream why = message();
+        why << armName(arm) << ": joint '" << model.joints()[size_t(too_far)].name << "' would step "
+            << std::abs(head.q[too_far] - out_[arm].q[too_far])
+            << " rad from the last command sent, more than one longest cycle of its sender (one in between "
+               "was not sent): holding";
+        last_send_refusal_ = refuse(Violation::kRejoin, why.str(), now_s);
+        startHolding(arm, true, now_s);
+        break;
+      }
       Eigen::VectorXd v;
       if (!timingFault(arm, head.q, now_s, &v).empty()) break;  // not yet: nextReleaseS() says when
       std::string why;
-      const Violation fault = sendFault(arm, head.q, v, &why);
+      Violation fault = sendFault(arm, head.q, v, &why);
+      if (fault == Violation::kCannotStop) {
+        // Only its real-time speed (sent sooner than planned) keeps it from stopping clear: wait.
+        std::string at_sender_speed;
+        if (sendFault(arm, head.q, head.v_sender.cwiseAbs().cwiseMin(v.cwiseAbs()).cwiseProduct(v.cwiseSign()),
+                      &at_sender_speed) == Violation::kNone)
+          break;
+      }
       if (fault != Violation::kNone) {
         last_send_refusal_ = refuse(fault, why, now_s);
         startHolding(arm, false, now_s);

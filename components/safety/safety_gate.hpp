@@ -221,7 +221,7 @@ class SafetyGate {
 
  private:
   struct Queued {
-    Eigen::VectorXd q;
+    Eigen::VectorXd q, v_sender;  ///< v_sender: its velocity in the sender's time
     double arrival_s, age_at_arrival_s;
     std::uint64_t seq;
     CommandTag tag;
@@ -251,6 +251,8 @@ class SafetyGate {
   std::string timingFault(int arm, const Eigen::VectorXd& q, double now_s, Eigen::VectorXd* v_out) const;
   /// The content checks at the time of sending (stopping, collision); Violation::kNone if fine.
   Violation sendFault(int arm, const Eigen::VectorXd& q, const Eigen::VectorXd& v, std::string* why);
+  /// Whether the arm, sent q with velocity v, can stop before its joint limits (the tolerance dropped).
+  bool canStopBeforeLimits(int arm, const Eigen::VectorXd& q, const Eigen::VectorXd& v) const;
   void emit(int arm, const Eigen::VectorXd& q, const Eigen::VectorXd& v, double now_s, bool forwarded,
             const CommandTag& tag);
   void release(int arm, double now_s);  ///< sends the arm's queued commands whose time has come

@@ -174,6 +174,7 @@ int run(int argc, char** argv) {
   constexpr auto kMinSpacing = std::chrono::milliseconds(1);  // at most 1 kHz, whatever the goal rate
   double goal_interval_s = 0.0;                               // measured EE goal interval (ee_goal mode)
   auto last_cycle = SteadyClock::now();
+  vpsc_msgs_Time cycle_stamp = node::nowStamp();
   auto last_goal_cycle = last_cycle - std::chrono::seconds(1);
   auto deadline = last_cycle + period;
   auto take_inputs = [&] {
@@ -222,6 +223,10 @@ int run(int argc, char** argv) {
       if (!waitset.waitUntil(deadline)) break;
       take_inputs();
       const auto now = SteadyClock::now();
+      // Stamped with the same instant the cycle time is measured from: the command's step is the solver's
+      // motion over its cycle time, and the safety gate checks it against the stamps' spacing (taken later,
+      // a preempted or stopped process would stamp a step it did not time).
+      cycle_stamp = node::nowStamp();
       // timer: cycles at rate_hz. ee_goal: a cycle as soon as a new EE goal arrives (at most 1 kHz), and on
       // the timer only when goals are overdue: half an interval late (their interval measured), or a period
       // without goals. Either way the velocity clamp uses the real time since the previous command.
@@ -267,7 +272,7 @@ int run(int argc, char** argv) {
       view_fresh = node::secondsSince(view_goal_at) <= p.viewpoint_goal_timeout_s;
       ++cycle;
     }
-    const vpsc_msgs_Time stamp = lockstep ? steps.stamp() : node::nowStamp();
+    const vpsc_msgs_Time stamp = lockstep ? steps.stamp() : cycle_stamp;
     if (!lockstep) {
       steps.begin(cycle, stamp, cycle_dt_s);
       if (joints_fresh) {

@@ -724,7 +724,7 @@ TEST(SafetyGate, DeliveryStallsBurstsAndJitterHoldAtMostAndNeverLatch) {
          double end;
          if (!stalled(s, 0.04, &end)) return s + 0.0003;
          return end - s < 0.008 ? end : -1.0;
-       }, false},
+       }, true},  // the newest is more than one cycle from the last sent: a hold, and the sender re-syncs
       {"100 ms stall, then a burst", [&](double s) {
          double end;
          return stalled(s, 0.1, &end) ? end : s + 0.0003;
