@@ -40,6 +40,28 @@ urdf::ModelInterfaceSharedPtr parseUrdf(const std::string& path) {
   if (!file) throw ConfigError(path + ": cannot open URDF file (does it exist and is it readable?)");
   std::stringstream buffer;
   buffer << file.rdbuf();
+  // urdfdom (Debian 12's liburdfdom-model) passes some attribute text to printf as the format string: a '%'
+  // in a value is read as a conversion ("%1.941303951e-11" asked for 941303951 digits, 3.7 GB; found by
+  // tests/fuzz). No URDF value needs one, so it is refused outside comments before urdfdom sees the text.
+  {
+    const std::string& text = buffer.str();
+    size_t line = 1;
+    for (size_t i = 0; i < text.size(); ++i) {
+      if (text.compare(i, 4, "<!--") == 0) {
+        const size_t end = text.find("-->", i + 4);
+        if (end == std::string::npos) break;  // urdfdom reports the unclosed comment
+        line += static_cast<size_t>(std::count(text.begin() + long(i), text.begin() + long(end), '\n'));
+        i = end + 2;
+        continue;
+      }
+      if (text[i] == '\n') ++line;
+      if (text[i] == '%') {
+        throw ConfigError(path + ":" + std::to_string(line) +
+                          ": malformed URDF: '%' outside a comment (no URDF value contains one; urdfdom would "
+                          "read it as a printf conversion)");
+      }
+    }
+  }
   // console_bridge's handler is process-global; serialise parses so concurrent loads don't mix messages.
   static std::mutex parse_mutex;
   std::lock_guard<std::mutex> lock(parse_mutex);

@@ -246,6 +246,9 @@ TEST(RobotModel, BadUrdfsFailWithFileAndProblem) {
                     {"joint_loop.urdf", "the joints form a loop through link"});
   expectConfigError([] { RobotModel::fromUrdfFileLongestChain(dataPath("bad/joint_loop.urdf")); },
                     {"joint_loop.urdf", "the joints form a loop through link"});
+  // Found by tests/fuzz (fuzz_urdf): a '%' in a value reached printf as a format string inside urdfdom.
+  expectConfigError([] { RobotModel::fromUrdfFile(dataPath("bad/percent_in_attribute.urdf"), "base", "l1"); },
+                    {"percent_in_attribute.urdf:10", "'%' outside a comment"});
   expectConfigError([] { RobotModel::fromUrdfFile(dataPath("bad/mesh_collision.urdf"), "base", "l1"); },
                     {"mesh_collision.urdf", "link 'l1'", "cylinder or a sphere"});
   expectConfigError([] { RobotModel::fromUrdfFile(paramsPath("robots/ur5.urdf"), "base_link", "gripper"); },
