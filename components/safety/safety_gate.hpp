@@ -7,13 +7,13 @@
 // limits, velocity and acceleration between the sender's consecutive commands, that the arm could still stop
 // before a joint limit, and collision. A content fault is refused and counts toward the latch. *Timing* is
 // checked in the gate's own time, on everything it sends: a command that would move a joint faster than its
-// limit, speed it up or reverse it faster than the acceleration limit since the previous sent command is not
-// refused but deferred (queued) until it can be sent; stale, out-of-order and second-writer commands are
-// refused without counting. So a burst after a delivery stall is paced, never latched, and a sender whose
-// stamps run faster than real time is held to the limits in real time.
+// limit, or speed it up or reverse it faster than the acceleration limit, over any window of a tick or more
+// since commands sent before, is not refused but deferred (queued) until it can be sent; stale, out-of-order,
+// rejoin and second-writer commands are refused without counting. So a burst after a delivery stall is paced,
+// never latched, and a sender whose stamps run faster than real time is held to the limits in real time.
 //
-// The one place commands leave the gate is emit(): nothing is sent that it has not checked (see the README
-// section "The safety gate" for the full list of guarantees and the test of each).
+// Commands leave the gate only through emit(), after those checks (forwarded ones) or as brakes and holds
+// computed within them; docs/safety-gate.md lists every guarantee with the test that checks it.
 #pragma once
 
 #include <Eigen/Core>
@@ -39,8 +39,9 @@ struct SafetyGateParams {
   /// Velocity limit factor on the URDF limits (both clocks).
   double velocity_tolerance = 1.05;
   /// Sender's time: the step between two of its commands is taken within [min_step_time_s,
-  /// command_timeout_s] (a longer gap holds the arm anyway); the first command from a held arm may move at
-  /// most one max_step_time_s step (the solver's longest cycle, 2 / its rate).
+  /// command_timeout_s] (a longer gap holds the arm anyway). max_step_time_s is the solver's longest cycle
+  /// (2 / its rate): the first command from a held arm, and any one sent step, move at most that long a
+  /// step's worth at the velocity limit.
   double min_step_time_s = 0.001;
   double max_step_time_s = 0.016;
   /// A command stamped further than this from the gate's wall clock (either way) is stale; so is a queued

@@ -240,10 +240,10 @@ struct SafeCommandChecker {
         for (Eigen::Index j = 0; j < q.size(); ++j) {
           // Beyond the velocity change the gate always allows (0.1 rad/s at once, e.g. the last of a speed
           // at a joint limit).
-          const double change = std::abs(v[j] - p.v[j]), step = dt;
-          worst_brake_acceleration = std::max(worst_brake_acceleration, change / step);
-          if (change > kAccelerationLimit * 1.01 * step + kVelocityChangeTolerance + 1e-6)
-            fail("a brake beyond the acceleration limit");
+          const double change = std::abs(v[j] - p.v[j]);
+          const double allowed = kAccelerationLimit * dt + kVelocityChangeTolerance;
+          worst_brake_fraction = std::max(worst_brake_fraction, change / allowed);
+          if (change > 1.01 * allowed + 1e-6) fail("a brake beyond the acceleration limit");
         }
       }
     }
@@ -267,7 +267,9 @@ struct SafeCommandChecker {
   const RobotPair& pair;
   std::deque<Sent> sent[2];
   long count = 0, failure_count = 0;
-  double worst_velocity_ratio = 0.0, worst_brake_acceleration = 0.0;
+  double worst_velocity_ratio = 0.0;
+  /// The largest brake step's velocity change as a fraction of what the limit allows (a * dt + 0.1 rad/s).
+  double worst_brake_fraction = 0.0;
   std::vector<std::string> failures;
 };
 

@@ -255,11 +255,11 @@ TEST(Faults, DeliveryStallsAndABusyMachineHoldAtMostAndNeverLatchTheGate) {
   ASSERT_TRUE(waitFor([&] { o.poll(); }, [&] { return o.solving && o.forwarded > before + 1000; }, 30.0))
       << "operation did not go on through the stalls; logs in " << g.logDir();
   std::printf("%d stalls of 40-100 ms under load: forwarded %llu, refused %llu (content %llu, stale %llu, rejoin %llu), "
-              "deferred %llu; worst real-time velocity sent %.3f x the limit, worst brake %.1f rad/s^2\n",
+              "deferred %llu; worst real-time velocity sent %.3f x the limit, worst brake step %.2f of its allowance\n",
               stalls, (unsigned long long)o.safety_status.forwarded, (unsigned long long)o.safety_status.refused,
               o.contentRefusals(), (unsigned long long)o.safety_status.refusals.stale,
               (unsigned long long)o.safety_status.refusals.rejoin, (unsigned long long)o.safety_status.deferred,
-              o.checker.worst_velocity_ratio, o.checker.worst_brake_acceleration);
+              o.checker.worst_velocity_ratio, o.checker.worst_brake_fraction);
   EXPECT_FALSE(o.ever_latched) << o.latch_reason;
   EXPECT_EQ(o.contentRefusals(), 0u) << o.safety_status.last_reason;
   EXPECT_EQ(o.checker.failure_count, 0) << o.checker.report();

@@ -439,13 +439,13 @@ TEST(SafetyGateNode, ADriveIntoAJointLimitIsStoppedBeforeItWithinTheAcceleration
   EXPECT_GE(rig.status.refusals.cannot_stop, 1u) << rig.status.last_reason;
   EXPECT_GE(rig.last_safe[5], lower);
   EXPECT_EQ(rig.checker.failure_count, 0) << rig.checker.report();
-  EXPECT_LE(rig.checker.worst_brake_acceleration, 40.0 * 1.01);
+  EXPECT_LE(rig.checker.worst_brake_fraction, 1.01);
   EXPECT_EQ(rig.status.brake_dead_stops, 0u);
   EXPECT_EQ(rig.arm_out_of_limits, 0);
   EXPECT_EQ(g.log("robot-sim").find("collision:"), std::string::npos) << g.log("robot-sim");
-  std::printf("drive into -2 pi at 3 rad/s: stopped at %.4f rad (limit %.4f), worst brake %.1f rad/s^2, worst "
+  std::printf("drive into -2 pi at 3 rad/s: stopped at %.4f rad (limit %.4f), worst brake step %.2f of its allowance, worst "
               "real-time velocity %.3f x the limit\n",
-              rig.last_safe[5], lower, rig.checker.worst_brake_acceleration, rig.checker.worst_velocity_ratio);
+              rig.last_safe[5], lower, rig.checker.worst_brake_fraction, rig.checker.worst_velocity_ratio);
 }
 
 TEST(SafetyGateNode, ASecondWriterAndAnInvalidStampAreRefusedWithoutLatching) {
