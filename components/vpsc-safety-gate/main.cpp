@@ -26,9 +26,9 @@ constexpr const char* kUsage =
     "  rate_hz, joint_state_timeout_s, tracking_tolerance_rad, consistent_joint_states,\n"
     "  joint_state_jitter_s, rest_velocity_rad_s, rejoin_grace_s, reset_tolerance_rad, command_timeout_s,\n"
     "  max_command_age_s, velocity_tolerance, min_step_time_s, max_step_time_s, acceleration_limit_rad_s2,\n"
-    "  velocity_change_tolerance_rad_s,"
-    "  collision_clearance_m, latch {violations, window_s}.\n"
-    "  --send-reset: asks the running gate to clear its latch (restarting from the measured joints);\n"
+    "  velocity_change_tolerance_rad_s, collision_clearance_m, latch {violations, window_s}.\n"
+    "  --send-reset: asks the running gate to clear its latch (from where it holds the arms; latched on\n"
+    "  tracking, from the measured joints);\n"
     "  exits 0  once it reports unlatched, 1 if it refused or did not answer within --timeout (default 5 "
     "s).\n";
 
@@ -47,9 +47,8 @@ Params loadParams(const vpsc::node::ParamsFile& file) {
   const vpsc::YamlMap& m = file.map();
   m.allowOnly({"pair", "scene", "rate_hz", "joint_state_timeout_s", "tracking_tolerance_rad",
                "consistent_joint_states", "joint_state_jitter_s", "rest_velocity_rad_s", "rejoin_grace_s",
-               "reset_tolerance_rad",
-               "command_timeout_s",
-               "max_command_age_s", "velocity_tolerance", "min_step_time_s", "max_step_time_s",
+               "reset_tolerance_rad", "command_timeout_s", "max_command_age_s", "velocity_tolerance",
+               "min_step_time_s", "max_step_time_s",
                "acceleration_limit_rad_s2", "velocity_change_tolerance_rad_s", "collision_clearance_m",
                "latch"});
   Params p;
@@ -193,9 +192,9 @@ int run(int argc, char** argv) {
   auto publishOutputs = [&] {
     for (const safety::GateOutput& out : gate.takeOutputs()) {
       if (out.forwarded) ++forwarded;
-      // Stamped with the gate time it was decided at (on the wall clock), with the velocity over the time
-      // since the previous sent command: what the arm is asked to do in real time, whatever the sender's
-      // stamps said. Stamp differences are exactly the gate's real-time steps.
+      // Stamped with the gate time it was decided at (on the wall clock), with its real-time velocity (over
+      // the newest command sent at least a tick before): what the arm is asked to do in real time, whatever
+      // the sender's stamps said. Stamp differences are exactly the gate's real-time steps.
       const vpsc_msgs_Time stamp =
           node::fromNanoseconds(start_wall_ns + static_cast<long long>(std::llround(out.t_s * 1e9)));
       safe_commands.write(builders[out.arm].command(out.q, out.v, stamp,
