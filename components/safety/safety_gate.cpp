@@ -641,11 +641,6 @@ double SafetyGate::stoppingDistance(double v) const {
   return std::copysign(excess * excess / (2.0 * params_.acceleration_limit_rad_s2), v);
 }
 
-Eigen::VectorXd SafetyGate::stopConfiguration(const Eigen::VectorXd& q, const Eigen::VectorXd& v) const {
-  Eigen::VectorXd stop = q;
-  for (Eigen::Index j = 0; j < q.size(); ++j) stop[j] += stoppingDistance(v[j]);
-  return stop;
-}
 
 Eigen::VectorXd SafetyGate::brakePosition(const Eigen::VectorXd& q, const Eigen::VectorXd& v,
                                           double t_s) const {
@@ -709,19 +704,9 @@ bool SafetyGate::canStopBeforeLimits(int arm, const Eigen::VectorXd& q, const Ei
 }
 
 Violation SafetyGate::sendFault(int arm, const Eigen::VectorXd& q, const Eigen::VectorXd& v, std::string* why) {
+  // Stopping before the joint limits at this velocity is a timing check (timingFault), passed before this.
   const RobotModel& model = kin_.model(arm);
-  const Eigen::VectorXd q_stop = stopConfiguration(q, v);
   std::ostringstream msg = message();
-  for (int j = 0; j < model.numJoints(); ++j) {
-    const JointInfo& joint = model.joints()[size_t(j)];
-    if (q_stop[j] < joint.lower - kEps || q_stop[j] > joint.upper + kEps) {
-      msg << armName(arm) << ": joint '" << joint.name << "' at " << q[j] << " rad moving " << v[j]
-          << " rad/s (real time) cannot stop before its limit at " << params_.acceleration_limit_rad_s2
-          << " rad/s^2";
-      *why = msg.str();
-      return Violation::kCannotStop;
-    }
-  }
   Eigen::VectorXd theta_new = theta();
   theta_new.segment(kin_.offset(arm), model.numJoints()) = q;
   std::string fault = collisionFault(theta_new);

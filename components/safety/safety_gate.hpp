@@ -250,7 +250,8 @@ class SafetyGate {
   GateDecision checkContent(const Command& c, double now_s);
   /// Real-time checks against the arm's output state; "" if q may be sent at now_s (*v_out: its velocity).
   std::string timingFault(int arm, const Eigen::VectorXd& q, double now_s, Eigen::VectorXd* v_out) const;
-  /// The content checks at the time of sending (stopping, collision); Violation::kNone if fine.
+  /// The checks at the time of sending that waiting cannot pass (collision, the stop path's contacts);
+  /// Violation::kNone if fine. Called only after timingFault() passed.
   Violation sendFault(int arm, const Eigen::VectorXd& q, const Eigen::VectorXd& v, std::string* why);
   /// Whether the arm, sent q with velocity v, can stop before its joint limits (the tolerance dropped).
   bool canStopBeforeLimits(int arm, const Eigen::VectorXd& q, const Eigen::VectorXd& v) const;
@@ -275,7 +276,6 @@ class SafetyGate {
                  const Eigen::VectorXd& q, double now_s, double stamp_s) const;
   /// Where a joint at velocity v (rad/s) stops, relative to where it is, braking from now.
   double stoppingDistance(double v) const;
-  Eigen::VectorXd stopConfiguration(const Eigen::VectorXd& q, const Eigen::VectorXd& v) const;
   DistanceReport distances(const Eigen::VectorXd& theta);
   Eigen::VectorXd theta() const;
   const char* armName(int arm) const;

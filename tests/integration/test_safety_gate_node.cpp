@@ -91,6 +91,12 @@ struct GateRig {
                    unsigned long long cycle, const vpsc_msgs_Time& stamp) {
     writer.write(builder.command(q, Eigen::VectorXd::Zero(q.size()), stamp, stamp, cycle));
   }
+  /// Starts vpsc-robot-sim and the gate and waits until the gate holds the simulated arms.
+  void startGateBehindSimulator(Graph& g) {
+    g.start("robot-sim");
+    g.start("safety-gate");
+    waitHolding(g);
+  }
   /// Waits until the gate streams holds from where it started (no commands yet).
   void waitHolding(const Graph& g) {
     ASSERT_TRUE(waitFor([&] { poll(); },
@@ -312,9 +318,7 @@ TEST(SafetyGateNode, OneBadJointStateSampleIsNotBelievedAndNeverMovesTheArms) {
   const RobotPair pair = ur5Pair();
   Graph g("safety-gate-glitch");
   GateRig rig(pair);
-  g.start("robot-sim");
-  g.start("safety-gate");
-  rig.waitHolding(g);
+  rig.startGateBehindSimulator(g);
   const Eigen::VectorXd held = rig.last_safe;
   Eigen::VectorXd glitch = rig.measured.theta().head(pair.manipulatorDof());
   glitch[0] += 0.4;
@@ -386,9 +390,7 @@ TEST(SafetyGateNode, CommandsStampedFasterThanRealTimeAreSentWithinTheLimitsInRe
   const RobotPair pair = ur5Pair();
   Graph g("safety-gate-fast-stamps");
   GateRig rig(pair);
-  g.start("robot-sim");
-  g.start("safety-gate");
-  rig.waitHolding(g);
+  rig.startGateBehindSimulator(g);
   Eigen::VectorXd q = rig.last_safe;
   const long long base = node::toNanoseconds(node::nowStamp());
   double v = 0.0;
@@ -420,9 +422,7 @@ TEST(SafetyGateNode, ADriveIntoAJointLimitIsStoppedBeforeItWithinTheAcceleration
   const RobotPair pair = ur5Pair();
   Graph g("safety-gate-limit");
   GateRig rig(pair);
-  g.start("robot-sim");
-  g.start("safety-gate");
-  rig.waitHolding(g);
+  rig.startGateBehindSimulator(g);
   const double lower = pair.manipulator.model.joints()[5].lower;
   Eigen::VectorXd q = rig.last_safe;
   double v = 0.0;
@@ -454,9 +454,7 @@ TEST(SafetyGateNode, ASecondWriterAndAnInvalidStampAreRefusedWithoutLatching) {
   const RobotPair pair = ur5Pair();
   Graph g("safety-gate-writers");
   GateRig rig(pair);
-  g.start("robot-sim");
-  g.start("safety-gate");
-  rig.waitHolding(g);
+  rig.startGateBehindSimulator(g);
   Eigen::VectorXd q = rig.last_safe;
   double v = 0.0;
   unsigned long long cycle = 0;

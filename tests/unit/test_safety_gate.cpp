@@ -275,6 +275,11 @@ struct OutputChecker {
     kin.update(current);
     penetration = collision.distances(kin).total_penetration_m;
   }
+  /// Resets the gate at t_s and restarts the checker with the same history, so the two cannot disagree.
+  void resetGate(SafetyGate& gate, const Eigen::VectorXd& theta, double t_s) {
+    gate.reset(theta, t_s);
+    restart(theta, t_s);
+  }
   void take(SafetyGate& gate) {
     for (const GateOutput& o : gate.takeOutputs()) check(o);
   }
@@ -508,8 +513,7 @@ TEST(SafetyGate, CommandsStampedFasterThanRealTimeAreHeldToTheLimitsInRealTime) 
   SafetyGateParams params;
   SafetyGate gate(r.pair, r.scene, params);
   OutputChecker check(r.pair, r.scene, params, r.start);
-  gate.reset(r.start, 0.0);
-  check.restart(r.start, 0.0);
+  check.resetGate(gate, r.start, 0.0);
   // wrist_3: stamped 16 ms apart, arriving 2 ms apart, each step within the limits in the stamps' time
   // (ramping up at 20 rad/s^2 to 3 rad/s) -- 8x the limit in real time if sent as they come.
   Eigen::VectorXd q = r.manipulator();
@@ -654,8 +658,7 @@ DeliveryResult runDelivery(const Rig& r, SafetyGate& gate, OutputChecker& check,
   sender.q0 = r.manipulator();
   sender.q = sender.q0;
   sender.v = Eigen::VectorXd::Zero(sender.q.size());
-  gate.reset(r.start, 0.0);
-  check.restart(r.start, 0.0);
+  check.resetGate(gate, r.start, 0.0);
   std::vector<std::pair<double, Command>> in_flight;
   double t = 0.0, next_tick = 0.004;
   DeliveryResult result;
@@ -759,8 +762,7 @@ TEST(SafetyGate, FollowsOneWriterAndRefusesASecondOneWithoutLatching) {
   SafetyGateParams params;
   SafetyGate gate(r.pair, r.scene, params);
   OutputChecker check(r.pair, r.scene, params, r.start);
-  gate.reset(r.start, 0.0);
-  check.restart(r.start, 0.0);
+  check.resetGate(gate, r.start, 0.0);
   Eigen::VectorXd q = r.manipulator();
   double t = 0.0, v = 0.0;
   long first_forwarded = 0;
@@ -806,8 +808,7 @@ TEST(SafetyGate, RandomHostileCommandStreamsNeverGetAnUnsafeCommandOut) {
   for (int run = 0; run < 12; ++run) {
     SafetyGate gate(r.pair, r.scene, params);
     OutputChecker check(r.pair, r.scene, params, r.start);
-    gate.reset(r.start, 0.0);
-    check.restart(r.start, 0.0);
+    check.resetGate(gate, r.start, 0.0);
     Eigen::VectorXd q = r.manipulator(), v = Eigen::VectorXd::Zero(q.size());
     double t = 0.0, stamp = 0.0;
     for (int k = 0; k < 600; ++k) {
@@ -1035,8 +1036,7 @@ TEST(SafetyGate, FromAStartInContactTheOtherArmCannotMakeANewContact) {
   for (const double dir : {1.0, -1.0}) {
     Eigen::VectorXd q = gate.safe(kCameraArm);
     double t = dir > 0 ? 0.0 : 5.0, v = 0.0;
-    gate.reset(inside, t);
-    check.restart(inside, t);
+    check.resetGate(gate, inside, t);
     for (int k = 0; k < 500; ++k) {
       t += 0.004;
       v = std::min(1.3, v + 30.0 * 0.004);
