@@ -304,7 +304,16 @@ int run(int argc, char** argv) {
         return std::isfinite(v) ? std::string(buf) : std::string("-");
       };
       std::string gate_text = gate_state == "latched" ? "LATCHED" : gate_state;
-      if (gate_seen && gate.refused > 0) gate_text += " (" + std::to_string(gate.refused) + " refused)";
+      if (gate_seen && gate.refused > 0) {
+        gate_text += " (" + std::to_string(gate.refused) + " refused";
+        for (const auto& [kind, n] : refusalsByKind(gate.refusals))
+          if (n > 0) gate_text += ", " + std::string(kind) + " " + std::to_string(n);
+        gate_text += ")";
+      }
+      if (gate_seen && gate.implausible_joint_states + gate.foreign_joint_states > 0) {
+        gate_text += " (joint states not believed: " +
+                     std::to_string(gate.implausible_joint_states + gate.foreign_joint_states) + ")";
+      }
       std::fprintf(stderr,
                    "%st %6.1f s | %-11s%s | visible %-3s | r_o %s d %s | solve %s ms | EE err %s mm | gate %s%s",
                    tty ? "\r\033[K" : "", t, mode.c_str(), recovering ? " (recovering)" : "",
