@@ -142,6 +142,7 @@ foreach(name graph input_bridge safety_gate_node)
   vpsc_integration_test(${name} LIBS vpsc_node vpsc_input)
 endforeach()
 vpsc_integration_test(launch LIBS vpsc_node vpsc_input vpsc_camera)  # vpsc_camera: reads the demo's video
+vpsc_integration_test(step_log LIBS vpsc_node vpsc_input TIMEOUT 120 PARALLEL)  # no child processes
 
 # Every executable of the graph answers --help with its usage (exit 0).
 foreach(component robot-sim solver arbiter visibility input-mapper operator-sim monitor bench-latency bag

@@ -43,8 +43,14 @@ void StepLog::used(const char* topic, const std::string& key) {
 bool StepLog::takeStep() {
   bool got = false;
   lockstep_reader_->take([&](const vpsc_msgs_ComponentStep& s, const dds_sample_info_t&) {
-    if (got || component_ != s.component) return;    // one step at a time (the player waits for each)
-    if (any_done_ && s.index <= last_done_) return;  // a resend of a step already run
+    if (got || component_ != s.component) return;  // one step at a time (the player waits for each)
+    if (any_done_ && s.index == last_done_) {
+      // A resend of the step just run: the player did not get the acknowledgement (written before this
+      // process's writer had discovered the player's reader, say). Acknowledge it again, or it waits in vain.
+      writer_.write(step_);
+      return;
+    }
+    if (any_done_ && s.index < last_done_) return;  // an older resend, overtaken
     if (s.inputs._length > 8) {
       warn("lockstep: step " + std::to_string(s.index) + " lists more than 8 inputs: ignored");
       return;
