@@ -46,7 +46,10 @@ fi
 "$bin/vpsc-bag" record -o "$tmp/replay.mcap" --quiet --topics "$topic,vpsc/steps" 2> "$tmp/record.log" &
 recorder=$!
 pids+=("$recorder")  # stopped by cleanup too if play fails (set -e): no recorder left running
-timeout 60 "$bin/vpsc-bag" play "$fixture" --lockstep "$component" 2>&1 | tee "$tmp/play.log"
+if ! timeout 60 "$bin/vpsc-bag" play "$fixture" --lockstep "$component" 2>&1 | tee "$tmp/play.log"; then
+  echo "--- the replay failed; $component log:" && tail -20 "$tmp/component.log"
+  exit 1
+fi
 sleep 0.3  # the last outputs reach the recorder
 stop_pid "$recorder" recorder
 set +e
