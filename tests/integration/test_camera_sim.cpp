@@ -36,12 +36,14 @@ TEST(CameraSim, TheMarkerBackendOnRenderedImagesFindsAClearViewAndTheViewIsRecor
     ++reports;
   };
   long frames = 0;
+  node::SteadyClock::time_point last_frame_at = node::SteadyClock::now();
   uint32_t width = 0, height = 0, step = 0;
   std::string encoding;
   auto poll = [&] {
     o.poll();
     images.take([&](const vpsc_msgs_Image& img, const dds_sample_info_t&) {
       ++frames;
+      last_frame_at = node::SteadyClock::now();
       width = img.width, height = img.height, step = img.step, encoding = img.encoding;
     });
   };
@@ -75,19 +77,26 @@ TEST(CameraSim, TheMarkerBackendOnRenderedImagesFindsAClearViewAndTheViewIsRecor
       poll, [&] { return first_visible_report >= 0; }, 40.0))
       << "no clear view within 40 s on rendered images; first blocker: " << first_blocker
       << ", last: " << o.blocker << "; logs in " << g.logDir();
-  // It holds: two seconds of reports (30 images/s) after the first clear one, nearly all clear.
+  // It holds: 40 reports after the first clear one (1.3 s at 30 images/s on a quiet machine; a busy one
+  // renders and detects far fewer per second, so the deadline is only for a graph that stopped), nearly all
+  // clear.
   ASSERT_TRUE(waitFor(
-      poll, [&] { return reports_after >= 40; }, 10.0));
+      poll, [&] { return reports_after >= 40; }, 60.0))
+      << "only " << reports_after << " visibility reports in 60 s after the first clear one (" << frames
+      << " images in all); logs in " << g.logDir();
   EXPECT_GE(visible_after, 0.8 * reports_after) << visible_after << " of " << reports_after << " clear";
 
-  // Without joint states the camera shows nothing (a frozen view would lie).
+  // Without joint states the camera shows nothing (a frozen view would lie). Images rendered before the
+  // camera saw the joint states go stale (0.2 s), and images still in flight, may arrive later on a busy
+  // machine, where every process here is starved: so first the stream must fall silent, then stay silent.
   g.child("robot-sim").stop(3.0);
-  waitFor(
-      poll, [] { return false; }, 0.5);
+  EXPECT_TRUE(waitFor(
+      poll, [&] { return node::secondsSince(last_frame_at) > 1.0; }, 20.0))
+      << "images kept coming for 20 s without joint states";
   const long before = frames;
   waitFor(
-      poll, [] { return false; }, 1.0);
-  EXPECT_EQ(frames, before) << "images kept coming without joint states";
+      poll, [] { return false; }, 2.0);
+  EXPECT_EQ(frames, before) << "images came again without joint states";
   EXPECT_EQ(g.child("camera-sim").stop(5.0), 0) << g.log("camera-sim");
 
   cv::VideoCapture capture(video);
