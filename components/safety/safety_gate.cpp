@@ -399,6 +399,20 @@ Eigen::VectorXd SafetyGate::windowVelocity(int arm, const Eigen::VectorXd& q, do
   return (q - oldest.q) / std::max(now_s - oldest.t_s, params_.tick_s);
 }
 
+bool SafetyGate::atMeasuredArm(int arm, const Eigen::VectorXd& q, double now_s) const {
+  const Believed& b = believed_[arm];
+  if (!b.have || now_s - b.t_s > params_.joint_state_timeout_s || b.q.size() != q.size()) return false;
+  // Within one longest step of the newest believed sample: the sender's own measurement may be that much
+  // older.
+  const RobotModel& model = kin_.model(arm);
+  for (int j = 0; j < q.size(); ++j) {
+    const double step = params_.velocity_tolerance * model.joints()[size_t(j)].max_velocity *
+                        params_.max_step_time_s;
+    if (!(std::abs(q[j] - b.q[j]) <= step + kEps)) return false;
+  }
+  return true;
+}
+
 void SafetyGate::startHolding(int arm, bool rejoin, double now_s) {
   if (!holding_[arm]) {
     brake_fresh_[arm] = true;
@@ -489,10 +503,20 @@ GateDecision SafetyGate::checkContent(const Command& c, double now_s) {
   // re-syncing solver starts from rest while the gate brakes), so its motion faults only hold.
   const bool rejoining = rejoin_[arm] || (holding_[arm] && !out_[arm].v.isZero(0.0));
   auto motionRefusal = [&](Violation violation) {
-    if (!rejoining) return refuse(violation, why.str(), now_s);
-    why << " -- the arm is held after a timeout or the start: waiting for commands from its held "
-           "configuration";
-    return refuse(Violation::kRejoin, why.str(), now_s);
+    if (rejoining) {
+      why << " -- the arm is held after a timeout or the start: waiting for commands from its held "
+             "configuration";
+      return refuse(Violation::kRejoin, why.str(), now_s);
+    }
+    // A sender that restarted from the measured arm jumps from its own previous command to where the arm
+    // is -- the solver does when the arm lags its commands by its re-sync tolerance, e.g. behind commands
+    // this gate deferred after a stall of its own. A restart, not a fault: held, not counted.
+    if (atMeasuredArm(arm, c.q, now_s)) {
+      why << " -- a restart from where the arm is measured: holding, waiting for commands from the held "
+             "configuration";
+      return refuse(Violation::kRejoin, why.str(), now_s);
+    }
+    return refuse(violation, why.str(), now_s);
   };
   const double a = params_.acceleration_limit_rad_s2;
   for (int j = 0; j < n; ++j) {  // first: a position beyond a limit is that, whatever the motion

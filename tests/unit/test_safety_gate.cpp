@@ -237,6 +237,74 @@ TEST(SafetyGate, ASenderThatReSyncsJustAfterBeingTakenUpIsNotCounted) {
   EXPECT_TRUE(gate.latched());
 }
 
+TEST(SafetyGate, ASenderThatRestartsFromTheMeasuredArmBehindDeferredCommandsIsNotCounted) {
+  // Found under load (Faults.DeliveryStalls...): the gate itself stalled ~40 ms (less than its timeout), the
+  // solver's commands of the stall arrived at once and were deferred, so the arm fell behind the solver by
+  // the stall's motion; the solver saw the arm 0.1 rad (its re-sync tolerance) from its last command and
+  // restarted from the measured joints -- a jump back from its own previous command, which counted as a
+  // velocity fault (three of them latch). A restart from where the arm is measured only holds; a jump
+  // anywhere else still counts.
+  Rig r;
+  constexpr int kWrist3 = 5;
+  SafetyGateParams params;
+  params.violations_to_latch = 1;
+  SafetyGate gate(r.pair, r.scene, params);
+  gate.reset(r.start, 0.0);
+  const Eigen::VectorXd q0 = r.manipulator(), camera = r.start.tail(r.pair.cameraDof());
+  Eigen::VectorXd q = q0;
+  double t = 0.0, v = 0.0;
+  auto measure = [&](double now) {  // the arm follows what the gate sends, measured every tick
+    gate.observeJointState(kManipulator, gate.safe(kManipulator), now, now);
+    gate.observeJointState(kCameraArm, camera, now, now);
+  };
+  auto step = [&] {  // the sender: 1 rad/s on wrist 3 (turning the tool: no contact), ramped at 10 rad/s^2, every 8 ms
+    t += 0.008;
+    v = std::min(1.0, v + 10.0 * 0.008);
+    q[kWrist3] += v * 0.008;
+  };
+  for (int k = 0; k < 100; ++k) {  // 0.8 s: well past the probation of the start
+    step();
+    ASSERT_TRUE(gate.submit(kManipulator, q, t).forwarded) << k << ": " << gate.lastReason();
+    gate.tick(t);
+    measure(t);
+  }
+  // The gate stalls 40 ms: the sender's five commands of the stall arrive at its end and are deferred.
+  const double stall_end = t + 0.04;
+  for (int k = 0; k < 5; ++k) {
+    step();
+    const GateDecision d = gate.submit(kManipulator, q, stall_end, t, stall_end - t);
+    ASSERT_TRUE(d.forwarded || d.queued) << k << ": " << d.reason;
+  }
+  gate.tick(stall_end);
+  measure(stall_end);
+  const double behind = q[kWrist3] - gate.safe(kManipulator)[kWrist3];
+  EXPECT_GT(behind, 0.02) << "the arm should lag the sender after the stall";
+  // The sender restarts from the measured arm: a jump back, stamped one cycle later.
+  t += 0.008;
+  const GateDecision restart = gate.submit(kManipulator, gate.safe(kManipulator), stall_end + 0.004, t, 0.004);
+  EXPECT_EQ(restart.violation, Violation::kRejoin) << restart.reason;
+  EXPECT_NE(restart.reason.find("a restart from where the arm is measured"), std::string::npos)
+      << restart.reason;
+  EXPECT_FALSE(gate.latched()) << gate.lastReason();
+  EXPECT_TRUE(gate.holding(kManipulator));
+  // The same jump back to a place the arm is not (no fresh joint states of it) is the sender's fault.
+  SafetyGate blind(r.pair, r.scene, params);
+  blind.reset(r.start, 0.0);
+  q = q0, t = 0.0, v = 0.0;
+  for (int k = 0; k < 100; ++k) {
+    step();
+    ASSERT_TRUE(blind.submit(kManipulator, q, t).forwarded) << k << ": " << blind.lastReason();
+    blind.tick(t);
+  }
+  Eigen::VectorXd back = q;
+  back[kWrist3] -= behind;
+  t += 0.008;
+  const GateDecision fault = blind.submit(kManipulator, back, t);
+  EXPECT_TRUE(fault.violation == Violation::kVelocity || fault.violation == Violation::kAcceleration)
+      << fault.reason;
+  EXPECT_TRUE(blind.latched());
+}
+
 TEST(SafetyGate, BadParamsAreConfigErrors) {
   Rig r;
   SafetyGateParams p;
