@@ -95,9 +95,13 @@ if [ ${#graph_components[@]} -gt 0 ]; then
 fi
 monitor_args=(--params "$root/params/nodes/monitor.yaml" --pair "$pair_file" --scene "$scene_file" --summary "$run_dir/summary.yaml")
 if [ $operator = 1 ]; then
-  # A separate run folder entry for the operator: it ends by itself when its script is done.
+  # A separate run folder entry for the operator: it ends by itself when its script is done. With the
+  # simulated camera it starts once the view is there (the camera's renderer can take seconds to start on a
+  # busy machine), so the operator's video holds the whole scenario.
+  operator_args=()
+  [[ " ${components[*]} " == *" camera-sim "* ]] && operator_args+=(--wait-for-camera)
   VPSC_DOMAIN_ID="$domain" CYCLONEDDS_URI="file://$root/params/dds/loopback.xml" \
-    "$root/build/components/vpsc-operator-sim" --params "$scenario" > "$run_dir/operator-sim.log" 2>&1 < /dev/null &
+    "$root/build/components/vpsc-operator-sim" --params "$scenario" "${operator_args[@]}" > "$run_dir/operator-sim.log" 2>&1 < /dev/null &
   echo $! > "$run_dir/operator-sim.pid.tmp" && mv "$run_dir/operator-sim.pid.tmp" "$run_dir/operator-sim.pid"
   monitor_args+=(--until-done vpsc-operator-sim --duration 600)
   echo "demo.sh: playing $(basename "$scenario") with $(basename "$pair_file" .yaml) in scene $(basename "$scene_file" .yaml); Ctrl-C stops"

@@ -18,6 +18,7 @@
 #include "marker_visibility.hpp"
 #include "node.hpp"
 #include "renderer.hpp"
+#include "video_pacer.hpp"
 #include "vpsc/errors.hpp"
 #include "vpsc/scene.hpp"
 
@@ -162,7 +163,10 @@ int run(int argc, char** argv) {
   cv::Mat frame, overlaid;
   const auto start = node::SteadyClock::now();
   auto next_snapshot = start;
-  long frames = 0, video_frames = 0, snapshots = 0;
+  long frames = 0, snapshots = 0;
+  // Real time in the video when rendering falls behind rate_hz (camera/video_pacer.hpp).
+  camera::VideoPacer pacer(rate_hz, 2.0);
+  cv::Mat previous_overlaid;  // the video's last frame: it fills a gap
   const auto period =
       std::chrono::duration_cast<node::SteadyClock::duration>(std::chrono::duration<double>(1.0 / rate_hz));
   auto next = node::SteadyClock::now();
@@ -207,11 +211,10 @@ int run(int argc, char** argv) {
       frame.copyTo(overlaid);
       drawOverlay(overlaid, node::secondsSince(start), have_goal ? &goal : nullptr,
                   have_vis ? &vis : nullptr);
-      // Real time in the video even when rendering falls behind rate_hz: a late frame is repeated.
-      const long due = 1 + static_cast<long>(node::secondsSince(start) * rate_hz);
-      for (int k = 0; video.isOpened() && video_frames < due && k < 10; ++k) {
+      if (video.isOpened()) {
+        const long fill = pacer.fillBefore(node::secondsSince(start));
+        for (long k = 0; k < fill && !previous_overlaid.empty(); ++k) video.write(previous_overlaid);
         video.write(overlaid);
-        ++video_frames;
       }
       if (!snapshot_dir.empty() && node::SteadyClock::now() >= next_snapshot) {
         char name[32];
@@ -222,11 +225,17 @@ int run(int argc, char** argv) {
         next_snapshot += std::chrono::duration_cast<node::SteadyClock::duration>(
             std::chrono::duration<double>(snapshot_every_s));
       }
+      if (video.isOpened()) cv::swap(previous_overlaid, overlaid);  // no copy: overlaid is redrawn next
     }
+  }
+  if (video.isOpened()) {  // the last frame stands until the camera stops
+    const long fill = pacer.finish(node::secondsSince(start));
+    for (long k = 0; k < fill && !previous_overlaid.empty(); ++k) video.write(previous_overlaid);
   }
   video.release();
   node::info("stopped after " + std::to_string(frames) + " frames" +
-             (video_file.empty() ? "" : " (" + std::to_string(video_frames) + " in " + video_file + ")") +
+             (video_file.empty() ? "" : " (" + std::to_string(pacer.written()) + " in " + video_file + 
+                                     (pacer.cut() > 0 ? ", " + std::to_string(pacer.cut()) + " frames' time cut from long gaps" : std::string()) + ")") +
              (snapshot_dir.empty() ? "" : ", " + std::to_string(snapshots) + " snapshots"));
   return 0;
 }

@@ -20,21 +20,25 @@ using input::KeyFrame;
 using input::Scenario;
 
 constexpr const char* kUsage =
-    "usage: vpsc-operator-sim --params SCENARIO.yaml [--start-timeout S] [--speed X] [--loop]\n"
+    "usage: vpsc-operator-sim --params SCENARIO.yaml [--start-timeout S] [--wait-for-camera] [--speed X]\n"
+    "                         [--loop]\n"
     "  Plays a scripted operator on vpsc/operator_input (format: README, params/scenarios/). Waits up to\n"
-    "  --start-timeout s (default 60) for the input mapper; --speed plays faster or slower (default 1);\n"
-    "  --loop plays it again and again until stopped (soak runs, fault injection).\n";
+    "  --start-timeout s (default 60) for the input mapper, and with --wait-for-camera also for the first\n"
+    "  image on vpsc/camera/image (an operator starts once the view is there); --speed plays faster or\n"
+    "  slower (default 1); --loop plays it again and again until stopped (soak runs, fault injection).\n";
 
 int run(int argc, char** argv) {
   using node::SteadyClock;
   double start_timeout_s = 60.0, speed = 1.0;
-  bool loop = false;
+  bool loop = false, wait_for_camera = false;
   const node::CommonOptions options = node::parseCommonOptions(
       argc, argv, kUsage, node::kUsesNone, [&](const std::string& flag, std::function<std::string()> value) {
         if (flag == "--start-timeout") {
           start_timeout_s = cli::parseNumber(flag, value(), 0.0, 3600.0);
         } else if (flag == "--loop") {
           loop = true;
+        } else if (flag == "--wait-for-camera") {
+          wait_for_camera = true;
         } else if (flag == "--speed") {
           speed = cli::parseNumber(flag, value(), 0.01, 100.0);
         } else {
@@ -62,6 +66,23 @@ int run(int argc, char** argv) {
     if (!mapper_ready && SteadyClock::now() >= wait_until) {
       throw std::runtime_error("no input mapper on DDS domain " + std::to_string(participant.domain()) +
                                " within " + std::to_string(start_timeout_s) + " s (is the graph running?)");
+    }
+  }
+  if (wait_for_camera) {  // the reader goes once the view is there: images are large
+    status.set(vpsc_msgs_STATUS_WARN, "waiting for the camera's first image");
+    dds::Reader<vpsc_msgs_Image> images(participant, dds::topics::kCameraImage);
+    dds::WaitSet image_wait(participant);
+    image_wait.attach(images.condition());
+    bool seen = false;
+    while (!seen) {
+      if (!image_wait.waitUntil(std::min(wait_until, SteadyClock::now() + std::chrono::milliseconds(100))))
+        return 0;
+      images.take([&](const vpsc_msgs_Image&, const dds_sample_info_t&) { seen = true; });
+      if (!seen && SteadyClock::now() >= wait_until) {
+        throw std::runtime_error("no image on " + std::string(dds::topics::kCameraImage.name) +
+                                 " on DDS domain " + std::to_string(participant.domain()) + " within " +
+                                 std::to_string(start_timeout_s) + " s (--wait-for-camera: is a camera running?)");
+      }
     }
   }
   const double end_s = scenario.frames.back().t_s;

@@ -70,6 +70,22 @@ TEST(Graph, CameraRecoversAClearViewAfterAnOccludingNudge) {
       << g.logDir();
 }
 
+TEST(Graph, AnOperatorWaitingForTheCameraSaysSoWhenThereIsNone) {
+  // demo.sh starts its scripted operator with --wait-for-camera (the view first); without a camera that is
+  // a clear error once the start timeout has passed, not a scenario played blind.
+  const RobotPair pair = ur5Pair();
+  Graph g("wait-for-camera");
+  Observer o(pair);
+  startCore(g, o);
+  node::ChildProcess& op = g.start("operator-sim", {"--wait-for-camera", "--start-timeout", "8"},
+                                   kTestData + "/scenarios/reach_right.yaml");
+  ASSERT_TRUE(waitFor([&] { o.poll(); }, [&] { return !op.running(); }, 60.0)) << "logs in " << g.logDir();
+  EXPECT_EQ(op.exitCode(), 1) << g.log("operator-sim");
+  EXPECT_NE(g.log("operator-sim").find("no image on vpsc/camera/image"), std::string::npos)
+      << g.log("operator-sim");
+  EXPECT_EQ(g.log("operator-sim").find("playing scenario"), std::string::npos) << g.log("operator-sim");
+}
+
 TEST(Graph, ManipulatorFollowsTheScriptedOperator) {
   const RobotPair pair = ur5Pair();
   Graph g("follow");
