@@ -399,18 +399,25 @@ Eigen::VectorXd SafetyGate::windowVelocity(int arm, const Eigen::VectorXd& q, do
   return (q - oldest.q) / std::max(now_s - oldest.t_s, params_.tick_s);
 }
 
-bool SafetyGate::atMeasuredArm(int arm, const Eigen::VectorXd& q, double now_s) const {
+bool SafetyGate::restartFromMeasuredArm(int arm, const Eigen::VectorXd& previous, const Eigen::VectorXd& q,
+                                        double now_s) const {
   const Believed& b = believed_[arm];
-  if (!b.have || now_s - b.t_s > params_.joint_state_timeout_s || b.q.size() != q.size()) return false;
-  // Within one longest step of the newest believed sample: the sender's own measurement may be that much
-  // older.
+  if (!b.have || now_s - b.t_s > params_.joint_state_timeout_s || b.q.size() != q.size() ||
+      previous.size() != q.size()) {
+    return false;
+  }
+  // q within one longest step of the newest believed sample (the sender's own measurement may be that much
+  // older) on every joint; the previous command beyond one such step on some joint (the arm had fallen
+  // behind it: the solver re-syncs at 0.1 rad, two UR5 steps).
   const RobotModel& model = kin_.model(arm);
+  bool previous_away = false;
   for (int j = 0; j < q.size(); ++j) {
     const double step = params_.velocity_tolerance * model.joints()[size_t(j)].max_velocity *
                         params_.max_step_time_s;
     if (!(std::abs(q[j] - b.q[j]) <= step + kEps)) return false;
+    previous_away |= std::abs(previous[j] - b.q[j]) > step;
   }
-  return true;
+  return previous_away;
 }
 
 void SafetyGate::startHolding(int arm, bool rejoin, double now_s) {
@@ -508,10 +515,12 @@ GateDecision SafetyGate::checkContent(const Command& c, double now_s) {
              "configuration";
       return refuse(Violation::kRejoin, why.str(), now_s);
     }
-    // A sender that restarted from the measured arm jumps from its own previous command to where the arm
-    // is -- the solver does when the arm lags its commands by its re-sync tolerance, e.g. behind commands
-    // this gate deferred after a stall of its own. A restart, not a fault: held, not counted.
-    if (atMeasuredArm(arm, c.q, now_s)) {
+    // A sender that restarted from the measured arm jumps from its own previous command, which the arm
+    // had fallen behind, to where the arm is -- the solver does when the arm lags its commands by its
+    // re-sync tolerance, e.g. behind commands this gate deferred after a stall of its own. A restart, not
+    // a fault: held, not counted. Only that: a sender whose previous command was at the arm (chatter, a
+    // jump from rest) faults as before, and the hold puts the sender on probation again.
+    if (have_accepted_[arm] && restartFromMeasuredArm(arm, from, c.q, now_s)) {
       why << " -- a restart from where the arm is measured: holding, waiting for commands from the held "
              "configuration";
       return refuse(Violation::kRejoin, why.str(), now_s);

@@ -96,7 +96,7 @@ enum class Violation {
   kCollision,
   // Timing and state: refused (the arm holds), never latches.
   kStale,        ///< stamped too far from the gate's clock, out of order, or queued too long
-  kRejoin,       ///< not continuing from an arm held after a timeout or the start; a restart from the measured arm
+  kRejoin,       ///< not continuing from an arm held after a timeout or the start; a restart from the measured arm the sender's commands had left
   kSecondWriter, ///< another writer's commands while the followed one is active
   kTracking,     ///< (not a command) the arms measured far from what the gate sent: latched, silent
   kLatched,
@@ -247,9 +247,11 @@ class SafetyGate {
   };
 
   GateDecision refuse(Violation v, const std::string& reason, double now_s);
-  /// Whether q is where the arm is measured: every joint within one longest step (max_step_time_s at the
-  /// velocity limit) of a fresh believed joint state.
-  bool atMeasuredArm(int arm, const Eigen::VectorXd& q, double now_s) const;
+  /// Whether q restarts a sender from where the arm is measured: every joint within one longest step
+  /// (max_step_time_s at the velocity limit) of a fresh believed joint state, while the sender's previous
+  /// command was more than one such step from it on some joint.
+  bool restartFromMeasuredArm(int arm, const Eigen::VectorXd& previous, const Eigen::VectorXd& q,
+                              double now_s) const;
   GateDecision checkContent(const Command& c, double now_s);
   /// Real-time checks against the arm's output state; "" if q may be sent at now_s (*v_out: its velocity).
   std::string timingFault(int arm, const Eigen::VectorXd& q, double now_s, Eigen::VectorXd* v_out) const;

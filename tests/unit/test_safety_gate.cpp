@@ -257,9 +257,9 @@ TEST(SafetyGate, ASenderThatRestartsFromTheMeasuredArmBehindDeferredCommandsIsNo
     gate.observeJointState(kManipulator, gate.safe(kManipulator), now, now);
     gate.observeJointState(kCameraArm, camera, now, now);
   };
-  auto step = [&] {  // the sender: 1 rad/s on wrist 3 (turning the tool: no contact), ramped at 10 rad/s^2, every 8 ms
+  auto step = [&] {  // the sender: 2.5 rad/s on wrist 3 (turning the tool: no contact), ramped at 10 rad/s^2, every 8 ms
     t += 0.008;
-    v = std::min(1.0, v + 10.0 * 0.008);
+    v = std::min(2.5, v + 10.0 * 0.008);
     q[kWrist3] += v * 0.008;
   };
   for (int k = 0; k < 100; ++k) {  // 0.8 s: well past the probation of the start
@@ -268,8 +268,8 @@ TEST(SafetyGate, ASenderThatRestartsFromTheMeasuredArmBehindDeferredCommandsIsNo
     gate.tick(t);
     measure(t);
   }
-  // The gate stalls 40 ms: the sender's five commands of the stall arrive at its end and are deferred.
-  const double stall_end = t + 0.04;
+  // The gate stalls 45 ms: the sender's five commands of the stall arrive at its end and are deferred.
+  const double stall_end = t + 0.045;
   for (int k = 0; k < 5; ++k) {
     step();
     const GateDecision d = gate.submit(kManipulator, q, stall_end, t, stall_end - t);
@@ -278,7 +278,8 @@ TEST(SafetyGate, ASenderThatRestartsFromTheMeasuredArmBehindDeferredCommandsIsNo
   gate.tick(stall_end);
   measure(stall_end);
   const double behind = q[kWrist3] - gate.safe(kManipulator)[kWrist3];
-  EXPECT_GT(behind, 0.02) << "the arm should lag the sender after the stall";
+  // More than one longest step (the UR5's: 0.053 rad); the solver re-syncs at 0.1 rad.
+  EXPECT_GT(behind, 0.06) << "the arm should lag the sender after the stall";
   // The sender restarts from the measured arm: a jump back, stamped one cycle later.
   t += 0.008;
   const GateDecision restart = gate.submit(kManipulator, gate.safe(kManipulator), stall_end + 0.004, t, 0.004);
@@ -303,6 +304,93 @@ TEST(SafetyGate, ASenderThatRestartsFromTheMeasuredArmBehindDeferredCommandsIsNo
   EXPECT_TRUE(fault.violation == Violation::kVelocity || fault.violation == Violation::kAcceleration)
       << fault.reason;
   EXPECT_TRUE(blind.latched());
+}
+
+TEST(SafetyGate, ASenderFaultingNextToTheMeasuredArmStillLatches) {
+  // Review of the restart rule above: it must not excuse a sender whose commands stay at the arm --
+  // chatter (reversals every cycle) or jumps from rest -- nor a jump back that stops short of the arm.
+  Rig r;
+  constexpr int kWrist3 = 5;
+  const Eigen::VectorXd camera = r.start.tail(r.pair.cameraDof());
+  auto measured = [&](SafetyGate& gate, double now) {  // the arm follows what the gate sends
+    gate.observeJointState(kManipulator, gate.safe(kManipulator), now, now);
+    gate.observeJointState(kCameraArm, camera, now, now);
+  };
+  auto takenUpMoving = [&](SafetyGate& gate, Eigen::VectorXd* q, double* t, double speed) {
+    gate.reset(r.start, 0.0);
+    *q = r.manipulator();
+    double v = 0.0;
+    for (int k = 0; k < 100; ++k) {  // on wrist 3, past the start's probation
+      *t += 0.008;
+      v = std::min(speed, v + 10.0 * 0.008);
+      (*q)[kWrist3] += v * 0.008;
+      ASSERT_TRUE(gate.submit(kManipulator, *q, *t).forwarded) << k << ": " << gate.lastReason();
+      gate.tick(*t);
+      measured(gate, *t);
+    }
+  };
+  {  // chatter: +-4 mrad about the arm every 8 ms
+    SafetyGate gate(r.pair, r.scene, {});
+    Eigen::VectorXd q;
+    double t = 0.0;
+    takenUpMoving(gate, &q, &t, 0.5);
+    for (int k = 0; k < 250 && !gate.latched(); ++k) {
+      t += 0.008;
+      Eigen::VectorXd chatter = gate.safe(kManipulator);
+      chatter[kWrist3] += (k % 2 ? 0.004 : -0.004);
+      gate.submit(kManipulator, chatter, t);
+      gate.tick(t);
+      measured(gate, t);
+    }
+    EXPECT_TRUE(gate.latched()) << "chatter at the arm: " << gate.refusals(Violation::kRejoin)
+                                << " refused as rejoin, last: " << gate.lastReason();
+  }
+  {  // jumps of 20 mrad from a standing arm, every 8 ms
+    SafetyGate gate(r.pair, r.scene, {});
+    gate.reset(r.start, 0.0);
+    double t = 0.0;
+    for (int k = 0; k < 100; ++k) {  // standing, taken up, past probation
+      t += 0.008;
+      ASSERT_TRUE(gate.submit(kManipulator, r.manipulator(), t).forwarded) << gate.lastReason();
+      gate.tick(t);
+      measured(gate, t);
+    }
+    for (int k = 0; k < 125 && !gate.latched(); ++k) {
+      t += 0.008;
+      Eigen::VectorXd jump = gate.safe(kManipulator);
+      jump[kWrist3] += (k % 2 ? 0.02 : -0.02);
+      gate.submit(kManipulator, jump, t);
+      gate.tick(t);
+      measured(gate, t);
+    }
+    EXPECT_TRUE(gate.latched()) << "jumps from rest: " << gate.refusals(Violation::kRejoin)
+                                << " refused as rejoin, last: " << gate.lastReason();
+  }
+  {  // a sender ahead of the arm jumping back past it: not a restart from the arm
+    SafetyGateParams params;
+    params.violations_to_latch = 1;
+    SafetyGate gate(r.pair, r.scene, params);
+    Eigen::VectorXd q;
+    double t = 0.0;
+    takenUpMoving(gate, &q, &t, 2.5);
+    // The gate stalls 45 ms (as in the test above): the arm falls behind the sender by ~0.1 rad.
+    const double stall_end = t + 0.045;
+    for (int k = 0; k < 5; ++k) {
+      t += 0.008;
+      q[kWrist3] += 2.5 * 0.008;
+      const GateDecision d = gate.submit(kManipulator, q, stall_end, t, stall_end - t);
+      ASSERT_TRUE(d.forwarded || d.queued) << k << ": " << d.reason;
+    }
+    gate.tick(stall_end);
+    measured(gate, stall_end);
+    ASSERT_GT(q[kWrist3] - gate.safe(kManipulator)[kWrist3], 0.06);
+    Eigen::VectorXd beyond = gate.safe(kManipulator);
+    beyond[kWrist3] -= 0.08;  // 1.5 of the UR5's longest steps past the arm
+    t += 0.008;
+    const GateDecision d = gate.submit(kManipulator, beyond, stall_end + 0.001, t, 0.001);
+    EXPECT_TRUE(countsTowardLatch(d.violation)) << d.reason;
+    EXPECT_TRUE(gate.latched());
+  }
 }
 
 TEST(SafetyGate, BadParamsAreConfigErrors) {
