@@ -44,13 +44,17 @@ bool StepLog::takeStep() {
   bool got = false;
   lockstep_reader_->take([&](const vpsc_msgs_ComponentStep& s, const dds_sample_info_t&) {
     if (got || component_ != s.component) return;  // one step at a time (the player waits for each)
-    if (any_done_ && s.index == last_done_) {
+    if (any_done_ && s.index == last_done_ && s.header.stamp.sec == step_.header.stamp.sec &&
+        s.header.stamp.nanosec == step_.header.stamp.nanosec) {
       // A resend of the step just run: the player did not get the acknowledgement (written before this
       // process's writer had discovered the player's reader, say). Acknowledge it again, or it waits in vain.
+      // (Same index, other stamp: another step -- a recording with a restarted component -- not a resend.)
       writer_.write(step_);
       return;
     }
-    if (any_done_ && s.index < last_done_) return;  // an older resend, overtaken
+    // An older resend, overtaken -- or a different step with an index already run, which this component
+    // cannot replay in order: the player times out on it and says which step.
+    if (any_done_ && s.index <= last_done_) return;
     if (s.inputs._length > 8) {
       warn("lockstep: step " + std::to_string(s.index) + " lists more than 8 inputs: ignored");
       return;

@@ -18,6 +18,7 @@ vpsc_msgs_ComponentStep stepOf(const char* component, unsigned long long index) 
   vpsc_msgs_ComponentStep s{};
   node::copyString(s.component, component);
   s.index = index;
+  s.header.stamp.sec = static_cast<int32_t>(1000 + index);  // as recorded: each step its own stamp
   s.dt_s = 0.01;
   return s;  // no inputs: the step runs as soon as it arrives
 }
@@ -28,7 +29,9 @@ bool acknowledged(dds::Reader<vpsc_msgs_ComponentStep>& acks, unsigned long long
                                           std::chrono::duration<double>(timeout_s));
   bool seen = false;
   while (!seen && Clock::now() < give_up) {
-    acks.take([&](const vpsc_msgs_ComponentStep& s, const dds_sample_info_t&) { seen |= s.index == index; });
+    acks.take([&](const vpsc_msgs_ComponentStep& s, const dds_sample_info_t&) {
+      seen |= s.index == index && std::string(s.component) == "vpsc-solver";
+    });
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   return seen;
@@ -58,7 +61,7 @@ TEST(StepLog, AResendOfTheStepJustRunIsAcknowledgedAgainAndTheReplayGoesOn) {
   std::atomic<int> runs{0};
   std::atomic<unsigned long long> last_run{0};
   std::thread component([&] {
-    for (int i = 0; i < 2; ++i) {  // the component's loop: run two steps, acknowledging each
+    for (int i = 0; i < 3; ++i) {  // the component's loop: run three steps, acknowledging each
       if (!log.next(waitset, [] {}, 60.0)) return;
       last_run = log.index();
       ++runs;
@@ -72,14 +75,24 @@ TEST(StepLog, AResendOfTheStepJustRunIsAcknowledgedAgainAndTheReplayGoesOn) {
   const bool second_ack = acknowledged(acks, 4, 20.0);
   steps.write(stepOf("vpsc-solver", 5));
   const bool next_ack = acknowledged(acks, 5, 20.0);
-  if (!next_ack) dds::requestShutdown();  // so the component thread ends and the failure is reported
+  // The same index with another stamp is another step (a recording with a restarted component), not a
+  // resend: it is not acknowledged as if it had run.
+  vpsc_msgs_ComponentStep other = stepOf("vpsc-solver", 5);
+  other.header.stamp.sec += 100;
+  steps.write(other);
+  const bool other_acked = acknowledged(acks, 5, 2.0);
+  steps.write(stepOf("vpsc-solver", 6));
+  const bool last_ack = acknowledged(acks, 6, 20.0);
+  if (!last_ack) dds::requestShutdown();  // so the component thread ends and the failure is reported
   component.join();
 
   EXPECT_TRUE(first_ack);
   EXPECT_TRUE(second_ack) << "a resend of the step just run was not acknowledged again";
   EXPECT_TRUE(next_ack);
-  EXPECT_EQ(runs.load(), 2) << "the resend must not run the step a second time";
-  EXPECT_EQ(last_run.load(), 5u);
+  EXPECT_FALSE(other_acked) << "a different step with a repeated index was acknowledged without running";
+  EXPECT_TRUE(last_ack);
+  EXPECT_EQ(runs.load(), 3) << "the resend must not run the step a second time";
+  EXPECT_EQ(last_run.load(), 6u);
 }
 
 }  // namespace
