@@ -2,7 +2,9 @@
 // states onto vpsc/camera/image, vpsc-visibility's marker backend reads it, and the arbiter and solver find
 // a clear view of the occluded tool with it -- the hardware's visibility path, closed in simulation. The
 // operator's view is written as a video and PNG snapshots.
+#include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
@@ -47,8 +49,26 @@ TEST(CameraSim, TheMarkerBackendOnRenderedImagesFindsAClearViewAndTheViewIsRecor
       width = img.width, height = img.height, step = img.step, encoding = img.encoding;
     });
   };
-  g.start("camera-sim", {"--video", video, "--snapshots", snapshots});
+  // The camera at the solver's priority (its params say nice 10, which on a machine with other busy
+  // processes starves it to a frame a second or less): this test is about the images' path, not the
+  // priority.
+  const std::string camera_params = g.logDir() + "/camera-sim.yaml";
+  {
+    std::ifstream in(kParamsDir + "/nodes/camera-sim.yaml");
+    std::ofstream out(camera_params);
+    for (std::string line; std::getline(in, line);) {
+      if (line.rfind("pair:", 0) == 0) line = "pair: " + kParamsDir + "/pairs/ur5_sawyer.yaml";
+      if (line.rfind("scene:", 0) == 0) line = "scene: " + kParamsDir + "/scenes/box.yaml";
+      if (line.rfind("nice:", 0) == 0) line = "nice: 0";
+      out << line << "\n";
+    }
+  }
+  g.start("camera-sim", {"--video", video, "--snapshots", snapshots}, camera_params);
+  // The arms stand still until the camera has shown the occluded start (the solver and the arbiter come
+  // after the first report): on a busy machine the first image could otherwise come after the camera moved.
+  const std::vector<std::string> movers = {"solver", "arbiter", "input-mapper"};
   for (const std::string& c : kCore) {
+    if (std::find(movers.begin(), movers.end(), c) != movers.end()) continue;
     if (c == "visibility") {
       g.start(c, {}, params);
     } else {
@@ -58,6 +78,7 @@ TEST(CameraSim, TheMarkerBackendOnRenderedImagesFindsAClearViewAndTheViewIsRecor
   ASSERT_TRUE(waitFor(
       poll, [&] { return frames > 0 && reports > 0; }, 60.0))
       << "no images or no visibility reports within 60 s; logs in " << g.logDir();
+  for (const std::string& c : movers) g.start(c);
   EXPECT_EQ(width, 640u);
   EXPECT_EQ(height, 360u);
   EXPECT_EQ(step, 640u * 3u);
@@ -86,10 +107,16 @@ TEST(CameraSim, TheMarkerBackendOnRenderedImagesFindsAClearViewAndTheViewIsRecor
       << " images in all); logs in " << g.logDir();
   EXPECT_GE(visible_after, 0.8 * reports_after) << visible_after << " of " << reports_after << " clear";
 
-  // Without joint states the camera shows nothing (a frozen view would lie). Images rendered before the
-  // camera saw the joint states go stale (0.2 s), and images still in flight, may arrive later on a busy
-  // machine, where every process here is starved: so first the stream must fall silent, then stay silent.
+  // Without joint states the camera shows nothing (a frozen view would lie). On a busy machine, where every
+  // process here is starved, the camera may take the last joint states late and render a little more, and
+  // images may still be in flight: so first the camera must say it stopped and the stream fall silent, then
+  // the stream must stay silent.
   g.child("robot-sim").stop(3.0);
+  EXPECT_TRUE(waitFor(
+      poll, [&] { return o.status_message["vpsc-camera-sim"] == "joint states stale: no image rendered"; },
+      30.0))
+      << "the camera did not report stale joint states within 30 s: "
+      << o.status_message["vpsc-camera-sim"];
   EXPECT_TRUE(waitFor(
       poll, [&] { return node::secondsSince(last_frame_at) > 1.0; }, 20.0))
       << "images kept coming for 20 s without joint states";
