@@ -102,7 +102,8 @@ if [ $operator = 1 ]; then
   [[ " ${components[*]} " == *" camera-sim "* ]] && operator_args+=(--wait-for-camera)
   VPSC_DOMAIN_ID="$domain" CYCLONEDDS_URI="file://$root/params/dds/loopback.xml" \
     "$root/build/components/vpsc-operator-sim" --params "$scenario" "${operator_args[@]}" > "$run_dir/operator-sim.log" 2>&1 < /dev/null &
-  echo $! > "$run_dir/operator-sim.pid.tmp" && mv "$run_dir/operator-sim.pid.tmp" "$run_dir/operator-sim.pid"
+  operator_pid=$!
+  echo $operator_pid > "$run_dir/operator-sim.pid.tmp" && mv "$run_dir/operator-sim.pid.tmp" "$run_dir/operator-sim.pid"
   monitor_args+=(--until-done vpsc-operator-sim --duration 600)
   echo "demo.sh: playing $(basename "$scenario") with $(basename "$pair_file" .yaml) in scene $(basename "$scene_file" .yaml); Ctrl-C stops"
 else
@@ -111,9 +112,20 @@ fi
 VPSC_DOMAIN_ID="$domain" CYCLONEDDS_URI="file://$root/params/dds/loopback.xml" \
   "$root/build/components/vpsc-monitor" "${monitor_args[@]}" 2> >(trap '' INT; exec tee "$run_dir/monitor.log" >&2) || true
 
-# Report components that died during the run (the operator ends by design).
+# Report components that died during the run (the operator ends by design -- with 0: one that gave up,
+# e.g. no camera image within its start timeout, failed the run, and the monitor ended on its error).
 rm -f "$run_dir/operator-sim.pid"
 status=0
+if [ $operator = 1 ]; then
+  operator_rc=0
+  # It ends right after its 'done' or error (given 5 s); one still running is stopped with the graph.
+  for _ in $(seq 50); do kill -0 "$operator_pid" 2>/dev/null || break; sleep 0.1; done
+  kill -0 "$operator_pid" 2>/dev/null || wait "$operator_pid" 2>/dev/null || operator_rc=$?
+  if [ $operator_rc -ne 0 ]; then
+    echo "demo.sh: the scripted operator failed (exit $operator_rc): $(tail -1 "$run_dir/operator-sim.log")" >&2
+    status=1
+  fi
+fi
 if ! graph status > "$run_dir/status.txt" 2>&1; then
   echo "demo.sh: components stopped during the run:" >&2
   grep "not running" "$run_dir/status.txt" >&2 || true

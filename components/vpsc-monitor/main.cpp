@@ -28,8 +28,8 @@ constexpr const char* kUsage =
     "usage: vpsc-monitor --params FILE [--pair FILE] [--scene FILE] [--duration S] [--until-done COMPONENT]\n"
     "                    [--summary FILE] [--quiet] [--objectives] [--deadline-ms D]\n"
     "  Live status line and end-of-run summary of a running graph. Ends after --duration s (default: on\n"
-    "  Ctrl-C), or once COMPONENT (e.g. vpsc-operator-sim) reports 'done'. --summary also writes the "
-    "summary\n"
+    "  Ctrl-C), or once COMPONENT (e.g. vpsc-operator-sim) reports 'done' -- or an error, or is lost (it\n"
+    "  will never be done). --summary also writes the summary\n"
     "  as YAML. --objectives adds the four costliest solver terms (name=raw value) to the status line.\n"
     "  --deadline-ms: solves longer than this count as deadline misses (default 8, one 125 Hz period).\n"
     "  A component whose heartbeat stops for 3 s is reported LOST (and 'back' when it returns).\n"
@@ -266,7 +266,14 @@ int run(int argc, char** argv) {
         component_message[name] = s.message;
         component_level[name] = s.level;
       }
-      if (!until_done.empty() && name == until_done && std::string(s.message) == "done") done = true;
+      if (!until_done.empty() && name == until_done) {
+        if (std::string(s.message) == "done") done = true;
+        if (s.level == vpsc_msgs_STATUS_ERROR) {  // it gave up: waiting on would only run out the duration
+          done = true;
+          std::fprintf(stderr, "%s[%6.2f s] %s failed: ending the run\n", tty ? "\r\033[K" : "", t,
+                       name.c_str());
+        }
+      }
       last_heartbeat[name] = now;
       if (component_lost[name]) {
         std::fprintf(stderr, "%s[%6.2f s] %s back (pid %d)\n", tty ? "\r\033[K" : "", t, name.c_str(), s.pid);
@@ -283,6 +290,11 @@ int run(int argc, char** argv) {
       lost_names.push_back(name);
       std::fprintf(stderr, "%s[%6.2f s] %s LOST: no heartbeat for %.1f s (pid %d)\n", tty ? "\r\033[K" : "",
                    t, name.c_str(), silent_s, component_pid[name]);
+      if (name == until_done) {
+        done = true;
+        std::fprintf(stderr, "%s[%6.2f s] %s will not report 'done': ending the run\n", tty ? "\r\033[K" : "",
+                     t, name.c_str());
+      }
     }
     if (measured.complete() &&
         std::chrono::duration<double>(now - last_check).count() >= 1.0 / check_rate_hz) {

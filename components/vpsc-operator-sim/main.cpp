@@ -54,6 +54,12 @@ int run(int argc, char** argv) {
   dds::Reader<vpsc_msgs_EndEffectorGoal> ee_goals(participant, dds::topics::kEeGoal);
   dds::WaitSet waitset(participant);
   waitset.attach(ee_goals.condition());
+  // A start that gives up says so on vpsc/component_status first (vpsc-monitor --until-done ends on it).
+  const std::string timeout_text = (std::ostringstream() << start_timeout_s).str();
+  auto fail = [&](const std::string& why) {
+    status.set(vpsc_msgs_STATUS_ERROR, why);
+    throw std::runtime_error(why);
+  };
   status.set(vpsc_msgs_STATUS_WARN, "waiting for the input mapper");
   const auto wait_until = SteadyClock::now() + std::chrono::duration_cast<SteadyClock::duration>(
                                                    std::chrono::duration<double>(start_timeout_s));
@@ -63,9 +69,10 @@ int run(int argc, char** argv) {
       return 0;
     ee_goals.take([&](const vpsc_msgs_EndEffectorGoal&, const dds_sample_info_t&) { mapper_ready = true; });
     mapper_ready = mapper_ready && writer.matchedReaders() > 0;
+    status.tick();  // heartbeats while waiting: a slow start is not a lost operator
     if (!mapper_ready && SteadyClock::now() >= wait_until) {
-      throw std::runtime_error("no input mapper on DDS domain " + std::to_string(participant.domain()) +
-                               " within " + std::to_string(start_timeout_s) + " s (is the graph running?)");
+      fail("no input mapper on DDS domain " + std::to_string(participant.domain()) + " within " +
+           timeout_text + " s of the start (--start-timeout; is the graph running?)");
     }
   }
   if (wait_for_camera) {  // the reader goes once the view is there: images are large
@@ -78,10 +85,11 @@ int run(int argc, char** argv) {
       if (!image_wait.waitUntil(std::min(wait_until, SteadyClock::now() + std::chrono::milliseconds(100))))
         return 0;
       images.take([&](const vpsc_msgs_Image&, const dds_sample_info_t&) { seen = true; });
+      status.tick();
       if (!seen && SteadyClock::now() >= wait_until) {
-        throw std::runtime_error("no image on " + std::string(dds::topics::kCameraImage.name) +
-                                 " on DDS domain " + std::to_string(participant.domain()) + " within " +
-                                 std::to_string(start_timeout_s) + " s (--wait-for-camera: is a camera running?)");
+        fail("no image on " + std::string(dds::topics::kCameraImage.name) + " on DDS domain " +
+             std::to_string(participant.domain()) + " within " + timeout_text +
+             " s of the start (--start-timeout; --wait-for-camera: is a camera running?)");
       }
     }
   }

@@ -77,6 +77,9 @@ TEST(Graph, AnOperatorWaitingForTheCameraSaysSoWhenThereIsNone) {
   Graph g("wait-for-camera");
   Observer o(pair);
   startCore(g, o);
+  // The monitor waiting for it to be done ends on its error instead of running out its duration.
+  node::ChildProcess& monitor =
+      g.start("monitor", {"--quiet", "--until-done", "vpsc-operator-sim", "--duration", "300"});
   node::ChildProcess& op = g.start("operator-sim", {"--wait-for-camera", "--start-timeout", "8"},
                                    kTestData + "/scenarios/reach_right.yaml");
   ASSERT_TRUE(waitFor([&] { o.poll(); }, [&] { return !op.running(); }, 60.0)) << "logs in " << g.logDir();
@@ -84,6 +87,9 @@ TEST(Graph, AnOperatorWaitingForTheCameraSaysSoWhenThereIsNone) {
   EXPECT_NE(g.log("operator-sim").find("no image on vpsc/camera/image"), std::string::npos)
       << g.log("operator-sim");
   EXPECT_EQ(g.log("operator-sim").find("playing scenario"), std::string::npos) << g.log("operator-sim");
+  EXPECT_TRUE(waitFor([&] { o.poll(); }, [&] { return !monitor.running(); }, 30.0)) << g.log("monitor");
+  EXPECT_NE(g.log("monitor").find("vpsc-operator-sim failed: ending the run"), std::string::npos)
+      << g.log("monitor");
 }
 
 TEST(Graph, ManipulatorFollowsTheScriptedOperator) {
