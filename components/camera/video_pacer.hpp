@@ -1,7 +1,8 @@
 // Real time in a recorded video whose frames are rendered at an uneven rate: a renderer that falls behind
 // its rate (a busy machine) still gives a video as long as the run, because each gap is filled with the
-// frame the viewer saw during it -- the previous one. A gap longer than max_fill_s (no joint states, a
-// stopped process) is cut instead: the video skips it rather than freezing for minutes.
+// frame the viewer saw during it -- the previous one. A gap longer than max_fill_s (a stopped process) is
+// cut instead, and so is the time the camera showed nothing (pause(): stale joint states): the video skips
+// it rather than showing a still the live stream did not.
 #pragma once
 
 #include <algorithm>
@@ -22,12 +23,26 @@ class VideoPacer {
       written_ = 1;
       return 0;
     }
-    const long fill = fillTo(t_s);
+    long fill;
+    if (paused_) {  // the previous frame stood until the pause; from there to now is cut
+      fill = fillTo(pause_s_);
+      const long due = static_cast<long>(std::floor((t_s - start_s_) * rate_hz_ + 1e-9)) - cut_;
+      cut_ += std::max(0L, due - written_);
+      paused_ = false;
+    } else {
+      fill = fillTo(t_s);
+    }
     ++written_;
     return fill;
   }
+  /// The camera shows nothing from t_s on (until the next frame).
+  void pause(double t_s) {
+    if (written_ == 0 || paused_) return;
+    paused_ = true;
+    pause_s_ = t_s;
+  }
   /// The video ends at t_s (the camera stops): how many times its last frame must be written to reach it.
-  long finish(double t_s) { return written_ == 0 ? 0 : fillTo(t_s); }
+  long finish(double t_s) { return written_ == 0 ? 0 : fillTo(paused_ ? pause_s_ : t_s); }
   /// Frames written so far (fills and new frames).
   long written() const { return written_; }
   /// Frames' worth of real time cut from gaps longer than max_fill_s.
@@ -49,7 +64,8 @@ class VideoPacer {
 
   double rate_hz_;
   long max_fill_;
-  double start_s_ = 0.0;
+  double start_s_ = 0.0, pause_s_ = 0.0;
+  bool paused_ = false;
   long written_ = 0, cut_ = 0;
 };
 

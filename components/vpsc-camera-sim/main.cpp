@@ -190,6 +190,7 @@ int run(int argc, char** argv) {
     }
     if (measured.ageSeconds() > timeout_s) {
       status.set(vpsc_msgs_STATUS_WARN, "joint states stale: no image rendered");
+      pacer.pause(node::secondsSince(start));  // nor in the video
       continue;
     }
     const vpsc_msgs_Time stamp = node::nowStamp();  // captured now, of the newest joint states
