@@ -4,7 +4,7 @@
 # (launch-scripts/input-host.sh: vpsc-input-bridge + vpsc-input-send playing tests/data/scenarios/link_cut.yaml)
 # in one, the solver side (launch-scripts/solver-host.sh: robot-sim, solver, arbiter, visibility, mapper,
 # recording every topic) in the other, DDS across the link with multicast off (params/dds/two-hosts.xml).
-# The test cuts the link for 2 s mid-motion, then restores it. From the solver side's recording it checks:
+# The test cuts the link for 2 s mid-motion (timed on the scenario's own clock), then restores it. From the solver side's recording it checks:
 #   - the manipulator followed the operator across the link (the EE goal moved >= 8 cm, the commands moved);
 #   - within the mapper's timeout (0.25 s, + 0.15 s margin) of the last sample before the cut the EE goal is
 #     disengaged and frozen, and stays so for the rest of the cut (the hand's 5 cm then never arrive);
@@ -43,15 +43,29 @@ ip netns exec "$ns_in" "$root/launch-scripts/input-host.sh" --self "$a_in" --pee
   --run-dir "$tmp/input" --scenario "$root/tests/data/scenarios/link_cut.yaml" --until-done > "$tmp/input-host.log" 2>&1 &
 input=$!
 pids+=($input)
-t0=$(date +%s%N)
+# The scenario's clock: vpsc-input-send's "sending" line, stamped when it starts sending (on a busy machine
+# this script may notice it late; the stamp is exact).
+for _ in $(seq 600); do
+  line=$(grep -m1 " INFO  sending " "$tmp/input/input-send.log" 2>/dev/null || true)
+  [ -n "$line" ] && break
+  sleep 0.1
+done
+[ -n "$line" ] || { echo "vpsc-input-send did not start within 60 s:"; cat "$tmp/input-host.log"; exit 1; }
+t0=$(date -d "${line%% *}" +%s%N)
 elapsed() { awk -v a="$t0" -v b="$(date +%s%N)" 'BEGIN { printf "%.2f", (b - a) / 1e9 }'; }
 sleep_until() { local d; d=$(awk -v a="$t0" -v b="$(date +%s%N)" -v s="$1" 'BEGIN { printf "%.3f", s - (b - a) / 1e9 }'); [ "${d:0:1}" = "-" ] || sleep "$d"; }
+# Cut at scenario time 10.5 s for 2 s (the cut's length from the cut itself, whenever it came). The checks
+# below hold for a cut starting anywhere from 9.5 s (the first 10 cm done) to 14.5 s (it ends before the
+# operator releases the clutch at 16.5 s); a cut outside that is this script's lateness and says so.
 sleep_until 10.5
 ip -n "$ns_in" link set "$if_in" down
-echo "link cut at +$(elapsed) s"
-sleep_until 12.5
+cut_at=$(elapsed)
+echo "link cut at scenario time $cut_at s"
+sleep 2
 ip -n "$ns_in" link set "$if_in" up
-echo "link restored at +$(elapsed) s"
+echo "link restored at scenario time $(elapsed) s"
+awk -v c="$cut_at" 'BEGIN { exit !(c >= 9.5 && c <= 14.5) }' ||
+  { echo "the cut came at $cut_at s, outside 9.5-14.5 s of the scenario: this machine was too busy for the test"; exit 1; }
 wait "$input" || { echo "input host failed:"; cat "$tmp/input-host.log"; for f in "$tmp"/input/*.log; do tail -n 5 "$f"; done; exit 1; }
 sleep 1.5
 kill -TERM "${pids[0]}"
@@ -100,7 +114,9 @@ if re is not None:
     check(jump < 0.002, f"no jump on re-engaging: first engaged goal {jump * 1000:.2f} mm from the frozen one")
     final = dist(pos(after[-1]), frozen)
     check(final >= 0.04, f"the goal moved on after re-clutching: {final * 100:.1f} cm")
-    check(t(re) - cut_end < 3.0, f"resumed {t(re) - cut_end:.2f} s after the link came back (at the re-clutch)")
+    # The operator re-clutches at 17 s of the scenario: 2.5-7.5 s after the link came back (where the cut
+    # fell in its window), and the goal follows at once.
+    check(t(re) - cut_end < 9.0, f"resumed {t(re) - cut_end:.2f} s after the link came back (at the re-clutch)")
 manip = [c for c in cmds if c["arm"] == "manipulator"]
 cols = [k for k in manip[0] if k.startswith("position[") and manip[0][k] != ""]
 q = lambda r: [float(r[k]) for k in cols]
