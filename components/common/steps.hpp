@@ -38,8 +38,9 @@ class StepLog {
   /// The condition to attach to the component's waitset (triggers when a step arrives).
   dds_entity_t condition() const { return lockstep_reader_->condition(); }
   /// Waits for the next step for this component and then until take_inputs() has delivered every sample
-  /// it lists; a resend of the step last published is acknowledged again (its acknowledgement was lost). False on shutdown. Throws if the inputs do not arrive within `input_timeout_s` (the player
-  /// resends them, so this means the player is gone or the recording and the component disagree).
+  /// it lists; a resend of the step last published is acknowledged again (its acknowledgement was lost).
+  /// False on shutdown. Throws if the inputs do not arrive within `input_timeout_s` (the player resends them,
+  /// so this means the player is gone or the recording and the component disagree).
   template <class TakeInputs>
   bool next(dds::WaitSet& waitset, TakeInputs&& take_inputs, double input_timeout_s = 30.0);
   /// Whether the current step lists (topic, key): in lockstep, "the input was fresh".

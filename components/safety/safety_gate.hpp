@@ -96,7 +96,8 @@ enum class Violation {
   kCollision,
   // Timing and state: refused (the arm holds), never latches.
   kStale,        ///< stamped too far from the gate's clock, out of order, or queued too long
-  kRejoin,       ///< not continuing from an arm held after a timeout or the start; a restart from the measured arm the sender's commands had left
+  kRejoin,       ///< not continuing from an arm held after a timeout or the start, or a restart from the
+                 ///< measured arm that the sender's commands had left
   kSecondWriter, ///< another writer's commands while the followed one is active
   kTracking,     ///< (not a command) the arms measured far from what the gate sent: latched, silent
   kLatched,

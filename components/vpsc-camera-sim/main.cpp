@@ -235,8 +235,13 @@ int run(int argc, char** argv) {
   }
   video.release();
   node::info("stopped after " + std::to_string(frames) + " frames" +
-             (video_file.empty() ? "" : " (" + std::to_string(pacer.written()) + " in " + video_file + 
-                                     (pacer.cut() > 0 ? ", " + std::to_string(pacer.cut()) + " frames' time cut from long gaps" : std::string()) + ")") +
+             (video_file.empty()
+                  ? ""
+                  : " (" + std::to_string(pacer.written()) + " in " + video_file +
+                        (pacer.cut() > 0 ? ", " + std::to_string(pacer.cut()) +
+                                               " frames' time cut (long gaps, stale joint states)"
+                                         : std::string()) +
+                        ")") +
              (snapshot_dir.empty() ? "" : ", " + std::to_string(snapshots) + " snapshots"));
   return 0;
 }

@@ -115,8 +115,7 @@ TEST(CameraSim, TheMarkerBackendOnRenderedImagesFindsAClearViewAndTheViewIsRecor
   EXPECT_TRUE(waitFor(
       poll, [&] { return o.status_message["vpsc-camera-sim"] == "joint states stale: no image rendered"; },
       30.0))
-      << "the camera did not report stale joint states within 30 s: "
-      << o.status_message["vpsc-camera-sim"];
+      << "the camera did not report stale joint states within 30 s: " << o.status_message["vpsc-camera-sim"];
   EXPECT_TRUE(waitFor(
       poll, [&] { return node::secondsSince(last_frame_at) > 1.0; }, 20.0))
       << "images kept coming for 20 s without joint states";

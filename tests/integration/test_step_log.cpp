@@ -25,8 +25,8 @@ vpsc_msgs_ComponentStep stepOf(const char* component, unsigned long long index) 
 
 /// Waits up to timeout_s for an acknowledgement of `index` on `acks`.
 bool acknowledged(dds::Reader<vpsc_msgs_ComponentStep>& acks, unsigned long long index, double timeout_s) {
-  const auto give_up = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                          std::chrono::duration<double>(timeout_s));
+  const auto give_up =
+      Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_s));
   bool seen = false;
   while (!seen && Clock::now() < give_up) {
     acks.take([&](const vpsc_msgs_ComponentStep& s, const dds_sample_info_t&) {
@@ -62,7 +62,9 @@ TEST(StepLog, AResendOfTheStepJustRunIsAcknowledgedAgainAndTheReplayGoesOn) {
   std::atomic<unsigned long long> last_run{0};
   std::thread component([&] {
     for (int i = 0; i < 3; ++i) {  // the component's loop: run three steps, acknowledging each
-      if (!log.next(waitset, [] {}, 60.0)) return;
+      if (!log.next(
+              waitset, [] {}, 60.0))
+        return;
       last_run = log.index();
       ++runs;
       log.publish();

@@ -69,11 +69,11 @@ TEST(VideoPacer, TimeTheCameraShowedNothingIsCutNotFilled) {
   VideoPacer pacer(30.0, 2.0);
   writtenFor(pacer, 0.0, 1.0, 1.0 / 30.0);
   const long before = pacer.written();
-  pacer.pause(1.2);                        // stale from 1.2 s on
-  pacer.pause(1.5);                        // (a pause lasts until the next frame)
-  EXPECT_EQ(pacer.fillBefore(2.5), 5);     // the last frame until 1.2 s, then the new one
+  pacer.pause(1.2);                     // stale from 1.2 s on
+  pacer.pause(1.5);                     // (a pause lasts until the next frame)
+  EXPECT_EQ(pacer.fillBefore(2.5), 5);  // the last frame until 1.2 s, then the new one
   EXPECT_EQ(pacer.written(), before + 6);
-  EXPECT_EQ(pacer.cut(), 39);              // 1.2 s to 2.5 s at 30 Hz is cut
+  EXPECT_EQ(pacer.cut(), 39);  // 1.2 s to 2.5 s at 30 Hz is cut
   EXPECT_EQ(pacer.fillBefore(2.5 + 1.0 / 30.0), 0) << "real time again from the new frame";
   VideoPacer ending(30.0, 2.0);
   writtenFor(ending, 0.0, 1.0, 1.0 / 30.0);
