@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <deque>
@@ -17,6 +18,8 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <utility>
+#include <vector>
 
 #include "arms.hpp"
 #include "dds.hpp"
@@ -162,21 +165,35 @@ struct Observer {
 inline const std::vector<std::string> kCore = {"robot-sim", "safety-gate", "solver",
                                                "arbiter",   "visibility",  "input-mapper"};
 
+/// A copy of the shipped params/nodes/NODE.yaml written to dir/FILE (returned): its "../" paths (pair, scene)
+/// made absolute, as the copy lives elsewhere, and every line whose key (after its indentation) is an
+/// override's first replaced by the override's second, a whole line.
+inline std::string writeNodeParams(const std::string& dir, const std::string& node, const std::string& file,
+                                   const std::vector<std::pair<std::string, std::string>>& overrides = {}) {
+  const std::string path = dir + "/" + file;
+  std::ifstream in(kParamsDir + "/nodes/" + node + ".yaml");
+  std::ofstream out(path);
+  for (std::string line; std::getline(in, line);) {
+    const std::string key = line.substr(std::min(line.size(), line.find_first_not_of(' ')));
+    if (key.rfind("pair:", 0) == 0 || key.rfind("scene:", 0) == 0) {
+      const size_t up = line.find("../");
+      if (up != std::string::npos) line.replace(up, 3, kParamsDir + "/");
+    }
+    for (const auto& [name, replacement] : overrides) {
+      if (key.rfind(name + ":", 0) == 0) line = replacement;
+    }
+    out << line << "\n";
+  }
+  return path;
+}
+
 /// The shipped vpsc-visibility params (UR5 + Sawyer in the box scene, paths made absolute) with the marker
 /// backend, written into `dir`; returns the file's path. Without arm_occlusion the backend judges the
 /// images alone (synthetic images of a marker without a robot).
 inline std::string writeMarkerVisibilityParams(const std::string& dir, bool arm_occlusion) {
-  const std::string path = dir + "/visibility-marker.yaml";
-  std::ifstream in(kParamsDir + "/nodes/visibility.yaml");
-  std::ofstream out(path);
-  for (std::string line; std::getline(in, line);) {
-    if (line.rfind("pair:", 0) == 0) line = "pair: " + kParamsDir + "/pairs/ur5_sawyer.yaml";
-    if (line.rfind("scene:", 0) == 0) line = "scene: " + kParamsDir + "/scenes/box.yaml";
-    if (line.rfind("backend:", 0) == 0) line = "backend: marker";
-    if (!arm_occlusion && line.find("arm_occlusion:") != std::string::npos) line = "  arm_occlusion: false";
-    out << line << "\n";
-  }
-  return path;
+  std::vector<std::pair<std::string, std::string>> overrides = {{"backend", "backend: marker"}};
+  if (!arm_occlusion) overrides.emplace_back("arm_occlusion", "  arm_occlusion: false");
+  return writeNodeParams(dir, "visibility", "visibility-marker.yaml", overrides);
 }
 
 /// What vpsc-safety-gate promises on vpsc/safe_joint_commands, checked on what arrives (any received pair

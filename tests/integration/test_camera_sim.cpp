@@ -4,7 +4,6 @@
 // operator's view is written as a video and PNG snapshots.
 #include <algorithm>
 #include <filesystem>
-#include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
@@ -52,17 +51,8 @@ TEST(CameraSim, TheMarkerBackendOnRenderedImagesFindsAClearViewAndTheViewIsRecor
   // The camera at the solver's priority (its params say nice 10, which on a machine with other busy
   // processes starves it to a frame a second or less): this test is about the images' path, not the
   // priority.
-  const std::string camera_params = g.logDir() + "/camera-sim.yaml";
-  {
-    std::ifstream in(kParamsDir + "/nodes/camera-sim.yaml");
-    std::ofstream out(camera_params);
-    for (std::string line; std::getline(in, line);) {
-      if (line.rfind("pair:", 0) == 0) line = "pair: " + kParamsDir + "/pairs/ur5_sawyer.yaml";
-      if (line.rfind("scene:", 0) == 0) line = "scene: " + kParamsDir + "/scenes/box.yaml";
-      if (line.rfind("nice:", 0) == 0) line = "nice: 0";
-      out << line << "\n";
-    }
-  }
+  const std::string camera_params =
+      writeNodeParams(g.logDir(), "camera-sim", "camera-sim.yaml", {{"nice", "nice: 0"}});
   g.start("camera-sim", {"--video", video, "--snapshots", snapshots}, camera_params);
   // The arms stand still until the camera has shown the occluded start (the solver and the arbiter come
   // after the first report): on a busy machine the first image could otherwise come after the camera moved.

@@ -494,17 +494,8 @@ TEST(SafetyGateNode, ASecondWriterAndAnInvalidStampAreRefusedWithoutLatching) {
 TEST(SafetyGateNode, BadParamsAndAResetWithoutAGateAreClearErrors) {
   Graph g("safety-gate-bad");
   const std::string dir = g.logDir();
-  const std::string bad = dir + "/gate.yaml";
-  {
-    std::ifstream in(kParamsDir + "/nodes/safety-gate.yaml");
-    std::ofstream out(bad);
-    for (std::string line; std::getline(in, line);) {
-      if (line.rfind("pair:", 0) == 0) line = "pair: " + kParamsDir + "/pairs/ur5_sawyer.yaml";
-      if (line.rfind("scene:", 0) == 0) line = "scene: " + kParamsDir + "/scenes/box.yaml";
-      if (line.rfind("acceleration_limit_rad_s2:", 0) == 0) line = "acceleration_limit_rad_s2: -4";
-      out << line << "\n";
-    }
-  }
+  const std::string bad = writeNodeParams(dir, "safety-gate", "gate.yaml",
+                                          {{"acceleration_limit_rad_s2", "acceleration_limit_rad_s2: -4"}});
   node::ChildProcess& gate = g.start("safety-gate", {}, bad);
   ASSERT_TRUE(gate.waitExit(20.0));
   EXPECT_EQ(gate.exitCode(), 2);
