@@ -329,19 +329,23 @@ TEST(SafetyGate, ASenderFaultingNextToTheMeasuredArmStillLatches) {
       measured(gate, *t);
     }
   };
+  // Commands every 8 ms alternating +-amplitude about where the gate holds the arm, until it latches.
+  auto alternate = [&](SafetyGate& gate, double* t, double amplitude, int commands) {
+    for (int k = 0; k < commands && !gate.latched(); ++k) {
+      *t += 0.008;
+      Eigen::VectorXd q = gate.safe(kManipulator);
+      q[kWrist3] += (k % 2 ? amplitude : -amplitude);
+      gate.submit(kManipulator, q, *t);
+      gate.tick(*t);
+      measured(gate, *t);
+    }
+  };
   {  // chatter: +-4 mrad about the arm every 8 ms
     SafetyGate gate(r.pair, r.scene, {});
     Eigen::VectorXd q;
     double t = 0.0;
     takenUpMoving(gate, &q, &t, 0.5);
-    for (int k = 0; k < 250 && !gate.latched(); ++k) {
-      t += 0.008;
-      Eigen::VectorXd chatter = gate.safe(kManipulator);
-      chatter[kWrist3] += (k % 2 ? 0.004 : -0.004);
-      gate.submit(kManipulator, chatter, t);
-      gate.tick(t);
-      measured(gate, t);
-    }
+    alternate(gate, &t, 0.004, 250);
     EXPECT_TRUE(gate.latched()) << "chatter at the arm: " << gate.refusals(Violation::kRejoin)
                                 << " refused as rejoin, last: " << gate.lastReason();
   }
@@ -355,14 +359,7 @@ TEST(SafetyGate, ASenderFaultingNextToTheMeasuredArmStillLatches) {
       gate.tick(t);
       measured(gate, t);
     }
-    for (int k = 0; k < 125 && !gate.latched(); ++k) {
-      t += 0.008;
-      Eigen::VectorXd jump = gate.safe(kManipulator);
-      jump[kWrist3] += (k % 2 ? 0.02 : -0.02);
-      gate.submit(kManipulator, jump, t);
-      gate.tick(t);
-      measured(gate, t);
-    }
+    alternate(gate, &t, 0.02, 125);
     EXPECT_TRUE(gate.latched()) << "jumps from rest: " << gate.refusals(Violation::kRejoin)
                                 << " refused as rejoin, last: " << gate.lastReason();
   }
