@@ -412,8 +412,7 @@ bool SafetyGate::restartFromMeasuredArm(int arm, const Eigen::VectorXd& previous
   const RobotModel& model = kin_.model(arm);
   bool previous_away = false;
   for (int j = 0; j < q.size(); ++j) {
-    const double step = params_.velocity_tolerance * model.joints()[size_t(j)].max_velocity *
-                        params_.max_step_time_s;
+    const double step = longestStep(model.joints()[size_t(j)]);
     if (!(std::abs(q[j] - b.q[j]) <= step + kEps)) return false;
     previous_away |= std::abs(previous[j] - b.q[j]) > step;
   }
@@ -574,15 +573,12 @@ GateDecision SafetyGate::checkContent(const Command& c, double now_s) {
         << "), above the acceleration limit " << a << " rad/s^2";
     return motionRefusal(Violation::kAcceleration);
   }
-  for (int j = 0; j < n; ++j) {
+  if (const int j = jointThatCannotStop(arm, c.q, v); j >= 0) {
     const JointInfo& joint = model.joints()[size_t(j)];
-    const double stop = c.q[j] + stoppingDistance(v[j]);
-    if (stop < joint.lower - kEps || stop > joint.upper + kEps) {
-      why << armName(arm) << ": joint '" << joint.name << "' at " << c.q[j] << " rad moving " << v[j]
-          << " rad/s cannot stop before its limit " << (v[j] < 0 ? joint.lower : joint.upper)
-          << " rad at " << a << " rad/s^2 (it would stop at " << stop << ")";
-      return refuse(Violation::kCannotStop, why.str(), now_s);
-    }
+    why << armName(arm) << ": joint '" << joint.name << "' at " << c.q[j] << " rad moving " << v[j]
+        << " rad/s cannot stop before its limit " << (v[j] < 0 ? joint.lower : joint.upper) << " rad at " << a
+        << " rad/s^2 (it would stop at " << c.q[j] + stoppingDistance(v[j]) << ")";
+    return refuse(Violation::kCannotStop, why.str(), now_s);
   }
   if (queue_[arm].size() >= kMaxQueued) {
     why << armName(arm) << ": " << queue_[arm].size()
@@ -646,7 +642,7 @@ std::string SafetyGate::timingFault(int arm, const Eigen::VectorXd& q, double no
   *v_out = windowVelocity(arm, q, now_s);
   // Sent sooner than planned (a burst after a stall), a motion is faster in real time than its sender made
   // it: if it could not stop before a limit at that speed, waiting makes it slower.
-  if (!canStopBeforeLimits(arm, q, *v_out)) return "it could not stop before a joint limit at its real-time speed";
+  if (jointThatCannotStop(arm, q, *v_out) >= 0) return "it could not stop before a joint limit at its real-time speed";
   // Against every command sent in the window, not only the last one: the velocity tolerance is granted
   // once per window, so a sender with short steps cannot add it up step by step into a faster ramp.
   for (const Sent& h : o.history) {
@@ -726,14 +722,18 @@ std::string SafetyGate::collisionFault(const Eigen::VectorXd& theta_new) {
   return fault;
 }
 
-bool SafetyGate::canStopBeforeLimits(int arm, const Eigen::VectorXd& q, const Eigen::VectorXd& v) const {
+int SafetyGate::jointThatCannotStop(int arm, const Eigen::VectorXd& q, const Eigen::VectorXd& v) const {
   const RobotModel& model = kin_.model(arm);
   for (int j = 0; j < model.numJoints(); ++j) {
     const JointInfo& joint = model.joints()[size_t(j)];
     const double stop = q[j] + stoppingDistance(v[j]);
-    if (stop < joint.lower - kEps || stop > joint.upper + kEps) return false;
+    if (stop < joint.lower - kEps || stop > joint.upper + kEps) return j;
   }
-  return true;
+  return -1;
+}
+
+double SafetyGate::longestStep(const JointInfo& joint) const {
+  return params_.velocity_tolerance * joint.max_velocity * params_.max_step_time_s;
 }
 
 Violation SafetyGate::sendFault(int arm, const Eigen::VectorXd& q, const Eigen::VectorXd& v, std::string* why) {
@@ -820,9 +820,7 @@ void SafetyGate::release(int arm, double now_s) {
       const RobotModel& model = kin_.model(arm);
       int too_far = -1;
       for (int j = 0; j < model.numJoints() && too_far < 0; ++j) {
-        if (std::abs(head.q[j] - out_[arm].q[j]) >
-            params_.velocity_tolerance * model.joints()[size_t(j)].max_velocity * params_.max_step_time_s + kEps)
-          too_far = j;
+        if (std::abs(head.q[j] - out_[arm].q[j]) > longestStep(model.joints()[size_t(j)]) + kEps) too_far = j;
       }
       if (too_far >= 0) {
         std::ostringstream why = message();

@@ -259,8 +259,12 @@ class SafetyGate {
   /// The checks at the time of sending that waiting cannot pass (collision, the stop path's contacts);
   /// Violation::kNone if fine. Called only after timingFault() passed.
   Violation sendFault(int arm, const Eigen::VectorXd& q, const Eigen::VectorXd& v, std::string* why);
-  /// Whether the arm, sent q with velocity v, can stop before its joint limits (the tolerance dropped).
-  bool canStopBeforeLimits(int arm, const Eigen::VectorXd& q, const Eigen::VectorXd& v) const;
+  /// The first joint of the arm that, sent q with velocity v, could not stop before its limits (the
+  /// tolerance dropped); -1 if every joint can.
+  int jointThatCannotStop(int arm, const Eigen::VectorXd& q, const Eigen::VectorXd& v) const;
+  /// One of the sender's longest cycles (max_step_time_s) at the joint's velocity limit (rad): the most any
+  /// single step may move it.
+  double longestStep(const JointInfo& joint) const;
   void emit(int arm, const Eigen::VectorXd& q, const Eigen::VectorXd& v, double now_s, bool forwarded,
             const CommandTag& tag);
   void release(int arm, double now_s);  ///< sends the arm's queued commands whose time has come
