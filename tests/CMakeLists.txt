@@ -156,6 +156,9 @@ add_executable(test_mcap unit/test_mcap.cpp)
 target_link_libraries(test_mcap PRIVATE vpsc_bag GTest::gtest GTest::gtest_main)
 target_compile_definitions(test_mcap PRIVATE VPSC_TEST_DATA_DIR="${VPSC_TEST_DATA_DIR}")
 gtest_discover_tests(test_mcap DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+add_executable(test_idl unit/test_idl.cpp)
+target_link_libraries(test_idl PRIVATE vpsc_bag GTest::gtest GTest::gtest_main)
+gtest_discover_tests(test_idl DISCOVERY_TIMEOUT 60)
 
 set(VPSC_BAGS ${VPSC_TEST_DATA_DIR}/bags)
 # Bad files: a clear error (exit 3) naming the offset, from every command that reads; play refuses before
@@ -218,7 +221,13 @@ set_tests_properties(vpsc_bag.round_trip_and_killed_recorder PROPERTIES TIMEOUT 
   LABELS integration PASS_REGULAR_EXPRESSION "round trip: every topic identical")
 add_test(NAME vpsc_bag.reference_reader_decodes_the_session
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mcap-check/run.sh ${VPSC_BAGS}/box_session.mcap $<TARGET_FILE:vpsc-bag>)
-set_tests_properties(vpsc_bag.reference_reader_decodes_the_session PROPERTIES
+# box_session.mcap was recorded before the IDL's `component` members were renamed (its schemas say
+# `component`); small.mcap after, and with it the project's IDL goes through Foxglove's parser whole.
+add_test(NAME vpsc_bag.reference_reader_decodes_a_recording_and_the_project_idl
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mcap-check/run.sh ${VPSC_BAGS}/small.mcap $<TARGET_FILE:vpsc-bag>
+          ${CMAKE_SOURCE_DIR}/idl/vpsc_msgs.idl)
+set_tests_properties(vpsc_bag.reference_reader_decodes_the_session
+  vpsc_bag.reference_reader_decodes_a_recording_and_the_project_idl PROPERTIES
   PASS_REGULAR_EXPRESSION "mcap-check: OK" SKIP_RETURN_CODE 77)
 
 # ---- Security: DDS Security on the loopback (launch-scripts/security.sh) ----
@@ -325,3 +334,4 @@ add_test(NAME fuzz.bounded_run_of_every_parser
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run.sh --build-dir ${CMAKE_BINARY_DIR}/fuzz --seconds 30)
 set_tests_properties(fuzz.bounded_run_of_every_parser PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE SKIP_RETURN_CODE 77
   PASS_REGULAR_EXPRESSION "fuzz_mcap: 30 s, .* nothing found" FAIL_REGULAR_EXPRESSION "FOUND a problem|fails again")
+

@@ -147,7 +147,7 @@ void StatusReporter::tick() {
 
 void StatusReporter::publish() {
   vpsc_msgs_ComponentStatus s{};
-  copyString(s.component, g_component);
+  copyString(s.component_name, g_component);
   fillHeader(s.header, "", nowStamp());
   s.level = level_;
   copyString(s.message, message_);

@@ -12,7 +12,7 @@ StepLog::StepLog(const dds::Participant& participant, const std::string& compone
     lockstep_reader_ =
         std::make_unique<dds::Reader<vpsc_msgs_ComponentStep>>(participant, dds::topics::kLockstep);
   }
-  copyString(step_.component, component);
+  copyString(step_.component_name, component);
   step_.inputs._buffer = inputs_;
   step_.inputs._maximum = 8;
   step_.inputs._release = false;
@@ -43,7 +43,7 @@ void StepLog::used(const char* topic, const std::string& key) {
 bool StepLog::takeStep() {
   bool got = false;
   lockstep_reader_->take([&](const vpsc_msgs_ComponentStep& s, const dds_sample_info_t&) {
-    if (got || component_ != s.component) return;  // one step at a time (the player waits for each)
+    if (got || component_ != s.component_name) return;  // one step at a time (the player waits for each)
     if (any_done_ && s.index == last_done_ && s.header.stamp.sec == step_.header.stamp.sec &&
         s.header.stamp.nanosec == step_.header.stamp.nanosec) {
       // A resend of the step just run: the player did not get the acknowledgement (written before this

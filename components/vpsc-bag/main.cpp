@@ -299,17 +299,30 @@ int playLockstep(const BagFile& bag, const std::string& component, double step_t
     const Message& m = f.messages[i];
     if (m.channel_id == steps_channel->id) {
       const auto fields = bag.decode(i);
-      if (idl::findField(fields, "component")->text != component) continue;
+      // The recording's own schema names the fields (decoded by name, not by the compiled-in type).
+      auto field = [&](const std::string& path) -> const std::string& {
+        const idl::Field* found = idl::findField(fields, path);
+        if (!found) {
+          throw McapError(f.path + ": message " + std::to_string(i) + " on " + dds::topics::kSteps.name +
+                          " has no field '" + path + "': its schema is not a vpsc_msgs::ComponentStep");
+        }
+        return found->text;
+      };
+      // Recorded before the IDL's `component` members were renamed (IDL 4 keyword), a step names its
+      // component in `component`; the bytes are the same.
+      const bool old_schema =
+          !idl::findField(fields, "component_name") && idl::findField(fields, "component");
+      if (field(old_schema ? "component" : "component_name") != component) continue;
       Step s;
       s.message = i;
-      s.index = std::stoull(idl::findField(fields, "index")->text);
+      s.index = std::stoull(field("index"));
       for (int k = 0;; ++k) {
         const std::string p = "inputs[" + std::to_string(k) + "].";
         const idl::Field* topic = idl::findField(fields, p + "topic");
         if (!topic) break;
-        s.inputs.emplace_back(topic->text, idl::findField(fields, p + "key")->text);
-        s.stamps.push_back(std::stoll(idl::findField(fields, p + "stamp.sec")->text) * 1000000000LL +
-                           std::stoll(idl::findField(fields, p + "stamp.nanosec")->text));
+        s.inputs.emplace_back(topic->text, field(p + "key"));
+        s.stamps.push_back(std::stoll(field(p + "stamp.sec")) * 1000000000LL +
+                           std::stoll(field(p + "stamp.nanosec")));
         input_topics.insert(topic->text);
       }
       steps.push_back(std::move(s));
@@ -424,7 +437,7 @@ int playLockstep(const BagFile& bag, const std::string& component, double step_t
     bool acknowledged = false;
     while (!acknowledged) {
       done.take([&](const vpsc_msgs_ComponentStep& d, const dds_sample_info_t&) {
-        if (component == d.component && d.index == s.index) acknowledged = true;
+        if (component == d.component_name && d.index == s.index) acknowledged = true;
       });
       if (acknowledged) break;
       const auto now = std::chrono::steady_clock::now();

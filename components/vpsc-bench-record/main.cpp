@@ -92,7 +92,7 @@ int run(int argc, char** argv) {
   big.objectives = {24, 24, objectives, false};
   node::copyString(big.message, "converged");
   vpsc_msgs_ComponentStatus small{};
-  node::copyString(small.component, "vpsc-bench-record");
+  node::copyString(small.component_name, "vpsc-bench-record");
   node::copyString(small.message, "ok");
   std::fprintf(stderr, "publishing %s samples for %.1f s on DDS domain %s...\n", large ? "large" : "small",
                seconds, domain.c_str());

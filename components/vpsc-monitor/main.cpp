@@ -257,7 +257,7 @@ int run(int argc, char** argv) {
       gate_state = state;
     });
     components.take([&](const vpsc_msgs_ComponentStatus& s, const dds_sample_info_t&) {
-      const std::string name = s.component;
+      const std::string name = s.component_name;
       if (component_message[name] != s.message || component_level[name] != s.level) {
         if (s.level != vpsc_msgs_STATUS_OK) {
           std::fprintf(stderr, "%s[%6.2f s] %s %s: %s\n", tty ? "\r\033[K" : "", t, name.c_str(),

@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
 # Round trip of vpsc-bag (a ctest; tests/CMakeLists.txt):
 #   bag_roundtrip.sh BUILD_DIR DOMAIN_LIVE DOMAIN_REPLAY
-# 1. Records the live demo graph on DOMAIN_LIVE for 3 s (every topic), and a second recorder is SIGKILLed
-#    after 2 s: its file must be readable up to its last flush.
+# 1. Records the live demo graph on DOMAIN_LIVE for 5 s from before it starts (every topic), and a second
+#    recorder is SIGKILLed after 2 s: its file must be readable up to its last flush.
 # 2. Plays the recording into DOMAIN_REPLAY, where a fresh recorder records it.
 # 3. Per topic: the same number of messages and bytes, and every message identical field by field (matched by
 #    stamp and key).
+# 4. The live recording replayed in lockstep into a fresh solver reproduces its joint commands.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 bin="$1/components"
@@ -21,13 +22,19 @@ trap cleanup EXIT
 export CYCLONEDDS_URI="file://$root/params/dds/loopback.xml"
 
 export VPSC_DOMAIN_ID="$live"
+# The live recorder starts before the graph, so the session is complete from its first sample (what the
+# lockstep replay in 4. needs: the solver's first cycle is in it).
+"$bin/vpsc-bag" record -o "$tmp/live.mcap" --quiet --duration 5 &
+live_recorder=$!
+sleep 1
 "$root/launch-scripts/graph.sh" start --run-dir "$tmp/graph" --domain "$live" \
   --components robot-sim,safety-gate,solver,arbiter,visibility,input-mapper,operator-sim >/dev/null
 "$bin/vpsc-bag" record -o "$tmp/killed.mcap" --quiet --flush-interval 0.5 2>/dev/null &
 killed=$!
-"$bin/vpsc-bag" record -o "$tmp/live.mcap" --quiet --duration 3
+sleep 2
 kill -KILL "$killed"
 wait "$killed" 2>/dev/null || true
+wait "$live_recorder"
 "$root/launch-scripts/graph.sh" stop --run-dir "$tmp/graph" >/dev/null
 
 "$bin/vpsc-bag" info "$tmp/killed.mcap" > "$tmp/killed.txt"
@@ -56,7 +63,7 @@ fi
 for t in ${topics//,/ }; do
   case "$t" in
     vpsc/joint_states|vpsc/joint_commands) key=arm ;;
-    vpsc/component_status|vpsc/steps) key=component ;;
+    vpsc/component_status|vpsc/steps) key=component_name ;;
     *) key="" ;;
   esac
   "$bin/vpsc-bag" compare "$tmp/live.mcap" "$tmp/replayed.mcap" --topic "$t" \
@@ -64,4 +71,11 @@ for t in ${topics//,/ }; do
     { cat "$tmp/compare.txt"; echo "round trip: $t differs"; exit 1; }
 done
 counts "$tmp/live.txt"
-echo "round trip: every topic identical ($(echo "$topics" | tr ',' '\n' | wc -l) topics)"
+
+# 4. The live recording, made with today's IDL (`component_name`; tests/data/bags/box_session.mcap is from
+#    before the rename), replayed in lockstep into a fresh solver reproduces its joint commands.
+"$root/tests/integration/lockstep_replay.sh" --build "$1" --component vpsc-solver --fixture "$tmp/live.mcap" \
+  --topic vpsc/joint_commands --match cycle,arm --domain "$replay" > "$tmp/lockstep.txt" 2>&1 ||
+  { cat "$tmp/lockstep.txt"; echo "round trip: the lockstep replay of the live recording failed"; exit 1; }
+grep "lockstep replay reproduces" "$tmp/lockstep.txt"
+echo "round trip: every topic identical ($(echo "$topics" | tr ',' '\n' | wc -l) topics), and the lockstep replay reproduces"

@@ -134,8 +134,8 @@ struct Observer {
       ++solver_status_count;
     });
     status.take([&](const vpsc_msgs_ComponentStatus& m, const dds_sample_info_t&) {
-      status_message[m.component] = m.message;
-      status_cycles[m.component] = m.cycles;
+      status_message[m.component_name] = m.message;
+      status_cycles[m.component_name] = m.cycles;
     });
   }
 

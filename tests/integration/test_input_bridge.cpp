@@ -113,7 +113,7 @@ TEST(InputBridge, ForwardsValidPacketsInOrderAndCountsEveryRejection) {
   const bool done = waitFor(
       [&] {
         status.take([&](const vpsc_msgs_ComponentStatus& m, const dds_sample_info_t&) {
-          if (std::string(m.component) == "vpsc-input-bridge") message = m.message;
+          if (std::string(m.component_name) == "vpsc-input-bridge") message = m.message;
         });
       },
       [&] { return count() >= 3 && message.find("accepted 3,") != std::string::npos; }, 10.0);

@@ -104,7 +104,7 @@ TEST(MarkerBackend, ReportsTheMarkerFromCameraImagesAndRefusesBadOnes) {
         [&] {
           if (tries++ % 20 == 0) send();
           status.take([&](const vpsc_msgs_ComponentStatus& st, const dds_sample_info_t&) {
-            if (std::string(st.component) == "vpsc-visibility") message = st.message;
+            if (std::string(st.component_name) == "vpsc-visibility") message = st.message;
           });
         },
         [&] { return message.find(what) != std::string::npos; }, 10.0);

@@ -16,7 +16,7 @@ using Clock = std::chrono::steady_clock;
 
 vpsc_msgs_ComponentStep stepOf(const char* component, unsigned long long index) {
   vpsc_msgs_ComponentStep s{};
-  node::copyString(s.component, component);
+  node::copyString(s.component_name, component);
   s.index = index;
   s.header.stamp.sec = static_cast<int32_t>(1000 + index);  // as recorded: each step its own stamp
   s.dt_s = 0.01;
@@ -30,7 +30,7 @@ bool acknowledged(dds::Reader<vpsc_msgs_ComponentStep>& acks, unsigned long long
   bool seen = false;
   while (!seen && Clock::now() < give_up) {
     acks.take([&](const vpsc_msgs_ComponentStep& s, const dds_sample_info_t&) {
-      seen |= s.index == index && std::string(s.component) == "vpsc-solver";
+      seen |= s.index == index && std::string(s.component_name) == "vpsc-solver";
     });
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }

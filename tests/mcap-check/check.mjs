@@ -1,5 +1,8 @@
 // Independent check of a vpsc-bag recording (a ctest, see tests/CMakeLists.txt):
-//   node check.mjs FILE.mcap VPSC_BAG_BINARY
+//   node check.mjs FILE.mcap VPSC_BAG_BINARY [PROJECT_IDL]
+// 0. With PROJECT_IDL (idl/vpsc_msgs.idl): Foxglove's OMG IDL parser (@foxglove/omgidl-parser, what Foxglove
+//    uses for `omgidl` schemas) parses the whole file and makes a message reader for every struct in it, so the
+//    IDL stays inside the subset Foxglove reads.
 // 1. The reference TypeScript MCAP reader (@mcap/core) reads the file twice: as a stream with every CRC
 //    checked, and through its summary and indexes (McapIndexedReader); both see the same messages, and as many
 //    as the file's Statistics record says.
@@ -12,15 +15,30 @@ import { McapIndexedReader, McapStreamReader } from "@mcap/core";
 import { parseIDL } from "@foxglove/omgidl-parser";
 import { MessageReader } from "@foxglove/omgidl-serialization";
 
-const [file, bagBinary] = process.argv.slice(2);
+const [file, bagBinary, projectIdl] = process.argv.slice(2);
 if (!file || !bagBinary) {
-  console.error("usage: node check.mjs FILE.mcap VPSC_BAG_BINARY");
+  console.error("usage: node check.mjs FILE.mcap VPSC_BAG_BINARY [PROJECT_IDL]");
   process.exit(2);
 }
 const fail = (msg) => {
   console.error(`mcap-check: FAILED: ${msg}`);
   process.exit(1);
 };
+
+// 0. The project's IDL in Foxglove's parser.
+if (projectIdl) {
+  let structs;
+  try {
+    const definitions = parseIDL(readFileSync(projectIdl, "utf8"));
+    structs = definitions.filter((d) => d.aggregatedKind === "struct");
+    for (const s of structs) new MessageReader(s.name, definitions);
+  } catch (e) {
+    // (The parser's message goes on to list every token it expected: its first lines say where and what.)
+    fail(`${projectIdl}: Foxglove's OMG IDL parser refuses it: ${e.message.split("\n").slice(0, 6).join("\n")}`);
+  }
+  if (!structs.length) fail(`${projectIdl}: Foxglove's parser found no struct`);
+  console.log(`${projectIdl}: Foxglove's OMG IDL parser reads all ${structs.length} structs`);
+}
 const bytes = readFileSync(file);
 
 // 1a. Stream reader, CRCs validated.

@@ -1,0 +1,127 @@
+// idl/vpsc_msgs.idl passes other vendors' IDL compilers: no identifier is an IDL 4 keyword (Fast DDS's
+// fastddsgen refused the `component` members), and no member name equals a type name up to case (IDL
+// identifiers are case-insensitive to those generators). The Fast DDS subscriber test compiles the IDL with
+// fastddsgen itself; the reference MCAP reader test parses it with Foxglove's parser.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cctype>
+#include <regex>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "known_types.hpp"
+#include "omgidl.hpp"
+
+namespace {
+
+using vpsc::bag::idl::Definitions;
+using vpsc::bag::idl::Kind;
+using vpsc::bag::idl::Type;
+
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
+  return s;
+}
+
+/// The keywords of OMG IDL 4.2 (section 7.2.4, all building blocks), lower case: an identifier may not
+/// equal one of them in any case.
+const std::set<std::string>& idl4Keywords() {
+  static const std::set<std::string> k = {
+      "abstract",  "any",         "alias",     "attribute",  "bitfield",   "bitmask",    "bitset",
+      "boolean",   "case",        "char",      "component",  "connector",  "const",      "consumes",
+      "context",   "custom",      "default",   "double",     "exception",  "emits",      "enum",
+      "eventtype", "factory",     "false",     "finder",     "fixed",      "float",      "getraises",
+      "getter",    "home",        "import",    "in",         "inout",      "interface",  "local",
+      "long",      "manages",     "map",       "mirrorport", "module",     "multiple",   "native",
+      "object",    "octet",       "oneway",    "out",        "primarykey", "private",    "port",
+      "porttype",  "provides",    "public",    "publishes",  "raises",     "readonly",   "setraises",
+      "setter",    "sequence",    "short",     "string",     "struct",     "supports",   "switch",
+      "true",      "truncatable", "typedef",   "typeid",     "typename",   "typeprefix", "unsigned",
+      "union",     "uses",        "valuebase", "valuetype",  "void",       "wchar",      "wstring",
+      "int8",      "uint8",       "int16",     "int32",      "int64",      "uint16",     "uint32",
+      "uint64"};
+  return k;
+}
+
+std::string shortName(const std::string& qualified) {
+  const size_t p = qualified.rfind("::");
+  return p == std::string::npos ? qualified : qualified.substr(p + 2);
+}
+
+/// Every identifier the IDL text declares that another vendor's compiler would refuse, as readable lines.
+std::vector<std::string> portabilityProblems(const std::string& text) {
+  const Definitions defs = Definitions::parse(text, "the IDL under test");
+  std::vector<std::string> problems;
+  auto keyword = [&](const std::string& what, const std::string& name) {
+    if (idl4Keywords().count(lower(name))) problems.push_back(what + " is an IDL 4 keyword");
+  };
+  std::set<std::string> type_names;  // lower case, unqualified
+  std::set<const Type*> enums;
+  for (const std::string& qualified : defs.structNames()) {
+    type_names.insert(lower(shortName(qualified)));
+    std::string scope = qualified;
+    for (size_t p; (p = scope.find("::")) != std::string::npos; scope = scope.substr(p + 2))
+      keyword("module " + scope.substr(0, p), scope.substr(0, p));
+    keyword("struct " + shortName(qualified), shortName(qualified));
+    for (const auto& m : defs.find(qualified)->members) {
+      keyword("member " + shortName(qualified) + "." + m.name, m.name);
+      if (m.type->kind == Kind::kEnum) enums.insert(m.type);
+    }
+  }
+  for (const Type* e : enums) {
+    type_names.insert(lower(shortName(e->name)));
+    keyword("enum " + shortName(e->name), shortName(e->name));
+    for (const auto& [name, value] : e->enumerators)
+      keyword("enumerator " + shortName(e->name) + "." + name, name);
+  }
+  // Constants (not kept by the parser): `const TYPE NAME =`, comments removed first.
+  const std::string code = std::regex_replace(text, std::regex(R"(//[^\n]*)"), "");
+  const std::regex constant(R"(\bconst\s+[A-Za-z_][A-Za-z0-9_:]*\s+([A-Za-z_][A-Za-z0-9_]*)\s*=)");
+  for (auto it = std::sregex_iterator(code.begin(), code.end(), constant); it != std::sregex_iterator(); ++it)
+    keyword("constant " + (*it)[1].str(), (*it)[1].str());
+  for (const std::string& qualified : defs.structNames()) {
+    for (const auto& m : defs.find(qualified)->members) {
+      if (type_names.count(lower(m.name)))
+        problems.push_back("member " + shortName(qualified) + "." + m.name +
+                           " equals a type name up to case");
+    }
+  }
+  return problems;
+}
+
+TEST(ProjectIdl, NoIdentifierIsAnIdl4KeywordOrATypeNameUpToCase) {
+  const std::vector<std::string> problems = portabilityProblems(vpsc::bag::projectIdlText());
+  std::string all;
+  for (const std::string& p : problems) all += "\n  " + p;
+  EXPECT_TRUE(problems.empty()) << "idl/vpsc_msgs.idl:" << all;
+}
+
+TEST(ProjectIdl, TheCheckFindsKeywordsInEveryPositionAndCaseCollisions) {
+  const std::string text = R"(
+    module vpsc_msgs {
+      const uint32 PORT = 1;  // a keyword in upper case is still one
+      enum Level { LOCAL, FINE };
+      @final struct Time { int32 sec; };
+      @final struct Status {
+        @key string<47> component;
+        Time time;
+        Level level;
+      };
+    };)";
+  const std::vector<std::string> problems = portabilityProblems(text);
+  const std::vector<std::string> expected = {
+      "member Status.component is an IDL 4 keyword",
+      "enumerator Level.LOCAL is an IDL 4 keyword",
+      "constant PORT is an IDL 4 keyword",
+      "member Status.time equals a type name up to case",
+      "member Status.level equals a type name up to case",
+  };
+  for (const std::string& e : expected) {
+    EXPECT_NE(std::find(problems.begin(), problems.end(), e), problems.end()) << "not reported: " << e;
+  }
+  EXPECT_EQ(problems.size(), expected.size());
+}
+
+}  // namespace
