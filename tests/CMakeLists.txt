@@ -335,3 +335,31 @@ add_test(NAME fuzz.bounded_run_of_every_parser
 set_tests_properties(fuzz.bounded_run_of_every_parser PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE SKIP_RETURN_CODE 77
   PASS_REGULAR_EXPRESSION "fuzz_mcap: 30 s, .* nothing found" FAIL_REGULAR_EXPRESSION "FOUND a problem|fails again")
 
+# ---- Another vendor's DDS reads the graph: a Fast DDS 2.9 subscriber generated from idl/ by fastddsgen ----
+find_package(fastcdr CONFIG QUIET)
+find_package(fastrtps CONFIG QUIET)
+find_program(VPSC_FASTDDSGEN fastddsgen)
+if(fastrtps_FOUND AND fastcdr_FOUND AND VPSC_FASTDDSGEN)
+  set(fastdds_gen ${CMAKE_CURRENT_BINARY_DIR}/fastdds)
+  set(fastdds_sources ${fastdds_gen}/vpsc_msgs.cxx ${fastdds_gen}/vpsc_msgsPubSubTypes.cxx)
+  # fastddsgen is the check that matters to other vendors: it refuses IDL 4 keywords as identifiers.
+  add_custom_command(OUTPUT ${fastdds_sources} ${fastdds_gen}/vpsc_msgs.h ${fastdds_gen}/vpsc_msgsPubSubTypes.h
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${fastdds_gen}
+    COMMAND ${VPSC_FASTDDSGEN} -replace -d ${fastdds_gen} ${CMAKE_SOURCE_DIR}/idl/vpsc_msgs.idl
+    DEPENDS ${CMAKE_SOURCE_DIR}/idl/vpsc_msgs.idl
+    COMMENT "fastddsgen: Fast DDS types from idl/vpsc_msgs.idl")
+  set_source_files_properties(${fastdds_sources} PROPERTIES COMPILE_OPTIONS "-w")  # generated code
+  add_executable(vpsc-fastdds-listener interop/fastdds_listener.cpp ${fastdds_sources})
+  target_include_directories(vpsc-fastdds-listener PRIVATE ${fastdds_gen})
+  target_link_libraries(vpsc-fastdds-listener PRIVATE fastrtps fastcdr)
+  add_test(NAME interop.fastdds_subscriber_decodes_the_graphs_joint_commands_and_status
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/fastdds_interop.sh ${CMAKE_BINARY_DIR}
+            $<TARGET_FILE:vpsc-fastdds-listener> 188)
+else()
+  # Not silently absent: a skip that launch-scripts/test.sh reports and fails on (setup.sh installs these).
+  add_test(NAME interop.fastdds_subscriber_decodes_the_graphs_joint_commands_and_status
+    COMMAND sh -c "echo 'fastdds_interop: skipped: Fast DDS not found at configure time (Debian: fastddsgen libfastrtps-dev libfastcdr-dev; launch-scripts/setup.sh installs them, then re-run cmake)'; exit 77")
+endif()
+set_tests_properties(interop.fastdds_subscriber_decodes_the_graphs_joint_commands_and_status PROPERTIES
+  TIMEOUT 240 RUN_SERIAL TRUE LABELS integration SKIP_RETURN_CODE 77
+  PASS_REGULAR_EXPRESSION "fastdds_interop: a Fast DDS subscriber built from idl/ decoded the graph's values")
