@@ -33,7 +33,12 @@ packages=(
   python3 iproute2   # test/benchmark scripts: result analysis, network namespaces for the two-host test
   g++-mingw-w64-x86-64-posix   # a test compiles the input side's Windows code paths
   clang libclang-rt-14-dev     # the fuzz targets (libFuzzer, tests/fuzz)
+  openssl                      # DDS Security material (launch-scripts/security.sh and its test)
+  fastddsgen libfastrtps-dev libfastcdr-dev   # a test reads the graph with Fast DDS, built from idl/
 )
+# The reference MCAP reader's test runs on Node.js with npm (tests/mcap-check). Installed only when there is no
+# npm yet: NodeSource's nodejs package provides npm itself and conflicts with Debian's npm package.
+node_packages=(nodejs npm)
 
 missing=()
 for p in "${packages[@]}"; do
@@ -41,6 +46,11 @@ for p in "${packages[@]}"; do
     missing+=("$p")
   fi
 done
+if ! command -v npm >/dev/null; then
+  for p in "${node_packages[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+fi
 if [ ${#missing[@]} -gt 0 ]; then
   echo "setup.sh: installing ${missing[*]}"
   sudo_cmd=()

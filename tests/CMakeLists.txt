@@ -335,6 +335,21 @@ add_test(NAME fuzz.bounded_run_of_every_parser
 set_tests_properties(fuzz.bounded_run_of_every_parser PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE SKIP_RETURN_CODE 77
   PASS_REGULAR_EXPRESSION "fuzz_mcap: 30 s, .* nothing found" FAIL_REGULAR_EXPRESSION "FOUND a problem|fails again")
 
+# ---- The fresh machine: the README's package list, and the skip check of launch-scripts/test.sh ----
+add_test(NAME readme.package_list_is_what_setup_installs
+  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_readme_packages.py ${CMAKE_SOURCE_DIR}/README.md
+          ${CMAKE_SOURCE_DIR}/launch-scripts/setup.sh)
+set_tests_properties(readme.package_list_is_what_setup_installs PROPERTIES
+  PASS_REGULAR_EXPRESSION "readme packages: [0-9]+ listed, as setup.sh installs")
+# A skip that tests/allowed-skips.txt allows passes; any other fails the run (exit 1, naming the test).
+add_test(NAME test_sh.a_skip_the_machine_does_not_forbid_fails_the_run
+  COMMAND ${CMAKE_COMMAND} -DCOMMAND=python3\;${CMAKE_CURRENT_SOURCE_DIR}/tools/ctest_skips.py\;${VPSC_TEST_DATA_DIR}/junit/skips.xml\;--allow-file\;${CMAKE_CURRENT_SOURCE_DIR}/allowed-skips.txt
+          -DEXPECT_RC=1 -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/expect_exit.cmake)
+# (Exit 1 with only the MCAP reader's skip named as not allowed; the two-host skip allowed.)
+set_tests_properties(test_sh.a_skip_the_machine_does_not_forbid_fails_the_run PROPERTIES
+  PASS_REGULAR_EXPRESSION "FAILED: vpsc_bag.reference_reader_decodes_the_session should have run"
+  FAIL_REGULAR_EXPRESSION "veth pair  \\[NOT ALLOWED|FAILED: two_hosts")
+
 # ---- Another vendor's DDS reads the graph: a Fast DDS 2.9 subscriber generated from idl/ by fastddsgen ----
 find_package(fastcdr CONFIG QUIET)
 find_package(fastrtps CONFIG QUIET)
