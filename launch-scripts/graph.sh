@@ -59,7 +59,7 @@ if [ "$cmd" = start ]; then
     [[ " $valid " == *" $c "* ]] || die "--components: unknown component '$c' (valid: ${valid// /, })"
     [ -x "$bin_dir/vpsc-$c" ] || die "no executable $bin_dir/vpsc-$c (build first: launch-scripts/setup.sh)"
     if [ -n "$security_dir" ] && [ ! -f "$security_dir/config/vpsc-$c.xml" ]; then
-      die "--security: no identity for vpsc-$c in '$security_dir' (expected config/vpsc-$c.xml: launch-scripts/security.sh create --dir DIR)"
+      die "--security: no identity for vpsc-$c in '$security_dir' (expected config/vpsc-$c.xml: launch-scripts/security.sh create --dir DIR, or a host's part of it: security.sh bundle --identities ...,vpsc-$c)"
     fi
   done
   [ -z "$security_dir" ] || { security_dir="$(cd "$security_dir" && pwd)"; export VPSC_SECURITY_DIR="$security_dir"; }

@@ -3,38 +3,85 @@
 # identity (certificate + private key) per component, the governance document (authenticated, encrypted
 # discovery, liveliness and topic data; no unauthenticated participants) and the permissions document (per
 # identity: which topics it may publish and subscribe), both signed by the CA, and per identity the Cyclone
-# DDS config fragment that loads the security plugins with them.
+# DDS config fragment that loads the security plugins with them; and cuts from it what one host needs.
 #   launch-scripts/security.sh create --dir DIR [--days N] [--force]
-#   --dir DIR   where to write: ca/, identities/NAME.{pem,key.pem}, governance.{xml,p7s},
-#               permissions.{xml,p7s}, config/NAME.xml (one per identity)
+#   launch-scripts/security.sh bundle --dir DIR --out OUT --identities NAME[,NAME...]
+# create writes into DIR: ca/ (ca.pem, and the CA's private key ca.key.pem: needed only to make material,
+#               never at run time -- delete it or keep it offline), identities/NAME/ (NAME.pem + NAME.key.pem,
+#               one folder per identity), governance.{xml,p7s}, permissions.{xml,p7s}, config/NAME.xml
 #   --days N    validity of the certificates and permissions (default 365)
+#   --force     replace the material in DIR (all of it: an identity not made again is removed)
+# bundle copies into the new folder OUT only what the processes of those identities need at run time:
+#   ca/ca.pem, governance.p7s, permissions.p7s and, per identity, identities/NAME/ and config/NAME.xml.
+#   Give each host its bundle (README "Security" lists which identities run where).
 # Identities: the components (vpsc-input-bridge, vpsc-operator-sim, vpsc-input-mapper, vpsc-visibility,
 # vpsc-arbiter, vpsc-solver, vpsc-safety-gate, vpsc-robot-sim, vpsc-camera-sim, vpsc-camera-capture,
 # vpsc-monitor) plus vpsc-recorder (vpsc-bag record: reads everything, writes nothing), vpsc-console
 # (vpsc-safety-gate --send-reset) and vpsc-bench (vpsc-bench-latency's probe).
-# A component runs with VPSC_SECURITY_DIR=DIR and CYCLONEDDS_URI="file://<network config>,
-# file://DIR/config/NAME.xml"; graph.sh --security DIR does that for every component it starts. The CA's private key (ca/ca.key.pem) signs
-# everything: keep it off the robots' network; each host needs only ca/ca.pem, its own identities and the
-# two signed documents.
+# A process runs with VPSC_SECURITY_DIR=DIR (or a bundle) and CYCLONEDDS_URI="file://<network config>,
+# file://DIR/config/NAME.xml"; graph.sh --security DIR does that for every component it starts. Each config
+# fragment names only its own identity's certificate and key, the CA's certificate and the signed documents.
 set -euo pipefail
 die() { echo "security.sh: $*" >&2; exit 2; }
-[ $# -ge 1 ] || { sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+usage() { sed -n '2,23p' "$0" | sed 's/^# \{0,1\}//'; }
+[ $# -ge 1 ] || { usage >&2; exit 2; }
 cmd="$1"; shift
-[ "$cmd" = create ] || { [ "$cmd" = -h ] || [ "$cmd" = --help ] && { sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//'; exit 0; }; die "unknown command '$cmd' (create)"; }
-dir="" days=365 force=0
+case "$cmd" in
+  create|bundle) ;;
+  -h|--help) usage; exit 0 ;;
+  *) die "unknown command '$cmd' (create, bundle)" ;;
+esac
+dir="" days=365 force=0 out="" bundle_ids=""
 while [ $# -gt 0 ]; do
-  case "$1" in
-    --dir) dir="${2:?--dir needs a folder}"; shift 2 ;;
-    --days) [[ "${2-}" =~ ^[1-9][0-9]*$ ]] || die "--days: expected a positive whole number, got '${2-}'"; days="$2"; shift 2 ;;
-    --force) force=1; shift ;;
-    *) die "unknown option '$1' (see --help)" ;;
+  case "$cmd $1" in
+    *" --dir") dir="${2:?--dir needs a folder}"; shift 2 ;;
+    "create --days") [[ "${2-}" =~ ^[1-9][0-9]*$ ]] || die "--days: expected a positive whole number, got '${2-}'"; days="$2"; shift 2 ;;
+    "create --force") force=1; shift ;;
+    "bundle --out") out="${2:?--out needs a folder}"; shift 2 ;;
+    "bundle --identities") bundle_ids="${2:?--identities needs a comma-separated list}"; shift 2 ;;
+    *) die "$cmd: unknown option '$1' (see --help)" ;;
   esac
 done
 [ -n "$dir" ] || die "--dir DIR is required"
+
+if [ "$cmd" = bundle ]; then
+  [ -n "$out" ] || die "bundle: --out OUT is required (a new folder for one host)"
+  [ -n "$bundle_ids" ] || die "bundle: --identities NAME[,NAME...] is required"
+  for f in ca/ca.pem governance.p7s permissions.p7s; do
+    [ -f "$dir/$f" ] || die "bundle: '$dir' has no $f (made by: security.sh create --dir DIR)"
+  done
+  shopt -s nullglob
+  there=()
+  for d in "$dir"/identities/*/; do there+=("$(basename "$d")"); done
+  if [ ${#there[@]} = 0 ] && [ -n "$(echo "$dir"/identities/*.key.pem)" ]; then
+    die "bundle: '$dir' has the older layout (identities/NAME.pem, one folder for every key): make it again with security.sh create --dir DIR --force"
+  fi
+  IFS=',' read -r -a wanted <<< "$bundle_ids"
+  for id in "${wanted[@]}"; do
+    [[ " ${there[*]} " == *" $id "* ]] || die "bundle: no identity '$id' in '$dir' (it has: ${there[*]})"
+    for f in "identities/$id/$id.pem" "identities/$id/$id.key.pem" "config/$id.xml"; do
+      [ -f "$dir/$f" ] || die "bundle: '$dir' lacks $f"
+    done
+  done
+  if [ -e "$out" ] && [ -n "$(ls -A "$out")" ]; then die "bundle: '$out' exists and is not empty: give a new folder"; fi
+  umask 077
+  mkdir -p "$out/ca" "$out/config" "$out/identities"
+  cp -p "$dir/ca/ca.pem" "$out/ca/"
+  cp -p "$dir/governance.p7s" "$dir/permissions.p7s" "$out/"
+  for id in "${wanted[@]}"; do
+    mkdir -p "$out/identities/$id"
+    cp -p "$dir/identities/$id/$id.pem" "$dir/identities/$id/$id.key.pem" "$out/identities/$id/"
+    cp -p "$dir/config/$id.xml" "$out/config/"
+  done
+  echo "security.sh: $out holds the run-time files of ${wanted[*]}: their certificates, keys and configs, the CA certificate and the signed documents (no other key)"
+  exit 0
+fi
 command -v openssl > /dev/null || die "openssl is not installed (apt-get install openssl)"
 if [ -e "$dir/ca/ca.pem" ] && [ $force = 0 ]; then
   die "$dir already holds a CA (ca/ca.pem): use another --dir, or --force to replace everything in it"
 fi
+# --force: what an earlier create made goes first, so that no key of an identity not made now stays behind.
+[ $force = 0 ] || rm -rf "$dir/ca" "$dir/identities" "$dir/config" "$dir"/governance.{xml,p7s} "$dir"/permissions.{xml,p7s}
 
 # The plugins ship with Debian's Cyclone DDS outside the linker's path: found here, named by full path.
 plugin_dir=""
@@ -89,14 +136,17 @@ topics_xml() {  # $1: space-separated topic patterns
   echo "            </topics>"
 }
 
-# ---- identities: one key + certificate (signed by the CA) per identity ----
+# ---- identities: one key + certificate (signed by the CA) per identity, each in its own folder ----
 for id in "${identities[@]}"; do
-  openssl ecparam -name prime256v1 -genkey -noout -out "$dir/identities/$id.key.pem" 2> /dev/null
-  chmod 600 "$dir/identities/$id.key.pem"
-  openssl req -new -key "$dir/identities/$id.key.pem" -subj "/O=vpsc/CN=$id" -out "$dir/identities/$id.csr" 2> /dev/null
-  openssl x509 -req -in "$dir/identities/$id.csr" -CA "$dir/ca/ca.pem" -CAkey "$dir/ca/ca.key.pem" \
-    -CAcreateserial -days "$days" -sha256 -out "$dir/identities/$id.pem" 2> /dev/null
-  rm -f "$dir/identities/$id.csr"
+  d="$dir/identities/$id"
+  mkdir -p "$d"
+  chmod 700 "$d"
+  openssl ecparam -name prime256v1 -genkey -noout -out "$d/$id.key.pem" 2> /dev/null
+  chmod 600 "$d/$id.key.pem"
+  openssl req -new -key "$d/$id.key.pem" -subj "/O=vpsc/CN=$id" -out "$d/$id.csr" 2> /dev/null
+  openssl x509 -req -in "$d/$id.csr" -CA "$dir/ca/ca.pem" -CAkey "$dir/ca/ca.key.pem" \
+    -CAcreateserial -days "$days" -sha256 -out "$d/$id.pem" 2> /dev/null
+  rm -f "$d/$id.csr"
 done
 
 # ---- governance: every domain protected ----
@@ -164,8 +214,8 @@ for id in "${identities[@]}"; do
   cat > "$dir/config/$id.xml" <<XML
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- DDS Security for identity $id (made by launch-scripts/security.sh). Use after the network config, with
-     VPSC_SECURITY_DIR set to the folder holding ca/, identities/ and the signed documents (so the folder can
-     be copied to another host): VPSC_SECURITY_DIR=DIR
+     VPSC_SECURITY_DIR set to the folder holding ca/ca.pem, identities/$id/ and the signed documents (the
+     material, or a host's part of it: security.sh bundle): VPSC_SECURITY_DIR=DIR
      CYCLONEDDS_URI="file://\$PWD/params/dds/loopback.xml,file://DIR/config/$id.xml". The plugin paths are
      Debian's; elsewhere (Windows: dds_security_auth.dll ...) edit the three Library paths. -->
 <CycloneDDS xmlns="https://cdds.io/config">
@@ -174,8 +224,8 @@ for id in "${identities[@]}"; do
       <Authentication>
         <Library path="$plugin_dir/libdds_security_auth.so" initFunction="init_authentication" finalizeFunction="finalize_authentication"/>
         <IdentityCA>file:\${VPSC_SECURITY_DIR}/ca/ca.pem</IdentityCA>
-        <IdentityCertificate>file:\${VPSC_SECURITY_DIR}/identities/$id.pem</IdentityCertificate>
-        <PrivateKey>file:\${VPSC_SECURITY_DIR}/identities/$id.key.pem</PrivateKey>
+        <IdentityCertificate>file:\${VPSC_SECURITY_DIR}/identities/$id/$id.pem</IdentityCertificate>
+        <PrivateKey>file:\${VPSC_SECURITY_DIR}/identities/$id/$id.key.pem</PrivateKey>
       </Authentication>
       <Cryptographic>
         <Library path="$plugin_dir/libdds_security_crypto.so" initFunction="init_crypto" finalizeFunction="finalize_crypto"/>
@@ -191,4 +241,5 @@ for id in "${identities[@]}"; do
 </CycloneDDS>
 XML
 done
-echo "security.sh: CA, ${#identities[@]} identities, signed governance and permissions in $dir (valid $days days)"
+echo "security.sh: CA, ${#identities[@]} identities, signed governance and permissions in $dir (valid $days days;" \
+  "ca/ca.key.pem is not needed at run time)"

@@ -235,6 +235,13 @@ add_test(NAME security.authorised_graph_works_and_everything_else_is_refused
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/security.sh ${CMAKE_BINARY_DIR} 187)
 set_tests_properties(security.authorised_graph_works_and_everything_else_is_refused PROPERTIES TIMEOUT 240
   RUN_SERIAL TRUE LABELS integration PASS_REGULAR_EXPRESSION "security: every check passed")
+# What each process and host is given (integration/security_material.sh CASE).
+set(VPSC_SECURITY_MATERIAL ${CMAKE_CURRENT_SOURCE_DIR}/integration/security_material.sh ${CMAKE_BINARY_DIR})
+add_test(NAME security.each_host_gets_only_its_own_keys_and_runs_without_the_ca_key
+  COMMAND ${VPSC_SECURITY_MATERIAL} 188 host-bundles)
+set_tests_properties(security.each_host_gets_only_its_own_keys_and_runs_without_the_ca_key
+  PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE
+  LABELS integration PASS_REGULAR_EXPRESSION "security material \\([a-z-]+\\): every check passed")
 
 # ---- Reliability: the soak run, short (the full 10 minutes: launch-scripts/soak.sh) ----
 add_test(NAME soak.short_run_holds_every_bound

@@ -91,20 +91,20 @@ policy = anything
 commonName = supplied
 organizationName = supplied
 CNF
-openssl req -new -key "$sec/identities/vpsc-solver.key.pem" -subj "/O=vpsc/CN=vpsc-solver" -out "$bad/solver.csr" 2> /dev/null
+openssl req -new -key "$sec/identities/vpsc-solver/vpsc-solver.key.pem" -subj "/O=vpsc/CN=vpsc-solver" -out "$bad/solver.csr" 2> /dev/null
 openssl ca -batch -config "$bad/ca.cnf" -cert "$sec/ca/ca.pem" -keyfile "$sec/ca/ca.key.pem" -in "$bad/solver.csr" \
   -startdate 20200101000000Z -enddate 20200201000000Z -out "$bad/expired.pem" -notext 2> /dev/null
 # Tampered: one character of the signature changed (the certificate's last base64 line before the footer).
 awk '/END CERTIFICATE/ { if (prev != "") { c = substr(prev, 10, 1); r = (c == "A") ? "B" : "A";
        prev = substr(prev, 1, 9) r substr(prev, 11) } } NR > 1 { print prev } { prev = $0 } END { print prev }' \
-  "$sec/identities/vpsc-solver.pem" > "$bad/tampered.pem"
-cmp -s "$bad/tampered.pem" "$sec/identities/vpsc-solver.pem" && fail "the tampered copy is unchanged"
+  "$sec/identities/vpsc-solver/vpsc-solver.pem" > "$bad/tampered.pem"
+cmp -s "$bad/tampered.pem" "$sec/identities/vpsc-solver/vpsc-solver.pem" && fail "the tampered copy is unchanged"
 openssl ecparam -name prime256v1 -genkey -noout -out "$bad/rogue-ca.key.pem" 2> /dev/null
 openssl req -x509 -new -key "$bad/rogue-ca.key.pem" -days 30 -subj "/O=vpsc/CN=vpsc CA" -out "$bad/rogue-ca.pem" 2> /dev/null
 openssl x509 -req -in "$bad/solver.csr" -CA "$bad/rogue-ca.pem" -CAkey "$bad/rogue-ca.key.pem" -CAcreateserial \
   -days 30 -out "$bad/foreign.pem" 2> /dev/null
 for kind in expired tampered foreign; do
-  sed "s|file:[^<]*identities/vpsc-solver.pem|file:$bad/$kind.pem|" "$sec/config/vpsc-solver.xml" > "$bad/$kind.xml"
+  sed "s|file:[^<]*identities/vpsc-solver/vpsc-solver.pem|file:$bad/$kind.pem|" "$sec/config/vpsc-solver.xml" > "$bad/$kind.xml"
   grep -q "$bad/$kind.pem" "$bad/$kind.xml" || fail "could not point a config at the $kind certificate"
   rc=0
   CYCLONEDDS_URI="$net,file://$bad/$kind.xml" timeout 30 "$bin/vpsc-bag" record -o "$bad/$kind.mcap" --quiet \
