@@ -4,26 +4,28 @@
 # discovery, liveliness and topic data; no unauthenticated participants) and the permissions document (per
 # identity: which topics it may publish and subscribe), both signed by the CA, and per identity the Cyclone
 # DDS config fragment that loads the security plugins with them; and cuts from it what one host needs.
-#   launch-scripts/security.sh create --dir DIR [--days N] [--force]
+#   launch-scripts/security.sh create --dir DIR [--days N] [--with-bench] [--force]
 #   launch-scripts/security.sh bundle --dir DIR --out OUT --identities NAME[,NAME...]
 # create writes into DIR: ca/ (ca.pem, and the CA's private key ca.key.pem: needed only to make material,
 #               never at run time -- delete it or keep it offline), identities/NAME/ (NAME.pem + NAME.key.pem,
 #               one folder per identity), governance.{xml,p7s}, permissions.{xml,p7s}, config/NAME.xml
 #   --days N    validity of the certificates and permissions (default 365)
+#   --with-bench  also the identity vpsc-bench (vpsc-bench-latency's probe, which publishes operator input):
+#               material for a benchmark machine, not for a deployment
 #   --force     replace the material in DIR (all of it: an identity not made again is removed)
 # bundle copies into the new folder OUT only what the processes of those identities need at run time:
 #   ca/ca.pem, governance.p7s, permissions.p7s and, per identity, identities/NAME/ and config/NAME.xml.
 #   Give each host its bundle (README "Security" lists which identities run where).
 # Identities: the components (vpsc-input-bridge, vpsc-operator-sim, vpsc-input-mapper, vpsc-visibility,
 # vpsc-arbiter, vpsc-solver, vpsc-safety-gate, vpsc-robot-sim, vpsc-camera-sim, vpsc-camera-capture,
-# vpsc-monitor) plus vpsc-recorder (vpsc-bag record: reads everything, writes nothing), vpsc-console
-# (vpsc-safety-gate --send-reset) and vpsc-bench (vpsc-bench-latency's probe).
+# vpsc-monitor) plus vpsc-recorder (vpsc-bag record: reads everything, writes nothing) and vpsc-console
+# (vpsc-safety-gate --send-reset); with --with-bench also vpsc-bench.
 # A process runs with VPSC_SECURITY_DIR=DIR (or a bundle) and CYCLONEDDS_URI="file://<network config>,
 # file://DIR/config/NAME.xml"; graph.sh --security DIR does that for every component it starts. Each config
 # fragment names only its own identity's certificate and key, the CA's certificate and the signed documents.
 set -euo pipefail
 die() { echo "security.sh: $*" >&2; exit 2; }
-usage() { sed -n '2,23p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,25p' "$0" | sed 's/^# \{0,1\}//'; }
 [ $# -ge 1 ] || { usage >&2; exit 2; }
 cmd="$1"; shift
 case "$cmd" in
@@ -31,11 +33,12 @@ case "$cmd" in
   -h|--help) usage; exit 0 ;;
   *) die "unknown command '$cmd' (create, bundle)" ;;
 esac
-dir="" days=365 force=0 out="" bundle_ids=""
+dir="" days=365 force=0 with_bench=0 out="" bundle_ids=""
 while [ $# -gt 0 ]; do
   case "$cmd $1" in
     *" --dir") dir="${2:?--dir needs a folder}"; shift 2 ;;
     "create --days") [[ "${2-}" =~ ^[1-9][0-9]*$ ]] || die "--days: expected a positive whole number, got '${2-}'"; days="$2"; shift 2 ;;
+    "create --with-bench") with_bench=1; shift ;;
     "create --force") force=1; shift ;;
     "bundle --out") out="${2:?--out needs a folder}"; shift 2 ;;
     "bundle --identities") bundle_ids="${2:?--identities needs a comma-separated list}"; shift 2 ;;
@@ -123,11 +126,14 @@ pub[vpsc-camera-capture]="vpsc/camera/image vpsc/component_status";       sub[vp
 pub[vpsc-monitor]="";                                                       sub[vpsc-monitor]="$all"
 pub[vpsc-recorder]="";                                                      sub[vpsc-recorder]="$all"
 pub[vpsc-console]="vpsc/safety_reset";                                      sub[vpsc-console]="vpsc/safety_status"
+# The benchmark's probe plays the operator: only with --with-bench, since a deployment's material with this
+# grant would let one more identity drive the arms.
 pub[vpsc-bench]="vpsc/operator_input vpsc_bench/*"
 sub[vpsc-bench]="vpsc/ee_goal vpsc/joint_commands vpsc/safe_joint_commands vpsc/solver_status vpsc_bench/*"
 identities=(vpsc-input-bridge vpsc-operator-sim vpsc-input-mapper vpsc-visibility vpsc-arbiter vpsc-solver
             vpsc-safety-gate vpsc-robot-sim vpsc-camera-sim vpsc-camera-capture vpsc-monitor vpsc-recorder
-            vpsc-console vpsc-bench)
+            vpsc-console)
+[ $with_bench = 0 ] || identities+=(vpsc-bench)
 
 topics_xml() {  # $1: space-separated topic patterns
   local t

@@ -242,6 +242,14 @@ add_test(NAME security.each_host_gets_only_its_own_keys_and_runs_without_the_ca_
 set_tests_properties(security.each_host_gets_only_its_own_keys_and_runs_without_the_ca_key
   PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE
   LABELS integration PASS_REGULAR_EXPRESSION "security material \\([a-z-]+\\): every check passed")
+if(VPSC_BUILD_BENCHMARKS)
+  # The benchmark's identity may publish operator input: it is made only on request (create --with-bench).
+  add_test(NAME security.default_material_has_no_benchmark_identity COMMAND ${VPSC_SECURITY_MATERIAL} 0 bench-default)
+  add_test(NAME security.benchmark_runs_with_its_own_material COMMAND ${VPSC_SECURITY_MATERIAL} 0 bench-runs)
+  set_tests_properties(security.default_material_has_no_benchmark_identity
+    security.benchmark_runs_with_its_own_material PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE LABELS integration
+    PASS_REGULAR_EXPRESSION "security material \\([a-z-]+\\): every check passed")
+endif()
 
 # ---- Reliability: the soak run, short (the full 10 minutes: launch-scripts/soak.sh) ----
 add_test(NAME soak.short_run_holds_every_bound

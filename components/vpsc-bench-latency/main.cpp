@@ -36,7 +36,7 @@ constexpr const char* kUsage =
     "                  compare with a run without it)\n"
     "  --record-batch-ms MS  the recorder's --batch-ms (default 0: woken by every sample)\n"
     "  --security DIR  run everything with DDS Security, each component as its own identity and this\n"
-    "                  benchmark as vpsc-bench (DIR made by launch-scripts/security.sh create)\n";
+    "                  benchmark as vpsc-bench (DIR made by launch-scripts/security.sh create --with-bench)\n";
 
 const dds::TopicSpec kPing{"vpsc_bench/ping", &vpsc_msgs_OperatorInput_desc, dds::QosProfile::kControlStream};
 const dds::TopicSpec kPong{"vpsc_bench/pong", &vpsc_msgs_OperatorInput_desc, dds::QosProfile::kControlStream};
@@ -98,9 +98,12 @@ int run(int argc, char** argv) {
     } else if (a == "--security") {
       security_dir = std::filesystem::absolute(args.value(a)).string();
       if (!std::filesystem::exists(security_dir + "/config/vpsc-bench.xml")) {
+        // A deployment's material leaves the benchmark's identity out: its probe may publish operator input.
         throw cli::UsageError(
             "--security: no identity vpsc-bench in '" + security_dir +
-            "' (expected config/vpsc-bench.xml: launch-scripts/security.sh create --dir DIR)");
+            "' (expected config/vpsc-bench.xml): the benchmark needs its own material, made "
+            "with launch-scripts/security.sh create --dir DIR --with-bench (not for a "
+            "deployment: vpsc-bench may publish vpsc/operator_input)");
       }
     } else if (a == "--log-dir") {
       log_dir = args.value(a);

@@ -4,6 +4,10 @@
 #                   gives a host exactly its identities' files (no other private key, not the CA's key); the
 #                   graph runs from two such bundles (the solver host's and the input host's) with the CA's
 #                   key deleted from the material they were cut from.
+#   bench-default   the default material has no benchmark identity: only the input host's identities may
+#                   publish vpsc/operator_input, and vpsc-bench-latency --security refuses it, saying how to
+#                   make the benchmark's material.
+#   bench-runs      with `create --with-bench`, vpsc-bench-latency --security DIR runs (a few samples).
 #   tests/integration/security_material.sh BUILD_DIR DOMAIN CASE
 set -euo pipefail
 build="${1:?usage: security_material.sh BUILD_DIR DOMAIN CASE}"
@@ -96,6 +100,31 @@ $expected"
   [ $ok = 1 ] || fail "from the bundles, without the CA key, the graph did not run: $("$bin/vpsc-bag" info "$tmp/bundles.mcap" | grep vpsc/ | paste -sd';')"
   "$root/launch-scripts/graph.sh" status --run-dir "$tmp/run-solver-host" > /dev/null || fail "a component stopped"
   echo "from the two bundles, with the CA key deleted: operator input -> goals -> commands -> safe commands flow"
+  ;;
+
+bench-default)
+  "$root/launch-scripts/security.sh" create --dir "$sec" --days 30 > /dev/null
+  # Who may publish vpsc/operator_input: the grants whose <publish> lists it.
+  publishers="$(awk '/<grant name=/ { split($0, a, "\""); g = a[2] } /<publish>/ { p = 1 } /<\/publish>/ { p = 0 }
+                     p && /<topic>vpsc\/operator_input<\/topic>/ { print g }' "$sec/permissions.xml" | sort | paste -sd' ')"
+  [ "$publishers" = "vpsc-input-bridge vpsc-operator-sim" ] ||
+    fail "in the default material these identities may publish vpsc/operator_input: $publishers (expected only the input host's: vpsc-input-bridge vpsc-operator-sim)"
+  for f in "$sec/identities/vpsc-bench" "$sec/config/vpsc-bench.xml"; do [ ! -e "$f" ] || fail "the default material has $f"; done
+  ! grep -q 'vpsc-bench' "$sec/permissions.xml" || fail "the default permissions name vpsc-bench"
+  rc=0
+  "$bin/vpsc-bench-latency" --security "$sec" --samples 10 --pings 10 > "$tmp/bench.log" 2>&1 || rc=$?
+  [ $rc = 2 ] || { cat "$tmp/bench.log"; fail "vpsc-bench-latency --security on the default material: exit $rc, expected 2"; }
+  grep -q -- "--with-bench" "$tmp/bench.log" || { cat "$tmp/bench.log"; fail "the refusal does not say how to make the benchmark's material"; }
+  echo "default material: only the input host's identities may publish vpsc/operator_input; no vpsc-bench ($(head -1 "$tmp/bench.log" | cut -c1-150))"
+  ;;
+
+bench-runs)
+  "$root/launch-scripts/security.sh" create --dir "$sec" --days 30 --with-bench > /dev/null
+  [ -f "$sec/config/vpsc-bench.xml" ] || fail "--with-bench made no config/vpsc-bench.xml"
+  "$bin/vpsc-bench-latency" --security "$sec" --samples 10 --pings 10 --log-dir "$tmp/bench-logs" > "$tmp/bench.out" 2> "$tmp/bench.err" ||
+    { cat "$tmp/bench.out" "$tmp/bench.err"; fail "vpsc-bench-latency --security failed"; }
+  grep -q "operator input -> joint command" "$tmp/bench.out" || { cat "$tmp/bench.out"; fail "no latency figures"; }
+  echo "vpsc-bench-latency --security (--with-bench material): $(grep -m1 'operator input -> joint command' "$tmp/bench.out" | tr -s ' ')"
   ;;
 
 *) echo "security_material.sh: unknown CASE '$case_name'" >&2; exit 2 ;;
