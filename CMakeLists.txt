@@ -11,8 +11,8 @@ endif()
 
 option(VPSC_BUILD_TESTS "Build the unit tests" ON)
 option(VPSC_BUILD_BENCHMARKS "Build the benchmark programs" ON)
-# The input PC's programs alone (vpsc-input-bridge, vpsc-input-send): Cyclone DDS, Eigen and yaml-cpp only,
-# portable to Windows (README "The input PC on Windows").
+# The input PC's programs alone (vpsc-input-bridge, vpsc-input-send): Cyclone DDS, Eigen and yaml-cpp only
+# (and OpenSSL's libcrypto if found), portable to Windows (README "The input PC on Windows").
 option(VPSC_INPUT_ONLY "Build only the input-side executables" OFF)
 
 add_compile_options("$<$<COMPILE_LANGUAGE:CXX>:-Wall;-Wextra;-Wpedantic;-Wshadow;-Wnon-virtual-dtor;-Wconversion;-Wno-sign-conversion>")
@@ -22,6 +22,13 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(Threads REQUIRED)
 find_package(CycloneDDS 0.10 REQUIRED)  # the component graph (C API; idlc generates the topic types)
+# OpenSSL's libcrypto (Debian: libssl-dev; Cyclone's security plugins use it too): every process checks at
+# start-up that its DDS Security private key belongs to its certificate (components/common/security_identity).
+# Optional for the input-only build, which then skips that check.
+find_package(OpenSSL 1.1 COMPONENTS Crypto)
+if(NOT OpenSSL_FOUND AND NOT VPSC_INPUT_ONLY)
+  message(FATAL_ERROR "OpenSSL's libcrypto was not found: apt-get install libssl-dev")
+endif()
 if(NOT VPSC_INPUT_ONLY)
   find_package(NLopt 2.7 REQUIRED)
   find_package(urdfdom REQUIRED)

@@ -1,14 +1,18 @@
 # ---- The input side: everything the input PC needs (VPSC_INPUT_ONLY builds just this) ----
 # Portable: no POSIX-only call outside common/platform.cpp and input/udp.cpp; dependencies Cyclone DDS, Eigen,
-# yaml-cpp (params and scenario files).
+# yaml-cpp (params and scenario files); OpenSSL's libcrypto if found (the DDS Security identity check).
 add_library(vpsc_crc STATIC common/crc32.cpp)
 target_include_directories(vpsc_crc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
 
 # The node runtime's core: RAII over the Cyclone C API, the topic table, params files, logs, the status
-# heartbeat, shutdown signals.
-add_library(vpsc_node_core STATIC common/dds.cpp common/node.cpp common/platform.cpp)
+# heartbeat, shutdown signals, the start-up check of a DDS Security identity.
+add_library(vpsc_node_core STATIC common/dds.cpp common/node.cpp common/platform.cpp common/security_identity.cpp)
 target_include_directories(vpsc_node_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
 target_link_libraries(vpsc_node_core PUBLIC vpsc_msgs vpsc_yaml CycloneDDS::ddsc Threads::Threads)
+if(OpenSSL_FOUND)
+  target_link_libraries(vpsc_node_core PRIVATE OpenSSL::Crypto)
+  target_compile_definitions(vpsc_node_core PRIVATE VPSC_HAVE_OPENSSL=1)
+endif()
 
 # The packet format and UDP, and the scripted operator (scenario files).
 add_library(vpsc_input STATIC input/operator_packet.cpp input/udp.cpp)

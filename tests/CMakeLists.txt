@@ -239,8 +239,10 @@ set_tests_properties(security.authorised_graph_works_and_everything_else_is_refu
 set(VPSC_SECURITY_MATERIAL ${CMAKE_CURRENT_SOURCE_DIR}/integration/security_material.sh ${CMAKE_BINARY_DIR})
 add_test(NAME security.each_host_gets_only_its_own_keys_and_runs_without_the_ca_key
   COMMAND ${VPSC_SECURITY_MATERIAL} 188 host-bundles)
+add_test(NAME security.mismatched_certificate_and_key_are_refused_at_start_up
+  COMMAND ${VPSC_SECURITY_MATERIAL} 189 mismatched-key)
 set_tests_properties(security.each_host_gets_only_its_own_keys_and_runs_without_the_ca_key
-  PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE
+  security.mismatched_certificate_and_key_are_refused_at_start_up PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE
   LABELS integration PASS_REGULAR_EXPRESSION "security material \\([a-z-]+\\): every check passed")
 if(VPSC_BUILD_BENCHMARKS)
   # The benchmark's identity may publish operator input: it is made only on request (create --with-bench).
@@ -264,6 +266,11 @@ set_tests_properties(soak.bad_arguments_are_refused PROPERTIES
   PASS_REGULAR_EXPRESSION "--duration: at least 10 s, got 5")
 
 # ---- The input PC's link (components/input, vpsc-input-bridge, vpsc-input-send) ----
+# The DDS Security identity check every process makes at start-up (keys and certificates made in the test).
+add_executable(test_security_identity unit/test_security_identity.cpp)
+target_link_libraries(test_security_identity PRIVATE vpsc_node_core OpenSSL::Crypto GTest::gtest GTest::gtest_main)
+gtest_discover_tests(test_security_identity DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+
 add_executable(test_operator_packet unit/test_operator_packet.cpp)
 target_link_libraries(test_operator_packet PRIVATE vpsc_input GTest::gtest GTest::gtest_main)
 gtest_discover_tests(test_operator_packet DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

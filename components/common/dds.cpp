@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "platform.hpp"
+#include "security_identity.hpp"
 
 #include "vpsc/errors.hpp"
 
@@ -44,6 +45,8 @@ dds_domainid_t domainFromEnvironment() {
 }
 
 Participant::Participant() : domain_(domainFromEnvironment()) {
+  // Cyclone would accept a private key that is not the certificate's, and then no peer would accept us.
+  checkSecurityIdentityFromEnvironment(domain_);
   p_ = Entity(check(dds_create_participant(domain_, nullptr, nullptr),
                     "create participant (check CYCLONEDDS_URI and VPSC_DOMAIN_ID)"));
 }

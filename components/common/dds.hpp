@@ -73,7 +73,8 @@ dds_domainid_t domainFromEnvironment();
 
 class Participant {
  public:
-  /// On domainFromEnvironment().
+  /// On domainFromEnvironment(). With DDS Security in the config, first checks that the private key is the
+  /// certificate's (security_identity.hpp; ConfigError naming both files if not).
   Participant();
   dds_entity_t get() const { return p_.get(); }
   dds_domainid_t domain() const { return domain_; }

@@ -15,4 +15,4 @@ for exe in vpsc-input-bridge vpsc-input-send; do
   if ldd "$tmp/components/$exe" | grep -Ei 'nlopt|urdf|fcl|gtest'; then echo "$exe links a solver library"; exit 1; fi
   "$tmp/components/$exe" --help | head -1
 done
-echo "input-only build: vpsc-input-bridge and vpsc-input-send, needing only Cyclone DDS, Eigen and yaml-cpp"
+echo "input-only build: vpsc-input-bridge and vpsc-input-send, needing only Cyclone DDS, Eigen and yaml-cpp (and OpenSSL's libcrypto if found)"

@@ -8,6 +8,9 @@
 #                   publish vpsc/operator_input, and vpsc-bench-latency --security refuses it, saying how to
 #                   make the benchmark's material.
 #   bench-runs      with `create --with-bench`, vpsc-bench-latency --security DIR runs (a few samples).
+#   mismatched-key  a certificate and a private key that do not belong together (the wrong key copied into
+#                   an identity's folder, or a config naming another identity's key) stop a component at
+#                   start-up with an error naming both files (exit 2), while the matching pair starts.
 #   tests/integration/security_material.sh BUILD_DIR DOMAIN CASE
 set -euo pipefail
 build="${1:?usage: security_material.sh BUILD_DIR DOMAIN CASE}"
@@ -38,6 +41,8 @@ input_host=vpsc-input-bridge,vpsc-operator-sim
 as() { local id="$1" dir="$2"; shift 2; VPSC_SECURITY_DIR="$dir" CYCLONEDDS_URI="$net,file://$dir/config/$id.xml" "$@"; }
 # The text of element $2 (one per line) in XML file $1.
 elements() { grep -o "<$2>[^<]*</$2>" "$1" | sed -e "s|^<$2>||" -e "s|</$2>$||" || true; }
+# The file that element $2 of identity $1's config fragment in folder $3 names (its ${VPSC_SECURITY_DIR} as $3).
+named_file() { elements "$3/config/$1.xml" "$2" | sed -e 's|^file:||' -e "s|\${VPSC_SECURITY_DIR}|$3|"; }
 
 case "$case_name" in
 host-bundles)
@@ -125,6 +130,47 @@ bench-runs)
     { cat "$tmp/bench.out" "$tmp/bench.err"; fail "vpsc-bench-latency --security failed"; }
   grep -q "operator input -> joint command" "$tmp/bench.out" || { cat "$tmp/bench.out"; fail "no latency figures"; }
   echo "vpsc-bench-latency --security (--with-bench material): $(grep -m1 'operator input -> joint command' "$tmp/bench.out" | tr -s ' ')"
+  ;;
+
+mismatched-key)
+  "$root/launch-scripts/security.sh" create --dir "$sec" --days 30 > /dev/null
+  robot_sim=("$bin/vpsc-robot-sim" --params "$root/params/nodes/robot-sim.yaml")
+  # Control: the matching pair starts (a recording of 1 s, exit 0).
+  as vpsc-robot-sim "$sec" "$bin/vpsc-bag" record -o "$tmp/control.mcap" --quiet --duration 1 --topics vpsc/joint_states \
+    > "$tmp/control.log" 2>&1 || { cat "$tmp/control.log"; fail "the matching certificate and key did not start"; }
+  # (a) The wrong key copied into robot-sim's identity: the solver's.
+  wrong="$tmp/wrong-key"
+  cp -r "$sec" "$wrong"
+  cp "$(named_file vpsc-solver PrivateKey "$wrong")" "$(named_file vpsc-robot-sim PrivateKey "$wrong")"
+  # (b) robot-sim's config naming the monitor's key.
+  robot_sim_key="$(elements "$sec/config/vpsc-robot-sim.xml" PrivateKey)"
+  monitor_key="$(elements "$sec/config/vpsc-monitor.xml" PrivateKey)"
+  sed "s|<PrivateKey>$robot_sim_key</PrivateKey>|<PrivateKey>$monitor_key</PrivateKey>|" \
+    "$sec/config/vpsc-robot-sim.xml" > "$tmp/other-key.xml"
+  [ "$(elements "$tmp/other-key.xml" PrivateKey)" = "$monitor_key" ] || fail "could not point the config at another key"
+  for kind in copied configured; do
+    if [ $kind = copied ]; then
+      dir="$wrong" uri="$net,file://$wrong/config/vpsc-robot-sim.xml"
+      cert="$(named_file vpsc-robot-sim IdentityCertificate "$wrong")" key="$(named_file vpsc-robot-sim PrivateKey "$wrong")"
+    else
+      dir="$sec" uri="$net,file://$tmp/other-key.xml"
+      cert="$(named_file vpsc-robot-sim IdentityCertificate "$sec")" key="$(named_file vpsc-monitor PrivateKey "$sec")"
+    fi
+    for program in robot-sim bag; do
+      cmd=("${robot_sim[@]}")
+      [ $program = robot-sim ] || cmd=("$bin/vpsc-bag" record -o "$tmp/$kind.mcap" --quiet --duration 2 --topics vpsc/joint_states)
+      rc=0
+      # A component that starts runs until stopped: 60 s without an exit means it accepted the pair.
+      VPSC_SECURITY_DIR="$dir" CYCLONEDDS_URI="$uri" timeout 60 "${cmd[@]}" > "$tmp/$kind-$program.log" 2>&1 || rc=$?
+      [ $rc != 0 ] && [ $rc != 124 ] ||
+        { cat "$tmp/$kind-$program.log"; fail "vpsc-$program started with a $kind key that is not its certificate's (exit $rc)"; }
+      [ $rc = 2 ] || { cat "$tmp/$kind-$program.log"; fail "vpsc-$program: exit $rc, expected 2 (a configuration error)"; }
+      grep -qF "$key" "$tmp/$kind-$program.log" && grep -qF "$cert" "$tmp/$kind-$program.log" &&
+        grep -q "does not belong to" "$tmp/$kind-$program.log" ||
+        { cat "$tmp/$kind-$program.log"; fail "vpsc-$program's error does not name both files ($cert, $key)"; }
+    done
+    echo "$kind key: refused at start-up, exit 2 ($(grep -m1 'does not belong' "$tmp/$kind-robot-sim.log" | cut -c1-220)...)"
+  done
   ;;
 
 *) echo "security_material.sh: unknown CASE '$case_name'" >&2; exit 2 ;;

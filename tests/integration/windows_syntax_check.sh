@@ -20,6 +20,7 @@ ln -s /usr/include/yaml-cpp "$tmp/yaml-cpp"
 echo '#include <versionhelpers.h>' > "$tmp/VersionHelpers.h"
 n=0
 for f in components/common/crc32.cpp components/common/platform.cpp components/common/dds.cpp components/common/node.cpp \
+         components/common/security_identity.cpp \
          components/input/operator_packet.cpp components/input/udp.cpp components/input/scenario.cpp \
          components/vpsc-input-bridge/main.cpp components/vpsc-input-send/main.cpp solver/src/yaml_util.cpp; do
   "$cxx" -std=c++17 -fsyntax-only -Wall -Wextra -I"$src/components/common" -I"$src/components/input" \
