@@ -27,6 +27,7 @@ packages=(
   build-essential cmake ninja-build pkg-config git
   libeigen3-dev libnlopt-dev liburdfdom-dev libfcl-dev libyaml-cpp-dev
   cyclonedds-dev cyclonedds-tools
+  libssl-dev   # start-up check that a DDS Security private key is its certificate's
   libopencv-dev libopencv-contrib-dev   # ArUco marker detection (OpenCV 4.6's aruco is in contrib)
   libegl-dev libopengl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri   # vpsc-camera-sim: headless OpenGL (llvmpipe)
   libgtest-dev

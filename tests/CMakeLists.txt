@@ -391,7 +391,7 @@ if(fastrtps_FOUND AND fastcdr_FOUND AND VPSC_FASTDDSGEN)
   target_link_libraries(vpsc-fastdds-listener PRIVATE fastrtps fastcdr)
   add_test(NAME interop.fastdds_subscriber_decodes_the_graphs_joint_commands_and_status
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/fastdds_interop.sh ${CMAKE_BINARY_DIR}
-            $<TARGET_FILE:vpsc-fastdds-listener> 188)
+            $<TARGET_FILE:vpsc-fastdds-listener> 190)
 else()
   # Not silently absent: a skip that launch-scripts/test.sh reports and fails on (setup.sh installs these).
   add_test(NAME interop.fastdds_subscriber_decodes_the_graphs_joint_commands_and_status
