@@ -1,20 +1,143 @@
 #include "vpsc/yaml_util.hpp"
 
+#include <yaml-cpp/eventhandler.h>
+#include <yaml-cpp/mark.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <map>
 #include <sstream>
+#include <vector>
 
 #include "vpsc/errors.hpp"
 #include "vpsc/geometry.hpp"
 
 namespace vpsc {
 
+namespace {
+
+/// Reads a YAML document's events (yaml-cpp's parser, before any node is built) and throws ConfigError at
+/// the first key that a mapping gives twice. yaml-cpp's node tree keeps the first value of a repeated key and
+/// drops the second without a word, so the check has to see the keys as they are parsed, with their lines.
+/// Working on events also means an alias is one event, not a copy of what it refers to: a file of nested
+/// aliases cannot make the check expand it.
+class DuplicateKeyCheck : public YAML::EventHandler {
+ public:
+  explicit DuplicateKeyCheck(std::string file) : file_(std::move(file)) {}
+
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t) override { leaf(mark, nullptr); }
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t) override { leaf(mark, nullptr); }
+  void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
+                const std::string& value) override {
+    leaf(mark, &value);
+  }
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {
+    open(false);
+  }
+  void OnSequenceEnd() override { close(); }
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    open(true);
+  }
+  void OnMapEnd() override { close(); }
+
+ private:
+  struct Level {
+    bool is_map = false;
+    bool at_key = true;  // map: the next node is a key (else the value of `key`)
+    std::string key;     // map: the key whose value is being read ("?" for a key that is not a plain name)
+    size_t index = 0;    // sequence: the item being read
+    std::map<std::string, YAML::Mark> seen;  // map: each plain key and where it was
+  };
+
+  /// The dotted path of the node being read at `depth` (as YamlMap::where writes it).
+  std::string path(size_t depth) const {
+    std::string p;
+    for (size_t i = 0; i < depth; ++i) {
+      const Level& l = levels_[i];
+      if (l.is_map)
+        p += (p.empty() ? "" : ".") + l.key;
+      else
+        p += "[" + std::to_string(l.index) + "]";
+    }
+    return p;
+  }
+
+  /// A scalar (`value`), a null or an alias (nullptr): a key of a map, or a value.
+  void leaf(const YAML::Mark& mark, const std::string* value) {
+    if (!levels_.empty() && levels_.back().is_map && levels_.back().at_key) {
+      Level& map = levels_.back();
+      map.at_key = false;
+      // A null or alias key has no plain name; YamlMap::keys() reports it when the map is read.
+      map.key = value ? *value : "?";
+      if (!value) return;
+      const auto [it, first] = map.seen.emplace(*value, mark);
+      if (!first) throw ConfigError(duplicate(it->second, mark));
+      return;
+    }
+    valueDone();
+  }
+  void open(bool is_map) {
+    // A map or sequence used as a key: no plain name (YamlMap::keys() reports it); its value comes next.
+    if (!levels_.empty() && levels_.back().is_map && levels_.back().at_key) levels_.back().key = "?";
+    levels_.push_back(Level{is_map});
+  }
+  void close() {
+    levels_.pop_back();
+    if (!levels_.empty() && levels_.back().is_map && levels_.back().at_key) {
+      levels_.back().at_key = false;  // the container was a key
+      return;
+    }
+    valueDone();
+  }
+  void valueDone() {
+    if (levels_.empty()) return;
+    Level& l = levels_.back();
+    if (l.is_map)
+      l.at_key = true;
+    else
+      ++l.index;
+  }
+  std::string duplicate(const YAML::Mark& first, const YAML::Mark& again) const {
+    const std::string key = levels_.back().key;
+    const std::string where = path(levels_.size());
+    // yaml-cpp's marks count lines and columns from 0.
+    const std::string lines = first.line == again.line
+                                  ? "twice on line " + std::to_string(first.line + 1) + " (columns " +
+                                        std::to_string(first.column + 1) + " and " +
+                                        std::to_string(again.column + 1) + ")"
+                                  : "at line " + std::to_string(first.line + 1) + " and again at line " +
+                                        std::to_string(again.line + 1);
+    return file_ + ": " + where + ": duplicate key '" + key + "', " + lines +
+           "; a key may be given once per map (which value was meant?)";
+  }
+
+  std::string file_;
+  std::vector<Level> levels_;
+};
+
+}  // namespace
+
 YamlMap YamlMap::loadFile(const std::string& path) {
   if (!std::filesystem::is_regular_file(path)) throw ConfigError(path + ": file not found");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ConfigError(path + ": cannot open: " + std::strerror(errno));
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   YAML::Node root;
   try {
-    root = YAML::LoadFile(path);
+    // The same (first) document that YAML::Load reads, checked first for keys given twice.
+    std::istringstream events(text);
+    YAML::Parser parser(events);
+    DuplicateKeyCheck check(path);
+    parser.HandleNextDocument(check);
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw ConfigError(path + ": YAML syntax error: " + e.what());
   }

@@ -2,6 +2,7 @@
 // of mistake is an error that names the file, the key and what is valid.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 
 #include "params_variant.hpp"
@@ -11,6 +12,7 @@
 #include "vpsc/robot_pair.hpp"
 #include "vpsc/scene.hpp"
 #include "vpsc/solver_params.hpp"
+#include "vpsc/yaml_util.hpp"
 
 namespace vpsc {
 namespace {
@@ -134,6 +136,73 @@ TEST(Params, AKeyThatIsNotANameIsAConfigError) {
               {"(top level)", "a key that is not a plain name (a list)"});
   expectError("pairs/ur5_sawyer.yaml", "{id: 2, centre:", "{id: 2,!centre:", load,
               {"manipulator.markers.placements", "a key that is not a plain name"});
+}
+
+/// Replaces `from` with `to` (which gives `key` twice) in a shipped file, loads it, and expects the
+/// duplicate-key error: the file, the dotted key path `where`, and the lines of both occurrences of
+/// `key + ":"` in `to`, counted in the changed file.
+template <class Loader>
+void expectDuplicateKey(const std::string& shipped, const std::string& from, const std::string& to,
+                        Loader load, const std::string& key, const std::string& where) {
+  const std::string original = readFile(paramsPath(shipped));
+  const size_t at = original.find(from);
+  ASSERT_NE(at, std::string::npos) << "'" << from << "' not in " << shipped;
+  std::string text = original;
+  text.replace(at, from.size(), to);
+  const size_t first = to.find(key + ":"), second = to.rfind(key + ":");
+  ASSERT_NE(first, second) << "'" << to << "' does not give '" << key << "' twice";
+  auto lineAt = [&](size_t pos) { return 1 + std::count(text.begin(), text.begin() + pos, '\n'); };
+  const long first_line = lineAt(at + first), second_line = lineAt(at + second);
+  const std::string lines =
+      first_line == second_line
+          ? "twice on line " + std::to_string(first_line)
+          : "at line " + std::to_string(first_line) + " and again at line " + std::to_string(second_line);
+  const std::string path = writeVariant(text);
+  try {
+    load(path);
+    ADD_FAILURE() << "expected a duplicate-key error after replacing '" << from << "' with '" << to << "'";
+  } catch (const ConfigError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find(path + ": " + where + ": duplicate key '" + key + "'"), std::string::npos) << msg;
+    EXPECT_NE(msg.find(lines), std::string::npos) << "'" << lines << "' not in: " << msg;
+  }
+  std::filesystem::remove(path);
+}
+
+TEST(Params, ADuplicateKeyIsAnErrorNamingItsTwoLines) {
+  // yaml-cpp keeps the first of two equal keys and drops the second without a word: a second
+  // update_rate_hz further down a file, added by someone who missed the first, would silently not apply.
+  auto solver = [](const std::string& p) { SolverParams::loadFile(p); };
+  auto pair = [](const std::string& p) { RobotPair::loadFile(p); };
+  auto scene = [](const std::string& p) { Scene::loadFile(p); };
+  // At the top level.
+  expectDuplicateKey("solver.yaml", "update_rate_hz: 125", "update_rate_hz: 125\nupdate_rate_hz: 250", solver,
+                     "update_rate_hz", "update_rate_hz");
+  // Nested two maps deep, and in a flow map on one line.
+  expectDuplicateKey("pairs/ur5_sawyer.yaml", "    diagonal_fov_deg: 90.0",
+                     "    diagonal_fov_deg: 90.0\n    diagonal_fov_deg: 60.0", pair, "diagonal_fov_deg",
+                     "camera_arm.camera.diagonal_fov_deg");
+  expectDuplicateKey("pairs/ur5_sawyer.yaml", "base_pose_world: {xyz: [0.0, -1.0, 0.05],",
+                     "base_pose_world: {xyz: [0.0, -1.0, 0.05], xyz: [0.0, 1.0, 0.05],", pair, "xyz",
+                     "camera_arm.base_pose_world.xyz");
+  // In a map that is an item of a sequence, block and flow style.
+  expectDuplicateKey("scenes/tabletop_occluder.yaml", "    radius: 0.04\n",
+                     "    radius: 0.04\n    radius: 0.4\n", scene, "radius", "objects[2].radius");
+  expectDuplicateKey("pairs/ur5_sawyer.yaml", "{id: 1, centre:", "{id: 1, id: 5, centre:", pair, "id",
+                     "manipulator.markers.placements[1].id");
+}
+
+TEST(Params, EveryShippedYamlFileHasNoDuplicateKey) {
+  // Everything the components, tools and tests load: params files, scenes, pairs, scenarios, test data.
+  int files = 0;
+  for (const std::string& dir : {std::string(VPSC_PARAMS_DIR), std::string(VPSC_TEST_DATA_DIR)}) {
+    for (const auto& entry : std::filesystem::recursive_directory_iterator(dir)) {
+      if (entry.path().extension() != ".yaml") continue;
+      ++files;
+      EXPECT_NO_THROW(YamlMap::loadFile(entry.path().string())) << entry.path();
+    }
+  }
+  EXPECT_GE(files, 30);
 }
 
 TEST(Params, TaskScenesHaveAConfigurationForEveryPair) {

@@ -1,5 +1,5 @@
-// Strict YAML reading: every key is expected, typed and range-checked; unknown keys are errors. Messages name
-// the file and the dotted key path, the value found and what would be valid.
+// Strict YAML reading: every key is expected, typed and range-checked; unknown keys and keys given twice are
+// errors. Messages name the file and the dotted key path, the value found and what would be valid.
 #pragma once
 
 #include <yaml-cpp/yaml.h>
@@ -14,7 +14,8 @@ namespace vpsc {
 /// A YAML map node with its file and key path, for error messages.
 class YamlMap {
  public:
-  /// Loads a file whose top level must be a map. Throws ConfigError for a missing file or a syntax error.
+  /// Loads a file whose top level must be a map. Throws ConfigError for a missing file, a syntax error, or a
+  /// key given twice in any map of the file (at any depth; both lines named: yaml-cpp keeps the first value).
   static YamlMap loadFile(const std::string& path);
   YamlMap(YAML::Node node, std::string file, std::string path);
 
