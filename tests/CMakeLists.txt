@@ -175,6 +175,20 @@ foreach(case "not_mcap;offset 0: not an MCAP file" "truncated;truncated Chunk re
     set_tests_properties(vpsc_bag.${command}_refuses_${file} PROPERTIES PASS_REGULAR_EXPRESSION "${expected}")
   endforeach()
 endforeach()
+# A directory given as a recording (DIR): every command that reads one names it and says why, as for a bad
+# file.
+foreach(case "info;info;DIR" "play;play;DIR" "export;export;DIR;--topic;vpsc/mode;--csv"
+             "compare_expected;compare;DIR;${VPSC_BAGS}/small.mcap;--topic;vpsc/mode;--match;mode"
+             "compare_actual;compare;${VPSC_BAGS}/small.mcap;DIR;--topic;vpsc/mode;--match;mode"
+             "lockstep;play;DIR;--lockstep;vpsc-solver")
+  list(POP_FRONT case name)
+  list(TRANSFORM case REPLACE "^DIR$" "${VPSC_BAGS}/corrupt")
+  add_test(NAME vpsc_bag.${name}_refuses_a_directory
+    COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:vpsc-bag>;${case}" -DEXPECT_RC=3
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/expect_exit.cmake)
+  set_tests_properties(vpsc_bag.${name}_refuses_a_directory PROPERTIES
+    PASS_REGULAR_EXPRESSION "bad recording: .*/bags/corrupt: a directory, not an MCAP file")
+endforeach()
 add_test(NAME vpsc_bag.info_reads_an_interrupted_recording
   COMMAND $<TARGET_FILE:vpsc-bag> info ${VPSC_BAGS}/corrupt/interrupted.mcap)
 set_tests_properties(vpsc_bag.info_reads_an_interrupted_recording PROPERTIES
@@ -191,6 +205,11 @@ add_test(NAME vpsc_bag.export_unknown_topic_is_an_error
   COMMAND $<TARGET_FILE:vpsc-bag> export ${VPSC_BAGS}/box_session.mcap --topic vpsc/nope --csv)
 set_tests_properties(vpsc_bag.export_unknown_topic_is_an_error PROPERTIES
   PASS_REGULAR_EXPRESSION "'vpsc/nope' is not in .*box_session.mcap; it has: .*vpsc/joint_states")
+add_test(NAME vpsc_bag.export_into_a_directory_says_why_it_cannot
+  COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:vpsc-bag>;export;${VPSC_BAGS}/small.mcap;--topic;vpsc/mode;--csv;-o;${VPSC_BAGS}/corrupt"
+          -DEXPECT_RC=1 -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/expect_exit.cmake)
+set_tests_properties(vpsc_bag.export_into_a_directory_says_why_it_cannot PROPERTIES
+  PASS_REGULAR_EXPRESSION "export: cannot write .*/bags/corrupt: Is a directory")
 add_test(NAME vpsc_bag.compare_a_file_with_itself
   COMMAND $<TARGET_FILE:vpsc-bag> compare ${VPSC_BAGS}/box_session.mcap ${VPSC_BAGS}/box_session.mcap
           --topic vpsc/joint_states --match header.stamp.sec,header.stamp.nanosec,arm)

@@ -8,6 +8,7 @@
 #include <array>
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <sstream>
@@ -680,9 +681,18 @@ McapFile parseMcap(const std::string& bytes, const std::string& name) {
 }
 
 McapFile readMcap(const std::string& path) {
+  // A directory opens as a stream and fails only on the first read, with the standard library's own
+  // exception (no path in it): name it here, as every other bad path is.
+  std::error_code ignored;
+  if (std::filesystem::is_directory(path, ignored)) throw McapError(path + ": a directory, not an MCAP file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw McapError(path + ": cannot open: " + std::strerror(errno));
-  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::string bytes;
+  try {
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  } catch (const std::ios_base::failure&) {  // libstdc++ throws from the read itself (e.g. EISDIR, EIO)
+    throw McapError(path + ": read error: " + std::strerror(errno));
+  }
   if (in.bad()) throw McapError(path + ": read error");
   return parseMcap(bytes, path);
 }

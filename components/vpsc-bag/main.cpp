@@ -2,8 +2,10 @@
 // what a file holds, replays it (with the recorded timing, or in lockstep with one component), exports a
 // topic as CSV, and compares two recordings of a topic field by field.
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -547,7 +549,7 @@ int exportCsv(cli::Args& args) {
   std::ofstream file;
   if (!out.empty()) {
     file.open(out);
-    if (!file) throw std::runtime_error("export: cannot write " + out);
+    if (!file) throw std::runtime_error("export: cannot write " + out + ": " + std::strerror(errno));
   }
   std::ostream& os = out.empty() ? std::cout : file;
   os << "log_time_ns,publish_time_ns";

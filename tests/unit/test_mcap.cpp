@@ -199,6 +199,13 @@ TEST(Mcap, CorruptedFilesAreRefusedWithTheOffset) {
   expectError(corrupt("no_such_file.mcap"), {"cannot open"});
 }
 
+TEST(Mcap, ADirectoryIsRefusedNamingItsPath) {
+  // Reading a directory used to escape as the standard library's "basic_filebuf::underflow error reading
+  // the file: Is a directory", naming no path and not an McapError (vpsc-bag: exit 1, not 3).
+  const std::string dir = std::string(VPSC_TEST_DATA_DIR) + "/bags/corrupt";
+  expectError(dir, {dir + ": a directory, not an MCAP file"});
+}
+
 TEST(OmgIdl, ParsesAndDecodesEveryConstruct) {
   const idl::Definitions d = idl::Definitions::parse(kIdl, "demo");
   const idl::Type* t = d.find("demo::Msg");
