@@ -189,6 +189,27 @@ foreach(case "info;info;DIR" "play;play;DIR" "export;export;DIR;--topic;vpsc/mod
   set_tests_properties(vpsc_bag.${name}_refuses_a_directory PROPERTIES
     PASS_REGULAR_EXPRESSION "bad recording: .*/bags/corrupt: a directory, not an MCAP file")
 endforeach()
+# A message that does not decode against its schema (corrupt/undecodable.mcap: every record and CRC right):
+# info, a diagnostic, reports it per topic with the first error and exits 0; play refuses the whole file and
+# export the topic (exit 3).
+add_test(NAME vpsc_bag.info_counts_the_messages_that_do_not_decode
+  COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:vpsc-bag>;info;${VPSC_BAGS}/corrupt/undecodable.mcap"
+          -DEXPECT_RC=0 -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/expect_exit.cmake)
+set_tests_properties(vpsc_bag.info_counts_the_messages_that_do_not_decode PROPERTIES PASS_REGULAR_EXPRESSION
+  "decoding: +1 of [0-9]+ messages do not decode against their schema.*\n    vpsc/joint_states: 1 of [0-9]+ do not decode; first: [^\n]*message 1 on 'vpsc/joint_states' .*field 'arm': string length of 4294967295 exceeds its bound")
+add_test(NAME vpsc_bag.info_says_every_message_decodes
+  COMMAND $<TARGET_FILE:vpsc-bag> info ${VPSC_BAGS}/small.mcap)
+set_tests_properties(vpsc_bag.info_says_every_message_decodes PROPERTIES
+  PASS_REGULAR_EXPRESSION "decoding: +all [0-9]+ messages decode against their schemas")
+foreach(case "play;play" "export;export;--topic;vpsc/joint_states;--csv")
+  list(POP_FRONT case name)
+  list(INSERT case 1 ${VPSC_BAGS}/corrupt/undecodable.mcap)
+  add_test(NAME vpsc_bag.${name}_refuses_a_message_that_does_not_decode
+    COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:vpsc-bag>;${case}" -DEXPECT_RC=3
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/expect_exit.cmake)
+  set_tests_properties(vpsc_bag.${name}_refuses_a_message_that_does_not_decode PROPERTIES
+    PASS_REGULAR_EXPRESSION "message 1 on 'vpsc/joint_states' .*does not decode as vpsc_msgs::JointState")
+endforeach()
 add_test(NAME vpsc_bag.info_reads_an_interrupted_recording
   COMMAND $<TARGET_FILE:vpsc-bag> info ${VPSC_BAGS}/corrupt/interrupted.mcap)
 set_tests_properties(vpsc_bag.info_reads_an_interrupted_recording PROPERTIES

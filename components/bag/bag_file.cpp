@@ -56,6 +56,23 @@ std::vector<idl::Field> BagFile::decode(size_t i) const {
   }
 }
 
+std::map<uint16_t, BagFile::DecodeCheck> BagFile::checkDecoding() const {
+  std::map<uint16_t, DecodeCheck> checks;
+  for (const auto& [id, type] : types_) checks[id];
+  for (size_t i = 0; i < file_.messages.size(); ++i) {
+    auto it = checks.find(file_.messages[i].channel_id);
+    if (it == checks.end()) continue;
+    DecodeCheck& c = it->second;
+    ++c.messages;
+    try {
+      decode(i);
+    } catch (const McapError& e) {
+      if (c.undecodable++ == 0) c.first_error = e.what();
+    }
+  }
+  return checks;
+}
+
 std::string BagFile::keyOf(size_t i, const std::vector<idl::Field>& fields) const {
   const idl::Type* t = typeOf(file_.messages.at(i).channel_id);
   if (!t) return "";

@@ -3,6 +3,8 @@
 // (play, lockstep). DDS-free.
 #pragma once
 
+#include <cstdint>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -29,6 +31,15 @@ class BagFile {
   /// The message's instance key: its top-level @key members' values joined with '/' ("" if none or no
   /// schema).
   std::string keyOf(size_t i, const std::vector<idl::Field>& fields) const;
+  /// What decoding every message of one channel against its schema gave.
+  struct DecodeCheck {
+    uint64_t messages = 0;     ///< the channel's messages, all tried
+    uint64_t undecodable = 0;  ///< of them, those that do not decode
+    std::string first_error;   ///< decode()'s error for the first of those ("" if none)
+  };
+  /// Decodes every message whose channel has an omgidl schema; one entry per such channel (by id). Never
+  /// throws for a message that does not decode: this is what `vpsc-bag info` reports, where `play` refuses.
+  std::map<uint16_t, DecodeCheck> checkDecoding() const;
   /// Whether the channel's type has @key members (false without a schema: the key is unknown).
   bool keyed(uint16_t channel) const;
   /// header.stamp in ns since the epoch, or -1 if the type has none.

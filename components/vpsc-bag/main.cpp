@@ -147,6 +147,33 @@ int info(cli::Args& args) {
               << bytes[id] << " B  " << (type.empty() ? "(no type)" : type)
               << (c.schema_id ? "" : " [no schema]") << (qos.empty() ? "" : "  " + qos) << "\n";
   }
+  // Every message decoded against its schema, as play does before it sends anything. info is the
+  // diagnostic: it reports what does not decode (per topic, with the first error) and still exits 0 -- only
+  // a file it cannot read at all is an error (exit 3).
+  const std::map<uint16_t, BagFile::DecodeCheck> checks = bag.checkDecoding();
+  uint64_t checked = 0, undecodable = 0;
+  for (const auto& [id, c] : checks) {
+    checked += c.messages;
+    undecodable += c.undecodable;
+  }
+  const uint64_t without_schema = f.messages.size() - checked;
+  const std::string unchecked =
+      without_schema ? " (" + std::to_string(without_schema) + " on topics without a schema: not checked)"
+                     : "";
+  if (undecodable == 0) {
+    std::cout << "decoding:  all " << checked << " messages decode against their schemas" << unchecked
+              << "\n";
+  } else {
+    std::cout << "decoding:  " << undecodable << " of " << checked
+              << " messages do not decode against their schema" << unchecked
+              << " (play refuses the file; export and compare refuse these topics):\n";
+    for (const auto& [id, c] : checks) {
+      if (c.undecodable == 0) continue;
+      // Indented deeper than the topic table, whose lines scripts pick out by "^  vpsc/".
+      std::cout << "    " << f.channels.at(id).topic << ": " << c.undecodable << " of " << c.messages
+                << " do not decode; first: " << c.first_error << "\n";
+    }
+  }
   if (f.skipped_private_records)
     std::cout << "skipped:   " << f.skipped_private_records << " private records\n";
   return 0;

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <random>
 
 #include "bag_file.hpp"
@@ -307,4 +308,37 @@ TEST(BagFile, DecodesEveryMessageOfTheRecordedSession) {
   ASSERT_NE(js, nullptr);
   EXPECT_TRUE(bag.keyed(js->id));
   EXPECT_FALSE(bag.keyed(bag.file().channelOf("vpsc/ee_goal")->id));
+}
+
+TEST(BagFile, CountsPerChannelTheMessagesThatDoNotDecode) {
+  // What `vpsc-bag info` reports: per channel with a schema, how many of its messages were tried and how
+  // many do not decode, with the first one's error; channels without a schema are not in it.
+  const std::string path = tempPath("undecodable.mcap");
+  std::string bad_bool = msgBytes();
+  bad_bool[4 + 4 + 3] = '\x02';  // `flag`, after the key "ab": a boolean byte must be 0 or 1
+  const std::string cut = msgBytes().substr(0, 12);
+  {
+    McapWriter w(path, "test");
+    const uint16_t s = w.addSchema("demo::Msg", "omgidl", kIdl);
+    const uint16_t a = w.addChannel(s, "a", "cdr", {});
+    const uint16_t b = w.addChannel(0, "b", "cdr", {{"dds_type_name", "demo::Msg"}});
+    const uint16_t c = w.addChannel(s, "c", "cdr", {});
+    for (const std::string& m : {msgBytes(), bad_bool, msgBytes(), cut})
+      w.write(a, 1, 1, reinterpret_cast<const uint8_t*>(m.data()), m.size());
+    w.write(b, 2, 2, reinterpret_cast<const uint8_t*>(cut.data()), cut.size());
+    w.write(c, 3, 3, reinterpret_cast<const uint8_t*>(msgBytes().data()), msgBytes().size());
+    w.close();
+  }
+  const BagFile bag(path);
+  const std::map<uint16_t, BagFile::DecodeCheck> checks = bag.checkDecoding();
+  ASSERT_EQ(checks.size(), 2u);  // a and c; b has no schema
+  const BagFile::DecodeCheck& a = checks.at(1);
+  EXPECT_EQ(a.messages, 4u);
+  EXPECT_EQ(a.undecodable, 2u);
+  EXPECT_NE(a.first_error.find("message 1 on 'a'"), std::string::npos) << a.first_error;
+  EXPECT_NE(a.first_error.find("field 'flag': boolean byte 2"), std::string::npos) << a.first_error;
+  EXPECT_EQ(checks.at(3).messages, 1u);
+  EXPECT_EQ(checks.at(3).undecodable, 0u);
+  EXPECT_TRUE(checks.at(3).first_error.empty());
+  std::remove(path.c_str());
 }
