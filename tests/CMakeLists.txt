@@ -255,6 +255,8 @@ set_tests_properties(lockstep.solver_reproduces_recorded_joint_commands
 
 # Round trip (live graph -> MCAP -> replay into a fresh domain -> MCAP: same messages, byte for byte) and a
 # SIGKILLed recorder's file; then the reference TypeScript reader on the files (tests/mcap-check).
+# Timed play against a reader in the test (its own private domain, no graph).
+vpsc_integration_test(bag_play LIBS vpsc_node vpsc_bag TIMEOUT 180)
 add_test(NAME vpsc_bag.round_trip_and_killed_recorder
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/bag_roundtrip.sh ${CMAKE_BINARY_DIR} 184 185)
 set_tests_properties(vpsc_bag.round_trip_and_killed_recorder PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE

@@ -273,6 +273,8 @@ int playTimed(const BagFile& bag, const std::vector<std::string>& topics, double
   if (plan.order.empty()) throw UsageError("play: no messages to play in " + f.path);
   const uint64_t t_first = f.messages[plan.order.front()].log_time_ns;
   const uint64_t t_begin = t_first + static_cast<uint64_t>(start_s * 1e9);
+  const uint64_t to_send = static_cast<uint64_t>(std::count_if(  // per pass
+      plan.order.begin(), plan.order.end(), [&](size_t i) { return f.messages[i].log_time_ns >= t_begin; }));
   node::info("play: " + std::to_string(plan.order.size()) + " messages on " +
              std::to_string(plan.outputs.size()) + " topics" +
              (rate > 0.0 ? " at " + fixed(rate, 2) + "x" : " as fast as possible") + " on DDS domain " +
@@ -284,13 +286,15 @@ int playTimed(const BagFile& bag, const std::vector<std::string>& topics, double
   do {
     const auto wall0 = std::chrono::steady_clock::now();
     for (size_t i : plan.order) {
-      if (dds::shutdownRequested()) break;
       const Message& m = f.messages[i];
       if (m.log_time_ns < t_begin) continue;
       if (rate > 0.0) {
         sleepUntil(wall0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                std::chrono::duration<double>(1e-9 * double(m.log_time_ns - t_begin) / rate)));
       }
+      // After the wait, not only before it: a signal ends the wait early, and the message it was waiting
+      // for must then not go out (it would be sent ahead of its time).
+      if (dds::shutdownRequested()) break;
       const Output& o = plan.outputs.at(m.channel_id);
       if (o.topic->write(o.writer.get(), m.data, plan.keys[i]) < 0)
         ++failed;
@@ -300,8 +304,16 @@ int playTimed(const BagFile& bag, const std::vector<std::string>& topics, double
   } while (loop && !dds::shutdownRequested());
   // Let reliable readers catch up before the writers go away.
   for (auto& [id, o] : plan.outputs) dds_wait_for_acks(o.writer.get(), DDS_SECS(2));
+  const std::string failures = failed ? ", " + std::to_string(failed) + " writes failed" : std::string();
+  if (!loop && sent + failed < to_send) {
+    // Stopped before the end: not a complete replay, so not exit 0 (130, as an interrupted lockstep replay).
+    node::info("play: stopped by a signal after " + std::to_string(sent + failed) + " of " +
+               std::to_string(to_send) + " messages; nothing more was sent" + failures);
+    return 130;
+  }
+  // --loop ends only by a signal: that is its normal end.
   node::info("play: sent " + std::to_string(sent) + " messages" +
-             (failed ? ", " + std::to_string(failed) + " writes failed" : std::string()));
+             (loop ? " (--loop, stopped by a signal)" : "") + failures);
   return failed ? 1 : 0;
 }
 
