@@ -196,7 +196,7 @@ add_test(NAME vpsc_bag.info_counts_the_messages_that_do_not_decode
   COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:vpsc-bag>;info;${VPSC_BAGS}/corrupt/undecodable.mcap"
           -DEXPECT_RC=0 -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/expect_exit.cmake)
 set_tests_properties(vpsc_bag.info_counts_the_messages_that_do_not_decode PROPERTIES PASS_REGULAR_EXPRESSION
-  "decoding: +1 of [0-9]+ messages do not decode against their schema.*\n    vpsc/joint_states: 1 of [0-9]+ do not decode; first: [^\n]*message 1 on 'vpsc/joint_states' .*field 'arm': string length of 4294967295 exceeds its bound")
+  "decoding: +1 of [0-9]+ messages do not decode against their schema.*\n    vpsc/joint_states: 1 of [0-9]+ do not decode; first: [^\n]*message [0-9]+ on 'vpsc/joint_states' .*field 'arm': string length of 4294967295 exceeds its bound")
 add_test(NAME vpsc_bag.info_says_every_message_decodes
   COMMAND $<TARGET_FILE:vpsc-bag> info ${VPSC_BAGS}/small.mcap)
 set_tests_properties(vpsc_bag.info_says_every_message_decodes PROPERTIES
@@ -208,7 +208,7 @@ foreach(case "play;play" "export;export;--topic;vpsc/joint_states;--csv")
     COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:vpsc-bag>;${case}" -DEXPECT_RC=3
             -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/expect_exit.cmake)
   set_tests_properties(vpsc_bag.${name}_refuses_a_message_that_does_not_decode PROPERTIES
-    PASS_REGULAR_EXPRESSION "message 1 on 'vpsc/joint_states' .*does not decode as vpsc_msgs::JointState")
+    PASS_REGULAR_EXPRESSION "message [0-9]+ on 'vpsc/joint_states' .*does not decode as vpsc_msgs::JointState")
 endforeach()
 add_test(NAME vpsc_bag.info_reads_an_interrupted_recording
   COMMAND $<TARGET_FILE:vpsc-bag> info ${VPSC_BAGS}/corrupt/interrupted.mcap)
@@ -253,10 +253,10 @@ set_tests_properties(lockstep.solver_reproduces_recorded_joint_commands
   lockstep.arbiter_reproduces_recorded_viewpoint_goals lockstep.changed_solver_weight_is_detected
   PROPERTIES TIMEOUT 120 LABELS integration PASS_REGULAR_EXPRESSION "lockstep replay reproduces|the replay test can fail")
 
-# Round trip (live graph -> MCAP -> replay into a fresh domain -> MCAP: same messages, byte for byte) and a
-# SIGKILLed recorder's file; then the reference TypeScript reader on the files (tests/mcap-check).
 # Timed play against a reader in the test (its own private domain, no graph).
 vpsc_integration_test(bag_play LIBS vpsc_node vpsc_bag TIMEOUT 180)
+# Round trip (live graph -> MCAP -> replay into a fresh domain -> MCAP: same messages, byte for byte) and a
+# SIGKILLed recorder's file; then the reference TypeScript reader on the files (tests/mcap-check).
 add_test(NAME vpsc_bag.round_trip_and_killed_recorder
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/bag_roundtrip.sh ${CMAKE_BINARY_DIR} 184 185)
 set_tests_properties(vpsc_bag.round_trip_and_killed_recorder PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE

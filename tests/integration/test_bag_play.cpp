@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -51,16 +52,16 @@ void expectSigintStopsTheWait(const std::string& name, const std::vector<std::st
   std::vector<std::string> args = {"play", file};
   args.insert(args.end(), options.begin(), options.end());
   node::ChildProcess play(kBinDir + "/vpsc-bag", args, g.env(), g.logDir() + "/play.log");
-  ASSERT_TRUE(waitFor(
-      take, [&] { return received >= 1; }, 60.0))
+  auto first_arrived = [&] { return received >= 1; };
+  ASSERT_TRUE(waitFor(take, first_arrived, 60.0))
       << "the first sample did not arrive within 60 s; log: " << node::readFile(play.logFile());
   play.signal(SIGINT);
   ASSERT_TRUE(play.waitExit(30.0)) << "still running 30 s after SIGINT; log: "
                                    << node::readFile(play.logFile());
   // Anything it wrote before exiting was acknowledged (play waits for its reliable readers); give a straggler
   // 5 s all the same.
-  waitFor(
-      take, [&] { return received > 1; }, 5.0);
+  auto more_arrived = [&] { return received > 1; };
+  waitFor(take, more_arrived, 5.0);
   const std::string log = node::readFile(play.logFile());
   EXPECT_EQ(received, 1) << "the second sample, 1000 s later in the recording, was sent on SIGINT; log: "
                          << log;
