@@ -47,11 +47,15 @@ echo "unauthenticated reader: 0 samples of every topic"
 # ... and nothing it writes arrives: stale joint commands from the fixture, played without security, would
 # be refused by the gate (old stamps) if they arrived; played as the solver they do.
 gate_log="$run/safety-gate.log"
-before="$(grep -c 'refused:' "$gate_log" || true)"
+# The replayed commands' refusals only -- the fixture's stamps are a day or more old, or they come from a second
+# writer -- not the graph's own commands refused as late by a few hundred ms on a busy machine.
+replayed='refused: .*(a second command writer|stamped -?([0-9]{3,}(\.[0-9]*)?|[0-9.]+e\+[0-9]+) s from the gate.s clock)'
+replayed_refusals() { grep -cE "$replayed" "$gate_log" || true; }
+before="$(replayed_refusals)"
 plain "$bin/vpsc-bag" play "$root/tests/data/bags/box_session.mcap" --topics vpsc/joint_commands --delay 4 \
   > "$tmp/play-plain.log" 2>&1 || true
 sleep 1
-after="$(grep -c 'refused:' "$gate_log" || true)"
+after="$(replayed_refusals)"
 [ "$after" = "$before" ] || fail "joint commands from an unauthenticated writer reached the gate ($gate_log)"
 echo "unauthenticated writer: none of its joint commands reached the gate"
 
@@ -61,7 +65,7 @@ if as vpsc-monitor "$bin/vpsc-bag" play "$root/tests/data/bags/box_session.mcap"
   fail "vpsc-monitor's identity could publish vpsc/joint_commands"
 fi
 grep -qi "joint_commands" "$tmp/play-monitor.log" || { cat "$tmp/play-monitor.log"; fail "the refusal does not name the topic"; }
-after_monitor="$(grep -c 'refused:' "$gate_log" || true)"
+after_monitor="$(replayed_refusals)"
 [ "$after_monitor" = "$before" ] || fail "the monitor's joint commands reached the gate"
 echo "identity without permission: refused ($(grep -i -m1 "joint_commands" "$tmp/play-monitor.log" | cut -c1-160))"
 # Positive control: the solver's identity may publish them; the gate gets them (and refuses them: stale, or
@@ -70,8 +74,8 @@ echo "identity without permission: refused ($(grep -i -m1 "joint_commands" "$tmp
 as vpsc-solver "$bin/vpsc-bag" play "$root/tests/data/bags/box_session.mcap" --topics vpsc/joint_commands --delay 4 \
   > "$tmp/play-solver.log" 2>&1 || { cat "$tmp/play-solver.log"; fail "the solver's identity could not publish"; }
 sleep 1
-grep -qE "refused: .*(stamped .* from the gate's clock|a second command writer)" "$gate_log" || fail "the gate did not get the solver identity's commands"
-echo "the solver's identity: its commands reach the gate (the replayed ones refused: $(grep -oE "(stamped .* from the gate's clock|a second command writer)" "$gate_log" | head -1))"
+[ "$(replayed_refusals)" -gt "$before" ] || fail "the gate did not get the solver identity's commands"
+echo "the solver's identity: its commands reach the gate (the replayed ones refused: $(grep -E "$replayed" "$gate_log" | tail -1 | grep -oE "(a second command writer|stamped .* s from the gate.s clock)"))"
 
 # 4. Rejected certificates: expired, tampered, from another CA. Each a copy of the solver's identity.
 bad="$tmp/bad"
