@@ -1,5 +1,6 @@
 #include "operator_packet.hpp"
 
+#include <cstdio>
 #include <cstring>
 
 #include "crc32.hpp"
@@ -72,7 +73,7 @@ Packet encodePacket(const OperatorSample& s) {
   return p;
 }
 
-PacketError decodePacket(const uint8_t* d, size_t size, OperatorSample* out) {
+PacketError decodePacket(const uint8_t* d, size_t size, OperatorSample* out, std::string* why) {
   // The magic and version first: a packet of another kind or version is named as such whatever its size.
   if (size < 4) return PacketError::kTruncated;
   if (std::memcmp(d, kMagic, 4) != 0) return PacketError::kBadMagic;
@@ -81,17 +82,38 @@ PacketError decodePacket(const uint8_t* d, size_t size, OperatorSample* out) {
   if (size < kPacketSize) return PacketError::kTruncated;
   if (size > kPacketSize) return PacketError::kOversized;
   if (get(d + kCrcOffset, 4) != crc32(d, kCrcOffset)) return PacketError::kBadCrc;
-  if (get(d + 6, 2) != 0 || d[20] != 2 || d[21] != 0 || d[22] != 0 || d[23] != 0)
+  // controller: -1 for a field of the header. The text is made only for a refused packet.
+  auto badField = [&](size_t offset, int controller, const char* field, uint64_t value, const char* valid) {
+    if (why) {
+      char text[240];
+      std::snprintf(text, sizeof text, "offset %zu, %s%s = 0x%llX: %s", offset,
+                    controller < 0    ? ""
+                    : controller == 0 ? "controller 0 (right) "
+                                      : "controller 1 (left) ",
+                    field, static_cast<unsigned long long>(value), valid);
+      *why = text;
+    }
     return PacketError::kBadField;
+  };
+  if (get(d + 6, 2) != 0) return badField(6, -1, "flags", get(d + 6, 2), "reserved, must be 0");
+  if (d[20] != 2) return badField(20, -1, "controller count", d[20], "must be 2");
+  if (get(d + 21, 3) != 0) return badField(21, -1, "reserved bytes", get(d + 21, 3), "must be 0");
   OperatorSample s;
   s.sequence = static_cast<uint32_t>(get(d + 8, 4));
   s.sender_time_ns = get(d + 12, 8);
   for (int c = 0; c < 2; ++c) {
-    const uint8_t* q = d + kControllerOffset + kControllerSize * c;
-    if (q[0] > 1 || q[1] != 0 || q[2] != 0 || q[3] != 0) return PacketError::kBadField;
+    const size_t at = kControllerOffset + kControllerSize * c;
+    const uint8_t* q = d + at;
+    if (q[0] > 1) return badField(at, c, "tracking valid", q[0], "must be 0 or 1");
+    if (get(q + 1, 3) != 0) return badField(at + 1, c, "reserved bytes", get(q + 1, 3), "must be 0");
+    const auto buttons = static_cast<uint32_t>(get(q + 4, 4));
+    if (buttons & ~kDefinedButtons) {
+      return badField(at + 4, c, "buttons", buttons,
+                      "bits 3-31 are reserved and must be 0 (bit 0 clutch, 1 nudge, 2 exploration)");
+    }
     ControllerSample& cs = s.controllers[c];
     cs.tracking_valid = q[0] == 1;
-    cs.buttons = static_cast<uint32_t>(get(q + 4, 4));
+    cs.buttons = buttons;
     for (int i = 0; i < 3; ++i) cs.position[i] = getDouble(q + 8 + 8 * i);
     for (int i = 0; i < 4; ++i) cs.orientation[i] = getDouble(q + 32 + 8 * i);
   }
@@ -100,16 +122,31 @@ PacketError decodePacket(const uint8_t* d, size_t size, OperatorSample* out) {
 }
 
 PacketSequence::Verdict PacketSequence::check(uint32_t sequence, double now_s) {
-  if (started_ && now_s - last_at_s_ < restart_after_s_) {
-    // Serial-number arithmetic: the difference as a signed 32-bit number survives the wrap-around.
-    const auto ahead = static_cast<int32_t>(sequence - last_);
-    if (ahead == 0) return Verdict::kDuplicate;
-    if (ahead < 0) return Verdict::kOutOfOrder;
+  if (!started_ || now_s - last_at_s_ >= restart_after_s_) return startStream(sequence, now_s);
+  // Serial-number arithmetic: the difference as a signed 32-bit number survives the wrap-around.
+  const auto ahead = static_cast<int32_t>(sequence - last_);
+  if (ahead >= 1 && ahead <= kLargestPlausibleGap) {
     gaps_ += static_cast<uint64_t>(ahead - 1);
+    last_ = sequence;
+    last_at_s_ = now_s;
+    candidate_count_ = 0;
+    return Verdict::kAccept;
   }
+  // Not the stream in progress -- but perhaps the start of a restarted sender's new one.
+  const bool follows_on = candidate_count_ > 0 && sequence == candidate_last_ + 1;
+  candidate_count_ = follows_on ? candidate_count_ + 1 : 1;
+  candidate_last_ = sequence;
+  if (candidate_count_ >= kPacketsConfirmingNewStream) return startStream(sequence, now_s);
+  if (ahead == 0) return Verdict::kDuplicate;
+  if (ahead < 0 && ahead >= -kLargestPlausibleGap) return Verdict::kOutOfOrder;
+  return Verdict::kJump;
+}
+
+PacketSequence::Verdict PacketSequence::startStream(uint32_t sequence, double now_s) {
   started_ = true;
   last_ = sequence;
   last_at_s_ = now_s;
+  candidate_count_ = 0;
   return Verdict::kAccept;
 }
 

@@ -1,7 +1,8 @@
 // vpsc-input-bridge: the solver host's end of the input PC's link. Receives operator-input UDP packets
 // (components/input/operator_packet.hpp; README "The operator-input packet"), rejects malformed, truncated,
-// oversized, damaged, out-of-order and duplicate ones and those of a second sender (each kind counted and
-// reported in its status: truncated, oversized, magic, version, crc, field, duplicate, order, sender), and
+// oversized, damaged, out-of-order, duplicate and unconfirmed far-jumping ones and those of a second sender
+// (each kind counted and reported in its status: truncated, oversized, magic, version, crc, field,
+// duplicate, order, jump, sender; the first of each kind logged with its details), and
 // publishes every accepted packet on vpsc/operator_input, stamped with its
 // receive time on this host's clock. It never judges poses: the input mapper holds the EE goal for lost
 // tracking, non-finite or non-unit poses and jumps, and when the stream stops.
@@ -67,7 +68,8 @@ int run(int argc, char** argv) {
     const auto now = SteadyClock::now();
     if (n >= 0) {
       input::OperatorSample s;
-      const input::PacketError e = input::decodePacket(buffer, static_cast<size_t>(n), &s);
+      std::string detail;
+      const input::PacketError e = input::decodePacket(buffer, static_cast<size_t>(n), &s, &detail);
       const bool silent = node::secondsSince(last_accepted) > restart_after_s;
       const char* reason = nullptr;
       if (e != input::PacketError::kNone) {
@@ -83,9 +85,23 @@ int run(int argc, char** argv) {
         const auto v = sequence.check(s.sequence, std::chrono::duration<double>(now - t0).count());
         if (v == input::PacketSequence::Verdict::kDuplicate) reason = "duplicate";
         if (v == input::PacketSequence::Verdict::kOutOfOrder) reason = "order";
+        if (v == input::PacketSequence::Verdict::kJump) {
+          reason = "jump";
+          detail = "sequence " + std::to_string(s.sequence) + ", more than " +
+                   std::to_string(input::PacketSequence::kLargestPlausibleGap) +
+                   " from the stream in progress: a new stream only once " +
+                   std::to_string(input::PacketSequence::kPacketsConfirmingNewStream) +
+                   " consecutive numbers arrive without one of the stream in progress";
+        }
       }
       if (reason) {
-        ++rejected[reason];
+        // The first of each kind in the log, with what was wrong (a sender's author needs that); the rest
+        // only counted in the status, so that a flood of them cannot flood the log.
+        if (rejected[reason]++ == 0) {
+          node::warn(std::string("rejected a packet from ") + from + ": " + reason +
+                     (detail.empty() ? "" : " (" + detail + ")") +
+                     "; further ones are counted in the status");
+        }
       } else {
         if (accepted == 0) node::info("first packet from " + from);
         ++accepted;

@@ -108,6 +108,13 @@ TEST(InputBridge, ForwardsValidPacketsInOrderAndCountsEveryRejection) {
   input::OperatorSample nan = sample(12);
   nan.controllers[0].position[0] = std::nan("");  // forwarded: the mapper judges poses
   sendPacket(input::encodePacket(nan));
+  input::OperatorSample reserved = sample(13);
+  reserved.controllers[1].buttons = 1u << 3;  // a reserved button bit: a bad field
+  sendPacket(input::encodePacket(reserved));
+  // One valid packet 2^31 - 1 ahead: neither a lock-out of the operator's stream nor 2^31 - 2 lost packets.
+  sendPacket(input::encodePacket(sample(12u + 0x7FFFFFFFu)));
+  sendPacket(input::encodePacket(sample(13)));
+  sendPacket(input::encodePacket(sample(14)));
 
   std::string message;
   const bool done = waitFor(
@@ -116,12 +123,12 @@ TEST(InputBridge, ForwardsValidPacketsInOrderAndCountsEveryRejection) {
           if (std::string(m.component_name) == "vpsc-input-bridge") message = m.message;
         });
       },
-      [&] { return count() >= 3 && message.find("accepted 3,") != std::string::npos; }, 10.0);
+      [&] { return count() >= 5 && message.find("accepted 5,") != std::string::npos; }, 10.0);
   ASSERT_TRUE(done) << "received " << count() << "; status '" << message << "'; logs in " << g.logDir();
   std::lock_guard<std::mutex> lock(mutex);
-  EXPECT_EQ(received, (std::vector<uint32_t>{10, 11, 12}));
-  for (const char* kind : {"duplicate 1", "order 1", "truncated", "oversized 1", "crc 1", "magic",
-                           "version 1", "field 1", "sender 1"}) {
+  EXPECT_EQ(received, (std::vector<uint32_t>{10, 11, 12, 13, 14}));
+  for (const char* kind : {"gaps 0;", "duplicate 1", "order 1", "truncated", "oversized 1", "crc 1", "magic",
+                           "version 1", "field 2", "sender 1", "jump 1"}) {
     EXPECT_NE(message.find(kind), std::string::npos) << kind << " not in '" << message << "'";
   }
   EXPECT_TRUE(g.child("input-bridge").running()) << g.log("input-bridge");

@@ -79,6 +79,15 @@ TEST(OperatorPacket, RoundTripsAndNamesEachKindOfDamage) {
   q = p;
   q[100] ^= 1;
   EXPECT_EQ(decodePacket(q.data(), q.size(), &out), PacketError::kBadCrc);
+  // Button bits 3-31 are reserved: refused like the other reserved fields, in either controller.
+  for (int c = 0; c < 2; ++c) {
+    for (uint32_t reserved : {1u << 3, 1u << 31}) {
+      OperatorSample r = example();
+      r.controllers[c].buttons |= reserved;
+      const Packet b = encodePacket(r);
+      EXPECT_EQ(decodePacket(b.data(), b.size(), &out), PacketError::kBadField) << c << " " << reserved;
+    }
+  }
   // NaN and non-unit poses are not the packet's business: they pass (the mapper holds for them).
   OperatorSample s = example();
   s.controllers[0].position[0] = std::nan("");
@@ -100,6 +109,83 @@ TEST(OperatorPacket, SequenceRulesSurviveWrapAndRestart) {
   EXPECT_EQ(seq.gaps(), 4u);
   EXPECT_EQ(seq.check(2u, 0.5), V::kOutOfOrder);
   EXPECT_EQ(seq.check(2u, 1.6), V::kAccept);  // silent > 1 s: a restarted sender may start anywhere
+}
+
+TEST(OperatorPacket, AFarJumpNeverLocksOutTheStreamInProgressNorCountsAsLostPackets) {
+  // One valid packet 2^31 - 1 ahead of the stream (a stale packet of an earlier run, another program on the
+  // port): the operator's stream goes on, and the jump is not 2^31 - 2 lost packets.
+  PacketSequence seq(1.0);
+  using V = PacketSequence::Verdict;
+  double t = 0.0;
+  for (uint32_t s = 100; s < 110; ++s) ASSERT_EQ(seq.check(s, t += 0.011), V::kAccept) << s;
+  EXPECT_EQ(seq.check(109u + 0x7FFFFFFFu, t += 0.001), V::kJump);
+  int accepted = 0;
+  for (uint32_t s = 110; s < 200; ++s) accepted += seq.check(s, t += 0.011) == V::kAccept;
+  EXPECT_EQ(accepted, 90) << "the stream in progress was locked out";
+  EXPECT_EQ(seq.gaps(), 0u);
+  // The bound of a plausible gap: at most kLargestPlausibleGap ahead continues the stream, one more is a
+  // jump; behind, the same distance is out of order, one more a jump.
+  const uint32_t last = 199, most = PacketSequence::kLargestPlausibleGap;
+  EXPECT_EQ(seq.check(last + most + 1, t += 0.011), V::kJump);
+  EXPECT_EQ(seq.check(last - most - 1, t += 0.011), V::kJump);
+  EXPECT_EQ(seq.check(last - most, t += 0.011), V::kOutOfOrder);
+  EXPECT_EQ(seq.check(last + most, t += 0.011), V::kAccept);
+  EXPECT_EQ(seq.gaps(), most - 1);
+}
+
+TEST(OperatorPacket, ASenderRestartedAtAnotherNumberIsTakenUpOnceConfirmed) {
+  // A sender restarted within restart_after_s at another number: a new stream once
+  // kPacketsConfirmingNewStream packets follow on from each other, without waiting for restart_after_s of
+  // silence, and no gap counted. Far from the last number (a jump) or just behind it (out of order) alike.
+  static_assert(PacketSequence::kPacketsConfirmingNewStream == 3, "the sequences below confirm with 3");
+  using V = PacketSequence::Verdict;
+  PacketSequence seq(1.0);
+  double t = 0.0;
+  for (uint32_t s = 5000; s < 5010; ++s) ASSERT_EQ(seq.check(s, t += 0.011), V::kAccept) << s;
+  EXPECT_EQ(seq.check(7u, t += 0.011), V::kJump);
+  EXPECT_EQ(seq.check(8u, t += 0.011), V::kJump);
+  EXPECT_EQ(seq.check(9u, t += 0.011), V::kAccept);
+  EXPECT_EQ(seq.check(10u, t += 0.011), V::kAccept);
+  EXPECT_EQ(seq.check(5010u, t += 0.011), V::kJump);  // the old stream is over
+  EXPECT_EQ(seq.check(11u, t += 0.011), V::kAccept);
+  EXPECT_EQ(seq.gaps(), 0u);
+
+  PacketSequence near(1.0);  // vpsc-input-send restarted at its default 0 after 900 packets
+  for (uint32_t s = 0; s < 900; ++s) ASSERT_EQ(near.check(s, t += 0.011), V::kAccept) << s;
+  EXPECT_EQ(near.check(0u, t += 0.011), V::kOutOfOrder);
+  EXPECT_EQ(near.check(1u, t += 0.011), V::kOutOfOrder);
+  EXPECT_EQ(near.check(2u, t += 0.011), V::kAccept);
+  EXPECT_EQ(near.check(3u, t += 0.011), V::kAccept);
+  EXPECT_EQ(near.gaps(), 0u);
+
+  // A run broken by a repeat, a skip or a packet of the stream in progress starts counting again.
+  PacketSequence broken(1.0);
+  for (uint32_t s = 100; s < 110; ++s) ASSERT_EQ(broken.check(s, t += 0.011), V::kAccept) << s;
+  EXPECT_EQ(broken.check(70000u, t += 0.011), V::kJump);
+  EXPECT_EQ(broken.check(70000u, t += 0.011), V::kJump);  // a repeat: the run starts again at 70000
+  EXPECT_EQ(broken.check(70001u, t += 0.011), V::kJump);
+  EXPECT_EQ(broken.check(70003u, t += 0.011), V::kJump);  // a skip: again
+  EXPECT_EQ(broken.check(70004u, t += 0.011), V::kJump);
+  EXPECT_EQ(broken.check(110u, t += 0.011), V::kAccept);  // the stream in progress: again
+  EXPECT_EQ(broken.check(70005u, t += 0.011), V::kJump);
+  EXPECT_EQ(broken.check(70006u, t += 0.011), V::kJump);
+  EXPECT_EQ(broken.check(70007u, t += 0.011), V::kAccept);
+}
+
+TEST(OperatorPacket, FarPacketsAmongTheStreamInProgressNeverTakeOver) {
+  // Consecutive far numbers interleaved with the stream in progress (two senders on one address): the
+  // stream in progress keeps going and the other never becomes the stream.
+  PacketSequence seq(1.0);
+  using V = PacketSequence::Verdict;
+  double t = 0.0;
+  int accepted = 0, far_accepted = 0;
+  for (uint32_t i = 0; i < 100; ++i) {
+    accepted += seq.check(1000u + i, t += 0.005) == V::kAccept;
+    far_accepted += seq.check(2000000u + i, t += 0.005) == V::kAccept;
+  }
+  EXPECT_EQ(accepted, 100);
+  EXPECT_EQ(far_accepted, 0);
+  EXPECT_EQ(seq.gaps(), 0u);
 }
 
 TEST(OperatorPacket, RandomAndDamagedDatagramsAreNeverAccepted) {
