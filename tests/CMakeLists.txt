@@ -320,6 +320,11 @@ add_test(NAME vpsc_input_send.bad_csv_names_line_and_column
   COMMAND $<TARGET_FILE:vpsc-input-send> --to 127.0.0.1:9 --csv ${VPSC_TEST_DATA_DIR}/bad/input_bad_row.csv)
 set_tests_properties(vpsc_input_send.bad_csv_names_line_and_column PROPERTIES
   PASS_REGULAR_EXPRESSION "input_bad_row.csv:3: column right_qw: not a finite number: 'x'")
+# Button bits 3-31 are reserved (the bridge refuses such packets): refused in the CSV, before anything is sent.
+add_test(NAME vpsc_input_send.reserved_button_bits_name_line_and_column
+  COMMAND $<TARGET_FILE:vpsc-input-send> --to 127.0.0.1:9 --csv ${VPSC_TEST_DATA_DIR}/bad/input_reserved_buttons.csv)
+set_tests_properties(vpsc_input_send.reserved_button_bits_name_line_and_column PROPERTIES
+  PASS_REGULAR_EXPRESSION "input_reserved_buttons.csv:3: left_buttons must be a whole number 0-7: bits 3-31 are reserved \\(bit 0 clutch, 1 nudge, 2 exploration\\), got '8'")
 add_test(NAME vpsc_input_send.bad_address_is_a_usage_error
   COMMAND $<TARGET_FILE:vpsc-input-send> --to 127.0.0.1 --scenario ${VPSC_TEST_DATA_DIR}/scenarios/reach_right.yaml)
 set_tests_properties(vpsc_input_send.bad_address_is_a_usage_error PROPERTIES

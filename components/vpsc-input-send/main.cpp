@@ -87,8 +87,13 @@ std::vector<TimedSample> loadCsv(const std::string& path) {
       const double* x = v + 1 + 9 * h;
       if (x[0] != 0.0 && x[0] != 1.0)
         throw ConfigError(where + ": " + kCsvColumns[1 + 9 * h] + " must be 0 or 1");
-      if (x[1] < 0 || x[1] > 0xFFFFFFFFu || x[1] != std::floor(x[1]))
-        throw ConfigError(where + ": " + kCsvColumns[2 + 9 * h] + " must be a whole number of button bits");
+      const size_t buttons_column = 2 + 9 * h;
+      if (x[1] < 0 || x[1] > input::kDefinedButtons || x[1] != std::floor(x[1])) {
+        const std::string valid =
+            " must be a whole number 0-7: bits 3-31 are reserved (bit 0 clutch, 1 nudge, 2 exploration)";
+        throw ConfigError(where + ": " + kCsvColumns[buttons_column] + valid + ", got '" + c[buttons_column] +
+                          "'");
+      }
       input::ControllerSample& cs = r.sample.controllers[h];
       cs.tracking_valid = x[0] == 1.0;
       cs.buttons = static_cast<uint32_t>(x[1]);
