@@ -33,9 +33,22 @@ const Eigen::Matrix3d& trackingToOptical() {
 }
 
 namespace {
+/// Why the manipulator hand's sample cannot move the goal (static text, each ending in the hold), or nullptr.
+/// Lost tracking first: a controller that is not tracked may carry any pose.
+const char* whyManipulatorSampleInvalid(const ControllerSample& c) {
+  if (!c.tracking_valid) return "manipulator controller not tracked: goal held, press the clutch again";
+  if (!c.position_T.allFinite() || !c.orientation_T.coeffs().allFinite())
+    return "manipulator controller pose is not finite: goal held, press the clutch again";
+  if (!(std::abs(c.orientation_T.norm() - 1.0) < 1e-3)) {
+    return "manipulator controller orientation is not a unit quaternion (|q| off 1 by 1e-3 or more): goal "
+           "held, press the clutch again";
+  }
+  return nullptr;
+}
+
+/// The same checks for the camera hand (its invalid samples only stop the nudge and the exploration input).
 bool sampleValid(const ControllerSample& c) {
-  return c.tracking_valid && c.position_T.allFinite() && c.orientation_T.coeffs().allFinite() &&
-         std::abs(c.orientation_T.norm() - 1.0) < 1e-3;
+  return whyManipulatorSampleInvalid(c) == nullptr;
 }
 
 /// |v| scaled from the deadband (0) to full scale (1), clamped.
@@ -64,13 +77,15 @@ const MapperOutput& InputMapper::update(const MapperInput& in) {
     return out_;
   }
   const ControllerSample& hand = in.controllers[0];
-  const bool valid = sampleValid(hand) && in.R_W_camera.allFinite();
+  const char* invalid = whyManipulatorSampleInvalid(hand);
+  if (!invalid && !in.R_W_camera.allFinite())
+    invalid = "camera orientation is not finite: goal held, press the clutch again";
   const bool clutch = (hand.buttons & kButtonClutch) != 0;
-  if (!valid) {
+  if (invalid) {
     out_.engaged = false;
     clutch_armed_ = false;
     have_previous_ = false;
-    out_.status = "manipulator controller not tracked: goal held, press the clutch again";
+    out_.status = invalid;
   } else {
     if (!clutch) clutch_armed_ = true;
     bool jump = false;

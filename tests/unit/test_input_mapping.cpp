@@ -3,7 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
+#include <limits>
 #include <random>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "vpsc/errors.hpp"
 #include "vpsc/input_mapping.hpp"
@@ -154,21 +159,37 @@ TEST(InputMapping, LostTrackingHoldsTheGoalAndNeedsAFreshClutchPress) {
   EXPECT_NEAR((m.output().goal.position_W - startGoal().position_W).norm(), 0.01, 1e-9);
 }
 
-TEST(InputMapping, InvalidPosesAndJumpsAreTreatedAsLostTracking) {
-  for (int kind = 0; kind < 3; ++kind) {
+TEST(InputMapping, InvalidPosesAndJumpsAreTreatedAsLostTrackingAndSayWhatWasWrong) {
+  // Each held like lost tracking, and the status says which it was (a NaN pose is not "not tracked").
+  const double inf = std::numeric_limits<double>::infinity();
+  const std::vector<std::pair<std::function<void(MapperInput&)>, std::string>> cases = {
+      {[](MapperInput& in) { in.controllers[0].position_T.x() = std::nan(""); },
+       "manipulator controller pose is not finite"},
+      {[&](MapperInput& in) { in.controllers[0].orientation_T.coeffs()[3] = inf; },
+       "manipulator controller pose is not finite"},
+      {[](MapperInput& in) { in.controllers[0].orientation_T = Eigen::Quaterniond(2.0, 0.0, 0.0, 0.0); },
+       "manipulator controller orientation is not a unit quaternion"},
+      {[](MapperInput& in) { in.R_W_camera(1, 2) = std::nan(""); }, "camera orientation is not finite"},
+      {[](MapperInput& in) { in.controllers[0].position_T.x() += 1.0; },  // 1 m in 10 ms: 100 m/s
+       "controller jumped"},
+      {[](MapperInput& in) { in.controllers[0].tracking_valid = false; },
+       "manipulator controller not tracked"},
+  };
+  for (const auto& [spoil, expected] : cases) {
     InputMapper m({});
     m.reset(startGoal());
     Operator op;
     op.in.controllers[0].buttons = kButtonClutch;
     op.step(m);
-    if (kind == 0) op.in.controllers[0].position_T.x() = std::nan("");
-    if (kind == 1) op.in.controllers[0].orientation_T = Eigen::Quaterniond(2.0, 0.0, 0.0, 0.0);  // not unit
-    if (kind == 2) op.in.controllers[0].position_T.x() += 1.0;  // 1 m in 10 ms: 100 m/s
+    spoil(op.in);
     const MapperOutput& out = op.step(m);
-    EXPECT_FALSE(out.engaged) << kind;
+    EXPECT_FALSE(out.engaged) << expected;
     EXPECT_TRUE(out.goal.position_W.allFinite());
-    EXPECT_LT((out.goal.position_W - startGoal().position_W).norm(), 1e-12) << kind;
-    EXPECT_NE(std::string(out.status), "") << kind;
+    EXPECT_LT((out.goal.position_W - startGoal().position_W).norm(), 1e-12) << expected;
+    EXPECT_NE(std::string(out.status).find(expected), std::string::npos)
+        << "expected '" << expected << "' in '" << out.status << "'";
+    EXPECT_NE(std::string(out.status).find("goal held, press the clutch again"), std::string::npos)
+        << out.status;
   }
 }
 
