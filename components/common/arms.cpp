@@ -89,7 +89,8 @@ bool readJoints(const RobotPair& pair, int arm, const dds_sequence_string63& nam
       return false;
     }
     if (!std::isfinite(positions._buffer[i])) {
-      *error = std::string(armKey(arm)) + ": joint '" + model.joints()[i].name + "' position is not finite";
+      *error = std::string(armKey(arm)) + ": joint '" + model.joints()[i].name +
+               "' position is not finite (" + formatJointPosition(positions._buffer[i]) + ")";
       return false;
     }
     (*q)[i] = positions._buffer[i];

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <sstream>
 
@@ -260,9 +261,9 @@ std::string SafetyGate::notReadyToStart(double now_s) const {
       for (int j = 0; j < model.numJoints(); ++j) {
         const JointInfo& joint = model.joints()[size_t(j)];
         if (b.q[j] < joint.lower || b.q[j] > joint.upper) {
-          why << "the " << armName(arm) << "'s joint '" << joint.name << "' is measured at " << b.q[j]
-              << " rad, beyond its limits [" << joint.lower << ", " << joint.upper
-              << "]: move it back with the arm's own controls";
+          why << "the " << armName(arm) << "'s joint '" << joint.name << "' is measured at "
+              << formatJointPosition(b.q[j]) << " " << jointUnit(joint.type) << ", beyond its limits "
+              << limitsAndExcess(joint, b.q[j]) << ": move it back with the arm's own controls";
           break;
         }
       }
@@ -530,8 +531,8 @@ GateDecision SafetyGate::checkContent(const Command& c, double now_s) {
   for (int j = 0; j < n; ++j) {  // first: a position beyond a limit is that, whatever the motion
     const JointInfo& joint = model.joints()[size_t(j)];
     if (c.q[j] < joint.lower || c.q[j] > joint.upper) {
-      why << armName(arm) << ": joint '" << joint.name << "' at " << c.q[j] << " rad, beyond its limits ["
-          << joint.lower << ", " << joint.upper << "]";
+      why << armName(arm) << ": joint '" << joint.name << "' at " << formatJointPosition(c.q[j]) << " "
+          << jointUnit(joint.type) << ", beyond its limits " << limitsAndExcess(joint, c.q[j]);
       return refuse(Violation::kJointLimit, why.str(), now_s);
     }
   }
@@ -575,9 +576,13 @@ GateDecision SafetyGate::checkContent(const Command& c, double now_s) {
   }
   if (const int j = jointThatCannotStop(arm, c.q, v); j >= 0) {
     const JointInfo& joint = model.joints()[size_t(j)];
-    why << armName(arm) << ": joint '" << joint.name << "' at " << c.q[j] << " rad moving " << v[j]
-        << " rad/s cannot stop before its limit " << (v[j] < 0 ? joint.lower : joint.upper) << " rad at " << a
-        << " rad/s^2 (it would stop at " << c.q[j] + stoppingDistance(v[j]) << ")";
+    const double limit = v[j] < 0 ? joint.lower : joint.upper, stop = c.q[j] + stoppingDistance(v[j]);
+    char beyond[32];
+    std::snprintf(beyond, sizeof beyond, "%.2g", std::abs(stop - limit));
+    why << armName(arm) << ": joint '" << joint.name << "' at " << formatJointPosition(c.q[j])
+        << " rad moving " << v[j] << " rad/s cannot stop before its limit " << formatJointPosition(limit)
+        << " rad at " << a << " rad/s^2 (it would stop at " << formatJointPosition(stop) << ", " << beyond
+        << " rad beyond it)";
     return refuse(Violation::kCannotStop, why.str(), now_s);
   }
   if (queue_[arm].size() >= kMaxQueued) {

@@ -154,10 +154,11 @@ int run(int argc, char** argv) {
         const int offset = arm == kManipulator ? 0 : nm;
         for (int i = 0; i < q.size() && error.empty(); ++i) {
           if (q[i] < lower[offset + i] - 1e-9 || q[i] > upper[offset + i] + 1e-9) {
-            std::ostringstream os;
-            os << node::armKey(arm) << ": joint '" << c.name._buffer[i] << "' command " << q[i]
-               << " rad is outside its limits [" << lower[offset + i] << ", " << upper[offset + i] << "]";
-            error = os.str();
+            const RobotModel& model = arm == kManipulator ? pair.manipulator.model : pair.camera_arm.model;
+            const JointInfo& joint = model.joints()[size_t(i)];
+            error = std::string(node::armKey(arm)) + ": joint '" + joint.name + "' command " +
+                    formatJointPosition(q[i]) + " " + jointUnit(joint.type) + " is outside its limits " +
+                    limitsAndExcess(joint, q[i]);
           }
           // Like a real arm's servo interface: a target this far from the arm is a jump nobody planned.
           const double offset_rad = std::abs(q[i] - arms.state()[offset + i]);

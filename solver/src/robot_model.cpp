@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <mutex>
 #include <sstream>
@@ -116,6 +117,29 @@ const char* jointTypeName(JointType type) {
       return "prismatic";
   }
   return "unknown";
+}
+
+const char* jointUnit(JointType type) {
+  return type == JointType::kPrismatic ? "m" : "rad";
+}
+
+std::string formatJointPosition(double q) {
+  if (!std::isfinite(q)) return std::isnan(q) ? "nan" : q > 0 ? "inf" : "-inf";
+  char text[64];
+  std::snprintf(text, sizeof text, "%.6f", q);
+  std::string s = text;
+  s.erase(s.find_last_not_of('0') + 1);  // "%.6f" always prints the point: only decimals are dropped
+  if (s.back() == '.') s.pop_back();
+  if (s == "-0") s = "0";
+  return s;
+}
+
+std::string limitsAndExcess(const JointInfo& joint, double q) {
+  const double excess = q < joint.lower ? joint.lower - q : q - joint.upper;
+  char by[32];
+  std::snprintf(by, sizeof by, "%.2g", excess);
+  return "[" + formatJointPosition(joint.lower) + ", " + formatJointPosition(joint.upper) + "] by " + by +
+         " " + jointUnit(joint.type);
 }
 
 RobotModel RobotModel::fromUrdfFile(const std::string& urdf_path, const std::string& base_link,
@@ -307,11 +331,11 @@ void RobotModel::checkConfiguration(const Eigen::VectorXd& q, const std::string&
   }
   for (int i = 0; i < numJoints(); ++i) {
     const JointInfo& j = joints_[i];
-    if (!std::isfinite(q[i]) || q[i] < j.lower - tolerance || q[i] > j.upper + tolerance) {
-      std::ostringstream msg;
-      msg << what << ": joint " << i << " '" << j.name << "' = " << q[i] << " is outside its limits ["
-          << j.lower << ", " << j.upper << "]";
-      throw ConfigError(msg.str());
+    const std::string joint = what + ": joint " + std::to_string(i) + " '" + j.name + "' = ";
+    if (!std::isfinite(q[i])) throw ConfigError(joint + formatJointPosition(q[i]) + " is not finite");
+    if (q[i] < j.lower - tolerance || q[i] > j.upper + tolerance) {
+      throw ConfigError(joint + formatJointPosition(q[i]) + " is outside its limits " +
+                        limitsAndExcess(j, q[i]));
     }
   }
 }

@@ -8,7 +8,11 @@
 namespace vpsc {
 
 SimulatedArms::SimulatedArms(const RobotPair& pair)
-    : lower_(pair.dof()), upper_(pair.dof()), max_velocity_(pair.dof()) {
+    : manipulator_(pair.manipulator.model),
+      camera_arm_(pair.camera_arm.model),
+      lower_(pair.dof()),
+      upper_(pair.dof()),
+      max_velocity_(pair.dof()) {
   int k = 0;
   for (const RobotModel* m : {&pair.manipulator.model, &pair.camera_arm.model}) {
     for (const JointInfo& j : m->joints()) {
@@ -26,13 +30,9 @@ void SimulatedArms::reset(const Eigen::VectorXd& theta) {
     throw ConfigError("simulated arms: state has " + std::to_string(theta.size()) + " joints, expected " +
                       std::to_string(theta_.size()));
   }
-  for (Eigen::Index i = 0; i < theta.size(); ++i) {
-    if (!(theta[i] >= lower_[i] && theta[i] <= upper_[i])) {
-      throw ConfigError("simulated arms: joint " + std::to_string(i) + " = " + std::to_string(theta[i]) +
-                        " rad is outside its limits [" + std::to_string(lower_[i]) + ", " +
-                        std::to_string(upper_[i]) + "]");
-    }
-  }
+  const int nm = manipulator_.numJoints();
+  manipulator_.checkConfiguration(theta.head(nm), "simulated arms: manipulator", 0.0);
+  camera_arm_.checkConfiguration(theta.tail(camera_arm_.numJoints()), "simulated arms: camera arm", 0.0);
   theta_ = theta;
   time_s_ = 0.0;
 }

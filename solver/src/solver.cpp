@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "vpsc/errors.hpp"
 
@@ -35,7 +36,10 @@ constexpr double kCentralDifferenceStep = 1e-6;  // rad
 constexpr double kQuaternionNormTolerance = 1e-3;
 constexpr double kMaxNudgeNorm = 10.0;
 
-const char* validateGoals(const EeGoal& ee, const ViewpointGoal& v, int camera_dof) {
+/// nullptr if the goals are valid, else why not: static text, or `text` (of `size` chars) where the reason
+/// names a camera-arm joint.
+const char* validateGoals(const EeGoal& ee, const ViewpointGoal& v, const RobotModel& camera_arm, char* text,
+                          size_t size) {
   if (!ee.position_W.allFinite()) return "end-effector goal position is not finite";
   if (!ee.orientation_W.coeffs().allFinite()) return "end-effector goal orientation is not finite";
   if (std::abs(ee.orientation_W.norm() - 1.0) > kQuaternionNormTolerance) {
@@ -44,9 +48,22 @@ const char* validateGoals(const EeGoal& ee, const ViewpointGoal& v, int camera_d
   if (!v.target_W.allFinite()) return "visual target is not finite";
   if (v.camera_position_goal_active && !v.camera_position_goal_W.allFinite())
     return "camera position goal is not finite";
-  if (v.camera_posture_goal_active &&
-      (v.camera_posture_goal.size() != camera_dof || !v.camera_posture_goal.allFinite()))
-    return "camera posture goal has the wrong size or is not finite";
+  if (v.camera_posture_goal_active) {
+    if (v.camera_posture_goal.size() != camera_arm.numJoints()) {
+      std::snprintf(text, size, "camera posture goal has %ld joint values, the camera arm %d",
+                    static_cast<long>(v.camera_posture_goal.size()), camera_arm.numJoints());
+      return text;
+    }
+    for (int j = 0; j < camera_arm.numJoints(); ++j) {
+      if (!std::isfinite(v.camera_posture_goal[j])) {
+        const double value = v.camera_posture_goal[j];
+        std::snprintf(text, size, "camera posture goal: camera arm joint %d '%s' = %s is not finite", j,
+                      camera_arm.joints()[size_t(j)].name.c_str(),
+                      std::isnan(value) ? "nan" : (value > 0 ? "inf" : "-inf"));
+        return text;
+      }
+    }
+  }
   if (!(v.ee_blend >= 0.0 && v.ee_blend <= 1.0)) return "visual target ee_blend must be in [0, 1]";
   if (!(v.inner_cone_rad >= 0.0 && v.inner_cone_rad <= M_PI))
     return "inner cone radius must be in [0, pi] rad";
@@ -209,7 +226,9 @@ double DualArmSolver::objectiveWeight(const std::string& name) const {
 }
 
 bool DualArmSolver::setGoals(const EeGoal& ee_goal, const ViewpointGoal& view_goal) {
-  if (validateGoals(ee_goal, view_goal, pair_.cameraDof())) return false;
+  if (validateGoals(ee_goal, view_goal, pair_.camera_arm.model, invalid_goal_text_,
+                    sizeof invalid_goal_text_))
+    return false;
   ee_goal_ = ee_goal;
   ee_goal_.orientation_W.normalize();
   view_goal_ = view_goal;
@@ -458,7 +477,8 @@ const SolveResult& DualArmSolver::hold(SolveStatus status, const char* message,
 const SolveResult& DualArmSolver::solve(const EeGoal& ee_goal, const ViewpointGoal& view_goal) {
   const auto t0 = std::chrono::steady_clock::now();
   evaluations_ = 0;
-  if (const char* why = validateGoals(ee_goal, view_goal, pair_.cameraDof()))
+  if (const char* why = validateGoals(ee_goal, view_goal, pair_.camera_arm.model, invalid_goal_text_,
+                                      sizeof invalid_goal_text_))
     return hold(SolveStatus::kInvalidGoal, why, t0);
   setGoals(ee_goal, view_goal);
   updateFeedforward(ee_goal_);

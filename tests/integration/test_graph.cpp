@@ -220,6 +220,40 @@ TEST(Graph, WithoutAnEeGoalTheSolverHoldsTheArmsAndSaysWhy) {
   EXPECT_LT((o.command_theta - q0).cwiseAbs().maxCoeff(), 1e-12) << "commands differ from the held state";
 }
 
+TEST(Graph, TheRobotSimulatorNamesTheArmJointAndValueOfARefusedCommand) {
+  // Commands straight to vpsc-robot-sim: +inf and a value 1.2e-7 rad beyond a limit. Each refusal names the
+  // arm, the joint and the value, and the limit refusal shows how far beyond it is (6 decimals alone would
+  // print the value like the limit).
+  const RobotPair pair = ur5Pair();
+  Graph g("sim-refusals");
+  Observer o(pair);
+  dds::Writer<vpsc_msgs_JointCommand> commands(o.participant, dds::topics::kSafeJointCommands);
+  node::JointMessageBuilder builder(pair, kManipulator);
+  g.start("robot-sim");
+  ASSERT_TRUE(waitFor([&] { o.poll(); },
+                      [&] { return o.measured.complete() && commands.matchedReaders() > 0; }, 60.0))
+      << "logs in " << g.logDir();
+  auto expectRefusal = [&](double elbow_rad, const std::string& expected) {
+    Eigen::VectorXd q = o.measured.theta().head(pair.manipulatorDof());
+    q[2] = elbow_rad;
+    // Sent until it shows in the log: the command stream is best effort.
+    const bool said = waitFor(
+        [&] {
+          o.poll();
+          const vpsc_msgs_Time now = node::nowStamp();
+          commands.write(builder.command(q, Eigen::VectorXd::Zero(q.size()), now, now, 1));
+        },
+        [&] { return g.log("robot-sim").find(expected) != std::string::npos; }, 20.0);
+    EXPECT_TRUE(said) << "'" << expected << "' not in the log:\n" << g.log("robot-sim");
+  };
+  expectRefusal(INFINITY, "command rejected: manipulator: joint 'elbow_joint' position is not finite (inf)");
+  expectRefusal(
+      M_PI + 1.2e-7,
+      "command rejected: manipulator: joint 'elbow_joint' command 3.141593 rad is outside its limits "
+      "[-3.141593, 3.141593] by 1.2e-07 rad");
+  EXPECT_TRUE(g.child("robot-sim").running()) << g.log("robot-sim");
+}
+
 /// Writes a copy of a shipped params file with one line replaced (or a line appended if `old_line` is empty).
 std::string variant(const std::string& file, const std::string& old_line, const std::string& new_line,
                     const std::string& dir) {

@@ -262,5 +262,32 @@ TEST(SimulatedArms, TrackWithinVelocityAndPositionLimits) {
   EXPECT_THROW(sim.reset(Eigen::VectorXd::Zero(3)), ConfigError);
 }
 
+TEST(SimulatedArms, ABadResetNamesTheArmTheJointAndTheValue) {
+  const RobotPair pair = RobotPair::loadFile(paramsPath("pairs/ur5_sawyer.yaml"));
+  SimulatedArms sim(pair);
+  const Eigen::VectorXd start = pair.startConfiguration();
+  auto expectRefused = [&](int index, double value, const std::string& expected) {
+    Eigen::VectorXd bad = start;
+    bad[index] = value;
+    try {
+      sim.reset(bad);
+      ADD_FAILURE() << "reset to " << value << " at " << index << " was accepted";
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+    }
+    EXPECT_TRUE(sim.state().isApprox(start)) << "a refused reset changed the state";
+  };
+  const int nm = pair.manipulatorDof();
+  expectRefused(1, INFINITY, "manipulator: joint 1 'shoulder_lift_joint' = inf is not finite");
+  expectRefused(
+      1, 10.0,
+      "manipulator: joint 1 'shoulder_lift_joint' = 10 is outside its limits [-6.283185, 6.283185] by "
+      "3.7 rad");
+  const JointInfo& camera_joint = pair.camera_arm.model.joints()[3];
+  expectRefused(nm + 3, camera_joint.upper + 1.2e-7, "camera arm: joint 3 '" + camera_joint.name + "' = ");
+  expectRefused(nm + 3, camera_joint.upper + 1.2e-7, " by 1.2e-07 rad");
+  expectRefused(nm + 3, -INFINITY, "camera arm: joint 3 '" + camera_joint.name + "' = -inf is not finite");
+}
+
 }  // namespace
 }  // namespace vpsc

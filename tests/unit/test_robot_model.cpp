@@ -264,7 +264,20 @@ TEST(RobotModel, ConfigurationChecksNameJointAndLimits) {
   Eigen::VectorXd q = Eigen::VectorXd::Zero(6);
   q[2] = 3.5;
   expectConfigError([&] { ur5.checkConfiguration(q, "start"); },
-                    {"joint 2 'elbow_joint' = 3.5", "outside its limits"});
+                    {"joint 2 'elbow_joint' = 3.5", "outside its limits [-3.141593, 3.141593] by 0.36 rad"});
+  // Just beyond (past the tolerance): printed like the limit, the excess tells them apart.
+  q[2] = M_PI + 1.2e-7;
+  expectConfigError([&] { ur5.checkConfiguration(q, "start"); },
+                    {"start: joint 2 'elbow_joint' = 3.141593 is outside its limits [-3.141593, 3.141593] by "
+                     "1.2e-07 rad"});
+  // Not finite: said so (not "outside its limits"), with the value.
+  q[2] = 0.0;
+  q[1] = INFINITY;
+  expectConfigError([&] { ur5.checkConfiguration(q, "start"); },
+                    {"start: joint 1 'shoulder_lift_joint' = inf is not finite"});
+  q[1] = std::nan("");
+  expectConfigError([&] { ur5.checkConfiguration(q, "start"); },
+                    {"start: joint 1 'shoulder_lift_joint' = nan is not finite"});
 }
 
 }  // namespace

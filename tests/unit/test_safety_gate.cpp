@@ -66,13 +66,21 @@ TEST(SafetyGate, RefusesLimitJumpNanWrongSizeAndReversal) {
   };
   Eigen::VectorXd q = q0;
   q[2] = 3.5;  // the UR5's elbow is limited to +-pi
-  expectRefused(q, 0.008, Violation::kJointLimit, "joint 'elbow_joint' at 3.5 rad, beyond its limits");
+  expectRefused(q, 0.008, Violation::kJointLimit,
+                "joint 'elbow_joint' at 3.5 rad, beyond its limits [-3.141593, 3.141593] by 0.36 rad");
+  q[2] = M_PI + 1.2e-7;  // just beyond: printed like the limit, but the excess tells them apart
+  expectRefused(
+      q, 0.009, Violation::kJointLimit,
+      "joint 'elbow_joint' at 3.141593 rad, beyond its limits [-3.141593, 3.141593] by 1.2e-07 rad");
   q = q0;
   q[0] += 0.2;  // 0.2 rad in 8 ms: 25 rad/s
   expectRefused(q, 0.016, Violation::kVelocity, "joint 'shoulder_pan_joint' would move 0.2 rad");
   q = q0;
   q[1] = std::nan("");
   expectRefused(q, 0.024, Violation::kNotFinite, "not finite");
+  q[1] = INFINITY;
+  expectRefused(q, 0.025, Violation::kNotFinite,
+                "manipulator: joint 'shoulder_lift_joint' is not finite (inf)");
   expectRefused(Eigen::VectorXd::Zero(5), 0.032, Violation::kWrongSize, "5 joints, the model has 6");
   // Stale: stamped long ago (or in the future) on the gate's wall clock, or not newer than the last command.
   auto expectStale = [&](double stamp, double age, const std::string& fragment) {
@@ -559,6 +567,20 @@ double feedJointStates(SafetyGate& gate, const RobotPair& pair, const Eigen::Vec
 
 }  // namespace
 
+TEST(SafetyGate, AnArmMeasuredJustBeyondALimitIsNamedWithTheExcess) {
+  // Measured 1.2e-7 rad beyond the elbow's limit: no start, and the reason shows that it is beyond.
+  Rig r;
+  SafetyGate gate(r.pair, r.scene, SafetyGateParams());
+  Eigen::VectorXd theta = r.start;
+  theta[2] = r.pair.manipulator.model.joints()[2].upper + 1.2e-7;
+  const double t = feedJointStates(gate, r.pair, theta, 0.0);
+  EXPECT_FALSE(gate.startIfReady(t));
+  EXPECT_NE(gate.notReadyToStart(t).find("the manipulator's joint 'elbow_joint' is measured at 3.141593 rad, "
+                                         "beyond its limits [-3.141593, 3.141593] by 1.2e-07 rad"),
+            std::string::npos)
+      << gate.notReadyToStart(t);
+}
+
 TEST(SafetyGate, OneGlitchingJointStateIsNotBelievedAndNeverMovesTheArms) {
   Rig r;
   SafetyGateParams params;
@@ -747,7 +769,8 @@ TEST(SafetyGate, ACommandFromWhichTheArmCouldNotStopBeforeALimitIsRefusedAndTheB
     if (!d.forwarded && !refused) {
       refused = true;
       EXPECT_EQ(d.violation, Violation::kCannotStop) << d.reason;
-      EXPECT_NE(d.reason.find("cannot stop before its limit"), std::string::npos) << d.reason;
+      EXPECT_NE(d.reason.find("cannot stop before its limit -6.283185 rad"), std::string::npos) << d.reason;
+      EXPECT_NE(d.reason.find(" rad beyond it)"), std::string::npos) << d.reason;
     }
     gate.tick(t);
     check.take(gate);

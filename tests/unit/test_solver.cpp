@@ -168,6 +168,20 @@ TEST(Solver, InvalidGoalsAreRejectedAndThePreviousSolutionHeld) {
   ViewpointGoal nan_target;
   nan_target.target_W.y() = std::nan("");
   cases.push_back({good, nan_target, "visual target"});
+  ViewpointGoal inf_posture;
+  inf_posture.camera_posture_goal_active = true;
+  inf_posture.camera_posture_goal = setup.pair.camera_arm.start_configuration;
+  inf_posture.camera_posture_goal[4] = INFINITY;
+  const std::string inf_posture_expected = "camera posture goal: camera arm joint 4 '" +
+                                           setup.pair.camera_arm.model.joints()[4].name +
+                                           "' = inf is not finite";
+  cases.push_back({good, inf_posture, inf_posture_expected.c_str()});
+  ViewpointGoal short_posture;
+  short_posture.camera_posture_goal_active = true;
+  short_posture.camera_posture_goal = Eigen::VectorXd::Zero(3);
+  const std::string short_posture_expected =
+      "camera posture goal has 3 joint values, the camera arm " + std::to_string(setup.pair.cameraDof());
+  cases.push_back({good, short_posture, short_posture_expected.c_str()});
   for (const Case& c : cases) {
     const Eigen::VectorXd before = s.history().theta1;
     const SolveResult& r = s.solve(c.ee, c.view);

@@ -20,6 +20,8 @@ namespace vpsc {
 enum class JointType { kRevolute, kContinuous, kPrismatic };
 
 const char* jointTypeName(JointType type);
+/// The unit of a joint's position: "m" for a prismatic joint, "rad" for the others.
+const char* jointUnit(JointType type);
 
 struct JointInfo {
   std::string name;
@@ -31,6 +33,14 @@ struct JointInfo {
   double upper = std::numeric_limits<double>::infinity();   ///< rad (or m); +inf for continuous joints
   double max_velocity = 0.0;                                ///< rad/s (or m/s), > 0
 };
+
+/// A joint position for messages: at most 6 decimals (1 urad, 1 um), trailing zeros dropped -- "3.5",
+/// "-6.283185", "10" -- and "inf", "-inf", "nan" as such.
+std::string formatJointPosition(double q);
+/// For a refusal of a position q beyond the joint's limits: the limits and how far beyond them q is,
+/// "[-6.283185, 6.283185] by 1.2e-07 rad". The excess (2 significant digits) shows that a value just past a
+/// limit, which 6 decimals print like the limit, is past it.
+std::string limitsAndExcess(const JointInfo& joint, double q);
 
 /// A named link on (or rigidly attached to) the chain.
 struct LinkFrame {
@@ -79,7 +89,8 @@ class RobotModel {
   /// Adds a capsule attached to a link of this model (e.g. a gripper or camera body not in the URDF).
   void addCapsule(const std::string& link_name, const Capsule& capsule_in_link);
 
-  /// Throws ConfigError if q has the wrong size or a joint value is outside its limits (tolerance in rad).
+  /// Throws ConfigError if q has the wrong size or a joint value is not finite or is outside its limits
+  /// (tolerance in rad), naming `what`, the joint and the value.
   void checkConfiguration(const Eigen::VectorXd& q, const std::string& what, double tolerance = 1e-9) const;
 
   /// A configuration drawn uniformly within the joint limits ([-pi, pi] for continuous joints).

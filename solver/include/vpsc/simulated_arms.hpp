@@ -13,7 +13,8 @@ class SimulatedArms {
   /// Starts at the pair's start configuration.
   explicit SimulatedArms(const RobotPair& pair);
 
-  /// Sets the joint state. Throws ConfigError if it has the wrong size or violates the joint limits.
+  /// Sets the joint state. Throws ConfigError if it has the wrong size, or a joint value is not finite or
+  /// outside its limits (naming the arm, the joint and the value).
   void reset(const Eigen::VectorXd& theta);
 
   /// Integrates dt_s seconds: every joint moves towards its commanded position at up to its velocity limit
@@ -25,6 +26,7 @@ class SimulatedArms {
   double time_s() const { return time_s_; }
 
  private:
+  RobotModel manipulator_, camera_arm_;  ///< copies: the checks of reset() name their joints
   Eigen::VectorXd theta_, lower_, upper_, max_velocity_;
   double time_s_ = 0.0;
 };

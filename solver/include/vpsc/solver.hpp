@@ -44,7 +44,7 @@ struct ObjectiveValue {
 
 struct SolveResult {
   SolveStatus status = SolveStatus::kConverged;
-  const char* message = "";                ///< static text: why the status (for logs)
+  const char* message = "";                ///< why the status (for logs); valid until the solver's next call
   Eigen::VectorXd theta;                   ///< the configuration to command, [theta_m; theta_c], rad
   int evaluations = 0;                     ///< objective evaluations used
   bool stopped_by_time = false;            ///< the wall-clock budget (time_budget_ms) ended the optimisation
@@ -173,6 +173,8 @@ class DualArmSolver {
   };
   std::unique_ptr<nlopt_opt_s, NloptDeleter> opt_;
   SolveResult result_;
+  /// result_.message for an invalid goal that names a joint (no allocation in solve()).
+  char invalid_goal_text_[256] = "";
   int evaluations_ = 0;
   bool frozen_[2] = {false, false};
   double cycle_dt_ = 0.008;  ///< s, the velocity clamp's time step (setCycleTime)
