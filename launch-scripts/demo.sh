@@ -26,6 +26,7 @@ scene="box" pair="ur5_sawyer" scenario="$root/params/scenarios/box_demo.yaml" wi
 visibility=ray_cast
 run_dir="$root/runs/demo-$(date +%Y%m%d-%H%M%S)" domain=$((100 + $$ % 100))
 die() { echo "demo.sh: $*" >&2; exit 2; }
+source "$here/dds-domain.sh"
 while [ $# -gt 0 ]; do
   case "$1" in
     --scene) scene="$2"; shift 2 ;;
@@ -41,6 +42,7 @@ while [ $# -gt 0 ]; do
     *) die "unknown option '$1' (see --help)" ;;
   esac
 done
+check_domain --domain "$domain"
 resolve() {  # NAME or FILE -> file: $1 kind dir, $2 value
   if [ -f "$2" ]; then echo "$(cd "$(dirname "$2")" && pwd)/$(basename "$2")";
   elif [ -f "$root/params/$1/$2.yaml" ]; then echo "$root/params/$1/$2.yaml";

@@ -22,6 +22,7 @@ valid="robot-sim safety-gate solver arbiter visibility input-mapper operator-sim
 
 usage() { sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//'; }
 die() { echo "graph.sh: $*" >&2; exit 2; }
+source "$here/dds-domain.sh"
 
 [ $# -ge 1 ] || { usage >&2; exit 2; }
 cmd="$1"; shift
@@ -51,7 +52,7 @@ case "$visibility_backend" in ""|ray_cast|marker) ;; *) die "--visibility: expec
 alive() { [ -f "$1" ] && kill -0 "$(cat "$1")" 2>/dev/null; }
 
 if [ "$cmd" = start ]; then
-  [[ "$domain" =~ ^[0-9]+$ ]] && [ "$domain" -le 232 ] || die "--domain: expected a DDS domain id in [0, 232], got '$domain'"
+  check_domain --domain "$domain" "$security_dir"
   [ -f "$dds_config" ] || die "--dds-config: no such file '$dds_config'"
   for f in "$pair" "$scene" "$scenario"; do [ -z "$f" ] || [ -f "$f" ] || die "no such file '$f'"; done
   IFS=',' read -r -a list <<< "$components"

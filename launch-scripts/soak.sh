@@ -18,13 +18,14 @@ bin="${VPSC_BIN_DIR:-$root/build/components}"
 duration=600 run_dir="$root/runs/soak-$(date +%Y%m%d-%H%M%S)" scenario="$root/params/scenarios/box_demo.yaml"
 domain=$((100 + $$ % 100)) max_growth_mb=8 max_miss=0.001 deadline_ms=8
 die() { echo "soak.sh: $*" >&2; exit 2; }
+source "$here/dds-domain.sh"
 number() { [[ "$2" =~ ^[0-9]+([.][0-9]+)?$ ]] || die "$1: expected a non-negative number, got '$2'"; }
 while [ $# -gt 0 ]; do
   case "$1" in
     --duration) number "$1" "${2-}"; duration="$2"; shift 2 ;;
     --run-dir) run_dir="${2:?--run-dir needs a folder}"; shift 2 ;;
     --scenario) scenario="${2:?--scenario needs a file}"; shift 2 ;;
-    --domain) [[ "${2-}" =~ ^[0-9]+$ ]] && [ "$2" -le 232 ] || die "--domain: expected 0-232, got '${2-}'"; domain="$2"; shift 2 ;;
+    --domain) check_domain --domain "${2-}"; domain="$2"; shift 2 ;;
     --max-rss-growth-mb) number "$1" "${2-}"; max_growth_mb="$2"; shift 2 ;;
     --max-deadline-miss-fraction) number "$1" "${2-}"; max_miss="$2"; shift 2 ;;
     --deadline-ms) number "$1" "${2-}"; deadline_ms="$2"; shift 2 ;;

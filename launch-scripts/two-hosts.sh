@@ -1,11 +1,12 @@
 # Shared by solver-host.sh and input-host.sh (sourced): address checks and the run loop.
+source "$here/dds-domain.sh"
 check_addresses() {
   local a
   for a in "$1" "$2"; do
     [[ "$a" =~ ^([0-9]{1,3}\.){3}[0-9]{1,3}$ ]] || die "--self and --peer need IPv4 addresses, got '${a}'"
   done
   [ "$1" != "$2" ] || die "--self and --peer are the same address ($1)"
-  [[ "$domain" =~ ^[0-9]+$ ]] && [ "$domain" -le 232 ] || die "--domain: expected a DDS domain id in [0, 232], got '$domain'"
+  check_domain --domain "$domain" "${security_dir:-}"
   if command -v ip >/dev/null && ! ip -4 -o addr show | grep -q " $1/"; then
     die "--self $1 is not an address of this host (ip -4 addr: $(ip -4 -o addr show | awk '{print $4}' | paste -sd' '))"
   fi

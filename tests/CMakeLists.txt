@@ -144,6 +144,12 @@ endforeach()
 vpsc_integration_test(launch LIBS vpsc_node vpsc_input vpsc_camera)  # vpsc_camera: reads the demo's video
 vpsc_integration_test(step_log LIBS vpsc_node vpsc_input TIMEOUT 120 PARALLEL)  # no child processes
 
+# The DDS domain from VPSC_DOMAIN_ID (components/common/dds.cpp): no participant, no child process.
+add_executable(test_dds_domain unit/test_dds_domain.cpp)
+target_link_libraries(test_dds_domain PRIVATE vpsc_node_core GTest::gtest GTest::gtest_main)
+target_compile_definitions(test_dds_domain PRIVATE VPSC_PARAMS_DIR="${VPSC_PARAMS_DIR}")
+gtest_discover_tests(test_dds_domain DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
+
 # Every executable of the graph answers --help with its usage (exit 0).
 foreach(component robot-sim solver arbiter visibility input-mapper operator-sim monitor bench-latency bag
         input-bridge input-send camera-capture camera-sim)
@@ -294,6 +300,33 @@ if(VPSC_BUILD_BENCHMARKS)
     security.benchmark_runs_with_its_own_material PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE LABELS integration
     PASS_REGULAR_EXPRESSION "security material \\([a-z-]+\\): every check passed")
 endif()
+
+# The launch scripts' --domain: the same ranges as VPSC_DOMAIN_ID (0-232, 0-230 with --security), refused
+# before anything starts. (--security takes a folder that exists; the check comes before its contents.)
+foreach(case "graph;graph.sh;start;--run-dir;${CMAKE_CURRENT_BINARY_DIR}/domain-check"
+             "solver_host;solver-host.sh;--self;127.0.0.1;--peer;127.0.0.2"
+             "input_host;input-host.sh;--self;127.0.0.1;--peer;127.0.0.2")
+  list(GET case 0 name)
+  list(GET case 1 script)
+  list(SUBLIST case 2 -1 args)
+  add_test(NAME launch_scripts.${name}_refuses_a_domain_beyond_232
+    COMMAND ${CMAKE_SOURCE_DIR}/launch-scripts/${script} ${args} --domain 233)
+  set_tests_properties(launch_scripts.${name}_refuses_a_domain_beyond_232 PROPERTIES TIMEOUT 60 PASS_REGULAR_EXPRESSION
+    "--domain: expected a DDS domain id in \\[0, 232\\] \\(with --security \\[0, 230\\]\\), got '233'")
+  add_test(NAME launch_scripts.${name}_refuses_a_domain_beyond_230_with_security
+    COMMAND ${CMAKE_SOURCE_DIR}/launch-scripts/${script} ${args} --domain 231 --security ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(launch_scripts.${name}_refuses_a_domain_beyond_230_with_security PROPERTIES TIMEOUT 60
+    PASS_REGULAR_EXPRESSION "--domain: expected a DDS domain id in \\[0, 230\\] with --security \\(DDS Security cannot use a higher domain, \\[0, 232\\] without\\), got '231'")
+endforeach()
+foreach(case "soak;--run-dir;${CMAKE_CURRENT_BINARY_DIR}/domain-check"
+             "demo;--no-build;--run-dir;${CMAKE_CURRENT_BINARY_DIR}/domain-check")
+  list(GET case 0 script)
+  list(SUBLIST case 1 -1 args)
+  add_test(NAME launch_scripts.${script}_refuses_a_domain_beyond_232
+    COMMAND ${CMAKE_SOURCE_DIR}/launch-scripts/${script}.sh ${args} --domain 233)
+  set_tests_properties(launch_scripts.${script}_refuses_a_domain_beyond_232 PROPERTIES TIMEOUT 60
+    PASS_REGULAR_EXPRESSION "--domain: expected a DDS domain id in \\[0, 232\\] \\(with --security \\[0, 230\\]\\), got '233'")
+endforeach()
 
 # ---- Reliability: the soak run, short (the full 10 minutes: launch-scripts/soak.sh) ----
 add_test(NAME soak.short_run_holds_every_bound

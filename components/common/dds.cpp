@@ -3,6 +3,10 @@
 #include <atomic>
 #include <cerrno>
 #include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <string>
 #include <thread>
 
 #include "platform.hpp"
@@ -32,14 +36,62 @@ Qos::Qos(QosProfile profile) : q_(dds_create_qos()) {
   }
 }
 
+namespace {
+
+/// The highest domain id Cyclone DDS 0.10 can use with its default port mapping (7400 + 250 * id + offsets
+/// must stay below 65536: domain 233 fails with "port numbers (65660, 65661) are out of range").
+constexpr long kMaxDomainId = 232;
+/// With DDS Security: Cyclone's security plugin refuses ("Can not parse governance file") a governance
+/// document that names a domain above 230, so launch-scripts/security.sh's documents cover 0-230, and a
+/// participant on 231 or 232 fails with "Could not find domain 231 in governance".
+constexpr long kMaxSecureDomainId = 230;
+
+/// Whether CYCLONEDDS_URI loads DDS Security: a <Security> element in its inline XML or in one of the files
+/// it lists (comma-separated file:// URIs). A file that cannot be read is left to Cyclone to report.
+bool securityConfigured() {
+  const char* uri = std::getenv("CYCLONEDDS_URI");
+  if (uri == nullptr) return false;
+  auto hasSecurity = [](const std::string& text) {
+    for (size_t at = text.find("<Security"); at != std::string::npos; at = text.find("<Security", at + 1)) {
+      const char next = at + 9 < text.size() ? text[at + 9] : '\0';
+      if (next == '>' || next == ' ' || next == '\t' || next == '\n' || next == '\r') return true;
+    }
+    return false;
+  };
+  const std::string list = uri;
+  if (hasSecurity(list)) return true;
+  for (size_t start = 0; start <= list.size();) {
+    size_t end = list.find(',', start);
+    if (end == std::string::npos) end = list.size();
+    std::string item = list.substr(start, end - start);
+    item.erase(0, item.find_first_not_of(" \t\n\r"));
+    if (item.rfind("file://", 0) == 0) {
+      std::ifstream in(item.substr(7));
+      std::ostringstream text;
+      text << in.rdbuf();
+      if (in && hasSecurity(text.str())) return true;
+    }
+    start = end + 1;
+  }
+  return false;
+}
+
+}  // namespace
+
 dds_domainid_t domainFromEnvironment() {
   const char* text = std::getenv("VPSC_DOMAIN_ID");
   if (text == nullptr || *text == '\0') return DDS_DOMAIN_DEFAULT;
-  char* end = nullptr;
-  const long v = std::strtol(text, &end, 10);
-  if (*end != '\0' || v < 0 || v > 232) {
-    throw ConfigError(std::string("VPSC_DOMAIN_ID: expected a DDS domain id in [0, 232], got '") + text +
-                      "'");
+  const bool secured = securityConfigured();
+  const long max = secured ? kMaxSecureDomainId : kMaxDomainId;
+  // Digits only (strtol alone would take " 7" or "+7"), at most 3 of them (no overflow).
+  const size_t digits = std::strspn(text, "0123456789");
+  const long v = digits == std::strlen(text) && digits <= 3 ? std::strtol(text, nullptr, 10) : -1;
+  if (v < 0 || v > max) {
+    throw ConfigError(std::string("VPSC_DOMAIN_ID: expected a DDS domain id in [0, ") + std::to_string(max) +
+                      (secured ? "] with DDS Security (which CYCLONEDDS_URI loads; [0, " +
+                                     std::to_string(kMaxDomainId) + "] without)"
+                               : "] (with DDS Security [0, " + std::to_string(kMaxSecureDomainId) + "])") +
+                      ", got '" + text + "'");
   }
   return static_cast<dds_domainid_t>(v);
 }

@@ -67,8 +67,9 @@ class Qos {
   dds_qos_t* q_;
 };
 
-/// The DDS domain of this process: $VPSC_DOMAIN_ID (0-232) if set, else Cyclone's default (its config's
-/// Domain id, 0 without one). Throws ConfigError for a malformed value.
+/// The DDS domain of this process: $VPSC_DOMAIN_ID if set -- 0-232, or 0-230 if CYCLONEDDS_URI loads DDS
+/// Security -- else Cyclone's default (its config's Domain id, 0 without one). Throws ConfigError naming
+/// the variable, the value and the valid range for any other value.
 dds_domainid_t domainFromEnvironment();
 
 class Participant {

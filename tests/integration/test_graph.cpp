@@ -344,9 +344,27 @@ TEST(Graph, AnInvalidDomainIdIsAnErrorNamingTheVariable) {
                        {"VPSC_DOMAIN_ID=300"}, g.logDir() + "/visibility.log");
   ASSERT_TRUE(p.waitExit(30.0));
   EXPECT_EQ(p.exitCode(), 2);
-  EXPECT_NE(node::readFile(g.logDir() + "/visibility.log")
-                .find("VPSC_DOMAIN_ID: expected a DDS domain id in [0, 232], got '300'"),
-            std::string::npos);
+  EXPECT_NE(
+      node::readFile(g.logDir() + "/visibility.log")
+          .find(
+              "VPSC_DOMAIN_ID: expected a DDS domain id in [0, 232] (with DDS Security [0, 230]), got '300'"),
+      std::string::npos)
+      << node::readFile(g.logDir() + "/visibility.log");
+  // With DDS Security in the config, 231 is refused up front (not by Cyclone's governance check later).
+  const std::string fragment = g.logDir() + "/security-fragment.xml";
+  std::ofstream(fragment) << "<CycloneDDS><Domain id=\"any\"><Security><Authentication/></Security></Domain>"
+                             "</CycloneDDS>\n";
+  node::ChildProcess gate(
+      kBinDir + "/vpsc-safety-gate", {"--params", kParamsDir + "/nodes/safety-gate.yaml"},
+      {"VPSC_DOMAIN_ID=231", "CYCLONEDDS_URI=file://" + kParamsDir + "/dds/loopback.xml,file://" + fragment},
+      g.logDir() + "/safety-gate.log");
+  ASSERT_TRUE(gate.waitExit(30.0));
+  EXPECT_EQ(gate.exitCode(), 2);
+  EXPECT_NE(node::readFile(g.logDir() + "/safety-gate.log")
+                .find("VPSC_DOMAIN_ID: expected a DDS domain id in [0, 230] with DDS Security (which "
+                      "CYCLONEDDS_URI loads; [0, 232] without), got '231'"),
+            std::string::npos)
+      << node::readFile(g.logDir() + "/safety-gate.log");
 }
 
 }  // namespace
