@@ -7,8 +7,13 @@ check_addresses() {
   done
   [ "$1" != "$2" ] || die "--self and --peer are the same address ($1)"
   check_domain --domain "$domain" "${security_dir:-}"
-  if command -v ip >/dev/null && ! ip -4 -o addr show | grep -q " $1/"; then
-    die "--self $1 is not an address of this host (ip -4 addr: $(ip -4 -o addr show | awk '{print $4}' | paste -sd' '))"
+  # (Read whole, not piped into grep -q: under pipefail, ip killed by SIGPIPE when grep -q stops early made a
+  # valid address look absent now and then.)
+  if command -v ip >/dev/null; then
+    local addresses
+    addresses="$(ip -4 -o addr show)"
+    [[ "$addresses" == *" $1/"* ]] ||
+      die "--self $1 is not an address of this host (ip -4 addr: $(awk '{print $4}' <<< "$addresses" | paste -sd' '))"
   fi
   export VPSC_DDS_SELF="$1" VPSC_DDS_PEER="$2" VPSC_DOMAIN_ID="$domain"
   if [ -n "${3:-}" ]; then

@@ -373,6 +373,10 @@ add_test(NAME two_hosts.follows_holds_on_a_cut_link_and_resumes_without_a_jump
 set_tests_properties(two_hosts.follows_holds_on_a_cut_link_and_resumes_without_a_jump PROPERTIES
   TIMEOUT 180 RUN_SERIAL TRUE LABELS integration SKIP_RETURN_CODE 77
   PASS_REGULAR_EXPRESSION "two hosts: the manipulator followed across the link")
+add_test(NAME launch_scripts.own_address_accepted_even_when_ip_writes_line_by_line
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/two_hosts_address_check.sh)
+set_tests_properties(launch_scripts.own_address_accepted_even_when_ip_writes_line_by_line PROPERTIES
+  PASS_REGULAR_EXPRESSION "two_hosts_address_check: the host's own address accepted, another refused")
 add_test(NAME input_only_build.builds_the_input_side_alone
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/input_only_build.sh ${CMAKE_SOURCE_DIR})
 set_tests_properties(input_only_build.builds_the_input_side_alone PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE
