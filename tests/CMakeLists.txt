@@ -216,6 +216,12 @@ foreach(case "play;play" "export;export;--topic;vpsc/joint_states;--csv")
   set_tests_properties(vpsc_bag.${name}_refuses_a_message_that_does_not_decode PROPERTIES
     PASS_REGULAR_EXPRESSION "message [0-9]+ on 'vpsc/joint_states' .*does not decode as vpsc_msgs::JointState")
 endforeach()
+# --start past the last message: refused before any DDS entity (with --loop it used to spin a core forever).
+add_test(NAME vpsc_bag.play_start_past_the_end_is_refused
+  COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:vpsc-bag>;play;${VPSC_BAGS}/small.mcap;--loop;--start;100"
+          -DEXPECT_RC=2 -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/expect_exit.cmake)
+set_tests_properties(vpsc_bag.play_start_past_the_end_is_refused PROPERTIES TIMEOUT 30
+  PASS_REGULAR_EXPRESSION "--start 100.000 s is past the last message: the messages to play span 0.[0-9]+ s of .*small.mcap")
 add_test(NAME vpsc_bag.info_reads_an_interrupted_recording
   COMMAND $<TARGET_FILE:vpsc-bag> info ${VPSC_BAGS}/corrupt/interrupted.mcap)
 set_tests_properties(vpsc_bag.info_reads_an_interrupted_recording PROPERTIES

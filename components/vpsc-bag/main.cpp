@@ -268,6 +268,20 @@ void sleepUntil(std::chrono::steady_clock::time_point t) {
 int playTimed(const BagFile& bag, const std::vector<std::string>& topics, double rate, bool loop,
               double start_s, double delay_s) {
   const McapFile& f = bag.file();
+  // --start past the last selected message would play nothing -- and with --loop spin a core forever:
+  // refused before any DDS entity exists.
+  uint64_t first_ns = UINT64_MAX, last_ns = 0;
+  for (const Message& m : f.messages) {
+    const std::string& topic = f.channels.at(m.channel_id).topic;
+    if (!topics.empty() && std::find(topics.begin(), topics.end(), topic) == topics.end()) continue;
+    first_ns = std::min(first_ns, m.log_time_ns);
+    last_ns = std::max(last_ns, m.log_time_ns);
+  }
+  if (first_ns != UINT64_MAX && start_s * 1e9 > static_cast<double>(last_ns - first_ns)) {
+    throw UsageError("play: --start " + fixed(start_s, 3) +
+                     " s is past the last message: the messages to play span " +
+                     fixed(1e-9 * static_cast<double>(last_ns - first_ns), 3) + " s of " + f.path);
+  }
   dds::Participant participant;
   PlayPlan plan = preparePlay(bag, participant, topics);
   if (plan.order.empty()) throw UsageError("play: no messages to play in " + f.path);
