@@ -41,29 +41,32 @@ packages=(
 # npm yet: NodeSource's nodejs package provides npm itself and conflicts with Debian's npm package.
 node_packages=(nodejs npm)
 
-missing=()
-for p in "${packages[@]}"; do
-  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
-    missing+=("$p")
-  fi
-done
-if ! command -v npm >/dev/null; then
-  for p in "${node_packages[@]}"; do
-    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-  done
-fi
-if [ ${#missing[@]} -gt 0 ]; then
-  echo "setup.sh: installing ${missing[*]}"
-  sudo_cmd=()
+installed() { dpkg-query -W -f='${Status}' "$1" 2>/dev/null | grep -q "install ok installed"; }
+apt_updated=0
+apt_install() {  # install PACKAGE... with apt-get (through sudo when not root), updating the lists once
+  local sudo_cmd=()
   if [ "$(id -u)" -ne 0 ]; then
-    command -v sudo >/dev/null || { echo "setup.sh: not root and no sudo; install: ${missing[*]}" >&2; exit 1; }
+    command -v sudo >/dev/null || { echo "setup.sh: not root and no sudo; install: $*" >&2; exit 1; }
     sudo_cmd=(sudo)
   fi
-  "${sudo_cmd[@]}" apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
+  [ "$apt_updated" = 1 ] || { "${sudo_cmd[@]}" apt-get update -qq; apt_updated=1; }
+  DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "$@"
+}
+
+missing=()
+for p in "${packages[@]}"; do installed "$p" || missing+=("$p"); done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup.sh: installing ${missing[*]}"
+  apt_install "${missing[@]}"
 else
   echo "setup.sh: all Debian packages present"
 fi
+# nodejs, then npm, one at a time: where NodeSource's apt repository is configured its nodejs brings npm, and
+# asking apt for Debian's npm beside it would fail.
+for p in "${node_packages[@]}"; do
+  command -v npm >/dev/null && break  # npm there (Debian's, or inside NodeSource's nodejs): nothing to add
+  installed "$p" || { echo "setup.sh: installing $p (the reference MCAP reader's test)"; apt_install "$p"; }
+done
 
 cmake -S "$root" -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE="$build_type"
 cmake --build "$build_dir" --parallel "$(nproc)"

@@ -4,6 +4,13 @@
 #   launch-scripts/test.sh [extra ctest arguments, e.g. -R Solver]
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+for a in "$@"; do
+  case "$a" in
+    --output-junit|--output-junit=*)  # ctest keeps only the last one: the skip check would read nothing
+      echo "test.sh: --output-junit is test.sh's own (build/Testing/vpsc-ctest-junit.xml); copy that file instead" >&2
+      exit 2 ;;
+  esac
+done
 "$here/setup.sh"
 # Test-side tool: the reference MCAP reader (npm registry, pinned by its package-lock.json) for the recording
 # check. setup.sh installs npm; when the registry cannot be reached the test is skipped, which fails the run.

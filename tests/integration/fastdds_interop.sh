@@ -73,7 +73,7 @@ with open(f"{tmp}/fastdds.txt") as f:
         ident = (topic, fields[key] if key else "", fields["header.stamp.sec"], fields["header.stamp.nanosec"])
         row = recorded.get(ident)
         if row is None:
-            missing[topic] += 1  # before the recorder matched the writer, or after it stopped
+            missing[topic] += 1
             continue
         for path, value in fields.items():
             if path not in row:
@@ -88,10 +88,15 @@ with open(f"{tmp}/fastdds.txt") as f:
             if path not in fields:
                 sys.exit(f"fastdds_interop: FAILED: {topic}: '{path}' was published but Fast DDS did not decode it")
         checked[topic] += 1
+# A sample Fast DDS decoded but the recording lacks is a wrong key or stamp -- or, on a best-effort topic, one
+# the recorder lost (UDP on a busy machine). None may be missing on the reliable topic, a tenth on the others.
+reliable = {"vpsc/component_status"}
 for topic in keys:
     print(f"{topic}: {checked[topic]} samples decoded by Fast DDS equal the published ones"
-          f" ({missing[topic]} outside the recording)")
-    if checked[topic] < wanted // 2:
-        sys.exit(f"fastdds_interop: FAILED: only {checked[topic]} samples of {topic} could be compared")
+          f" ({missing[topic]} not in the recording)")
+    allowed = 0 if topic in reliable else (checked[topic] + missing[topic]) // 10
+    if missing[topic] > allowed or checked[topic] < wanted - allowed:
+        sys.exit(f"fastdds_interop: FAILED: {missing[topic]} samples of {topic} decoded by Fast DDS match no "
+                 f"published one by key and stamp (at most {allowed} may be lost to the recorder)")
 print("fastdds_interop: a Fast DDS subscriber built from idl/ decoded the graph's values")
 EOF
