@@ -17,8 +17,6 @@
 namespace {
 
 using vpsc::bag::idl::Definitions;
-using vpsc::bag::idl::Kind;
-using vpsc::bag::idl::Type;
 
 std::string lower(std::string s) {
   std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
@@ -57,30 +55,39 @@ std::vector<std::string> portabilityProblems(const std::string& text) {
   auto keyword = [&](const std::string& what, const std::string& name) {
     if (idl4Keywords().count(lower(name))) problems.push_back(what + " is an IDL 4 keyword");
   };
-  std::set<std::string> type_names;  // lower case, unqualified
-  std::set<const Type*> enums;
-  for (const std::string& qualified : defs.structNames()) {
-    type_names.insert(lower(shortName(qualified)));
-    std::string scope = qualified;
-    for (size_t p; (p = scope.find("::")) != std::string::npos; scope = scope.substr(p + 2))
-      keyword("module " + scope.substr(0, p), scope.substr(0, p));
-    keyword("struct " + shortName(qualified), shortName(qualified));
-    for (const auto& m : defs.find(qualified)->members) {
-      keyword("member " + shortName(qualified) + "." + m.name, m.name);
-      if (m.type->kind == Kind::kEnum) enums.insert(m.type);
+  // Members come from the parser (it resolves them); the names it does not keep -- modules, enums wherever
+  // they are used or not, enumerators, typedefs, constants -- from the text, comments removed first.
+  const std::string code = std::regex_replace(std::regex_replace(text, std::regex(R"(/\*[\s\S]*?\*/)"), " "),
+                                              std::regex(R"(//[^\n]*)"), "");
+  auto declared = [&](const char* pattern, const char* what, std::set<std::string>* names) {
+    const std::regex re(pattern);
+    for (auto it = std::sregex_iterator(code.begin(), code.end(), re); it != std::sregex_iterator(); ++it) {
+      const std::string name = (*it)[1].str();
+      keyword(std::string(what) + " " + name, name);
+      if (names) names->insert(lower(name));
     }
+  };
+  std::set<std::string> type_names;  // lower case, unqualified
+  const char* const id = "([A-Za-z_][A-Za-z0-9_]*)";
+  declared((std::string(R"(\bmodule\s+)") + id).c_str(), "module", nullptr);
+  declared((std::string(R"(\bstruct\s+)") + id).c_str(), "struct", &type_names);
+  declared((std::string(R"(\benum\s+)") + id).c_str(), "enum", &type_names);
+  declared((std::string(R"(\btypedef\b[^;]*?)") + id + R"(\s*(\[[^;]*)?;)").c_str(), "typedef", &type_names);
+  declared((std::string(R"(\bconst\s+[A-Za-z_][A-Za-z0-9_:]*\s+)") + id + R"(\s*=)").c_str(), "constant",
+           nullptr);
+  const std::regex enum_body(R"(\benum\s+([A-Za-z_][A-Za-z0-9_]*)\s*\{([^}]*)\})");
+  for (auto it = std::sregex_iterator(code.begin(), code.end(), enum_body); it != std::sregex_iterator();
+       ++it) {
+    const std::string body = std::regex_replace((*it)[2].str(), std::regex(R"(@[A-Za-z_]+(\([^)]*\))?)"), "");
+    const std::regex enumerator(R"(([A-Za-z_][A-Za-z0-9_]*))");
+    for (auto e = std::sregex_iterator(body.begin(), body.end(), enumerator); e != std::sregex_iterator();
+         ++e)
+      keyword("enumerator " + (*it)[1].str() + "." + (*e)[1].str(), (*e)[1].str());
   }
-  for (const Type* e : enums) {
-    type_names.insert(lower(shortName(e->name)));
-    keyword("enum " + shortName(e->name), shortName(e->name));
-    for (const auto& [name, value] : e->enumerators)
-      keyword("enumerator " + shortName(e->name) + "." + name, name);
+  for (const std::string& qualified : defs.structNames()) {
+    for (const auto& m : defs.find(qualified)->members)
+      keyword("member " + shortName(qualified) + "." + m.name, m.name);
   }
-  // Constants (not kept by the parser): `const TYPE NAME =`, comments removed first.
-  const std::string code = std::regex_replace(text, std::regex(R"(//[^\n]*)"), "");
-  const std::regex constant(R"(\bconst\s+[A-Za-z_][A-Za-z0-9_:]*\s+([A-Za-z_][A-Za-z0-9_]*)\s*=)");
-  for (auto it = std::sregex_iterator(code.begin(), code.end(), constant); it != std::sregex_iterator(); ++it)
-    keyword("constant " + (*it)[1].str(), (*it)[1].str());
   for (const std::string& qualified : defs.structNames()) {
     for (const auto& m : defs.find(qualified)->members) {
       if (type_names.count(lower(m.name)))
@@ -103,11 +110,15 @@ TEST(ProjectIdl, TheCheckFindsKeywordsInEveryPositionAndCaseCollisions) {
     module vpsc_msgs {
       const uint32 PORT = 1;  // a keyword in upper case is still one
       enum Level { LOCAL, FINE };
+      enum Home { A };  /* declared, never used: still refused.  const uint32 MAP = 2;  (commented out) */
+      typedef sequence<double, 3> Any3;
+      typedef sequence<double, 3> home_pose;
+      typedef double Public[2];
       @final struct Time { int32 sec; };
       @final struct Status {
         @key string<47> component;
         Time time;
-        Level level;
+        sequence<Level, 4> level;
       };
     };)";
   const std::vector<std::string> problems = portabilityProblems(text);
@@ -115,6 +126,8 @@ TEST(ProjectIdl, TheCheckFindsKeywordsInEveryPositionAndCaseCollisions) {
       "member Status.component is an IDL 4 keyword",
       "enumerator Level.LOCAL is an IDL 4 keyword",
       "constant PORT is an IDL 4 keyword",
+      "enum Home is an IDL 4 keyword",
+      "typedef Public is an IDL 4 keyword",
       "member Status.time equals a type name up to case",
       "member Status.level equals a type name up to case",
   };
