@@ -143,6 +143,8 @@ foreach(name graph input_bridge safety_gate_node)
 endforeach()
 vpsc_integration_test(launch LIBS vpsc_node vpsc_input vpsc_camera)  # vpsc_camera: reads the demo's video
 vpsc_integration_test(step_log LIBS vpsc_node vpsc_input TIMEOUT 120 PARALLEL)  # no child processes
+# The shipped DDS config's receive buffers: their resident cost, and the largest image through them.
+vpsc_integration_test(dds_receive_buffers LIBS vpsc_node TIMEOUT 180)
 
 # The DDS domain from VPSC_DOMAIN_ID (components/common/dds.cpp): no participant, no child process.
 add_executable(test_dds_domain unit/test_dds_domain.cpp)

@@ -14,7 +14,9 @@
        indices 0..MaxAutoParticipantIndex; 0.10.2's default ("none") finds nobody.
      - MaxAutoParticipantIndex 20: above the number of DDS processes on one host (the solver host runs six,
        plus a recorder and a monitor).
-     - SocketReceiveBufferSize: a burst of samples at 1 kHz is not lost in the kernel's default buffer. -->
+     - SocketReceiveBufferSize: a burst of samples at 1 kHz is not lost in the kernel's default buffer.
+     - ReceiveBufferSize 256 KiB: Cyclone's own receive buffer, as in loopback.xml (which says why): the
+       default 1 MiB is filled so slowly that memory grows for the better part of an hour. -->
 <CycloneDDS xmlns="https://cdds.io/config">
   <Domain id="any">
     <General>
@@ -34,6 +36,9 @@
         <Peer address="${VPSC_DDS_PEER}"/>
       </Peers>
     </Discovery>
+    <Sizing>
+      <ReceiveBufferSize>256KiB</ReceiveBufferSize>
+    </Sizing>
     <Internal>
       <SocketReceiveBufferSize min="1MB"/>
     </Internal>
