@@ -6,6 +6,8 @@
 #   launch-scripts/soak.sh [--duration S] [--run-dir DIR] [--scenario FILE] [--domain N]
 #                          [--max-rss-growth-mb MB] [--max-deadline-miss-fraction F] [--deadline-ms D]
 #   --duration        seconds of scripted operation (default 600: the full soak; CI runs 60)
+#   --scenario        played on loop (default params/scenarios/box_loop.yaml: a closed loop, each play ends
+#                     with the operator's hands where it started)
 #   --max-rss-growth-mb   per component, from the end of the warm-up (the first 20 s or 20 %, whichever is
 #                     less) to the end (default 8)
 #   --max-deadline-miss-fraction  of solves longer than --deadline-ms (default 0.001; deadline 8 ms)
@@ -15,7 +17,7 @@ set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/.." && pwd)"
 bin="${VPSC_BIN_DIR:-$root/build/components}"
-duration=600 run_dir="$root/runs/soak-$(date +%Y%m%d-%H%M%S)" scenario="$root/params/scenarios/box_demo.yaml"
+duration=600 run_dir="$root/runs/soak-$(date +%Y%m%d-%H%M%S)" scenario="$root/params/scenarios/box_loop.yaml"
 domain=$((100 + $$ % 100)) max_growth_mb=8 max_miss=0.001 deadline_ms=8
 die() { echo "soak.sh: $*" >&2; exit 2; }
 source "$here/dds-domain.sh"

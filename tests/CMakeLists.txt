@@ -357,6 +357,12 @@ gtest_discover_tests(test_security_identity DISCOVERY_TIMEOUT 60 PROPERTIES TIME
 add_executable(test_operator_packet unit/test_operator_packet.cpp)
 target_link_libraries(test_operator_packet PRIVATE vpsc_input GTest::gtest GTest::gtest_main)
 gtest_discover_tests(test_operator_packet DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+# Scenarios through the real input mapper: the one the soak plays on loop must be a closed loop.
+add_executable(test_scenario unit/test_scenario.cpp)
+target_link_libraries(test_scenario PRIVATE vpsc_scenario vpsc_solver GTest::gtest GTest::gtest_main)
+target_compile_definitions(test_scenario PRIVATE VPSC_PARAMS_DIR="${VPSC_PARAMS_DIR}"
+  VPSC_TEST_DATA_DIR="${VPSC_TEST_DATA_DIR}")
+gtest_discover_tests(test_scenario DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
 add_test(NAME vpsc_input_send.bad_csv_names_line_and_column
   COMMAND $<TARGET_FILE:vpsc-input-send> --to 127.0.0.1:9 --csv ${VPSC_TEST_DATA_DIR}/bad/input_bad_row.csv)
 set_tests_properties(vpsc_input_send.bad_csv_names_line_and_column PROPERTIES
