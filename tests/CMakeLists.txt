@@ -347,6 +347,10 @@ add_test(NAME soak.bad_arguments_are_refused
   COMMAND ${CMAKE_SOURCE_DIR}/launch-scripts/soak.sh --duration 5)
 set_tests_properties(soak.bad_arguments_are_refused PROPERTIES
   PASS_REGULAR_EXPRESSION "--duration: at least 10 s, got 5")
+add_test(NAME soak.bad_ee_error_bound_is_refused
+  COMMAND ${CMAKE_SOURCE_DIR}/launch-scripts/soak.sh --max-ee-error-mm-p95 20mm)
+set_tests_properties(soak.bad_ee_error_bound_is_refused PROPERTIES
+  PASS_REGULAR_EXPRESSION "--max-ee-error-mm-p95: expected a non-negative number, got '20mm'")
 
 # ---- The input PC's link (components/input, vpsc-input-bridge, vpsc-input-send) ----
 # The DDS Security identity check every process makes at start-up (keys and certificates made in the test).
