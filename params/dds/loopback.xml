@@ -23,8 +23,9 @@
            starts a new one when fewer than ReceiveBufferChunkSize (the default 128 KiB, above the largest
            datagram) bytes are left, so as a buffer fills, about ReceiveBufferSize - 128 KiB of it becomes
            resident. With the default 1 MiB the graph's small messages filled it so slowly (~1 kB/s) that every
-           process's memory grew for the better part of an hour; with 256 KiB it levels off within minutes,
-           0.13 MB up. A sample larger than a buffer (the 2.8 MB 1280x720 camera image) is kept across
+           process's memory grew steadily through a 10-minute soak (by extrapolation, for half an hour or
+           more); with 256 KiB it saws up and down by ~0.13 MB and stayed within 0.26 MB of its start in a
+           10-minute soak. A sample larger than a buffer (the 2.8 MB 1280x720 camera image) is kept across
            several: 256 KiB holds 9 of its 14720 B datagrams each, while the minimum (just above the chunk
            size) holds one, which took 87 MB for 1280x720 images. Figures: README "Soak run". -->
       <ReceiveBufferSize>256KiB</ReceiveBufferSize>

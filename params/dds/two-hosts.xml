@@ -16,7 +16,8 @@
        plus a recorder and a monitor).
      - SocketReceiveBufferSize: a burst of samples at 1 kHz is not lost in the kernel's default buffer.
      - ReceiveBufferSize 256 KiB: Cyclone's own receive buffer, as in loopback.xml (which says why): the
-       default 1 MiB is filled so slowly that memory grows for the better part of an hour. -->
+       default 1 MiB is filled so slowly that memory grows through a 10-minute soak (by extrapolation, for
+       half an hour or more). -->
 <CycloneDDS xmlns="https://cdds.io/config">
   <Domain id="any">
     <General>
