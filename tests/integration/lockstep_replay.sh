@@ -2,17 +2,17 @@
 # Replays a recorded session into one component started with --lockstep and compares its outputs with the
 # recorded ones (a ctest; tests/CMakeLists.txt).
 #   lockstep_replay.sh --build DIR --component vpsc-solver|vpsc-arbiter --fixture FILE --topic T --match F
-#                      --domain N [--tolerance X] [--weight NAME=VALUE] [--expect same|different]
+#                      --domain N [--tolerance X] [--ignore P1,P2] [--weight NAME=VALUE] [--expect same|different]
 # --weight changes one objective's weight in a copy of params/solver.yaml given to the component; with
 # --expect different the test passes only if the replay ran (outputs matched by F) and the outputs differ.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
-tolerance=1e-9 weight="" expect=same
+tolerance=1e-9 weight="" expect=same ignore=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --build) build="$2" ;; --component) component="$2" ;; --fixture) fixture="$2" ;; --topic) topic="$2" ;;
     --match) match="$2" ;; --domain) domain="$2" ;; --tolerance) tolerance="$2" ;; --weight) weight="$2" ;;
-    --expect) expect="$2" ;;
+    --expect) expect="$2" ;; --ignore) ignore="$2" ;;
     *) echo "lockstep_replay.sh: unknown option '$1'" >&2; exit 2 ;;
   esac
   shift 2
@@ -54,7 +54,7 @@ sleep 0.3  # the last outputs reach the recorder
 stop_pid "$recorder" recorder
 set +e
 "$bin/vpsc-bag" compare "$fixture" "$tmp/replay.mcap" --topic "$topic" --match "$match" --tolerance "$tolerance" \
-  > "$tmp/compare.txt" 2>&1
+  ${ignore:+--ignore "$ignore"} > "$tmp/compare.txt" 2>&1
 rc=$?
 set -e
 cat "$tmp/compare.txt"
