@@ -336,6 +336,13 @@ foreach(case "soak;--run-dir;${CMAKE_CURRENT_BINARY_DIR}/domain-check"
     PASS_REGULAR_EXPRESSION "--domain: expected a DDS domain id in \\[0, 232\\] \\(with --security \\[0, 230\\]\\), got '233'")
 endforeach()
 
+# check_domain (launch-scripts/dds-domain.sh) itself: digits only, leading zeros in any number, the value in
+# range (as VPSC_DOMAIN_ID in components/common/dds.cpp).
+add_test(NAME launch_scripts.check_domain_counts_the_value_not_the_digits
+  COMMAND bash -c "die() { echo \"refused: $*\"; exit 1; }; source '${CMAKE_SOURCE_DIR}/launch-scripts/dds-domain.sh'; for d in 0 007 000 0000 0192 0000000232; do check_domain --domain \"$d\"; done; check_domain --domain 0230 on; for d in 0233 233 '' ' 7' +7 7x 0x10; do ( check_domain --domain \"$d\" ) >/dev/null && { echo \"accepted '$d'\"; exit 1; }; done; ( check_domain --domain 0231 on ) >/dev/null && exit 1; echo all-as-expected")
+set_tests_properties(launch_scripts.check_domain_counts_the_value_not_the_digits PROPERTIES TIMEOUT 60
+  PASS_REGULAR_EXPRESSION "^all-as-expected")
+
 # ---- Reliability: the soak run, short (the full 10 minutes: launch-scripts/soak.sh) ----
 add_test(NAME soak.short_run_holds_every_bound
   COMMAND ${CMAKE_SOURCE_DIR}/launch-scripts/soak.sh --duration 60 --domain 186

@@ -46,34 +46,12 @@ constexpr long kMaxDomainId = 232;
 /// participant on 231 or 232 fails with "Could not find domain 231 in governance".
 constexpr long kMaxSecureDomainId = 230;
 
-/// Whether CYCLONEDDS_URI loads DDS Security: a <Security> element in its inline XML or in one of the files
-/// it lists (comma-separated file:// URIs). A file that cannot be read is left to Cyclone to report.
-bool securityConfigured() {
+/// Whether CYCLONEDDS_URI loads DDS Security on `domain` (UINT32_MAX: the default domain): read as Cyclone
+/// reads it (security_identity.hpp, the same scan as the identity check). A source that cannot be read is
+/// left to Cyclone to report.
+bool securityConfigured(uint32_t domain) {
   const char* uri = std::getenv("CYCLONEDDS_URI");
-  if (uri == nullptr) return false;
-  auto hasSecurity = [](const std::string& text) {
-    for (size_t at = text.find("<Security"); at != std::string::npos; at = text.find("<Security", at + 1)) {
-      const char next = at + 9 < text.size() ? text[at + 9] : '\0';
-      if (next == '>' || next == ' ' || next == '\t' || next == '\n' || next == '\r') return true;
-    }
-    return false;
-  };
-  const std::string list = uri;
-  if (hasSecurity(list)) return true;
-  for (size_t start = 0; start <= list.size();) {
-    size_t end = list.find(',', start);
-    if (end == std::string::npos) end = list.size();
-    std::string item = list.substr(start, end - start);
-    item.erase(0, item.find_first_not_of(" \t\n\r"));
-    if (item.rfind("file://", 0) == 0) {
-      std::ifstream in(item.substr(7));
-      std::ostringstream text;
-      text << in.rdbuf();
-      if (in && hasSecurity(text.str())) return true;
-    }
-    start = end + 1;
-  }
-  return false;
+  return uri != nullptr && securityInConfig(uri, domain);
 }
 
 }  // namespace
@@ -81,11 +59,14 @@ bool securityConfigured() {
 dds_domainid_t domainFromEnvironment() {
   const char* text = std::getenv("VPSC_DOMAIN_ID");
   if (text == nullptr || *text == '\0') return DDS_DOMAIN_DEFAULT;
-  const bool secured = securityConfigured();
+  // Digits only (strtol alone would take " 7" or "+7"), leading zeros in any number (as
+  // launch-scripts/dds-domain.sh), at most 3 significant ones (no overflow).
+  const size_t length = std::strlen(text);
+  const size_t leading_zeros = std::strspn(text, "0");
+  const bool well_formed = std::strspn(text, "0123456789") == length && length - leading_zeros <= 3;
+  const long v = well_formed ? std::strtol(text, nullptr, 10) : -1;
+  const bool secured = securityConfigured(v < 0 ? UINT32_MAX : static_cast<uint32_t>(v));
   const long max = secured ? kMaxSecureDomainId : kMaxDomainId;
-  // Digits only (strtol alone would take " 7" or "+7"), at most 3 of them (no overflow).
-  const size_t digits = std::strspn(text, "0123456789");
-  const long v = digits == std::strlen(text) && digits <= 3 ? std::strtol(text, nullptr, 10) : -1;
   if (v < 0 || v > max) {
     throw ConfigError(std::string("VPSC_DOMAIN_ID: expected a DDS domain id in [0, ") + std::to_string(max) +
                       (secured ? "] with DDS Security (which CYCLONEDDS_URI loads; [0, " +

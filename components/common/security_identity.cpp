@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <sstream>
@@ -86,14 +87,32 @@ std::string expandLikeCyclone(const std::string& value, uint32_t domain) {
   return result;
 }
 
-/// Walks one config source's XML, tracking which <Domain> elements apply, until it has seen the first
-/// applicable <Security> element.
+/// A case-insensitive proper prefix of `full`: a name Cyclone 0.10 would take as `full` abbreviated, if no
+/// sibling shares the prefix.
+bool isAbbreviationOf(const std::string& name, const char* full) {
+  const size_t n = std::strlen(full);
+  if (name.empty() || name.size() >= n) return false;
+  for (size_t i = 0; i < name.size(); ++i) {
+    if (std::tolower(static_cast<unsigned char>(name[i])) !=
+        std::tolower(static_cast<unsigned char>(full[i])))
+      return false;
+  }
+  return true;
+}
+
+/// Walks one config source's XML as Cyclone 0.10 reads it -- element names without regard to case, unclosed
+/// elements ending at the end of the input, "</>" closing the innermost one -- tracking which <Domain>
+/// elements apply, until it has seen the first applicable <Security> element. Cyclone also takes an element
+/// name abbreviated to a prefix no sibling shares; on the path to the identity (Domain, Security,
+/// Authentication, IdentityCertificate, PrivateKey, Password) such a name is refused here with a
+/// ConfigError rather than guessed at: which siblings exist is Cyclone's table, not ours.
 class ConfigScan {
  public:
   ConfigScan(uint32_t domain, std::string source_name) : domain_(domain), source_(std::move(source_name)) {}
 
   /// Scans `text` from `pos`; returns the position after the last top-level element (inline sources end
-  /// there, as Cyclone's parser does). Sets found() once a whole applicable <Security> element was read.
+  /// there, as Cyclone's parser does), or the end of `text`, where every element still open ends. Sets
+  /// found() once an applicable <Security> element was read.
   size_t scan(const std::string& text, size_t pos, bool stop_after_top_level) {
     while (pos < text.size() && !done_) {
       if (text.compare(pos, 4, "<!--") == 0) {
@@ -119,6 +138,7 @@ class ConfigScan {
         pos = end == std::string::npos ? text.size() : end;
       }
     }
+    while (!stack_.empty() && !done_) close();  // the end of the input closes what is still open
     return pos;
   }
   bool found() const { return done_; }
@@ -127,9 +147,21 @@ class ConfigScan {
   uint32_t domain() const { return domain_; }
 
  private:
+  /// What an element is on the path to the identity; everything else is kOther.
+  enum class Kind {
+    kRoot,
+    kDomain,
+    kSecurity,
+    kAuthentication,
+    kCertificate,
+    kPrivateKey,
+    kPassword,
+    kOther
+  };
   struct Element {
     std::string name, text;
     bool skipped;  ///< inside a <Domain> for another domain
+    Kind kind;
   };
 
   static size_t skipPast(const std::string& text, size_t pos, const char* end) {
@@ -137,12 +169,64 @@ class ConfigScan {
     return at == std::string::npos ? text.size() : at + std::strlen(end);
   }
 
+  [[noreturn]] void refuseAbbreviation(const std::string& name, const char* full) const {
+    throw ConfigError(
+        "DDS Security: the element <" + name + "> in " + source_ + " looks abbreviated (Cyclone DDS " +
+        "reads a unique prefix as the whole name, here <" + full + ">); vpsc checks the " +
+        "process's security identity before Cyclone starts and does not interpret abbreviated " +
+        "names: write the Security section out in full (Domain, Security, Authentication, " +
+        "IdentityCertificate, PrivateKey, Password, each spelt out)");
+  }
+
+  /// The kind of an element named `name` inside `parent` (nullptr: at the top of the source), refusing an
+  /// abbreviation of a name on the path to the identity.
+  Kind classify(const Element* parent, const std::string& name) const {
+    struct Child {
+      const char* name;
+      Kind kind;
+    };
+    std::vector<Child> children;
+    const Kind parent_kind = parent == nullptr ? Kind::kRoot : parent->kind;
+    // The top of a source is CycloneDDS, or (inline, as Cyclone allows) what is inside it. Under the root,
+    // DDSI2E/DDSI2 and DDSSecurity are Cyclone's old places of Domain and Domain/Security.
+    if (parent == nullptr) children.push_back({"CycloneDDS", Kind::kRoot});
+    switch (parent_kind) {
+      case Kind::kRoot:
+        children.insert(children.end(), {{"Domain", Kind::kDomain},
+                                         {"DDSI2E", Kind::kDomain},
+                                         {"DDSI2", Kind::kDomain},
+                                         {"DDSSecurity", Kind::kSecurity},
+                                         {"Security", Kind::kSecurity}});
+        break;
+      case Kind::kDomain:
+        children.insert(children.end(), {{"Security", Kind::kSecurity}, {"DDSSecurity", Kind::kSecurity}});
+        break;
+      case Kind::kSecurity:
+        children.push_back({"Authentication", Kind::kAuthentication});
+        break;
+      case Kind::kAuthentication:
+        children.insert(children.end(), {{"IdentityCertificate", Kind::kCertificate},
+                                         {"PrivateKey", Kind::kPrivateKey},
+                                         {"Password", Kind::kPassword}});
+        break;
+      default:
+        break;
+    }
+    for (const Child& c : children)
+      if (equalsIgnoringCase(name, c.name)) return c.kind;
+    for (const Child& c : children)
+      if (isAbbreviationOf(name, c.name)) refuseAbbreviation(name, c.name);
+    return Kind::kOther;
+  }
+
   size_t openTag(const std::string& text, size_t pos) {
     size_t p = pos;
     while (p < text.size() && !std::isspace(static_cast<unsigned char>(text[p])) && text[p] != '>' &&
            text[p] != '/')
       ++p;
-    Element e{text.substr(pos, p - pos), "", !stack_.empty() && stack_.back().skipped};
+    const bool skipped = !stack_.empty() && stack_.back().skipped;
+    Element e{text.substr(pos, p - pos), "", skipped, Kind::kOther};
+    if (!skipped) e.kind = classify(stack_.empty() ? nullptr : &stack_.back(), e.name);
     std::string id_attribute;
     bool has_id = false;
     // Attributes: name="value" or name='value'.
@@ -164,17 +248,16 @@ class ConfigScan {
         if (equalsIgnoringCase(attribute, "id")) {
           id_attribute = decodeEntities(text.substr(p + 1, value_end - p - 1));
           has_id = true;
+        } else if (e.kind == Kind::kDomain && isAbbreviationOf(attribute, "Id")) {
+          refuseAbbreviation(e.name + " " + attribute + "=...", "Domain Id=...");
         }
         p = value_end + 1;
       }
     }
     const bool self_closing = text.compare(p, 2, "/>") == 0;
     p = std::min(text.size(), p + (self_closing ? 2 : 1));
-    if (!e.skipped && equalsIgnoringCase(e.name, "Domain") && has_id)
-      e.skipped = !domainApplies(id_attribute);
-    if (!e.skipped && capture_depth_ == 0 &&
-        (equalsIgnoringCase(e.name, "Security") || equalsIgnoringCase(e.name, "DDSSecurity")))
-      capture_depth_ = stack_.size() + 1;
+    if (e.kind == Kind::kDomain && has_id) e.skipped = !domainApplies(id_attribute);
+    if (!e.skipped && capture_depth_ == 0 && e.kind == Kind::kSecurity) capture_depth_ = stack_.size() + 1;
     stack_.push_back(e);
     if (self_closing) close();
     return p;
@@ -204,13 +287,17 @@ class ConfigScan {
     const Element e = stack_.back();
     stack_.pop_back();
     if (capture_depth_ == 0 || e.skipped) return;
-    const std::string value = expandLikeCyclone(trimmed(e.text), domain_);
-    if (equalsIgnoringCase(e.name, "IdentityCertificate"))
+    const std::string as_written = trimmed(e.text);
+    const std::string value = expandLikeCyclone(as_written, domain_);
+    if (e.kind == Kind::kCertificate) {
       identity_.certificate = value;
-    else if (equalsIgnoringCase(e.name, "PrivateKey"))
+      identity_.certificate_as_written = as_written;
+    } else if (e.kind == Kind::kPrivateKey) {
       identity_.private_key = value;
-    else if (equalsIgnoringCase(e.name, "Password"))
+      identity_.private_key_as_written = as_written;
+    } else if (e.kind == Kind::kPassword) {
       identity_.password = value;
+    }
     if (stack_.size() + 1 == capture_depth_) {
       identity_.config = source_;
       done_ = true;
@@ -272,6 +359,28 @@ std::optional<SecurityIdentity> securityIdentityFromConfig(const std::string& co
   return std::nullopt;
 }
 
+bool securityInConfig(const std::string& config_list, uint32_t domain) {
+  return securityIdentityFromConfig(config_list, domain).has_value();
+}
+
+/// For a path that cannot be read: the variables its value as written uses ("${NAME}", "${NAME:-...}")
+/// that are unset or empty here, as "; NAME is unset or empty, and the config's value '...' uses it".
+std::string unsetVariablesHint(const std::string& as_written) {
+  std::string hint;
+  for (size_t at = as_written.find("${"); at != std::string::npos; at = as_written.find("${", at + 2)) {
+    size_t end = at + 2;
+    while (end < as_written.size() &&
+           (std::isalnum(static_cast<unsigned char>(as_written[end])) || as_written[end] == '_'))
+      ++end;
+    const std::string name = as_written.substr(at + 2, end - at - 2);
+    const char* value = std::getenv(name.c_str());
+    if (!name.empty() && (value == nullptr || *value == '\0') &&
+        hint.find(" " + name + " ") == std::string::npos)
+      hint += "; " + name + " is unset or empty, and the config's value '" + as_written + "' uses it";
+  }
+  return hint;
+}
+
 #if VPSC_HAVE_OPENSSL
 
 namespace {
@@ -305,7 +414,7 @@ struct PemItem {
 
 /// As Cyclone's authentication plugin reads a value: "file:PATH" or "file://PATH", "data:,PEM"; anything
 /// else (pkcs11:) is not checked here.
-std::optional<PemItem> loadPem(const std::string& value, const char* element,
+std::optional<PemItem> loadPem(const std::string& value, const std::string& as_written, const char* element,
                                const SecurityIdentity& identity) {
   size_t p = 0;
   while (p < value.size() && (value[p] == ' ' || value[p] == '\t')) ++p;
@@ -313,10 +422,13 @@ std::optional<PemItem> loadPem(const std::string& value, const char* element,
     p += 5;
     if (value.compare(p, 2, "//") == 0) p += 2;
     PemItem item{"", value.substr(p)};
-    if (!readFile(item.name, item.pem)) {
-      throw ConfigError("DDS Security: cannot read the " + std::string(element) + " '" + item.name +
-                        "' (named in " + identity.config + "): " + std::strerror(errno));
-    }
+    const std::string where = "DDS Security: cannot read the " + std::string(element) + " '" + item.name +
+                              "' (named in " + identity.config + "): ";
+    std::error_code ignored;
+    if (std::filesystem::is_directory(item.name, ignored))
+      throw ConfigError(where + "it is a directory, not a PEM file" + unsetVariablesHint(as_written));
+    if (!readFile(item.name, item.pem))
+      throw ConfigError(where + std::strerror(errno) + unsetVariablesHint(as_written));
     return item;
   }
   if (value.compare(p, 6, "data:,") == 0)
@@ -331,8 +443,10 @@ bool canCheckSecurityIdentity() {
 }
 
 void checkSecurityIdentity(const SecurityIdentity& identity) {
-  const std::optional<PemItem> cert_pem = loadPem(identity.certificate, "IdentityCertificate", identity);
-  const std::optional<PemItem> key_pem = loadPem(identity.private_key, "PrivateKey", identity);
+  const std::optional<PemItem> cert_pem =
+      loadPem(identity.certificate, identity.certificate_as_written, "IdentityCertificate", identity);
+  const std::optional<PemItem> key_pem =
+      loadPem(identity.private_key, identity.private_key_as_written, "PrivateKey", identity);
   if (!cert_pem || !key_pem) return;
   ERR_clear_error();
   std::unique_ptr<BIO, BioFree> cert_bio(
@@ -348,8 +462,18 @@ void checkSecurityIdentity(const SecurityIdentity& identity) {
   std::unique_ptr<EVP_PKEY, PkeyFree> key(
       PEM_read_bio_PrivateKey(key_bio.get(), nullptr, nullptr, const_cast<char*>(identity.password.c_str())));
   if (!key) {
-    throw ConfigError("DDS Security: the PrivateKey '" + key_pem->name + "' (named in " + identity.config +
-                      ") is not a PEM private key, or its Password is wrong: " + opensslErrors());
+    // PKCS#8 ("BEGIN ENCRYPTED PRIVATE KEY") or the traditional form ("Proc-Type: 4,ENCRYPTED").
+    const bool encrypted = key_pem->pem.find("ENCRYPTED") != std::string::npos;
+    const std::string what =
+        "DDS Security: the PrivateKey '" + key_pem->name + "' (named in " + identity.config + ") ";
+    if (encrypted && identity.password.empty())
+      throw ConfigError(what + "is encrypted and " + identity.config +
+                        " gives no Password (Security/Authentication/Password) to decrypt it");
+    throw ConfigError(what +
+                      (encrypted
+                           ? "is encrypted and the Password " + identity.config + " gives for it is wrong: "
+                           : std::string("is not a PEM private key: ")) +
+                      opensslErrors());
   }
   if (X509_check_private_key(cert.get(), key.get()) != 1) {
     ERR_clear_error();

@@ -18,15 +18,24 @@ struct SecurityIdentity {
   std::string private_key;  ///< Authentication/PrivateKey
   std::string password;     ///< Authentication/Password (of an encrypted private key; empty: none)
   std::string config;       ///< the config source that holds this <Security> element (a file, or inline)
+  /// The two values as the config writes them, before ${VAR} expansion (to name an unset variable).
+  std::string certificate_as_written = {}, private_key_as_written = {};
 };
 
 /// Reads a Cyclone config list the way Cyclone 0.10 does (the CYCLONEDDS_URI syntax: sources separated by
 /// commas, each an XML file -- with or without "file://" -- or inline XML starting with '<'); element names
 /// are matched without regard to case, <Domain id="N"> elements for another domain are skipped. `domain` is
-/// the participant's (UINT32_MAX: DDS_DOMAIN_DEFAULT, the first numeric Domain id then decides). Returns
-/// nothing without an applicable <Security> element, or when it lacks a certificate or a private key (then
-/// Cyclone reports the config itself). A source that cannot be read ends the scan: Cyclone refuses it.
+/// the participant's (UINT32_MAX: DDS_DOMAIN_DEFAULT, the first numeric Domain id then decides); comments
+/// are skipped, elements left open end at the end of the input. Returns nothing without an applicable
+/// <Security> element (one lacking a certificate or a private key gives empty values: Cyclone reports it).
+/// A source that cannot be read ends the scan: Cyclone refuses it. Throws ConfigError for an abbreviated
+/// element name on the path to the identity (Domain, Security, Authentication, IdentityCertificate,
+/// PrivateKey, Password), which Cyclone would take but which is not interpreted here.
 std::optional<SecurityIdentity> securityIdentityFromConfig(const std::string& config_list, uint32_t domain);
+
+/// Whether Cyclone loads DDS Security for `domain` from this config list: securityIdentityFromConfig finds
+/// an applicable <Security> element (and throws as it does). Used for the domain range (dds.cpp).
+bool securityInConfig(const std::string& config_list, uint32_t domain);
 
 /// Whether this build can check a key against its certificate (it needs OpenSSL's libcrypto).
 bool canCheckSecurityIdentity();

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <initializer_list>
 #include <string>
+#include <utility>
 
 #include "dds.hpp"
 #include "vpsc/errors.hpp"
@@ -80,7 +81,15 @@ TEST(DdsDomain, WithoutSecurityEveryIdOfTheDefaultPortMappingIsAccepted) {
   EXPECT_EQ(domainFor("", kLoopback), DDS_DOMAIN_DEFAULT);
   for (const char* ok : {"0", "7", "230", "231", "232"}) EXPECT_EQ(domainFor(ok, kLoopback), std::atoi(ok));
   EXPECT_EQ(domainFor("232", ""), 232);
-  for (const char* bad : {"233", "300", "-1", "12x", "1e2", " 7", "99999999999999999999"}) {
+  // Digits only, leading zeros allowed in any number (the value counts, not the digits written).
+  for (const auto& [text, id] : {std::pair<const char*, int>{"007", 7},
+                                 {"000", 0},
+                                 {"0000", 0},
+                                 {"0192", 192},
+                                 {"000000000000000000000232", 232}})
+    EXPECT_EQ(domainFor(text, kLoopback), id) << text;
+  for (const char* bad :
+       {"233", "0233", "300", "-1", "12x", "1e2", " 7", "7 ", "+7", "0x10", "99999999999999999999"}) {
     const std::string e = errorFor(bad, kLoopback);
     EXPECT_NE(
         e.find("VPSC_DOMAIN_ID: expected a DDS domain id in [0, 232] (with DDS Security [0, 230]), got '" +
@@ -108,6 +117,40 @@ TEST(DdsDomain, WithSecurityTheIdsAboveTheGovernanceLimitAreRefusedUpFront) {
   EXPECT_NE(errorFor("231", inline_xml).find("[0, 230] with DDS Security"), std::string::npos);
   EXPECT_EQ(domainFor("231", kLoopback + ",file:///nonexistent/vpsc.xml"), 231);
   std::filesystem::remove(fragment);
+}
+
+// The review's misses: forms Cyclone reads as DDS Security that a text search for "<Security" did not see.
+TEST(DdsDomain, SecurityIsSeenInEveryFormCycloneReads) {
+  const std::string fragment = securityFragment();
+  const std::string lowercase =
+      "<cyclonedds><domain id=\"any\"><security><authentication/></security></domain></cyclonedds>";
+  for (const std::string& secured : {kLoopback + "," + lowercase, kLoopback + "," + fragment,
+                                     kLoopback + ", " + fragment, fragment + "," + kLoopback}) {
+    const std::string e = errorFor("231", secured);
+    EXPECT_NE(e.find("[0, 230] with DDS Security"), std::string::npos) << secured << "\n" << e;
+  }
+  // The abbreviated form is refused (it cannot be checked), not passed as if without security.
+  const std::string e =
+      errorFor("231", kLoopback + ",<Domain id=\"any\"><Secu><Authentication/></Secu></Domain>");
+  EXPECT_NE(e.find("write the Security section out in full"), std::string::npos) << e;
+  std::filesystem::remove(fragment);
+}
+
+TEST(DdsDomain, SecurityInACommentOrForAnotherDomainDoesNotNarrowTheRange) {
+  const std::string path = std::filesystem::temp_directory_path().string() + "/vpsc-test-dds-domain-c-" +
+                           std::to_string(getpid()) + ".xml";
+  std::ofstream(path) << "<CycloneDDS><!-- <Security><Authentication/></Security> -->"
+                         "<Domain id=\"any\"><General/></Domain></CycloneDDS>\n";
+  EXPECT_EQ(domainFor("231", kLoopback + ",file://" + path), 231);
+  EXPECT_EQ(domainFor("231", kLoopback + ",<Domain id=\"7\"><Security><Authentication/></Security></Domain>"),
+            231);
+  // ... while on domain 7 it applies.
+  EXPECT_EQ(domainFor("7", kLoopback + ",<Domain id=\"7\"><Security><Authentication/></Security></Domain>"),
+            7);
+  EXPECT_NE(errorFor("231", kLoopback + ",<Domain id=\"231\"><Security><Authentication/></Security></Domain>")
+                .find("[0, 230] with DDS Security"),
+            std::string::npos);
+  std::filesystem::remove(path);
 }
 
 }  // namespace

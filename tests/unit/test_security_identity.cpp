@@ -21,6 +21,7 @@
 namespace {
 
 using vpsc::dds::checkSecurityIdentity;
+using vpsc::dds::checkSecurityIdentityFromEnvironment;
 using vpsc::dds::SecurityIdentity;
 using vpsc::dds::securityIdentityFromConfig;
 
@@ -77,6 +78,25 @@ class SecurityIdentityTest : public ::testing::Test {
     }
     EVP_PKEY_free(key);
     return key_path;
+  }
+
+  /// The ConfigError message of checkSecurityIdentityFromEnvironment(domain) with CYCLONEDDS_URI set to
+  /// `uri` (restored afterwards), or "accepted".
+  static std::string startupErrorFor(const std::string& uri, uint32_t domain = 0) {
+    const char* saved = std::getenv("CYCLONEDDS_URI");
+    const std::string saved_value = saved ? saved : "";
+    setenv("CYCLONEDDS_URI", uri.c_str(), 1);
+    std::string result = "accepted";
+    try {
+      checkSecurityIdentityFromEnvironment(domain);
+    } catch (const vpsc::ConfigError& e) {
+      result = e.what();
+    }
+    if (saved)
+      setenv("CYCLONEDDS_URI", saved_value.c_str(), 1);
+    else
+      unsetenv("CYCLONEDDS_URI");
+    return result;
   }
 
   std::filesystem::path dir_;
@@ -199,6 +219,111 @@ TEST_F(SecurityIdentityTest, UnreadableOrMalformedFilesAreNamed) {
       vpsc::ConfigError);
   // pkcs11: is not checked here (nothing to read); Cyclone reports it.
   EXPECT_NO_THROW(checkSecurityIdentity({"pkcs11:token", "file:" + key, "", "a.xml"}));
+}
+
+// The review's repro: Cyclone 0.10 takes element names abbreviated to a unique prefix and elements left
+// unclosed in inline XML; neither may hide a key that is not the certificate's.
+TEST_F(SecurityIdentityTest, AbbreviatedSecurityElementsAreRefusedAskingForTheSectionInFull) {
+  const std::string cert = "file:" + (dir_ / "a.pem").string();
+  makeKey("a.key.pem", "a.pem");
+  const std::string other_key = "file:" + makeKey("b.key.pem");
+  const std::string network =
+      write("network.xml", "<CycloneDDS><Domain id=\"any\"><General/></Domain></CycloneDDS>");
+  const std::string auth = "<Authentication><IdentityCertificate>" + cert +
+                           "</IdentityCertificate><PrivateKey>" + other_key +
+                           "</PrivateKey></Authentication>";
+  for (const std::string& abbreviated :
+       {"<Domain id=\"any\"><Secu>" + auth + "</Secu></Domain>",
+        "<Domain id=\"any\"><security><Authent><IdentityCertificate>" + cert +
+            "</IdentityCertificate><PrivateKey>" + other_key + "</PrivateKey></Authent></security></Domain>",
+        "<Domain id=\"any\"><Security><Authentication><IdentityCertificate>" + cert +
+            "</IdentityCertificate><PrivateK>" + other_key +
+            "</PrivateK></Authentication></Security></Domain>",
+        "<Domain id=\"any\"><Security><Authentication><IdentityCe>" + cert + "</IdentityCe><privatek>" +
+            other_key + "</privatek></Authentication></Security></Domain>"}) {
+    const std::string e = startupErrorFor(network + "," + abbreviated);
+    EXPECT_NE(e.find("write the Security section out in full"), std::string::npos) << abbreviated << "\n"
+                                                                                   << e;
+    EXPECT_NE(e.find("abbreviated"), std::string::npos) << e;
+  }
+  // In a Domain for another domain it does not matter (Cyclone skips it).
+  EXPECT_EQ(startupErrorFor(network + ",<Domain id=\"7\"><Secu>" + auth + "</Secu></Domain>", 3), "accepted");
+}
+
+TEST_F(SecurityIdentityTest, UnclosedElementsEndAtTheEndOfTheInputAndTheirKeyIsChecked) {
+  const std::string cert = "file:" + (dir_ / "a.pem").string();
+  makeKey("a.key.pem", "a.pem");
+  const std::string other_key = "file:" + makeKey("b.key.pem");
+  const std::string network = write("network.xml", "<CycloneDDS/>");
+  for (const std::string& unclosed :
+       {"<Domain id=\"any\"><Security><Authentication><IdentityCertificate>" + cert +
+            "</IdentityCertificate><PrivateKey>" + other_key,
+        "<Domain id=\"any\"><Security><Authentication><IdentityCertificate>" + cert + "</><PrivateKey>" +
+            other_key + "</></>",
+        "<CycloneDDS><Domain id=\"any\"><Security><Authentication><PrivateKey>" + other_key +
+            "</PrivateKey><IdentityCertificate>" + cert + "\n"}) {
+    const std::string e = startupErrorFor(network + "," + unclosed);
+    EXPECT_NE(e.find("does not belong to the certificate"), std::string::npos) << unclosed << "\n" << e;
+  }
+}
+
+TEST_F(SecurityIdentityTest, AnUnsetVariableInAPathIsNamed) {
+  const std::string key = makeKey("a.key.pem", "a.pem");
+  const char* saved = std::getenv("VPSC_SECURITY_DIR");
+  const std::string saved_value = saved ? saved : "";
+  const std::string config =
+      write("id.xml",
+            fragment("file:${VPSC_SECURITY_DIR}/identities/vpsc-monitor/vpsc-monitor.pem", "file:" + key));
+  for (const char* value : {static_cast<const char*>(nullptr), ""}) {
+    if (value)
+      setenv("VPSC_SECURITY_DIR", value, 1);
+    else
+      unsetenv("VPSC_SECURITY_DIR");
+    const std::string e = startupErrorFor(config);
+    EXPECT_NE(e.find("cannot read the IdentityCertificate '/identities/vpsc-monitor/vpsc-monitor.pem'"),
+              std::string::npos)
+        << e;
+    EXPECT_NE(e.find("VPSC_SECURITY_DIR is unset or empty"), std::string::npos) << e;
+    EXPECT_NE(e.find("${VPSC_SECURITY_DIR}/identities/vpsc-monitor/vpsc-monitor.pem"), std::string::npos)
+        << e;
+  }
+  if (saved)
+    setenv("VPSC_SECURITY_DIR", saved_value.c_str(), 1);
+  else
+    unsetenv("VPSC_SECURITY_DIR");
+}
+
+TEST_F(SecurityIdentityTest, AnEncryptedKeyWithoutOrWithAWrongPasswordAndADirectoryAreSaidSo) {
+  const std::string plain_key = makeKey("a.key.pem", "a.pem");
+  const std::string cert = "file:" + (dir_ / "a.pem").string();
+  // The same key, encrypted with the password "right".
+  FILE* in = std::fopen(plain_key.c_str(), "r");
+  EVP_PKEY* key = PEM_read_PrivateKey(in, nullptr, nullptr, nullptr);
+  std::fclose(in);
+  ASSERT_NE(key, nullptr);
+  const std::string encrypted = (dir_ / "a.enc.key.pem").string();
+  FILE* out = std::fopen(encrypted.c_str(), "w");
+  PEM_write_PrivateKey(out, key, EVP_aes_256_cbc(), nullptr, 0, nullptr, const_cast<char*>("right"));
+  std::fclose(out);
+  EVP_PKEY_free(key);
+  auto errorFor = [&](const std::string& key_value, const std::string& password) {
+    try {
+      checkSecurityIdentity({cert, key_value, password, "a.xml"});
+      return std::string("accepted");
+    } catch (const vpsc::ConfigError& e) {
+      return std::string(e.what());
+    }
+  };
+  EXPECT_EQ(errorFor("file:" + encrypted, "right"), "accepted");
+  std::string e = errorFor("file:" + encrypted, "");
+  EXPECT_NE(e.find("is encrypted and a.xml gives no Password"), std::string::npos) << e;
+  EXPECT_EQ(e.find("Password is wrong"), std::string::npos) << e;
+  e = errorFor("file:" + encrypted, "wrong");
+  EXPECT_NE(e.find("is encrypted and the Password a.xml gives for it is wrong"), std::string::npos) << e;
+  e = errorFor("file:" + dir_.string(), "");
+  EXPECT_NE(e.find("cannot read the PrivateKey '" + dir_.string() + "' (named in a.xml): it is a directory"),
+            std::string::npos)
+      << e;
 }
 
 }  // namespace
