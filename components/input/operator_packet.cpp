@@ -132,13 +132,17 @@ PacketSequence::Verdict PacketSequence::check(uint32_t sequence, double now_s) {
     candidate_count_ = 0;
     return Verdict::kAccept;
   }
-  // Not the stream in progress -- but perhaps the start of a restarted sender's new one.
+  // A repeat or a late packet of the stream in progress (duplicated or reordered in transit): never the start
+  // of a new stream -- a burst of 3 of them would otherwise be forwarded again, out of order -- and no break
+  // of a new stream's run of candidates either. A sender restarted just behind is taken up after
+  // restart_after_s.
+  if (ahead == 0) return Verdict::kDuplicate;
+  if (ahead < 0 && ahead >= -kLargestPlausibleGap) return Verdict::kOutOfOrder;
+  // A jump: not the stream in progress -- but perhaps the start of a restarted sender's new one.
   const bool follows_on = candidate_count_ > 0 && sequence == candidate_last_ + 1;
   candidate_count_ = follows_on ? candidate_count_ + 1 : 1;
   candidate_last_ = sequence;
   if (candidate_count_ >= kPacketsConfirmingNewStream) return startStream(sequence, now_s);
-  if (ahead == 0) return Verdict::kDuplicate;
-  if (ahead < 0 && ahead >= -kLargestPlausibleGap) return Verdict::kOutOfOrder;
   return Verdict::kJump;
 }
 

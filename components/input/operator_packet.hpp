@@ -72,11 +72,14 @@ PacketError decodePacket(const uint8_t* data, size_t size, OperatorSample* out, 
 /// - a number at most kLargestPlausibleGap ahead of the last accepted one continues the stream in progress
 ///   (accepted; the numbers skipped are counted as gaps); the same number is a duplicate, one at most
 ///   kLargestPlausibleGap behind is out of order (reordered in transit); any other is a jump;
-/// - none of these is accepted, but kPacketsConfirmingNewStream of them in a row whose numbers follow on
+/// - none of these is accepted, but kPacketsConfirmingNewStream jumps in a row whose numbers follow on
 ///   from each other (+1 each), with no accepted packet between them, are a new stream (a sender restarted
 ///   at another number): the last of them is accepted and the stream goes on from it, no gap counted. So
-///   one stray packet, however far ahead, never locks out the stream in progress;
-/// - after restart_after_s without an accepted packet any number starts a new stream at once.
+///   one stray packet, however far ahead, never locks out the stream in progress. Duplicates and
+///   out-of-order packets are never candidates (a duplicated or reordered burst is not a new stream), nor
+///   do they break a run of jumps;
+/// - after restart_after_s without an accepted packet any number starts a new stream at once (so a sender
+///   restarted at most kLargestPlausibleGap behind the last number is taken up after restart_after_s).
 class PacketSequence {
  public:
   enum class Verdict { kAccept, kDuplicate, kOutOfOrder, kJump };
@@ -107,7 +110,7 @@ class PacketSequence {
   uint32_t last_ = 0;  ///< the last accepted number
   double last_at_s_ = 0.0;
   uint64_t gaps_ = 0;
-  int candidate_count_ = 0;      ///< not accepted packets in a row with consecutive numbers ...
+  int candidate_count_ = 0;      ///< jumps in a row with consecutive numbers ...
   uint32_t candidate_last_ = 0;  ///< ... the last of which had this number
 };
 

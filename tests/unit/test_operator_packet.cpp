@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <iterator>
 #include <random>
 
 #include "crc32.hpp"
@@ -136,7 +137,7 @@ TEST(OperatorPacket, AFarJumpNeverLocksOutTheStreamInProgressNorCountsAsLostPack
 TEST(OperatorPacket, ASenderRestartedAtAnotherNumberIsTakenUpOnceConfirmed) {
   // A sender restarted within restart_after_s at another number: a new stream once
   // kPacketsConfirmingNewStream packets follow on from each other, without waiting for restart_after_s of
-  // silence, and no gap counted. Far from the last number (a jump) or just behind it (out of order) alike.
+  // silence, and no gap counted -- if it starts far from the last number (a jump).
   static_assert(PacketSequence::kPacketsConfirmingNewStream == 3, "the sequences below confirm with 3");
   using V = PacketSequence::Verdict;
   PacketSequence seq(1.0);
@@ -150,12 +151,18 @@ TEST(OperatorPacket, ASenderRestartedAtAnotherNumberIsTakenUpOnceConfirmed) {
   EXPECT_EQ(seq.check(11u, t += 0.011), V::kAccept);
   EXPECT_EQ(seq.gaps(), 0u);
 
-  PacketSequence near(1.0);  // vpsc-input-send restarted at its default 0 after 900 packets
+  // vpsc-input-send restarted at its default 0 after 900 packets: numbers just behind the last one look like
+  // late packets of the stream in progress (which a reordered burst also is), so they are never taken for a
+  // new stream; the restarted sender is taken up once restart_after_s has passed without an accepted packet.
+  PacketSequence near(1.0);
   for (uint32_t s = 0; s < 900; ++s) ASSERT_EQ(near.check(s, t += 0.011), V::kAccept) << s;
+  const double last_accepted_s = t;
   EXPECT_EQ(near.check(0u, t += 0.011), V::kOutOfOrder);
   EXPECT_EQ(near.check(1u, t += 0.011), V::kOutOfOrder);
-  EXPECT_EQ(near.check(2u, t += 0.011), V::kAccept);
-  EXPECT_EQ(near.check(3u, t += 0.011), V::kAccept);
+  EXPECT_EQ(near.check(2u, t += 0.011), V::kOutOfOrder);
+  EXPECT_EQ(near.check(3u, t += 0.011), V::kOutOfOrder);
+  EXPECT_EQ(near.check(4u, last_accepted_s + 1.05), V::kAccept);
+  EXPECT_EQ(near.check(5u, last_accepted_s + 1.061), V::kAccept);
   EXPECT_EQ(near.gaps(), 0u);
 
   // A run broken by a repeat, a skip or a packet of the stream in progress starts counting again.
@@ -170,6 +177,58 @@ TEST(OperatorPacket, ASenderRestartedAtAnotherNumberIsTakenUpOnceConfirmed) {
   EXPECT_EQ(broken.check(70005u, t += 0.011), V::kJump);
   EXPECT_EQ(broken.check(70006u, t += 0.011), V::kJump);
   EXPECT_EQ(broken.check(70007u, t += 0.011), V::kAccept);
+}
+
+TEST(OperatorPacket, AReorderedBurstIsNeverTakenForANewStream) {
+  // Arrival 1,2,3,7,8,4,5,6,9: 4, 5 and 6 were overtaken by 7 and 8 in transit. Three late packets with
+  // consecutive numbers are not a restarted sender: none of them is forwarded after 8 (a stale pose out of
+  // order), and the stream goes on at 9. Only the 3 numbers skipped when 7 was accepted count as gaps.
+  using V = PacketSequence::Verdict;
+  PacketSequence seq(1.0);
+  const uint32_t arrival[] = {1, 2, 3, 7, 8, 4, 5, 6, 9};
+  const V expected[] = {V::kAccept,     V::kAccept,     V::kAccept,     V::kAccept, V::kAccept,
+                        V::kOutOfOrder, V::kOutOfOrder, V::kOutOfOrder, V::kAccept};
+  double t = 0.0;
+  for (size_t i = 0; i < std::size(arrival); ++i) {
+    EXPECT_EQ(seq.check(arrival[i], t += 0.011), expected[i])
+        << "packet " << arrival[i] << " (arrival " << i << ")";
+  }
+  EXPECT_EQ(seq.gaps(), 3u);
+}
+
+TEST(OperatorPacket, ADuplicatedBurstIsNeverTakenForANewStream) {
+  // Arrival 5,6,7,8,6,7,8,9: 6, 7 and 8 delivered twice. The repeats are duplicates and out of order, never a
+  // new stream: 8 is published once, and 9 continues the stream with no gap.
+  using V = PacketSequence::Verdict;
+  PacketSequence seq(1.0);
+  const uint32_t arrival[] = {5, 6, 7, 8, 6, 7, 8, 9};
+  const V expected[] = {V::kAccept,     V::kAccept,     V::kAccept,    V::kAccept,
+                        V::kOutOfOrder, V::kOutOfOrder, V::kDuplicate, V::kAccept};
+  double t = 0.0;
+  int accepted_8 = 0;
+  for (size_t i = 0; i < std::size(arrival); ++i) {
+    const V verdict = seq.check(arrival[i], t += 0.011);
+    EXPECT_EQ(verdict, expected[i]) << "packet " << arrival[i] << " (arrival " << i << ")";
+    accepted_8 += arrival[i] == 8 && verdict == V::kAccept;
+  }
+  EXPECT_EQ(accepted_8, 1) << "packet 8 was published twice";
+  EXPECT_EQ(seq.gaps(), 0u);
+}
+
+TEST(OperatorPacket, LatePacketsNeitherCountTowardsNorBreakANewStreamsConfirmation) {
+  // A sender restarted far away while late packets of the old stream are still in transit: the late ones
+  // are not candidates of the new stream, and they do not start its count again either.
+  using V = PacketSequence::Verdict;
+  PacketSequence seq(1.0);
+  double t = 0.0;
+  for (uint32_t s = 100; s < 110; ++s) ASSERT_EQ(seq.check(s, t += 0.011), V::kAccept) << s;
+  EXPECT_EQ(seq.check(70000u, t += 0.011), V::kJump);
+  EXPECT_EQ(seq.check(105u, t += 0.011), V::kOutOfOrder);
+  EXPECT_EQ(seq.check(70001u, t += 0.011), V::kJump);
+  EXPECT_EQ(seq.check(109u, t += 0.011), V::kDuplicate);
+  EXPECT_EQ(seq.check(70002u, t += 0.011), V::kAccept);
+  EXPECT_EQ(seq.check(70003u, t += 0.011), V::kAccept);
+  EXPECT_EQ(seq.gaps(), 0u);
 }
 
 TEST(OperatorPacket, FarPacketsAmongTheStreamInProgressNeverTakeOver) {
