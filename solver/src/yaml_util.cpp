@@ -21,19 +21,37 @@ namespace vpsc {
 
 namespace {
 
-/// Reads a YAML document's events (yaml-cpp's parser, before any node is built) and throws ConfigError at
-/// the first key that a mapping gives twice. yaml-cpp's node tree keeps the first value of a repeated key and
-/// drops the second without a word, so the check has to see the keys as they are parsed, with their lines.
+/// Reads a YAML file's events (yaml-cpp's parser, before any node is built) and throws ConfigError at the
+/// first key that a mapping gives twice, at an alias used as a key, and at the start of a second document.
+/// yaml-cpp's node tree keeps the first value of a repeated key and drops the second without a word (an
+/// alias key resolves to the key it refers to: a repeat the names cannot show), and YAML::Load reads the
+/// first document only, so the check has to see the keys and documents as they are parsed, with their lines.
 /// Working on events also means an alias is one event, not a copy of what it refers to: a file of nested
 /// aliases cannot make the check expand it.
-class DuplicateKeyCheck : public YAML::EventHandler {
+class StrictYamlCheck : public YAML::EventHandler {
  public:
-  explicit DuplicateKeyCheck(std::string file) : file_(std::move(file)) {}
+  explicit StrictYamlCheck(std::string file) : file_(std::move(file)) {}
 
-  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentStart(const YAML::Mark& mark) override {
+    // The mark is the second document's `---`, or its first node after a `...`.
+    if (documents_++ > 0) {
+      throw ConfigError(file_ + ": line " + std::to_string(mark.line + 1) +
+                        ": a second YAML document (after a `---` or `...`); a params file is one document, "
+                        "and the loader would ignore everything from here on");
+    }
+  }
   void OnDocumentEnd() override {}
   void OnNull(const YAML::Mark& mark, YAML::anchor_t) override { leaf(mark, nullptr); }
-  void OnAlias(const YAML::Mark& mark, YAML::anchor_t) override { leaf(mark, nullptr); }
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t) override {
+    if (atKey()) {
+      const std::string where = path(levels_.size() - 1);
+      throw ConfigError(file_ + ": " + (where.empty() ? "(top level)" : where) + ": line " +
+                        std::to_string(mark.line + 1) + ": an alias used as a key (column " +
+                        std::to_string(mark.column + 1) +
+                        "); write the key out (an alias may only be a value)");
+    }
+    leaf(mark, nullptr);
+  }
   void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
                 const std::string& value) override {
     leaf(mark, &value);
@@ -70,12 +88,15 @@ class DuplicateKeyCheck : public YAML::EventHandler {
     return p;
   }
 
-  /// A scalar (`value`), a null or an alias (nullptr): a key of a map, or a value.
+  /// Whether the next node is a key of a map.
+  bool atKey() const { return !levels_.empty() && levels_.back().is_map && levels_.back().at_key; }
+
+  /// A scalar (`value`), a null or an alias value (nullptr): a key of a map, or a value.
   void leaf(const YAML::Mark& mark, const std::string* value) {
-    if (!levels_.empty() && levels_.back().is_map && levels_.back().at_key) {
+    if (atKey()) {
       Level& map = levels_.back();
       map.at_key = false;
-      // A null or alias key has no plain name; YamlMap::keys() reports it when the map is read.
+      // A null key has no plain name; YamlMap::keys() reports it when the map is read.
       map.key = value ? *value : "?";
       if (!value) return;
       const auto [it, first] = map.seen.emplace(*value, mark);
@@ -121,6 +142,7 @@ class DuplicateKeyCheck : public YAML::EventHandler {
 
   std::string file_;
   std::vector<Level> levels_;
+  int documents_ = 0;  // started so far
 };
 
 }  // namespace
@@ -132,11 +154,12 @@ YamlMap YamlMap::loadFile(const std::string& path) {
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   YAML::Node root;
   try {
-    // The same (first) document that YAML::Load reads, checked first for keys given twice.
+    // The same (first) document that YAML::Load reads, checked first for keys given twice and alias keys;
+    // then the start of a second document, which YAML::Load would ignore, is refused.
     std::istringstream events(text);
     YAML::Parser parser(events);
-    DuplicateKeyCheck check(path);
-    parser.HandleNextDocument(check);
+    StrictYamlCheck check(path);
+    if (parser.HandleNextDocument(check)) parser.HandleNextDocument(check);
     root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw ConfigError(path + ": YAML syntax error: " + e.what());

@@ -192,6 +192,47 @@ TEST(Params, ADuplicateKeyIsAnErrorNamingItsTwoLines) {
                      "manipulator.markers.placements[1].id");
 }
 
+/// Loads `text` with YamlMap::loadFile and expects a ConfigError starting with the file's path and
+/// containing every fragment.
+void expectYamlRefused(const std::string& text, const std::vector<std::string>& fragments) {
+  const std::string path = writeVariant(text);
+  try {
+    YamlMap::loadFile(path);
+    ADD_FAILURE() << "expected an error for:\n" << text;
+  } catch (const ConfigError& e) {
+    const std::string msg = e.what();
+    EXPECT_EQ(msg.rfind(path + ": ", 0), 0u) << msg;
+    for (const auto& f : fragments)
+      EXPECT_NE(msg.find(f), std::string::npos) << "'" << f << "' not in: " << msg;
+  }
+  std::filesystem::remove(path);
+}
+
+TEST(Params, AnAliasAsAKeyIsAnErrorNamingItsLine) {
+  // yaml-cpp resolves an alias key to the key it refers to, so `*p : 17872` after `&p port: 17871` is a
+  // second `port` that the node tree drops without a word (and the duplicate-key check saw no name to
+  // compare).
+  expectYamlRefused("name: bridge\n&p port: 17871\n*p : 17872\n",
+                    {"(top level): line 3: an alias used as a key", "write the key out"});
+  expectYamlRefused("outer:\n  &k a: 1\n  b: 2\n  *k : 3\n", {"outer: line 4: an alias used as a key"});
+  // As a value an alias is fine.
+  const std::string path = writeVariant("a: &v 3\nb: *v\n");
+  EXPECT_EQ(YamlMap::loadFile(path).integer("b", 0, 10), 3);
+  std::filesystem::remove(path);
+}
+
+TEST(Params, ASecondYamlDocumentIsAnErrorNamingWhereItStarts) {
+  // yaml-cpp's Load reads the first document only: keys after a `---` (or after `...` and a new document)
+  // would silently not apply.
+  expectYamlRefused("a: 1\nb: 2\n---\nb: 3\n", {"line 3: a second YAML document", "one document"});
+  expectYamlRefused("a: 1\n...\n\nb: 3\n", {"line 4: a second YAML document"});
+  expectYamlRefused("a: 1\n---\n", {"line 2: a second YAML document"});
+  // One document with its explicit start and end markers is fine.
+  const std::string path = writeVariant("---\na: 1\n...\n");
+  EXPECT_NO_THROW(YamlMap::loadFile(path));
+  std::filesystem::remove(path);
+}
+
 TEST(Params, EveryShippedYamlFileHasNoDuplicateKey) {
   // Everything the components, tools and tests load: params files, scenes, pairs, scenarios, test data.
   int files = 0;
