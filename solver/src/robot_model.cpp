@@ -126,6 +126,12 @@ const char* jointUnit(JointType type) {
 std::string formatJointPosition(double q) {
   if (!std::isfinite(q)) return std::isnan(q) ? "nan" : q > 0 ? "inf" : "-inf";
   char text[64];
+  // No joint goes near 1e6 rad or m: beyond that a value is a corrupt command, shown in exponent notation
+  // ("%.6f" of up to 309 integer digits would not fit the buffer and print a wrong, cut-off number).
+  if (std::fabs(q) >= kLargestFixedPointJointPosition) {
+    std::snprintf(text, sizeof text, "%.6g", q);
+    return text;
+  }
   std::snprintf(text, sizeof text, "%.6f", q);
   std::string s = text;
   s.erase(s.find_last_not_of('0') + 1);  // "%.6f" always prints the point: only decimals are dropped

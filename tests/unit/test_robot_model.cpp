@@ -257,6 +257,27 @@ TEST(RobotModel, BadUrdfsFailWithFileAndProblem) {
                     {"ur5.urdf", "'base_link' is not below base link 'tool0'"});
 }
 
+TEST(RobotModel, JointPositionsOfAnyMagnitudePrintAsTheirValue) {
+  // Up to 6 decimals, trailing zeros dropped, for the positions a joint can have; a value just past a limit
+  // still shows its 6 decimals.
+  EXPECT_EQ(formatJointPosition(3.5), "3.5");
+  EXPECT_EQ(formatJointPosition(-6.283185307), "-6.283185");
+  EXPECT_EQ(formatJointPosition(10.0), "10");
+  EXPECT_EQ(formatJointPosition(-0.0000001), "0");
+  EXPECT_EQ(formatJointPosition(M_PI + 1.2e-6), "3.141594");
+  EXPECT_EQ(formatJointPosition(999999.25), "999999.25");
+  // Far larger magnitudes (a corrupt or hostile command) in exponent notation: "%.6f" into a 64-character
+  // buffer cut them short -- 1e100 printed as a 63-digit integer, -1e70 as about -1e61.
+  EXPECT_EQ(formatJointPosition(1e100), "1e+100");
+  EXPECT_EQ(formatJointPosition(-1e70), "-1e+70");
+  EXPECT_EQ(formatJointPosition(1e308), "1e+308");
+  EXPECT_EQ(formatJointPosition(-1.7976931348623157e308), "-1.79769e+308");
+  EXPECT_EQ(formatJointPosition(2.5e6), "2.5e+06");
+  EXPECT_EQ(formatJointPosition(INFINITY), "inf");
+  EXPECT_EQ(formatJointPosition(-INFINITY), "-inf");
+  EXPECT_EQ(formatJointPosition(NAN), "nan");
+}
+
 TEST(RobotModel, ConfigurationChecksNameJointAndLimits) {
   const RobotModel ur5 = load(kChains[0]);
   expectConfigError([&] { ur5.checkConfiguration(Eigen::VectorXd::Zero(5), "start"); },
@@ -270,6 +291,18 @@ TEST(RobotModel, ConfigurationChecksNameJointAndLimits) {
   expectConfigError([&] { ur5.checkConfiguration(q, "start"); },
                     {"start: joint 2 'elbow_joint' = 3.141593 is outside its limits [-3.141593, 3.141593] by "
                      "1.2e-07 rad"});
+  // Far beyond: the value and the excess as they are.
+  struct Far {
+    double q;
+    const char *printed, *excess;
+  };
+  for (const Far& far :
+       {Far{1e100, "1e+100", "1e+100"}, Far{-1e70, "-1e+70", "1e+70"}, Far{1e308, "1e+308", "1e+308"}}) {
+    q[2] = far.q;
+    expectConfigError([&] { ur5.checkConfiguration(q, "start"); },
+                      {std::string("joint 2 'elbow_joint' = ") + far.printed +
+                       " is outside its limits [-3.141593, 3.141593] by " + far.excess + " rad"});
+  }
   // Not finite: said so (not "outside its limits"), with the value.
   q[2] = 0.0;
   q[1] = INFINITY;

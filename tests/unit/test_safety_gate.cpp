@@ -72,6 +72,16 @@ TEST(SafetyGate, RefusesLimitJumpNanWrongSizeAndReversal) {
   expectRefused(
       q, 0.009, Violation::kJointLimit,
       "joint 'elbow_joint' at 3.141593 rad, beyond its limits [-3.141593, 3.141593] by 1.2e-07 rad");
+  // Far beyond (a corrupt command): the value and the excess as they are, not cut short by a buffer.
+  q[2] = 1e100;
+  expectRefused(q, 0.0091, Violation::kJointLimit,
+                "joint 'elbow_joint' at 1e+100 rad, beyond its limits [-3.141593, 3.141593] by 1e+100 rad");
+  q[2] = -1e70;
+  expectRefused(q, 0.0092, Violation::kJointLimit,
+                "joint 'elbow_joint' at -1e+70 rad, beyond its limits [-3.141593, 3.141593] by 1e+70 rad");
+  q[2] = 1e308;
+  expectRefused(q, 0.0093, Violation::kJointLimit,
+                "joint 'elbow_joint' at 1e+308 rad, beyond its limits [-3.141593, 3.141593] by 1e+308 rad");
   q = q0;
   q[0] += 0.2;  // 0.2 rad in 8 ms: 25 rad/s
   expectRefused(q, 0.016, Violation::kVelocity, "joint 'shoulder_pan_joint' would move 0.2 rad");

@@ -34,8 +34,11 @@ struct JointInfo {
   double max_velocity = 0.0;                                ///< rad/s (or m/s), > 0
 };
 
+/// From this magnitude on (rad or m) formatJointPosition prints 6 significant digits in exponent notation.
+constexpr double kLargestFixedPointJointPosition = 1e6;
 /// A joint position for messages: at most 6 decimals (1 urad, 1 um), trailing zeros dropped -- "3.5",
-/// "-6.283185", "10" -- and "inf", "-inf", "nan" as such.
+/// "-6.283185", "10" --, a magnitude of kLargestFixedPointJointPosition or more with 6 significant digits --
+/// "1e+100", "-1.79769e+308" -- and "inf", "-inf", "nan" as such.
 std::string formatJointPosition(double q);
 /// For a refusal of a position q beyond the joint's limits: the limits and how far beyond them q is,
 /// "[-6.283185, 6.283185] by 1.2e-07 rad". The excess (2 significant digits) shows that a value just past a
