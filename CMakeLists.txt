@@ -23,7 +23,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(Threads REQUIRED)
 find_package(CycloneDDS 0.10 REQUIRED)  # the component graph (C API; idlc generates the topic types)
 # OpenSSL's libcrypto (Debian: libssl-dev; Cyclone's security plugins use it too): every process checks at
-# start-up that its DDS Security private key belongs to its certificate (components/common/security_identity).
+# start-up that its DDS Security private key belongs to its certificate (components/runtime/security_identity).
 # Optional for the input-only build, which then skips that check.
 find_package(OpenSSL 1.1 COMPONENTS Crypto)
 if(NOT OpenSSL_FOUND AND NOT VPSC_INPUT_ONLY)

@@ -1,12 +1,26 @@
-# Strict YAML loading and the geometry types it reads: also part of the input-side build (VPSC_INPUT_ONLY).
-add_library(vpsc_yaml STATIC src/yaml_util.cpp src/geometry.cpp)
-target_include_directories(vpsc_yaml PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(vpsc_yaml PUBLIC Eigen3::Eigen yaml-cpp)
-target_compile_definitions(vpsc_yaml PUBLIC VPSC_PARAMS_DIR="${VPSC_PARAMS_DIR}")
+# The DDS-free cores: libraries only, no DDS, no IDL types, no clock read inside (callers pass their time).
+# Nothing here includes anything from components/ (the graph) -- dependencies run one way, from the graph's
+# nodes and tools down to these.
+
+# ---- base: strict YAML, geometry, errors, statistics, CRC-32, the command-line option table ----
+# Also part of the input-side build (VPSC_INPUT_ONLY): portable, Eigen and yaml-cpp only.
+add_library(vpsc_base STATIC base/src/yaml_util.cpp base/src/geometry.cpp base/src/crc32.cpp)
+target_include_directories(vpsc_base PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/base/include)
+target_link_libraries(vpsc_base PUBLIC Eigen3::Eigen yaml-cpp)
+target_compile_definitions(vpsc_base PUBLIC VPSC_PARAMS_DIR="${VPSC_PARAMS_DIR}")
+
+# ---- formats: the operator's UDP packet (input PC too), MCAP and the OMG IDL / CDR decoder ----
+add_library(vpsc_operator_packet STATIC formats/operator_packet.cpp)
+target_include_directories(vpsc_operator_packet PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/formats)
+target_link_libraries(vpsc_operator_packet PUBLIC vpsc_base)
 if(VPSC_INPUT_ONLY)
   return()
 endif()
+add_library(vpsc_mcap STATIC formats/mcap.cpp formats/omgidl.cpp formats/bag_file.cpp)
+target_include_directories(vpsc_mcap PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/formats)
+target_link_libraries(vpsc_mcap PUBLIC vpsc_base)
 
+# ---- the robots, the dual-arm solver, viewpoint adaptation, input mapping, the node cycles ----
 add_library(vpsc_solver STATIC
   src/collision.cpp
   src/dual_arm.cpp
@@ -25,16 +39,17 @@ add_library(vpsc_solver STATIC
 )
 target_include_directories(vpsc_solver PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(vpsc_solver SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
-target_link_libraries(vpsc_solver PUBLIC vpsc_yaml Eigen3::Eigen yaml-cpp Threads::Threads PRIVATE NLopt::nlopt ${urdfdom_LIBRARIES})
-target_compile_definitions(vpsc_solver PUBLIC VPSC_PARAMS_DIR="${VPSC_PARAMS_DIR}")
+target_link_libraries(vpsc_solver PUBLIC vpsc_base Eigen3::Eigen yaml-cpp Threads::Threads PRIVATE NLopt::nlopt ${urdfdom_LIBRARIES})
 
-if(VPSC_BUILD_BENCHMARKS)
-  add_executable(vpsc-bench-solver bench/bench_solver.cpp bench/trajectory.cpp)
-  target_link_libraries(vpsc-bench-solver PRIVATE vpsc_solver)
-  add_executable(vpsc-bench-distance bench/bench_distance.cpp)
-  target_link_libraries(vpsc-bench-distance PRIVATE vpsc_solver fcl)
-endif()
+# ---- the safety gate's core: joint limits, velocity, acceleration, exact collision, freshness ----
+add_library(vpsc_safety STATIC safety/safety_gate.cpp)
+target_include_directories(vpsc_safety PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/safety)
+target_link_libraries(vpsc_safety PUBLIC vpsc_solver)
 
-add_executable(vpsc-eval-occlusion eval/eval_occlusion.cpp)
-# --visibility marker renders the camera and runs the marker backend (components/camera).
-target_link_libraries(vpsc-eval-occlusion PRIVATE vpsc_solver vpsc_render Threads::Threads)
+# ---- the camera: ArUco visibility on images (OpenCV), and the simulated camera (OpenGL 3.3 through EGL) ----
+add_library(vpsc_camera STATIC camera/marker_visibility.cpp camera/image.cpp)
+target_include_directories(vpsc_camera PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/camera)
+target_include_directories(vpsc_camera SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(vpsc_camera PUBLIC vpsc_solver ${OpenCV_LIBS})
+add_library(vpsc_render STATIC camera/renderer.cpp)
+target_link_libraries(vpsc_render PUBLIC vpsc_camera OpenGL::OpenGL OpenGL::EGL)

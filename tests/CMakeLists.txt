@@ -146,7 +146,7 @@ vpsc_integration_test(step_log LIBS vpsc_node vpsc_input TIMEOUT 120 PARALLEL)  
 # The shipped DDS config's receive buffers: their resident cost, and the largest image through them.
 vpsc_integration_test(dds_receive_buffers LIBS vpsc_node TIMEOUT 180)
 
-# The DDS domain from VPSC_DOMAIN_ID (components/common/dds.cpp): no participant, no child process.
+# The DDS domain from VPSC_DOMAIN_ID (components/runtime/dds.cpp): no participant, no child process.
 add_executable(test_dds_domain unit/test_dds_domain.cpp)
 target_link_libraries(test_dds_domain PRIVATE vpsc_node_core GTest::gtest GTest::gtest_main)
 target_compile_definitions(test_dds_domain PRIVATE VPSC_PARAMS_DIR="${VPSC_PARAMS_DIR}")
@@ -337,7 +337,7 @@ foreach(case "soak;--run-dir;${CMAKE_CURRENT_BINARY_DIR}/domain-check"
 endforeach()
 
 # check_domain (launch-scripts/dds-domain.sh) itself: digits only, leading zeros in any number, the value in
-# range (as VPSC_DOMAIN_ID in components/common/dds.cpp).
+# range (as VPSC_DOMAIN_ID in components/runtime/dds.cpp).
 add_test(NAME launch_scripts.check_domain_counts_the_value_not_the_digits
   COMMAND bash -c "die() { echo \"refused: $*\"; exit 1; }; source '${CMAKE_SOURCE_DIR}/launch-scripts/dds-domain.sh'; for d in 0 007 000 0000 0192 0000000232; do check_domain --domain \"$d\"; done; check_domain --domain 0230 on; for d in 0233 233 '' ' 7' +7 7x 0x10; do ( check_domain --domain \"$d\" ) >/dev/null && { echo \"accepted '$d'\"; exit 1; }; done; ( check_domain --domain 0231 on ) >/dev/null && exit 1; echo all-as-expected")
 set_tests_properties(launch_scripts.check_domain_counts_the_value_not_the_digits PROPERTIES TIMEOUT 60
@@ -467,6 +467,12 @@ add_test(NAME fuzz.bounded_run_of_every_parser
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run.sh --build-dir ${CMAKE_BINARY_DIR}/fuzz --seconds 30)
 set_tests_properties(fuzz.bounded_run_of_every_parser PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE SKIP_RETURN_CODE 77
   PASS_REGULAR_EXPRESSION "fuzz_mcap: 30 s, .* nothing found" FAIL_REGULAR_EXPRESSION "FOUND a problem|fails again")
+
+# ---- The layers: the DDS-free cores (solver/) include and link nothing of the graph (components/) ----
+add_test(NAME layers.solver_cores_do_not_depend_on_the_graph
+  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_layers.py ${CMAKE_SOURCE_DIR})
+set_tests_properties(layers.solver_cores_do_not_depend_on_the_graph PROPERTIES LABELS unit
+  PASS_REGULAR_EXPRESSION "depends on nothing of components/")
 
 # ---- The fresh machine: the README's package list, and the skip check of launch-scripts/test.sh ----
 add_test(NAME readme.package_list_is_what_setup_installs

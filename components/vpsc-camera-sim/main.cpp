@@ -13,7 +13,7 @@
 #include <sstream>
 
 #include "arms.hpp"
-#include "cli.hpp"
+#include "vpsc/cli.hpp"
 #include "image.hpp"
 #include "marker_visibility.hpp"
 #include "node.hpp"

@@ -1,5 +1,5 @@
 // vpsc-input-bridge: the solver host's end of the input PC's link. Receives operator-input UDP packets
-// (components/input/operator_packet.hpp; README "The operator-input packet"), rejects malformed, truncated,
+// (solver/formats/operator_packet.hpp; README "The operator-input packet"), rejects malformed, truncated,
 // oversized, damaged, out-of-order, duplicate and unconfirmed far-jumping ones and those of a second sender
 // (each kind counted and reported in its status: truncated, oversized, magic, version, crc, field,
 // duplicate, order, jump, sender; the first of each kind logged with its details), and
@@ -9,7 +9,7 @@
 #include <map>
 #include <sstream>
 
-#include "cli.hpp"
+#include "vpsc/cli.hpp"
 #include "node.hpp"
 #include "operator_packet.hpp"
 #include "udp.hpp"

@@ -8,7 +8,7 @@
 #include <sstream>
 #include <thread>
 
-#include "cli.hpp"
+#include "vpsc/cli.hpp"
 #include "node.hpp"
 #include "operator_packet.hpp"
 #include "scenario.hpp"

@@ -7,7 +7,7 @@
 #include <sstream>
 #include <thread>
 
-#include "cli.hpp"
+#include "vpsc/cli.hpp"
 #include "node.hpp"
 #include "scenario.hpp"
 #include "vpsc/errors.hpp"

@@ -11,7 +11,7 @@
 #include <thread>
 
 #include "arms.hpp"
-#include "cli.hpp"
+#include "vpsc/cli.hpp"
 #include "node.hpp"
 #include "safety_gate.hpp"
 #include "vpsc/errors.hpp"

@@ -23,14 +23,14 @@ set(sanitizers -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno
 
 # The parsers under test, instrumented for coverage (fuzzer-no-link) and sanitized.
 add_library(vpsc_fuzz_code STATIC
-  ${root}/solver/src/yaml_util.cpp ${root}/solver/src/geometry.cpp ${root}/solver/src/robot_model.cpp
+  ${root}/solver/base/src/yaml_util.cpp ${root}/solver/base/src/geometry.cpp ${root}/solver/src/robot_model.cpp
   ${root}/solver/src/robot_pair.cpp ${root}/solver/src/scene.cpp ${root}/solver/src/solver_params.cpp
   ${root}/solver/src/objectives.cpp ${root}/solver/src/dual_arm.cpp ${root}/solver/src/collision.cpp
   ${root}/solver/src/solver.cpp ${root}/solver/src/viewpoint_arbiter.cpp
-  ${root}/components/common/crc32.cpp ${root}/components/input/operator_packet.cpp
-  ${root}/components/bag/mcap.cpp ${root}/components/bag/omgidl.cpp ${root}/components/bag/bag_file.cpp)
-target_include_directories(vpsc_fuzz_code PUBLIC ${root}/solver/include ${root}/components/common
-  ${root}/components/input ${root}/components/bag)
+  ${root}/solver/base/src/crc32.cpp ${root}/solver/formats/operator_packet.cpp
+  ${root}/solver/formats/mcap.cpp ${root}/solver/formats/omgidl.cpp ${root}/solver/formats/bag_file.cpp)
+target_include_directories(vpsc_fuzz_code PUBLIC ${root}/solver/base/include ${root}/solver/include
+  ${root}/solver/formats)
 target_include_directories(vpsc_fuzz_code SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
 target_compile_options(vpsc_fuzz_code PUBLIC ${sanitizers} PRIVATE -fsanitize=fuzzer-no-link)
 target_link_options(vpsc_fuzz_code PUBLIC ${sanitizers})

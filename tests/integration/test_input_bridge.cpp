@@ -5,7 +5,7 @@
 #include <mutex>
 #include <random>
 
-#include "crc32.hpp"
+#include "vpsc/crc32.hpp"
 #include "graph_fixture.hpp"
 #include "operator_packet.hpp"
 #include "udp.hpp"

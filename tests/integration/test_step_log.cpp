@@ -1,4 +1,4 @@
-// The lockstep handshake of StepLog (components/common/steps.hpp) against a player on the same DDS domain:
+// The lockstep handshake of StepLog (components/runtime/steps.hpp) against a player on the same DDS domain:
 // this test plays vpsc-bag play --lockstep's part (steps on vpsc/lockstep, acknowledgements on vpsc/steps).
 #include <gtest/gtest.h>
 

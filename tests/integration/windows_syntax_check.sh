@@ -19,12 +19,12 @@ ln -s /usr/include/eigen3/Eigen "$tmp/Eigen"
 ln -s /usr/include/yaml-cpp "$tmp/yaml-cpp"
 echo '#include <versionhelpers.h>' > "$tmp/VersionHelpers.h"
 n=0
-for f in components/common/crc32.cpp components/common/platform.cpp components/common/dds.cpp components/common/node.cpp \
-         components/common/security_identity.cpp \
-         components/input/operator_packet.cpp components/input/udp.cpp components/input/scenario.cpp \
-         components/vpsc-input-bridge/main.cpp components/vpsc-input-send/main.cpp solver/src/yaml_util.cpp; do
-  "$cxx" -std=c++17 -fsyntax-only -Wall -Wextra -I"$src/components/common" -I"$src/components/input" \
-    -I"$src/solver/include" -I"$build/idl" -I"$tmp" "$src/$f" || { echo "windows_syntax_check: $f does not compile for Windows"; exit 1; }
+for f in solver/base/src/crc32.cpp components/runtime/platform.cpp components/runtime/dds.cpp components/runtime/node.cpp \
+         components/runtime/security_identity.cpp \
+         solver/formats/operator_packet.cpp components/input/udp.cpp components/input/scenario.cpp \
+         components/vpsc-input-bridge/main.cpp components/vpsc-input-send/main.cpp solver/base/src/yaml_util.cpp; do
+  "$cxx" -std=c++17 -fsyntax-only -Wall -Wextra -I"$src/components/runtime" -I"$src/components/input" \
+    -I"$src/solver/base/include" -I"$src/solver/formats" -I"$build/idl" -I"$tmp" "$src/$f" || { echo "windows_syntax_check: $f does not compile for Windows"; exit 1; }
   n=$((n + 1))
 done
 echo "windows_syntax_check: $n input-side sources compile for Windows (MinGW-w64, -fsyntax-only)"

@@ -145,7 +145,7 @@ TopicReader makeReader(DomainParticipant* participant, Subscriber* subscriber, c
     throw std::runtime_error("cannot register type " + type.get_type_name());
   Topic* topic = participant->create_topic(name, type.get_type_name(), TOPIC_QOS_DEFAULT);
   if (!topic) throw std::runtime_error("cannot create topic " + name);
-  // The graph's QoS (components/common/topics.hpp): control streams BEST_EFFORT / VOLATILE; latched state
+  // The graph's QoS (components/runtime/topics.hpp): control streams BEST_EFFORT / VOLATILE; latched state
   // RELIABLE / TRANSIENT_LOCAL. A reliable reader would not match the best-effort writers.
   DataReaderQos qos = DATAREADER_QOS_DEFAULT;
   qos.reliability().kind = latched ? RELIABLE_RELIABILITY_QOS : BEST_EFFORT_RELIABILITY_QOS;

@@ -1,4 +1,4 @@
-// The DDS domain of every component, from VPSC_DOMAIN_ID (components/common/dds.cpp), checked before any
+// The DDS domain of every component, from VPSC_DOMAIN_ID (components/runtime/dds.cpp), checked before any
 // participant exists: the ids Cyclone DDS 0.10.2 can use -- 0-232 with its default port mapping, 0-230 with
 // DDS Security (its security plugin refuses a governance document naming a higher domain) -- and a clear
 // error naming the variable, the value and the valid range otherwise.

@@ -1,4 +1,4 @@
-// Marker-based visibility (components/camera) on synthetic camera images: an ArUco marker drawn by OpenCV,
+// Marker-based visibility (solver/camera) on synthetic camera images: an ArUco marker drawn by OpenCV,
 // placed at a known pose by the pinhole projection of the robot pair's intrinsics.
 #include <gtest/gtest.h>
 

@@ -7,7 +7,7 @@
 #include <iterator>
 #include <random>
 
-#include "crc32.hpp"
+#include "vpsc/crc32.hpp"
 #include "operator_packet.hpp"
 #include "udp.hpp"
 

@@ -1,4 +1,4 @@
-// The simulated camera (components/camera/renderer): frames rendered headless through EGL/Mesa put the end
+// The simulated camera (solver/camera/renderer): frames rendered headless through EGL/Mesa put the end
 // effector's markers where the pinhole model projects them, hide them behind objects, and are repeatable.
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// The safety gate's core (components/safety): crafted bad commands -- beyond a joint limit, a jump, into a
+// The safety gate's core (solver/safety): crafted bad commands -- beyond a joint limit, a jump, into a
 // collision, stale, NaN, the wrong size, a velocity reversal -- are never forwarded; a stale arm brakes
 // within the acceleration limit without a jump; repeated violations latch the gate until a reset.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// The start-up check of a process's DDS Security identity (components/common/security_identity.hpp): which
+// The start-up check of a process's DDS Security identity (components/runtime/security_identity.hpp): which
 // certificate and key a Cyclone config list gives a participant, and that a key which is not the
 // certificate's is refused naming both files. Keys and certificates are made here with OpenSSL (P-256, as
 // launch-scripts/security.sh makes them).

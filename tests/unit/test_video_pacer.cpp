@@ -1,4 +1,4 @@
-// The operator-view video keeps real time when rendering falls behind (components/camera/video_pacer.hpp).
+// The operator-view video keeps real time when rendering falls behind (solver/camera/video_pacer.hpp).
 #include <gtest/gtest.h>
 
 #include "video_pacer.hpp"

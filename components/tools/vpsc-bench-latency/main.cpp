@@ -13,7 +13,7 @@
 #include <iostream>
 #include <map>
 
-#include "cli.hpp"
+#include "vpsc/cli.hpp"
 #include "node.hpp"
 #include "process.hpp"
 #include "vpsc/statistics.hpp"

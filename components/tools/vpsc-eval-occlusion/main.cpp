@@ -29,7 +29,7 @@
 #include <thread>
 #include <vector>
 
-#include "../../components/common/cli.hpp"
+#include "vpsc/cli.hpp"
 #include "marker_visibility.hpp"
 #include "renderer.hpp"
 #include "vpsc/errors.hpp"

@@ -4,7 +4,7 @@
 #include <iostream>
 #include <mutex>
 
-#include "cli.hpp"
+#include "vpsc/cli.hpp"
 #include "platform.hpp"
 #include "vpsc/errors.hpp"
 

@@ -9,7 +9,7 @@
 #include <filesystem>
 #include <thread>
 
-#include "cli.hpp"
+#include "vpsc/cli.hpp"
 #include "mcap.hpp"
 #include "node.hpp"
 #include "process.hpp"

@@ -1,5 +1,5 @@
 // Every topic of the vpsc graph in one place: its name, type and QoS profile. Readers and writers are made
-// from these specs only (components/common/dds.hpp), so both ends of a topic always share one QoS -- a
+// from these specs only (components/runtime/dds.hpp), so both ends of a topic always share one QoS -- a
 // best-effort writer never meets a reliable reader. The README's "DDS topics" table lists the same.
 #pragma once
 

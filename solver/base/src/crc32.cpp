@@ -1,4 +1,4 @@
-#include "crc32.hpp"
+#include "vpsc/crc32.hpp"
 
 #include <array>
 

@@ -20,7 +20,7 @@
 #include <string>
 #include <vector>
 
-#include "crc32.hpp"  // vpsc::crc32, in this namespace as bag::crc32 for the format code
+#include "vpsc/crc32.hpp"  // vpsc::crc32, in this namespace as bag::crc32 for the format code
 
 namespace vpsc::bag {
 

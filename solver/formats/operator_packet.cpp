@@ -3,7 +3,7 @@
 #include <cstdio>
 #include <cstring>
 
-#include "crc32.hpp"
+#include "vpsc/crc32.hpp"
 
 namespace vpsc::input {
 

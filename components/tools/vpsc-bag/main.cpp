@@ -15,7 +15,7 @@
 #include <thread>
 
 #include "bag_file.hpp"
-#include "cli.hpp"
+#include "vpsc/cli.hpp"
 #include "dds.hpp"
 #include "dds_raw.hpp"
 #include "node.hpp"

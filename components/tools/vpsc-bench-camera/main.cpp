@@ -13,7 +13,7 @@
 #include <fstream>
 #include <vector>
 
-#include "cli.hpp"
+#include "vpsc/cli.hpp"
 #include "marker_visibility.hpp"
 #include "node.hpp"
 #include "process.hpp"

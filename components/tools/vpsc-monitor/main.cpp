@@ -14,7 +14,7 @@
 #include <sstream>
 
 #include "arms.hpp"
-#include "cli.hpp"
+#include "vpsc/cli.hpp"
 #include "node.hpp"
 #include "vpsc/collision.hpp"
 #include "vpsc/scene.hpp"

@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "../common/cli.hpp"
+#include "vpsc/cli.hpp"
 #include "vpsc/errors.hpp"
 #include "vpsc/solver.hpp"
 #include "vpsc/visibility.hpp"

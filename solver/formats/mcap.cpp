@@ -1,6 +1,6 @@
 #include "mcap.hpp"
 
-#include "crc32.hpp"
+#include "vpsc/crc32.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>

@@ -1,0 +1,26 @@
+# Offline tools and benchmarks: programs that are not nodes of the graph. They use the cores (solver/) and,
+# where they talk to a running graph, the runtime; nothing of the graph uses them.
+add_executable(vpsc-bag vpsc-bag/main.cpp)
+target_link_libraries(vpsc-bag PRIVATE vpsc_bag)
+add_executable(vpsc-monitor vpsc-monitor/main.cpp)
+target_link_libraries(vpsc-monitor PRIVATE vpsc_node)
+add_executable(vpsc-kin vpsc-kin/main.cpp)
+target_link_libraries(vpsc-kin PRIVATE vpsc_solver)
+add_executable(vpsc-scene-check vpsc-scene-check/main.cpp)
+target_link_libraries(vpsc-scene-check PRIVATE vpsc_solver)
+# The Table I evaluation; --visibility marker renders the camera and runs the marker backend.
+add_executable(vpsc-eval-occlusion vpsc-eval-occlusion/main.cpp)
+target_link_libraries(vpsc-eval-occlusion PRIVATE vpsc_solver vpsc_render Threads::Threads)
+
+if(VPSC_BUILD_BENCHMARKS)
+  add_executable(vpsc-bench-solver vpsc-bench-solver/main.cpp vpsc-bench-solver/trajectory.cpp)
+  target_link_libraries(vpsc-bench-solver PRIVATE vpsc_solver)
+  add_executable(vpsc-bench-distance vpsc-bench-distance/main.cpp)
+  target_link_libraries(vpsc-bench-distance PRIVATE vpsc_solver fcl)
+  add_executable(vpsc-bench-latency vpsc-bench-latency/main.cpp)
+  target_link_libraries(vpsc-bench-latency PRIVATE vpsc_node)
+  add_executable(vpsc-bench-camera vpsc-bench-camera/main.cpp)
+  target_link_libraries(vpsc-bench-camera PRIVATE vpsc_node vpsc_render)
+  add_executable(vpsc-bench-record vpsc-bench-record/main.cpp)
+  target_link_libraries(vpsc-bench-record PRIVATE vpsc_bag)
+endif()
