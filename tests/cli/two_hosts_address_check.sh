@@ -3,7 +3,7 @@
 # its lines one at a time, as the real one may: the host's own address, given first, must be accepted every
 # time. (Piped into `grep -q` under pipefail, `ip` was killed by SIGPIPE once grep had its match, and the
 # pipeline's failure refused a valid address now and then -- always, with this `ip`.) An address the host
-# does not have is still refused. A ctest; tests/CMakeLists.txt.
+# does not have is still refused. A ctest; tests/cli/CMakeLists.txt.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 tmp="$(mktemp -d)"

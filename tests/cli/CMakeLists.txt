@@ -1,0 +1,273 @@
+# Command-line tests (label cli): one program run with arguments, its exit status and its output checked.
+# vpsc_cli_test: tests/CMakeLists.txt.
+set(VPSC_BAGS ${VPSC_TEST_DATA_DIR}/bags)
+
+# vpsc-kin is a user-facing tool: check its output and its errors from the command line.
+vpsc_cli_test(vpsc_kin.fk_matches_fact_sheet
+  COMMAND $<TARGET_FILE:vpsc-kin> fk ${VPSC_PARAMS_DIR}/robots/ur5.urdf base_link tool0 0.3 -1.2 1.1 -0.9 1.4 0.5
+  PASS "position_m 0\\.601543 0\\.314974 0\\.541541\nquaternion_xyzw 0\\.165358 0\\.240921 0\\.894953 0\\.337155")
+vpsc_cli_test(vpsc_kin.wrong_joint_count_is_an_error
+  COMMAND $<TARGET_FILE:vpsc-kin> fk ${VPSC_PARAMS_DIR}/robots/ur5.urdf base_link tool0 0.1 0.2
+  PASS "has 6 movable joints .*got 2 joint values")
+vpsc_cli_test(vpsc_kin.unknown_link_is_an_error
+  COMMAND $<TARGET_FILE:vpsc-kin> fk ${VPSC_PARAMS_DIR}/robots/ur5.urdf base_link no_such_link 0 0 0 0 0 0
+  PASS "ur5\\.urdf: unknown link 'no_such_link'; the URDF has: .*tool0")
+vpsc_cli_test(vpsc_kin.info_lists_chain_and_capsules
+  COMMAND $<TARGET_FILE:vpsc-kin> info ${VPSC_PARAMS_DIR}/robots/jaco7.urdf
+  PASS "chain root -> j2s7s300_end_effector, 7 movable joints, 9 capsules.*j2s7s300_joint_1 +continuous +-inf +inf +0\\.6283.*j2s7s300_hand +body 7")
+# The shipped robot-pair files start collision-free in the shipped scene (vpsc-kin pair exits 1 otherwise).
+foreach(pair ur5_sawyer jaco7_pair)
+  vpsc_cli_test(vpsc_kin.${pair}_starts_collision_free
+    COMMAND $<TARGET_FILE:vpsc-kin> pair ${VPSC_PARAMS_DIR}/pairs/${pair}.yaml ${VPSC_PARAMS_DIR}/scenes/tabletop_occluder.yaml
+    PASS "checked: [0-9]+ arm-arm/self pairs, [0-9]+ arm-scene pairs.*start configuration: arm-arm 0\\.[0-9]+ m"
+    FAIL "IN COLLISION")
+endforeach()
+
+# The solver benchmark is not a test, but its pipeline is: a short run must complete with no limit violation
+# and no collision (--check), and its goal-file reader must refuse bad files clearly. Timings are not checked.
+if(VPSC_BUILD_BENCHMARKS)
+  vpsc_cli_test(bench_solver.short_sweep_is_safe
+    COMMAND $<TARGET_FILE:vpsc-bench-solver> --duration 3 --no-scale --check
+    PASS "safety: 0 updates with a limit violation or a collision")
+  vpsc_cli_test(bench_solver.reads_goal_csv
+    COMMAND $<TARGET_FILE:vpsc-bench-solver> --pair ${VPSC_PARAMS_DIR}/pairs/ur5_sawyer.yaml
+            --goals ${VPSC_TEST_DATA_DIR}/goals_example.csv --no-scale --check
+    PASS "goals_example.csv.*\nur5_sawyer .*safety: 0 updates")
+  vpsc_cli_test(bench_solver.rejects_unnormalised_goal
+    COMMAND $<TARGET_FILE:vpsc-bench-solver> --pair ${VPSC_PARAMS_DIR}/pairs/ur5_sawyer.yaml
+            --goals ${VPSC_TEST_DATA_DIR}/bad/goals_unnormalised.csv
+    PASS "goals_unnormalised.csv:3: quaternion .* unit norm within 1e-3, got norm 2")
+  vpsc_cli_test(bench_solver.goals_need_a_pair
+    COMMAND $<TARGET_FILE:vpsc-bench-solver> --goals ${VPSC_TEST_DATA_DIR}/goals_example.csv
+    PASS "--goals needs --pair")
+endif()
+
+# The task scenes really demand their stated viewpoint: few free viewpoints see the end effector, and those
+# that do are around the expected direction (vpsc-scene-check exits 3 otherwise).
+vpsc_cli_test(scene_check.scenes_demand_their_viewpoint
+  COMMAND $<TARGET_FILE:vpsc-scene-check> --samples 500 --max-fraction 0.35
+  PASS "refrigerator +ur5_sawyer.*light_bulb +jaco7_pair.*box +jaco7_pair"
+  FAIL "check failed")
+vpsc_cli_test(scene_check.unknown_option_is_an_error
+  COMMAND $<TARGET_FILE:vpsc-scene-check> --sample 5
+  PASS "unknown option '--sample'")
+
+# A small Table I evaluation: the closed loop produces clear views and never a collision (--check).
+vpsc_cli_test(eval_occlusion.small_run_finds_views_without_collisions
+  COMMAND $<TARGET_FILE:vpsc-eval-occlusion> --trials 6 --methods vsms,adc --check
+  TIMEOUT 600 PASS "jaco7_pair / box.*vsms +[1-6]/6" FAIL "check failed")
+# The closed loop through the camera: rendered frames, the ArUco marker backend's verdict to the arbiter.
+vpsc_cli_test(eval_occlusion.marker_backend_on_rendered_images_finds_clear_views
+  COMMAND $<TARGET_FILE:vpsc-eval-occlusion> --trials 3 --methods vsms --visibility marker
+          --check --min-success 0.66
+  TIMEOUT 600 PASS "jaco7_pair / box.*marker backend on [0-9]+ rendered frames" FAIL "check failed")
+vpsc_cli_test(eval_occlusion.bad_method_is_an_error
+  COMMAND $<TARGET_FILE:vpsc-eval-occlusion> --methods vsm
+  PASS "--methods: unknown value 'vsm'; valid: vsms, adc, vsms-no-distance, vsms-paper")
+
+# The evaluation is deterministic: the same seed gives the same CSV, whatever the thread count.
+set(VPSC_EVAL_DET_DIR ${VPSC_TESTS_BINARY_DIR}/eval_determinism)
+file(MAKE_DIRECTORY ${VPSC_EVAL_DET_DIR})
+vpsc_cli_test(eval_occlusion.determinism_one_thread
+  COMMAND $<TARGET_FILE:vpsc-eval-occlusion> --trials 4 --pairs jaco7_pair --scenes box --methods vsms,adc
+          --seed 7 --threads 1 --out ${VPSC_EVAL_DET_DIR}/one_thread.csv
+  PROPERTIES FIXTURES_SETUP eval_determinism)
+vpsc_cli_test(eval_occlusion.determinism_two_threads
+  COMMAND $<TARGET_FILE:vpsc-eval-occlusion> --trials 4 --pairs jaco7_pair --scenes box --methods vsms,adc
+          --seed 7 --threads 2 --out ${VPSC_EVAL_DET_DIR}/two_threads.csv
+  PROPERTIES FIXTURES_SETUP eval_determinism)
+vpsc_cli_test(eval_occlusion.same_seed_same_results
+  COMMAND ${CMAKE_COMMAND} -E compare_files ${VPSC_EVAL_DET_DIR}/one_thread.csv ${VPSC_EVAL_DET_DIR}/two_threads.csv
+  PROPERTIES FIXTURES_REQUIRED eval_determinism)
+# ... and a selection (--only, other scenes listed too) reruns exactly those trials, with the same starts.
+vpsc_cli_test(eval_occlusion.selection_runs_the_same_trials
+  COMMAND $<TARGET_FILE:vpsc-eval-occlusion> --trials 4 --pairs jaco7_pair --scenes light_bulb,box
+          --methods vsms,adc --seed 7 --only 3,1 --out ${VPSC_EVAL_DET_DIR}/selection.csv
+  PROPERTIES FIXTURES_SETUP eval_determinism)
+vpsc_cli_test(eval_occlusion.selection_matches_the_full_run
+  COMMAND ${CMAKE_COMMAND} -DFULL=${VPSC_EVAL_DET_DIR}/one_thread.csv
+          -DSUBSET=${VPSC_EVAL_DET_DIR}/selection.csv -DFILTER=,box, -P ${VPSC_TESTS_DIR}/cmake/compare_csv_rows.cmake
+  PROPERTIES FIXTURES_REQUIRED eval_determinism)
+vpsc_cli_test(eval_occlusion.selection_beyond_trials_is_an_error
+  COMMAND $<TARGET_FILE:vpsc-eval-occlusion> --trials 4 --only 4
+  PASS "--only: trial 4 is not below --trials 4")
+
+# Every executable of the graph answers --help with its usage (exit 0).
+foreach(component robot-sim solver arbiter visibility input-mapper operator-sim monitor bench-latency bag
+        input-bridge input-send camera-capture camera-sim)
+  vpsc_cli_test(help.vpsc-${component}
+    COMMAND $<TARGET_FILE:vpsc-${component}> --help
+    PASS "usage: vpsc-${component} ")
+endforeach()
+
+# ---- Recording and replay (vpsc-bag, MCAP) ----
+# Bad files: a clear error (exit 3) naming the offset, from every command that reads; play refuses before
+# it creates any DDS entity.
+foreach(case "not_mcap;offset 0: not an MCAP file" "truncated;truncated Chunk record"
+             "bad_chunk_crc;Chunk CRC mismatch" "unknown_opcode;opcode 0x42"
+             "channel_without_schema;refers to schema 99")
+  list(GET case 0 file)
+  list(GET case 1 expected)
+  foreach(command info play)
+    vpsc_cli_test(vpsc_bag.${command}_refuses_${file}
+      COMMAND $<TARGET_FILE:vpsc-bag> ${command} ${VPSC_BAGS}/corrupt/${file}.mcap
+      EXPECT_EXIT 3 PASS "${expected}")
+  endforeach()
+endforeach()
+# A directory given as a recording (DIR): every command that reads one names it and says why, as for a bad
+# file.
+foreach(case "info;info;DIR" "play;play;DIR" "export;export;DIR;--topic;vpsc/mode;--csv"
+             "compare_expected;compare;DIR;${VPSC_BAGS}/small.mcap;--topic;vpsc/mode;--match;mode"
+             "compare_actual;compare;${VPSC_BAGS}/small.mcap;DIR;--topic;vpsc/mode;--match;mode"
+             "lockstep;play;DIR;--lockstep;vpsc-solver")
+  list(POP_FRONT case name)
+  list(TRANSFORM case REPLACE "^DIR$" "${VPSC_BAGS}/corrupt")
+  vpsc_cli_test(vpsc_bag.${name}_refuses_a_directory
+    COMMAND $<TARGET_FILE:vpsc-bag> ${case}
+    EXPECT_EXIT 3 PASS "bad recording: .*/bags/corrupt: a directory, not an MCAP file")
+endforeach()
+# A message that does not decode against its schema (corrupt/undecodable.mcap: every record and CRC right):
+# info, a diagnostic, reports it per topic with the first error and exits 0; play refuses the whole file and
+# export the topic (exit 3).
+vpsc_cli_test(vpsc_bag.info_counts_the_messages_that_do_not_decode
+  COMMAND $<TARGET_FILE:vpsc-bag> info ${VPSC_BAGS}/corrupt/undecodable.mcap
+  EXPECT_EXIT 0 PASS
+  "decoding: +1 of [0-9]+ messages do not decode against their schema.*\n    vpsc/joint_states: 1 of [0-9]+ do not decode; first: [^\n]*message [0-9]+ on 'vpsc/joint_states' .*field 'arm': string length of 4294967295 exceeds its bound")
+vpsc_cli_test(vpsc_bag.info_says_every_message_decodes
+  COMMAND $<TARGET_FILE:vpsc-bag> info ${VPSC_BAGS}/small.mcap
+  PASS "decoding: +all [0-9]+ messages decode against their schemas")
+foreach(case "play;play" "export;export;--topic;vpsc/joint_states;--csv")
+  list(POP_FRONT case name)
+  list(INSERT case 1 ${VPSC_BAGS}/corrupt/undecodable.mcap)
+  vpsc_cli_test(vpsc_bag.${name}_refuses_a_message_that_does_not_decode
+    COMMAND $<TARGET_FILE:vpsc-bag> ${case}
+    EXPECT_EXIT 3 PASS "message [0-9]+ on 'vpsc/joint_states' .*does not decode as vpsc_msgs::JointState")
+endforeach()
+# --start past the last message: refused before any DDS entity (with --loop it used to spin a core forever).
+vpsc_cli_test(vpsc_bag.play_start_past_the_end_is_refused
+  COMMAND $<TARGET_FILE:vpsc-bag> play ${VPSC_BAGS}/small.mcap --loop --start 100
+  EXPECT_EXIT 2 TIMEOUT 30
+  PASS "--start 100.000 s is past the last message: the messages to play span 0.[0-9]+ s of .*small.mcap")
+vpsc_cli_test(vpsc_bag.info_reads_an_interrupted_recording
+  COMMAND $<TARGET_FILE:vpsc-bag> info ${VPSC_BAGS}/corrupt/interrupted.mcap
+  PASS "summary: +none: the recording was interrupted.*vpsc/joint_states +[1-9]")
+vpsc_cli_test(vpsc_bag.info_lists_topics_types_counts
+  COMMAND $<TARGET_FILE:vpsc-bag> info ${VPSC_BAGS}/box_session.mcap
+  PASS "summary: +yes.*vpsc/joint_states +[0-9]+ msgs +[0-9.]+ Hz +[0-9]+ B  vpsc_msgs::JointState  best_effort/volatile")
+vpsc_cli_test(vpsc_bag.export_csv_has_decoded_columns
+  COMMAND $<TARGET_FILE:vpsc-bag> export ${VPSC_BAGS}/box_session.mcap --topic vpsc/joint_commands --csv
+  PASS "^log_time_ns,publish_time_ns,arm,header\\.stamp\\.sec,header\\.stamp\\.nanosec,header\\.frame_id,name\\[0\\],.*position\\[0\\].*\n[0-9]+,[0-9]+,(manipulator|camera_arm),")
+vpsc_cli_test(vpsc_bag.export_unknown_topic_is_an_error
+  COMMAND $<TARGET_FILE:vpsc-bag> export ${VPSC_BAGS}/box_session.mcap --topic vpsc/nope --csv
+  PASS "'vpsc/nope' is not in .*box_session.mcap; it has: .*vpsc/joint_states")
+vpsc_cli_test(vpsc_bag.export_into_a_directory_says_why_it_cannot
+  COMMAND $<TARGET_FILE:vpsc-bag> export ${VPSC_BAGS}/small.mcap --topic vpsc/mode --csv -o ${VPSC_BAGS}/corrupt
+  EXPECT_EXIT 1 PASS "export: cannot write .*/bags/corrupt: Is a directory")
+vpsc_cli_test(vpsc_bag.compare_a_file_with_itself
+  COMMAND $<TARGET_FILE:vpsc-bag> compare ${VPSC_BAGS}/box_session.mcap ${VPSC_BAGS}/box_session.mcap
+          --topic vpsc/joint_states --match header.stamp.sec,header.stamp.nanosec,arm
+  PASS "0 expected unmatched.*identical within tolerance")
+# The reference TypeScript reader (tests/mcap-check) on the fixtures. box_session.mcap was recorded before the
+# IDL's `component` members were renamed (its schemas say `component`); small.mcap after, and with it the
+# project's IDL goes through Foxglove's parser whole.
+vpsc_cli_test(vpsc_bag.reference_reader_decodes_the_session
+  COMMAND ${VPSC_TESTS_DIR}/mcap-check/run.sh ${VPSC_BAGS}/box_session.mcap $<TARGET_FILE:vpsc-bag>
+  PASS "mcap-check: OK" PROPERTIES SKIP_RETURN_CODE 77)
+vpsc_cli_test(vpsc_bag.reference_reader_decodes_a_recording_and_the_project_idl
+  COMMAND ${VPSC_TESTS_DIR}/mcap-check/run.sh ${VPSC_BAGS}/small.mcap $<TARGET_FILE:vpsc-bag>
+          ${CMAKE_SOURCE_DIR}/idl/vpsc_msgs.idl
+  PASS "mcap-check: OK" PROPERTIES SKIP_RETURN_CODE 77)
+
+# ---- The launch scripts' arguments, refused before anything starts ----
+# --domain: the same ranges as VPSC_DOMAIN_ID (0-232, 0-230 with --security). (--security takes a folder that
+# exists; the check comes before its contents.)
+foreach(case "graph;graph.sh;start;--run-dir;${VPSC_TESTS_BINARY_DIR}/domain-check"
+             "solver_host;solver-host.sh;--self;127.0.0.1;--peer;127.0.0.2"
+             "input_host;input-host.sh;--self;127.0.0.1;--peer;127.0.0.2")
+  list(GET case 0 name)
+  list(GET case 1 script)
+  list(SUBLIST case 2 -1 args)
+  vpsc_cli_test(launch_scripts.${name}_refuses_a_domain_beyond_232
+    COMMAND ${CMAKE_SOURCE_DIR}/launch-scripts/${script} ${args} --domain 233
+    TIMEOUT 60 PASS "--domain: expected a DDS domain id in \\[0, 232\\] \\(with --security \\[0, 230\\]\\), got '233'")
+  vpsc_cli_test(launch_scripts.${name}_refuses_a_domain_beyond_230_with_security
+    COMMAND ${CMAKE_SOURCE_DIR}/launch-scripts/${script} ${args} --domain 231 --security ${VPSC_TESTS_BINARY_DIR}
+    TIMEOUT 60 PASS "--domain: expected a DDS domain id in \\[0, 230\\] with --security \\(DDS Security cannot use a higher domain, \\[0, 232\\] without\\), got '231'")
+endforeach()
+foreach(case "soak;--run-dir;${VPSC_TESTS_BINARY_DIR}/domain-check"
+             "demo;--no-build;--run-dir;${VPSC_TESTS_BINARY_DIR}/domain-check")
+  list(GET case 0 script)
+  list(SUBLIST case 1 -1 args)
+  vpsc_cli_test(launch_scripts.${script}_refuses_a_domain_beyond_232
+    COMMAND ${CMAKE_SOURCE_DIR}/launch-scripts/${script}.sh ${args} --domain 233
+    TIMEOUT 60 PASS "--domain: expected a DDS domain id in \\[0, 232\\] \\(with --security \\[0, 230\\]\\), got '233'")
+endforeach()
+# check_domain (launch-scripts/dds-domain.sh) itself: digits only, leading zeros in any number, the value in
+# range (as VPSC_DOMAIN_ID in components/runtime/dds.cpp).
+vpsc_cli_test(launch_scripts.check_domain_counts_the_value_not_the_digits
+  COMMAND bash -c "die() { echo \"refused: $*\"; exit 1; }; source '${CMAKE_SOURCE_DIR}/launch-scripts/dds-domain.sh'; for d in 0 007 000 0000 0192 0000000232; do check_domain --domain \"$d\"; done; check_domain --domain 0230 on; for d in 0233 233 '' ' 7' +7 7x 0x10; do ( check_domain --domain \"$d\" ) >/dev/null && { echo \"accepted '$d'\"; exit 1; }; done; ( check_domain --domain 0231 on ) >/dev/null && exit 1; echo all-as-expected"
+  TIMEOUT 60 PASS "^all-as-expected")
+# The two-host scripts' --self check with an `ip` that writes line by line.
+vpsc_cli_test(launch_scripts.own_address_accepted_even_when_ip_writes_line_by_line
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/two_hosts_address_check.sh
+  PASS "two_hosts_address_check: the host's own address accepted, another refused")
+# The soak's bounds (the run itself: tests/integration).
+vpsc_cli_test(soak.bad_arguments_are_refused
+  COMMAND ${CMAKE_SOURCE_DIR}/launch-scripts/soak.sh --duration 5
+  PASS "--duration: at least 10 s, got 5")
+vpsc_cli_test(soak.bad_ee_error_bound_is_refused
+  COMMAND ${CMAKE_SOURCE_DIR}/launch-scripts/soak.sh --max-ee-error-mm-p95 20mm
+  PASS "--max-ee-error-mm-p95: expected a non-negative number, got '20mm'")
+
+# ---- The input PC's link (vpsc-input-send, vpsc-input-bridge) ----
+vpsc_cli_test(vpsc_input_send.bad_csv_names_line_and_column
+  COMMAND $<TARGET_FILE:vpsc-input-send> --to 127.0.0.1:9 --csv ${VPSC_TEST_DATA_DIR}/bad/input_bad_row.csv
+  PASS "input_bad_row.csv:3: column right_qw: not a finite number: 'x'")
+# Button bits 3-31 are reserved (the bridge refuses such packets): refused in the CSV, before anything is sent.
+vpsc_cli_test(vpsc_input_send.reserved_button_bits_name_line_and_column
+  COMMAND $<TARGET_FILE:vpsc-input-send> --to 127.0.0.1:9 --csv ${VPSC_TEST_DATA_DIR}/bad/input_reserved_buttons.csv
+  PASS "input_reserved_buttons.csv:3: left_buttons must be a whole number 0-7: bits 3-31 are reserved \\(bit 0 clutch, 1 nudge, 2 exploration\\), got '8'")
+vpsc_cli_test(vpsc_input_send.bad_address_is_a_usage_error
+  COMMAND $<TARGET_FILE:vpsc-input-send> --to 127.0.0.1 --scenario ${VPSC_TEST_DATA_DIR}/scenarios/reach_right.yaml
+  PASS "--to: expected HOST:PORT, got '127.0.0.1'")
+vpsc_cli_test(vpsc_input_bridge.bad_listen_address_names_the_file
+  COMMAND $<TARGET_FILE:vpsc-input-bridge> --params ${VPSC_TEST_DATA_DIR}/bad/input_bridge_bad_address.yaml
+  PASS "input_bridge_bad_address.yaml: listen address '10.0.0.300' is not an IPv4 address")
+
+# ---- The camera and visibility nodes' params ----
+vpsc_cli_test(vpsc_camera_capture.absent_device_is_a_clear_error
+  COMMAND $<TARGET_FILE:vpsc-camera-capture> --params ${VPSC_TEST_DATA_DIR}/bad/camera_absent.yaml
+  EXPECT_EXIT 1
+  PASS "camera device '/dev/video_vpsc_absent' .*camera_absent.yaml.* cannot be opened: absent, busy or not permitted")
+vpsc_cli_test(vpsc_camera_sim.wrong_aspect_ratio_names_the_key
+  COMMAND $<TARGET_FILE:vpsc-camera-sim> --params ${VPSC_TEST_DATA_DIR}/bad/camera_sim_bad_size.yaml
+  EXPECT_EXIT 2
+  PASS "camera_sim_bad_size.yaml: image_size: renderer image size: 640x480 is not the camera's 1280x720 scaled .*for width 640 the height would be 360")
+vpsc_cli_test(vpsc_camera_sim.bad_video_file_is_a_usage_error
+  COMMAND $<TARGET_FILE:vpsc-camera-sim> --params ${VPSC_PARAMS_DIR}/nodes/camera-sim.yaml --video /tmp/vpsc-view.mkv
+  EXPECT_EXIT 2 PASS "--video: '/tmp/vpsc-view.mkv' must end in .mp4 or .avi")
+vpsc_cli_test(vpsc_camera_sim.video_folder_must_exist
+  COMMAND $<TARGET_FILE:vpsc-camera-sim> --params ${VPSC_PARAMS_DIR}/nodes/camera-sim.yaml --video /nonexistent-vpsc/view.mp4
+  EXPECT_EXIT 2 PASS "--video: the folder '/nonexistent-vpsc' of '/nonexistent-vpsc/view.mp4' does not exist")
+vpsc_cli_test(vpsc_visibility.unknown_backend_names_the_key
+  COMMAND $<TARGET_FILE:vpsc-visibility> --params ${VPSC_TEST_DATA_DIR}/bad/visibility_bad_backend.yaml
+  EXPECT_EXIT 2 PASS "visibility_bad_backend.yaml: backend: expected 'ray_cast' .* or 'marker' .*, got 'lidar'")
+
+# ---- The layers: the DDS-free cores (solver/) include and link nothing of the graph (components/) ----
+vpsc_cli_test(layers.solver_cores_do_not_depend_on_the_graph
+  COMMAND python3 ${VPSC_TESTS_DIR}/tools/check_layers.py ${CMAKE_SOURCE_DIR}
+  PASS "depends on nothing of components/")
+
+# ---- The fresh machine: the README's package list, and the skip check of launch-scripts/test.sh ----
+vpsc_cli_test(readme.package_list_is_what_setup_installs
+  COMMAND python3 ${VPSC_TESTS_DIR}/tools/check_readme_packages.py ${CMAKE_SOURCE_DIR}/README.md
+          ${CMAKE_SOURCE_DIR}/launch-scripts/setup.sh
+  PASS "readme packages: [0-9]+ listed, as setup.sh installs")
+# A skip that tests/allowed-skips.txt allows passes; any other fails the run (exit 1, naming the test): exit 1
+# with only the MCAP reader's skip named as not allowed, the two-host skip allowed.
+vpsc_cli_test(test_sh.a_skip_the_machine_does_not_forbid_fails_the_run
+  COMMAND python3 ${VPSC_TESTS_DIR}/tools/ctest_skips.py ${VPSC_TEST_DATA_DIR}/junit/skips.xml
+          --allow-file ${VPSC_TESTS_DIR}/allowed-skips.txt
+  EXPECT_EXIT 1
+  PASS "FAILED: vpsc_bag.reference_reader_decodes_the_session should have run"
+  FAIL "veth pair  \\[NOT ALLOWED|FAILED: two_hosts")

@@ -1,0 +1,109 @@
+# Integration tests (label integration): the real executables on a private DDS domain (loopback config), and
+# the scripts that start several processes or build the project again. Run one at a time unless PARALLEL:
+# each starts a whole graph, and two at once would share the 2 cores of the CI machine.
+# vpsc_integration_test, vpsc_integration_script: tests/CMakeLists.txt.
+set(VPSC_BAGS ${VPSC_TEST_DATA_DIR}/bags)
+
+foreach(name graph input_bridge safety_gate_node)
+  vpsc_integration_test(${name} LIBS vpsc_node vpsc_input)
+endforeach()
+vpsc_integration_test(launch LIBS vpsc_node vpsc_input vpsc_camera)  # vpsc_camera: reads the demo's video
+vpsc_integration_test(step_log LIBS vpsc_node vpsc_input TIMEOUT 120 PARALLEL)  # no child processes
+# The shipped DDS config's receive buffers: their resident cost, and the largest image through them.
+vpsc_integration_test(dds_receive_buffers LIBS vpsc_node TIMEOUT 180)
+# Fault injection: every component killed in turn; the recording read back with vpsc_bag.
+vpsc_integration_test(faults LIBS vpsc_node vpsc_bag TIMEOUT 400)
+vpsc_integration_test(camera_sim LIBS vpsc_node vpsc_camera)
+vpsc_integration_test(marker_backend LIBS vpsc_node vpsc_camera PARALLEL INCLUDES ${VPSC_TESTS_DIR}/unit)
+
+# ---- Recording and replay ----
+# Deterministic replay: the recorded session replayed in lockstep into a fresh solver / arbiter reproduces
+# their recorded outputs exactly (tolerance 1e-9: bit-identical in practice); with one objective weight
+# changed the same test reports a difference (it can fail). Each on its own domain, so they may run together.
+set(VPSC_LOCKSTEP ${CMAKE_CURRENT_SOURCE_DIR}/lockstep_replay.sh --build ${CMAKE_BINARY_DIR}
+    --fixture ${VPSC_BAGS}/box_session.mcap)
+foreach(case "solver_reproduces_recorded_joint_commands;--component;vpsc-solver;--topic;vpsc/joint_commands;--match;cycle,arm;--domain;181"
+             "arbiter_reproduces_recorded_viewpoint_goals;--component;vpsc-arbiter;--topic;vpsc/viewpoint_goal;--match;cycle;--domain;182"
+             "changed_solver_weight_is_detected;--component;vpsc-solver;--topic;vpsc/joint_commands;--match;cycle,arm;--domain;183;--weight;ee_position=10.0;--expect;different")
+  list(POP_FRONT case name)
+  vpsc_integration_script(lockstep.${name} COMMAND ${VPSC_LOCKSTEP} ${case} PARALLEL
+    TIMEOUT 120 PASS "lockstep replay reproduces|the replay test can fail")
+endforeach()
+# Timed play against a reader in the test (its own private domain, no graph).
+vpsc_integration_test(bag_play LIBS vpsc_node vpsc_bag TIMEOUT 180)
+# Round trip (live graph -> MCAP -> replay into a fresh domain -> MCAP: same messages, byte for byte) and a
+# SIGKILLed recorder's file. (The reference reader on the fixtures: tests/cli.)
+vpsc_integration_script(vpsc_bag.round_trip_and_killed_recorder
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bag_roundtrip.sh ${CMAKE_BINARY_DIR} 184 185
+  TIMEOUT 180 PASS "round trip: every topic identical")
+
+# ---- Security: DDS Security on the loopback (launch-scripts/security.sh) ----
+vpsc_integration_script(security.authorised_graph_works_and_everything_else_is_refused
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/security.sh ${CMAKE_BINARY_DIR} 187
+  TIMEOUT 240 PASS "security: every check passed")
+# What each process and host is given (security_material.sh CASE).
+set(VPSC_SECURITY_MATERIAL ${CMAKE_CURRENT_SOURCE_DIR}/security_material.sh ${CMAKE_BINARY_DIR})
+set(VPSC_SECURITY_PASS "security material \\([a-z-]+\\): every check passed")
+vpsc_integration_script(security.each_host_gets_only_its_own_keys_and_runs_without_the_ca_key
+  COMMAND ${VPSC_SECURITY_MATERIAL} 188 host-bundles TIMEOUT 300 PASS "${VPSC_SECURITY_PASS}")
+vpsc_integration_script(security.mismatched_certificate_and_key_are_refused_at_start_up
+  COMMAND ${VPSC_SECURITY_MATERIAL} 189 mismatched-key TIMEOUT 300 PASS "${VPSC_SECURITY_PASS}")
+if(VPSC_BUILD_BENCHMARKS)
+  # The benchmark's identity may publish operator input: it is made only on request (create --with-bench).
+  vpsc_integration_script(security.default_material_has_no_benchmark_identity
+    COMMAND ${VPSC_SECURITY_MATERIAL} 0 bench-default TIMEOUT 300 PASS "${VPSC_SECURITY_PASS}")
+  vpsc_integration_script(security.benchmark_runs_with_its_own_material
+    COMMAND ${VPSC_SECURITY_MATERIAL} 0 bench-runs TIMEOUT 300 PASS "${VPSC_SECURITY_PASS}")
+endif()
+
+# ---- Reliability: the soak run, short (the full 10 minutes: launch-scripts/soak.sh) ----
+# (A test never fails on a timing: the deadline misses are reported here and bounded in the full soak, a
+# benchmark. Beside two busy processes 0.24 % of the solves took longer than 8 ms.)
+vpsc_integration_script(soak.short_run_holds_every_bound
+  COMMAND ${CMAKE_SOURCE_DIR}/launch-scripts/soak.sh --duration 60 --domain 186
+    --run-dir ${CMAKE_BINARY_DIR}/soak-short --max-deadline-miss-fraction 1
+  TIMEOUT 180 PASS "verdict: pass" PROPERTIES ENVIRONMENT "VPSC_BIN_DIR=${CMAKE_BINARY_DIR}/components")
+
+# ---- The input PC's link ----
+# Two hosts on one machine: network namespaces joined by a veth pair, DDS across it with multicast off, the
+# link cut and restored mid-motion (needs root; skipped with exit 77 and a message otherwise).
+vpsc_integration_script(two_hosts.follows_holds_on_a_cut_link_and_resumes_without_a_jump
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/two_hosts_netns.sh ${CMAKE_BINARY_DIR}
+  TIMEOUT 180 PASS "two hosts: the manipulator followed across the link" PROPERTIES SKIP_RETURN_CODE 77)
+# The input side built alone (VPSC_INPUT_ONLY), and its Windows code paths through MinGW's compiler.
+vpsc_integration_script(input_only_build.builds_the_input_side_alone
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/input_only_build.sh ${CMAKE_SOURCE_DIR}
+  TIMEOUT 300 PASS "input-only build: vpsc-input-bridge and vpsc-input-send")
+vpsc_integration_script(input_only_build.windows_code_paths_compile
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/windows_syntax_check.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR} PARALLEL
+  TIMEOUT 300 PASS "input-side sources compile for Windows" PROPERTIES SKIP_RETURN_CODE 77)
+
+# ---- Another vendor's DDS reads the graph: a Fast DDS 2.9 subscriber generated from idl/ by fastddsgen ----
+find_package(fastcdr CONFIG QUIET)
+find_package(fastrtps CONFIG QUIET)
+find_program(VPSC_FASTDDSGEN fastddsgen)
+set(fastdds_test interop.fastdds_subscriber_decodes_the_graphs_joint_commands_and_status)
+set(fastdds_pass "fastdds_interop: a Fast DDS subscriber built from idl/ decoded the graph's values")
+if(fastrtps_FOUND AND fastcdr_FOUND AND VPSC_FASTDDSGEN)
+  set(fastdds_gen ${VPSC_TESTS_BINARY_DIR}/fastdds)
+  set(fastdds_sources ${fastdds_gen}/vpsc_msgs.cxx ${fastdds_gen}/vpsc_msgsPubSubTypes.cxx)
+  # fastddsgen is the check that matters to other vendors: it refuses IDL 4 keywords as identifiers.
+  add_custom_command(OUTPUT ${fastdds_sources} ${fastdds_gen}/vpsc_msgs.h ${fastdds_gen}/vpsc_msgsPubSubTypes.h
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${fastdds_gen}
+    COMMAND ${VPSC_FASTDDSGEN} -replace -d ${fastdds_gen} ${CMAKE_SOURCE_DIR}/idl/vpsc_msgs.idl
+    DEPENDS ${CMAKE_SOURCE_DIR}/idl/vpsc_msgs.idl
+    COMMENT "fastddsgen: Fast DDS types from idl/vpsc_msgs.idl")
+  set_source_files_properties(${fastdds_sources} PROPERTIES COMPILE_OPTIONS "-w")  # generated code
+  add_executable(vpsc-fastdds-listener ${VPSC_TESTS_DIR}/interop/fastdds_listener.cpp ${fastdds_sources})
+  set_target_properties(vpsc-fastdds-listener PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${VPSC_TESTS_BINARY_DIR})
+  target_include_directories(vpsc-fastdds-listener PRIVATE ${fastdds_gen})
+  target_link_libraries(vpsc-fastdds-listener PRIVATE fastrtps fastcdr)
+  vpsc_integration_script(${fastdds_test}
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fastdds_interop.sh ${CMAKE_BINARY_DIR} $<TARGET_FILE:vpsc-fastdds-listener> 190
+    TIMEOUT 240 PASS "${fastdds_pass}" PROPERTIES SKIP_RETURN_CODE 77)
+else()
+  # Not silently absent: a skip that launch-scripts/test.sh reports and fails on (setup.sh installs these).
+  vpsc_integration_script(${fastdds_test}
+    COMMAND sh -c "echo 'fastdds_interop: skipped: Fast DDS not found at configure time (Debian: fastddsgen libfastrtps-dev libfastcdr-dev; launch-scripts/setup.sh installs them, then re-run cmake)'; exit 77"
+    TIMEOUT 240 PASS "${fastdds_pass}" PROPERTIES SKIP_RETURN_CODE 77)
+endif()

@@ -1,0 +1,33 @@
+# Unit tests (label unit): one gtest executable per module under test, each test case its own ctest entry;
+# in-process, no DDS participant, no child process. vpsc_unit_test: tests/CMakeLists.txt.
+
+# The solver's modules.
+foreach(name robot_model params objectives solver no_allocation visibility arbiter recovery input_mapping
+        view_search_worker)
+  vpsc_unit_test(${name} LIBS vpsc_solver)
+endforeach()
+vpsc_unit_test(geometry LIBS vpsc_solver fcl)  # fcl: the reference distances
+
+# The DDS domain from VPSC_DOMAIN_ID (components/runtime/dds.cpp): no participant, no child process.
+vpsc_unit_test(dds_domain LIBS vpsc_node_core TIMEOUT 60)
+
+# ---- Recording and replay (vpsc-bag, MCAP) ----
+vpsc_unit_test(mcap LIBS vpsc_bag)
+vpsc_unit_test(idl LIBS vpsc_bag)
+
+# ---- The input PC's link (components/input, vpsc-input-bridge, vpsc-input-send) ----
+# The DDS Security identity check every process makes at start-up (keys and certificates made in the test).
+vpsc_unit_test(security_identity LIBS vpsc_node_core OpenSSL::Crypto TIMEOUT 120)
+vpsc_unit_test(operator_packet LIBS vpsc_input)
+# Scenarios through the real input mapper: the one the soak plays on loop must be a closed loop.
+vpsc_unit_test(scenario LIBS vpsc_scenario vpsc_solver TIMEOUT 60)
+
+# ---- The camera: marker-based visibility, the video pacer, the renderer ----
+vpsc_unit_test(marker_visibility LIBS vpsc_camera INCLUDES ${CMAKE_CURRENT_SOURCE_DIR})
+vpsc_unit_test(video_pacer LIBS vpsc_camera TIMEOUT 60)
+foreach(name renderer marker_agreement)
+  vpsc_unit_test(${name} LIBS vpsc_render TIMEOUT 600)
+endforeach()
+
+# ---- The safety gate's core ----
+vpsc_unit_test(safety_gate LIBS vpsc_safety)
