@@ -263,6 +263,25 @@ vpsc_cli_test(readme.package_list_is_what_setup_installs
   COMMAND python3 ${VPSC_TESTS_DIR}/tools/check_readme_packages.py ${CMAKE_SOURCE_DIR}/README.md
           ${CMAKE_SOURCE_DIR}/launch-scripts/setup.sh
   PASS "readme packages: [0-9]+ listed, as setup.sh installs")
+
+# ---- The docs: every relative link and #anchor resolves, no test counts; the README's and getting-started's
+# commands are run (or, where a test cannot run them, checked) against this build ----
+vpsc_cli_test(docs.links_resolve
+  COMMAND python3 ${VPSC_TESTS_DIR}/tools/check_doc_links.py ${CMAKE_SOURCE_DIR}
+  PASS "doc links: [0-9]+ links in [0-9]+ pages resolve; no test counts")
+vpsc_cli_test(docs.links_check_refuses_rotted_links
+  COMMAND python3 ${VPSC_TESTS_DIR}/tools/check_doc_links.py ${VPSC_TEST_DATA_DIR}/docs/broken_links
+  EXPECT_EXIT 1
+  PASS "test count \\('17 integration tests'\\).*link 'docs/missing.md': no file.*no heading with anchor '#no-such-heading' in README.md.*no heading with anchor '#gone' in docs/page.md.*doc links: 4 problem")
+vpsc_integration_script(docs.commands_run PARALLEL
+  COMMAND python3 ${VPSC_TESTS_DIR}/tools/check_doc_commands.py --source ${CMAKE_SOURCE_DIR} --build ${CMAKE_BINARY_DIR}
+  TIMEOUT 900
+  PASS "doc commands: [0-9]+ run, [0-9]+ checked in [0-9]+ pages")
+vpsc_cli_test(docs.commands_check_refuses_rotted_commands
+  COMMAND python3 ${VPSC_TESTS_DIR}/tools/check_doc_commands.py --source ${CMAKE_SOURCE_DIR} --build ${CMAKE_BINARY_DIR}
+          --pages ${VPSC_TEST_DATA_DIR}/docs/broken_commands.md --required ${VPSC_TEST_DATA_DIR}/docs/broken_commands.md
+  EXPECT_EXIT 1
+  PASS "false\n  exit status 1.*did not print 'goodbye'.*without a doc-test mark.*is not what .ci/run runs.*does not offer --no-such-option.*no executable 'launch-scripts/no-such-script.sh'.*doc-test: rnu.*doc commands: 7 problem")
 # A skip that tests/allowed-skips.txt allows passes; any other fails the run (exit 1, naming the test): exit 1
 # with only the MCAP reader's skip named as not allowed, the two-host skip allowed.
 vpsc_cli_test(test_sh.a_skip_the_machine_does_not_forbid_fails_the_run
