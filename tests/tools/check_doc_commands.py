@@ -10,10 +10,11 @@ A fenced code block is marked by an HTML comment on the line before it:
   <!-- doc-test: check -->  commands that cannot run inside a test (the test command itself, installing packages,
                             the 30 s main job), checked another way: `launch-scripts/test.sh ...` must be exactly
                             the command .ci/run executes; any other program must exist and be executable, its
-                            `--help` must exit 0, and every --option the block gives it must appear in that help.
+                            `--help` (`PROGRAM SUBCOMMAND --help` when the docs give a subcommand) must exit 0, and every --option the block gives it must appear in that help.
 Pages: README.md and docs/**/*.md under ROOT (or --pages). In the --required pages (default README.md and
 docs/getting-started.md) every sh/bash/shell/console block must be marked: a command there is run or checked.
-Commands are split at line ends (a trailing backslash continues a line); `#` lines are comments.
+Commands are split at line ends (a trailing backslash, or an indented next line as in a usage synopsis,
+continues a command); `#` lines are comments. So a usage synopsis (`prog [--opt X] ...`) can be a check block.
 Exit 0 with "doc commands: R run, C checked in P pages" when everything holds, 1 naming each page:line that
 fails with what it printed, 2 on a usage error.
 """
@@ -26,7 +27,7 @@ import subprocess
 import sys
 
 MARK = re.compile(r"^\s*<!--\s*doc-test:\s*(run|check)\s*-->\s*$")
-ANY_MARK = re.compile(r"<!--\s*doc-test")
+ANY_MARK = re.compile(r"^\s*<!--\s*doc-test")
 FENCE = re.compile(r"^\s*(```|~~~)\s*([\w+-]*)")
 SHELL_LANGS = {"sh", "bash", "shell", "console"}
 RUN_TIMEOUT_S = 300
@@ -42,7 +43,7 @@ def blocks(path):
     while i < len(lines):
         m = FENCE.match(lines[i])
         if not m:
-            if ANY_MARK.search(lines[i]) and not MARK.match(lines[i]):
+            if ANY_MARK.match(lines[i]) and not MARK.match(lines[i]):
                 found.append(("malformed", "", i + 1, [lines[i]]))
             i += 1
             continue
@@ -75,6 +76,9 @@ def commands(body, first_line):
                 pending = ""
             continue
         if not stripped:
+            continue
+        if line[:1].isspace() and result and not stripped.startswith("#"):  # a usage line wrapped by indenting
+            result[-1][1] += " " + stripped
             continue
         if stripped.startswith("#"):
             expected = re.match(r"^#\s{2,}(\S.*)$", stripped)
@@ -148,18 +152,20 @@ def check(command, root, build):
     path = program if os.path.isabs(program) else os.path.join(root, program)
     if not (os.path.isfile(path) and os.access(path, os.X_OK)):
         return f"no executable '{program}'"
+    # `graph.sh start ...`, `vpsc-bag record ...`: the subcommand's help (graph.sh has no help before one)
+    help_args = [w[1], "--help"] if len(w) > 1 and re.match(r"^[a-z][\w-]*$", w[1]) else ["--help"]
     try:
-        done = subprocess.run([path, "--help"], cwd=root, capture_output=True, text=True, timeout=HELP_TIMEOUT_S,
+        done = subprocess.run([path] + help_args, cwd=root, capture_output=True, text=True, timeout=HELP_TIMEOUT_S,
                               stdin=subprocess.DEVNULL)
     except subprocess.TimeoutExpired:
-        return f"'{program} --help' did not finish within {HELP_TIMEOUT_S} s"
+        return f"'{program} {' '.join(help_args)}' did not finish within {HELP_TIMEOUT_S} s"
     help_text = done.stdout + done.stderr
     if done.returncode != 0:
-        return f"'{program} --help' exited {done.returncode}:\n{tail(help_text)}"
-    options = [a.split("=", 1)[0] for a in w[1:] if a.startswith("--") and len(a) > 2]
+        return f"'{program} {' '.join(help_args)}' exited {done.returncode}:\n{tail(help_text)}"
+    options = re.findall(r"(?<![\w-])--[A-Za-z][\w-]*", " ".join(w[1:]))  # also inside [--usage OPTIONS]
     unknown = [o for o in options if not re.search(re.escape(o) + r"(?![\w-])", help_text)]
     if unknown:
-        return f"'{program} --help' does not offer " + ", ".join(unknown)
+        return f"'{program} {' '.join(help_args)}' does not offer " + ", ".join(unknown)
     return None
 
 
