@@ -25,6 +25,7 @@ add_library(vpsc_solver STATIC
   src/collision.cpp
   src/dual_arm.cpp
   src/input_mapping.cpp
+  src/input_mapper_cycle.cpp
   src/objectives.cpp
   src/recovery.cpp
   src/robot_model.cpp
@@ -42,7 +43,7 @@ target_include_directories(vpsc_solver SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
 target_link_libraries(vpsc_solver PUBLIC vpsc_base Eigen3::Eigen yaml-cpp Threads::Threads PRIVATE NLopt::nlopt ${urdfdom_LIBRARIES})
 
 # ---- the safety gate's core: joint limits, velocity, acceleration, exact collision, freshness ----
-add_library(vpsc_safety STATIC safety/safety_gate.cpp)
+add_library(vpsc_safety STATIC safety/safety_gate.cpp safety/safety_gate_cycle.cpp)
 target_include_directories(vpsc_safety PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/safety)
 target_link_libraries(vpsc_safety PUBLIC vpsc_solver)
 

@@ -3,7 +3,7 @@
 
 # The solver's modules.
 foreach(name robot_model params objectives solver no_allocation visibility arbiter recovery input_mapping
-        view_search_worker)
+        input_mapper_cycle view_search_worker)
   vpsc_unit_test(${name} LIBS vpsc_solver)
 endforeach()
 vpsc_unit_test(geometry LIBS vpsc_solver fcl)  # fcl: the reference distances
@@ -31,3 +31,5 @@ endforeach()
 
 # ---- The safety gate's core ----
 vpsc_unit_test(safety_gate LIBS vpsc_safety)
+# vpsc-safety-gate's decisions around the core (safety_gate_cycle.hpp), on an injected clock.
+vpsc_unit_test(safety_gate_cycle LIBS vpsc_safety)
