@@ -47,6 +47,11 @@ const MapperOutput* InputMapperCycle::onOperatorSample(const OperatorSample& sam
     }
     writer_switched_ = true;
   }
+  // Input that went quiet disengages before the next sample is mapped, whether or not a step noticed the
+  // timeout in between (the timer's step comes up to a period after it): mapped on the old clutch state, a
+  // sample after a gap moved the goal by everything the hand -- or another operator's hand -- did meanwhile.
+  const bool was_stale = now_s - input_at_s_ > params_.input_timeout_s;
+  if (was_stale && mapper_.initialized() && mapper_.output().engaged) disengage();
   followed_writer_ = sample.writer;
   input_at_s_ = now_s;
   if (!mapper_.initialized()) return nullptr;
@@ -67,10 +72,7 @@ MapperStepEnd InputMapperCycle::endStep(double now_s) {
     return end;
   }
   const bool input_stale = now_s - input_at_s_ > params_.input_timeout_s;
-  if (input_stale && mapper_.output().engaged) {
-    // Both controllers invalid: disengages, the goal holds, the clutch must be pressed again.
-    mapper_.update(MapperInput());
-  }
+  if (input_stale && mapper_.output().engaged) disengage();
   // Republish the held goal only once operator samples have paused for three periods: an extra goal just
   // before a real one would start the solver's cycle early and make the real one wait for the next.
   if (mapped_this_step_) {
@@ -86,6 +88,11 @@ MapperStepEnd InputMapperCycle::endStep(double now_s) {
   end.warn = !why.empty();
   end.status = why.empty() ? (mapper_.output().engaged ? "engaged" : "clutch released") : why;
   return end;
+}
+
+void InputMapperCycle::disengage() {
+  mapper_.update(
+      MapperInput());  // both controllers invalid: the goal holds, the clutch must be pressed again
 }
 
 bool InputMapperCycle::takeWriterSwitch() {

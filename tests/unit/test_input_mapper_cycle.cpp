@@ -203,6 +203,34 @@ TEST(InputMapperCycle, OperatorInputGoneQuietHoldsTheGoalDisengagedUntilTheClutc
   EXPECT_LT((cycle.output().goal.position_W - held).norm(), 1e-12);
 }
 
+TEST(InputMapperCycle, ASampleAfterTheInputTimeoutNeverMovesTheGoalEvenBeforeATimerStepNoticedIt) {
+  // The timer's step, which disengages quiet input, comes up to a period after the timeout; a sample that
+  // arrived in between was mapped on the old clutch state. Found writing these tests: the goal jumped by the
+  // hand's whole motion during the gap (0.29 m for another operator's hand), within the 5 m/s glitch bound
+  // because the gap is long.
+  for (const std::uint64_t next_writer : {std::uint64_t{1}, std::uint64_t{2}}) {
+    SCOPED_TRACE(next_writer == 1 ? "the same operator" : "a second operator");
+    Rig r;
+    InputMapperCycle cycle(r.pair, r.params);
+    double t = 0.0;
+    for (int k = 0; k < 3; ++k, t += 0.01) {
+      cycle.observeJoints(r.theta, 0.0);
+      ASSERT_NE(cycle.onOperatorSample(hands(0.0, kButtonClutch, 1), t), nullptr);
+      cycle.endStep(t);
+    }
+    ASSERT_TRUE(cycle.output().engaged);
+    const Eigen::Vector3d held = cycle.output().goal.position_W;
+    // 0.26 s later (past the 0.25 s timeout, no step since), the clutch held, the hand 0.29 m away.
+    t += 0.25;
+    cycle.observeJoints(r.theta, 0.0);
+    const MapperOutput* out = cycle.onOperatorSample(hands(0.29, kButtonClutch, next_writer), t);
+    ASSERT_NE(out, nullptr);
+    EXPECT_FALSE(out->engaged);
+    EXPECT_LT((out->goal.position_W - held).norm(), 1e-12) << "the gap moved the goal";
+    EXPECT_EQ(cycle.endStep(t).status, "release and press the clutch again to engage");
+  }
+}
+
 TEST(InputMapperCycle, StaleJointStatesHoldTheGoalAndSaySo) {
   Rig r;
   InputMapperCycle cycle(r.pair, r.params);

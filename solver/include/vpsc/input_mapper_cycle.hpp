@@ -60,7 +60,8 @@ class InputMapperCycle {
   /// Returns whether the EE goal started now.
   bool observeJoints(const Eigen::VectorXd& theta, double age_s);
   /// An operator sample received at now_s. Returns the output to publish at once, or nullptr: from a second
-  /// writer while the followed one is fresh (ignored), or before the goal has started.
+  /// writer while the followed one is fresh (ignored), or before the goal has started. After input_timeout_s
+  /// without samples it first disengages (as endStep() would have), so the gap never moves the goal.
   const MapperOutput* onOperatorSample(const OperatorSample& sample, double now_s);
   /// After the step's samples: input gone quiet disengages; whether the held goal is due again; the status.
   MapperStepEnd endStep(double now_s);
@@ -74,6 +75,9 @@ class InputMapperCycle {
   const InputMapperNodeParams& params() const { return params_; }
 
  private:
+  /// Operator input lost: the goal holds where it is and the clutch must be pressed again.
+  void disengage();
+
   InputMapperNodeParams params_;
   InputMapper mapper_;
   DualArmKinematics kin_;
