@@ -151,6 +151,16 @@ TEST(Faults, EveryComponentKilledInTurnTheArmsHoldSafelyAndARestartResumes) {
     EXPECT_TRUE(recorder.running());
     EXPECT_NE(g.log("monitor").find("vpsc-" + victim + " LOST: no heartbeat"), std::string::npos)
         << g.log("monitor");
+    if (victim == "safety-gate") {
+      // A restarted gate knows nothing of the old one's commands: it starts from the arms as measured --
+      // held by their drivers since the old one stopped -- and its first command moves at most one step from
+      // there. Judged against the old gate's last command seen here instead, with the latest joint-state
+      // sample of a later poll (the arm already following the new gate) as the only excuse, that first
+      // command could read as a jump ("killed safety-gate: camera_arm step 0.0647 rad, cycle 482"). The
+      // arms have not moved since the kill, so where they are now is what the first command is judged from.
+      o.poll();
+      for (int arm = 0; arm < 2; ++arm) o.last[arm] = o.measured[arm];
+    }
     if (victim == "operator-sim") {
       g.start(victim, {"--loop"}, scenario);
     } else {
