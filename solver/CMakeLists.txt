@@ -16,7 +16,7 @@ target_link_libraries(vpsc_operator_packet PUBLIC vpsc_base)
 if(VPSC_INPUT_ONLY)
   return()
 endif()
-add_library(vpsc_mcap STATIC formats/mcap.cpp formats/omgidl.cpp formats/bag_file.cpp)
+add_library(vpsc_mcap STATIC formats/mcap.cpp formats/omgidl.cpp formats/bag_file.cpp formats/recorded_steps.cpp)
 target_include_directories(vpsc_mcap PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/formats)
 target_link_libraries(vpsc_mcap PUBLIC vpsc_base)
 

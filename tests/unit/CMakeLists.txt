@@ -33,3 +33,9 @@ endforeach()
 vpsc_unit_test(safety_gate LIBS vpsc_safety)
 # vpsc-safety-gate's decisions around the core (safety_gate_cycle.hpp), on an injected clock.
 vpsc_unit_test(safety_gate_cycle LIBS vpsc_safety)
+
+# ---- Deterministic replay in-process: the recorded-session reader (DDS-free) and the node cycles on it ----
+add_library(vpsc_test_support STATIC recorded_session.cpp)
+target_include_directories(vpsc_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(vpsc_test_support PUBLIC vpsc_mcap)
+vpsc_unit_test(recorded_session LIBS vpsc_test_support TIMEOUT 120)

@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "bag_file.hpp"
+#include "recorded_steps.hpp"
 #include "vpsc/cli.hpp"
 #include "dds.hpp"
 #include "dds_raw.hpp"
@@ -347,52 +348,22 @@ int playLockstep(const BagFile& bag, const std::string& component, double step_t
     std::vector<int64_t> stamps;
   };
   std::vector<Step> steps;
-  // Input samples by (topic, key, stamp).
-  std::map<std::tuple<std::string, std::string, int64_t>, size_t> samples;
   std::set<std::string> input_topics;
-  for (size_t i = 0; i < f.messages.size(); ++i) {
-    const Message& m = f.messages[i];
-    if (m.channel_id == steps_channel->id) {
-      const auto fields = bag.decode(i);
-      // The recording's own schema names the fields (decoded by name, not by the compiled-in type).
-      auto field = [&](const std::string& path) -> const std::string& {
-        const idl::Field* found = idl::findField(fields, path);
-        if (!found) {
-          throw McapError(f.path + ": message " + std::to_string(i) + " on " + dds::topics::kSteps.name +
-                          " has no field '" + path + "': its schema is not a vpsc_msgs::ComponentStep");
-        }
-        return found->text;
-      };
-      // Recorded before the IDL's `component` members were renamed (IDL 4 keyword), a step names its
-      // component in `component`; the bytes are the same.
-      const bool old_schema =
-          !idl::findField(fields, "component_name") && idl::findField(fields, "component");
-      if (field(old_schema ? "component" : "component_name") != component) continue;
-      Step s;
-      s.message = i;
-      s.index = std::stoull(field("index"));
-      for (int k = 0;; ++k) {
-        const std::string p = "inputs[" + std::to_string(k) + "].";
-        const idl::Field* topic = idl::findField(fields, p + "topic");
-        if (!topic) break;
-        s.inputs.emplace_back(topic->text, field(p + "key"));
-        s.stamps.push_back(std::stoll(field(p + "stamp.sec")) * 1000000000LL +
-                           std::stoll(field(p + "stamp.nanosec")));
-        input_topics.insert(topic->text);
-      }
-      steps.push_back(std::move(s));
+  for (const RecordedStep& r : readComponentSteps(bag, dds::topics::kSteps.name, component)) {
+    Step s{r.message, r.index, {}, {}};
+    for (const RecordedStep::Input& in : r.inputs) {
+      s.inputs.emplace_back(in.topic, in.key);
+      s.stamps.push_back(in.stamp.ns());
+      input_topics.insert(in.topic);
     }
+    steps.push_back(std::move(s));
   }
   if (steps.empty())
     throw McapError(f.path + ": no steps of '" + component + "' on " + dds::topics::kSteps.name);
   std::stable_sort(steps.begin(), steps.end(),
                    [](const Step& a, const Step& b) { return a.index < b.index; });
-  for (size_t i = 0; i < f.messages.size(); ++i) {
-    const Channel& c = f.channels.at(f.messages[i].channel_id);
-    if (!input_topics.count(c.topic)) continue;
-    const auto fields = bag.decode(i);
-    samples[{c.topic, bag.keyOf(i, fields), BagFile::stampOf(fields)}] = i;
-  }
+  // Input samples by (topic, key, stamp).
+  const std::map<SampleId, size_t> samples = indexSamples(bag, input_topics);
   // A step can be replayed when the file holds every input it lists. Steps whose inputs arrived before the
   // recorder started (or that best-effort delivery lost to it) cannot: leading ones are skipped -- the
   // component then starts from the recorded joint states, mid-session -- and any later one is skipped with
