@@ -348,7 +348,7 @@ int run(int argc, char** argv) {
       continue;
     }
     if (!weights_applied || weights != applied_weights) {
-      applyModeWeights(solver, weights);
+      solver.applyWeightOverrides(weights);
       applied_weights = weights;
       weights_applied = true;
     }

@@ -203,6 +203,16 @@ void DualArmSolver::setObjectiveWeight(const std::string& name, double weight) {
   throw ConfigError("objective '" + name + "' is not in the objective list of " + params_.file);
 }
 
+void DualArmSolver::applyWeightOverrides(const WeightOverrides& overrides) {
+  for (const ObjectiveSettings& o : params_.objectives) {
+    double weight = o.weight;
+    for (const auto& [name, w] : overrides) {
+      if (name == o.name) weight = w;
+    }
+    setObjectiveWeight(o.name, weight);
+  }
+}
+
 void DualArmSolver::setCycleTime(double dt_s) {
   if (!(dt_s > 0.0 && dt_s <= 1.0)) {
     throw ConfigError("solver cycle time must be in (0, 1] s, got " + std::to_string(dt_s));

@@ -150,16 +150,6 @@ ViewpointParams ViewpointParams::loadFile(const std::string& path) {
   return p;
 }
 
-void applyModeWeights(DualArmSolver& solver, const WeightOverrides& overrides) {
-  for (const ObjectiveSettings& o : solver.params().objectives) {
-    double weight = o.weight;
-    for (const auto& [name, w] : overrides) {
-      if (name == o.name) weight = w;
-    }
-    solver.setObjectiveWeight(o.name, weight);
-  }
-}
-
 ViewpointArbiter::ViewpointArbiter(ViewpointParams params) : params_(std::move(params)) {
   path_.reserve(256);  // plans are a few to a few tens of waypoints: no allocation when one arrives
   reset();

@@ -181,17 +181,17 @@ TEST(Arbiter, ModeWeightsReplaceTheParamsWeightsAndAreUndone) {
   const RobotPair pair = RobotPair::loadFile(paramsPath("pairs/ur5_sawyer.yaml"));
   const Scene scene = Scene::loadFile(paramsPath("scenes/tabletop_occluder.yaml"));
   DualArmSolver solver(pair, scene, SolverParams::loadFile(paramsPath("solver.yaml")));
-  applyModeWeights(solver, p.weights[static_cast<int>(ViewpointMode::kExploration)]);
+  solver.applyWeightOverrides(p.weights[static_cast<int>(ViewpointMode::kExploration)]);
   EXPECT_DOUBLE_EQ(solver.objectiveWeight("look_at"), 2.0);
   EXPECT_DOUBLE_EQ(solver.objectiveWeight("cone_outer"), 0.0);
   EXPECT_DOUBLE_EQ(solver.objectiveWeight("ee_position"), 15.0);  // not named: the params' weight
-  applyModeWeights(solver, p.weights[static_cast<int>(ViewpointMode::kAuto)]);
+  solver.applyWeightOverrides(p.weights[static_cast<int>(ViewpointMode::kAuto)]);
   EXPECT_DOUBLE_EQ(solver.objectiveWeight("look_at"), 10.0);
   EXPECT_DOUBLE_EQ(solver.objectiveWeight("cone_outer"), 2.0);
   EXPECT_DOUBLE_EQ(solver.objectiveWeight("camera_nudge"), 0.0);
   // A set without some of the named terms (the ADC baseline has no cones) takes the rest.
   DualArmSolver adc(pair, scene, SolverParams::loadFile(paramsPath("adc.yaml")));
-  applyModeWeights(adc, p.weights[static_cast<int>(ViewpointMode::kExploration)]);
+  adc.applyWeightOverrides(p.weights[static_cast<int>(ViewpointMode::kExploration)]);
   EXPECT_DOUBLE_EQ(adc.objectiveWeight("look_at"), 2.0);
   EXPECT_DOUBLE_EQ(adc.objectiveWeight("keep_apart"), 2.0);
 }

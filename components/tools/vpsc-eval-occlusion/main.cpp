@@ -226,7 +226,7 @@ TrialResult runTrial(Worker& w, size_t method_index, const std::string& method, 
   const double dt = solver.params().dt();
   const int max_steps = static_cast<int>(std::lround(opt.time_limit_s / dt));
   solver.reset(start);
-  applyModeWeights(solver, {});  // the params' weights (a previous trial may have left mode overrides)
+  solver.applyWeightOverrides({});  // the params' weights (a previous trial may have left mode overrides)
   arbiter.reset();
   w.sim.reset(start);
   w.kin.update(start);
@@ -311,7 +311,7 @@ TrialResult runTrial(Worker& w, size_t method_index, const std::string& method, 
       const ArbiterOutput& out = arbiter.update(in);
       candidate_requested = out.request_candidate;
       recovery_requested = out.request_recovery;
-      if (out.weights_changed) applyModeWeights(solver, *out.weights);
+      if (out.weights_changed) solver.applyWeightOverrides(*out.weights);
       view = &out.goal;
     }
     const SolveResult& res = solver.solve(ee_goal, *view);

@@ -12,6 +12,7 @@
 #include <chrono>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "vpsc/collision.hpp"
@@ -34,6 +35,9 @@ enum class SolveStatus {
   kInputsStale,      ///< the caller's inputs are stale (brakeToHold); braking to a hold
 };
 const char* solveStatusName(SolveStatus status);
+
+/// Objective weights that replace the solver params' (a viewpoint mode's term set): (objective name, weight).
+using WeightOverrides = std::vector<std::pair<std::string, double>>;
 
 struct ObjectiveValue {
   const std::string* name = nullptr;
@@ -85,6 +89,10 @@ class DualArmSolver {
   /// Scales one objective's weight from now on (the arbiter's per-mode term set); 0 disables it.
   /// Throws ConfigError for a name not in the params' objective list.
   void setObjectiveWeight(const std::string& name, double weight);
+  /// Sets every objective to its weight in the params file, then the overrides for the terms this solver
+  /// has (overrides for terms not in its set are skipped: e.g. the ADC set has no cones). Allocation-free;
+  /// throws ConfigError for a weight that is negative or not finite.
+  void applyWeightOverrides(const WeightOverrides& overrides);
   double objectiveWeight(const std::string& name) const;
 
   /// The time to the previous solve's command, s: from now on each joint moves at most v_max * dt_s per solve

@@ -10,15 +10,13 @@
 
 #include "vpsc/objectives.hpp"
 #include "vpsc/recovery.hpp"
+#include "vpsc/solver.hpp"  // WeightOverrides: the solver applies them (DualArmSolver::applyWeightOverrides)
 #include "vpsc/visibility.hpp"
 
 namespace vpsc {
 
 enum class ViewpointMode { kAuto, kNudge, kExploration };
 const char* viewpointModeName(ViewpointMode mode);
-
-/// Objective weights that replace the solver params' while a mode is active: (objective name, weight).
-using WeightOverrides = std::vector<std::pair<std::string, double>>;
 
 /// params/viewpoint.yaml (format and meaning of every key in the file's comments and the README).
 struct ViewpointParams {
@@ -110,13 +108,6 @@ struct ArbiterOutput {
   bool request_recovery = false;
   unsigned long long avoided_postures = 0;  ///< bit i: posture i was given up
 };
-
-class DualArmSolver;
-
-/// Sets every objective of the solver to its weight in the solver's params file, then the overrides for the
-/// terms the solver has (overrides for terms not in its set are skipped: e.g. the ADC set has no cones).
-/// Allocation-free; call it when ArbiterOutput::weights_changed.
-void applyModeWeights(DualArmSolver& solver, const WeightOverrides& overrides);
 
 class ViewpointArbiter {
  public:
