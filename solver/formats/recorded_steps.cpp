@@ -15,8 +15,8 @@ std::vector<RecordedStep> readComponentSteps(const BagFile& bag, const std::stri
     auto field = [&](const std::string& path) -> const std::string& {
       const idl::Field* found = idl::findField(fields, path);
       if (!found) {
-        throw McapError(f.path + ": message " + std::to_string(i) + " on " + topic + " has no field '" + path +
-                        "': its schema is not a vpsc_msgs::ComponentStep");
+        throw McapError(f.path + ": message " + std::to_string(i) + " on " + topic + " has no field '" +
+                        path + "': its schema is not a vpsc_msgs::ComponentStep");
       }
       return found->text;
     };

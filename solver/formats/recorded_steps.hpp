@@ -25,16 +25,16 @@ struct RecordedStamp {
 /// One vpsc_msgs::ComponentStep.
 struct RecordedStep {
   struct Input {
-    std::string topic;  ///< e.g. "vpsc/ee_goal"
-    std::string key;    ///< the sample's instance key; "" for unkeyed topics
+    std::string topic;    ///< e.g. "vpsc/ee_goal"
+    std::string key;      ///< the sample's instance key; "" for unkeyed topics
     RecordedStamp stamp;  ///< the sample's header.stamp
   };
   size_t message = 0;  ///< index into the file's messages
   std::string component;
-  uint64_t index = 0;    ///< the cycle
-  RecordedStamp stamp;   ///< header.stamp: the stamp of the cycle's outputs
-  double dt_s = 0.0;     ///< the cycle time the component measured, s
-  uint32_t events = 0;   ///< STEP_* bits
+  uint64_t index = 0;   ///< the cycle
+  RecordedStamp stamp;  ///< header.stamp: the stamp of the cycle's outputs
+  double dt_s = 0.0;    ///< the cycle time the component measured, s
+  uint32_t events = 0;  ///< STEP_* bits
   uint32_t evaluation_limit = 0;
   std::vector<Input> inputs;
 };

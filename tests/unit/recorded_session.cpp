@@ -22,7 +22,8 @@ const std::string& RecordedValue::text(const std::string& path) const {
 
 double RecordedValue::number(const std::string& path) const {
   const bag::idl::Field& f = field(path);
-  if (!f.numeric) throw std::runtime_error(where_ + ": field '" + path + "' is not numeric: '" + f.text + "'");
+  if (!f.numeric)
+    throw std::runtime_error(where_ + ": field '" + path + "' is not numeric: '" + f.text + "'");
   return std::stod(f.text);  // 17 significant digits: the recorded double exactly
 }
 
@@ -65,9 +66,9 @@ RecordedMessage RecordedSession::message(size_t i) const {
   const std::string& topic = f.channels.at(m.channel_id).topic;
   std::vector<bag::idl::Field> fields = bag_.decode(i);
   std::string key = bag_.keyOf(i, fields);
-  return RecordedMessage{i, topic, std::move(key), m.log_time_ns,
-                         RecordedValue(f.path + ": message " + std::to_string(i) + " on " + topic,
-                                       std::move(fields))};
+  return RecordedMessage{
+      i, topic, std::move(key), m.log_time_ns,
+      RecordedValue(f.path + ": message " + std::to_string(i) + " on " + topic, std::move(fields))};
 }
 
 std::vector<RecordedMessage> RecordedSession::messages(const std::string& topic) const {

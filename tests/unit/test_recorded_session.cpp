@@ -109,7 +109,8 @@ TEST(RecordedSession, StepsFromTheCurrentSchema) {
   const size_t at = idl.find(old_member);
   ASSERT_NE(at, std::string::npos);
   idl.replace(at, old_member.size(), "@key string<31> component_name;");
-  const std::string path = ::testing::TempDir() + "/vpsc_recorded_session_" + std::to_string(::getpid()) + ".mcap";
+  const std::string path =
+      ::testing::TempDir() + "/vpsc_recorded_session_" + std::to_string(::getpid()) + ".mcap";
   {
     vpsc::bag::McapWriter w(path);
     const uint16_t channel = w.addChannel(w.addSchema(schema.name, schema.encoding, idl), steps->topic,

@@ -15,12 +15,12 @@
 #include <thread>
 
 #include "bag_file.hpp"
-#include "recorded_steps.hpp"
-#include "vpsc/cli.hpp"
 #include "dds.hpp"
 #include "dds_raw.hpp"
 #include "node.hpp"
+#include "recorded_steps.hpp"
 #include "recorder.hpp"
+#include "vpsc/cli.hpp"
 
 namespace {
 
