@@ -45,6 +45,12 @@ foreach(component robot-sim solver arbiter visibility input-mapper operator-sim)
   add_executable(vpsc-${component} vpsc-${component}/main.cpp)
   target_link_libraries(vpsc-${component} PRIVATE vpsc_node)
 endforeach()
+# The solver node's DDS side (SolverNode and its message conversions): a library so that the unit tests
+# check the conversions the executable uses.
+add_library(vpsc_solver_node STATIC vpsc-solver/solver_node.cpp)
+target_include_directories(vpsc_solver_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/vpsc-solver)
+target_link_libraries(vpsc_solver_node PUBLIC vpsc_node)
+target_link_libraries(vpsc-solver PRIVATE vpsc_solver_node)
 target_link_libraries(vpsc-operator-sim PRIVATE vpsc_scenario)
 target_sources(vpsc-input-mapper PRIVATE vpsc-input-mapper/input_mapper_node.cpp)
 target_link_libraries(vpsc-visibility PRIVATE vpsc_camera)

@@ -33,6 +33,7 @@ add_library(vpsc_solver STATIC
   src/scene.cpp
   src/simulated_arms.cpp
   src/solver.cpp
+  src/solver_cycle.cpp
   src/solver_params.cpp
   src/viewpoint_arbiter.cpp
   src/view_search_worker.cpp

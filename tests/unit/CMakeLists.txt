@@ -39,3 +39,5 @@ add_library(vpsc_test_support STATIC recorded_session.cpp)
 target_include_directories(vpsc_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(vpsc_test_support PUBLIC vpsc_mcap)
 vpsc_unit_test(recorded_session LIBS vpsc_test_support TIMEOUT 120)
+# SolverCycle on an injected clock, with the solver node's message conversions.
+vpsc_unit_test(solver_cycle LIBS vpsc_solver_node)
