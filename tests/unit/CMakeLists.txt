@@ -41,3 +41,5 @@ target_link_libraries(vpsc_test_support PUBLIC vpsc_mcap)
 vpsc_unit_test(recorded_session LIBS vpsc_test_support TIMEOUT 120)
 # SolverCycle on an injected clock, with the solver node's message conversions.
 vpsc_unit_test(solver_cycle LIBS vpsc_solver_node)
+# The recorded session replayed through SolverCycle in-process: the recorded joint commands, bit for bit.
+vpsc_unit_test(solver_replay LIBS vpsc_test_support vpsc_solver)
