@@ -22,6 +22,7 @@ target_link_libraries(vpsc_mcap PUBLIC vpsc_base)
 
 # ---- the robots, the dual-arm solver, viewpoint adaptation, input mapping, the node cycles ----
 add_library(vpsc_solver STATIC
+  src/arbiter_cycle.cpp
   src/collision.cpp
   src/dual_arm.cpp
   src/input_mapping.cpp

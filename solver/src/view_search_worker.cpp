@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <exception>
+#include <stdexcept>
 
 #if defined(__linux__)
 #include <sys/resource.h>
@@ -98,6 +99,20 @@ bool ViewSearchWorker::poll(Result* out) {
 bool ViewSearchWorker::busy() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return job_ != Job::kNone;
+}
+
+void ViewSearchWorker::startEpisode(unsigned long seed) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (job_ != Job::kNone) throw std::logic_error("ViewSearchWorker::startEpisode: a job is running");
+  search_.recovery().resetEpisode();
+  rng_.seed(seed);
+  ready_ = false;
+}
+
+ViewSearch& ViewSearchWorker::search() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (job_ != Job::kNone) throw std::logic_error("ViewSearchWorker::search: a job is running");
+  return search_;
 }
 
 ViewSearchWorker::Result ViewSearchWorker::runJob(Job job) {

@@ -3,7 +3,7 @@
 
 # The solver's modules.
 foreach(name robot_model params objectives solver no_allocation visibility arbiter recovery input_mapping
-        input_mapper_cycle view_search_worker)
+        input_mapper_cycle view_search_worker arbiter_cycle)
   vpsc_unit_test(${name} LIBS vpsc_solver)
 endforeach()
 vpsc_unit_test(geometry LIBS vpsc_solver fcl)  # fcl: the reference distances

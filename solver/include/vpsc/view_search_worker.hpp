@@ -88,6 +88,13 @@ class ViewSearchWorker {
   bool busy() const;
   /// False if the thread's priority could not be lowered (then it competes with the caller).
   bool lowPriority() const;
+  /// A new episode (the evaluation's next trial; no job may be running): the recovery's episode state
+  /// (ViewRecovery::resetEpisode) and any unpolled answer are dropped, the planner's generator is reseeded.
+  void startEpisode(unsigned long seed);
+  /// The search itself, for a caller that prepares it between jobs (the evaluation builds the posture
+  /// library from its own seed, so that every evaluation thread plans on the same one). No job may be
+  /// running.
+  ViewSearch& search();
 
  private:
   void loop();
