@@ -25,6 +25,7 @@
 #include <mutex>
 #include <random>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -32,6 +33,7 @@
 #include "vpsc/cli.hpp"
 #include "marker_visibility.hpp"
 #include "renderer.hpp"
+#include "vpsc/arbiter_cycle.hpp"
 #include "vpsc/errors.hpp"
 #include "vpsc/recovery.hpp"
 #include "vpsc/simulated_arms.hpp"
@@ -161,12 +163,8 @@ struct Trial {
 struct Worker {
   Worker(const RobotPair& pair, const Scene& scene, const Options& opt,
          const std::vector<std::string>& methods)
-      : kin(pair),
-        collision(kin, scene),
-        checker(kin, scene),
-        sim(pair),
-        view_params(ViewpointParams::loadFile(opt.params_dir + "/viewpoint.yaml")),
-        search(pair, scene, view_params) {
+      : kin(pair), collision(kin, scene), checker(kin, scene), sim(pair) {
+    const ViewpointParams view_params = ViewpointParams::loadFile(opt.params_dir + "/viewpoint.yaml");
     if (opt.visibility == "marker") camera = std::make_unique<CameraLoop>(pair, scene, kin, opt.params_dir);
     SolverParams vsms = SolverParams::loadFile(opt.params_dir + "/solver.yaml");
     SolverParams adc = SolverParams::loadFile(opt.params_dir + "/adc.yaml");
@@ -177,20 +175,23 @@ struct Worker {
       ViewpointParams v = view_params;
       if (m == "vsms-paper" || m == "vsms-no-distance") v.search_enabled = false;  // the paper's search alone
       if (m == "vsms-no-distance") v.distance_shrink_rate_m_s = 0.0;  // ... without its distance step
-      arbiters.emplace_back(v);
+      // vpsc-arbiter's cycle in simulated time (the search takes none); ADC has no arbiter. Every input is
+      // fresh by construction (simulatedDecisions), so the node's timeouts do not apply; the recovery
+      // planner is reseeded per trial (ArbiterCycle::reset).
+      cycles.push_back(m == "adc" ? nullptr
+                                  : std::make_unique<ArbiterCycle>(pair, scene, v, ArbiterTimeouts(), 0,
+                                                                   SearchTiming::kAtNextUpdate,
+                                                                   solvers.back()->params().dt()));
     }
   }
   DualArmKinematics kin;
   CollisionModel collision;
   VisibilityChecker checker;
   SimulatedArms sim;
-  ViewpointParams view_params;
-  ViewSearch search;  ///< the viewpoint search and the recovery planner (as vpsc-arbiter runs them)
-  RecoveryPlan plan;
-  JointHistory history;            ///< the camera arm's path in the current trial
   unsigned long library_seed = 0;  ///< for the posture library: from the base seed, pair and scene
   std::vector<std::unique_ptr<DualArmSolver>> solvers;
-  std::vector<ViewpointArbiter> arbiters;
+  /// Per method: vpsc-arbiter's cycle with its own viewpoint search and recovery planner (nullptr: adc).
+  std::vector<std::unique_ptr<ArbiterCycle>> cycles;
   std::unique_ptr<CameraLoop> camera;  ///< --visibility marker
 };
 
@@ -218,20 +219,28 @@ Eigen::VectorXd sampleStart(Worker& w, const RobotPair& pair, const Eigen::Vecto
   throw ConfigError("no collision-free camera-arm start found in 1e6 samples");
 }
 
+/// The decisions of update k in simulated time: the loop delivers every input when it is used (visibility
+/// and joint states, no operator), and the arbiter steps at the solver's period.
+ArbiterDecisions simulatedDecisions(int k, double dt) {
+  ArbiterDecisions d;
+  d.update = static_cast<unsigned long long>(k) + 1;
+  d.dt_s = dt;
+  d.joints_fresh = true;
+  d.visibility_fresh = true;
+  return d;
+}
+
 TrialResult runTrial(Worker& w, size_t method_index, const std::string& method, const Eigen::VectorXd& start,
                      unsigned long seed, const Options& opt, bool trace) {
   DualArmSolver& solver = *w.solvers[method_index];
-  ViewpointArbiter& arbiter = w.arbiters[method_index];
-  const bool adc = method == "adc";
+  ArbiterCycle* cycle = w.cycles[method_index].get();  // nullptr: adc
   const double dt = solver.params().dt();
   const int max_steps = static_cast<int>(std::lround(opt.time_limit_s / dt));
   solver.reset(start);
   solver.applyWeightOverrides({});  // the params' weights (a previous trial may have left mode overrides)
-  arbiter.reset();
+  if (cycle != nullptr) cycle->reset(seed + 1);  // the recovery planner's samples: per trial and method
   w.sim.reset(start);
   w.kin.update(start);
-  w.history.reset();
-  w.search.recovery().resetEpisode();
   EeGoal ee_goal;
   ee_goal.position_W = w.kin.p_W_tip;
   ee_goal.orientation_W = Eigen::Quaterniond(w.kin.R_W_tip);
@@ -242,8 +251,6 @@ TrialResult runTrial(Worker& w, size_t method_index, const std::string& method, 
 
   TrialResult r;
   VisibilityReport vis;
-  bool candidate_requested = false, recovery_requested = false;
-  std::mt19937_64 plan_rng(seed + 1);  // the recovery planner's samples: per trial and method, reproducible
   // With the camera loop, a frame every 1 / rate_hz of simulated time; its verdict holds until the next.
   const int steps_per_frame = w.camera ? std::max(1, int(std::lround(1.0 / (w.camera->rate_hz * dt)))) : 0;
   bool seen = false;
@@ -265,52 +272,40 @@ TrialResult runTrial(Worker& w, size_t method_index, const std::string& method, 
     }
     if (k >= max_steps) break;
     const ViewpointGoal* view = &adc_goal;
-    if (!adc) {
-      ArbiterInput in;
-      in.dt_s = dt;
-      in.ee_visible = seen;
-      in.ee_visual_target_W = w.kin.p_W_visual_target;
-      in.camera_position_W = w.kin.p_W_camera;
-      in.camera_rotation_W = w.kin.R_W_camera;
-      if (candidate_requested) {
-        const ArbiterOutput& prev = arbiter.output();
-        in.candidate =
-            w.search.candidate(w.sim.state(), prev.avoid_W, prev.num_avoid, arbiter.params().path_enabled);
-      }
-      in.camera_joints = w.kin.q(kCameraArm);
-      w.history.record(in.camera_joints);
-      if (recovery_requested) {
-        // The posture library depends only on the manipulator's configuration, which is the scene's in
-        // every trial: built once per worker, lazily, from a seed of the pair and scene alone (every worker
-        // builds the same one, so the results do not depend on the thread count).
-        if (!w.search.recovery().built()) {
-          const auto t0 = std::chrono::steady_clock::now();
-          std::mt19937_64 library_rng(w.library_seed);
-          w.search.buildLibrary(start.head(w.kin.pair().manipulatorDof()), library_rng);
-          r.library_ms =
-              std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    if (cycle != nullptr) {
+      cycle->takeVisibility(seen, k * dt);
+      cycle->takeJointStates(w.sim.state(), k * dt);
+      const ArbiterStep& step = cycle->update(simulatedDecisions(k, dt));
+      if (const ViewSearchWorker::Result* answer = step.answer) {
+        if (!answer->error.empty()) throw std::runtime_error("viewpoint search failed: " + answer->error);
+        if (answer->kind == ViewSearchWorker::Job::kRecovery) {
+          r.plan_ms.push_back(answer->wall_ms);
+          if (trace) {
+            ViewRecovery& recovery = cycle->worker().search().recovery();
+            std::fprintf(stderr,
+                         "%-6s t %5.2f recovery plan: %s, posture %d of %d, %zu waypoints, %.1f s at the "
+                         "velocity limits, "
+                         "%d iterations, %ld checks (last attempt)\n",
+                         method.c_str(), k * dt, answer->plan.posture_index >= 0 ? "found" : "none",
+                         answer->plan.posture_index, recovery.library().size(), answer->plan.path.size(),
+                         pathDuration(w.kin.pair().camera_arm.model, answer->plan.path),
+                         recovery.planner().lastIterations(), recovery.planner().lastChecks());
+          }
         }
+      }
+      // The posture library depends only on the manipulator's configuration, which is the scene's in
+      // every trial: built once per worker and searching method, lazily (before the first recovery job
+      // runs, at the next update), from a seed of the pair and scene alone (every worker builds the same
+      // one, so the results do not depend on the thread count).
+      if (cycle->pendingJob() == ViewSearchWorker::Job::kRecovery &&
+          !cycle->worker().search().recovery().built()) {
         const auto t0 = std::chrono::steady_clock::now();
-        const bool found =
-            w.search.plan(w.sim.state(), arbiter.output().avoided_postures, plan_rng, &w.plan, &w.history);
-        r.plan_ms.push_back(
-            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-        if (trace) {
-          std::fprintf(stderr,
-                       "%-6s t %5.2f recovery plan: %s, posture %d of %d, %zu waypoints, %.1f s at the "
-                       "velocity limits, "
-                       "%d iterations, %ld checks (last attempt)\n",
-                       method.c_str(), k * dt, found ? "found" : "none", w.plan.posture_index,
-                       w.search.recovery().library().size(), w.plan.path.size(),
-                       pathDuration(w.kin.pair().camera_arm.model, w.plan.path),
-                       w.search.recovery().planner().lastIterations(),
-                       w.search.recovery().planner().lastChecks());
-        }
-        in.recovery = &w.plan;
+        std::mt19937_64 library_rng(w.library_seed);
+        cycle->worker().search().buildLibrary(start.head(w.kin.pair().manipulatorDof()), library_rng);
+        r.library_ms =
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       }
-      const ArbiterOutput& out = arbiter.update(in);
-      candidate_requested = out.request_candidate;
-      recovery_requested = out.request_recovery;
+      const ArbiterOutput& out = *step.output;
       if (out.weights_changed) solver.applyWeightOverrides(*out.weights);
       view = &out.goal;
     }
