@@ -43,3 +43,5 @@ vpsc_unit_test(recorded_session LIBS vpsc_test_support TIMEOUT 120)
 vpsc_unit_test(solver_cycle LIBS vpsc_solver_node)
 # The recorded session replayed through SolverCycle in-process: the recorded joint commands, bit for bit.
 vpsc_unit_test(solver_replay LIBS vpsc_test_support vpsc_solver)
+# The recorded session replayed through ArbiterCycle in-process: the recorded viewpoint goals, bit for bit.
+vpsc_unit_test(arbiter_replay LIBS vpsc_test_support vpsc_solver)
