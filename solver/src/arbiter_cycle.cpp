@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <string>
 
 #include "vpsc/errors.hpp"
 #include "vpsc/yaml_util.hpp"
@@ -70,7 +71,10 @@ void ArbiterCycle::takeExploration(bool enabled, const Eigen::Vector3d& target_v
 }
 
 void ArbiterCycle::takeJointStates(const Eigen::VectorXd& theta, double received_s) {
-  if (theta.size() != theta_.size()) return;  // the node's cache assembles [manipulator; camera arm]
+  if (theta.size() != theta_.size()) {  // a caller's bug: the node's cache always assembles both arms
+    throw std::invalid_argument("ArbiterCycle::takeJointStates: " + std::to_string(theta.size()) +
+                                " joints, the pair has " + std::to_string(theta_.size()));
+  }
   theta_ = theta;
   joints_complete_ = true;
   joints_at_s_ = received_s;

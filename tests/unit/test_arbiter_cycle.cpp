@@ -65,10 +65,10 @@ TEST(ArbiterCycle, NoJointStatesPublishesNothingAndSaysItIsWaiting) {
   EXPECT_FALSE(stale.search.started);
 }
 
-TEST(ArbiterCycle, JointStatesOfTheWrongSizeAreNotTaken) {
+TEST(ArbiterCycle, JointStatesOfTheWrongSizeAreRefused) {
   Box b;
   ArbiterCycle c = b.cycle();
-  c.takeJointStates(b.theta.head(3), 0.0);
+  EXPECT_THROW(c.takeJointStates(b.theta.head(3), 0.0), std::invalid_argument);
   EXPECT_FALSE(c.update(c.decide(0.01)).joints_complete);
 }
 

@@ -122,7 +122,7 @@ class ArbiterCycle {
   /// Exploration on/off and the look-at point's velocity input, camera optical frame.
   void takeExploration(bool enabled, const Eigen::Vector3d& target_velocity_camera, double received_s);
   /// Both arms' joints [manipulator; camera arm] (rad), once both have been received; `received_s` is the
-  /// older arm's latest sample's receive time.
+  /// older arm's latest sample's receive time. Throws std::invalid_argument for another size than the pair's.
   void takeJointStates(const Eigen::VectorXd& theta, double received_s);
 
   /// The decisions of an update at now_s from the inputs taken so far: freshness by receive time, dt since
