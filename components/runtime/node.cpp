@@ -3,6 +3,7 @@
 #include <ctime>
 #include <iostream>
 #include <mutex>
+#include <sstream>
 
 #include "vpsc/cli.hpp"
 #include "platform.hpp"
@@ -35,27 +36,43 @@ void log(Level level, const std::string& message) {
   std::fflush(stderr);
 }
 
+cli::Command commandLine(cli::Command own, unsigned uses, CommonOptions* common) {
+  own.options.push_back(
+      cli::path("--params", "FILE", &common->params_file, "the component's params file").required());
+  if (uses & kUsesPair) {
+    own.options.push_back(cli::path("--pair", "FILE", &common->pair_file,
+                                    "the robot-pair file (instead of the params file's pair)"));
+  }
+  if (uses & kUsesScene) {
+    own.options.push_back(cli::path("--scene", "FILE", &common->scene_file,
+                                    "the scene file (instead of the params file's scene)"));
+  }
+  return own;
+}
+
+CommonOptions parseCommonOptions(int argc, char** argv, const cli::Command& own, unsigned uses) {
+  CommonOptions o;
+  if (!cli::parse(commandLine(own, uses, &o), argc, argv)) std::exit(0);
+  return o;
+}
+
 CommonOptions parseCommonOptions(
     int argc, char** argv, const std::string& usage, unsigned uses,
     const std::function<bool(const std::string&, std::function<std::string()>)>& extra) {
   CommonOptions o;
-  cli::Args args(argc, argv);
-  while (!args.done()) {
-    const std::string a = args.next();
-    if (a == "--help" || a == "-h") {
-      std::cout << usage;
-      std::exit(0);
-    } else if (a == "--params") {
-      o.params_file = args.value(a);
-    } else if (a == "--pair" && (uses & kUsesPair)) {
-      o.pair_file = args.value(a);
-    } else if (a == "--scene" && (uses & kUsesScene)) {
-      o.scene_file = args.value(a);
-    } else if (!extra || !extra(a, [&args, a] { return args.value(a); })) {
-      throw cli::UsageError("unknown option '" + a + "' (see --help)");
-    }
+  const cli::Command command = commandLine({componentName(), "", "", {}}, uses, &o);
+  cli::OtherOption other = nullptr;
+  if (extra) {
+    other = [&extra](const std::string& flag, const std::function<std::string()>& value) {
+      return extra(flag, value);
+    };
   }
-  if (o.params_file.empty()) throw cli::UsageError("--params FILE is required");
+  // The component's own usage text, not the table's: the table does not know the options `extra` takes.
+  std::ostringstream table_help;
+  if (!cli::parse(command, std::vector<std::string>(argv + 1, argv + argc), table_help, other)) {
+    std::cout << usage;
+    std::exit(0);
+  }
   return o;
 }
 

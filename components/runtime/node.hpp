@@ -10,6 +10,7 @@
 #include <functional>
 #include <string>
 
+#include "vpsc/cli.hpp"
 #include "dds.hpp"
 #include "vpsc/yaml_util.hpp"
 
@@ -34,10 +35,21 @@ struct CommonOptions {
   std::string scene_file;   ///< --scene FILE: overrides the params file's `scene`
 };
 
-/// Parses --params/--pair/--scene/--help; `extra` handles a component's own flags (return false for unknown).
-/// --help prints `usage` and exits 0; a bad flag throws cli::UsageError.
 /// Which of --pair / --scene a component takes (the others are unknown options for it).
 enum Uses : unsigned { kUsesNone = 0u, kUsesPair = 1u, kUsesScene = 2u, kUsesPairAndScene = 3u };
+
+/// A component's whole command line: `own` (its name, description and its own options) followed by
+/// --params FILE (required) and, as `uses` says, --pair FILE / --scene FILE, stored into *common. Parse it
+/// with cli::parse and give cli::help of it to runMain.
+cli::Command commandLine(cli::Command own, unsigned uses, CommonOptions* common);
+
+/// Parses commandLine(own, uses, ...); --help prints its generated help and exits 0; a bad flag throws
+/// cli::UsageError.
+CommonOptions parseCommonOptions(int argc, char** argv, const cli::Command& own, unsigned uses);
+
+/// Parses --params/--pair/--scene/--help; `extra` handles a component's own flags (return false for unknown).
+/// --help prints `usage` and exits 0; a bad flag throws cli::UsageError. (The components that declare their
+/// own options in a table use the overload above.)
 CommonOptions parseCommonOptions(
     int argc, char** argv, const std::string& usage, unsigned uses = kUsesPairAndScene,
     const std::function<bool(const std::string&, std::function<std::string()>)>& extra = nullptr);

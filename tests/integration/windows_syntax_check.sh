@@ -19,7 +19,7 @@ ln -s /usr/include/eigen3/Eigen "$tmp/Eigen"
 ln -s /usr/include/yaml-cpp "$tmp/yaml-cpp"
 echo '#include <versionhelpers.h>' > "$tmp/VersionHelpers.h"
 n=0
-for f in solver/base/src/crc32.cpp components/runtime/platform.cpp components/runtime/dds.cpp components/runtime/node.cpp \
+for f in solver/base/src/cli.cpp solver/base/src/crc32.cpp components/runtime/platform.cpp components/runtime/dds.cpp components/runtime/node.cpp \
          components/runtime/security_identity.cpp \
          solver/formats/operator_packet.cpp components/input/udp.cpp components/input/scenario.cpp \
          components/vpsc-input-bridge/main.cpp components/vpsc-input-send/main.cpp solver/base/src/yaml_util.cpp; do

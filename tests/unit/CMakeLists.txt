@@ -11,6 +11,9 @@ vpsc_unit_test(geometry LIBS vpsc_solver fcl)  # fcl: the reference distances
 # The DDS domain from VPSC_DOMAIN_ID (components/runtime/dds.cpp): no participant, no child process.
 vpsc_unit_test(dds_domain LIBS vpsc_node_core TIMEOUT 60)
 
+# The command-line option tables (solver/base/include/vpsc/cli.hpp) and the components' common options on them.
+vpsc_unit_test(cli LIBS vpsc_node_core TIMEOUT 60)
+
 # ---- Recording and replay (vpsc-bag, MCAP) ----
 vpsc_unit_test(mcap LIBS vpsc_bag)
 vpsc_unit_test(idl LIBS vpsc_bag)
