@@ -92,6 +92,20 @@ vpsc_cli_test(eval_occlusion.selection_beyond_trials_is_an_error
   COMMAND $<TARGET_FILE:vpsc-eval-occlusion> --trials 4 --only 4
   PASS "--only: trial 4 is not below --trials 4")
 
+# Each program on an option table (solver/base/include/vpsc/cli.hpp): --help lists every option of it (exit 0),
+# and a bad value is refused (exit 2) naming the option and what is valid. (FAIL: with a PASS regex ctest
+# ignores the exit status, so expect_exit.cmake's own verdict on it is matched.)
+#   vpsc_option_table_test(PREFIX TARGET HELP_REGEX BAD_REGEX BAD_ARGUMENT...)
+function(vpsc_option_table_test prefix target help_regex bad_regex)
+  vpsc_cli_test(${prefix}.help_lists_every_option COMMAND $<TARGET_FILE:${target}> --help EXPECT_EXIT 0
+    PASS "${help_regex}" FAIL "exit status [0-9]+, expected")
+  vpsc_cli_test(${prefix}.bad_value_is_refused COMMAND $<TARGET_FILE:${target}> ${ARGN} EXPECT_EXIT 2
+    PASS "${bad_regex}" FAIL "exit status [0-9]+, expected")
+endfunction()
+vpsc_option_table_test(vpsc_bag vpsc-bag
+  "^usage: vpsc-bag COMMAND .*\n  -o, --output FILE +the MCAP file.*\n  --topics T1,T2 .*\n  --all .*\n  --duration S .*\n  --flush-interval S .*\n  --batch-ms MS .*\n  --quiet .*usage: vpsc-bag info FILE.*\n  FILE .*usage: vpsc-bag play FILE .*\n  FILE .*\n  --rate R .*\n  --fast .*\n  --loop .*\n  --topics T1,T2 .*\n  --start S .*\n  --delay S .*\n  --lockstep COMPONENT .*\n  --step-timeout S .*usage: vpsc-bag export FILE .*\n  FILE .*\n  --topic T .*\n  --csv .*\n  -o, --output OUT .*usage: vpsc-bag compare EXPECTED ACTUAL .*\n  EXPECTED .*\n  ACTUAL .*\n  --topic T .*\n  --match F1,F2 .*\n  --ignore P1,P2 .*\n  --tolerance X .*\n  --allow-unmatched N "
+  "play: --rate: expected a number in \\[0.01, 1000\\], got '0'" play ${VPSC_BAGS}/small.mcap --rate 0)
+
 # Every executable of the graph answers --help with its usage (exit 0).
 foreach(component robot-sim solver arbiter visibility input-mapper operator-sim monitor bench-latency bag
         input-bridge input-send camera-capture camera-sim)
@@ -167,6 +181,20 @@ vpsc_cli_test(vpsc_bag.compare_a_file_with_itself
   COMMAND $<TARGET_FILE:vpsc-bag> compare ${VPSC_BAGS}/box_session.mcap ${VPSC_BAGS}/box_session.mcap
           --topic vpsc/joint_states --match header.stamp.sec,header.stamp.nanosec,arm
   PASS "0 expected unmatched.*identical within tolerance")
+# --allow-unmatched N (documented, but refused as an unknown option before the option table): the session's
+# joint states matched to small.mcap's by arm and first joint (the two recordings share only their start
+# configuration, at rest) leave exactly 674 expected samples unmatched -- allowed with N = 674, not with 673.
+foreach(case "674;0;2 matched by 2 field.*, 674 expected unmatched.*identical within tolerance"
+             "673;1;674 expected unmatched.*compare: DIFFERENT")
+  list(GET case 0 allowed)
+  list(GET case 1 rc)
+  list(GET case 2 expected)
+  vpsc_cli_test(vpsc_bag.compare_allows_${allowed}_unmatched_samples
+    COMMAND $<TARGET_FILE:vpsc-bag> compare ${VPSC_BAGS}/box_session.mcap ${VPSC_BAGS}/small.mcap
+            --topic vpsc/joint_states --match arm,position[0] --ignore header,name,position,velocity
+            --allow-unmatched ${allowed}
+    EXPECT_EXIT ${rc} PASS "${expected}" FAIL "exit status [0-9]+, expected")
+endforeach()
 # The reference TypeScript reader (tests/mcap-check) on the fixtures. box_session.mcap was recorded before the
 # IDL's `component` members were renamed (its schemas say `component`); small.mcap after, and with it the
 # project's IDL goes through Foxglove's parser whole.

@@ -28,57 +28,120 @@ using namespace vpsc;
 using namespace vpsc::bag;
 using cli::UsageError;
 
-constexpr const char* kUsage =
-    "usage: vpsc-bag COMMAND ...\n"
-    "  record [-o FILE] [--topics T1,T2 | --all] [--duration S] [--flush-interval S] [--batch-ms MS]\n"
-    "      record the live graph (every topic but the camera images by default; --all: those too) until\n"
-    "      Ctrl-C or S seconds; FILE default\n"
-    "      vpsc-<date>-<time>.mcap; --batch-ms: take samples every MS instead of on each one (fewer\n"
-    "      wake-ups; log times up to MS late)\n"
-    "  info FILE\n"
-    "      duration, topics, types, message counts, rates, QoS\n"
-    "  play FILE [--rate R | --fast] [--loop] [--topics T1,T2] [--start S] [--delay S]\n"
-    "      republish the recorded bytes with the recorded timing (R times as fast), each topic with its\n"
-    "      recorded QoS; --delay: wait S seconds for readers to be discovered first (default 1)\n"
-    "  play FILE --lockstep COMPONENT [--step-timeout S]\n"
-    "      drive COMPONENT (vpsc-solver, vpsc-arbiter; started with --lockstep) through its recorded\n"
-    "      cycles: for each recorded vpsc/steps record, send the inputs it used, then the step, and\n"
-    "      wait until the component has run it\n"
-    "  export FILE --topic T --csv [-o OUT]\n"
-    "      decoded samples as CSV (log_time_ns, publish_time_ns, then one column per field)\n"
-    "  compare EXPECTED ACTUAL --topic T --match F1[,F2] [--ignore P1,P2] [--tolerance X]\n"
-    "      match samples by the fields F (e.g. cycle,arm) and compare every other field: numbers within\n"
-    "      X (default 1e-9), text exactly; --ignore skips fields by path prefix. Exit 1 on a difference\n"
-    "      or more than N (--allow-unmatched N, default 0) expected samples without an actual one\n"
-    "  DDS domain: VPSC_DOMAIN_ID (default 0); DDS config: CYCLONEDDS_URI.\n";
+/// Every sub-command's options: one table each (commandLine below), filled by cli::parse.
+struct RecordArgs {
+  RecorderOptions recorder;
+  bool all = false;
+};
+struct InfoArgs {
+  std::string file;
+};
+struct PlayArgs {
+  std::string file;
+  double rate = 1.0, start_s = 0.0, delay_s = 1.0, step_timeout_s = 10.0;
+  bool loop = false, fast = false;
+  std::vector<std::string> topics;
+  std::string lockstep;
+};
+struct ExportArgs {
+  std::string file, topic, out;
+  bool csv = false;
+};
+struct CompareArgs {
+  std::string expected, actual, topic;
+  std::vector<std::string> match, ignore;
+  double tolerance = 1e-9;
+  size_t allow_unmatched = 0;
+};
+struct BagArgs {
+  RecordArgs record;
+  InfoArgs info;
+  PlayArgs play;
+  ExportArgs export_csv;
+  CompareArgs compare;
+};
+
+cli::Program commandLine(BagArgs& a) {
+  RecorderOptions& r = a.record.recorder;
+  PlayArgs& p = a.play;
+  ExportArgs& e = a.export_csv;
+  CompareArgs& c = a.compare;
+  return {
+      "vpsc-bag",
+      "Records the graph's DDS topics into MCAP files, shows what a file holds, replays it, exports a\n"
+      "topic as CSV and compares two recordings. DDS domain: VPSC_DOMAIN_ID (default 0); DDS config:\n"
+      "CYCLONEDDS_URI.",
+      {{"vpsc-bag",
+        "record",
+        "Records the live graph (every topic but the camera images by default) until Ctrl-C or --duration.",
+        {cli::path("--output", "FILE", &r.output, "the MCAP file to write")
+             .alias("-o")
+             .defaultText("vpsc-<date>-<time>.mcap"),
+         cli::list("--topics", "T1,T2", &r.topics, "record only these topics")
+             .oneOf("topics")
+             .defaultText("every topic but vpsc/camera/image"),
+         cli::flag("--all", &a.record.all, "record the camera images too (about 20 MB/s)").oneOf("topics"),
+         cli::number("--duration", "S", &r.duration_s, 0.001, 1e7, "s", "stop after S seconds")
+             .defaultText("until Ctrl-C"),
+         cli::number("--flush-interval", "S", &r.flush_interval_s, 0.01, 60.0, "s",
+                     "write the file out every S seconds (a killed recorder loses at most that)"),
+         cli::number("--batch-ms", "MS", &r.batch_ms, 0.0, 1000.0, "ms",
+                     "take samples every MS instead of on each one (fewer wake-ups; log times up to MS "
+                     "late; 0: on each one)"),
+         cli::flag("--quiet", &r.quiet, "no log line per topic found, nor the start line")}},
+       {"vpsc-bag",
+        "info",
+        "Duration, topics, types, message counts, rates and QoS of a recording.",
+        {cli::path("", "FILE", &a.info.file, "the recording")}},
+       {"vpsc-bag",
+        "play",
+        "Republishes the recorded bytes with the recorded timing, each topic with its recorded QoS; with\n"
+        "--lockstep COMPONENT instead drives COMPONENT (started with --lockstep) through its recorded\n"
+        "cycles: for each recorded vpsc/steps record it sends the inputs the step used, then the step, and\n"
+        "waits until the component has run it.",
+        {cli::path("", "FILE", &p.file, "the recording"),
+         cli::number("--rate", "R", &p.rate, 0.01, 1000.0, "", "play R times as fast").oneOf("speed"),
+         cli::flag("--fast", &p.fast, "as fast as possible").oneOf("speed"),
+         cli::flag("--loop", &p.loop, "play again and again until Ctrl-C"),
+         cli::list("--topics", "T1,T2", &p.topics, "play only these topics"),
+         cli::number("--start", "S", &p.start_s, 0.0, 1e7, "s", "skip the first S seconds"),
+         cli::number("--delay", "S", &p.delay_s, 0.0, 60.0, "s",
+                     "wait S seconds for readers to be discovered first"),
+         cli::choice("--lockstep", "COMPONENT", &p.lockstep, {"vpsc-solver", "vpsc-arbiter"},
+                     "replay COMPONENT's recorded cycles in lockstep (not with --loop, --fast, --topics, "
+                     "--start)"),
+         cli::number("--step-timeout", "S", &p.step_timeout_s, 0.1, 600.0, "s",
+                     "--lockstep: give up when the component has not run a step within S seconds")}},
+       {"vpsc-bag",
+        "export",
+        "Decoded samples of one topic as CSV (log_time_ns, publish_time_ns, then one column per field).",
+        {cli::path("", "FILE", &e.file, "the recording"),
+         cli::text("--topic", "T", &e.topic, "the topic to export").required(),
+         cli::flag("--csv", &e.csv, "CSV (the only export format)").required(),
+         cli::path("--output", "OUT", &e.out, "write to OUT").alias("-o").defaultText("standard output")}},
+       {"vpsc-bag",
+        "compare",
+        "Matches the samples of a topic by the --match fields (e.g. cycle,arm) and compares every other\n"
+        "field: numbers within --tolerance, text exactly. Exit 1 on a difference, or when more expected\n"
+        "samples than --allow-unmatched have no actual one.",
+        {cli::path("", "EXPECTED", &c.expected, "the reference recording"),
+         cli::path("", "ACTUAL", &c.actual, "the recording to check"),
+         cli::text("--topic", "T", &c.topic, "the topic to compare").required(),
+         cli::list("--match", "F1,F2", &c.match, "the fields that pair an actual sample with an expected one")
+             .required(),
+         cli::list("--ignore", "P1,P2", &c.ignore, "skip the fields under these path prefixes"),
+         cli::number("--tolerance", "X", &c.tolerance, 0.0, 1e9, "", "largest |difference| of a number"),
+         cli::integer("--allow-unmatched", "N", &c.allow_unmatched, 0, 1000000000,
+                      "expected samples without an actual one that still pass")}}},
+      ""};
+}
 
 // ------------------------------------------------------------------------------------------------ record
 
-int record(cli::Args& args) {
-  RecorderOptions o;
-  bool all = false;
-  while (!args.done()) {
-    const std::string a = args.next();
-    if (a == "-o" || a == "--output")
-      o.output = args.value(a);
-    else if (a == "--topics")
-      o.topics = cli::parseList(a, args.value(a));
-    else if (a == "--all")
-      all = true;
-    else if (a == "--duration")
-      o.duration_s = cli::parseNumber(a, args.value(a), 0.001, 1e7);
-    else if (a == "--flush-interval")
-      o.flush_interval_s = cli::parseNumber(a, args.value(a), 0.01, 60.0);
-    else if (a == "--quiet")
-      o.quiet = true;
-    else if (a == "--batch-ms")
-      o.batch_ms = cli::parseNumber(a, args.value(a), 0.0, 1000.0);
-    else
-      throw UsageError("record: unknown option '" + a + "'");
-  }
-  if (all && !o.topics.empty()) throw UsageError("record: --all and --topics exclude each other");
+int record(const RecordArgs& args) {
+  RecorderOptions o = args.recorder;
   // Raw camera frames are ~20 MB/s (640x360 bgr8 at 30 Hz): recorded only when asked for.
-  if (!all) o.exclude = {dds::topics::kCameraImage.name};
+  if (!args.all) o.exclude = {dds::topics::kCameraImage.name};
   if (o.output.empty()) {
     const std::time_t t = std::time(nullptr);
     char name[64];
@@ -106,10 +169,8 @@ std::string fixed(double v, int digits) {
   return os.str();
 }
 
-int info(cli::Args& args) {
-  if (args.done()) throw UsageError("info: missing FILE");
-  const std::string path = args.next();
-  if (!args.done()) throw UsageError("info: unexpected argument '" + args.next() + "'");
+int info(const InfoArgs& args) {
+  const std::string& path = args.file;
   const BagFile bag(path);
   const McapFile& f = bag.file();
   uint64_t first = 0, last = 0;
@@ -486,43 +547,16 @@ int playLockstep(const BagFile& bag, const std::string& component, double step_t
   return 0;
 }
 
-int play(cli::Args& args) {
-  if (args.done()) throw UsageError("play: missing FILE");
-  const std::string path = args.next();
-  double rate = 1.0, start = 0.0, delay = 1.0, step_timeout = 10.0;
-  bool loop = false, fast = false;
-  std::vector<std::string> topics;
-  std::string lockstep;
-  while (!args.done()) {
-    const std::string a = args.next();
-    if (a == "--rate")
-      rate = cli::parseNumber(a, args.value(a), 0.01, 1000.0);
-    else if (a == "--fast")
-      fast = true;
-    else if (a == "--loop")
-      loop = true;
-    else if (a == "--topics")
-      topics = cli::parseList(a, args.value(a));
-    else if (a == "--start")
-      start = cli::parseNumber(a, args.value(a), 0.0, 1e7);
-    else if (a == "--delay")
-      delay = cli::parseNumber(a, args.value(a), 0.0, 60.0);
-    else if (a == "--lockstep")
-      lockstep = args.value(a);
-    else if (a == "--step-timeout")
-      step_timeout = cli::parseNumber(a, args.value(a), 0.1, 600.0);
-    else
-      throw UsageError("play: unknown option '" + a + "'");
-  }
+int play(const PlayArgs& args) {
+  const std::string& path = args.file;
   const BagFile bag(path);  // validated before any DDS entity exists
-  if (!lockstep.empty()) {
-    cli::checkChoices("--lockstep", {lockstep}, {"vpsc-solver", "vpsc-arbiter"});
-    if (loop || fast || !topics.empty() || start > 0.0)
+  if (!args.lockstep.empty()) {
+    if (args.loop || args.fast || !args.topics.empty() || args.start_s > 0.0)
       throw UsageError(
           "play: --lockstep replays every recorded step once; --loop/--fast/--topics/--start do not apply");
-    return playLockstep(bag, lockstep, step_timeout);
+    return playLockstep(bag, args.lockstep, args.step_timeout_s);
   }
-  return playTimed(bag, topics, fast ? 0.0 : rate, loop, start, delay);
+  return playTimed(bag, args.topics, args.fast ? 0.0 : args.rate, args.loop, args.start_s, args.delay_s);
 }
 
 // ------------------------------------------------------------------------------------------------ export
@@ -534,24 +568,8 @@ std::string csvCell(const std::string& s) {
   return q + "\"";
 }
 
-int exportCsv(cli::Args& args) {
-  if (args.done()) throw UsageError("export: missing FILE");
-  const std::string path = args.next();
-  std::string topic, out;
-  bool csv = false;
-  while (!args.done()) {
-    const std::string a = args.next();
-    if (a == "--topic")
-      topic = args.value(a);
-    else if (a == "--csv")
-      csv = true;
-    else if (a == "-o" || a == "--output")
-      out = args.value(a);
-    else
-      throw UsageError("export: unknown option '" + a + "'");
-  }
-  if (topic.empty()) throw UsageError("export: --topic T is required");
-  if (!csv) throw UsageError("export: --csv is required (the only export format)");
+int exportCsv(const ExportArgs& args) {
+  const std::string &path = args.file, &topic = args.topic, &out = args.out;
   const BagFile bag(path);
   const Channel* c = bag.file().channelOf(topic);
   if (!c) {
@@ -596,29 +614,11 @@ int exportCsv(cli::Args& args) {
 
 // ----------------------------------------------------------------------------------------------- compare
 
-int compare(cli::Args& args) {
-  std::vector<std::string> files;
-  std::string topic;
-  std::vector<std::string> match, ignore;
-  double tolerance = 1e-9;
-  size_t allow_unmatched = 0;
-  while (!args.done()) {
-    const std::string a = args.next();
-    if (a == "--topic")
-      topic = args.value(a);
-    else if (a == "--match")
-      match = cli::parseList(a, args.value(a));
-    else if (a == "--ignore")
-      ignore = cli::parseList(a, args.value(a));
-    else if (a == "--tolerance")
-      tolerance = cli::parseNumber(a, args.value(a), 0.0, 1e9);
-    else if (!a.empty() && a[0] == '-')
-      throw UsageError("compare: unknown option '" + a + "'");
-    else
-      files.push_back(a);
-  }
-  if (files.size() != 2) throw UsageError("compare: expected two files (EXPECTED ACTUAL)");
-  if (topic.empty() || match.empty()) throw UsageError("compare: --topic and --match are required");
+int compare(const CompareArgs& args) {
+  const std::string& topic = args.topic;
+  const std::vector<std::string>&match = args.match, &ignore = args.ignore;
+  const double tolerance = args.tolerance;
+  const std::vector<std::string> files = {args.expected, args.actual};
   struct Side {
     std::map<std::string, std::vector<idl::Field>> by_key;
     size_t count = 0;
@@ -694,34 +694,32 @@ int compare(cli::Args& args) {
             << "  max |difference| " << max_diff << (max_where.empty() ? "" : " at " + max_where) << "\n"
             << "  " << differing << " matched samples differ beyond tolerance " << tolerance << "\n";
   if (!first_text_diff.empty()) std::cout << "  first non-numeric difference: " << first_text_diff << "\n";
-  const bool ok = matched > 0 && unmatched <= allow_unmatched && differing == 0;
+  const bool ok = matched > 0 && unmatched <= args.allow_unmatched && differing == 0;
   std::cout << (ok ? "compare: identical within tolerance\n" : "compare: DIFFERENT\n");
   return ok ? 0 : 1;
 }
 
-int run(int argc, char** argv) {
-  cli::Args args(argc, argv);
-  if (args.done()) throw UsageError("missing COMMAND (record, info, play, export, compare)");
-  const std::string command = args.next();
-  if (command == "-h" || command == "--help") {
-    std::cout << kUsage;
-    return 0;
-  }
-  if (command == "record") return record(args);  // its errors are about the output, not a recording read
+int run(const std::string& command, const BagArgs& args) {
+  if (command == "record")
+    return record(args.record);  // its errors are about the output, not a recording read
   try {
-    if (command == "info") return info(args);
-    if (command == "play") return play(args);
-    if (command == "export") return exportCsv(args);
-    if (command == "compare") return compare(args);
+    if (command == "info") return info(args.info);
+    if (command == "play") return play(args.play);
+    if (command == "export") return exportCsv(args.export_csv);
+    return compare(args.compare);
   } catch (const McapError& e) {
     node::log(node::Level::kError, std::string("bad recording: ") + e.what());
     return 3;
   }
-  throw UsageError("unknown command '" + command + "' (valid: record, info, play, export, compare)");
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  return vpsc::node::runMain("vpsc-bag", kUsage, [&] { return run(argc, argv); });
+  BagArgs args;
+  const cli::Program program = commandLine(args);
+  return vpsc::node::runMain("vpsc-bag", cli::help(program), [&] {
+    const cli::Command* command = cli::parse(program, argc, argv);
+    return command ? run(command->subcommand, args) : 0;
+  });
 }
