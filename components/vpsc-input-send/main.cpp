@@ -19,17 +19,32 @@ namespace {
 
 using namespace vpsc;
 
-constexpr const char* kUsage =
-    "usage: vpsc-input-send --to HOST:PORT (--scenario FILE | --csv FILE) [--speed X] [--loop]\n"
-    "                       [--start-sequence N]\n"
-    "  Sends operator-input UDP packets to vpsc-input-bridge at HOST:PORT.\n"
-    "  --scenario FILE   an operator scenario (params/scenarios/*.yaml), sampled at its rate_hz\n"
-    "  --csv FILE        controller samples, one per row, sent at their times; header:\n"
-    "                    t_s,right_valid,right_buttons,right_x,right_y,right_z,right_qx,right_qy,right_qz,\n"
-    "                    right_qw,left_valid,left_buttons,left_x,...,left_qw (m, tracking frame)\n"
-    "  --speed X         play X times as fast (default 1)\n"
-    "  --loop            start again after the end (until Ctrl-C)\n"
-    "  --start-sequence  the first packet's sequence number (default 0)\n";
+struct Options {
+  std::string to, scenario_file, csv_file;
+  double speed = 1.0;
+  bool loop = false;
+  uint32_t start_sequence = 0;
+};
+
+cli::Command commandLine(Options& o) {
+  return {"vpsc-input-send",
+          "",
+          "Sends operator-input UDP packets to vpsc-input-bridge at HOST:PORT. The CSV's header:\n"
+          "t_s,right_valid,right_buttons,right_x,right_y,right_z,right_qx,right_qy,right_qz,right_qw,\n"
+          "left_valid,left_buttons,left_x,...,left_qw (m, tracking frame).",
+          {cli::text("--to", "HOST:PORT", &o.to, "where vpsc-input-bridge listens").required(),
+           cli::path("--scenario", "FILE", &o.scenario_file,
+                     "an operator scenario (params/scenarios/*.yaml), sampled at its rate_hz")
+               .oneOf("source")
+               .required(),
+           cli::path("--csv", "FILE", &o.csv_file, "controller samples, one per row, sent at their times")
+               .oneOf("source")
+               .required(),
+           cli::number("--speed", "X", &o.speed, 0.01, 100.0, "", "play X times as fast"),
+           cli::flag("--loop", &o.loop, "start again after the end (until Ctrl-C)"),
+           cli::integer("--start-sequence", "N", &o.start_sequence, 0, 4294967295LL,
+                        "the first packet's sequence number")}};
+}
 
 struct TimedSample {
   double t_s;
@@ -130,36 +145,11 @@ std::vector<TimedSample> sampleScenario(const input::Scenario& s) {
   return rows;
 }
 
-int run(int argc, char** argv) {
-  std::string to, scenario_file, csv_file;
-  double speed = 1.0;
-  bool loop = false;
-  uint32_t sequence = 0;
-  cli::Args args(argc, argv);
-  while (!args.done()) {
-    const std::string a = args.next();
-    if (a == "--help" || a == "-h") {
-      std::printf("%s", kUsage);
-      return 0;
-    } else if (a == "--to") {
-      to = args.value(a);
-    } else if (a == "--scenario") {
-      scenario_file = args.value(a);
-    } else if (a == "--csv") {
-      csv_file = args.value(a);
-    } else if (a == "--speed") {
-      speed = cli::parseNumber(a, args.value(a), 0.01, 100.0);
-    } else if (a == "--loop") {
-      loop = true;
-    } else if (a == "--start-sequence") {
-      sequence = static_cast<uint32_t>(cli::parseInteger(a, args.value(a), 0, 4294967295L));
-    } else {
-      throw cli::UsageError("unknown option '" + a + "'");
-    }
-  }
-  if (to.empty()) throw cli::UsageError("--to HOST:PORT is required");
-  if (scenario_file.empty() == csv_file.empty())
-    throw cli::UsageError("give one of --scenario FILE and --csv FILE");
+int run(const Options& options) {
+  const std::string &to = options.to, &scenario_file = options.scenario_file, &csv_file = options.csv_file;
+  const double speed = options.speed;
+  const bool loop = options.loop;
+  uint32_t sequence = options.start_sequence;
   std::string host;
   uint16_t port = 0;
   try {
@@ -205,5 +195,8 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  return vpsc::node::runMain("vpsc-input-send", kUsage, [&] { return run(argc, argv); });
+  Options options;
+  const cli::Command command = commandLine(options);
+  return vpsc::node::runMain("vpsc-input-send", cli::help(command),
+                             [&] { return cli::parse(command, argc, argv) ? run(options) : 0; });
 }

@@ -105,6 +105,31 @@ endfunction()
 vpsc_option_table_test(vpsc_bag vpsc-bag
   "^usage: vpsc-bag COMMAND .*\n  -o, --output FILE +the MCAP file.*\n  --topics T1,T2 .*\n  --all .*\n  --duration S .*\n  --flush-interval S .*\n  --batch-ms MS .*\n  --quiet .*usage: vpsc-bag info FILE.*\n  FILE .*usage: vpsc-bag play FILE .*\n  FILE .*\n  --rate R .*\n  --fast .*\n  --loop .*\n  --topics T1,T2 .*\n  --start S .*\n  --delay S .*\n  --lockstep COMPONENT .*\n  --step-timeout S .*usage: vpsc-bag export FILE .*\n  FILE .*\n  --topic T .*\n  --csv .*\n  -o, --output OUT .*usage: vpsc-bag compare EXPECTED ACTUAL .*\n  EXPECTED .*\n  ACTUAL .*\n  --topic T .*\n  --match F1,F2 .*\n  --ignore P1,P2 .*\n  --tolerance X .*\n  --allow-unmatched N "
   "play: --rate: expected a number in \\[0.01, 1000\\], got '0'" play ${VPSC_BAGS}/small.mcap --rate 0)
+vpsc_option_table_test(vpsc_input_send vpsc-input-send
+  "^usage: vpsc-input-send --to HOST:PORT \\(--scenario FILE \\| --csv FILE\\) .*\n  --to HOST:PORT .*\n  --scenario FILE .*\n  --csv FILE .*\n  --speed X .*\n  --loop .*\n  --start-sequence N .*\\[0, 4294967295\\]"
+  "--start-sequence: expected a whole number in \\[0, 4294967295\\], got '-1'"
+  --to 127.0.0.1:9 --csv ${VPSC_TEST_DATA_DIR}/goals_example.csv --start-sequence -1)
+vpsc_option_table_test(scene_check vpsc-scene-check
+  "^usage: vpsc-scene-check \\[COMMAND\\] .*usage: vpsc-scene-check check .*\n  --scenes S1,S2 .*\n  --pairs P1,P2 .*\n  --samples N .*\n  --radii R1,R2 .*\n  --max-fraction F .*usage: vpsc-scene-check solve .*\n  --pair FILE .*\n  --scene FILE .*\n  --params FILE .*\n  --start Q1,Q2,... .*\n  --goal X,Y,Z,ROLL,PITCH,YAW "
+  "solve: --goal: expected 6 comma-separated numbers \\(X,Y,Z,ROLL,PITCH,YAW\\), got 3: '1,2,3'"
+  solve --pair p.yaml --scene s.yaml --goal 1,2,3)
+vpsc_option_table_test(vpsc_kin vpsc-kin
+  "^usage: vpsc-kin COMMAND .*usage: vpsc-kin fk URDF BASE_LINK TIP_LINK \\[Q...\\].*\n  URDF .*\n  BASE_LINK .*\n  TIP_LINK .*\n  Q... .*usage: vpsc-kin info URDF \\[BASE_LINK\\] \\[TIP_LINK\\].*usage: vpsc-kin pair PAIR \\[SCENE\\]"
+  "fk: unknown option '--verbose' \\(valid: --help\\)" fk ur5.urdf base_link tool0 --verbose)
+if(VPSC_BUILD_BENCHMARKS)
+  vpsc_option_table_test(bench_solver vpsc-bench-solver
+    "^usage: vpsc-bench-solver .*\n  --pair FILE .*\n  --scene FILE .*\n  --params FILE .*\n  --goals FILE .*\n  --duration S .*\\(0, 3600\\] s.*\n  --slowdown K .*\n  --out FILE .*\n  --no-scale .*\n  --check "
+    "--duration: expected a number in \\(0, 3600\\] s, got '0'" --duration 0)
+  vpsc_option_table_test(vpsc_bench_camera vpsc-bench-camera
+    "^usage: vpsc-bench-camera .*\n  --frames N .*\n  --seconds S .*\n  --params-dir DIR .*\n  --bin-dir DIR "
+    "--frames: expected a whole number in \\[10, 100000\\], got '5'" --frames 5)
+  vpsc_option_table_test(vpsc_bench_latency vpsc-bench-latency
+    "^usage: vpsc-bench-latency .*\n  --samples N .*\n  --rate HZ .*\n  --pings N .*\n  --params-dir DIR .*\n  --bin-dir DIR .*\n  --log-dir DIR .*\n  --record FILE .*\n  --record-batch-ms MS .*\n  --security DIR .*\n  --echo "
+    "--record-batch-ms: expected a number in \\[0, 1000\\] ms, got '1e4'" --record-batch-ms 1e4)
+  vpsc_option_table_test(vpsc_bench_record vpsc-bench-record
+    "^usage: vpsc-bench-record .*\n  --seconds S .*\n  --size SIZE .*one of:[ \n]+small, large.*\n  --bin-dir DIR .*\n  --keep FILE "
+    "--size: unknown value 'huge'; valid: small, large" --size huge)
+endif()
 
 # Every executable of the graph answers --help with its usage (exit 0).
 foreach(component robot-sim solver arbiter visibility input-mapper operator-sim monitor bench-latency bag

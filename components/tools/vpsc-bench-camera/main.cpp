@@ -27,11 +27,26 @@ namespace {
 using namespace vpsc;
 using SteadyClock = std::chrono::steady_clock;
 
-constexpr const char* kUsage =
-    "usage: vpsc-bench-camera [--frames N] [--seconds S] [--params-dir DIR] [--bin-dir DIR]\n"
-    "  Render and marker-detection frames/s at 640x480 and 1280x720, then the camera image's age over DDS\n"
-    "  (vpsc-camera-sim -> another process) and at the marker backend's verdict, for S seconds (default\n"
-    "  20). --frames: frames per render/detect measurement (default 200).\n";
+struct Options {
+  long frames = 200;
+  double seconds = 20.0;
+  std::string params_dir = VPSC_PARAMS_DIR;
+  std::string bin_dir;  ///< default: this program's folder
+};
+
+cli::Command commandLine(Options& o) {
+  return {
+      "vpsc-bench-camera",
+      "",
+      "Render and marker-detection frames/s at 640x480 and 1280x720, then the camera image's age over DDS\n"
+      "(vpsc-camera-sim -> another process) and at the marker backend's verdict. A benchmark: it prints\n"
+      "figures and never fails on them.",
+      {cli::integer("--frames", "N", &o.frames, 10, 100000, "frames per render/detect measurement"),
+       cli::number("--seconds", "S", &o.seconds, 1.0, 3600.0, "s", "how long to measure the live path"),
+       cli::path("--params-dir", "DIR", &o.params_dir, "the params directory"),
+       cli::path("--bin-dir", "DIR", &o.bin_dir, "where the component executables are")
+           .defaultText("next to this program")}};
+}
 
 double nowMs(const vpsc_msgs_Time& stamp) {
   const double then_ns = double(stamp.sec) * 1e9 + double(stamp.nanosec);
@@ -43,29 +58,11 @@ void printRow(const char* what, std::vector<double> v) {
               percentile(v, 0.99, -1.0), percentile(v, 1.0, -1.0));
 }
 
-int run(int argc, char** argv) {
-  long frames = 200;
-  double seconds = 20.0;
-  std::string params_dir = VPSC_PARAMS_DIR;
-  std::string bin_dir = std::filesystem::path(argv[0]).parent_path().string();
-  cli::Args args(argc, argv);
-  while (!args.done()) {
-    const std::string a = args.next();
-    if (a == "--help" || a == "-h") {
-      std::printf("%s", kUsage);
-      return 0;
-    } else if (a == "--frames") {
-      frames = cli::parseInteger(a, args.value(a), 10, 100000);
-    } else if (a == "--seconds") {
-      seconds = cli::parseNumber(a, args.value(a), 1.0, 3600.0);
-    } else if (a == "--params-dir") {
-      params_dir = args.value(a);
-    } else if (a == "--bin-dir") {
-      bin_dir = args.value(a);
-    } else {
-      throw cli::UsageError("unknown option '" + a + "'");
-    }
-  }
+int run(const Options& options) {
+  const long frames = options.frames;
+  const double seconds = options.seconds;
+  const std::string& params_dir = options.params_dir;
+  const std::string& bin_dir = options.bin_dir;
   char host[64] = "";
   gethostname(host, sizeof host - 1);
   std::printf("vpsc-bench-camera on %s (%ld cores)\n", host, sysconf(_SC_NPROCESSORS_ONLN));
@@ -196,10 +193,14 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  Options options;
+  const cli::Command command = commandLine(options);
   try {
-    return run(argc, argv);
+    if (!cli::parse(command, argc, argv)) return 0;
+    if (options.bin_dir.empty()) options.bin_dir = std::filesystem::path(argv[0]).parent_path().string();
+    return run(options);
   } catch (const cli::UsageError& e) {
-    std::fprintf(stderr, "vpsc-bench-camera: %s\n%s", e.what(), kUsage);
+    std::fprintf(stderr, "vpsc-bench-camera: %s\n%s", e.what(), cli::help(command).c_str());
     return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "vpsc-bench-camera: %s\n", e.what());

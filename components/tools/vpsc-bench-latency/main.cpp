@@ -23,20 +23,43 @@ namespace {
 using namespace vpsc;
 using node::SteadyClock;
 
-constexpr const char* kUsage =
-    "usage: vpsc-bench-latency [--samples N] [--rate HZ] [--pings N] [--params-dir DIR] [--bin-dir DIR]\n"
-    "                          [--log-dir DIR] [--record FILE] [--security DIR]\n"
-    "  --samples N     operator samples to time (default 10000)\n"
-    "  --rate HZ       operator input rate (default 100; the solver's rate is its params file's)\n"
-    "  --pings N       DDS ping-pong round trips (default 10000)\n"
-    "  --params-dir    the params directory (default: the source tree's)\n"
-    "  --bin-dir       where the component executables are (default: next to this one)\n"
-    "  --log-dir       component logs (default: a new directory under /tmp)\n"
-    "  --record FILE   also run `vpsc-bag record --all -o FILE` during the run (the recorder's overhead:\n"
-    "                  compare with a run without it)\n"
-    "  --record-batch-ms MS  the recorder's --batch-ms (default 0: woken by every sample)\n"
-    "  --security DIR  run everything with DDS Security, each component as its own identity and this\n"
-    "                  benchmark as vpsc-bench (DIR made by launch-scripts/security.sh create --with-bench)\n";
+struct Options {
+  long samples = 10000, pings = 10000;
+  double rate_hz = 100.0;
+  std::string params_dir = VPSC_PARAMS_DIR;
+  std::string bin_dir;  ///< default: see main()
+  std::string log_dir, record_file, security_dir;
+  std::string record_batch_ms = "0";  ///< passed on to vpsc-bag record as given (checked as a number)
+  bool echo = false;
+};
+
+cli::Command commandLine(Options& o) {
+  double batch_ms = 0.0;  // the option's range and default; the text itself goes to vpsc-bag
+  return {
+      "vpsc-bench-latency",
+      "",
+      "End-to-end latency of the graph on loopback (operator input published -> the joint command made from\n"
+      "it received), beside the DDS round trip measured in the same run and the solver's solve time. Starts\n"
+      "the components itself on a private domain. A benchmark: it prints figures and never fails on them.",
+      {cli::integer("--samples", "N", &o.samples, 10, 10000000, "operator samples to time"),
+       cli::number("--rate", "HZ", &o.rate_hz, 1.0, 1000.0, "Hz",
+                   "operator input rate (the solver's rate is its params file's)"),
+       cli::integer("--pings", "N", &o.pings, 0, 10000000, "DDS ping-pong round trips"),
+       cli::path("--params-dir", "DIR", &o.params_dir, "the params directory"),
+       cli::path("--bin-dir", "DIR", &o.bin_dir, "where the component executables are")
+           .defaultText("the build's components folder, else next to this program"),
+       cli::path("--log-dir", "DIR", &o.log_dir, "the component logs").defaultText("a new folder under /tmp"),
+       cli::path("--record", "FILE", &o.record_file,
+                 "also run `vpsc-bag record --all -o FILE` during the run (the recorder's overhead: compare "
+                 "with a run without it)"),
+       cli::number("--record-batch-ms", "MS", &batch_ms, 0.0, 1000.0, "ms",
+                   "the recorder's --batch-ms (0: woken by every sample)")
+           .storeWith([&o](const cli::Value& v) { o.record_batch_ms = v.text; }),
+       cli::path("--security", "DIR", &o.security_dir,
+                 "run everything with DDS Security, each component as its own identity and this benchmark as "
+                 "vpsc-bench (DIR made by launch-scripts/security.sh create --with-bench)"),
+       cli::flag("--echo", &o.echo, "be the ping-pong echo process (this benchmark starts one itself)")}};
+}
 
 const dds::TopicSpec kPing{"vpsc_bench/ping", &vpsc_msgs_OperatorInput_desc, dds::QosProfile::kControlStream};
 const dds::TopicSpec kPong{"vpsc_bench/pong", &vpsc_msgs_OperatorInput_desc, dds::QosProfile::kControlStream};
@@ -64,51 +87,26 @@ int echo() {
   return 0;
 }
 
-int run(int argc, char** argv) {
-  long samples = 10000, pings = 10000;
-  double rate_hz = 100.0;
-  std::string params_dir = VPSC_PARAMS_DIR;
-  std::string bin_dir = std::filesystem::path(argv[0]).parent_path().parent_path().string() + "/components";
-  if (!std::filesystem::exists(bin_dir + "/vpsc-solver"))
-    bin_dir = std::filesystem::path(argv[0]).parent_path().string();
-  std::string log_dir, record_file, record_batch_ms = "0", security_dir;
-  cli::Args args(argc, argv);
-  while (!args.done()) {
-    const std::string a = args.next();
-    if (a == "--help" || a == "-h") {
-      std::cout << kUsage;
-      return 0;
-    } else if (a == "--echo") {
-      return echo();
-    } else if (a == "--samples") {
-      samples = cli::parseInteger(a, args.value(a), 10, 10000000);
-    } else if (a == "--pings") {
-      pings = cli::parseInteger(a, args.value(a), 0, 10000000);
-    } else if (a == "--rate") {
-      rate_hz = cli::parseNumber(a, args.value(a), 1.0, 1000.0);
-    } else if (a == "--params-dir") {
-      params_dir = args.value(a);
-    } else if (a == "--bin-dir") {
-      bin_dir = args.value(a);
-    } else if (a == "--record") {
-      record_file = args.value(a);
-    } else if (a == "--record-batch-ms") {
-      record_batch_ms = args.value(a);
-      cli::parseNumber(a, record_batch_ms, 0.0, 1000.0);
-    } else if (a == "--security") {
-      security_dir = std::filesystem::absolute(args.value(a)).string();
-      if (!std::filesystem::exists(security_dir + "/config/vpsc-bench.xml")) {
-        // A deployment's material leaves the benchmark's identity out: its probe may publish operator input.
-        throw cli::UsageError(
-            "--security: no identity vpsc-bench in '" + security_dir +
-            "' (expected config/vpsc-bench.xml): the benchmark needs its own material, made "
-            "with launch-scripts/security.sh create --dir DIR --with-bench (not for a "
-            "deployment: vpsc-bench may publish vpsc/operator_input)");
-      }
-    } else if (a == "--log-dir") {
-      log_dir = args.value(a);
-    } else {
-      throw cli::UsageError("unknown option '" + a + "'");
+int run(Options& options, const char* argv0) {
+  if (options.echo) return echo();
+  long &samples = options.samples, &pings = options.pings;
+  double& rate_hz = options.rate_hz;
+  std::string &params_dir = options.params_dir, &bin_dir = options.bin_dir, &log_dir = options.log_dir;
+  std::string &record_file = options.record_file, &record_batch_ms = options.record_batch_ms;
+  std::string& security_dir = options.security_dir;
+  if (bin_dir.empty()) {
+    bin_dir = std::filesystem::path(argv0).parent_path().parent_path().string() + "/components";
+    if (!std::filesystem::exists(bin_dir + "/vpsc-solver"))
+      bin_dir = std::filesystem::path(argv0).parent_path().string();
+  }
+  if (!security_dir.empty()) {
+    security_dir = std::filesystem::absolute(security_dir).string();
+    if (!std::filesystem::exists(security_dir + "/config/vpsc-bench.xml")) {
+      // A deployment's material leaves the benchmark's identity out: its probe may publish operator input.
+      throw cli::UsageError("--security: no identity vpsc-bench in '" + security_dir +
+                            "' (expected config/vpsc-bench.xml): the benchmark needs its own material, made "
+                            "with launch-scripts/security.sh create --dir DIR --with-bench (not for a "
+                            "deployment: vpsc-bench may publish vpsc/operator_input)");
     }
   }
   if (log_dir.empty()) {
@@ -137,7 +135,7 @@ int run(int argc, char** argv) {
                           std::vector<std::string>{"--params", params_dir + "/nodes/" + c + ".yaml"},
                           envFor(std::string("vpsc-") + c), log_dir + "/" + c + ".log");
   }
-  children.emplace_back(std::string(argv[0]), std::vector<std::string>{"--echo"}, envFor("vpsc-bench"),
+  children.emplace_back(std::string(argv0), std::vector<std::string>{"--echo"}, envFor("vpsc-bench"),
                         log_dir + "/echo.log");
   if (!record_file.empty()) {
     children.emplace_back(
@@ -292,5 +290,8 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  return vpsc::node::runMain("vpsc-bench-latency", kUsage, [&] { return run(argc, argv); });
+  Options options;
+  const cli::Command command = commandLine(options);
+  return vpsc::node::runMain("vpsc-bench-latency", cli::help(command),
+                             [&] { return cli::parse(command, argc, argv) ? run(options, argv[0]) : 0; });
 }

@@ -18,38 +18,33 @@ namespace {
 
 using namespace vpsc;
 
-constexpr const char* kUsage =
-    "usage: vpsc-bench-record [--seconds S] [--size small|large] [--bin-dir DIR] [--keep FILE]\n"
-    "  --seconds S   how long to publish (default 5)\n"
-    "  --size        small: ComponentStatus (~0.1 kB); large: SolverStatus with 24 objectives (~1.1 kB)\n"
-    "                (default large)\n"
-    "  --bin-dir     where vpsc-bag is (default: next to this program's build directory)\n"
-    "  --keep FILE   keep the recording there (default: deleted)\n";
-
-int run(int argc, char** argv) {
+struct Options {
   double seconds = 5.0;
-  bool large = true;
-  std::string bin_dir = std::filesystem::path(argv[0]).parent_path().string(), keep;
-  cli::Args args(argc, argv);
-  while (!args.done()) {
-    const std::string a = args.next();
-    if (a == "--help" || a == "-h") {
-      std::printf("%s", kUsage);
-      return 0;
-    } else if (a == "--seconds") {
-      seconds = cli::parseNumber(a, args.value(a), 0.5, 600.0);
-    } else if (a == "--size") {
-      const std::string v = args.value(a);
-      cli::checkChoices(a, {v}, {"small", "large"});
-      large = v == "large";
-    } else if (a == "--bin-dir") {
-      bin_dir = args.value(a);
-    } else if (a == "--keep") {
-      keep = args.value(a);
-    } else {
-      throw cli::UsageError("unknown option '" + a + "'");
-    }
-  }
+  std::string size = "large";
+  std::string bin_dir;  ///< default: this program's folder
+  std::string keep;
+};
+
+cli::Command commandLine(Options& o) {
+  return {
+      "vpsc-bench-record",
+      "",
+      "How fast vpsc-bag record records: a synthetic topic published as fast as the recorder takes it, on a\n"
+      "private loopback domain; the figures come from the file it wrote. A benchmark: it prints figures and\n"
+      "never fails on them.",
+      {cli::number("--seconds", "S", &o.seconds, 0.5, 600.0, "s", "how long to publish"),
+       cli::choice("--size", "SIZE", &o.size, {"small", "large"},
+                   "small: ComponentStatus (~0.1 kB); large: SolverStatus with 24 objectives (~1.1 kB)"),
+       cli::path("--bin-dir", "DIR", &o.bin_dir, "where vpsc-bag is").defaultText("next to this program"),
+       cli::path("--keep", "FILE", &o.keep, "keep the recording there").defaultText("deleted")}};
+}
+
+int run(const Options& options, const char* argv0) {
+  const double seconds = options.seconds;
+  const bool large = options.size == "large";
+  const std::string bin_dir =
+      options.bin_dir.empty() ? std::filesystem::path(argv0).parent_path().string() : options.bin_dir;
+  const std::string& keep = options.keep;
   const std::string domain = std::to_string(100 + getpid() % 50);
   const std::string uri =
       "file://" + std::filesystem::absolute(std::string(VPSC_PARAMS_DIR) + "/dds/loopback.xml").string();
@@ -148,5 +143,8 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  return vpsc::node::runMain("vpsc-bench-record", kUsage, [&] { return run(argc, argv); });
+  Options options;
+  const cli::Command command = commandLine(options);
+  return vpsc::node::runMain("vpsc-bench-record", cli::help(command),
+                             [&] { return cli::parse(command, argc, argv) ? run(options, argv[0]) : 0; });
 }

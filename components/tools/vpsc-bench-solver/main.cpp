@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "vpsc/cli.hpp"
 #include "trajectory.hpp"
 #include "vpsc/errors.hpp"
 #include "vpsc/solver.hpp"
@@ -19,20 +20,41 @@ namespace {
 using namespace vpsc;
 using bench::TimedGoal;
 
-constexpr const char* kUsage =
-    "usage: vpsc-bench-solver [options]\n"
-    "  --pair FILE       robot-pair file (default: both params/pairs/ur5_sawyer.yaml and jaco7_pair.yaml)\n"
-    "  --scene FILE      scene file (default params/scenes/tabletop_occluder.yaml)\n"
-    "  --params FILE     solver params (default params/solver.yaml)\n"
-    "  --goals FILE      track t,x,y,z,qx,qy,qz,qw rows (world frame) instead of the scripted sweep; needs "
-    "--pair\n"
-    "  --duration S      length of the scripted sweep in seconds (default 20)\n"
-    "  --slowdown K      run the scripted sweep K times slower (default 1: peak speed about 0.17 m/s)\n"
-    "  --out FILE        write one CSV row per update (time, solve us, evaluations, errors, status) for "
-    "plotting\n"
-    "  --no-scale        skip the scale rows (extra obstacle boxes) and the central-difference row\n"
-    "  --check           exit 3 if any update violated a joint or velocity limit or ended in collision\n"
-    "  --help\n";
+struct Options {
+  std::string pair_file;  ///< empty: both shipped pairs
+  std::string scene_file = std::string(VPSC_PARAMS_DIR) + "/scenes/tabletop_occluder.yaml";
+  std::string params_file = std::string(VPSC_PARAMS_DIR) + "/solver.yaml";
+  std::string goals_file, out_file;
+  double duration_s = 20.0;
+  double slowdown = 1.0;
+  bool no_scale = false;
+  bool check = false;
+};
+
+cli::Command commandLine(Options& o) {
+  return {
+      "vpsc-bench-solver",
+      "",
+      "Tracks an end-effector trajectory with the full dual-arm problem at 125 Hz and prints solve-time and\n"
+      "accuracy figures. A benchmark: it never fails on a timing.",
+      {cli::path("--pair", "FILE", &o.pair_file, "the robot-pair file")
+           .defaultText("both params/pairs/ur5_sawyer.yaml and jaco7_pair.yaml"),
+       cli::path("--scene", "FILE", &o.scene_file, "the scene file")
+           .defaultText("params/scenes/tabletop_occluder.yaml"),
+       cli::path("--params", "FILE", &o.params_file, "the solver params").defaultText("params/solver.yaml"),
+       cli::path("--goals", "FILE", &o.goals_file,
+                 "track t,x,y,z,qx,qy,qz,qw rows (world frame) instead of the scripted sweep; needs --pair"),
+       cli::number("--duration", "S", &o.duration_s, 0.0, 3600.0, "s", "length of the scripted sweep")
+           .excludingLo(),
+       cli::number("--slowdown", "K", &o.slowdown, 0.1, 100.0, "",
+                   "run the scripted sweep K times slower (1: peak speed about 0.17 m/s)"),
+       cli::path("--out", "FILE", &o.out_file,
+                 "write one CSV row per update (time, solve us, evaluations, errors, status) for plotting"),
+       cli::flag("--no-scale", &o.no_scale,
+                 "skip the scale rows (extra obstacle boxes) and the central-difference row"),
+       cli::flag("--check", &o.check,
+                 "exit 3 if any update violated a joint or velocity limit or ended in collision")}};
+}
 
 struct Case {
   std::string label;
@@ -157,61 +179,19 @@ void printRow(const Case& c, const Stats& s) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string pair_file, goals_file, out_file;
-  std::string scene_file = std::string(VPSC_PARAMS_DIR) + "/scenes/tabletop_occluder.yaml";
-  std::string params_file = std::string(VPSC_PARAMS_DIR) + "/solver.yaml";
-  double duration_s = 20.0;
-  double slowdown = 1.0;
-  bool scale = true;
-  bool check = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&](const char* flag) -> std::string {
-      if (i + 1 >= argc) {
-        std::cerr << "vpsc-bench-solver: " << flag << " needs a value\n" << kUsage;
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    if (a == "--pair")
-      pair_file = value("--pair");
-    else if (a == "--scene")
-      scene_file = value("--scene");
-    else if (a == "--params")
-      params_file = value("--params");
-    else if (a == "--goals")
-      goals_file = value("--goals");
-    else if (a == "--out")
-      out_file = value("--out");
-    else if (a == "--no-scale")
-      scale = false;
-    else if (a == "--check")
-      check = true;
-    else if (a == "--duration") {
-      const std::string v = value("--duration");
-      char* end = nullptr;
-      duration_s = std::strtod(v.c_str(), &end);
-      if (*end != '\0' || !(duration_s > 0.0 && duration_s <= 3600.0)) {
-        std::cerr << "vpsc-bench-solver: --duration must be a number of seconds in (0, 3600], got '" << v
-                  << "'\n";
-        return 2;
-      }
-    } else if (a == "--slowdown") {
-      const std::string v = value("--slowdown");
-      char* end = nullptr;
-      slowdown = std::strtod(v.c_str(), &end);
-      if (*end != '\0' || !(slowdown >= 0.1 && slowdown <= 100.0)) {
-        std::cerr << "vpsc-bench-solver: --slowdown must be a number in [0.1, 100], got '" << v << "'\n";
-        return 2;
-      }
-    } else if (a == "--help" || a == "-h") {
-      std::cout << kUsage;
-      return 0;
-    } else {
-      std::cerr << "vpsc-bench-solver: unknown option '" << a << "'\n" << kUsage;
-      return 2;
-    }
+  Options options;
+  const cli::Command command = commandLine(options);
+  try {
+    if (!cli::parse(command, argc, argv)) return 0;
+  } catch (const cli::UsageError& e) {
+    std::cerr << "vpsc-bench-solver: " << e.what() << "\n" << cli::help(command);
+    return 2;
   }
+  const std::string &pair_file = options.pair_file, &goals_file = options.goals_file;
+  const std::string &scene_file = options.scene_file, &params_file = options.params_file;
+  const std::string& out_file = options.out_file;
+  const double duration_s = options.duration_s, slowdown = options.slowdown;
+  const bool scale = !options.no_scale, check = options.check;
   if (!goals_file.empty() && pair_file.empty()) {
     std::cerr << "vpsc-bench-solver: --goals needs --pair (goals are world-frame poses of one robot pair)\n";
     return 2;

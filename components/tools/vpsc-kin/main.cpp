@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "vpsc/cli.hpp"
 #include "vpsc/collision.hpp"
 #include "vpsc/errors.hpp"
 #include "vpsc/robot_model.hpp"
@@ -17,18 +18,45 @@
 
 namespace {
 
-constexpr const char* kUsage =
-    "usage:\n"
-    "  vpsc-kin fk <urdf> <base_link> <tip_link> q1 q2 ...\n"
-    "      prints the pose of tip_link in the base_link frame: position x y z (m) and quaternion x y z w\n"
-    "  vpsc-kin info <urdf> [<base_link> <tip_link>]\n"
-    "      prints the chain between the two links (default: the URDF's root to its deepest leaf): joints,\n"
-    "      limits, velocity limits, links and collision capsules\n";
+struct FkArgs {
+  std::string urdf, base_link, tip_link;
+  std::vector<std::string> joint_values;  ///< as typed: checked by parseJointValue against the chain
+};
+struct InfoArgs {
+  std::string urdf, base_link, tip_link;
+};
+struct PairArgs {
+  std::string pair_file, scene_file;
+};
 
-int usage(const std::string& error) {
-  if (!error.empty()) std::cerr << "vpsc-kin: " << error << "\n";
-  std::cerr << kUsage;
-  return 2;
+vpsc::cli::Program commandLine(FkArgs& fk, InfoArgs& info, PairArgs& pair) {
+  namespace cli = vpsc::cli;
+  return {
+      "vpsc-kin",
+      "Inspects a robot model the way vpsc sees it.",
+      {{"vpsc-kin",
+        "fk",
+        "Prints the pose of TIP_LINK in the BASE_LINK frame: position x y z (m) and quaternion x y z w.",
+        {cli::path("", "URDF", &fk.urdf, "the robot's URDF file"),
+         cli::text("", "BASE_LINK", &fk.base_link, "the chain's first link"),
+         cli::text("", "TIP_LINK", &fk.tip_link, "the chain's last link"),
+         cli::arguments("Q", &fk.joint_values, "the movable joints' values along the chain (rad or m)")
+             .optional()}},
+       {"vpsc-kin",
+        "info",
+        "Prints the chain between the two links (default: the URDF's root to its deepest leaf): joints,\n"
+        "limits, velocity limits, links and collision capsules.",
+        {cli::path("", "URDF", &info.urdf, "the robot's URDF file"),
+         cli::text("", "BASE_LINK", &info.base_link, "the chain's first link (give both links or neither)")
+             .optional(),
+         cli::text("", "TIP_LINK", &info.tip_link, "the chain's last link").optional()}},
+       {"vpsc-kin",
+        "pair",
+        "Prints the collision pairs a robot-pair file's model checks and drops, and the start\n"
+        "configuration's clearances; exit 1 when it starts in collision.",
+        {cli::path("", "PAIR", &pair.pair_file, "the robot-pair file (params/pairs/*.yaml)"),
+         cli::path("", "SCENE", &pair.scene_file, "a scene file (params/scenes/*.yaml)").optional()}}},
+      ""};
 }
 
 double parseJointValue(const std::string& text, int index) {
@@ -41,19 +69,19 @@ double parseJointValue(const std::string& text, int index) {
   return v;
 }
 
-int fk(const std::vector<std::string>& args) {
-  const vpsc::RobotModel model = vpsc::RobotModel::fromUrdfFile(args[0], args[1], args[2]);
-  const int n = static_cast<int>(args.size()) - 3;
+int fk(const FkArgs& args) {
+  const vpsc::RobotModel model = vpsc::RobotModel::fromUrdfFile(args.urdf, args.base_link, args.tip_link);
+  const int n = static_cast<int>(args.joint_values.size());
   if (n != model.numJoints()) {
     std::string names;
     for (const auto& j : model.joints()) names += " " + j.name;
-    throw vpsc::ConfigError("the chain " + args[1] + " -> " + args[2] + " has " +
+    throw vpsc::ConfigError("the chain " + args.base_link + " -> " + args.tip_link + " has " +
                             std::to_string(model.numJoints()) + " movable joints (" +
                             names.substr(names.empty() ? 0 : 1) + "), got " + std::to_string(n) +
                             " joint values");
   }
   Eigen::VectorXd q(n);
-  for (int i = 0; i < n; ++i) q[i] = parseJointValue(args[3 + i], i);
+  for (int i = 0; i < n; ++i) q[i] = parseJointValue(args.joint_values[size_t(i)], i);
   model.checkConfiguration(q, "joint values");
   vpsc::KinematicsData data(model);
   vpsc::forwardKinematics(model, Eigen::Isometry3d::Identity(), q, data);
@@ -65,9 +93,13 @@ int fk(const std::vector<std::string>& args) {
   return 0;
 }
 
-int info(const std::vector<std::string>& args) {
-  const vpsc::RobotModel model = args.size() == 1 ? vpsc::RobotModel::fromUrdfFileLongestChain(args[0])
-                                                  : vpsc::RobotModel::fromUrdfFile(args[0], args[1], args[2]);
+int info(const InfoArgs& args) {
+  if (args.base_link.empty() != args.tip_link.empty()) {
+    throw vpsc::cli::UsageError("info: give both BASE_LINK and TIP_LINK, or neither");
+  }
+  const vpsc::RobotModel model =
+      args.base_link.empty() ? vpsc::RobotModel::fromUrdfFileLongestChain(args.urdf)
+                             : vpsc::RobotModel::fromUrdfFile(args.urdf, args.base_link, args.tip_link);
   std::printf("robot %s (%s): chain %s -> %s, %d movable joints, %zu capsules\n", model.name().c_str(),
               model.sourcePath().c_str(), model.baseLink().c_str(), model.tipLink().c_str(),
               model.numJoints(), model.capsules().size());
@@ -89,9 +121,9 @@ int info(const std::vector<std::string>& args) {
   return 0;
 }
 
-int pair(const std::vector<std::string>& args) {
-  const vpsc::RobotPair p = vpsc::RobotPair::loadFile(args[0]);
-  const vpsc::Scene scene = args.size() > 1 ? vpsc::Scene::loadFile(args[1]) : vpsc::Scene{};
+int pair(const PairArgs& args) {
+  const vpsc::RobotPair p = vpsc::RobotPair::loadFile(args.pair_file);
+  const vpsc::Scene scene = args.scene_file.empty() ? vpsc::Scene{} : vpsc::Scene::loadFile(args.scene_file);
   vpsc::DualArmKinematics kin(p);
   const vpsc::CollisionModel collision(kin, scene);
   std::printf(
@@ -112,25 +144,19 @@ int pair(const std::vector<std::string>& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::vector<std::string> args(argv + 1, argv + argc);
-  if (args.empty() || args[0] == "--help" || args[0] == "-h")
-    return usage(args.empty() ? "missing command" : "");
-  const std::string command = args[0];
-  args.erase(args.begin());
+  FkArgs fk_args;
+  InfoArgs info_args;
+  PairArgs pair_args;
+  const vpsc::cli::Program program = commandLine(fk_args, info_args, pair_args);
   try {
-    if (command == "fk") {
-      if (args.size() < 3) return usage("fk needs <urdf> <base_link> <tip_link> and the joint values");
-      return fk(args);
-    }
-    if (command == "info") {
-      if (args.size() != 1 && args.size() != 3) return usage("info needs <urdf> [<base_link> <tip_link>]");
-      return info(args);
-    }
-    if (command == "pair") {
-      if (args.size() != 1 && args.size() != 2) return usage("pair needs <pair.yaml> [<scene.yaml>]");
-      return pair(args);
-    }
-    return usage("unknown command '" + command + "' (valid: fk, info, pair)");
+    const vpsc::cli::Command* command = vpsc::cli::parse(program, argc, argv);
+    if (!command) return 0;
+    if (command->subcommand == "fk") return fk(fk_args);
+    if (command->subcommand == "info") return info(info_args);
+    return pair(pair_args);
+  } catch (const vpsc::cli::UsageError& e) {
+    std::cerr << "vpsc-kin: " << e.what() << "\n" << vpsc::cli::help(program);
+    return 2;
   } catch (const vpsc::ConfigError& e) {
     std::cerr << "vpsc-kin: " << e.what() << "\n";
     return 1;

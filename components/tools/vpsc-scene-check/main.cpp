@@ -27,16 +27,58 @@ namespace {
 
 using namespace vpsc;
 
-constexpr const char* kUsage =
-    "usage: vpsc-scene-check [check] [--scenes refrigerator,light_bulb,box] [--pairs ur5_sawyer,jaco7_pair]\n"
-    "                        [--samples N (default 4000 per radius)] [--radii 0.4,0.6,0.8,1.0 (m)]\n"
-    "                        [--max-fraction F] (exit 3 if a scene is visible from more than F of the\n"
-    "                        viewpoints or its mean direction is more than 35 deg from the expected one)\n"
-    "       vpsc-scene-check solve --pair FILE --scene FILE [--start q1,q2,...] --goal x,y,z,roll,pitch,yaw\n"
-    "                        [--goal ...]\n";
-
 std::string paramsPath(const std::string& rel) {
   return std::string(VPSC_PARAMS_DIR) + "/" + rel;
+}
+
+struct CheckArgs {
+  std::vector<std::string> scenes = {"refrigerator", "light_bulb", "box"};
+  std::vector<std::string> pairs = {"ur5_sawyer", "jaco7_pair"};
+  long samples = 4000;
+  std::vector<double> radii = {0.4, 0.6, 0.8, 1.0};
+  double max_fraction = -1.0;  ///< < 0: not checked
+};
+struct SolveArgs {
+  std::string pair_file, scene_file, params_file = paramsPath("solver.yaml");
+  std::vector<std::vector<double>> goals;  ///< x, y, z (m), roll, pitch, yaw (rad) each
+  std::vector<double> start;               ///< manipulator start configuration (rad); empty: the pair's
+};
+
+cli::Program commandLine(CheckArgs& c, SolveArgs& s) {
+  std::vector<double> goal;  // the option's declaration; each value goes to s.goals
+  return {
+      "vpsc-scene-check",
+      "What each task scene demands of the camera, and manipulator task configurations for new scenes.",
+      {{"vpsc-scene-check",
+        "check",
+        "For each scene and robot pair: places the manipulator at the scene's task configuration, checks it\n"
+        "is collision-free, samples free camera viewpoints on spheres around the visual target and prints\n"
+        "the fraction that see the end effector and the mean direction of those that do, beside the\n"
+        "scene's expected_view_direction. Exit 3 when a check fails.",
+        {cli::list("--scenes", "S1,S2", &c.scenes, "scenes (params/scenes/NAME.yaml)"),
+         cli::list("--pairs", "P1,P2", &c.pairs, "robot pairs (params/pairs/NAME.yaml)"),
+         cli::integer("--samples", "N", &c.samples, 10, 1000000, "viewpoints per radius"),
+         cli::numbers("--radii", "R1,R2", &c.radii, 0.05, 5.0, "m", "sphere radii around the visual target"),
+         cli::number("--max-fraction", "F", &c.max_fraction, 0.0, 1.0, "",
+                     "exit 3 if a scene is visible from more than F of the viewpoints or its mean direction "
+                     "is more than 35 deg from the expected one")
+             .defaultText("not checked")}},
+       {"vpsc-scene-check",
+        "solve",
+        "Drives the manipulator from its start configuration through the goals (tool-link poses, world\n"
+        "frame) with the solver (scene collisions on, camera terms off) and prints the configuration.",
+        {cli::path("--pair", "FILE", &s.pair_file, "the robot-pair file").required(),
+         cli::path("--scene", "FILE", &s.scene_file, "the scene file").required(),
+         cli::path("--params", "FILE", &s.params_file, "the solver params").defaultText("params/solver.yaml"),
+         cli::numbers("--start", "Q1,Q2,...", &s.start, -20.0, 20.0, "rad",
+                      "the manipulator's start configuration")
+             .defaultText("the pair's"),
+         cli::numbers("--goal", "X,Y,Z,ROLL,PITCH,YAW", &goal, -10.0, 10.0, "m and rad",
+                      "a tool-link pose to reach, in turn", 6)
+             .required()
+             .repeatable()
+             .storeWith([&s](const cli::Value& v) { s.goals.push_back(v.numbers); })}}},
+      "check"};
 }
 
 /// Smallest clearance over the checked pairs that do not involve the camera arm (whose start configuration
@@ -58,30 +100,11 @@ double manipulatorClearance(const DualArmKinematics& kin, const CollisionModel& 
   return best;
 }
 
-int runCheck(cli::Args& args) {
-  std::vector<std::string> scenes = {"refrigerator", "light_bulb", "box"};
-  std::vector<std::string> pairs = {"ur5_sawyer", "jaco7_pair"};
-  long samples = 4000;
-  std::vector<double> radii = {0.4, 0.6, 0.8, 1.0};
-  double max_fraction = -1.0;
-  while (!args.done()) {
-    const std::string a = args.next();
-    if (a == "--scenes") {
-      scenes = cli::parseList(a, args.value(a));
-    } else if (a == "--pairs") {
-      pairs = cli::parseList(a, args.value(a));
-    } else if (a == "--samples") {
-      samples = cli::parseInteger(a, args.value(a), 10, 1000000);
-    } else if (a == "--radii") {
-      radii.clear();
-      for (const std::string& r : cli::parseList(a, args.value(a)))
-        radii.push_back(cli::parseNumber(a, r, 0.05, 5.0));
-    } else if (a == "--max-fraction") {
-      max_fraction = cli::parseNumber(a, args.value(a), 0.0, 1.0);
-    } else {
-      throw cli::UsageError("unknown option '" + a + "'");
-    }
-  }
+int runCheck(const CheckArgs& args) {
+  const std::vector<std::string>&scenes = args.scenes, &pairs = args.pairs;
+  const long samples = args.samples;
+  const std::vector<double>& radii = args.radii;
+  const double max_fraction = args.max_fraction;
   bool ok = true;
   long queries = 0;
   double query_seconds = 0.0;
@@ -177,34 +200,13 @@ int runCheck(cli::Args& args) {
   return ok ? 0 : 3;
 }
 
-int runSolve(cli::Args& args) {
-  std::string pair_file, scene_file, params_file = paramsPath("solver.yaml");
+int runSolve(const SolveArgs& args) {
+  const std::string &pair_file = args.pair_file, &scene_file = args.scene_file,
+                    &params_file = args.params_file;
   std::vector<Eigen::Matrix<double, 6, 1>> goals;
-  std::vector<double> start;  // manipulator start configuration (rad), default the pair's
-  while (!args.done()) {
-    const std::string a = args.next();
-    if (a == "--pair") {
-      pair_file = args.value(a);
-    } else if (a == "--scene") {
-      scene_file = args.value(a);
-    } else if (a == "--params") {
-      params_file = args.value(a);
-    } else if (a == "--start") {
-      for (const std::string& v : cli::parseList(a, args.value(a)))
-        start.push_back(cli::parseNumber(a, v, -20.0, 20.0));
-    } else if (a == "--goal") {
-      const std::vector<std::string> items = cli::parseList(a, args.value(a));
-      if (items.size() != 6) throw cli::UsageError("--goal: expected x,y,z,roll,pitch,yaw (6 numbers)");
-      Eigen::Matrix<double, 6, 1> g;
-      for (int k = 0; k < 6; ++k) g[k] = cli::parseNumber(a, items[size_t(k)], -10.0, 10.0);
-      goals.push_back(g);
-    } else {
-      throw cli::UsageError("unknown option '" + a + "'");
-    }
-  }
-  if (pair_file.empty() || scene_file.empty() || goals.empty()) {
-    throw cli::UsageError("solve needs --pair, --scene and at least one --goal");
-  }
+  for (const std::vector<double>& g : args.goals)
+    goals.push_back(Eigen::Map<const Eigen::Matrix<double, 6, 1>>(g.data()));
+  const std::vector<double>& start = args.start;
   const RobotPair pair = RobotPair::loadFile(pair_file);
   const Scene scene = Scene::loadFile(scene_file);
   SolverParams params = SolverParams::loadFile(params_file);
@@ -271,24 +273,15 @@ int runSolve(cli::Args& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  CheckArgs check;
+  SolveArgs solve;
+  const cli::Program program = commandLine(check, solve);
   try {
-    cli::Args args(argc, argv);
-    if (!args.done()) {
-      // Peek at a subcommand.
-      cli::Args probe(argc, argv);
-      const std::string first = probe.next();
-      if (first == "--help" || first == "-h") {
-        std::cout << kUsage;
-        return 0;
-      }
-      if (first == "solve" || first == "check") {
-        args.next();
-        return first == "solve" ? runSolve(args) : runCheck(args);
-      }
-    }
-    return runCheck(args);
+    const cli::Command* command = cli::parse(program, argc, argv);
+    if (!command) return 0;
+    return command->subcommand == "solve" ? runSolve(solve) : runCheck(check);
   } catch (const cli::UsageError& e) {
-    std::cerr << "vpsc-scene-check: " << e.what() << "\n" << kUsage;
+    std::cerr << "vpsc-scene-check: " << e.what() << "\n" << cli::help(program);
     return 2;
   } catch (const ConfigError& e) {
     std::cerr << "vpsc-scene-check: " << e.what() << "\n";
