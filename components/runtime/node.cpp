@@ -1,5 +1,6 @@
 #include "node.hpp"
 
+#include <algorithm>
 #include <ctime>
 #include <iostream>
 #include <mutex>
@@ -69,7 +70,8 @@ CommonOptions parseCommonOptions(
   }
   // The component's own usage text, not the table's: the table does not know the options `extra` takes.
   std::ostringstream table_help;
-  if (!cli::parse(command, std::vector<std::string>(argv + 1, argv + argc), table_help, other)) {
+  if (!cli::parse(command, std::vector<std::string>(argv + std::min(argc, 1), argv + argc), table_help,
+                  other)) {
     std::cout << usage;
     std::exit(0);
   }

@@ -210,7 +210,7 @@ TEST(CliTable, MissingValuesAreRefused) {
 TEST(CliTable, AnOptionGivenTwiceIsRefusedUnlessItRepeats) {
   EXPECT_EQ(errorOf({"in", "--rate", "2", "--rate", "3"}),
             "--rate: given more than once (it takes one value)");
-  EXPECT_EQ(errorOf({"in", "--loop", "--loop"}), "--loop: given more than once (it takes one value)");
+  EXPECT_EQ(errorOf({"in", "--loop", "--loop"}), "--loop: given more than once");
   EXPECT_EQ(errorOf({"in", "-o", "a", "--output", "b"}),
             "--output: given more than once (it takes one value)");
   EXPECT_EQ(errorOf({"in", "--goal", "1,2,3", "--goal", "4,5,6"}), "");

@@ -390,7 +390,8 @@ bool parse(const Command& command, const std::vector<std::string>& args, std::os
     const size_t k = static_cast<size_t>(found);
     const Option& o = command.options[k];
     if (given[k] > 0 && !o.may_repeat) {
-      throw UsageError(prefix + o.name + ": given more than once (it takes one value)");
+      throw UsageError(prefix + o.name + ": given more than once" +
+                       (o.kind == Kind::kFlag ? std::string() : " (it takes one value)"));
     }
     if (o.kind == Kind::kFlag) {
       if (inline_value) throw UsageError(prefix + o.name + ": takes no value, got '" + a + "'");
@@ -425,8 +426,15 @@ bool parse(const Command& command, const std::vector<std::string>& args, std::os
   return true;
 }
 
+namespace {
+/// argv[1..argc): everything after the program's name (nothing if the system passed no name either).
+std::vector<std::string> argumentsOf(int argc, char** argv) {
+  return argc > 1 ? std::vector<std::string>(argv + 1, argv + argc) : std::vector<std::string>();
+}
+}  // namespace
+
 bool parse(const Command& command, int argc, char** argv) {
-  return parse(command, std::vector<std::string>(argv + 1, argv + argc), std::cout);
+  return parse(command, argumentsOf(argc, argv), std::cout);
 }
 
 const Command* parse(const Program& program, const std::vector<std::string>& args, std::ostream& help_out) {
@@ -461,7 +469,7 @@ const Command* parse(const Program& program, const std::vector<std::string>& arg
 }
 
 const Command* parse(const Program& program, int argc, char** argv) {
-  return parse(program, std::vector<std::string>(argv + 1, argv + argc), std::cout);
+  return parse(program, argumentsOf(argc, argv), std::cout);
 }
 
 std::string help(const Command& command) {
