@@ -6,8 +6,8 @@
 #include <mutex>
 #include <sstream>
 
-#include "vpsc/cli.hpp"
 #include "platform.hpp"
+#include "vpsc/cli.hpp"
 #include "vpsc/errors.hpp"
 
 namespace vpsc::node {

@@ -10,8 +10,8 @@
 #include <functional>
 #include <string>
 
-#include "vpsc/cli.hpp"
 #include "dds.hpp"
+#include "vpsc/cli.hpp"
 #include "vpsc/yaml_util.hpp"
 
 namespace vpsc::node {

@@ -1,12 +1,12 @@
-// The option tables every program declares its command line with (components/common/cli.hpp), and the
+// The option tables every program declares its command line with (solver/base: vpsc/cli.hpp), and the
 // components' common options built on them (node::commandLine, node::parseCommonOptions).
 #include <gtest/gtest.h>
 
 #include <cstdint>
 #include <sstream>
 
-#include "vpsc/cli.hpp"
 #include "node.hpp"
+#include "vpsc/cli.hpp"
 
 using namespace vpsc;
 

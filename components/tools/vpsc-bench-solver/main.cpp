@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "vpsc/cli.hpp"
 #include "trajectory.hpp"
+#include "vpsc/cli.hpp"
 #include "vpsc/errors.hpp"
 #include "vpsc/solver.hpp"
 #include "vpsc/statistics.hpp"
