@@ -20,24 +20,23 @@ void ChiGradient::setZero() {
 namespace {
 
 /// The tool's visual target as the viewpoint terms see it: a function of theta_m, or its previous value.
-const Eigen::Vector3d& toolVisualTarget(const ObjectiveContext& ctx) {
-  return ctx.params.viewpoint_moves_manipulator ? ctx.kin.p_W_visual_target
-                                                : ctx.history.visual_target_prev_W;
+const Eigen::Vector3d& toolVisualTarget(const ObjectiveContext& ctx, const ViewpointCoupling& coupling) {
+  return coupling.moves_manipulator ? ctx.kin.p_W_visual_target : ctx.history.visual_target_prev_W;
 }
 
 /// The manipulation vector f_m as the viewpoint terms see it (same rule).
-const Eigen::Vector3d& toolManipulationAxis(const ObjectiveContext& ctx) {
-  return ctx.params.viewpoint_moves_manipulator ? ctx.kin.manipulation_axis_W
-                                                : ctx.history.manipulation_axis_prev_W;
+const Eigen::Vector3d& toolManipulationAxis(const ObjectiveContext& ctx, const ViewpointCoupling& coupling) {
+  return coupling.moves_manipulator ? ctx.kin.manipulation_axis_W : ctx.history.manipulation_axis_prev_W;
 }
 
-Eigen::Vector3d visualTarget(const ObjectiveContext& ctx) {
-  return (1.0 - ctx.view.ee_blend) * ctx.view.target_W + ctx.view.ee_blend * toolVisualTarget(ctx);
+Eigen::Vector3d visualTarget(const ObjectiveContext& ctx, const ViewpointCoupling& coupling) {
+  return (1.0 - ctx.view.ee_blend) * ctx.view.target_W + ctx.view.ee_blend * toolVisualTarget(ctx, coupling);
 }
 
 /// Adds d chi / d t = g for the visual target t (only its end-effector part can depend on theta).
-void addVisualTargetGradient(const ObjectiveContext& ctx, const Eigen::Vector3d& g, ChiGradient* grad) {
-  if (ctx.view.ee_blend > 0.0 && ctx.params.viewpoint_moves_manipulator) {
+void addVisualTargetGradient(const ObjectiveContext& ctx, const ViewpointCoupling& coupling,
+                             const Eigen::Vector3d& g, ChiGradient* grad) {
+  if (ctx.view.ee_blend > 0.0 && coupling.moves_manipulator) {
     grad->wrench[kManipulator].addPointGradient(ctx.kin.tipBody(), ctx.kin.p_W_visual_target,
                                                 ctx.view.ee_blend * g);
   }
@@ -131,11 +130,12 @@ class JointDifference final : public Objective {
 // margin, 1 at contact, growing further when penetrating. Normalised so that each touching pair scores 1.
 class Collision final : public Objective {
  public:
+  explicit Collision(const CollisionTermParams& params) : params_(params) {}
   double chi(const ObjectiveContext& ctx, ChiGradient* grad) const override {
     double total = 0.0;
     // Decoupled (arm_collision_moves_manipulator false): in manipulator-camera pairs the manipulator is
     // taken as it was at the previous update, so only the camera arm moves to keep them apart.
-    const bool decoupled = !ctx.params.arm_collision_moves_manipulator;
+    const bool decoupled = !params_.arm_collision_moves_manipulator;
     auto add = [&](const Contact& c) {
       const double m = c.margin_m;
       const double u = 1.0 - c.clearance_m / m;
@@ -155,14 +155,16 @@ class Collision final : public Objective {
       }
     };
     if (decoupled) {
-      ctx.collision.forEachClosePairManipulatorAt(ctx.kin, ctx.params.collision_margins,
-                                                  ctx.history.capsule_a_prev_W, ctx.history.capsule_b_prev_W,
-                                                  add);
+      ctx.collision.forEachClosePairManipulatorAt(ctx.kin, params_.margins, ctx.history.capsule_a_prev_W,
+                                                  ctx.history.capsule_b_prev_W, add);
     } else {
-      ctx.collision.forEachClosePair(ctx.kin, ctx.params.collision_margins, add);
+      ctx.collision.forEachClosePair(ctx.kin, params_.margins, add);
     }
     return total;
   }
+
+ private:
+  CollisionTermParams params_;
 };
 
 // (7) Camera upright: (image-right axis . world up)^2, zero when the horizon is level.
@@ -182,12 +184,14 @@ class CameraUpright final : public Objective {
 // between the line of sight [camera, visual target] and the link's capsule axis.
 class ManipulatorOcclusion final : public Objective {
  public:
+  ManipulatorOcclusion(const OcclusionParams& occlusion, const ViewpointCoupling& coupling)
+      : sigma_m_(occlusion.sigma_m), coupling_(coupling) {}
   double chi(const ObjectiveContext& ctx, ChiGradient* grad) const override {
-    const double two_sigma2 = 2.0 * ctx.params.occlusion_sigma_m * ctx.params.occlusion_sigma_m;
+    const double two_sigma2 = 2.0 * sigma_m_ * sigma_m_;
     const Eigen::Vector3d c = ctx.kin.p_W_camera;
-    const Eigen::Vector3d t = visualTarget(ctx);
+    const Eigen::Vector3d t = visualTarget(ctx, coupling_);
     double total = 0.0;
-    const bool coupled = ctx.params.viewpoint_moves_manipulator;
+    const bool coupled = coupling_.moves_manipulator;
     for (int idx : ctx.occluder_capsules) {
       const WorldCapsule& link = ctx.kin.capsules[idx];
       const SegmentSegmentResult r = coupled ? closestSegmentSegment(c, t, link.a_W, link.b_W)
@@ -199,11 +203,15 @@ class ManipulatorOcclusion final : public Objective {
       const double dchi_dd = -2.0 * r.distance / two_sigma2 * e;
       const Eigen::Vector3d n = (r.point_on_p - r.point_on_q) / r.distance;  // d(d)/d(point on sight line)
       grad->wrench[kCameraArm].addPointGradient(ctx.kin.cameraBody(), c, (1.0 - r.s) * dchi_dd * n);
-      addVisualTargetGradient(ctx, r.s * dchi_dd * n, grad);
+      addVisualTargetGradient(ctx, coupling_, r.s * dchi_dd * n, grad);
       if (coupled) grad->wrench[kManipulator].addPointGradient(link.body, r.point_on_q, -dchi_dd * n);
     }
     return total;
   }
+
+ private:
+  double sigma_m_;
+  ViewpointCoupling coupling_;
 };
 
 // (9) Look-at (paper eq. 5): distance from the visual target to the segment [c, c + gamma f_c]. With the
@@ -213,11 +221,13 @@ class ManipulatorOcclusion final : public Objective {
 // when the camera faces straight away, so the gradient turns the camera towards the target.
 class LookAt final : public Objective {
  public:
+  LookAt(const LookAtParams& params, const ViewpointCoupling& coupling)
+      : params_(params), coupling_(coupling) {}
   double chi(const ObjectiveContext& ctx, ChiGradient* grad) const override {
-    const double gamma = ctx.params.lookat_ray_length_m;
+    const double gamma = params_.ray_length_m;
     const Eigen::Vector3d c = ctx.kin.p_W_camera;
     const Eigen::Vector3d f = ctx.kin.camera_forward_W;
-    const Eigen::Vector3d t = visualTarget(ctx);
+    const Eigen::Vector3d t = visualTarget(ctx, coupling_);
     const Eigen::Vector3d r = t - c;
     const double along = r.dot(f);
     if (along < 0.0) {
@@ -227,7 +237,7 @@ class LookAt final : public Objective {
         const Eigen::Vector3d d_t = (1.0 - along * along / (len * len)) * r / len + (2.0 * along / len) * f;
         grad->wrench[kCameraArm].addPointGradient(ctx.kin.cameraBody(), c, -d_t);
         grad->wrench[kCameraArm].addDirectionGradient(ctx.kin.cameraBody(), f, (2.0 * along / len) * r);
-        addVisualTargetGradient(ctx, d_t, grad);
+        addVisualTargetGradient(ctx, coupling_, d_t, grad);
       }
       return len + along * along / len;
     }
@@ -238,23 +248,27 @@ class LookAt final : public Objective {
       const Eigen::Vector3d n = diff / d;
       grad->wrench[kCameraArm].addPointGradient(ctx.kin.cameraBody(), c, -n);
       grad->wrench[kCameraArm].addDirectionGradient(ctx.kin.cameraBody(), f, -s * n);
-      addVisualTargetGradient(ctx, n, grad);
+      addVisualTargetGradient(ctx, coupling_, n, grad);
     }
     return d;
   }
+
+ private:
+  LookAtParams params_;
+  ViewpointCoupling coupling_;
 };
 
 // (10) Visibility cones (paper eq. 2): angle between f_m and f_c minus r_o (outer), or r_i minus it (inner).
 class Cone final : public Objective {
  public:
-  explicit Cone(bool outer) : outer_(outer) {}
+  Cone(bool outer, const ViewpointCoupling& coupling) : outer_(outer), coupling_(coupling) {}
   double chi(const ObjectiveContext& ctx, ChiGradient* grad) const override {
     Eigen::Vector3d d_fm, d_fc;
-    const double angle = angleBetween(toolManipulationAxis(ctx), ctx.kin.camera_forward_W,
+    const double angle = angleBetween(toolManipulationAxis(ctx, coupling_), ctx.kin.camera_forward_W,
                                       grad ? &d_fm : nullptr, grad ? &d_fc : nullptr);
     const double sign = outer_ ? 1.0 : -1.0;
     if (grad) {
-      if (ctx.params.viewpoint_moves_manipulator) {
+      if (coupling_.moves_manipulator) {
         grad->wrench[kManipulator].addDirectionGradient(ctx.kin.tipBody(), ctx.kin.manipulation_axis_W,
                                                         sign * d_fm);
       }
@@ -266,39 +280,48 @@ class Cone final : public Objective {
 
  private:
   bool outer_;
+  ViewpointCoupling coupling_;
 };
 
 // (11) Camera distance (paper eq. 3): (|p_vt - p_cam| - d)^2, p_vt the tool's visual target point.
 class CameraDistance final : public Objective {
  public:
+  explicit CameraDistance(const ViewpointCoupling& coupling) : coupling_(coupling) {}
   double chi(const ObjectiveContext& ctx, ChiGradient* grad) const override {
-    const Eigen::Vector3d diff = toolVisualTarget(ctx) - ctx.kin.p_W_camera;
+    const Eigen::Vector3d diff = toolVisualTarget(ctx, coupling_) - ctx.kin.p_W_camera;
     const double len = diff.norm();
     const double e = len - ctx.view.goal_distance_m;
     if (grad && len > 1e-15) {
       const Eigen::Vector3d g = 2.0 * e * diff / len;
-      if (ctx.params.viewpoint_moves_manipulator) {
+      if (coupling_.moves_manipulator) {
         grad->wrench[kManipulator].addPointGradient(ctx.kin.tipBody(), ctx.kin.p_W_visual_target, g);
       }
       grad->wrench[kCameraArm].addPointGradient(ctx.kin.cameraBody(), ctx.kin.p_W_camera, -g);
     }
     return e * e;
   }
+
+ private:
+  ViewpointCoupling coupling_;
 };
 
 // (12) Camera nudge (paper eq. 4): |(c_prev + lambda R_prev g) - p_cam|.
 class CameraNudge final : public Objective {
  public:
+  explicit CameraNudge(const NudgeParams& params) : params_(params) {}
   double chi(const ObjectiveContext& ctx, ChiGradient* grad) const override {
     const Eigen::Vector3d goal =
         ctx.history.camera_position_prev_W +
-        ctx.params.nudge_gain_m * (ctx.history.camera_rotation_prev_W * ctx.view.nudge_camera);
+        params_.gain_m * (ctx.history.camera_rotation_prev_W * ctx.view.nudge_camera);
     const Eigen::Vector3d diff = ctx.kin.p_W_camera - goal;
     const double n = diff.norm();
     if (grad && n > 1e-15)
       grad->wrench[kCameraArm].addPointGradient(ctx.kin.cameraBody(), ctx.kin.p_W_camera, diff / n);
     return n;
   }
+
+ private:
+  NudgeParams params_;
 };
 
 // Scene occlusion (not in the paper, whose objective 8 covers only the manipulator's links): sum over scene
@@ -309,10 +332,12 @@ class CameraNudge final : public Objective {
 // the line of sight cost nothing (a bounding-sphere test skips them).
 class SceneOcclusion final : public Objective {
  public:
+  SceneOcclusion(const OcclusionParams& occlusion, const ViewpointCoupling& coupling)
+      : margin_m_(occlusion.scene_margin_m), coupling_(coupling) {}
   double chi(const ObjectiveContext& ctx, ChiGradient* grad) const override {
-    const double m = ctx.params.scene_occlusion_margin_m;
+    const double m = margin_m_;
     const Eigen::Vector3d c = ctx.kin.p_W_camera;
-    const Eigen::Vector3d t = visualTarget(ctx);
+    const Eigen::Vector3d t = visualTarget(ctx, coupling_);
     const double len = (t - c).norm();
     if (len <= 2.0 * m) return 0.0;
     const Eigen::Vector3d end = c + (t - c) * ((len - m) / len);
@@ -331,10 +356,14 @@ class SceneOcclusion final : public Objective {
       const Eigen::Vector3d extra = (r.s * m * r.normal_W.dot(t - c) / (len * len * len)) * (t - c);
       grad->wrench[kCameraArm].addPointGradient(ctx.kin.cameraBody(), c,
                                                 -((1.0 - s_full) * r.normal_W - extra));
-      addVisualTargetGradient(ctx, -(s_full * r.normal_W + extra), grad);
+      addVisualTargetGradient(ctx, coupling_, -(s_full * r.normal_W + extra), grad);
     }
     return total;
   }
+
+ private:
+  double margin_m_;
+  ViewpointCoupling coupling_;
 };
 
 // Camera position goal (the ray-cast viewpoint search): |p_cam - candidate| while a candidate is active.
@@ -374,19 +403,25 @@ class CameraPosture final : public Objective {
 // d the distance between the camera and the tool's visual target, sigma the occlusion width.
 class KeepApart final : public Objective {
  public:
+  KeepApart(const OcclusionParams& occlusion, const ViewpointCoupling& coupling)
+      : sigma_m_(occlusion.sigma_m), coupling_(coupling) {}
   double chi(const ObjectiveContext& ctx, ChiGradient* grad) const override {
-    const double two_sigma2 = 2.0 * ctx.params.occlusion_sigma_m * ctx.params.occlusion_sigma_m;
-    const Eigen::Vector3d diff = ctx.kin.p_W_camera - toolVisualTarget(ctx);
+    const double two_sigma2 = 2.0 * sigma_m_ * sigma_m_;
+    const Eigen::Vector3d diff = ctx.kin.p_W_camera - toolVisualTarget(ctx, coupling_);
     const double e = std::exp(-diff.squaredNorm() / two_sigma2);
     if (grad) {
       const Eigen::Vector3d g = -2.0 * e / two_sigma2 * diff;  // d chi / d p_camera
       grad->wrench[kCameraArm].addPointGradient(ctx.kin.cameraBody(), ctx.kin.p_W_camera, g);
-      if (ctx.params.viewpoint_moves_manipulator) {
+      if (coupling_.moves_manipulator) {
         grad->wrench[kManipulator].addPointGradient(ctx.kin.tipBody(), ctx.kin.p_W_visual_target, -g);
       }
     }
     return e;
   }
+
+ private:
+  double sigma_m_;
+  ViewpointCoupling coupling_;
 };
 
 struct Registration {
@@ -395,24 +430,27 @@ struct Registration {
 };
 
 const std::vector<Registration>& registry() {
+  using P = ObjectiveTermParams;
   static const std::vector<Registration> r = {
-      {"ee_position", [] { return std::make_unique<EePosition>(); }},
-      {"ee_orientation", [] { return std::make_unique<EeOrientation>(); }},
-      {"joint_velocity", [] { return std::make_unique<JointDifference>(1); }},
-      {"joint_acceleration", [] { return std::make_unique<JointDifference>(2); }},
-      {"joint_jerk", [] { return std::make_unique<JointDifference>(3); }},
-      {"collision", [] { return std::make_unique<Collision>(); }},
-      {"camera_upright", [] { return std::make_unique<CameraUpright>(); }},
-      {"manipulator_occlusion", [] { return std::make_unique<ManipulatorOcclusion>(); }},
-      {"look_at", [] { return std::make_unique<LookAt>(); }},
-      {"cone_outer", [] { return std::make_unique<Cone>(true); }},
-      {"cone_inner", [] { return std::make_unique<Cone>(false); }},
-      {"camera_distance", [] { return std::make_unique<CameraDistance>(); }},
-      {"camera_nudge", [] { return std::make_unique<CameraNudge>(); }},
-      {"keep_apart", [] { return std::make_unique<KeepApart>(); }},
-      {"scene_occlusion", [] { return std::make_unique<SceneOcclusion>(); }},
-      {"camera_position", [] { return std::make_unique<CameraPosition>(); }},
-      {"camera_posture", [] { return std::make_unique<CameraPosture>(); }},
+      {"ee_position", [](const P&) { return std::make_unique<EePosition>(); }},
+      {"ee_orientation", [](const P&) { return std::make_unique<EeOrientation>(); }},
+      {"joint_velocity", [](const P&) { return std::make_unique<JointDifference>(1); }},
+      {"joint_acceleration", [](const P&) { return std::make_unique<JointDifference>(2); }},
+      {"joint_jerk", [](const P&) { return std::make_unique<JointDifference>(3); }},
+      {"collision", [](const P& p) { return std::make_unique<Collision>(p.collision); }},
+      {"camera_upright", [](const P&) { return std::make_unique<CameraUpright>(); }},
+      {"manipulator_occlusion",
+       [](const P& p) { return std::make_unique<ManipulatorOcclusion>(p.occlusion, p.viewpoint); }},
+      {"look_at", [](const P& p) { return std::make_unique<LookAt>(p.look_at, p.viewpoint); }},
+      {"cone_outer", [](const P& p) { return std::make_unique<Cone>(true, p.viewpoint); }},
+      {"cone_inner", [](const P& p) { return std::make_unique<Cone>(false, p.viewpoint); }},
+      {"camera_distance", [](const P& p) { return std::make_unique<CameraDistance>(p.viewpoint); }},
+      {"camera_nudge", [](const P& p) { return std::make_unique<CameraNudge>(p.nudge); }},
+      {"keep_apart", [](const P& p) { return std::make_unique<KeepApart>(p.occlusion, p.viewpoint); }},
+      {"scene_occlusion",
+       [](const P& p) { return std::make_unique<SceneOcclusion>(p.occlusion, p.viewpoint); }},
+      {"camera_position", [](const P&) { return std::make_unique<CameraPosition>(); }},
+      {"camera_posture", [](const P&) { return std::make_unique<CameraPosture>(); }},
   };
   return r;
 }
@@ -428,9 +466,9 @@ const std::vector<std::string>& registeredObjectiveNames() {
   return names;
 }
 
-std::unique_ptr<Objective> makeObjective(const std::string& name) {
+std::unique_ptr<Objective> makeObjective(const std::string& name, const ObjectiveTermParams& params) {
   for (const auto& r : registry()) {
-    if (r.name == name) return r.make();
+    if (r.name == name) return r.make(params);
   }
   std::string valid;
   for (const auto& n : registeredObjectiveNames()) valid += (valid.empty() ? "" : ", ") + n;

@@ -103,7 +103,7 @@ DualArmSolver::DualArmSolver(const RobotPair& pair, const Scene& scene, SolverPa
   if (params_.objectives.empty())
     throw ConfigError(params_.file + ": objectives: at least one objective is required");
   for (const ObjectiveSettings& s : params_.objectives) {
-    objectives_.push_back(makeObjective(s.name));
+    objectives_.push_back(makeObjective(s.name, params_.terms));
     weights_.push_back(s.weight);
   }
   for (const std::string& link : pair.occlusion_links) {
@@ -247,8 +247,7 @@ bool DualArmSolver::setGoals(const EeGoal& ee_goal, const ViewpointGoal& view_go
 
 double DualArmSolver::evaluateAnalytic(const Eigen::VectorXd& theta, double* grad) {
   kin_.update(theta);
-  const ObjectiveContext ctx{kin_,       collision_, params_, ee_goal_,
-                             view_goal_, history_,   theta,   occluder_capsules_};
+  const ObjectiveContext ctx{kin_, collision_, ee_goal_, view_goal_, history_, theta, occluder_capsules_};
   if (grad) {
     total_wrench_[0].setZero();
     total_wrench_[1].setZero();
@@ -297,8 +296,7 @@ double DualArmSolver::evaluate(const Eigen::VectorXd& theta, Eigen::VectorXd* gr
 
 double DualArmSolver::evaluateChi(int objective_index, const Eigen::VectorXd& theta, Eigen::VectorXd* grad) {
   kin_.update(theta);
-  const ObjectiveContext ctx{kin_,       collision_, params_, ee_goal_,
-                             view_goal_, history_,   theta,   occluder_capsules_};
+  const ObjectiveContext ctx{kin_, collision_, ee_goal_, view_goal_, history_, theta, occluder_capsules_};
   scratch_.setZero();
   const double chi = objectives_.at(objective_index)->chi(ctx, grad ? &scratch_ : nullptr);
   if (grad) {
@@ -365,8 +363,7 @@ double DualArmSolver::nloptManipulability(unsigned n, const double* z, double* g
 }
 
 void DualArmSolver::fillResult(const Eigen::VectorXd& theta, const DistanceReport& distances) {
-  const ObjectiveContext ctx{kin_,       collision_, params_, ee_goal_,
-                             view_goal_, history_,   theta,   occluder_capsules_};
+  const ObjectiveContext ctx{kin_, collision_, ee_goal_, view_goal_, history_, theta, occluder_capsules_};
   double total = 0.0;
   for (size_t i = 0; i < objectives_.size(); ++i) {
     ObjectiveValue& v = result_.objectives[i];

@@ -8,6 +8,43 @@
 
 namespace vpsc {
 
+namespace {
+
+// One loader per objective-term block (objective_params.hpp), each reading its section of the file.
+
+/// The penalty margins of section `collision` (whose clearance_m is the solver's and read by the caller).
+CollisionMargins loadCollisionMargins(const YamlMap& collision) {
+  CollisionMargins m;
+  m.arm_arm_m = collision.number("arm_arm_margin_m", 1e-3, 1.0, " m");
+  m.self_m = collision.number("self_margin_m", 1e-3, 1.0, " m");
+  m.scene_m = collision.number("scene_margin_m", 1e-3, 1.0, " m");
+  return m;
+}
+
+LookAtParams loadLookAt(const YamlMap& look_at) {
+  look_at.allowOnly({"ray_length_m"});
+  LookAtParams p;
+  p.ray_length_m = look_at.number("ray_length_m", 1.0, 1e4, " m");
+  return p;
+}
+
+OcclusionParams loadOcclusion(const YamlMap& occlusion) {
+  occlusion.allowOnly({"sigma_m", "scene_margin_m"});
+  OcclusionParams p;
+  p.sigma_m = occlusion.number("sigma_m", 1e-3, 10.0, " m");
+  p.scene_margin_m = occlusion.number("scene_margin_m", 1e-3, 1.0, " m");
+  return p;
+}
+
+NudgeParams loadNudge(const YamlMap& nudge) {
+  nudge.allowOnly({"gain_m"});
+  NudgeParams p;
+  p.gain_m = nudge.number("gain_m", 0.0, 1.0, " m");
+  return p;
+}
+
+}  // namespace
+
 SolverParams SolverParams::loadFile(const std::string& path) {
   const YamlMap root = YamlMap::loadFile(path);
   root.allowOnly({"update_rate_hz", "max_evaluations", "time_budget_ms", "max_joint_acceleration_rad_s2",
@@ -30,26 +67,15 @@ SolverParams SolverParams::loadFile(const std::string& path) {
 
   const YamlMap coll = root.map("collision");
   coll.allowOnly({"arm_arm_margin_m", "self_margin_m", "scene_margin_m", "clearance_m"});
-  CollisionMargins& m = p.collision_margins;
-  m.arm_arm_m = coll.number("arm_arm_margin_m", 1e-3, 1.0, " m");
-  m.self_m = coll.number("self_margin_m", 1e-3, 1.0, " m");
-  m.scene_m = coll.number("scene_margin_m", 1e-3, 1.0, " m");
+  p.terms.collision.margins = loadCollisionMargins(coll);
+  const CollisionMargins& m = p.terms.collision.margins;
   p.collision_clearance_m =
       coll.number("clearance_m", -0.05, std::min({m.arm_arm_m, m.self_m, m.scene_m}), " m");
-
-  const YamlMap look = root.map("look_at");
-  look.allowOnly({"ray_length_m"});
-  p.lookat_ray_length_m = look.number("ray_length_m", 1.0, 1e4, " m");
-  const YamlMap occ = root.map("occlusion");
-  occ.allowOnly({"sigma_m", "scene_margin_m"});
-  p.occlusion_sigma_m = occ.number("sigma_m", 1e-3, 10.0, " m");
-  p.scene_occlusion_margin_m = occ.number("scene_margin_m", 1e-3, 1.0, " m");
-  const YamlMap nudge = root.map("nudge");
-  nudge.allowOnly({"gain_m"});
-  p.nudge_gain_m = nudge.number("gain_m", 0.0, 1.0, " m");
-
-  p.viewpoint_moves_manipulator = root.boolean("viewpoint_moves_manipulator");
-  p.arm_collision_moves_manipulator = root.boolean("arm_collision_moves_manipulator");
+  p.terms.look_at = loadLookAt(root.map("look_at"));
+  p.terms.occlusion = loadOcclusion(root.map("occlusion"));
+  p.terms.nudge = loadNudge(root.map("nudge"));
+  p.terms.viewpoint.moves_manipulator = root.boolean("viewpoint_moves_manipulator");
+  p.terms.collision.arm_collision_moves_manipulator = root.boolean("arm_collision_moves_manipulator");
   p.feedforward_max_speed_m_s = root.number("feedforward_max_speed_m_s", 0.0, 10.0, " m/s");
 
   const YamlMap objs = root.map("objectives");

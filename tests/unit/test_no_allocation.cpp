@@ -34,7 +34,7 @@ TEST(NoAllocation, ObjectiveAndGradientEvaluationAfterWarmUp) {
     const RobotPair pair = RobotPair::loadFile(test::paramsPath(pair_file));
     const Scene scene = Scene::loadFile(test::paramsPath("scenes/tabletop_occluder.yaml"));
     SolverParams params = SolverParams::loadFile(test::paramsPath("solver.yaml"));
-    params.collision_margins = CollisionMargins{0.3, 0.1, 0.3};  // many active pairs
+    params.terms.collision.margins = CollisionMargins{0.3, 0.1, 0.3};  // many active pairs
     DualArmSolver solver(pair, scene, params);
     Eigen::VectorXd theta = pair.startConfiguration();
     Eigen::VectorXd grad(theta.size());

@@ -40,10 +40,12 @@ TEST_P(ObjectiveGradients, EveryTermMatchesCentralDifferences) {
   const RobotPair pair = RobotPair::loadFile(paramsPath(std::get<0>(GetParam())));
   const Scene scene = Scene::loadFile(paramsPath("scenes/tabletop_occluder.yaml"));
   SolverParams params = SolverParams::loadFile(paramsPath("solver.yaml"));
-  params.collision_margins = CollisionMargins{0.3, 0.1, 0.3};  // wide margins so the collision term is active
+  // Wide margins so the collision term is active.
+  params.terms.collision.margins = CollisionMargins{0.3, 0.1, 0.3};
   params.manipulability_min_manipulator = params.manipulability_min_camera_arm = 0.0;
-  params.viewpoint_moves_manipulator = std::get<1>(GetParam());
-  params.arm_collision_moves_manipulator = std::get<1>(GetParam());  // both couplings of the collision term
+  params.terms.viewpoint.moves_manipulator = std::get<1>(GetParam());
+  // Both couplings of the collision term too.
+  params.terms.collision.arm_collision_moves_manipulator = std::get<1>(GetParam());
   ObjectiveSettings keep_apart;  // the ADC baseline's term (params/adc.yaml), not in solver.yaml's set
   keep_apart.name = "keep_apart";
   keep_apart.weight = 2.0;
@@ -52,7 +54,7 @@ TEST_P(ObjectiveGradients, EveryTermMatchesCentralDifferences) {
       scene_occlusion;  // in solver.yaml only once it is part of the set; tested here either way
   scene_occlusion.name = "scene_occlusion";
   scene_occlusion.weight = 1.0;
-  params.scene_occlusion_margin_m =
+  params.terms.occlusion.scene_margin_m =
       0.3;  // wide, so that the lines of sight of the random states pass near objects
   params.objectives.push_back(scene_occlusion);
   DualArmSolver solver(pair, scene, params);
@@ -187,7 +189,7 @@ TEST(Objectives, ViewpointTermsMoveTheManipulatorOnlyWhenCoupled) {
   const Scene scene = Scene::loadFile(paramsPath("scenes/tabletop_occluder.yaml"));
   for (bool coupled : {false, true}) {
     SolverParams params = SolverParams::loadFile(paramsPath("solver.yaml"));
-    params.viewpoint_moves_manipulator = coupled;
+    params.terms.viewpoint.moves_manipulator = coupled;
     DualArmSolver solver(pair, scene, params);
     ViewpointGoal view;
     view.outer_cone_rad = 0.3;  // make the cone term active

@@ -1,6 +1,7 @@
 // The objective terms of the dual-arm optimisation (paper section V-A; method notes section 2). Each term
 // computes a scalar chi(theta) and, on request, its exact gradient; the solver applies the term's Groove loss
-// and weight. Terms are registered by name so that an objective set is just a list in a params file.
+// and weight. Terms are registered by name so that an objective set is just a list in a params file. A term
+// is built with the parameter blocks it reads (objective_params.hpp), never the whole solver params.
 #pragma once
 
 #include <functional>
@@ -10,7 +11,7 @@
 
 #include "vpsc/collision.hpp"
 #include "vpsc/dual_arm.hpp"
-#include "vpsc/solver_params.hpp"
+#include "vpsc/objective_params.hpp"
 
 namespace vpsc {
 
@@ -50,7 +51,7 @@ struct SolveHistory {
   Eigen::Vector3d camera_position_prev_W = Eigen::Vector3d::Zero();
   Eigen::Matrix3d camera_rotation_prev_W = Eigen::Matrix3d::Identity();
   /// The manipulator at theta1 as the viewpoint terms see it when they are decoupled from it (see
-  /// SolverParams::viewpoint_moves_manipulator): the tool's visual target, its manipulation axis, and the
+  /// ViewpointCoupling): the tool's visual target, its manipulation axis, and the
   /// world endpoints of every capsule (indexed like DualArmKinematics::capsules).
   Eigen::Vector3d visual_target_prev_W = Eigen::Vector3d::Zero();
   Eigen::Vector3d manipulation_axis_prev_W = Eigen::Vector3d::UnitZ();
@@ -73,7 +74,6 @@ struct ChiGradient {
 struct ObjectiveContext {
   const DualArmKinematics& kin;
   const CollisionModel& collision;
-  const SolverParams& params;
   const EeGoal& ee_goal;
   const ViewpointGoal& view;
   const SolveHistory& history;
@@ -89,13 +89,15 @@ class Objective {
   virtual double chi(const ObjectiveContext& ctx, ChiGradient* grad) const = 0;
 };
 
-using ObjectiveFactory = std::function<std::unique_ptr<Objective>()>;
+/// Builds a term with the blocks of `params` that it reads (copied: the term keeps them).
+using ObjectiveFactory = std::function<std::unique_ptr<Objective>(const ObjectiveTermParams& params)>;
 
 /// Registered objective names, in the paper's order (1..12; objective 10 is two terms, cone_outer and
 /// cone_inner), then the project's additions: keep_apart (the ADC baseline's term), scene_occlusion and
 /// camera_position and camera_posture (the ray-cast viewpoint search).
 const std::vector<std::string>& registeredObjectiveNames();
-/// Creates a registered objective; throws ConfigError for an unknown name.
-std::unique_ptr<Objective> makeObjective(const std::string& name);
+/// Creates a registered objective with the blocks of `params` it reads; throws ConfigError for an unknown
+/// name.
+std::unique_ptr<Objective> makeObjective(const std::string& name, const ObjectiveTermParams& params);
 
 }  // namespace vpsc

@@ -4,8 +4,8 @@
 #include <string>
 #include <vector>
 
-#include "vpsc/collision.hpp"
 #include "vpsc/groove.hpp"
+#include "vpsc/objective_params.hpp"
 
 namespace vpsc {
 
@@ -33,25 +33,10 @@ struct SolverParams {
   double xtol_rel = 0.0;
   double manipulability_min_manipulator = 0.0;  ///< floor on sqrt(det(J J^T)) of the manipulator
   double manipulability_min_camera_arm = 0.0;   ///< same for the camera arm
-  CollisionMargins collision_margins;           ///< the collision penalty starts below these clearances
   double collision_clearance_m = 0.005;         ///< a result closer than this counts as a collision (held)
-  double lookat_ray_length_m = 100.0;           ///< gamma of paper eq. (5)
-  double occlusion_sigma_m = 0.2;               ///< width of the occlusion penalty exp(-d^2 / (2 sigma^2))
-  /// The scene-occlusion term is active while the line of sight passes closer than this to a scene object.
-  double scene_occlusion_margin_m = 0.05;
-  double nudge_gain_m = 0.05;  ///< lambda of paper eq. (4): metres per unit of nudge per update
-  /// If true, the viewpoint terms (look-at, cones, camera distance, occlusion) see the manipulator as a
-  /// function of theta_m, so they may move it -- and, on an arm without redundancy, pull its end effector off
-  /// the operator's goal -- to help the camera (the paper's literal formulation). If false (the default),
-  /// they see the manipulator as it was at the previous update (8 ms earlier at 125 Hz): the camera arm does
-  /// all the viewpoint work and the end effector follows only the operator. Collision avoidance couples both
-  /// arms either way.
-  bool viewpoint_moves_manipulator = false;
-  /// If true, the collision term pushes both arms apart (the paper's coupling). If false (the default), in
-  /// pairs of a manipulator link and a camera-arm link it sees the manipulator as it was at the previous
-  /// update, so the camera arm yields and the end effector stays on the operator's goal; the manipulator
-  /// still avoids the scene and itself. Safety does not depend on it: a result that would collide is held.
-  bool arm_collision_moves_manipulator = false;
+  /// What the objective terms read (sections collision, look_at, occlusion, nudge and the two coupling
+  /// switches); each term is built with its blocks only (objective_params.hpp).
+  ObjectiveTermParams terms;
   /// Velocity feed-forward cap, m/s: the smoothness terms (velocity, acceleration, jerk) act on motion beyond
   /// the joint motion that follows the EE goal's own motion since the previous update (damped least squares),
   /// with the goal's speed capped here so that jumps in the goal are still smoothed. 0 disables the
