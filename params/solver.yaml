@@ -1,4 +1,5 @@
-# Dual-arm solver parameters. Every key is required; unknown keys are errors. Units in the key names.
+# Dual-arm solver parameters. Every key is required; unknown keys are errors. Units in the key names. (A file
+# may instead say `extends: BASE.yaml` and give only the top-level keys it replaces: see adc.yaml.)
 # Weights and Groove shapes (t, d, c, f, g) are the paper's / the public 2019 camera set (see README).
 update_rate_hz: 125          # updates per second; the velocity clamp allows v_max / rate per update
 max_evaluations: 30          # SLSQP objective evaluations per update (public code: 11; typically 10-20 used)

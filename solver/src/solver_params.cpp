@@ -46,7 +46,8 @@ NudgeParams loadNudge(const YamlMap& nudge) {
 }  // namespace
 
 SolverParams SolverParams::loadFile(const std::string& path) {
-  const YamlMap root = YamlMap::loadFile(path);
+  // `extends` lets a variant (params/adc.yaml) name solver.yaml as its base and give only what differs.
+  const YamlMap root = YamlMap::loadFileWithExtends(path);
   root.allowOnly({"update_rate_hz", "max_evaluations", "time_budget_ms", "max_joint_acceleration_rad_s2",
                   "xtol_abs", "xtol_rel", "manipulability_min", "collision", "look_at", "occlusion", "nudge",
                   "viewpoint_moves_manipulator", "arm_collision_moves_manipulator",

@@ -44,7 +44,10 @@ prefixed() {  # prefixed BYTE FILE OUT: the params target's first byte picks the
 }
 for f in "$root"/params/scenes/*.yaml; do prefixed 00 "$f" "$seeds/params/scene-$(basename "$f")"; done
 for f in "$root"/params/pairs/*.yaml; do prefixed 01 "$f" "$seeds/params/pair-$(basename "$f")"; done
-for f in "$root"/params/solver.yaml "$root"/params/adc.yaml; do prefixed 02 "$f" "$seeds/params/solver-$(basename "$f")"; done
+# adc.yaml extends solver.yaml, which a seed in the seeds folder cannot find: its full form is the seed.
+for f in "$root"/params/solver.yaml "$root"/tests/data/params/adc_before_extends.yaml; do
+  prefixed 02 "$f" "$seeds/params/solver-$(basename "$f")"
+done
 prefixed 03 "$root/params/viewpoint.yaml" "$seeds/params/viewpoint.yaml"
 cp "$root"/params/robots/*.urdf "$seeds/urdf/"
 cp "$root"/tests/data/bags/small.mcap "$root"/tests/data/bags/corrupt/*.mcap "$seeds/mcap/"

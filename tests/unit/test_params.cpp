@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include "params_variant.hpp"
 #include "test_support.hpp"
@@ -315,6 +317,203 @@ TEST(Params, SceneErrorsNameTheKey) {
               {"objects[2].size", "unknown key"});
   expectError("scenes/tabletop_occluder.yaml", "rpy: [0, 0, 0.3]", "rpy: [0, 0]", load,
               {"objects[1].pose.rpy", "expected 3 numbers, got 2"});
+}
+
+/// Every field of two SolverParams that differs (all but `file`, which names where each came from), by name
+/// and both values; empty when they are the same.
+std::vector<std::string> solverParamsDifferences(const SolverParams& a, const SolverParams& b) {
+  std::vector<std::string> out;
+  auto field = [&](const std::string& name, const auto& x, const auto& y) {
+    if (x == y) return;
+    std::ostringstream msg;
+    msg << name << ": " << x << " vs " << y;
+    out.push_back(msg.str());
+  };
+  field("update_rate_hz", a.update_rate_hz, b.update_rate_hz);
+  field("max_evaluations", a.max_evaluations, b.max_evaluations);
+  field("time_budget_ms", a.time_budget_ms, b.time_budget_ms);
+  field("max_joint_acceleration_rad_s2", a.max_joint_acceleration_rad_s2, b.max_joint_acceleration_rad_s2);
+  field("xtol_abs", a.xtol_abs, b.xtol_abs);
+  field("xtol_rel", a.xtol_rel, b.xtol_rel);
+  field("manipulability_min_manipulator", a.manipulability_min_manipulator, b.manipulability_min_manipulator);
+  field("manipulability_min_camera_arm", a.manipulability_min_camera_arm, b.manipulability_min_camera_arm);
+  field("collision_clearance_m", a.collision_clearance_m, b.collision_clearance_m);
+  const ObjectiveTermParams &ta = a.terms, &tb = b.terms;
+  field("terms.viewpoint.moves_manipulator", ta.viewpoint.moves_manipulator, tb.viewpoint.moves_manipulator);
+  field("terms.collision.margins.arm_arm_m", ta.collision.margins.arm_arm_m, tb.collision.margins.arm_arm_m);
+  field("terms.collision.margins.self_m", ta.collision.margins.self_m, tb.collision.margins.self_m);
+  field("terms.collision.margins.scene_m", ta.collision.margins.scene_m, tb.collision.margins.scene_m);
+  field("terms.collision.arm_collision_moves_manipulator", ta.collision.arm_collision_moves_manipulator,
+        tb.collision.arm_collision_moves_manipulator);
+  field("terms.look_at.ray_length_m", ta.look_at.ray_length_m, tb.look_at.ray_length_m);
+  field("terms.occlusion.sigma_m", ta.occlusion.sigma_m, tb.occlusion.sigma_m);
+  field("terms.occlusion.scene_margin_m", ta.occlusion.scene_margin_m, tb.occlusion.scene_margin_m);
+  field("terms.nudge.gain_m", ta.nudge.gain_m, tb.nudge.gain_m);
+  field("feedforward_max_speed_m_s", a.feedforward_max_speed_m_s, b.feedforward_max_speed_m_s);
+  field("gradient_mode", static_cast<int>(a.gradient_mode), static_cast<int>(b.gradient_mode));
+  field("objectives.size", a.objectives.size(), b.objectives.size());
+  for (size_t i = 0; i < std::min(a.objectives.size(), b.objectives.size()); ++i) {
+    const ObjectiveSettings &x = a.objectives[i], &y = b.objectives[i];
+    const std::string at = "objectives[" + std::to_string(i) + "].";
+    field(at + "name", x.name, y.name);
+    field(at + "weight", x.weight, y.weight);
+    field(at + "groove.t", x.groove.t, y.groove.t);
+    field(at + "groove.d", x.groove.d, y.groove.d);
+    field(at + "groove.c", x.groove.c, y.groove.c);
+    field(at + "groove.f", x.groove.f, y.groove.f);
+    field(at + "groove.g", x.groove.g, y.groove.g);
+  }
+  return out;
+}
+
+std::string joined(const std::vector<std::string>& lines) {
+  std::string out;
+  for (const auto& l : lines) out += l + "\n";
+  return out;
+}
+
+TEST(Params, AdcYamlExtendingSolverYamlLoadsAsTheFullFileDid) {
+  // tests/data/params/adc_before_extends.yaml is params/adc.yaml as it was before it named solver.yaml as its
+  // base: every key written out.
+  const SolverParams before = SolverParams::loadFile(test::dataPath("params/adc_before_extends.yaml"));
+  const SolverParams now = SolverParams::loadFile(paramsPath("adc.yaml"));
+  EXPECT_EQ(joined(solverParamsDifferences(before, now)), "");
+  EXPECT_EQ(now.file, paramsPath("adc.yaml"));
+  // The comparison sees a difference where there is one: the two shipped sets differ in their objectives
+  // only (and these are the fields that say so).
+  const SolverParams vpsc = SolverParams::loadFile(paramsPath("solver.yaml"));
+  const std::vector<std::string> differences = solverParamsDifferences(vpsc, now);
+  ASSERT_FALSE(differences.empty());
+  for (const std::string& d : differences)
+    EXPECT_EQ(d.rfind("objectives", 0), 0u)
+        << "solver.yaml and adc.yaml differ outside the objective set: " << d;
+  SolverParams changed = now;
+  changed.terms.nudge.gain_m += 0.01;
+  ASSERT_EQ(solverParamsDifferences(now, changed).size(), 1u);
+  EXPECT_EQ(solverParamsDifferences(now, changed)[0].rfind("terms.nudge.gain_m: ", 0), 0u);
+}
+
+/// A folder of params files for the `extends` tests, removed when done.
+class ExtendsFolder {
+ public:
+  ExtendsFolder()
+      : dir_(::testing::TempDir() + "vpsc_extends_" + std::to_string(::getpid()) + "_" +
+             std::to_string(counter_++)) {
+    std::filesystem::create_directories(dir_);
+  }
+  ~ExtendsFolder() { std::filesystem::remove_all(dir_); }
+  /// Writes `text` to dir/name and returns its path.
+  std::string write(const std::string& name, const std::string& text) const {
+    const std::string path = dir_ + "/" + name;
+    std::filesystem::create_directories(std::filesystem::path(path).parent_path());
+    std::ofstream(path) << text;
+    return path;
+  }
+  /// Writes params/solver.yaml with `from` replaced by `to` as dir/name.
+  std::string writeSolverYaml(const std::string& name, const std::string& from = "",
+                              const std::string& to = "") const {
+    std::string text = readFile(paramsPath("solver.yaml"));
+    if (!from.empty()) {
+      const size_t at = text.find(from);
+      EXPECT_NE(at, std::string::npos) << from;
+      if (at != std::string::npos) text.replace(at, from.size(), to);
+    }
+    return write(name, text);
+  }
+
+ private:
+  static inline int counter_ = 0;
+  std::string dir_;
+};
+
+/// Loads `path` as solver params and expects a ConfigError with every fragment.
+void expectSolverParamsError(const std::string& path, const std::vector<std::string>& fragments) {
+  try {
+    SolverParams::loadFile(path);
+    ADD_FAILURE() << path << " loaded";
+  } catch (const ConfigError& e) {
+    const std::string msg = e.what();
+    for (const auto& f : fragments)
+      EXPECT_NE(msg.find(f), std::string::npos) << "'" << f << "' not in: " << msg;
+  }
+}
+
+TEST(Params, ExtendsReplacesTheBasesTopLevelKeysWhole) {
+  const ExtendsFolder dir;
+  const std::string base = dir.writeSolverYaml("base.yaml");
+  const SolverParams from_base = SolverParams::loadFile(base);
+  // A scalar and a section replaced; everything else is the base's.
+  const std::string child =
+      dir.write("variants/child.yaml", "extends: ../base.yaml\nmax_evaluations: 12\nnudge: {gain_m: 0.08}\n");
+  const SolverParams p = SolverParams::loadFile(child);
+  EXPECT_EQ(p.file, child);
+  SolverParams expected = from_base;
+  expected.max_evaluations = 12;
+  expected.terms.nudge.gain_m = 0.08;
+  EXPECT_EQ(joined(solverParamsDifferences(expected, p)), "");
+  // A chain of three: the last file's keys win, then its base's, then the first base's.
+  const std::string grandchild =
+      dir.write("grandchild.yaml", "extends: variants/child.yaml\nmax_evaluations: 7\nxtol_abs: 1.0e-4\n");
+  const SolverParams g = SolverParams::loadFile(grandchild);
+  expected.max_evaluations = 7;
+  expected.xtol_abs = 1e-4;
+  EXPECT_EQ(joined(solverParamsDifferences(expected, g)), "");
+  // A section is replaced, not merged: the child's collision map must give all of its keys.
+  const std::string partial =
+      dir.write("partial.yaml", "extends: base.yaml\ncollision: {arm_arm_margin_m: 0.2}\n");
+  expectSolverParamsError(partial, {partial + ": collision.self_margin_m: required key is missing"});
+}
+
+TEST(Params, ExtendsErrorsNameTheFileThatHoldsTheValue) {
+  const ExtendsFolder dir;
+  // A bad value in the base: the base is named, not the file that extends it.
+  const std::string bad_base =
+      dir.writeSolverYaml("bad_base.yaml", "max_evaluations: 30", "max_evaluations: 0");
+  const std::string child = dir.write("child.yaml", "extends: bad_base.yaml\nnudge: {gain_m: 0.08}\n");
+  expectSolverParamsError(child, {bad_base + ": max_evaluations: value 0 is out of range"});
+  const std::string bad_nested = dir.writeSolverYaml("bad_nested.yaml", "sigma_m: 0.2", "sigma_m: wide");
+  expectSolverParamsError(dir.write("child2.yaml", "extends: bad_nested.yaml\n"),
+                          {bad_nested + ": occlusion.sigma_m: expected a finite number, got 'wide'"});
+  // A bad or unknown key in the extending file: that file is named.
+  const std::string base = dir.writeSolverYaml("base.yaml");
+  const std::string bad_child = dir.write("bad_child.yaml", "extends: base.yaml\nnudge: {gain_m: 2}\n");
+  expectSolverParamsError(bad_child, {bad_child + ": nudge.gain_m: value 2 m is out of range"});
+  const std::string unknown = dir.write("unknown.yaml", "extends: base.yaml\nmax_evaluation: 10\n");
+  expectSolverParamsError(unknown, {unknown + ": max_evaluation: unknown key", "max_evaluations"});
+  const std::string unknown_objective =
+      dir.write("unknown_objective.yaml", "extends: base.yaml\nobjectives: {ee_positon: {weight: 1}}\n");
+  expectSolverParamsError(unknown_objective, {unknown_objective + ": objectives.ee_positon: unknown key"});
+  // A key that no file of the chain gives: the chain is named.
+  const std::string lacking = dir.writeSolverYaml("lacking.yaml", "xtol_abs: 1.0e-5 ", "");
+  const std::string lacking_child = dir.write("lacking_child.yaml", "extends: lacking.yaml\n");
+  expectSolverParamsError(
+      lacking_child, {lacking_child + ", which extends " + lacking + ": xtol_abs: required key is missing"});
+}
+
+TEST(Params, ExtendsRefusesACycleAMissingBaseAndABadValue) {
+  const ExtendsFolder dir;
+  const std::string self = dir.write("self.yaml", "extends: self.yaml\nmax_evaluations: 3\n");
+  expectSolverParamsError(self, {self + ": extends: 'self.yaml'", "comes back to a file already in it"});
+  const std::string a = dir.write("a.yaml", "extends: b.yaml\n");
+  const std::string b = dir.write("b.yaml", "extends: sub/../a.yaml\n");
+  expectSolverParamsError(
+      a, {b + ": extends: 'sub/../a.yaml'", a + " -> " + b + " -> ", "may not extend itself"});
+  const std::string missing = dir.write("missing.yaml", "extends: nope.yaml\n");
+  expectSolverParamsError(missing, {missing + ": extends: 'nope.yaml': file not found"});
+  for (const char* value : {"", "[a.yaml, b.yaml]", "{file: a.yaml}", "''"}) {
+    const std::string bad = dir.write("bad_extends.yaml", std::string("extends: ") + value + "\n");
+    expectSolverParamsError(bad, {bad + ": extends: expected the path of a base params file"});
+  }
+  // A folder is not a params file.
+  const std::string folder = dir.write("folder.yaml", "extends: .\n");
+  expectSolverParamsError(folder, {folder + ": extends: '.': file not found"});
+}
+
+TEST(Params, OnlySolverParamsFilesMayExtend) {
+  // The other loaders read one file: `extends` there is an unknown key, not a silently ignored one.
+  expectError("scenes/tabletop_occluder.yaml",
+              "objects:", "extends: box.yaml\nobjects:", [](const std::string& p) { Scene::loadFile(p); },
+              {"extends", "unknown key"});
 }
 
 TEST(Params, MissingAndMalformedFiles) {

@@ -168,13 +168,75 @@ YamlMap YamlMap::loadFile(const std::string& path) {
   return YamlMap(root, path, "");
 }
 
+YamlMap YamlMap::loadFileWithExtends(const std::string& path) {
+  // The chain from the file named here to its last base, each with its canonical path for the cycle check.
+  std::vector<YamlMap> chain;
+  std::vector<std::filesystem::path> canonical;
+  std::string next = path;
+  while (true) {
+    chain.push_back(loadFile(next));
+    canonical.push_back(std::filesystem::weakly_canonical(next));
+    const YamlMap& current = chain.back();
+    if (!current.node_["extends"].IsDefined()) break;
+    const YAML::Node extends = current.node_["extends"];
+    if (!extends.IsScalar() || extends.Scalar().empty()) {
+      throw ConfigError(current.where("extends") +
+                        ": expected the path of a base params file (relative to this file's folder)");
+    }
+    const std::string named = extends.Scalar();
+    next = resolveRelativeTo(current.file(), named);
+    const std::string where = current.where("extends") + ": '" + named + "'";
+    if (!std::filesystem::is_regular_file(next)) throw ConfigError(where + ": file not found (" + next + ")");
+    const std::filesystem::path next_canonical = std::filesystem::weakly_canonical(next);
+    if (std::find(canonical.begin(), canonical.end(), next_canonical) != canonical.end()) {
+      std::string cycle;
+      for (const YamlMap& m : chain) cycle += m.file() + " -> ";
+      throw ConfigError(where + ": the extends chain comes back to a file already in it (" + cycle + next +
+                        "); a file may not extend itself, directly or through others");
+    }
+  }
+  auto origins = std::make_shared<Origins>();
+  // Keys in the order the base files give them, then each extending file's new keys; a key given again
+  // replaces the value in place.
+  std::vector<std::pair<std::string, YAML::Node>> keys;
+  for (auto m = chain.rbegin(); m != chain.rend(); ++m) {
+    for (const std::string& key : m->keys()) {
+      if (key == "extends") continue;
+      auto given = std::find_if(keys.begin(), keys.end(), [&](const auto& kv) { return kv.first == key; });
+      if (given == keys.end())
+        keys.emplace_back(key, m->node_[key]);
+      else
+        given->second = m->node_[key];
+      origins->file_of_key[key] = m->file();
+    }
+  }
+  for (size_t i = 0; i < chain.size(); ++i)
+    origins->chain += (i == 0 ? "" : ", which extends ") + chain[i].file();
+  YAML::Node merged(YAML::NodeType::Map);
+  for (const auto& [key, value] : keys) merged[key] = value;
+  YamlMap result(merged, path, "");
+  if (chain.size() > 1) result.origins_ = std::move(origins);
+  return result;
+}
+
 YamlMap::YamlMap(YAML::Node node, std::string file, std::string path)
     : node_(std::move(node)), file_(std::move(file)), path_(std::move(path)) {}
+
+const std::string& YamlMap::fileOf(const std::string& key) const {
+  if (origins_) {
+    const auto it = origins_->file_of_key.find(key);
+    if (it != origins_->file_of_key.end()) return it->second;
+  }
+  return file_;
+}
 
 std::string YamlMap::where(const std::string& key) const {
   std::string full = path_;
   if (!key.empty()) full += (full.empty() ? "" : ".") + key;
-  return file_ + ": " + (full.empty() ? "(top level)" : full);
+  // A key no file of an extends chain gives: name the whole chain, any of which could give it.
+  const bool given = !origins_ || origins_->file_of_key.count(key) > 0;
+  const std::string file = key.empty() || given ? fileOf(key) : origins_->chain;
+  return file + ": " + (full.empty() ? "(top level)" : full);
 }
 
 bool YamlMap::has(const std::string& key) const {
@@ -220,7 +282,7 @@ YAML::Node YamlMap::child(const std::string& key) const {
 YamlMap YamlMap::map(const std::string& key) const {
   const YAML::Node n = child(key);
   if (!n.IsMap()) throw ConfigError(where(key) + ": expected a map");
-  return YamlMap(n, file_, path_.empty() ? key : path_ + "." + key);
+  return YamlMap(n, fileOf(key), path_.empty() ? key : path_ + "." + key);
 }
 
 std::string YamlMap::string(const std::string& key) const {
@@ -304,8 +366,8 @@ std::vector<YamlMap> YamlMap::mapList(const std::string& key) const {
   std::vector<YamlMap> out;
   for (size_t i = 0; i < n.size(); ++i) {
     const std::string p = (path_.empty() ? key : path_ + "." + key) + "[" + std::to_string(i) + "]";
-    if (!n[i].IsMap()) throw ConfigError(file_ + ": " + p + ": expected a map");
-    out.emplace_back(n[i], file_, p);
+    if (!n[i].IsMap()) throw ConfigError(fileOf(key) + ": " + p + ": expected a map");
+    out.emplace_back(n[i], fileOf(key), p);
   }
   return out;
 }

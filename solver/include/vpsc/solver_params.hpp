@@ -47,7 +47,8 @@ struct SolverParams {
 
   double dt() const { return 1.0 / update_rate_hz; }
   /// Loads and validates; throws ConfigError naming the file and key (unknown objective names list the
-  /// registered ones).
+  /// registered ones). The file may name a base with `extends:` (YamlMap::loadFileWithExtends): its
+  /// top-level keys replace the base's whole, and every key must be given by one of the files.
   static SolverParams loadFile(const std::string& path);
 };
 

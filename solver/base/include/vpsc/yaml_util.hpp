@@ -6,6 +6,8 @@
 
 #include <Eigen/Geometry>
 #include <initializer_list>
+#include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -17,9 +19,19 @@ class YamlMap {
   /// Loads a file whose top level must be a map. Throws ConfigError for a missing file, a syntax error, or a
   /// key given twice in any map of the file (at any depth; both lines named: yaml-cpp keeps the first value).
   static YamlMap loadFile(const std::string& path);
+  /// loadFile, and a top-level `extends: FILE` (relative to the file that says it) names a base file: the
+  /// result has the base's top-level keys with this file's top-level keys replacing them whole (a map given
+  /// here replaces the base's map of that name; nothing is merged inside it). A base may extend another; a
+  /// chain that comes back to a file already in it is refused. `extends` itself is not a key of the result.
+  /// Messages about a top-level key and everything in it name the file that gave it (fileOf).
+  static YamlMap loadFileWithExtends(const std::string& path);
   YamlMap(YAML::Node node, std::string file, std::string path);
 
+  /// The file this map was loaded from (for a loadFileWithExtends result: the file named to it).
   const std::string& file() const { return file_; }
+  /// The file that gave top-level `key` (differs from file() only for a key a loadFileWithExtends result took
+  /// from a base file); relative paths in that key's value are relative to it.
+  const std::string& fileOf(const std::string& key) const;
   /// "file: key.path" prefix for messages about this map or a key in it.
   std::string where(const std::string& key = "") const;
 
@@ -45,9 +57,16 @@ class YamlMap {
 
  private:
   YAML::Node child(const std::string& key) const;
+  /// For the top level of a loadFileWithExtends result: which file gave each key, and the chain of files
+  /// ("a.yaml, which extends b.yaml") for messages about a key that none of them gives.
+  struct Origins {
+    std::map<std::string, std::string> file_of_key;
+    std::string chain;
+  };
   YAML::Node node_;
   std::string file_;
   std::string path_;
+  std::shared_ptr<const Origins> origins_;  ///< null unless this is the top level of a file with `extends`
 };
 
 /// Resolves `relative` against the directory of `file` (absolute paths pass through).
