@@ -27,8 +27,10 @@ const RobotModel& modelOf(const RobotPair& pair, int arm) {
 JointMessageBuilder::JointMessageBuilder(const RobotPair& pair, int arm) : arm_(arm) {
   const RobotModel& model = modelOf(pair, arm);
   n_ = model.numJoints();
-  if (n_ > 16)
-    throw ConfigError(model.sourcePath() + ": more than 16 joints do not fit the JointState message");
+  if (n_ > static_cast<int>(vpsc_msgs_MAX_JOINTS)) {
+    throw ConfigError(model.sourcePath() + ": more than " + std::to_string(vpsc_msgs_MAX_JOINTS) +
+                      " joints do not fit the JointState message");
+  }
   for (int i = 0; i < n_; ++i) copyString(names_[i], model.joints()[i].name);
   for (auto* names : {&state_.name, &command_.name}) {
     names->_buffer = names_;

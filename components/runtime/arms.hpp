@@ -31,8 +31,8 @@ class JointMessageBuilder {
   void fillSequences(const Eigen::VectorXd& q, const Eigen::VectorXd& v);
   int arm_;
   int n_;
-  char names_[16][64];
-  double position_[16], velocity_[16];
+  char names_[vpsc_msgs_MAX_JOINTS][64];  // 64: string<63> and its terminating zero
+  double position_[vpsc_msgs_MAX_JOINTS], velocity_[vpsc_msgs_MAX_JOINTS];
   vpsc_msgs_JointState state_{};
   vpsc_msgs_JointCommand command_{};
 };

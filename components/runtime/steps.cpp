@@ -14,7 +14,7 @@ StepLog::StepLog(const dds::Participant& participant, const std::string& compone
   }
   copyString(step_.component_name, component);
   step_.inputs._buffer = inputs_;
-  step_.inputs._maximum = 8;
+  step_.inputs._maximum = vpsc_msgs_MAX_STEP_INPUTS;
   step_.inputs._release = false;
 }
 
@@ -33,7 +33,7 @@ void StepLog::begin(unsigned long long index, const vpsc_msgs_Time& stamp, doubl
 
 void StepLog::used(const char* topic, const std::string& key) {
   auto it = latest_.find({topic, key});
-  if (it == latest_.end() || step_.inputs._length >= 8) return;
+  if (it == latest_.end() || step_.inputs._length >= vpsc_msgs_MAX_STEP_INPUTS) return;
   vpsc_msgs_StepInput& in = inputs_[step_.inputs._length++];
   copyString(in.topic, topic);
   copyString(in.key, key);
@@ -55,8 +55,9 @@ bool StepLog::takeStep() {
     // An older resend, overtaken -- or a different step with an index already run, which this component
     // cannot replay in order: the player times out on it and says which step.
     if (any_done_ && s.index <= last_done_) return;
-    if (s.inputs._length > 8) {
-      warn("lockstep: step " + std::to_string(s.index) + " lists more than 8 inputs: ignored");
+    if (s.inputs._length > vpsc_msgs_MAX_STEP_INPUTS) {
+      warn("lockstep: step " + std::to_string(s.index) + " lists more than " +
+           std::to_string(vpsc_msgs_MAX_STEP_INPUTS) + " inputs: ignored");
       return;
     }
     step_.index = s.index;

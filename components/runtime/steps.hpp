@@ -63,7 +63,7 @@ class StepLog {
   dds::Writer<vpsc_msgs_ComponentStep> writer_;
   std::unique_ptr<dds::Reader<vpsc_msgs_ComponentStep>> lockstep_reader_;
   vpsc_msgs_ComponentStep step_{};
-  vpsc_msgs_StepInput inputs_[8]{};
+  vpsc_msgs_StepInput inputs_[vpsc_msgs_MAX_STEP_INPUTS]{};
   bool has_step_ = false;
   unsigned long long last_done_ = 0;
   bool any_done_ = false;

@@ -13,6 +13,8 @@
 
 #include "known_types.hpp"
 #include "omgidl.hpp"
+#include "vpsc/objectives.hpp"
+#include "vpsc_msgs.h"
 
 namespace {
 
@@ -135,6 +137,55 @@ TEST(ProjectIdl, TheCheckFindsKeywordsInEveryPositionAndCaseCollisions) {
     EXPECT_NE(std::find(problems.begin(), problems.end(), e), problems.end()) << "not reported: " << e;
   }
   EXPECT_EQ(problems.size(), expected.size());
+}
+
+// The solver's fixed-capacity camera posture must hold every posture the message can carry.
+static_assert(vpsc::CameraPosture::MaxRowsAtCompileTime == vpsc_msgs_MAX_CAMERA_POSTURE_JOINTS,
+              "vpsc::CameraPosture (solver/include/vpsc/objectives.hpp) and the IDL's MAX_CAMERA_POSTURE_JOINTS "
+              "must agree");
+
+TEST(ProjectIdl, EverySequenceBoundIsOneOfTheIdlConstantsTheCodeUses) {
+  // The constants idlc gives C++ (vpsc_msgs_MAX_*) are the bounds of the sequences the code fills: a bound
+  // written as a number in the IDL, or a constant changed without the sequences, shows here.
+  const Definitions& defs = vpsc::bag::projectDefinitions();
+  struct Bound {
+    const char* type;
+    const char* member;
+    uint32_t bound;
+  };
+  const Bound bounds[] = {
+      {"JointState", "name", vpsc_msgs_MAX_JOINTS},
+      {"JointState", "position", vpsc_msgs_MAX_JOINTS},
+      {"JointState", "velocity", vpsc_msgs_MAX_JOINTS},
+      {"JointState", "effort", vpsc_msgs_MAX_JOINTS},
+      {"JointCommand", "name", vpsc_msgs_MAX_JOINTS},
+      {"JointCommand", "position", vpsc_msgs_MAX_JOINTS},
+      {"JointCommand", "velocity", vpsc_msgs_MAX_JOINTS},
+      {"ViewpointGoal", "camera_posture_goal", vpsc_msgs_MAX_CAMERA_POSTURE_JOINTS},
+      {"ViewpointGoal", "weights", vpsc_msgs_MAX_OBJECTIVES},
+      {"SolverStatus", "objectives", vpsc_msgs_MAX_OBJECTIVES},
+      {"ComponentStep", "inputs", vpsc_msgs_MAX_STEP_INPUTS},
+  };
+  size_t bounded_sequences = 0;
+  for (const std::string& name : defs.structNames()) {
+    for (const auto& m : defs.find(name)->members) {
+      if (m.type->kind == vpsc::bag::idl::Kind::kSequence && m.type->bound > 0) ++bounded_sequences;
+    }
+  }
+  EXPECT_EQ(bounded_sequences, std::size(bounds)) << "a bounded sequence is missing from this list";
+  for (const Bound& b : bounds) {
+    const auto* type = defs.find(std::string("vpsc_msgs::") + b.type);
+    ASSERT_NE(type, nullptr) << b.type;
+    const auto member = std::find_if(type->members.begin(), type->members.end(),
+                                     [&](const auto& m) { return m.name == b.member; });
+    ASSERT_NE(member, type->members.end()) << b.type << "." << b.member;
+    ASSERT_EQ(member->type->kind, vpsc::bag::idl::Kind::kSequence) << b.type << "." << b.member;
+    EXPECT_EQ(member->type->bound, b.bound) << b.type << "." << b.member;
+  }
+  // The sequences are declared with the constants, not numbers.
+  const std::string& text = vpsc::bag::projectIdlText();
+  const std::regex numeric_bound(R"(sequence<[^;]*,\s*[0-9]+\s*>)");
+  EXPECT_FALSE(std::regex_search(text, numeric_bound)) << "a sequence bound written as a number in the IDL";
 }
 
 }  // namespace

@@ -78,13 +78,13 @@ int run(const Options& options, const char* argv0) {
   }
 
   vpsc_msgs_SolverStatus big{};
-  vpsc_msgs_ObjectiveValue objectives[24];
-  for (int i = 0; i < 24; ++i) {
+  vpsc_msgs_ObjectiveValue objectives[vpsc_msgs_MAX_OBJECTIVES];
+  for (uint32_t i = 0; i < vpsc_msgs_MAX_OBJECTIVES; ++i) {
     node::copyString(objectives[i].name, "objective_" + std::to_string(i));
     objectives[i].chi = 0.1 * i;
     objectives[i].weighted = -1.0 * i;
   }
-  big.objectives = {24, 24, objectives, false};
+  big.objectives = {vpsc_msgs_MAX_OBJECTIVES, vpsc_msgs_MAX_OBJECTIVES, objectives, false};
   node::copyString(big.message, "converged");
   vpsc_msgs_ComponentStatus small{};
   node::copyString(small.component_name, "vpsc-bench-record");
