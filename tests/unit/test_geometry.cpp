@@ -5,6 +5,7 @@
 
 #include <random>
 
+#include "test_support.hpp"
 #include "vpsc/geometry.hpp"
 
 namespace vpsc {
@@ -18,7 +19,7 @@ Eigen::Vector3d randomPoint(std::mt19937_64& rng, double half) {
 Eigen::Isometry3d randomPose(std::mt19937_64& rng, double half) {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
   X.translation() = randomPoint(rng, half);
-  X.linear() = Eigen::Quaterniond(Eigen::Vector4d::Random()).normalized().toRotationMatrix();
+  X.linear() = test::randomRotation(rng).toRotationMatrix();
   return X;
 }
 

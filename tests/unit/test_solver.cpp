@@ -128,7 +128,7 @@ TEST(Solver, RandomGoalsNeverBreakLimitsClampOrCollisions) {
   for (int i = 0; i < 600; ++i) {
     if (i % 60 == 0) {  // jump the goal, sometimes far out of reach or into the table and the occluder
       goal.position_W = home.position_W + Eigen::Vector3d(0.6 * u(rng), 0.6 * u(rng), 0.4 * u(rng));
-      goal.orientation_W = Eigen::Quaterniond(Eigen::Vector4d::Random()).normalized();
+      goal.orientation_W = test::randomRotation(rng);
     }
     const SolveResult& r = solveSafely(s, goal);
     if (r.held()) ++held;

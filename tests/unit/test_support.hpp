@@ -1,8 +1,10 @@
-// Helpers shared by the unit tests: file locations and central differences.
+// Helpers shared by the unit tests: file locations, central differences and seeded random rotations.
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <functional>
+#include <random>
 #include <string>
 
 namespace vpsc::test {
@@ -12,6 +14,15 @@ inline std::string paramsPath(const std::string& relative) {
 }
 inline std::string dataPath(const std::string& relative) {
   return std::string(VPSC_TEST_DATA_DIR) + "/" + relative;
+}
+
+/// A rotation drawn uniformly (a normalised 4-D Gaussian is uniform on the unit quaternions) from the caller's
+/// seeded generator. Tests draw from such generators only: Eigen's ::Random() reads the global rand(), whose
+/// sequence depends on what else in the process called it.
+inline Eigen::Quaterniond randomRotation(std::mt19937_64& rng) {
+  std::normal_distribution<double> n(0.0, 1.0);
+  const double w = n(rng), x = n(rng), y = n(rng), z = n(rng);  // declarators: drawn in this order
+  return Eigen::Quaterniond(w, x, y, z).normalized();
 }
 
 /// Central-difference gradient of f at x with step h.

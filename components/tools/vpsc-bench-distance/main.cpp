@@ -39,6 +39,14 @@ fcl::Transform3d capsulePose(const Eigen::Vector3d& a, const Eigen::Vector3d& b)
   return X;
 }
 
+/// A rotation drawn uniformly (a normalised 4-D Gaussian is uniform on the unit quaternions) from the seeded
+/// generator (Eigen's ::Random() reads the global rand(), whose sequence depends on every other caller).
+Eigen::Matrix3d randomRotation(std::mt19937_64& rng) {
+  std::normal_distribution<double> n(0.0, 1.0);
+  const double w = n(rng), x = n(rng), y = n(rng), z = n(rng);  // declarators: drawn in this order
+  return Eigen::Quaterniond(w, x, y, z).normalized().toRotationMatrix();
+}
+
 }  // namespace
 
 int main() {
@@ -59,8 +67,7 @@ int main() {
       q.d = q.c + 0.3 * point();
       q.shape.type = static_cast<vpsc::ShapeType>(type < 0 ? 0 : type);
       q.shape.X_W_shape.translation() = 0.5 * point();
-      q.shape.X_W_shape.linear() =
-          Eigen::Quaterniond(Eigen::Vector4d::Random()).normalized().toRotationMatrix();
+      q.shape.X_W_shape.linear() = randomRotation(rng);
       q.shape.half_extents = Eigen::Vector3d(0.1, 0.15, 0.2);
       q.shape.radius = 0.12;
       q.shape.half_length = 0.2;
