@@ -8,9 +8,9 @@ namespace vpsc::node {
 
 namespace {
 
-// The bounds of ViewpointGoal's sequences in idl/vpsc_msgs.idl (camera_posture_goal, weights).
-constexpr size_t kMaxPostureJoints = 12;
-constexpr size_t kMaxWeights = 24;
+// The bounds of ViewpointGoal's sequences (camera_posture_goal, weights), from idl/vpsc_msgs.idl.
+constexpr size_t kMaxPostureJoints = vpsc_msgs_MAX_CAMERA_POSTURE_JOINTS;
+constexpr size_t kMaxWeights = vpsc_msgs_MAX_OBJECTIVES;
 
 vpsc_msgs_ViewpointMode modeMsg(ViewpointMode m) {
   return m == ViewpointMode::kNudge         ? vpsc_msgs_MODE_NUDGE

@@ -49,7 +49,7 @@ class ArbiterNode {
   std::string error_;
   // The goal message's sequences point into these.
   std::vector<vpsc_msgs_ObjectiveWeight> weight_msgs_;
-  double posture_goal_[12];
+  double posture_goal_[vpsc_msgs_MAX_CAMERA_POSTURE_JOINTS];
 };
 
 /// A ComponentStep's decisions (the recording's, in lockstep) as ArbiterCycle's.

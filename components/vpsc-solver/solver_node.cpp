@@ -190,9 +190,8 @@ void SolverNode::publish(const SolverDecisions& d, const SolverCycleOutput& out)
       objective_values_[i].weighted = r.objectives[i].weighted;
     }
     st.objectives._buffer = objective_values_.data();
-    // 24: the bound of SolverStatus.objectives in idl/vpsc_msgs.idl (a literal until the IDL names it).
-    st.objectives._length = st.objectives._maximum =
-        static_cast<uint32_t>(std::min<size_t>({r.objectives.size(), objective_values_.size(), 24}));
+    st.objectives._length = st.objectives._maximum = static_cast<uint32_t>(
+        std::min<size_t>({r.objectives.size(), objective_values_.size(), vpsc_msgs_MAX_OBJECTIVES}));
     st.objectives._release = false;
     st.ee_position_error_m = out.ee_position_error_m;
     st.ee_orientation_error_rad = out.ee_orientation_error_rad;
