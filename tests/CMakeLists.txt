@@ -100,10 +100,19 @@ function(vpsc_add_command_test_ label name)
   # One call per property: a regex holding a ';' must stay one value, as written.
   set_tests_properties(${name} PROPERTIES LABELS ${label} ${ARG_PROPERTIES})
   if(DEFINED ARG_PASS)
-    set_tests_properties(${name} PROPERTIES PASS_REGULAR_EXPRESSION "${ARG_PASS}")
+    # The property is a list: a ';' in the regex would split it into alternatives that pass on any one part
+    # ("unknown link 'x'; the URDF has: ..." passed on "the URDF has: ..." alone). [;] keeps it one regex.
+    string(REPLACE ";" "[;]" pass_regex "${ARG_PASS}")
+    set_tests_properties(${name} PROPERTIES PASS_REGULAR_EXPRESSION "${pass_regex}")
   endif()
-  if(DEFINED ARG_FAIL)
-    set_tests_properties(${name} PROPERTIES FAIL_REGULAR_EXPRESSION "${ARG_FAIL}")
+  # With EXPECT_EXIT, a wrong exit status must fail the test even when PASS matches: ctest ignores the exit
+  # status of a test that has a PASS_REGULAR_EXPRESSION, so expect_exit.cmake's verdict is matched by text.
+  set(fail_regexes ${ARG_FAIL})
+  if(DEFINED ARG_EXPECT_EXIT)
+    list(APPEND fail_regexes "expect_exit: exit status [^\n]*, expected ")
+  endif()
+  if(fail_regexes)
+    set_tests_properties(${name} PROPERTIES FAIL_REGULAR_EXPRESSION "${fail_regexes}")
   endif()
   if(DEFINED ARG_TIMEOUT)
     set_tests_properties(${name} PROPERTIES TIMEOUT ${ARG_TIMEOUT})

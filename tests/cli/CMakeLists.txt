@@ -343,3 +343,8 @@ vpsc_cli_test(test_sh.a_skip_the_machine_does_not_forbid_fails_the_run
   EXPECT_EXIT 1
   PASS "FAILED: vpsc_bag.reference_reader_decodes_the_session should have run"
   FAIL "veth pair  \\[NOT ALLOWED|FAILED: two_hosts")
+
+# ---- The test helpers themselves: EXPECT_EXIT fails a test on a wrong exit status even when PASS matches ----
+# (WILL_FAIL: `true` exits 0, not 3; the output matches PASS; the test must still fail.)
+vpsc_cli_test(expect_exit.a_wrong_exit_status_fails_even_when_the_output_matches
+  COMMAND true EXPECT_EXIT 3 PASS "." PROPERTIES WILL_FAIL TRUE)
