@@ -28,10 +28,21 @@ add_library(vpsc_scenario STATIC input/scenario.cpp)
 target_include_directories(vpsc_scenario PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/input)
 target_link_libraries(vpsc_scenario PUBLIC vpsc_base vpsc_msgs)
 
+# A program's params struct (vpsc-NAME/NAME_params.{hpp,cpp} beside the caller; DDS-free): the library
+# vpsc_NAME_params, linked by the executable vpsc-NAME (made first) and by tests/unit/test_node_params.cpp.
+function(vpsc_node_params component)
+  string(REPLACE "-" "_" name ${component})
+  add_library(vpsc_${name}_params STATIC vpsc-${component}/${name}_params.cpp)
+  target_include_directories(vpsc_${name}_params PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/vpsc-${component})
+  target_link_libraries(vpsc_${name}_params PUBLIC vpsc_base)
+  target_link_libraries(vpsc-${component} PRIVATE vpsc_${name}_params)
+endfunction()
+
 foreach(component input-bridge input-send)
   add_executable(vpsc-${component} vpsc-${component}/main.cpp)
   target_link_libraries(vpsc-${component} PRIVATE vpsc_node_core vpsc_input vpsc_scenario)
 endforeach()
+vpsc_node_params(input-bridge)
 
 if(VPSC_INPUT_ONLY)
   return()
@@ -61,6 +72,9 @@ add_executable(vpsc-camera-sim vpsc-camera-sim/main.cpp)
 target_link_libraries(vpsc-camera-sim PRIVATE vpsc_node vpsc_render)
 add_executable(vpsc-camera-capture vpsc-camera-capture/main.cpp)
 target_link_libraries(vpsc-camera-capture PRIVATE vpsc_node vpsc_camera)
+foreach(component robot-sim camera-sim camera-capture visibility)
+  vpsc_node_params(${component})
+endforeach()
 
 # Recording and replay over DDS: the raw-CDR layer and the compiled-in type table (the file format itself is
 # DDS-free: solver/formats).

@@ -3,6 +3,7 @@
 // params; a clear error when the device is absent or delivers another resolution.
 #include <opencv2/videoio.hpp>
 
+#include "camera_capture_params.hpp"
 #include "image.hpp"
 #include "node.hpp"
 #include "vpsc/errors.hpp"
@@ -19,11 +20,10 @@ constexpr const char* kUsage =
 int run(int argc, char** argv) {
   const node::CommonOptions options = node::parseCommonOptions(argc, argv, kUsage, node::kUsesNone);
   const YamlMap m = YamlMap::loadFile(options.params_file);
-  m.allowOnly({"device", "width", "height", "rate_hz"});
-  const std::string device = m.string("device");
-  const int width = static_cast<int>(m.integer("width", 16, 8192));
-  const int height = static_cast<int>(m.integer("height", 16, 8192));
-  const double rate_hz = m.number("rate_hz", 1.0, 240.0, "Hz");
+  const CameraCaptureNodeParams p = CameraCaptureNodeParams::load(m);
+  const std::string& device = p.device;
+  const int width = p.width_px, height = p.height_px;
+  const double rate_hz = p.rate_hz;
   cv::VideoCapture camera(device, cv::CAP_V4L2);
   if (!camera.isOpened()) {
     throw std::runtime_error("camera device '" + device + "' (" + m.where("device") +

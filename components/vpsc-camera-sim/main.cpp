@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "arms.hpp"
+#include "camera_sim_params.hpp"
 #include "vpsc/cli.hpp"
 #include "image.hpp"
 #include "marker_visibility.hpp"
@@ -35,6 +36,10 @@ constexpr const char* kUsage =
     "  --video FILE: also write the view with a status overlay (mode, visible, r_o, d) to FILE (.mp4 or "
     ".avi).\n"
     "  --snapshots DIR: a PNG of the overlaid view every snapshot_every_s into DIR (which must exist).\n";
+
+// A gap in rendering up to this long is filled in the video by repeating the last frame (the video keeps real
+// time); a longer one -- stale joint states, a stopped graph -- is cut rather than shown as a frozen view.
+constexpr double kVideoMaxFillS = 2.0;
 
 const char* modeName(vpsc_msgs_ViewpointMode mode) {
   switch (mode) {
@@ -83,28 +88,21 @@ int run(int argc, char** argv) {
                                  return true;
                                }));
   const YamlMap& m = file.map();
-  m.allowOnly({"pair", "scene", "image_size", "samples", "rate_hz", "joint_state_timeout_s",
-               "snapshot_every_s", "nice"});
-  const Eigen::VectorXd size = m.vector("image_size", 2);
+  const CameraSimNodeParams p = CameraSimNodeParams::load(m);
   camera::RenderOptions options;
-  for (int i = 0; i < 2; ++i) {
-    if (!(size[i] >= 16 && size[i] <= 8192 && size[i] == std::floor(size[i]))) {
-      throw ConfigError(m.where("image_size") + ": whole numbers of pixels in [16, 8192] expected");
-    }
-  }
-  options.width_px = static_cast<int>(size[0]);
-  options.height_px = static_cast<int>(size[1]);
-  options.samples = m.integer("samples", 1, 8);
-  const double rate_hz = m.number("rate_hz", 1.0, 120.0, "Hz");
-  const double timeout_s = m.number("joint_state_timeout_s", 0.001, 10.0, "s");
-  const double snapshot_every_s = m.number("snapshot_every_s", 0.0, 3600.0, "s");
+  options.width_px = p.width_px;
+  options.height_px = p.height_px;
+  options.samples = p.samples;
+  const double rate_hz = p.rate_hz;
+  const double timeout_s = p.joint_state_timeout_s;
+  const double snapshot_every_s = p.snapshot_every_s;
   if (!snapshot_dir.empty() && !std::filesystem::is_directory(snapshot_dir)) {
     throw cli::UsageError("--snapshots: '" + snapshot_dir + "' is not a directory");
   }
   if (!snapshot_dir.empty() && snapshot_every_s <= 0.0) {
     throw ConfigError(m.where("snapshot_every_s") + ": must be > 0 with --snapshots");
   }
-  const int nice = m.integer("nice", 0, 19);
+  const int nice = p.nice;
   const RobotPair pair = RobotPair::loadFile(file.pairFile());
   const Scene scene = Scene::loadFile(file.sceneFile());
   // Below the solver: rendering is the software rasterizer's work on the same cores, and a late frame costs
@@ -165,7 +163,7 @@ int run(int argc, char** argv) {
   auto next_snapshot = start;
   long frames = 0, snapshots = 0;
   // Real time in the video when rendering falls behind rate_hz (camera/video_pacer.hpp).
-  camera::VideoPacer pacer(rate_hz, 2.0);
+  camera::VideoPacer pacer(rate_hz, kVideoMaxFillS);
   cv::Mat previous_overlaid;  // the video's last frame: it fills a gap
   const auto period =
       std::chrono::duration_cast<node::SteadyClock::duration>(std::chrono::duration<double>(1.0 / rate_hz));

@@ -9,6 +9,7 @@
 #include <map>
 #include <sstream>
 
+#include "input_bridge_params.hpp"
 #include "vpsc/cli.hpp"
 #include "node.hpp"
 #include "operator_packet.hpp"
@@ -19,6 +20,10 @@ namespace {
 
 using namespace vpsc;
 using node::SteadyClock;
+
+// The longest wait for a packet: the status (and a shutdown request) is looked at between packets, so a
+// silent input PC must not keep the loop asleep.
+constexpr int kReceiveWaitMs = 100;
 
 constexpr const char* kUsage =
     "usage: vpsc-input-bridge --params FILE [--port N]\n"
@@ -34,12 +39,11 @@ int run(int argc, char** argv) {
         port_override = cli::parseInteger(flag, value(), 0, 65535);
         return true;
       });
-  const YamlMap m = YamlMap::loadFile(options.params_file);
-  m.allowOnly({"listen_address", "port", "restart_after_s", "silence_warning_s"});
-  const std::string address = m.string("listen_address");
-  const auto port = static_cast<uint16_t>(port_override >= 0 ? port_override : m.integer("port", 1, 65535));
-  const double restart_after_s = m.number("restart_after_s", 0.01, 60.0, "s");
-  const double silence_warning_s = m.number("silence_warning_s", 0.01, 60.0, "s");
+  const InputBridgeNodeParams p = InputBridgeNodeParams::load(YamlMap::loadFile(options.params_file));
+  const std::string& address = p.listen_address;
+  const auto port = port_override >= 0 ? static_cast<uint16_t>(port_override) : p.port;
+  const double restart_after_s = p.restart_after_s;
+  const double silence_warning_s = p.silence_warning_s;
   input::UdpSocket socket = [&] {
     try {
       return input::UdpSocket::bound(address, port);
@@ -64,7 +68,7 @@ int run(int argc, char** argv) {
   uint8_t buffer[input::kPacketSize + 1];  // one byte more: an oversized datagram shows as such
   while (!dds::shutdownRequested()) {
     std::string from;
-    const long n = socket.receive(buffer, sizeof buffer, 100, &from);
+    const long n = socket.receive(buffer, sizeof buffer, kReceiveWaitMs, &from);
     const auto now = SteadyClock::now();
     if (n >= 0) {
       input::OperatorSample s;

@@ -8,6 +8,7 @@
 
 #include "arms.hpp"
 #include "node.hpp"
+#include "robot_sim_params.hpp"
 #include "vpsc/collision.hpp"
 #include "vpsc/errors.hpp"
 #include "vpsc/scene.hpp"
@@ -23,54 +24,21 @@ constexpr const char* kUsage =
     "  rate_hz, publish_rate_hz, command_timeout_s, collision_check_rate_hz, start {manipulator, "
     "camera_arm}.\n";
 
-struct Params {
-  double rate_hz = 500.0, publish_rate_hz = 125.0, command_timeout_s = 0.1, collision_check_rate_hz = 50.0;
-  double max_command_offset_rad = 0.5;
-  std::string start[2] = {"auto", "auto"};
-  const vpsc::dds::TopicSpec* command_topic = &vpsc::dds::topics::kSafeJointCommands;
-};
-
-Params loadParams(const vpsc::node::ParamsFile& file) {
-  const vpsc::YamlMap& m = file.map();
-  m.allowOnly({"pair", "scene", "command_topic", "rate_hz", "publish_rate_hz", "command_timeout_s",
-               "max_command_offset_rad", "collision_check_rate_hz", "start"});
-  Params p;
-  const std::string topic = m.string("command_topic");
-  if (topic == vpsc::dds::topics::kJointCommands.name) {
-    p.command_topic = &vpsc::dds::topics::kJointCommands;
-  } else if (topic != vpsc::dds::topics::kSafeJointCommands.name) {
-    throw vpsc::ConfigError(m.where("command_topic") + ": expected '" +
-                            vpsc::dds::topics::kSafeJointCommands.name + "' (behind vpsc-safety-gate) or '" +
-                            vpsc::dds::topics::kJointCommands.name + "' (the solver's, unchecked), got '" +
-                            topic + "'");
-  }
-  p.rate_hz = m.number("rate_hz", 10.0, 5000.0, "Hz");
-  p.publish_rate_hz = m.number("publish_rate_hz", 1.0, 2000.0, "Hz");
-  p.command_timeout_s = m.number("command_timeout_s", 0.005, 10.0, "s");
-  p.max_command_offset_rad = m.number("max_command_offset_rad", 0.01, 10.0, " rad");
-  p.collision_check_rate_hz = m.number("collision_check_rate_hz", 0.0, 1000.0, "Hz");
-  const vpsc::YamlMap start = m.map("start");
-  start.allowOnly({"manipulator", "camera_arm"});
-  int arm = 0;
-  for (const char* key : {"manipulator", "camera_arm"}) {
-    p.start[arm] = start.string(key);
-    if (p.start[arm] != "pair" && p.start[arm] != "scene" && p.start[arm] != "auto") {
-      throw vpsc::ConfigError(start.where(key) +
-                              ": expected 'pair' (the pair file's start configuration), 'scene' (the scene "
-                              "file's configuration for the pair) or 'auto' (the scene's if it has one, else "
-                              "the pair's), got '" +
-                              p.start[arm] + "'");
-    }
-    ++arm;
-  }
-  return p;
-}
+// A command exactly at a limit must pass although the solver's bound and the URDF's value went through
+// different arithmetic: this much beyond is still "at" the limit (rad or m).
+constexpr double kLimitTolerance = 1e-9;
+// The longest step integrated at once: after a stall (suspended, overloaded) the arms must not jump by what a
+// long step at full velocity would give; the lost time is simply not simulated.
+constexpr double kMaxStepS = 0.05;
 
 int run(int argc, char** argv) {
   using namespace vpsc;
   using node::SteadyClock;
   const node::ParamsFile file(node::parseCommonOptions(argc, argv, kUsage));
-  const Params p = loadParams(file);
+  const RobotSimNodeParams p = RobotSimNodeParams::load(file.map());
+  const dds::TopicSpec& command_topic = p.command_topic == RobotSimNodeParams::CommandTopic::kJointCommands
+                                            ? dds::topics::kJointCommands
+                                            : dds::topics::kSafeJointCommands;
   const RobotPair pair = RobotPair::loadFile(file.pairFile());
   const Scene scene = Scene::loadFile(file.sceneFile());
 
@@ -80,7 +48,8 @@ int run(int argc, char** argv) {
   const bool scene_has[2] = {scene.manipulator_configurations.count(pair.name) > 0,
                              scene.camera_arm_configurations.count(pair.name) > 0};
   for (int arm = 0; arm < 2; ++arm) {
-    if (p.start[arm] == "pair" || (p.start[arm] == "auto" && !scene_has[arm])) continue;
+    using Start = RobotSimNodeParams::Start;
+    if (p.start[arm] == Start::kPair || (p.start[arm] == Start::kAuto && !scene_has[arm])) continue;
     source[arm] = "the scene file's configuration";
     if (arm == kManipulator) {
       theta.head(nm) = scene.manipulatorConfiguration(pair);  // throws naming the file if it has none
@@ -108,7 +77,7 @@ int run(int argc, char** argv) {
 
   dds::Participant participant;
   node::StatusReporter status(participant);
-  dds::Reader<vpsc_msgs_JointCommand> commands(participant, *p.command_topic);
+  dds::Reader<vpsc_msgs_JointCommand> commands(participant, command_topic);
   dds::Writer<vpsc_msgs_JointState> states(participant, dds::topics::kJointStates);
   dds::WaitSet waitset(participant);
   waitset.attach(commands.condition());
@@ -142,7 +111,7 @@ int run(int argc, char** argv) {
              " (camera arm)");
   node::info("simulating " + pair.name + " in scene '" + scene.name + "' at " +
              std::to_string(int(p.rate_hz)) + " Hz on DDS domain " + std::to_string(participant.domain()) +
-             ", following " + p.command_topic->name);
+             ", following " + command_topic.name);
 
   while (waitset.waitUntil(next_step)) {
     commands.take([&](const vpsc_msgs_JointCommand& c, const dds_sample_info_t&) {
@@ -153,7 +122,7 @@ int run(int argc, char** argv) {
       } else if (node::readJoints(pair, arm, c.name, c.position, &q, &error)) {
         const int offset = arm == kManipulator ? 0 : nm;
         for (int i = 0; i < q.size() && error.empty(); ++i) {
-          if (q[i] < lower[offset + i] - 1e-9 || q[i] > upper[offset + i] + 1e-9) {
+          if (q[i] < lower[offset + i] - kLimitTolerance || q[i] > upper[offset + i] + kLimitTolerance) {
             const RobotModel& model = arm == kManipulator ? pair.manipulator.model : pair.camera_arm.model;
             const JointInfo& joint = model.joints()[size_t(i)];
             error = std::string(node::armKey(arm)) + ": joint '" + joint.name + "' command " +
@@ -196,7 +165,7 @@ int run(int argc, char** argv) {
                 std::to_string(p.command_timeout_s).substr(0, 5) + " s, holding position";
       }
     }
-    const double dt = std::min(std::chrono::duration<double>(now - last_step).count(), 0.05);
+    const double dt = std::min(std::chrono::duration<double>(now - last_step).count(), kMaxStepS);
     last_step = now;
     previous = arms.state();
     arms.step(target, dt);

@@ -12,6 +12,7 @@
 #include "image.hpp"
 #include "marker_visibility.hpp"
 #include "node.hpp"
+#include "visibility_params.hpp"
 #include "vpsc/errors.hpp"
 #include "vpsc/scene.hpp"
 #include "vpsc/visibility.hpp"
@@ -27,6 +28,12 @@ constexpr const char* kUsage =
     "  marker: ArUco on vpsc/camera/image), max_rate_hz,\n"
     "  joint_state_timeout_s, marker {min_side_px, arm_occlusion}; the markers themselves (dictionary,\n"
     "  side, ids) are the pair file's manipulator.markers.\n";
+
+// The marker backend wakes at least this often without images, so that its status heartbeat keeps ticking.
+constexpr auto kImageWait = std::chrono::milliseconds(500);
+// No image for this long turns the status WARN: both camera nodes deliver 1 frame per second at the slowest
+// (their rate_hz), so a longer gap means the camera is gone, not slow.
+constexpr double kNoImagesWarningS = 1.0;
 
 /// The marker backend: a report per camera image (ArUco detection on it), stamped with the image's stamp.
 /// Images may be the camera's size or scaled down (same aspect ratio): the intrinsics are scaled to match.
@@ -53,7 +60,7 @@ int runMarker(const camera::MarkerParams& marker_params, const RobotPair& pair, 
   std::string joint_error;
   bool was_visible = false;
   auto last_image = node::longAgo();
-  while (waitset.waitUntil(node::SteadyClock::now() + std::chrono::milliseconds(500))) {
+  while (waitset.waitUntil(node::SteadyClock::now() + kImageWait)) {
     joint_states.take([&](const vpsc_msgs_JointState& js, const dds_sample_info_t&) {
       if (!measured.add(js, &joint_error))
         status.set(vpsc_msgs_STATUS_WARN, "joint state ignored: " + joint_error);
@@ -126,7 +133,10 @@ int runMarker(const camera::MarkerParams& marker_params, const RobotPair& pair, 
       }
       status.set(vpsc_msgs_STATUS_OK, "publishing");
     });
-    if (node::secondsSince(last_image) > 1.0) status.set(vpsc_msgs_STATUS_WARN, "no camera images for 1 s");
+    if (node::secondsSince(last_image) > kNoImagesWarningS) {
+      status.set(vpsc_msgs_STATUS_WARN,
+                 "no camera images for " + std::to_string(int(kNoImagesWarningS)) + " s");
+    }
     status.tick();
   }
   return 0;
@@ -134,23 +144,14 @@ int runMarker(const camera::MarkerParams& marker_params, const RobotPair& pair, 
 
 int run(int argc, char** argv) {
   const node::ParamsFile file(node::parseCommonOptions(argc, argv, kUsage));
-  const YamlMap& m = file.map();
-  m.allowOnly({"pair", "scene", "backend", "max_rate_hz", "joint_state_timeout_s", "marker"});
-  const std::string backend = m.string("backend");
-  if (backend != "ray_cast" && backend != "marker") {
-    throw ConfigError(m.where("backend") +
-                      ": expected 'ray_cast' (geometry, simulation) or 'marker' (ArUco on " +
-                      "vpsc/camera/image), got '" + backend + "'");
-  }
-  const double max_rate_hz = m.number("max_rate_hz", 1.0, 1000.0, "Hz");
-  const double timeout_s = m.number("joint_state_timeout_s", 0.001, 10.0, "s");
+  const VisibilityNodeParams p = VisibilityNodeParams::load(file.map());
+  const double max_rate_hz = p.max_rate_hz;
+  const double timeout_s = p.joint_state_timeout_s;
   const RobotPair pair = RobotPair::loadFile(file.pairFile());
-  if (backend == "marker") {
-    const YamlMap mk = m.map("marker");
-    mk.allowOnly({"min_side_px", "arm_occlusion"});
-    const camera::MarkerParams mp = camera::markerParamsOf(pair, mk.number("min_side_px", 1.0, 1000.0, "px"));
+  if (p.backend == VisibilityNodeParams::Backend::kMarker) {
+    const camera::MarkerParams mp = camera::markerParamsOf(pair, p.marker_min_side_px);
     camera::MarkerVisibility check(mp, pair.camera_intrinsics);  // every params error before any DDS entity
-    return runMarker(mp, pair, mk.boolean("arm_occlusion"), timeout_s);
+    return runMarker(mp, pair, p.marker_arm_occlusion, timeout_s);
   }
   const Scene scene = Scene::loadFile(file.sceneFile());
   DualArmKinematics kin(pair);

@@ -22,7 +22,8 @@ n=0
 for f in solver/base/src/cli.cpp solver/base/src/crc32.cpp components/runtime/platform.cpp components/runtime/dds.cpp components/runtime/node.cpp \
          components/runtime/security_identity.cpp \
          solver/formats/operator_packet.cpp components/input/udp.cpp components/input/scenario.cpp \
-         components/vpsc-input-bridge/main.cpp components/vpsc-input-send/main.cpp solver/base/src/yaml_util.cpp; do
+         components/vpsc-input-bridge/main.cpp components/vpsc-input-bridge/input_bridge_params.cpp \
+         components/vpsc-input-send/main.cpp solver/base/src/yaml_util.cpp; do
   "$cxx" -std=c++17 -fsyntax-only -Wall -Wextra -I"$src/components/runtime" -I"$src/components/input" \
     -I"$src/solver/base/include" -I"$src/solver/formats" -I"$build/idl" -I"$tmp" "$src/$f" || { echo "windows_syntax_check: $f does not compile for Windows"; exit 1; }
   n=$((n + 1))

@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "arms.hpp"
+#include "monitor_params.hpp"
 #include "vpsc/cli.hpp"
 #include "node.hpp"
 #include "vpsc/collision.hpp"
@@ -34,6 +35,10 @@ constexpr const char* kUsage =
     "  --deadline-ms: solves longer than this count as deadline misses (default 8, one 125 Hz period).\n"
     "  A component whose heartbeat stops for 3 s is reported LOST (and 'back' when it returns).\n"
     "  Params (params/nodes/monitor.yaml): pair, scene, collision_check_rate_hz, status_period_s.\n";
+
+// The time between two visibility reports counts as observed (visible or hidden as the first said) up to this
+// long; a longer gap -- the visibility node stopped or stalled -- counts only this much: nobody observed it.
+constexpr double kLongestVisibilityGapS = 0.25;
 
 /// Nearest-rank percentile; NaN (printed as such) when there are no values.
 double percentile(const std::vector<double>& v, double p) {
@@ -125,10 +130,9 @@ int run(int argc, char** argv) {
                                  return true;
                                });
   const node::ParamsFile file(options);
-  const YamlMap& m = file.map();
-  m.allowOnly({"pair", "scene", "collision_check_rate_hz", "status_period_s"});
-  const double check_rate_hz = m.number("collision_check_rate_hz", 1.0, 1000.0, "Hz");
-  const double status_period_s = m.number("status_period_s", 0.05, 60.0, "s");
+  const MonitorNodeParams params = MonitorNodeParams::load(file.map());
+  const double check_rate_hz = params.collision_check_rate_hz;
+  const double status_period_s = params.status_period_s;
   const RobotPair pair = RobotPair::loadFile(file.pairFile());
   const Scene scene = Scene::loadFile(file.sceneFile());
   DualArmKinematics kin(pair);
@@ -186,7 +190,8 @@ int run(int argc, char** argv) {
     const double t = std::chrono::duration<double>(now - t0).count();
     visibility.take([&](const vpsc_msgs_Visibility& v, const dds_sample_info_t&) {
       if (have_visibility) {
-        const double dt = std::min(std::chrono::duration<double>(now - last_visibility).count(), 0.25);
+        const double dt =
+            std::min(std::chrono::duration<double>(now - last_visibility).count(), kLongestVisibilityGapS);
         observed_s += dt;
         if (visible) visible_s += dt;
         if (mode != "exploration") {  // looking away in exploration is the operator's choice
