@@ -34,7 +34,9 @@ TEST(Groove, DerivativeMatchesCentralDifferences) {
 }
 
 /// (pair file, viewpoint_moves_manipulator): both couplings of the viewpoint terms have their own gradients.
-class ObjectiveGradients : public ::testing::TestWithParam<std::tuple<const char*, bool>> {};
+/// The file name is a std::string, not a const char*: ctest's names print the parameter, and a pointer
+/// printed as its address gave the cases a new name on every build.
+class ObjectiveGradients : public ::testing::TestWithParam<std::tuple<std::string, bool>> {};
 
 TEST_P(ObjectiveGradients, EveryTermMatchesCentralDifferences) {
   const RobotPair pair = RobotPair::loadFile(paramsPath(std::get<0>(GetParam())));
@@ -178,8 +180,8 @@ TEST(Objectives, LookAtTurnsACameraThatFacesAway) {
 }
 
 INSTANTIATE_TEST_SUITE_P(BothPairsBothCouplings, ObjectiveGradients,
-                         ::testing::Combine(::testing::Values("pairs/ur5_sawyer.yaml",
-                                                              "pairs/jaco7_pair.yaml"),
+                         ::testing::Combine(::testing::Values(std::string("pairs/ur5_sawyer.yaml"),
+                                                              std::string("pairs/jaco7_pair.yaml")),
                                             ::testing::Bool()));
 
 /// The viewpoint terms' dependence on the manipulator joints is exactly what viewpoint_moves_manipulator
