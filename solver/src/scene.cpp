@@ -81,6 +81,13 @@ std::optional<Eigen::VectorXd> Scene::cameraArmConfiguration(const RobotPair& pa
   return it->second;
 }
 
+Eigen::VectorXd Scene::taskStart(const RobotPair& pair) const {
+  Eigen::VectorXd theta = pair.startConfiguration();
+  theta.head(pair.manipulatorDof()) = manipulatorConfiguration(pair);
+  if (const auto q = cameraArmConfiguration(pair)) theta.tail(pair.cameraDof()) = *q;
+  return theta;
+}
+
 Eigen::VectorXd Scene::manipulatorConfiguration(const RobotPair& pair) const {
   const auto it = manipulator_configurations.find(pair.name);
   if (it == manipulator_configurations.end()) {

@@ -350,9 +350,7 @@ TEST(SafetyGateNode, AGlitchInTheDriversOwnJointStatesIsNotBelieved) {
   Graph g("safety-gate-driver-glitch");
   GateRig rig(pair);
   g.start("safety-gate");
-  Eigen::VectorXd theta = pair.startConfiguration();
-  theta.head(pair.manipulatorDof()) = scene.manipulatorConfiguration(pair);
-  if (auto c = scene.cameraArmConfiguration(pair)) theta.tail(pair.cameraDof()) = *c;
+  const Eigen::VectorXd theta = scene.taskStart(pair);
   node::JointMessageBuilder manipulator(pair, kManipulator), camera(pair, kCameraArm);
   const Eigen::VectorXd zero_m = Eigen::VectorXd::Zero(pair.manipulatorDof());
   const Eigen::VectorXd zero_c = Eigen::VectorXd::Zero(pair.cameraDof());

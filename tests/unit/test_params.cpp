@@ -528,5 +528,19 @@ TEST(Params, MissingAndMalformedFiles) {
   std::filesystem::remove(path);
 }
 
+TEST(Scene, TaskStartIsThePairsStartWithTheScenesArmConfigurations) {
+  const RobotPair pair = RobotPair::loadFile(paramsPath("pairs/ur5_sawyer.yaml"));
+  const Scene box = Scene::loadFile(paramsPath("scenes/box.yaml"));
+  const Eigen::VectorXd theta = box.taskStart(pair);
+  ASSERT_EQ(theta.size(), pair.manipulatorDof() + pair.cameraDof());
+  EXPECT_TRUE(theta.head(pair.manipulatorDof()).isApprox(box.manipulatorConfiguration(pair), 0.0));
+  const auto camera = box.cameraArmConfiguration(pair);
+  EXPECT_TRUE(theta.tail(pair.cameraDof()) ==
+              (camera ? *camera : Eigen::VectorXd(pair.startConfiguration().tail(pair.cameraDof()))));
+  Scene none = box;
+  none.manipulator_configurations.clear();
+  EXPECT_THROW(none.taskStart(pair), ConfigError);  // the task has no start for this pair: named, not guessed
+}
+
 }  // namespace
 }  // namespace vpsc

@@ -18,12 +18,7 @@ const std::string kParams = VPSC_PARAMS_DIR;
 struct Rig {
   RobotPair pair = RobotPair::loadFile(kParams + "/pairs/ur5_sawyer.yaml");
   Scene scene = Scene::loadFile(kParams + "/scenes/box.yaml");
-  Eigen::VectorXd start;
-  Rig() {
-    start = pair.startConfiguration();
-    start.head(pair.manipulatorDof()) = scene.manipulatorConfiguration(pair);
-    if (auto c = scene.cameraArmConfiguration(pair)) start.tail(pair.cameraDof()) = *c;
-  }
+  Eigen::VectorXd start = scene.taskStart(pair);
   Eigen::VectorXd manipulator() const { return start.head(pair.manipulatorDof()); }
 };
 

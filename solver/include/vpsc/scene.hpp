@@ -36,6 +36,9 @@ struct Scene {
   /// The scene's camera-arm start for `pair`, checked against its joint limits (ConfigError naming the
   /// file), or none.
   std::optional<Eigen::VectorXd> cameraArmConfiguration(const RobotPair& pair) const;
+  /// Both arms at the scene's task start: the pair's start configuration with the scene's manipulator
+  /// configuration (required: ConfigError as manipulatorConfiguration) and its camera-arm start if it has one.
+  Eigen::VectorXd taskStart(const RobotPair& pair) const;
 
   /// Loads `params/scenes/*.yaml` (format in the README): keys `name`, `description`, `notes`,
   /// `manipulator_configurations` and `camera_arm_configurations` {pair name: [rad...]},
