@@ -7,47 +7,71 @@
 // but these topics and the robot-pair and scene files.
 #include <string>
 
-#include "vpsc/cli.hpp"
 #include "node.hpp"
 #include "safety_gate_node.hpp"
+#include "vpsc/cli.hpp"
 
 namespace {
 
-constexpr const char* kUsage =
-    "usage: vpsc-safety-gate --params FILE [--pair FILE] [--scene FILE]\n"
-    "       vpsc-safety-gate --send-reset [--by NAME] [--timeout S]\n"
-    "  Gate: checks vpsc/joint_commands and forwards the safe ones on vpsc/safe_joint_commands; brakes and\n"
-    "  holds otherwise; state on vpsc/safety_status. Params (params/nodes/safety-gate.yaml): pair, scene,\n"
-    "  rate_hz, joint_state_timeout_s, tracking_tolerance_rad, consistent_joint_states,\n"
-    "  joint_state_jitter_s, rest_velocity_rad_s, rejoin_grace_s, reset_tolerance_rad, command_timeout_s,\n"
-    "  max_command_age_s, velocity_tolerance, min_step_time_s, max_step_time_s, acceleration_limit_rad_s2,\n"
-    "  velocity_change_tolerance_rad_s, collision_clearance_m, latch {violations, window_s}.\n"
-    "  --send-reset: asks the running gate to clear its latch (from where it holds the arms; latched on\n"
-    "  tracking, from the measured joints);\n"
-    "  exits 0  once it reports unlatched, 1 if it refused or did not answer within --timeout (default 5 "
-    "s).\n";
+using namespace vpsc;
 
-int run(int argc, char** argv) {
-  using namespace vpsc;
-  for (int i = 1; i < argc; ++i) {
-    if (std::string(argv[i]) != "--send-reset") continue;
-    std::string by = "vpsc-safety-gate --send-reset";
-    double timeout_s = 5.0;
-    cli::Args args(argc, argv);
-    while (!args.done()) {
-      const std::string a = args.next();
-      if (a == "--send-reset") continue;
-      if (a == "--by") {
-        by = args.value(a);
-      } else if (a == "--timeout") {
-        timeout_s = cli::parseNumber(a, args.value(a), 0.1, 600.0);
-      } else {
-        throw cli::UsageError("unknown option '" + a + "' with --send-reset (see --help)");
-      }
-    }
-    return sendSafetyReset(by, timeout_s);
+/// The two modes share one table: --params (run the gate) and --send-reset (ask a running gate to clear its
+/// latch) exclude each other, and each mode's own options are refused in the other.
+struct Options {
+  node::CommonOptions common;
+  bool send_reset = false;
+  std::string by = "vpsc-safety-gate --send-reset";
+  double timeout_s = 5.0;
+  bool reset_option_given = false;  ///< --by or --timeout: only with --send-reset
+};
+
+cli::Command commandLine(Options& o) {
+  cli::Command command = node::commandLine(
+      {"vpsc-safety-gate",
+       "",
+       "Gate: checks vpsc/joint_commands and forwards the safe ones on vpsc/safe_joint_commands; brakes and\n"
+       "holds otherwise; state on vpsc/safety_status. Params (params/nodes/safety-gate.yaml): pair, scene,\n"
+       "rate_hz, joint_state_timeout_s, tracking_tolerance_rad, consistent_joint_states,\n"
+       "joint_state_jitter_s, rest_velocity_rad_s, rejoin_grace_s, reset_tolerance_rad, command_timeout_s,\n"
+       "max_command_age_s, velocity_tolerance, min_step_time_s, max_step_time_s, acceleration_limit_rad_s2,\n"
+       "velocity_change_tolerance_rad_s, collision_clearance_m, latch {violations, window_s}.\n"
+       "--send-reset: asks the running gate to clear its latch (from where it holds the arms; latched on\n"
+       "tracking, from the measured joints); exits 0 once it reports unlatched, 1 if it refused or did not\n"
+       "answer within --timeout.",
+       {}},
+      node::kUsesPairAndScene, &o.common);
+  for (cli::Option& option : command.options) {
+    if (option.name == "--params") option.oneOf("mode");
   }
-  const node::ParamsFile file(node::parseCommonOptions(argc, argv, kUsage));
+  command.options.push_back(
+      cli::flag("--send-reset", &o.send_reset, "ask the running gate to clear its latch, then exit")
+          .oneOf("mode")
+          .required());
+  const auto remember = [&o](std::function<void(const cli::Value&)> store) {
+    return [&o, store](const cli::Value& v) {
+      o.reset_option_given = true;
+      store(v);
+    };
+  };
+  cli::Option by = cli::text("--by", "NAME", &o.by, "with --send-reset: who asks (in the gate's log)");
+  by.storeWith(remember(by.store));
+  cli::Option timeout =
+      cli::number("--timeout", "S", &o.timeout_s, 0.1, 600.0, "s", "with --send-reset: how long to wait");
+  timeout.storeWith(remember(timeout.store));
+  command.options.push_back(std::move(by));
+  command.options.push_back(std::move(timeout));
+  return command;
+}
+
+int run(const Options& o) {
+  if (o.send_reset) {
+    if (!o.common.pair_file.empty() || !o.common.scene_file.empty()) {
+      throw cli::UsageError("--pair and --scene are for the gate, not with --send-reset");
+    }
+    return sendSafetyReset(o.by, o.timeout_s);
+  }
+  if (o.reset_option_given) throw cli::UsageError("--by and --timeout go with --send-reset");
+  const node::ParamsFile file(o.common);
   const safety::SafetyGateNodeParams params = safety::SafetyGateNodeParams::fromYaml(file.map());
   const RobotPair pair = RobotPair::loadFile(file.pairFile());
   const Scene scene = Scene::loadFile(file.sceneFile());
@@ -57,5 +81,8 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  return vpsc::node::runMain("vpsc-safety-gate", kUsage, [&] { return run(argc, argv); });
+  Options options;
+  const cli::Command command = commandLine(options);
+  return node::runMain("vpsc-safety-gate", cli::help(command),
+                       [&] { return cli::parse(command, argc, argv) ? run(options) : 0; });
 }

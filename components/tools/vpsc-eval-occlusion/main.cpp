@@ -30,10 +30,10 @@
 #include <thread>
 #include <vector>
 
-#include "vpsc/cli.hpp"
 #include "marker_visibility.hpp"
 #include "renderer.hpp"
 #include "vpsc/arbiter_cycle.hpp"
+#include "vpsc/cli.hpp"
 #include "vpsc/errors.hpp"
 #include "vpsc/recovery.hpp"
 #include "vpsc/simulated_arms.hpp"
@@ -47,32 +47,6 @@
 namespace {
 
 using namespace vpsc;
-
-constexpr const char* kUsage =
-    "usage: vpsc-eval-occlusion [options]\n"
-    "  --trials N        random camera-arm starts per pair and scene (default 500)\n"
-    "  --seed S          base seed (default 1); the same seed gives the same starts and results\n"
-    "  --scenes LIST     comma-separated from refrigerator,light_bulb,box (default all)\n"
-    "  --pairs LIST      comma-separated from ur5_sawyer,jaco7_pair (default both)\n"
-    "  --methods LIST    comma-separated from vsms,adc,vsms-no-distance,vsms-paper (default the first "
-    "three):\n"
-    "                    vsms is ours (one dual-arm optimisation, the paper's cone/distance search plus the\n"
-    "                    ray-cast viewpoint search); adc the prior work; vsms-paper the paper's search "
-    "alone;\n"
-    "                    vsms-no-distance the paper's search without its distance step (cones only)\n"
-    "  --only LIST       run only these trial indices (comma-separated, each below --trials): e.g. the\n"
-    "                    failures listed in a CSV, with the same starts as in the full run\n"
-    "  --time-limit S    simulated seconds per trial (default 10)\n"
-    "  --threads N       worker threads (default: all cores)\n"
-    "  --out FILE        write one CSV row per trial\n"
-    "  --params-dir DIR  where pairs/, scenes/, solver.yaml, adc.yaml and viewpoint.yaml are (default: the\n"
-    "                    project's params/)\n"
-    "  --check           exit 3 if any trial of any method collided, or vsms found no clear view in a scene\n"
-    "  --min-success F   with --check: vsms must also clear at least the fraction F of each scene's trials\n"
-    "  --trace I         print the closed loop of trial I every 0.1 s (stderr), for diagnosing failures\n"
-    "  --visibility B    ray_cast (default: geometry) or marker: the loop sees the end effector through the\n"
-    "                    rendered camera and the ArUco marker backend (slower: a render per camera frame)\n"
-    "  --help\n";
 
 const std::map<std::string, std::map<std::string, int>> kPaperTableI = {
     {"ur5_sawyer", {{"refrigerator", 491}, {"light_bulb", 500}, {"box", 494}}},
@@ -356,51 +330,54 @@ double percentile(const std::vector<double>& v, double p) {
   return vpsc::percentile(v, p, -1.0);
 }
 
-Options parseOptions(int argc, char** argv) {
-  Options o;
-  cli::Args args(argc, argv);
-  while (!args.done()) {
-    const std::string a = args.next();
-    if (a == "--help" || a == "-h") {
-      std::cout << kUsage;
-      std::exit(0);
-    } else if (a == "--trials") {
-      o.trials = cli::parseInteger(a, args.value(a), 1, 100000);
-    } else if (a == "--seed") {
-      o.seed = static_cast<unsigned long>(cli::parseInteger(a, args.value(a), 0, 2147483647));
-    } else if (a == "--scenes") {
-      o.scenes = cli::parseList(a, args.value(a));
-      cli::checkChoices(a, o.scenes, {"refrigerator", "light_bulb", "box"});
-    } else if (a == "--pairs") {
-      o.pairs = cli::parseList(a, args.value(a));
-      cli::checkChoices(a, o.pairs, {"ur5_sawyer", "jaco7_pair"});
-    } else if (a == "--methods") {
-      o.methods = cli::parseList(a, args.value(a));
-      cli::checkChoices(a, o.methods, {"vsms", "adc", "vsms-no-distance", "vsms-paper"});
-    } else if (a == "--only") {
-      for (const std::string& item : cli::parseList(a, args.value(a)))
-        o.only.push_back(cli::parseInteger(a, item, 0, 99999));
-    } else if (a == "--time-limit") {
-      o.time_limit_s = cli::parseNumber(a, args.value(a), 0.01, 600.0);
-    } else if (a == "--threads") {
-      o.threads = static_cast<int>(cli::parseInteger(a, args.value(a), 1, 256));
-    } else if (a == "--out") {
-      o.out = args.value(a);
-    } else if (a == "--params-dir") {
-      o.params_dir = args.value(a);
-    } else if (a == "--check") {
-      o.check = true;
-    } else if (a == "--min-success") {
-      o.min_success = cli::parseNumber(a, args.value(a), 0.0, 1.0);
-    } else if (a == "--trace") {
-      o.trace = cli::parseInteger(a, args.value(a), 0, 100000);
-    } else if (a == "--visibility") {
-      o.visibility = args.value(a);
-      cli::checkChoices(a, {o.visibility}, {"ray_cast", "marker"});
-    } else {
-      throw cli::UsageError("unknown option '" + a + "'");
-    }
-  }
+/// --only: trial indices, each a whole number (kept as numbers, not as the list's text).
+cli::Option onlyOption(std::vector<long>* only) {
+  std::vector<std::string> no_default;
+  cli::Option o = cli::list("--only", "LIST", &no_default,
+                            "run only these trial indices (each in [0, 99999] and below --trials): e.g. the "
+                            "failures listed in a CSV, with the same starts as in the full run");
+  return o.storeWith([only](const cli::Value& v) {
+    for (const std::string& item : v.items) only->push_back(cli::parseInteger("--only", item, 0, 99999));
+  });
+}
+
+cli::Command commandLine(Options& o) {
+  return {
+      "vpsc-eval-occlusion",
+      "",
+      "The paper's Table I: random camera-arm starts per pair and scene, each run in closed loop until the\n"
+      "camera sees the end effector, per method. The same seed gives the same starts and results.",
+      {cli::integer("--trials", "N", &o.trials, 1, 100000, "random camera-arm starts per pair and scene"),
+       cli::integer("--seed", "S", &o.seed, 0, 2147483647, "base seed; the same seed gives the same starts"),
+       cli::list("--scenes", "LIST", &o.scenes, "the scenes", {"refrigerator", "light_bulb", "box"}),
+       cli::list("--pairs", "LIST", &o.pairs, "the robot pairs", {"ur5_sawyer", "jaco7_pair"}),
+       cli::list(
+           "--methods", "LIST", &o.methods,
+           "vsms is ours (one dual-arm optimisation, the paper's cone/distance search plus the ray-cast "
+           "viewpoint search); adc the prior work; vsms-paper the paper's search alone; "
+           "vsms-no-distance the paper's search without its distance step (cones only)",
+           {"vsms", "adc", "vsms-no-distance", "vsms-paper"}),
+       onlyOption(&o.only),
+       cli::number("--time-limit", "S", &o.time_limit_s, 0.01, 600.0, "s", "simulated seconds per trial"),
+       cli::integer("--threads", "N", &o.threads, 1, 256, "worker threads").defaultText("all cores"),
+       cli::path("--out", "FILE", &o.out, "write one CSV row per trial"),
+       cli::path("--params-dir", "DIR", &o.params_dir,
+                 "where pairs/, scenes/, solver.yaml, adc.yaml and viewpoint.yaml are")
+           .defaultText("the project's params/"),
+       cli::flag("--check", &o.check,
+                 "exit 3 if any trial of any method collided, or vsms found no clear view in a scene"),
+       cli::number("--min-success", "F", &o.min_success, 0.0, 1.0, "",
+                   "with --check: vsms must also clear at least the fraction F of each scene's trials"),
+       cli::integer("--trace", "I", &o.trace, 0, 100000,
+                    "print the closed loop of trial I every 0.1 s (stderr), for diagnosing failures"),
+       cli::choice(
+           "--visibility", "B", &o.visibility, {"ray_cast", "marker"},
+           "ray_cast (geometry) or marker: the loop sees the end effector through the rendered camera "
+           "and the ArUco marker backend (slower: a render per camera frame)")}};
+}
+
+/// --only sorted, and checked against --trials (which may come after it on the command line).
+void checkSelection(Options& o) {
   std::sort(o.only.begin(), o.only.end());  // the CSV lists trials in order, as in the full run
   o.only.erase(std::unique(o.only.begin(), o.only.end()), o.only.end());
   for (long i : o.only) {
@@ -409,14 +386,17 @@ Options parseOptions(int argc, char** argv) {
                             std::to_string(o.trials));
     }
   }
-  return o;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  Options options;
+  const cli::Command command = commandLine(options);
   try {
-    const Options opt = parseOptions(argc, argv);
+    if (!cli::parse(command, argc, argv)) return 0;
+    checkSelection(options);
+    const Options& opt = options;
     std::ofstream csv;
     if (!opt.out.empty()) {
       csv.open(opt.out);
@@ -579,7 +559,7 @@ int main(int argc, char** argv) {
     }
     return 0;
   } catch (const cli::UsageError& e) {
-    std::cerr << "vpsc-eval-occlusion: " << e.what() << "\n" << kUsage;
+    std::cerr << "vpsc-eval-occlusion: " << e.what() << "\n" << cli::help(command);
     return 2;
   } catch (const ConfigError& e) {
     std::cerr << "vpsc-eval-occlusion: " << e.what() << "\n";
