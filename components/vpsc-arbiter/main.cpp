@@ -7,37 +7,50 @@
 // side.
 
 #include "arbiter_node.hpp"
+#include "node.hpp"
 #include "vpsc/arbiter_cycle.hpp"
+#include "vpsc/cli.hpp"
 
 namespace {
 
-constexpr const char* kUsage =
-    "usage: vpsc-arbiter --params FILE [--pair FILE] [--scene FILE] [--lockstep]\n"
-    "  Visibility + nudge + exploration -> viewpoint goal and mode. Params (params/nodes/arbiter.yaml):\n"
-    "  pair, scene, viewpoint (the arbiter's file), rate_hz, visibility_timeout_s, operator_timeout_s,\n"
-    "  joint_state_timeout_s, seed.\n"
-    "  --lockstep: run exactly the updates vpsc-bag play --lockstep sends (deterministic replay of a\n"
-    "  recording); the viewpoint search then runs synchronously, its answers used where the recording\n"
-    "  used them.\n";
+using namespace vpsc;
 
-int run(int argc, char** argv) {
-  using namespace vpsc;
+struct Options {
+  node::CommonOptions common;
   bool lockstep = false;
-  const node::ParamsFile file(node::parseCommonOptions(
-      argc, argv, kUsage, node::kUsesPairAndScene,
-      [&](const std::string& flag, const auto&) { return flag == "--lockstep" && (lockstep = true); }));
+};
+
+cli::Command commandLine(Options& o) {
+  return node::commandLine(
+      {"vpsc-arbiter",
+       "",
+       "Visibility + nudge + exploration -> viewpoint goal and mode. Params (params/nodes/arbiter.yaml):\n"
+       "pair, scene, viewpoint (the arbiter's file), rate_hz, visibility_timeout_s, operator_timeout_s,\n"
+       "joint_state_timeout_s, seed.",
+       {cli::flag("--lockstep", &o.lockstep,
+                  "run exactly the updates vpsc-bag play --lockstep sends (deterministic replay of a "
+                  "recording); the viewpoint search then runs synchronously, its answers used where the "
+                  "recording used them")}},
+      node::kUsesPairAndScene, &o.common);
+}
+
+int run(const Options& options) {
+  const node::ParamsFile file(options.common);
   ArbiterNodeParams params = ArbiterNodeParams::load(file.map());
   params.pair_file = file.pairFile();  // --pair / --scene override the file's
   params.scene_file = file.sceneFile();
   const ViewpointParams viewpoint = ViewpointParams::loadFile(params.viewpoint_file);
   const RobotPair pair = RobotPair::loadFile(params.pair_file);
   const Scene scene = Scene::loadFile(params.scene_file);
-  node::ArbiterNode(params, pair, scene, viewpoint, lockstep).run();
+  node::ArbiterNode(params, pair, scene, viewpoint, options.lockstep).run();
   return 0;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  return vpsc::node::runMain("vpsc-arbiter", kUsage, [&] { return run(argc, argv); });
+  Options options;
+  const cli::Command command = commandLine(options);
+  return node::runMain("vpsc-arbiter", cli::help(command),
+                       [&] { return cli::parse(command, argc, argv) ? run(options) : 0; });
 }

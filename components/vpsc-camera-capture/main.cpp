@@ -6,19 +6,24 @@
 #include "camera_capture_params.hpp"
 #include "image.hpp"
 #include "node.hpp"
+#include "vpsc/cli.hpp"
 #include "vpsc/errors.hpp"
 
 namespace {
 
 using namespace vpsc;
 
-constexpr const char* kUsage =
-    "usage: vpsc-camera-capture --params FILE\n"
-    "  A V4L2 / USB camera -> vpsc/camera/image (bgr8). Params (params/nodes/camera-capture.yaml): device\n"
-    "  (/dev/videoN), width, height (the robot pair's camera intrinsics), rate_hz.\n";
+cli::Command commandLine(node::CommonOptions& o) {
+  return node::commandLine(
+      {"vpsc-camera-capture",
+       "",
+       "A V4L2 / USB camera -> vpsc/camera/image (bgr8). Params (params/nodes/camera-capture.yaml): device\n"
+       "(/dev/videoN), width, height (the robot pair's camera intrinsics), rate_hz.",
+       {}},
+      node::kUsesNone, &o);
+}
 
-int run(int argc, char** argv) {
-  const node::CommonOptions options = node::parseCommonOptions(argc, argv, kUsage, node::kUsesNone);
+int run(const node::CommonOptions& options) {
   const YamlMap m = YamlMap::loadFile(options.params_file);
   const CameraCaptureNodeParams p = CameraCaptureNodeParams::load(m);
   const std::string& device = p.device;
@@ -69,5 +74,8 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  return vpsc::node::runMain("vpsc-camera-capture", kUsage, [&] { return run(argc, argv); });
+  vpsc::node::CommonOptions options;
+  const vpsc::cli::Command command = commandLine(options);
+  return vpsc::node::runMain("vpsc-camera-capture", vpsc::cli::help(command),
+                             [&] { return vpsc::cli::parse(command, argc, argv) ? run(options) : 0; });
 }

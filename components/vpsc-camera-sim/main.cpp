@@ -14,12 +14,12 @@
 
 #include "arms.hpp"
 #include "camera_sim_params.hpp"
-#include "vpsc/cli.hpp"
 #include "image.hpp"
 #include "marker_visibility.hpp"
 #include "node.hpp"
 #include "renderer.hpp"
 #include "video_pacer.hpp"
+#include "vpsc/cli.hpp"
 #include "vpsc/errors.hpp"
 #include "vpsc/scene.hpp"
 
@@ -27,15 +27,25 @@ namespace {
 
 using namespace vpsc;
 
-constexpr const char* kUsage =
-    "usage: vpsc-camera-sim --params FILE [--pair FILE] [--scene FILE] [--video FILE] [--snapshots DIR]\n"
-    "  Joint states -> the arm camera's rendered view on vpsc/camera/image (bgr8). Params\n"
-    "  (params/nodes/camera-sim.yaml): pair, scene, image_size [w, h] (the pair's camera size or scaled, "
-    "same\n"
-    "  aspect ratio), samples (anti-aliasing, 1-8), rate_hz, joint_state_timeout_s, snapshot_every_s.\n"
-    "  --video FILE: also write the view with a status overlay (mode, visible, r_o, d) to FILE (.mp4 or "
-    ".avi).\n"
-    "  --snapshots DIR: a PNG of the overlaid view every snapshot_every_s into DIR (which must exist).\n";
+struct Options {
+  node::CommonOptions common;
+  std::string video_file, snapshot_dir;
+};
+
+cli::Command commandLine(Options& o) {
+  return node::commandLine(
+      {"vpsc-camera-sim",
+       "",
+       "Joint states -> the arm camera's rendered view on vpsc/camera/image (bgr8). Params\n"
+       "(params/nodes/camera-sim.yaml): pair, scene, image_size [w, h] (the pair's camera size or scaled, "
+       "same\n"
+       "aspect ratio), samples (anti-aliasing, 1-8), rate_hz, joint_state_timeout_s, snapshot_every_s.",
+       {cli::path("--video", "FILE", &o.video_file,
+                  "also write the view with a status overlay (mode, visible, r_o, d) to FILE (.mp4 or .avi)"),
+        cli::path("--snapshots", "DIR", &o.snapshot_dir,
+                  "a PNG of the overlaid view every snapshot_every_s into DIR (which must exist)")}},
+      node::kUsesPairAndScene, &o.common);
+}
 
 // A gap in rendering up to this long is filled in the video by repeating the last frame (the video keeps real
 // time); a longer one -- stale joint states, a stopped graph -- is cut rather than shown as a frozen view.
@@ -73,20 +83,9 @@ void drawOverlay(cv::Mat& image, double t_s, const vpsc_msgs_ViewpointGoal* goal
               std::max(1, band / 18), cv::LINE_AA);
 }
 
-int run(int argc, char** argv) {
-  std::string video_file, snapshot_dir;
-  const node::ParamsFile file(
-      node::parseCommonOptions(argc, argv, kUsage, node::kUsesPairAndScene,
-                               [&](const std::string& flag, const std::function<std::string()>& value) {
-                                 if (flag == "--video") {
-                                   video_file = value();
-                                 } else if (flag == "--snapshots") {
-                                   snapshot_dir = value();
-                                 } else {
-                                   return false;
-                                 }
-                                 return true;
-                               }));
+int run(const Options& o) {
+  const std::string &video_file = o.video_file, &snapshot_dir = o.snapshot_dir;
+  const node::ParamsFile file(o.common);
   const YamlMap& m = file.map();
   const CameraSimNodeParams p = CameraSimNodeParams::load(m);
   camera::RenderOptions options;
@@ -247,5 +246,8 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  return vpsc::node::runMain("vpsc-camera-sim", kUsage, [&] { return run(argc, argv); });
+  Options options;
+  const vpsc::cli::Command command = commandLine(options);
+  return vpsc::node::runMain("vpsc-camera-sim", vpsc::cli::help(command),
+                             [&] { return vpsc::cli::parse(command, argc, argv) ? run(options) : 0; });
 }

@@ -10,10 +10,10 @@
 #include <sstream>
 
 #include "input_bridge_params.hpp"
-#include "vpsc/cli.hpp"
 #include "node.hpp"
 #include "operator_packet.hpp"
 #include "udp.hpp"
+#include "vpsc/cli.hpp"
 #include "vpsc/errors.hpp"
 
 namespace {
@@ -25,20 +25,25 @@ using node::SteadyClock;
 // silent input PC must not keep the loop asleep.
 constexpr int kReceiveWaitMs = 100;
 
-constexpr const char* kUsage =
-    "usage: vpsc-input-bridge --params FILE [--port N]\n"
-    "  Operator-input UDP packets -> vpsc/operator_input. Params (params/nodes/input-bridge.yaml):\n"
-    "  listen_address, port, restart_after_s, silence_warning_s. --port overrides the file's port\n"
-    "  (0: any free port, printed at start).\n";
+struct Options {
+  node::CommonOptions common;
+  long port_override = -1;  ///< -1: the params file's port
+};
 
-int run(int argc, char** argv) {
-  long port_override = -1;
-  const node::CommonOptions options = node::parseCommonOptions(
-      argc, argv, kUsage, node::kUsesNone, [&](const std::string& flag, std::function<std::string()> value) {
-        if (flag != "--port") return false;
-        port_override = cli::parseInteger(flag, value(), 0, 65535);
-        return true;
-      });
+cli::Command commandLine(Options& o) {
+  return node::commandLine(
+      {"vpsc-input-bridge",
+       "",
+       "Operator-input UDP packets -> vpsc/operator_input. Params (params/nodes/input-bridge.yaml):\n"
+       "listen_address, port, restart_after_s, silence_warning_s.",
+       {cli::integer("--port", "N", &o.port_override, 0, 65535,
+                     "the UDP port instead of the file's (0: any free port, printed at start)")}},
+      node::kUsesNone, &o.common);
+}
+
+int run(const Options& o) {
+  const long port_override = o.port_override;
+  const node::CommonOptions& options = o.common;
   const InputBridgeNodeParams p = InputBridgeNodeParams::load(YamlMap::loadFile(options.params_file));
   const std::string& address = p.listen_address;
   const auto port = port_override >= 0 ? static_cast<uint16_t>(port_override) : p.port;
@@ -151,5 +156,8 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  return vpsc::node::runMain("vpsc-input-bridge", kUsage, [&] { return run(argc, argv); });
+  Options options;
+  const vpsc::cli::Command command = commandLine(options);
+  return vpsc::node::runMain("vpsc-input-bridge", vpsc::cli::help(command),
+                             [&] { return vpsc::cli::parse(command, argc, argv) ? run(options) : 0; });
 }

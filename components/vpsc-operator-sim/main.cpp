@@ -7,9 +7,9 @@
 #include <sstream>
 #include <thread>
 
-#include "vpsc/cli.hpp"
 #include "node.hpp"
 #include "scenario.hpp"
+#include "vpsc/cli.hpp"
 #include "vpsc/errors.hpp"
 #include "vpsc/input_mapping.hpp"
 
@@ -19,33 +19,40 @@ using namespace vpsc;
 using input::KeyFrame;
 using input::Scenario;
 
-constexpr const char* kUsage =
-    "usage: vpsc-operator-sim --params SCENARIO.yaml [--start-timeout S] [--wait-for-camera] [--speed X]\n"
-    "                         [--loop]\n"
-    "  Plays a scripted operator on vpsc/operator_input (format: README, params/scenarios/). Waits up to\n"
-    "  --start-timeout s (default 60) for the input mapper, and with --wait-for-camera also for the first\n"
-    "  image on vpsc/camera/image (an operator starts once the view is there); --speed plays faster or\n"
-    "  slower (default 1); --loop plays it again and again until stopped (soak runs, fault injection).\n";
-
-int run(int argc, char** argv) {
-  using node::SteadyClock;
-  double start_timeout_s = 60.0, speed = 1.0;
+struct Options {
+  node::CommonOptions common;
+  double start_timeout_s = 60.0;
+  double speed = 1.0;
   bool loop = false, wait_for_camera = false;
-  const node::CommonOptions options = node::parseCommonOptions(
-      argc, argv, kUsage, node::kUsesNone, [&](const std::string& flag, std::function<std::string()> value) {
-        if (flag == "--start-timeout") {
-          start_timeout_s = cli::parseNumber(flag, value(), 0.0, 3600.0);
-        } else if (flag == "--loop") {
-          loop = true;
-        } else if (flag == "--wait-for-camera") {
-          wait_for_camera = true;
-        } else if (flag == "--speed") {
-          speed = cli::parseNumber(flag, value(), 0.01, 100.0);
-        } else {
-          return false;
-        }
-        return true;
-      });
+};
+
+cli::Command commandLine(Options& o) {
+  cli::Command command = node::commandLine(
+      {"vpsc-operator-sim",
+       "",
+       "Plays a scripted operator on vpsc/operator_input (format: README, params/scenarios/).",
+       {cli::number("--start-timeout", "S", &o.start_timeout_s, 0.0, 3600.0, "s",
+                    "how long to wait for the input mapper (and the camera, with --wait-for-camera)"),
+        cli::flag("--wait-for-camera", &o.wait_for_camera,
+                  "also wait for the first image on vpsc/camera/image (an operator starts once the view is "
+                  "there)"),
+        cli::number("--speed", "X", &o.speed, 0.01, 100.0, "", "play X times as fast"),
+        cli::flag("--loop", &o.loop, "play it again and again until stopped (soak runs, fault injection)")}},
+      node::kUsesNone, &o.common);
+  for (cli::Option& option : command.options) {
+    if (option.name == "--params") {
+      option.value_name = "SCENARIO.yaml";
+      option.help = "the operator scenario (params/scenarios/*.yaml)";
+    }
+  }
+  return command;
+}
+
+int run(const Options& o) {
+  using node::SteadyClock;
+  const double start_timeout_s = o.start_timeout_s, speed = o.speed;
+  const bool loop = o.loop, wait_for_camera = o.wait_for_camera;
+  const node::CommonOptions& options = o.common;
   const Scenario scenario = input::loadScenario(YamlMap::loadFile(options.params_file));
 
   dds::Participant participant;
@@ -144,5 +151,8 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  return vpsc::node::runMain("vpsc-operator-sim", kUsage, [&] { return run(argc, argv); });
+  Options options;
+  const vpsc::cli::Command command = commandLine(options);
+  return vpsc::node::runMain("vpsc-operator-sim", vpsc::cli::help(command),
+                             [&] { return vpsc::cli::parse(command, argc, argv) ? run(options) : 0; });
 }

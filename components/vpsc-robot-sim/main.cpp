@@ -9,6 +9,7 @@
 #include "arms.hpp"
 #include "node.hpp"
 #include "robot_sim_params.hpp"
+#include "vpsc/cli.hpp"
 #include "vpsc/collision.hpp"
 #include "vpsc/errors.hpp"
 #include "vpsc/scene.hpp"
@@ -16,13 +17,18 @@
 
 namespace {
 
-constexpr const char* kUsage =
-    "usage: vpsc-robot-sim --params FILE [--pair FILE] [--scene FILE]\n"
-    "  Simulates both arms: integrates vpsc/safe_joint_commands (or vpsc/joint_commands) within the joint\n"
-    "  limits, publishes vpsc/joint_states. Params (params/nodes/robot-sim.yaml): pair, scene, "
-    "command_topic,\n"
-    "  rate_hz, publish_rate_hz, command_timeout_s, collision_check_rate_hz, start {manipulator, "
-    "camera_arm}.\n";
+vpsc::cli::Command commandLine(vpsc::node::CommonOptions& o) {
+  using namespace vpsc;
+  return node::commandLine(
+      {"vpsc-robot-sim",
+       "",
+       "Simulates both arms: integrates vpsc/safe_joint_commands (or vpsc/joint_commands) within the joint\n"
+       "limits, publishes vpsc/joint_states. Params (params/nodes/robot-sim.yaml): pair, scene,\n"
+       "command_topic, rate_hz, publish_rate_hz, command_timeout_s, collision_check_rate_hz, start\n"
+       "{manipulator, camera_arm}.",
+       {}},
+      node::kUsesPairAndScene, &o);
+}
 
 // A command exactly at a limit must pass although the solver's bound and the URDF's value went through
 // different arithmetic: this much beyond is still "at" the limit (rad or m).
@@ -31,10 +37,10 @@ constexpr double kLimitTolerance = 1e-9;
 // long step at full velocity would give; the lost time is simply not simulated.
 constexpr double kMaxStepS = 0.05;
 
-int run(int argc, char** argv) {
+int run(const vpsc::node::CommonOptions& options) {
   using namespace vpsc;
   using node::SteadyClock;
-  const node::ParamsFile file(node::parseCommonOptions(argc, argv, kUsage));
+  const node::ParamsFile file(options);
   const RobotSimNodeParams p = RobotSimNodeParams::load(file.map());
   const dds::TopicSpec& command_topic = p.command_topic == RobotSimNodeParams::CommandTopic::kJointCommands
                                             ? dds::topics::kJointCommands
@@ -226,5 +232,8 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  return vpsc::node::runMain("vpsc-robot-sim", kUsage, [&] { return run(argc, argv); });
+  vpsc::node::CommonOptions options;
+  const vpsc::cli::Command command = commandLine(options);
+  return vpsc::node::runMain("vpsc-robot-sim", vpsc::cli::help(command),
+                             [&] { return vpsc::cli::parse(command, argc, argv) ? run(options) : 0; });
 }

@@ -13,6 +13,7 @@
 #include "marker_visibility.hpp"
 #include "node.hpp"
 #include "visibility_params.hpp"
+#include "vpsc/cli.hpp"
 #include "vpsc/errors.hpp"
 #include "vpsc/scene.hpp"
 #include "vpsc/visibility.hpp"
@@ -21,13 +22,18 @@ namespace {
 
 using namespace vpsc;
 
-constexpr const char* kUsage =
-    "usage: vpsc-visibility --params FILE [--pair FILE] [--scene FILE]\n"
-    "  -> vpsc/visibility (the marker backend also vpsc/marker_detection). Params\n"
-    "  (params/nodes/visibility.yaml): pair, scene, backend (ray_cast: joint states + scene, ray casting |\n"
-    "  marker: ArUco on vpsc/camera/image), max_rate_hz,\n"
-    "  joint_state_timeout_s, marker {min_side_px, arm_occlusion}; the markers themselves (dictionary,\n"
-    "  side, ids) are the pair file's manipulator.markers.\n";
+cli::Command commandLine(node::CommonOptions& o) {
+  return node::commandLine(
+      {"vpsc-visibility",
+       "",
+       "-> vpsc/visibility (the marker backend also vpsc/marker_detection). Params\n"
+       "(params/nodes/visibility.yaml): pair, scene, backend (ray_cast: joint states + scene, ray casting |\n"
+       "marker: ArUco on vpsc/camera/image), max_rate_hz, joint_state_timeout_s, marker {min_side_px,\n"
+       "arm_occlusion}; the markers themselves (dictionary, side, ids) are the pair file's\n"
+       "manipulator.markers.",
+       {}},
+      node::kUsesPairAndScene, &o);
+}
 
 // The marker backend wakes at least this often without images, so that its status heartbeat keeps ticking.
 constexpr auto kImageWait = std::chrono::milliseconds(500);
@@ -142,8 +148,8 @@ int runMarker(const camera::MarkerParams& marker_params, const RobotPair& pair, 
   return 0;
 }
 
-int run(int argc, char** argv) {
-  const node::ParamsFile file(node::parseCommonOptions(argc, argv, kUsage));
+int run(const node::CommonOptions& options) {
+  const node::ParamsFile file(options);
   const VisibilityNodeParams p = VisibilityNodeParams::load(file.map());
   const double max_rate_hz = p.max_rate_hz;
   const double timeout_s = p.joint_state_timeout_s;
@@ -219,5 +225,8 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  return vpsc::node::runMain("vpsc-visibility", kUsage, [&] { return run(argc, argv); });
+  vpsc::node::CommonOptions options;
+  const vpsc::cli::Command command = commandLine(options);
+  return vpsc::node::runMain("vpsc-visibility", vpsc::cli::help(command),
+                             [&] { return vpsc::cli::parse(command, argc, argv) ? run(options) : 0; });
 }

@@ -15,8 +15,8 @@
 
 #include "arms.hpp"
 #include "monitor_params.hpp"
-#include "vpsc/cli.hpp"
 #include "node.hpp"
+#include "vpsc/cli.hpp"
 #include "vpsc/collision.hpp"
 #include "vpsc/scene.hpp"
 #include "vpsc/statistics.hpp"
@@ -25,16 +25,33 @@ namespace {
 
 using namespace vpsc;
 
-constexpr const char* kUsage =
-    "usage: vpsc-monitor --params FILE [--pair FILE] [--scene FILE] [--duration S] [--until-done COMPONENT]\n"
-    "                    [--summary FILE] [--quiet] [--objectives] [--deadline-ms D]\n"
-    "  Live status line and end-of-run summary of a running graph. Ends after --duration s (default: on\n"
-    "  Ctrl-C), or once COMPONENT (e.g. vpsc-operator-sim) reports 'done' -- or an error, or is lost (it\n"
-    "  will never be done). --summary also writes the summary\n"
-    "  as YAML. --objectives adds the four costliest solver terms (name=raw value) to the status line.\n"
-    "  --deadline-ms: solves longer than this count as deadline misses (default 8, one 125 Hz period).\n"
-    "  A component whose heartbeat stops for 3 s is reported LOST (and 'back' when it returns).\n"
-    "  Params (params/nodes/monitor.yaml): pair, scene, collision_check_rate_hz, status_period_s.\n";
+struct Options {
+  node::CommonOptions common;
+  double duration_s = 0.0;   ///< 0: until Ctrl-C
+  double deadline_ms = 8.0;  // a solve longer than one 125 Hz period delays the next operator sample
+  std::string until_done, summary_file;
+  bool quiet = false, objectives = false;
+};
+
+cli::Command commandLine(Options& o) {
+  return node::commandLine(
+      {"vpsc-monitor",
+       "",
+       "Live status line and end-of-run summary of a running graph. A component whose heartbeat stops for\n"
+       "3 s is reported LOST (and 'back' when it returns).\n"
+       "Params (params/nodes/monitor.yaml): pair, scene, collision_check_rate_hz, status_period_s.",
+       {cli::number("--duration", "S", &o.duration_s, 0.0, 1e6, "s", "end after S seconds (0: on Ctrl-C)"),
+        cli::text("--until-done", "COMPONENT", &o.until_done,
+                  "end once COMPONENT (e.g. vpsc-operator-sim) reports 'done' -- or an error, or is lost (it "
+                  "will never be done)"),
+        cli::path("--summary", "FILE", &o.summary_file, "also write the end-of-run summary as YAML"),
+        cli::flag("--quiet", &o.quiet, "no live status line"),
+        cli::flag("--objectives", &o.objectives,
+                  "add the four costliest solver terms (name=raw value) to the status line"),
+        cli::number("--deadline-ms", "D", &o.deadline_ms, 0.01, 1e4, "ms",
+                    "solves longer than this count as deadline misses (the default: one 125 Hz period)")}},
+      node::kUsesPairAndScene, &o.common);
+}
 
 // The time between two visibility reports counts as observed (visible or hidden as the first said) up to this
 // long; a longer gap -- the visibility node stopped or stalled -- counts only this much: nobody observed it.
@@ -74,10 +91,11 @@ std::string yamlQuoted(const std::string& text) {
 }
 
 /// The safety gate's refusals by kind, in the order of the IDL's SafetyRefusalCounts.
-std::vector<std::pair<const char*, unsigned long long>> refusalsByKind(const vpsc_msgs_SafetyRefusalCounts& r) {
-  return {{"not_finite", r.not_finite},   {"malformed", r.malformed},   {"wrong_size", r.wrong_size},
-          {"joint_limit", r.joint_limit}, {"velocity", r.velocity},     {"acceleration", r.acceleration},
-          {"cannot_stop", r.cannot_stop}, {"collision", r.collision},   {"stale", r.stale},
+std::vector<std::pair<const char*, unsigned long long>> refusalsByKind(
+    const vpsc_msgs_SafetyRefusalCounts& r) {
+  return {{"not_finite", r.not_finite},   {"malformed", r.malformed},        {"wrong_size", r.wrong_size},
+          {"joint_limit", r.joint_limit}, {"velocity", r.velocity},          {"acceleration", r.acceleration},
+          {"cannot_stop", r.cannot_stop}, {"collision", r.collision},        {"stale", r.stale},
           {"rejoin", r.rejoin},           {"second_writer", r.second_writer}};
 }
 
@@ -103,33 +121,12 @@ const char* solverStateName(vpsc_msgs_SolverState s) {
   return "unknown";
 }
 
-int run(int argc, char** argv) {
+int run(const Options& options) {
   using node::SteadyClock;
-  double duration_s = 0.0;
-  double deadline_ms = 8.0;  // a solve longer than one 125 Hz period delays the next operator sample
-  std::string until_done, summary_file;
-  bool quiet = false, objectives = false;
-  const node::CommonOptions options =
-      node::parseCommonOptions(argc, argv, kUsage, node::kUsesPairAndScene,
-                               [&](const std::string& flag, std::function<std::string()> value) {
-                                 if (flag == "--deadline-ms") {
-                                   deadline_ms = cli::parseNumber(flag, value(), 0.01, 1e4);
-                                 } else if (flag == "--duration") {
-                                   duration_s = cli::parseNumber(flag, value(), 0.0, 1e6);
-                                 } else if (flag == "--until-done") {
-                                   until_done = value();
-                                 } else if (flag == "--summary") {
-                                   summary_file = value();
-                                 } else if (flag == "--quiet") {
-                                   quiet = true;
-                                 } else if (flag == "--objectives") {
-                                   objectives = true;
-                                 } else {
-                                   return false;
-                                 }
-                                 return true;
-                               });
-  const node::ParamsFile file(options);
+  const double duration_s = options.duration_s, deadline_ms = options.deadline_ms;
+  const std::string &until_done = options.until_done, &summary_file = options.summary_file;
+  const bool quiet = options.quiet, objectives = options.objectives;
+  const node::ParamsFile file(options.common);
   const MonitorNodeParams params = MonitorNodeParams::load(file.map());
   const double check_rate_hz = params.collision_check_rate_hz;
   const double status_period_s = params.status_period_s;
@@ -256,8 +253,8 @@ int run(int argc, char** argv) {
       }
       if (state != gate_state && gate_state != "-" && (state == "latched" || gate_state == "latched")) {
         std::fprintf(stderr, "%s[%6.2f s] safety gate %s%s%s\n", tty ? "\r\033[K" : "", t,
-                     state == "latched" ? "LATCHED: " : "unlatched (", state == "latched" ? s.last_reason : state.c_str(),
-                     state == "latched" ? "" : ")");
+                     state == "latched" ? "LATCHED: " : "unlatched (",
+                     state == "latched" ? s.last_reason : state.c_str(), state == "latched" ? "" : ")");
       }
       gate_state = state;
     });
@@ -331,11 +328,12 @@ int run(int argc, char** argv) {
         gate_text += " (joint states not believed: " +
                      std::to_string(gate.implausible_joint_states + gate.foreign_joint_states) + ")";
       }
-      std::fprintf(stderr,
-                   "%st %6.1f s | %-11s%s | visible %-3s | r_o %s d %s | solve %s ms | EE err %s mm | gate %s%s",
-                   tty ? "\r\033[K" : "", t, mode.c_str(), recovering ? " (recovering)" : "",
-                   have_visibility ? (visible ? "yes" : "no") : "-", num(r_o, 2).c_str(), num(d, 2).c_str(),
-                   num(last_solve, 2).c_str(), num(last_ee, 1).c_str(), gate_text.c_str(), top_terms.c_str());
+      std::fprintf(
+          stderr,
+          "%st %6.1f s | %-11s%s | visible %-3s | r_o %s d %s | solve %s ms | EE err %s mm | gate %s%s",
+          tty ? "\r\033[K" : "", t, mode.c_str(), recovering ? " (recovering)" : "",
+          have_visibility ? (visible ? "yes" : "no") : "-", num(r_o, 2).c_str(), num(d, 2).c_str(),
+          num(last_solve, 2).c_str(), num(last_ee, 1).c_str(), gate_text.c_str(), top_terms.c_str());
       if (!tty) std::fprintf(stderr, "\n");
     }
     if (done || (duration_s > 0.0 && t >= duration_s)) break;
@@ -343,7 +341,8 @@ int run(int argc, char** argv) {
   if (tty) std::fprintf(stderr, "\n");
   mode_s[mode] += std::chrono::duration<double>(SteadyClock::now() - last_mode_at).count();
   mode_s.erase("-");
-  if (gate_seen) gate_state_s[gate_state] += std::chrono::duration<double>(SteadyClock::now() - last_gate_at).count();
+  if (gate_seen)
+    gate_state_s[gate_state] += std::chrono::duration<double>(SteadyClock::now() - last_gate_at).count();
   const double total_s = std::chrono::duration<double>(SteadyClock::now() - t0).count();
 
   std::ostringstream y;  // the summary as YAML: the same figures, machine-readable (tests read it)
@@ -377,8 +376,8 @@ int run(int argc, char** argv) {
     << "\n  refused: " << gate.refused << "\n  refusals:";
   for (const auto& [kind, n] : refusalsByKind(gate.refusals)) y << "\n    " << kind << ": " << n;
   y << "\n  deferred: " << gate.deferred << "\n  implausible_joint_states: " << gate.implausible_joint_states
-    << "\n  foreign_joint_states: " << gate.foreign_joint_states << "\n  tracking_latches: " << gate.tracking_latches
-    << "\n  brake_dead_stops: " << gate.brake_dead_stops
+    << "\n  foreign_joint_states: " << gate.foreign_joint_states
+    << "\n  tracking_latches: " << gate.tracking_latches << "\n  brake_dead_stops: " << gate.brake_dead_stops
     << "\n  state_s:";
   for (const auto& [state, s] : gate_state_s) y << "\n    " << state << ": " << s;
   y << "\n";
@@ -437,5 +436,8 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  return vpsc::node::runMain("vpsc-monitor", kUsage, [&] { return run(argc, argv); });
+  Options options;
+  const cli::Command command = commandLine(options);
+  return node::runMain("vpsc-monitor", cli::help(command),
+                       [&] { return cli::parse(command, argc, argv) ? run(options) : 0; });
 }
