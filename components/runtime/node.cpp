@@ -57,27 +57,6 @@ CommonOptions parseCommonOptions(int argc, char** argv, const cli::Command& own,
   return o;
 }
 
-CommonOptions parseCommonOptions(
-    int argc, char** argv, const std::string& usage, unsigned uses,
-    const std::function<bool(const std::string&, std::function<std::string()>)>& extra) {
-  CommonOptions o;
-  const cli::Command command = commandLine({componentName(), "", "", {}}, uses, &o);
-  cli::OtherOption other = nullptr;
-  if (extra) {
-    other = [&extra](const std::string& flag, const std::function<std::string()>& value) {
-      return extra(flag, value);
-    };
-  }
-  // The component's own usage text, not the table's: the table does not know the options `extra` takes.
-  std::ostringstream table_help;
-  if (!cli::parse(command, std::vector<std::string>(argv + std::min(argc, 1), argv + argc), table_help,
-                  other)) {
-    std::cout << usage;
-    std::exit(0);
-  }
-  return o;
-}
-
 ParamsFile::ParamsFile(const CommonOptions& options)
     : options_(options), map_(YamlMap::loadFile(options.params_file)) {}
 

@@ -47,13 +47,6 @@ cli::Command commandLine(cli::Command own, unsigned uses, CommonOptions* common)
 /// cli::UsageError.
 CommonOptions parseCommonOptions(int argc, char** argv, const cli::Command& own, unsigned uses);
 
-/// Parses --params/--pair/--scene/--help; `extra` handles a component's own flags (return false for unknown).
-/// --help prints `usage` and exits 0; a bad flag throws cli::UsageError. (The components that declare their
-/// own options in a table use the overload above.)
-CommonOptions parseCommonOptions(
-    int argc, char** argv, const std::string& usage, unsigned uses = kUsesPairAndScene,
-    const std::function<bool(const std::string&, std::function<std::string()>)>& extra = nullptr);
-
 /// The params file of a component: a strict YAML map; `pair` and `scene` paths resolved relative to it and
 /// overridable from the command line.
 class ParamsFile {

@@ -479,39 +479,3 @@ TEST(NodeCommandLine, TheTableOverloadParsesOwnAndCommonOptions) {
   EXPECT_EQ(o.params_file, "s.yaml");
   EXPECT_TRUE(lockstep);
 }
-
-TEST(NodeCommandLine, TheCallbackOverloadStillTakesAComponentsOwnFlags) {
-  bool lockstep = false;
-  std::string until;
-  auto extra = [&](const std::string& flag, std::function<std::string()> value) {
-    if (flag == "--lockstep") return lockstep = true;
-    if (flag != "--until-done") return false;
-    until = value();
-    return true;
-  };
-  std::vector<std::string> args = {"vpsc-x", "--until-done", "vpsc-operator-sim", "--params",
-                                   "a.yaml", "--lockstep",   "--scene",           "s.yaml"};
-  std::vector<char*> argv = argvOf(args);
-  const node::CommonOptions o = node::parseCommonOptions(static_cast<int>(argv.size()), argv.data(),
-                                                         "usage\n", node::kUsesPairAndScene, extra);
-  EXPECT_EQ(o.params_file, "a.yaml");
-  EXPECT_EQ(o.scene_file, "s.yaml");
-  EXPECT_EQ(until, "vpsc-operator-sim");
-  EXPECT_TRUE(lockstep);
-  for (const auto& [bad, message] : std::vector<std::pair<std::vector<std::string>, std::string>>{
-           {{"vpsc-x", "--params", "a.yaml", "--rate", "2"}, "unknown option '--rate' (see --help)"},
-           {{"vpsc-x", "--params", "a.yaml", "--until-done"}, "--until-done: missing value"},
-           {{"vpsc-x", "--lockstep"}, "--params FILE is required"},
-           {{"vpsc-x", "--params", "a.yaml", "--lockstep=1"},
-            "--lockstep: takes no value, got '--lockstep=1'"}}) {
-    std::vector<std::string> a = bad;
-    std::vector<char*> v = argvOf(a);
-    try {
-      node::parseCommonOptions(static_cast<int>(v.size()), v.data(), "usage\n", node::kUsesPairAndScene,
-                               extra);
-      ADD_FAILURE() << bad.back() << " accepted";
-    } catch (const cli::UsageError& e) {
-      EXPECT_EQ(std::string(e.what()), message);
-    }
-  }
-}

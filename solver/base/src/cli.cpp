@@ -314,8 +314,7 @@ Option arguments(std::string value_name, std::vector<std::string>* target, std::
   return o;
 }
 
-bool parse(const Command& command, const std::vector<std::string>& args, std::ostream& help_out,
-           const OtherOption& other) {
+bool parse(const Command& command, const std::vector<std::string>& args, std::ostream& help_out) {
   const std::string prefix = prefixOf(command);
   std::vector<size_t> given(command.options.size(), 0);
   std::vector<size_t> positionals;
@@ -367,19 +366,6 @@ bool parse(const Command& command, const std::vector<std::string>& args, std::os
     };
     const int found = find(flag);
     if (found < 0) {
-      if (other) {
-        bool value_taken = false;
-        const bool taken = other(flag, [&] {
-          value_taken = true;
-          return nextValue("");
-        });
-        if (taken) {
-          if (inline_value && !value_taken)
-            throw UsageError(prefix + flag + ": takes no value, got '" + a + "'");
-          continue;
-        }
-        throw UsageError(prefix + "unknown option '" + flag + "' (see --help)");
-      }
       std::vector<std::string> valid;
       for (const Option& o : command.options) {
         if (!o.name.empty()) valid.push_back(o.name);

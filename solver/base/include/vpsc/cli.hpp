@@ -74,23 +74,6 @@ inline void checkChoices(const std::string& flag, const std::vector<std::string>
   }
 }
 
-/// Walks argv; value(i) returns the next argument or throws a UsageError naming the flag. (For the programs
-/// not yet on the option table.)
-class Args {
- public:
-  Args(int argc, char** argv) : args_(argv + 1, argv + argc) {}
-  bool done() const { return i_ >= args_.size(); }
-  const std::string& next() { return args_[i_++]; }
-  std::string value(const std::string& flag) {
-    if (done()) throw UsageError(flag + ": missing value");
-    return args_[i_++];
-  }
-
- private:
-  std::vector<std::string> args_;
-  size_t i_ = 0;
-};
-
 // ------------------------------------------------------------------------------------ the option table
 
 /// What an option's value must be (the parser checks it, the help states it).
@@ -230,18 +213,13 @@ Option integer(std::string name, std::string value_name, Int* target, long long 
 /// A number as the help and the errors print it ("0.01", "1e+07").
 std::string formatNumber(double v);
 
-/// An option the table does not know, offered to a caller's handler (node::parseCommonOptions' old
-/// callback): it returns true when it took the option, reading its value, if any, with value().
-using OtherOption = std::function<bool(const std::string& flag, const std::function<std::string()>& value)>;
-
 /// Parses `args` (what follows the program name, or the sub-command's name) into the table's targets,
 /// validating every value; refuses unknown options, missing and repeated values, missing required options
 /// and arguments, two options of one exclusive group and surplus arguments, with a UsageError naming them.
 /// `--` ends the options (what follows is positional); `--name=value` is `--name value`; an argument such as
 /// `-1.5` is a value, not an option. Returns false, having written help(command) to `help_out`, when `args`
 /// ask for -h/--help (nothing stored then: the caller exits 0).
-bool parse(const Command& command, const std::vector<std::string>& args, std::ostream& help_out,
-           const OtherOption& other = nullptr);
+bool parse(const Command& command, const std::vector<std::string>& args, std::ostream& help_out);
 bool parse(const Command& command, int argc, char** argv);  ///< argv[1..], help to std::cout
 /// The sub-command args[0] names (or the default one), parsed with the rest; nullptr, having written the
 /// help asked for (the program's, or `COMMAND --help`: the sub-command's) to `help_out`, for -h/--help.
