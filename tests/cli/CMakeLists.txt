@@ -116,6 +116,31 @@ vpsc_option_table_test(scene_check vpsc-scene-check
 vpsc_option_table_test(vpsc_kin vpsc-kin
   "^usage: vpsc-kin COMMAND .*usage: vpsc-kin fk URDF BASE_LINK TIP_LINK \\[Q...\\].*\n  URDF .*\n  BASE_LINK .*\n  TIP_LINK .*\n  Q... .*usage: vpsc-kin info URDF \\[BASE_LINK\\] \\[TIP_LINK\\].*usage: vpsc-kin pair PAIR \\[SCENE\\]"
   "fk: unknown option '--verbose' \\(valid: --help\\)" fk ur5.urdf base_link tool0 --verbose)
+vpsc_option_table_test(safety_gate vpsc-safety-gate
+  "^usage: vpsc-safety-gate .*\n  --params FILE .*\n  --pair FILE .*\n  --scene FILE .*\n  --send-reset .*\n  --by NAME .*\n  --timeout S .*\\[0.1, 600\\] s; default 5"
+  "--timeout: expected a number in \\[0.1, 600\\] s, got '0'" --send-reset --timeout 0)
+# The two modes' options do not mix (as before the table: exit 2, naming them).
+vpsc_cli_test(safety_gate.reset_options_need_send_reset
+  COMMAND $<TARGET_FILE:vpsc-safety-gate> --params gate.yaml --timeout 3 EXPECT_EXIT 2
+  PASS "--by and --timeout go with --send-reset" FAIL "exit status [0-9]+, expected")
+vpsc_cli_test(safety_gate.send_reset_refuses_gate_options
+  COMMAND $<TARGET_FILE:vpsc-safety-gate> --send-reset --pair pair.yaml EXPECT_EXIT 2
+  PASS "--pair and --scene are for the gate, not with --send-reset" FAIL "exit status [0-9]+, expected")
+vpsc_cli_test(safety_gate.params_and_send_reset_exclude_each_other
+  COMMAND $<TARGET_FILE:vpsc-safety-gate> --params gate.yaml --send-reset EXPECT_EXIT 2
+  PASS "--params.*--send-reset" FAIL "exit status [0-9]+, expected")
+vpsc_option_table_test(eval_occlusion vpsc-eval-occlusion
+  "^usage: vpsc-eval-occlusion .*\n  --trials N .*default 500.*\n  --seed S .*\n  --scenes LIST .*\n  --pairs LIST .*\n  --methods LIST .*\n  --only LIST .*\n  --time-limit S .*\n  --threads N .*\n  --out FILE .*\n  --params-dir DIR .*\n  --check .*\n  --min-success F .*\n  --trace I .*\n  --visibility B "
+  "--only: expected a whole number in \\[0, 99999\\], got 'x'" --trials 4 --only 1,x)
+vpsc_option_table_test(vpsc_monitor vpsc-monitor
+  "^usage: vpsc-monitor .*\n  --duration S .*\n  --until-done COMPONENT .*\n  --summary FILE .*\n  --quiet .*\n  --objectives .*\n  --deadline-ms D .*\n  --params FILE .*\n  --pair FILE .*\n  --scene FILE "
+  "--deadline-ms: expected a number in \\[0.01, 10000\\] ms, got '0'" --params m.yaml --deadline-ms 0)
+vpsc_option_table_test(vpsc_input_bridge vpsc-input-bridge
+  "^usage: vpsc-input-bridge .*\n  --port N .*\[0, 65535\].*\n  --params FILE "
+  "--port: expected a whole number in \\[0, 65535\\], got '70000'" --params b.yaml --port 70000)
+vpsc_option_table_test(vpsc_operator_sim vpsc-operator-sim
+  "^usage: vpsc-operator-sim .*\n  --start-timeout S .*\n  --wait-for-camera .*\n  --speed X .*\n  --loop .*\n  --params SCENARIO.yaml "
+  "--speed: expected a number in \\[0.01, 100\\], got '0'" --params s.yaml --speed 0)
 if(VPSC_BUILD_BENCHMARKS)
   vpsc_option_table_test(bench_solver vpsc-bench-solver
     "^usage: vpsc-bench-solver .*\n  --pair FILE .*\n  --scene FILE .*\n  --params FILE .*\n  --goals FILE .*\n  --duration S .*\\(0, 3600\\] s.*\n  --slowdown K .*\n  --out FILE .*\n  --no-scale .*\n  --check "
