@@ -12,7 +12,7 @@ endif()
 option(VPSC_BUILD_TESTS "Build the unit tests" ON)
 option(VPSC_BUILD_BENCHMARKS "Build the benchmark programs" ON)
 # The input PC's programs alone (vpsc-input-bridge, vpsc-input-send): Cyclone DDS, Eigen and yaml-cpp only
-# (and OpenSSL's libcrypto if found), portable to Windows (README "The input PC on Windows").
+# (and OpenSSL's libcrypto if found), portable to Windows (docs/deployment.md#the-input-pc-on-windows).
 option(VPSC_INPUT_ONLY "Build only the input-side executables" OFF)
 
 add_compile_options("$<$<COMPILE_LANGUAGE:CXX>:-Wall;-Wextra;-Wpedantic;-Wshadow;-Wnon-virtual-dtor;-Wconversion;-Wno-sign-conversion>")

@@ -1,7 +1,8 @@
 # Sourced by the launch scripts: the one check of a DDS domain id given to them, the same ranges as
-# VPSC_DOMAIN_ID in the components (components/runtime/dds.cpp; README "Environment, domains and configs"):
-# 0-232 with Cyclone DDS 0.10's default port mapping (domain 233's ports would be above 65535), 0-230 with
-# DDS Security (Cyclone's security plugin refuses a governance document that names a higher domain).
+# VPSC_DOMAIN_ID in the components (components/runtime/dds.cpp;
+# docs/deployment.md#environment-domains-and-configs): 0-232 with Cyclone DDS 0.10's default port mapping
+# (domain 233's ports would be above 65535), 0-230 with DDS Security (Cyclone's security plugin refuses a
+# governance document that names a higher domain).
 # check_domain FLAG VALUE [SECURITY]: exits through the caller's die() unless VALUE is valid (digits only,
 # leading zeros in any number); SECURITY non-empty: DDS Security is on.
 check_domain() {

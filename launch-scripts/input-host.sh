@@ -1,15 +1,17 @@
 #!/usr/bin/env bash
-# The input PC's side of the two-machine deployment (README "Two machines"): starts vpsc-input-bridge with
-# the two-host Cyclone config (it receives the controller packets on UDP port 7870 -- from the VR reader on
-# this machine, or from vpsc-input-send -- and publishes them over DDS to the solver laptop), optionally
+# The input PC's side of the two-machine deployment
+# (docs/deployment.md#two-machines-paramsddstwo-hostsxml-solver-hostsh-input-hostsh): starts vpsc-input-bridge
+# with the two-host Cyclone config (it receives the controller packets on UDP port 7870 -- from the VR reader
+# on this machine, or from vpsc-input-send -- and publishes them over DDS to the solver laptop), optionally
 # plays a scripted operator into it, then waits until Ctrl-C / SIGTERM and stops everything.
-# (On Windows, run the same two programs by hand: README "The input PC on Windows".)
+# (On Windows, run the same two programs by hand: docs/deployment.md#the-input-pc-on-windows.)
 #   launch-scripts/input-host.sh --self ADDR --peer ADDR [--advertise ADDR] [--domain N] [--run-dir DIR]
 #                                [--scenario FILE | --csv FILE] [--until-done] [--security DIR]
 #   --advertise ADDR  announce this address to the peer instead of --self (a NAT's, a relay's)
 #   --scenario/--csv  play this scripted operator with vpsc-input-send into the local bridge
 #   --until-done      stop when the scripted operator has finished (default: wait for Ctrl-C)
-#   --security DIR    DDS Security (README "Security"): the bridge as identity vpsc-input-bridge
+#   --security DIR    DDS Security: the bridge as identity vpsc-input-bridge
+#     (docs/deployment.md#security-dds-security-for-the-two-machine-deployment-launch-scriptssecuritysh)
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/.." && pwd)"

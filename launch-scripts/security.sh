@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
-# DDS Security for the vpsc graph (README "Security"): creates, with openssl, a certificate authority, one
-# identity (certificate + private key) per component, the governance document (authenticated, encrypted
-# discovery, liveliness and topic data; no unauthenticated participants) and the permissions document (per
-# identity: which topics it may publish and subscribe), both signed by the CA, and per identity the Cyclone
-# DDS config fragment that loads the security plugins with them; and cuts from it what one host needs.
+# DDS Security for the vpsc graph
+# (docs/deployment.md#security-dds-security-for-the-two-machine-deployment-launch-scriptssecuritysh):
+# creates, with openssl, a certificate authority, one identity (certificate + private key) per component, the
+# governance document (authenticated, encrypted discovery, liveliness and topic data; no unauthenticated
+# participants) and the permissions document (per identity: which topics it may publish and subscribe), both
+# signed by the CA, and per identity the Cyclone DDS config fragment that loads the security plugins with
+# them; and cuts from it what one host needs.
 #   launch-scripts/security.sh create --dir DIR [--days N] [--with-bench] [--force]
 #   launch-scripts/security.sh bundle --dir DIR --out OUT --identities NAME[,NAME...]
 # create writes into DIR: ca/ (ca.pem, and the CA's private key ca.key.pem: needed only to make material,
@@ -15,7 +17,7 @@
 #   --force     replace the material in DIR (all of it: an identity not made again is removed)
 # bundle copies into the new folder OUT only what the processes of those identities need at run time:
 #   ca/ca.pem, governance.p7s, permissions.p7s and, per identity, identities/NAME/ and config/NAME.xml.
-#   Give each host its bundle (README "Security" lists which identities run where).
+#   Give each host its bundle (the page named above lists which identities run where).
 # Identities: the components (vpsc-input-bridge, vpsc-operator-sim, vpsc-input-mapper, vpsc-visibility,
 # vpsc-arbiter, vpsc-solver, vpsc-safety-gate, vpsc-robot-sim, vpsc-camera-sim, vpsc-camera-capture,
 # vpsc-monitor) plus vpsc-recorder (vpsc-bag record: reads everything, writes nothing) and vpsc-console

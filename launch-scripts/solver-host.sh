@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The solver laptop's side of the two-machine deployment (README "Two machines"): starts robot-sim (or,
+# The solver laptop's side of the two-machine deployment
+# (docs/deployment.md#two-machines-paramsddstwo-hostsxml-solver-hostsh-input-hostsh): starts robot-sim (or,
 # with --without robot-sim, your arm drivers provide the joint topics and follow vpsc/safe_joint_commands),
 # the safety gate, solver, arbiter, visibility and input-mapper with the two-host Cyclone config, then waits until Ctrl-C / SIGTERM (or until a component
 # dies) and stops them all.
@@ -13,7 +14,8 @@
 #   --with-bridge   also run vpsc-input-bridge here (the input PC then sends its UDP packets to ADDR:7870
 #                   instead of running the bridge itself)
 #   --record        record every topic into RUN_DIR/session.mcap
-#   --security DIR  DDS Security (README "Security"): each component as its own identity from DIR
+#   --security DIR  DDS Security: each component as its own identity from DIR
+#     (docs/deployment.md#security-dds-security-for-the-two-machine-deployment-launch-scriptssecuritysh)
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/.." && pwd)"

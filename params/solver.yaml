@@ -1,6 +1,7 @@
 # Dual-arm solver parameters. Every key is required; unknown keys are errors. Units in the key names. (A file
 # may instead say `extends: BASE.yaml` and give only the top-level keys it replaces: see adc.yaml.)
-# Weights and Groove shapes (t, d, c, f, g) are the paper's / the public 2019 camera set (see README).
+# Weights and Groove shapes (t, d, c, f, g) are the paper's / the public 2019 camera set
+# (docs/solver.md#the-optimisation).
 update_rate_hz: 125          # updates per second; the velocity clamp allows v_max / rate per update
 max_evaluations: 30          # SLSQP objective evaluations per update (public code: 11; typically 10-20 used)
 time_budget_ms: 2.0          # wall-clock cap per update

@@ -1,7 +1,7 @@
 // A scripted operator (params/scenarios/*.yaml): both controllers' poses over time as key frames (linear /
 // slerp in between), clutch, nudge and exploration buttons, lost tracking. vpsc-operator-sim publishes it on
-// DDS; vpsc-input-send sends it as operator-input UDP packets, as the input PC would. Format: README
-// "Operator scenarios".
+// DDS; vpsc-input-send sends it as operator-input UDP packets, as the input PC would. Format:
+// docs/components/operator-sim.md#operator-scenarios-paramsscenariosyaml.
 #pragma once
 
 #include <Eigen/Geometry>

@@ -1,5 +1,5 @@
 // The few operating-system calls of the node runtime, so that the input-side executables build on Windows
-// as well as Linux (CMake option VPSC_INPUT_ONLY; README "The input PC on Windows").
+// as well as Linux (CMake option VPSC_INPUT_ONLY; docs/deployment.md#the-input-pc-on-windows).
 #pragma once
 
 #include <ctime>

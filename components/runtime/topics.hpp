@@ -1,6 +1,6 @@
 // Every topic of the vpsc graph in one place: its name, type and QoS profile. Readers and writers are made
 // from these specs only (components/runtime/dds.hpp), so both ends of a topic always share one QoS -- a
-// best-effort writer never meets a reliable reader. The README's "DDS topics" table lists the same.
+// best-effort writer never meets a reliable reader. The table in docs/topics.md lists the same.
 #pragma once
 
 #include <dds/dds.h>

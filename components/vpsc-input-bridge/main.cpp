@@ -1,11 +1,11 @@
 // vpsc-input-bridge: the solver host's end of the input PC's link. Receives operator-input UDP packets
-// (solver/formats/operator_packet.hpp; README "The operator-input packet"), rejects malformed, truncated,
-// oversized, damaged, out-of-order, duplicate and unconfirmed far-jumping ones and those of a second sender
-// (each kind counted and reported in its status: truncated, oversized, magic, version, crc, field,
-// duplicate, order, jump, sender; the first of each kind logged with its details), and
-// publishes every accepted packet on vpsc/operator_input, stamped with its
-// receive time on this host's clock. It never judges poses: the input mapper holds the EE goal for lost
-// tracking, non-finite or non-unit poses and jumps, and when the stream stops.
+// (solver/formats/operator_packet.hpp; docs/components/input-bridge.md#the-operator-input-packet-version-1),
+// rejects malformed, truncated, oversized, damaged, out-of-order, duplicate and unconfirmed far-jumping ones
+// and those of a second sender (each kind counted and reported in its status: truncated, oversized, magic,
+// version, crc, field, duplicate, order, jump, sender; the first of each kind logged with its details), and
+// publishes every accepted packet on vpsc/operator_input, stamped with its receive time on this host's clock.
+// It never judges poses: the input mapper holds the EE goal for lost tracking, non-finite or non-unit poses
+// and jumps, and when the stream stops.
 #include <map>
 #include <sstream>
 

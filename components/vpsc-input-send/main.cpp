@@ -1,7 +1,8 @@
-// vpsc-input-send: speaks the input PC's side of the link -- operator-input UDP packets (README "The
-// operator-input packet") from a scripted operator (a scenario file, as vpsc-operator-sim plays) or from a
-// CSV of controller samples, at their times. For tests, for scripted input on a real deployment, and as the
-// reference sender for anyone writing one (e.g. from OpenVR on Windows). No DDS.
+// vpsc-input-send: speaks the input PC's side of the link -- operator-input UDP packets
+// (docs/components/input-bridge.md#the-operator-input-packet-version-1) from a scripted operator (a scenario
+// file, as vpsc-operator-sim plays) or from a CSV of controller samples, at their times. For tests, for
+// scripted input on a real deployment, and as the reference sender for anyone writing one (e.g. from OpenVR
+// on Windows). No DDS.
 #include <chrono>
 #include <cmath>
 #include <fstream>

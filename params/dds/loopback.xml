@@ -27,7 +27,8 @@
            more); with 256 KiB it saws up and down by ~0.13 MB and stayed within 0.26 MB of its start in a
            10-minute soak. A sample larger than a buffer (the 2.8 MB 1280x720 camera image) is kept across
            several: 256 KiB holds 9 of its 14720 B datagrams each, while the minimum (just above the chunk
-           size) holds one, which took 87 MB for 1280x720 images. Figures: README "Soak run". -->
+           size) holds one, which took 87 MB for 1280x720 images. Figures:
+           docs/results/reliability.md#memory-cyclone-ddss-receive-buffers. -->
       <ReceiveBufferSize>256KiB</ReceiveBufferSize>
     </Sizing>
   </Domain>

@@ -5,7 +5,7 @@
        VPSC_DDS_SELF=<this host's address on the link>  VPSC_DDS_PEER=<the other host's address>
        CYCLONEDDS_URI=file://$PWD/params/dds/two-hosts.xml
      launch-scripts/solver-host.sh and input-host.sh set CYCLONEDDS_URI and check both variables.
-     Why each setting (README "Two machines"):
+     Why each setting (docs/deployment.md#two-machines-paramsddstwo-hostsxml-solver-hostsh-input-hostsh):
      - NetworkInterface by address: a laptop has several (Wi-Fi, VPN, Docker, Hyper-V/WSL); Cyclone would
        pick one itself, often the wrong one.
      - AllowMulticast false + Peers: Wi-Fi and many switches lose or block multicast bursts; unicast

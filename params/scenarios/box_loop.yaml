@@ -6,7 +6,8 @@
 # both): the tool goes out of the box, along the rim and back the same way, down in where it came out, and
 # the last lift is taken back down. The way back retraces the way out because the mapper moves the goal in
 # the camera's current view: a path that encloses an area (the demo's out, along, in, back) meets a camera
-# that has turned in between and ends further off (~15 mm a play here, ~7 mm retraced; README "Soak run").
+# that has turned in between and ends further off (~15 mm a play here, ~7 mm retraced;
+# docs/reliability.md#soak-run-launch-scriptssoaksh).
 name: box_loop
 description: >
   The box demo as a closed loop: the tool lifted out of the box, along the rim and back, down into the box,

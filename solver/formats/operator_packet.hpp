@@ -1,6 +1,7 @@
 // The operator-input UDP packet: what the input PC (a Windows machine reading the VR controllers, or
 // vpsc-input-send) sends to vpsc-input-bridge. Portable C++17, no dependencies beyond the CRC: build it
-// anywhere. Format version 1, every field little-endian, 156 bytes (README "The operator-input packet"):
+// anywhere. Format version 1, every field little-endian, 156 bytes
+// (docs/components/input-bridge.md#the-operator-input-packet-version-1):
 //
 //   offset size  field
 //        0    4  magic "VPIN" (0x56 0x50 0x49 0x4E)
@@ -68,7 +69,8 @@ const char* packetErrorName(PacketError e);
 /// For kBadField, `*why` (if given) names the field, its offset, its value and what is valid.
 PacketError decodePacket(const uint8_t* data, size_t size, OperatorSample* out, std::string* why = nullptr);
 
-/// Sequence-number bookkeeping of one sender's stream (receiver side; README "vpsc-input-bridge"):
+/// Sequence-number bookkeeping of one sender's stream (receiver side;
+/// docs/components/input-bridge.md#vpsc-input-bridge):
 /// - a number at most kLargestPlausibleGap ahead of the last accepted one continues the stream in progress
 ///   (accepted; the numbers skipped are counted as gaps); the same number is a duplicate, one at most
 ///   kLargestPlausibleGap behind is out of order (reordered in transit); any other is a jump;

@@ -13,7 +13,8 @@
 // never latched, and a sender whose stamps run faster than real time is held to the limits in real time.
 //
 // Commands leave the gate only through emit(), after those checks (forwarded ones) or as brakes and holds
-// computed within them; docs/safety-gate.md lists every guarantee with the test that checks it.
+// computed within them; docs/components/safety-gate.md#what-it-guarantees lists every guarantee with the
+// test that checks it.
 #pragma once
 
 #include <Eigen/Core>

@@ -1,5 +1,6 @@
-# libFuzzer targets for every parser of outside input (README "Fuzzing"). A separate project, built with clang
-# (-fsanitize=fuzzer,address,undefined) from the project's own sources by tests/fuzz/run.sh:
+# libFuzzer targets for every parser of outside input (docs/reliability.md#fuzzing-testsfuzz). A separate
+# project, built with clang (-fsanitize=fuzzer,address,undefined) from the project's own sources by
+# tests/fuzz/run.sh:
 #   CXX=clang++ cmake -S tests/fuzz -B build/fuzz -G Ninja && cmake --build build/fuzz
 cmake_minimum_required(VERSION 3.25)
 project(vpsc_fuzz CXX)

@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
-# What launch-scripts/security.sh hands each process and host (README "Security"), one ctest per CASE:
+# What launch-scripts/security.sh hands each process and host
+# (docs/deployment.md#security-dds-security-for-the-two-machine-deployment-launch-scriptssecuritysh), one
+# ctest per CASE:
 #   host-bundles    every config fragment names only its own identity's private key; `security.sh bundle`
 #                   gives a host exactly its identities' files (no other private key, not the CA's key); the
 #                   graph runs from two such bundles (the solver host's and the input host's) with the CA's

@@ -2,8 +2,9 @@
 // a forked publisher; within one process Cyclone DDS would deliver without the network). Cyclone keeps each
 // received datagram in a receive buffer (Sizing/ReceiveBufferSize) until the samples in it are delivered, and
 // starts a new buffer when the current one has less than ReceiveBufferChunkSize left; a buffer's pages become
-// resident as it fills, however slowly (the soak's steady resident growth with the default 1 MiB, README
-// "Soak run"). The fragments of a sample larger than one buffer are kept across several.
+// resident as it fills, however slowly (the soak's steady resident growth with the default 1 MiB,
+// docs/reliability.md#soak-run-launch-scriptssoaksh). The fragments of a sample larger than one buffer are
+// kept across several.
 #include <sys/wait.h>
 #include <unistd.h>
 

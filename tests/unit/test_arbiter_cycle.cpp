@@ -1,5 +1,5 @@
 // ArbiterCycle, vpsc-arbiter's decisions, with an injected clock (s): what the node does when an input is
-// stale or missing (README "What each component does when something is missing": no joint states -> no
+// stale or missing (docs/components/arbiter.md#when-something-is-missing: no joint states -> no
 // viewpoint goal; no visibility reports -> the tool is assumed visible and the search pauses; nudge /
 // exploration older than the timeout -> none), the mode changes an operator causes, the search's request and
 // answer across updates, a replay's recorded search events, and ArbiterNodeParams.

@@ -417,8 +417,8 @@ TEST(SafetyGate, BadParamsAreConfigErrors) {
 
 namespace {
 
-/// Checks every command the gate sends against the guarantees of docs/safety-gate.md: within the joint
-/// limits and able to stop before them at the acceleration limit; real-time velocity within the limit
+/// Checks every command the gate sends against the guarantees of docs/components/safety-gate.md: within the
+/// joint limits and able to stop before them at the acceleration limit; real-time velocity within the limit
 /// between any two sent commands (over at least one tick); speeding up and reversing within the
 /// acceleration limit (only a command that arrived late may slow a joint more); the gate's own brakes within
 /// it, and after a silence longer than the stream's period a hold where the target stood, never a move;

@@ -22,7 +22,8 @@ const std::string kTestData = VPSC_TEST_DATA_DIR;
 /// Where one play of the scenario leaves the manipulator's goal, relative to where it started: the
 /// scenario sampled at its rate_hz as vpsc-operator-sim plays it (the last key frame included) into the real
 /// InputMapper, with the camera fixed (optical frame = world), from an identity goal. (With the camera
-/// turning between a move and its undoing, the real goal can still wander: README "Soak run".)
+/// turning between a move and its undoing, the real goal can still wander:
+/// docs/reliability.md#soak-run-launch-scriptssoaksh.)
 struct PlayResult {
   Eigen::Vector3d goal_displacement_m = Eigen::Vector3d::Zero();  ///< in the camera's optical frame
   double goal_rotation_rad = 0.0;

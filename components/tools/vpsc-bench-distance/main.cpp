@@ -1,5 +1,6 @@
 // vpsc-bench-distance: capsule-primitive distance queries, vpsc's closed-form/convex-search code against FCL
-// 0.7 (GJK), on the same seeded random pairs. The measurement behind the choice of distance code (README).
+// 0.7 (GJK), on the same seeded random pairs. The measurement behind the choice of distance code
+// (docs/solver.md#collision-distances-closed-form-checked-against-fcl).
 #include <fcl/fcl.h>
 
 #include <chrono>

@@ -75,7 +75,8 @@ class CollisionModel {
 
   int numArmPairs() const { return static_cast<int>(arm_pairs_.size()); }
   int numScenePairs() const { return static_cast<int>(scene_pairs_.size()); }
-  /// Pairs dropped by the sampling rule, as "link_a <-> link_b (reason)" lines (for vpsc-kin and the README).
+  /// Pairs dropped by the sampling rule, as "link_a <-> link_b (reason)" lines (for vpsc-kin pair;
+  /// docs/robots.md#vpsc-kin).
   const std::vector<std::string>& droppedPairs() const { return dropped_; }
   std::string capsuleName(const DualArmKinematics& kin, int capsule) const;
   /// "arm-arm 0.123 m (a <-> b), arm-scene 0.045 m (c <-> table)".

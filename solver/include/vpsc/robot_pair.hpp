@@ -1,5 +1,6 @@
 // A robot-pair setup: which URDF is the manipulator and which the camera arm, where they stand, their tool
-// and camera conventions and their starting configurations (params/pairs/*.yaml; format in the README).
+// and camera conventions and their starting configurations (params/pairs/*.yaml; format in
+// docs/params.md#robot-pair-files-paramspairsyaml).
 #pragma once
 
 #include <Eigen/Geometry>

@@ -40,7 +40,8 @@ struct Scene {
   /// configuration (required: ConfigError as manipulatorConfiguration) and its camera-arm start if it has one.
   Eigen::VectorXd taskStart(const RobotPair& pair) const;
 
-  /// Loads `params/scenes/*.yaml` (format in the README): keys `name`, `description`, `notes`,
+  /// Loads `params/scenes/*.yaml` (format in docs/params.md#scene-files-paramsscenesyaml): keys `name`,
+  /// `description`, `notes`,
   /// `manipulator_configurations` and `camera_arm_configurations` {pair name: [rad...]},
   /// `expected_view_direction`, `objects`; each object
   /// has `name`, `type` (box | cylinder | sphere), `pose` {xyz, rpy} of its centre in the world frame, and

@@ -1,4 +1,5 @@
-// Solver parameters (params/solver.yaml), strictly validated. Format and meaning of every key in the README.
+// Solver parameters (params/solver.yaml), strictly validated. Format and meaning of every key in
+// docs/params.md#solver-parameters-paramssolveryaml.
 #pragma once
 
 #include <string>

@@ -18,7 +18,8 @@ namespace vpsc {
 enum class ViewpointMode { kAuto, kNudge, kExploration };
 const char* viewpointModeName(ViewpointMode mode);
 
-/// params/viewpoint.yaml (format and meaning of every key in the file's comments and the README).
+/// params/viewpoint.yaml (format and meaning of every key in the file's comments and
+/// docs/params.md#the-viewpoint-arbiter-paramsviewpointyaml).
 struct ViewpointParams {
   std::string file;
   double inner_cone_rad = 0.2;

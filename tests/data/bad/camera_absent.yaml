@@ -1,4 +1,4 @@
-# vpsc-camera-capture: a real camera on vpsc/camera/image (README "Marker-based visibility").
+# vpsc-camera-capture: a real camera on vpsc/camera/image (docs/components/camera-capture.md).
 device: /dev/video_vpsc_absent
 width: 1280           # must match the robot pair's camera intrinsics (params/pairs/*.yaml)
 height: 720

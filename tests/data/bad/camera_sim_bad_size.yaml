@@ -1,4 +1,4 @@
-# vpsc-camera-sim: the simulated arm camera on vpsc/camera/image (README "The camera").
+# vpsc-camera-sim: the simulated arm camera on vpsc/camera/image (docs/components/camera-sim.md).
 # Paths are relative to this file; --pair / --scene override them.
 pair: ../../../params/pairs/ur5_sawyer.yaml
 scene: ../../../params/scenes/box.yaml
