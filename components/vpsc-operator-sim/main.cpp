@@ -30,7 +30,7 @@ cli::Command commandLine(Options& o) {
   cli::Command command = node::commandLine(
       {"vpsc-operator-sim",
        "",
-       "Plays a scripted operator on vpsc/operator_input (format: README, params/scenarios/).",
+       "Plays a scripted operator on vpsc/operator_input (format: docs/components/operator-sim.md, params/scenarios/).",
        {cli::number("--start-timeout", "S", &o.start_timeout_s, 0.0, 3600.0, "s",
                     "how long to wait for the input mapper (and the camera, with --wait-for-camera)"),
         cli::flag("--wait-for-camera", &o.wait_for_camera,

@@ -6,16 +6,21 @@
 Fails, naming the file and line, when a file under solver/
   - includes a header that exists only under components/, or by a path into components/;
   - includes a DDS or IDL-generated header (dds/..., vpsc_msgs.h): the cores know no DDS types;
-and when solver/CMakeLists.txt links a graph library (vpsc_node*, vpsc_bag, vpsc_msgs, CycloneDDS).
-The node cycles (solver/**/*_cycle.*) also must not read a clock: their callers pass the time in.
+and when solver/CMakeLists.txt links a library of the graph (any add_library of components/, vpsc_msgs*,
+CycloneDDS) or adds an include directory under components/, in any statement, however it is wrapped.
+The node cycles (solver/**/*_cycle.*) also must not read a clock (no now(), time(), clock_gettime,
+gettimeofday, dds_time, whatever the clock's alias): their callers pass the time in.
 """
 import os
 import re
 import sys
 
 INCLUDE = re.compile(r'^\s*#\s*include\s*[<"]([^>"]+)[>"]')
-CLOCK = re.compile(r'\b(steady_clock|system_clock|high_resolution_clock)::now\b|\bclock_gettime\s*\(|\bdds_time\s*\(')
-GRAPH_LIBS = re.compile(r'\b(vpsc_node_core|vpsc_node|vpsc_bag|vpsc_msgs\w*|CycloneDDS::\w+)\b')
+CLOCK = re.compile(r'\bnow\s*\(|\btime\s*\(\s*(nullptr|NULL|0)?\s*\)|\bclock_gettime\s*\(|\bgettimeofday\s*\(|'
+                   r'\bdds_time\s*\(')
+STATEMENT = re.compile(r'\b(target_link_libraries|target_include_directories|include_directories|link_libraries)'
+                       r'\s*\(([^)]*)\)', re.S)
+ADD_LIBRARY = re.compile(r'\badd_library\s*\(\s*([A-Za-z0-9_]+)')
 SOURCE_EXT = ('.cpp', '.hpp', '.h', '.c')
 
 
@@ -57,18 +62,33 @@ def main():
                             problems.append(f'{rel}:{n}: includes "{inc}": a path into the graph (components/)')
                         elif inc.startswith('dds/') or base in ('vpsc_msgs.h', 'dds.h'):
                             problems.append(f'{rel}:{n}: includes <{inc}>: the cores know no DDS or IDL types')
-                        elif base in in_components and base not in in_solver and '/' not in inc:
-                            problems.append(f'{rel}:{n}: includes "{inc}", which lives only under components/ '
-                                            f'({os.path.relpath(in_components[base][0], src)})')
+                        elif base in in_components and not any(
+                                p.endswith(os.sep + inc) for p in in_solver.get(base, [])):
+                            hits = [p for p in in_components[base] if p.endswith(os.sep + inc)]
+                            if hits:
+                                problems.append(f'{rel}:{n}: includes "{inc}", which lives only under components/ '
+                                                f'({os.path.relpath(hits[0], src)})')
                     if cycle and CLOCK.search(line.split('//')[0]):
                         problems.append(f'{rel}:{n}: reads a clock: a node cycle takes its time from the caller')
-    cmake = os.path.join(solver, 'CMakeLists.txt')
-    with open(cmake, encoding='utf-8') as fh:
-        for n, line in enumerate(fh, 1):
-            code = line.split('#')[0]
-            m = GRAPH_LIBS.search(code)
-            if m and 'target_link_libraries' in code:
-                problems.append(f'solver/CMakeLists.txt:{n}: links {m.group(1)}, a library of the graph')
+    graph_libs = set()
+    for dirpath, _, files in os.walk(components):
+        if 'CMakeLists.txt' in files:
+            with open(os.path.join(dirpath, 'CMakeLists.txt'), encoding='utf-8') as fh:
+                graph_libs.update(ADD_LIBRARY.findall(fh.read()))
+    for dirpath, _, files in os.walk(solver):
+        if 'CMakeLists.txt' not in files:
+            continue
+        cmake = os.path.join(dirpath, 'CMakeLists.txt')
+        with open(cmake, encoding='utf-8') as fh:
+            text = '\n'.join(line.split('#')[0] for line in fh.read().splitlines())
+        for m in STATEMENT.finditer(text):
+            n = text.count('\n', 0, m.start()) + 1
+            where = os.path.relpath(cmake, src)
+            for word in m.group(2).split():
+                if word in graph_libs or re.fullmatch(r'vpsc_msgs\w*|CycloneDDS::\w+', word):
+                    problems.append(f'{where}:{n}: {m.group(1)} names {word}, a library of the graph')
+                elif 'components' in word:
+                    problems.append(f'{where}:{n}: {m.group(1)} names {word}: a path into the graph')
     if checked == 0:
         problems.append(f'{solver}: no sources found (wrong source dir?)')
     for p in problems:

@@ -161,6 +161,12 @@ TEST(CliTable, BadNumbersNameTheOptionTheRangeAndTheValue) {
   EXPECT_EQ(errorOf({"in", "--rate", "2x"}), "--rate: expected a number in [0.01, 1000], got '2x'");
   EXPECT_EQ(errorOf({"in", "--rate", "nan"}), "--rate: expected a number in [0.01, 1000], got 'nan'");
   EXPECT_EQ(errorOf({"in", "--rate", ""}), "--rate: expected a number in [0.01, 1000], got ''");
+  // Decimal only, as in the params files: strtod alone takes hexadecimal and leading blanks.
+  EXPECT_EQ(errorOf({"in", "--rate", "0x10"}), "--rate: expected a number in [0.01, 1000], got '0x10'");
+  EXPECT_EQ(errorOf({"in", "--rate", " 5"}), "--rate: expected a number in [0.01, 1000], got ' 5'");
+  EXPECT_EQ(errorOf({"in", "--start-sequence", " 7"}),
+            "--start-sequence: expected a whole number in [0, 4294967295], got ' 7'");
+  EXPECT_EQ(errorOf({"in", "--rate", "1.5e2"}), "");
   // The open end of (0, 3600] and the unit.
   EXPECT_EQ(errorOf({"in", "--duration", "0"}), "--duration: expected a number in (0, 3600] s, got '0'");
   EXPECT_EQ(errorOf({"in", "--duration", "3600.5"}),

@@ -63,10 +63,16 @@ bool isHelp(const std::string& a) {
   return a == "-h" || a == "--help";
 }
 
+/// Written in decimal, as the params files' YAML numbers are: strtod alone also takes leading blanks and
+/// hexadecimal ("0x10" ran a replay at 16x), strtoll leading blanks.
+bool decimalText(const std::string& text) {
+  return !text.empty() && text.find_first_not_of("0123456789+-.eE") == std::string::npos;
+}
+
 double checkedNumber(const Option& o, const std::string& flag, const std::string& text) {
   char* end = nullptr;
   const double v = std::strtod(text.c_str(), &end);
-  if (text.empty() || *end != '\0' || !inRange(o, v)) {
+  if (!decimalText(text) || *end != '\0' || !inRange(o, v)) {
     throw UsageError(flag + ": expected a number in " + rangeText(o) + ", got '" + text + "'");
   }
   return v;
@@ -85,7 +91,7 @@ Value checkedValue(const Option& o, const std::string& flag, const std::string& 
       char* end = nullptr;
       errno = 0;
       const long long n = std::strtoll(text.c_str(), &end, 10);
-      if (text.empty() || *end != '\0' || errno == ERANGE || n < o.int_lo || n > o.int_hi) {
+      if (!decimalText(text) || *end != '\0' || errno == ERANGE || n < o.int_lo || n > o.int_hi) {
         throw UsageError(flag + ": expected a whole number in [" + std::to_string(o.int_lo) + ", " +
                          std::to_string(o.int_hi) + "], got '" + text + "'");
       }
