@@ -123,7 +123,7 @@ void SolverNode::takeInputs() {
   std::string error;
   if (!lockstep_) {  // a replay takes the recorded re-syncs from the steps instead
     safety_status_.take([&](const vpsc_msgs_SafetyStatus& m, const dds_sample_info_t&) {
-      cycle_.setGateHolding(m.initialized && (m.latched || m.holding_manipulator || m.holding_camera_arm));
+      cycle_.takeSafetyStatus({m.initialized, m.latched, m.holding_manipulator, m.holding_camera_arm});
     });
   }
   joint_states_.take([&](const vpsc_msgs_JointState& m, const dds_sample_info_t&) {

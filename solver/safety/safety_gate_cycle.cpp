@@ -40,6 +40,13 @@ SafetyGateNodeParams SafetyGateNodeParams::fromYaml(const YamlMap& m) {
 }
 
 namespace {
+
+/// An implausible joint state is warned about at most this often (a driver glitching at 125 Hz would
+/// otherwise fill the log); every one is still counted in the status.
+constexpr double kImplausibleWarningIntervalS = 1.0;
+/// vpsc/safety_status is published on every change and at least this often (the monitor's 1 Hz).
+constexpr double kStatusPeriodS = 1.0;
+
 const char* armKey(int arm) {
   return arm == kManipulator ? "manipulator" : "camera_arm";
 }
@@ -71,7 +78,7 @@ void SafetyGateCycle::onJointState(const ReceivedJointState& sample, double now_
 
 void SafetyGateCycle::startIfReady(double now_s) {
   if ((gate_.implausibleJointStates() != said_implausible_ || gate_.foreignJointStates() != said_foreign_) &&
-      now_s - last_implausible_warning_s_ >= 1.0) {
+      now_s - last_implausible_warning_s_ >= kImplausibleWarningIntervalS) {
     notice(GateNotice::Level::kWarn,
            "joint states not believed so far: " + std::to_string(gate_.implausibleJointStates()) +
                " implausible (a jump beyond the velocity limit), " +
@@ -173,7 +180,7 @@ bool SafetyGateCycle::statusDue(double now_s) const {
   const bool changed =
       gate_.state() != published_state_ || gate_.holding(kManipulator) != published_holding_[0] ||
       gate_.holding(kCameraArm) != published_holding_[1] || gate_.silent() != published_silent_;
-  return status_dirty_ || changed || now_s - last_status_s_ >= 1.0;
+  return status_dirty_ || changed || now_s - last_status_s_ >= kStatusPeriodS;
 }
 
 GateStatus SafetyGateCycle::publishStatus(double now_s) {

@@ -7,6 +7,14 @@
 
 namespace vpsc {
 
+namespace {
+/// The held goal is republished once operator samples have paused for this many periods (see step()).
+constexpr double kRepublishAfterPeriods = 3.0;
+/// The status says a second operator writer is being ignored for this long after its last sample: long
+/// enough to be read on the monitor, short enough to clear soon after it stops.
+constexpr double kIgnoredWriterNoticeS = 1.0;
+}  // namespace
+
 InputMapperNodeParams InputMapperNodeParams::fromYaml(const YamlMap& m) {
   m.allowOnly({"pair", "rate_hz", "input_timeout_s", "joint_state_timeout_s", "mapping"});
   InputMapperNodeParams p;
@@ -76,14 +84,16 @@ MapperStepEnd InputMapperCycle::endStep(double now_s) {
   // Republish the held goal only once operator samples have paused for three periods: an extra goal just
   // before a real one would start the solver's cycle early and make the real one wait for the next.
   if (mapped_this_step_) {
-    next_republish_s_ = now_s + 3 * period_s_;
+    next_republish_s_ = now_s + kRepublishAfterPeriods * period_s_;
   } else if (now_s >= next_republish_s_) {
     end.republish = true;
     next_republish_s_ = std::max(next_republish_s_ + period_s_, now_s);
   }
   mapped_this_step_ = false;
   std::string why = input_stale ? "no operator input: EE goal held" : mapper_.output().status;
-  if (why.empty() && now_s - ignored_at_s_ < 1.0) why = "ignoring a second operator input writer";
+  if (why.empty() && now_s - ignored_at_s_ < kIgnoredWriterNoticeS) {
+    why = "ignoring a second operator input writer";
+  }
   if (!joints_fresh_) why = "joint states stale: EE goal held";
   end.warn = !why.empty();
   end.status = why.empty() ? (mapper_.output().engaged ? "engaged" : "clutch released") : why;

@@ -235,6 +235,22 @@ TEST(SolverCycle, RestartedSolverResyncsToTheArmsWithoutAJump) {
   EXPECT_LT((out.command_rad - moved).cwiseAbs().maxCoeff(), 0.05);
 }
 
+TEST(SolverCycle, TheGateHoldsWhenStartedAndLatchedOrHoldingAnArm) {
+  Rig rig;
+  SolverCycle c = rig.cycle();
+  using Gate = SolverCycle::GateState;
+  c.takeSafetyStatus(Gate{false, true, true, true});
+  EXPECT_FALSE(c.gateHolding()) << "a gate that has not started holds nothing yet";
+  c.takeSafetyStatus(Gate{true, false, false, false});
+  EXPECT_FALSE(c.gateHolding());
+  c.takeSafetyStatus(Gate{true, true, false, false});
+  EXPECT_TRUE(c.gateHolding()) << "latched";
+  c.takeSafetyStatus(Gate{true, false, true, false});
+  EXPECT_TRUE(c.gateHolding()) << "holding the manipulator";
+  c.takeSafetyStatus(Gate{true, false, false, true});
+  EXPECT_TRUE(c.gateHolding()) << "holding the camera arm";
+}
+
 TEST(SolverCycle, GateHoldingResyncsAtTheTighterTolerance) {
   for (const bool gate_holding : {false, true}) {
     Rig rig;
@@ -249,14 +265,16 @@ TEST(SolverCycle, GateHoldingResyncsAtTheTighterTolerance) {
     // The arms 0.01 rad from the command: within resync_tolerance_rad, beyond the gate's tolerance.
     Eigen::VectorXd arms = theta;
     arms[3] += 0.01;
-    c.setGateHolding(gate_holding);
+    c.takeSafetyStatus({true, false, gate_holding, false});
     t += 0.008;
     rig.all(c, arms, t - 0.001);
     SolverDecisions d;
     const SolverCycleOutput& out = cycleAt(c, t, &d);
     EXPECT_EQ(d.resync, gate_holding);
     EXPECT_EQ(out.resync, gate_holding ? SolverResync::kGateHolding : SolverResync::kNone);
-    if (gate_holding) EXPECT_LT((out.command_rad - arms).cwiseAbs().maxCoeff(), 0.05);
+    if (gate_holding) {
+      EXPECT_LT((out.command_rad - arms).cwiseAbs().maxCoeff(), 0.05);
+    }
   }
   // Within the gate's tolerance (its hold to round-off): no re-sync even while it holds.
   Rig rig;
@@ -269,7 +287,7 @@ TEST(SolverCycle, GateHoldingResyncsAtTheTighterTolerance) {
     theta = cycleAt(c, t).command_rad;
   }
   theta[3] += 0.001;
-  c.setGateHolding(true);
+  c.takeSafetyStatus({true, false, true, false});
   t += 0.008;
   rig.all(c, theta, t - 0.001);
   EXPECT_EQ(cycleAt(c, t).resync, SolverResync::kNone);
@@ -303,7 +321,9 @@ TEST(SolverCycle, EeGoalTriggerSpacingAndOverdueTimer) {
     ASSERT_TRUE(d.has_value());
     EXPECT_NEAR(d->dt_s, 0.010, 1e-9);
     c.run(*d);
-    if (k > 0) EXPECT_NEAR(c.deadline_s(), t + 0.015, 1e-9);
+    if (k > 0) {
+      EXPECT_NEAR(c.deadline_s(), t + 0.015, 1e-9);
+    }
   }
   // The goals stop: the overdue timer, 1.5 intervals after the last goal ...
   EXPECT_FALSE(c.decide(t + 0.014, Stamp{}).has_value());

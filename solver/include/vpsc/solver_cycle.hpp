@@ -150,9 +150,19 @@ class SolverCycle {
   void takeEeGoal(const EeGoal& goal, const Stamp& stamp, const Stamp& source_stamp, double received_s);
   /// The arbiter's viewpoint goal and its weight overrides.
   void takeViewpointGoal(const ViewpointGoal& goal, const WeightOverrides& weights, double received_s);
-  /// The safety gate holds an arm (its start, a timeout, a refusal, a latch): the arms do not follow the
-  /// commands, so re-sync at the tighter kGateResyncToleranceRad.
-  void setGateHolding(bool holding) { gate_holding_ = holding; }
+  /// The safety gate's latest status (vpsc/safety_status). While it has started and holds an arm or is
+  /// latched (its start, a timeout, a refusal, a latch), the arms do not follow the commands, so the cycle
+  /// re-syncs at the tighter kGateResyncToleranceRad. Before the gate has started it holds nothing yet.
+  struct GateState {
+    bool initialized = false;
+    bool latched = false;
+    bool holding_manipulator = false;
+    bool holding_camera_arm = false;
+  };
+  void takeSafetyStatus(const GateState& gate) {
+    gate_holding_ = gate.initialized && (gate.latched || gate.holding_manipulator || gate.holding_camera_arm);
+  }
+  bool gateHolding() const { return gate_holding_; }
 
   // ---- the cycle ----
   /// When the next cycle is due at the latest (s): the caller waits until then or a new EE goal.
