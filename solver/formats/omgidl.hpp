@@ -96,6 +96,35 @@ struct Field {
 /// CDR pads).
 std::vector<Field> decodeCdr(const Type& type, const uint8_t* data, size_t size);
 
+/// One decoded message as a tree, for code that reads a few fields of any recorded or received message by
+/// name (the Foxglove channels derived from the graph's topics): structs by member name, sequences and arrays
+/// as elements, sequences/arrays of octet/uint8/int8 as one byte string (an image's pixels stay one copy).
+struct Value {
+  enum class Kind { kBool, kInt, kUInt, kFloat, kString, kBytes, kEnum, kStruct, kArray };
+  Kind kind = Kind::kStruct;
+  bool boolean = false;
+  int64_t int_value = 0;    ///< kInt, kEnum (the enumerator's value)
+  uint64_t uint_value = 0;  ///< kUInt
+  double float_value = 0;   ///< kFloat
+  std::string text;         ///< kString, kBytes; kEnum: the enumerator's name
+  std::vector<std::pair<std::string, Value>> members;  ///< kStruct, in declaration order
+  std::vector<Value> elements;                         ///< kArray
+
+  /// A struct member; throws DecodeError naming the member and the members there are.
+  const Value& operator[](const std::string& member) const;
+  /// An element; throws DecodeError when out of range.
+  const Value& at(size_t index) const;
+  size_t size() const { return kind == Kind::kArray ? elements.size() : text.size(); }
+  /// Any numeric kind (bool, int, uint, float, enum) as a double; throws DecodeError otherwise.
+  double number() const;
+  /// kString / kBytes / kEnum's text; throws DecodeError otherwise.
+  const std::string& str() const;
+};
+
+/// Decodes one CDR message (with its encapsulation header) of `type` into a Value tree; the same rules and
+/// errors as decodeCdr.
+Value decodeValue(const Type& type, const uint8_t* data, size_t size);
+
 /// The value of a decoded field, or nullptr.
 const Field* findField(const std::vector<Field>& fields, const std::string& path);
 
