@@ -30,6 +30,7 @@ packages=(
   libssl-dev   # start-up check that a DDS Security private key is its certificate's
   libopencv-dev libopencv-contrib-dev   # ArUco marker detection (OpenCV 4.6's aruco is in contrib)
   libegl-dev libopengl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri   # vpsc-camera-sim: headless OpenGL (llvmpipe)
+  libwebsocketpp-dev libasio-dev nlohmann-json3-dev   # vpsc-foxglove-bridge: the Foxglove WebSocket protocol (header-only)
   libgtest-dev
   python3 iproute2   # test/benchmark scripts: result analysis, network namespaces for the two-host test
   g++-mingw-w64-x86-64-posix   # a test compiles the input side's Windows code paths
