@@ -56,3 +56,12 @@ target_include_directories(vpsc_camera SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(vpsc_camera PUBLIC vpsc_solver ${OpenCV_LIBS})
 add_library(vpsc_render STATIC camera/renderer.cpp)
 target_link_libraries(vpsc_render PUBLIC vpsc_camera OpenGL::OpenGL OpenGL::EGL)
+
+# ---- Foxglove: the channels derived from the graph's topics (live bridge and vpsc-bag --foxglove share them) ----
+# DDS-free: graph messages come in as CDR bytes and are decoded with the IDL (vpsc_mcap's omgidl.hpp).
+add_library(vpsc_foxglove STATIC foxglove/derived_channels.cpp foxglove/derived_frames.cpp)
+target_include_directories(vpsc_foxglove PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/foxglove)
+target_include_directories(vpsc_foxglove SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
+# urdfdom's exportURDF hands back a TinyXML document: printing it needs TinyXML itself.
+target_link_libraries(vpsc_foxglove PUBLIC vpsc_foxglove_messages vpsc_mcap vpsc_solver
+  PRIVATE ${urdfdom_LIBRARIES} tinyxml opencv_core opencv_imgproc opencv_imgcodecs)

@@ -103,9 +103,21 @@ VisibilityReport VisibilityChecker::check(const DualArmKinematics& kin) const {
   return checkFrom(kin, kin.p_W_camera, kin.R_W_camera, true);
 }
 
+VisibilityReport VisibilityChecker::checkRays(const DualArmKinematics& kin,
+                                              std::vector<VisibilityRay>* rays) const {
+  rays->clear();
+  return checkImpl(kin, kin.p_W_camera, kin.R_W_camera, true, rays);
+}
+
 VisibilityReport VisibilityChecker::checkFrom(const DualArmKinematics& kin, const Eigen::Vector3d& p_W_camera,
                                               const Eigen::Matrix3d& R_W_camera,
                                               bool include_camera_arm) const {
+  return checkImpl(kin, p_W_camera, R_W_camera, include_camera_arm, nullptr);
+}
+
+VisibilityReport VisibilityChecker::checkImpl(const DualArmKinematics& kin, const Eigen::Vector3d& p_W_camera,
+                                              const Eigen::Matrix3d& R_W_camera, bool include_camera_arm,
+                                              std::vector<VisibilityRay>* rays) const {
   const RobotPair& pair = kin.pair();
   const CameraIntrinsics& intr = pair.camera_intrinsics;
   const double tan_x = intr.tanHalfFovX(), tan_y = intr.tanHalfFovY(), f_px = intr.focalLengthPx();
@@ -123,13 +135,27 @@ VisibilityReport VisibilityChecker::checkFrom(const DualArmKinematics& kin, cons
                                               0.5 * intr.height_px + f_px * p_C.y() / p_C.z());
       }
     }
+    if (rays) {
+      VisibilityRay ray;
+      ray.point_W = ray.end_W = p_W;
+      ray.in_view = in_view;
+      rays->push_back(ray);
+    }
     if (!in_view) continue;
     ++report.points_in_view;
     const double length = (p_W - p_W_camera).norm();
     const Eigen::Vector3d end_W =
         p_W_camera + (p_W - p_W_camera) * std::max(0.0, 1.0 - kEndClearance_m / length);
     int object = -1, capsule = -1;
-    if (segmentBlocked(kin, p_W_camera, end_W, include_camera_arm, &object, &capsule)) {
+    const bool blocked = segmentBlocked(kin, p_W_camera, end_W, include_camera_arm, &object, &capsule);
+    if (rays) {
+      VisibilityRay& ray = rays->back();
+      ray.end_W = end_W;
+      ray.blocked = blocked;
+      ray.blocking_object = blocked ? object : -1;
+      ray.blocking_capsule = blocked ? capsule : -1;
+    }
+    if (blocked) {
       if (report.blocking_object < 0 && report.blocking_capsule < 0) {
         report.blocking_object = object;
         report.blocking_capsule = capsule;

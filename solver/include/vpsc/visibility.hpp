@@ -34,6 +34,16 @@ struct VisibilityReport {
       Eigen::Vector2d::Zero();  ///< the visual target in the image, px (u right, v down)
 };
 
+/// One line of sight of a query (VisibilityChecker::checkRays): for viewers that draw the rays.
+struct VisibilityRay {
+  Eigen::Vector3d point_W = Eigen::Vector3d::Zero();  ///< the sample point on the tool, m
+  Eigen::Vector3d end_W = Eigen::Vector3d::Zero();    ///< where the cast segment ends (just short of the point)
+  bool in_view = false;  ///< in front of the camera and inside the image (rays out of view are not cast)
+  bool blocked = false;
+  int blocking_object = -1;   ///< the first hit found: a scene object index, or
+  int blocking_capsule = -1;  ///< a capsule index into DualArmKinematics::capsules
+};
+
 class VisibilityChecker {
  public:
   /// Keeps references to the pair (through kin) and the scene. Throws ConfigError if the camera's optical
@@ -42,6 +52,10 @@ class VisibilityChecker {
 
   /// The arm camera's view at the configuration kin was last updated to.
   VisibilityReport check(const DualArmKinematics& kin) const;
+
+  /// check(kin), with every ray's result in *rays (cleared first; one per sample point, in the pair's order).
+  /// Allocates: for viewers (the Foxglove channels), not for the control loop.
+  VisibilityReport checkRays(const DualArmKinematics& kin, std::vector<VisibilityRay>* rays) const;
 
   /// The view from a free camera (optical frame R_W_camera: x right, y down, z forward, the pair's
   /// intrinsics) with the manipulator at kin's configuration; the camera arm blocks only if
@@ -59,6 +73,9 @@ class VisibilityChecker {
   std::string describeBlocker(const DualArmKinematics& kin, const VisibilityReport& report) const;
 
  private:
+  VisibilityReport checkImpl(const DualArmKinematics& kin, const Eigen::Vector3d& p_W_camera,
+                             const Eigen::Matrix3d& R_W_camera, bool include_camera_arm,
+                             std::vector<VisibilityRay>* rays) const;
   const Scene& scene_;
   std::vector<int> blocking_capsules_;  ///< kin capsule indices that can block (not on the tip body)
   std::vector<double> object_bound_radius_;
