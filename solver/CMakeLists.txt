@@ -56,3 +56,15 @@ target_include_directories(vpsc_camera SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(vpsc_camera PUBLIC vpsc_solver ${OpenCV_LIBS})
 add_library(vpsc_render STATIC camera/renderer.cpp)
 target_link_libraries(vpsc_render PUBLIC vpsc_camera OpenGL::OpenGL OpenGL::EGL)
+
+# ---- foxglove: Foxglove's message schemas (foxglove_schemas.idl, compiled in) and their CDR encoder ----
+# What the Foxglove bridge and `vpsc-bag --foxglove` publish the derived channels with; DDS-free.
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/foxglove/foxglove_schemas.idl VPSC_FOXGLOVE_IDL_TEXT)
+configure_file(${CMAKE_CURRENT_SOURCE_DIR}/foxglove/schema_text.cpp.in
+  ${CMAKE_CURRENT_BINARY_DIR}/foxglove_schema_text.cpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/foxglove/foxglove_schemas.idl)
+add_library(vpsc_foxglove_messages STATIC
+  foxglove/foxglove_messages.cpp ${CMAKE_CURRENT_BINARY_DIR}/foxglove_schema_text.cpp)
+target_include_directories(vpsc_foxglove_messages PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/foxglove)
+target_link_libraries(vpsc_foxglove_messages PUBLIC vpsc_base)
