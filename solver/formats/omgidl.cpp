@@ -463,15 +463,26 @@ std::vector<std::string> Definitions::structNames() const {
 }
 
 // ---------------------------------------------------------------------------------------------- decoder
+//
+// One walk of the bytes, CdrDecoder, builds the Value tree; decodeCdr flattens that tree into its fields.
+// Every rule and error of the decode lives in the walk, so both outputs accept and refuse the same bytes
+// with the same messages.
 
 namespace {
 
+/// The element kind of a byte string (octet, uint8, int8; through typedefs without array dimensions), or
+/// kStruct when `t` is not one: sequences and innermost array dimensions of these decode as one kBytes Value.
+Kind byteKind(const Type* t) {
+  while (t->kind == Kind::kAlias && t->alias_dims.empty()) t = t->element;
+  return t->kind == Kind::kOctet || t->kind == Kind::kUInt8 || t->kind == Kind::kInt8 ? t->kind
+                                                                                      : Kind::kStruct;
+}
+
 class CdrDecoder {
  public:
-  CdrDecoder(const uint8_t* data, size_t size, std::vector<Field>* out)
-      : data_(data), size_(size), out_(out) {}
+  CdrDecoder(const uint8_t* data, size_t size) : data_(data), size_(size) {}
 
-  void message(const Type& type) {
+  Value message(const Type& type) {
     if (size_ < 4)
       throw DecodeError("message of " + std::to_string(size_) + " bytes: no CDR encapsulation header");
     if (data_[0] != 0 || (data_[1] != 0 && data_[1] != 1)) {
@@ -482,7 +493,9 @@ class CdrDecoder {
     }
     little_ = data_[1] == 1;
     pos_ = 4;
-    value(type, "", 0);
+    Value out;
+    value(type, "", 0, out);
+    return out;
   }
 
  private:
@@ -502,15 +515,6 @@ class CdrDecoder {
     pos_ += n;
     return v;
   }
-  void emit(const std::string& path, std::string text, bool numeric) {
-    out_->push_back(Field{path, std::move(text), numeric});
-  }
-  static std::string num(double v) {
-    std::ostringstream os;
-    os.precision(17);
-    os << v;
-    return os.str();
-  }
   uint32_t length(const std::string& path, uint32_t bound, size_t min_element, const char* what) {
     const uint32_t n = static_cast<uint32_t>(raw(4, path));
     if (bound != 0 && n > bound)
@@ -522,61 +526,88 @@ class CdrDecoder {
     }
     return n;
   }
+  static void setInt(Value& out, int64_t v) {
+    out.kind = Value::Kind::kInt;
+    out.int_value = v;
+  }
+  static void setUInt(Value& out, uint64_t v) {
+    out.kind = Value::Kind::kUInt;
+    out.uint_value = v;
+  }
+  static void setFloat(Value& out, double v) {
+    out.kind = Value::Kind::kFloat;
+    out.float_value = v;
+  }
+  /// `n` bytes (elements of one byte: no alignment) as one kBytes Value. When the message ends inside them,
+  /// the error is the one an element-by-element read would give: the offset and index of the first missing
+  /// byte.
+  void bytes(uint32_t n, const std::string& path, Value& out) {
+    if (pos_ + n > size_) {
+      const size_t first_missing = size_ - pos_;
+      pos_ = size_;
+      fail(path + "[" + std::to_string(first_missing) + "]", "needs 1 bytes, the message ends");
+    }
+    out.kind = Value::Kind::kBytes;
+    out.text.assign(reinterpret_cast<const char*>(data_ + pos_), n);
+    pos_ += n;
+  }
 
-  void value(const Type& t, const std::string& path, int depth) {
+  void value(const Type& t, const std::string& path, int depth, Value& out) {
     if (depth > 64) fail(path, "nesting deeper than 64");
     switch (t.kind) {
       case Kind::kBool: {
         const uint64_t v = raw(1, path);
         if (v > 1) fail(path, "boolean byte " + std::to_string(v) + " (must be 0 or 1)");
-        emit(path, v ? "1" : "0", true);
+        out.kind = Value::Kind::kBool;
+        out.boolean = v != 0;
         return;
       }
       case Kind::kOctet:
       case Kind::kUInt8:
       case Kind::kChar:
-        emit(path, std::to_string(raw(1, path)), true);
+        setUInt(out, raw(1, path));
         return;
       case Kind::kInt8:
-        emit(path, std::to_string(static_cast<int8_t>(raw(1, path))), true);
+        setInt(out, static_cast<int8_t>(raw(1, path)));
         return;
       case Kind::kInt16:
-        emit(path, std::to_string(static_cast<int16_t>(raw(2, path))), true);
+        setInt(out, static_cast<int16_t>(raw(2, path)));
         return;
       case Kind::kUInt16:
-        emit(path, std::to_string(raw(2, path)), true);
+        setUInt(out, raw(2, path));
         return;
       case Kind::kInt32:
-        emit(path, std::to_string(static_cast<int32_t>(raw(4, path))), true);
+        setInt(out, static_cast<int32_t>(raw(4, path)));
         return;
       case Kind::kUInt32:
-        emit(path, std::to_string(raw(4, path)), true);
+        setUInt(out, raw(4, path));
         return;
       case Kind::kInt64:
-        emit(path, std::to_string(static_cast<int64_t>(raw(8, path))), true);
+        setInt(out, static_cast<int64_t>(raw(8, path)));
         return;
       case Kind::kUInt64:
-        emit(path, std::to_string(raw(8, path)), true);
+        setUInt(out, raw(8, path));
         return;
       case Kind::kFloat: {
         const uint32_t bits = static_cast<uint32_t>(raw(4, path));
         float f;
         std::memcpy(&f, &bits, 4);
-        emit(path, num(f), true);
+        setFloat(out, f);
         return;
       }
       case Kind::kDouble: {
         const uint64_t bits = raw(8, path);
         double d;
         std::memcpy(&d, &bits, 8);
-        emit(path, num(d), true);
+        setFloat(out, d);
         return;
       }
       case Kind::kString: {
         const uint32_t n = length(path, t.bound == 0 ? 0 : t.bound + 1, 1, "string length");
         if (n == 0) fail(path, "string length 0 (CDR strings carry their terminating NUL)");
         if (data_[pos_ + n - 1] != 0) fail(path, "string is not NUL-terminated");
-        emit(path, std::string(reinterpret_cast<const char*>(data_ + pos_), n - 1), false);
+        out.kind = Value::Kind::kString;
+        out.text.assign(reinterpret_cast<const char*>(data_ + pos_), n - 1);
         pos_ += n;
         return;
       }
@@ -584,7 +615,9 @@ class CdrDecoder {
         const int64_t v = static_cast<int32_t>(raw(4, path));
         for (const auto& [name, ev] : t.enumerators) {
           if (ev == v) {
-            emit(path, name, false);
+            out.kind = Value::Kind::kEnum;
+            out.int_value = v;
+            out.text = name;
             return;
           }
         }
@@ -592,44 +625,234 @@ class CdrDecoder {
       }
       case Kind::kSequence: {
         const uint32_t n = length(path, t.bound, 1, "sequence length");
-        for (uint32_t i = 0; i < n; ++i) value(*t.element, path + "[" + std::to_string(i) + "]", depth + 1);
+        if (byteKind(t.element) != Kind::kStruct) {
+          bytes(n, path, out);
+          return;
+        }
+        out.kind = Value::Kind::kArray;
+        // Not reserved up front: length() checked only that n one-byte elements fit the bytes left, and a
+        // Value is far larger than a byte (a bogus count must not allocate hundreds of MB).
+        for (uint32_t i = 0; i < n; ++i) {
+          value(*t.element, path + "[" + std::to_string(i) + "]", depth + 1, out.elements.emplace_back());
+        }
         return;
       }
       case Kind::kAlias:
-        array(*t.element, t.alias_dims, 0, path, depth);
+        array(*t.element, t.alias_dims, 0, path, depth, out);
         return;
       case Kind::kStruct:
         if (t.extensibility != "final") {
           fail(path, "type " + t.name + " is @" + t.extensibility +
                          ": only @final types (plain XCDR1) are decoded");
         }
+        out.kind = Value::Kind::kStruct;
+        out.members.reserve(t.members.size());
         for (const Member& m : t.members) {
-          array(*m.type, m.array_dims, 0, path.empty() ? m.name : path + "." + m.name, depth + 1);
+          out.members.emplace_back(m.name, Value{});
+          array(*m.type, m.array_dims, 0, path.empty() ? m.name : path + "." + m.name, depth + 1,
+                out.members.back().second);
         }
         return;
     }
   }
-  void array(const Type& t, const std::vector<uint32_t>& dims, size_t d, const std::string& path, int depth) {
+  void array(const Type& t, const std::vector<uint32_t>& dims, size_t d, const std::string& path, int depth,
+             Value& out) {
     if (d == dims.size()) {
-      value(t, path, depth);
+      value(t, path, depth, out);
       return;
     }
-    for (uint32_t i = 0; i < dims[d]; ++i) array(t, dims, d + 1, path + "[" + std::to_string(i) + "]", depth);
+    if (d + 1 == dims.size() && byteKind(&t) != Kind::kStruct) {
+      bytes(dims[d], path, out);
+      return;
+    }
+    out.kind = Value::Kind::kArray;
+    // Grown element by element, not sized up front: an IDL array size is the schema's claim, and the bytes
+    // may end long before it.
+    for (uint32_t i = 0; i < dims[d]; ++i) {
+      array(t, dims, d + 1, path + "[" + std::to_string(i) + "]", depth, out.elements.emplace_back());
+    }
   }
 
   const uint8_t* data_;
   size_t size_;
   size_t pos_ = 0;
   bool little_ = true;
+};
+
+/// decodeCdr's fields from the Value tree of the same message: one leaf per field, byte strings one field per
+/// byte, with the type alongside (a byte string's Value does not say whether its bytes are signed).
+class Flattener {
+ public:
+  explicit Flattener(std::vector<Field>* out) : out_(out) {}
+
+  void value(const Type& t, const Value& v, const std::string& path) {
+    switch (t.kind) {
+      case Kind::kBool:
+        emit(path, v.boolean ? "1" : "0", true);
+        return;
+      case Kind::kOctet:
+      case Kind::kUInt8:
+      case Kind::kChar:
+      case Kind::kUInt16:
+      case Kind::kUInt32:
+      case Kind::kUInt64:
+        emit(path, std::to_string(v.uint_value), true);
+        return;
+      case Kind::kInt8:
+      case Kind::kInt16:
+      case Kind::kInt32:
+      case Kind::kInt64:
+        emit(path, std::to_string(v.int_value), true);
+        return;
+      case Kind::kFloat:
+      case Kind::kDouble:
+        emit(path, num(v.float_value), true);
+        return;
+      case Kind::kString:
+      case Kind::kEnum:  // by the enumerator's name
+        emit(path, v.text, false);
+        return;
+      case Kind::kSequence: {
+        const Kind bk = byteKind(t.element);
+        if (bk != Kind::kStruct) {
+          bytes(bk, v, path);
+          return;
+        }
+        for (size_t i = 0; i < v.elements.size(); ++i) {
+          value(*t.element, v.elements[i], path + "[" + std::to_string(i) + "]");
+        }
+        return;
+      }
+      case Kind::kAlias:
+        array(*t.element, t.alias_dims, 0, v, path);
+        return;
+      case Kind::kStruct:
+        for (size_t i = 0; i < t.members.size(); ++i) {
+          const Member& m = t.members[i];
+          array(*m.type, m.array_dims, 0, v.members[i].second, path.empty() ? m.name : path + "." + m.name);
+        }
+        return;
+    }
+  }
+
+ private:
+  void array(const Type& t, const std::vector<uint32_t>& dims, size_t d, const Value& v,
+             const std::string& path) {
+    if (d == dims.size()) {
+      value(t, v, path);
+      return;
+    }
+    const Kind bk = byteKind(&t);
+    if (d + 1 == dims.size() && bk != Kind::kStruct) {
+      bytes(bk, v, path);
+      return;
+    }
+    for (size_t i = 0; i < v.elements.size(); ++i) {
+      array(t, dims, d + 1, v.elements[i], path + "[" + std::to_string(i) + "]");
+    }
+  }
+  void bytes(Kind element, const Value& v, const std::string& path) {
+    for (size_t i = 0; i < v.text.size(); ++i) {
+      const unsigned char b = static_cast<unsigned char>(v.text[i]);
+      emit(path + "[" + std::to_string(i) + "]",
+           element == Kind::kInt8 ? std::to_string(static_cast<int8_t>(b)) : std::to_string(b), true);
+    }
+  }
+  void emit(const std::string& path, std::string text, bool numeric) {
+    out_->push_back(Field{path, std::move(text), numeric});
+  }
+  static std::string num(double v) {
+    std::ostringstream os;
+    os.precision(17);
+    os << v;
+    return os.str();
+  }
+
   std::vector<Field>* out_;
 };
 
+const char* kindName(Value::Kind k) {
+  switch (k) {
+    case Value::Kind::kBool:
+      return "a boolean";
+    case Value::Kind::kInt:
+      return "a signed integer";
+    case Value::Kind::kUInt:
+      return "an unsigned integer";
+    case Value::Kind::kFloat:
+      return "a floating-point number";
+    case Value::Kind::kString:
+      return "a string";
+    case Value::Kind::kBytes:
+      return "a byte string";
+    case Value::Kind::kEnum:
+      return "an enumerator";
+    case Value::Kind::kStruct:
+      return "a struct";
+    case Value::Kind::kArray:
+      return "an array";
+  }
+  return "a value";
+}
+
 }  // namespace
 
+Value decodeValue(const Type& type, const uint8_t* data, size_t size) {
+  return CdrDecoder(data, size).message(type);
+}
+
 std::vector<Field> decodeCdr(const Type& type, const uint8_t* data, size_t size) {
+  const Value tree = decodeValue(type, data, size);
   std::vector<Field> out;
-  CdrDecoder(data, size, &out).message(type);
+  Flattener(&out).value(type, tree, "");
   return out;
+}
+
+const Value& Value::operator[](const std::string& member) const {
+  if (kind != Kind::kStruct)
+    throw DecodeError("member '" + member + "' of " + kindName(kind) + ": only a struct has members");
+  for (const auto& [name, v] : members) {
+    if (name == member) return v;
+  }
+  std::string there;
+  for (const auto& [name, v] : members) there += (there.empty() ? "" : ", ") + name;
+  throw DecodeError("no member '" + member +
+                    "' in this struct (its members: " + (there.empty() ? std::string("none") : there) + ")");
+}
+
+const Value& Value::at(size_t index) const {
+  if (kind != Kind::kArray)
+    throw DecodeError("element " + std::to_string(index) + " of " + kindName(kind) +
+                      ": only a sequence or array has elements (a byte string's bytes are its str())");
+  if (index >= elements.size()) {
+    throw DecodeError("element " + std::to_string(index) + " is out of range: the array has " +
+                      std::to_string(elements.size()) + " elements");
+  }
+  return elements[index];
+}
+
+double Value::number() const {
+  switch (kind) {
+    case Kind::kBool:
+      return boolean ? 1 : 0;
+    case Kind::kInt:
+    case Kind::kEnum:
+      return static_cast<double>(int_value);
+    case Kind::kUInt:
+      return static_cast<double>(uint_value);
+    case Kind::kFloat:
+      return float_value;
+    default:
+      throw DecodeError(std::string("not a number: ") + kindName(kind) +
+                        " (numbers: bool, integers, floating point, enumerators)");
+  }
+}
+
+const std::string& Value::str() const {
+  if (kind != Kind::kString && kind != Kind::kBytes && kind != Kind::kEnum)
+    throw DecodeError(std::string("not a string: ") + kindName(kind) +
+                      " (strings: string, byte sequences and arrays, enumerators by name)");
+  return text;
 }
 
 const Field* findField(const std::vector<Field>& fields, const std::string& path) {
