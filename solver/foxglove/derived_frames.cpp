@@ -5,9 +5,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <deque>
 #include <memory>
-#include <set>
 
 #include "vpsc/errors.hpp"
 
@@ -21,14 +22,6 @@ Eigen::Isometry3d toIsometry(const urdf::Pose& pose) {
                    .normalized()
                    .toRotationMatrix();
   return X;
-}
-
-urdf::Pose toUrdfPose(const Eigen::Isometry3d& X) {
-  urdf::Pose pose;
-  pose.position = urdf::Vector3(X.translation().x(), X.translation().y(), X.translation().z());
-  const Eigen::Quaterniond q(X.linear());
-  pose.rotation = urdf::Rotation(q.x(), q.y(), q.z(), q.w());
-  return pose;
 }
 
 /// The pair's files were parsed when it loaded (robot_model.cpp refuses what urdfdom mishandles), so a
@@ -141,54 +134,177 @@ void ArmFrameTree::appendTransforms(const Eigen::VectorXd& q, const Time& stamp,
   }
 }
 
+namespace {
+
+/// The shortest text that reads back as x; round-off below 1e-12 (m, rad) as 0.
+std::string number(double x) {
+  if (std::abs(x) < 1e-12) x = 0.0;  // also no "-0"
+  char text[32];
+  for (int digits = 15; digits <= 17; ++digits) {
+    std::snprintf(text, sizeof text, "%.*g", digits, x);
+    if (std::strtod(text, nullptr) == x) break;
+  }
+  return text;
+}
+
+TiXmlElement* originElement(const Eigen::Isometry3d& X) {
+  // URDF's rpy: R = Rz(yaw) Ry(pitch) Rx(roll).
+  const Eigen::Matrix3d& R = X.linear();
+  const double roll = std::atan2(R(2, 1), R(2, 2)), pitch = std::asin(std::clamp(-R(2, 0), -1.0, 1.0));
+  const double yaw = std::atan2(R(1, 0), R(0, 0));
+  auto* origin = new TiXmlElement("origin");
+  origin->SetAttribute("xyz", number(X.translation().x()) + " " + number(X.translation().y()) + " " +
+                                  number(X.translation().z()));
+  origin->SetAttribute("rpy", number(roll) + " " + number(pitch) + " " + number(yaw));
+  return origin;
+}
+
+/// A visual of one primitive (cylinder along its z, or sphere) at X_link_shape.
+TiXmlElement* visualElement(const Eigen::Isometry3d& X_link_shape, const char* shape, double radius, double length,
+                            const std::string& material_name) {
+  auto* visual = new TiXmlElement("visual");
+  visual->LinkEndChild(originElement(X_link_shape));
+  auto* geometry = new TiXmlElement("geometry");
+  auto* primitive = new TiXmlElement(shape);
+  primitive->SetAttribute("radius", number(radius));
+  if (length > 0) primitive->SetAttribute("length", number(length));
+  geometry->LinkEndChild(primitive);
+  visual->LinkEndChild(geometry);
+  auto* material = new TiXmlElement("material");
+  material->SetAttribute("name", material_name);
+  visual->LinkEndChild(material);
+  return visual;
+}
+
+/// The pair's extra capsules of `link` (the gripper, the camera housing: not in the URDF) as visuals: a
+/// cylinder and a sphere at each end. The model appends them after the URDF's own collision capsules.
+void appendExtraCapsules(const RobotModel& model, size_t urdf_capsules, const std::string& link,
+                         const std::string& material_name, TiXmlElement* link_element) {
+  const LinkFrame* frame = model.findLink(link);
+  if (!frame) return;
+  const Eigen::Isometry3d X_link_body = frame->X_body_link.inverse();
+  for (size_t i = urdf_capsules; i < model.capsules().size(); ++i) {
+    const BodyCapsule& c = model.capsules()[i];
+    if (c.link != link) continue;
+    const Eigen::Vector3d a = X_link_body * c.capsule.a, b = X_link_body * c.capsule.b;
+    const double length = (b - a).norm();
+    for (const Eigen::Vector3d& end : {a, b}) {
+      Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+      X.translation() = end;
+      link_element->LinkEndChild(visualElement(X, "sphere", c.capsule.radius, 0, material_name));
+    }
+    if (length > 1e-9) {
+      Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+      X.translation() = 0.5 * (a + b);
+      X.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), (b - a) / length).toRotationMatrix();
+      link_element->LinkEndChild(visualElement(X, "cylinder", c.capsule.radius, length, material_name));
+    }
+  }
+}
+
+void prefixAttribute(TiXmlElement* element, const char* attribute, const std::string& prefix) {
+  if (const char* value = element ? element->Attribute(attribute) : nullptr) {
+    element->SetAttribute(attribute, prefix + value);
+  }
+}
+
+/// The colour an arm's links are drawn in (the URDFs carry collision geometry only).
+const char* armColour(int arm) { return arm == 0 ? "0.55 0.6 0.7 1" : "0.7 0.6 0.5 1"; }
+
+}  // namespace
+
 std::string combinedUrdf(const RobotPair& pair) {
-  urdf::ModelInterface combined;
-  combined.name_ = pair.name;
-  auto world = std::make_shared<urdf::Link>();
-  world->name = "world";
-  combined.links_["world"] = world;
+  // Written from the files' own XML, not through urdfdom's model, so every number stays as the file gives it
+  // (urdfdom's exportURDF prints 6 significant digits).
+  TiXmlDocument out;
+  out.LinkEndChild(new TiXmlDeclaration("1.0", "", ""));
+  auto* robot = new TiXmlElement("robot");
+  robot->SetAttribute("name", pair.name);
+  out.LinkEndChild(robot);
+  auto* world = new TiXmlElement("link");
+  world->SetAttribute("name", "world");
+  robot->LinkEndChild(world);
   const ArmSetup* arms[2] = {&pair.manipulator, &pair.camera_arm};
   for (int arm = 0; arm < 2; ++arm) {
-    const std::string prefix = armPrefix(arm);
-    const ArmFrameTree tree(*arms[arm], prefix.substr(0, prefix.size() - 1));
-    const urdf::ModelInterfaceSharedPtr m = parseAgain(arms[arm]->model.sourcePath());
-    std::set<const urdf::Material*> renamed;
-    const auto renameMaterial = [&](urdf::Material* material) {
-      if (material && renamed.insert(material).second) material->name = prefix + material->name;
-    };
-    for (auto& [name, material] : m->materials_) {
-      renameMaterial(material.get());
-      combined.materials_[material->name] = material;
-    }
-    for (auto& [name, link] : m->links_) {
-      link->name = prefix + name;
-      for (const urdf::VisualSharedPtr& visual : link->visual_array) {
-        if (!visual) continue;
-        if (!visual->material_name.empty()) visual->material_name = prefix + visual->material_name;
-        renameMaterial(visual->material.get());
+    const std::string prefix = armPrefix(arm), arm_name = prefix.substr(0, prefix.size() - 1);
+    const std::string& path = arms[arm]->model.sourcePath();
+    const ArmFrameTree tree(*arms[arm], arm_name);
+    const RobotModel& model = arms[arm]->model;
+    // How many of the model's capsules come from the URDF (its links' collision elements); the rest are the
+    // pair's extra capsules.
+    size_t urdf_capsules = 0;
+    {
+      const urdf::ModelInterfaceSharedPtr parsed = parseAgain(path);
+      for (const LinkFrame& link : model.links()) {
+        if (const urdf::LinkConstSharedPtr l = parsed->getLink(link.name)) {
+          for (const auto& collision : l->collision_array) urdf_capsules += collision && collision->geometry ? 1 : 0;
+        }
       }
-      combined.links_[link->name] = link;
     }
-    for (auto& [name, joint] : m->joints_) {
-      joint->name = prefix + name;
-      joint->parent_link_name = prefix + joint->parent_link_name;
-      joint->child_link_name = prefix + joint->child_link_name;
-      combined.joints_[joint->name] = joint;
+    TiXmlDocument source;
+    if (!source.LoadFile(path.c_str()) || !source.RootElement()) {
+      throw ConfigError(path + ": the URDF no longer reads as XML (it loaded with the pair; was it changed since?)");
     }
-    auto mount = std::make_shared<urdf::Joint>();
-    mount->name = "world_to_" + prefix.substr(0, prefix.size() - 1);
-    mount->type = urdf::Joint::FIXED;
-    mount->parent_link_name = "world";
-    mount->child_link_name = prefix + tree.rootLink();
-    mount->parent_to_joint_origin_transform = toUrdfPose(tree.X_W_root());
-    combined.joints_[mount->name] = mount;
+    // The arm's colour, for the visuals made from its collision geometry.
+    const std::string colour_name = prefix + "vpsc_colour";
+    auto* colour = new TiXmlElement("material");
+    colour->SetAttribute("name", colour_name);
+    auto* rgba = new TiXmlElement("color");
+    rgba->SetAttribute("rgba", armColour(arm));
+    colour->LinkEndChild(rgba);
+    robot->LinkEndChild(colour);
+    for (TiXmlElement* e = source.RootElement()->FirstChildElement(); e; e = e->NextSiblingElement()) {
+      const std::string tag = e->ValueStr();
+      // Transmissions, Gazebo and other extensions name joints and links in their own ways and draw nothing.
+      if (tag != "link" && tag != "joint" && tag != "material") continue;
+      auto* copy = static_cast<TiXmlElement*>(e->Clone());
+      prefixAttribute(copy, "name", prefix);
+      if (tag == "joint") {
+        prefixAttribute(copy->FirstChildElement("parent"), "link", prefix);
+        prefixAttribute(copy->FirstChildElement("child"), "link", prefix);
+        prefixAttribute(copy->FirstChildElement("mimic"), "joint", prefix);
+      }
+      if (tag == "link") {
+        bool has_visual = false;
+        for (TiXmlElement* v = copy->FirstChildElement("visual"); v; v = v->NextSiblingElement("visual")) {
+          has_visual = true;
+          prefixAttribute(v->FirstChildElement("material"), "name", prefix);
+        }
+        // No visuals (vpsc's URDFs model links by their collision capsules): draw the collision geometry.
+        for (TiXmlElement* c = copy->FirstChildElement("collision"); c && !has_visual;
+             c = c->NextSiblingElement("collision")) {
+          auto* visual = new TiXmlElement("visual");
+          if (const TiXmlElement* origin = c->FirstChildElement("origin")) visual->InsertEndChild(*origin);
+          if (const TiXmlElement* geometry = c->FirstChildElement("geometry")) visual->InsertEndChild(*geometry);
+          auto* material = new TiXmlElement("material");
+          material->SetAttribute("name", colour_name);
+          visual->LinkEndChild(material);
+          copy->InsertBeforeChild(c, *visual);
+          delete visual;
+        }
+      }
+      if (tag == "link") {
+        appendExtraCapsules(model, urdf_capsules, e->Attribute("name") ? e->Attribute("name") : "", colour_name,
+                            copy);
+      }
+      robot->LinkEndChild(copy);
+    }
+    auto* mount = new TiXmlElement("joint");
+    mount->SetAttribute("name", "world_to_" + arm_name);
+    mount->SetAttribute("type", "fixed");
+    mount->LinkEndChild(originElement(tree.X_W_root()));
+    auto* parent = new TiXmlElement("parent");
+    parent->SetAttribute("link", "world");
+    mount->LinkEndChild(parent);
+    auto* child = new TiXmlElement("child");
+    child->SetAttribute("link", prefix + tree.rootLink());
+    mount->LinkEndChild(child);
+    robot->LinkEndChild(mount);
   }
-  std::unique_ptr<TiXmlDocument> document(urdf::exportURDF(combined));
-  if (!document) throw ConfigError(pair.file + ": urdfdom could not write the combined URDF");
   TiXmlPrinter printer;
   printer.SetIndent("  ");
-  document->Accept(&printer);
-  return std::string("<?xml version=\"1.0\"?>\n") + printer.CStr();
+  out.Accept(&printer);
+  return printer.CStr();
 }
 
 }  // namespace vpsc::foxglove

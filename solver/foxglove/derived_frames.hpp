@@ -47,8 +47,11 @@ class ArmFrameTree {
 };
 
 /// Both arms' URDFs in one, every link, joint and material renamed "<arm>/<name>", below a root link
-/// "world" with fixed joints "world_to_<arm>" at the arms' root poses (ArmFrameTree::X_W_root). Throws
-/// ConfigError naming the file if an arm's URDF no longer parses.
+/// "world" with fixed joints "world_to_<arm>" at the arms' root poses (ArmFrameTree::X_W_root); numbers as
+/// the files give them. Links without a <visual> get their collision geometry as one, in the arm's colour, so
+/// that a URDF viewer draws the robots (vpsc's URDFs carry collision geometry only), and the pair's extra
+/// capsules (the gripper, the camera housing) are added as a cylinder and two spheres. Transmissions and other
+/// extensions are left out. Throws ConfigError naming the file if an arm's URDF no longer reads.
 std::string combinedUrdf(const RobotPair& pair);
 
 /// The frame transform of an isometry (translation, unit quaternion).

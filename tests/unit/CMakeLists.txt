@@ -52,3 +52,9 @@ vpsc_unit_test(solver_cycle LIBS vpsc_solver_node)
 vpsc_unit_test(solver_replay LIBS vpsc_test_support vpsc_solver)
 # The recorded session replayed through ArbiterCycle in-process: the recorded viewpoint goals, bit for bit.
 vpsc_unit_test(arbiter_replay LIBS vpsc_test_support vpsc_solver)
+
+# ---- Foxglove: the channels derived from the graph, fed the committed session and hand-made messages ----
+vpsc_unit_test(derived_channels LIBS vpsc_foxglove ${urdfdom_LIBRARIES} opencv_core opencv_imgcodecs
+  INCLUDES ${urdfdom_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS} TIMEOUT 120)
+# The graph's IDL from the source tree: what the bridge compiles in.
+target_compile_definitions(test_derived_channels PRIVATE VPSC_IDL_FILE="${PROJECT_SOURCE_DIR}/idl/vpsc_msgs.idl")
