@@ -52,3 +52,6 @@ vpsc_unit_test(solver_cycle LIBS vpsc_solver_node)
 vpsc_unit_test(solver_replay LIBS vpsc_test_support vpsc_solver)
 # The recorded session replayed through ArbiterCycle in-process: the recorded viewpoint goals, bit for bit.
 vpsc_unit_test(arbiter_replay LIBS vpsc_test_support vpsc_solver)
+# Foxglove's schemas (foxglove_schemas.idl) parse with the project's parser; every message encoder round-trips
+# through decodeValue with them, field by field.
+vpsc_unit_test(foxglove_messages LIBS vpsc_foxglove_messages vpsc_mcap)
