@@ -16,6 +16,8 @@ done
 # check. setup.sh installs npm; when the registry cannot be reached the test is skipped, which fails the run.
 (cd "$here/../tests/mcap-check" && npm ci --no-audit --no-fund --loglevel=error) ||
   echo "test.sh: npm ci failed: the MCAP reference-reader test will be skipped" >&2
+(cd "$here/../tests/foxglove-check" && npm ci --no-audit --no-fund --loglevel=error) ||
+  echo "test.sh: npm ci failed: the Foxglove checks (tests/foxglove-check) will be skipped" >&2
 cd "$here/../build"
 junit="Testing/vpsc-ctest-junit.xml"
 mkdir -p Testing

@@ -373,3 +373,10 @@ vpsc_cli_test(test_sh.a_skip_the_machine_does_not_forbid_fails_the_run
 # (WILL_FAIL: `true` exits 0, not 3; the output matches PASS; the test must still fail.)
 vpsc_cli_test(expect_exit.a_wrong_exit_status_fails_even_when_the_output_matches
   COMMAND true EXPECT_EXIT 3 PASS "." PROPERTIES WILL_FAIL TRUE)
+
+# ---- Foxglove's schemas: foxglove_schemas.idl read by Foxglove's own parser and compared, field by field, with
+# @foxglove/schemas' definitions (tests/foxglove-check; skipped, exit 77, without its npm packages) ----
+vpsc_cli_test(foxglove_schemas.match_foxglove_definitions_and_parse_with_foxglove_parser
+  COMMAND ${VPSC_TESTS_DIR}/foxglove-check/schemas_check.sh
+          ${CMAKE_SOURCE_DIR}/solver/foxglove/foxglove_schemas.idl
+  PASS "schemas-check: OK" PROPERTIES SKIP_RETURN_CODE 77)
