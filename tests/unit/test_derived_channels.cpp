@@ -302,6 +302,20 @@ void replay(const std::string& recording, ReplayCounts* counts) {
       EXPECT_LT((poseOf((*goal)["spheres"].at(0)["pose"]).translation() - vec(in["target"])).norm(), 1e-12);
       EXPECT_NEAR((*goal)["spheres"].at(1)["size"]["x"].number(), 2 * in["goal_distance_m"].number(), 1e-12);
       EXPECT_EQ(metadata(*goal, "mode"), in["mode"].str());
+      // The cones (outer, inner) have their tip at t and their rim on the sphere of radius d around it.
+      ASSERT_EQ((*goal)["cylinders"].size(), 2u);  // the session's joint states come before its goals
+      const double d = in["goal_distance_m"].number();
+      const double angles[2] = {in["outer_cone_rad"].number(), in["inner_cone_rad"].number()};
+      for (size_t k = 0; k < 2; ++k) {
+        const Value& cone = (*goal)["cylinders"].at(k);
+        const Eigen::Isometry3d X = poseOf(cone["pose"]);
+        EXPECT_EQ(cone["top_scale"].number(), 0.0);
+        const Eigen::Vector3d tip = X * Eigen::Vector3d(0, 0, 0.5 * cone["size"]["z"].number());
+        EXPECT_LT((tip - vec(in["target"])).norm(), 1e-9);
+        const double radius = 0.5 * cone["size"]["x"].number(), height = cone["size"]["z"].number();
+        EXPECT_NEAR(std::hypot(radius, height), d, 1e-9);
+        EXPECT_NEAR(std::atan2(radius, height), std::min(angles[k], M_PI - angles[k]), 1e-9);
+      }
       const bool active = in["camera_position_goal_active"].number() != 0;
       EXPECT_EQ(entityById(u, "candidate") != nullptr, active);
       EXPECT_EQ(u["deletions"].size(), active ? 0u : 1u);
@@ -549,6 +563,35 @@ TEST(DerivedChannels, CapsuleColoursFollowClearanceAndACollisionIsRed) {
   for (const Value& l : r["lines"].elements) green += l["color"]["g"].number() > 0.5 && l["color"]["r"].number() < 0.5;
   EXPECT_EQ(green, report.clear_rays);
   EXPECT_EQ(metadata(r, "blocker"), checker.describeBlocker(kin, report));
+
+  // Seeded random camera-arm configurations until the tool is in view but some ray is blocked: those rays
+  // red, the others green, the first blocker named as VisibilityChecker names it.
+  {
+    std::mt19937_64 rng(11);
+    bool found = false;
+    for (int trial = 0; trial < 5000 && !found; ++trial) {
+      Eigen::VectorXd theta = start;
+      theta.tail(f.pair.cameraDof()) = f.pair.camera_arm.model.sampleConfiguration(rng);
+      kin.update(theta);
+      const VisibilityReport blocked = checker.check(kin);
+      if (blocked.points_in_view != blocked.num_points || blocked.clear_rays == blocked.num_points) continue;
+      found = true;
+      const auto [blocked_arms, blocked_rays] = armsAndRays(f, theta, 50000 + uint64_t(trial) * 10);
+      const Value& e = blocked_rays["entities"].at(0);
+      int red = 0, clear = 0;
+      for (const Value& l : e["lines"].elements) {
+        red += l["color"]["r"].number() > 0.5 && l["color"]["g"].number() < 0.5;
+        clear += l["color"]["g"].number() > 0.5 && l["color"]["r"].number() < 0.5;
+      }
+      EXPECT_EQ(clear, blocked.clear_rays);
+      EXPECT_EQ(red, blocked.num_points - blocked.clear_rays);
+      const std::string blocker = checker.describeBlocker(kin, blocked);
+      EXPECT_EQ(metadata(e, "blocker"), blocker);
+      ASSERT_EQ(e["texts"].size(), size_t(red));
+      EXPECT_EQ(e["texts"].at(0)["text"].str(), "blocked by " + blocker);
+    }
+    EXPECT_TRUE(found) << "no seeded camera-arm configuration with a blocked ray";
+  }
 
   // Seeded random configurations until one puts an arm into the scene by more than 1 cm.
   std::mt19937_64 rng(7);
