@@ -45,7 +45,8 @@ const char* const kViewpointGoal = "vpsc/viewpoint_goal";
 const char* const kCameraImage = "vpsc/camera/image";
 const char* const kComponentStatus = "vpsc/component_status";
 
-/// The frustum is drawn this deep (m): long enough to see where it points, short enough not to fill the scene.
+/// The frustum is drawn this deep (m): long enough to see where it points, short enough not to fill the
+/// scene.
 constexpr double kFrustumDepthM = 0.3;
 /// Largest image side accepted (px): beyond any camera the project runs, and it bounds the JPEG's cost.
 constexpr uint64_t kMaxImageSidePx = 8192;
@@ -70,7 +71,8 @@ double finite(const Value& v, const std::string& what) {
 }
 
 Eigen::Vector3d vector3(const Value& v, const std::string& what) {
-  return Eigen::Vector3d(finite(v["x"], what + ".x"), finite(v["y"], what + ".y"), finite(v["z"], what + ".z"));
+  return Eigen::Vector3d(finite(v["x"], what + ".x"), finite(v["y"], what + ".y"),
+                         finite(v["z"], what + ".z"));
 }
 
 /// header.stamp in ns since the epoch; an unset (zero) stamp is the receive time.
@@ -93,9 +95,13 @@ Pose poseOf(const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
   return pose;
 }
 
-Pose poseOf(const Eigen::Isometry3d& X) { return poseOf(X.translation(), Eigen::Quaterniond(X.linear())); }
+Pose poseOf(const Eigen::Isometry3d& X) {
+  return poseOf(X.translation(), Eigen::Quaterniond(X.linear()));
+}
 
-Pose at(const Eigen::Vector3d& p) { return poseOf(p, Eigen::Quaterniond::Identity()); }
+Pose at(const Eigen::Vector3d& p) {
+  return poseOf(p, Eigen::Quaterniond::Identity());
+}
 
 /// A pose at p whose +z is `axis` (unit), for cylinders and cones.
 Pose zAlong(const Eigen::Vector3d& p, const Eigen::Vector3d& axis) {
@@ -107,7 +113,9 @@ Pose xAlong(const Eigen::Vector3d& p, const Eigen::Vector3d& axis) {
   return poseOf(p, Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitX(), axis));
 }
 
-Point3 point(const Eigen::Vector3d& p) { return Point3{p.x(), p.y(), p.z()}; }
+Point3 point(const Eigen::Vector3d& p) {
+  return Point3{p.x(), p.y(), p.z()};
+}
 
 std::string fixed(double x, int decimals) {
   std::ostringstream s;
@@ -165,8 +173,8 @@ LinePrimitive rim(const Eigen::Vector3d& apex, const Eigen::Vector3d& axis, doub
   constexpr int kSegments = 48;
   for (int k = 0; k < kSegments; ++k) {
     const double phi = 2.0 * M_PI * k / kSegments;
-    l.points.push_back(point(apex + slant * (std::cos(angle) * axis +
-                                             std::sin(angle) * (std::cos(phi) * u + std::sin(phi) * v))));
+    l.points.push_back(point(
+        apex + slant * (std::cos(angle) * axis + std::sin(angle) * (std::cos(phi) * u + std::sin(phi) * v))));
   }
   return l;
 }
@@ -178,27 +186,31 @@ struct Throttle {
   bool any = false;
   uint64_t last_ns = 0;
   bool admit(uint64_t t_ns) {
-    if (period_ns > 0 && any && t_ns >= last_ns && static_cast<double>(t_ns - last_ns) < period_ns) return false;
+    if (period_ns > 0 && any && t_ns >= last_ns && static_cast<double>(t_ns - last_ns) < period_ns)
+      return false;
     any = true;
     last_ns = t_ns;
     return true;
   }
 };
 
-double periodNs(double rate_hz) { return rate_hz > 0 ? 1e9 / rate_hz : 0.0; }
+double periodNs(double rate_hz) {
+  return rate_hz > 0 ? 1e9 / rate_hz : 0.0;
+}
 
 void checkRate(double value, const char* field) {
   if (!std::isfinite(value) || value < 0 || value > kMaxRateHz) {
-    throw std::invalid_argument(std::string("DerivedChannelsOptions.") + field + ": " + std::to_string(value) +
-                                " Hz is out of range; valid: 0 (every input) to " +
+    throw std::invalid_argument(std::string("DerivedChannelsOptions.") + field + ": " +
+                                std::to_string(value) + " Hz is out of range; valid: 0 (every input) to " +
                                 std::to_string(static_cast<int>(kMaxRateHz)) + " Hz");
   }
 }
 
 const DerivedChannelsOptions& checked(const DerivedChannelsOptions& options) {
   if (options.jpeg_quality < 1 || options.jpeg_quality > 100) {
-    throw std::invalid_argument("DerivedChannelsOptions.jpeg_quality: " + std::to_string(options.jpeg_quality) +
-                                " is out of range; valid: an integer in [1, 100]");
+    throw std::invalid_argument(
+        "DerivedChannelsOptions.jpeg_quality: " + std::to_string(options.jpeg_quality) +
+        " is out of range; valid: an integer in [1, 100]");
   }
   checkRate(options.max_image_rate_hz, "max_image_rate_hz");
   checkRate(options.max_scene_rate_hz, "max_scene_rate_hz");
@@ -226,7 +238,8 @@ LogLevel logLevel(const Value& level) {
 }  // namespace
 
 struct DerivedChannels::Impl {
-  Impl(const RobotPair& p, const Scene& s, const bag::idl::Definitions& types, const DerivedChannelsOptions& o)
+  Impl(const RobotPair& p, const Scene& s, const bag::idl::Definitions& types,
+       const DerivedChannelsOptions& o)
       : pair(p),
         scene(s),
         options(checked(o)),
@@ -235,19 +248,19 @@ struct DerivedChannels::Impl {
         visibility(kin, s),
         trees{ArmFrameTree(p.manipulator, "manipulator"), ArmFrameTree(p.camera_arm, "camera_arm")},
         urdf(combinedUrdf(p)) {
-    for (const auto& [topic, type] : std::map<std::string, std::string>{
-             {kJointStates, "vpsc_msgs::JointState"},
-             {kEeGoal, "vpsc_msgs::EndEffectorGoal"},
-             {kVisibilityTopic, "vpsc_msgs::Visibility"},
-             {kViewpointGoal, "vpsc_msgs::ViewpointGoal"},
-             {kCameraImage, "vpsc_msgs::Image"},
-             {kComponentStatus, "vpsc_msgs::ComponentStatus"}}) {
+    for (const auto& [topic, type] :
+         std::map<std::string, std::string>{{kJointStates, "vpsc_msgs::JointState"},
+                                            {kEeGoal, "vpsc_msgs::EndEffectorGoal"},
+                                            {kVisibilityTopic, "vpsc_msgs::Visibility"},
+                                            {kViewpointGoal, "vpsc_msgs::ViewpointGoal"},
+                                            {kCameraImage, "vpsc_msgs::Image"},
+                                            {kComponentStatus, "vpsc_msgs::ComponentStatus"}}) {
       types_by_topic[topic] = {type, types.find(type)};
     }
     q[0] = Eigen::VectorXd::Zero(p.manipulatorDof());
     q[1] = Eigen::VectorXd::Zero(p.cameraDof());
-    arms_throttle.period_ns = rays_throttle.period_ns = verdict_throttle.period_ns = viewpoint_throttle.period_ns =
-        ee_goal_throttle.period_ns = periodNs(options.max_scene_rate_hz);
+    arms_throttle.period_ns = rays_throttle.period_ns = verdict_throttle.period_ns =
+        viewpoint_throttle.period_ns = ee_goal_throttle.period_ns = periodNs(options.max_scene_rate_hz);
     image_throttle.period_ns = periodNs(options.max_image_rate_hz);
     camera_optical = Eigen::Isometry3d::Identity();
     const Eigen::Vector3d forward = p.camera_optical_axis_link, up = p.camera_up_axis_link;
@@ -272,7 +285,8 @@ struct DerivedChannels::Impl {
 
   Eigen::VectorXd q[2];
   bool have_q[2] = {false, false};
-  Throttle arms_throttle, rays_throttle, verdict_throttle, viewpoint_throttle, ee_goal_throttle, image_throttle;
+  Throttle arms_throttle, rays_throttle, verdict_throttle, viewpoint_throttle, ee_goal_throttle,
+      image_throttle;
   std::map<std::string, std::pair<LogLevel, std::string>> last_status;
   std::vector<VisibilityRay> rays;
   uint64_t skipped = 0;
@@ -309,7 +323,8 @@ struct DerivedChannels::Impl {
     }
     Eigen::VectorXd values(model.numJoints());
     for (int k = 0; k < model.numJoints(); ++k) {
-      values[k] = finite(position.at(static_cast<size_t>(k)), arm_name + " position[" + std::to_string(k) + "]");
+      values[k] =
+          finite(position.at(static_cast<size_t>(k)), arm_name + " position[" + std::to_string(k) + "]");
     }
     const uint64_t stamp_ns = stampNs(m, receive_ns);
     const Time stamp = Time::fromNanoseconds(stamp_ns);
@@ -343,8 +358,8 @@ struct DerivedChannels::Impl {
     all.self_m = -inf;
     collision.forEachClosePair(kin, all, [&](const Contact& c) {
       if (c.same_arm) return;
-      const std::string other_name =
-          c.object >= 0 ? "scene object '" + scene.objects[c.object].name + "'" : capsuleName(c.other_capsule);
+      const std::string other_name = c.object >= 0 ? "scene object '" + scene.objects[c.object].name + "'"
+                                                   : capsuleName(c.other_capsule);
       if (c.clearance_m < clearance[c.capsule]) {
         clearance[c.capsule] = c.clearance_m;
         nearest[c.capsule] = other_name;
@@ -439,10 +454,11 @@ struct DerivedChannels::Impl {
     const uint64_t stamp_ns = stampNs(m, receive_ns);
     const bool visible = m["visible"].number() != 0;
     const std::string counts = std::to_string(static_cast<long long>(m["clear_rays"].number())) + "/" +
-                               std::to_string(static_cast<long long>(m["num_points"].number())) + " rays clear";
+                               std::to_string(static_cast<long long>(m["num_points"].number())) +
+                               " rays clear";
     if (!verdict_throttle.admit(receive_ns)) return;
-    const std::string verdict = (visible ? "visible (" : "hidden: " + m["blocker"].str() + " (") + counts + ", " +
-                                m["source"].str() + ")";
+    const std::string verdict = (visible ? "visible (" : "hidden: " + m["blocker"].str() + " (") + counts +
+                                ", " + m["source"].str() + ")";
     const Time stamp = Time::fromNanoseconds(stamp_ns);
     // In the camera's frame, above the image centre: it stays in view wherever the camera goes.
     SceneEntity e = entity("verdict", "camera_optical", stamp);
@@ -501,8 +517,8 @@ struct DerivedChannels::Impl {
       goal.lines.push_back(rim(t, axis, r_i, d, Color{1.0, 0.3, 0.2, 1.0}));
     }
     goal.texts.push_back(text(t + Eigen::Vector3d(0, 0, 0.12),
-                              mode + (recovering ? " (recovering)" : "") + "  r_o " + fixed(r_o, 2) + " r_i " +
-                                  fixed(r_i, 2) + " rad  d " + fixed(d, 2) + " m"));
+                              mode + (recovering ? " (recovering)" : "") + "  r_o " + fixed(r_o, 2) +
+                                  " r_i " + fixed(r_i, 2) + " rad  d " + fixed(d, 2) + " m"));
     goal.metadata = {{"mode", mode},
                      {"outer_cone_rad", fixed(r_o, 4)},
                      {"inner_cone_rad", fixed(r_i, 4)},
@@ -540,8 +556,9 @@ struct DerivedChannels::Impl {
     const Value& pose = m["pose"];
     const Eigen::Vector3d p = vector3(pose["position"], "pose.position");
     const Value& o = pose["orientation"];
-    const Eigen::Quaterniond q_goal(finite(o["w"], "pose.orientation.w"), finite(o["x"], "pose.orientation.x"),
-                                    finite(o["y"], "pose.orientation.y"), finite(o["z"], "pose.orientation.z"));
+    const Eigen::Quaterniond q_goal(
+        finite(o["w"], "pose.orientation.w"), finite(o["x"], "pose.orientation.x"),
+        finite(o["y"], "pose.orientation.y"), finite(o["z"], "pose.orientation.z"));
     if (!(q_goal.norm() > 1e-6)) throw Unfit("pose.orientation is not a rotation (zero quaternion)");
     const bool engaged = m["engaged"].number() != 0;
     const Time stamp = Time::fromNanoseconds(stamp_ns);
@@ -596,12 +613,14 @@ struct DerivedChannels::Impl {
     if (channels == 0) throw Unfit("encoding '" + encoding + "' is not mono8, bgr8 or rgb8");
     if (w < 1 || h < 1 || w > kMaxImageSidePx || h > kMaxImageSidePx) {
       throw Unfit("image size " + std::to_string(static_cast<long long>(w)) + "x" +
-                  std::to_string(static_cast<long long>(h)) + " px is outside 1.." + std::to_string(kMaxImageSidePx));
+                  std::to_string(static_cast<long long>(h)) + " px is outside 1.." +
+                  std::to_string(kMaxImageSidePx));
     }
     const auto width = static_cast<uint32_t>(w), height = static_cast<uint32_t>(h);
     if (step < static_cast<double>(width) * channels) {
-      throw Unfit("step " + std::to_string(static_cast<long long>(step)) + " is less than width * channels = " +
-                  std::to_string(width * static_cast<uint32_t>(channels)));
+      throw Unfit(
+          "step " + std::to_string(static_cast<long long>(step)) +
+          " is less than width * channels = " + std::to_string(width * static_cast<uint32_t>(channels)));
     }
     const std::string& data = m["data"].str();
     const auto row_bytes = static_cast<size_t>(step);
@@ -659,7 +678,8 @@ struct DerivedChannels::Impl {
         case ShapeType::kBox: {
           CubePrimitive c;
           c.pose = pose;
-          c.size = Vector3{2 * shape.half_extents.x(), 2 * shape.half_extents.y(), 2 * shape.half_extents.z()};
+          c.size =
+              Vector3{2 * shape.half_extents.x(), 2 * shape.half_extents.y(), 2 * shape.half_extents.z()};
           c.color = kSceneObjectColour;
           e.cubes.push_back(c);
           break;
@@ -748,7 +768,7 @@ const std::vector<DerivedChannel>& DerivedChannels::channels() {
 }
 
 const std::vector<std::string>& DerivedChannels::inputTopics() {
-  static const std::vector<std::string> topics = {kJointStates,  kEeGoal,     kVisibilityTopic,
+  static const std::vector<std::string> topics = {kJointStates,   kEeGoal,      kVisibilityTopic,
                                                   kViewpointGoal, kCameraImage, kComponentStatus};
   return topics;
 }
@@ -794,8 +814,14 @@ std::vector<DerivedMessage> DerivedChannels::initialMessages(uint64_t time_ns) c
   return out;
 }
 
-const std::string& DerivedChannels::robotDescriptionUrdf() const { return impl_->urdf; }
-uint64_t DerivedChannels::skippedMessages() const { return impl_->skipped; }
-const std::string& DerivedChannels::lastSkipReason() const { return impl_->skip_reason; }
+const std::string& DerivedChannels::robotDescriptionUrdf() const {
+  return impl_->urdf;
+}
+uint64_t DerivedChannels::skippedMessages() const {
+  return impl_->skipped;
+}
+const std::string& DerivedChannels::lastSkipReason() const {
+  return impl_->skip_reason;
+}
 
 }  // namespace vpsc::foxglove

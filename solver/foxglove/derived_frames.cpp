@@ -37,7 +37,8 @@ urdf::ModelInterfaceSharedPtr parseAgain(const std::string& path) {
 /// A joint's position when no joint state gives it: 0, or the nearest limit if 0 is outside them.
 double defaultPosition(const urdf::Joint& joint) {
   if (!joint.limits || joint.type == urdf::Joint::CONTINUOUS) return 0.0;
-  if (joint.limits->lower < joint.limits->upper) return std::clamp(0.0, joint.limits->lower, joint.limits->upper);
+  if (joint.limits->lower < joint.limits->upper)
+    return std::clamp(0.0, joint.limits->lower, joint.limits->upper);
   return 0.0;
 }
 
@@ -67,7 +68,9 @@ Eigen::Vector3d unitAxis(const urdf::Joint& joint) {
 
 }  // namespace
 
-std::string armPrefix(int arm) { return arm == 0 ? "manipulator/" : "camera_arm/"; }
+std::string armPrefix(int arm) {
+  return arm == 0 ? "manipulator/" : "camera_arm/";
+}
 
 FrameTransform toFrameTransform(const Eigen::Isometry3d& X_parent_child, const std::string& parent,
                                 const std::string& child, const Time& stamp) {
@@ -108,13 +111,15 @@ ArmFrameTree::ArmFrameTree(const ArmSetup& arm, const std::string& arm_name) : p
         if (model.joints()[k].name == j->name) joint.chain_index = k;
       }
       joints_.push_back(joint);
-      if (const urdf::LinkConstSharedPtr child = urdf_model->getLink(j->child_link_name)) pending.push_back(child);
+      if (const urdf::LinkConstSharedPtr child = urdf_model->getLink(j->child_link_name))
+        pending.push_back(child);
     }
   }
 
   // The pair places base_link; the root sits above it through joints off the chain (held at their default).
   const urdf::LinkConstSharedPtr base = urdf_model->getLink(model.baseLink());
-  if (!base) throw ConfigError(model.sourcePath() + ": no link '" + model.baseLink() + "' (the model's base)");
+  if (!base)
+    throw ConfigError(model.sourcePath() + ": no link '" + model.baseLink() + "' (the model's base)");
   Eigen::Isometry3d X_root_base = Eigen::Isometry3d::Identity();
   for (urdf::LinkConstSharedPtr l = base; l && l->parent_joint; l = l->getParent()) {
     const urdf::Joint& j = *l->parent_joint;
@@ -128,9 +133,10 @@ void ArmFrameTree::appendTransforms(const Eigen::VectorXd& q, const Time& stamp,
                                     std::vector<FrameTransform>* out) const {
   out->push_back(toFrameTransform(X_W_root_, "world", prefix_ + root_link_, stamp));
   for (const Joint& j : joints_) {
-    const double position = j.chain_index >= 0 && j.chain_index < q.size() ? q[j.chain_index] : j.default_position;
-    out->push_back(
-        toFrameTransform(j.X_parent_origin * jointMotion(j.type, j.axis, position), j.parent, j.child, stamp));
+    const double position =
+        j.chain_index >= 0 && j.chain_index < q.size() ? q[j.chain_index] : j.default_position;
+    out->push_back(toFrameTransform(j.X_parent_origin * jointMotion(j.type, j.axis, position), j.parent,
+                                    j.child, stamp));
   }
 }
 
@@ -160,8 +166,8 @@ TiXmlElement* originElement(const Eigen::Isometry3d& X) {
 }
 
 /// A visual of one primitive (cylinder along its z, or sphere) at X_link_shape.
-TiXmlElement* visualElement(const Eigen::Isometry3d& X_link_shape, const char* shape, double radius, double length,
-                            const std::string& material_name) {
+TiXmlElement* visualElement(const Eigen::Isometry3d& X_link_shape, const char* shape, double radius,
+                            double length, const std::string& material_name) {
   auto* visual = new TiXmlElement("visual");
   visual->LinkEndChild(originElement(X_link_shape));
   auto* geometry = new TiXmlElement("geometry");
@@ -196,7 +202,8 @@ void appendExtraCapsules(const RobotModel& model, size_t urdf_capsules, const st
     if (length > 1e-9) {
       Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
       X.translation() = 0.5 * (a + b);
-      X.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), (b - a) / length).toRotationMatrix();
+      X.linear() =
+          Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), (b - a) / length).toRotationMatrix();
       link_element->LinkEndChild(visualElement(X, "cylinder", c.capsule.radius, length, material_name));
     }
   }
@@ -209,7 +216,9 @@ void prefixAttribute(TiXmlElement* element, const char* attribute, const std::st
 }
 
 /// The colour an arm's links are drawn in (the URDFs carry collision geometry only).
-const char* armColour(int arm) { return arm == 0 ? "0.55 0.6 0.7 1" : "0.7 0.6 0.5 1"; }
+const char* armColour(int arm) {
+  return arm == 0 ? "0.55 0.6 0.7 1" : "0.7 0.6 0.5 1";
+}
 
 }  // namespace
 
@@ -237,13 +246,15 @@ std::string combinedUrdf(const RobotPair& pair) {
       const urdf::ModelInterfaceSharedPtr parsed = parseAgain(path);
       for (const LinkFrame& link : model.links()) {
         if (const urdf::LinkConstSharedPtr l = parsed->getLink(link.name)) {
-          for (const auto& collision : l->collision_array) urdf_capsules += collision && collision->geometry ? 1 : 0;
+          for (const auto& collision : l->collision_array)
+            urdf_capsules += collision && collision->geometry ? 1 : 0;
         }
       }
     }
     TiXmlDocument source;
     if (!source.LoadFile(path.c_str()) || !source.RootElement()) {
-      throw ConfigError(path + ": the URDF no longer reads as XML (it loaded with the pair; was it changed since?)");
+      throw ConfigError(path +
+                        ": the URDF no longer reads as XML (it loaded with the pair; was it changed since?)");
     }
     // The arm's colour, for the visuals made from its collision geometry.
     const std::string colour_name = prefix + "vpsc_colour";
@@ -275,7 +286,8 @@ std::string combinedUrdf(const RobotPair& pair) {
              c = c->NextSiblingElement("collision")) {
           auto* visual = new TiXmlElement("visual");
           if (const TiXmlElement* origin = c->FirstChildElement("origin")) visual->InsertEndChild(*origin);
-          if (const TiXmlElement* geometry = c->FirstChildElement("geometry")) visual->InsertEndChild(*geometry);
+          if (const TiXmlElement* geometry = c->FirstChildElement("geometry"))
+            visual->InsertEndChild(*geometry);
           auto* material = new TiXmlElement("material");
           material->SetAttribute("name", colour_name);
           visual->LinkEndChild(material);
@@ -284,8 +296,8 @@ std::string combinedUrdf(const RobotPair& pair) {
         }
       }
       if (tag == "link") {
-        appendExtraCapsules(model, urdf_capsules, e->Attribute("name") ? e->Attribute("name") : "", colour_name,
-                            copy);
+        appendExtraCapsules(model, urdf_capsules, e->Attribute("name") ? e->Attribute("name") : "",
+                            colour_name, copy);
       }
       robot->LinkEndChild(copy);
     }

@@ -24,7 +24,8 @@ class ArmFrameTree {
   ArmFrameTree(const ArmSetup& arm, const std::string& arm_name);
 
   /// Appends world -> "<arm>/<root>" and one transform per URDF joint, the chain's joints at q (the model's
-  /// joint order, RobotModel::joints()), joints off the chain at 0 (within their limits), all stamped `stamp`.
+  /// joint order, RobotModel::joints()), joints off the chain at 0 (within their limits), all stamped
+  /// `stamp`.
   void appendTransforms(const Eigen::VectorXd& q, const Time& stamp, std::vector<FrameTransform>* out) const;
 
   const std::string& rootLink() const { return root_link_; }  ///< the URDF's root link (unprefixed)
@@ -50,8 +51,8 @@ class ArmFrameTree {
 /// "world" with fixed joints "world_to_<arm>" at the arms' root poses (ArmFrameTree::X_W_root); numbers as
 /// the files give them. Links without a <visual> get their collision geometry as one, in the arm's colour, so
 /// that a URDF viewer draws the robots (vpsc's URDFs carry collision geometry only), and the pair's extra
-/// capsules (the gripper, the camera housing) are added as a cylinder and two spheres. Transmissions and other
-/// extensions are left out. Throws ConfigError naming the file if an arm's URDF no longer reads.
+/// capsules (the gripper, the camera housing) are added as a cylinder and two spheres. Transmissions and
+/// other extensions are left out. Throws ConfigError naming the file if an arm's URDF no longer reads.
 std::string combinedUrdf(const RobotPair& pair);
 
 /// The frame transform of an isometry (translation, unit quaternion).

@@ -2,7 +2,8 @@
 // recording (tests/data/bags/box_session.mcap) and hand-made graph messages, every output decoded with
 // foxgloveSchemaIdl() and the project's decoder: the frames compose to the project's FK, the scene is the
 // scene file's, the capsules' colours follow their clearance, the JPEG is the image, the calibration the
-// pair's intrinsics, logs come on change only, the combined URDF parses, and bad inputs are skipped and counted.
+// pair's intrinsics, logs come on change only, the combined URDF parses, and bad inputs are skipped and
+// counted.
 #include <gtest/gtest.h>
 #include <urdf_parser/urdf_parser.h>
 
@@ -68,7 +69,9 @@ uint64_t timeNs(const Value& t) {
   return static_cast<uint64_t>(t["sec"].number()) * 1000000000ull + static_cast<uint64_t>(t["nsec"].number());
 }
 
-Eigen::Vector3d vec(const Value& v) { return {v["x"].number(), v["y"].number(), v["z"].number()}; }
+Eigen::Vector3d vec(const Value& v) {
+  return {v["x"].number(), v["y"].number(), v["z"].number()};
+}
 
 Eigen::Isometry3d isometry(const Value& translation, const Value& rotation) {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
@@ -79,7 +82,9 @@ Eigen::Isometry3d isometry(const Value& translation, const Value& rotation) {
   return X;
 }
 
-Eigen::Isometry3d poseOf(const Value& pose) { return isometry(pose["position"], pose["orientation"]); }
+Eigen::Isometry3d poseOf(const Value& pose) {
+  return isometry(pose["position"], pose["orientation"]);
+}
 
 std::string metadata(const Value& entity, const std::string& key) {
   for (const Value& kv : entity["metadata"].elements) {
@@ -131,7 +136,9 @@ std::vector<std::string> jointNames(const RobotModel& model) {
   return names;
 }
 
-std::vector<double> toStd(const Eigen::VectorXd& q) { return std::vector<double>(q.data(), q.data() + q.size()); }
+std::vector<double> toStd(const Eigen::VectorXd& q) {
+  return std::vector<double>(q.data(), q.data() + q.size());
+}
 
 std::string imageCdr(uint64_t stamp_ns, uint32_t width, uint32_t height, const std::string& encoding,
                      uint32_t step, const std::string& data) {
@@ -188,7 +195,8 @@ Eigen::Isometry3d worldPose(const std::map<std::string, std::pair<std::string, E
   std::string f = frame;
   for (size_t depth = 0; f != "world"; ++depth) {
     const auto it = parent_of.find(f);
-    if (it == parent_of.end() || depth > 100) throw std::runtime_error("frame '" + f + "' does not reach world");
+    if (it == parent_of.end() || depth > 100)
+      throw std::runtime_error("frame '" + f + "' does not reach world");
     X = it->second.second * X;
     f = it->second.first;
   }
@@ -205,12 +213,13 @@ std::map<std::string, std::pair<std::string, Eigen::Isometry3d>> parents(const V
 }
 
 double poseError(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
-  return std::max((a.translation() - b.translation()).norm(), (a.linear() - b.linear()).cwiseAbs().maxCoeff());
+  return std::max((a.translation() - b.translation()).norm(),
+                  (a.linear() - b.linear()).cwiseAbs().maxCoeff());
 }
 
 /// Checks one arm's frames of a transforms message against DualArmKinematics (X_W_body * X_body_link) at q.
-void expectFramesMatchFk(const RobotPair& pair, const Value& transforms, int arm, const Eigen::VectorXd& q_arm,
-                         int* links_checked) {
+void expectFramesMatchFk(const RobotPair& pair, const Value& transforms, int arm,
+                         const Eigen::VectorXd& q_arm, int* links_checked) {
   const auto parent_of = parents(transforms);
   DualArmKinematics kin(pair);
   Eigen::VectorXd theta = pair.startConfiguration();
@@ -230,11 +239,11 @@ void expectFramesMatchFk(const RobotPair& pair, const Value& transforms, int arm
 }
 
 TEST(DerivedChannels, TheChannelsAreTheDocumentedOnesWithSchemasInTheFoxgloveIdl) {
-  const std::vector<std::string> topics = {
-      "vpsc/foxglove/transforms", "vpsc/foxglove/scene",        "vpsc/foxglove/arms",
-      "vpsc/foxglove/camera_frustum", "vpsc/foxglove/visibility", "vpsc/foxglove/viewpoint",
-      "vpsc/foxglove/camera/image",   "vpsc/foxglove/camera/calibration", "vpsc/foxglove/log",
-      "/robot_description"};
+  const std::vector<std::string> topics = {"vpsc/foxglove/transforms",   "vpsc/foxglove/scene",
+                                           "vpsc/foxglove/arms",         "vpsc/foxglove/camera_frustum",
+                                           "vpsc/foxglove/visibility",   "vpsc/foxglove/viewpoint",
+                                           "vpsc/foxglove/camera/image", "vpsc/foxglove/camera/calibration",
+                                           "vpsc/foxglove/log",          "/robot_description"};
   const auto& channels = DerivedChannels::channels();
   ASSERT_EQ(channels.size(), topics.size());
   for (size_t i = 0; i < topics.size(); ++i) {
@@ -327,8 +336,9 @@ void replay(const std::string& recording, ReplayCounts* counts) {
         const Value* verdict = entityById(update, "verdict");
         ASSERT_NE(verdict, nullptr);
         EXPECT_EQ(metadata(*verdict, "blocker"), in["blocker"].str());
-        EXPECT_NE((*verdict)["texts"].at(0)["text"].str().find(in["visible"].number() != 0 ? "visible" : "hidden"),
-                  std::string::npos);
+        EXPECT_NE(
+            (*verdict)["texts"].at(0)["text"].str().find(in["visible"].number() != 0 ? "visible" : "hidden"),
+            std::string::npos);
         ++verdicts;
       }
     } else if (topic == "vpsc/component_status") {
@@ -382,21 +392,23 @@ TEST(DerivedChannels, TheJacoPairsFramesAreApartAndComposeToTheProjectsFk) {
       const Eigen::VectorXd q = model.sampleConfiguration(rng);
       std::vector<DerivedMessage> out;
       feed(f.derived, "vpsc/joint_states", 1000 + uint64_t(trial),
-           jointStateCdr(arm == 0 ? "manipulator" : "camera_arm", 5000000000ull + uint64_t(trial), jointNames(model),
-                         toStd(q)),
+           jointStateCdr(arm == 0 ? "manipulator" : "camera_arm", 5000000000ull + uint64_t(trial),
+                         jointNames(model), toStd(q)),
            &out);
       const auto transforms = onChannel(out, 0);
       ASSERT_EQ(transforms.size(), 1u) << f.derived.lastSkipReason();
       const Value t = decodeDerived(transforms[0]);
       for (const Value& one : t["transforms"].elements) {
         const std::string child = one["child_frame_id"].str();
-        EXPECT_TRUE(child.rfind(arm == 0 ? "manipulator/" : "camera_arm/", 0) == 0 || child == "camera_optical")
+        EXPECT_TRUE(child.rfind(arm == 0 ? "manipulator/" : "camera_arm/", 0) == 0 ||
+                    child == "camera_optical")
             << child;
       }
       expectFramesMatchFk(f.pair, t, arm, q, &links_checked);
     }
   }
-  EXPECT_EQ(links_checked, 20 * int(f.pair.manipulator.model.links().size() + f.pair.camera_arm.model.links().size()));
+  EXPECT_EQ(links_checked,
+            20 * int(f.pair.manipulator.model.links().size() + f.pair.camera_arm.model.links().size()));
 }
 
 TEST(DerivedChannels, TheInitialMessagesAreTheScenesObjectsTheFrustumTheCalibrationAndTheUrdf) {
@@ -463,9 +475,11 @@ void expectCombinedUrdf(const Fixture& f) {
       EXPECT_TRUE(combined->getLink(prefix + name)) << prefix << name;
       ++links;
     }
-    for (const auto& [name, joint] : own->joints_) EXPECT_TRUE(combined->getJoint(prefix + name)) << prefix << name;
+    for (const auto& [name, joint] : own->joints_)
+      EXPECT_TRUE(combined->getJoint(prefix + name)) << prefix << name;
     // Mounted where the frame tree puts its root.
-    const urdf::JointConstSharedPtr mount = combined->getJoint(prefix.substr(0, prefix.size() - 1).insert(0, "world_to_"));
+    const urdf::JointConstSharedPtr mount =
+        combined->getJoint(prefix.substr(0, prefix.size() - 1).insert(0, "world_to_"));
     ASSERT_TRUE(mount);
     EXPECT_EQ(mount->child_link_name, prefix + own->getRoot()->name);
     const ArmFrameTree tree(*arms[arm], prefix.substr(0, prefix.size() - 1));
@@ -473,7 +487,8 @@ void expectCombinedUrdf(const Fixture& f) {
     Eigen::Isometry3d X_W_root = Eigen::Isometry3d::Identity();
     X_W_root.translation() = Eigen::Vector3d(origin.position.x, origin.position.y, origin.position.z);
     X_W_root.linear() =
-        Eigen::Quaterniond(origin.rotation.w, origin.rotation.x, origin.rotation.y, origin.rotation.z).toRotationMatrix();
+        Eigen::Quaterniond(origin.rotation.w, origin.rotation.x, origin.rotation.y, origin.rotation.z)
+            .toRotationMatrix();
     EXPECT_LT(poseError(X_W_root, tree.X_W_root()), 1e-9);
     // Every link is drawn: its collision geometry as visuals when the file has none, and the pair's extra
     // capsules (sphere, sphere, cylinder each) on their links.
@@ -486,7 +501,8 @@ void expectCombinedUrdf(const Fixture& f) {
     for (size_t i = urdf_capsules; i < model.capsules().size(); ++i) extra[model.capsules()[i].link] += 3;
     for (const auto& [name, link] : own->links_) {
       EXPECT_EQ(combined->getLink(prefix + name)->visual_array.size(),
-                (link->visual_array.empty() ? link->collision_array.size() : link->visual_array.size()) + extra[name])
+                (link->visual_array.empty() ? link->collision_array.size() : link->visual_array.size()) +
+                    extra[name])
           << prefix << name;
     }
   }
@@ -511,14 +527,15 @@ std::pair<Value, Value> armsAndRays(Fixture& f, const Eigen::VectorXd& theta, ui
                      toStd(theta.tail(f.pair.cameraDof()))),
        &out);
   const auto arms = onChannel(out, 2), rays = onChannel(out, 4);
-  if (arms.size() != 1 || rays.size() != 1) throw std::runtime_error("no arms/rays: " + f.derived.lastSkipReason());
+  if (arms.size() != 1 || rays.size() != 1)
+    throw std::runtime_error("no arms/rays: " + f.derived.lastSkipReason());
   return {decodeDerived(arms[0]), decodeDerived(rays[0])};
 }
 
 std::string capsuleId(const DualArmKinematics& kin, int i) {
   const WorldCapsule& w = kin.capsules[static_cast<size_t>(i)];
-  return std::string(w.arm == 0 ? "manipulator/" : "camera_arm/") + kin.model(w.arm).capsules()[w.model_index].link +
-         "/capsule_" + std::to_string(w.model_index);
+  return std::string(w.arm == 0 ? "manipulator/" : "camera_arm/") +
+         kin.model(w.arm).capsules()[w.model_index].link + "/capsule_" + std::to_string(w.model_index);
 }
 
 void expectColourFollowsClearance(const Value& e) {
@@ -560,7 +577,8 @@ TEST(DerivedChannels, CapsuleColoursFollowClearanceAndACollisionIsRed) {
   const Value& r = rays["entities"].at(0);
   ASSERT_EQ(r["lines"].size(), f.pair.visibility_points_tip.size());
   int green = 0;
-  for (const Value& l : r["lines"].elements) green += l["color"]["g"].number() > 0.5 && l["color"]["r"].number() < 0.5;
+  for (const Value& l : r["lines"].elements)
+    green += l["color"]["g"].number() > 0.5 && l["color"]["r"].number() < 0.5;
   EXPECT_EQ(green, report.clear_rays);
   EXPECT_EQ(metadata(r, "blocker"), checker.describeBlocker(kin, report));
 
@@ -598,7 +616,8 @@ TEST(DerivedChannels, CapsuleColoursFollowClearanceAndACollisionIsRed) {
   bool found = false;
   for (int trial = 0; trial < 2000 && !found; ++trial) {
     Eigen::VectorXd theta(f.pair.dof());
-    theta << f.pair.manipulator.model.sampleConfiguration(rng), f.pair.camera_arm.model.sampleConfiguration(rng);
+    theta << f.pair.manipulator.model.sampleConfiguration(rng),
+        f.pair.camera_arm.model.sampleConfiguration(rng);
     kin.update(theta);
     const DistanceReport d = collision.distances(kin);
     if (!(d.min_arm_scene_m < -0.01)) continue;
@@ -623,8 +642,11 @@ std::string gradient(uint32_t width, uint32_t height, int channels, uint32_t ste
   for (uint32_t v = 0; v < height; ++v) {
     for (uint32_t u = 0; u < width; ++u) {
       for (int c = 0; c < channels; ++c) {
-        const double value = c == 0 ? 255.0 * u / width : c == 1 ? 255.0 * v / height : 128.0 + 60.0 * std::sin(u * 0.02);
-        data[size_t(v) * step + size_t(u) * size_t(channels) + size_t(c)] = static_cast<char>(static_cast<uint8_t>(value));
+        const double value = c == 0   ? 255.0 * u / width
+                             : c == 1 ? 255.0 * v / height
+                                      : 128.0 + 60.0 * std::sin(u * 0.02);
+        data[size_t(v) * step + size_t(u) * size_t(channels) + size_t(c)] =
+            static_cast<char>(static_cast<uint8_t>(value));
       }
     }
   }
@@ -638,8 +660,8 @@ TEST(DerivedChannels, TheImageBecomesAJpegOfItsSizeAndPixelsWithAScaledCalibrati
     const uint32_t width = 640, height = 360, step = width * uint32_t(channels) + 16;  // padded rows
     const std::string pixels = gradient(width, height, channels, step);
     std::vector<DerivedMessage> out;
-    feed(f.derived, "vpsc/camera/image", 10, imageCdr(1700000000000000042ull, width, height, encoding, step, pixels),
-         &out);
+    feed(f.derived, "vpsc/camera/image", 10,
+         imageCdr(1700000000000000042ull, width, height, encoding, step, pixels), &out);
     ASSERT_EQ(out.size(), 2u) << encoding << ": " << f.derived.lastSkipReason();
     const Value image = decodeDerived(onChannel(out, 6).at(0));
     EXPECT_EQ(image["format"].str(), "jpeg");
@@ -658,7 +680,8 @@ TEST(DerivedChannels, TheImageBecomesAJpegOfItsSizeAndPixelsWithAScaledCalibrati
           const int decoded_channel = encoding == "rgb8" ? 2 - c : c;
           const double got = channels == 1 ? decoded.at<uint8_t>(int(v), int(u))
                                            : decoded.at<cv::Vec3b>(int(v), int(u))[decoded_channel];
-          error += std::abs(got - uint8_t(pixels[size_t(v) * step + size_t(u) * size_t(channels) + size_t(c)]));
+          error +=
+              std::abs(got - uint8_t(pixels[size_t(v) * step + size_t(u) * size_t(channels) + size_t(c)]));
         }
       }
     }
@@ -702,15 +725,19 @@ TEST(DerivedChannels, LogsComeOnTheFirstStatusAndOnEveryChangeOnly) {
     LogLevel expected;
   };
   const std::vector<Step> steps = {
-      {"vpsc-solver", 0, "running", true, LogLevel::kInfo},   {"vpsc-solver", 0, "running", false, {}},
-      {"vpsc-arbiter", 0, "running", true, LogLevel::kInfo},  {"vpsc-solver", 1, "running", true, LogLevel::kWarning},
-      {"vpsc-solver", 1, "running", false, {}},               {"vpsc-solver", 1, "slow", true, LogLevel::kWarning},
-      {"vpsc-solver", 2, "slow", true, LogLevel::kError},     {"vpsc-arbiter", 0, "running", false, {}},
+      {"vpsc-solver", 0, "running", true, LogLevel::kInfo},
+      {"vpsc-solver", 0, "running", false, {}},
+      {"vpsc-arbiter", 0, "running", true, LogLevel::kInfo},
+      {"vpsc-solver", 1, "running", true, LogLevel::kWarning},
+      {"vpsc-solver", 1, "running", false, {}},
+      {"vpsc-solver", 1, "slow", true, LogLevel::kWarning},
+      {"vpsc-solver", 2, "slow", true, LogLevel::kError},
+      {"vpsc-arbiter", 0, "running", false, {}},
   };
   for (size_t k = 0; k < steps.size(); ++k) {
     std::vector<DerivedMessage> out;
-    feed(f.derived, "vpsc/component_status", k, statusCdr(steps[k].component, 1000 + k, steps[k].level, steps[k].text),
-         &out);
+    feed(f.derived, "vpsc/component_status", k,
+         statusCdr(steps[k].component, 1000 + k, steps[k].level, steps[k].text), &out);
     ASSERT_EQ(out.size(), steps[k].logs ? 1u : 0u) << k;
     if (!steps[k].logs) continue;
     const Value log = decodeDerived(out[0]);
@@ -734,9 +761,11 @@ TEST(DerivedChannels, BadInputsAreSkippedAndCountedNeverThrown) {
     std::string topic, cdr, reason;
   };
   const std::vector<Bad> bad = {
-      {"vpsc/joint_states", jointStateCdr("manipulator", 1, {ur5.begin(), ur5.end() - 1}, {q.begin(), q.end() - 1}),
+      {"vpsc/joint_states",
+       jointStateCdr("manipulator", 1, {ur5.begin(), ur5.end() - 1}, {q.begin(), q.end() - 1}),
        "5 joint positions"},
-      {"vpsc/joint_states", jointStateCdr("left_arm", 1, ur5, q), "arm 'left_arm' is not in pair 'ur5_sawyer'"},
+      {"vpsc/joint_states", jointStateCdr("left_arm", 1, ur5, q),
+       "arm 'left_arm' is not in pair 'ur5_sawyer'"},
       {"vpsc/joint_states", jointStateCdr("manipulator", 1, ur5, nan_q), "position[2] is not finite"},
       {"vpsc/joint_states", jointStateCdr("manipulator", 1, renamed, q), "joint 1 is 'elbow'"},
       {"vpsc/joint_states", good.substr(0, good.size() / 2), "vpsc/joint_states: "},
@@ -768,7 +797,8 @@ TEST(DerivedChannels, BadInputsAreSkippedAndCountedNeverThrown) {
   const Definitions other = Definitions::parse("module m { @final struct T { int32 x; }; };", "other.idl");
   DerivedChannels bare(f.pair, f.scene, other);
   out.clear();
-  bare.onGraphMessage("vpsc/joint_states", 5, reinterpret_cast<const uint8_t*>(good.data()), good.size(), &out);
+  bare.onGraphMessage("vpsc/joint_states", 5, reinterpret_cast<const uint8_t*>(good.data()), good.size(),
+                      &out);
   EXPECT_TRUE(out.empty());
   EXPECT_EQ(bare.skippedMessages(), 1u);
   EXPECT_NE(bare.lastSkipReason().find("vpsc_msgs::JointState"), std::string::npos) << bare.lastSkipReason();

@@ -37,7 +37,7 @@ struct VisibilityReport {
 /// One line of sight of a query (VisibilityChecker::checkRays): for viewers that draw the rays.
 struct VisibilityRay {
   Eigen::Vector3d point_W = Eigen::Vector3d::Zero();  ///< the sample point on the tool, m
-  Eigen::Vector3d end_W = Eigen::Vector3d::Zero();    ///< where the cast segment ends (just short of the point)
+  Eigen::Vector3d end_W = Eigen::Vector3d::Zero();  ///< where the cast segment ends (just short of the point)
   bool in_view = false;  ///< in front of the camera and inside the image (rays out of view are not cast)
   bool blocked = false;
   int blocking_object = -1;   ///< the first hit found: a scene object index, or
