@@ -37,6 +37,8 @@ if(NOT VPSC_INPUT_ONLY)
   find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc calib3d aruco videoio imgcodecs)
   # The simulated camera: OpenGL 3.3 core through EGL, headless (Mesa's llvmpipe without a GPU).
   find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
+  # The Foxglove WebSocket protocol's requests and replies (header-only, Debian: nlohmann-json3-dev).
+  find_package(nlohmann_json 3 REQUIRED)
 endif()
 
 # Directories the project reads at run time; tests and tools get them as compile-time defaults so that they

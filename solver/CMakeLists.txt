@@ -56,3 +56,10 @@ target_include_directories(vpsc_camera SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(vpsc_camera PUBLIC vpsc_solver ${OpenCV_LIBS})
 add_library(vpsc_render STATIC camera/renderer.cpp)
 target_link_libraries(vpsc_render PUBLIC vpsc_camera OpenGL::OpenGL OpenGL::EGL)
+
+# ---- the Foxglove WebSocket protocol without a socket: subprotocol, channels, frames, client sessions ----
+# The live bridge's websocket server only moves frames through it; DDS-free and websocketpp-free, so it is
+# unit-tested and fuzzed in-process.
+add_library(vpsc_foxglove_protocol STATIC foxglove/ws_protocol.cpp)
+target_include_directories(vpsc_foxglove_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/foxglove)
+target_link_libraries(vpsc_foxglove_protocol PUBLIC vpsc_base PRIVATE nlohmann_json::nlohmann_json)

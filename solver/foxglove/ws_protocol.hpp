@@ -49,11 +49,11 @@ const std::vector<std::string>& serverCapabilities();
 // Channels
 
 struct Channel {
-  uint32_t id = 0;                       ///< assigned by ChannelTable::add, never reused in one table
-  std::string topic;                     ///< "vpsc/joint_states", "vpsc/foxglove/transforms", ...
-  std::string encoding = "cdr";          ///< the messages' encoding
-  std::string schema_name;               ///< "vpsc_msgs::JointStates", "foxglove::FrameTransforms"
-  std::string schema;                    ///< the schema text (OMG IDL)
+  uint32_t id = 0;               ///< assigned by ChannelTable::add, never reused in one table
+  std::string topic;             ///< "vpsc/joint_states", "vpsc/foxglove/transforms", ...
+  std::string encoding = "cdr";  ///< the messages' encoding
+  std::string schema_name;       ///< "vpsc_msgs::JointStates", "foxglove::FrameTransforms"
+  std::string schema;            ///< the schema text (OMG IDL)
   std::string schema_encoding = "omgidl";
   /// The bridge's own flags (not sent to clients). latched: the last message stays valid until replaced and
   /// is sent to each new subscriber at once. bulky: large and frequent (the camera image): a slow client's
@@ -73,8 +73,8 @@ struct LatchedMessage {
 class ChannelTable {
  public:
   /// Adds a channel (its `id` is ignored) and returns its id: 1, 2, ... in the order of adding, never reused
-  /// after a removal (a client caches a schema per id). Throws std::invalid_argument naming the field when the
-  /// topic, encoding, schema name or schema encoding is empty, or when a channel with that topic exists.
+  /// after a removal (a client caches a schema per id). Throws std::invalid_argument naming the field when
+  /// the topic, encoding, schema name or schema encoding is empty, or when a channel with that topic exists.
   uint32_t add(Channel channel);
   /// Removes a channel and its latched message; false when there is no such channel.
   bool remove(uint32_t id);
@@ -84,8 +84,8 @@ class ChannelTable {
   /// Every channel, by id.
   const std::map<uint32_t, Channel>& channels() const { return channels_; }
 
-  /// Keeps `payload` as the channel's latched message (only for a latched channel; false otherwise, and for an
-  /// unknown id). The server calls it with every message of a latched channel, before publishing it.
+  /// Keeps `payload` as the channel's latched message (only for a latched channel; false otherwise, and for
+  /// an unknown id). The server calls it with every message of a latched channel, before publishing it.
   bool setLatched(uint32_t id, uint64_t timestamp_ns, std::shared_ptr<const std::string> payload);
   /// The channel's latched message, nullptr when it has none (yet).
   const LatchedMessage* latched(uint32_t id) const;
@@ -159,18 +159,18 @@ struct DropCount {
 };
 
 struct QueueStats {
-  size_t queued_bytes = 0;      ///< sum of the queued frames' bytes (never above the cap)
+  size_t queued_bytes = 0;  ///< sum of the queued frames' bytes (never above the cap)
   size_t queued_frames = 0;
   size_t max_queued_bytes = 0;  ///< the most queued_bytes has been
   uint64_t taken_frames = 0;    ///< frames handed to the socket
   uint64_t taken_bytes = 0;
-  DropCount dropped;                           ///< every dropped frame (message data and time)
+  DropCount dropped;                                 ///< every dropped frame (message data and time)
   std::map<uint32_t, DropCount> dropped_by_channel;  ///< message data frames dropped, per channel id
-  DropCount dropped_time;                      ///< time frames dropped
+  DropCount dropped_time;                            ///< time frames dropped
 };
 
-/// A client's bounded queue of frames, FIFO. The sum of the queued frames' sizes never exceeds the cap. A push
-/// that would exceed it makes room by dropping queued frames, in this order:
+/// A client's bounded queue of frames, FIFO. The sum of the queued frames' sizes never exceeds the cap. A
+/// push that would exceed it makes room by dropping queued frames, in this order:
 ///   1. the oldest bulky message data frames (any channel),
 ///   2. the oldest frames of the pushed frame's own channel (for a time frame: the oldest time frames),
 ///   3. the oldest message data or time frames of any channel;
@@ -183,6 +183,11 @@ class SendQueue {
  public:
   /// Throws std::invalid_argument when cap_bytes is 0.
   explicit SendQueue(size_t cap_bytes);
+  // Not copyable: its index holds iterators into its own list. Moving keeps them valid (std::list).
+  SendQueue(const SendQueue&) = delete;
+  SendQueue& operator=(const SendQueue&) = delete;
+  SendQueue(SendQueue&&) = default;
+  SendQueue& operator=(SendQueue&&) = default;
 
   enum class PushResult {
     kQueued,         ///< queued (older frames may have been dropped to make room)
@@ -199,6 +204,8 @@ class SendQueue {
   /// Removes every queued message data frame of `channel` (unsubscribed or unadvertised: the client would
   /// not know its subscription id any more). Not counted as dropped. Returns how many were removed.
   size_t removeChannel(uint32_t channel);
+  /// The queued frames, oldest first (valid until the next push, pop or removeChannel).
+  std::vector<const Frame*> frames() const;
 
   size_t capBytes() const { return cap_; }
   const QueueStats& stats() const { return stats_; }
@@ -220,11 +227,12 @@ class SendQueue {
   using Order = std::list<Entry>;
   void dropOldest(Order::iterator it);
   bool dropOldestWhere(bool (*match)(const Key&, const Key&), const Key& pushed);
-  void erase(Order::iterator it);
+  void erase(Order::iterator it, size_t bytes);  // `bytes`: the frame's size (its string may be moved out)
 
   size_t cap_;
+  size_t control_bytes_ = 0;  // the queued control frames' bytes (never dropped)
   uint64_t next_seq_ = 0;
-  Order order_;                                    // every queued frame, oldest first
+  Order order_;                                        // every queued frame, oldest first
   std::map<Key, std::deque<Order::iterator>> by_key_;  // the same frames per drop class, oldest first
   QueueStats stats_;
 };
@@ -279,8 +287,8 @@ class ClientSession {
   void unadvertise(const std::vector<uint32_t>& channel_ids);
 
   /// A message on `channel_id`: queued as message data when this client is subscribed to it (the payload is
-  /// copied once, into the frame); false when it is not subscribed (nothing queued). The frame's bulky flag is
-  /// the channel's.
+  /// copied once, into the frame); false when it is not subscribed or the session asked to close (nothing
+  /// queued). The frame's bulky flag is the channel's.
   bool publish(uint32_t channel_id, uint64_t timestamp_ns, const uint8_t* payload, size_t size);
   /// Queues a time frame.
   void sendTime(uint64_t timestamp_ns);

@@ -52,3 +52,5 @@ vpsc_unit_test(solver_cycle LIBS vpsc_solver_node)
 vpsc_unit_test(solver_replay LIBS vpsc_test_support vpsc_solver)
 # The recorded session replayed through ArbiterCycle in-process: the recorded viewpoint goals, bit for bit.
 vpsc_unit_test(arbiter_replay LIBS vpsc_test_support vpsc_solver)
+# ---- The Foxglove WebSocket protocol without a socket: frames, requests, the send queue ----
+vpsc_unit_test(ws_protocol LIBS vpsc_foxglove_protocol nlohmann_json::nlohmann_json)
