@@ -18,6 +18,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(Threads REQUIRED)
 find_package(NLopt 2.7 REQUIRED)
 find_package(urdfdom REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 
 get_filename_component(root "${CMAKE_CURRENT_SOURCE_DIR}/../.." ABSOLUTE)
 set(sanitizers -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
@@ -29,17 +30,18 @@ add_library(vpsc_fuzz_code STATIC
   ${root}/solver/src/objectives.cpp ${root}/solver/src/dual_arm.cpp ${root}/solver/src/collision.cpp
   ${root}/solver/src/solver.cpp ${root}/solver/src/viewpoint_arbiter.cpp
   ${root}/solver/base/src/crc32.cpp ${root}/solver/formats/operator_packet.cpp
-  ${root}/solver/formats/mcap.cpp ${root}/solver/formats/omgidl.cpp ${root}/solver/formats/bag_file.cpp)
+  ${root}/solver/formats/mcap.cpp ${root}/solver/formats/omgidl.cpp ${root}/solver/formats/bag_file.cpp
+  ${root}/solver/foxglove/ws_protocol.cpp)
 target_include_directories(vpsc_fuzz_code PUBLIC ${root}/solver/base/include ${root}/solver/include
-  ${root}/solver/formats)
+  ${root}/solver/formats ${root}/solver/foxglove)
 target_include_directories(vpsc_fuzz_code SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
 target_compile_options(vpsc_fuzz_code PUBLIC ${sanitizers} PRIVATE -fsanitize=fuzzer-no-link)
 target_link_options(vpsc_fuzz_code PUBLIC ${sanitizers})
 target_compile_definitions(vpsc_fuzz_code PUBLIC VPSC_PARAMS_DIR="${root}/params")
 target_link_libraries(vpsc_fuzz_code PUBLIC Eigen3::Eigen yaml-cpp Threads::Threads NLopt::nlopt
-  ${urdfdom_LIBRARIES})
+  ${urdfdom_LIBRARIES} nlohmann_json::nlohmann_json)
 
-foreach(target params urdf operator_packet mcap)
+foreach(target params urdf operator_packet mcap foxglove_protocol)
   add_executable(fuzz_${target} fuzz_${target}.cpp)
   target_compile_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
   target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets (clang, ASan + UBSan) and runs each: first every kept regression input
 # (tests/fuzz/regressions/TARGET/), then a bounded fuzzing run from seeds made of the project's own files.
-#   tests/fuzz/run.sh [--build-dir DIR] [--seconds S] [--targets params,urdf,operator_packet,mcap]
+#   tests/fuzz/run.sh [--build-dir DIR] [--seconds S] [--targets params,urdf,operator_packet,mcap,foxglove_protocol]
 # Exit 0: nothing found; 1: a crash, a leak, a sanitizer report or a timeout (the input is saved as
 # DIR/artifacts/TARGET-crash-*; copy it into tests/fuzz/regressions/TARGET/ once fixed); 77: no clang or
 # libFuzzer here (skipped). Longer runs: --seconds 3600, or run build/fuzz/fuzz_TARGET by hand (libFuzzer's
@@ -9,7 +9,7 @@
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
-build_dir="$root/build/fuzz" seconds=30 targets="params,urdf,operator_packet,mcap"
+build_dir="$root/build/fuzz" seconds=30 targets="params,urdf,operator_packet,mcap,foxglove_protocol"
 while [ $# -gt 0 ]; do
   case "$1" in
     --build-dir) build_dir="$2"; shift 2 ;;
@@ -21,7 +21,9 @@ while [ $# -gt 0 ]; do
 done
 [[ "$seconds" =~ ^[0-9]+$ ]] && [ "$seconds" -ge 1 ] || { echo "run.sh: --seconds: a whole number >= 1, got '$seconds'" >&2; exit 2; }
 for t in ${targets//,/ }; do
-  case "$t" in params|urdf|operator_packet|mcap) ;; *) echo "run.sh: --targets: unknown '$t' (valid: params, urdf, operator_packet, mcap)" >&2; exit 2 ;; esac
+  case "$t" in params|urdf|operator_packet|mcap|foxglove_protocol) ;;
+    *) echo "run.sh: --targets: unknown '$t' (valid: params, urdf, operator_packet, mcap, foxglove_protocol)" >&2; exit 2 ;;
+  esac
 done
 clang="$(command -v clang++ || true)"
 if [ -z "$clang" ] || ! echo 'extern "C" int LLVMFuzzerTestOneInput(const char*, unsigned long) { return 0; }' |
@@ -38,7 +40,7 @@ cmake --build "$build_dir" --parallel "$(nproc)" > "$build_dir/build.log" 2>&1 |
 # Seeds from the project's own inputs; libFuzzer mutates from them.
 seeds="$build_dir/seeds"
 rm -rf "$seeds"
-mkdir -p "$seeds"/{params,urdf,operator_packet,mcap} "$build_dir/artifacts"
+mkdir -p "$seeds"/{params,urdf,operator_packet,mcap,foxglove_protocol} "$build_dir/artifacts"
 prefixed() {  # prefixed BYTE FILE OUT: the params target's first byte picks the loader
   { printf "\\x$1"; cat "$2"; } > "$3"
 }
@@ -52,6 +54,9 @@ prefixed 03 "$root/params/viewpoint.yaml" "$seeds/params/viewpoint.yaml"
 cp "$root"/params/robots/*.urdf "$seeds/urdf/"
 cp "$root"/tests/data/bags/small.mcap "$root"/tests/data/bags/corrupt/*.mcap "$seeds/mcap/"
 VPSC_FUZZ_WRITE_SEEDS="$seeds/operator_packet" "$build_dir/fuzz_operator_packet" -runs=0 "$seeds/operator_packet" > /dev/null 2>&1
+# A client's session: subscribing, asking for parameters, misbehaving (the target's own record format).
+VPSC_FUZZ_WRITE_SEEDS="$seeds/foxglove_protocol" "$build_dir/fuzz_foxglove_protocol" -runs=0 \
+  "$seeds/foxglove_protocol" > /dev/null 2>&1
 
 # Scratch files of the targets (their inputs as files) in the build folder, removed at the end.
 export TMPDIR="$build_dir/tmp"

@@ -445,6 +445,17 @@ TEST_F(WsSession, MalformedRequestsAreNamed) {
                          "subscribeParameterUpdates, unsubscribeParameterUpdates)");
 }
 
+TEST_F(WsSession, DeeplyNestedJsonAtTheSizeLimitIsAnError) {
+  // 32768 nested arrays: the most a default-sized frame can hold. Parsing and freeing must not recurse per
+  // level into a stack overflow.
+  ClientSession s = opened();
+  const size_t depth = SessionLimits{}.max_text_frame_bytes / 2;
+  EXPECT_EQ(errorFor(s, std::string(depth, '[') + std::string(depth, ']')),
+            "the request is array, expected a JSON object with an 'op'");
+  const std::string nested_op = "{\"op\":" + std::string(depth - 4, '[') + std::string(depth - 4, ']') + "}";
+  EXPECT_EQ(errorFor(s, nested_op).rfind("'op' is array [[[[", 0), 0u);
+}
+
 TEST_F(WsSession, ClientPublishingAndSettingParametersAreRefused) {
   ClientSession s = opened();
   EXPECT_EQ(errorFor(s, R"({"op":"setParameters","parameters":[{"name":"/a","value":1}]})"),
