@@ -61,3 +61,6 @@ vpsc_unit_test(derived_channels LIBS vpsc_foxglove ${urdfdom_LIBRARIES} opencv_c
   INCLUDES ${urdfdom_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS} TIMEOUT 120)
 # The graph's IDL from the source tree: what the bridge compiles in.
 target_compile_definitions(test_derived_channels PRIVATE VPSC_IDL_FILE="${PROJECT_SOURCE_DIR}/idl/vpsc_msgs.idl")
+
+# ---- The Foxglove WebSocket protocol without a socket: frames, requests, the send queue ----
+vpsc_unit_test(ws_protocol LIBS vpsc_foxglove_protocol nlohmann_json::nlohmann_json)
