@@ -44,12 +44,16 @@ Recorder::Recorder(const dds::Participant& participant, RecorderOptions options)
   // are matched as soon as a component's writer is discovered: a recording started before the graph holds the
   // session from its first sample, which lockstep replay of a whole session needs. Other topics are added as
   // their writers appear.
+  // A tap's topics are read too, recorded or not (record --foxglove derives the JPEG channel from the camera
+  // images, which are not recorded unless asked for).
+  if (options_.tap) {
+    for (const std::string& t : options_.tap->topics()) tap_topics_.insert(t);
+  }
   for (const dds::TopicSpec* spec : dds::topics::kAll) {
     const bool named =
         std::find(options_.topics.begin(), options_.topics.end(), spec->name) != options_.topics.end();
-    const bool excluded =
-        std::find(options_.exclude.begin(), options_.exclude.end(), spec->name) != options_.exclude.end();
-    if (named || (options_.topics.empty() && !excluded && spec != &dds::topics::kLockstep)) {
+    if (named || (options_.topics.empty() && stored(spec->name) && spec != &dds::topics::kLockstep) ||
+        tapped(spec->name)) {
       dds::Qos qos(spec->qos);
       dds_builtintopic_endpoint_t ep{};
       ep.topic_name = const_cast<char*>(spec->name);
@@ -58,6 +62,12 @@ Recorder::Recorder(const dds::Participant& participant, RecorderOptions options)
       addStream(ep, nullptr);
     }
   }
+}
+
+bool Recorder::stored(const std::string& topic) const {
+  if (!options_.topics.empty())
+    return std::find(options_.topics.begin(), options_.topics.end(), topic) != options_.topics.end();
+  return std::find(options_.exclude.begin(), options_.exclude.end(), topic) == options_.exclude.end();
 }
 
 Recorder::~Recorder() {
@@ -98,6 +108,8 @@ void Recorder::addStream(const dds_builtintopic_endpoint_t& w, dds::WaitSet* wai
   s->topic = topic;
   s->reliability = reliability;
   s->durability = durability;
+  s->store = stored(topic);
+  s->tapped = tapped(topic);
   std::string type_source;
   const dds_typeinfo_t* type_info = nullptr;
   dds_topic_descriptor_t* discovered = nullptr;  // not touched unless the call succeeds
@@ -153,6 +165,14 @@ void Recorder::addStream(const dds_builtintopic_endpoint_t& w, dds::WaitSet* wai
     pending_conditions_.push_back(s->condition);
   }
 
+  if (!s->store) {
+    if (!options_.quiet) {
+      node::info("record: " + topic + " (" + type + ", " + reliabilityName(reliability) + "/" +
+                 durabilityName(durability) + ") read for the derived channels, not recorded");
+    }
+    streams_.push_back(std::move(s));
+    return;
+  }
   uint16_t schema = 0;
   if (projectDefinitions().find(type)) {
     auto it = schema_of_type_.find(type);
@@ -196,14 +216,7 @@ void Recorder::discover(dds::WaitSet& waitset) {
       if (!ep->topic_name || !ep->type_name) continue;
       const std::string topic = ep->topic_name;
       if (topic.rfind("DCPS", 0) == 0) continue;
-      if (!options_.topics.empty() &&
-          std::find(options_.topics.begin(), options_.topics.end(), topic) == options_.topics.end()) {
-        continue;
-      }
-      if (options_.topics.empty() &&
-          std::find(options_.exclude.begin(), options_.exclude.end(), topic) != options_.exclude.end()) {
-        continue;
-      }
+      if (!stored(topic) && !tapped(topic)) continue;
       addStream(*ep, &waitset);
     }
     dds_return_loan(publications_, samples, n);
@@ -217,10 +230,14 @@ void Recorder::drain(Stream& s) {
     if (!info.valid_data) continue;  // disposes/unregisters: no message
     const uint64_t now = static_cast<uint64_t>(dds_time());
     const uint64_t source = info.source_timestamp > 0 ? static_cast<uint64_t>(info.source_timestamp) : now;
-    mcap_.write(s.channel, now, source, reinterpret_cast<const uint8_t*>(buffer_.data()), buffer_.size());
-    TopicStats& st = stats_[s.topic];
-    ++st.messages;
-    st.bytes += buffer_.size();
+    const auto* bytes = reinterpret_cast<const uint8_t*>(buffer_.data());
+    if (s.store) {
+      mcap_.write(s.channel, now, source, bytes, buffer_.size());
+      TopicStats& st = stats_[s.topic];
+      ++st.messages;
+      st.bytes += buffer_.size();
+    }
+    if (s.tapped) options_.tap->onSample(mcap_, s.topic, now, bytes, buffer_.size());
   }
 }
 
@@ -238,6 +255,7 @@ void Recorder::run() {
                                              : Clock::time_point::max();
   if (!options_.quiet)
     node::info("recording to " + options_.output + " on DDS domain " + std::to_string(participant_.domain()));
+  if (options_.tap) options_.tap->start(mcap_, static_cast<uint64_t>(dds_time()));
   for (;;) {
     const auto wake = options_.batch_ms > 0.0
                           ? Clock::now() + std::chrono::duration_cast<Clock::duration>(

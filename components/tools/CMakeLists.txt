@@ -1,7 +1,8 @@
 # Offline tools and benchmarks: programs that are not nodes of the graph. They use the cores (solver/) and,
 # where they talk to a running graph, the runtime; nothing of the graph uses them.
-add_executable(vpsc-bag vpsc-bag/main.cpp)
-target_link_libraries(vpsc-bag PRIVATE vpsc_bag)
+# --foxglove: the derived Foxglove channels (vpsc_foxglove, DDS-free) written beside the graph's topics.
+add_executable(vpsc-bag vpsc-bag/main.cpp vpsc-bag/foxglove_recording.cpp)
+target_link_libraries(vpsc-bag PRIVATE vpsc_bag vpsc_foxglove)
 add_executable(vpsc-monitor vpsc-monitor/main.cpp)
 target_link_libraries(vpsc-monitor PRIVATE vpsc_node)
 vpsc_node_params(monitor)

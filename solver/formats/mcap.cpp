@@ -95,6 +95,19 @@ std::string channelRecord(const Channel& c) {
   return r;
 }
 
+std::string metadataRecord(const Metadata& m) {
+  std::string b, map;
+  putString(b, m.name);
+  for (const auto& [k, v] : m.entries) {
+    putString(map, k);
+    putString(map, v);
+  }
+  putString(b, map);
+  std::string r;
+  putRecord(r, kMetadata, b);
+  return r;
+}
+
 // ---- decoding: every read is bounds-checked against its record, and errors name the file offset ----
 class Cursor {
  public:
@@ -269,6 +282,23 @@ void McapWriter::write(uint16_t channel_id, uint64_t log_time_ns, uint64_t publi
   if (chunk_records_.size() >= chunk_bytes_) flush();
 }
 
+void McapWriter::addMetadata(const Metadata& metadata) {
+  if (closed_) throw McapError(path_ + ": metadata after close");
+  std::string out = pending_;
+  pending_.clear();
+  closeChunk(&out);
+  const uint64_t offset = file_offset_ + out.size();
+  const std::string record = metadataRecord(metadata);
+  out += record;
+  std::string index;
+  putU64(index, offset);
+  putU64(index, record.size());
+  putString(index, metadata.name);
+  putRecord(metadata_index_records_, kMetadataIndex, index);
+  ++metadata_count_;
+  writeOut(out);
+}
+
 void McapWriter::closeChunk(std::string* out) {
   if (chunk_records_.empty()) return;
   const uint64_t chunk_start = file_offset_ + out->size();
@@ -350,7 +380,7 @@ void McapWriter::close() {
   putU16(st, static_cast<uint16_t>(schemas_.size()));
   putU32(st, static_cast<uint32_t>(channels_.size()));
   putU32(st, 0);  // attachments
-  putU32(st, 0);  // metadata
+  putU32(st, metadata_count_);
   putU32(st, chunk_count_);
   putU64(st, first_ns_);
   putU64(st, last_ns_);
@@ -361,6 +391,7 @@ void McapWriter::close() {
   putString(st, counts);
   putRecord(st_record, kStatistics, st);
   group(kStatistics, st_record);
+  group(kMetadataIndex, metadata_index_records_);
   group(kChunkIndex, chunk_index_records_);
   const uint64_t summary_offset_start = summary_start + summary.size();
   for (const Group& g : groups) {
@@ -392,6 +423,13 @@ void McapWriter::close() {
 const Channel* McapFile::channelOf(const std::string& topic) const {
   for (const auto& [id, c] : channels) {
     if (c.topic == topic) return &c;
+  }
+  return nullptr;
+}
+
+const Metadata* McapFile::metadataOf(const std::string& name) const {
+  for (const Metadata& m : metadata) {
+    if (m.name == name) return &m;
   }
   return nullptr;
 }
@@ -479,9 +517,12 @@ class Parser {
         return;
       case kMessageIndex:
       case kAttachment:
+        if (in_chunk) fail(r.offset, describe(r.op) + " is not allowed inside a Chunk");
+        return;  // indexes are rebuilt from the messages; attachments are not used by vpsc
       case kMetadata:
         if (in_chunk) fail(r.offset, describe(r.op) + " is not allowed inside a Chunk");
-        return;  // indexes are rebuilt from the messages; attachments/metadata are not used by vpsc
+        metadata(r);
+        return;
       case kFooter:
         fail(r.offset, "Footer before DataEnd");
       case kChunkIndex:
@@ -540,6 +581,20 @@ class Parser {
                          c.topic + "')");
     }
     out_->channels[c.id] = c;
+  }
+
+  void metadata(const RawRecord& r) {
+    Cursor b = body(r, "Metadata");
+    Metadata md;
+    md.name = b.str("name");
+    const uint32_t map_len = b.u32("metadata");
+    b.need(map_len, "metadata");
+    Cursor m(name_, b.here(), map_len, b.offset(), "Metadata map");
+    while (m.left() > 0) {
+      std::string k = m.str("metadata key");
+      md.entries[k] = m.str("metadata value");
+    }
+    out_->metadata.push_back(std::move(md));
   }
 
   void message(const RawRecord& r) {

@@ -46,6 +46,13 @@ struct Channel {
   std::map<std::string, std::string> metadata;
 };
 
+/// A Metadata record: a named map of text (e.g. "vpsc": which pair and scene a recording's derived channels
+/// were made with).
+struct Metadata {
+  std::string name;
+  std::map<std::string, std::string> entries;
+};
+
 struct Message {
   uint16_t channel_id = 0;
   uint32_t sequence = 0;
@@ -70,6 +77,9 @@ class McapWriter {
                       const std::map<std::string, std::string>& metadata);
   void write(uint16_t channel_id, uint64_t log_time_ns, uint64_t publish_time_ns, const uint8_t* data,
              size_t size);
+  /// Writes a Metadata record into the data section at once (outside chunks; the open chunk goes out
+  /// first), indexed in the summary by a MetadataIndex record.
+  void addMetadata(const Metadata& metadata);
   /// Writes the open chunk (if any) to the file and flushes it to the kernel.
   void flush();
   /// Flushes, writes DataEnd, the summary and the footer, and closes the file.
@@ -94,7 +104,9 @@ class McapWriter {
   std::string chunk_records_;
   std::map<uint16_t, std::vector<std::pair<uint64_t, uint64_t>>> chunk_index_entries_;
   uint64_t chunk_start_ns_ = 0, chunk_end_ns_ = 0;
-  std::string chunk_index_records_;  // ChunkIndex records for the summary
+  std::string chunk_index_records_;     // ChunkIndex records for the summary
+  std::string metadata_index_records_;  // MetadataIndex records for the summary
+  uint32_t metadata_count_ = 0;
   uint32_t chunk_count_ = 0;
   std::map<uint16_t, uint64_t> channel_counts_;
   std::map<uint16_t, uint32_t> channel_sequence_;
@@ -107,8 +119,9 @@ struct McapFile {
   std::string path;
   std::map<uint16_t, Schema> schemas;
   std::map<uint16_t, Channel> channels;
-  std::vector<Message> messages;  ///< in file order (the recorder writes them in receive order)
-  bool has_summary = false;       ///< false: the recording was interrupted (no DataEnd/summary/footer)
+  std::vector<Message> messages;   ///< in file order (the recorder writes them in receive order)
+  std::vector<Metadata> metadata;  ///< the data section's Metadata records, in file order
+  bool has_summary = false;        ///< false: the recording was interrupted (no DataEnd/summary/footer)
   bool has_data_end = false;
   uint64_t size_bytes = 0;
   uint64_t chunk_count = 0;
@@ -118,6 +131,8 @@ struct McapFile {
   std::string note;  ///< why the summary is missing, when it is
   /// The channel of a topic name, or nullptr.
   const Channel* channelOf(const std::string& topic) const;
+  /// The first Metadata record of that name, or nullptr.
+  const Metadata* metadataOf(const std::string& name) const;
 };
 
 /// Reads and validates `path`; throws McapError naming the file and the byte offset of the first problem.

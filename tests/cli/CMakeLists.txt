@@ -373,3 +373,94 @@ vpsc_cli_test(test_sh.a_skip_the_machine_does_not_forbid_fails_the_run
 # (WILL_FAIL: `true` exits 0, not 3; the output matches PASS; the test must still fail.)
 vpsc_cli_test(expect_exit.a_wrong_exit_status_fails_even_when_the_output_matches
   COMMAND true EXPECT_EXIT 3 PASS "." PROPERTIES WILL_FAIL TRUE)
+
+# ---- vpsc-bag --foxglove: recordings with the derived Foxglove channels (docs/recording-and-replay.md) ----
+# Files are written under foxglove-bag/ in the tests' build folder, one name per test (they may run together).
+set(VPSC_FOX_DIR ${VPSC_TESTS_BINARY_DIR}/foxglove-bag)
+set(VPSC_FOX_PAIR ${CMAKE_SOURCE_DIR}/params/pairs/ur5_sawyer.yaml)
+set(VPSC_FOX_SCENE ${CMAKE_SOURCE_DIR}/params/scenes/box.yaml)
+set(VPSC_FOX_SESSION ${VPSC_BAGS}/box_session.mcap)
+# The committed session exported: info lists the derived channels with messages (all but the camera image and
+# the logs: the session has neither camera images nor component status), every message decodes against its
+# schema, the metadata names the pair and the scene; and every topic of the session is in the export
+# unchanged (the same count and bytes per topic, and the joint states and steps equal field by field).
+vpsc_cli_test(vpsc_bag.export_foxglove_adds_the_derived_channels_and_keeps_every_message
+  COMMAND bash -c "set -e; mkdir -p '${VPSC_FOX_DIR}'; out='${VPSC_FOX_DIR}/session_fox.mcap'; rm -f \"$out\"
+    bag='$<TARGET_FILE:vpsc-bag>'
+    \"$bag\" export --foxglove '${VPSC_FOX_SESSION}' \"$out\" --pair '${VPSC_FOX_PAIR}' --scene '${VPSC_FOX_SCENE}'
+    \"$bag\" info '${VPSC_FOX_SESSION}' > \"$out.in.txt\"; \"$bag\" info \"$out\" > \"$out.out.txt\"
+    per_topic() { awk '/^  vpsc\\// && $1 !~ /^vpsc\\/foxglove\\// {print $1, $2, $6}' \"$1\"; }
+    diff <(per_topic \"$out.in.txt\") <(per_topic \"$out.out.txt\") || { echo 'a topic of the session changed'; exit 1; }
+    for t in 'vpsc/joint_states arm' 'vpsc/steps component'; do set -- $t
+      \"$bag\" compare '${VPSC_FOX_SESSION}' \"$out\" --topic $1 --match header.stamp.sec,header.stamp.nanosec,$2 | tail -1
+    done
+    cat \"$out.out.txt\""
+  PASS "identical within tolerance\ncompare: identical within tolerance\n.*vpsc/foxglove/transforms +[1-9][0-9]* msgs.*  vpsc/foxglove/scene +1 msgs.*  vpsc/foxglove/arms +[1-9][0-9]* msgs.*  vpsc/foxglove/camera_frustum +1 msgs.*  vpsc/foxglove/visibility +[1-9][0-9]* msgs.*  vpsc/foxglove/viewpoint +[1-9][0-9]* msgs.*  vpsc/foxglove/camera/calibration +1 msgs.*  /robot_description +1 msgs +[0-9.]+ Hz +[0-9]+ B  std_msgs::msg::String\ndecoding: +all [0-9]+ messages decode against their schemas\nmetadata: +vpsc: pair=[^\n]*/params/pairs/ur5_sawyer.yaml, pair_name=ur5_sawyer, scene=[^\n]*/params/scenes/box.yaml, scene_name=box\n")
+# A file exported (or recorded) with --foxglove names its pair and scene: exporting it again needs neither flag,
+# and makes the derived channels again instead of adding a second set.
+vpsc_cli_test(vpsc_bag.export_foxglove_again_takes_pair_and_scene_from_the_metadata
+  COMMAND bash -c "set -e; mkdir -p '${VPSC_FOX_DIR}'; a='${VPSC_FOX_DIR}/again_a.mcap' b='${VPSC_FOX_DIR}/again_b.mcap'
+    rm -f \"$a\" \"$b\"; bag='$<TARGET_FILE:vpsc-bag>'
+    \"$bag\" export --foxglove '${VPSC_FOX_SESSION}' \"$a\" --pair '${VPSC_FOX_PAIR}' --scene '${VPSC_FOX_SCENE}' 2>/dev/null
+    \"$bag\" export --foxglove \"$a\" \"$b\"
+    \"$bag\" info \"$b\" > \"$b.txt\"
+    [ \"$(grep -c '^  /robot_description ' \"$b.txt\")\" = 1 ] || { echo 'the derived channels twice'; exit 1; }
+    diff <(\"$bag\" info \"$a\" | grep -v '^file:' | sort) <(grep -v '^file:' \"$b.txt\" | sort) && echo 'the same channels and counts'"
+  PASS "derived channels of the input made again.*with pair 'ur5_sawyer' \\([^)]*/params/pairs/ur5_sawyer.yaml\\), scene 'box'.*the same channels and counts")
+vpsc_cli_test(vpsc_bag.export_foxglove_force_replaces_an_existing_file
+  COMMAND bash -c "set -e; mkdir -p '${VPSC_FOX_DIR}'; out='${VPSC_FOX_DIR}/force.mcap'; echo old > \"$out\"
+    bag='$<TARGET_FILE:vpsc-bag>'
+    \"$bag\" export --foxglove '${VPSC_BAGS}/small.mcap' \"$out\" --pair '${VPSC_FOX_PAIR}' --scene '${VPSC_FOX_SCENE}' --force
+    \"$bag\" info \"$out\""
+  PASS "summary: +yes.*  /robot_description +1 msgs")
+# Refused, each naming the flag or the file (exit 2 before anything is written; a bad recording exit 3).
+foreach(case
+    "export_foxglove_needs_out;2;export: --foxglove needs OUT, the MCAP file to write;export;--foxglove;${VPSC_FOX_SESSION}"
+    "export_foxglove_refuses_out_that_is_the_input;2;OUT '[^']*/bags/\\.\\./bags/small.mcap' is FILE '[^']*/small.mcap' itself;export;--foxglove;${VPSC_BAGS}/small.mcap;${VPSC_BAGS}/../bags/small.mcap;--force"
+    "export_foxglove_refuses_an_existing_out;2;OUT '[^']*/small.mcap' exists. give --force to replace it;export;--foxglove;${VPSC_FOX_SESSION};${VPSC_BAGS}/small.mcap"
+    "export_foxglove_refuses_a_directory_as_out;2;OUT '[^']*/bags/corrupt' is a directory;export;--foxglove;${VPSC_FOX_SESSION};${VPSC_BAGS}/corrupt;--force"
+    "export_foxglove_needs_pair_and_scene_without_metadata;2;--foxglove needs --pair FILE and --scene FILE: [^\n]*box_session.mcap has no 'vpsc' metadata to take them from \\(it was not recorded with --foxglove\\);export;--foxglove;${VPSC_FOX_SESSION};${VPSC_FOX_DIR}/not_written/never.mcap"
+    "export_foxglove_needs_the_scene_too;2;--foxglove needs --scene FILE:;export;--foxglove;${VPSC_FOX_SESSION};${VPSC_FOX_DIR}/not_written/never.mcap;--pair;${VPSC_FOX_PAIR}"
+    "export_foxglove_names_a_missing_pair_file;2;the robot-pair file \\(--pair\\): [^\n]*no_such_pair.yaml;export;--foxglove;${VPSC_FOX_SESSION};${VPSC_FOX_DIR}/not_written/never.mcap;--pair;${VPSC_FOX_DIR}/no_such_pair.yaml;--scene;${VPSC_FOX_SCENE}"
+    "export_foxglove_names_a_bad_scene_file;2;the scene file \\(--scene\\): [^\n]*ur5_sawyer.yaml;export;--foxglove;${VPSC_FOX_SESSION};${VPSC_FOX_DIR}/not_written/never.mcap;--pair;${VPSC_FOX_PAIR};--scene;${VPSC_FOX_PAIR}"
+    "export_foxglove_refuses_topic;2;export: --topic is for --csv. --foxglove writes the whole recording to OUT;export;--foxglove;${VPSC_FOX_SESSION};${VPSC_FOX_DIR}/not_written/never.mcap;--topic;vpsc/mode"
+    "export_foxglove_refuses_csv_too;2;export: --csv and --foxglove exclude each other;export;--foxglove;--csv;${VPSC_FOX_SESSION};${VPSC_FOX_DIR}/not_written/never.mcap"
+    "export_foxglove_refuses_a_file_that_is_not_mcap;3;bad recording: [^\n]*not_mcap.mcap: offset 0: not an MCAP file;export;--foxglove;${VPSC_BAGS}/corrupt/not_mcap.mcap;${VPSC_FOX_DIR}/not_written/never.mcap;--pair;${VPSC_FOX_PAIR};--scene;${VPSC_FOX_SCENE}"
+    "export_foxglove_refuses_a_truncated_recording;3;bad recording: [^\n]*truncated.mcap: .*truncated Chunk record;export;--foxglove;${VPSC_BAGS}/corrupt/truncated.mcap;${VPSC_FOX_DIR}/not_written/never.mcap;--pair;${VPSC_FOX_PAIR};--scene;${VPSC_FOX_SCENE}"
+    "export_foxglove_refuses_a_missing_recording;3;bad recording: [^\n]*no_such.mcap: cannot open;export;--foxglove;${VPSC_FOX_DIR}/no_such.mcap;${VPSC_FOX_DIR}/not_written/never.mcap;--pair;${VPSC_FOX_PAIR};--scene;${VPSC_FOX_SCENE}"
+    "export_csv_refuses_a_second_argument;2;export: a second argument \\('[^']*never.mcap'\\) is the output of --foxglove. a CSV export writes to -o OUT;export;--csv;${VPSC_FOX_SESSION};${VPSC_FOX_DIR}/not_written/never.mcap;--topic;vpsc/mode"
+    "export_csv_still_needs_a_topic;2;export: --csv needs --topic T;export;--csv;${VPSC_FOX_SESSION}"
+    "export_csv_refuses_foxglove_flags;2;export: --pair, --scene and --force are for --foxglove, not --csv;export;--csv;${VPSC_FOX_SESSION};--topic;vpsc/mode;--pair;${VPSC_FOX_PAIR}"
+    "record_foxglove_needs_the_pair;2;record: --foxglove needs --pair FILE: the graph's robot-pair file;record;--foxglove;--scene;${VPSC_FOX_SCENE};--duration;1;-o;${VPSC_FOX_DIR}/not_written/never.mcap"
+    "record_foxglove_needs_the_scene;2;record: --foxglove needs --scene FILE: the graph's scene file;record;--foxglove;--pair;${VPSC_FOX_PAIR};--duration;1;-o;${VPSC_FOX_DIR}/not_written/never.mcap"
+    "record_pair_without_foxglove_is_refused;2;record: --pair is for --foxglove;record;--pair;${VPSC_FOX_PAIR};--duration;1;-o;${VPSC_FOX_DIR}/not_written/never.mcap"
+    "record_foxglove_names_a_missing_pair_file;2;the robot-pair file \\(--pair\\): [^\n]*no_such_pair.yaml;record;--foxglove;--pair;${VPSC_FOX_DIR}/no_such_pair.yaml;--scene;${VPSC_FOX_SCENE};--duration;1;-o;${VPSC_FOX_DIR}/not_written/never.mcap")
+  list(POP_FRONT case name rc expected)
+  vpsc_cli_test(vpsc_bag.${name}
+    COMMAND $<TARGET_FILE:vpsc-bag> ${case}
+    EXPECT_EXIT ${rc} PASS "${expected}" TIMEOUT 30
+    PROPERTIES ENVIRONMENT "VPSC_DOMAIN_ID=198;CYCLONEDDS_URI=file://${CMAKE_SOURCE_DIR}/params/dds/loopback.xml")
+endforeach()
+# The metadata's pair and scene are files on this machine: when the pair file is gone, or now holds another
+# pair, exporting without --pair says so and names the file (a copy of params/ made, exported, then changed).
+vpsc_cli_test(vpsc_bag.export_foxglove_names_a_stored_pair_that_is_gone_or_changed
+  COMMAND bash -c "mkdir -p '${VPSC_FOX_DIR}'; d='${VPSC_FOX_DIR}/stored'; rm -rf \"$d\" \"$d-moved\"; mkdir -p \"$d\"
+    cp -r '${CMAKE_SOURCE_DIR}/params/pairs' '${CMAKE_SOURCE_DIR}/params/robots' '${CMAKE_SOURCE_DIR}/params/scenes' \"$d/\"
+    bag='$<TARGET_FILE:vpsc-bag>'; rec=\"${VPSC_FOX_DIR}/stored.mcap\"; rm -f \"$rec\"
+    \"$bag\" export --foxglove '${VPSC_BAGS}/small.mcap' \"$rec\" --pair \"$d/pairs/ur5_sawyer.yaml\" --scene \"$d/scenes/box.yaml\" 2>/dev/null || exit 1
+    sed -i 's/^name: ur5_sawyer/name: renamed_pair/' \"$d/pairs/ur5_sawyer.yaml\"
+    \"$bag\" export --foxglove \"$rec\" \"${VPSC_FOX_DIR}/not_written/never.mcap\" 2>&1 | grep ERROR; echo \"status \${PIPESTATUS[0]}\"
+    mv \"$d\" \"$d-moved\"
+    \"$bag\" export --foxglove \"$rec\" \"${VPSC_FOX_DIR}/not_written/never.mcap\" 2>&1 | grep ERROR; echo \"status \${PIPESTATUS[0]}\"
+    \"$bag\" export --foxglove \"$rec\" \"${VPSC_FOX_DIR}/stored_again.mcap\" --pair '${VPSC_FOX_PAIR}' --scene '${VPSC_FOX_SCENE}' --force 2>&1 | grep -o 'foxglove: [0-9]* derived messages'; echo \"status \${PIPESTATUS[0]}\""
+  PASS "the pair file [^\n]*stored.mcap's metadata names \\([^\n]*/stored/pairs/ur5_sawyer.yaml, pair 'ur5_sawyer'\\) now holds pair 'renamed_pair'; give --pair FILE\nstatus 2\n[^\n]*the robot-pair file \\(--pair\\): [^\n]*stored/pairs/ur5_sawyer.yaml[^\n]* -- the pair and scene come from [^\n]*stored.mcap's metadata; give --pair FILE / --scene FILE\nstatus 2\nfoxglove: [0-9]+ derived messages\nstatus 0")
+# play sends graph topics only: a derived channel named with --topics is refused (before any DDS entity), and
+# a --foxglove file plays its graph topics, saying the derived ones are not published.
+vpsc_cli_test(vpsc_bag.play_refuses_a_derived_foxglove_channel
+  COMMAND bash -c "mkdir -p '${VPSC_FOX_DIR}'; out='${VPSC_FOX_DIR}/play.mcap'; bag='$<TARGET_FILE:vpsc-bag>'
+    \"$bag\" export --foxglove '${VPSC_BAGS}/small.mcap' \"$out\" --pair '${VPSC_FOX_PAIR}' --scene '${VPSC_FOX_SCENE}' --force 2>/dev/null || exit 1
+    \"$bag\" play \"$out\" --topics vpsc/foxglove/scene 2>&1 | grep ERROR; echo \"status \${PIPESTATUS[0]}\"
+    \"$bag\" play \"$out\" --fast --delay 0 2>&1 | grep 'play:'; echo \"status \${PIPESTATUS[0]}\""
+  PASS "'vpsc/foxglove/scene' is a derived Foxglove channel \\(record/export --foxglove\\), not a graph topic: play publishes graph topics only\nstatus 2\n[^\n]*play: the 10 derived Foxglove channels are not published\n.*play: sent [0-9]+ messages\nstatus 0"
+  TIMEOUT 60
+  PROPERTIES ENVIRONMENT "VPSC_DOMAIN_ID=198;CYCLONEDDS_URI=file://${CMAKE_SOURCE_DIR}/params/dds/loopback.xml")

@@ -107,3 +107,8 @@ else()
     COMMAND sh -c "echo 'fastdds_interop: skipped: Fast DDS not found at configure time (Debian: fastddsgen libfastrtps-dev libfastcdr-dev; launch-scripts/setup.sh installs them, then re-run cmake)'; exit 77"
     TIMEOUT 240 PASS "${fastdds_pass}" PROPERTIES SKIP_RETURN_CODE 77)
 endif()
+
+# ---- vpsc-bag record --foxglove: a short graph with the rendered camera recorded with the derived channels ----
+vpsc_integration_script(vpsc_bag.record_foxglove_has_the_jpeg_camera_and_transforms
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bag_record_foxglove.sh ${CMAKE_BINARY_DIR} 197
+  TIMEOUT 120 PASS "record --foxglove: the recording has the JPEG camera channel")

@@ -1,11 +1,13 @@
 // vpsc-bag: records the graph's DDS topics into MCAP files (the ROS 2 / Foxglove recording format), shows
 // what a file holds, replays it (with the recorded timing, or in lockstep with one component), exports a
-// topic as CSV, and compares two recordings of a topic field by field.
+// topic as CSV, and compares two recordings of a topic field by field. With --foxglove, record and export
+// also write the Foxglove channels derived from the graph's topics (foxglove_recording.hpp).
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -17,10 +19,13 @@
 #include "bag_file.hpp"
 #include "dds.hpp"
 #include "dds_raw.hpp"
+#include "foxglove_recording.hpp"
+#include "known_types.hpp"
 #include "node.hpp"
 #include "recorded_steps.hpp"
 #include "recorder.hpp"
 #include "vpsc/cli.hpp"
+#include "vpsc/errors.hpp"
 
 namespace {
 
@@ -32,6 +37,8 @@ using cli::UsageError;
 struct RecordArgs {
   RecorderOptions recorder;
   bool all = false;
+  bool foxglove = false;
+  std::string pair, scene;
 };
 struct InfoArgs {
   std::string file;
@@ -46,6 +53,9 @@ struct PlayArgs {
 struct ExportArgs {
   std::string file, topic, out;
   bool csv = false;
+  // --foxglove: a new MCAP file, OUT (the second argument), with the derived channels added.
+  bool foxglove = false, force = false;
+  std::string foxglove_out, pair, scene;
 };
 struct CompareArgs {
   std::string expected, actual, topic;
@@ -88,7 +98,13 @@ cli::Program commandLine(BagArgs& a) {
          cli::number("--batch-ms", "MS", &r.batch_ms, 0.0, 1000.0, "ms",
                      "take samples every MS instead of on each one (fewer wake-ups; log times up to MS "
                      "late; 0: on each one)"),
-         cli::flag("--quiet", &r.quiet, "no log line per topic found, nor the start line")}},
+         cli::flag("--quiet", &r.quiet, "no log line per topic found, nor the start line"),
+         cli::flag("--foxglove", &a.record.foxglove,
+                   "also write the Foxglove channels derived from the graph (3D, camera as JPEG, logs, "
+                   "/robot_description; reads the camera images for the JPEG channel even when they are not "
+                   "recorded); needs --pair and --scene"),
+         cli::path("--pair", "FILE", &a.record.pair, "--foxglove: the graph's robot-pair file"),
+         cli::path("--scene", "FILE", &a.record.scene, "--foxglove: the graph's scene file")}},
        {"vpsc-bag",
         "info",
         "Duration, topics, types, message counts, rates and QoS of a recording.",
@@ -114,11 +130,25 @@ cli::Program commandLine(BagArgs& a) {
                      "--lockstep: give up when the component has not run a step within S seconds")}},
        {"vpsc-bag",
         "export",
-        "Decoded samples of one topic as CSV (log_time_ns, publish_time_ns, then one column per field).",
+        "Decoded samples of one topic as CSV (log_time_ns, publish_time_ns, then one column per field); or,\n"
+        "with --foxglove FILE OUT, a new recording OUT: every channel and message of FILE unchanged, plus "
+        "the\n"
+        "Foxglove channels derived from them (made with the pair and scene of --pair/--scene, or those FILE\n"
+        "names when it was recorded with --foxglove).",
         {cli::path("", "FILE", &e.file, "the recording"),
-         cli::text("--topic", "T", &e.topic, "the topic to export").required(),
-         cli::flag("--csv", &e.csv, "CSV (the only export format)").required(),
-         cli::path("--output", "OUT", &e.out, "write to OUT").alias("-o").defaultText("standard output")}},
+         cli::path("", "OUT", &e.foxglove_out, "--foxglove: the MCAP file to write").optional(),
+         cli::text("--topic", "T", &e.topic, "the topic to export (CSV)"),
+         cli::flag("--csv", &e.csv, "CSV of one topic").oneOf("format").required(),
+         cli::path("--output", "OUT", &e.out, "write the CSV to OUT")
+             .alias("-o")
+             .defaultText("standard output"),
+         cli::flag("--foxglove", &e.foxglove, "a new MCAP file OUT with the derived Foxglove channels added")
+             .oneOf("format"),
+         cli::path("--pair", "FILE", &e.pair, "--foxglove: the robot-pair file")
+             .defaultText("the one FILE's metadata names"),
+         cli::path("--scene", "FILE", &e.scene, "--foxglove: the scene file")
+             .defaultText("the one FILE's metadata names"),
+         cli::flag("--force", &e.force, "--foxglove: replace OUT if it exists")}},
        {"vpsc-bag",
         "compare",
         "Matches the samples of a topic by the --match fields (e.g. cycle,arm) and compares every other\n"
@@ -139,7 +169,25 @@ cli::Program commandLine(BagArgs& a) {
 // ------------------------------------------------------------------------------------------------ record
 
 int record(const RecordArgs& args) {
+  if (!args.foxglove && (!args.pair.empty() || !args.scene.empty())) {
+    throw UsageError(std::string("record: ") + (args.pair.empty() ? "--scene" : "--pair") +
+                     " is for --foxglove (the derived channels are made with the pair and the scene); give "
+                     "--foxglove too, or leave it out");
+  }
+  if (args.foxglove && (args.pair.empty() || args.scene.empty())) {
+    throw UsageError(std::string("record: --foxglove needs ") +
+                     (args.pair.empty() ? "--pair FILE" : "--scene FILE") + ": the graph's " +
+                     (args.pair.empty() ? "robot-pair file (e.g. params/pairs/ur5_sawyer.yaml)"
+                                        : "scene file (e.g. params/scenes/box.yaml)") +
+                     ", as the graph's components were given");
+  }
+  // Loaded before any DDS entity exists: a bad pair or scene file exits 2 naming it.
+  std::unique_ptr<FoxgloveRecording> foxglove;
   RecorderOptions o = args.recorder;
+  if (args.foxglove) {
+    foxglove = std::make_unique<FoxgloveRecording>(args.pair, args.scene, projectDefinitions());
+    o.tap = foxglove.get();
+  }
   // Raw camera frames are ~20 MB/s (640x360 bgr8 at 30 Hz): recorded only when asked for.
   if (!args.all) o.exclude = {dds::topics::kCameraImage.name};
   if (o.output.empty()) {
@@ -158,6 +206,9 @@ int record(const RecordArgs& args) {
   }
   node::info("recorded " + std::to_string(total) + " messages (" + std::to_string(bytes) +
              " bytes of CDR) on " + std::to_string(recorder.stats().size()) + " topics into " + o.output);
+  if (foxglove) {
+    for (const std::string& line : foxglove->report()) node::info(line);
+  }
   return 0;
 }
 
@@ -235,6 +286,11 @@ int info(const InfoArgs& args) {
       std::cout << "    " << f.channels.at(id).topic << ": " << c.undecodable << " of " << c.messages
                 << " do not decode; first: " << c.first_error << "\n";
     }
+  }
+  for (const Metadata& m : f.metadata) {
+    std::string entries;
+    for (const auto& [k, v] : m.entries) entries += (entries.empty() ? "" : ", ") + k + "=" + v;
+    std::cout << "metadata:  " << m.name << ": " << entries << "\n";
   }
   if (f.skipped_private_records)
     std::cout << "skipped:   " << f.skipped_private_records << " private records\n";
@@ -547,6 +603,34 @@ int playLockstep(const BagFile& bag, const std::string& component, double step_t
   return 0;
 }
 
+/// The topics `play` sends: --topics, or every graph topic of the file. The derived Foxglove channels of a
+/// --foxglove recording are not graph topics: never published.
+std::vector<std::string> playedTopics(const McapFile& f, const std::vector<std::string>& requested) {
+  auto derived = [&](const Channel& c) { return c.metadata.count(kDerivedChannelKey) > 0; };
+  for (const std::string& t : requested) {
+    const Channel* c = f.channelOf(t);
+    if (c && derived(*c)) {
+      throw UsageError("play: --topics: '" + t +
+                       "' is a derived Foxglove channel (record/export --foxglove), "
+                       "not a graph topic: play publishes graph topics only");
+    }
+  }
+  if (!requested.empty()) return requested;
+  std::vector<std::string> graph;
+  size_t skipped = 0;
+  for (const auto& [id, c] : f.channels) {
+    if (derived(c))
+      ++skipped;
+    else
+      graph.push_back(c.topic);
+  }
+  if (skipped == 0) return requested;  // every topic
+  if (graph.empty())
+    throw UsageError("play: " + f.path + " holds only derived Foxglove channels: nothing to play");
+  node::info("play: the " + std::to_string(skipped) + " derived Foxglove channels are not published");
+  return graph;
+}
+
 int play(const PlayArgs& args) {
   const std::string& path = args.file;
   const BagFile bag(path);  // validated before any DDS entity exists
@@ -556,7 +640,8 @@ int play(const PlayArgs& args) {
           "play: --lockstep replays every recorded step once; --loop/--fast/--topics/--start do not apply");
     return playLockstep(bag, args.lockstep, args.step_timeout_s);
   }
-  return playTimed(bag, args.topics, args.fast ? 0.0 : args.rate, args.loop, args.start_s, args.delay_s);
+  return playTimed(bag, playedTopics(bag.file(), args.topics), args.fast ? 0.0 : args.rate, args.loop,
+                   args.start_s, args.delay_s);
 }
 
 // ------------------------------------------------------------------------------------------------ export
@@ -568,7 +653,17 @@ std::string csvCell(const std::string& s) {
   return q + "\"";
 }
 
+int exportFoxglove(const ExportArgs& args);
+
 int exportCsv(const ExportArgs& args) {
+  if (args.foxglove) return exportFoxglove(args);
+  if (!args.foxglove_out.empty()) {
+    throw UsageError("export: a second argument ('" + args.foxglove_out +
+                     "') is the output of --foxglove; a CSV export writes to -o OUT");
+  }
+  if (!args.pair.empty() || !args.scene.empty() || args.force)
+    throw UsageError("export: --pair, --scene and --force are for --foxglove, not --csv");
+  if (args.topic.empty()) throw UsageError("export: --csv needs --topic T, the topic to export");
   const std::string &path = args.file, &topic = args.topic, &out = args.out;
   const BagFile bag(path);
   const Channel* c = bag.file().channelOf(topic);
@@ -609,6 +704,199 @@ int exportCsv(const ExportArgs& args) {
   if (!os) throw std::runtime_error("export: write failed");
   if (!out.empty())
     node::info("export: " + std::to_string(rows.size()) + " samples of " + topic + " to " + out);
+  return 0;
+}
+
+// ------------------------------------------------------------------------------------- export --foxglove
+
+/// The definitions the graph's topics of `f` are decoded with for the derivation: the IDL its input topics'
+/// schemas store (a recording made before an IDL change decodes with its own IDL); nullptr when it has none
+/// of them (then the compiled-in IDL).
+std::unique_ptr<idl::Definitions> graphTypesOf(const McapFile& f) {
+  std::string text, from;
+  for (const std::string& topic : foxglove::DerivedChannels::inputTopics()) {
+    const Channel* c = f.channelOf(topic);
+    if (!c || c->schema_id == 0) continue;
+    const Schema& sc = f.schemas.at(c->schema_id);
+    if (sc.encoding != "omgidl") continue;
+    if (from.empty()) {
+      text = sc.data;
+      from = topic;
+    } else if (sc.data != text) {
+      throw McapError(f.path + ": the schemas of '" + from + "' and '" + topic +
+                      "' are different IDL texts; export --foxglove decodes the graph's topics with one IDL");
+    }
+  }
+  if (from.empty()) return nullptr;
+  try {
+    return std::make_unique<idl::Definitions>(
+        idl::Definitions::parse(text, f.path + ": schema of '" + from + "'"));
+  } catch (const idl::IdlError& e) {
+    throw McapError(e.what());
+  }
+}
+
+int exportFoxglove(const ExportArgs& args) {
+  namespace fs = std::filesystem;
+  const std::string &in = args.file, &out = args.foxglove_out;
+  if (out.empty()) {
+    throw UsageError(
+        "export: --foxglove needs OUT, the MCAP file to write (vpsc-bag export --foxglove FILE OUT)");
+  }
+  if (!args.topic.empty() || !args.out.empty()) {
+    throw UsageError(std::string("export: ") + (args.topic.empty() ? "-o/--output" : "--topic") +
+                     " is for --csv; --foxglove writes the whole recording to OUT ('" + out + "')");
+  }
+  std::error_code ec;
+  if (fs::exists(out, ec)) {
+    if (fs::equivalent(in, out, ec)) {
+      throw UsageError(
+          "export: OUT '" + out + "' is FILE '" + in +
+          "' itself: --foxglove writes a new file and never changes the recording; give another OUT");
+    }
+    if (fs::is_directory(out, ec))
+      throw UsageError("export: OUT '" + out + "' is a directory; give the path of the MCAP file to write");
+    if (!args.force) throw UsageError("export: OUT '" + out + "' exists; give --force to replace it");
+  }
+  const BagFile bag(in);  // a bad recording: McapError, exit 3
+  const McapFile& f = bag.file();
+
+  // The pair and the scene: the flags, else what a --foxglove recording stored.
+  std::string pair = args.pair, scene = args.scene;
+  FoxgloveSources stored;
+  const Metadata* md = f.metadataOf(kFoxgloveMetadataName);
+  if (pair.empty() || scene.empty()) {
+    const std::string missing = pair.empty() && scene.empty() ? "--pair FILE and --scene FILE"
+                                : pair.empty()                ? "--pair FILE"
+                                                              : "--scene FILE";
+    if (!md) {
+      throw UsageError("export: --foxglove needs " + missing + ": " + in + " has no '" +
+                       kFoxgloveMetadataName +
+                       "' metadata to take them from (it was not recorded with --foxglove)");
+    }
+    stored = sourcesFromMetadata(*md, in);
+    if (pair.empty()) pair = stored.pair_file;
+    if (scene.empty()) scene = stored.scene_file;
+  }
+  auto from_metadata = [&](bool is_pair) {
+    return std::string("the ") + (is_pair ? "pair" : "scene") + " file " + in + "'s metadata names (" +
+           (is_pair ? stored.pair_file : stored.scene_file) + ", " + (is_pair ? "pair '" : "scene '") +
+           (is_pair ? stored.pair_name : stored.scene_name) + "')";
+  };
+  const std::unique_ptr<idl::Definitions> graph_types = graphTypesOf(f);
+  std::unique_ptr<FoxgloveRecording> foxglove;
+  try {
+    foxglove =
+        std::make_unique<FoxgloveRecording>(pair, scene, graph_types ? *graph_types : projectDefinitions());
+  } catch (const ConfigError& e) {
+    const bool pair_stored = args.pair.empty(), scene_stored = args.scene.empty();
+    if (!pair_stored && !scene_stored) throw;  // both given: the error names the file
+    throw UsageError("export: " + std::string(e.what()) + " -- " +
+                     (pair_stored && scene_stored ? "the pair and scene come from " + in + "'s metadata"
+                      : pair_stored               ? from_metadata(true)
+                                                  : from_metadata(false)) +
+                     "; give --pair FILE / --scene FILE");
+  }
+  if (args.pair.empty() && foxglove->sources().pair_name != stored.pair_name) {
+    throw UsageError("export: " + from_metadata(true) + " now holds pair '" + foxglove->sources().pair_name +
+                     "'; give --pair FILE");
+  }
+  if (args.scene.empty() && foxglove->sources().scene_name != stored.scene_name) {
+    throw UsageError("export: " + from_metadata(false) + " now holds scene '" +
+                     foxglove->sources().scene_name + "'; give --scene FILE");
+  }
+
+  // The derived channels of an earlier --foxglove recording or export are made again from the graph's topics
+  // -- but the camera's JPEG images and calibration only when the file has the raw images (recorded with
+  // --all); without them the recorded ones are kept as they are.
+  auto has_messages = [&](const std::string& topic) {
+    const Channel* c = f.channelOf(topic);
+    if (!c) return false;
+    for (const Message& m : f.messages) {
+      if (m.channel_id == c->id) return true;
+    }
+    return false;
+  };
+  std::vector<std::string> kept;
+  if (!has_messages(dds::topics::kCameraImage.name)) {
+    for (const std::string& t : FoxgloveRecording::cameraTopics()) {
+      if (f.channelOf(t)) kept.push_back(t);
+    }
+  }
+  foxglove->omit(kept);
+  auto made_again = [&](const Channel& c) {
+    if (std::find(kept.begin(), kept.end(), c.topic) != kept.end()) return false;
+    return FoxgloveRecording::isDerivedTopic(c.topic) || c.metadata.count(kDerivedChannelKey) > 0;
+  };
+  std::string kept_list;
+  for (const std::string& t : kept) kept_list += (kept_list.empty() ? "" : ", ") + t;
+
+  // Written beside OUT and renamed when complete: a failed export leaves no half file under OUT's name.
+  const std::string partial = out + ".partial";
+  uint64_t copied = 0, replaced = 0;
+  try {
+    McapWriter w(partial, "vpsc-bag");
+    std::map<uint16_t, uint16_t> schema_ids, channel_ids;
+    for (const auto& [id, c] : f.channels) {
+      if (made_again(c)) {
+        ++replaced;
+        continue;
+      }
+      uint16_t schema = 0;
+      if (c.schema_id != 0) {
+        auto it = schema_ids.find(c.schema_id);
+        if (it == schema_ids.end()) {
+          const Schema& sc = f.schemas.at(c.schema_id);
+          it = schema_ids.emplace(c.schema_id, w.addSchema(sc.name, sc.encoding, sc.data)).first;
+        }
+        schema = it->second;
+      }
+      channel_ids[id] = w.addChannel(schema, c.topic, c.message_encoding, c.metadata);
+    }
+    for (const Metadata& m : f.metadata) {
+      if (m.name != kFoxgloveMetadataName) w.addMetadata(m);
+    }
+    uint64_t first = UINT64_MAX;
+    for (const Message& m : f.messages) first = std::min(first, m.log_time_ns);
+    if (first == UINT64_MAX) {  // no messages: the latched ones at the time of the export
+      first = static_cast<uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                        std::chrono::system_clock::now().time_since_epoch())
+                                        .count());
+    }
+    // The latched messages first (the scene, the frustum, the calibration, the URDF), at the first log time.
+    foxglove->start(w, first);
+    const std::vector<std::string>& inputs = foxglove::DerivedChannels::inputTopics();
+    for (const Message& m : f.messages) {
+      auto it = channel_ids.find(m.channel_id);
+      if (it == channel_ids.end()) continue;  // a replaced derived channel
+      const auto* data = reinterpret_cast<const uint8_t*>(m.data.data());
+      w.write(it->second, m.log_time_ns, m.publish_time_ns, data, m.data.size());
+      ++copied;
+      const std::string& topic = f.channels.at(m.channel_id).topic;
+      if (std::find(inputs.begin(), inputs.end(), topic) != inputs.end())
+        foxglove->onSample(w, topic, m.log_time_ns, data, m.data.size());
+    }
+    w.close();
+  } catch (const McapError& e) {  // writing OUT (the input was read whole before): not a bad recording
+    fs::remove(partial, ec);
+    throw std::runtime_error(std::string("export: ") + e.what());
+  } catch (...) {
+    fs::remove(partial, ec);
+    throw;
+  }
+  fs::rename(partial, out, ec);
+  if (ec) {
+    const std::string why = ec.message();
+    fs::remove(partial, ec);
+    throw std::runtime_error("export: cannot move the written file " + partial + " to " + out + ": " + why);
+  }
+  node::info(
+      "export: " + std::to_string(copied) + " messages of " + in + " copied on " +
+      std::to_string(f.channels.size() - replaced) + " channels" +
+      (replaced ? " (" + std::to_string(replaced) + " derived channels of the input made again)" : "") +
+      (kept.empty() ? "" : " (kept as recorded, no raw camera images to make them from: " + kept_list + ")") +
+      " into " + out);
+  for (const std::string& line : foxglove->report()) node::info(line);
   return 0;
 }
 
