@@ -464,3 +464,11 @@ vpsc_cli_test(vpsc_bag.play_refuses_a_derived_foxglove_channel
   PASS "'vpsc/foxglove/scene' is a derived Foxglove channel \\(record/export --foxglove\\), not a graph topic: play publishes graph topics only\nstatus 2\n[^\n]*play: the 10 derived Foxglove channels are not published\n.*play: sent [0-9]+ messages\nstatus 0"
   TIMEOUT 60
   PROPERTIES ENVIRONMENT "VPSC_DOMAIN_ID=198;CYCLONEDDS_URI=file://${CMAKE_SOURCE_DIR}/params/dds/loopback.xml")
+# The reference TypeScript reader (tests/mcap-check: @mcap/core as a stream and through its indexes, every
+# topic's first message decoded by @foxglove/omgidl-serialization with the stored schema) on an export.
+vpsc_cli_test(vpsc_bag.reference_reader_decodes_a_foxglove_export
+  COMMAND bash -c "mkdir -p '${VPSC_FOX_DIR}'; out='${VPSC_FOX_DIR}/reference.mcap'
+    '$<TARGET_FILE:vpsc-bag>' export --foxglove '${VPSC_FOX_SESSION}' \"$out\" --pair '${VPSC_FOX_PAIR}' --scene '${VPSC_FOX_SCENE}' --force 2>/dev/null || exit 1
+    exec '${VPSC_TESTS_DIR}/mcap-check/run.sh' \"$out\" '$<TARGET_FILE:vpsc-bag>'"
+  PASS "vpsc/foxglove/transforms \\(foxglove::FrameTransforms\\): [0-9]+ fields of the first message agree.*/robot_description \\(std_msgs::msg::String\\): 1 fields of the first message agree.*mcap-check: OK"
+  PROPERTIES SKIP_RETURN_CODE 77)
