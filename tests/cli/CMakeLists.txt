@@ -472,3 +472,10 @@ vpsc_cli_test(vpsc_bag.reference_reader_decodes_a_foxglove_export
     exec '${VPSC_TESTS_DIR}/mcap-check/run.sh' \"$out\" '$<TARGET_FILE:vpsc-bag>'"
   PASS "vpsc/foxglove/transforms \\(foxglove::FrameTransforms\\): [0-9]+ fields of the first message agree.*/robot_description \\(std_msgs::msg::String\\): 1 fields of the first message agree.*mcap-check: OK"
   PROPERTIES SKIP_RETURN_CODE 77)
+
+# ---- Foxglove's schemas: foxglove_schemas.idl read by Foxglove's own parser and compared, field by field, with
+# @foxglove/schemas' definitions (tests/foxglove-check; skipped, exit 77, without its npm packages) ----
+vpsc_cli_test(foxglove_schemas.match_foxglove_definitions_and_parse_with_foxglove_parser
+  COMMAND ${VPSC_TESTS_DIR}/foxglove-check/schemas_check.sh
+          ${CMAKE_SOURCE_DIR}/solver/foxglove/foxglove_schemas.idl
+  PASS "schemas-check: OK" PROPERTIES SKIP_RETURN_CODE 77)
