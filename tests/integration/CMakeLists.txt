@@ -111,4 +111,4 @@ endif()
 # ---- vpsc-bag record --foxglove: a short graph with the rendered camera recorded with the derived channels ----
 vpsc_integration_script(vpsc_bag.record_foxglove_has_the_jpeg_camera_and_transforms
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bag_record_foxglove.sh ${CMAKE_BINARY_DIR} 197
-  TIMEOUT 120 PASS "record --foxglove: the recording has the JPEG camera channel")
+  TIMEOUT 180 PASS "record --foxglove: the recording has the JPEG camera channel")

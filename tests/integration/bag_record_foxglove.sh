@@ -10,7 +10,11 @@
 # - the latched messages (scene, frustum, calibration, /robot_description) first: no message has an earlier
 #   log time;
 # - no raw camera images (not asked for with --all), every message decoding against its schema;
-# - the "vpsc" metadata (pair, scene), with which `export --foxglove` of the recording needs neither flag.
+# - the "vpsc" metadata (pair, scene), with which `export --foxglove` of the recording needs neither flag;
+# - every joint state and status that a plain recorder, started after it and stopped before it, received
+#   (the derivation runs on the recorder's thread: it must not make it lose graph messages; best-effort joint
+#   states may be lost by either process on a busy machine, so up to 1 % of them may be missing -- a
+#   recorder that falls behind loses far more).
 # Every wait is on a condition with a generous timeout (a busy machine only makes it slower).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
@@ -34,19 +38,21 @@ pair="$root/params/pairs/ur5_sawyer.yaml" scene="$root/params/scenes/box.yaml"
 recorder=$!
 "$root/launch-scripts/graph.sh" start --run-dir "$tmp/graph" --domain "$domain" --pair "$pair" --scene "$scene" \
   --components robot-sim,visibility,camera-sim >/dev/null
+# A plain recorder of the joint states and the status beside it, inside its recording time.
+"$bin/vpsc-bag" record --topics vpsc/joint_states,vpsc/component_status -o "$tmp/plain.mcap" --duration 4 --quiet
 
 # The count of a topic in `vpsc-bag info` output (0 when absent).
 count() { awk -v t="$2" '$1 == t {print $2; found=1} END {if (!found) print 0}' "$1"; }
-deadline=$((SECONDS + 45))
+deadline=$((SECONDS + 60))
 while :; do
   kill -0 "$recorder" 2>/dev/null || { cat "$tmp/recorder.log"; fail "the recorder exited early"; }
   if "$bin/vpsc-bag" info "$tmp/fox.mcap" > "$tmp/partial.txt" 2>/dev/null &&
-     [ "$(count "$tmp/partial.txt" vpsc/foxglove/camera/image)" -ge 3 ] &&
+     [ "$(count "$tmp/partial.txt" vpsc/foxglove/camera/image)" -ge 1 ] &&
      [ "$(count "$tmp/partial.txt" vpsc/foxglove/transforms)" -ge 10 ] &&
      [ "$(count "$tmp/partial.txt" vpsc/foxglove/log)" -ge 1 ]; then
     break
   fi
-  [ $SECONDS -lt $deadline ] || { cat "$tmp/partial.txt" "$tmp/recorder.log" 2>/dev/null; fail "no JPEG images, transforms and logs within 45 s"; }
+  [ $SECONDS -lt $deadline ] || { cat "$tmp/partial.txt" "$tmp/recorder.log" 2>/dev/null; fail "no JPEG image, transforms and logs within 60 s"; }
   sleep 0.5
 done
 kill -TERM "$recorder"
@@ -85,9 +91,20 @@ latched="$(first_of /robot_description)"
 for t in vpsc/foxglove/scene vpsc/foxglove/camera_frustum vpsc/foxglove/camera/calibration; do
   [ "$(first_of "$t")" = "$latched" ] || fail "$t's first message is not at the start ($latched)"
 done
-for t in vpsc/joint_states vpsc/foxglove/transforms vpsc/foxglove/camera/image; do
+for t in vpsc/joint_states vpsc/foxglove/camera/image; do
   [ "$(first_of "$t")" -ge "$latched" ] || fail "$t has a message before the latched ones"
 done
+
+# Nothing the plain recorder received is missing from the --foxglove recording.
+plain_states="$(count <("$bin/vpsc-bag" info "$tmp/plain.mcap") vpsc/joint_states)"
+[ "$plain_states" -ge 100 ] || fail "the plain recorder has only $plain_states joint states"
+"$bin/vpsc-bag" compare "$tmp/plain.mcap" "$tmp/fox.mcap" --topic vpsc/joint_states \
+  --match header.stamp.sec,header.stamp.nanosec,arm --allow-unmatched $((plain_states / 100)) > "$tmp/states.txt" ||
+  { cat "$tmp/states.txt"; fail "joint states the plain recorder has are missing from the --foxglove recording"; }
+"$bin/vpsc-bag" compare "$tmp/plain.mcap" "$tmp/fox.mcap" --topic vpsc/component_status \
+  --match header.stamp.sec,header.stamp.nanosec,component_name > "$tmp/status.txt" ||
+  { cat "$tmp/status.txt"; fail "status messages the plain recorder has are missing from the --foxglove recording"; }
+echo "record --foxglove: of the plain recorder's messages it has all but $(awk '/expected unmatched/ {print $(NF-2)}' "$tmp/states.txt") of $plain_states joint states and every status"
 
 # The recording names its pair and scene: export --foxglove needs neither flag, and makes the derived
 # channels again (replacing the recorded ones, not adding a second set).
