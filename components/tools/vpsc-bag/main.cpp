@@ -130,11 +130,10 @@ cli::Program commandLine(BagArgs& a) {
                      "--lockstep: give up when the component has not run a step within S seconds")}},
        {"vpsc-bag",
         "export",
-        "Decoded samples of one topic as CSV (log_time_ns, publish_time_ns, then one column per field); or,\n"
-        "with --foxglove FILE OUT, a new recording OUT: every channel and message of FILE unchanged, plus "
-        "the\n"
-        "Foxglove channels derived from them (made with the pair and scene of --pair/--scene, or those FILE\n"
-        "names when it was recorded with --foxglove).",
+        "Decoded samples of one topic as CSV (log_time_ns, publish_time_ns, then one column per field);\n"
+        "or, with --foxglove FILE OUT, a new recording OUT: every channel and message of FILE unchanged,\n"
+        "plus the Foxglove channels derived from them (made with the pair and scene of --pair/--scene, or\n"
+        "those FILE names when it was recorded with --foxglove).",
         {cli::path("", "FILE", &e.file, "the recording"),
          cli::path("", "OUT", &e.foxglove_out, "--foxglove: the MCAP file to write").optional(),
          cli::text("--topic", "T", &e.topic, "the topic to export (CSV)"),
