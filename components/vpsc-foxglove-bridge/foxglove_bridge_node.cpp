@@ -1,0 +1,514 @@
+#include "foxglove_bridge_node.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <condition_variable>
+#include <deque>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <thread>
+#include <vector>
+
+#include "derived_channels.hpp"
+#include "dds.hpp"
+#include "dds_raw.hpp"
+#include "foxglove_messages.hpp"
+#include "known_types.hpp"
+#include "node.hpp"
+#include "topics.hpp"
+#include "vpsc/errors.hpp"
+#include "vpsc/robot_pair.hpp"
+#include "vpsc/scene.hpp"
+#include "websocket_server.hpp"
+#include "ws_protocol.hpp"
+
+namespace vpsc::foxglove_bridge {
+
+namespace {
+
+namespace ws = foxglove::ws;
+
+// websocketpp holds at most this much unsent per client: beyond it frames wait (and are dropped) in the
+// client's bounded queue. Enough for a few JPEG frames in flight on a LAN; small against the queue cap.
+constexpr size_t kSocketBufferBytes = 256u << 10;
+// A client frame above max_client_frame_bytes is answered with a status error by its session; one this many
+// times larger is not even read (websocketpp closes the connection with 1009).
+constexpr size_t kHardFrameLimitFactor = 16;
+// Graph messages waiting for the derive thread. Beyond it the oldest are dropped (counted): the derived
+// channels are a view, never a reason to hold memory. Camera images never wait more than one (the newest).
+constexpr size_t kMaxPendingDerive = 512;
+constexpr auto kStatusPeriod = std::chrono::seconds(1);
+
+std::string readTextFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ConfigError(path + ": cannot read the URDF for the robot_description parameter");
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
+}
+
+uint64_t wallNowNs() {
+  return static_cast<uint64_t>(dds_time());
+}
+
+std::string joined(const std::vector<std::string>& items) {
+  std::string s;
+  for (const std::string& i : items) s += (s.empty() ? "" : ", ") + i;
+  return s.empty() ? "none" : s;
+}
+
+/// One raw reader per graph topic.
+struct RawReader {
+  const dds::TopicSpec* spec = nullptr;
+  uint32_t channel = 0;
+  bool derive_input = false;
+  bool is_image = false;
+  dds::Entity topic, reader, condition;
+};
+
+struct Client {
+  std::unique_ptr<ws::ClientSession> session;
+  std::string remote, subprotocol;
+  bool close_sent = false;
+};
+
+struct GraphSample {
+  const std::string* topic = nullptr;
+  uint64_t receive_ns = 0;
+  std::string cdr;
+  bool is_image = false;
+};
+
+}  // namespace
+
+struct FoxgloveBridgeNode::Impl {
+  const FoxgloveBridgeNodeParams params;
+  const RobotPair& pair;
+  const Scene& scene;
+#if VPSC_FOXGLOVE_BRIDGE_DERIVED
+  foxglove::DerivedChannels derived;  // the derive thread's once running (not thread-safe)
+#endif
+  ws::ServerInfo info;
+  ws::SessionLimits limits;
+
+  // Guarded by `mutex`: the channel table and the sessions (ClientSession is not thread-safe).
+  std::mutex mutex;
+  ws::ChannelTable table;
+  ws::Parameters parameters;
+  std::map<ClientId, Client> clients;
+  uint64_t dropped_by_gone_clients = 0;  // frames the clients already gone lost
+  std::vector<uint32_t> derived_channel_ids;  // by DerivedChannels::channels() index
+  std::vector<uint32_t> image_channel_ids;    // the derived channels made from vpsc/camera/image
+
+  std::unique_ptr<WebSocketServer> server;
+
+  // The derive thread's input.
+  std::mutex derive_mutex;
+  std::condition_variable derive_cv;
+  std::deque<GraphSample> derive_queue;
+  bool derive_stop = false;
+  std::atomic<uint64_t> derive_dropped{0};
+  std::atomic<bool> image_wanted{false};
+  uint64_t derive_skipped = 0;  // DerivedChannels::skippedMessages(), copied under derive_mutex
+  std::string derive_skip_reason;
+  std::thread derive_thread;
+
+  Impl(const FoxgloveBridgeNodeParams& p, const RobotPair& rp, const Scene& sc)
+      : params(p),
+        pair(rp),
+        scene(sc)
+#if VPSC_FOXGLOVE_BRIDGE_DERIVED
+        ,
+        derived(rp, sc, bag::projectDefinitions(), p.derived)
+#endif
+  {
+    info.session_id = std::to_string(wallNowNs() / 1000000);
+    info.metadata["pair"] = pair.name;
+    info.metadata["scene"] = scene.name;
+    limits.max_text_frame_bytes = params.max_client_frame_bytes;
+    limits.send_queue_bytes = params.client_queue_bytes;
+    limits.socket_buffer_threshold_bytes = kSocketBufferBytes;
+
+    // The graph's topics: the DDS bytes unchanged, decoded by a client with the project's IDL.
+    for (const dds::TopicSpec* spec : dds::topics::kAll) {
+      ws::Channel c;
+      c.topic = spec->name;
+      c.encoding = "cdr";
+      c.schema_name = spec->descriptor->m_typename;
+      c.schema = bag::projectIdlText();
+      c.schema_encoding = "omgidl";
+      // Latched when the topic has one instance (the table keeps one message per channel): vpsc/mode and
+      // vpsc/safety_status. vpsc/component_status is keyed per component, and its heartbeat is 1 Hz.
+      c.latched = spec->qos == dds::QosProfile::kLatched && spec != &dds::topics::kComponentStatus;
+      c.bulky = spec == &dds::topics::kCameraImage;
+      table.add(std::move(c));
+    }
+#if VPSC_FOXGLOVE_BRIDGE_DERIVED
+    // The derived channels, with Foxglove's schemas.
+    for (const foxglove::DerivedChannel& d : foxglove::DerivedChannels::channels()) {
+      ws::Channel c;
+      c.topic = d.topic;
+      c.encoding = "cdr";
+      c.schema_name = d.schema_name;
+      c.schema = foxglove::foxgloveSchemaIdl();
+      c.schema_encoding = "omgidl";
+      c.latched = d.latched;
+      c.bulky = d.bulky;
+      const uint32_t id = table.add(std::move(c));
+      derived_channel_ids.push_back(id);
+      if (d.schema_name == foxglove::kCompressedImageSchema ||
+          d.schema_name == foxglove::kCameraCalibrationSchema) {
+        image_channel_ids.push_back(id);
+      }
+    }
+    parameters["/robot_description"] = derived.robotDescriptionUrdf();
+    // What needs no input (the scene, the frustum, the robot description) is ready before the graph sends.
+    for (const foxglove::DerivedMessage& m : derived.initialMessages(wallNowNs())) {
+      const uint32_t id = derived_channel_ids.at(m.channel);
+      table.setLatched(id, m.timestamp_ns, std::make_shared<const std::string>(m.cdr));
+    }
+#endif
+    parameters["/manipulator/robot_description"] = readTextFile(pair.manipulator.model.sourcePath());
+    parameters["/camera_arm/robot_description"] = readTextFile(pair.camera_arm.model.sourcePath());
+
+    WebSocketServerOptions o;
+    o.address = params.address;
+    o.port = params.port;
+    o.max_clients = static_cast<size_t>(params.max_clients);
+    o.max_incoming_frame_bytes = params.max_client_frame_bytes * kHardFrameLimitFactor;
+    o.socket_buffer_bytes = kSocketBufferBytes;
+    WebSocketHandlers h;
+    h.select_subprotocol = [](const std::vector<std::string>& offered, std::string* why) {
+      const std::string s = ws::selectSubprotocol(offered);
+      if (s.empty()) {
+        *why = std::string("vpsc-foxglove-bridge speaks the WebSocket subprotocols ") + ws::kSubprotocolSdk +
+               " and " + ws::kSubprotocolWebsocket + "; the client offered " + joined(offered);
+        node::warn("refused a client: " + *why);
+      }
+      return s;
+    };
+    h.on_open = [this](ClientId id, const std::string& remote, const std::string& subprotocol) {
+      onOpen(id, remote, subprotocol);
+    };
+    h.on_message = [this](ClientId id, const std::string& payload, bool binary) {
+      onMessage(id, payload, binary);
+    };
+    h.on_close = [this](ClientId id, const std::string& why) { onClose(id, why); };
+    h.next_frame = [this](ClientId id, size_t buffered, OutgoingFrame* out) {
+      return nextFrame(id, buffered, out);
+    };
+    server = std::make_unique<WebSocketServer>(o, std::move(h));
+    server->listen();
+  }
+
+  ~Impl() {
+    if (server) server->stop();
+    stopDerive();
+  }
+
+  // ---- the server thread's callbacks ----
+  void onOpen(ClientId id, const std::string& remote, const std::string& subprotocol) {
+    size_t n = 0;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      Client& c = clients[id];
+      c.session = std::make_unique<ws::ClientSession>(table, parameters, limits);
+      c.remote = remote;
+      c.subprotocol = subprotocol;
+      c.session->open(info);
+      n = clients.size();
+    }
+    node::info("client " + remote + " connected (" + subprotocol + "); " + std::to_string(n) +
+               (n == 1 ? " client" : " clients"));
+  }
+
+  void onMessage(ClientId id, const std::string& payload, bool binary) {
+    std::string close_reason;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      const auto it = clients.find(id);
+      if (it == clients.end()) return;
+      ws::ClientSession& s = *it->second.session;
+      if (binary) {
+        s.onBinary(reinterpret_cast<const uint8_t*>(payload.data()), payload.size());
+      } else {
+        s.onText(payload);
+      }
+      if (s.closeRequested() && !it->second.close_sent) {
+        it->second.close_sent = true;
+        close_reason = s.closeReason();
+      }
+      updateImageWanted();
+    }
+    server->wake(id);  // its answers; before the close below, which the server runs after them
+    if (!close_reason.empty()) closeClient(id, close_reason);
+  }
+
+  void onClose(ClientId id, const std::string& why) {
+    std::string remote;
+    uint64_t dropped = 0;
+    size_t n = 0;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      const auto it = clients.find(id);
+      if (it == clients.end()) return;
+      remote = it->second.remote;
+      dropped = it->second.session->queue().stats().dropped.frames;
+      dropped_by_gone_clients += dropped;
+      clients.erase(it);
+      n = clients.size();
+      updateImageWanted();
+    }
+    node::info("client " + remote + " disconnected: " + why + "; it lost " + std::to_string(dropped) +
+               " frames; " + std::to_string(n) + (n == 1 ? " client" : " clients"));
+  }
+
+  bool nextFrame(ClientId id, size_t buffered, OutgoingFrame* out) {
+    std::lock_guard<std::mutex> lock(mutex);
+    const auto it = clients.find(id);
+    if (it == clients.end()) return false;
+    ws::Frame f;
+    if (!it->second.session->takeFrame(buffered, &f)) return false;
+    out->binary = f.binary;
+    out->bytes = std::move(f.bytes);
+    return true;
+  }
+
+  void closeClient(ClientId id, const std::string& reason) {
+    node::warn("closing client " + std::to_string(id) + ": " + reason);
+    server->close(id, ws::kCloseCodePolicyViolation, reason);
+  }
+
+  /// Under `mutex`: whether any client subscribed a channel made from the camera image.
+  void updateImageWanted() {
+    bool wanted = false;
+    for (const auto& [id, c] : clients) {
+      for (const uint32_t ch : image_channel_ids) wanted = wanted || c.session->subscriptionId(ch).has_value();
+    }
+    image_wanted = wanted;
+  }
+
+  // ---- publishing (any thread but the server's) ----
+  /// A message on a channel: kept when the channel is latched, queued for every subscribed client, and the
+  /// server woken for those.
+  void publish(uint32_t channel, uint64_t timestamp_ns, const uint8_t* data, size_t size) {
+    std::vector<ClientId> woken;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      const ws::Channel* c = table.find(channel);
+      if (c && c->latched) {
+        table.setLatched(channel, timestamp_ns,
+                         std::make_shared<const std::string>(reinterpret_cast<const char*>(data), size));
+      }
+      for (auto& [id, client] : clients) {
+        if (client.session->publish(channel, timestamp_ns, data, size)) woken.push_back(id);
+      }
+    }
+    for (const ClientId id : woken) server->wake(id);
+  }
+
+  void sendTime(uint64_t now_ns) {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (clients.empty()) return;
+      for (auto& [id, client] : clients) client.session->sendTime(now_ns);
+    }
+    server->wakeAll();
+  }
+
+  // ---- the derive thread ----
+  void queueForDerive(const std::string* topic, uint64_t receive_ns, std::string&& cdr, bool is_image) {
+    {
+      std::lock_guard<std::mutex> lock(derive_mutex);
+      if (is_image) {
+        // The newest image replaces one still waiting: JPEG only of what is current.
+        for (GraphSample& s : derive_queue) {
+          if (s.is_image) {
+            s.receive_ns = receive_ns;
+            s.cdr = std::move(cdr);
+            derive_dropped++;
+            return;
+          }
+        }
+      }
+      if (derive_queue.size() >= kMaxPendingDerive) {
+        derive_queue.pop_front();
+        derive_dropped++;
+      }
+      derive_queue.push_back(GraphSample{topic, receive_ns, std::move(cdr), is_image});
+    }
+    derive_cv.notify_one();
+  }
+
+  void deriveLoop() {
+    std::vector<foxglove::DerivedMessage> out;
+    for (;;) {
+      GraphSample s;
+      {
+        std::unique_lock<std::mutex> lock(derive_mutex);
+        derive_cv.wait(lock, [this] { return derive_stop || !derive_queue.empty(); });
+        if (derive_stop) return;
+        s = std::move(derive_queue.front());
+        derive_queue.pop_front();
+      }
+      if (s.is_image && !image_wanted) continue;  // unsubscribed while it waited
+      out.clear();
+#if VPSC_FOXGLOVE_BRIDGE_DERIVED
+      derived.onGraphMessage(*s.topic, s.receive_ns, reinterpret_cast<const uint8_t*>(s.cdr.data()),
+                             s.cdr.size(), &out);
+      {
+        std::lock_guard<std::mutex> lock(derive_mutex);
+        derive_skipped = derived.skippedMessages();
+        if (derive_skipped > 0) derive_skip_reason = derived.lastSkipReason();
+      }
+#endif
+      for (const foxglove::DerivedMessage& m : out) {
+        publish(derived_channel_ids.at(m.channel), m.timestamp_ns,
+                reinterpret_cast<const uint8_t*>(m.cdr.data()), m.cdr.size());
+      }
+    }
+  }
+
+  void stopDerive() {
+    {
+      std::lock_guard<std::mutex> lock(derive_mutex);
+      derive_stop = true;
+    }
+    derive_cv.notify_all();
+    if (derive_thread.joinable()) derive_thread.join();
+  }
+
+  // ---- status ----
+  std::string statusText(uint64_t* dropped_total) {
+    size_t n = 0, queued = 0;
+    uint64_t dropped = 0;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      n = clients.size();
+      dropped = dropped_by_gone_clients;
+      for (auto& [id, c] : clients) {
+        queued += c.session->queue().stats().queued_bytes;
+        dropped += c.session->queue().stats().dropped.frames;
+        if (c.session->closeRequested() && !c.close_sent) {
+          // A control frame found no room (the client reads nothing): the session asked to close.
+          c.close_sent = true;
+          closeClient(id, c.session->closeReason());
+        }
+      }
+    }
+    *dropped_total = dropped;
+    std::ostringstream os;
+    os << n << (n == 1 ? " client" : " clients") << " on ws://" << params.address << ":" << server->port()
+       << ", " << queued << " bytes queued (" << server->bufferedBytes() << " in sockets), " << dropped
+       << " frames dropped";
+    {
+      std::lock_guard<std::mutex> lock(derive_mutex);
+      if (derive_skipped > 0)
+        os << "; derived: " << derive_skipped << " graph messages skipped (last: " << derive_skip_reason << ")";
+    }
+    const uint64_t derive_dropped_now = derive_dropped;
+    if (derive_dropped_now > 0) os << "; " << derive_dropped_now << " graph messages not derived (behind)";
+    return os.str();
+  }
+};
+
+FoxgloveBridgeNode::FoxgloveBridgeNode(const FoxgloveBridgeNodeParams& params, const RobotPair& pair,
+                                       const Scene& scene)
+    : impl_(std::make_unique<Impl>(params, pair, scene)) {}
+
+FoxgloveBridgeNode::~FoxgloveBridgeNode() = default;
+
+uint16_t FoxgloveBridgeNode::port() const {
+  return impl_->server->port();
+}
+
+int FoxgloveBridgeNode::run() {
+  Impl& s = *impl_;
+  dds::Participant participant;
+  node::StatusReporter status(participant);
+  dds::WaitSet waitset(participant);
+  std::vector<RawReader> readers;
+  readers.reserve(std::size(dds::topics::kAll));
+#if VPSC_FOXGLOVE_BRIDGE_DERIVED
+  const std::vector<std::string>& inputs = foxglove::DerivedChannels::inputTopics();
+#else
+  const std::vector<std::string> inputs;
+#endif
+  for (const dds::TopicSpec* spec : dds::topics::kAll) {
+    RawReader r;
+    r.spec = spec;
+    r.channel = s.table.findTopic(spec->name)->id;
+    r.derive_input = std::find(inputs.begin(), inputs.end(), spec->name) != inputs.end();
+    r.is_image = spec == &dds::topics::kCameraImage;
+    r.topic = dds::Entity(dds::check(dds_create_topic(participant.get(), spec->descriptor, spec->name, nullptr,
+                                                      nullptr),
+                                     std::string("create topic ") + spec->name));
+    dds::Qos qos(spec->qos);
+    r.reader = dds::Entity(dds::check(dds_create_reader(participant.get(), r.topic.get(), qos.get(), nullptr),
+                                      std::string("create reader on ") + spec->name));
+    r.condition = dds::Entity(dds::check(dds_create_readcondition(r.reader.get(), DDS_ANY_STATE),
+                                         std::string("create read condition on ") + spec->name));
+    waitset.attach(r.condition.get());
+    readers.push_back(std::move(r));
+  }
+  // The topic names outlive the derive thread: the readers' specs are static.
+  std::vector<std::string> topic_names;
+  for (const RawReader& r : readers) topic_names.emplace_back(r.spec->name);
+
+  s.derive_thread = std::thread([&s] { s.deriveLoop(); });
+  s.server->start();
+  node::info("serving the Foxglove WebSocket protocol on ws://" + s.params.address + ":" +
+             std::to_string(s.server->port()) + " (" + std::to_string(s.table.channels().size()) +
+             " channels: " + std::to_string(readers.size()) + " graph topics, " +
+             std::to_string(s.derived_channel_ids.size()) + " derived) for " + s.pair.name + " in scene '" +
+             s.scene.name + "', DDS domain " + std::to_string(participant.domain()));
+  status.set(vpsc_msgs_STATUS_OK, "serving on ws://" + s.params.address + ":" + std::to_string(s.server->port()));
+
+  const auto time_period = std::chrono::duration_cast<node::SteadyClock::duration>(
+      std::chrono::duration<double>(1.0 / s.params.time_rate_hz));
+  auto next_time = node::SteadyClock::now();
+  auto next_status = node::SteadyClock::now() + kStatusPeriod;
+  std::string cdr;
+  uint64_t dropped_reported = 0;
+  while (waitset.waitUntil(std::min(next_time, next_status))) {
+    for (size_t i = 0; i < readers.size(); ++i) {
+      RawReader& r = readers[i];
+      dds_sample_info_t sample_info;
+      while (bag::takeRaw(r.reader.get(), &cdr, &sample_info)) {
+        if (!sample_info.valid_data) continue;
+        const uint64_t receive_ns = wallNowNs();
+        const uint64_t stamp = sample_info.source_timestamp > 0
+                                   ? static_cast<uint64_t>(sample_info.source_timestamp)
+                                   : receive_ns;
+        s.publish(r.channel, stamp, reinterpret_cast<const uint8_t*>(cdr.data()), cdr.size());
+        if (r.derive_input && (!r.is_image || s.image_wanted)) {
+          s.queueForDerive(&topic_names[i], receive_ns, std::move(cdr), r.is_image);
+          cdr = std::string();
+        }
+        status.countCycle();
+      }
+    }
+    const auto now = node::SteadyClock::now();
+    if (now >= next_time) {
+      s.sendTime(wallNowNs());
+      next_time = std::max(next_time + time_period, now);
+    }
+    if (now >= next_status) {
+      uint64_t dropped = 0;
+      const std::string text = s.statusText(&dropped);
+      // WARN while clients lose frames (slow or stalled): the graph is unaffected, the view is not.
+      status.update(dropped > dropped_reported ? vpsc_msgs_STATUS_WARN : vpsc_msgs_STATUS_OK, text);
+      dropped_reported = dropped;
+      next_status = now + kStatusPeriod;
+    }
+    status.tick();
+  }
+  node::info("stopping: closing " + std::to_string(s.server->clientCount()) + " client connections");
+  s.server->stop();
+  s.stopDerive();
+  return 0;
+}
+
+}  // namespace vpsc::foxglove_bridge

@@ -1,0 +1,333 @@
+// The one C++17 translation unit of the bridge (websocketpp 0.8 does not compile under C++20; the CMake target
+// sets the standard for this file alone). Every websocketpp and asio call here takes an error_code: the
+// throwing overloads would escape run() and end the process through std::terminate (a port in use did).
+#include "websocket_server.hpp"
+
+#include <atomic>
+#include <map>
+#include <mutex>
+#include <set>
+#include <thread>
+#include <utility>
+
+#include <websocketpp/config/asio_no_tls.hpp>
+#include <websocketpp/server.hpp>
+
+#include "vpsc/errors.hpp"
+
+namespace vpsc::foxglove_bridge {
+
+namespace {
+using Server = websocketpp::server<websocketpp::config::asio>;
+using Handle = websocketpp::connection_hdl;
+using Message = Server::message_ptr;
+
+// After stop() has asked every client to close, the loop ends after this long even if a stalled client
+// never answers the close handshake (websocketpp's own close timeout is 5 s).
+constexpr int kStopGraceMs = 500;
+}  // namespace
+
+struct WebSocketServer::Impl {
+  WebSocketServerOptions options;
+  WebSocketHandlers handlers;
+  Server server;
+  std::thread thread;
+  bool listening = false;
+  uint16_t port = 0;
+
+  // Server thread only.
+  std::map<ClientId, Handle> clients;
+  std::map<Handle, ClientId, std::owner_less<Handle>> ids;
+  std::set<ClientId> backlogged;  // clients whose socket was full while they had frames queued
+  std::unique_ptr<asio::steady_timer> poll_timer;
+  bool poll_armed = false;
+  bool stopping = false;
+  ClientId next_id = 1;
+
+  // Any thread.
+  std::atomic<size_t> client_count{0};
+  std::atomic<size_t> buffered_total{0};
+  std::mutex woken_mutex;
+  std::vector<ClientId> woken;
+  bool woken_posted = false;
+  std::once_flag stopped;
+
+  Server::connection_ptr connection(const Handle& h) {
+    websocketpp::lib::error_code ec;
+    Server::connection_ptr c = server.get_con_from_hdl(h, ec);
+    return ec ? nullptr : c;
+  }
+
+  std::string remoteOf(const Server::connection_ptr& c) {
+    websocketpp::lib::error_code ec;
+    const asio::ip::tcp::endpoint ep = c->get_raw_socket().remote_endpoint(ec);
+    if (ec) return "(unknown address)";
+    return ep.address().to_string() + ":" + std::to_string(ep.port());
+  }
+
+  bool validate(Handle h) {
+    Server::connection_ptr c = connection(h);
+    if (!c) return false;
+    std::string why;
+    const std::string selected = handlers.select_subprotocol(c->get_requested_subprotocols(), &why);
+    if (selected.empty()) {
+      c->set_status(websocketpp::http::status_code::bad_request);
+      c->set_body(why + "\n");
+      return false;
+    }
+    websocketpp::lib::error_code ec;
+    c->select_subprotocol(selected, ec);
+    return !ec;
+  }
+
+  void onOpen(Handle h) {
+    Server::connection_ptr c = connection(h);
+    if (!c) return;
+    websocketpp::lib::error_code ec;
+    if (stopping) {
+      c->close(websocketpp::close::status::going_away, "vpsc-foxglove-bridge is stopping", ec);
+      return;
+    }
+    if (clients.size() >= options.max_clients) {
+      // Accepted only to say why: a refused handshake shows a client nothing but "400".
+      c->close(websocketpp::close::status::try_again_later,
+               "vpsc-foxglove-bridge: at most " + std::to_string(options.max_clients) +
+                   " clients at once (max_clients)",
+               ec);
+      return;
+    }
+    const ClientId id = next_id++;
+    clients[id] = h;
+    ids[h] = id;
+    client_count = clients.size();
+    handlers.on_open(id, remoteOf(c), c->get_subprotocol());
+    pump(id);
+  }
+
+  void onGone(Handle h, const std::string& why) {
+    const auto it = ids.find(h);
+    if (it == ids.end()) return;  // refused at open: never announced
+    const ClientId id = it->second;
+    ids.erase(it);
+    clients.erase(id);
+    backlogged.erase(id);
+    client_count = clients.size();
+    handlers.on_close(id, why);
+    updateBuffered();
+  }
+
+  void onClose(Handle h) {
+    Server::connection_ptr c = connection(h);
+    std::string why = "closed";
+    if (c) {
+      why = "closed (" + std::to_string(c->get_remote_close_code()) +
+            (c->get_remote_close_reason().empty() ? "" : " " + c->get_remote_close_reason()) + ")";
+      if (c->get_ec()) why += ": " + c->get_ec().message();
+    }
+    onGone(h, why);
+  }
+
+  void onFail(Handle h) {
+    Server::connection_ptr c = connection(h);
+    onGone(h, c ? "failed: " + c->get_ec().message() : std::string("failed"));
+  }
+
+  void onMessage(Handle h, Message m) {
+    const auto it = ids.find(h);
+    if (it == ids.end()) return;
+    handlers.on_message(it->second, m->get_payload(), m->get_opcode() == websocketpp::frame::opcode::binary);
+  }
+
+  /// Sends the client's queued frames while its socket keeps up.
+  void pump(ClientId id) {
+    const auto it = clients.find(id);
+    if (it == clients.end()) return;
+    Server::connection_ptr c = connection(it->second);
+    if (!c || c->get_state() != websocketpp::session::state::open) return;
+    for (;;) {
+      const size_t buffered = c->get_buffered_amount();
+      if (buffered >= options.socket_buffer_bytes) {
+        backlogged.insert(id);
+        armPoll();
+        break;
+      }
+      OutgoingFrame f;
+      if (!handlers.next_frame(id, buffered, &f)) {
+        backlogged.erase(id);
+        break;
+      }
+      websocketpp::lib::error_code ec;
+      c->send(f.bytes, f.binary ? websocketpp::frame::opcode::binary : websocketpp::frame::opcode::text, ec);
+      if (ec) break;  // closing or failed: the close/fail handler follows
+    }
+    updateBuffered();
+  }
+
+  void updateBuffered() {
+    size_t total = 0;
+    for (const auto& [id, h] : clients) {
+      if (Server::connection_ptr c = connection(h)) total += c->get_buffered_amount();
+    }
+    buffered_total = total;
+  }
+
+  void armPoll() {
+    if (poll_armed || stopping) return;
+    poll_armed = true;
+    poll_timer->expires_after(std::chrono::milliseconds(options.poll_interval_ms));
+    poll_timer->async_wait([this](const asio::error_code& ec) {
+      poll_armed = false;
+      if (ec || stopping) return;
+      const std::set<ClientId> again = std::move(backlogged);
+      backlogged.clear();
+      for (const ClientId id : again) pump(id);
+    });
+  }
+
+  void drainWoken() {
+    std::vector<ClientId> list;
+    {
+      std::lock_guard<std::mutex> lock(woken_mutex);
+      list.swap(woken);
+      woken_posted = false;
+    }
+    if (stopping) return;
+    if (!list.empty() && list.front() == 0) {  // wakeAll
+      std::vector<ClientId> all;
+      for (const auto& [id, h] : clients) all.push_back(id);
+      for (const ClientId id : all) pump(id);
+      return;
+    }
+    for (const ClientId id : list) pump(id);
+  }
+
+  void post(ClientId id) {
+    std::lock_guard<std::mutex> lock(woken_mutex);
+    if (id == 0) {
+      woken.assign(1, 0);
+    } else if (woken.empty() || woken.front() != 0) {
+      woken.push_back(id);
+    }
+    if (!woken_posted) {
+      woken_posted = true;
+      asio::post(server.get_io_service(), [this] { drainWoken(); });
+    }
+  }
+};
+
+WebSocketServer::WebSocketServer(WebSocketServerOptions options, WebSocketHandlers handlers)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& s = *impl_;
+  s.options = std::move(options);
+  s.handlers = std::move(handlers);
+  s.server.clear_access_channels(websocketpp::log::alevel::all);
+  s.server.clear_error_channels(websocketpp::log::elevel::all);
+  websocketpp::lib::error_code ec;
+  s.server.init_asio(ec);
+  if (ec) throw std::runtime_error("WebSocket server: cannot initialise asio: " + ec.message());
+  s.poll_timer = std::make_unique<asio::steady_timer>(s.server.get_io_service());
+  s.server.set_reuse_addr(true);  // a restarted bridge may bind while old connections linger in TIME_WAIT
+  s.server.set_user_agent("vpsc-foxglove-bridge");
+  s.server.set_max_message_size(s.options.max_incoming_frame_bytes);
+  s.server.set_max_http_body_size(s.options.max_incoming_frame_bytes);
+  s.server.set_socket_init_handler([](Handle, asio::ip::tcp::socket& socket) {
+    asio::error_code e;
+    socket.set_option(asio::ip::tcp::no_delay(true), e);  // small frames (joint states) go out at once
+  });
+  s.server.set_validate_handler([&s](Handle h) { return s.validate(h); });
+  s.server.set_open_handler([&s](Handle h) { s.onOpen(h); });
+  s.server.set_close_handler([&s](Handle h) { s.onClose(h); });
+  s.server.set_fail_handler([&s](Handle h) { s.onFail(h); });
+  s.server.set_message_handler([&s](Handle h, Message m) { s.onMessage(h, std::move(m)); });
+}
+
+WebSocketServer::~WebSocketServer() {
+  stop();
+}
+
+void WebSocketServer::listen() {
+  Impl& s = *impl_;
+  const std::string where = "address " + s.options.address + ":" + std::to_string(s.options.port);
+  asio::error_code ec;
+  const asio::ip::address_v4 address = asio::ip::make_address_v4(s.options.address, ec);
+  if (ec) throw ConfigError(where + ": '" + s.options.address + "' is not an IPv4 address");
+  s.server.listen(asio::ip::tcp::endpoint(address, s.options.port), ec);
+  if (ec == asio::error::address_in_use) throw ConfigError(where + ": in use");
+  if (ec) throw ConfigError(where + ": cannot listen: " + ec.message());
+  s.server.start_accept(ec);
+  if (ec) throw ConfigError(where + ": cannot accept connections: " + ec.message());
+  const asio::ip::tcp::endpoint local = s.server.get_local_endpoint(ec);
+  s.port = ec ? s.options.port : local.port();
+  s.listening = true;
+}
+
+uint16_t WebSocketServer::port() const {
+  return impl_->port;
+}
+
+void WebSocketServer::start() {
+  Impl& s = *impl_;
+  s.thread = std::thread([&s] {
+    // Every call here takes an error_code, but a callback of the caller's may still throw: run() would end
+    // with it, so the loop is resumed (the failed callback's connection stays as websocketpp left it).
+    for (;;) {
+      try {
+        s.server.run();
+        return;
+      } catch (const std::exception&) {
+        if (s.stopping) return;
+      }
+    }
+  });
+}
+
+void WebSocketServer::stop() {
+  Impl& s = *impl_;
+  std::call_once(s.stopped, [&s] {
+    if (!s.thread.joinable()) return;
+    asio::post(s.server.get_io_service(), [&s] {
+      s.stopping = true;
+      websocketpp::lib::error_code ec;
+      if (s.listening) s.server.stop_listening(ec);
+      s.poll_timer->cancel();
+      for (const auto& [id, h] : s.clients) {
+        if (Server::connection_ptr c = s.connection(h))
+          c->close(websocketpp::close::status::going_away, "vpsc-foxglove-bridge is stopping", ec);
+      }
+      // A client that never answers the close handshake must not hold the process.
+      s.poll_timer->expires_after(std::chrono::milliseconds(kStopGraceMs));
+      s.poll_timer->async_wait([&s](const asio::error_code&) { s.server.stop(); });
+    });
+    s.thread.join();
+  });
+}
+
+void WebSocketServer::wake(ClientId client) {
+  if (client != 0) impl_->post(client);
+}
+
+void WebSocketServer::wakeAll() {
+  impl_->post(0);
+}
+
+void WebSocketServer::close(ClientId client, uint16_t code, const std::string& reason) {
+  Impl& s = *impl_;
+  asio::post(s.server.get_io_service(), [&s, client, code, reason] {
+    const auto it = s.clients.find(client);
+    if (it == s.clients.end()) return;
+    if (Server::connection_ptr c = s.connection(it->second)) {
+      websocketpp::lib::error_code ec;
+      c->close(code, reason, ec);
+    }
+  });
+}
+
+size_t WebSocketServer::clientCount() const {
+  return impl_->client_count;
+}
+
+size_t WebSocketServer::bufferedBytes() const {
+  return impl_->buffered_total;
+}
+
+}  // namespace vpsc::foxglove_bridge
