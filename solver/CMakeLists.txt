@@ -68,3 +68,12 @@ add_library(vpsc_foxglove_messages STATIC
   foxglove/foxglove_messages.cpp ${CMAKE_CURRENT_BINARY_DIR}/foxglove_schema_text.cpp)
 target_include_directories(vpsc_foxglove_messages PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/foxglove)
 target_link_libraries(vpsc_foxglove_messages PUBLIC vpsc_base)
+
+# ---- Foxglove: the channels derived from the graph's topics (live bridge and vpsc-bag --foxglove share them) ----
+# DDS-free: graph messages come in as CDR bytes and are decoded with the IDL (vpsc_mcap's omgidl.hpp).
+add_library(vpsc_foxglove STATIC foxglove/derived_channels.cpp foxglove/derived_frames.cpp)
+target_include_directories(vpsc_foxglove PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/foxglove)
+target_include_directories(vpsc_foxglove SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
+# urdfdom's exportURDF hands back a TinyXML document: printing it needs TinyXML itself.
+target_link_libraries(vpsc_foxglove PUBLIC vpsc_foxglove_messages vpsc_mcap vpsc_solver
+  PRIVATE ${urdfdom_LIBRARIES} tinyxml opencv_core opencv_imgproc opencv_imgcodecs)
