@@ -87,9 +87,7 @@ struct FoxgloveBridgeNode::Impl {
   const FoxgloveBridgeNodeParams params;
   const RobotPair& pair;
   const Scene& scene;
-#if VPSC_FOXGLOVE_BRIDGE_DERIVED
   foxglove::DerivedChannels derived;  // the derive thread's once running (not thread-safe)
-#endif
   ws::ServerInfo info;
   ws::SessionLimits limits;
 
@@ -116,14 +114,7 @@ struct FoxgloveBridgeNode::Impl {
   std::thread derive_thread;
 
   Impl(const FoxgloveBridgeNodeParams& p, const RobotPair& rp, const Scene& sc)
-      : params(p),
-        pair(rp),
-        scene(sc)
-#if VPSC_FOXGLOVE_BRIDGE_DERIVED
-        ,
-        derived(rp, sc, bag::projectDefinitions(), p.derived)
-#endif
-  {
+      : params(p), pair(rp), scene(sc), derived(rp, sc, bag::projectDefinitions(), p.derived) {
     info.session_id = std::to_string(wallNowNs() / 1000000);
     info.metadata["pair"] = pair.name;
     info.metadata["scene"] = scene.name;
@@ -145,7 +136,6 @@ struct FoxgloveBridgeNode::Impl {
       c.bulky = spec == &dds::topics::kCameraImage;
       table.add(std::move(c));
     }
-#if VPSC_FOXGLOVE_BRIDGE_DERIVED
     // The derived channels, with Foxglove's schemas.
     for (const foxglove::DerivedChannel& d : foxglove::DerivedChannels::channels()) {
       ws::Channel c;
@@ -169,7 +159,6 @@ struct FoxgloveBridgeNode::Impl {
       const uint32_t id = derived_channel_ids.at(m.channel);
       table.setLatched(id, m.timestamp_ns, std::make_shared<const std::string>(m.cdr));
     }
-#endif
     parameters["/manipulator/robot_description"] = readTextFile(pair.manipulator.model.sourcePath());
     parameters["/camera_arm/robot_description"] = readTextFile(pair.camera_arm.model.sourcePath());
 
@@ -355,7 +344,6 @@ struct FoxgloveBridgeNode::Impl {
       }
       if (s.is_image && !image_wanted) continue;  // unsubscribed while it waited
       out.clear();
-#if VPSC_FOXGLOVE_BRIDGE_DERIVED
       derived.onGraphMessage(*s.topic, s.receive_ns, reinterpret_cast<const uint8_t*>(s.cdr.data()),
                              s.cdr.size(), &out);
       {
@@ -363,7 +351,6 @@ struct FoxgloveBridgeNode::Impl {
         derive_skipped = derived.skippedMessages();
         if (derive_skipped > 0) derive_skip_reason = derived.lastSkipReason();
       }
-#endif
       for (const foxglove::DerivedMessage& m : out) {
         publish(derived_channel_ids.at(m.channel), m.timestamp_ns,
                 reinterpret_cast<const uint8_t*>(m.cdr.data()), m.cdr.size());
@@ -431,11 +418,7 @@ int FoxgloveBridgeNode::run() {
   dds::WaitSet waitset(participant);
   std::vector<RawReader> readers;
   readers.reserve(std::size(dds::topics::kAll));
-#if VPSC_FOXGLOVE_BRIDGE_DERIVED
   const std::vector<std::string>& inputs = foxglove::DerivedChannels::inputTopics();
-#else
-  const std::vector<std::string> inputs;
-#endif
   for (const dds::TopicSpec* spec : dds::topics::kAll) {
     RawReader r;
     r.spec = spec;

@@ -156,9 +156,11 @@ struct WebSocketServer::Impl {
         backlogged.erase(id);
         break;
       }
-      websocketpp::lib::error_code ec;
-      c->send(f.bytes, f.binary ? websocketpp::frame::opcode::binary : websocketpp::frame::opcode::text, ec);
-      if (ec) break;  // closing or failed: the close/fail handler follows
+      // The frame's bytes move into websocketpp's message (it copies them once more, framing them).
+      Server::message_ptr m =
+          c->get_message(f.binary ? websocketpp::frame::opcode::binary : websocketpp::frame::opcode::text, 0);
+      m->get_raw_payload() = std::move(f.bytes);
+      if (c->send(m)) break;  // closing or failed: the close/fail handler follows
     }
     updateBuffered();
   }

@@ -14,6 +14,7 @@
 
 #include "camera_capture_params.hpp"
 #include "camera_sim_params.hpp"
+#include "foxglove_bridge_params.hpp"
 #include "input_bridge_params.hpp"
 #include "monitor_params.hpp"
 #include "params_variant.hpp"
@@ -42,6 +43,7 @@ const std::map<std::string, std::function<void(const YamlMap&)>>& loadedHere() {
       {"visibility.yaml", [](const YamlMap& m) { VisibilityNodeParams::load(m); }},
       {"monitor.yaml", [](const YamlMap& m) { MonitorNodeParams::load(m); }},
       {"input-bridge.yaml", [](const YamlMap& m) { InputBridgeNodeParams::load(m); }},
+      {"foxglove-bridge.yaml", [](const YamlMap& m) { FoxgloveBridgeNodeParams::load(m); }},
   };
   return files;
 }
@@ -297,6 +299,57 @@ TEST(NodeParams, InputBridgeBadValuesAreRefused) {
               {"silence_warning_s: value 61s is out of range", "valid: [0.01, 60]s"});
   expectError(f, "listen_address: 0.0.0.0", "listen_address: [0, 0]", load,
               {"listen_address: expected a string"});
+}
+
+// ---- vpsc-foxglove-bridge ----
+TEST(NodeParams, FoxgloveBridgeShippedFile) {
+  const FoxgloveBridgeNodeParams p = FoxgloveBridgeNodeParams::load(nodeFile("foxglove-bridge.yaml"));
+  expectShippedPaths(p.pair_file, p.scene_file);
+  EXPECT_EQ(p.address, "127.0.0.1");  // loopback unless configured (issue 20)
+  EXPECT_EQ(p.port, 8765);            // Foxglove's default port for a WebSocket connection
+  EXPECT_EQ(p.max_clients, 16);
+  EXPECT_EQ(p.client_queue_bytes, size_t{32} << 20);
+  EXPECT_EQ(p.max_client_frame_bytes, size_t{64} << 10);
+  EXPECT_DOUBLE_EQ(p.time_rate_hz, 10.0);
+  EXPECT_EQ(p.derived.jpeg_quality, 80);
+  EXPECT_DOUBLE_EQ(p.derived.max_image_rate_hz, 15.0);
+  EXPECT_DOUBLE_EQ(p.derived.max_scene_rate_hz, 20.0);
+}
+
+TEST(NodeParams, FoxgloveBridgeBadValuesAreRefused) {
+  auto load = [](const std::string& path) { FoxgloveBridgeNodeParams::load(YamlMap::loadFile(path)); };
+  const std::string f = "nodes/foxglove-bridge.yaml";
+  expectError(f, "address: 127.0.0.1", "address: localhost", load,
+              {"address: expected an IPv4 address in dotted decimal", "got 'localhost'"});
+  expectError(f, "address: 127.0.0.1", "address: 127.0.0.256", load, {"address:", "got '127.0.0.256'"});
+  expectError(f, "port: 8765", "port: 0", load, {"port: value 0 is out of range; valid: [1, 65535]"});
+  expectError(f, "port: 8765", "port: 70000", load, {"port: value 70000 is out of range; valid: [1, 65535]"});
+  expectError(f, "max_clients: 16", "max_clients: 4", load,
+              {"max_clients: value 4 is out of range; valid: [8, 256]"});
+  expectError(f, "client_queue_mib: 32", "client_queue_mib: 2", load,
+              {"client_queue_mib: value 2 is out of range; valid: [4, 1024]"});
+  expectError(f, "max_client_frame_kib: 64", "max_client_frame_kib: 0", load,
+              {"max_client_frame_kib: value 0 is out of range; valid: [1, 16384]"});
+  expectError(f, "time_rate_hz: 10", "time_rate_hz: 0", load,
+              {"time_rate_hz: value 0Hz is out of range", "valid: [0.1, 100]Hz"});
+  expectError(f, "jpeg_quality: 80", "jpeg_quality: 101", load,
+              {"derived.jpeg_quality: value 101 is out of range; valid: [1, 100]"});
+  expectError(f, "max_image_rate_hz: 15", "max_image_rate_hz: -1", load,
+              {"derived.max_image_rate_hz: value -1Hz is out of range", "valid: [0, 240]Hz"});
+  expectError(f, "max_scene_rate_hz: 20", "max_scene_rate_hz: often", load,
+              {"derived.max_scene_rate_hz: expected a finite number, got 'often'"});
+  expectError(f, "max_clients: 16", "max_client: 16", load, {"max_client: unknown key; valid keys here: "});
+}
+
+TEST(NodeParams, FoxgloveBridgeAddressIsDottedDecimalIpv4) {
+  for (const char* good : {"127.0.0.1", "0.0.0.0", "255.255.255.255", "192.168.10.2"}) {
+    EXPECT_TRUE(isDottedIpv4(good)) << good;
+  }
+  // Leading zeros would read as octal to inet_aton; hostnames, short forms and IPv6 are not accepted.
+  for (const char* bad : {"", "localhost", "127.0.0", "127.0.0.1.", "127.0.0.01", "1.2.3.4.5", "256.1.1.1",
+                          "1..2.3", " 127.0.0.1", "127.0.0.1 ", "::1", "1234.1.1.1", "127.1"}) {
+    EXPECT_FALSE(isDottedIpv4(bad)) << "'" << bad << "'";
+  }
 }
 
 }  // namespace
