@@ -7,7 +7,8 @@
 #   graph.sh status --run-dir DIR      (exit 0 if every component started there still runs)
 # LIST: comma-separated of robot-sim, safety-gate, solver, arbiter, visibility, input-mapper, operator-sim,
 # monitor, input-bridge, camera-sim (which writes the operator's view to DIR/operator-view.mp4 and a PNG
-# every 5 s to DIR/views/)
+# every 5 s to DIR/views/), foxglove-bridge (the live view for Foxglove: ws://127.0.0.1:8765 unless its
+# params file says otherwise; read-only)
 # (default: robot-sim,safety-gate,solver,arbiter,visibility,input-mapper; robot-sim follows the gate). Each runs build/components/vpsc-NAME with
 # --params PARAMS_DIR/nodes/NAME.yaml (operator-sim: --params the scenario file, see --scenario).
 # The domain defaults to $VPSC_DOMAIN_ID or 0; the DDS config to params/dds/loopback.xml. --visibility
@@ -18,9 +19,9 @@ set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/.." && pwd)"
 bin_dir="${VPSC_BIN_DIR:-$root/build/components}"
-valid="robot-sim safety-gate solver arbiter visibility input-mapper operator-sim monitor input-bridge camera-sim"
+valid="robot-sim safety-gate solver arbiter visibility input-mapper operator-sim monitor input-bridge camera-sim foxglove-bridge"
 
-usage() { sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,17p' "$0" | sed 's/^# \{0,1\}//'; }
 die() { echo "graph.sh: $*" >&2; exit 2; }
 source "$here/dds-domain.sh"
 
@@ -83,8 +84,8 @@ if [ "$cmd" = start ]; then
       mkdir -p "$run_dir/views"
       args+=(--video "$run_dir/operator-view.mp4" --snapshots "$run_dir/views")
     fi
-    case "$c" in robot-sim|safety-gate|solver|arbiter|visibility|input-mapper|monitor|camera-sim) [ -z "$pair" ] || args+=(--pair "$pair") ;; esac
-    case "$c" in robot-sim|safety-gate|solver|arbiter|visibility|monitor|camera-sim) [ -z "$scene" ] || args+=(--scene "$scene") ;; esac
+    case "$c" in robot-sim|safety-gate|solver|arbiter|visibility|input-mapper|monitor|camera-sim|foxglove-bridge) [ -z "$pair" ] || args+=(--pair "$pair") ;; esac
+    case "$c" in robot-sim|safety-gate|solver|arbiter|visibility|monitor|camera-sim|foxglove-bridge) [ -z "$scene" ] || args+=(--scene "$scene") ;; esac
     echo "$bin_dir/vpsc-$c ${args[*]}" > "$run_dir/$c.cmd"
     uri="$CYCLONEDDS_URI"
     [ -z "$security_dir" ] || uri="$CYCLONEDDS_URI,file://$security_dir/config/vpsc-$c.xml"

@@ -20,14 +20,15 @@
 #   Give each host its bundle (the page named above lists which identities run where).
 # Identities: the components (vpsc-input-bridge, vpsc-operator-sim, vpsc-input-mapper, vpsc-visibility,
 # vpsc-arbiter, vpsc-solver, vpsc-safety-gate, vpsc-robot-sim, vpsc-camera-sim, vpsc-camera-capture,
-# vpsc-monitor) plus vpsc-recorder (vpsc-bag record: reads everything, writes nothing) and vpsc-console
-# (vpsc-safety-gate --send-reset); with --with-bench also vpsc-bench.
+# vpsc-monitor, vpsc-foxglove-bridge: reads everything, writes only its own component status) plus
+# vpsc-recorder (vpsc-bag record: reads everything, writes nothing) and vpsc-console (vpsc-safety-gate
+# --send-reset); with --with-bench also vpsc-bench.
 # A process runs with VPSC_SECURITY_DIR=DIR (or a bundle) and CYCLONEDDS_URI="file://<network config>,
 # file://DIR/config/NAME.xml"; graph.sh --security DIR does that for every component it starts. Each config
 # fragment names only its own identity's certificate and key, the CA's certificate and the signed documents.
 set -euo pipefail
 die() { echo "security.sh: $*" >&2; exit 2; }
-usage() { sed -n '2,25p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,26p' "$0" | sed 's/^# \{0,1\}//'; }
 [ $# -ge 1 ] || { usage >&2; exit 2; }
 cmd="$1"; shift
 case "$cmd" in
@@ -127,14 +128,16 @@ sub[vpsc-camera-sim]="vpsc/joint_states vpsc/viewpoint_goal vpsc/visibility vpsc
 pub[vpsc-camera-capture]="vpsc/camera/image vpsc/component_status";       sub[vpsc-camera-capture]=""
 pub[vpsc-monitor]="";                                                       sub[vpsc-monitor]="$all"
 pub[vpsc-recorder]="";                                                      sub[vpsc-recorder]="$all"
+# The Foxglove bridge is a viewer: every topic to show, and its own heartbeat -- never a command.
+pub[vpsc-foxglove-bridge]="vpsc/component_status";                          sub[vpsc-foxglove-bridge]="$all"
 pub[vpsc-console]="vpsc/safety_reset";                                      sub[vpsc-console]="vpsc/safety_status"
 # The benchmark's probe plays the operator: only with --with-bench, since a deployment's material with this
 # grant would let one more identity drive the arms.
 pub[vpsc-bench]="vpsc/operator_input vpsc_bench/*"
 sub[vpsc-bench]="vpsc/ee_goal vpsc/joint_commands vpsc/safe_joint_commands vpsc/solver_status vpsc_bench/*"
 identities=(vpsc-input-bridge vpsc-operator-sim vpsc-input-mapper vpsc-visibility vpsc-arbiter vpsc-solver
-            vpsc-safety-gate vpsc-robot-sim vpsc-camera-sim vpsc-camera-capture vpsc-monitor vpsc-recorder
-            vpsc-console)
+            vpsc-safety-gate vpsc-robot-sim vpsc-camera-sim vpsc-camera-capture vpsc-monitor
+            vpsc-foxglove-bridge vpsc-recorder vpsc-console)
 [ $with_bench = 0 ] || identities+=(vpsc-bench)
 
 topics_xml() {  # $1: space-separated topic patterns

@@ -373,3 +373,46 @@ vpsc_cli_test(test_sh.a_skip_the_machine_does_not_forbid_fails_the_run
 # (WILL_FAIL: `true` exits 0, not 3; the output matches PASS; the test must still fail.)
 vpsc_cli_test(expect_exit.a_wrong_exit_status_fails_even_when_the_output_matches
   COMMAND true EXPECT_EXIT 3 PASS "." PROPERTIES WILL_FAIL TRUE)
+
+# ---- vpsc-foxglove-bridge: its command line, its params, a port in use, its DDS Security identity ----
+vpsc_option_table_test(vpsc_foxglove_bridge vpsc-foxglove-bridge
+  "^usage: vpsc-foxglove-bridge .*\n  --address IPV4 .*\n  --port N .*\\[1, 65535\\].*\n  --params FILE .*\n  --pair FILE .*\n  --scene FILE "
+  "--port: expected a whole number in \\[1, 65535\\], got '70000'"
+  --params ${VPSC_PARAMS_DIR}/nodes/foxglove-bridge.yaml --port 70000)
+foreach(case "zero;0" "letters;abc")
+  list(GET case 0 name)
+  list(GET case 1 value)
+  vpsc_cli_test(vpsc_foxglove_bridge.port_${name}_is_refused
+    COMMAND $<TARGET_FILE:vpsc-foxglove-bridge> --params ${VPSC_PARAMS_DIR}/nodes/foxglove-bridge.yaml --port ${value}
+    EXPECT_EXIT 2 PASS "--port: expected a whole number in \\[1, 65535\\], got '${value}'")
+endforeach()
+vpsc_cli_test(vpsc_foxglove_bridge.bad_address_is_refused
+  COMMAND $<TARGET_FILE:vpsc-foxglove-bridge> --params ${VPSC_PARAMS_DIR}/nodes/foxglove-bridge.yaml --address 10.0.0.300
+  EXPECT_EXIT 2 PASS "--address: expected an IPv4 address in dotted decimal \\(127.0.0.1, 0.0.0.0\\), got '10.0.0.300'")
+# A bad field of the params file: exit 2 naming the file, the key, the value and what is valid (the shipped
+# file with one line changed, its relative paths made absolute).
+set(VPSC_FOX_BRIDGE_VARIANTS ${VPSC_TESTS_BINARY_DIR}/foxglove-bridge-params)
+file(MAKE_DIRECTORY ${VPSC_FOX_BRIDGE_VARIANTS})
+foreach(case "max_clients_below_eight;^max_clients: 16;max_clients: 4;max_clients: value 4 is out of range\\; valid: \\[8, 256\\]"
+             "hostname_address;^address: 127.0.0.1;address: localhost;address: expected an IPv4 address in dotted decimal .*got 'localhost'"
+             "queue_too_small;^client_queue_mib: 32;client_queue_mib: 1;client_queue_mib: value 1 is out of range\\; valid: \\[4, 1024\\]"
+             "jpeg_quality_zero;jpeg_quality: 80;jpeg_quality: 0;derived.jpeg_quality: value 0 is out of range\\; valid: \\[1, 100\\]"
+             "unknown_key;^port: 8765;prot: 8765;prot: unknown key\\; valid keys here: ")
+  list(GET case 0 name)
+  list(GET case 1 from)
+  list(GET case 2 to)
+  list(GET case 3 expected)
+  set(variant ${VPSC_FOX_BRIDGE_VARIANTS}/${name}.yaml)
+  vpsc_cli_test(vpsc_foxglove_bridge.params_${name}_is_refused
+    COMMAND bash -c "sed -e 's|${from}|${to}|' -e 's|: \\.\\./|: ${VPSC_PARAMS_DIR}/|' '${VPSC_PARAMS_DIR}/nodes/foxglove-bridge.yaml' > '${variant}' && exec '$<TARGET_FILE:vpsc-foxglove-bridge>' --params '${variant}'"
+    EXPECT_EXIT 2 PASS "${name}\\.yaml: ${expected}")
+endforeach()
+# A port another bridge listens on: the second exits 2 naming the address, before it makes any DDS entity
+# (DDS domain 191, loopback).
+vpsc_cli_test(vpsc_foxglove_bridge.port_in_use_exits_2_naming_the_address
+  COMMAND bash -c "export VPSC_DOMAIN_ID=191 CYCLONEDDS_URI='file://${CMAKE_SOURCE_DIR}/params/dds/loopback.xml'; log='${VPSC_TESTS_BINARY_DIR}/foxglove-bridge-first.log'; '$<TARGET_FILE:vpsc-foxglove-bridge>' --params '${VPSC_PARAMS_DIR}/nodes/foxglove-bridge.yaml' --port 28791 2> \"$log\" & first=$!; for i in $(seq 200); do grep -q 'serving the Foxglove WebSocket protocol on ws://127.0.0.1:28791' \"$log\" && break; kill -0 $first 2>/dev/null || break; sleep 0.1; done; grep -q 'serving' \"$log\" || { cat \"$log\"; echo 'the first bridge did not start'; kill $first; exit 1; }; '$<TARGET_FILE:vpsc-foxglove-bridge>' --params '${VPSC_PARAMS_DIR}/nodes/foxglove-bridge.yaml' --port 28791; rc=$?; kill -TERM $first; wait $first; echo \"second bridge: exit status $rc; first bridge: exit status $?\""
+  TIMEOUT 60 PASS "address 127.0.0.1:28791: in use\n.*second bridge: exit status 2\\; first bridge: exit status 0")
+# Its DDS Security identity is a reader's: every vpsc topic to subscribe, only its own status to publish.
+vpsc_cli_test(security.foxglove_bridge_identity_reads_everything_and_publishes_only_its_status
+  COMMAND bash -c "dir='${VPSC_TESTS_BINARY_DIR}/foxglove-bridge-security'; rm -rf \"$dir\" && '${CMAKE_SOURCE_DIR}/launch-scripts/security.sh' create --dir \"$dir\" --days 1 > /dev/null && sed -n '/<grant name=\"vpsc-foxglove-bridge\">/,/<\\/grant>/p' \"$dir/permissions.xml\" | tr -d ' \\n'; echo; test -f \"$dir/config/vpsc-foxglove-bridge.xml\" && echo config-present"
+  TIMEOUT 120 PASS "<subject_name>CN=vpsc-foxglove-bridge,O=vpsc</subject_name>.*<allow_rule>.*<publish><topics><topic>vpsc/component_status</topic></topics></publish><subscribe><topics><topic>vpsc/\\*</topic></topics></subscribe></allow_rule><default>DENY</default></grant>\nconfig-present")
