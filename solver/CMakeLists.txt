@@ -77,3 +77,10 @@ target_include_directories(vpsc_foxglove SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS} 
 # urdfdom's exportURDF hands back a TinyXML document: printing it needs TinyXML itself.
 target_link_libraries(vpsc_foxglove PUBLIC vpsc_foxglove_messages vpsc_mcap vpsc_solver
   PRIVATE ${urdfdom_LIBRARIES} tinyxml opencv_core opencv_imgproc opencv_imgcodecs)
+
+# ---- the Foxglove WebSocket protocol without a socket: subprotocol, channels, frames, client sessions ----
+# The live bridge's websocket server only moves frames through it; DDS-free and websocketpp-free, so it is
+# unit-tested and fuzzed in-process.
+add_library(vpsc_foxglove_protocol STATIC foxglove/ws_protocol.cpp)
+target_include_directories(vpsc_foxglove_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/foxglove)
+target_link_libraries(vpsc_foxglove_protocol PUBLIC vpsc_base PRIVATE nlohmann_json::nlohmann_json)
