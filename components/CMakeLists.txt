@@ -94,7 +94,7 @@ target_compile_definitions(vpsc_foxglove_bridge_ws PRIVATE ASIO_STANDALONE)
 target_include_directories(vpsc_foxglove_bridge_ws PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/vpsc-foxglove-bridge)
 target_link_libraries(vpsc_foxglove_bridge_ws PUBLIC vpsc_base Threads::Threads)
 add_executable(vpsc-foxglove-bridge vpsc-foxglove-bridge/main.cpp vpsc-foxglove-bridge/foxglove_bridge_node.cpp)
-target_link_libraries(vpsc-foxglove-bridge PRIVATE vpsc_bag vpsc_foxglove_bridge_ws vpsc_foxglove vpsc_foxglove_ws)
+target_link_libraries(vpsc-foxglove-bridge PRIVATE vpsc_bag vpsc_foxglove_bridge_ws vpsc_foxglove vpsc_foxglove_protocol)
 vpsc_node_params(foxglove-bridge)
 # The params struct holds foxglove::DerivedChannelsOptions (solver/foxglove/derived_channels.hpp).
 target_include_directories(vpsc_foxglove_bridge_params PUBLIC ${PROJECT_SOURCE_DIR}/solver/foxglove)

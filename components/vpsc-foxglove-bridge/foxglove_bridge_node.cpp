@@ -11,9 +11,9 @@
 #include <thread>
 #include <vector>
 
-#include "derived_channels.hpp"
 #include "dds.hpp"
 #include "dds_raw.hpp"
+#include "derived_channels.hpp"
 #include "foxglove_messages.hpp"
 #include "known_types.hpp"
 #include "node.hpp"
@@ -96,7 +96,7 @@ struct FoxgloveBridgeNode::Impl {
   ws::ChannelTable table;
   ws::Parameters parameters;
   std::map<ClientId, Client> clients;
-  uint64_t dropped_by_gone_clients = 0;  // frames the clients already gone lost
+  uint64_t dropped_by_gone_clients = 0;       // frames the clients already gone lost
   std::vector<uint32_t> derived_channel_ids;  // by DerivedChannels::channels() index
   std::vector<uint32_t> image_channel_ids;    // the derived channels made from vpsc/camera/image
 
@@ -274,7 +274,8 @@ struct FoxgloveBridgeNode::Impl {
   void updateImageWanted() {
     bool wanted = false;
     for (const auto& [id, c] : clients) {
-      for (const uint32_t ch : image_channel_ids) wanted = wanted || c.session->subscriptionId(ch).has_value();
+      for (const uint32_t ch : image_channel_ids)
+        wanted = wanted || c.session->subscriptionId(ch).has_value();
     }
     image_wanted = wanted;
   }
@@ -393,7 +394,8 @@ struct FoxgloveBridgeNode::Impl {
     {
       std::lock_guard<std::mutex> lock(derive_mutex);
       if (derive_skipped > 0)
-        os << "; derived: " << derive_skipped << " graph messages skipped (last: " << derive_skip_reason << ")";
+        os << "; derived: " << derive_skipped << " graph messages skipped (last: " << derive_skip_reason
+           << ")";
     }
     const uint64_t derive_dropped_now = derive_dropped;
     if (derive_dropped_now > 0) os << "; " << derive_dropped_now << " graph messages not derived (behind)";
@@ -425,9 +427,9 @@ int FoxgloveBridgeNode::run() {
     r.channel = s.table.findTopic(spec->name)->id;
     r.derive_input = std::find(inputs.begin(), inputs.end(), spec->name) != inputs.end();
     r.is_image = spec == &dds::topics::kCameraImage;
-    r.topic = dds::Entity(dds::check(dds_create_topic(participant.get(), spec->descriptor, spec->name, nullptr,
-                                                      nullptr),
-                                     std::string("create topic ") + spec->name));
+    r.topic = dds::Entity(
+        dds::check(dds_create_topic(participant.get(), spec->descriptor, spec->name, nullptr, nullptr),
+                   std::string("create topic ") + spec->name));
     dds::Qos qos(spec->qos);
     r.reader = dds::Entity(dds::check(dds_create_reader(participant.get(), r.topic.get(), qos.get(), nullptr),
                                       std::string("create reader on ") + spec->name));
@@ -447,7 +449,8 @@ int FoxgloveBridgeNode::run() {
              " channels: " + std::to_string(readers.size()) + " graph topics, " +
              std::to_string(s.derived_channel_ids.size()) + " derived) for " + s.pair.name + " in scene '" +
              s.scene.name + "', DDS domain " + std::to_string(participant.domain()));
-  status.set(vpsc_msgs_STATUS_OK, "serving on ws://" + s.params.address + ":" + std::to_string(s.server->port()));
+  status.set(vpsc_msgs_STATUS_OK,
+             "serving on ws://" + s.params.address + ":" + std::to_string(s.server->port()));
 
   const auto time_period = std::chrono::duration_cast<node::SteadyClock::duration>(
       std::chrono::duration<double>(1.0 / s.params.time_rate_hz));

@@ -1,5 +1,5 @@
-// vpsc-foxglove-bridge's node: every graph topic read as raw CDR (its own participant, one reader per topic of
-// components/runtime/topics.hpp with the topic's QoS) and forwarded unchanged to the Foxglove clients
+// vpsc-foxglove-bridge's node: every graph topic read as raw CDR (its own participant, one reader per topic
+// of components/runtime/topics.hpp with the topic's QoS) and forwarded unchanged to the Foxglove clients
 // subscribed to it; the derived Foxglove channels (foxglove::DerivedChannels) computed on a thread of their
 // own, so that a slow JPEG never delays forwarding; the Foxglove protocol per client (foxglove::ws::
 // ClientSession, bounded send queue) over the WebSocket server (websocket_server.hpp, its own thread).

@@ -1,5 +1,5 @@
-// vpsc-foxglove-bridge's params (params/nodes/foxglove-bridge.yaml), DDS-free: loaded and validated before any
-// socket or DDS entity exists, and unit-tested (tests/unit/test_node_params.cpp).
+// vpsc-foxglove-bridge's params (params/nodes/foxglove-bridge.yaml), DDS-free: loaded and validated before
+// any socket or DDS entity exists, and unit-tested (tests/unit/test_node_params.cpp).
 #pragma once
 
 #include <cstddef>

@@ -40,8 +40,9 @@ int run(const Options& o) {
   FoxgloveBridgeNodeParams p = FoxgloveBridgeNodeParams::load(file.map());
   if (!o.address.empty()) {
     if (!isDottedIpv4(o.address)) {
-      throw cli::UsageError("--address: expected an IPv4 address in dotted decimal (127.0.0.1, 0.0.0.0), got '" +
-                            o.address + "'");
+      throw cli::UsageError(
+          "--address: expected an IPv4 address in dotted decimal (127.0.0.1, 0.0.0.0), got '" + o.address +
+          "'");
     }
     p.address = o.address;
   }

@@ -1,6 +1,6 @@
-// The one C++17 translation unit of the bridge (websocketpp 0.8 does not compile under C++20; the CMake target
-// sets the standard for this file alone). Every websocketpp and asio call here takes an error_code: the
-// throwing overloads would escape run() and end the process through std::terminate (a port in use did).
+// The one C++17 translation unit of the bridge (websocketpp 0.8 does not compile under C++20; the CMake
+// target sets the standard for this file alone). Every websocketpp and asio call here takes an error_code:
+// the throwing overloads would escape run() and end the process through std::terminate (a port in use did).
 #include "websocket_server.hpp"
 
 #include <atomic>

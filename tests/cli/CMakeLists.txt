@@ -411,7 +411,7 @@ endforeach()
 # (DDS domain 191, loopback).
 vpsc_cli_test(vpsc_foxglove_bridge.port_in_use_exits_2_naming_the_address
   COMMAND bash -c "export VPSC_DOMAIN_ID=191 CYCLONEDDS_URI='file://${CMAKE_SOURCE_DIR}/params/dds/loopback.xml'; log='${VPSC_TESTS_BINARY_DIR}/foxglove-bridge-first.log'; '$<TARGET_FILE:vpsc-foxglove-bridge>' --params '${VPSC_PARAMS_DIR}/nodes/foxglove-bridge.yaml' --port 28791 2> \"$log\" & first=$!; for i in $(seq 200); do grep -q 'serving the Foxglove WebSocket protocol on ws://127.0.0.1:28791' \"$log\" && break; kill -0 $first 2>/dev/null || break; sleep 0.1; done; grep -q 'serving' \"$log\" || { cat \"$log\"; echo 'the first bridge did not start'; kill $first; exit 1; }; '$<TARGET_FILE:vpsc-foxglove-bridge>' --params '${VPSC_PARAMS_DIR}/nodes/foxglove-bridge.yaml' --port 28791; rc=$?; kill -TERM $first; wait $first; echo \"second bridge: exit status $rc; first bridge: exit status $?\""
-  TIMEOUT 60 PASS "address 127.0.0.1:28791: in use\n.*second bridge: exit status 2\\; first bridge: exit status 0")
+  TIMEOUT 60 PASS "address 127.0.0.1:28791: in use\n.*second bridge: exit status 2; first bridge: exit status 0")
 # Its DDS Security identity is a reader's: every vpsc topic to subscribe, only its own status to publish.
 vpsc_cli_test(security.foxglove_bridge_identity_reads_everything_and_publishes_only_its_status
   COMMAND bash -c "dir='${VPSC_TESTS_BINARY_DIR}/foxglove-bridge-security'; rm -rf \"$dir\" && '${CMAKE_SOURCE_DIR}/launch-scripts/security.sh' create --dir \"$dir\" --days 1 > /dev/null && sed -n '/<grant name=\"vpsc-foxglove-bridge\">/,/<\\/grant>/p' \"$dir/permissions.xml\" | tr -d ' \\n'; echo; test -f \"$dir/config/vpsc-foxglove-bridge.xml\" && echo config-present"
