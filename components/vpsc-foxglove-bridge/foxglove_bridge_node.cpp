@@ -7,6 +7,7 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <set>
 #include <sstream>
 #include <thread>
 #include <vector>
@@ -40,6 +41,7 @@ constexpr size_t kHardFrameLimitFactor = 16;
 // channels are a view, never a reason to hold memory. Camera images never wait more than one (the newest).
 constexpr size_t kMaxPendingDerive = 512;
 constexpr auto kStatusPeriod = std::chrono::seconds(1);
+constexpr uint64_t kLoggedRefusals = 10;
 
 std::string readTextFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -98,9 +100,11 @@ struct FoxgloveBridgeNode::Impl {
   std::map<ClientId, Client> clients;
   uint64_t dropped_by_gone_clients = 0;       // frames the clients already gone lost
   std::vector<uint32_t> derived_channel_ids;  // by DerivedChannels::channels() index
-  std::vector<uint32_t> image_channel_ids;    // the derived channels made from vpsc/camera/image
+  std::set<uint32_t> derived_channel_set;
+  std::set<uint32_t> image_channel_ids;  // the derived channels made from vpsc/camera/image
 
   std::unique_ptr<WebSocketServer> server;
+  std::atomic<uint64_t> refused{0};  // connections refused (subprotocol, max_clients)
 
   // The derive thread's input.
   std::mutex derive_mutex;
@@ -108,6 +112,9 @@ struct FoxgloveBridgeNode::Impl {
   std::deque<GraphSample> derive_queue;
   bool derive_stop = false;
   std::atomic<uint64_t> derive_dropped{0};
+  // Whether any client subscribed a derived channel / one made from the camera image: the graph messages
+  // nobody would see are not derived (no JPEG for nobody).
+  std::atomic<bool> derived_wanted{false};
   std::atomic<bool> image_wanted{false};
   uint64_t derive_skipped = 0;  // DerivedChannels::skippedMessages(), copied under derive_mutex
   std::string derive_skip_reason;
@@ -148,9 +155,10 @@ struct FoxgloveBridgeNode::Impl {
       c.bulky = d.bulky;
       const uint32_t id = table.add(std::move(c));
       derived_channel_ids.push_back(id);
+      derived_channel_set.insert(id);
       if (d.schema_name == foxglove::kCompressedImageSchema ||
           d.schema_name == foxglove::kCameraCalibrationSchema) {
-        image_channel_ids.push_back(id);
+        image_channel_ids.insert(id);
       }
     }
     parameters["/robot_description"] = derived.robotDescriptionUrdf();
@@ -174,9 +182,16 @@ struct FoxgloveBridgeNode::Impl {
       if (s.empty()) {
         *why = std::string("vpsc-foxglove-bridge speaks the WebSocket subprotocols ") + ws::kSubprotocolSdk +
                " and " + ws::kSubprotocolWebsocket + "; the client offered " + joined(offered);
-        node::warn("refused a client: " + *why);
       }
       return s;
+    };
+    h.on_refused = [this](const std::string& remote, const std::string& why) {
+      // The first few in the log, the rest only counted in the status: refusals must not flood the log.
+      const uint64_t n = ++refused;
+      if (n <= kLoggedRefusals) {
+        node::warn("refused client " + remote + ": " + why +
+                   (n == kLoggedRefusals ? " (further refusals are counted in the status)" : ""));
+      }
     };
     h.on_open = [this](ClientId id, const std::string& remote, const std::string& subprotocol) {
       onOpen(id, remote, subprotocol);
@@ -229,7 +244,7 @@ struct FoxgloveBridgeNode::Impl {
         it->second.close_sent = true;
         close_reason = s.closeReason();
       }
-      updateImageWanted();
+      updateWanted();
     }
     server->wake(id);  // its answers; before the close below, which the server runs after them
     if (!close_reason.empty()) closeClient(id, close_reason);
@@ -248,7 +263,7 @@ struct FoxgloveBridgeNode::Impl {
       dropped_by_gone_clients += dropped;
       clients.erase(it);
       n = clients.size();
-      updateImageWanted();
+      updateWanted();
     }
     node::info("client " + remote + " disconnected: " + why + "; it lost " + std::to_string(dropped) +
                " frames; " + std::to_string(n) + (n == 1 ? " client" : " clients"));
@@ -270,14 +285,17 @@ struct FoxgloveBridgeNode::Impl {
     server->close(id, ws::kCloseCodePolicyViolation, reason);
   }
 
-  /// Under `mutex`: whether any client subscribed a channel made from the camera image.
-  void updateImageWanted() {
-    bool wanted = false;
+  /// Under `mutex`: whether any client subscribed a derived channel, and one made from the camera image.
+  void updateWanted() {
+    bool derived_any = false, image = false;
     for (const auto& [id, c] : clients) {
-      for (const uint32_t ch : image_channel_ids)
-        wanted = wanted || c.session->subscriptionId(ch).has_value();
+      for (const auto& [channel, subscription] : c.session->subscriptions()) {
+        derived_any = derived_any || derived_channel_set.count(channel) > 0;
+        image = image || image_channel_ids.count(channel) > 0;
+      }
     }
-    image_wanted = wanted;
+    derived_wanted = derived_any;
+    image_wanted = image;
   }
 
   // ---- publishing (any thread but the server's) ----
@@ -391,6 +409,7 @@ struct FoxgloveBridgeNode::Impl {
     os << n << (n == 1 ? " client" : " clients") << " on ws://" << params.address << ":" << server->port()
        << ", " << queued << " bytes queued (" << server->bufferedBytes() << " in sockets), " << dropped
        << " frames dropped";
+    if (refused > 0) os << ", " << refused << " connections refused";
     {
       std::lock_guard<std::mutex> lock(derive_mutex);
       if (derive_skipped > 0)
@@ -469,7 +488,7 @@ int FoxgloveBridgeNode::run() {
                                    ? static_cast<uint64_t>(sample_info.source_timestamp)
                                    : receive_ns;
         s.publish(r.channel, stamp, reinterpret_cast<const uint8_t*>(cdr.data()), cdr.size());
-        if (r.derive_input && (!r.is_image || s.image_wanted)) {
+        if (r.derive_input && (r.is_image ? s.image_wanted : s.derived_wanted)) {
           s.queueForDerive(&topic_names[i], receive_ns, std::move(cdr), r.is_image);
           cdr = std::string();
         }

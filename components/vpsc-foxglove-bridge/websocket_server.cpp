@@ -38,7 +38,8 @@ struct WebSocketServer::Impl {
   // Server thread only.
   std::map<ClientId, Handle> clients;
   std::map<Handle, ClientId, std::owner_less<Handle>> ids;
-  std::set<ClientId> backlogged;  // clients whose socket was full while they had frames queued
+  std::set<ClientId> backlogged;   // clients whose socket was full while they had frames queued
+  std::set<ClientId> closed_here;  // clients the server (or its caller) closed, for the log's "by whom"
   std::unique_ptr<asio::steady_timer> poll_timer;
   bool poll_armed = false;
   bool stopping = false;
@@ -73,6 +74,7 @@ struct WebSocketServer::Impl {
     if (selected.empty()) {
       c->set_status(websocketpp::http::status_code::bad_request);
       c->set_body(why + "\n");
+      handlers.on_refused(remoteOf(c), "HTTP 400: " + why);
       return false;
     }
     websocketpp::lib::error_code ec;
@@ -90,10 +92,10 @@ struct WebSocketServer::Impl {
     }
     if (clients.size() >= options.max_clients) {
       // Accepted only to say why: a refused handshake shows a client nothing but "400".
-      c->close(websocketpp::close::status::try_again_later,
-               "vpsc-foxglove-bridge: at most " + std::to_string(options.max_clients) +
-                   " clients at once (max_clients)",
-               ec);
+      const std::string why = "vpsc-foxglove-bridge: at most " + std::to_string(options.max_clients) +
+                              " clients at once (max_clients)";
+      c->close(websocketpp::close::status::try_again_later, why, ec);
+      handlers.on_refused(remoteOf(c), "closed at once (1013): " + why);
       return;
     }
     const ClientId id = next_id++;
@@ -111,18 +113,29 @@ struct WebSocketServer::Impl {
     ids.erase(it);
     clients.erase(id);
     backlogged.erase(id);
+    closed_here.erase(id);
     client_count = clients.size();
     handlers.on_close(id, why);
     updateBuffered();
+  }
+
+  static std::string describeClose(int code, const std::string& reason) {
+    // 1005: the close frame carried no code (as a browser's close() without arguments sends it).
+    std::string s = code == websocketpp::close::status::no_status ? std::string("no close code")
+                                                                  : "close code " + std::to_string(code);
+    return reason.empty() ? s : s + " '" + reason + "'";
   }
 
   void onClose(Handle h) {
     Server::connection_ptr c = connection(h);
     std::string why = "closed";
     if (c) {
-      why = "closed (" + std::to_string(c->get_remote_close_code()) +
-            (c->get_remote_close_reason().empty() ? "" : " " + c->get_remote_close_reason()) + ")";
-      if (c->get_ec()) why += ": " + c->get_ec().message();
+      const auto it = ids.find(h);
+      const bool by_us = it != ids.end() && closed_here.erase(it->second) > 0;
+      why = by_us ? "closed by the bridge (" +
+                        describeClose(c->get_local_close_code(), c->get_local_close_reason()) + ")"
+                  : "closed by the client (" +
+                        describeClose(c->get_remote_close_code(), c->get_remote_close_reason()) + ")";
     }
     onGone(h, why);
   }
@@ -293,6 +306,7 @@ void WebSocketServer::stop() {
       if (s.listening) s.server.stop_listening(ec);
       s.poll_timer->cancel();
       for (const auto& [id, h] : s.clients) {
+        s.closed_here.insert(id);
         if (Server::connection_ptr c = s.connection(h))
           c->close(websocketpp::close::status::going_away, "vpsc-foxglove-bridge is stopping", ec);
       }
@@ -319,6 +333,7 @@ void WebSocketServer::close(ClientId client, uint16_t code, const std::string& r
     if (it == s.clients.end()) return;
     if (Server::connection_ptr c = s.connection(it->second)) {
       websocketpp::lib::error_code ec;
+      s.closed_here.insert(client);
       c->close(code, reason, ec);
     }
   });

@@ -44,6 +44,9 @@ struct WebSocketHandlers {
   /// Which of the client's offered subprotocols to select; "" refuses the handshake (HTTP 400, `why` as
   /// its body).
   std::function<std::string(const std::vector<std::string>& offered, std::string* why)> select_subprotocol;
+  /// A client was refused: no subprotocol in common (HTTP 400), or max_clients already connected (closed at
+  /// once with 1013 try again later).
+  std::function<void(const std::string& remote, const std::string& why)> on_refused;
   /// A client is connected (remote "127.0.0.1:53422"), with the subprotocol selected for it.
   std::function<void(ClientId, const std::string& remote, const std::string& subprotocol)> on_open;
   /// A frame from a client (text: JSON; binary: the client's binary ops).
