@@ -25,6 +25,11 @@ using Message = Server::message_ptr;
 // After stop() has asked every client to close, the loop ends after this long even if a stalled client
 // never answers the close handshake (websocketpp's own close timeout is 5 s).
 constexpr int kStopGraceMs = 500;
+// close() waits this long before it closes: the frames queued just before (the status error saying why) go
+// out first, and the client's last frames are read. websocketpp drops the TCP connection right after the
+// close frame for some codes (1008 among them); unread data in the socket then turns that into a reset,
+// which can discard on the client's side what it had not read yet -- the very reason it is closed.
+constexpr int kCloseDelayMs = 200;
 }  // namespace
 
 struct WebSocketServer::Impl {
@@ -41,6 +46,7 @@ struct WebSocketServer::Impl {
   std::set<ClientId> backlogged;   // clients whose socket was full while they had frames queued
   std::set<ClientId> closed_here;  // clients the server (or its caller) closed, for the log's "by whom"
   std::unique_ptr<asio::steady_timer> poll_timer;
+  std::map<ClientId, std::unique_ptr<asio::steady_timer>> close_timers;  // close() waiting for kCloseDelayMs
   bool poll_armed = false;
   bool stopping = false;
   ClientId next_id = 1;
@@ -114,6 +120,7 @@ struct WebSocketServer::Impl {
     clients.erase(id);
     backlogged.erase(id);
     closed_here.erase(id);
+    close_timers.erase(id);
     client_count = clients.size();
     handlers.on_close(id, why);
     updateBuffered();
@@ -329,13 +336,21 @@ void WebSocketServer::wakeAll() {
 void WebSocketServer::close(ClientId client, uint16_t code, const std::string& reason) {
   Impl& s = *impl_;
   asio::post(s.server.get_io_service(), [&s, client, code, reason] {
-    const auto it = s.clients.find(client);
-    if (it == s.clients.end()) return;
-    if (Server::connection_ptr c = s.connection(it->second)) {
-      websocketpp::lib::error_code ec;
-      s.closed_here.insert(client);
-      c->close(code, reason, ec);
-    }
+    if (s.stopping || s.clients.count(client) == 0 || s.close_timers.count(client) > 0) return;
+    auto timer = std::make_unique<asio::steady_timer>(s.server.get_io_service());
+    timer->expires_after(std::chrono::milliseconds(kCloseDelayMs));
+    timer->async_wait([&s, client, code, reason](const asio::error_code& e) {
+      if (e || s.stopping) return;
+      s.close_timers.erase(client);
+      const auto it = s.clients.find(client);
+      if (it == s.clients.end()) return;
+      if (Server::connection_ptr c = s.connection(it->second)) {
+        websocketpp::lib::error_code ec;
+        s.closed_here.insert(client);
+        c->close(code, reason, ec);
+      }
+    });
+    s.close_timers[client] = std::move(timer);
   });
 }
 

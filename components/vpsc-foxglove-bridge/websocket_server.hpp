@@ -79,7 +79,8 @@ class WebSocketServer {
   void wake(ClientId client);
   /// wake() for every client.
   void wakeAll();
-  /// Closes a client's connection with a WebSocket close code and reason (1008 policy violation, ...).
+  /// Closes a client's connection with a WebSocket close code and reason (1008 policy violation, ...), after
+  /// a short delay in which the frames already queued for it are still sent.
   void close(ClientId client, uint16_t code, const std::string& reason);
 
   size_t clientCount() const;
