@@ -251,7 +251,7 @@ struct FoxgloveBridgeNode::Impl {
   }
 
   void onClose(ClientId id, const std::string& why) {
-    std::string remote;
+    std::string remote, subprotocol;
     uint64_t dropped = 0;
     size_t n = 0;
     {
@@ -259,14 +259,15 @@ struct FoxgloveBridgeNode::Impl {
       const auto it = clients.find(id);
       if (it == clients.end()) return;
       remote = it->second.remote;
+      subprotocol = it->second.subprotocol;
       dropped = it->second.session->queue().stats().dropped.frames;
       dropped_by_gone_clients += dropped;
       clients.erase(it);
       n = clients.size();
       updateWanted();
     }
-    node::info("client " + remote + " disconnected: " + why + "; it lost " + std::to_string(dropped) +
-               " frames; " + std::to_string(n) + (n == 1 ? " client" : " clients"));
+    node::info("client " + remote + " (" + subprotocol + ") disconnected: " + why + "; it lost " +
+               std::to_string(dropped) + " frames; " + std::to_string(n) + (n == 1 ? " client" : " clients"));
   }
 
   bool nextFrame(ClientId id, size_t buffered, OutgoingFrame* out) {
