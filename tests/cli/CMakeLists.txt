@@ -421,3 +421,10 @@ vpsc_cli_test(security.foxglove_bridge_identity_reads_everything_and_publishes_o
 vpsc_cli_test(vpsc_foxglove_bridge.handshake_without_a_foxglove_subprotocol_gets_http_400
   COMMAND bash -c "export VPSC_DOMAIN_ID=192 CYCLONEDDS_URI='file://${CMAKE_SOURCE_DIR}/params/dds/loopback.xml'; log='${VPSC_TESTS_BINARY_DIR}/foxglove-bridge-handshake.log'; '$<TARGET_FILE:vpsc-foxglove-bridge>' --params '${VPSC_PARAMS_DIR}/nodes/foxglove-bridge.yaml' --port 28795 2> \"$log\" & bridge=$!; for i in $(seq 200); do grep -q 'serving the Foxglove' \"$log\" && break; kill -0 $bridge 2>/dev/null || break; sleep 0.1; done; exec 3<>/dev/tcp/127.0.0.1/28795 && printf 'GET / HTTP/1.1\\r\\nHost: 127.0.0.1:28795\\r\\nConnection: Upgrade\\r\\nUpgrade: websocket\\r\\nSec-WebSocket-Version: 13\\r\\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\\r\\nSec-WebSocket-Protocol: chat, superchat\\r\\n\\r\\n' >&3 && timeout 10 cat <&3; exec 3<&-; kill -TERM $bridge; wait $bridge; echo \"bridge: exit status $?\"; grep 'refused client' \"$log\""
   TIMEOUT 60 PASS "^HTTP/1.1 400 Bad Request\r\n.*vpsc-foxglove-bridge speaks the WebSocket subprotocols foxglove.sdk.v1 and foxglove.websocket.v1; the client offered chat, superchat\n.*bridge: exit status 0\n.*WARN  refused client 127.0.0.1:[0-9]+: HTTP 400: ")
+
+# ---- Foxglove's schemas: foxglove_schemas.idl read by Foxglove's own parser and compared, field by field, with
+# @foxglove/schemas' definitions (tests/foxglove-check; skipped, exit 77, without its npm packages) ----
+vpsc_cli_test(foxglove_schemas.match_foxglove_definitions_and_parse_with_foxglove_parser
+  COMMAND ${VPSC_TESTS_DIR}/foxglove-check/schemas_check.sh
+          ${CMAKE_SOURCE_DIR}/solver/foxglove/foxglove_schemas.idl
+  PASS "schemas-check: OK" PROPERTIES SKIP_RETURN_CODE 77)

@@ -54,3 +54,6 @@ vpsc_unit_test(solver_replay LIBS vpsc_test_support vpsc_solver)
 vpsc_unit_test(arbiter_replay LIBS vpsc_test_support vpsc_solver)
 # ---- The Foxglove WebSocket protocol without a socket: frames, requests, the send queue ----
 vpsc_unit_test(ws_protocol LIBS vpsc_foxglove_protocol nlohmann_json::nlohmann_json)
+# Foxglove's schemas (foxglove_schemas.idl) parse with the project's parser; every message encoder round-trips
+# through decodeValue with them, field by field.
+vpsc_unit_test(foxglove_messages LIBS vpsc_foxglove_messages vpsc_mcap)
