@@ -57,3 +57,9 @@ vpsc_unit_test(ws_protocol LIBS vpsc_foxglove_protocol nlohmann_json::nlohmann_j
 # Foxglove's schemas (foxglove_schemas.idl) parse with the project's parser; every message encoder round-trips
 # through decodeValue with them, field by field.
 vpsc_unit_test(foxglove_messages LIBS vpsc_foxglove_messages vpsc_mcap)
+
+# ---- Foxglove: the channels derived from the graph, fed the committed session and hand-made messages ----
+vpsc_unit_test(derived_channels LIBS vpsc_foxglove ${urdfdom_LIBRARIES} opencv_core opencv_imgcodecs
+  INCLUDES ${urdfdom_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS} TIMEOUT 120)
+# The graph's IDL from the source tree: what the bridge compiles in.
+target_compile_definitions(test_derived_channels PRIVATE VPSC_IDL_FILE="${PROJECT_SOURCE_DIR}/idl/vpsc_msgs.idl")
