@@ -63,3 +63,5 @@ vpsc_unit_test(derived_channels LIBS vpsc_foxglove ${urdfdom_LIBRARIES} opencv_c
   INCLUDES ${urdfdom_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS} TIMEOUT 120)
 # The graph's IDL from the source tree: what the bridge compiles in.
 target_compile_definitions(test_derived_channels PRIVATE VPSC_IDL_FILE="${PROJECT_SOURCE_DIR}/idl/vpsc_msgs.idl")
+# The Foxglove bridge's WebSocket transport against raw TCP clients on the loopback (no DDS).
+vpsc_unit_test(foxglove_websocket_server LIBS vpsc_foxglove_bridge_ws TIMEOUT 120)
