@@ -100,6 +100,7 @@ struct FoxgloveBridgeNode::Impl {
   std::map<ClientId, Client> clients;
   uint64_t dropped_by_gone_clients = 0;       // frames the clients already gone lost
   std::vector<uint32_t> derived_channel_ids;  // by DerivedChannels::channels() index
+  std::vector<std::string> topic_names;  // of dds::topics::kAll, in order: the derive thread's input names
   std::set<uint32_t> derived_channel_set;
   std::set<uint32_t> image_channel_ids;  // the derived channels made from vpsc/camera/image
 
@@ -116,7 +117,8 @@ struct FoxgloveBridgeNode::Impl {
   // nobody would see are not derived (no JPEG for nobody).
   std::atomic<bool> derived_wanted{false};
   std::atomic<bool> image_wanted{false};
-  uint64_t derive_skipped = 0;  // DerivedChannels::skippedMessages(), copied under derive_mutex
+  uint64_t derive_errors = 0;   // the derive thread's own: messages whose derivation threw
+  uint64_t derive_skipped = 0;  // DerivedChannels::skippedMessages() and derive_errors, under derive_mutex
   std::string derive_skip_reason;
   std::thread derive_thread;
 
@@ -131,6 +133,7 @@ struct FoxgloveBridgeNode::Impl {
 
     // The graph's topics: the DDS bytes unchanged, decoded by a client with the project's IDL.
     for (const dds::TopicSpec* spec : dds::topics::kAll) {
+      topic_names.emplace_back(spec->name);
       ws::Channel c;
       c.topic = spec->name;
       c.encoding = "cdr";
@@ -364,16 +367,25 @@ struct FoxgloveBridgeNode::Impl {
       }
       if (s.is_image && !image_wanted) continue;  // unsubscribed while it waited
       out.clear();
-      derived.onGraphMessage(*s.topic, s.receive_ns, reinterpret_cast<const uint8_t*>(s.cdr.data()),
-                             s.cdr.size(), &out);
+      // DerivedChannels skips and counts what does not fit instead of throwing; anything that still escapes
+      // (an allocation, an encoder) costs this one message, never the thread -- which would end the process.
+      try {
+        derived.onGraphMessage(*s.topic, s.receive_ns, reinterpret_cast<const uint8_t*>(s.cdr.data()),
+                               s.cdr.size(), &out);
+        for (const foxglove::DerivedMessage& m : out) {
+          if (m.channel >= derived_channel_ids.size()) continue;
+          publish(derived_channel_ids[m.channel], m.timestamp_ns,
+                  reinterpret_cast<const uint8_t*>(m.cdr.data()), m.cdr.size());
+        }
+      } catch (const std::exception& e) {
+        if (derive_errors++ == 0)
+          node::warn(std::string("deriving from ") + *s.topic + " failed: " + e.what() +
+                     " (further failures are counted in the status)");
+      }
       {
         std::lock_guard<std::mutex> lock(derive_mutex);
-        derive_skipped = derived.skippedMessages();
-        if (derive_skipped > 0) derive_skip_reason = derived.lastSkipReason();
-      }
-      for (const foxglove::DerivedMessage& m : out) {
-        publish(derived_channel_ids.at(m.channel), m.timestamp_ns,
-                reinterpret_cast<const uint8_t*>(m.cdr.data()), m.cdr.size());
+        derive_skipped = derived.skippedMessages() + derive_errors;
+        if (derived.skippedMessages() > 0) derive_skip_reason = derived.lastSkipReason();
       }
     }
   }
@@ -458,9 +470,6 @@ int FoxgloveBridgeNode::run() {
     waitset.attach(r.condition.get());
     readers.push_back(std::move(r));
   }
-  // The topic names outlive the derive thread: the readers' specs are static.
-  std::vector<std::string> topic_names;
-  for (const RawReader& r : readers) topic_names.emplace_back(r.spec->name);
 
   s.derive_thread = std::thread([&s] { s.deriveLoop(); });
   s.server->start();
@@ -490,7 +499,7 @@ int FoxgloveBridgeNode::run() {
                                    : receive_ns;
         s.publish(r.channel, stamp, reinterpret_cast<const uint8_t*>(cdr.data()), cdr.size());
         if (r.derive_input && (r.is_image ? s.image_wanted : s.derived_wanted)) {
-          s.queueForDerive(&topic_names[i], receive_ns, std::move(cdr), r.is_image);
+          s.queueForDerive(&s.topic_names[i], receive_ns, std::move(cdr), r.is_image);
           cdr = std::string();
         }
         status.countCycle();
