@@ -37,6 +37,9 @@ constexpr size_t kSocketBufferBytes = 256u << 10;
 // A client frame above max_client_frame_bytes is answered with a status error by its session; one this many
 // times larger is not even read (websocketpp closes the connection with 1009).
 constexpr size_t kHardFrameLimitFactor = 16;
+// ... but websocketpp never buffers more than this for one incoming frame (unless max_client_frame_kib asks
+// for more itself).
+constexpr size_t kHardFrameLimitCapBytes = 16u << 20;
 // Graph messages waiting for the derive thread. Beyond it the oldest are dropped (counted): the derived
 // channels are a view, never a reason to hold memory. Camera images never wait more than one (the newest).
 constexpr size_t kMaxPendingDerive = 512;
@@ -177,7 +180,9 @@ struct FoxgloveBridgeNode::Impl {
     o.address = params.address;
     o.port = params.port;
     o.max_clients = static_cast<size_t>(params.max_clients);
-    o.max_incoming_frame_bytes = params.max_client_frame_bytes * kHardFrameLimitFactor;
+    o.max_incoming_frame_bytes =
+        std::max(params.max_client_frame_bytes,
+                 std::min(params.max_client_frame_bytes * kHardFrameLimitFactor, kHardFrameLimitCapBytes));
     o.socket_buffer_bytes = kSocketBufferBytes;
     WebSocketHandlers h;
     h.select_subprotocol = [](const std::vector<std::string>& offered, std::string* why) {
