@@ -8,9 +8,9 @@ foreach(name robot_model params objectives solver no_allocation visibility arbit
 endforeach()
 vpsc_unit_test(geometry LIBS vpsc_solver fcl)  # fcl: the reference distances
 
-# Every params/nodes/*.yaml loads (the six node params structs here; the other four nodes' in their tests).
+# Every params/nodes/*.yaml loads (the seven node params structs here; the other four nodes' in their tests).
 vpsc_unit_test(node_params LIBS vpsc_robot_sim_params vpsc_camera_sim_params vpsc_camera_capture_params
-  vpsc_visibility_params vpsc_monitor_params vpsc_input_bridge_params vpsc_node_core)
+  vpsc_visibility_params vpsc_monitor_params vpsc_input_bridge_params vpsc_foxglove_bridge_params vpsc_node_core)
 
 # The DDS domain from VPSC_DOMAIN_ID (components/runtime/dds.cpp): no participant, no child process.
 vpsc_unit_test(dds_domain LIBS vpsc_node_core TIMEOUT 60)
@@ -64,3 +64,6 @@ target_compile_definitions(test_derived_channels PRIVATE VPSC_IDL_FILE="${PROJEC
 
 # ---- The Foxglove WebSocket protocol without a socket: frames, requests, the send queue ----
 vpsc_unit_test(ws_protocol LIBS vpsc_foxglove_protocol nlohmann_json::nlohmann_json)
+
+# The Foxglove bridge's WebSocket transport against raw TCP clients on the loopback (no DDS).
+vpsc_unit_test(foxglove_websocket_server LIBS vpsc_foxglove_bridge_ws TIMEOUT 120)
