@@ -8,7 +8,7 @@
 # on Ctrl-C. Exits 1 if a component died or the safety gate latched (the arms were frozen), 0 otherwise.
 #   launch-scripts/demo.sh [--scene NAME|FILE] [--pair NAME|FILE] [--scenario FILE] [--without LIST]
 #                          [--visibility ray_cast|marker] [--run-dir DIR] [--domain N] [--no-build]
-#                          [--no-record]
+#                          [--no-record] [--foxglove [[ADDRESS:]PORT]]
 #   --scene       box (default), refrigerator, light_bulb, tabletop_occluder, or a scene file
 #   --pair        ur5_sawyer (default), jaco7_pair, or a pair file
 #   --scenario    operator scenario (default params/scenarios/box_demo.yaml)
@@ -19,11 +19,15 @@
 #   --run-dir     logs and summary (default runs/demo-YYYYmmdd-HHMMSS)
 #   --domain      DDS domain id (default: a private one, 100 + pid % 100)
 #   --no-record   do not record the session (default: vpsc-bag record into RUN_DIR/session.mcap)
+#   --foxglove    also serve the live view to Foxglove / Lichtblick: starts vpsc-foxglove-bridge with the
+#                 demo's pair and scene on ADDRESS:PORT (default 127.0.0.1:8765; PORT alone keeps 127.0.0.1;
+#                 0.0.0.0 serves the LAN -- docs/foxglove.md), prints the URL to open and stops it with the
+#                 rest; the recording then also holds the derived Foxglove channels (vpsc-bag record --foxglove)
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/.." && pwd)"
 scene="box" pair="ur5_sawyer" scenario="$root/params/scenarios/box_demo.yaml" without="" build=1 record=1
-visibility=ray_cast
+visibility=ray_cast foxglove=""
 run_dir="$root/runs/demo-$(date +%Y%m%d-%H%M%S)" domain=$((100 + $$ % 100))
 die() { echo "demo.sh: $*" >&2; exit 2; }
 source "$here/dds-domain.sh"
@@ -38,7 +42,9 @@ while [ $# -gt 0 ]; do
     --domain) domain="$2"; shift 2 ;;
     --no-build) build=0; shift ;;
     --no-record) record=0; shift ;;
-    -h|--help) sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    --foxglove)  # its value is optional: the default address when the next word is another option or none
+      if [ $# -ge 2 ] && [[ "$2" != -* ]]; then foxglove="$2"; shift 2; else foxglove="127.0.0.1:8765"; shift; fi ;;
+    -h|--help) sed -n '2,25p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) die "unknown option '$1' (see --help)" ;;
   esac
 done
@@ -52,6 +58,17 @@ scene_file="$(resolve scenes "$scene")"
 pair_file="$(resolve pairs "$pair")"
 case "$visibility" in ray_cast|marker) ;; *) die "--visibility: expected ray_cast or marker, got '$visibility'" ;; esac
 [ -f "$scenario" ] || die "--scenario: no such file '$scenario'"
+foxglove_address="" foxglove_port=""
+if [ -n "$foxglove" ]; then
+  # [ADDRESS:]PORT; the bridge itself checks the address (and says so when the port is in use).
+  if [[ "$foxglove" == *:* ]]; then foxglove_address="${foxglove%:*}" foxglove_port="${foxglove##*:}";
+  else foxglove_address="127.0.0.1" foxglove_port="$foxglove"; fi
+  if ! [[ "$foxglove_port" =~ ^[0-9]{1,5}$ ]] || [ "$((10#$foxglove_port))" -lt 1 ] || [ "$((10#$foxglove_port))" -gt 65535 ]; then
+    die "--foxglove: expected [ADDRESS:]PORT with PORT in [1, 65535] (e.g. 8765 or 0.0.0.0:8765), got '$foxglove'"
+  fi
+  [ -n "$foxglove_address" ] || die "--foxglove: empty ADDRESS in '$foxglove' (e.g. 127.0.0.1:8765 or 0.0.0.0:8765)"
+  foxglove_port=$((10#$foxglove_port))
+fi
 
 components=()
 for c in robot-sim safety-gate solver arbiter visibility input-mapper camera-sim operator-sim; do
@@ -81,11 +98,56 @@ cleanup() { trap - EXIT INT TERM; graph stop > /dev/null || true; stop_recorder;
 trap cleanup EXIT
 trap 'exit 130' INT TERM
 
-# The recorder first: it subscribes to every topic of the graph before the components start.
+# The recorder first: it subscribes to every topic of the graph before the components start. With
+# --foxglove it also writes the derived Foxglove channels, so the recording opens like the live view.
 if [ $record = 1 ]; then
+  record_args=(--quiet -o "$run_dir/session.mcap")
+  if [ -n "$foxglove" ]; then
+    if "$root/build/components/vpsc-bag" record --help 2>&1 | grep -q -e '--foxglove'; then
+      record_args+=(--foxglove --pair "$pair_file" --scene "$scene_file")
+    else
+      echo "demo.sh: this vpsc-bag has no record --foxglove: the recording holds the graph's topics only" >&2
+    fi
+  fi
   VPSC_DOMAIN_ID="$domain" CYCLONEDDS_URI="file://$root/params/dds/loopback.xml" \
-    "$root/build/components/vpsc-bag" record --quiet -o "$run_dir/session.mcap" > "$run_dir/bag.log" 2>&1 < /dev/null &
+    "$root/build/components/vpsc-bag" record "${record_args[@]}" > "$run_dir/bag.log" 2>&1 < /dev/null &
   recorder=$!
+fi
+# The Foxglove bridge next, before the graph: a port in use or a bad address fails the demo before it runs.
+# Its pid file in the run folder makes it one of the graph's processes for `graph.sh status` and `stop`.
+if [ -n "$foxglove" ]; then
+  bridge="$root/build/components/vpsc-foxglove-bridge"
+  [ -x "$bridge" ] || die "--foxglove: no executable $bridge (build first: launch-scripts/setup.sh)"
+  VPSC_DOMAIN_ID="$domain" CYCLONEDDS_URI="file://$root/params/dds/loopback.xml" \
+    "$bridge" --params "$root/params/nodes/foxglove-bridge.yaml" --pair "$pair_file" --scene "$scene_file" \
+    --address "$foxglove_address" --port "$foxglove_port" > "$run_dir/foxglove-bridge.log" 2>&1 < /dev/null &
+  bridge_pid=$!
+  echo $bridge_pid > "$run_dir/foxglove-bridge.pid.tmp" && mv "$run_dir/foxglove-bridge.pid.tmp" "$run_dir/foxglove-bridge.pid"
+  # Up when its port listens (ss, from iproute2); it exits at once on a bad flag or a port in use.
+  for _ in $(seq 300); do
+    kill -0 "$bridge_pid" 2>/dev/null || break
+    [ -n "$(ss -Hltn "sport = :$foxglove_port" 2>/dev/null)" ] && break
+    sleep 0.1
+  done
+  if ! kill -0 "$bridge_pid" 2>/dev/null; then
+    rc=0; wait "$bridge_pid" || rc=$?
+    rm -f "$run_dir/foxglove-bridge.pid"
+    echo "demo.sh: vpsc-foxglove-bridge exited at start with status $rc:" >&2
+    tail -n 5 "$run_dir/foxglove-bridge.log" >&2
+    exit $(( rc == 2 ? 2 : 1 ))
+  fi
+  [ -n "$(ss -Hltn "sport = :$foxglove_port" 2>/dev/null)" ] ||
+    echo "demo.sh: vpsc-foxglove-bridge runs but port $foxglove_port does not listen after 30 s (log: $run_dir/foxglove-bridge.log)" >&2
+  url_host="$foxglove_address"
+  case "$url_host" in 0.0.0.0) url_host=127.0.0.1 ;; esac
+  ws="ws://$url_host:$foxglove_port"
+  echo "demo.sh: Foxglove live view on $ws (layout: params/foxglove/vpsc.json; docs/foxglove.md)"
+  echo "demo.sh:   Foxglove:   https://app.foxglove.dev/?ds=foxglove-websocket&ds.url=$ws"
+  echo "demo.sh:   Lichtblick: Open connection > Foxglove WebSocket > $ws (a self-hosted web build: http://HOST:8080/?ds=foxglove-websocket&ds.url=$ws)"
+  if [ "$foxglove_address" = 0.0.0.0 ]; then
+    lan="$(hostname -I 2>/dev/null | awk '{print $1}')"
+    [ -z "$lan" ] || echo "demo.sh:   from another machine: ws://$lan:$foxglove_port (open TCP $foxglove_port in the firewall: docs/foxglove.md)"
+  fi
 fi
 # Everything except the operator first, so that the operator's script starts on a running graph (it also
 # waits for the input mapper itself).
@@ -148,6 +210,9 @@ graph stop > /dev/null || true
 stop_recorder
 if [ $record = 1 ]; then
   echo "demo.sh: recorded every topic into $run_dir/session.mcap (build/components/vpsc-bag info, play, export)"
+fi
+if [ -n "$foxglove" ] && [ $record = 1 ]; then
+  echo "demo.sh: open $run_dir/session.mcap in Foxglove or Lichtblick with the layout params/foxglove/vpsc.json"
 fi
 if [ -s "$run_dir/operator-view.mp4" ]; then
   echo "demo.sh: the operator's view is in $run_dir/operator-view.mp4 (snapshots in $run_dir/views/)"
