@@ -24,4 +24,14 @@ if(VPSC_BUILD_BENCHMARKS)
   target_link_libraries(vpsc-bench-camera PRIVATE vpsc_node vpsc_render)
   add_executable(vpsc-bench-record vpsc-bench-record/main.cpp)
   target_link_libraries(vpsc-bench-record PRIVATE vpsc_bag)
+  # What the Foxglove live view costs (docs/results/foxglove-bridge.md). Its websocket client is the one
+  # translation unit with websocketpp in it, a library of its own kept at C++17 (websocketpp does not compile
+  # under C++20), with standalone asio; the protocol's frame constants come from solver/foxglove.
+  add_library(vpsc_bench_foxglove_client STATIC vpsc-bench-foxglove/ws_client.cpp)
+  set_target_properties(vpsc_bench_foxglove_client PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
+  target_compile_definitions(vpsc_bench_foxglove_client PRIVATE ASIO_STANDALONE _WEBSOCKETPP_CPP11_STL_)
+  target_include_directories(vpsc_bench_foxglove_client PRIVATE ${PROJECT_SOURCE_DIR}/solver/foxglove)
+  target_link_libraries(vpsc_bench_foxglove_client PRIVATE Threads::Threads)
+  add_executable(vpsc-bench-foxglove vpsc-bench-foxglove/main.cpp)
+  target_link_libraries(vpsc-bench-foxglove PRIVATE vpsc_node vpsc_bench_foxglove_client)
 endif()
