@@ -121,9 +121,18 @@ double residentMb(long pid) {
   return std::nan("");
 }
 
+/// The 1-minute load average (/proc/loadavg): how busy the machine was, printed beside the figures.
+double loadAverage() {
+  std::ifstream in("/proc/loadavg");
+  double one = std::nan("");
+  in >> one;
+  return one;
+}
+
 /// What one phase measured.
 struct Phase {
   long clients = 0;
+  double load_average = std::nan("");  ///< at the end of the phase
   double wall_s = 0.0;
   double bridge_cpu_percent = std::nan("");  ///< of one core
   double bridge_rss_mb = std::nan("");
@@ -223,6 +232,7 @@ Phase measure(Graph& graph, std::vector<ClientPtr>& clients, long bridge_pid, co
   phase.wall_s = std::chrono::duration<double>(SteadyClock::now() - t0).count();
   phase.bridge_cpu_percent = 100.0 * (cpu1 - cpu0) / phase.wall_s;
   phase.bridge_rss_mb = residentMb(bridge_pid);
+  phase.load_average = loadAverage();
   phase.cycle_rate_hz = graph.cycleRateHz();
   for (ClientPtr& c : clients) {
     for (auto& [topic, r] : c->takeReceipts()) {
@@ -385,6 +395,7 @@ int run(Options& o, const char* argv0) {
     std::printf("\n");
   };
   const double cpu0 = phases[0].bridge_cpu_percent;
+  row("load average (1 min) at the end", [](const Phase& p) { return fmt(p.load_average, "%.1f"); });
   row("bridge CPU, % of one core", [](const Phase& p) { return fmt(p.bridge_cpu_percent, "%.1f"); });
   row("  per client, above 0 clients", [&](const Phase& p) {
     return p.clients == 0 ? std::string("-") : fmt((p.bridge_cpu_percent - cpu0) / double(p.clients), "%.1f");
@@ -423,7 +434,8 @@ int run(Options& o, const char* argv0) {
       << "\nsubscribe: " << o.subscribe << "\nchannels_subscribed: " << subscribed
       << "\nduration_s: " << o.duration_s << "\nphases:\n";
     for (const Phase& p : phases) {
-      y << "  - clients: " << p.clients << "\n    bridge_cpu_percent: " << fmt(p.bridge_cpu_percent, "%.2f")
+      y << "  - clients: " << p.clients << "\n    load_average: " << fmt(p.load_average, "%.2f")
+        << "\n    bridge_cpu_percent: " << fmt(p.bridge_cpu_percent, "%.2f")
         << "\n    bridge_rss_mb: " << fmt(p.bridge_rss_mb, "%.1f")
         << "\n    solve_time_ms: {median: " << fmt(percentile(p.solve_ms, 0.5), "%.4f")
         << ", p99: " << fmt(percentile(p.solve_ms, 0.99), "%.4f") << ", samples: " << p.solve_ms.size() << "}"
