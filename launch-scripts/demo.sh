@@ -27,7 +27,7 @@ set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/.." && pwd)"
 scene="box" pair="ur5_sawyer" scenario="$root/params/scenarios/box_demo.yaml" without="" build=1 record=1
-visibility=ray_cast foxglove=""
+visibility=ray_cast foxglove="" foxglove_recorded=0
 run_dir="$root/runs/demo-$(date +%Y%m%d-%H%M%S)" domain=$((100 + $$ % 100))
 die() { echo "demo.sh: $*" >&2; exit 2; }
 source "$here/dds-domain.sh"
@@ -105,6 +105,7 @@ if [ $record = 1 ]; then
   if [ -n "$foxglove" ]; then
     if "$root/build/components/vpsc-bag" record --help 2>&1 | grep -q -e '--foxglove'; then
       record_args+=(--foxglove --pair "$pair_file" --scene "$scene_file")
+      foxglove_recorded=1
     else
       echo "demo.sh: this vpsc-bag has no record --foxglove: the recording holds the graph's topics only" >&2
     fi
@@ -211,7 +212,7 @@ stop_recorder
 if [ $record = 1 ]; then
   echo "demo.sh: recorded every topic into $run_dir/session.mcap (build/components/vpsc-bag info, play, export)"
 fi
-if [ -n "$foxglove" ] && [ $record = 1 ]; then
+if [ $foxglove_recorded = 1 ]; then
   echo "demo.sh: open $run_dir/session.mcap in Foxglove or Lichtblick with the layout params/foxglove/vpsc.json"
 fi
 if [ -s "$run_dir/operator-view.mp4" ]; then
