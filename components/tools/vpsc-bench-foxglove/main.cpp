@@ -136,6 +136,7 @@ struct Phase {
   double wall_s = 0.0;
   double bridge_cpu_percent = std::nan("");  ///< of one core
   double bridge_rss_mb = std::nan("");
+  double self_cpu_percent = std::nan("");  ///< this process: the clients and its DDS readers
   std::vector<double> solve_ms;
   long statuses = 0;
   double cycle_rate_hz = std::nan("");
@@ -224,13 +225,14 @@ Phase measure(Graph& graph, std::vector<ClientPtr>& clients, long bridge_pid, co
              nullptr);
   for (ClientPtr& c : clients) c->takeReceipts();  // what arrived before the interval does not count
   graph.startPhase();
-  const double cpu0 = cpuSeconds(bridge_pid);
+  const double cpu0 = cpuSeconds(bridge_pid), self0 = cpuSeconds(getpid());
   const auto t0 = SteadyClock::now();
   graph.pump(t0 + std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(o.duration_s)),
              &phase);
-  const double cpu1 = cpuSeconds(bridge_pid);
+  const double cpu1 = cpuSeconds(bridge_pid), self1 = cpuSeconds(getpid());
   phase.wall_s = std::chrono::duration<double>(SteadyClock::now() - t0).count();
   phase.bridge_cpu_percent = 100.0 * (cpu1 - cpu0) / phase.wall_s;
+  phase.self_cpu_percent = 100.0 * (self1 - self0) / phase.wall_s;
   phase.bridge_rss_mb = residentMb(bridge_pid);
   phase.load_average = loadAverage();
   phase.cycle_rate_hz = graph.cycleRateHz();
@@ -400,6 +402,7 @@ int run(Options& o, const char* argv0) {
   row("  per client, above 0 clients", [&](const Phase& p) {
     return p.clients == 0 ? std::string("-") : fmt((p.bridge_cpu_percent - cpu0) / double(p.clients), "%.1f");
   });
+  row("clients' CPU (this program), %", [](const Phase& p) { return fmt(p.self_cpu_percent, "%.1f"); });
   row("bridge resident memory, MB", [](const Phase& p) { return fmt(p.bridge_rss_mb, "%.1f"); });
   row("solve time median / p99, ms", [](const Phase& p) {
     return fmt(percentile(p.solve_ms, 0.5), "%.3f") + " / " + fmt(percentile(p.solve_ms, 0.99), "%.3f");
@@ -436,6 +439,7 @@ int run(Options& o, const char* argv0) {
     for (const Phase& p : phases) {
       y << "  - clients: " << p.clients << "\n    load_average: " << fmt(p.load_average, "%.2f")
         << "\n    bridge_cpu_percent: " << fmt(p.bridge_cpu_percent, "%.2f")
+        << "\n    clients_cpu_percent: " << fmt(p.self_cpu_percent, "%.2f")
         << "\n    bridge_rss_mb: " << fmt(p.bridge_rss_mb, "%.1f")
         << "\n    solve_time_ms: {median: " << fmt(percentile(p.solve_ms, 0.5), "%.4f")
         << ", p99: " << fmt(percentile(p.solve_ms, 0.99), "%.4f") << ", samples: " << p.solve_ms.size() << "}"
