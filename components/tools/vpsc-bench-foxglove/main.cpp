@@ -51,7 +51,7 @@ struct Options {
   std::string subprotocol = "foxglove.websocket.v1";
   std::string attach_url;
   long bridge_pid = 0;
-  long port = 0;    ///< 0: 18700 + the domain
+  long port = 0;     ///< 0: 18700 + the domain
   long domain = -1;  ///< -1: 170 + pid % 10
   std::string params_dir = VPSC_PARAMS_DIR;
   std::string bin_dir, log_dir, yaml_file;
@@ -61,7 +61,8 @@ cli::Command commandLine(Options& o) {
   return {
       "vpsc-bench-foxglove",
       "",
-      "What the Foxglove live view costs: the bridge's CPU and memory, the delay graph -> client of the joint\n"
+      "What the Foxglove live view costs: the bridge's CPU and memory, the delay graph -> client of the "
+      "joint\n"
       "states and the camera's JPEG, and the solver's timing, with 0, 1 and --clients Foxglove WebSocket\n"
       "clients connected, in one run. Starts the demo's graph and vpsc-foxglove-bridge on a private domain,\n"
       "or attaches to running ones. A benchmark: it prints figures and never fails on them.",
@@ -91,7 +92,9 @@ cli::Command commandLine(Options& o) {
        cli::path("--yaml", "FILE", &o.yaml_file, "also write the figures as YAML to FILE")}};
 }
 
-double percentile(const std::vector<double>& v, double p) { return vpsc::percentile(v, p, std::nan("")); }
+double percentile(const std::vector<double>& v, double p) {
+  return vpsc::percentile(v, p, std::nan(""));
+}
 
 /// utime + stime of a process in seconds, from /proc/PID/stat (fields 14 and 15, after the command name in
 /// parentheses, which may hold spaces); NaN when it cannot be read.
@@ -200,7 +203,8 @@ class Graph {
 using ClientPtr = std::unique_ptr<vpsc::bench::FoxgloveClient>;
 
 /// Waits (reading the graph meanwhile) until every client receives joint states, or fails naming why.
-void waitReceiving(Graph& graph, const std::vector<ClientPtr>& clients, size_t from, bool needs_joint_states) {
+void waitReceiving(Graph& graph, const std::vector<ClientPtr>& clients, size_t from,
+                   bool needs_joint_states) {
   const auto until = SteadyClock::now() + std::chrono::seconds(60);
   for (;;) {
     bool all = true;
@@ -220,15 +224,16 @@ void waitReceiving(Graph& graph, const std::vector<ClientPtr>& clients, size_t f
 Phase measure(Graph& graph, std::vector<ClientPtr>& clients, long bridge_pid, const Options& o) {
   Phase phase;
   phase.clients = static_cast<long>(clients.size());
-  graph.pump(SteadyClock::now() + std::chrono::duration_cast<SteadyClock::duration>(
-                                      std::chrono::duration<double>(o.settle_s)),
+  graph.pump(SteadyClock::now() +
+                 std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(o.settle_s)),
              nullptr);
   for (ClientPtr& c : clients) c->takeReceipts();  // what arrived before the interval does not count
   graph.startPhase();
   const double cpu0 = cpuSeconds(bridge_pid), self0 = cpuSeconds(getpid());
   const auto t0 = SteadyClock::now();
-  graph.pump(t0 + std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(o.duration_s)),
-             &phase);
+  graph.pump(
+      t0 + std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(o.duration_s)),
+      &phase);
   const double cpu1 = cpuSeconds(bridge_pid), self1 = cpuSeconds(getpid());
   phase.wall_s = std::chrono::duration<double>(SteadyClock::now() - t0).count();
   phase.bridge_cpu_percent = 100.0 * (cpu1 - cpu0) / phase.wall_s;
@@ -317,8 +322,9 @@ int run(Options& o, const char* argv0) {
                           env, o.log_dir + "/foxglove-bridge.log");
     for (const char* c :
          {"robot-sim", "safety-gate", "solver", "arbiter", "visibility", "input-mapper", "camera-sim"}) {
-      children.emplace_back(o.bin_dir + "/vpsc-" + c, std::vector<std::string>{"--params", nodes + c + ".yaml"},
-                            env, o.log_dir + "/" + c + ".log");
+      children.emplace_back(o.bin_dir + "/vpsc-" + c,
+                            std::vector<std::string>{"--params", nodes + c + ".yaml"}, env,
+                            o.log_dir + "/" + c + ".log");
     }
     // A looping operator, so the arms move for the whole run (the soak's closed loop of the demo's moves).
     children.emplace_back(o.bin_dir + "/vpsc-operator-sim",
@@ -339,9 +345,9 @@ int run(Options& o, const char* argv0) {
       if (!c.running()) throw std::runtime_error("a component exited at start; see " + c.logFile());
     }
     if (SteadyClock::now() > ready_by) {
-      throw std::runtime_error(std::string("within 120 s: ") +
-                               (graph.solving() ? "" : "no solving vpsc/solver_status; ") +
-                               (graph.bridgePid() == 0 ? "no vpsc/component_status of vpsc-foxglove-bridge" : ""));
+      throw std::runtime_error(
+          std::string("within 120 s: ") + (graph.solving() ? "" : "no solving vpsc/solver_status; ") +
+          (graph.bridgePid() == 0 ? "no vpsc/component_status of vpsc-foxglove-bridge" : ""));
     }
   }
   const long bridge_pid = o.bridge_pid != 0 ? o.bridge_pid : graph.bridgePid();
@@ -355,8 +361,8 @@ int run(Options& o, const char* argv0) {
   client_options.timed_topics = {kJointStates, kJpeg, kRawImage, kTransforms};
   client_options.subscribe = [&](const std::string& topic, const std::string& schema_name) {
     if (o.subscribe == "all") return true;
-    const bool transforms = schema_name.size() >= 15 &&
-                            schema_name.compare(schema_name.size() - 15, 15, "FrameTransforms") == 0;
+    const bool transforms =
+        schema_name.size() >= 15 && schema_name.compare(schema_name.size() - 15, 15, "FrameTransforms") == 0;
     return transforms || layout_topics.count(topic) != 0;
   };
 
@@ -385,8 +391,8 @@ int run(Options& o, const char* argv0) {
               sysconf(_SC_NPROCESSORS_ONLN), domain.c_str(), url.c_str(), server.c_str(), bridge_pid);
   std::printf("  %s graph; each client subscribed to %s (%zu channels), subprotocol %s; %.0f s per phase\n",
               attach ? "an attached" : "the demo's (box scene, looping operator, camera-sim)",
-              o.subscribe == "all" ? "every channel" : "the layout's topics", subscribed, o.subprotocol.c_str(),
-              o.duration_s);
+              o.subscribe == "all" ? "every channel" : "the layout's topics", subscribed,
+              o.subprotocol.c_str(), o.duration_s);
   std::printf("  %-36s", "");
   for (const Phase& p : phases)
     std::printf(" %14s", (std::to_string(p.clients) + (p.clients == 1 ? " client" : " clients")).c_str());

@@ -135,10 +135,9 @@ FoxgloveClient::FoxgloveClient(Options options) : impl_(std::make_unique<Impl>()
     std::lock_guard<std::mutex> lock(d.mutex);
     d.is_open = false;
     if (d.failure.empty())
-      d.failure = "closed by the server" +
-                  (con ? " (" + std::to_string(con->get_remote_close_code()) + " " +
-                             con->get_remote_close_reason() + ")"
-                       : std::string());
+      d.failure = "closed by the server" + (con ? " (" + std::to_string(con->get_remote_close_code()) + " " +
+                                                      con->get_remote_close_reason() + ")"
+                                                : std::string());
   });
   d.client.set_message_handler([&d](websocketpp::connection_hdl, WsClient::message_ptr msg) {
     if (msg->get_opcode() == websocketpp::frame::opcode::text) {

@@ -20,14 +20,14 @@ namespace vpsc::bench {
 
 struct TopicReceipts {
   uint64_t messages = 0;
-  uint64_t bytes = 0;              ///< payload bytes (the frame's 13-byte header not counted)
-  std::vector<double> delay_ms;    ///< one per message (timed topics only)
+  uint64_t bytes = 0;            ///< payload bytes (the frame's 13-byte header not counted)
+  std::vector<double> delay_ms;  ///< one per message (timed topics only)
 };
 
 class FoxgloveClient {
  public:
   struct Options {
-    std::string url;                              ///< ws://HOST:PORT
+    std::string url;  ///< ws://HOST:PORT
     std::string subprotocol = "foxglove.websocket.v1";
     /// Which advertised channels to subscribe to, from their topic and schema name.
     std::function<bool(const std::string& topic, const std::string& schema_name)> subscribe;
@@ -44,7 +44,7 @@ class FoxgloveClient {
   std::map<std::string, TopicReceipts> takeReceipts();
   /// Messages received on `topic` since the connection opened (not reset by takeReceipts()).
   uint64_t receivedTotal(const std::string& topic) const;
-  bool open() const;            ///< the handshake succeeded and the connection is not closed
+  bool open() const;  ///< the handshake succeeded and the connection is not closed
   size_t subscribedChannels() const;
   std::string failure() const;  ///< why the connection failed or closed; empty while fine
   std::string serverName() const;
