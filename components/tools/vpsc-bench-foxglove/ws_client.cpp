@@ -152,10 +152,7 @@ FoxgloveClient::FoxgloveClient(Options options) : impl_(std::make_unique<Impl>()
   if (ec) throw std::runtime_error("subprotocol '" + d.options.subprotocol + "': " + ec.message());
   d.hdl = con->get_handle();
   d.client.connect(con);
-  d.thread = std::thread([&d] {
-    websocketpp::lib::error_code e;
-    d.client.run();
-  });
+  d.thread = std::thread([&d] { d.client.run(); });  // ends when the connection is closed
 }
 
 FoxgloveClient::~FoxgloveClient() {
