@@ -96,7 +96,7 @@ bool stringArray(const Json& request, const char* op, const char* field, std::ve
 
 // Checks every limit (before the queue is built from one of them) and returns the queue's cap.
 size_t validQueueCap(const SessionLimits& limits) {
-  const auto positive = [](size_t v, const char* field) {
+  const auto positive = [](uint64_t v, const char* field) {
     if (v == 0) {
       throw std::invalid_argument(std::string("Foxglove session limits: ") + field + " is 0 (at least 1)");
     }
@@ -105,6 +105,7 @@ size_t validQueueCap(const SessionLimits& limits) {
   positive(limits.max_subscriptions, "max_subscriptions");
   positive(limits.send_queue_bytes, "send_queue_bytes");
   positive(limits.socket_buffer_threshold_bytes, "socket_buffer_threshold_bytes");
+  positive(limits.max_frame_age_ns, "max_frame_age_ns");
   if (limits.max_consecutive_bad_requests <= 0) {
     throw std::invalid_argument("Foxglove session limits: max_consecutive_bad_requests is " +
                                 std::to_string(limits.max_consecutive_bad_requests) + " (at least 1)");
@@ -254,10 +255,11 @@ std::string timeFrame(uint64_t timestamp_ns) {
 bool SendQueue::Key::operator<(const Key& o) const {
   if (kind != o.kind) return kind < o.kind;
   if (channel != o.channel) return channel < o.channel;
-  return bulky < o.bulky;
+  if (bulky != o.bulky) return bulky < o.bulky;
+  return latched < o.latched;
 }
 
-SendQueue::SendQueue(size_t cap_bytes) : cap_(cap_bytes) {
+SendQueue::SendQueue(size_t cap_bytes, uint64_t max_age_ns) : cap_(cap_bytes), max_age_ns_(max_age_ns) {
   if (cap_bytes == 0) throw std::invalid_argument("send queue: cap_bytes is 0 (at least 1 byte is needed)");
 }
 
@@ -292,6 +294,43 @@ void SendQueue::dropOldest(Order::iterator it) {
   erase(it, bytes);
 }
 
+void SendQueue::expireOldest(Order::iterator it) {
+  const size_t bytes = it->frame.bytes.size();
+  ++stats_.expired.frames;
+  stats_.expired.bytes += bytes;
+  DropCount& c = it->key.kind == Frame::Kind::kMessage ? stats_.expired_by_channel[it->key.channel]
+                                                       : stats_.expired_time;
+  ++c.frames;
+  c.bytes += bytes;
+  erase(it, bytes);
+}
+
+size_t SendQueue::expire(uint64_t now_ns) {
+  now_ns_ = std::max(now_ns_, now_ns);
+  if (max_age_ns_ == 0 || order_.empty()) return 0;
+  // Queue order is age order (now_ns_ never goes back): when the oldest frame of all is a fresh data frame,
+  // nothing is expired. A control frame in front says nothing about the frames behind it.
+  const Entry& oldest = order_.front();
+  if (oldest.key.kind != Frame::Kind::kControl && !expired(oldest)) return 0;
+  // Within a class frames are in age order too, so its expired frames are a prefix of it.
+  size_t removed = 0;
+  for (auto k = by_key_.begin(); k != by_key_.end();) {
+    const auto next = std::next(k);  // erase() removes the class with its last frame
+    if (k->first.kind != Frame::Kind::kControl) {
+      for (;;) {
+        const size_t left = k->second.size();
+        if (k->first.latched && left == 1) break;  // the channel's current value: kept
+        if (!expired(*k->second.front())) break;
+        expireOldest(k->second.front());
+        ++removed;
+        if (left == 1) break;
+      }
+    }
+    k = next;
+  }
+  return removed;
+}
+
 // Drops the oldest queued frame whose class matches (never a control frame); false when none does.
 bool SendQueue::dropOldestWhere(bool (*match)(const Key&, const Key&), const Key& pushed) {
   const std::deque<Order::iterator>* oldest = nullptr;
@@ -304,9 +343,12 @@ bool SendQueue::dropOldestWhere(bool (*match)(const Key&, const Key&), const Key
   return true;
 }
 
-SendQueue::PushResult SendQueue::push(Frame frame) {
-  const Key key{frame.kind, frame.kind == Frame::Kind::kMessage ? frame.channel : 0,
-                frame.kind == Frame::Kind::kMessage && frame.bulky};
+SendQueue::PushResult SendQueue::push(Frame frame, uint64_t now_ns) {
+  // What is too old goes first: it is no use to the client, and room it frees is not taken from fresh frames.
+  expire(now_ns);
+  frame.queued_ns = now_ns_;
+  const bool message = frame.kind == Frame::Kind::kMessage;
+  const Key key{frame.kind, message ? frame.channel : 0, message && frame.bulky, message && frame.latched};
   const size_t size = frame.bytes.size();
   const auto fits = [&] { return stats_.queued_bytes + size <= cap_; };
   if (!fits()) {
@@ -339,6 +381,11 @@ SendQueue::PushResult SendQueue::push(Frame frame) {
   if (key.kind == Frame::Kind::kControl) control_bytes_ += size;
   ++stats_.queued_frames;
   stats_.max_queued_bytes = std::max(stats_.max_queued_bytes, stats_.queued_bytes);
+  if (key.latched && max_age_ns_ > 0) {
+    // The frame is its channel's newest now: the value it replaces is no longer exempt from age.
+    std::deque<Order::iterator>& same = by_key_[key];
+    while (same.size() > 1 && expired(*same.front())) expireOldest(same.front());
+  }
   return PushResult::kQueued;
 }
 
@@ -362,10 +409,12 @@ std::vector<const Frame*> SendQueue::frames() const {
 size_t SendQueue::removeChannel(uint32_t channel) {
   size_t removed = 0;
   for (const bool bulky : {false, true}) {
-    const Key key{Frame::Kind::kMessage, channel, bulky};
-    for (auto k = by_key_.find(key); k != by_key_.end(); k = by_key_.find(key)) {
-      erase(k->second.front(), k->second.front()->frame.bytes.size());
-      ++removed;
+    for (const bool latched : {false, true}) {
+      const Key key{Frame::Kind::kMessage, channel, bulky, latched};
+      for (auto k = by_key_.find(key); k != by_key_.end(); k = by_key_.find(key)) {
+        erase(k->second.front(), k->second.front()->frame.bytes.size());
+        ++removed;
+      }
     }
   }
   return removed;
@@ -374,7 +423,10 @@ size_t SendQueue::removeChannel(uint32_t channel) {
 // ---------------------------------------------------------------------------------------------------------
 
 ClientSession::ClientSession(const ChannelTable& channels, const Parameters& parameters, SessionLimits limits)
-    : channels_(channels), parameters_(parameters), limits_(limits), queue_(validQueueCap(limits)) {}
+    : channels_(channels),
+      parameters_(parameters),
+      limits_(limits),
+      queue_(validQueueCap(limits), limits.max_frame_age_ns) {}
 
 void ClientSession::open(const ServerInfo& info) {
   queueControl(serverInfoJson(info));
@@ -388,7 +440,7 @@ void ClientSession::queueControl(std::string json) {
   Frame f;
   f.kind = Frame::Kind::kControl;
   f.bytes = std::move(json);
-  if (queue_.push(std::move(f)) == SendQueue::PushResult::kNoRoom) {
+  if (queue_.push(std::move(f), queue_.now()) == SendQueue::PushResult::kNoRoom) {
     close_requested_ = true;
     close_reason_ = "the client does not read: the send queue (" + std::to_string(queue_.capBytes()) +
                     " bytes) has no room for the server's own messages";
@@ -517,8 +569,10 @@ void ClientSession::handleRequest(const char* data, size_t size) {
       by_subscription_[sub_id] = channel_id;
       if (channel->latched) {
         if (const LatchedMessage* last = channels_.latched(channel_id); last != nullptr) {
+          // Queued at the queue's latest time: it is the newest frame of a latched channel, which does not
+          // expire until a newer one of its channel is queued behind it.
           publish(channel_id, last->timestamp_ns, reinterpret_cast<const uint8_t*>(last->payload->data()),
-                  last->payload->size());
+                  last->payload->size(), queue_.now());
         }
       }
     }
@@ -648,7 +702,8 @@ void ClientSession::unadvertise(const std::vector<uint32_t>& channel_ids) {
   queueControl(unadvertiseJson(channel_ids));
 }
 
-bool ClientSession::publish(uint32_t channel_id, uint64_t timestamp_ns, const uint8_t* payload, size_t size) {
+bool ClientSession::publish(uint32_t channel_id, uint64_t timestamp_ns, const uint8_t* payload, size_t size,
+                            uint64_t now_ns) {
   const auto it = by_channel_.find(channel_id);
   if (it == by_channel_.end() || close_requested_) return false;
   const Channel* c = channels_.find(channel_id);
@@ -656,19 +711,20 @@ bool ClientSession::publish(uint32_t channel_id, uint64_t timestamp_ns, const ui
   f.kind = Frame::Kind::kMessage;
   f.channel = channel_id;
   f.bulky = c != nullptr && c->bulky;
+  f.latched = c != nullptr && c->latched;
   f.binary = true;
   f.bytes = messageDataFrame(it->second, timestamp_ns, payload, size);
-  queue_.push(std::move(f));
+  queue_.push(std::move(f), now_ns);
   return true;
 }
 
-void ClientSession::sendTime(uint64_t timestamp_ns) {
+void ClientSession::sendTime(uint64_t timestamp_ns, uint64_t now_ns) {
   if (close_requested_) return;
   Frame f;
   f.kind = Frame::Kind::kTime;
   f.binary = true;
   f.bytes = timeFrame(timestamp_ns);
-  queue_.push(std::move(f));
+  queue_.push(std::move(f), now_ns);
 }
 
 void ClientSession::sendStatus(StatusLevel level, const std::string& message, const std::string& id) {
@@ -681,7 +737,9 @@ std::optional<uint32_t> ClientSession::subscriptionId(uint32_t channel_id) const
   return it->second;
 }
 
-bool ClientSession::takeFrame(size_t socket_buffered_bytes, Frame* out) {
+bool ClientSession::takeFrame(size_t socket_buffered_bytes, uint64_t now_ns, Frame* out) {
+  // Also while the socket is busy: a client that reads slowly holds no more than the max age's frames.
+  queue_.expire(now_ns);
   if (queue_.empty() || socket_buffered_bytes >= limits_.socket_buffer_threshold_bytes) return false;
   *out = queue_.pop();
   return true;

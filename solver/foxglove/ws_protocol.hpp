@@ -3,7 +3,9 @@
 // binary frames, a client's requests parsed and validated, and each client's bounded send queue. The
 // websocket server (components/vpsc-foxglove-bridge, websocketpp) only moves frames between sockets and
 // ClientSessions, so everything here is tested and fuzzed in-process (tests/unit/test_ws_protocol.cpp,
-// tests/fuzz/fuzz_foxglove_protocol.cpp). DDS-free, socket-free, no clock: the caller passes every time.
+// tests/fuzz/fuzz_foxglove_protocol.cpp). DDS-free, socket-free, no clock: the caller passes every time --
+// the messages' timestamps (wall clock, sent to the client) and `now_ns`, the time of the call on a clock that
+// never goes back (the bridge's steady clock, ns), by which a frame's age in the send queue is measured.
 //
 // The bridge is read-only: it declares the capabilities "time", "parameters" and "parametersSubscribe" and no
 // "clientPublish"; a client's advertise, unadvertise, setParameters and binary frames are answered with a
@@ -149,8 +151,12 @@ struct Frame {
   Kind kind = Kind::kControl;
   uint32_t channel = 0;  ///< kMessage: the channel id
   bool bulky = false;    ///< kMessage: the channel's bulky flag
+  bool latched = false;  ///< kMessage: the channel's latched flag (its newest queued frame never expires)
   bool binary = false;   ///< a binary websocket frame (message data, time) or a text one (JSON)
   std::string bytes;     ///< the frame's payload as it goes on the websocket
+  /// Set by SendQueue::push: the `now_ns` it was queued at (after the clamp described there). A frame handed
+  /// out is that much older than when it was queued: the time it waited.
+  uint64_t queued_ns = 0;
 };
 
 struct DropCount {
@@ -167,6 +173,11 @@ struct QueueStats {
   DropCount dropped;                                 ///< every dropped frame (message data and time)
   std::map<uint32_t, DropCount> dropped_by_channel;  ///< message data frames dropped, per channel id
   DropCount dropped_time;                            ///< time frames dropped
+  /// Frames that waited longer than the queue's max age, removed unsent: not for room (not in `dropped`),
+  /// but because a view that late is worse than none. Totals, per channel id, and the time frames.
+  DropCount expired;
+  std::map<uint32_t, DropCount> expired_by_channel;
+  DropCount expired_time;
 };
 
 /// A client's bounded queue of frames, FIFO. The sum of the queued frames' sizes never exceeds the cap. A
@@ -179,10 +190,20 @@ struct QueueStats {
 /// not fit after step 3 is refused (kNoRoom) and the session asks to close the connection, since a client
 /// that leaves the server's own JSON unread is not reading at all. Every dropped frame is counted (per
 /// channel, frames and bytes).
+///
+/// Age: every push and expire() is given `now_ns`, the time on a clock that never goes back (a steady clock,
+/// ns); a value below the largest given so far counts as that largest (so ages are never negative and queue
+/// order is age order). With a max age (max_age_ns > 0), a message data or time frame queued more than
+/// max_age_ns before `now_ns` is removed unsent and counted as expired (QueueStats::expired, not dropped):
+/// first thing in every push and expire(), so a client that reads again gets only frames of the last
+/// max_age_ns and a stalled client's queue holds at most that much traffic. Never expired: control frames
+/// (the server's JSON, as above) and the newest queued frame of a latched channel -- the current value,
+/// e.g. the scene or the latched message a new subscriber just got, which may not be sent again for a long
+/// time; an older frame of that channel behind a newer one does expire.
 class SendQueue {
  public:
-  /// Throws std::invalid_argument when cap_bytes is 0.
-  explicit SendQueue(size_t cap_bytes);
+  /// max_age_ns 0: frames never expire. Throws std::invalid_argument when cap_bytes is 0.
+  explicit SendQueue(size_t cap_bytes, uint64_t max_age_ns = 0);
   // Not copyable: its index holds iterators into its own list. Moving keeps them valid (std::list).
   SendQueue(const SendQueue&) = delete;
   SendQueue& operator=(const SendQueue&) = delete;
@@ -194,7 +215,15 @@ class SendQueue {
     kDroppedNewest,  ///< a message data or time frame that could not fit: dropped and counted
     kNoRoom,         ///< a control frame that could not fit: not queued (nothing else changed)
   };
-  PushResult push(Frame frame);
+  /// Expires what is too old at `now_ns` (expire()), then queues `frame` (its queued_ns set) as above.
+  PushResult push(Frame frame, uint64_t now_ns);
+  /// Removes (and counts) every message data and time frame older than the max age at `now_ns`, except the
+  /// newest frame of each latched channel. Returns how many. Cheap when nothing is expired and the oldest
+  /// queued frame is not a control frame (one comparison); otherwise one look at each channel's oldest frame.
+  size_t expire(uint64_t now_ns);
+  /// The largest `now_ns` given to push or expire so far (0 before any).
+  uint64_t now() const { return now_ns_; }
+  uint64_t maxAgeNs() const { return max_age_ns_; }
 
   bool empty() const { return order_.empty(); }
   /// The oldest frame; the queue must not be empty.
@@ -217,6 +246,7 @@ class SendQueue {
     Frame::Kind kind;
     uint32_t channel;
     bool bulky;
+    bool latched;  // a latched channel's: its newest frame never expires
     bool operator<(const Key& o) const;
   };
   struct Entry {
@@ -226,10 +256,14 @@ class SendQueue {
   };
   using Order = std::list<Entry>;
   void dropOldest(Order::iterator it);
+  void expireOldest(Order::iterator it);
+  bool expired(const Entry& e) const { return now_ns_ - e.frame.queued_ns > max_age_ns_; }
   bool dropOldestWhere(bool (*match)(const Key&, const Key&), const Key& pushed);
   void erase(Order::iterator it, size_t bytes);  // `bytes`: the frame's size (its string may be moved out)
 
   size_t cap_;
+  uint64_t max_age_ns_;
+  uint64_t now_ns_ = 0;       // the largest now_ns given
   size_t control_bytes_ = 0;  // the queued control frames' bytes (never dropped)
   uint64_t next_seq_ = 0;
   Order order_;                                        // every queued frame, oldest first
@@ -249,6 +283,9 @@ struct SessionLimits {
   /// After this many bad requests in a row (a good request resets the count) the session asks to close.
   int max_consecutive_bad_requests = 10;
   size_t send_queue_bytes = 8u << 20;  ///< the send queue's cap
+  /// A message data or time frame that waited longer than this in the send queue is removed unsent
+  /// (SendQueue's age rule: control frames and a latched channel's newest frame excepted).
+  uint64_t max_frame_age_ns = 500'000'000;
   /// takeFrame hands out a frame only while the socket's own write buffer holds fewer bytes than this, so
   /// that frames wait (and are dropped) in the bounded queue, not in the socket library's unbounded buffer.
   size_t socket_buffer_threshold_bytes = 256u << 10;
@@ -286,13 +323,16 @@ class ClientSession {
   /// subscriptions to them and removes their queued message data.
   void unadvertise(const std::vector<uint32_t>& channel_ids);
 
-  /// A message on `channel_id`: queued as message data when this client is subscribed to it (the payload is
-  /// copied once, into the frame); false when it is not subscribed or the session asked to close (nothing
-  /// queued). The frame's bulky flag is the channel's.
-  bool publish(uint32_t channel_id, uint64_t timestamp_ns, const uint8_t* payload, size_t size);
-  /// Queues a time frame.
-  void sendTime(uint64_t timestamp_ns);
-  /// Queues a status message.
+  /// A message on `channel_id`: queued at `now_ns` as message data when this client is subscribed to it (the
+  /// payload is copied once, into the frame); false when it is not subscribed or the session asked to close
+  /// (nothing queued). The frame's bulky and latched flags are the channel's.
+  bool publish(uint32_t channel_id, uint64_t timestamp_ns, const uint8_t* payload, size_t size,
+               uint64_t now_ns);
+  /// Queues a time frame (the client's clock: `timestamp_ns`) at `now_ns`.
+  void sendTime(uint64_t timestamp_ns, uint64_t now_ns);
+  /// Queues a status message. Control frames (this, and the answers to onText) are queued at queue().now():
+  /// they never expire, so their time only keeps the order. So is the latched message a subscribe sends at
+  /// once: as the newest frame of its channel it does not expire before a newer one is queued.
   void sendStatus(StatusLevel level, const std::string& message, const std::string& id = "");
 
   /// The subscription id of this client for `channel_id`, nullopt when it is not subscribed.
@@ -304,9 +344,10 @@ class ClientSession {
 
   /// The next frame to write when the socket's write buffer holds fewer than
   /// limits.socket_buffer_threshold_bytes bytes (`socket_buffered_bytes`, e.g. websocketpp's
-  /// get_buffered_amount()): moves it into *out and returns true; false (nothing taken) when the queue is
-  /// empty or the socket is still busy. The server calls it until false after every push and every write.
-  bool takeFrame(size_t socket_buffered_bytes, Frame* out);
+  /// get_buffered_amount()): first expires what is older than limits.max_frame_age_ns at `now_ns`, then
+  /// moves the oldest frame left into *out and returns true; false (nothing taken) when the queue is empty or
+  /// the socket is still busy. The server calls it until false after every push and every write.
+  bool takeFrame(size_t socket_buffered_bytes, uint64_t now_ns, Frame* out);
   bool hasFrames() const { return !queue_.empty(); }
   const SendQueue& queue() const { return queue_; }
 

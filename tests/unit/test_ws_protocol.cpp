@@ -1,12 +1,13 @@
 // The Foxglove WebSocket protocol without a socket (solver/foxglove/ws_protocol.hpp): the subprotocol choice,
 // the server's JSON exactly as the spec (foxglove/ws-protocol docs/spec.md, v1) names its fields, the binary
 // frames byte by byte, every client op valid and invalid with its error message, the send queue's drop policy
-// and the close after consecutive bad requests.
+// and its max frame age, and the close after consecutive bad requests.
 #include "ws_protocol.hpp"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <set>
@@ -35,11 +36,12 @@ std::set<std::string> keysOf(const json& j) {
   return keys;
 }
 
-// Every frame the session has queued, in order (the socket is idle: 0 bytes buffered).
-std::vector<Frame> drain(ClientSession& s) {
+// Every frame the session hands out at `now_ns` (steady clock), in order (the socket is idle: 0 bytes
+// buffered).
+std::vector<Frame> drain(ClientSession& s, uint64_t now_ns = 0) {
   std::vector<Frame> frames;
   Frame f;
-  while (s.takeFrame(0, &f)) frames.push_back(std::move(f));
+  while (s.takeFrame(0, now_ns, &f)) frames.push_back(std::move(f));
   return frames;
 }
 
@@ -276,9 +278,9 @@ TEST_F(WsSession, SubscribedChannelsAreSentWithTheClientsSubscriptionId) {
   EXPECT_EQ(s.subscriptionId(image_), 4294967295u);
   EXPECT_EQ(s.subscriptionId(scene_), std::nullopt);
   const uint8_t p[] = {1, 2, 3};
-  EXPECT_TRUE(s.publish(joints_, 42, p, 3));
-  EXPECT_FALSE(s.publish(scene_, 42, p, 3));
-  EXPECT_TRUE(s.publish(image_, 43, p, 3));
+  EXPECT_TRUE(s.publish(joints_, 42, p, 3, 0));
+  EXPECT_FALSE(s.publish(scene_, 42, p, 3, 0));
+  EXPECT_TRUE(s.publish(image_, 43, p, 3, 0));
   const std::vector<Frame> out = drain(s);
   ASSERT_EQ(out.size(), 2u);
   EXPECT_TRUE(out[0].binary);
@@ -315,11 +317,11 @@ TEST_F(WsSession, UnsubscribeEndsTheSubscriptionAndItsQueuedFrames) {
   ClientSession s = opened();
   s.onText(R"({"op":"subscribe","subscriptions":[{"id":3,"channelId":1},{"id":4,"channelId":3}]})");
   const uint8_t p[] = {9};
-  s.publish(joints_, 1, p, 1);
-  s.publish(image_, 1, p, 1);
+  s.publish(joints_, 1, p, 1, 0);
+  s.publish(image_, 1, p, 1, 0);
   s.onText(R"({"op":"unsubscribe","subscriptionIds":[3]})");
   EXPECT_EQ(s.subscriptionId(joints_), std::nullopt);
-  EXPECT_FALSE(s.publish(joints_, 2, p, 1));
+  EXPECT_FALSE(s.publish(joints_, 2, p, 1, 0));
   const std::vector<Frame> out = drain(s);
   ASSERT_EQ(out.size(), 1u);  // the joint state queued before the unsubscribe is gone
   EXPECT_EQ(out[0].channel, image_);
@@ -333,7 +335,7 @@ TEST_F(WsSession, ChannelsAddedAndRemovedWhileConnected) {
   ClientSession s = opened();
   s.onText(R"({"op":"subscribe","subscriptions":[{"id":3,"channelId":1}]})");
   const uint8_t p[] = {9};
-  s.publish(joints_, 1, p, 1);
+  s.publish(joints_, 1, p, 1, 0);
   const uint32_t added = table_.add(makeChannel("vpsc/new"));
   s.advertise({added, 12345});  // an unknown id is skipped
   s.unadvertise({joints_});
@@ -351,7 +353,7 @@ TEST_F(WsSession, ChannelsAddedAndRemovedWhileConnected) {
 
 TEST_F(WsSession, TimeAndStatusAreQueued) {
   ClientSession s = opened();
-  s.sendTime(77);
+  s.sendTime(77, 0);
   s.sendStatus(StatusLevel::kWarning, "dropped 3 images", "drops");
   const std::vector<Frame> out = drain(s);
   ASSERT_EQ(out.size(), 2u);
@@ -600,7 +602,7 @@ TEST_F(WsSession, ConsecutiveBadRequestsCloseTheSessionAndAGoodOneResetsTheCount
   EXPECT_EQ(answered, 6u);  // 5 errors and 1 parameterValues
   s.onText(R"({"op":"subscribe","subscriptions":[{"id":1,"channelId":1}]})");
   s.onBinary(reinterpret_cast<const uint8_t*>("\x01"), 1);
-  s.sendTime(1);
+  s.sendTime(1, 0);
   EXPECT_TRUE(s.subscriptions().empty());
   EXPECT_FALSE(s.hasFrames());
 }
@@ -629,16 +631,20 @@ TEST_F(WsSession, ALimitOfZeroIsRefused) {
   l = {};
   l.max_consecutive_bad_requests = 0;
   EXPECT_EQ(message(l), "Foxglove session limits: max_consecutive_bad_requests is 0 (at least 1)");
+  l = {};
+  l.max_frame_age_ns = 0;
+  EXPECT_EQ(message(l), "Foxglove session limits: max_frame_age_ns is 0 (at least 1)");
   EXPECT_THROW(SendQueue(0), std::invalid_argument);
 }
 
 // ---- the send queue ----
 
-Frame dataFrame(uint32_t channel, bool bulky, size_t size, char fill = 'x') {
+Frame dataFrame(uint32_t channel, bool bulky, size_t size, char fill = 'x', bool latched = false) {
   Frame f;
   f.kind = Frame::Kind::kMessage;
   f.channel = channel;
   f.bulky = bulky;
+  f.latched = latched;
   f.binary = true;
   f.bytes.assign(size, fill);
   return f;
@@ -664,11 +670,11 @@ std::vector<std::string> contents(const SendQueue& q) {
 
 TEST(WsSendQueue, BulkyFramesAreDroppedFirstOldestFirst) {
   SendQueue q(100);
-  q.push(dataFrame(1, false, 20, 'a'));
-  q.push(dataFrame(9, true, 30, 'b'));
-  q.push(dataFrame(2, false, 20, 'c'));
-  q.push(dataFrame(9, true, 30, 'd'));  // 100 bytes: full
-  EXPECT_EQ(q.push(dataFrame(3, false, 20, 'e')), SendQueue::PushResult::kQueued);
+  q.push(dataFrame(1, false, 20, 'a'), 0);
+  q.push(dataFrame(9, true, 30, 'b'), 0);
+  q.push(dataFrame(2, false, 20, 'c'), 0);
+  q.push(dataFrame(9, true, 30, 'd'), 0);  // 100 bytes: full
+  EXPECT_EQ(q.push(dataFrame(3, false, 20, 'e'), 0), SendQueue::PushResult::kQueued);
   EXPECT_EQ(contents(q), (std::vector<std::string>{"1:a", "2:c", "9:d", "3:e"}));
   EXPECT_EQ(q.stats().dropped.frames, 1u);
   EXPECT_EQ(q.stats().dropped.bytes, 30u);
@@ -678,10 +684,10 @@ TEST(WsSendQueue, BulkyFramesAreDroppedFirstOldestFirst) {
 
 TEST(WsSendQueue, WithoutBulkyFramesTheOldestOfTheSameChannelGo) {
   SendQueue q(60);
-  q.push(dataFrame(1, false, 20, 'a'));
-  q.push(dataFrame(2, false, 20, 'b'));
-  q.push(dataFrame(2, false, 20, 'c'));
-  EXPECT_EQ(q.push(dataFrame(2, false, 20, 'd')), SendQueue::PushResult::kQueued);
+  q.push(dataFrame(1, false, 20, 'a'), 0);
+  q.push(dataFrame(2, false, 20, 'b'), 0);
+  q.push(dataFrame(2, false, 20, 'c'), 0);
+  EXPECT_EQ(q.push(dataFrame(2, false, 20, 'd'), 0), SendQueue::PushResult::kQueued);
   EXPECT_EQ(contents(q), (std::vector<std::string>{"1:a", "2:c", "2:d"}));
   EXPECT_EQ(q.stats().dropped_by_channel.at(2).frames, 1u);
   EXPECT_EQ(q.stats().dropped_by_channel.at(2).bytes, 20u);
@@ -689,11 +695,11 @@ TEST(WsSendQueue, WithoutBulkyFramesTheOldestOfTheSameChannelGo) {
 
 TEST(WsSendQueue, ThenTheOldestOfAnyChannelTheNewestIsKept) {
   SendQueue q(60);
-  q.push(dataFrame(1, false, 20, 'a'));
-  q.push(dataFrame(2, false, 20, 'b'));
-  q.push(dataFrame(1, false, 20, 'c'));
+  q.push(dataFrame(1, false, 20, 'a'), 0);
+  q.push(dataFrame(2, false, 20, 'b'), 0);
+  q.push(dataFrame(1, false, 20, 'c'), 0);
   // A bigger frame of a new channel: two of the others must go, the oldest first.
-  EXPECT_EQ(q.push(dataFrame(3, false, 35, 'd')), SendQueue::PushResult::kQueued);
+  EXPECT_EQ(q.push(dataFrame(3, false, 35, 'd'), 0), SendQueue::PushResult::kQueued);
   EXPECT_EQ(contents(q), (std::vector<std::string>{"1:c", "3:d"}));
   EXPECT_EQ(q.stats().dropped.frames, 2u);
   EXPECT_EQ(q.stats().dropped_by_channel.at(1).frames, 1u);
@@ -702,39 +708,39 @@ TEST(WsSendQueue, ThenTheOldestOfAnyChannelTheNewestIsKept) {
 
 TEST(WsSendQueue, ABulkyNewcomerDropsOlderBulkyFramesFirst) {
   SendQueue q(100);
-  q.push(dataFrame(9, true, 40, 'a'));
-  q.push(dataFrame(1, false, 20, 'b'));
-  q.push(dataFrame(9, true, 40, 'c'));
-  EXPECT_EQ(q.push(dataFrame(9, true, 40, 'd')), SendQueue::PushResult::kQueued);
+  q.push(dataFrame(9, true, 40, 'a'), 0);
+  q.push(dataFrame(1, false, 20, 'b'), 0);
+  q.push(dataFrame(9, true, 40, 'c'), 0);
+  EXPECT_EQ(q.push(dataFrame(9, true, 40, 'd'), 0), SendQueue::PushResult::kQueued);
   EXPECT_EQ(contents(q), (std::vector<std::string>{"1:b", "9:c", "9:d"}));
 }
 
 TEST(WsSendQueue, AFrameLargerThanTheCapIsDroppedAndNothingElse) {
   SendQueue q(50);
-  q.push(dataFrame(1, false, 20, 'a'));
-  EXPECT_EQ(q.push(dataFrame(9, true, 51, 'b')), SendQueue::PushResult::kDroppedNewest);
+  q.push(dataFrame(1, false, 20, 'a'), 0);
+  EXPECT_EQ(q.push(dataFrame(9, true, 51, 'b'), 0), SendQueue::PushResult::kDroppedNewest);
   EXPECT_EQ(contents(q), (std::vector<std::string>{"1:a"}));
   EXPECT_EQ(q.stats().dropped_by_channel.at(9).bytes, 51u);
-  EXPECT_EQ(q.push(dataFrame(9, true, 50, 'c')), SendQueue::PushResult::kQueued);  // exactly the cap fits
+  EXPECT_EQ(q.push(dataFrame(9, true, 50, 'c'), 0), SendQueue::PushResult::kQueued);  // exactly the cap fits
   EXPECT_EQ(contents(q), (std::vector<std::string>{"9:c"}));
 }
 
 TEST(WsSendQueue, ControlFramesAreNeverDroppedAndRefusedWhenTheyCannotFit) {
   SendQueue q(100);
-  q.push(controlFrame(40));
-  q.push(dataFrame(1, false, 30, 'a'));
-  q.push(controlFrame(30));
+  q.push(controlFrame(40), 0);
+  q.push(dataFrame(1, false, 30, 'a'), 0);
+  q.push(controlFrame(30), 0);
   // Data makes room for control frames.
-  EXPECT_EQ(q.push(controlFrame(30)), SendQueue::PushResult::kQueued);
+  EXPECT_EQ(q.push(controlFrame(30), 0), SendQueue::PushResult::kQueued);
   EXPECT_EQ(contents(q), (std::vector<std::string>{"control", "control", "control"}));
   EXPECT_EQ(q.stats().dropped_by_channel.at(1).frames, 1u);
   // Full of control frames: a control frame is refused, a data frame dropped, nothing queued is touched.
-  EXPECT_EQ(q.push(controlFrame(1)), SendQueue::PushResult::kNoRoom);
-  EXPECT_EQ(q.push(dataFrame(2, false, 1)), SendQueue::PushResult::kDroppedNewest);
+  EXPECT_EQ(q.push(controlFrame(1), 0), SendQueue::PushResult::kNoRoom);
+  EXPECT_EQ(q.push(dataFrame(2, false, 1), 0), SendQueue::PushResult::kDroppedNewest);
   Frame time;
   time.kind = Frame::Kind::kTime;
   time.bytes = timeFrame(1);
-  EXPECT_EQ(q.push(time), SendQueue::PushResult::kDroppedNewest);
+  EXPECT_EQ(q.push(time, 0), SendQueue::PushResult::kDroppedNewest);
   EXPECT_EQ(q.stats().dropped_time.frames, 1u);
   EXPECT_EQ(q.stats().queued_bytes, 100u);
   EXPECT_EQ(q.stats().queued_frames, 3u);
@@ -742,13 +748,13 @@ TEST(WsSendQueue, ControlFramesAreNeverDroppedAndRefusedWhenTheyCannotFit) {
 
 TEST(WsSendQueue, TimeFramesAreTheirOwnChannel) {
   SendQueue q(2 * kTimeFrameSize + 5);
-  q.push(dataFrame(1, false, 5, 'a'));
+  q.push(dataFrame(1, false, 5, 'a'), 0);
   for (uint64_t t = 1; t <= 3; ++t) {
     Frame f;
     f.kind = Frame::Kind::kTime;
     f.binary = true;
     f.bytes = timeFrame(t);
-    q.push(std::move(f));
+    q.push(std::move(f), 0);
   }
   // The oldest time frame made room for the newest; the data frame stayed.
   EXPECT_EQ(q.front().channel, 1u);
@@ -761,14 +767,173 @@ TEST(WsSendQueue, TimeFramesAreTheirOwnChannel) {
 
 TEST(WsSendQueue, RemovingAChannelIsNotADrop) {
   SendQueue q(1000);
-  q.push(dataFrame(1, false, 10, 'a'));
-  q.push(dataFrame(2, true, 10, 'b'));
-  q.push(dataFrame(1, false, 10, 'c'));
+  q.push(dataFrame(1, false, 10, 'a'), 0);
+  q.push(dataFrame(2, true, 10, 'b'), 0);
+  q.push(dataFrame(1, false, 10, 'c'), 0);
   EXPECT_EQ(q.removeChannel(1), 2u);
   EXPECT_EQ(q.removeChannel(7), 0u);
   EXPECT_EQ(q.stats().queued_bytes, 10u);
   EXPECT_EQ(q.stats().dropped.frames, 0u);
   EXPECT_EQ(contents(q), (std::vector<std::string>{"2:b"}));
+}
+
+// ---- the send queue's max age (times: steady-clock ns; max age 100 ns) ----
+
+Frame timeOnlyFrame(uint64_t timestamp_ns) {
+  Frame f;
+  f.kind = Frame::Kind::kTime;
+  f.binary = true;
+  f.bytes = timeFrame(timestamp_ns);
+  return f;
+}
+
+TEST(WsSendQueue, FramesOlderThanTheMaxAgeExpireOldestFirstCountedApartFromDrops) {
+  SendQueue q(1000, 100);
+  q.push(dataFrame(1, false, 10, 'a'), 0);
+  q.push(dataFrame(2, false, 20, 'b'), 50);
+  q.push(timeOnlyFrame(7), 60);
+  EXPECT_EQ(q.stats().expired.frames, 0u);
+  // At 120 'a' is 120 ns old: it goes before 'c' is queued; the others are younger than 100 ns.
+  q.push(dataFrame(1, false, 30, 'c'), 120);
+  EXPECT_EQ(contents(q), (std::vector<std::string>{"2:b", "time", "1:c"}));
+  EXPECT_EQ(q.stats().expired.frames, 1u);
+  EXPECT_EQ(q.stats().expired.bytes, 10u);
+  EXPECT_EQ(q.stats().expired_by_channel.at(1).frames, 1u);
+  EXPECT_EQ(q.stats().expired_by_channel.at(1).bytes, 10u);
+  // Exactly the max age old is not too old; one ns more is.
+  EXPECT_EQ(q.expire(150), 0u);
+  EXPECT_EQ(contents(q), (std::vector<std::string>{"2:b", "time", "1:c"}));
+  EXPECT_EQ(q.expire(151), 1u);
+  EXPECT_EQ(contents(q), (std::vector<std::string>{"time", "1:c"}));
+  EXPECT_EQ(q.expire(161), 1u);
+  EXPECT_EQ(contents(q), (std::vector<std::string>{"1:c"}));
+  EXPECT_EQ(q.stats().expired_time.frames, 1u);
+  EXPECT_EQ(q.stats().expired_time.bytes, kTimeFrameSize);
+  EXPECT_EQ(q.stats().expired.frames, 3u);
+  EXPECT_EQ(q.stats().expired.bytes, 10u + 20u + kTimeFrameSize);
+  EXPECT_EQ(q.stats().expired_by_channel.at(2).frames, 1u);
+  EXPECT_EQ(q.stats().dropped.frames, 0u);  // none for room
+  EXPECT_EQ(q.stats().queued_bytes, 30u);
+  EXPECT_EQ(q.stats().queued_frames, 1u);
+  EXPECT_EQ(q.front().queued_ns, 120u);
+}
+
+TEST(WsSendQueue, ControlFramesNeverExpire) {
+  SendQueue q(1000, 100);
+  q.push(controlFrame(10), 0);
+  q.push(dataFrame(1, false, 10, 'a'), 0);
+  q.push(controlFrame(20), 10);
+  // A control frame in front: the data frames behind it are still looked at.
+  EXPECT_EQ(q.expire(1000), 1u);
+  EXPECT_EQ(contents(q), (std::vector<std::string>{"control", "control"}));
+  q.push(dataFrame(1, false, 10, 'b'), 1000);
+  EXPECT_EQ(q.expire(1050), 0u);
+  EXPECT_EQ(q.expire(1'000'000), 1u);
+  EXPECT_EQ(contents(q), (std::vector<std::string>{"control", "control"}));
+  EXPECT_EQ(q.stats().expired.frames, 2u);
+  EXPECT_EQ(q.stats().queued_bytes, 30u);
+}
+
+TEST(WsSendQueue, ALatchedChannelsNewestFrameNeverExpiresAnOlderOneDoes) {
+  SendQueue q(1000, 100);
+  q.push(dataFrame(5, false, 10, 'a', /*latched=*/true), 0);
+  q.push(dataFrame(1, false, 10, 'x'), 0);
+  EXPECT_EQ(q.expire(10'000), 1u);  // the stream's frame goes, the latched channel's current value stays
+  EXPECT_EQ(contents(q), (std::vector<std::string>{"5:a"}));
+  // A newer value behind it: the old one is only history now, and too old.
+  q.push(dataFrame(5, false, 10, 'b', true), 10'000);
+  EXPECT_EQ(contents(q), (std::vector<std::string>{"5:b"}));
+  EXPECT_EQ(q.expire(1'000'000), 0u);
+  EXPECT_EQ(contents(q), (std::vector<std::string>{"5:b"}));
+  EXPECT_EQ(q.stats().expired_by_channel.at(5).frames, 1u);
+  EXPECT_EQ(q.stats().expired_by_channel.at(1).frames, 1u);
+  q.push(dataFrame(5, false, 10, 'c', true), 1'000'000);
+  EXPECT_EQ(contents(q), (std::vector<std::string>{"5:c"}));
+  // Two values of one latched channel younger than the max age both stay.
+  q.push(dataFrame(5, false, 10, 'd', true), 1'000'010);
+  EXPECT_EQ(contents(q), (std::vector<std::string>{"5:c", "5:d"}));
+  EXPECT_EQ(q.stats().expired_by_channel.at(5).frames, 2u);
+}
+
+TEST(WsSendQueue, ATimeBeforeTheLatestCountsAsTheLatest) {
+  SendQueue q(1000, 100);
+  q.push(dataFrame(1, false, 10, 'a'), 1000);
+  q.push(dataFrame(1, false, 10, 'b'), 400);  // a clock that went back: queued as at 1000
+  EXPECT_EQ(q.now(), 1000u);
+  EXPECT_EQ(q.frames()[1]->queued_ns, 1000u);
+  EXPECT_EQ(q.expire(50), 0u);  // nothing is younger than 0 ns
+  EXPECT_EQ(q.expire(1101), 2u);
+}
+
+TEST(WsSendQueue, ExpiredFramesMakeRoomBeforeAnyFreshOneIsDropped) {
+  SendQueue q(60, 100);
+  q.push(dataFrame(9, true, 20, 'a'), 0);
+  q.push(dataFrame(1, false, 20, 'b'), 0);
+  q.push(dataFrame(1, false, 20, 'c'), 150);  // 60 bytes: full
+  // At 200 'a' and 'b' are too old: the newcomer takes their room, 'c' (fresh) stays.
+  EXPECT_EQ(q.push(dataFrame(2, false, 40, 'd'), 200), SendQueue::PushResult::kQueued);
+  EXPECT_EQ(contents(q), (std::vector<std::string>{"1:c", "2:d"}));
+  EXPECT_EQ(q.stats().expired.frames, 2u);
+  EXPECT_EQ(q.stats().dropped.frames, 0u);
+}
+
+// Seeded random pushes, expiries and pops on a clock that moves forward: no message data or time frame is
+// handed out older than the max age unless it was its latched channel's newest, no latched channel ever
+// loses its newest frame to age, and every byte pushed is taken, dropped, expired or still queued.
+TEST(WsSendQueue, RandomTrafficWithAMaxAgeHandsOutNoStaleFrameAndAccountsForEveryByte) {
+  std::mt19937 rng(20261223);
+  const size_t cap = 5000;
+  const uint64_t max_age = 1000;
+  SendQueue q(cap, max_age);
+  uint64_t now = 0, pushed_bytes = 0;
+  for (int i = 0; i < 20000; ++i) {
+    now += std::uniform_int_distribution<uint64_t>(0, 60)(rng);
+    const int what = std::uniform_int_distribution<int>(0, 99)(rng);
+    if (what < 20 && !q.empty()) {
+      q.expire(now);
+      if (q.empty()) continue;
+      const Frame f = q.pop();
+      if (f.kind != Frame::Kind::kControl && now - f.queued_ns > max_age) {
+        // Only a latched channel's newest frame may be that old: no other frame of its channel queued.
+        ASSERT_TRUE(f.latched) << "a stale frame of channel " << f.channel << " handed out, step " << i;
+        for (const Frame* other : q.frames())
+          ASSERT_FALSE(other->kind == Frame::Kind::kMessage && other->channel == f.channel)
+              << "a stale latched frame handed out with a newer one queued, step " << i;
+      }
+      continue;
+    }
+    Frame f;
+    if (what < 23) {
+      f = controlFrame(std::uniform_int_distribution<size_t>(1, 100)(rng));
+    } else if (what < 30) {
+      f = timeOnlyFrame(now);
+    } else {
+      const uint32_t channel = std::uniform_int_distribution<uint32_t>(1, 7)(rng);
+      f = dataFrame(channel, channel == 6, std::uniform_int_distribution<size_t>(1, channel == 6 ? 2000 : 200)(rng),
+                    'x', /*latched=*/channel == 7);
+    }
+    const size_t size = f.bytes.size();
+    const bool control = f.kind == Frame::Kind::kControl;
+    const SendQueue::PushResult r = q.push(std::move(f), now);
+    if (!(control && r == SendQueue::PushResult::kNoRoom)) pushed_bytes += size;
+    ASSERT_LE(q.stats().queued_bytes, cap);
+    // After a push nothing queued is too old except latched channels' newest frames.
+    std::map<uint32_t, size_t> latched_left;
+    for (const Frame* queued : q.frames())
+      if (queued->kind == Frame::Kind::kMessage && queued->latched) ++latched_left[queued->channel];
+    for (const Frame* queued : q.frames()) {
+      if (queued->kind == Frame::Kind::kControl || now - queued->queued_ns <= max_age) continue;
+      ASSERT_TRUE(queued->latched && latched_left[queued->channel] == 1)
+          << "a frame " << now - queued->queued_ns << " ns old is still queued, step " << i;
+    }
+  }
+  const QueueStats& s = q.stats();
+  EXPECT_EQ(pushed_bytes, s.taken_bytes + s.dropped.bytes + s.expired.bytes + s.queued_bytes);
+  uint64_t per_channel = s.expired_time.bytes;
+  for (const auto& [channel, count] : s.expired_by_channel) per_channel += count.bytes;
+  EXPECT_EQ(per_channel, s.expired.bytes);
+  EXPECT_GT(s.expired.frames, 0u);  // the traffic did outlive the max age
+  EXPECT_GT(s.dropped.frames, 0u);  // and overflowed the cap
 }
 
 // Seeded random pushes and pops: the cap is never exceeded, the byte accounting adds up, the newest frame is
@@ -800,7 +965,7 @@ TEST(WsSendQueue, RandomTrafficNeverExceedsTheCapAndAccountsForEveryByte) {
     const size_t size = f.bytes.size();
     const bool control = f.kind == Frame::Kind::kControl;
     const QueueStats before = q.stats();
-    const SendQueue::PushResult r = q.push(std::move(f));
+    const SendQueue::PushResult r = q.push(std::move(f), 0);
     pushed_bytes += size;
     ASSERT_LE(q.stats().queued_bytes, cap);
     ASSERT_LE(q.stats().max_queued_bytes, cap);
@@ -839,13 +1004,74 @@ TEST_F(WsSession, FramesWaitWhileTheSocketIsBusy) {
   SessionLimits limits;
   limits.socket_buffer_threshold_bytes = 1000;
   ClientSession s = opened(limits);
-  s.sendTime(1);
+  s.sendTime(1, 0);
   Frame f;
-  EXPECT_FALSE(s.takeFrame(1000, &f));
+  EXPECT_FALSE(s.takeFrame(1000, 0, &f));
   EXPECT_TRUE(s.hasFrames());
-  EXPECT_TRUE(s.takeFrame(999, &f));
+  EXPECT_TRUE(s.takeFrame(999, 0, &f));
   EXPECT_EQ(f.bytes, timeFrame(1));
-  EXPECT_FALSE(s.takeFrame(0, &f));  // empty
+  EXPECT_FALSE(s.takeFrame(0, 0, &f));  // empty
+}
+
+// A client stalled for 3 s (its socket busy) while joint states come at 100 Hz, images at 30 Hz and time at
+// 10 Hz; times on the steady clock, in ms. When it reads again it gets only what the last 500 ms brought, the
+// server's JSON and the latched scene it got when it subscribed.
+TEST_F(WsSession, AClientThatReadsAgainAfterAStallGetsOnlyFreshFrames) {
+  constexpr uint64_t kMs = 1'000'000;
+  SessionLimits limits;
+  limits.max_frame_age_ns = 500 * kMs;
+  limits.socket_buffer_threshold_bytes = 1000;
+  ClientSession s = opened(limits);
+  const auto scene = std::make_shared<const std::string>("scene-bytes");
+  ASSERT_TRUE(table_.setLatched(scene_, 5, scene));
+  s.onText(R"({"op":"subscribe","subscriptions":[{"id":1,"channelId":1},{"id":2,"channelId":2},)"
+           R"({"id":3,"channelId":3}]})");
+  s.sendStatus(StatusLevel::kWarning, "a warning queued before the stall");
+  const std::string payload(300, 'p');
+  const auto* bytes = reinterpret_cast<const uint8_t*>(payload.data());
+  Frame f;
+  for (uint64_t ms = 0; ms < 3000; ms += 10) {
+    s.publish(joints_, ms, bytes, 50, ms * kMs);
+    if (ms % 30 == 0) s.publish(image_, ms, bytes, payload.size(), ms * kMs);
+    if (ms % 100 == 0) s.sendTime(ms, ms * kMs);
+    ASSERT_FALSE(s.takeFrame(1000, ms * kMs, &f));  // the socket is busy: nothing taken
+    // Nothing stays queued longer than 500 ms but the latched scene.
+    for (const Frame* queued : s.queue().frames()) {
+      if (queued->kind == Frame::Kind::kControl || queued->channel == scene_) continue;
+      ASSERT_LE(ms * kMs - queued->queued_ns, 500 * kMs) << "at " << ms << " ms";
+    }
+  }
+  const uint64_t now = 3000 * kMs;
+  const std::vector<Frame> out = drain(s, now);
+  // In order: the scene (queued when subscribing, before the stall), the status, then 2500..2990 ms.
+  ASSERT_GE(out.size(), 2u);
+  EXPECT_EQ(out[0].channel, scene_);
+  EXPECT_EQ(out[0].bytes,
+            messageDataFrame(2, 5, reinterpret_cast<const uint8_t*>(scene->data()), scene->size()));
+  EXPECT_EQ(out[1].kind, Frame::Kind::kControl);
+  size_t joints = 0, images = 0, times = 0, scenes = 0;
+  for (const Frame& frame : out) {
+    if (frame.kind == Frame::Kind::kControl) continue;
+    if (frame.kind == Frame::Kind::kMessage && frame.channel == scene_) {
+      ++scenes;
+      continue;
+    }
+    EXPECT_LE(now - frame.queued_ns, 500 * kMs);
+    if (frame.kind == Frame::Kind::kTime) ++times;
+    if (frame.kind == Frame::Kind::kMessage) (frame.channel == joints_ ? joints : images) += 1;
+  }
+  // Queued at 2500..2990 ms: exactly 500 ms old at 3000 is still fresh.
+  EXPECT_EQ(joints, 50u);
+  EXPECT_EQ(images, 16u);  // 2520, 2550, ..., 2970 ms
+  EXPECT_EQ(times, 5u);    // 2500, 2600, ..., 2900
+  EXPECT_EQ(scenes, 1u);
+  const QueueStats& st = s.queue().stats();
+  EXPECT_EQ(st.expired_by_channel.at(joints_).frames, 250u);  // 0..2490 ms
+  EXPECT_EQ(st.expired_by_channel.at(image_).frames, 100u - 16u);
+  EXPECT_EQ(st.expired_time.frames, 25u);
+  EXPECT_EQ(st.expired_by_channel.count(scene_), 0u);
+  EXPECT_EQ(st.dropped.frames, 0u);  // the cap was never reached: age alone bounded the backlog
+  EXPECT_FALSE(s.closeRequested());
 }
 
 TEST_F(WsSession, AClientThatNeverReadsIsBoundedThenClosed) {
@@ -856,8 +1082,8 @@ TEST_F(WsSession, AClientThatNeverReadsIsBoundedThenClosed) {
   s.onText(R"({"op":"subscribe","subscriptions":[{"id":1,"channelId":1},{"id":3,"channelId":3}]})");
   const std::string payload(700, 'p');
   for (int i = 0; i < 200; ++i) {
-    s.publish(image_, static_cast<uint64_t>(i), reinterpret_cast<const uint8_t*>(payload.data()), 700);
-    s.publish(joints_, static_cast<uint64_t>(i), reinterpret_cast<const uint8_t*>(payload.data()), 50);
+    s.publish(image_, static_cast<uint64_t>(i), reinterpret_cast<const uint8_t*>(payload.data()), 700, 0);
+    s.publish(joints_, static_cast<uint64_t>(i), reinterpret_cast<const uint8_t*>(payload.data()), 50, 0);
     ASSERT_LE(s.queue().stats().queued_bytes, 4096u);
   }
   EXPECT_GT(s.queue().stats().dropped_by_channel.at(image_).frames, 0u);
