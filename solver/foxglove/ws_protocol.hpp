@@ -4,8 +4,8 @@
 // websocket server (components/vpsc-foxglove-bridge, websocketpp) only moves frames between sockets and
 // ClientSessions, so everything here is tested and fuzzed in-process (tests/unit/test_ws_protocol.cpp,
 // tests/fuzz/fuzz_foxglove_protocol.cpp). DDS-free, socket-free, no clock: the caller passes every time --
-// the messages' timestamps (wall clock, sent to the client) and `now_ns`, the time of the call on a clock that
-// never goes back (the bridge's steady clock, ns), by which a frame's age in the send queue is measured.
+// the messages' timestamps (wall clock, sent to the client) and `now_ns`, the time of the call on a clock
+// that never goes back (the bridge's steady clock, ns), by which a frame's age in the send queue is measured.
 //
 // The bridge is read-only: it declares the capabilities "time", "parameters" and "parametersSubscribe" and no
 // "clientPublish"; a client's advertise, unadvertise, setParameters and binary frames are answered with a
@@ -348,6 +348,9 @@ class ClientSession {
   /// moves the oldest frame left into *out and returns true; false (nothing taken) when the queue is empty or
   /// the socket is still busy. The server calls it until false after every push and every write.
   bool takeFrame(size_t socket_buffered_bytes, uint64_t now_ns, Frame* out);
+  /// Expires what is older than limits.max_frame_age_ns at `now_ns` without taking anything (for a client
+  /// that reads nothing and is sent nothing new: its queue still holds no stale frame). Returns how many.
+  size_t expire(uint64_t now_ns) { return queue_.expire(now_ns); }
   bool hasFrames() const { return !queue_.empty(); }
   const SendQueue& queue() const { return queue_; }
 

@@ -308,7 +308,8 @@ TEST(NodeParams, FoxgloveBridgeShippedFile) {
   EXPECT_EQ(p.address, "127.0.0.1");  // loopback unless configured (issue 20)
   EXPECT_EQ(p.port, 8765);            // Foxglove's default port for a WebSocket connection
   EXPECT_EQ(p.max_clients, 16);
-  EXPECT_EQ(p.client_queue_bytes, size_t{32} << 20);
+  EXPECT_EQ(p.client_queue_bytes, size_t{8} << 20);
+  EXPECT_EQ(p.client_max_delay_ns, uint64_t{500'000'000});
   EXPECT_EQ(p.max_client_frame_bytes, size_t{64} << 10);
   EXPECT_DOUBLE_EQ(p.time_rate_hz, 10.0);
   EXPECT_EQ(p.derived.jpeg_quality, 80);
@@ -326,8 +327,13 @@ TEST(NodeParams, FoxgloveBridgeBadValuesAreRefused) {
   expectError(f, "port: 8765", "port: 70000", load, {"port: value 70000 is out of range; valid: [1, 65535]"});
   expectError(f, "max_clients: 16", "max_clients: 4", load,
               {"max_clients: value 4 is out of range; valid: [8, 256]"});
-  expectError(f, "client_queue_mib: 32", "client_queue_mib: 2", load,
+  expectError(f, "client_queue_mib: 8", "client_queue_mib: 2", load,
               {"client_queue_mib: value 2 is out of range; valid: [4, 1024]"});
+  expectError(f, "client_max_delay_ms: 500", "client_max_delay_ms: 10", load,
+              {"client_max_delay_ms: value 10 is out of range; valid: [50, 60000]"});
+  expectError(f, "client_max_delay_ms: 500", "client_max_delay_ms: 90000", load,
+              {"client_max_delay_ms: value 90000 is out of range; valid: [50, 60000]"});
+  expectError(f, "client_max_delay_ms: 500", "client_max_delay_ms: 0.5", load, {"client_max_delay_ms:"});
   expectError(f, "max_client_frame_kib: 64", "max_client_frame_kib: 0", load,
               {"max_client_frame_kib: value 0 is out of range; valid: [1, 16384]"});
   expectError(f, "time_rate_hz: 10", "time_rate_hz: 0", load,

@@ -909,8 +909,9 @@ TEST(WsSendQueue, RandomTrafficWithAMaxAgeHandsOutNoStaleFrameAndAccountsForEver
       f = timeOnlyFrame(now);
     } else {
       const uint32_t channel = std::uniform_int_distribution<uint32_t>(1, 7)(rng);
-      f = dataFrame(channel, channel == 6, std::uniform_int_distribution<size_t>(1, channel == 6 ? 2000 : 200)(rng),
-                    'x', /*latched=*/channel == 7);
+      f = dataFrame(channel, channel == 6,
+                    std::uniform_int_distribution<size_t>(1, channel == 6 ? 2000 : 200)(rng), 'x',
+                    /*latched=*/channel == 7);
     }
     const size_t size = f.bytes.size();
     const bool control = f.kind == Frame::Kind::kControl;
@@ -1072,6 +1073,23 @@ TEST_F(WsSession, AClientThatReadsAgainAfterAStallGetsOnlyFreshFrames) {
   EXPECT_EQ(st.expired_by_channel.count(scene_), 0u);
   EXPECT_EQ(st.dropped.frames, 0u);  // the cap was never reached: age alone bounded the backlog
   EXPECT_FALSE(s.closeRequested());
+}
+
+// Times in ns on the steady clock; max age 100 ns.
+TEST_F(WsSession, ExpireWithoutTakingEmptiesAStalledClientsQueueOfStaleFrames) {
+  SessionLimits limits;
+  limits.max_frame_age_ns = 100;
+  ClientSession s = opened(limits);
+  s.onText(R"({"op":"subscribe","subscriptions":[{"id":1,"channelId":1}]})");
+  const uint8_t p[] = {1, 2};
+  s.publish(joints_, 1, p, 2, 1000);
+  s.sendTime(1, 1050);
+  EXPECT_EQ(s.expire(1100), 0u);
+  EXPECT_EQ(s.expire(1101), 1u);  // the joint state
+  EXPECT_EQ(s.expire(2000), 1u);  // the time frame
+  EXPECT_FALSE(s.hasFrames());
+  EXPECT_EQ(s.queue().stats().expired.frames, 2u);
+  EXPECT_EQ(s.queue().stats().queued_bytes, 0u);
 }
 
 TEST_F(WsSession, AClientThatNeverReadsIsBoundedThenClosed) {
