@@ -58,6 +58,23 @@ uint64_t wallNowNs() {
   return static_cast<uint64_t>(dds_time());
 }
 
+// The send queues' clock (ws::ClientSession's now_ns): a frame's age is measured on it, so it must never go
+// back -- the wall clock can (NTP).
+uint64_t steadyNowNs() {
+  return static_cast<uint64_t>(
+      std::chrono::duration_cast<std::chrono::nanoseconds>(node::SteadyClock::now().time_since_epoch())
+          .count());
+}
+
+// What a client lost: frames dropped for room (its queue full) and frames expired (too old to send).
+struct Lost {
+  uint64_t dropped = 0, expired = 0;
+  void add(const ws::QueueStats& s) {
+    dropped += s.dropped.frames;
+    expired += s.expired.frames;
+  }
+};
+
 std::string joined(const std::vector<std::string>& items) {
   std::string s;
   for (const std::string& i : items) s += (s.empty() ? "" : ", ") + i;
@@ -101,7 +118,7 @@ struct FoxgloveBridgeNode::Impl {
   ws::ChannelTable table;
   ws::Parameters parameters;
   std::map<ClientId, Client> clients;
-  uint64_t dropped_by_gone_clients = 0;       // frames the clients already gone lost
+  Lost lost_by_gone_clients;                  // frames the clients already gone lost
   std::vector<uint32_t> derived_channel_ids;  // by DerivedChannels::channels() index
   std::vector<std::string> topic_names;  // of dds::topics::kAll, in order: the derive thread's input names
   std::set<uint32_t> derived_channel_set;
@@ -133,6 +150,7 @@ struct FoxgloveBridgeNode::Impl {
     limits.max_text_frame_bytes = params.max_client_frame_bytes;
     limits.send_queue_bytes = params.client_queue_bytes;
     limits.socket_buffer_threshold_bytes = kSocketBufferBytes;
+    limits.max_frame_age_ns = params.client_max_delay_ns;
 
     // The graph's topics: the DDS bytes unchanged, decoded by a client with the project's IDL.
     for (const dds::TopicSpec* spec : dds::topics::kAll) {
@@ -260,7 +278,7 @@ struct FoxgloveBridgeNode::Impl {
 
   void onClose(ClientId id, const std::string& why) {
     std::string remote, subprotocol;
-    uint64_t dropped = 0;
+    Lost lost;
     size_t n = 0;
     {
       std::lock_guard<std::mutex> lock(mutex);
@@ -268,14 +286,16 @@ struct FoxgloveBridgeNode::Impl {
       if (it == clients.end()) return;
       remote = it->second.remote;
       subprotocol = it->second.subprotocol;
-      dropped = it->second.session->queue().stats().dropped.frames;
-      dropped_by_gone_clients += dropped;
+      lost.add(it->second.session->queue().stats());
+      lost_by_gone_clients.dropped += lost.dropped;
+      lost_by_gone_clients.expired += lost.expired;
       clients.erase(it);
       n = clients.size();
       updateWanted();
     }
     node::info("client " + remote + " (" + subprotocol + ") disconnected: " + why + "; it lost " +
-               std::to_string(dropped) + " frames; " + std::to_string(n) + (n == 1 ? " client" : " clients"));
+               std::to_string(lost.dropped) + " frames for room and " + std::to_string(lost.expired) +
+               " too old to send; " + std::to_string(n) + (n == 1 ? " client" : " clients"));
   }
 
   bool nextFrame(ClientId id, size_t buffered, OutgoingFrame* out) {
@@ -283,7 +303,7 @@ struct FoxgloveBridgeNode::Impl {
     const auto it = clients.find(id);
     if (it == clients.end()) return false;
     ws::Frame f;
-    if (!it->second.session->takeFrame(buffered, &f)) return false;
+    if (!it->second.session->takeFrame(buffered, steadyNowNs(), &f)) return false;
     out->binary = f.binary;
     out->bytes = std::move(f.bytes);
     return true;
@@ -319,8 +339,10 @@ struct FoxgloveBridgeNode::Impl {
         table.setLatched(channel, timestamp_ns,
                          std::make_shared<const std::string>(reinterpret_cast<const char*>(data), size));
       }
+      // Read under the lock: the DDS and derive threads both publish, and each queue sees its times in order.
+      const uint64_t now = steadyNowNs();
       for (auto& [id, client] : clients) {
-        if (client.session->publish(channel, timestamp_ns, data, size)) woken.push_back(id);
+        if (client.session->publish(channel, timestamp_ns, data, size, now)) woken.push_back(id);
       }
     }
     for (const ClientId id : woken) server->wake(id);
@@ -330,7 +352,8 @@ struct FoxgloveBridgeNode::Impl {
     {
       std::lock_guard<std::mutex> lock(mutex);
       if (clients.empty()) return;
-      for (auto& [id, client] : clients) client.session->sendTime(now_ns);
+      const uint64_t now = steadyNowNs();
+      for (auto& [id, client] : clients) client.session->sendTime(now_ns, now);
     }
     server->wakeAll();
   }
@@ -405,16 +428,20 @@ struct FoxgloveBridgeNode::Impl {
   }
 
   // ---- status ----
-  std::string statusText(uint64_t* dropped_total) {
+  /// The status line; *lost_total: every frame any client lost so far (dropped and expired).
+  std::string statusText(uint64_t* lost_total) {
     size_t n = 0, queued = 0;
-    uint64_t dropped = 0;
+    Lost lost;
     {
       std::lock_guard<std::mutex> lock(mutex);
       n = clients.size();
-      dropped = dropped_by_gone_clients;
+      lost = lost_by_gone_clients;
+      const uint64_t now = steadyNowNs();
       for (auto& [id, c] : clients) {
+        // A client that reads nothing never calls takeFrame: its stale frames go here, once a second.
+        c.session->expire(now);
         queued += c.session->queue().stats().queued_bytes;
-        dropped += c.session->queue().stats().dropped.frames;
+        lost.add(c.session->queue().stats());
         if (c.session->closeRequested() && !c.close_sent) {
           // A control frame found no room (the client reads nothing): the session asked to close.
           c.close_sent = true;
@@ -422,11 +449,12 @@ struct FoxgloveBridgeNode::Impl {
         }
       }
     }
-    *dropped_total = dropped;
+    *lost_total = lost.dropped + lost.expired;
     std::ostringstream os;
     os << n << (n == 1 ? " client" : " clients") << " on ws://" << params.address << ":" << server->port()
-       << ", " << queued << " bytes queued (" << server->bufferedBytes() << " in sockets), " << dropped
-       << " frames dropped";
+       << ", " << queued << " bytes queued (" << server->bufferedBytes() << " in sockets), " << lost.dropped
+       << " frames dropped, " << lost.expired << " expired (older than "
+       << params.client_max_delay_ns / 1000000 << " ms)";
     if (refused > 0) os << ", " << refused << " connections refused";
     {
       std::lock_guard<std::mutex> lock(derive_mutex);
@@ -491,7 +519,7 @@ int FoxgloveBridgeNode::run() {
   auto next_time = node::SteadyClock::now();
   auto next_status = node::SteadyClock::now() + kStatusPeriod;
   std::string cdr;
-  uint64_t dropped_reported = 0;
+  uint64_t lost_reported = 0;
   while (waitset.waitUntil(std::min(next_time, next_status))) {
     for (size_t i = 0; i < readers.size(); ++i) {
       RawReader& r = readers[i];
@@ -516,11 +544,11 @@ int FoxgloveBridgeNode::run() {
       next_time = std::max(next_time + time_period, now);
     }
     if (now >= next_status) {
-      uint64_t dropped = 0;
-      const std::string text = s.statusText(&dropped);
+      uint64_t lost = 0;
+      const std::string text = s.statusText(&lost);
       // WARN while clients lose frames (slow or stalled): the graph is unaffected, the view is not.
-      status.update(dropped > dropped_reported ? vpsc_msgs_STATUS_WARN : vpsc_msgs_STATUS_OK, text);
-      dropped_reported = dropped;
+      status.update(lost > lost_reported ? vpsc_msgs_STATUS_WARN : vpsc_msgs_STATUS_OK, text);
+      lost_reported = lost;
       next_status = now + kStatusPeriod;
     }
     status.tick();

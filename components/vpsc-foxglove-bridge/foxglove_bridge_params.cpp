@@ -25,8 +25,8 @@ bool isDottedIpv4(const std::string& text) {
 }
 
 FoxgloveBridgeNodeParams FoxgloveBridgeNodeParams::load(const YamlMap& m) {
-  m.allowOnly({"pair", "scene", "address", "port", "max_clients", "client_queue_mib", "max_client_frame_kib",
-               "time_rate_hz", "derived"});
+  m.allowOnly({"pair", "scene", "address", "port", "max_clients", "client_queue_mib", "client_max_delay_ms",
+               "max_client_frame_kib", "time_rate_hz", "derived"});
   FoxgloveBridgeNodeParams p;
   if (m.has("pair")) p.pair_file = resolveRelativeTo(m.file(), m.string("pair"));
   if (m.has("scene")) p.scene_file = resolveRelativeTo(m.file(), m.string("scene"));
@@ -39,6 +39,9 @@ FoxgloveBridgeNodeParams FoxgloveBridgeNodeParams::load(const YamlMap& m) {
   p.max_clients = m.integer("max_clients", 8, 256);
   // A raw 1280x720 RGB image of vpsc/camera/image is 2.7 MiB: a queue below 4 MiB could never hold one.
   p.client_queue_bytes = static_cast<size_t>(m.integer("client_queue_mib", 4, 1024)) << 20;
+  // Below 50 ms a loaded 2-core machine's scheduling alone would expire frames; above a minute it is no
+  // longer a live view.
+  p.client_max_delay_ns = static_cast<uint64_t>(m.integer("client_max_delay_ms", 50, 60000)) * 1'000'000u;
   p.max_client_frame_bytes = static_cast<size_t>(m.integer("max_client_frame_kib", 1, 16384)) << 10;
   p.time_rate_hz = m.number("time_rate_hz", 0.1, 100.0, "Hz");
   const YamlMap d = m.map("derived");

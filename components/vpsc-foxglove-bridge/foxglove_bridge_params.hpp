@@ -23,7 +23,12 @@ struct FoxgloveBridgeNodeParams {
   int max_clients = 16;
   /// What one client's send queue may hold (bytes); beyond it the client loses frames (the bulky ones first,
   /// the newest kept) instead of costing the bridge memory. Must hold at least one raw camera image.
-  size_t client_queue_bytes = 32u << 20;
+  size_t client_queue_bytes = 8u << 20;
+  /// How long a message data or time frame may wait in a client's send queue (ns, from
+  /// `client_max_delay_ms`): an older one is removed unsent (counted as expired), so a slow client sees a
+  /// live view with gaps rather than an ever later one. The server's JSON and a latched channel's newest
+  /// frame are exempt.
+  uint64_t client_max_delay_ns = 500'000'000;
   /// The largest frame a client may send (bytes): a bigger one closes its connection (1009, message too
   /// big). A client sends only small JSON requests.
   size_t max_client_frame_bytes = 64u << 10;

@@ -27,7 +27,8 @@ cli::Command commandLine(Options& o) {
        "Every graph topic and the derived Foxglove channels -> Foxglove WebSocket clients\n"
        "(ws://ADDRESS:PORT; subprotocols foxglove.sdk.v1, foxglove.websocket.v1). Params\n"
        "(params/nodes/foxglove-bridge.yaml): pair, scene, address, port, max_clients, client_queue_mib,\n"
-       "max_client_frame_kib, time_rate_hz, derived {jpeg_quality, max_image_rate_hz, max_scene_rate_hz}.",
+       "client_max_delay_ms, max_client_frame_kib, time_rate_hz, derived {jpeg_quality, max_image_rate_hz,\n"
+       "max_scene_rate_hz}.",
        {cli::text("--address", "IPV4", &o.address,
                   "the address to listen on instead of the file's (127.0.0.1: this host only, 0.0.0.0: every "
                   "interface)"),

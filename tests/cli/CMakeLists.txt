@@ -494,7 +494,7 @@ set(VPSC_FOX_BRIDGE_VARIANTS ${VPSC_TESTS_BINARY_DIR}/foxglove-bridge-params)
 file(MAKE_DIRECTORY ${VPSC_FOX_BRIDGE_VARIANTS})
 foreach(case "max_clients_below_eight;^max_clients: 16;max_clients: 4;max_clients: value 4 is out of range\\; valid: \\[8, 256\\]"
              "hostname_address;^address: 127.0.0.1;address: localhost;address: expected an IPv4 address in dotted decimal .*got 'localhost'"
-             "queue_too_small;^client_queue_mib: 32;client_queue_mib: 1;client_queue_mib: value 1 is out of range\\; valid: \\[4, 1024\\]"
+             "queue_too_small;^client_queue_mib: 8;client_queue_mib: 1;client_queue_mib: value 1 is out of range\\; valid: \\[4, 1024\\]"
              "jpeg_quality_zero;jpeg_quality: 80;jpeg_quality: 0;derived.jpeg_quality: value 0 is out of range\\; valid: \\[1, 100\\]"
              "unknown_key;^port: 8765;prot: 8765;prot: unknown key\\; valid keys here: ")
   list(GET case 0 name)
