@@ -1,9 +1,11 @@
 // Fuzz target: a Foxglove client session (solver/foxglove/ws_protocol.hpp) as vpsc-foxglove-bridge runs it,
 // fed a sequence of events decoded from the input: a client's text and binary frames (arbitrary bytes), the
-// graph's messages on a few channels (one latched, one bulky), time frames, channels added and removed, and
-// the socket taking frames. Properties: nothing throws; the send queue never holds more than its cap; every
-// text frame the server sends is JSON with a server op; every binary frame is message data for a live
-// subscription or a time frame, of the right length; the queue's byte accounting adds up.
+// graph's messages on a few channels (one latched, one bulky), time frames, channels added and removed, the
+// socket taking frames and the steady clock moving on (never back). Properties: nothing throws; the send
+// queue never holds more than its cap; every text frame the server sends is JSON with a server op; every
+// binary frame is message data for a live subscription or a time frame, of the right length; no message
+// data or time frame is handed out older than the max age at that time, unless it was the newest frame of a
+// latched channel; the queue's byte accounting adds up (dropped and expired, per channel).
 //
 // Input: records of [kind byte][length: 2 bytes, little-endian][length bytes], the last one cut short where
 // the input ends. VPSC_FUZZ_WRITE_SEEDS=DIR writes seeds in that form (a subscribing, querying, misbehaving
@@ -23,9 +25,21 @@ namespace {
 
 namespace ws = vpsc::foxglove::ws;
 
-enum Kind : uint8_t { kText = 0, kBinary, kPublish, kTime, kTake, kAddChannel, kRemoveChannel, kKinds };
+enum Kind : uint8_t {
+  kText = 0,
+  kBinary,
+  kPublish,
+  kTime,
+  kTake,
+  kAddChannel,
+  kRemoveChannel,
+  kAdvance,
+  kKinds
+};
 
 constexpr size_t kCap = 4096;
+// The send queue's max age, ns on the harness's clock; kAdvance moves the clock by up to 4 of them at once.
+constexpr uint64_t kMaxAge = 1000;
 
 [[noreturn]] void fail(const std::string& what) {
   std::fprintf(stderr, "fuzz_foxglove_protocol: %s\n", what.c_str());
@@ -49,6 +63,7 @@ struct Harness {
   ws::SessionLimits limits;
   std::unique_ptr<ws::ClientSession> session;
   int added = 0;
+  uint64_t now = 0;  // the steady clock given to the session: only ever moves forward
 
   Harness() {
     table.add(channel("vpsc/joint_states", false, false));
@@ -59,6 +74,7 @@ struct Harness {
     limits.max_subscriptions = 4;
     limits.max_consecutive_bad_requests = 8;
     limits.socket_buffer_threshold_bytes = 2048;
+    limits.max_frame_age_ns = kMaxAge;
     reopen();
   }
 
@@ -77,12 +93,25 @@ struct Harness {
     uint64_t per_channel = s.dropped_time.bytes;
     for (const auto& [id, count] : s.dropped_by_channel) per_channel += count.bytes;
     if (per_channel != s.dropped.bytes) fail("dropped bytes per channel do not add up to the total");
+    uint64_t expired = s.expired_time.bytes;
+    for (const auto& [id, count] : s.expired_by_channel) expired += count.bytes;
+    if (expired != s.expired.bytes) fail("expired bytes per channel do not add up to the total");
     size_t queued = 0;
     for (const ws::Frame* f : session->queue().frames()) queued += f->bytes.size();
     if (queued != s.queued_bytes) fail("queued_bytes is not the sum of the queued frames");
   }
 
   void checkFrame(const ws::Frame& f) const {
+    if (f.kind != ws::Frame::Kind::kControl && now - f.queued_ns > kMaxAge) {
+      // Only a latched channel's newest frame may wait longer: then no newer one of it is still queued.
+      bool newer_queued = false;
+      for (const ws::Frame* q : session->queue().frames())
+        newer_queued = newer_queued || (q->kind == ws::Frame::Kind::kMessage && q->channel == f.channel);
+      if (f.kind != ws::Frame::Kind::kMessage || !f.latched || newer_queued) {
+        fail("a frame handed out " + std::to_string(now - f.queued_ns) +
+             " ns after it was queued, over the max age of " + std::to_string(kMaxAge));
+      }
+    }
     static const std::set<std::string> server_ops = {"serverInfo", "advertise", "unadvertise", "status",
                                                      "parameterValues"};
     if (!f.binary) {
@@ -129,16 +158,16 @@ struct Harness {
         if (c != nullptr && c->latched) {
           table.setLatched(id, step, std::make_shared<const std::string>(payload));
         }
-        session->publish(id, step, reinterpret_cast<const uint8_t*>(payload.data()), payload.size());
+        session->publish(id, step, reinterpret_cast<const uint8_t*>(payload.data()), payload.size(), now);
         break;
       }
       case kTime:
-        session->sendTime(step);
+        session->sendTime(step, now);
         break;
       case kTake: {
         ws::Frame f;
         const size_t buffered = static_cast<size_t>(first) * 16u;
-        for (int n = 0; n <= first % 4 && session->takeFrame(buffered, &f); ++n) checkFrame(f);
+        for (int n = 0; n <= first % 4 && session->takeFrame(buffered, now, &f); ++n) checkFrame(f);
         break;
       }
       case kAddChannel: {
@@ -154,12 +183,20 @@ struct Harness {
         table.remove(id);
         break;
       }
+      case kAdvance: {
+        // Two bytes: 0 to 4 max ages at once, so that frames expire (and also that time stands still).
+        const uint64_t by =
+            static_cast<uint64_t>(first) | (size > 1 ? static_cast<uint64_t>(body[1]) << 8 : 0);
+        now += by % (4 * kMaxAge + 1);
+        if ((first & 1u) != 0) session->expire(now);
+        break;
+      }
     }
     check();
     if (session->closeRequested()) {
       if (session->closeReason().empty()) fail("a close without a reason");
       ws::Frame f;
-      while (session->takeFrame(0, &f)) checkFrame(f);
+      while (session->takeFrame(0, now, &f)) checkFrame(f);
       reopen();
     }
   }
@@ -176,6 +213,14 @@ void writeSeeds(const std::string& dir) {
       {record(kText, R"({"op":"subscribe","subscriptions":[{"id":1,"channelId":1},{"id":2,"channelId":3}]})"),
        record(kPublish, "\x01payload"), record(kPublish, std::string("\x03", 1) + "image"), record(kTime, ""),
        record(kTake, std::string("\x03", 1)), record(kText, R"({"op":"unsubscribe","subscriptionIds":[1]})")},
+      // A stall longer than the max age (2000 ns, then 1001 ns), then reading again; the latched scene
+      // survives the first, a newer scene replaces it.
+      {record(kPublish, "\x02scene"),
+       record(kText, R"({"op":"subscribe","subscriptions":[{"id":1,"channelId":1},{"id":2,"channelId":2}]})"),
+       record(kPublish, "\x01a"), record(kTime, ""), record(kAdvance, std::string("\xd0\x07", 2)),
+       record(kPublish, "\x01b"), record(kTake, std::string("\x03", 1)),
+       record(kAdvance, std::string("\xe9\x03", 2)), record(kPublish, "\x02scene2"),
+       record(kTake, std::string("\x03", 1))},
       {record(kText, R"({"op":"getParameters","parameterNames":[],"id":"a"})"),
        record(kText, R"({"op":"subscribeParameterUpdates","parameterNames":["/robot_description"]})"),
        record(kText, R"({"op":"unsubscribeParameterUpdates","parameterNames":[]})"), record(kTake, "")},
