@@ -154,6 +154,9 @@ if(VPSC_BUILD_BENCHMARKS)
   vpsc_option_table_test(vpsc_bench_record vpsc-bench-record
     "^usage: vpsc-bench-record .*\n  --seconds S .*\n  --size SIZE .*one of:[ \n]+small, large.*\n  --bin-dir DIR .*\n  --keep FILE "
     "--size: unknown value 'huge'; valid: small, large" --size huge)
+  vpsc_option_table_test(vpsc_bench_foxglove vpsc-bench-foxglove
+    "^usage: vpsc-bench-foxglove .*\n  --duration S .*\n  --settle S .*\n  --clients N .*\n  --subscribe WHAT .*\n  --layout FILE .*\n  --subprotocol NAME .*\n  --attach URL .*\n  --bridge-pid PID .*\n  --port PORT .*\n  --domain N .*\n  --params-dir DIR .*\n  --bin-dir DIR .*\n  --log-dir DIR .*\n  --yaml FILE "
+    "--subscribe: unknown value 'some'; valid: all, layout" --subscribe some)
 endif()
 
 # Every executable of the graph answers --help with its usage (exit 0).
