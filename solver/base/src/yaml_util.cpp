@@ -108,7 +108,9 @@ class StrictYamlCheck : public YAML::EventHandler {
   void open(bool is_map) {
     // A map or sequence used as a key: no plain name (YamlMap::keys() reports it); its value comes next.
     if (!levels_.empty() && levels_.back().is_map && levels_.back().at_key) levels_.back().key = "?";
-    levels_.push_back(Level{is_map});
+    Level level;
+    level.is_map = is_map;
+    levels_.push_back(std::move(level));
   }
   void close() {
     levels_.pop_back();
