@@ -373,3 +373,38 @@ vpsc_cli_test(test_sh.a_skip_the_machine_does_not_forbid_fails_the_run
 # (WILL_FAIL: `true` exits 0, not 3; the output matches PASS; the test must still fail.)
 vpsc_cli_test(expect_exit.a_wrong_exit_status_fails_even_when_the_output_matches
   COMMAND true EXPECT_EXIT 3 PASS "." PROPERTIES WILL_FAIL TRUE)
+
+# ---- vpsc-kin links: every link's world pose, the independent FK the Foxglove checks compare transforms with ----
+# The UR5's tool0 at the fact sheet's configuration (vpsc_kin.fk_matches_fact_sheet) is that pose raised by the
+# pair's 5 cm mounting plate, in full precision (17 significant digits: a check at 1e-9 needs more than 6).
+set(kin_links $<TARGET_FILE:vpsc-kin> links ${VPSC_PARAMS_DIR}/pairs/ur5_sawyer.yaml)
+set(seven_more "[0-9][0-9][0-9][0-9][0-9][0-9][0-9]+")  # (ctest regexes have no {n,m})
+vpsc_cli_test(vpsc_kin.links_tool0_is_the_fact_sheet_pose_on_the_pair_base
+  COMMAND ${kin_links} manipulator 0.3 -1.2 1.1 -0.9 1.4 0.5 EXPECT_EXIT 0
+  PASS "\\{\"frame\":\"manipulator/tool0\",\"position_m\":\\[0\\.60154328${seven_more},0\\.31497435${seven_more},0\\.59154106${seven_more}\\],\"orientation_xyzw\":\\[0\\.16535849${seven_more},0\\.24092092${seven_more},0\\.89495267${seven_more},0\\.33715483${seven_more}\\]\\}")
+# Every link of the Sawyer's chain, the base at the pair's base pose, then the camera's optical frame.
+vpsc_cli_test(vpsc_kin.links_lists_every_link_of_the_arm_and_the_camera_optical_frame
+  COMMAND ${kin_links} camera_arm 0 0 0 0 0 0 0 EXPECT_EXIT 0
+  PASS "\\{\"frame\":\"camera_arm/base\",\"position_m\":\\[0,-1,0\\.05[0-9]*\\],\"orientation_xyzw\":\\[0,0,0,1\\]\\}\n.*\"camera_arm/right_l0\".*\"camera_arm/right_l6\".*\"camera_arm/right_hand\".*\n\\{\"frame\":\"camera_optical\",[^\n]*\\}\n")
+# --stdin: one configuration per line (blank lines skipped), each object with its index; the same numbers as Q.
+vpsc_cli_test(vpsc_kin.links_reads_configurations_from_stdin
+  COMMAND sh -c "printf '0 0 0 0 0 0\\n\\n0.3 -1.2 1.1 -0.9 1.4 0.5\\n' | \"$0\" \"$@\" --stdin" ${kin_links} manipulator
+  EXPECT_EXIT 0
+  PASS "\\{\"configuration\":0,\"frame\":\"manipulator/base_link\".*\\{\"configuration\":1,\"frame\":\"manipulator/tool0\",\"position_m\":\\[0\\.60154328${seven_more},")
+vpsc_cli_test(vpsc_kin.links_wrong_joint_count_is_an_error
+  COMMAND ${kin_links} manipulator 0.1 0.2 EXPECT_EXIT 1
+  PASS "the manipulator \\(ur5\\) has 6 movable joints \\(shoulder_pan_joint .* wrist_3_joint\\), got 2 joint values")
+vpsc_cli_test(vpsc_kin.links_non_finite_value_is_an_error
+  COMMAND ${kin_links} manipulator 0 0 0 0 0 nan EXPECT_EXIT 1
+  PASS "joint value 6 'nan' is not a finite number \\(rad\\)")
+vpsc_cli_test(vpsc_kin.links_bad_stdin_line_is_named
+  COMMAND sh -c "printf '0 0 0 0 0 0\\n0 0 0 0 0 x\\n' | \"$0\" \"$@\" --stdin" ${kin_links} manipulator
+  EXPECT_EXIT 1 PASS "standard input line 2: joint value 6 'x' is not a finite number \\(rad\\)")
+vpsc_cli_test(vpsc_kin.links_unknown_arm_is_refused
+  COMMAND ${kin_links} gripper 0 EXPECT_EXIT 2 PASS "links: ARM: unknown value 'gripper'; valid: manipulator, camera_arm")
+vpsc_cli_test(vpsc_kin.links_needs_q_or_stdin_not_both
+  COMMAND ${kin_links} manipulator 0 0 0 0 0 0 --stdin EXPECT_EXIT 2
+  PASS "links: give the joint values Q or --stdin, not both and not neither")
+vpsc_cli_test(vpsc_kin.links_help_lists_its_arguments
+  COMMAND $<TARGET_FILE:vpsc-kin> links --help EXPECT_EXIT 0
+  PASS "usage: vpsc-kin links PAIR ARM \\[Q...\\] \\[--stdin\\]\n.*\n  PAIR .*\n  ARM .*one of: manipulator, camera_arm.*\n  Q... .*\n  --stdin ")

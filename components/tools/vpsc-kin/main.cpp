@@ -2,15 +2,18 @@
 //   vpsc-kin fk <urdf> <base_link> <tip_link> q1 q2 ...   tip pose in the base frame
 //   vpsc-kin info <urdf> [<base_link> <tip_link>]         chain, limits, collision capsules
 //   vpsc-kin pair <pair.yaml> [<scene.yaml>]              collision pairs checked/dropped, start clearances
+//   vpsc-kin links <pair.yaml> <arm> q1 q2 ... [--stdin]   every link's world pose (JSON lines)
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "vpsc/cli.hpp"
 #include "vpsc/collision.hpp"
+#include "vpsc/dual_arm.hpp"
 #include "vpsc/errors.hpp"
 #include "vpsc/robot_model.hpp"
 #include "vpsc/robot_pair.hpp"
@@ -28,8 +31,13 @@ struct InfoArgs {
 struct PairArgs {
   std::string pair_file, scene_file;
 };
+struct LinksArgs {
+  std::string pair_file, arm;
+  std::vector<std::string> joint_values;  ///< as typed: checked by parseJointValue against the arm
+  bool from_stdin = false;
+};
 
-vpsc::cli::Program commandLine(FkArgs& fk, InfoArgs& info, PairArgs& pair) {
+vpsc::cli::Program commandLine(FkArgs& fk, InfoArgs& info, PairArgs& pair, LinksArgs& links) {
   namespace cli = vpsc::cli;
   return {
       "vpsc-kin",
@@ -55,7 +63,20 @@ vpsc::cli::Program commandLine(FkArgs& fk, InfoArgs& info, PairArgs& pair) {
         "Prints the collision pairs a robot-pair file's model checks and drops, and the start\n"
         "configuration's clearances; exit 1 when it starts in collision.",
         {cli::path("", "PAIR", &pair.pair_file, "the robot-pair file (params/pairs/*.yaml)"),
-         cli::path("", "SCENE", &pair.scene_file, "a scene file (params/scenes/*.yaml)").optional()}}},
+         cli::path("", "SCENE", &pair.scene_file, "a scene file (params/scenes/*.yaml)").optional()}},
+       {"vpsc-kin",
+        "links",
+        "Prints the world pose of every link of one arm of a robot pair at the joint values Q (the pair's\n"
+        "base pose and the project's forward kinematics), one JSON object per line: \"frame\" \"ARM/LINK\",\n"
+        "\"position_m\" [x, y, z], \"orientation_xyzw\" (w >= 0), 17 significant digits; for the camera arm\n"
+        "also the camera's optical frame, \"camera_optical\" (x image right, y image down, z forward).\n"
+        "Joint limits are not checked (a measured state may sit on a limit). With --stdin, one configuration\n"
+        "per input line (the values separated by spaces), each object then with its \"configuration\" index.",
+        {cli::path("", "PAIR", &links.pair_file, "the robot-pair file (params/pairs/*.yaml)"),
+         cli::choice("", "ARM", &links.arm, {"manipulator", "camera_arm"}, "the arm"),
+         cli::arguments("Q", &links.joint_values, "the arm's joint values in URDF order (rad or m)").optional(),
+         cli::flag("--stdin", &links.from_stdin,
+                   "read the configurations from standard input, one per line, instead of Q")}}},
       ""};
 }
 
@@ -141,18 +162,101 @@ int pair(const PairArgs& args) {
   return r.inCollision() ? 1 : 0;
 }
 
+// A double with 17 significant digits: enough to read back the same value.
+std::string exact(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+std::string poseJson(const std::string& prefix, const std::string& frame, const Eigen::Isometry3d& X) {
+  Eigen::Quaterniond q(X.linear());
+  q.normalize();
+  if (q.w() < 0) q.coeffs() = -q.coeffs();
+  const Eigen::Vector3d& p = X.translation();
+  return "{" + prefix + "\"frame\":\"" + frame + "\",\"position_m\":[" + exact(p.x()) + "," + exact(p.y()) + "," +
+         exact(p.z()) + "],\"orientation_xyzw\":[" + exact(q.x()) + "," + exact(q.y()) + "," + exact(q.z()) +
+         "," + exact(q.w()) + "]}";
+}
+
+// The joint values of one configuration: as many as the arm has joints, each a finite number.
+Eigen::VectorXd armConfiguration(const vpsc::RobotModel& model, const std::string& arm,
+                                 const std::vector<std::string>& values, const std::string& where) {
+  const int n = static_cast<int>(values.size());
+  if (n != model.numJoints()) {
+    std::string names;
+    for (const auto& j : model.joints()) names += " " + j.name;
+    throw vpsc::ConfigError(where + "the " + arm + " (" + model.name() + ") has " +
+                            std::to_string(model.numJoints()) + " movable joints (" +
+                            names.substr(names.empty() ? 0 : 1) + "), got " + std::to_string(n) +
+                            " joint values");
+  }
+  Eigen::VectorXd q(n);
+  for (int i = 0; i < n; ++i) {
+    try {
+      q[i] = parseJointValue(values[size_t(i)], i);
+    } catch (const vpsc::ConfigError& e) {
+      throw vpsc::ConfigError(where + e.what());
+    }
+  }
+  return q;
+}
+
+int links(const LinksArgs& args) {
+  if (args.from_stdin != args.joint_values.empty()) {
+    throw vpsc::cli::UsageError("links: give the joint values Q or --stdin, not both and not neither");
+  }
+  const vpsc::RobotPair pair = vpsc::RobotPair::loadFile(args.pair_file);
+  const int arm = args.arm == "manipulator" ? vpsc::kManipulator : vpsc::kCameraArm;
+  vpsc::DualArmKinematics kin(pair);
+  const vpsc::RobotModel& model = kin.model(arm);
+  // The other arm stays at its start: no pose printed here depends on it.
+  Eigen::VectorXd theta = pair.startConfiguration();
+  auto print = [&](const Eigen::VectorXd& q, const std::string& prefix) {
+    theta.segment(kin.offset(arm), q.size()) = q;
+    kin.update(theta);
+    std::string out;
+    for (const auto& link : model.links()) {
+      out += poseJson(prefix, args.arm + "/" + link.name, vpsc::linkPose(kin.data(arm), link)) + "\n";
+    }
+    if (arm == vpsc::kCameraArm) {
+      Eigen::Isometry3d X_W_optical = Eigen::Isometry3d::Identity();
+      X_W_optical.linear() = kin.R_W_camera;
+      X_W_optical.translation() = kin.p_W_camera;
+      out += poseJson(prefix, "camera_optical", X_W_optical) + "\n";
+    }
+    std::fwrite(out.data(), 1, out.size(), stdout);
+  };
+  if (!args.from_stdin) {
+    print(armConfiguration(model, args.arm, args.joint_values, ""), "");
+    return 0;
+  }
+  std::string line;
+  for (long index = 0, line_number = 1; std::getline(std::cin, line); ++line_number) {
+    std::istringstream words(line);
+    std::vector<std::string> values;
+    for (std::string w; words >> w;) values.push_back(w);
+    if (values.empty()) continue;  // a blank line is no configuration
+    print(armConfiguration(model, args.arm, values, "standard input line " + std::to_string(line_number) + ": "),
+          "\"configuration\":" + std::to_string(index++) + ",");
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   FkArgs fk_args;
   InfoArgs info_args;
   PairArgs pair_args;
-  const vpsc::cli::Program program = commandLine(fk_args, info_args, pair_args);
+  LinksArgs links_args;
+  const vpsc::cli::Program program = commandLine(fk_args, info_args, pair_args, links_args);
   try {
     const vpsc::cli::Command* command = vpsc::cli::parse(program, argc, argv);
     if (!command) return 0;
     if (command->subcommand == "fk") return fk(fk_args);
     if (command->subcommand == "info") return info(info_args);
+    if (command->subcommand == "links") return links(links_args);
     return pair(pair_args);
   } catch (const vpsc::cli::UsageError& e) {
     std::cerr << "vpsc-kin: " << e.what() << "\n" << vpsc::cli::help(program);
