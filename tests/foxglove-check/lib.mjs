@@ -25,7 +25,9 @@ export const setPrefix = (p) => { prefix = p; };
 export class CheckFailure extends Error {}
 /// Fails the check: the caller's top level prints it and exits 1.
 export const fail = (message) => { throw new CheckFailure(message); };
-export const say = (message) => console.log(`${prefix}: ${message}`);
+const started = Date.now();
+/// A line of the check's report, with the seconds since the check started (for reading a slow run's log).
+export const say = (message) => console.log(`${prefix}: ${message} (+${((Date.now() - started) / 1000).toFixed(1)} s)`);
 /// Runs `main`, printing "PREFIX: FAILED: why" and exiting 1 on a failed check (2 on a usage error), and
 /// calling `cleanup` in every case.
 export async function runMain(main, cleanup = async () => {}) {
@@ -419,9 +421,9 @@ export function checkTransformsAgainstFk({ events, kinBinary, pairFile, toleranc
       }
       const snapshot = new Map(tree.parent);
       for (const k of keys) treeAt.set(k, snapshot);
-    } else {
+    } else if (e.kind === "joint_state") {
       const js = e.message;
-      pending.push({ arm: js.arm, stamp: stampNs(js.header.stamp).toString(), q: Array.from(js.position), names: Array.from(js.name) });
+      pending.push({ arm: js.arm, stamp: stampNs(js.header.stamp).toString(), q: Array.from(js.position) });
     }
   }
   const byArm = new Map();
@@ -678,6 +680,36 @@ export function checkCombinedUrdf(text, pair, what) {
     }
   }
   return { links: links.length, joints: joints.length };
+}
+
+// ---- logs ------------------------------------------------------------------------------------------------------
+
+/// vpsc_msgs::StatusLevel (STATUS_OK, STATUS_WARN, STATUS_ERROR) -> foxglove::LogLevel (INFO 2, WARNING 3,
+/// ERROR 4).
+const LOG_LEVEL_OF_STATUS = [2, 3, 4];
+
+/// The foxglove::Log messages against the vpsc/component_status messages they come from: each log is a status
+/// seen (same component, stamp, message, level mapped), and a component's consecutive logs differ (a log on
+/// every change, not on every heartbeat). `statuses`, `logs`: decoded messages. `everyComponent`: each
+/// component with a status has a log (true when the logs were followed from the start, as a recording does;
+/// live, a client that joins later sees only the changes after it joined). Returns the number of logs.
+export function checkLogs(statuses, logs, everyComponent, what) {
+  const key = (name, stamp, message, level) => `${name}\u0000${stamp}\u0000${message}\u0000${level}`;
+  const published = new Set(statuses.map((s) => key(s.component_name ?? s.component, stampNs(s.header.stamp), s.message, LOG_LEVEL_OF_STATUS[s.level])));
+  const last = new Map();
+  for (const log of logs) {
+    const k = key(log.name, stampNs(log.timestamp), log.message, log.level);
+    if (!published.has(k)) fail(`${what}: a foxglove::Log from '${log.name}' (level ${log.level}, "${log.message}", ${stampNs(log.timestamp)} ns) matches no vpsc/component_status seen`);
+    const prev = last.get(log.name);
+    if (prev && prev.level === log.level && prev.message === log.message) fail(`${what}: two consecutive logs from '${log.name}' with the same level and message ("${log.message}"): a log per heartbeat, not per change`);
+    last.set(log.name, log);
+  }
+  if (everyComponent) {
+    const names = new Set(statuses.map((s) => s.component_name ?? s.component));
+    const missing = [...names].filter((n) => !last.has(n));
+    if (missing.length) fail(`${what}: no foxglove::Log from ${missing.join(", ")} (their vpsc/component_status is there)`);
+  }
+  return logs.length;
 }
 
 // ---- processes ------------------------------------------------------------------------------------------------

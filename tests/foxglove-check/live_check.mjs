@@ -101,7 +101,7 @@ async function main() {
   // ---- 3. subscribe to everything, decode everything ----
   const events = [];  // the FK check's inputs, in arrival order
   const keep = (kind) => (message) => events.push({ kind, message });
-  const logNames = new Set(), statusNames = new Set();
+  const logs = [], statuses = [];
   let rawImage = null;
   const images = [];
   for (const c of primary.channels.values()) {
@@ -110,8 +110,8 @@ async function main() {
     if (t === "vpsc/joint_states") opts.onMessage = keep("joint_state");
     else if (t === "vpsc/foxglove/transforms") opts.onMessage = keep("transforms");
     else if (t === "vpsc/ee_goal") opts.onMessage = keep("ee_goal");
-    else if (t === "vpsc/foxglove/log") opts.onMessage = (m) => logNames.add(m.name);
-    else if (t === "vpsc/component_status") opts.onMessage = (m) => statusNames.add(m.component_name);
+    else if (t === "vpsc/foxglove/log") opts.onMessage = (m) => logs.push(m);
+    else if (t === "vpsc/component_status") opts.onMessage = (m) => statuses.push(m);
     else if (t === "vpsc/camera/image") opts.onMessage = (m) => { rawImage = { width: m.width, height: m.height, encoding: m.encoding }; };
     else if (t === "vpsc/foxglove/camera/image") opts.onMessage = (m) => { if (images.length < 5) images.push(m); };
     primary.subscribe(c.id, opts);
@@ -121,7 +121,7 @@ async function main() {
   const armsSeen = () => new Set(events.filter((e) => e.kind === "joint_state").map((e) => e.message.arm)).size;
   const must = [...MUST_CARRY, ...L.DERIVED_CHANNELS.map((d) => d.topic)];
   await L.waitFor(() => must.every((t) => countOf(primary, t) > 0) && countOf(primary, "vpsc/foxglove/transforms") >= 200 &&
-      armsSeen() === 2 && images.length >= 3 && rawImage && logNames.size > 0 && primary.times.length >= 2 &&
+      armsSeen() === 2 && images.length >= 3 && rawImage && logs.length > 0 && primary.times.length >= 2 &&
       countOf(other, "vpsc/joint_states") >= 20,
     timeoutMs, "messages on every channel the graph feeds",
     () => `without any: ${must.filter((t) => countOf(primary, t) === 0).join(", ") || "none"}; transforms ${countOf(primary, "vpsc/foxglove/transforms")}, images ${images.length}, time frames ${primary.times.length}`);
@@ -158,9 +158,8 @@ async function main() {
     writeFileSync(args["save-image"], images[images.length - 1].data);
     L.say(`saved a decoded camera frame to ${args["save-image"]}`);
   }
-  const missingLogs = [...statusNames].filter((n) => !logNames.has(n));
-  if (missingLogs.length) L.fail(`no foxglove::Log from ${missingLogs.join(", ")} (their component_status was seen; logs from: ${[...logNames].join(", ")})`);
-  L.say(`log: a foxglove::Log from each of the ${statusNames.size} components whose status was seen`);
+  const logCount = L.checkLogs(statuses, logs, false, "log");
+  L.say(`log: ${logCount} foxglove::Log messages (from ${new Set(logs.map((l) => l.name)).size} components), each a vpsc/component_status seen with its level, message and stamp, each a change`);
   const description = primary.statsOfTopic("/robot_description").last.message.data;
   const urdf = L.checkCombinedUrdf(description, pair, "/robot_description (channel)");
   const params = await primary.getParameters(["/robot_description"], "robot-description");
@@ -238,8 +237,10 @@ async function main() {
   for (const c of eight) { await c.waitOpen(timeoutMs); await c.waitChannels(busy, timeoutMs); }
   const mine = eight.map((c, k) => [busy[k % busy.length], busy[(k + 3) % busy.length], ...(k === 0 ? ["vpsc/foxglove/scene"] : [])]);
   eight.forEach((c, k) => mine[k].forEach((t) => c.subscribeTopic(t)));
-  await L.waitFor(() => eight.every((c) => [...c.received.values()].every((s) => s.decoded >= 3)), timeoutMs,
-    "3 messages on each of every client's subscriptions",
+  // (the scene is latched: sent once, to a new subscriber)
+  const enough = (c, s) => s.decoded >= (c.channels.get(s.channelId).topic === "vpsc/foxglove/scene" ? 1 : 3);
+  await L.waitFor(() => eight.every((c) => [...c.received.values()].every((s) => enough(c, s))), timeoutMs,
+    "3 messages on each of every client's subscriptions (the latched scene: 1)",
     () => eight.map((c) => `${c.name}: ${[...c.received.values()].map((s) => s.decoded).join("/")}`).join("; "));
   for (const [k, c] of eight.entries()) {
     if (c.strayMessages.length) L.fail(`${c.name}: messages under subscription ids it never made: ${c.strayMessages.slice(0, 5).join(", ")}`);
@@ -247,23 +248,24 @@ async function main() {
     const got = [...c.received.values()].filter((s) => s.count).map((s) => c.channels.get(s.channelId).topic);
     if (got.sort().join() !== [...mine[k]].sort().join()) L.fail(`${c.name}: received ${got.join(", ")}; subscribed ${mine[k].join(", ")}`);
   }
-  // Client 1 unsubscribes its first channel: after the bridge has answered a later request, nothing more
+  // Client 1 unsubscribes its second channel: after the bridge has answered a later request, nothing more
   // arrives under that id, while its other channel keeps coming, and client 4 (same channel) keeps it.
   const c1 = eight[0];
-  const [dropId] = [...c1.received.keys()];
-  const dropped = c1.channels.get(c1.subscriptions.get(dropId)).topic;
+  const dropped = mine[0][1];  // client 4 subscribed it too
+  const dropId = c1.statsOfTopic(dropped).id;
   c1.unsubscribe(dropId);
   await c1.sync("after-unsubscribe", timeoutMs);
   const strayBefore = c1.strayMessages.length;
-  const keptId = [...c1.received.keys()][0];
+  const keptId = c1.statsOfTopic(mine[0][0]).id;
   const keptBefore = c1.received.get(keptId).count;
   const sharer = eight.find((c, k) => k > 0 && mine[k].includes(dropped));
-  const sharerBefore = sharer ? sharer.statsOfTopic(dropped).count : 0;
-  await L.waitFor(() => c1.received.get(keptId).count >= keptBefore + 5 && (!sharer || sharer.statsOfTopic(dropped).count >= sharerBefore + 5),
+  if (!sharer) L.fail(`no other client subscribed '${dropped}' (the test's own subscription plan is wrong)`);
+  const sharerBefore = sharer.statsOfTopic(dropped).count;
+  await L.waitFor(() => c1.received.get(keptId).count >= keptBefore + 5 && sharer.statsOfTopic(dropped).count >= sharerBefore + 5,
     timeoutMs, "messages after the unsubscribe");
   const late = c1.strayMessages.slice(strayBefore).filter((id) => id === dropId).length;
   if (late) L.fail(`${c1.name}: ${late} messages of '${dropped}' after its unsubscribe was answered`);
-  L.say(`8 clients at once (with the 3 before: ${clients.filter((c) => c.isOpen).length} connected): each received exactly its own channels under its own subscription ids, all decoded; after client 1's unsubscribe of '${dropped}' no more of it reached client 1${sharer ? `, while ${sharer.name} kept receiving it` : ""}`);
+  L.say(`8 clients at once (${clients.filter((c) => c.isOpen).length} connected with the ones before): each received exactly its own channels under its own subscription ids, all decoded; after client 1's unsubscribe of '${dropped}' no more of it reached client 1, while ${sharer.name} kept receiving it`);
   L.say("OK (the Foxglove WebSocket protocol, every channel decoded with its advertised schema, the content checked against vpsc-kin, the scene and the pair)");
 }
 

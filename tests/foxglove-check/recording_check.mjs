@@ -123,11 +123,9 @@ async function main() {
   } else if (rawCount) {
     L.fail(`${rawCount} camera images recorded but no 'vpsc/foxglove/camera/image' message`);
   }
-  const statusNames = new Set(got("vpsc/component_status").map((s) => s.message.component_name));
-  const logNames = new Set(got("vpsc/foxglove/log").map((s) => s.message.name));
-  const missingLogs = [...statusNames].filter((n) => !logNames.has(n));
-  if (missingLogs.length) L.fail(`no foxglove::Log from ${missingLogs.join(", ")} (their component_status is recorded)`);
-  if (statusNames.size) L.say(`log: a foxglove::Log from each of the ${statusNames.size} components with a recorded status`);
+  const statuses = got("vpsc/component_status").map((s) => s.message);
+  const logCount = L.checkLogs(statuses, got("vpsc/foxglove/log").map((s) => s.message), true, "log");
+  if (statuses.length) L.say(`log: ${logCount} foxglove::Log messages, each a recorded vpsc/component_status (level, message, stamp) and a change, one at least from each of the ${new Set(statuses.map((s) => s.component_name ?? s.component)).size} components`);
 
   const meta = [];
   for await (const m of reader.readMetadata({ name: "vpsc" })) meta.push(m);

@@ -3,18 +3,21 @@
 # and stops every process it started on exit. Before sourcing, set: root, bin (BUILD_DIR/components), domain,
 # port, tmp (a fresh folder), name (the script's name for messages); optionally bridge_params (default:
 # params/nodes/foxglove-bridge.yaml).
-#   foxglove_start_graph        the graph (graph.sh), then the bridge; bridge_pid is set
+#   foxglove_start_graph        the graph (graph.sh), a looping scripted operator, then the bridge; bridge_pid
+#                               is set
 #   foxglove_wait_bridge        waits (60 s) until the bridge's port accepts connections
 export CYCLONEDDS_URI="file://$root/params/dds/loopback.xml"
 export VPSC_DOMAIN_ID="$domain"
 pair="$root/params/pairs/ur5_sawyer.yaml"
 scene="$root/params/scenes/box.yaml"
 bridge_params="${bridge_params:-$root/params/nodes/foxglove-bridge.yaml}"
-bridge_pid=""
+bridge_pid="" operator_pid=""
 foxglove_cleanup() {
   [ -z "$bridge_pid" ] || kill -TERM "$bridge_pid" 2>/dev/null || true
+  [ -z "$operator_pid" ] || kill -TERM "$operator_pid" 2>/dev/null || true
   "$root/launch-scripts/graph.sh" stop --run-dir "$tmp/graph" >/dev/null 2>&1 || true
   [ -z "$bridge_pid" ] || wait "$bridge_pid" 2>/dev/null || true
+  [ -z "$operator_pid" ] || wait "$operator_pid" 2>/dev/null || true
   rm -rf "$tmp"
 }
 trap foxglove_cleanup EXIT
@@ -25,10 +28,12 @@ foxglove_start_graph() {
   if (exec 3<>"/dev/tcp/127.0.0.1/$port") 2>/dev/null; then
     echo "$name: FAILED: port $port on 127.0.0.1 is already in use (another test or program)"; exit 1
   fi
-  # box_loop: the operator moves the tool out of the box, along the rim, back and in, nudges the camera.
   "$root/launch-scripts/graph.sh" start --run-dir "$tmp/graph" --domain "$domain" \
-    --components robot-sim,safety-gate,solver,arbiter,visibility,input-mapper,camera-sim,operator-sim \
-    --scenario "$root/params/scenarios/box_loop.yaml" > /dev/null
+    --components robot-sim,safety-gate,solver,arbiter,visibility,input-mapper,camera-sim > /dev/null
+  # The scripted operator, looping so that things move for as long as the checks take (graph.sh plays a
+  # scenario once): box_loop moves the tool out of the box, along the rim, back and in, nudges the camera.
+  "$bin/vpsc-operator-sim" --loop --params "$root/params/scenarios/box_loop.yaml" > "$tmp/operator-sim.log" 2>&1 < /dev/null &
+  operator_pid=$!
   "$bin/vpsc-foxglove-bridge" --params "$bridge_params" --pair "$pair" --scene "$scene" --port "$port" \
     > "$tmp/bridge.log" 2>&1 < /dev/null &
   bridge_pid=$!
