@@ -169,6 +169,11 @@ async function main() {
   L.checkCombinedUrdf(p.value, pair, "/robot_description (parameter)");
   L.say(`robot description: getParameters and the channel give one well-formed URDF, ${urdf.links} links (world and every link of both arms' URDFs, prefixed) and ${urdf.joints} joints, a tree under 'world'`);
 
+  // The two first clients have shown what they must; closed, they no longer take the test's CPU (decoding
+  // every message of every channel) from the clients below on a busy machine.
+  primary.close();
+  other.close();
+
   // ---- 4. bad requests ----
   const limit = (bridgeParams.max_client_frame_kib ?? 64) * 1024;
   const bad = open([WEBSOCKET], "client sending bad requests");
@@ -265,7 +270,7 @@ async function main() {
     timeoutMs, "messages after the unsubscribe");
   const late = c1.strayMessages.slice(strayBefore).filter((id) => id === dropId).length;
   if (late) L.fail(`${c1.name}: ${late} messages of '${dropped}' after its unsubscribe was answered`);
-  L.say(`8 clients at once (${clients.filter((c) => c.isOpen).length} connected with the ones before): each received exactly its own channels under its own subscription ids, all decoded; after client 1's unsubscribe of '${dropped}' no more of it reached client 1, while ${sharer.name} kept receiving it`);
+  L.say(`8 clients at once (${clients.filter((c) => c.isOpen).length} connected with the ones left from before): each received exactly its own channels under its own subscription ids, all decoded; after client 1's unsubscribe of '${dropped}' no more of it reached client 1, while ${sharer.name} kept receiving it`);
   L.say("OK (the Foxglove WebSocket protocol, every channel decoded with its advertised schema, the content checked against vpsc-kin, the scene and the pair)");
 }
 
