@@ -112,3 +112,28 @@ endif()
 vpsc_integration_script(vpsc_bag.record_foxglove_has_the_jpeg_camera_and_transforms
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bag_record_foxglove.sh ${CMAKE_BINARY_DIR} 197
   TIMEOUT 180 PASS "record --foxglove: the recording has the JPEG camera channel")
+
+# ---- Foxglove: the bridge and the --foxglove recordings as Foxglove's own clients and readers see them ----
+# (tests/foxglove-check: @foxglove/ws-protocol, Foxglove's OMG IDL decoders, @mcap/core, jpeg-js, yaml, pinned;
+# exit 77, skipped, without node or the packages -- test.sh installs them.) The content is checked against
+# `vpsc-kin links` (the project's FK), the scene and pair files, never against the bridge's own code.
+# Live: both subprotocols and a refused one, serverInfo, every graph topic and derived channel advertised and
+# decoded with its schema alone, transforms = FK (1e-9), scene, JPEG, calibration, logs, the URDF parameter,
+# bad requests answered with status errors, 8 clients with their own subscriptions.
+vpsc_integration_script(foxglove.live_bridge_every_channel_decoded_by_foxglove_clients_and_its_content_checked
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/foxglove_live.sh ${CMAKE_BINARY_DIR} 193 18893
+  TIMEOUT 600 PASS "foxglove_live: the bridge served every check and still runs" FAIL "FAILED"
+  PROPERTIES SKIP_RETURN_CODE 77)
+# A client that stops reading for 10 s: the other client keeps receiving every second, the solver keeps
+# publishing, the bridge drops frames for the stalled one and its memory stays below baseline + 2 x queue cap +
+# 32 MiB (slow_client_check.mjs says why).
+vpsc_integration_script(foxglove.a_stalled_client_loses_frames_and_costs_the_others_nothing
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/foxglove_slow_client.sh ${CMAKE_BINARY_DIR} 194 18894
+  TIMEOUT 400 PASS "foxglove_slow_client: the bridge and every graph component still run" FAIL "FAILED"
+  PROPERTIES SKIP_RETURN_CODE 77)
+# `vpsc-bag export --foxglove` of the committed session and a live `vpsc-bag record --foxglove`, read with
+# @mcap/core: every channel decoded with its stored schema, the same content checks as live.
+vpsc_integration_script(foxglove.recordings_with_the_derived_channels_read_as_foxglove_reads_them
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/foxglove_recording.sh ${CMAKE_BINARY_DIR} 195
+  TIMEOUT 400 PASS "foxglove_recording: the exported session and a live recording made with --foxglove" FAIL "FAILED"
+  PROPERTIES SKIP_RETURN_CODE 77)
