@@ -557,3 +557,14 @@ vpsc_cli_test(foxglove_schemas.match_foxglove_definitions_and_parse_with_foxglov
   COMMAND ${VPSC_TESTS_DIR}/foxglove-check/schemas_check.sh
           ${CMAKE_SOURCE_DIR}/solver/foxglove/foxglove_schemas.idl
   PASS "schemas-check: OK" PROPERTIES SKIP_RETURN_CODE 77)
+
+# ---- The Foxglove checks' own content checks can fail (tests/foxglove-check/selftest.mjs): right content from
+# an export of the committed session passes, each one-detail-wrong variant (a frame 2e-9 m or rad off, a lost
+# transforms message, a scene box 1 um off, a URDF without a link, a JPEG of another size, a log per heartbeat
+# ...) is refused naming what is wrong. Exit 77 (skipped) without node or the npm packages.
+vpsc_cli_test(foxglove_check.content_checks_refuse_wrong_content
+  COMMAND sh -c "\"$0\" export --foxglove \"$1\" \"$2\" --pair \"$3\" --scene \"$4\" --force && \"$5\" selftest.mjs --mcap \"$2\" --pair \"$3\" --scene \"$4\" --kin \"$6\""
+          $<TARGET_FILE:vpsc-bag> ${VPSC_BAGS}/box_session.mcap ${VPSC_TESTS_BINARY_DIR}/foxglove_selftest_session.mcap
+          ${VPSC_PARAMS_DIR}/pairs/ur5_sawyer.yaml ${VPSC_PARAMS_DIR}/scenes/box.yaml
+          ${VPSC_TESTS_DIR}/foxglove-check/run.sh $<TARGET_FILE:vpsc-kin>
+  TIMEOUT 120 PASS "foxglove-selftest: OK" FAIL "FAILED" PROPERTIES SKIP_RETURN_CODE 77)
