@@ -70,11 +70,13 @@ vpsc::cli::Program commandLine(FkArgs& fk, InfoArgs& info, PairArgs& pair, Links
         "base pose and the project's forward kinematics), one JSON object per line: \"frame\" \"ARM/LINK\",\n"
         "\"position_m\" [x, y, z], \"orientation_xyzw\" (w >= 0), 17 significant digits; for the camera arm\n"
         "also the camera's optical frame, \"camera_optical\" (x image right, y image down, z forward).\n"
-        "Joint limits are not checked (a measured state may sit on a limit). With --stdin, one configuration\n"
-        "per input line (the values separated by spaces), each object then with its \"configuration\" index.",
+        "Joint limits are not checked (a measured state may sit on a limit). With --stdin, one\n"
+        "configuration per input line (the values separated by spaces), each object then with its\n"
+        "\"configuration\" index.",
         {cli::path("", "PAIR", &links.pair_file, "the robot-pair file (params/pairs/*.yaml)"),
          cli::choice("", "ARM", &links.arm, {"manipulator", "camera_arm"}, "the arm"),
-         cli::arguments("Q", &links.joint_values, "the arm's joint values in URDF order (rad or m)").optional(),
+         cli::arguments("Q", &links.joint_values, "the arm's joint values in URDF order (rad or m)")
+             .optional(),
          cli::flag("--stdin", &links.from_stdin,
                    "read the configurations from standard input, one per line, instead of Q")}}},
       ""};
@@ -174,9 +176,9 @@ std::string poseJson(const std::string& prefix, const std::string& frame, const 
   q.normalize();
   if (q.w() < 0) q.coeffs() = -q.coeffs();
   const Eigen::Vector3d& p = X.translation();
-  return "{" + prefix + "\"frame\":\"" + frame + "\",\"position_m\":[" + exact(p.x()) + "," + exact(p.y()) + "," +
-         exact(p.z()) + "],\"orientation_xyzw\":[" + exact(q.x()) + "," + exact(q.y()) + "," + exact(q.z()) +
-         "," + exact(q.w()) + "]}";
+  return "{" + prefix + "\"frame\":\"" + frame + "\",\"position_m\":[" + exact(p.x()) + "," + exact(p.y()) +
+         "," + exact(p.z()) + "],\"orientation_xyzw\":[" + exact(q.x()) + "," + exact(q.y()) + "," +
+         exact(q.z()) + "," + exact(q.w()) + "]}";
 }
 
 // The joint values of one configuration: as many as the arm has joints, each a finite number.
@@ -237,7 +239,8 @@ int links(const LinksArgs& args) {
     std::vector<std::string> values;
     for (std::string w; words >> w;) values.push_back(w);
     if (values.empty()) continue;  // a blank line is no configuration
-    print(armConfiguration(model, args.arm, values, "standard input line " + std::to_string(line_number) + ": "),
+    print(armConfiguration(model, args.arm, values,
+                           "standard input line " + std::to_string(line_number) + ": "),
           "\"configuration\":" + std::to_string(index++) + ",");
   }
   return 0;
