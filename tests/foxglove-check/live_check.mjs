@@ -12,11 +12,14 @@
 // 3. Subscribed to everything, every message of every channel decoded with the advertised schema alone; the
 //    content: the transforms compose to `vpsc-kin links` of the joint states with the same stamp (1e-9), the
 //    EE goal frame is the goal's pose, the scene's entities are the scene file's objects, the JPEG decodes
-//    to the raw image's size (and the calibration says that size, with the pair's intrinsics), the logs name
-//    the components whose status was seen, the /robot_description channel and the getParameters answer are
-//    the combined URDF of both arms.
-// 4. Bad requests (garbage, an unknown op, an unknown channel, an oversized frame, a binary frame) each get a
-//    status error, the client staying connected and served.
+//    to the raw image's size (and the calibration says that size, with the pair's intrinsics), each log is
+//    a vpsc/component_status seen (level, message, stamp) and each a change, the /robot_description channel
+//    and the getParameters answer are the combined URDF of both arms, each arm's own parameter its URDF file,
+//    subscribeParameterUpdates answers with the current value.
+// 4. Bad requests (garbage, a JSON array, an unknown op, an unknown channel, a duplicate subscription id, a
+//    client advertise, a binary frame) each get a status error, the client staying connected and served; a
+//    frame over the bridge's max_client_frame_kib gets a status error too (or, as the issue allows, a close
+//    with 1009), and the bridge serves a new client afterwards.
 // 5. 8 clients at once, each with its own subscriptions: each receives exactly its channels, under its own
 //    subscription ids; an unsubscribe stops that channel for that client only.
 // Exit 0 with a last line "foxglove-live: OK ..." when every check passed; 1 naming the first that failed.
@@ -168,6 +171,28 @@ async function main() {
   if (p.value !== description) L.fail(`getParameters "/robot_description" differs from the /robot_description channel's text`);
   L.checkCombinedUrdf(p.value, pair, "/robot_description (parameter)");
   L.say(`robot description: getParameters and the channel give one well-formed URDF, ${urdf.links} links (world and every link of both arms' URDFs, prefixed) and ${urdf.joints} joints, a tree under 'world'`);
+  // Each arm's own URDF as its file has it, for a URDF layer per robot.
+  const armNames = ["/manipulator/robot_description", "/camera_arm/robot_description"];
+  const armParams = await primary.getParameters(armNames, "arm-descriptions");
+  for (const [i, arm] of ["manipulator", "camera_arm"].entries()) {
+    const v = armParams.parameters.find((x) => x.name === armNames[i]);
+    if (!v) L.fail(`getParameters: no '${armNames[i]}' (answered ${JSON.stringify(armParams.parameters.map((x) => x.name))})`);
+    if (v.value !== readFileSync(pair.urdf[arm], "utf8")) L.fail(`'${armNames[i]}' is not the text of ${pair.urdf[arm]}`);
+  }
+  L.say(`robot description: ${armNames.join(" and ")} are the arms' URDF files as they are`);
+  if (primary.serverInfo.capabilities.includes("parametersSubscribe")) {
+    // Declared: subscribing to updates answers with the current value (the URDFs never change).
+    const before = primary.parameterValues.length;
+    primary.client.subscribeParameterUpdates(["/robot_description"]);
+    await L.waitFor(() => primary.parameterValues.slice(before).some((pv) => pv.parameters.some((x) => x.name === "/robot_description")),
+      timeoutMs, "parameterValues after subscribeParameterUpdates");
+    const pv = primary.parameterValues.slice(before).find((x) => x.parameters.some((y) => y.name === "/robot_description"));
+    if (pv.parameters.find((x) => x.name === "/robot_description").value !== description) L.fail("subscribeParameterUpdates: a /robot_description other than getParameters'");
+    primary.client.unsubscribeParameterUpdates(["/robot_description"]);
+    await primary.sync("after-parameter-updates", timeoutMs);
+    if (primary.statuses.some((x) => x.level === 2)) L.fail(`status errors for good requests: ${primary.statuses.filter((x) => x.level === 2).map((x) => x.message).join("; ")}`);
+    L.say("parametersSubscribe: subscribeParameterUpdates answered with the current /robot_description, unsubscribeParameterUpdates accepted");
+  }
 
   // The two first clients have shown what they must; closed, they no longer take the test's CPU (decoding
   // every message of every channel) from the clients below on a busy machine.
