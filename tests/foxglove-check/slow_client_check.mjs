@@ -3,16 +3,16 @@
 //   node slow_client_check.mjs --url ws://127.0.0.1:PORT --bridge-pid PID --queue-mib N [--pause-s 10]
 //                              [--timeout-s 90]
 // A "reader" client subscribes to the joint states, the solver's status and the components' status; then a
-// "stalled" client to every channel (the raw camera image too: 0.7 MB a frame), and once its first raw image
-// came it stops reading its socket (ws pause(): the bridge's writes to it back up) for --pause-s seconds,
-// while the reader reads normally. Checked:
+// "stalled" client to every channel (the raw camera image too: 2.8 MB a frame at 1280x720). Once it has read
+// 3 raw images it stops reading its socket (ws pause(): the bridge's writes to it back up) for --pause-s
+// seconds, while the reader reads normally. Checked:
 // - the reader keeps receiving: every whole second of the pause brings it joint states (never a second
 //   with none), and vpsc/solver_status keeps coming with its cycle counter going up (the solver runs on);
 // - the bridge's resident memory (/proc/PID/status VmRSS) stays below the baseline before the pause plus
 //   2 x the client queue cap (--queue-mib: the stalled client's queue holds at most the cap; the second cap
 //   is for the allocator's slack and the frame in the socket library's buffer) plus 32 MiB (Cyclone's receive
-//   buffers grow by ~1 kB/s, the reader's traffic), the baseline measured while the bridge serves the reader
-//   alone. Without the cap the stalled client's share would grow by the raw image rate (~20 MB/s at 30 Hz);
+//   buffers grow by ~1 kB/s, the reader's traffic), the baseline measured over the second before the stall,
+//   the bridge serving both clients. Without the cap the stalled client's share would grow by 2.8 MB a frame;
 // - the bridge dropped frames for the stalled client (its status, "D frames dropped", goes up): its queue was
 //   full and stayed at the cap;
 // - afterwards the stalled client is still connected and receives new joint states again (newest kept).
@@ -45,29 +45,32 @@ async function main() {
   const bridgeStatus = [];
   reader.subscribeTopic("vpsc/component_status", { onMessage: (m) => { if (m.component_name === "vpsc-foxglove-bridge") bridgeStatus.push(m.message); } });
   const droppedOf = (text) => { const m = /(\d+) frames dropped/.exec(text); return m ? Number(m[1]) : null; };
-  await L.waitFor(() => jointArrivals.length >= 50 && solverArrivals.length >= 5 && bridgeStatus.length, timeoutMs, "the reader receiving joint states, solver status and the bridge's status");
-  if (droppedOf(bridgeStatus[bridgeStatus.length - 1]) === null) L.fail(`the bridge's status "${bridgeStatus[bridgeStatus.length - 1]}" does not say how many frames it dropped ("N frames dropped")`);
+  // (Its first status may be from before it served anyone: "serving on ws://...".)
+  const lastDropped = () => (bridgeStatus.length ? droppedOf(bridgeStatus[bridgeStatus.length - 1]) : null);
+  await L.waitFor(() => jointArrivals.length >= 50 && solverArrivals.length >= 5 && lastDropped() !== null, timeoutMs,
+    "the reader receiving joint states, solver status and the bridge's status with its dropped-frame count",
+    () => `joint states ${jointArrivals.length}, solver status ${solverArrivals.length}, the bridge's last status "${bridgeStatus[bridgeStatus.length - 1] ?? ""}" (expected "... N frames dropped")`);
 
-  // Baseline: the bridge serving the reader.
-  let baseline = 0;
-  for (let i = 0; i < 10; i++) { baseline = Math.max(baseline, L.vmRssKb(pid)); await L.sleep(100); }
-  const capKb = args["queue-mib"] * 1024;
-  const boundKb = baseline + 2 * capKb + 32 * 1024;
-
-  // The stalled client subscribes to everything and stops reading as soon as the raw images come (having read
-  // little, its socket's receive buffer is still small: the backlog lands in the bridge's queue).
+  // The client to be stalled subscribes to everything and reads normally for 3 raw images.
   const stalled = new L.TestClient(args.url, ["foxglove.sdk.v1"], "stalled client");
   clients.push(stalled);
   await stalled.waitOpen(timeoutMs);
   await stalled.waitChannels(needed, timeoutMs);
   for (const ch of stalled.channels.values()) stalled.subscribe(ch.id, { decode: false });
-  await L.waitFor(() => stalled.statsOfTopic("vpsc/camera/image").count >= 1, timeoutMs, "the stalled client's first raw image");
+  await L.waitFor(() => stalled.statsOfTopic("vpsc/camera/image").count >= 3 && stalled.statsOfTopic("vpsc/foxglove/camera/image").count >= 1,
+    timeoutMs, "the stalled client's first raw images and JPEG");
+  // Baseline: the bridge serving both clients everything they subscribed (the JPEG made, the images sent),
+  // over a second.
+  let baseline = 0;
+  for (let i = 0; i < 10; i++) { baseline = Math.max(baseline, L.vmRssKb(pid)); await L.sleep(100); }
+  const capKb = args["queue-mib"] * 1024;
+  const boundKb = baseline + 2 * capKb + 32 * 1024;
   // The stall: the pause itself is the test's subject (10 s as the issue says), not a synchronisation.
   stalled.ws.pause();
   const pauseStart = Date.now();
   const pauseEnd = pauseStart + args["pause-s"] * 1000;
   const cycleAtPause = solverArrivals[solverArrivals.length - 1].cycle;
-  const droppedAtPause = droppedOf(bridgeStatus[bridgeStatus.length - 1]);
+  const droppedAtPause = lastDropped();
   const statusesAtPause = bridgeStatus.length;
   const imagesAtPause = stalled.statsOfTopic("vpsc/camera/image").count;
   let peak = 0;

@@ -2,7 +2,7 @@
 # box graph with the camera and a scripted operator on a private domain, and vpsc-foxglove-bridge on a port,
 # and stops every process it started on exit. Before sourcing, set: root, bin (BUILD_DIR/components), domain,
 # port, tmp (a fresh folder), name (the script's name for messages); optionally bridge_params (default:
-# params/nodes/foxglove-bridge.yaml).
+# params/nodes/foxglove-bridge.yaml) and graph_params_dir (graph.sh --params-dir; default params/).
 #   foxglove_start_graph        the graph (graph.sh), a looping scripted operator, then the bridge; bridge_pid
 #                               is set
 #   foxglove_wait_bridge        waits (60 s) until the bridge's port accepts connections
@@ -11,6 +11,7 @@ export VPSC_DOMAIN_ID="$domain"
 pair="$root/params/pairs/ur5_sawyer.yaml"
 scene="$root/params/scenes/box.yaml"
 bridge_params="${bridge_params:-$root/params/nodes/foxglove-bridge.yaml}"
+graph_params_dir="${graph_params_dir:-$root/params}"
 bridge_pid="" operator_pid=""
 foxglove_cleanup() {
   [ -z "$bridge_pid" ] || kill -TERM "$bridge_pid" 2>/dev/null || true
@@ -28,7 +29,7 @@ foxglove_start_graph() {
   if (exec 3<>"/dev/tcp/127.0.0.1/$port") 2>/dev/null; then
     echo "$name: FAILED: port $port on 127.0.0.1 is already in use (another test or program)"; exit 1
   fi
-  "$root/launch-scripts/graph.sh" start --run-dir "$tmp/graph" --domain "$domain" \
+  "$root/launch-scripts/graph.sh" start --run-dir "$tmp/graph" --domain "$domain" --params-dir "$graph_params_dir" \
     --components robot-sim,safety-gate,solver,arbiter,visibility,input-mapper,camera-sim > /dev/null
   # The scripted operator, looping so that things move for as long as the checks take (graph.sh plays a
   # scenario once): box_loop moves the tool out of the box, along the rim, back and in, nudges the camera.
