@@ -18,8 +18,8 @@
 //    subscribeParameterUpdates answers with the current value.
 // 4. Bad requests (garbage, a JSON array, an unknown op, an unknown channel, a duplicate subscription id, a
 //    client advertise, a binary frame) each get a status error, the client staying connected and served; a
-//    frame over the bridge's max_client_frame_kib gets a status error too (or, as the issue allows, a close
-//    with 1009), and the bridge serves a new client afterwards.
+//    frame over the bridge's max_client_frame_kib, and one 17 times that, each get a status error too or
+//    (as the issue allows) a close with 1009, message too big; the bridge serves a new client afterwards.
 // 5. 8 clients at once, each with its own subscriptions: each receives exactly its channels, under its own
 //    subscription ids; an unsubscribe stops that channel for that client only.
 // Exit 0 with a last line "foxglove-live: OK ..." when every check passed; 1 naming the first that failed.
@@ -251,12 +251,27 @@ async function main() {
     await big.sync("after-oversized", timeoutMs);
     bigOutcome = `status error "${s.message}", still connected`;
   }
+  // A frame far beyond any limit (17 x max_client_frame_kib): the same choice, and still no crash.
+  const huge = open([WEBSOCKET], "client sending a huge frame");
+  await huge.waitOpen(timeoutMs);
+  await huge.waitChannels(["vpsc/joint_states"], timeoutMs);
+  const hugeBefore = huge.statuses.length;
+  huge.sendText(JSON.stringify({ op: "getParameters", parameterNames: [], id: "y".repeat(17 * limit) }));
+  await L.waitFor(() => huge.statuses.length > hugeBefore || huge.closed || huge.parameterValues.length, timeoutMs, `an answer to a ${17 * limit + 40}-byte frame`);
+  if (huge.closed) {
+    if (huge.closed.code !== 1009) L.fail(`a huge frame: closed with ${JSON.stringify(huge.closed)}, expected a status error or close code 1009 (message too big)`);
+    bigOutcome += `; ${17 * limit + 40} bytes: closed with 1009 ('${huge.closed.reason}')`;
+  } else {
+    const st = huge.statuses[hugeBefore];
+    if (!st || st.level !== 2) L.fail(`a ${17 * limit + 40}-byte frame was not refused (${st ? `status level ${st.level}` : "answered as a request"})`);
+    bigOutcome += `; ${17 * limit + 40} bytes: status error, still connected`;
+  }
   const after = open([SDK], "client after the oversized frame");
   await after.waitOpen(timeoutMs);
   await after.waitChannels(allTopics, timeoutMs);
   after.subscribeTopic("vpsc/joint_states");
   await L.waitFor(() => after.statsOfTopic("vpsc/joint_states").decoded >= 5, timeoutMs, "joint states on a new client after the oversized frame");
-  L.say(`an oversized frame (over max_client_frame_kib = ${limit / 1024} KiB): ${bigOutcome}; a new client is served`);
+  L.say(`oversized frames (over max_client_frame_kib = ${limit / 1024} KiB): ${bigOutcome}; a new client is served`);
 
   // ---- 5. 8 clients, each its own subscriptions ----
   const busy = ["vpsc/joint_states", "vpsc/joint_commands", "vpsc/solver_status", "vpsc/foxglove/transforms",
