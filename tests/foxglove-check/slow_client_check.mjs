@@ -13,8 +13,9 @@
 //   is for the allocator's slack and the frame in the socket library's buffer) plus 32 MiB (Cyclone's receive
 //   buffers grow by ~1 kB/s, the reader's traffic), the baseline measured over the second before the stall,
 //   the bridge serving both clients. Without the cap the stalled client's share would grow by 2.8 MB a frame;
-// - the bridge dropped frames for the stalled client (its status, "D frames dropped", goes up): its queue was
-//   full and stayed at the cap;
+// - the bridge lost frames for the stalled client (its status, "D frames dropped, E expired (older than
+//   T ms)": D + E goes up): dropped when its queue was full, expired when they waited longer than
+//   client_max_delay_ms -- either way it was bounded;
 // - afterwards the stalled client is still connected and receives new joint states again (newest kept).
 // These are correctness checks with generous bounds; no timing is measured. Exit 0 with a last line
 // "foxglove-slow-client: OK ..." when every check passed.
@@ -41,15 +42,20 @@ async function main() {
   let lastJointStamp = 0n;
   reader.subscribeTopic("vpsc/joint_states", { onMessage: (m) => { jointArrivals.push(Date.now()); lastJointStamp = L.stampNs(m.header.stamp); } });
   reader.subscribeTopic("vpsc/solver_status", { onMessage: (m) => solverArrivals.push({ t: Date.now(), cycle: m.cycle }) });
-  // The bridge's own status: "... N bytes queued (M in sockets), D frames dropped" (and WARN when D grew).
+  // The bridge's own status: "... N bytes queued (M in sockets), D frames dropped, E expired (older than T ms)"
+  // (and WARN when D + E grew).
   const bridgeStatus = [];
   reader.subscribeTopic("vpsc/component_status", { onMessage: (m) => { if (m.component_name === "vpsc-foxglove-bridge") bridgeStatus.push(m.message); } });
-  const droppedOf = (text) => { const m = /(\d+) frames dropped/.exec(text); return m ? Number(m[1]) : null; };
+  // Frames lost for room (dropped) or age (expired): which of the two depends on how fast the camera runs.
+  const droppedOf = (text) => {
+    const d = /(\d+) frames dropped, (\d+) expired/.exec(text);
+    return d ? Number(d[1]) + Number(d[2]) : null;
+  };
   // (Its first status may be from before it served anyone: "serving on ws://...".)
   const lastDropped = () => (bridgeStatus.length ? droppedOf(bridgeStatus[bridgeStatus.length - 1]) : null);
   await L.waitFor(() => jointArrivals.length >= 50 && solverArrivals.length >= 5 && lastDropped() !== null, timeoutMs,
     "the reader receiving joint states, solver status and the bridge's status with its dropped-frame count",
-    () => `joint states ${jointArrivals.length}, solver status ${solverArrivals.length}, the bridge's last status "${bridgeStatus[bridgeStatus.length - 1] ?? ""}" (expected "... N frames dropped")`);
+    () => `joint states ${jointArrivals.length}, solver status ${solverArrivals.length}, the bridge's last status "${bridgeStatus[bridgeStatus.length - 1] ?? ""}" (expected "... D frames dropped, E expired")`);
 
   // The client to be stalled subscribes to everything and reads normally for 3 raw images.
   const stalled = new L.TestClient(args.url, ["foxglove.sdk.v1"], "stalled client");
@@ -96,13 +102,13 @@ async function main() {
   if (peak > boundKb) L.fail(`the bridge's VmRSS reached ${(peak / 1024).toFixed(1)} MiB during the stall, above the bound ${(boundKb / 1024).toFixed(1)} MiB (baseline ${(baseline / 1024).toFixed(1)} MiB + 2 x ${args["queue-mib"]} MiB queue cap + 32 MiB)`);
   L.say(`bridge memory: VmRSS ${(baseline / 1024).toFixed(1)} MiB before, at most ${(peak / 1024).toFixed(1)} MiB during the stall (bound ${(boundKb / 1024).toFixed(1)} MiB = baseline + 2 x ${args["queue-mib"]} MiB queue cap + 32 MiB)`);
 
-  // The bridge dropped frames for the stalled client (its queue was full: bounded, not growing), as its
+  // The bridge lost frames for the stalled client (dropped for room or expired: bounded, not growing), as its
   // status says (it is sent on every change of the count and at 1 Hz).
   await L.waitFor(() => bridgeStatus.slice(statusesAtPause).some((t) => droppedOf(t) > droppedAtPause), timeoutMs,
-    "the bridge's status reporting frames dropped for the stalled client",
+    "the bridge's status reporting frames dropped or expired for the stalled client",
     () => `its last status: "${bridgeStatus[bridgeStatus.length - 1]}"`);
   const droppedNow = Math.max(...bridgeStatus.slice(statusesAtPause).map(droppedOf));
-  L.say(`the bridge dropped ${droppedNow - droppedAtPause} frames for the stalled client (its status: "${bridgeStatus[bridgeStatus.length - 1]}")`);
+  L.say(`the bridge dropped or expired ${droppedNow - droppedAtPause} frames for the stalled client (its status: "${bridgeStatus[bridgeStatus.length - 1]}")`);
 
   // After the stall: still connected, and fresh data again (the newest kept).
   stalled.ws.resume();

@@ -125,8 +125,8 @@ vpsc_integration_script(foxglove.live_bridge_every_channel_decoded_by_foxglove_c
   TIMEOUT 600 PASS "foxglove_live: the bridge served every check and still runs" FAIL "FAILED"
   PROPERTIES SKIP_RETURN_CODE 77)
 # A client that stops reading for 10 s: the other client keeps receiving every second, the solver keeps
-# publishing, the bridge drops frames for the stalled one and its memory stays below baseline + 2 x queue cap +
-# 32 MiB (slow_client_check.mjs says why).
+# publishing, the bridge drops or expires frames for the stalled one and its memory stays below baseline +
+# 2 x queue cap + 32 MiB (slow_client_check.mjs says why).
 vpsc_integration_script(foxglove.a_stalled_client_loses_frames_and_costs_the_others_nothing
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/foxglove_slow_client.sh ${CMAKE_BINARY_DIR} 194 18894
   TIMEOUT 400 PASS "foxglove_slow_client: the bridge and every graph component still run" FAIL "FAILED"
