@@ -8,7 +8,7 @@ port: 8765                  # TCP; Foxglove's "Open connection" -> ws://ADDRESS:
 max_clients: 16             # clients at once (at least 8); one more is refused with a close reason
 client_queue_mib: 8         # a client's send queue at most (MiB); beyond it it loses frames, images first, newest kept
 client_max_delay_ms: 500    # a frame that waited longer for a slow client is not sent (the server's JSON and latched values excepted)
-max_client_frame_kib: 64    # a bigger frame from a client closes its connection (clients send small JSON)
+max_client_frame_kib: 64    # a bigger frame from a client gets a status error, 16 times bigger closes it (clients send small JSON)
 time_rate_hz: 10            # the time capability's frames per second (wall clock)
 derived:                    # the derived Foxglove channels (3D, image, log panels)
   jpeg_quality: 80          # the camera image's JPEG quality, 1-100
