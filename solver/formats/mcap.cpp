@@ -740,6 +740,11 @@ McapFile readMcap(const std::string& path) {
   // exception (no path in it): name it here, as every other bad path is.
   std::error_code ignored;
   if (std::filesystem::is_directory(path, ignored)) throw McapError(path + ": a directory, not an MCAP file");
+  // A FIFO, a socket or a device (/dev/zero) would be read without end, or block: a recording is a file.
+  const std::filesystem::file_status st = std::filesystem::status(path, ignored);
+  if (std::filesystem::exists(st) && !std::filesystem::is_regular_file(st)) {
+    throw McapError(path + ": not a regular file (a FIFO, socket or device); an MCAP recording is read from a file");
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw McapError(path + ": cannot open: " + std::strerror(errno));
   std::string bytes;

@@ -457,6 +457,8 @@ foreach(case
     "export_foxglove_refuses_out_that_is_the_input;2;OUT '[^']*/bags/\\.\\./bags/small.mcap' is FILE '[^']*/small.mcap' itself;export;--foxglove;${VPSC_BAGS}/small.mcap;${VPSC_BAGS}/../bags/small.mcap;--force"
     "export_foxglove_refuses_an_existing_out;2;OUT '[^']*/small.mcap' exists. give --force to replace it;export;--foxglove;${VPSC_FOX_SESSION};${VPSC_BAGS}/small.mcap"
     "export_foxglove_refuses_a_directory_as_out;2;OUT '[^']*/bags/corrupt' is a directory;export;--foxglove;${VPSC_FOX_SESSION};${VPSC_BAGS}/corrupt;--force"
+    "export_foxglove_force_never_replaces_a_device;2;OUT '/dev/null' exists and is not a regular file \\(a device, FIFO or socket\\);export;--foxglove;${VPSC_FOX_SESSION};/dev/null;--force"
+    "export_foxglove_refuses_a_device_as_input;3;bad recording: /dev/zero: not a regular file \\(a FIFO, socket or device\\);export;--foxglove;/dev/zero;${VPSC_FOX_DIR}/not_written/never.mcap;--pair;${VPSC_FOX_PAIR};--scene;${VPSC_FOX_SCENE}"
     "export_foxglove_needs_pair_and_scene_without_metadata;2;--foxglove needs --pair FILE and --scene FILE: [^\n]*box_session.mcap has no 'vpsc' metadata to take them from \\(it was not recorded with --foxglove\\);export;--foxglove;${VPSC_FOX_SESSION};${VPSC_FOX_DIR}/not_written/never.mcap"
     "export_foxglove_needs_the_scene_too;2;--foxglove needs --scene FILE:;export;--foxglove;${VPSC_FOX_SESSION};${VPSC_FOX_DIR}/not_written/never.mcap;--pair;${VPSC_FOX_PAIR}"
     "export_foxglove_names_a_missing_pair_file;2;the robot-pair file \\(--pair\\): [^\n]*no_such_pair.yaml;export;--foxglove;${VPSC_FOX_SESSION};${VPSC_FOX_DIR}/not_written/never.mcap;--pair;${VPSC_FOX_DIR}/no_such_pair.yaml;--scene;${VPSC_FOX_SCENE}"

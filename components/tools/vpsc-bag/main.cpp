@@ -735,6 +735,9 @@ std::unique_ptr<idl::Definitions> graphTypesOf(const McapFile& f) {
   }
 }
 
+/// Thrown out of the export loop on SIGINT/SIGTERM.
+struct Interrupted {};
+
 int exportFoxglove(const ExportArgs& args) {
   namespace fs = std::filesystem;
   const std::string &in = args.file, &out = args.foxglove_out;
@@ -755,6 +758,12 @@ int exportFoxglove(const ExportArgs& args) {
     }
     if (fs::is_directory(out, ec))
       throw UsageError("export: OUT '" + out + "' is a directory; give the path of the MCAP file to write");
+    // --force replaces a recording, never a device or a FIFO: the rename would put the file in its place.
+    if (!fs::is_regular_file(out, ec)) {
+      throw UsageError("export: OUT '" + out +
+                       "' exists and is not a regular file (a device, FIFO or socket); give the path of the "
+                       "MCAP file to write");
+    }
     if (!args.force) throw UsageError("export: OUT '" + out + "' exists; give --force to replace it");
   }
   const BagFile bag(in);  // a bad recording: McapError, exit 3
@@ -866,6 +875,8 @@ int exportFoxglove(const ExportArgs& args) {
     foxglove->start(w, first);
     const std::vector<std::string>& inputs = foxglove::DerivedChannels::inputTopics();
     for (const Message& m : f.messages) {
+      // SIGINT/SIGTERM: stop, leaving no partial file and nothing under OUT's name.
+      if (dds::shutdownRequested()) throw Interrupted{};
       auto it = channel_ids.find(m.channel_id);
       if (it == channel_ids.end()) continue;  // a replaced derived channel
       const auto* data = reinterpret_cast<const uint8_t*>(m.data.data());
@@ -879,6 +890,11 @@ int exportFoxglove(const ExportArgs& args) {
   } catch (const McapError& e) {  // writing OUT (the input was read whole before): not a bad recording
     fs::remove(partial, ec);
     throw std::runtime_error(std::string("export: ") + e.what());
+  } catch (const Interrupted&) {
+    fs::remove(partial, ec);
+    node::info("export: stopped by a signal after " + std::to_string(copied) + " messages; " + out +
+               " not written");
+    return 130;
   } catch (...) {
     fs::remove(partial, ec);
     throw;
