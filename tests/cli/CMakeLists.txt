@@ -503,7 +503,7 @@ vpsc_cli_test(vpsc_bag.play_refuses_a_derived_foxglove_channel
     \"$bag\" play \"$out\" --fast --delay 0 2>&1 | grep 'play:'; echo \"status \${PIPESTATUS[0]}\""
   PASS "'vpsc/foxglove/scene' is a derived Foxglove channel \\(record/export --foxglove\\), not a graph topic: play publishes graph topics only\nstatus 2\n[^\n]*play: the 10 derived Foxglove channels are not published\n.*play: sent [0-9]+ messages\nstatus 0"
   TIMEOUT 60
-  PROPERTIES ENVIRONMENT "VPSC_DOMAIN_ID=198;CYCLONEDDS_URI=file://${CMAKE_SOURCE_DIR}/params/dds/loopback.xml")
+  PROPERTIES ENVIRONMENT "VPSC_DOMAIN_ID=196;CYCLONEDDS_URI=file://${CMAKE_SOURCE_DIR}/params/dds/loopback.xml")
 # The reference TypeScript reader (tests/mcap-check: @mcap/core as a stream and through its indexes, every
 # topic's first message decoded by @foxglove/omgidl-serialization with the stored schema) on an export.
 vpsc_cli_test(vpsc_bag.reference_reader_decodes_a_foxglove_export

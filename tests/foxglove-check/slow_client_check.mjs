@@ -8,6 +8,8 @@
 // seconds, while the reader reads normally. Checked:
 // - the reader keeps receiving: every whole second of the pause brings it joint states (never a second
 //   with none), and vpsc/solver_status keeps coming with its cycle counter going up (the solver runs on);
+//   the reader's joint-state rate and the solver's cycle rate during the pause are at least half what they
+//   were in the seconds before it (a factor a busy machine does not reach; a back-pressured graph would);
 // - the bridge's resident memory (/proc/PID/status VmRSS) stays below the baseline before the pause plus
 //   2 x the client queue cap (--queue-mib: the stalled client's queue holds at most the cap; the second cap
 //   is for the allocator's slack and the frame in the socket library's buffer) plus 32 MiB (Cyclone's receive
@@ -41,7 +43,7 @@ async function main() {
   const jointArrivals = [], solverArrivals = [];
   let lastJointStamp = 0n;
   reader.subscribeTopic("vpsc/joint_states", { onMessage: (m) => { jointArrivals.push(Date.now()); lastJointStamp = L.stampNs(m.header.stamp); } });
-  reader.subscribeTopic("vpsc/solver_status", { onMessage: (m) => solverArrivals.push({ t: Date.now(), cycle: m.cycle }) });
+  reader.subscribeTopic("vpsc/solver_status", { onMessage: (m) => solverArrivals.push({ t: Date.now(), cycle: m.cycle, solveMs: m.solve_time_ms }) });
   // The bridge's own status: "... N bytes queued (M in sockets), D frames dropped, E expired (older than T ms)"
   // (and WARN when D + E grew).
   const bridgeStatus = [];
@@ -99,6 +101,33 @@ async function main() {
   const cycleAtEnd = solverDuring[solverDuring.length - 1].cycle;
   if (!(cycleAtEnd > cycleAtPause)) L.fail(`the solver's cycle did not go up during the stall (${cycleAtPause} -> ${cycleAtEnd})`);
   L.say(`reader during the ${args["pause-s"]} s stall: joint states every second (per second: ${joints.join(", ")}); ${solverDuring.length} solver status messages, cycle ${cycleAtPause} -> ${cycleAtEnd}`);
+  // Rates during the stall against the same reader's over the seconds before it (up to 5 s): the joint
+  // states it receives and the solver's cycles (its cycle counter per second). Half the rate before is the
+  // bound: a stall that held the bridge's other clients or the graph back would take them towards zero,
+  // while two neighbouring windows on a busy machine differ by far less than a factor of two.
+  const beforeFrom = Math.max(jointArrivals[0], pauseStart - 5000);
+  const rate = (arrivals, from, to) => arrivals.filter((t) => t >= from && t < to).length / ((to - from) / 1000);
+  const jointRateBefore = rate(jointArrivals, beforeFrom, pauseStart), jointRateDuring = rate(jointArrivals, pauseStart, pauseEnd);
+  if (pauseStart - beforeFrom < 1000) L.fail(`less than 1 s of joint states before the stall to compare with (${pauseStart - beforeFrom} ms)`);
+  if (jointRateDuring < 0.5 * jointRateBefore) {
+    L.fail(`the reader's joint states fell from ${jointRateBefore.toFixed(1)}/s before the stall to ${jointRateDuring.toFixed(1)}/s during it (bound: half)`);
+  }
+  const cycleRate = (from, to) => {
+    const inside = solverArrivals.filter((x) => x.t >= from && x.t < to);
+    if (inside.length < 2) return null;
+    const a = inside[0], b = inside[inside.length - 1];
+    return (Number(b.cycle) - Number(a.cycle)) / ((b.t - a.t) / 1000);
+  };
+  const cyclesBefore = cycleRate(beforeFrom, pauseStart), cyclesDuring = cycleRate(pauseStart, pauseEnd);
+  if (cyclesBefore === null || cyclesDuring === null) L.fail("too few solver status messages around the stall to compare the solver's cycle rate");
+  if (cyclesDuring < 0.5 * cyclesBefore) {
+    L.fail(`the solver's cycle rate fell from ${cyclesBefore.toFixed(1)} Hz before the stall to ${cyclesDuring.toFixed(1)} Hz during it (bound: half)`);
+  }
+  // The solve time is printed, not checked: a timing (the benchmark's job, docs/results/foxglove-bridge.md).
+  const median = (xs) => { const v = [...xs].sort((p, q) => p - q); return v.length ? v[Math.floor(v.length / 2)] : NaN; };
+  const solveBefore = median(solverArrivals.filter((x) => x.t >= beforeFrom && x.t < pauseStart).map((x) => x.solveMs));
+  const solveDuring = median(solverDuring.map((x) => x.solveMs));
+  L.say(`rates before -> during the stall: reader's joint states ${jointRateBefore.toFixed(1)} -> ${jointRateDuring.toFixed(1)}/s, solver cycles ${cyclesBefore.toFixed(1)} -> ${cyclesDuring.toFixed(1)} Hz (each at least half; solve time median ${solveBefore.toFixed(3)} -> ${solveDuring.toFixed(3)} ms, not checked)`);
   if (peak > boundKb) L.fail(`the bridge's VmRSS reached ${(peak / 1024).toFixed(1)} MiB during the stall, above the bound ${(boundKb / 1024).toFixed(1)} MiB (baseline ${(baseline / 1024).toFixed(1)} MiB + 2 x ${args["queue-mib"]} MiB queue cap + 32 MiB)`);
   L.say(`bridge memory: VmRSS ${(baseline / 1024).toFixed(1)} MiB before, at most ${(peak / 1024).toFixed(1)} MiB during the stall (bound ${(boundKb / 1024).toFixed(1)} MiB = baseline + 2 x ${args["queue-mib"]} MiB queue cap + 32 MiB)`);
 
