@@ -220,11 +220,87 @@ const char* armColour(int arm) {
   return arm == 0 ? "0.55 0.6 0.7 1" : "0.7 0.6 0.5 1";
 }
 
+/// Appends one arm's links, joints and materials, renamed "<arm>/<name>", to `robot` (see combinedUrdf()),
+/// and returns the arm's frame tree (its root link, its root's world pose).
+ArmFrameTree appendArm(const RobotPair& pair, int arm, TiXmlElement* robot) {
+  // Written from the files' own XML, not through urdfdom's model, so every number stays as the file gives it
+  // (urdfdom's exportURDF prints 6 significant digits).
+  const ArmSetup& setup = arm == 0 ? pair.manipulator : pair.camera_arm;
+  const std::string prefix = armPrefix(arm), arm_name = prefix.substr(0, prefix.size() - 1);
+  const std::string& path = setup.model.sourcePath();
+  ArmFrameTree tree(setup, arm_name);
+  const RobotModel& model = setup.model;
+  // How many of the model's capsules come from the URDF (its links' collision elements); the rest are the
+  // pair's extra capsules.
+  size_t urdf_capsules = 0;
+  {
+    const urdf::ModelInterfaceSharedPtr parsed = parseAgain(path);
+    for (const LinkFrame& link : model.links()) {
+      if (const urdf::LinkConstSharedPtr l = parsed->getLink(link.name)) {
+        for (const auto& collision : l->collision_array)
+          urdf_capsules += collision && collision->geometry ? 1 : 0;
+      }
+    }
+  }
+  TiXmlDocument source;
+  if (!source.LoadFile(path.c_str()) || !source.RootElement()) {
+    throw ConfigError(path + ": the URDF no longer reads as XML (it loaded with the pair; was it changed since?)");
+  }
+  // The arm's colour, for the visuals made from its collision geometry.
+  const std::string colour_name = prefix + "vpsc_colour";
+  auto* colour = new TiXmlElement("material");
+  colour->SetAttribute("name", colour_name);
+  auto* rgba = new TiXmlElement("color");
+  rgba->SetAttribute("rgba", armColour(arm));
+  colour->LinkEndChild(rgba);
+  robot->LinkEndChild(colour);
+  for (TiXmlElement* e = source.RootElement()->FirstChildElement(); e; e = e->NextSiblingElement()) {
+    const std::string tag = e->ValueStr();
+    // Transmissions, Gazebo and other extensions name joints and links in their own ways and draw nothing.
+    if (tag != "link" && tag != "joint" && tag != "material") continue;
+    auto* copy = static_cast<TiXmlElement*>(e->Clone());
+    prefixAttribute(copy, "name", prefix);
+    if (tag == "joint") {
+      prefixAttribute(copy->FirstChildElement("parent"), "link", prefix);
+      prefixAttribute(copy->FirstChildElement("child"), "link", prefix);
+      prefixAttribute(copy->FirstChildElement("mimic"), "joint", prefix);
+    }
+    if (tag == "link") {
+      bool has_visual = false;
+      for (TiXmlElement* v = copy->FirstChildElement("visual"); v; v = v->NextSiblingElement("visual")) {
+        has_visual = true;
+        prefixAttribute(v->FirstChildElement("material"), "name", prefix);
+      }
+      // No visuals (vpsc's URDFs model links by their collision capsules): draw the collision geometry.
+      for (TiXmlElement* c = copy->FirstChildElement("collision"); c && !has_visual;
+           c = c->NextSiblingElement("collision")) {
+        auto* visual = new TiXmlElement("visual");
+        if (const TiXmlElement* origin = c->FirstChildElement("origin")) visual->InsertEndChild(*origin);
+        if (const TiXmlElement* geometry = c->FirstChildElement("geometry")) visual->InsertEndChild(*geometry);
+        auto* material = new TiXmlElement("material");
+        material->SetAttribute("name", colour_name);
+        visual->LinkEndChild(material);
+        copy->InsertBeforeChild(c, *visual);
+        delete visual;
+      }
+      appendExtraCapsules(model, urdf_capsules, e->Attribute("name") ? e->Attribute("name") : "", colour_name,
+                          copy);
+    }
+    robot->LinkEndChild(copy);
+  }
+  return tree;
+}
+
+std::string printed(TiXmlDocument& doc) {
+  TiXmlPrinter printer;
+  printer.SetIndent("  ");
+  doc.Accept(&printer);
+  return printer.CStr();
+}
+
 }  // namespace
 
 std::string combinedUrdf(const RobotPair& pair) {
-  // Written from the files' own XML, not through urdfdom's model, so every number stays as the file gives it
-  // (urdfdom's exportURDF prints 6 significant digits).
   TiXmlDocument out;
   out.LinkEndChild(new TiXmlDeclaration("1.0", "", ""));
   auto* robot = new TiXmlElement("robot");
@@ -233,74 +309,9 @@ std::string combinedUrdf(const RobotPair& pair) {
   auto* world = new TiXmlElement("link");
   world->SetAttribute("name", "world");
   robot->LinkEndChild(world);
-  const ArmSetup* arms[2] = {&pair.manipulator, &pair.camera_arm};
   for (int arm = 0; arm < 2; ++arm) {
+    const ArmFrameTree tree = appendArm(pair, arm, robot);
     const std::string prefix = armPrefix(arm), arm_name = prefix.substr(0, prefix.size() - 1);
-    const std::string& path = arms[arm]->model.sourcePath();
-    const ArmFrameTree tree(*arms[arm], arm_name);
-    const RobotModel& model = arms[arm]->model;
-    // How many of the model's capsules come from the URDF (its links' collision elements); the rest are the
-    // pair's extra capsules.
-    size_t urdf_capsules = 0;
-    {
-      const urdf::ModelInterfaceSharedPtr parsed = parseAgain(path);
-      for (const LinkFrame& link : model.links()) {
-        if (const urdf::LinkConstSharedPtr l = parsed->getLink(link.name)) {
-          for (const auto& collision : l->collision_array)
-            urdf_capsules += collision && collision->geometry ? 1 : 0;
-        }
-      }
-    }
-    TiXmlDocument source;
-    if (!source.LoadFile(path.c_str()) || !source.RootElement()) {
-      throw ConfigError(path +
-                        ": the URDF no longer reads as XML (it loaded with the pair; was it changed since?)");
-    }
-    // The arm's colour, for the visuals made from its collision geometry.
-    const std::string colour_name = prefix + "vpsc_colour";
-    auto* colour = new TiXmlElement("material");
-    colour->SetAttribute("name", colour_name);
-    auto* rgba = new TiXmlElement("color");
-    rgba->SetAttribute("rgba", armColour(arm));
-    colour->LinkEndChild(rgba);
-    robot->LinkEndChild(colour);
-    for (TiXmlElement* e = source.RootElement()->FirstChildElement(); e; e = e->NextSiblingElement()) {
-      const std::string tag = e->ValueStr();
-      // Transmissions, Gazebo and other extensions name joints and links in their own ways and draw nothing.
-      if (tag != "link" && tag != "joint" && tag != "material") continue;
-      auto* copy = static_cast<TiXmlElement*>(e->Clone());
-      prefixAttribute(copy, "name", prefix);
-      if (tag == "joint") {
-        prefixAttribute(copy->FirstChildElement("parent"), "link", prefix);
-        prefixAttribute(copy->FirstChildElement("child"), "link", prefix);
-        prefixAttribute(copy->FirstChildElement("mimic"), "joint", prefix);
-      }
-      if (tag == "link") {
-        bool has_visual = false;
-        for (TiXmlElement* v = copy->FirstChildElement("visual"); v; v = v->NextSiblingElement("visual")) {
-          has_visual = true;
-          prefixAttribute(v->FirstChildElement("material"), "name", prefix);
-        }
-        // No visuals (vpsc's URDFs model links by their collision capsules): draw the collision geometry.
-        for (TiXmlElement* c = copy->FirstChildElement("collision"); c && !has_visual;
-             c = c->NextSiblingElement("collision")) {
-          auto* visual = new TiXmlElement("visual");
-          if (const TiXmlElement* origin = c->FirstChildElement("origin")) visual->InsertEndChild(*origin);
-          if (const TiXmlElement* geometry = c->FirstChildElement("geometry"))
-            visual->InsertEndChild(*geometry);
-          auto* material = new TiXmlElement("material");
-          material->SetAttribute("name", colour_name);
-          visual->LinkEndChild(material);
-          copy->InsertBeforeChild(c, *visual);
-          delete visual;
-        }
-      }
-      if (tag == "link") {
-        appendExtraCapsules(model, urdf_capsules, e->Attribute("name") ? e->Attribute("name") : "",
-                            colour_name, copy);
-      }
-      robot->LinkEndChild(copy);
-    }
     auto* mount = new TiXmlElement("joint");
     mount->SetAttribute("name", "world_to_" + arm_name);
     mount->SetAttribute("type", "fixed");
@@ -313,10 +324,18 @@ std::string combinedUrdf(const RobotPair& pair) {
     mount->LinkEndChild(child);
     robot->LinkEndChild(mount);
   }
-  TiXmlPrinter printer;
-  printer.SetIndent("  ");
-  out.Accept(&printer);
-  return printer.CStr();
+  return printed(out);
+}
+
+std::string armUrdf(const RobotPair& pair, int arm) {
+  TiXmlDocument out;
+  out.LinkEndChild(new TiXmlDeclaration("1.0", "", ""));
+  auto* robot = new TiXmlElement("robot");
+  const std::string prefix = armPrefix(arm);
+  robot->SetAttribute("name", pair.name + "/" + prefix.substr(0, prefix.size() - 1));
+  out.LinkEndChild(robot);
+  appendArm(pair, arm, robot);
+  return printed(out);
 }
 
 }  // namespace vpsc::foxglove

@@ -55,6 +55,12 @@ class ArmFrameTree {
 /// other extensions are left out. Throws ConfigError naming the file if an arm's URDF no longer reads.
 std::string combinedUrdf(const RobotPair& pair);
 
+/// One arm's URDF as combinedUrdf() writes it, alone: every link, joint and material renamed "<arm>/<name>"
+/// (`arm` 0: "manipulator/", 1: "camera_arm/"), rooted at the arm's prefixed root link (no "world" link, no
+/// mount joint), so its links are the frames of that arm's transforms and a URDF layer shows the one arm.
+/// Throws ConfigError naming the file if the arm's URDF no longer reads.
+std::string armUrdf(const RobotPair& pair, int arm);
+
 /// The frame transform of an isometry (translation, unit quaternion).
 FrameTransform toFrameTransform(const Eigen::Isometry3d& X_parent_child, const std::string& parent,
                                 const std::string& child, const Time& stamp);

@@ -514,6 +514,57 @@ TEST(DerivedChannels, TheCombinedUrdfParsesWithEveryLinkOfBothArmsPrefixedBelowW
   expectCombinedUrdf(Fixture("pairs/jaco7_pair.yaml"));  // the same robot twice: prefixes keep them apart
 }
 
+/// Each arm's own URDF (the /<arm>/robot_description parameters) names its links as that arm's transforms
+/// name their frames, is rooted at the arm's prefixed root link (no world), and has a joint for every
+/// transform between two of its links.
+void expectArmUrdfsNameTheTransformsFrames(const char* pair_file) {
+  Fixture f(pair_file, everyInput());
+  std::mt19937_64 rng(2);
+  for (int arm = 0; arm < 2; ++arm) {
+    const std::string prefix = arm == 0 ? "manipulator/" : "camera_arm/";
+    SCOPED_TRACE(std::string(pair_file) + " " + prefix);
+    const RobotModel& model = arm == 0 ? f.pair.manipulator.model : f.pair.camera_arm.model;
+    std::vector<DerivedMessage> out;
+    feed(f.derived, "vpsc/joint_states", 1000,
+         jointStateCdr(arm == 0 ? "manipulator" : "camera_arm", 5000000000ull, jointNames(model),
+                       toStd(model.sampleConfiguration(rng))),
+         &out);
+    const auto transforms = onChannel(out, 0);
+    ASSERT_EQ(transforms.size(), 1u) << f.derived.lastSkipReason();
+    std::set<std::string> frames;
+    std::set<std::pair<std::string, std::string>> edges;  // parent, child: both the arm's frames
+    const Value decoded = decodeDerived(transforms[0]);
+    for (const Value& t : decoded["transforms"].elements) {
+      const std::string parent = t["parent_frame_id"].str(), child = t["child_frame_id"].str();
+      const bool parent_ours = parent.rfind(prefix, 0) == 0, child_ours = child.rfind(prefix, 0) == 0;
+      if (parent_ours) frames.insert(parent);
+      if (child_ours) frames.insert(child);
+      if (parent_ours && child_ours) edges.emplace(parent, child);
+    }
+    ASSERT_FALSE(frames.empty());
+
+    const urdf::ModelInterfaceSharedPtr own = urdf::parseURDF(armUrdf(f.pair, arm));
+    ASSERT_TRUE(own);
+    ASSERT_TRUE(own->getRoot());
+    const ArmFrameTree tree(arm == 0 ? f.pair.manipulator : f.pair.camera_arm, prefix.substr(0, prefix.size() - 1));
+    EXPECT_EQ(own->getRoot()->name, prefix + tree.rootLink());
+    std::set<std::string> links;
+    for (const auto& [name, link] : own->links_) links.insert(name);
+    EXPECT_EQ(links, frames);
+    std::set<std::pair<std::string, std::string>> joints;
+    for (const auto& [name, joint] : own->joints_) {
+      EXPECT_EQ(name.rfind(prefix, 0), 0u) << name;
+      joints.emplace(joint->parent_link_name, joint->child_link_name);
+    }
+    EXPECT_EQ(joints, edges);
+  }
+}
+
+TEST(DerivedChannels, EachArmsOwnUrdfNamesItsLinksAsThatArmsTransformsNameTheirFrames) {
+  expectArmUrdfsNameTheTransformsFrames("pairs/ur5_sawyer.yaml");
+  expectArmUrdfsNameTheTransformsFrames("pairs/jaco7_pair.yaml");
+}
+
 /// Feeds both arms at theta and returns the decoded arms and visibility updates.
 std::pair<Value, Value> armsAndRays(Fixture& f, const Eigen::VectorXd& theta, uint64_t receive_ns) {
   std::vector<DerivedMessage> out;
