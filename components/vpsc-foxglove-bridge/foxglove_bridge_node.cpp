@@ -1,5 +1,7 @@
 #include "foxglove_bridge_node.hpp"
 
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <atomic>
 #include <condition_variable>
@@ -15,6 +17,7 @@
 #include "dds.hpp"
 #include "dds_raw.hpp"
 #include "derived_channels.hpp"
+#include "derived_frames.hpp"
 #include "foxglove_messages.hpp"
 #include "known_types.hpp"
 #include "node.hpp"
@@ -45,14 +48,35 @@ constexpr size_t kHardFrameLimitCapBytes = 16u << 20;
 constexpr size_t kMaxPendingDerive = 512;
 constexpr auto kStatusPeriod = std::chrono::seconds(1);
 constexpr uint64_t kLoggedRefusals = 10;
+// Connections still in their handshake held at once, per client allowed: each holds a file descriptor for up
+// to the 5 s handshake timeout, and a flood of them must not take the descriptors the open clients need.
+constexpr size_t kHandshakingPerClient = 4;
+// Descriptors the process needs besides the clients' (DDS sockets, the files it reads, the log).
+constexpr rlim_t kOtherFileDescriptors = 256;
 
-std::string readTextFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError(path + ": cannot read the URDF for the robot_description parameter");
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
+/// Raises the soft limit on open files to the hard one: a soft limit of 1024 (a common default) would make
+/// accept() fail for everyone once the connections mid-handshake took the rest. Logs when it stays lower
+/// than `needed`.
+void raiseOpenFileLimit(rlim_t needed) {
+  rlimit l{};
+  if (::getrlimit(RLIMIT_NOFILE, &l) != 0) {
+    node::warn("cannot read the open file limit (RLIMIT_NOFILE); it may be too low for " +
+               std::to_string(needed) + " descriptors");
+    return;
+  }
+  if (l.rlim_cur < l.rlim_max) {
+    rlimit raised = l;
+    raised.rlim_cur = l.rlim_max;
+    if (::setrlimit(RLIMIT_NOFILE, &raised) == 0) l = raised;
+  }
+  if (l.rlim_cur != RLIM_INFINITY && l.rlim_cur < needed) {
+    node::warn("the open file limit (RLIMIT_NOFILE) is " + std::to_string(l.rlim_cur) + ", below the " +
+               std::to_string(needed) +
+               " descriptors max_clients and the connections mid-handshake may take; raise the hard limit "
+               "(ulimit -Hn, or LimitNOFILE= in a systemd unit)");
+  }
 }
+
 
 uint64_t wallNowNs() {
   return static_cast<uint64_t>(dds_time());
@@ -191,13 +215,16 @@ struct FoxgloveBridgeNode::Impl {
       const uint32_t id = derived_channel_ids.at(m.channel);
       table.setLatched(id, m.timestamp_ns, std::make_shared<const std::string>(m.cdr));
     }
-    parameters["/manipulator/robot_description"] = readTextFile(pair.manipulator.model.sourcePath());
-    parameters["/camera_arm/robot_description"] = readTextFile(pair.camera_arm.model.sourcePath());
+    // Each arm alone, with the same "<arm>/" names as its transforms' frames (the files name them base_link).
+    parameters["/manipulator/robot_description"] = foxglove::armUrdf(pair, 0);
+    parameters["/camera_arm/robot_description"] = foxglove::armUrdf(pair, 1);
 
     WebSocketServerOptions o;
     o.address = params.address;
     o.port = params.port;
     o.max_clients = static_cast<size_t>(params.max_clients);
+    o.max_handshaking = kHandshakingPerClient * o.max_clients;
+    raiseOpenFileLimit(static_cast<rlim_t>(o.max_clients + o.max_handshaking) + kOtherFileDescriptors);
     o.max_incoming_frame_bytes =
         std::max(params.max_client_frame_bytes,
                  std::min(params.max_client_frame_bytes * kHardFrameLimitFactor, kHardFrameLimitCapBytes));
@@ -218,6 +245,11 @@ struct FoxgloveBridgeNode::Impl {
         node::warn("refused client " + remote + ": " + why +
                    (n == kLoggedRefusals ? " (further refusals are counted in the status)" : ""));
       }
+    };
+    h.on_handshake_overflow = [cap = o.max_handshaking](uint64_t closed, uint64_t total) {
+      node::warn("closed " + std::to_string(closed) + (closed == 1 ? " connection" : " connections") +
+                 " at once: " + std::to_string(cap) +
+                 " were already mid-handshake (4 x max_clients; " + std::to_string(total) + " closed so far)");
     };
     h.on_open = [this](ClientId id, const std::string& remote, const std::string& subprotocol) {
       onOpen(id, remote, subprotocol);
@@ -456,6 +488,8 @@ struct FoxgloveBridgeNode::Impl {
        << " frames dropped, " << lost.expired << " expired (older than "
        << params.client_max_delay_ns / 1000000 << " ms)";
     if (refused > 0) os << ", " << refused << " connections refused";
+    if (const uint64_t overflow = server->handshakeOverflowCount(); overflow > 0)
+      os << ", " << overflow << " closed mid-handshake (too many at once)";
     {
       std::lock_guard<std::mutex> lock(derive_mutex);
       if (derive_skipped > 0)

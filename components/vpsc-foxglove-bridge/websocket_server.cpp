@@ -30,6 +30,8 @@ constexpr int kStopGraceMs = 500;
 // close frame for some codes (1008 among them); unread data in the socket then turns that into a reset,
 // which can discard on the client's side what it had not read yet -- the very reason it is closed.
 constexpr int kCloseDelayMs = 200;
+// Connections closed for the handshake cap are reported at most this often (a flood must not flood the log).
+constexpr int kOverflowReportMs = 1000;
 }  // namespace
 
 struct WebSocketServer::Impl {
@@ -47,6 +49,12 @@ struct WebSocketServer::Impl {
   std::set<ClientId> closed_here;  // clients the server (or its caller) closed, for the log's "by whom"
   std::unique_ptr<asio::steady_timer> poll_timer;
   std::map<ClientId, std::unique_ptr<asio::steady_timer>> close_timers;  // close() waiting for kCloseDelayMs
+  // Accepted connections not yet open (mid-handshake), each holding a file descriptor until it opens, fails
+  // or reaches websocketpp's open handshake timeout.
+  std::set<Handle, std::owner_less<Handle>> handshaking;
+  std::unique_ptr<asio::steady_timer> overflow_timer;
+  bool overflow_timer_armed = false;
+  uint64_t overflow_unreported = 0;
   bool poll_armed = false;
   bool stopping = false;
   ClientId next_id = 1;
@@ -54,6 +62,8 @@ struct WebSocketServer::Impl {
   // Any thread.
   std::atomic<size_t> client_count{0};
   std::atomic<size_t> buffered_total{0};
+  std::atomic<uint64_t> overflow_total{0};
+  std::atomic<uint64_t> pumps{0};
   std::mutex woken_mutex;
   std::vector<ClientId> woken;
   bool woken_posted = false;
@@ -89,6 +99,7 @@ struct WebSocketServer::Impl {
   }
 
   void onOpen(Handle h) {
+    handshaking.erase(h);
     Server::connection_ptr c = connection(h);
     if (!c) return;
     websocketpp::lib::error_code ec;
@@ -112,6 +123,44 @@ struct WebSocketServer::Impl {
     pump(id);
   }
 
+  /// A TCP connection was accepted: it counts against max_handshaking until it opens or ends. Beyond the
+  /// cap it is closed at once, unread -- the connections already waiting keep their chance, and the
+  /// process's file descriptors stay free for the clients that do open.
+  void onAccepted(Handle h) {
+    Server::connection_ptr c = connection(h);
+    if (!c) return;
+    if (handshaking.size() < options.max_handshaking) {
+      handshaking.insert(h);
+      return;
+    }
+    asio::error_code ec;
+    c->get_raw_socket().close(ec);  // websocketpp's read of the request then fails: onFail, never announced
+    ++overflow_total;
+    ++overflow_unreported;
+    if (!overflow_timer_armed) reportOverflow();
+  }
+
+  /// Reports the connections closed for the cap since the last report, then again at most every
+  /// kOverflowReportMs while more are closed.
+  void reportOverflow() {
+    if (overflow_unreported == 0 || stopping) {
+      overflow_timer_armed = false;
+      return;
+    }
+    const uint64_t n = overflow_unreported;
+    overflow_unreported = 0;
+    if (handlers.on_handshake_overflow) handlers.on_handshake_overflow(n, overflow_total);
+    overflow_timer_armed = true;
+    overflow_timer->expires_after(std::chrono::milliseconds(kOverflowReportMs));
+    overflow_timer->async_wait([this](const asio::error_code& ec) {
+      if (ec) {
+        overflow_timer_armed = false;
+        return;
+      }
+      reportOverflow();
+    });
+  }
+
   void onGone(Handle h, const std::string& why) {
     const auto it = ids.find(h);
     if (it == ids.end()) return;  // refused at open: never announced
@@ -133,21 +182,42 @@ struct WebSocketServer::Impl {
     return reason.empty() ? s : s + " '" + reason + "'";
   }
 
+  /// Who closed a connection, from its close codes: the bridge when its caller closed it, or when a close
+  /// frame went out that is no acknowledgement of the client's (websocketpp closes on protocol errors by
+  /// itself: 1002 an unmasked frame, 1007 invalid UTF-8, 1009 too big -- and drops the TCP connection right
+  /// after those, so the client's answer is never read and its code stays 1006); 1006 on both sides: nobody
+  /// sent a close frame.
+  static std::string whoClosed(int local_code, const std::string& local_reason, int remote_code,
+                               const std::string& remote_reason, bool closed_by_caller) {
+    constexpr int kNone = websocketpp::close::status::abnormal_close;  // 1006: no close frame
+    const bool local_sent = local_code != kNone;
+    // websocketpp acknowledges a client's close with the client's code and reason (1000 for no code).
+    const bool ack = remote_code != kNone &&
+                     (remote_code == websocketpp::close::status::no_status
+                          ? local_code == websocketpp::close::status::normal && local_reason.empty()
+                          : local_code == remote_code && local_reason == remote_reason);
+    if (closed_by_caller || (local_sent && !ack)) {
+      return "closed by the bridge (" + describeClose(local_code, local_reason) + ")";
+    }
+    if (remote_code == kNone) return "dropped without a close frame (close code 1006)";
+    return "closed by the client (" + describeClose(remote_code, remote_reason) + ")";
+  }
+
   void onClose(Handle h) {
+    handshaking.erase(h);
     Server::connection_ptr c = connection(h);
     std::string why = "closed";
     if (c) {
       const auto it = ids.find(h);
-      const bool by_us = it != ids.end() && closed_here.erase(it->second) > 0;
-      why = by_us ? "closed by the bridge (" +
-                        describeClose(c->get_local_close_code(), c->get_local_close_reason()) + ")"
-                  : "closed by the client (" +
-                        describeClose(c->get_remote_close_code(), c->get_remote_close_reason()) + ")";
+      const bool by_caller = it != ids.end() && closed_here.erase(it->second) > 0;
+      why = whoClosed(c->get_local_close_code(), c->get_local_close_reason(), c->get_remote_close_code(),
+                      c->get_remote_close_reason(), by_caller);
     }
     onGone(h, why);
   }
 
   void onFail(Handle h) {
+    handshaking.erase(h);
     Server::connection_ptr c = connection(h);
     onGone(h, c ? "failed: " + c->get_ec().message() : std::string("failed"));
   }
@@ -183,6 +253,7 @@ struct WebSocketServer::Impl {
       if (c->send(m)) break;  // closing or failed: the close/fail handler follows
     }
     updateBuffered();
+    ++pumps;
   }
 
   void updateBuffered() {
@@ -248,6 +319,8 @@ WebSocketServer::WebSocketServer(WebSocketServerOptions options, WebSocketHandle
   s.server.init_asio(ec);
   if (ec) throw std::runtime_error("WebSocket server: cannot initialise asio: " + ec.message());
   s.poll_timer = std::make_unique<asio::steady_timer>(s.server.get_io_service());
+  s.overflow_timer = std::make_unique<asio::steady_timer>(s.server.get_io_service());
+  s.server.set_open_handshake_timeout(s.options.open_handshake_timeout_ms);
   s.server.set_reuse_addr(true);  // a restarted bridge may bind while old connections linger in TIME_WAIT
   s.server.set_user_agent("vpsc-foxglove-bridge");
   s.server.set_max_message_size(s.options.max_incoming_frame_bytes);
@@ -256,6 +329,7 @@ WebSocketServer::WebSocketServer(WebSocketServerOptions options, WebSocketHandle
     asio::error_code e;
     socket.set_option(asio::ip::tcp::no_delay(true), e);  // small frames (joint states) go out at once
   });
+  s.server.set_tcp_pre_init_handler([&s](Handle h) { s.onAccepted(h); });
   s.server.set_validate_handler([&s](Handle h) { return s.validate(h); });
   s.server.set_open_handler([&s](Handle h) { s.onOpen(h); });
   s.server.set_close_handler([&s](Handle h) { s.onClose(h); });
@@ -312,6 +386,7 @@ void WebSocketServer::stop() {
       websocketpp::lib::error_code ec;
       if (s.listening) s.server.stop_listening(ec);
       s.poll_timer->cancel();
+      s.overflow_timer->cancel();
       for (const auto& [id, h] : s.clients) {
         s.closed_here.insert(id);
         if (Server::connection_ptr c = s.connection(h))
@@ -360,6 +435,14 @@ size_t WebSocketServer::clientCount() const {
 
 size_t WebSocketServer::bufferedBytes() const {
   return impl_->buffered_total;
+}
+
+uint64_t WebSocketServer::handshakeOverflowCount() const {
+  return impl_->overflow_total;
+}
+
+uint64_t WebSocketServer::pumpCount() const {
+  return impl_->pumps;
 }
 
 }  // namespace vpsc::foxglove_bridge

@@ -32,6 +32,11 @@ struct WebSocketServerOptions {
   std::string address = "127.0.0.1";  ///< IPv4, dotted decimal
   uint16_t port = 8765;               ///< 0: any free port (port() says which)
   size_t max_clients = 16;            ///< one more is accepted only to be closed at once with a reason
+  /// Accepted connections not yet open (their handshake not done) held at once; one more is closed at once,
+  /// unread. Each holds a file descriptor until it opens, fails or times out.
+  size_t max_handshaking = 64;
+  /// A connection that has not completed its handshake by then is dropped (websocketpp's open timeout).
+  long open_handshake_timeout_ms = 5000;
   size_t max_incoming_frame_bytes = 64 << 10;  ///< a bigger client frame closes it (1009 message too big)
   /// The server pulls a client's next frame only while websocketpp holds less than this for it unsent.
   size_t socket_buffer_bytes = 256 << 10;
@@ -47,6 +52,9 @@ struct WebSocketHandlers {
   /// A client was refused: no subprotocol in common (HTTP 400), or max_clients already connected (closed at
   /// once with 1013 try again later).
   std::function<void(const std::string& remote, const std::string& why)> on_refused;
+  /// Connections closed for max_handshaking: `closed` since the last call, `total` since the start. Called at
+  /// most once a second (optional).
+  std::function<void(uint64_t closed, uint64_t total)> on_handshake_overflow;
   /// A client is connected (remote "127.0.0.1:53422"), with the subprotocol selected for it.
   std::function<void(ClientId, const std::string& remote, const std::string& subprotocol)> on_open;
   /// A frame from a client (text: JSON; binary: the client's binary ops).
@@ -86,6 +94,11 @@ class WebSocketServer {
   size_t clientCount() const;
   /// Bytes websocketpp holds unsent over all clients, as of the server's last look.
   size_t bufferedBytes() const;
+  /// Connections closed at once because max_handshaking were mid-handshake.
+  uint64_t handshakeOverflowCount() const;
+  /// How often the server has looked at a client's queue (pulled frames or found its socket full); it
+  /// counts after bufferedBytes() is updated, so a caller can wait for a look that followed its wake().
+  uint64_t pumpCount() const;
 
  private:
   struct Impl;

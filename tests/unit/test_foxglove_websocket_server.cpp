@@ -13,6 +13,7 @@
 #include <atomic>
 #include <chrono>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -54,6 +55,41 @@ class RawClient {
     if (fd_ >= 0) ::close(fd_);
   }
   bool connected() const { return connected_; }
+
+  /// Sends one frame: FIN set, `masked` as a client must (RFC 6455 5.3; the mask key is fixed, its value
+  /// does not matter), `length` the length the header claims (the payload's own unless given).
+  void sendFrame(int opcode, const std::string& payload, bool masked = true, uint64_t length = ~0ull) {
+    if (length == ~0ull) length = payload.size();
+    std::string f(1, static_cast<char>(0x80 | opcode));
+    const char mask_bit = masked ? char(0x80) : char(0);
+    if (length < 126) {
+      f += static_cast<char>(mask_bit | static_cast<char>(length));
+    } else if (length < 65536) {
+      f += static_cast<char>(mask_bit | 126);
+      f += static_cast<char>(length >> 8);
+      f += static_cast<char>(length & 0xff);
+    } else {
+      f += static_cast<char>(mask_bit | 127);
+      for (int i = 7; i >= 0; --i) f += static_cast<char>((length >> (8 * i)) & 0xff);
+    }
+    const char key[4] = {0x12, 0x34, 0x56, 0x78};
+    if (masked) f.append(key, 4);
+    for (size_t i = 0; i < payload.size(); ++i)
+      f += masked ? static_cast<char>(payload[i] ^ key[i % 4]) : payload[i];
+    ::send(fd_, f.data(), f.size(), MSG_NOSIGNAL);
+  }
+  /// Ends the TCP connection without a close frame.
+  void drop() {
+    ::close(fd_);
+    fd_ = -1;
+  }
+  /// The server has closed the connection (end of stream now readable); never blocks.
+  bool closedByPeer() const {
+    pollfd p{fd_, POLLIN, 0};
+    if (::poll(&p, 1, 0) <= 0) return false;
+    char c;
+    return ::recv(fd_, &c, 1, MSG_PEEK | MSG_DONTWAIT) <= 0;
+  }
 
   /// Sends the upgrade request offering `protocols` ("a, b"; empty: no Sec-WebSocket-Protocol header) and
   /// returns the response up to the end of its headers, plus a body if the server sent one with them.
@@ -131,15 +167,23 @@ struct Harness {
   std::vector<std::string> opened;  // "remote subprotocol"
   std::map<ClientId, uint64_t> pulled;
   std::vector<ClientId> ids;
+  std::vector<std::string> closes;  // the on_close reasons, in order
+  uint64_t overflow_reported = 0;   // the sum of on_handshake_overflow's `closed`
+  uint64_t overflow_total = 0;      // its last `total`
   std::atomic<size_t> frame_bytes{65536};
+  std::atomic<uint64_t> frames_per_client{kMaxFramesPerClient};
   std::unique_ptr<WebSocketServer> server;
 
-  explicit Harness(size_t max_clients = 16, size_t socket_buffer_bytes = 256 << 10) {
+  explicit Harness(size_t max_clients = 16, size_t socket_buffer_bytes = 256 << 10, size_t max_handshaking = 64,
+                   long open_handshake_timeout_ms = 5000, uint64_t frames = kMaxFramesPerClient)
+      : frames_per_client(frames) {
     WebSocketServerOptions o;
     o.address = "127.0.0.1";
     o.port = 0;
     o.max_clients = max_clients;
     o.socket_buffer_bytes = socket_buffer_bytes;
+    o.max_handshaking = max_handshaking;
+    o.open_handshake_timeout_ms = open_handshake_timeout_ms;
     WebSocketHandlers h;
     h.select_subprotocol = [](const std::vector<std::string>& offered, std::string* why) {
       for (const std::string& p : offered) {
@@ -156,11 +200,19 @@ struct Harness {
       pulled[id] = 0;
     };
     h.on_message = [](ClientId, const std::string&, bool) {};
-    h.on_close = [](ClientId, const std::string&) {};
+    h.on_close = [this](ClientId, const std::string& why) {
+      std::lock_guard<std::mutex> lock(mutex);
+      closes.push_back(why);
+    };
+    h.on_handshake_overflow = [this](uint64_t closed, uint64_t total) {
+      std::lock_guard<std::mutex> lock(mutex);
+      overflow_reported += closed;
+      overflow_total = total;
+    };
     h.next_frame = [this](ClientId id, size_t, OutgoingFrame* out) {
       std::lock_guard<std::mutex> lock(mutex);
       // Bounded, so that a server that ignored its threshold fails the assertions instead of the machine.
-      if (pulled[id] >= kMaxFramesPerClient) return false;
+      if (pulled[id] >= frames_per_client) return false;
       out->binary = true;
       out->bytes.assign(frame_bytes, 'x');
       ++pulled[id];
@@ -177,6 +229,14 @@ struct Harness {
   size_t openCount() {
     std::lock_guard<std::mutex> lock(mutex);
     return opened.size();
+  }
+  size_t closeCount() {
+    std::lock_guard<std::mutex> lock(mutex);
+    return closes.size();
+  }
+  std::string closeReason(size_t nth) {
+    std::lock_guard<std::mutex> lock(mutex);
+    return nth < closes.size() ? closes[nth] : std::string();
   }
 };
 
@@ -249,8 +309,10 @@ TEST(FoxgloveWebSocketServer, AClientThatReadsNothingHoldsAtMostTheThresholdPlus
   // However often it is woken, the server pulls no frame while the socket holds the threshold: at most the
   // one frame that crossed it is above.
   for (int i = 0; i < 100; ++i) {
+    const uint64_t looks = h.server->pumpCount();
     h.server->wake(1);
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));  // let the server thread act on the wake
+    // bufferedBytes() is as of the server's last look: wait for one after this wake.
+    ASSERT_TRUE(waitFor([&] { return h.server->pumpCount() > looks; })) << "after wake " << i;
     ASSERT_LE(h.server->bufferedBytes(), kThreshold + kFrame) << "after wake " << i;
   }
   // A reading client meanwhile gets its frames: the stalled one blocks nobody, and the two together hold at
@@ -266,6 +328,126 @@ TEST(FoxgloveWebSocketServer, AClientThatReadsNothingHoldsAtMostTheThresholdPlus
     ASSERT_LE(h.server->bufferedBytes(), 2 * (kThreshold + kFrame)) << "frame " << i;
   }
   EXPECT_GE(h.pulledBy(1), 200u);
+}
+
+/// The close code of a close frame's payload.
+int closeCode(const RawClient::Frame& f) {
+  return f.payload.size() >= 2 ? (uint8_t(f.payload[0]) << 8) | uint8_t(f.payload[1]) : -1;
+}
+
+TEST(FoxgloveWebSocketServer, AProtocolErrorIsLoggedAsClosedByTheBridgeWithItsCode) {
+  Harness h(16, 256 << 10, 64, 5000, /*frames=*/0);
+  struct Case {
+    const char* what;
+    int opcode;
+    std::string payload;
+    bool masked;
+    uint64_t claimed_length;
+    int code;
+  };
+  const std::vector<Case> cases = {
+      {"an unmasked frame", 0x1, "hello", false, ~0ull, 1002},
+      {"a text frame of invalid UTF-8", 0x1, "\xff\xfe\xfd", true, ~0ull, 1007},
+      {"a frame over max_incoming_frame_bytes (64 KiB)", 0x2, "", true, 1u << 20, 1009},
+  };
+  for (size_t i = 0; i < cases.size(); ++i) {
+    const Case& c = cases[i];
+    SCOPED_TRACE(c.what);
+    RawClient client(h.server->port());
+    ASSERT_EQ(client.handshake("foxglove.sdk.v1").rfind("HTTP/1.1 101", 0), 0u);
+    ASSERT_TRUE(waitFor([&] { return h.openCount() == i + 1; }));
+    client.sendFrame(c.opcode, c.payload, c.masked, c.claimed_length);
+    const RawClient::Frame f = client.readFrame();
+    ASSERT_EQ(f.opcode, 0x8) << "expected a close frame";
+    EXPECT_EQ(closeCode(f), c.code);
+    ASSERT_TRUE(waitFor([&] { return h.closeCount() == i + 1; }));
+    const std::string why = h.closeReason(i);
+    EXPECT_EQ(why.rfind("closed by the bridge (close code " + std::to_string(c.code), 0), 0u) << why;
+  }
+}
+
+TEST(FoxgloveWebSocketServer, AClientsCloseAndADroppedConnectionAreLoggedAsSuch) {
+  Harness h(16, 256 << 10, 64, 5000, /*frames=*/0);
+  {
+    RawClient client(h.server->port());
+    ASSERT_EQ(client.handshake("foxglove.sdk.v1").rfind("HTTP/1.1 101", 0), 0u);
+    ASSERT_TRUE(waitFor([&] { return h.openCount() == 1; }));
+    client.sendFrame(0x8, std::string("\x03\xe8", 2) + "bye");  // 1000 normal closure
+    const RawClient::Frame f = client.readFrame();
+    ASSERT_EQ(f.opcode, 0x8) << "expected the close acknowledgement";
+    EXPECT_EQ(closeCode(f), 1000);
+    ASSERT_TRUE(waitFor([&] { return h.closeCount() == 1; }));
+    EXPECT_EQ(h.closeReason(0), "closed by the client (close code 1000 'bye')");
+  }
+  {
+    RawClient client(h.server->port());
+    ASSERT_EQ(client.handshake("foxglove.sdk.v1").rfind("HTTP/1.1 101", 0), 0u);
+    ASSERT_TRUE(waitFor([&] { return h.openCount() == 2; }));
+    client.drop();
+    ASSERT_TRUE(waitFor([&] { return h.closeCount() == 2; }));
+    EXPECT_EQ(h.closeReason(1), "dropped without a close frame (close code 1006)");
+  }
+  {
+    RawClient client(h.server->port());
+    ASSERT_EQ(client.handshake("foxglove.sdk.v1").rfind("HTTP/1.1 101", 0), 0u);
+    ASSERT_TRUE(waitFor([&] { return h.openCount() == 3; }));
+    h.server->close(3, 1008, "too many bad requests");
+    const RawClient::Frame f = client.readFrame();
+    ASSERT_EQ(f.opcode, 0x8) << "expected a close frame";
+    EXPECT_EQ(closeCode(f), 1008);
+    ASSERT_TRUE(waitFor([&] { return h.closeCount() == 3; }));
+    EXPECT_EQ(h.closeReason(2), "closed by the bridge (close code 1008 'too many bad requests')");
+  }
+}
+
+TEST(FoxgloveWebSocketServer, ConnectionsBeyondTheHandshakeCapAreClosedAtOnceAndCounted) {
+  constexpr size_t kCap = 8, kIdle = 20;
+  // A handshake timeout far beyond the test, so that only the cap closes connections here.
+  Harness h(2, 256 << 10, kCap, 600000, /*frames=*/0);
+  std::vector<std::unique_ptr<RawClient>> idle;  // connect, never send a request
+  for (size_t i = 0; i < kIdle; ++i) {
+    idle.push_back(std::make_unique<RawClient>(h.server->port()));
+    ASSERT_TRUE(idle.back()->connected()) << i;
+  }
+  ASSERT_TRUE(waitFor([&] { return h.server->handshakeOverflowCount() == kIdle - kCap; }))
+      << h.server->handshakeOverflowCount();
+  // The newest are the ones closed (the kernel hands accepted connections over in order).
+  ASSERT_TRUE(waitFor([&] {
+    size_t closed = 0;
+    for (size_t i = kCap; i < kIdle; ++i) closed += idle[i]->closedByPeer() ? 1 : 0;
+    return closed == kIdle - kCap;
+  }));
+  for (size_t i = 0; i < kCap; ++i) EXPECT_FALSE(idle[i]->closedByPeer()) << i;
+  // Reported (at most once a second), all of them in the end.
+  ASSERT_TRUE(waitFor([&] {
+    std::lock_guard<std::mutex> lock(h.mutex);
+    return h.overflow_reported == kIdle - kCap;
+  }));
+  {
+    std::lock_guard<std::mutex> lock(h.mutex);
+    EXPECT_EQ(h.overflow_total, kIdle - kCap);
+  }
+  // One of the waiting connections goes: a proper client takes its place and opens.
+  idle[0]->drop();
+  bool opened = false;
+  ASSERT_TRUE(waitFor([&] {
+    // Until the server has seen the drop, a new connection is still beyond the cap and closed: try again.
+    RawClient proper(h.server->port());
+    opened = proper.handshake("foxglove.sdk.v1").rfind("HTTP/1.1 101", 0) == 0;
+    return opened && waitFor([&] { return h.openCount() == 1; });
+  }));
+  for (size_t i = 1; i < kCap; ++i) EXPECT_FALSE(idle[i]->closedByPeer()) << i;
+}
+
+TEST(FoxgloveWebSocketServer, AConnectionThatNeverHandshakesIsDroppedAtTheHandshakeTimeout) {
+  Harness h(2, 256 << 10, 1, 300, /*frames=*/0);
+  RawClient idle(h.server->port());
+  ASSERT_TRUE(idle.connected());
+  ASSERT_TRUE(waitFor([&] { return idle.closedByPeer(); }));
+  // Its place is free again: a proper client opens without being closed for the cap.
+  RawClient proper(h.server->port());
+  ASSERT_EQ(proper.handshake("foxglove.sdk.v1").rfind("HTTP/1.1 101", 0), 0u);
+  ASSERT_TRUE(waitFor([&] { return h.openCount() == 1; }));
 }
 
 }  // namespace
