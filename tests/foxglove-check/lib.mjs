@@ -682,6 +682,29 @@ export function checkCombinedUrdf(text, pair, what) {
   return { links: links.length, joints: joints.length };
 }
 
+/// One arm's own URDF (the /<arm>/robot_description parameter): exactly the links and joints of its file,
+/// each renamed `<arm>/<name>` as the arm's transforms name their frames, the joints joining the renamed
+/// links, one root link and no 'world'. Returns the root link.
+export function checkArmUrdf(text, pair, arm, what) {
+  const robot = parseXml(text, what);
+  if (robot.name !== "robot") fail(`${what}: the root element is <${robot.name}>, expected <robot>`);
+  const own = parseXml(readFileSync(pair.urdf[arm], "utf8"), pair.urdf[arm]);
+  const linksOf = (r) => r.children.filter((c) => c.name === "link").map((c) => c.attrs.name);
+  const jointsOf = (r, prefix) => r.children.filter((c) => c.name === "joint").map((j) =>
+    `${prefix}${j.attrs.name}: ${prefix}${j.children.find((c) => c.name === "parent")?.attrs.link} -> ${prefix}${j.children.find((c) => c.name === "child")?.attrs.link}`);
+  const sorted = (a) => [...a].sort().join(", ");
+  const links = linksOf(robot);
+  const expected = linksOf(own).map((l) => `${arm}/${l}`);
+  if (sorted(links) !== sorted(expected)) fail(`${what}: links ${sorted(links)}, expected those of ${pair.urdf[arm]} prefixed '${arm}/': ${sorted(expected)}`);
+  const joints = jointsOf(robot, "");
+  const expectedJoints = jointsOf(own, `${arm}/`);
+  if (sorted(joints) !== sorted(expectedJoints)) fail(`${what}: joints ${sorted(joints)}, expected ${sorted(expectedJoints)}`);
+  const children = new Set(joints.map((j) => j.split(" -> ")[1]));
+  const roots = links.filter((l) => !children.has(l));
+  if (roots.length !== 1) fail(`${what}: ${roots.length} root links (${roots.join(", ")}), expected one`);
+  return roots[0];
+}
+
 // ---- logs ------------------------------------------------------------------------------------------------------
 
 /// vpsc_msgs::StatusLevel (STATUS_OK, STATUS_WARN, STATUS_ERROR) -> foxglove::LogLevel (INFO 2, WARNING 3,

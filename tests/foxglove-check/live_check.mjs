@@ -14,7 +14,7 @@
 //    EE goal frame is the goal's pose, the scene's entities are the scene file's objects, the JPEG decodes
 //    to the raw image's size (and the calibration says that size, with the pair's intrinsics), each log is
 //    a vpsc/component_status seen (level, message, stamp) and each a change, the /robot_description channel
-//    and the getParameters answer are the combined URDF of both arms, each arm's own parameter its URDF file,
+//    and the getParameters answer are the combined URDF of both arms, each arm's own parameter its URDF prefixed,
 //    subscribeParameterUpdates answers with the current value.
 // 4. Bad requests (garbage, a JSON array, an unknown op, an unknown channel, a duplicate subscription id, a
 //    client advertise, a binary frame) each get a status error, the client staying connected and served; a
@@ -171,15 +171,15 @@ async function main() {
   if (p.value !== description) L.fail(`getParameters "/robot_description" differs from the /robot_description channel's text`);
   L.checkCombinedUrdf(p.value, pair, "/robot_description (parameter)");
   L.say(`robot description: getParameters and the channel give one well-formed URDF, ${urdf.links} links (world and every link of both arms' URDFs, prefixed) and ${urdf.joints} joints, a tree under 'world'`);
-  // Each arm's own URDF as its file has it, for a URDF layer per robot.
+  // Each arm's own URDF named as its transforms' frames, for a URDF layer per robot.
   const armNames = ["/manipulator/robot_description", "/camera_arm/robot_description"];
   const armParams = await primary.getParameters(armNames, "arm-descriptions");
   for (const [i, arm] of ["manipulator", "camera_arm"].entries()) {
     const v = armParams.parameters.find((x) => x.name === armNames[i]);
     if (!v) L.fail(`getParameters: no '${armNames[i]}' (answered ${JSON.stringify(armParams.parameters.map((x) => x.name))})`);
-    if (v.value !== readFileSync(pair.urdf[arm], "utf8")) L.fail(`'${armNames[i]}' is not the text of ${pair.urdf[arm]}`);
+    L.checkArmUrdf(v.value, pair, arm, `'${armNames[i]}'`);
   }
-  L.say(`robot description: ${armNames.join(" and ")} are the arms' URDF files as they are`);
+  L.say(`robot description: ${armNames.join(" and ")} are the arms' URDFs with every link and joint prefixed '<arm>/' as the transforms' frames`);
   if (primary.serverInfo.capabilities.includes("parametersSubscribe")) {
     // Declared: subscribing to updates answers with the current value (the URDFs never change).
     const before = primary.parameterValues.length;
