@@ -77,7 +77,6 @@ void raiseOpenFileLimit(rlim_t needed) {
   }
 }
 
-
 uint64_t wallNowNs() {
   return static_cast<uint64_t>(dds_time());
 }
@@ -248,8 +247,8 @@ struct FoxgloveBridgeNode::Impl {
     };
     h.on_handshake_overflow = [cap = o.max_handshaking](uint64_t closed, uint64_t total) {
       node::warn("closed " + std::to_string(closed) + (closed == 1 ? " connection" : " connections") +
-                 " at once: " + std::to_string(cap) +
-                 " were already mid-handshake (4 x max_clients; " + std::to_string(total) + " closed so far)");
+                 " at once: " + std::to_string(cap) + " were already mid-handshake (4 x max_clients; " +
+                 std::to_string(total) + " closed so far)");
     };
     h.on_open = [this](ClientId id, const std::string& remote, const std::string& subprotocol) {
       onOpen(id, remote, subprotocol);

@@ -244,7 +244,8 @@ ArmFrameTree appendArm(const RobotPair& pair, int arm, TiXmlElement* robot) {
   }
   TiXmlDocument source;
   if (!source.LoadFile(path.c_str()) || !source.RootElement()) {
-    throw ConfigError(path + ": the URDF no longer reads as XML (it loaded with the pair; was it changed since?)");
+    throw ConfigError(path +
+                      ": the URDF no longer reads as XML (it loaded with the pair; was it changed since?)");
   }
   // The arm's colour, for the visuals made from its collision geometry.
   const std::string colour_name = prefix + "vpsc_colour";
@@ -276,7 +277,8 @@ ArmFrameTree appendArm(const RobotPair& pair, int arm, TiXmlElement* robot) {
            c = c->NextSiblingElement("collision")) {
         auto* visual = new TiXmlElement("visual");
         if (const TiXmlElement* origin = c->FirstChildElement("origin")) visual->InsertEndChild(*origin);
-        if (const TiXmlElement* geometry = c->FirstChildElement("geometry")) visual->InsertEndChild(*geometry);
+        if (const TiXmlElement* geometry = c->FirstChildElement("geometry"))
+          visual->InsertEndChild(*geometry);
         auto* material = new TiXmlElement("material");
         material->SetAttribute("name", colour_name);
         visual->LinkEndChild(material);

@@ -546,7 +546,8 @@ void expectArmUrdfsNameTheTransformsFrames(const char* pair_file) {
     const urdf::ModelInterfaceSharedPtr own = urdf::parseURDF(armUrdf(f.pair, arm));
     ASSERT_TRUE(own);
     ASSERT_TRUE(own->getRoot());
-    const ArmFrameTree tree(arm == 0 ? f.pair.manipulator : f.pair.camera_arm, prefix.substr(0, prefix.size() - 1));
+    const ArmFrameTree tree(arm == 0 ? f.pair.manipulator : f.pair.camera_arm,
+                            prefix.substr(0, prefix.size() - 1));
     EXPECT_EQ(own->getRoot()->name, prefix + tree.rootLink());
     std::set<std::string> links;
     for (const auto& [name, link] : own->links_) links.insert(name);

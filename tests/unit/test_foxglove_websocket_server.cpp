@@ -174,8 +174,9 @@ struct Harness {
   std::atomic<uint64_t> frames_per_client{kMaxFramesPerClient};
   std::unique_ptr<WebSocketServer> server;
 
-  explicit Harness(size_t max_clients = 16, size_t socket_buffer_bytes = 256 << 10, size_t max_handshaking = 64,
-                   long open_handshake_timeout_ms = 5000, uint64_t frames = kMaxFramesPerClient)
+  explicit Harness(size_t max_clients = 16, size_t socket_buffer_bytes = 256 << 10,
+                   size_t max_handshaking = 64, long open_handshake_timeout_ms = 5000,
+                   uint64_t frames = kMaxFramesPerClient)
       : frames_per_client(frames) {
     WebSocketServerOptions o;
     o.address = "127.0.0.1";
@@ -440,7 +441,7 @@ TEST(FoxgloveWebSocketServer, ConnectionsBeyondTheHandshakeCapAreClosedAtOnceAnd
 }
 
 TEST(FoxgloveWebSocketServer, AConnectionThatNeverHandshakesIsDroppedAtTheHandshakeTimeout) {
-  Harness h(2, 256 << 10, 1, 300, /*frames=*/0);
+  Harness h(2, 256 << 10, 1, 1000, /*frames=*/0);
   RawClient idle(h.server->port());
   ASSERT_TRUE(idle.connected());
   ASSERT_TRUE(waitFor([&] { return idle.closedByPeer(); }));
