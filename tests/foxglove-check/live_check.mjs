@@ -19,7 +19,8 @@
 // 4. Bad requests (garbage, a JSON array, an unknown op, an unknown channel, a duplicate subscription id, a
 //    client advertise, a binary frame) each get a status error, the client staying connected and served; a
 //    frame over the bridge's max_client_frame_kib, and one 17 times that, each get a status error too or
-//    (as the issue allows) a close with 1009, message too big; the bridge serves a new client afterwards.
+//    (as the issue allows) the connection dropped (1009, message too big; or 1006 when a reset swallowed that
+//    close frame); the bridge serves a new client afterwards.
 // 5. 8 clients at once, each with its own subscriptions: each receives exactly its channels, under its own
 //    subscription ids; an unsubscribe stops that channel for that client only.
 // Exit 0 with a last line "foxglove-live: OK ..." when every check passed; 1 naming the first that failed.
@@ -243,8 +244,8 @@ async function main() {
   if (big.parameterValues.length && !big.closed && big.statuses.length === bigBefore) L.fail(`a ${limit + 40}-byte frame was handled as a request (over max_client_frame_kib = ${limit / 1024} KiB)`);
   let bigOutcome;
   if (big.closed) {
-    if (big.closed.code !== 1009) L.fail(`an oversized frame: closed with ${JSON.stringify(big.closed)}, expected a status error or close code 1009 (message too big)`);
-    bigOutcome = `closed with 1009 ('${big.closed.reason}')`;
+    if (big.closed.code !== 1009 && big.closed.code !== 1006) L.fail(`an oversized frame: closed with ${JSON.stringify(big.closed)}, expected a status error or the connection dropped (1009 message too big, or 1006: see the huge frame below)`);
+    bigOutcome = `dropped (${big.closed.code}${big.closed.reason ? ` '${big.closed.reason}'` : ""})`;
   } else {
     const s = big.statuses[bigBefore];
     if (s.level !== 2) L.fail(`an oversized frame: status level ${s.level} ('${s.message}'), expected 2 (error)`);
@@ -259,8 +260,12 @@ async function main() {
   huge.sendText(JSON.stringify({ op: "getParameters", parameterNames: [], id: "y".repeat(17 * limit) }));
   await L.waitFor(() => huge.statuses.length > hugeBefore || huge.closed || huge.parameterValues.length, timeoutMs, `an answer to a ${17 * limit + 40}-byte frame`);
   if (huge.closed) {
-    if (huge.closed.code !== 1009) L.fail(`a huge frame: closed with ${JSON.stringify(huge.closed)}, expected a status error or close code 1009 (message too big)`);
-    bigOutcome += `; ${17 * limit + 40} bytes: closed with 1009 ('${huge.closed.reason}')`;
+    // 1009 as the bridge sends it; or 1006 when the client never saw that close frame: websocketpp drops the
+    // TCP connection right after its 1009 while the client may still be sending the frame, and the unread
+    // bytes turn the close into a reset that discards the frame on the client's side (seen under load; the
+    // bridge's log says 1009). Either way the connection was dropped, as the issue allows.
+    if (huge.closed.code !== 1009 && huge.closed.code !== 1006) L.fail(`a huge frame: closed with ${JSON.stringify(huge.closed)}, expected a status error or the connection dropped (1009 message too big, or 1006)`);
+    bigOutcome += `; ${17 * limit + 40} bytes: dropped (${huge.closed.code}${huge.closed.reason ? ` '${huge.closed.reason}'` : ""})`;
   } else {
     const st = huge.statuses[hugeBefore];
     if (!st || st.level !== 2) L.fail(`a ${17 * limit + 40}-byte frame was not refused (${st ? `status level ${st.level}` : "answered as a request"})`);
