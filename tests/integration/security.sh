@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # DDS Security on the loopback (launch-scripts/security.sh): the authorised graph works; a participant
 # without security can neither read nor write any protected topic; a valid identity without the permission
-# to publish joint commands is refused; an expired, a tampered and a foreign-CA certificate are rejected.
+# to publish joint commands is refused (the monitor's, the Foxglove bridge's); the bridge runs as its own
+# identity; an expired, a tampered and a foreign-CA certificate are rejected.
 #   tests/integration/security.sh BUILD_DIR DOMAIN
 set -euo pipefail
 build="${1:?usage: security.sh BUILD_DIR DOMAIN}"
@@ -68,6 +69,23 @@ grep -qi "joint_commands" "$tmp/play-monitor.log" || { cat "$tmp/play-monitor.lo
 after_monitor="$(replayed_refusals)"
 [ "$after_monitor" = "$before" ] || fail "the monitor's joint commands reached the gate"
 echo "identity without permission: refused ($(grep -i -m1 "joint_commands" "$tmp/play-monitor.log" | cut -c1-160))"
+
+# 3b. The Foxglove bridge as its own identity (read-only: subscribe to every vpsc/ topic, publish only its
+# status): it joins the secure graph -- its status reaches an authorised reader -- and its identity is refused
+# as a writer of joint commands.
+as vpsc-foxglove-bridge "$bin/vpsc-foxglove-bridge" --params "$root/params/nodes/foxglove-bridge.yaml" \
+  --port $((18700 + domain)) > "$tmp/foxglove-bridge.log" 2>&1 &
+as vpsc-recorder "$bin/vpsc-bag" record -o "$tmp/status.mcap" --quiet --duration 6 --topics vpsc/component_status
+"$bin/vpsc-bag" export "$tmp/status.mcap" --topic vpsc/component_status --csv -o "$tmp/status.csv"
+grep -q "vpsc-foxglove-bridge" "$tmp/status.csv" ||
+  { cat "$tmp/foxglove-bridge.log"; fail "the bridge's status (its own identity) did not reach the authorised reader"; }
+if as vpsc-foxglove-bridge "$bin/vpsc-bag" play "$root/tests/data/bags/box_session.mcap" --topics vpsc/joint_commands \
+  > "$tmp/play-bridge.log" 2>&1; then
+  fail "vpsc-foxglove-bridge's identity could publish vpsc/joint_commands"
+fi
+grep -qi "joint_commands" "$tmp/play-bridge.log" || { cat "$tmp/play-bridge.log"; fail "the bridge identity's refusal does not name the topic"; }
+[ "$(replayed_refusals)" = "$before" ] || fail "the bridge identity's joint commands reached the gate"
+echo "the Foxglove bridge's identity: its status reaches the graph, its joint commands are refused"
 # Positive control: the solver's identity may publish them; the gate gets them (and refuses them: stale, or
 # from a second writer while the graph's own solver is followed).
 # (--delay 4: the authentication handshakes take longer than the default second to match the gate's reader.)
