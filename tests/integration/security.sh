@@ -12,8 +12,10 @@ bin="$build/components"
 tmp="$(mktemp -d)"
 run="$tmp/graph"
 fail() { echo "security test FAILED: $*" >&2; keep=1; exit 1; }
+bridge_pid=""
 cleanup() {
   "$root/launch-scripts/graph.sh" stop --run-dir "$run" > /dev/null 2>&1 || true
+  if [ -n "$bridge_pid" ]; then kill -TERM "$bridge_pid" 2> /dev/null || true; wait "$bridge_pid" 2> /dev/null || true; fi
   jobs -p | xargs -r kill -TERM 2> /dev/null || true
   if [ "${keep:-0}" = 1 ]; then echo "logs kept in $tmp" >&2; else rm -rf "$tmp"; fi
 }
@@ -73,8 +75,11 @@ echo "identity without permission: refused ($(grep -i -m1 "joint_commands" "$tmp
 # 3b. The Foxglove bridge as its own identity (read-only: subscribe to every vpsc/ topic, publish only its
 # status): it joins the secure graph -- its status reaches an authorised reader -- and its identity is refused
 # as a writer of joint commands.
-as vpsc-foxglove-bridge "$bin/vpsc-foxglove-bridge" --params "$root/params/nodes/foxglove-bridge.yaml" \
-  --port $((18700 + domain)) > "$tmp/foxglove-bridge.log" 2>&1 &
+# (Started directly, not through `as`: a backgrounded function is a subshell, and killing it would leave the
+# bridge running.)
+CYCLONEDDS_URI="$net,file://$sec/config/vpsc-foxglove-bridge.xml" "$bin/vpsc-foxglove-bridge" \
+  --params "$root/params/nodes/foxglove-bridge.yaml" --port $((18700 + domain)) > "$tmp/foxglove-bridge.log" 2>&1 &
+bridge_pid=$!
 as vpsc-recorder "$bin/vpsc-bag" record -o "$tmp/status.mcap" --quiet --duration 6 --topics vpsc/component_status
 "$bin/vpsc-bag" export "$tmp/status.mcap" --topic vpsc/component_status --csv -o "$tmp/status.csv"
 grep -q "vpsc-foxglove-bridge" "$tmp/status.csv" ||
@@ -85,6 +90,7 @@ if as vpsc-foxglove-bridge "$bin/vpsc-bag" play "$root/tests/data/bags/box_sessi
 fi
 grep -qi "joint_commands" "$tmp/play-bridge.log" || { cat "$tmp/play-bridge.log"; fail "the bridge identity's refusal does not name the topic"; }
 [ "$(replayed_refusals)" = "$before" ] || fail "the bridge identity's joint commands reached the gate"
+kill -TERM "$bridge_pid"; wait "$bridge_pid" 2> /dev/null || true; bridge_pid=""
 echo "the Foxglove bridge's identity: its status reaches the graph, its joint commands are refused"
 # Positive control: the solver's identity may publish them; the gate gets them (and refuses them: stale, or
 # from a second writer while the graph's own solver is followed).
