@@ -79,30 +79,32 @@ std::string schemaRecord(const Schema& sc) {
   return r;
 }
 
-std::string channelRecord(const Channel& c) {
-  std::string b, map;
-  putU16(b, c.id);
-  putU16(b, c.schema_id);
-  putString(b, c.topic);
-  putString(b, c.message_encoding);
-  for (const auto& [k, v] : c.metadata) {
+/// MCAP's Map<string, string>: its byte length, then each key and value as a string.
+void putStringMap(std::string& b, const std::map<std::string, std::string>& entries) {
+  std::string map;
+  for (const auto& [k, v] : entries) {
     putString(map, k);
     putString(map, v);
   }
   putString(b, map);
+}
+
+std::string channelRecord(const Channel& c) {
+  std::string b;
+  putU16(b, c.id);
+  putU16(b, c.schema_id);
+  putString(b, c.topic);
+  putString(b, c.message_encoding);
+  putStringMap(b, c.metadata);
   std::string r;
   putRecord(r, kChannel, b);
   return r;
 }
 
 std::string metadataRecord(const Metadata& m) {
-  std::string b, map;
+  std::string b;
   putString(b, m.name);
-  for (const auto& [k, v] : m.entries) {
-    putString(map, k);
-    putString(map, v);
-  }
-  putString(b, map);
+  putStringMap(b, m.entries);
   std::string r;
   putRecord(r, kMetadata, b);
   return r;
@@ -150,6 +152,19 @@ class Cursor {
   void skip(size_t n, const char* f) {
     need(n, f);
     pos_ += n;
+  }
+  /// A Map<string, string> (its byte length, then key/value strings); errors inside it name `what`.
+  std::map<std::string, std::string> stringMap(const char* f, const char* what) {
+    const uint32_t n = u32(f);
+    need(n, f);
+    Cursor m(name_, here(), n, offset(), what);
+    std::map<std::string, std::string> entries;
+    while (m.left() > 0) {
+      std::string k = m.str("metadata key");
+      entries[k] = m.str("metadata value");
+    }
+    pos_ += n;
+    return entries;
   }
 
  private:
@@ -564,13 +579,7 @@ class Parser {
     c.schema_id = b.u16("schema_id");
     c.topic = b.str("topic");
     c.message_encoding = b.str("message_encoding");
-    const uint32_t map_len = b.u32("metadata");
-    b.need(map_len, "metadata");
-    Cursor m(name_, b.here(), map_len, b.offset(), "Channel metadata");
-    while (m.left() > 0) {
-      std::string k = m.str("metadata key");
-      c.metadata[k] = m.str("metadata value");
-    }
+    c.metadata = b.stringMap("metadata", "Channel metadata");
     if (c.schema_id != 0 && !out_->schemas.count(c.schema_id)) {
       fail(r.offset, "Channel " + std::to_string(c.id) + " ('" + c.topic + "') refers to schema " +
                          std::to_string(c.schema_id) + ", which the file does not define before it");
@@ -587,13 +596,7 @@ class Parser {
     Cursor b = body(r, "Metadata");
     Metadata md;
     md.name = b.str("name");
-    const uint32_t map_len = b.u32("metadata");
-    b.need(map_len, "metadata");
-    Cursor m(name_, b.here(), map_len, b.offset(), "Metadata map");
-    while (m.left() > 0) {
-      std::string k = m.str("metadata key");
-      md.entries[k] = m.str("metadata value");
-    }
+    md.entries = b.stringMap("metadata", "Metadata map");
     out_->metadata.push_back(std::move(md));
   }
 
