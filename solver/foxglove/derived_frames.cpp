@@ -11,18 +11,10 @@
 #include <memory>
 
 #include "vpsc/errors.hpp"
+#include "vpsc/urdf_pose.hpp"
 
 namespace vpsc::foxglove {
 namespace {
-
-Eigen::Isometry3d toIsometry(const urdf::Pose& pose) {
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.translation() = Eigen::Vector3d(pose.position.x, pose.position.y, pose.position.z);
-  X.linear() = Eigen::Quaterniond(pose.rotation.w, pose.rotation.x, pose.rotation.y, pose.rotation.z)
-                   .normalized()
-                   .toRotationMatrix();
-  return X;
-}
 
 /// The pair's files were parsed when it loaded (robot_model.cpp refuses what urdfdom mishandles), so a
 /// failure here means the file changed on disk since.

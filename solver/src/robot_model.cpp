@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "vpsc/errors.hpp"
+#include "vpsc/urdf_pose.hpp"
 
 namespace vpsc {
 namespace {
@@ -26,15 +27,6 @@ class CapturingOutputHandler : public console_bridge::OutputHandler {
  private:
   std::string messages_;
 };
-
-Eigen::Isometry3d toIsometry(const urdf::Pose& pose) {
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.translation() = Eigen::Vector3d(pose.position.x, pose.position.y, pose.position.z);
-  X.linear() = Eigen::Quaterniond(pose.rotation.w, pose.rotation.x, pose.rotation.y, pose.rotation.z)
-                   .normalized()
-                   .toRotationMatrix();
-  return X;
-}
 
 urdf::ModelInterfaceSharedPtr parseUrdf(const std::string& path) {
   std::ifstream file(path);
