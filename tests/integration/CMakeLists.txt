@@ -137,3 +137,28 @@ vpsc_integration_script(foxglove.recordings_with_the_derived_channels_read_as_fo
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/foxglove_recording.sh ${CMAKE_BINARY_DIR} 195
   TIMEOUT 400 PASS "foxglove_recording: the exported session and a live recording made with --foxglove" FAIL "FAILED"
   PROPERTIES SKIP_RETURN_CODE 77)
+
+# ---- The operator console in a real browser: Debian's Chromium driven headless by playwright-core ----
+# (tests/console-check: playwright-core and ws, pinned by package-lock.json; exit 77, skipped, without node,
+# the packages or /usr/bin/chromium -- test.sh installs the packages, setup.sh chromium.) Each starts the box
+# graph with the rendered camera and vpsc-console over HTTPS with a certificate made in its temp dir
+# (console_graph.sh); the EE goals are recorded with vpsc-bag and judged against vpsc/camera_pose.
+set(VPSC_CONSOLE_CHECK ${CMAKE_CURRENT_SOURCE_DIR}/console_check.sh ${CMAKE_BINARY_DIR})
+set(VPSC_CONSOLE_PASS "every check passed and the console still runs")
+# The token (401 without it), frames, the keyboard's camera-relative directions, the holds on release /
+# blur / hidden / close, a second operator refused control.
+vpsc_integration_script(console.page_token_frames_keyboard_directions_holds_and_a_second_operator
+  COMMAND ${VPSC_CONSOLE_CHECK} 172 18874 page_check.mjs
+  TIMEOUT 300 PASS "${VPSC_CONSOLE_PASS}" FAIL "FAILED" PROPERTIES SKIP_RETURN_CODE 77)
+# The stubbed gamepad (RB + stick, LB nudge, Y exploration) and WebXR session (squeeze + motion, A/X, end).
+vpsc_integration_script(console.gamepad_and_webxr_stubs_drive_the_same_directions_and_hold
+  COMMAND ${VPSC_CONSOLE_CHECK} 173 18875 devices_check.mjs
+  TIMEOUT 300 PASS "${VPSC_CONSOLE_PASS}" FAIL "FAILED" PROPERTIES SKIP_RETURN_CODE 77)
+# The latched gate (robot-sim restarted elsewhere) impossible to miss, and the page's two-step reset.
+vpsc_integration_script(console.latched_gate_shown_and_reset_in_two_steps
+  COMMAND ${VPSC_CONSOLE_CHECK} 174 18876 gate_check.mjs
+  TIMEOUT 300 PASS "${VPSC_CONSOLE_PASS}" FAIL "FAILED" PROPERTIES SKIP_RETURN_CODE 77)
+# Bad input over the socket from Node: refused by kind, counted, nothing on vpsc/operator_input.
+vpsc_integration_script(console.hostile_socket_input_refused_counted_and_kept_off_dds
+  COMMAND ${VPSC_CONSOLE_CHECK} 175 18877 hostile_check.mjs
+  TIMEOUT 300 PASS "${VPSC_CONSOLE_PASS}" FAIL "FAILED" PROPERTIES SKIP_RETURN_CODE 77)

@@ -1,0 +1,147 @@
+// The console's gamepad and WebXR paths in Debian's Chromium (headless, playwright-core) with stubbed devices
+// (stubs.mjs, injected before the page's scripts), against a live graph (tests/integration/console_check.sh):
+//   devices_check.mjs --url https://127.0.0.1:PORT --token T --cert PEM --ca PEM --bag VPSC_BAG --out DIR
+// Checks:
+//  1. gamepad (navigator.getGamepads() stubbed, "standard" mapping): RB held + left stick right moves the EE
+//     goal along +x of the camera's optical frame in the world (cosine > 0.9); releasing RB holds; LB held +
+//     left stick right nudges the camera (vpsc/camera_nudge towards image right); Y toggles exploration
+//     (vpsc/mode becomes exploration, and back on the next press); the page names the device "gamepad";
+//  2. WebXR (navigator.xr, XRWebGLLayer, makeXRCompatible stubbed): "Enter VR" starts a session on
+//     local-floor; squeeze held on the right controller + the controller moving +x in local-floor moves the
+//     EE goal along +x optical; releasing the squeeze holds; the left controller's A/X toggles exploration;
+//     the session ending while the squeeze is held and the hand moves holds (engaged false, the goal stops).
+import { mkdirSync } from "node:fs";
+import path from "node:path";
+import {
+  setPrefix, runMain, parseArgs, say, fail, sleep, waitFor, nowNs, launchChromium, openConsole, takeControl,
+  consoleState, Recorder, judgeMotion, judgeHold,
+} from "./lib.mjs";
+import { gamepadStub, xrStub } from "./stubs.mjs";
+
+setPrefix("devices_check");
+const usage = "usage: devices_check.mjs --url URL --token T --cert PEM --ca PEM --bag VPSC_BAG --out DIR";
+const spec = {
+  url: { required: true }, token: { required: true }, cert: { required: true }, ca: { required: true },
+  bag: { required: true }, out: { required: true }, "run-dir": {}, "console-pid": {},
+};
+
+const modeIs = async (page, re) => re.test((await page.textContent("#mode")) || "");
+
+async function main() {
+  const args = parseArgs(process.argv.slice(2), spec, usage);
+  mkdirSync(args.out, { recursive: true });
+  const recorder = new Recorder(args.bag, path.join(args.out, "devices.mcap"),
+    ["vpsc/ee_goal", "vpsc/camera_pose", "vpsc/camera_nudge", "vpsc/mode", "vpsc/operator_input"]);
+  await recorder.start();
+  const browser = await launchChromium(args.cert);
+
+  // 1. Gamepad.
+  const g = await openConsole(browser, { url: args.url, token: args.token, name: "gamepad operator", initScripts: [gamepadStub] });
+  await takeControl(g.page, "gamepad operator");
+  const pad = (state) => g.page.evaluate((s) => window.__gamepadStub.set(s), state);
+  await pad({ pressed: { 5: 1 } });  // RB: clutch
+  await waitFor(async () => /gamepad/i.test(await g.page.textContent("#device")), 10000, "#device naming the gamepad",
+    async () => `#device: '${await g.page.textContent("#device")}'`);
+  await sleep(300);
+  const padMove = { from: nowNs() };
+  await pad({ axes: [1, 0, 0, 0] });
+  await sleep(800);
+  await pad({ axes: [0, 0, 0, 0] });
+  padMove.to = nowNs() + 100000000n;
+  await sleep(300);
+  await pad({ pressed: { 5: 0 } });
+  const padReleased = nowNs();
+  await sleep(1200);
+  // LB: nudge with the left stick.
+  await pad({ pressed: { 4: 1 } });
+  await sleep(200);
+  const nudge = { from: nowNs() };
+  await pad({ axes: [1, 0, 0, 0] });
+  await sleep(800);
+  nudge.to = nowNs();
+  await pad({ axes: [0, 0, 0, 0], pressed: { 4: 0 } });
+  await sleep(500);
+  // Y: exploration on, then off.
+  await pad({ pressed: { 3: 1 } });
+  await sleep(200);
+  await pad({ pressed: { 3: 0 } });
+  await waitFor(() => modeIs(g.page, /explor/i), 10000, "#mode showing exploration after Y",
+    async () => `#mode: '${await g.page.textContent("#mode")}'`);
+  const exploredAt = nowNs();
+  await pad({ pressed: { 3: 1 } });
+  await sleep(200);
+  await pad({ pressed: { 3: 0 } });
+  await waitFor(async () => !(await modeIs(g.page, /explor/i)), 15000, "#mode leaving exploration after the second Y",
+    async () => `#mode: '${await g.page.textContent("#mode")}'`);
+  say(`gamepad: Y toggled exploration on and off (#mode '${(await g.page.textContent("#mode")).trim()}')`);
+  await g.page.click("#release-control");
+  await waitFor(() => g.page.evaluate(() => window.vpscConsole.controlling === false), 10000, "the gamepad operator released control");
+  await g.context.close();
+
+  // 2. WebXR.
+  const x = await openConsole(browser, { url: args.url, token: args.token, name: "VR operator", initScripts: [xrStub] });
+  await takeControl(x.page, "VR operator");
+  await waitFor(async () => (await x.page.isVisible("#enter-vr")) && (await x.page.isEnabled("#enter-vr")), 10000,
+    "the Enter VR button offered (isSessionSupported resolved true)");
+  await x.page.click("#enter-vr");
+  await waitFor(() => x.page.evaluate(() => window.__xrStub.session !== null && window.__xrStub.frames > 20), 10000,
+    "an XR session running its frame loop", async () => JSON.stringify(await x.page.evaluate(() => ({
+      sessions: window.__xrStub.sessions, frames: window.__xrStub.frames }))));
+  await waitFor(async () => /vr|xr/i.test(await x.page.textContent("#device")), 10000, "#device naming VR",
+    async () => `#device: '${await x.page.textContent("#device")}'`);
+  const xr = (hand, state) => x.page.evaluate(([h, s]) => window.__xrStub.set(h, s), [hand, state]);
+  await xr("right", { buttons: { 1: 1 } });  // squeeze: clutch
+  await sleep(300);
+  const xrMove = { from: nowNs() };
+  await xr("right", { velocity: [0.2, 0, 0] });
+  await sleep(800);
+  await xr("right", { velocity: [0, 0, 0] });
+  xrMove.to = nowNs() + 100000000n;
+  await sleep(300);
+  await xr("right", { buttons: { 1: 0 } });
+  const xrReleased = nowNs();
+  await sleep(1200);
+  await xr("left", { buttons: { 4: 1 } });  // A/X: exploration
+  await sleep(200);
+  await xr("left", { buttons: { 4: 0 } });
+  await waitFor(() => modeIs(x.page, /explor/i), 10000, "#mode showing exploration after the left controller's A/X");
+  await xr("left", { buttons: { 4: 1 } });
+  await sleep(200);
+  await xr("left", { buttons: { 4: 0 } });
+  await waitFor(async () => !(await modeIs(x.page, /explor/i)), 15000, "#mode leaving exploration after the second A/X");
+  say("VR: the left controller's A/X toggled exploration on and off");
+  await xr("right", { buttons: { 1: 1 } });
+  await sleep(300);
+  await xr("right", { velocity: [0.2, 0, 0] });
+  await sleep(400);
+  const ended = nowNs();
+  await x.page.evaluate(() => window.__xrStub.endSession());
+  await sleep(1500);
+  const packetsAfterEnd = await x.page.evaluate(() => window.vpscConsole.packetsSent);
+  await sleep(500);
+  say(`VR session ended; the page's packets: ${packetsAfterEnd} then ${await x.page.evaluate(() => window.vpscConsole.packetsSent)} 0.5 s later`);
+  await recorder.stop();
+
+  const eeGoals = recorder.rows("vpsc/ee_goal");
+  const cameraPoses = recorder.rows("vpsc/camera_pose");
+  judgeMotion({ what: "gamepad RB + left stick right (+x optical)", eeGoals, cameraPoses, fromNs: padMove.from, toNs: padMove.to, opticalAxis: [1, 0, 0] });
+  judgeHold({ what: "gamepad RB released", eeGoals, fromNs: padReleased, limitS: 2 });
+  const nudges = recorder.rows("vpsc/camera_nudge").filter((r) => r.log_time_ns >= nudge.from && r.log_time_ns <= nudge.to + 200000000n);
+  const strongest = nudges.reduce((m, r) => (Math.hypot(r["direction.x"], r["direction.y"], r["direction.z"]) >
+    Math.hypot(m["direction.x"], m["direction.y"], m["direction.z"]) ? r : m), { "direction.x": 0, "direction.y": 0, "direction.z": 0 });
+  const n = Math.hypot(strongest["direction.x"], strongest["direction.y"], strongest["direction.z"]);
+  say(`gamepad LB + left stick right: strongest nudge (${["x", "y", "z"].map((k) => strongest[`direction.${k}`].toFixed(2)).join(", ")}) optical (${nudges.length} nudges)`);
+  if (!(n > 0.2 && strongest["direction.x"] / n > 0.9)) fail("gamepad LB + left stick right: no camera nudge towards image right (+x optical) above 0.2 of full scale");
+  const modes = recorder.rows("vpsc/mode");
+  if (!modes.some((r) => /EXPLORATION/.test(r.mode) && r.log_time_ns <= exploredAt + 1000000000n)) {
+    fail(`gamepad Y: vpsc/mode never became exploration (modes recorded: ${[...new Set(modes.map((r) => r.mode))].join(", ")})`);
+  }
+  judgeMotion({ what: "VR squeeze + right controller +x in local-floor (+x optical)", eeGoals, cameraPoses, fromNs: xrMove.from, toNs: xrMove.to, opticalAxis: [1, 0, 0] });
+  judgeHold({ what: "VR squeeze released", eeGoals, fromNs: xrReleased, limitS: 2 });
+  judgeHold({ what: "VR session ended while moving", eeGoals, fromNs: ended, limitS: 2 });
+  const errors = (x.page.vpscErrors || []).filter((e) => !/favicon/.test(e));
+  if (errors.length) fail(`the page reported errors: ${errors.join(" | ")}`);
+  say("every check passed");
+}
+
+runMain(main);

@@ -1,0 +1,317 @@
+// What the console checks share (page_check.mjs, devices_check.mjs, gate_check.mjs, hostile_check.mjs,
+// bench.mjs): reporting and waiting, Debian's Chromium launched headless through playwright-core trusting
+// exactly the test's certificate, the page opened with its token, the graph's topics recorded with
+// `vpsc-bag record` and read back with `vpsc-bag export --csv`, the camera-relative direction checks, and an
+// operator-input packet encoder written here from solver/formats/operator_packet.hpp (not the page's
+// packet.js: the checks must not share the code they check).
+//
+// Node 18 is enough (a fresh Debian 12 has 18): nothing newer is used.
+import { spawn, execFileSync } from "node:child_process";
+import { createHash, X509Certificate } from "node:crypto";
+import { readFileSync } from "node:fs";
+import https from "node:https";
+import { chromium } from "playwright-core";
+
+// ---- reporting ----------------------------------------------------------------------------------------------
+
+let prefix = "console-check";
+export const setPrefix = (p) => { prefix = p; };
+export class CheckFailure extends Error {}
+export class UsageError extends Error {}
+/// Fails the check: runMain prints it and exits 1.
+export const fail = (message) => { throw new CheckFailure(message); };
+const started = Date.now();
+/// A line of the check's report, with the seconds since the check started (for reading a slow run's log).
+export const say = (message) => console.log(`${prefix}: ${message} (+${((Date.now() - started) / 1000).toFixed(1)} s)`);
+/// Runs `main`, printing "PREFIX: FAILED: why" and exiting 1 on a failed check (2 on a usage error), and
+/// calling every cleanup registered with atCleanup (newest first) in every case.
+const cleanups = [];
+export const atCleanup = (fn) => cleanups.push(fn);
+export async function runMain(main) {
+  let rc = 0;
+  const onSignal = () => { console.error(`${prefix}: FAILED: interrupted`); process.exitCode = 1; };
+  process.once("SIGTERM", onSignal);
+  try {
+    await main();
+  } catch (e) {
+    rc = e instanceof UsageError ? 2 : 1;
+    console.error(`${prefix}: ${rc === 2 ? "" : "FAILED: "}${e instanceof CheckFailure || e instanceof UsageError ? e.message : e.stack}`);
+  }
+  while (cleanups.length) {
+    try { await cleanups.pop()(); } catch (e) { console.error(`${prefix}: cleanup: ${e.message}`); }
+  }
+  process.exit(rc);
+}
+
+/// --name VALUE options into an object; `spec` maps each name to {required, number, flag, default}.
+export function parseArgs(argv, spec, usage) {
+  const out = {};
+  for (let i = 0; i < argv.length; i++) {
+    const a = argv[i];
+    if (a === "-h" || a === "--help") { console.log(usage); process.exit(0); }
+    const name = a.startsWith("--") ? a.slice(2) : null;
+    if (!name || !(name in spec)) throw new UsageError(`unknown argument '${a}'\n${usage}`);
+    if (spec[name].flag) { out[name] = true; continue; }
+    if (i + 1 >= argv.length) throw new UsageError(`--${name}: needs a value\n${usage}`);
+    const v = argv[++i];
+    if (spec[name].number) {
+      const n = Number(v);
+      if (!Number.isFinite(n) || v.trim() === "") throw new UsageError(`--${name}: expected a number, got '${v}'`);
+      out[name] = n;
+    } else out[name] = v;
+  }
+  for (const [name, s] of Object.entries(spec)) {
+    if (s.required && !(name in out)) throw new UsageError(`--${name} is required\n${usage}`);
+    if (!(name in out) && "default" in s) out[name] = s.default;
+  }
+  return out;
+}
+
+// ---- waiting --------------------------------------------------------------------------------------------------
+
+export const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+/// Waits until `cond()` (sync or async) is truthy, polled every 50 ms, and returns its value; fails after
+/// timeoutMs with "timed out after N s waiting for WHAT" and, if given, what detail() says then.
+export async function waitFor(cond, timeoutMs, what, detail = null) {
+  const end = Date.now() + timeoutMs;
+  for (;;) {
+    const v = await cond();
+    if (v) return v;
+    if (Date.now() > end) {
+      const d = detail ? `: ${await detail()}` : "";
+      fail(`timed out after ${timeoutMs / 1000} s waiting for ${what}${d}`);
+    }
+    await sleep(50);
+  }
+}
+/// The wall clock in ns since the Unix epoch, as vpsc-bag's log_time_ns (the same machine's clock).
+export const nowNs = () => BigInt(Date.now()) * 1000000n;
+
+// ---- the console's address, token and certificate ---------------------------------------------------------------
+
+/// base64(SHA-256(SubjectPublicKeyInfo DER)) of the PEM certificate: what Chromium's
+/// --ignore-certificate-errors-spki-list takes, so that it trusts exactly this certificate (and no other).
+export function spkiHash(certPem) {
+  const der = new X509Certificate(readFileSync(certPem)).publicKey.export({ type: "spki", format: "der" });
+  return createHash("sha256").update(der).digest("base64");
+}
+
+/// An HTTPS GET with Node (the CA given: the project's own), for the checks of the HTTP answers themselves.
+export function httpsGet(url, { ca, headers = {}, method = "GET", timeoutMs = 10000 } = {}) {
+  return new Promise((resolve, reject) => {
+    const req = https.request(url, { method, ca: readFileSync(ca), headers, timeout: timeoutMs }, (res) => {
+      const chunks = [];
+      res.on("data", (c) => chunks.push(c));
+      res.on("end", () => resolve({ status: res.statusCode, headers: res.headers, body: Buffer.concat(chunks).toString() }));
+    });
+    req.on("timeout", () => req.destroy(new Error(`no answer from ${url} within ${timeoutMs / 1000} s`)));
+    req.on("error", reject);
+    req.end();
+  });
+}
+
+// ---- Chromium -------------------------------------------------------------------------------------------------
+
+export const chromiumPath = "/usr/bin/chromium";
+/// Debian's Chromium, headless, trusting only the console's certificate (by its SPKI hash). WebGL through
+/// SwiftShader (no GPU in a test machine) for the page's WebXR path.
+export async function launchChromium(certPem) {
+  const args = [`--ignore-certificate-errors-spki-list=${spkiHash(certPem)}`,
+    "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
+    // Timers and frames of a page in the background must not be throttled: the checks watch several pages.
+    "--disable-background-timer-throttling", "--disable-renderer-backgrounding", "--disable-backgrounding-occluded-windows"];
+  // Chromium refuses to run as root with its sandbox (containers, CI).
+  if (process.getuid && process.getuid() === 0) args.push("--no-sandbox");
+  const browser = await chromium.launch({ executablePath: chromiumPath, headless: true, args, timeout: 60000 });
+  atCleanup(() => browser.close());
+  return browser;
+}
+
+/// Opens the console's page with the token in a new context (its own cookies: another operator) and waits
+/// until its socket is open and the first status has arrived. `initScripts`: functions or {content} run
+/// before the page's own scripts (the gamepad and WebXR stubs). Returns {context, page}.
+export async function openConsole(browser, { url, token, name, initScripts = [], viewport = { width: 1280, height: 800 } }) {
+  const context = await browser.newContext({ viewport });
+  for (const s of initScripts) await context.addInitScript(s);
+  const page = await context.newPage();
+  const pageErrors = [];
+  page.on("pageerror", (e) => pageErrors.push(e.message));
+  page.on("console", (m) => { if (m.type() === "error") pageErrors.push(m.text()); });
+  page.vpscErrors = pageErrors;
+  const response = await page.goto(`${url}/?token=${token}`, { waitUntil: "load", timeout: 30000 });
+  if (response.status() !== 200) fail(`${name}: GET /?token=... answered ${response.status()}, expected 200`);
+  await waitFor(() => page.evaluate(() => !!(window.vpscConsole && window.vpscConsole.socketState === "open" &&
+    window.vpscConsole.status)), 30000, `${name}: the page's socket open and a status received`,
+    async () => `window.vpscConsole = ${JSON.stringify(await consoleState(page))}; page errors: ${pageErrors.join(" | ")}`);
+  if (name) {
+    await page.fill("#operator-name", name).catch(() => {});
+    await page.locator("#operator-name").dispatchEvent("change").catch(() => {});
+  }
+  return { context, page };
+}
+
+/// window.vpscConsole without the long arrays (for messages).
+export async function consoleState(page) {
+  return page.evaluate(() => {
+    const c = window.vpscConsole;
+    if (!c) return null;
+    const { frameAgesMs, status, ...rest } = c;
+    return { ...rest, frameAges: frameAgesMs ? frameAgesMs.length : null, statusConsole: status ? status.console : null };
+  });
+}
+
+/// Clicks #take-control and waits until the page says it holds control (window.vpscConsole.controlling).
+export async function takeControl(page, who) {
+  await page.click("#take-control");
+  await waitFor(() => page.evaluate(() => window.vpscConsole.controlling === true), 10000, `${who}: control taken`,
+    async () => `#control-holder says '${await page.textContent("#control-holder")}'`);
+}
+
+// ---- recordings ---------------------------------------------------------------------------------------------------
+
+/// `vpsc-bag record --topics ...` into FILE, started now; stop() ends it (SIGINT: the file is finished) and
+/// rows(topic) reads a topic back with `vpsc-bag export --csv` as objects (numbers where the column is one).
+export class Recorder {
+  constructor(bagBinary, file, topics) {
+    this.bag = bagBinary; this.file = file; this.topics = topics; this.log = "";
+  }
+  async start() {
+    this.proc = spawn(this.bag, ["record", "-o", this.file, "--topics", this.topics.join(","), "--quiet"],
+      { stdio: ["ignore", "pipe", "pipe"] });
+    this.exited = new Promise((r) => this.proc.on("exit", (code, signal) => r({ code, signal })));
+    this.proc.stdout.on("data", (d) => { this.log += d; });
+    this.proc.stderr.on("data", (d) => { this.log += d; });
+    atCleanup(() => this.stop());
+    await waitFor(() => /recording to /.test(this.log) || this.proc.exitCode !== null, 30000, `vpsc-bag record started`, () => this.log);
+    if (this.proc.exitCode !== null) fail(`vpsc-bag record exited: ${this.log}`);
+  }
+  async stop() {
+    if (!this.proc || this.stopped) return;
+    this.stopped = true;
+    this.proc.kill("SIGINT");
+    const r = await Promise.race([this.exited, sleep(20000).then(() => null)]);
+    if (!r) { this.proc.kill("SIGKILL"); fail(`vpsc-bag record did not stop within 20 s of SIGINT: ${this.log}`); }
+  }
+  rows(topic) {
+    const csv = execFileSync(this.bag, ["export", this.file, "--topic", topic, "--csv"], { maxBuffer: 1 << 28 }).toString();
+    return parseCsv(csv);
+  }
+}
+
+/// CSV with a header line into objects; a column that parses as a number is one, except log/publish times
+/// (kept as BigInt: ns since the epoch do not fit a double exactly).
+export function parseCsv(text) {
+  const lines = text.split("\n").filter((l) => l.length);
+  if (!lines.length) return [];
+  const names = lines[0].split(",");
+  return lines.slice(1).map((line) => {
+    const cells = line.split(",");
+    const row = {};
+    names.forEach((n, i) => {
+      const v = cells[i];
+      if (n === "log_time_ns" || n === "publish_time_ns") row[n] = BigInt(v);
+      else row[n] = v !== "" && Number.isFinite(Number(v)) ? Number(v) : v;
+    });
+    return row;
+  });
+}
+
+// ---- geometry: the camera-relative directions ---------------------------------------------------------------------
+
+/// Rotation matrix (rows) of a unit quaternion {x, y, z, w}.
+export function quatToMat({ x, y, z, w }) {
+  return [[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+    [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+    [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]];
+}
+const dot = (a, b) => a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+const norm = (a) => Math.sqrt(dot(a, a));
+const pose = (r, p) => ({
+  position: [r[`${p}position.x`], r[`${p}position.y`], r[`${p}position.z`]],
+  orientation: { x: r[`${p}orientation.x`], y: r[`${p}orientation.y`], z: r[`${p}orientation.z`], w: r[`${p}orientation.w`] },
+});
+const within = (rows, fromNs, toNs) => rows.filter((r) => r.log_time_ns >= fromNs && r.log_time_ns <= toNs);
+
+/// Judges one motion: the EE goals (vpsc/ee_goal rows) engaged within [fromNs, toNs] must move by at least
+/// minMetres, in the direction of the camera's optical axis `opticalAxis` ([1,0,0] = image right, [0,0,1] =
+/// away from the camera, [0,-1,0] = image up) in the world at that time (vpsc/camera_pose rows: the camera's
+/// orientation at the middle of the motion), cosine > minCosine. Returns {cosine, metres, axisWorld}.
+export function judgeMotion({ what, eeGoals, cameraPoses, fromNs, toNs, opticalAxis, minMetres = 0.02, minCosine = 0.9 }) {
+  const goals = within(eeGoals, fromNs, toNs).filter((r) => r.engaged === 1);
+  if (goals.length < 5) fail(`${what}: ${goals.length} engaged EE goals between the key press and release (expected many: the clutch held)`);
+  const a = pose(goals[0], "pose.").position, b = pose(goals[goals.length - 1], "pose.").position;
+  const d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+  const metres = norm(d);
+  if (metres < minMetres) fail(`${what}: the EE goal moved ${metres.toFixed(4)} m, expected at least ${minMetres} m`);
+  const mid = (fromNs + toNs) / 2n;
+  const cams = within(cameraPoses, fromNs, toNs);
+  if (!cams.length) fail(`${what}: no vpsc/camera_pose between the key press and release`);
+  const cam = cams.reduce((best, r) => ((r.log_time_ns > mid ? r.log_time_ns - mid : mid - r.log_time_ns) <
+    (best.log_time_ns > mid ? best.log_time_ns - mid : mid - best.log_time_ns) ? r : best));
+  const R = quatToMat(pose(cam, "pose.").orientation);
+  const axisWorld = [0, 1, 2].map((i) => dot(R[i], opticalAxis));
+  const cosine = dot(d, axisWorld) / (metres * norm(axisWorld));
+  const fmt = (v) => `(${v.map((x) => x.toFixed(3)).join(", ")})`;
+  say(`${what}: the EE goal moved ${metres.toFixed(3)} m along ${fmt(d.map((x) => x / metres))}; ` +
+    `optical ${fmt(opticalAxis)} in the world ${fmt(axisWorld)}: cosine ${cosine.toFixed(3)} (${goals.length} goals)`);
+  if (!(cosine > minCosine)) fail(`${what}: cosine ${cosine.toFixed(3)} between the EE goal's motion and optical ${fmt(opticalAxis)} in the world, expected > ${minCosine}`);
+  return { cosine, metres, axisWorld };
+}
+
+/// The first EE goal at or after fromNs that is not engaged (the mapper holds): its time in s after fromNs,
+/// failing if none comes within limitS. Also checks the goal stops: every later goal within the
+/// recording's next `stillS` s is at that goal's position (1e-9 m).
+export function judgeHold({ what, eeGoals, fromNs, limitS, stillS = 1.0 }) {
+  const after = eeGoals.filter((r) => r.log_time_ns >= fromNs);
+  const first = after.find((r) => r.engaged === 0);
+  if (!first) fail(`${what}: no EE goal with engaged false after it (${after.length} goals after it, all engaged)`);
+  const s = Number(first.log_time_ns - fromNs) / 1e9;
+  say(`${what}: the mapper held (engaged false) ${(s * 1000).toFixed(0)} ms after it`);
+  if (!(s < limitS)) fail(`${what}: the mapper held only ${s.toFixed(3)} s after it, expected within ${limitS} s`);
+  const p = pose(first, "pose.").position;
+  const endNs = first.log_time_ns + BigInt(Math.round(stillS * 1e9));
+  for (const r of after.filter((r) => r.log_time_ns > first.log_time_ns && r.log_time_ns <= endNs)) {
+    const q = pose(r, "pose.").position;
+    const moved = norm([q[0] - p[0], q[1] - p[1], q[2] - p[2]]);
+    if (r.engaged !== 0 || moved > 1e-9) fail(`${what}: after the hold an EE goal ${r.engaged ? "engaged" : "moved"} (${moved} m)`);
+  }
+  return s;
+}
+
+// ---- the operator-input packet (solver/formats/operator_packet.hpp, version 1) -----------------------------------
+
+const crcTable = (() => {
+  const t = new Uint32Array(256);
+  for (let n = 0; n < 256; n++) {
+    let c = n;
+    for (let k = 0; k < 8; k++) c = c & 1 ? 0xedb88320 ^ (c >>> 1) : c >>> 1;
+    t[n] = c >>> 0;
+  }
+  return t;
+})();
+/// CRC-32 (IEEE, as zlib's crc32).
+export function crc32(bytes) {
+  let c = 0xffffffff;
+  for (const b of bytes) c = crcTable[(c ^ b) & 0xff] ^ (c >>> 8);
+  return (c ^ 0xffffffff) >>> 0;
+}
+/// The 156-byte packet: `controllers` two of {valid, buttons, position [x,y,z] m, orientation [x,y,z,w]},
+/// tracking frame; `senderTimeNs` BigInt.
+export function encodePacket({ sequence, senderTimeNs = nowNs(), controllers }) {
+  const buf = Buffer.alloc(156);
+  buf.write("VPIN", 0, "ascii");
+  buf.writeUInt16LE(1, 4);
+  buf.writeUInt16LE(0, 6);
+  buf.writeUInt32LE(sequence >>> 0, 8);
+  buf.writeBigUInt64LE(BigInt(senderTimeNs), 12);
+  buf.writeUInt8(2, 20);
+  controllers.forEach((c, i) => {
+    const o = 24 + 64 * i;
+    buf.writeUInt8(c.valid ? 1 : 0, o);
+    buf.writeUInt32LE(c.buttons >>> 0, o + 4);
+    c.position.forEach((v, k) => buf.writeDoubleLE(v, o + 8 + 8 * k));
+    c.orientation.forEach((v, k) => buf.writeDoubleLE(v, o + 32 + 8 * k));
+  });
+  buf.writeUInt32LE(crc32(buf.subarray(0, 152)), 152);
+  return buf;
+}

@@ -1,0 +1,191 @@
+// The console's page in Debian's Chromium (headless, playwright-core), against a live graph
+// (tests/integration/console_check.sh starts it):
+//   page_check.mjs --url https://127.0.0.1:PORT --token T --cert PEM --ca PEM --bag VPSC_BAG --out DIR
+//                  [--save-screenshot FILE.png]
+// Checks, in order:
+//  1. without the token: GET / and /console.js answer 401 (the body names the URL to open), a wrong token too;
+//     Chromium opening the page without it shows no view (#view absent);
+//  2. with the token: the page loads, its socket opens, camera frames arrive (window.vpscConsole.framesShown
+//     grows) and the status overlay fills in;
+//  3. a second operator (another browser context) cannot take control while the first holds it and is told
+//     who has it;
+//  4. keyboard, control held: Space held + D / W / E moves the EE goal (vpsc/ee_goal, recorded with vpsc-bag)
+//     along +x / +z / -y of the camera's optical frame in the world (vpsc/camera_pose at that time; cosine >
+//     0.9); a screenshot of #view changes as the arm camera moves;
+//  5. releasing Space, a window blur and the tab hidden each make the mapper hold (engaged false, the goal
+//     stops) -- the time is printed, the bound (2 s) only catches a page that never releases -- and after
+//     the blur the page sends nothing;
+//  6. closing the tab: the mapper holds (its input timeout) and control is free: the second operator takes it.
+// --save-screenshot writes the page during the demo with control held (docs/images/console.png).
+import { mkdirSync } from "node:fs";
+import path from "node:path";
+import {
+  setPrefix, runMain, parseArgs, say, fail, sleep, waitFor, nowNs, httpsGet, launchChromium, openConsole,
+  takeControl, consoleState, Recorder, judgeMotion, judgeHold,
+} from "./lib.mjs";
+
+setPrefix("page_check");
+const usage = "usage: page_check.mjs --url URL --token T --cert PEM --ca PEM --bag VPSC_BAG --out DIR [--save-screenshot FILE]";
+const spec = {
+  url: { required: true }, token: { required: true }, cert: { required: true }, ca: { required: true },
+  bag: { required: true }, out: { required: true }, "save-screenshot": {}, "run-dir": {}, "console-pid": {},
+};
+
+/// Holds `keys` (with the clutch, Space, already down) for `ms`; returns [pressNs, releaseNs].
+async function hold(page, key, ms) {
+  const from = nowNs();
+  await page.keyboard.down(key);
+  await sleep(ms);
+  await page.keyboard.up(key);
+  return [from, nowNs()];
+}
+
+async function main() {
+  const args = parseArgs(process.argv.slice(2), spec, usage);
+  mkdirSync(args.out, { recursive: true });
+
+  // 1. The token.
+  for (const [what, p] of [["GET /", "/"], ["GET /console.js", "/console.js"], ["GET / with a wrong token", `/?token=${"0".repeat(32)}`]]) {
+    const r = await httpsGet(`${args.url}${p}`, { ca: args.ca });
+    if (r.status !== 401) fail(`${what} without the right token answered ${r.status}, expected 401`);
+    if (!/token=/.test(r.body)) fail(`${what}: the 401 body does not say to open the URL with ?token=...: '${r.body.slice(0, 200)}'`);
+  }
+  const ok = await httpsGet(`${args.url}/?token=${args.token}`, { ca: args.ca });
+  if (ok.status !== 200) fail(`GET /?token=(the token) answered ${ok.status}, expected 200`);
+  const cookie = ok.headers["set-cookie"] ? ok.headers["set-cookie"].join("; ") : "";
+  for (const attr of ["vpsc_console_token=", "Secure", "HttpOnly", "SameSite=Strict"]) {
+    if (!cookie.includes(attr)) fail(`the page's Set-Cookie '${cookie}' lacks ${attr}`);
+  }
+  say("GET /, /console.js and a wrong token: 401 naming the URL to open; with the token: 200 and the cookie");
+
+  const recorder = new Recorder(args.bag, path.join(args.out, "page.mcap"),
+    ["vpsc/ee_goal", "vpsc/camera_pose", "vpsc/operator_input", "vpsc/mode"]);
+  await recorder.start();
+
+  const browser = await launchChromium(args.cert);
+  {
+    const context = await browser.newContext();
+    const page = await context.newPage();
+    const r = await page.goto(`${args.url}/`, { timeout: 30000 });
+    if (r.status() !== 401) fail(`Chromium opening ${args.url}/ without the token got ${r.status()}, expected 401`);
+    if (await page.locator("#view").count()) fail("the page without the token shows a view (#view)");
+    await context.close();
+    say("Chromium without the token: 401 and no view");
+  }
+
+  // 2. Frames and status.
+  const a = await openConsole(browser, { url: args.url, token: args.token, name: "operator A" });
+  const framesAt = async (p) => p.evaluate(() => window.vpscConsole.framesShown);
+  const f0 = await framesAt(a.page);
+  await waitFor(async () => (await framesAt(a.page)) >= f0 + 10, 30000, "10 more camera frames shown",
+    async () => JSON.stringify(await consoleState(a.page)));
+  if ((await a.page.url()).includes("token=")) fail(`the address bar still shows the token: ${a.page.url()}`);
+  await waitFor(async () => (await a.page.textContent("#mode")).trim() && (await a.page.textContent("#gate")).trim(),
+    10000, "the overlay's mode and gate filled in");
+  say(`frames arrive (${await framesAt(a.page)} shown); overlay: mode '${(await a.page.textContent("#mode")).trim()}', ` +
+    `gate '${(await a.page.textContent("#gate")).trim()}'; the token is gone from the address bar`);
+
+  // 3. A second operator while the first holds control.
+  await takeControl(a.page, "operator A");
+  const b = await openConsole(browser, { url: args.url, token: args.token, name: "operator B" });
+  await b.page.click("#take-control");
+  await waitFor(async () => /operator A/.test(await b.page.textContent("#control-holder")), 10000,
+    "operator B told that operator A holds control", async () => `#control-holder: '${await b.page.textContent("#control-holder")}'`);
+  await sleep(500);  // a wrongly granted control would arrive by now
+  if (await b.page.evaluate(() => window.vpscConsole.controlling)) fail("operator B took control while operator A held it");
+  if (!(await a.page.evaluate(() => window.vpscConsole.controlling))) fail("operator A lost control to operator B's request");
+  say(`operator B cannot take control; it reads '${(await b.page.textContent("#control-holder")).trim()}'`);
+
+  // 4. Keyboard: the camera-relative directions, and the view changing as the camera moves.
+  await a.page.bringToFront();
+  await a.page.focus("body");
+  const view = a.page.locator("#view");
+  const shot0 = await view.screenshot();
+  await sleep(1000);
+  const shot1 = await view.screenshot();
+  say(`two screenshots of #view 1 s apart before any motion are ${shot0.equals(shot1) ? "identical" : "different (the auto mode moves the camera)"}`);
+  await a.page.keyboard.down("Space");
+  await sleep(300);
+  const motions = [];
+  for (const [key, axis, what] of [["KeyD", [1, 0, 0], "D (image right, +x optical)"],
+    ["KeyW", [0, 0, 1], "W (away from the camera, +z optical)"], ["KeyE", [0, -1, 0], "E (image up, -y optical)"]]) {
+    const [from, to] = await hold(a.page, key, 800);
+    motions.push({ what, from, to: to + 100000000n, axis });
+    await sleep(300);
+  }
+  if (args["save-screenshot"]) {
+    await a.page.screenshot({ path: args["save-screenshot"] });
+    say(`the console with control held saved to ${args["save-screenshot"]}`);
+  }
+  const released = nowNs();
+  await a.page.keyboard.up("Space");
+  await sleep(1500);
+  const shot2 = await view.screenshot();
+  if (shot2.equals(shot1)) fail("the screenshot of #view did not change while the arm camera moved");
+  say("the screenshot of #view changed as the arm camera moved");
+
+  // 5. Blur and hidden: the page releases and then sends nothing.
+  const stopWith = async (what, act) => {
+    await a.page.keyboard.down("Space");
+    await sleep(300);
+    await a.page.keyboard.down("KeyD");
+    await sleep(400);
+    const at = nowNs();
+    await a.page.evaluate(act);
+    await sleep(1500);
+    await a.page.keyboard.up("KeyD");
+    await a.page.keyboard.up("Space");
+    return { what, at };
+  };
+  const blur = await stopWith("window blur", () => window.dispatchEvent(new Event("blur")));
+  await a.page.evaluate(() => window.dispatchEvent(new Event("focus")));
+  await sleep(300);
+  const hidden = await stopWith("tab hidden", () => {
+    Object.defineProperty(document, "visibilityState", { configurable: true, get: () => "hidden" });
+    Object.defineProperty(document, "hidden", { configurable: true, get: () => true });
+    document.dispatchEvent(new Event("visibilitychange"));
+  });
+  await a.page.evaluate(() => {
+    Object.defineProperty(document, "visibilityState", { configurable: true, get: () => "visible" });
+    Object.defineProperty(document, "hidden", { configurable: true, get: () => false });
+    document.dispatchEvent(new Event("visibilitychange"));
+  });
+  await sleep(300);
+
+  // 6. Closing the tab while moving.
+  await a.page.keyboard.down("Space");
+  await sleep(300);
+  await a.page.keyboard.down("KeyD");
+  await sleep(400);
+  const closed = { what: "tab closed", at: nowNs() };
+  await a.page.close();
+  await waitFor(async () => /nobody|free|no one|—|-/i.test(await b.page.textContent("#control-holder")) ||
+    !/operator A/.test(await b.page.textContent("#control-holder")), 10000, "control free after operator A's tab closed",
+    async () => `#control-holder: '${await b.page.textContent("#control-holder")}'`);
+  await takeControl(b.page, "operator B after operator A's tab closed");
+  say("operator A's tab closed: control is free and operator B takes it");
+  await sleep(1500);
+  await recorder.stop();
+
+  // The recording judged.
+  const eeGoals = recorder.rows("vpsc/ee_goal");
+  const cameraPoses = recorder.rows("vpsc/camera_pose");
+  const inputs = recorder.rows("vpsc/operator_input");
+  if (!eeGoals.length || !cameraPoses.length) fail(`the recording has ${eeGoals.length} EE goals and ${cameraPoses.length} camera poses`);
+  if (eeGoals[0].log_time_ns > motions[0].from) fail("the recorder saw its first EE goal only after the first key press");
+  for (const m of motions) judgeMotion({ what: `keyboard ${m.what}`, eeGoals, cameraPoses, fromNs: m.from, toNs: m.to, opticalAxis: m.axis });
+  const times = [];
+  times.push(judgeHold({ what: "Space released", eeGoals, fromNs: released, limitS: 2 }));
+  for (const s of [blur, hidden]) {
+    times.push(judgeHold({ what: s.what, eeGoals, fromNs: s.at, limitS: 2 }));
+    const late = inputs.filter((r) => r.log_time_ns > s.at + 300000000n && r.log_time_ns < s.at + 1400000000n);
+    if (late.length) fail(`${s.what}: the page sent ${late.length} operator-input packets 0.3-1.4 s after it (expected one release, then nothing)`);
+  }
+  times.push(judgeHold({ what: closed.what, eeGoals, fromNs: closed.at, limitS: 2 }));
+  say(`hold times (ms): ${times.map((t) => (t * 1000).toFixed(0)).join(", ")} (release, blur, hidden, close)`);
+  const errors = (b.page.vpscErrors || []).filter((e) => !/favicon/.test(e));
+  if (errors.length) fail(`the page reported errors: ${errors.join(" | ")}`);
+  say("every check passed");
+}
+
+runMain(main);
