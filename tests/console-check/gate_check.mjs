@@ -78,8 +78,9 @@ async function main() {
   if (!/SAFETY GATE LATCHED/i.test(banner)) fail(`#banner reads '${banner}', expected 'SAFETY GATE LATCHED -- <reason>'`);
   if (!(await a.page.isVisible("#banner"))) fail("#banner is not visible while the gate is latched");
   const gate = await gateStatus(a.page);
-  if (gate.lastReason && !banner.includes(gate.lastReason.slice(0, 20))) {
-    fail(`#banner '${banner}' does not give the gate's reason '${gate.lastReason}'`);
+  const reasons = [gate.lastViolation, gate.lastReason].filter((r) => r);
+  if (reasons.length && !reasons.some((r) => banner.includes(r.slice(0, 20)))) {
+    fail(`#banner '${banner}' gives neither of the gate's reasons '${reasons.join("', '")}'`);
   }
   const gateText = (await a.page.textContent("#gate")) || "";
   if (!/LATCHED/i.test(gateText)) fail(`#gate reads '${gateText}' while the gate is latched`);

@@ -176,7 +176,7 @@ export class Recorder {
     this.bag = bagBinary; this.file = file; this.topics = topics; this.log = "";
   }
   async start() {
-    this.proc = spawn(this.bag, ["record", "-o", this.file, "--topics", this.topics.join(","), "--quiet"],
+    this.proc = spawn(this.bag, ["record", "-o", this.file, "--topics", this.topics.join(",")],
       { stdio: ["ignore", "pipe", "pipe"] });
     this.exited = new Promise((r) => this.proc.on("exit", (code, signal) => r({ code, signal })));
     this.proc.stdout.on("data", (d) => { this.log += d; });

@@ -28,7 +28,10 @@ export function gamepadStub() {
     release() { pad.axes = [0, 0, 0, 0]; buttons.forEach((_, i) => { buttons[i] = { pressed: false, touched: false, value: 0 }; }); },
     disconnect() { this.connected = false; pad.connected = false; },
   };
-  navigator.getGamepads = () => [window.__gamepadStub.connected ? pad : null, null, null, null];
+  // defineProperty, not assignment: the real API is on Navigator.prototype (an assignment to an accessor
+  // without a setter is silently ignored).
+  Object.defineProperty(navigator, "getGamepads", {
+    configurable: true, value: () => [window.__gamepadStub.connected ? pad : null, null, null, null] });
 }
 
 /// WebXR with two scripted controllers. window.__xrStub:
@@ -129,7 +132,7 @@ export function xrStub() {
   }
   stub.endSession = () => stub.session && stub.session.end();
 
-  navigator.xr = {
+  const xr = {
     async isSessionSupported(mode) { return mode === "immersive-vr"; },
     async requestSession(mode) {
       if (mode !== "immersive-vr") throw new DOMException(`${mode} not supported`, "NotSupportedError");
@@ -139,6 +142,7 @@ export function xrStub() {
     },
     addEventListener() {}, removeEventListener() {},
   };
+  Object.defineProperty(navigator, "xr", { configurable: true, value: xr });
   window.XRWebGLLayer = class XRWebGLLayer {
     constructor(session, gl) {
       if (!session || !gl) throw new TypeError("XRWebGLLayer: session and context required");
