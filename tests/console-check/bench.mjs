@@ -16,7 +16,7 @@
 //  - bandwidth: bytes per second the page received on its socket (camera frames and status), and frames/s shown.
 import { mkdirSync } from "node:fs";
 import path from "node:path";
-import { setPrefix, runMain, parseArgs, say, fail, sleep, waitFor, launchChromium, openConsole, takeControl, Recorder } from "./lib.mjs";
+import { setPrefix, runMain, parseArgs, say, fail, sleep, waitFor, launchChromium, openConsole, takeControl, focusPage, Recorder } from "./lib.mjs";
 
 setPrefix("bench");
 const usage = "usage: bench.mjs --url URL --token T --cert PEM --ca PEM --bag VPSC_BAG --out DIR [--duration S] [--label TEXT]";
@@ -58,8 +58,7 @@ async function main() {
   await waitFor(() => page.evaluate(() => !!(window.vpscConsole && window.vpscConsole.socketState === "open" &&
     window.vpscConsole.status)), 30000, "the reloaded page's socket open and a status received");
   await takeControl(page, "bench");
-  await page.bringToFront();
-  await page.focus("body");
+  await focusPage(page);
 
   const framesBefore = await page.evaluate(() => window.vpscConsole.framesShown);
   const t0 = Date.now();

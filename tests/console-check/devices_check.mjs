@@ -13,7 +13,7 @@
 import { mkdirSync } from "node:fs";
 import path from "node:path";
 import {
-  setPrefix, runMain, parseArgs, say, fail, sleep, waitFor, nowNs, launchChromium, openConsole, takeControl,
+  setPrefix, runMain, parseArgs, say, fail, sleep, waitFor, nowNs, launchChromium, openConsole, takeControl, focusPage,
   consoleState, Recorder, judgeMotion, judgeHold,
 } from "./lib.mjs";
 import { gamepadStub, xrStub } from "./stubs.mjs";
@@ -38,6 +38,7 @@ async function main() {
   // 1. Gamepad.
   const g = await openConsole(browser, { url: args.url, token: args.token, name: "gamepad operator", initScripts: [gamepadStub] });
   await takeControl(g.page, "gamepad operator");
+  await focusPage(g.page);
   const pad = (state) => g.page.evaluate((s) => window.__gamepadStub.set(s), state);
   await pad({ pressed: { 5: 1 } });  // RB: clutch
   await waitFor(async () => /gamepad/i.test(await g.page.textContent("#device")), 10000, "#device naming the gamepad",
@@ -81,6 +82,7 @@ async function main() {
   // 2. WebXR.
   const x = await openConsole(browser, { url: args.url, token: args.token, name: "VR operator", initScripts: [xrStub] });
   await takeControl(x.page, "VR operator");
+  await focusPage(x.page);
   await waitFor(async () => (await x.page.isVisible("#enter-vr")) && (await x.page.isEnabled("#enter-vr")), 10000,
     "the Enter VR button offered (isSessionSupported resolved true)");
   await x.page.click("#enter-vr");

@@ -14,7 +14,7 @@ import { readFileSync, writeFileSync, openSync, mkdirSync } from "node:fs";
 import { spawn } from "node:child_process";
 import path from "node:path";
 import {
-  setPrefix, runMain, parseArgs, say, fail, sleep, waitFor, launchChromium, openConsole, takeControl, atCleanup,
+  setPrefix, runMain, parseArgs, say, fail, sleep, waitFor, launchChromium, openConsole, takeControl, focusPage, atCleanup,
 } from "./lib.mjs";
 
 setPrefix("gate_check");
@@ -59,8 +59,7 @@ async function main() {
   if (await bodyHas(a.page, "gate-latched")) fail("body.gate-latched while the gate forwards");
   await takeControl(a.page, "operator A");
   // Drive the manipulator away from the scene's start configuration.
-  await a.page.bringToFront();
-  await a.page.focus("body");
+  await focusPage(a.page);
   await a.page.keyboard.down("Space");
   await sleep(300);
   for (const key of ["KeyD", "KeyE"]) {

@@ -160,6 +160,13 @@ export async function consoleState(page) {
   });
 }
 
+/// Brings the page to the front with nothing focused in it (the operator-name field would take the keys):
+/// the keys then go to the page's own handlers, as when the operator clicks into the view.
+export async function focusPage(page) {
+  await page.bringToFront();
+  await page.evaluate(() => { if (document.activeElement && document.activeElement !== document.body) document.activeElement.blur(); });
+}
+
 /// Clicks #take-control and waits until the page says it holds control (window.vpscConsole.controlling).
 export async function takeControl(page, who) {
   await page.click("#take-control");

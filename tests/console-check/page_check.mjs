@@ -21,7 +21,7 @@ import { mkdirSync } from "node:fs";
 import path from "node:path";
 import {
   setPrefix, runMain, parseArgs, say, fail, sleep, waitFor, nowNs, httpsGet, launchChromium, openConsole,
-  takeControl, consoleState, Recorder, judgeMotion, judgeHold,
+  takeControl, focusPage, consoleState, Recorder, judgeMotion, judgeHold,
 } from "./lib.mjs";
 
 setPrefix("page_check");
@@ -97,8 +97,7 @@ async function main() {
   say(`operator B cannot take control; it reads '${(await b.page.textContent("#control-holder")).trim()}'`);
 
   // 4. Keyboard: the camera-relative directions, and the view changing as the camera moves.
-  await a.page.bringToFront();
-  await a.page.focus("body");
+  await focusPage(a.page);
   const view = a.page.locator("#view");
   const shot0 = await view.screenshot();
   await sleep(1000);
@@ -159,8 +158,7 @@ async function main() {
   await sleep(400);
   const closed = { what: "tab closed", at: nowNs() };
   await a.page.close();
-  await waitFor(async () => /nobody|free|no one|—|-/i.test(await b.page.textContent("#control-holder")) ||
-    !/operator A/.test(await b.page.textContent("#control-holder")), 10000, "control free after operator A's tab closed",
+  await waitFor(async () => !/operator A/.test(await b.page.textContent("#control-holder")), 10000, "control free after operator A's tab closed",
     async () => `#control-holder: '${await b.page.textContent("#control-holder")}'`);
   await takeControl(b.page, "operator B after operator A's tab closed");
   say("operator A's tab closed: control is free and operator B takes it");
