@@ -8,41 +8,55 @@
 # them; and cuts from it what one host needs.
 #   launch-scripts/security.sh create --dir DIR [--days N] [--with-bench] [--force]
 #   launch-scripts/security.sh bundle --dir DIR --out OUT --identities NAME[,NAME...]
+#   launch-scripts/security.sh tls --dir DIR --hosts H1[,H2...] [--days N] [--force]
 # create writes into DIR: ca/ (ca.pem, and the CA's private key ca.key.pem: needed only to make material,
 #               never at run time -- delete it or keep it offline), identities/NAME/ (NAME.pem + NAME.key.pem,
 #               one folder per identity), governance.{xml,p7s}, permissions.{xml,p7s}, config/NAME.xml
 #   --days N    validity of the certificates and permissions (default 365)
 #   --with-bench  also the identity vpsc-bench (vpsc-bench-latency's probe, which publishes operator input):
 #               material for a benchmark machine, not for a deployment
-#   --force     replace the material in DIR (all of it: an identity not made again is removed)
+#   --force     replace the material in DIR (all of it: an identity not made again is removed, and tls/,
+#               signed by the CA replaced)
 # bundle copies into the new folder OUT only what the processes of those identities need at run time:
 #   ca/ca.pem, governance.p7s, permissions.p7s and, per identity, identities/NAME/ and config/NAME.xml.
 #   Give each host its bundle (the page named above lists which identities run where).
+# tls makes the HTTPS server certificate of vpsc-console (docs/components/console.md): DIR/tls/console.pem
+#   (the certificate, then the CA's: the chain a browser is sent) and DIR/tls/console.key.pem (0600), signed by
+#   the CA in DIR/ca -- the one `create` made, or, when DIR has none, a CA made for it (ca/ca.pem + ca.key.pem).
+#   The browser trusts the console once ca/ca.pem is imported as a trusted root (docs/operator.md).
+#   --hosts H1,H2  the names the browser opens it by, each an IPv4 address, an IPv6 address or a DNS name
+#               (e.g. 127.0.0.1,localhost,192.168.1.20,solver-laptop): each one a subjectAltName
+#   --days N    the certificate's validity, at most 825 (browsers refuse longer server certificates;
+#               default 397)
+#   --force     replace DIR/tls (never the CA)
 # Identities: the components (vpsc-input-bridge, vpsc-operator-sim, vpsc-input-mapper, vpsc-visibility,
 # vpsc-arbiter, vpsc-solver, vpsc-safety-gate, vpsc-robot-sim, vpsc-camera-sim, vpsc-camera-capture,
 # vpsc-monitor, vpsc-foxglove-bridge: reads everything, writes only its own component status) plus
-# vpsc-recorder (vpsc-bag record: reads everything, writes nothing) and vpsc-console (vpsc-safety-gate
-# --send-reset); with --with-bench also vpsc-bench.
+# vpsc-recorder (vpsc-bag record: reads everything, writes nothing) and vpsc-console (the browser operator
+# console: publishes operator input, the safety-gate reset and its status; also vpsc-safety-gate --send-reset);
+# with --with-bench also vpsc-bench.
 # A process runs with VPSC_SECURITY_DIR=DIR (or a bundle) and CYCLONEDDS_URI="file://<network config>,
 # file://DIR/config/NAME.xml"; graph.sh --security DIR does that for every component it starts. Each config
 # fragment names only its own identity's certificate and key, the CA's certificate and the signed documents.
 set -euo pipefail
 die() { echo "security.sh: $*" >&2; exit 2; }
-usage() { sed -n '2,26p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,38p' "$0" | sed 's/^# \{0,1\}//'; }
 [ $# -ge 1 ] || { usage >&2; exit 2; }
 cmd="$1"; shift
 case "$cmd" in
-  create|bundle) ;;
+  create|bundle|tls) ;;
   -h|--help) usage; exit 0 ;;
-  *) die "unknown command '$cmd' (create, bundle)" ;;
+  *) die "unknown command '$cmd' (create, bundle, tls)" ;;
 esac
-dir="" days=365 force=0 with_bench=0 out="" bundle_ids=""
+dir="" days=365 force=0 with_bench=0 out="" bundle_ids="" hosts=""
+[ "$cmd" != tls ] || days=397
 while [ $# -gt 0 ]; do
   case "$cmd $1" in
     *" --dir") dir="${2:?--dir needs a folder}"; shift 2 ;;
-    "create --days") [[ "${2-}" =~ ^[1-9][0-9]*$ ]] || die "--days: expected a positive whole number, got '${2-}'"; days="$2"; shift 2 ;;
+    "create --days"|"tls --days") [[ "${2-}" =~ ^[1-9][0-9]{0,5}$ ]] || die "--days: expected a positive whole number, got '${2-}'"; days="$2"; shift 2 ;;
     "create --with-bench") with_bench=1; shift ;;
-    "create --force") force=1; shift ;;
+    "create --force"|"tls --force") force=1; shift ;;
+    "tls --hosts") [ -n "${2-}" ] || die "tls: --hosts needs a comma-separated list of addresses and names"; hosts="$2"; shift 2 ;;
     "bundle --out") out="${2:?--out needs a folder}"; shift 2 ;;
     "bundle --identities") bundle_ids="${2:?--identities needs a comma-separated list}"; shift 2 ;;
     *) die "$cmd: unknown option '$1' (see --help)" ;;
@@ -83,11 +97,75 @@ if [ "$cmd" = bundle ]; then
   exit 0
 fi
 command -v openssl > /dev/null || die "openssl is not installed (apt-get install openssl)"
+
+if [ "$cmd" = tls ]; then
+  [ -n "$hosts" ] || die "tls: --hosts H1[,H2...] is required (the addresses and names a browser opens the console by)"
+  [ "$days" -le 825 ] || die "tls: --days: at most 825 (browsers refuse server certificates valid longer), got $days"
+  # Each host: an IPv4 address (four numbers 0-255, no leading zeros), an IPv6 address, or a DNS name (labels
+  # of letters, digits and inner hyphens, at most 63 characters each, 253 in all; no wildcard).
+  san="" ipv4='^(25[0-5]|2[0-4][0-9]|1[0-9][0-9]|[1-9]?[0-9])(\.(25[0-5]|2[0-4][0-9]|1[0-9][0-9]|[1-9]?[0-9])){3}$'
+  label='[A-Za-z0-9]([A-Za-z0-9-]{0,61}[A-Za-z0-9])?'
+  IFS=',' read -r -a host_list <<< "$hosts"
+  [ ${#host_list[@]} -gt 0 ] || die "tls: --hosts: empty list"
+  for h in "${host_list[@]}"; do
+    if [[ "$h" =~ $ipv4 ]]; then san+="${san:+,}IP:$h"
+    elif [[ "$h" == *:* ]] && [[ "$h" =~ ^[0-9A-Fa-f:.]+$ ]] && python3 -c 'import ipaddress,sys; ipaddress.IPv6Address(sys.argv[1])' "$h" 2> /dev/null; then
+      san+="${san:+,}IP:$h"
+    elif [ ${#h} -le 253 ] && [[ "$h" =~ ^$label(\.$label)*$ ]] && ! [[ "$h" =~ ^[0-9.]+$ ]]; then san+="${san:+,}DNS:$h"
+    else die "tls: --hosts: '$h' is neither an IPv4 address (e.g. 192.168.1.20), an IPv6 address nor a DNS name (letters, digits, inner hyphens, dot-separated; no wildcard)"
+    fi
+  done
+  if [ -e "$dir/tls/console.pem" ] && [ $force = 0 ]; then
+    die "tls: $dir/tls/console.pem exists: --force replaces it (the CA stays)"
+  fi
+  mkdir -p "$dir"
+  dir="$(cd "$dir" && pwd)"
+  if [ -f "$dir/ca/ca.pem" ]; then
+    [ -f "$dir/ca/ca.key.pem" ] || die "tls: $dir/ca has the CA's certificate but not its private key (ca.key.pem): bring the key back from where it is kept offline, or use another --dir"
+    made_ca=0
+  else
+    # A CA of its own for the console: its certificate is what the operator's browser trusts.
+    mkdir -p "$dir/ca"
+    openssl ecparam -name prime256v1 -genkey -noout -out "$dir/ca/ca.key.pem" 2> /dev/null
+    chmod 600 "$dir/ca/ca.key.pem"
+    openssl req -x509 -new -key "$dir/ca/ca.key.pem" -sha256 -days 3650 -subj "/O=vpsc/CN=vpsc console CA" \
+      -addext "basicConstraints=critical,CA:TRUE,pathlen:0" -addext "keyUsage=critical,keyCertSign,cRLSign" \
+      -out "$dir/ca/ca.pem" 2> /dev/null
+    made_ca=1
+  fi
+  tmp_tls="$(mktemp -d "$dir/.tls.XXXXXX")"
+  trap 'rm -rf "$tmp_tls"' EXIT
+  chmod 700 "$tmp_tls"
+  openssl ecparam -name prime256v1 -genkey -noout -out "$tmp_tls/console.key.pem" 2> /dev/null
+  chmod 600 "$tmp_tls/console.key.pem"
+  openssl req -new -key "$tmp_tls/console.key.pem" -subj "/O=vpsc/CN=vpsc-console" -out "$tmp_tls/console.csr" 2> /dev/null
+  cat > "$tmp_tls/ext.cnf" <<EXT
+basicConstraints = critical, CA:FALSE
+keyUsage = critical, digitalSignature
+extendedKeyUsage = serverAuth
+subjectAltName = $san
+subjectKeyIdentifier = hash
+authorityKeyIdentifier = keyid, issuer
+EXT
+  openssl x509 -req -in "$tmp_tls/console.csr" -CA "$dir/ca/ca.pem" -CAkey "$dir/ca/ca.key.pem" \
+    -CAcreateserial -CAserial "$dir/ca/ca.srl" -days "$days" -sha256 -extfile "$tmp_tls/ext.cnf" \
+    -out "$tmp_tls/leaf.pem" 2> "$tmp_tls/x509.err" || die "tls: signing failed: $(cat "$tmp_tls/x509.err")"
+  cat "$tmp_tls/leaf.pem" "$dir/ca/ca.pem" > "$tmp_tls/console.pem"
+  rm -rf "$dir/tls"
+  mkdir -p "$dir/tls"
+  chmod 700 "$dir/tls"
+  mv "$tmp_tls/console.pem" "$tmp_tls/console.key.pem" "$dir/tls/"
+  chmod 644 "$dir/tls/console.pem"
+  echo "security.sh: $dir/tls/console.pem and console.key.pem for ${hosts//,/, } (valid $days days), signed by" \
+    "$([ $made_ca = 1 ] && echo "a new CA," || echo "the CA") $dir/ca/ca.pem: import that into the browser's trusted roots (docs/operator.md)"
+  exit 0
+fi
+
 if [ -e "$dir/ca/ca.pem" ] && [ $force = 0 ]; then
   die "$dir already holds a CA (ca/ca.pem): use another --dir, or --force to replace everything in it"
 fi
 # --force: what an earlier create made goes first, so that no key of an identity not made now stays behind.
-[ $force = 0 ] || rm -rf "$dir/ca" "$dir/identities" "$dir/config" "$dir"/governance.{xml,p7s} "$dir"/permissions.{xml,p7s}
+[ $force = 0 ] || rm -rf "$dir/ca" "$dir/tls" "$dir/identities" "$dir/config" "$dir"/governance.{xml,p7s} "$dir"/permissions.{xml,p7s}
 
 # The plugins ship with Debian's Cyclone DDS outside the linker's path: found here, named by full path.
 plugin_dir=""
@@ -130,7 +208,10 @@ pub[vpsc-monitor]="";                                                       sub[
 pub[vpsc-recorder]="";                                                      sub[vpsc-recorder]="$all"
 # The Foxglove bridge is a viewer: every topic to show, and its own heartbeat -- never a command.
 pub[vpsc-foxglove-bridge]="vpsc/component_status";                          sub[vpsc-foxglove-bridge]="$all"
-pub[vpsc-console]="vpsc/safety_reset";                                      sub[vpsc-console]="vpsc/safety_status"
+# The browser console: a person's hand input (as the input bridge writes it), the confirmed gate reset and its
+# heartbeat; it shows the camera, the state of the graph and the latency to the safe commands.
+pub[vpsc-console]="vpsc/operator_input vpsc/safety_reset vpsc/component_status"
+sub[vpsc-console]="vpsc/camera/image vpsc/mode vpsc/visibility vpsc/safety_status vpsc/solver_status vpsc/ee_goal vpsc/component_status vpsc/safe_joint_commands"
 # The benchmark's probe plays the operator: only with --with-bench, since a deployment's material with this
 # grant would let one more identity drive the arms.
 pub[vpsc-bench]="vpsc/operator_input vpsc_bench/*"

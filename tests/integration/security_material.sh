@@ -6,8 +6,8 @@
 #                   gives a host exactly its identities' files (no other private key, not the CA's key); the
 #                   graph runs from two such bundles (the solver host's and the input host's) with the CA's
 #                   key deleted from the material they were cut from.
-#   bench-default   the default material has no benchmark identity: only the input host's identities may
-#                   publish vpsc/operator_input, and vpsc-bench-latency --security refuses it, saying how to
+#   bench-default   the default material has no benchmark identity: only the input host's identities and
+#                   the browser console (vpsc-console) may publish vpsc/operator_input, and vpsc-bench-latency --security refuses it, saying how to
 #                   make the benchmark's material.
 #   bench-runs      with `create --with-bench`, vpsc-bench-latency --security DIR runs (a few samples).
 #   mismatched-key  a certificate and a private key that do not belong together (the wrong key copied into
@@ -114,15 +114,15 @@ bench-default)
   # Who may publish vpsc/operator_input: the grants whose <publish> lists it.
   publishers="$(awk '/<grant name=/ { split($0, a, "\""); g = a[2] } /<publish>/ { p = 1 } /<\/publish>/ { p = 0 }
                      p && /<topic>vpsc\/operator_input<\/topic>/ { print g }' "$sec/permissions.xml" | sort | paste -sd' ')"
-  [ "$publishers" = "vpsc-input-bridge vpsc-operator-sim" ] ||
-    fail "in the default material these identities may publish vpsc/operator_input: $publishers (expected only the input host's: vpsc-input-bridge vpsc-operator-sim)"
+  [ "$publishers" = "vpsc-console vpsc-input-bridge vpsc-operator-sim" ] ||
+    fail "in the default material these identities may publish vpsc/operator_input: $publishers (expected only the operator's: vpsc-console, the browser console, and the input host's: vpsc-input-bridge vpsc-operator-sim)"
   for f in "$sec/identities/vpsc-bench" "$sec/config/vpsc-bench.xml"; do [ ! -e "$f" ] || fail "the default material has $f"; done
   ! grep -q 'vpsc-bench' "$sec/permissions.xml" || fail "the default permissions name vpsc-bench"
   rc=0
   "$bin/vpsc-bench-latency" --security "$sec" --samples 10 --pings 10 > "$tmp/bench.log" 2>&1 || rc=$?
   [ $rc = 2 ] || { cat "$tmp/bench.log"; fail "vpsc-bench-latency --security on the default material: exit $rc, expected 2"; }
   grep -q -- "--with-bench" "$tmp/bench.log" || { cat "$tmp/bench.log"; fail "the refusal does not say how to make the benchmark's material"; }
-  echo "default material: only the input host's identities may publish vpsc/operator_input; no vpsc-bench ($(head -1 "$tmp/bench.log" | cut -c1-150))"
+  echo "default material: only the input host's identities and vpsc-console may publish vpsc/operator_input; no vpsc-bench ($(head -1 "$tmp/bench.log" | cut -c1-150))"
   ;;
 
 bench-runs)
