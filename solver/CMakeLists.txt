@@ -4,7 +4,8 @@
 
 # ---- base: strict YAML, geometry, errors, statistics, CRC-32, the command-line option table ----
 # Also part of the input-side build (VPSC_INPUT_ONLY): portable, Eigen and yaml-cpp only.
-add_library(vpsc_base STATIC base/src/yaml_util.cpp base/src/geometry.cpp base/src/crc32.cpp base/src/cli.cpp)
+add_library(vpsc_base STATIC base/src/yaml_util.cpp base/src/geometry.cpp base/src/crc32.cpp base/src/cli.cpp
+  base/src/ipv4_address.cpp)
 target_include_directories(vpsc_base PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/base/include)
 target_link_libraries(vpsc_base PUBLIC Eigen3::Eigen yaml-cpp)
 target_compile_definitions(vpsc_base PUBLIC VPSC_PARAMS_DIR="${VPSC_PARAMS_DIR}")

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "derived_channels.hpp"
+#include "vpsc/ipv4_address.hpp"  // isDottedIpv4, which the bridge's address must be
 #include "vpsc/yaml_util.hpp"
 
 namespace vpsc {
@@ -41,9 +42,5 @@ struct FoxgloveBridgeNodeParams {
   /// valid. Unknown keys are refused.
   static FoxgloveBridgeNodeParams load(const YamlMap& m);
 };
-
-/// Whether `text` is an IPv4 address in dotted decimal ("127.0.0.1"): four numbers 0-255, no leading zeros
-/// (an octal reading would differ), nothing else.
-bool isDottedIpv4(const std::string& text);
 
 }  // namespace vpsc
