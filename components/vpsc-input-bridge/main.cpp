@@ -11,6 +11,7 @@
 
 #include "input_bridge_params.hpp"
 #include "node.hpp"
+#include "operator_input.hpp"
 #include "operator_packet.hpp"
 #include "udp.hpp"
 #include "vpsc/cli.hpp"
@@ -115,17 +116,7 @@ int run(const Options& o) {
         if (accepted == 0) node::info("first packet from " + from);
         ++accepted;
         last_accepted = now;
-        vpsc_msgs_OperatorInput msg{};
-        node::fillHeader(msg.header, "tracking", node::nowStamp());
-        msg.sample_number = s.sequence;
-        for (int c = 0; c < 2; ++c) {
-          const input::ControllerSample& cs = s.controllers[c];
-          msg.controllers[c].tracking_valid = cs.tracking_valid;
-          msg.controllers[c].buttons = cs.buttons;
-          msg.controllers[c].pose.position = {cs.position[0], cs.position[1], cs.position[2]};
-          msg.controllers[c].pose.orientation = {cs.orientation[0], cs.orientation[1], cs.orientation[2],
-                                                 cs.orientation[3]};
-        }
+        const vpsc_msgs_OperatorInput msg = input::toOperatorInputMsg(s, node::nowStamp());
         writer.write(msg);
         status.countCycle();
       }
