@@ -8,7 +8,7 @@
 # on Ctrl-C. Exits 1 if a component died or the safety gate latched (the arms were frozen), 0 otherwise.
 #   launch-scripts/demo.sh [--scene NAME|FILE] [--pair NAME|FILE] [--scenario FILE] [--without LIST]
 #                          [--visibility ray_cast|marker] [--run-dir DIR] [--domain N] [--no-build]
-#                          [--no-record] [--foxglove [[ADDRESS:]PORT]]
+#                          [--no-record] [--foxglove [[ADDRESS:]PORT]] [--console [[ADDRESS:]PORT]]
 #   --scene       box (default), refrigerator, light_bulb, tabletop_occluder, or a scene file
 #   --pair        ur5_sawyer (default), jaco7_pair, or a pair file
 #   --scenario    operator scenario (default params/scenarios/box_demo.yaml)
@@ -23,11 +23,16 @@
 #                 demo's pair and scene on ADDRESS:PORT (default 127.0.0.1:8765; PORT alone keeps 127.0.0.1;
 #                 0.0.0.0 serves the LAN -- docs/foxglove.md), prints the URL to open and stops it with the
 #                 rest; the recording then also holds the derived Foxglove channels (vpsc-bag record --foxglove)
+#   --console     the operator console in a browser instead of the scripted operator: you drive the arms
+#                 from the page (keyboard and mouse, a gamepad or a VR controller) until Ctrl-C. Serves
+#                 https://ADDRESS:PORT (default 127.0.0.1:8443; 0.0.0.0 serves the LAN, e.g. the Windows input
+#                 PC) with a certificate from a CA of its own in ~/.config/vpsc/console-tls (made once; trust
+#                 its ca/ca.pem in the browser: docs/operator.md); prints the URL with the token
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/.." && pwd)"
 scene="box" pair="ur5_sawyer" scenario="$root/params/scenarios/box_demo.yaml" without="" build=1 record=1
-visibility=ray_cast foxglove="" foxglove_recorded=0
+visibility=ray_cast foxglove="" foxglove_recorded=0 console=""
 run_dir="$root/runs/demo-$(date +%Y%m%d-%H%M%S)" domain=$((100 + $$ % 100))
 die() { echo "demo.sh: $*" >&2; exit 2; }
 source "$here/dds-domain.sh"
@@ -44,7 +49,9 @@ while [ $# -gt 0 ]; do
     --no-record) record=0; shift ;;
     --foxglove)  # its value is optional: the default address when the next word is another option or none
       if [ $# -ge 2 ] && [[ "$2" != -* ]]; then foxglove="$2"; shift 2; else foxglove="127.0.0.1:8765"; shift; fi ;;
-    -h|--help) sed -n '2,25p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    --console)  # its value is optional, as --foxglove's
+      if [ $# -ge 2 ] && [[ "$2" != -* ]]; then console="$2"; shift 2; else console="127.0.0.1:8443"; shift; fi ;;
+    -h|--help) sed -n '2,30p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) die "unknown option '$1' (see --help)" ;;
   esac
 done
@@ -68,6 +75,14 @@ if [ -n "$foxglove" ]; then
   fi
   [ -n "$foxglove_address" ] || die "--foxglove: empty ADDRESS in '$foxglove' (e.g. 127.0.0.1:8765 or 0.0.0.0:8765)"
   foxglove_port=$((10#$foxglove_port))
+fi
+
+if [ -n "$console" ]; then
+  source "$here/console-tls.sh"
+  console_parse --console "$console"
+  command -v openssl > /dev/null || die "--console: openssl is not installed (launch-scripts/setup.sh installs it)"
+  # The person at the page is the operator: no scripted one beside them.
+  without="${without:+$without,}operator-sim"
 fi
 
 components=()
@@ -148,6 +163,21 @@ if [ -n "$foxglove" ]; then
   if [ "$foxglove_address" = 0.0.0.0 ]; then
     lan="$(hostname -I 2>/dev/null | awk '{print $1}')"
     [ -z "$lan" ] || echo "demo.sh:   from another machine: ws://$lan:$foxglove_port (open TCP $foxglove_port in the firewall: docs/foxglove.md)"
+  fi
+fi
+# The console next, before the graph, for the same reason (and its port in use fails the demo before it
+# runs): started by graph.sh, so `graph.sh status` and `stop` cover it.
+if [ -n "$console" ]; then
+  console_prepare
+  graph start --components console --pair "$pair_file" --domain "$domain" > /dev/null
+  console_page="$(console_url "$run_dir")"
+  echo "demo.sh: operator console: $console_page"
+  echo "demo.sh:   the browser trusts it once it trusts the CA $console_tls_dir/ca/ca.pem (docs/operator.md);"
+  echo "demo.sh:   Take control, then hold Space and move with W/A/S/D/E/Q (help on the page)"
+  if [ "$console_address" = 0.0.0.0 ]; then
+    for lan in $(hostname -I 2>/dev/null); do
+      [[ "$lan" == *:* ]] || echo "demo.sh:   from another machine: https://$lan:$console_port/?token=${console_page##*token=} (open TCP $console_port in the firewall: docs/deployment.md)"
+    done
   fi
 fi
 # Everything except the operator first, so that the operator's script starts on a running graph (it also

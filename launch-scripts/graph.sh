@@ -8,7 +8,10 @@
 # LIST: comma-separated of robot-sim, safety-gate, solver, arbiter, visibility, input-mapper, operator-sim,
 # monitor, input-bridge, camera-sim (which writes the operator's view to DIR/operator-view.mp4 and a PNG
 # every 5 s to DIR/views/), foxglove-bridge (the live view for Foxglove: ws://127.0.0.1:8765 unless its
-# params file says otherwise; read-only)
+# params file says otherwise; read-only), console (the operator console in a browser over HTTPS: needs its
+# certificate and key from $VPSC_CONSOLE_TLS_CERT / $VPSC_CONSOLE_TLS_KEY, made by security.sh tls; also
+# $VPSC_CONSOLE_ADDRESS, $VPSC_CONSOLE_PORT, $VPSC_CONSOLE_TOKEN_FILE when set; it prints its URL with the
+# token into DIR/console.log: "vpsc-console: open https://...")
 # (default: robot-sim,safety-gate,solver,arbiter,visibility,input-mapper; robot-sim follows the gate). Each runs build/components/vpsc-NAME with
 # --params PARAMS_DIR/nodes/NAME.yaml (operator-sim: --params the scenario file, see --scenario).
 # The domain defaults to $VPSC_DOMAIN_ID or 0; the DDS config to params/dds/loopback.xml. --visibility
@@ -19,9 +22,9 @@ set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/.." && pwd)"
 bin_dir="${VPSC_BIN_DIR:-$root/build/components}"
-valid="robot-sim safety-gate solver arbiter visibility input-mapper operator-sim monitor input-bridge camera-sim foxglove-bridge"
+valid="robot-sim safety-gate solver arbiter visibility input-mapper operator-sim monitor input-bridge camera-sim foxglove-bridge console"
 
-usage() { sed -n '2,17p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//'; }
 die() { echo "graph.sh: $*" >&2; exit 2; }
 source "$here/dds-domain.sh"
 
@@ -84,7 +87,15 @@ if [ "$cmd" = start ]; then
       mkdir -p "$run_dir/views"
       args+=(--video "$run_dir/operator-view.mp4" --snapshots "$run_dir/views")
     fi
-    case "$c" in robot-sim|safety-gate|solver|arbiter|visibility|input-mapper|monitor|camera-sim|foxglove-bridge) [ -z "$pair" ] || args+=(--pair "$pair") ;; esac
+    if [ "$c" = console ]; then
+      [ -n "${VPSC_CONSOLE_TLS_CERT:-}" ] && [ -n "${VPSC_CONSOLE_TLS_KEY:-}" ] ||
+        die "console: set VPSC_CONSOLE_TLS_CERT and VPSC_CONSOLE_TLS_KEY (made by: launch-scripts/security.sh tls --dir DIR --hosts 127.0.0.1,localhost; DIR/tls/console.pem, DIR/tls/console.key.pem)"
+      args+=(--tls-cert "$VPSC_CONSOLE_TLS_CERT" --tls-key "$VPSC_CONSOLE_TLS_KEY")
+      [ -z "${VPSC_CONSOLE_ADDRESS:-}" ] || args+=(--address "$VPSC_CONSOLE_ADDRESS")
+      [ -z "${VPSC_CONSOLE_PORT:-}" ] || args+=(--port "$VPSC_CONSOLE_PORT")
+      [ -z "${VPSC_CONSOLE_TOKEN_FILE:-}" ] || args+=(--token-file "$VPSC_CONSOLE_TOKEN_FILE")
+    fi
+    case "$c" in robot-sim|safety-gate|solver|arbiter|visibility|input-mapper|monitor|camera-sim|foxglove-bridge|console) [ -z "$pair" ] || args+=(--pair "$pair") ;; esac
     case "$c" in robot-sim|safety-gate|solver|arbiter|visibility|monitor|camera-sim|foxglove-bridge) [ -z "$scene" ] || args+=(--scene "$scene") ;; esac
     echo "$bin_dir/vpsc-$c ${args[*]}" > "$run_dir/$c.cmd"
     uri="$CYCLONEDDS_URI"

@@ -37,6 +37,7 @@ packages=(
   clang libclang-rt-14-dev     # the fuzz targets (libFuzzer, tests/fuzz)
   openssl                      # DDS Security material (launch-scripts/security.sh and its test)
   fastddsgen libfastrtps-dev libfastcdr-dev   # a test reads the graph with Fast DDS, built from idl/
+  chromium   # the operator console's browser tests (headless, driven by playwright-core: tests/console-check)
 )
 # The reference MCAP reader's test runs on Node.js with npm (tests/mcap-check). Installed only when there is no
 # npm yet: NodeSource's nodejs package provides npm itself and conflicts with Debian's npm package.

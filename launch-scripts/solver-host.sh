@@ -6,6 +6,7 @@
 # dies) and stops them all.
 #   launch-scripts/solver-host.sh --self ADDR --peer ADDR [--advertise ADDR] [--domain N] [--run-dir DIR] [--pair FILE]
 #                                 [--scene FILE] [--without LIST] [--with-bridge] [--record] [--security DIR]
+#                                 [--console [[ADDRESS:]PORT]]
 #   --self ADDR     this host's IPv4 address on the link to the input PC (the interface DDS uses)
 #   --peer ADDR     the input PC's address
 #   --advertise ADDR  announce this address to the peer instead of --self (a NAT's outside address; the
@@ -16,11 +17,15 @@
 #   --record        record every topic into RUN_DIR/session.mcap
 #   --security DIR  DDS Security: each component as its own identity from DIR
 #     (docs/deployment.md#security-dds-security-for-the-two-machine-deployment-launch-scriptssecuritysh)
+#   --console [[ADDRESS:]PORT]  also run the operator console (vpsc-console, identity vpsc-console with
+#                   --security) on https://ADDRESS:PORT (default 127.0.0.1:8443: a browser on this laptop;
+#                   0.0.0.0 or --self's address: a browser on the input PC, which then needs nothing else);
+#                   the certificate from a CA of its own in ~/.config/vpsc/console-tls; prints the URL
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/.." && pwd)"
 self="" peer="" advertise="" domain="${VPSC_DOMAIN_ID:-0}" run_dir="$root/runs/solver-host-$(date +%Y%m%d-%H%M%S)"
-pair="" scene="" without="" bridge=0 record=0 security_dir=""
+pair="" scene="" without="" bridge=0 record=0 security_dir="" console=""
 die() { echo "solver-host.sh: $*" >&2; exit 2; }
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -28,8 +33,10 @@ while [ $# -gt 0 ]; do
     --advertise) advertise="$2"; shift 2 ;;
     --run-dir) run_dir="$2"; shift 2 ;; --pair) pair="$2"; shift 2 ;; --scene) scene="$2"; shift 2 ;;
     --without) without="$2"; shift 2 ;; --with-bridge) bridge=1; shift ;; --record) record=1; shift ;;
+    --console)  # its value is optional: the default address when the next word is another option or none
+      if [ $# -ge 2 ] && [[ "$2" != -* ]]; then console="$2"; shift 2; else console="127.0.0.1:8443"; shift; fi ;;
     --security) [ -d "${2-}" ] || die "--security: no such folder '${2-}'"; security_dir="$2"; shift 2 ;;
-    -h|--help) sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,21p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) die "unknown option '$1' (see --help)" ;;
   esac
 done
@@ -40,6 +47,20 @@ for c in robot-sim safety-gate solver arbiter visibility input-mapper; do
   [[ ",$without," == *",$c,"* ]] || components+=("$c")
 done
 [ $bridge = 0 ] || components+=(input-bridge)
+if [ -n "$console" ]; then
+  source "$here/console-tls.sh"
+  console_parse --console "$console"
+  console_prepare
+  components+=(console)
+  # run_host waits for the graph; the URL goes to the terminal once vpsc-console prints it.
+  console_announce() {
+    local page
+    page="$(console_url "$run_dir")" || return 0
+    echo "solver-host: operator console: $page"
+    echo "solver-host:   the browser trusts it once it trusts the CA $console_tls_dir/ca/ca.pem (docs/operator.md)"
+  }
+  after_start=console_announce
+fi
 extra=()
 [ -z "$pair" ] || extra+=(--pair "$pair")
 [ -z "$scene" ] || extra+=(--scene "$scene")

@@ -49,6 +49,7 @@ run_host() {
   "$here/graph.sh" start --run-dir "$run_dir" --components "$components" --domain "$domain" \
     --dds-config "$root/params/dds/two-hosts.xml" "$@"
   echo "$name: DDS domain $domain on $VPSC_DDS_SELF, peer $VPSC_DDS_PEER; Ctrl-C stops (logs in $run_dir)"
+  [ -z "${after_start:-}" ] || "$after_start"  # e.g. solver-host.sh --console: print the console's URL
   if [ -n "${sender:-}" ]; then
     "${sender[@]}" > "$run_dir/input-send.log" 2>&1 < /dev/null &
     sender_pid=$!
