@@ -85,16 +85,22 @@ target_link_libraries(vpsc_bag PUBLIC vpsc_mcap vpsc_node vpsc_msgs_idl_text)
 # ---- Offline tools and benchmarks ----
 add_subdirectory(tools)
 
+# ---- The web server (components/web): HTTP(S) and WebSocket for the Foxglove bridge and vpsc-console ----
+# web_server.cpp is the only translation unit with websocketpp (0.8.2, with standalone asio from libasio-dev;
+# both header-only): its own library, pinned to C++17 (websocketpp does not compile under C++20). TLS through
+# asio's ssl (OpenSSL's libssl, found with libcrypto at the top level).
+if(NOT TARGET OpenSSL::SSL)
+  message(FATAL_ERROR "OpenSSL's libssl was not found (the web server's TLS): apt-get install libssl-dev")
+endif()
+add_library(vpsc_web_server STATIC web/web_server.cpp)
+set_target_properties(vpsc_web_server PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
+target_compile_definitions(vpsc_web_server PRIVATE ASIO_STANDALONE)
+target_include_directories(vpsc_web_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/web)
+target_link_libraries(vpsc_web_server PUBLIC vpsc_base Threads::Threads PRIVATE OpenSSL::SSL OpenSSL::Crypto)
+
 # ---- vpsc-foxglove-bridge: the Foxglove WebSocket protocol for live viewing (docs/foxglove.md) ----
-# websocket_server.cpp is the bridge's only translation unit with websocketpp (0.8.2, with standalone asio from
-# libasio-dev; both header-only): its own library, pinned to C++17 (websocketpp does not compile under C++20).
-add_library(vpsc_foxglove_bridge_ws STATIC vpsc-foxglove-bridge/websocket_server.cpp)
-set_target_properties(vpsc_foxglove_bridge_ws PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
-target_compile_definitions(vpsc_foxglove_bridge_ws PRIVATE ASIO_STANDALONE)
-target_include_directories(vpsc_foxglove_bridge_ws PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/vpsc-foxglove-bridge)
-target_link_libraries(vpsc_foxglove_bridge_ws PUBLIC vpsc_base Threads::Threads)
 add_executable(vpsc-foxglove-bridge vpsc-foxglove-bridge/main.cpp vpsc-foxglove-bridge/foxglove_bridge_node.cpp)
-target_link_libraries(vpsc-foxglove-bridge PRIVATE vpsc_bag vpsc_foxglove_bridge_ws vpsc_foxglove vpsc_foxglove_protocol)
+target_link_libraries(vpsc-foxglove-bridge PRIVATE vpsc_bag vpsc_web_server vpsc_foxglove vpsc_foxglove_protocol)
 vpsc_node_params(foxglove-bridge)
 # The params struct holds foxglove::DerivedChannelsOptions (solver/foxglove/derived_channels.hpp).
 target_include_directories(vpsc_foxglove_bridge_params PUBLIC ${PROJECT_SOURCE_DIR}/solver/foxglove)

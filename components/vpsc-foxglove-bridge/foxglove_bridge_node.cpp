@@ -25,7 +25,7 @@
 #include "vpsc/errors.hpp"
 #include "vpsc/robot_pair.hpp"
 #include "vpsc/scene.hpp"
-#include "websocket_server.hpp"
+#include "web_server.hpp"
 #include "ws_protocol.hpp"
 
 namespace vpsc::foxglove_bridge {
@@ -33,6 +33,8 @@ namespace vpsc::foxglove_bridge {
 namespace {
 
 namespace ws = foxglove::ws;
+using web::ClientId;
+using web::OutgoingFrame;
 
 // websocketpp holds at most this much unsent per client: beyond it frames wait (and are dropped) in the
 // client's bounded queue. Enough for a few JPEG frames in flight on a LAN; small against the queue cap.
@@ -147,7 +149,7 @@ struct FoxgloveBridgeNode::Impl {
   std::set<uint32_t> derived_channel_set;
   std::set<uint32_t> image_channel_ids;  // the derived channels made from vpsc/camera/image
 
-  std::unique_ptr<WebSocketServer> server;
+  std::unique_ptr<web::WebServer> server;
   std::atomic<uint64_t> refused{0};  // connections refused (subprotocol, max_clients)
 
   // The derive thread's input.
@@ -218,7 +220,9 @@ struct FoxgloveBridgeNode::Impl {
     parameters["/manipulator/robot_description"] = foxglove::armUrdf(pair, 0);
     parameters["/camera_arm/robot_description"] = foxglove::armUrdf(pair, 1);
 
-    WebSocketServerOptions o;
+    web::WebServerOptions o;
+    o.name = "vpsc-foxglove-bridge";
+    o.self_in_logs = "the bridge";
     o.address = params.address;
     o.port = params.port;
     o.max_clients = static_cast<size_t>(params.max_clients);
@@ -228,14 +232,16 @@ struct FoxgloveBridgeNode::Impl {
         std::max(params.max_client_frame_bytes,
                  std::min(params.max_client_frame_bytes * kHardFrameLimitFactor, kHardFrameLimitCapBytes));
     o.socket_buffer_bytes = kSocketBufferBytes;
-    WebSocketHandlers h;
-    h.select_subprotocol = [](const std::vector<std::string>& offered, std::string* why) {
-      const std::string s = ws::selectSubprotocol(offered);
-      if (s.empty()) {
-        *why = std::string("vpsc-foxglove-bridge speaks the WebSocket subprotocols ") + ws::kSubprotocolSdk +
-               " and " + ws::kSubprotocolWebsocket + "; the client offered " + joined(offered);
-      }
-      return s;
+    web::WebHandlers h;
+    h.judge_handshake = [](const http::Request&, const std::vector<std::string>& offered, std::string* selected,
+                           http::Response* refusal) {
+      *selected = ws::selectSubprotocol(offered);
+      if (!selected->empty()) return true;
+      refusal->status = 400;
+      refusal->body = std::string("vpsc-foxglove-bridge speaks the WebSocket subprotocols ") +
+                      ws::kSubprotocolSdk + " and " + ws::kSubprotocolWebsocket + "; the client offered " +
+                      joined(offered) + "\n";
+      return false;
     };
     h.on_refused = [this](const std::string& remote, const std::string& why) {
       // The first few in the log, the rest only counted in the status: refusals must not flood the log.
@@ -250,8 +256,8 @@ struct FoxgloveBridgeNode::Impl {
                  " at once: " + std::to_string(cap) + " were already mid-handshake (4 x max_clients; " +
                  std::to_string(total) + " closed so far)");
     };
-    h.on_open = [this](ClientId id, const std::string& remote, const std::string& subprotocol) {
-      onOpen(id, remote, subprotocol);
+    h.on_open = [this](ClientId id, const http::Request& request, const std::string& subprotocol) {
+      onOpen(id, request.remote, subprotocol);
     };
     h.on_message = [this](ClientId id, const std::string& payload, bool binary) {
       onMessage(id, payload, binary);
@@ -260,7 +266,7 @@ struct FoxgloveBridgeNode::Impl {
     h.next_frame = [this](ClientId id, size_t buffered, OutgoingFrame* out) {
       return nextFrame(id, buffered, out);
     };
-    server = std::make_unique<WebSocketServer>(o, std::move(h));
+    server = std::make_unique<web::WebServer>(o, std::move(h));
     server->listen();
   }
 

@@ -2,7 +2,7 @@
 // of components/runtime/topics.hpp with the topic's QoS) and forwarded unchanged to the Foxglove clients
 // subscribed to it; the derived Foxglove channels (foxglove::DerivedChannels) computed on a thread of their
 // own, so that a slow JPEG never delays forwarding; the Foxglove protocol per client (foxglove::ws::
-// ClientSession, bounded send queue) over the WebSocket server (websocket_server.hpp, its own thread).
+// ClientSession, bounded send queue) over the WebSocket server (components/web/web_server.hpp, its own thread).
 //
 // Read-only: it writes no graph topic except its own vpsc/component_status. Threads: the main (DDS) thread
 // takes samples, forwards them, sends time frames and publishes the status; the derive thread runs

@@ -65,5 +65,8 @@ target_compile_definitions(test_derived_channels PRIVATE VPSC_IDL_FILE="${PROJEC
 # ---- The Foxglove WebSocket protocol without a socket: frames, requests, the send queue ----
 vpsc_unit_test(ws_protocol LIBS vpsc_foxglove_protocol nlohmann_json::nlohmann_json)
 
-# The Foxglove bridge's WebSocket transport against raw TCP clients on the loopback (no DDS).
-vpsc_unit_test(foxglove_websocket_server LIBS vpsc_foxglove_bridge_ws TIMEOUT 120)
+# ---- The web server (components/web) and its requests (vpsc/http_message.hpp) ----
+# The request helpers on hostile targets and cookies.
+vpsc_unit_test(http_message LIBS vpsc_base)
+# The web server as the Foxglove bridge uses it, against raw TCP clients on the loopback (no DDS).
+vpsc_unit_test(foxglove_websocket_server LIBS vpsc_web_server TIMEOUT 120)

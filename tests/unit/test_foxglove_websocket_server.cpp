@@ -1,5 +1,5 @@
-// The Foxglove bridge's WebSocket transport (components/vpsc-foxglove-bridge/websocket_server.hpp) against
-// raw TCP clients on the loopback, in-process: the subprotocol handshake (HTTP 400 with the reason, or the
+// The web server (components/web/web_server.hpp) as the Foxglove bridge uses it (plain WebSocket, named
+// vpsc-foxglove-bridge) against raw TCP clients on the loopback, in-process: the subprotocol handshake (HTTP 400 with the reason, or the
 // chosen one), a port in use, the client limit's close reason, and the back-pressure -- a client that reads
 // nothing holds at most the socket threshold plus one frame inside websocketpp while a reading client keeps
 // getting its frames. Every wait is for a condition (with a generous limit), never a timing.
@@ -20,9 +20,9 @@
 #include <vector>
 
 #include "vpsc/errors.hpp"
-#include "websocket_server.hpp"
+#include "web_server.hpp"
 
-namespace vpsc::foxglove_bridge {
+namespace vpsc::web {
 namespace {
 
 constexpr auto kPatience = std::chrono::seconds(20);  // a busy 2-core machine may be slow, never this slow
@@ -172,31 +172,38 @@ struct Harness {
   uint64_t overflow_total = 0;      // its last `total`
   std::atomic<size_t> frame_bytes{65536};
   std::atomic<uint64_t> frames_per_client{kMaxFramesPerClient};
-  std::unique_ptr<WebSocketServer> server;
+  std::unique_ptr<WebServer> server;
 
   explicit Harness(size_t max_clients = 16, size_t socket_buffer_bytes = 256 << 10,
                    size_t max_handshaking = 64, long open_handshake_timeout_ms = 5000,
                    uint64_t frames = kMaxFramesPerClient)
       : frames_per_client(frames) {
-    WebSocketServerOptions o;
+    WebServerOptions o;
+    o.name = "vpsc-foxglove-bridge";
+    o.self_in_logs = "the bridge";
     o.address = "127.0.0.1";
     o.port = 0;
     o.max_clients = max_clients;
     o.socket_buffer_bytes = socket_buffer_bytes;
     o.max_handshaking = max_handshaking;
     o.open_handshake_timeout_ms = open_handshake_timeout_ms;
-    WebSocketHandlers h;
-    h.select_subprotocol = [](const std::vector<std::string>& offered, std::string* why) {
+    WebHandlers h;
+    h.judge_handshake = [](const http::Request&, const std::vector<std::string>& offered, std::string* selected,
+                           http::Response* refusal) {
       for (const std::string& p : offered) {
-        if (p == "foxglove.sdk.v1" || p == "foxglove.websocket.v1") return p;
+        if (p == "foxglove.sdk.v1" || p == "foxglove.websocket.v1") {
+          *selected = p;
+          return true;
+        }
       }
-      *why = "speaks foxglove.sdk.v1 and foxglove.websocket.v1 only";
-      return std::string();
+      refusal->status = 400;
+      refusal->body = "speaks foxglove.sdk.v1 and foxglove.websocket.v1 only\n";
+      return false;
     };
     h.on_refused = [](const std::string&, const std::string&) {};
-    h.on_open = [this](ClientId id, const std::string& remote, const std::string& subprotocol) {
+    h.on_open = [this](ClientId id, const http::Request& request, const std::string& subprotocol) {
       std::lock_guard<std::mutex> lock(mutex);
-      opened.push_back(remote + " " + subprotocol);
+      opened.push_back(request.remote + " " + subprotocol);
       ids.push_back(id);
       pulled[id] = 0;
     };
@@ -219,7 +226,7 @@ struct Harness {
       ++pulled[id];
       return true;
     };
-    server = std::make_unique<WebSocketServer>(o, std::move(h));
+    server = std::make_unique<WebServer>(o, std::move(h));
     server->listen();
     server->start();
   }
@@ -270,9 +277,9 @@ TEST(FoxgloveWebSocketServer, TheChosenSubprotocolIsAnsweredAndReported) {
 
 TEST(FoxgloveWebSocketServer, APortInUseIsAConfigErrorNamingTheAddress) {
   Harness first;
-  WebSocketServerOptions o;
+  WebServerOptions o;
   o.port = first.server->port();
-  WebSocketServer second(o, WebSocketHandlers{});
+  WebServer second(o, WebHandlers{});
   try {
     second.listen();
     ADD_FAILURE() << "a second server listened on port " << o.port;
@@ -452,4 +459,4 @@ TEST(FoxgloveWebSocketServer, AConnectionThatNeverHandshakesIsDroppedAtTheHandsh
 }
 
 }  // namespace
-}  // namespace vpsc::foxglove_bridge
+}  // namespace vpsc::web

@@ -63,10 +63,10 @@ inline std::string_view targetPath(std::string_view target) {
   return end == std::string_view::npos ? target : target.substr(0, end);
 }
 
-/// The query of a request target: after the first '?', up to a '#' ("" when there is no '?').
+/// The query of a request target: after the first '?', up to a '#' ("" when there is no '?' before any '#').
 inline std::string_view targetQuery(std::string_view target) {
-  const size_t q = target.find('?');
-  if (q == std::string_view::npos) return {};
+  const size_t q = target.find_first_of("?#");
+  if (q == std::string_view::npos || target[q] == '#') return {};
   const std::string_view rest = target.substr(q + 1);
   return rest.substr(0, rest.find('#'));
 }
