@@ -84,3 +84,11 @@ target_link_libraries(vpsc_foxglove PUBLIC vpsc_foxglove_messages vpsc_mcap vpsc
 add_library(vpsc_foxglove_protocol STATIC foxglove/ws_protocol.cpp)
 target_include_directories(vpsc_foxglove_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/foxglove)
 target_link_libraries(vpsc_foxglove_protocol PUBLIC vpsc_base PRIVATE nlohmann_json::nlohmann_json)
+
+# ---- the browser operator console without a socket: HTTP rules, handshake, protocol, status, latency ----
+# vpsc-console (components/vpsc-console) only moves bytes between its web server and DDS through it;
+# DDS-free and socket-free, so it is unit-tested and fuzzed in-process.
+add_library(vpsc_console STATIC console/console_core.cpp console/console_status.cpp console/latency.cpp
+  console/camera_frame.cpp)
+target_include_directories(vpsc_console PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/console)
+target_link_libraries(vpsc_console PUBLIC vpsc_base vpsc_operator_packet PRIVATE nlohmann_json::nlohmann_json)

@@ -185,9 +185,10 @@ class ConsoleCore {
   /// the client's order; else 400 saying which is wanted), fewer than max_clients connections open (503).
   /// True: accept with *selected = kSubprotocol. False: *refusal is the HTTP response to answer with (the
   /// security headers, a short text/plain body saying why) and the refusal is counted by kind (token,
-  /// origin, subprotocol, max_clients; a wrong path is not counted) and logged the first time of its kind.
+  /// origin, subprotocol, max_clients; a wrong path is not counted), its first of each kind with a log line
+  /// in `*out` (if given).
   bool judgeHandshake(const http::Request& request, const std::vector<std::string>& offered,
-                      std::string* selected, http::Response* refusal);
+                      std::string* selected, http::Response* refusal, Outbox* out = nullptr);
 
   // ---- WebSocket connections ----------------------------------------------------------------------------
 
@@ -254,12 +255,11 @@ class ConsoleCore {
 
   bool tokenValid(const http::Request& request, bool* from_query) const;
   http::Response page(int status, const std::string& content_type, std::string body) const;
-  void handleText(uint64_t client, Client& c, const char* data, size_t size, double now_s, int64_t wall_ns,
-                  Outbox* out);
   void refuse(uint64_t client, Client& c, const Refusal& r, double now_s, Outbox* out);
   void acceptedFrame(Client& c) { c.consecutive_refusals = 0; }
   void count(const std::string& kind, const std::string& why, const std::string& from, Outbox* out);
-  void sendControl(double now_s, Outbox* out) const;
+  std::string controlJson(uint64_t to) const;
+  void sendControl(Outbox* out) const;  // to every client not being closed
   void sendControlTo(uint64_t client, Outbox* out) const;
   void release(const std::string& why, Outbox* out);
 
@@ -268,6 +268,7 @@ class ConsoleCore {
   std::map<uint64_t, Client> clients_;
   std::optional<ControlHolder> holder_;
   input::PacketSequence sequence_;  // the current tenure's
+  size_t max_packets_per_s_;        // floor(max_packet_rate_hz)
   std::deque<double> packet_times_s_;  // the controller's packets that passed the rate limit, last 1 s
   std::optional<double> last_reset_s_;
   uint64_t accepted_ = 0;
