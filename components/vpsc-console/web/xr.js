@@ -194,8 +194,9 @@ class QuadRenderer {
 /// packet's controllers (handed to `onControllers(controllers)`), and the live view is drawn.
 ///   options: xr (navigator.xr), XRWebGLLayer (the constructor), makeCanvas() -> a canvas for the WebGL context,
 ///   getImage() -> the newest ImageBitmap or null, getAlarm() -> true to frame the view in red,
-///   onControllers(controllers), onEnd() (the session ended, for any reason: the page sends the release
-///   packet), log(text).
+///   onControllers(controllers), onVisibility(visible) (the headset's view hidden or blurred -- taken off, a
+///   system menu -- and back: the page releases the buttons while hidden), onEnd() (the session ended, for any
+///   reason: the page sends the release packet), log(text).
 /// start() rejects when the browser refuses the session. Without WebGL the controllers still work (nothing is
 /// drawn; log says so).
 export class XrOperatorSession {
@@ -213,6 +214,7 @@ export class XrOperatorSession {
     this.recentreRequested = false;
     this.ended = false;
     this.framesSeen = 0;
+    this.visible = true;
     this.onFrame = this.onFrame.bind(this);
   }
 
@@ -221,6 +223,10 @@ export class XrOperatorSession {
     const session = await xr.requestSession('immersive-vr', {optionalFeatures: ['local-floor']});
     this.session = session;
     session.addEventListener('end', () => this.finish());
+    session.addEventListener('visibilitychange', () => {
+      this.visible = session.visibilityState === undefined || session.visibilityState === 'visible';
+      this.options.onVisibility?.(this.visible);
+    });
     try {
       const canvas = makeCanvas();
       const gl = canvas?.getContext?.('webgl', {xrCompatible: true}) ?? null;
