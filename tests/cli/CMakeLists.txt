@@ -578,3 +578,11 @@ vpsc_cli_test(foxglove_check.content_checks_refuse_wrong_content
           ${VPSC_PARAMS_DIR}/pairs/ur5_sawyer.yaml ${VPSC_PARAMS_DIR}/scenes/box.yaml
           ${VPSC_TESTS_DIR}/foxglove-check/run.sh $<TARGET_FILE:vpsc-kin>
   TIMEOUT 120 PASS "foxglove-selftest: OK" FAIL "FAILED" PROPERTIES SKIP_RETURN_CODE 77)
+
+# ---- The console page's pure modules (components/vpsc-console/web: the operator packet against the C++
+# encoder's golden bytes, the virtual hands, the overlay, the WebXR conversions) under Node's own test runner
+# (tests/console-check/unit; no npm packages; skipped, exit 77, without node) ----
+vpsc_cli_test(console_page.unit_tests_of_the_pure_modules
+  COMMAND sh -c "command -v node >/dev/null || { echo 'console-page: skipped: node is not installed'; exit 77; }; exec node --test --test-reporter=tap \"$0\"/*.test.mjs"
+          ${VPSC_TESTS_DIR}/console-check/unit
+  TIMEOUT 120 FAIL "not ok [0-9]+ - |# tests 0\n" PROPERTIES SKIP_RETURN_CODE 77)

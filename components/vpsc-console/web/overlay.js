@@ -118,8 +118,9 @@ export function describeStatus(status, nowMs, {statusReceivedAtMs = null, linkOp
   const lines = [];
   let level = null;
   if (noLink) { lines.push(linkText); level = 'nolink'; }
-  if (gate.latched) { lines.push(gate.text); level = level ?? 'alarm'; }
-  if (visibility.hidden) { lines.push(visibility.text); level = level ?? 'alarm'; }
+  const lastKnown = noLink ? 'last known: ' : '';  // the alarms stay shown, marked as old news
+  if (gate.latched) { lines.push(lastKnown + gate.text); level = level ?? 'alarm'; }
+  if (visibility.hidden) { lines.push(lastKnown + visibility.text); level = level ?? 'alarm'; }
   return {
     noLink, linkText,
     mode: describeMode(s.mode),

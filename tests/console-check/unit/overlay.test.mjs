@@ -129,7 +129,7 @@ test('overlay: no status for 1 s, no status yet or a closed socket is NO LINK (g
   d = describeStatus(status({gate: {state: 'latched', latched: true, lastViolation: 'v', ageMs: 1}}), NOW,
                      {statusReceivedAtMs: NOW - 5000, linkOpen: true});
   assert.equal(d.gateLatched, true);
-  assert.deepEqual(d.banner.lines, ['NO LINK — no status for 5.0 s', 'SAFETY GATE LATCHED — v']);
+  assert.deepEqual(d.banner.lines, ['NO LINK — no status for 5.0 s', 'last known: SAFETY GATE LATCHED — v']);
 });
 
 test('overlay: stale parts say so; frame age, EE error, latency; components not ok are listed', () => {
