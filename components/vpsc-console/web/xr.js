@@ -111,6 +111,8 @@ void main() { gl_FragColor = textured > 0.5 ? texture2D(image, uv) : color; }`;
 /// Draws the live view on a quad (QUAD_DISTANCE_M in front of the operator along the screen heading,
 /// QUAD_WIDTH_M wide) into the session's XRWebGLLayer, with a red frame around it while `alarm`.
 export const QUAD_DISTANCE_M = 2.0;
+/// How long setUpView waits for gl.makeXRCompatible(), ms.
+export const XR_COMPATIBLE_TIMEOUT_MS = 3000;
 export const QUAD_WIDTH_M = 1.8;
 class QuadRenderer {
   constructor(gl) {
@@ -219,7 +221,7 @@ export class XrOperatorSession {
   }
 
   async start() {
-    const {xr, XRWebGLLayer, makeCanvas, log = () => {}} = this.options;
+    const {xr} = this.options;
     const session = await xr.requestSession('immersive-vr', {optionalFeatures: ['local-floor']});
     this.session = session;
     session.addEventListener('end', () => this.finish());
@@ -228,21 +230,6 @@ export class XrOperatorSession {
       this.options.onVisibility?.(this.visible);
     });
     try {
-      const canvas = makeCanvas();
-      const gl = canvas?.getContext?.('webgl', {xrCompatible: true}) ?? null;
-      if (gl) {
-        if (typeof gl.makeXRCompatible === 'function') await gl.makeXRCompatible();
-        this.layer = new XRWebGLLayer(session, gl);
-        session.updateRenderState({baseLayer: this.layer});
-        this.renderer = new QuadRenderer(gl);
-      } else {
-        log('WebXR: no WebGL context; the controllers work, the headset shows no view');
-      }
-    } catch (e) {
-      log(`WebXR: the view cannot be drawn (${e.message}); the controllers work`);
-      this.renderer = null;
-    }
-    try {
       this.refSpace = await session.requestReferenceSpace('local-floor');
       this.refSpaceType = 'local-floor';
     } catch {
@@ -250,7 +237,38 @@ export class XrOperatorSession {
       this.refSpaceType = 'local';
     }
     if (this.ended) return;
+    // The controllers never wait for the view: the frame loop first (a browser runs it once the layer is
+    // set), then the WebGL layer.
     this.frameHandle = session.requestAnimationFrame(this.onFrame);
+    await this.setUpView();
+  }
+
+  /// The WebGL context (made XR-compatible: at creation, and by makeXRCompatible within
+  /// XR_COMPATIBLE_TIMEOUT_MS), the XRWebGLLayer and the quad renderer. Without them the controllers still
+  /// work and nothing is drawn (log says why).
+  async setUpView() {
+    const {XRWebGLLayer, makeCanvas, log = () => {}} = this.options;
+    try {
+      const canvas = makeCanvas();
+      const gl = canvas?.getContext?.('webgl', {xrCompatible: true}) ?? null;
+      if (!gl) {
+        log('WebXR: no WebGL context; the controllers work, the headset shows no view');
+        return;
+      }
+      if (typeof gl.makeXRCompatible === 'function') {
+        let timer;
+        const timeout = new Promise((resolve) => { timer = setTimeout(() => resolve('timeout'), XR_COMPATIBLE_TIMEOUT_MS); });
+        const outcome = await Promise.race([gl.makeXRCompatible().then(() => 'ok'), timeout]).finally(() => clearTimeout(timer));
+        if (outcome === 'timeout') log('WebXR: makeXRCompatible did not answer; using the context made xrCompatible');
+      }
+      if (this.ended) return;
+      this.layer = new XRWebGLLayer(this.session, gl);
+      this.session.updateRenderState({baseLayer: this.layer});
+      this.renderer = new QuadRenderer(gl);
+    } catch (e) {
+      log(`WebXR: the view cannot be drawn (${e.message}); the controllers work`);
+      this.renderer = null;
+    }
   }
 
   /// Makes the right controller's current heading (else the left's) "towards the screen" from the next frame.
