@@ -109,3 +109,26 @@ target_link_libraries(vpsc-foxglove-bridge PRIVATE vpsc_bag vpsc_web_server vpsc
 vpsc_node_params(foxglove-bridge)
 # The params struct holds foxglove::DerivedChannelsOptions (solver/foxglove/derived_channels.hpp).
 target_include_directories(vpsc_foxglove_bridge_params PUBLIC ${PROJECT_SOURCE_DIR}/solver/foxglove)
+
+# ---- vpsc-console: the operator console in a browser over HTTPS (docs/components/console.md) ----
+# The page (web/: HTML, CSS, ES modules, the icon) is compiled into the executable: embed_web.cmake writes a
+# .cpp holding each file's bytes, again whenever one changes (the glob is re-checked at every build, so an
+# added or removed file is seen too). Only the extensions ConsoleCore serves (contentTypeFor) are taken.
+set(VPSC_CONSOLE_WEB_DIR ${CMAKE_CURRENT_SOURCE_DIR}/vpsc-console/web)
+file(GLOB_RECURSE VPSC_CONSOLE_WEB_FILES CONFIGURE_DEPENDS RELATIVE ${VPSC_CONSOLE_WEB_DIR}
+  ${VPSC_CONSOLE_WEB_DIR}/*.html ${VPSC_CONSOLE_WEB_DIR}/*.js ${VPSC_CONSOLE_WEB_DIR}/*.mjs
+  ${VPSC_CONSOLE_WEB_DIR}/*.css ${VPSC_CONSOLE_WEB_DIR}/*.svg ${VPSC_CONSOLE_WEB_DIR}/*.png
+  ${VPSC_CONSOLE_WEB_DIR}/*.ico ${VPSC_CONSOLE_WEB_DIR}/*.json)
+list(TRANSFORM VPSC_CONSOLE_WEB_FILES PREPEND ${VPSC_CONSOLE_WEB_DIR}/ OUTPUT_VARIABLE VPSC_CONSOLE_WEB_PATHS)
+set(VPSC_CONSOLE_WEB_CPP ${CMAKE_CURRENT_BINARY_DIR}/console_web_assets.cpp)
+add_custom_command(OUTPUT ${VPSC_CONSOLE_WEB_CPP}
+  COMMAND ${CMAKE_COMMAND} -DWEB_DIR=${VPSC_CONSOLE_WEB_DIR} -DOUT=${VPSC_CONSOLE_WEB_CPP}
+          "-DFILES=${VPSC_CONSOLE_WEB_FILES}" -P ${CMAKE_CURRENT_SOURCE_DIR}/vpsc-console/embed_web.cmake
+  DEPENDS ${VPSC_CONSOLE_WEB_PATHS} ${CMAKE_CURRENT_SOURCE_DIR}/vpsc-console/embed_web.cmake
+  COMMENT "Embedding the console's page (${CMAKE_CURRENT_SOURCE_DIR}/vpsc-console/web)" VERBATIM)
+add_executable(vpsc-console vpsc-console/main.cpp vpsc-console/console_node.cpp ${VPSC_CONSOLE_WEB_CPP})
+target_include_directories(vpsc-console PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/vpsc-console)
+target_include_directories(vpsc-console SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(vpsc-console PRIVATE vpsc_node vpsc_operator_input vpsc_web_server vpsc_console
+  opencv_core opencv_imgproc opencv_imgcodecs)
+vpsc_node_params(console)
