@@ -24,6 +24,10 @@ target_link_libraries(vpsc_input PUBLIC vpsc_operator_packet)
 if(WIN32)
   target_link_libraries(vpsc_input PUBLIC ws2_32)
 endif()
+# An accepted packet as the vpsc/operator_input sample (vpsc-input-bridge's and vpsc-console's).
+add_library(vpsc_operator_input STATIC input/operator_input.cpp)
+target_include_directories(vpsc_operator_input PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/input)
+target_link_libraries(vpsc_operator_input PUBLIC vpsc_node_core vpsc_operator_packet)
 add_library(vpsc_scenario STATIC input/scenario.cpp)
 target_include_directories(vpsc_scenario PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/input)
 target_link_libraries(vpsc_scenario PUBLIC vpsc_base vpsc_msgs)
@@ -42,6 +46,7 @@ foreach(component input-bridge input-send)
   add_executable(vpsc-${component} vpsc-${component}/main.cpp)
   target_link_libraries(vpsc-${component} PRIVATE vpsc_node_core vpsc_input vpsc_scenario)
 endforeach()
+target_link_libraries(vpsc-input-bridge PRIVATE vpsc_operator_input)
 vpsc_node_params(input-bridge)
 
 if(VPSC_INPUT_ONLY)
@@ -85,16 +90,45 @@ target_link_libraries(vpsc_bag PUBLIC vpsc_mcap vpsc_node vpsc_msgs_idl_text)
 # ---- Offline tools and benchmarks ----
 add_subdirectory(tools)
 
+# ---- The web server (components/web): HTTP(S) and WebSocket for the Foxglove bridge and vpsc-console ----
+# web_server.cpp is the only translation unit with websocketpp (0.8.2, with standalone asio from libasio-dev;
+# both header-only): its own library, pinned to C++17 (websocketpp does not compile under C++20). TLS through
+# asio's ssl (OpenSSL's libssl, found with libcrypto at the top level).
+if(NOT TARGET OpenSSL::SSL)
+  message(FATAL_ERROR "OpenSSL's libssl was not found (the web server's TLS): apt-get install libssl-dev")
+endif()
+add_library(vpsc_web_server STATIC web/web_server.cpp)
+set_target_properties(vpsc_web_server PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
+target_compile_definitions(vpsc_web_server PRIVATE ASIO_STANDALONE)
+target_include_directories(vpsc_web_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/web)
+target_link_libraries(vpsc_web_server PUBLIC vpsc_base Threads::Threads PRIVATE OpenSSL::SSL OpenSSL::Crypto)
+
 # ---- vpsc-foxglove-bridge: the Foxglove WebSocket protocol for live viewing (docs/foxglove.md) ----
-# websocket_server.cpp is the bridge's only translation unit with websocketpp (0.8.2, with standalone asio from
-# libasio-dev; both header-only): its own library, pinned to C++17 (websocketpp does not compile under C++20).
-add_library(vpsc_foxglove_bridge_ws STATIC vpsc-foxglove-bridge/websocket_server.cpp)
-set_target_properties(vpsc_foxglove_bridge_ws PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
-target_compile_definitions(vpsc_foxglove_bridge_ws PRIVATE ASIO_STANDALONE)
-target_include_directories(vpsc_foxglove_bridge_ws PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/vpsc-foxglove-bridge)
-target_link_libraries(vpsc_foxglove_bridge_ws PUBLIC vpsc_base Threads::Threads)
 add_executable(vpsc-foxglove-bridge vpsc-foxglove-bridge/main.cpp vpsc-foxglove-bridge/foxglove_bridge_node.cpp)
-target_link_libraries(vpsc-foxglove-bridge PRIVATE vpsc_bag vpsc_foxglove_bridge_ws vpsc_foxglove vpsc_foxglove_protocol)
+target_link_libraries(vpsc-foxglove-bridge PRIVATE vpsc_bag vpsc_web_server vpsc_foxglove vpsc_foxglove_protocol)
 vpsc_node_params(foxglove-bridge)
 # The params struct holds foxglove::DerivedChannelsOptions (solver/foxglove/derived_channels.hpp).
 target_include_directories(vpsc_foxglove_bridge_params PUBLIC ${PROJECT_SOURCE_DIR}/solver/foxglove)
+
+# ---- vpsc-console: the operator console in a browser over HTTPS (docs/components/console.md) ----
+# The page (web/: HTML, CSS, ES modules, the icon) is compiled into the executable: embed_web.cmake writes a
+# .cpp holding each file's bytes, again whenever one changes (the glob is re-checked at every build, so an
+# added or removed file is seen too). Only the extensions ConsoleCore serves (contentTypeFor) are taken.
+set(VPSC_CONSOLE_WEB_DIR ${CMAKE_CURRENT_SOURCE_DIR}/vpsc-console/web)
+file(GLOB_RECURSE VPSC_CONSOLE_WEB_FILES CONFIGURE_DEPENDS RELATIVE ${VPSC_CONSOLE_WEB_DIR}
+  ${VPSC_CONSOLE_WEB_DIR}/*.html ${VPSC_CONSOLE_WEB_DIR}/*.js ${VPSC_CONSOLE_WEB_DIR}/*.mjs
+  ${VPSC_CONSOLE_WEB_DIR}/*.css ${VPSC_CONSOLE_WEB_DIR}/*.svg ${VPSC_CONSOLE_WEB_DIR}/*.png
+  ${VPSC_CONSOLE_WEB_DIR}/*.ico ${VPSC_CONSOLE_WEB_DIR}/*.json)
+list(TRANSFORM VPSC_CONSOLE_WEB_FILES PREPEND ${VPSC_CONSOLE_WEB_DIR}/ OUTPUT_VARIABLE VPSC_CONSOLE_WEB_PATHS)
+set(VPSC_CONSOLE_WEB_CPP ${CMAKE_CURRENT_BINARY_DIR}/console_web_assets.cpp)
+add_custom_command(OUTPUT ${VPSC_CONSOLE_WEB_CPP}
+  COMMAND ${CMAKE_COMMAND} -DWEB_DIR=${VPSC_CONSOLE_WEB_DIR} -DOUT=${VPSC_CONSOLE_WEB_CPP}
+          "-DFILES=${VPSC_CONSOLE_WEB_FILES}" -P ${CMAKE_CURRENT_SOURCE_DIR}/vpsc-console/embed_web.cmake
+  DEPENDS ${VPSC_CONSOLE_WEB_PATHS} ${CMAKE_CURRENT_SOURCE_DIR}/vpsc-console/embed_web.cmake
+  COMMENT "Embedding the console's page (${CMAKE_CURRENT_SOURCE_DIR}/vpsc-console/web)" VERBATIM)
+add_executable(vpsc-console vpsc-console/main.cpp vpsc-console/console_node.cpp ${VPSC_CONSOLE_WEB_CPP})
+target_include_directories(vpsc-console PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/vpsc-console)
+target_include_directories(vpsc-console SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(vpsc-console PRIVATE vpsc_node vpsc_operator_input vpsc_web_server vpsc_console
+  opencv_core opencv_imgproc opencv_imgcodecs)
+vpsc_node_params(console)

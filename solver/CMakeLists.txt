@@ -4,7 +4,8 @@
 
 # ---- base: strict YAML, geometry, errors, statistics, CRC-32, the command-line option table ----
 # Also part of the input-side build (VPSC_INPUT_ONLY): portable, Eigen and yaml-cpp only.
-add_library(vpsc_base STATIC base/src/yaml_util.cpp base/src/geometry.cpp base/src/crc32.cpp base/src/cli.cpp)
+add_library(vpsc_base STATIC base/src/yaml_util.cpp base/src/geometry.cpp base/src/crc32.cpp base/src/cli.cpp
+  base/src/ipv4_address.cpp)
 target_include_directories(vpsc_base PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/base/include)
 target_link_libraries(vpsc_base PUBLIC Eigen3::Eigen yaml-cpp)
 target_compile_definitions(vpsc_base PUBLIC VPSC_PARAMS_DIR="${VPSC_PARAMS_DIR}")
@@ -84,3 +85,11 @@ target_link_libraries(vpsc_foxglove PUBLIC vpsc_foxglove_messages vpsc_mcap vpsc
 add_library(vpsc_foxglove_protocol STATIC foxglove/ws_protocol.cpp)
 target_include_directories(vpsc_foxglove_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/foxglove)
 target_link_libraries(vpsc_foxglove_protocol PUBLIC vpsc_base PRIVATE nlohmann_json::nlohmann_json)
+
+# ---- the browser operator console without a socket: HTTP rules, handshake, protocol, status, latency ----
+# vpsc-console (components/vpsc-console) only moves bytes between its web server and DDS through it;
+# DDS-free and socket-free, so it is unit-tested and fuzzed in-process.
+add_library(vpsc_console STATIC console/console_core.cpp console/console_status.cpp console/latency.cpp
+  console/camera_frame.cpp)
+target_include_directories(vpsc_console PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/console)
+target_link_libraries(vpsc_console PUBLIC vpsc_base vpsc_operator_packet PRIVATE nlohmann_json::nlohmann_json)
