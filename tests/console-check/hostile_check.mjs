@@ -104,13 +104,14 @@ async function main() {
     [withCrc(corrupt((b) => b.writeUInt16LE(2, 4))), "version", "a version-2 packet"],
     [corrupt((b) => { b[60] ^= 0xff; }), "crc", "a packet with a flipped byte"],
     [withCrc(corrupt((b) => b.writeUInt32LE(0x80, 28))), "field", "a packet with a reserved button bit"],
-    [packet(3), "duplicate", "packet 3 replayed"],
+    [packet(5), "duplicate", "packet 5 replayed"],
     [packet(2), "order", "packet 2 after 5"],
     ["x".repeat(5000), "oversized_text", "a 5000-byte text frame"],
     ["{not json", "json", "broken JSON"],
     [{ op: "selfDestruct" }, "unknown_op", "an unknown op"],
     [{ op: "hello", name: 42 }, "bad_member", "hello with a number for a name"],
-    [{ op: "resetSafetyGate" }, "reset_unconfirmed", "a reset without confirm"],
+    [{ op: "resetSafetyGate", confirm: false }, "reset_unconfirmed", "an unconfirmed reset"],
+    [{ op: "resetSafetyGate" }, "bad_member", "a reset without its confirm member"],
   ];
   for (const [frame, kind, what] of cases) await a.refused(frame, kind, what);
   await v.refused(packet(7), "not_controller", "a viewer's good packet");
