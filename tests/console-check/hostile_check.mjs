@@ -93,19 +93,21 @@ async function main() {
   // Five good packets: exactly these reach DDS.
   const goodFrom = nowNs();
   for (let s = 1; s <= 5; s++) { a.send(packet(s)); await sleep(20); }
-  await sleep(300);
   const base = packet(6);
   const corrupt = (fn) => { const b = Buffer.from(base); fn(b); return b; };
   const withCrc = (b) => { b.writeUInt32LE(crc32(b.subarray(0, 152)), 152); return b; };
+  // Replays first, within restart_after_s (1 s) of the last good packet: after that long a silent stream may
+  // restart at any number (a restarted sender), as at vpsc-input-bridge.
   const cases = [
-    [Buffer.from("garbage!"), "truncated", "8 bytes of garbage"],
+    [packet(5), "duplicate", "packet 5 replayed"],
+    [packet(2), "order", "packet 2 after 5"],
+    [Buffer.from("garbage!"), "magic", "8 bytes of garbage"],
+    [Buffer.from(base.subarray(0, 100)), "truncated", "the first 100 bytes of a packet"],
     [Buffer.concat([base, Buffer.alloc(44)]), "oversized", "200 bytes"],
     [withCrc(corrupt((b) => b.write("XXXX", 0, "ascii"))), "magic", "a packet with magic XXXX"],
     [withCrc(corrupt((b) => b.writeUInt16LE(2, 4))), "version", "a version-2 packet"],
     [corrupt((b) => { b[60] ^= 0xff; }), "crc", "a packet with a flipped byte"],
     [withCrc(corrupt((b) => b.writeUInt32LE(0x80, 28))), "field", "a packet with a reserved button bit"],
-    [packet(5), "duplicate", "packet 5 replayed"],
-    [packet(2), "order", "packet 2 after 5"],
     ["x".repeat(5000), "oversized_text", "a 5000-byte text frame"],
     ["{not json", "json", "broken JSON"],
     [{ op: "selfDestruct" }, "unknown_op", "an unknown op"],
@@ -121,7 +123,7 @@ async function main() {
   // The counts in the status.
   await sleep(500);
   const refused = a.last("status").console.refused || {};
-  for (const kind of [...cases.map((c) => c[1]), "not_controller", "reset_not_controller"]) {
+  for (const kind of [...cases.map((c) => c[1]), "not_controller", "reset_not_controller", "token", "origin", "subprotocol"]) {
     if (!((refused[kind] || 0) > (refusedBefore[kind] || 0))) fail(`status console.refused.${kind} = ${refused[kind]} (was ${refusedBefore[kind]}): not counted`);
   }
   say(`status console.refused: ${JSON.stringify(refused)}`);
