@@ -31,7 +31,7 @@ async function main() {
   const args = parseArgs(process.argv.slice(2), spec, usage);
   mkdirSync(args.out, { recursive: true });
   const recorder = new Recorder(args.bag, path.join(args.out, "devices.mcap"),
-    ["vpsc/ee_goal", "vpsc/camera_pose", "vpsc/camera_nudge", "vpsc/mode", "vpsc/operator_input"]);
+    ["vpsc/ee_goal", "vpsc/camera_pose", "vpsc/camera_nudge", "vpsc/mode", "vpsc/operator_input", "vpsc/component_status"]);
   await recorder.start();
   const browser = await launchChromium(args.cert);
 
@@ -126,7 +126,8 @@ async function main() {
 
   const eeGoals = recorder.rows("vpsc/ee_goal");
   const cameraPoses = recorder.rows("vpsc/camera_pose");
-  judgeMotion({ what: "gamepad RB + left stick right (+x optical)", eeGoals, cameraPoses, fromNs: padMove.from, toNs: padMove.to, opticalAxis: [1, 0, 0] });
+  const statuses = recorder.rows("vpsc/component_status");
+  judgeMotion({ what: "gamepad RB + left stick right (+x optical)", eeGoals, cameraPoses, fromNs: padMove.from, toNs: padMove.to, opticalAxis: [1, 0, 0], statuses });
   judgeHold({ what: "gamepad RB released", eeGoals, fromNs: padReleased, limitS: 2 });
   const nudges = recorder.rows("vpsc/camera_nudge").filter((r) => r.log_time_ns >= nudge.from && r.log_time_ns <= nudge.to + 200000000n);
   const strongest = nudges.reduce((m, r) => (Math.hypot(r["direction.x"], r["direction.y"], r["direction.z"]) >
@@ -138,7 +139,7 @@ async function main() {
   if (!modes.some((r) => /EXPLORATION/.test(r.mode) && r.log_time_ns <= exploredAt + 1000000000n)) {
     fail(`gamepad Y: vpsc/mode never became exploration (modes recorded: ${[...new Set(modes.map((r) => r.mode))].join(", ")})`);
   }
-  judgeMotion({ what: "VR squeeze + right controller +x in local-floor (+x optical)", eeGoals, cameraPoses, fromNs: xrMove.from, toNs: xrMove.to, opticalAxis: [1, 0, 0] });
+  judgeMotion({ what: "VR squeeze + right controller +x in local-floor (+x optical)", eeGoals, cameraPoses, fromNs: xrMove.from, toNs: xrMove.to, opticalAxis: [1, 0, 0], statuses });
   judgeHold({ what: "VR squeeze released", eeGoals, fromNs: xrReleased, limitS: 2 });
   judgeHold({ what: "VR session ended while moving", eeGoals, fromNs: ended, limitS: 2 });
   const errors = (x.page.vpscErrors || []).filter((e) => !/favicon/.test(e));

@@ -205,22 +205,45 @@ export class Recorder {
   }
 }
 
+/// One CSV line into cells (RFC 4180 quoting: "a, b" and "" inside quotes).
+function csvCells(line) {
+  const cells = [];
+  let cell = "", quoted = false;
+  for (let i = 0; i < line.length; i++) {
+    const ch = line[i];
+    if (quoted) {
+      if (ch === '"' && line[i + 1] === '"') { cell += '"'; i++; } else if (ch === '"') quoted = false; else cell += ch;
+    } else if (ch === '"') quoted = true;
+    else if (ch === ",") { cells.push(cell); cell = ""; } else cell += ch;
+  }
+  cells.push(cell);
+  return cells;
+}
 /// CSV with a header line into objects; a column that parses as a number is one, except log/publish times
 /// (kept as BigInt: ns since the epoch do not fit a double exactly).
 export function parseCsv(text) {
   const lines = text.split("\n").filter((l) => l.length);
   if (!lines.length) return [];
-  const names = lines[0].split(",");
+  const names = csvCells(lines[0]);
   return lines.slice(1).map((line) => {
-    const cells = line.split(",");
+    const cells = csvCells(line);
     const row = {};
     names.forEach((n, i) => {
       const v = cells[i];
       if (n === "log_time_ns" || n === "publish_time_ns") row[n] = BigInt(v);
-      else row[n] = v !== "" && Number.isFinite(Number(v)) ? Number(v) : v;
+      else row[n] = v !== "" && v !== undefined && Number.isFinite(Number(v)) ? Number(v) : v;
     });
     return row;
   });
+}
+
+/// The input mapper's status messages (vpsc/component_status rows) between fromNs and toNs, distinct, for a
+/// failure's message: why the mapper did not engage or follow.
+export function mapperSays(statuses, fromNs, toNs) {
+  if (!statuses) return "";
+  const m = [...new Set(statuses.filter((r) => r.component_name === "vpsc-input-mapper" && r.log_time_ns >= fromNs &&
+    r.log_time_ns <= toNs + 500000000n).map((r) => `${r.level}: ${r.message}`))];
+  return m.length ? ` (vpsc-input-mapper said: ${m.join(" | ")})` : "";
 }
 
 // ---- geometry: the camera-relative directions ---------------------------------------------------------------------
@@ -242,14 +265,16 @@ const within = (rows, fromNs, toNs) => rows.filter((r) => r.log_time_ns >= fromN
 /// Judges one motion: the EE goals (vpsc/ee_goal rows) engaged within [fromNs, toNs] must move by at least
 /// minMetres, in the direction of the camera's optical axis `opticalAxis` ([1,0,0] = image right, [0,0,1] =
 /// away from the camera, [0,-1,0] = image up) in the world at that time (vpsc/camera_pose rows: the camera's
-/// orientation at the middle of the motion), cosine > minCosine. Returns {cosine, metres, axisWorld}.
-export function judgeMotion({ what, eeGoals, cameraPoses, fromNs, toNs, opticalAxis, minMetres = 0.02, minCosine = 0.9 }) {
+/// orientation at the middle of the motion), cosine > minCosine. `statuses` (vpsc/component_status rows, optional):
+/// the mapper's messages then, in a failure's message. Returns {cosine, metres, axisWorld}.
+export function judgeMotion({ what, eeGoals, cameraPoses, fromNs, toNs, opticalAxis, minMetres = 0.02, minCosine = 0.9, statuses = null }) {
   const goals = within(eeGoals, fromNs, toNs).filter((r) => r.engaged === 1);
-  if (goals.length < 5) fail(`${what}: ${goals.length} engaged EE goals between the key press and release (expected many: the clutch held)`);
+  const why = () => mapperSays(statuses, fromNs, toNs);
+  if (goals.length < 5) fail(`${what}: ${goals.length} engaged EE goals between the key press and release (expected many: the clutch held)${why()}`);
   const a = pose(goals[0], "pose.").position, b = pose(goals[goals.length - 1], "pose.").position;
   const d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
   const metres = norm(d);
-  if (metres < minMetres) fail(`${what}: the EE goal moved ${metres.toFixed(4)} m, expected at least ${minMetres} m`);
+  if (metres < minMetres) fail(`${what}: the EE goal moved ${metres.toFixed(4)} m, expected at least ${minMetres} m${why()}`);
   const mid = (fromNs + toNs) / 2n;
   const cams = within(cameraPoses, fromNs, toNs);
   if (!cams.length) fail(`${what}: no vpsc/camera_pose between the key press and release`);

@@ -15,7 +15,8 @@
 //  5. releasing Space, a window blur and the tab hidden each make the mapper hold (engaged false, the goal
 //     stops) -- the time is printed, the bound (2 s) only catches a page that never releases -- and after
 //     the blur the page sends nothing;
-//  6. closing the tab: the mapper holds (its input timeout) and control is free: the second operator takes it.
+//  6. closing the tab: the mapper holds (its input timeout) and control is free: the second operator takes it;
+//  7. the second operator's first input (Space, then D) moves the EE goal along +x optical too.
 // --save-screenshot writes the page during the demo with control held (docs/images/console.png).
 import { mkdirSync } from "node:fs";
 import path from "node:path";
@@ -59,7 +60,7 @@ async function main() {
   say("GET /, /console.js and a wrong token: 401 naming the URL to open; with the token: 200 and the cookie");
 
   const recorder = new Recorder(args.bag, path.join(args.out, "page.mcap"),
-    ["vpsc/ee_goal", "vpsc/camera_pose", "vpsc/operator_input", "vpsc/mode"]);
+    ["vpsc/ee_goal", "vpsc/camera_pose", "vpsc/operator_input", "vpsc/mode", "vpsc/component_status"]);
   await recorder.start();
 
   const browser = await launchChromium(args.cert);
@@ -163,15 +164,23 @@ async function main() {
   await takeControl(b.page, "operator B after operator A's tab closed");
   say("operator A's tab closed: control is free and operator B takes it");
   await sleep(1500);
+  // 7. The way an operator starts: Space first (the page's input stream begins with the clutch held).
+  await focusPage(b.page);
+  await b.page.keyboard.down("Space");
+  await sleep(300);
+  const [spaceFirstFrom, spaceFirstTo] = await hold(b.page, "KeyD", 800);
+  await b.page.keyboard.up("Space");
+  await sleep(500);
   await recorder.stop();
 
   // The recording judged.
   const eeGoals = recorder.rows("vpsc/ee_goal");
   const cameraPoses = recorder.rows("vpsc/camera_pose");
   const inputs = recorder.rows("vpsc/operator_input");
+  const statuses = recorder.rows("vpsc/component_status");
   if (!eeGoals.length || !cameraPoses.length) fail(`the recording has ${eeGoals.length} EE goals and ${cameraPoses.length} camera poses`);
   if (eeGoals[0].log_time_ns > motions[0].from) fail("the recorder saw its first EE goal only after the first key press");
-  for (const m of motions) judgeMotion({ what: `keyboard ${m.what}`, eeGoals, cameraPoses, fromNs: m.from, toNs: m.to, opticalAxis: m.axis });
+  for (const m of motions) judgeMotion({ what: `keyboard ${m.what}`, eeGoals, cameraPoses, fromNs: m.from, toNs: m.to, opticalAxis: m.axis, statuses });
   const times = [];
   times.push(judgeHold({ what: "Space released", eeGoals, fromNs: released, limitS: 2 }));
   for (const s of [blur, hidden]) {
@@ -181,6 +190,8 @@ async function main() {
   }
   times.push(judgeHold({ what: closed.what, eeGoals, fromNs: closed.at, limitS: 2 }));
   say(`hold times (ms): ${times.map((t) => (t * 1000).toFixed(0)).join(", ")} (release, blur, hidden, close)`);
+  judgeMotion({ what: "operator B's first input, Space pressed first, then D (+x optical)", eeGoals, cameraPoses,
+    fromNs: spaceFirstFrom, toNs: spaceFirstTo + 100000000n, opticalAxis: [1, 0, 0], statuses });
   const errors = (b.page.vpscErrors || []).filter((e) => !/favicon/.test(e));
   if (errors.length) fail(`the page reported errors: ${errors.join(" | ")}`);
   say("every check passed");
