@@ -14,7 +14,7 @@ import { mkdirSync } from "node:fs";
 import path from "node:path";
 import {
   setPrefix, runMain, parseArgs, say, fail, sleep, waitFor, nowNs, launchChromium, openConsole, takeControl, focusPage,
-  consoleState, Recorder, judgeMotion, judgeHold,
+  consoleState, Recorder, judgeMotionTries, judgeHold,
 } from "./lib.mjs";
 import { gamepadStub, xrStub } from "./stubs.mjs";
 
@@ -40,16 +40,23 @@ async function main() {
   await takeControl(g.page, "gamepad operator");
   await focusPage(g.page);
   const pad = (state) => g.page.evaluate((s) => window.__gamepadStub.set(s), state);
-  await pad({ pressed: { 5: 1 } });  // RB: clutch
+  await pad({ axes: [0.5, 0, 0, 0] });  // input starts: the gamepad becomes the device
   await waitFor(async () => /gamepad/i.test(await g.page.textContent("#device")), 10000, "#device naming the gamepad",
     async () => `#device: '${await g.page.textContent("#device")}'`);
-  await sleep(300);
-  const padMove = { from: nowNs() };
-  await pad({ axes: [1, 0, 0, 0] });
-  await sleep(800);
   await pad({ axes: [0, 0, 0, 0] });
-  padMove.to = nowNs() + 100000000n;
-  await sleep(300);
+  // Three tries, each with its own RB press (lib.mjs judgeMotionTries says why).
+  const padMoves = [];
+  for (let t = 0; t < 3; t++) {
+    await pad({ pressed: { 5: 1 } });  // RB: clutch
+    await sleep(250);
+    const from = nowNs();
+    await pad({ axes: [1, 0, 0, 0] });
+    await sleep(600);
+    await pad({ axes: [0, 0, 0, 0] });
+    padMoves.push({ from, to: nowNs() + 100000000n });
+    await sleep(150);
+    if (t < 2) { await pad({ pressed: { 5: 0 } }); await sleep(250); }
+  }
   await pad({ pressed: { 5: 0 } });
   const padReleased = nowNs();
   await sleep(1200);
@@ -92,14 +99,18 @@ async function main() {
   await waitFor(async () => /vr|xr/i.test(await x.page.textContent("#device")), 10000, "#device naming VR",
     async () => `#device: '${await x.page.textContent("#device")}'`);
   const xr = (hand, state) => x.page.evaluate(([h, s]) => window.__xrStub.set(h, s), [hand, state]);
-  await xr("right", { buttons: { 1: 1 } });  // squeeze: clutch
-  await sleep(300);
-  const xrMove = { from: nowNs() };
-  await xr("right", { velocity: [0.2, 0, 0] });
-  await sleep(800);
-  await xr("right", { velocity: [0, 0, 0] });
-  xrMove.to = nowNs() + 100000000n;
-  await sleep(300);
+  const xrMoves = [];
+  for (let t = 0; t < 3; t++) {
+    await xr("right", { buttons: { 1: 1 } });  // squeeze: clutch
+    await sleep(250);
+    const from = nowNs();
+    await xr("right", { velocity: [0.2, 0, 0] });
+    await sleep(600);
+    await xr("right", { velocity: [0, 0, 0] });
+    xrMoves.push({ from, to: nowNs() + 100000000n });
+    await sleep(150);
+    if (t < 2) { await xr("right", { buttons: { 1: 0 } }); await sleep(250); }
+  }
   await xr("right", { buttons: { 1: 0 } });
   const xrReleased = nowNs();
   await sleep(1200);
@@ -127,7 +138,7 @@ async function main() {
   const eeGoals = recorder.rows("vpsc/ee_goal");
   const cameraPoses = recorder.rows("vpsc/camera_pose");
   const statuses = recorder.rows("vpsc/component_status");
-  judgeMotion({ what: "gamepad RB + left stick right (+x optical)", eeGoals, cameraPoses, fromNs: padMove.from, toNs: padMove.to, opticalAxis: [1, 0, 0], statuses });
+  judgeMotionTries({ what: "gamepad RB + left stick right (+x optical)", eeGoals, cameraPoses, windows: padMoves, opticalAxis: [1, 0, 0], statuses });
   judgeHold({ what: "gamepad RB released", eeGoals, fromNs: padReleased, limitS: 2 });
   const nudges = recorder.rows("vpsc/camera_nudge").filter((r) => r.log_time_ns >= nudge.from && r.log_time_ns <= nudge.to + 200000000n);
   const strongest = nudges.reduce((m, r) => (Math.hypot(r["direction.x"], r["direction.y"], r["direction.z"]) >
@@ -139,7 +150,7 @@ async function main() {
   if (!modes.some((r) => /EXPLORATION/.test(r.mode) && r.log_time_ns <= exploredAt + 1000000000n)) {
     fail(`gamepad Y: vpsc/mode never became exploration (modes recorded: ${[...new Set(modes.map((r) => r.mode))].join(", ")})`);
   }
-  judgeMotion({ what: "VR squeeze + right controller +x in local-floor (+x optical)", eeGoals, cameraPoses, fromNs: xrMove.from, toNs: xrMove.to, opticalAxis: [1, 0, 0], statuses });
+  judgeMotionTries({ what: "VR squeeze + right controller +x in local-floor (+x optical)", eeGoals, cameraPoses, windows: xrMoves, opticalAxis: [1, 0, 0], statuses });
   judgeHold({ what: "VR squeeze released", eeGoals, fromNs: xrReleased, limitS: 2 });
   judgeHold({ what: "VR session ended while moving", eeGoals, fromNs: ended, limitS: 2 });
   const errors = (x.page.vpscErrors || []).filter((e) => !/favicon/.test(e));

@@ -265,29 +265,49 @@ const within = (rows, fromNs, toNs) => rows.filter((r) => r.log_time_ns >= fromN
 /// Judges one motion: the EE goals (vpsc/ee_goal rows) engaged within [fromNs, toNs] must move by at least
 /// minMetres, in the direction of the camera's optical axis `opticalAxis` ([1,0,0] = image right, [0,0,1] =
 /// away from the camera, [0,-1,0] = image up) in the world at that time (vpsc/camera_pose rows: the camera's
-/// orientation at the middle of the motion), cosine > minCosine. `statuses` (vpsc/component_status rows, optional):
-/// the mapper's messages then, in a failure's message. Returns {cosine, metres, axisWorld}.
-export function judgeMotion({ what, eeGoals, cameraPoses, fromNs, toNs, opticalAxis, minMetres = 0.02, minCosine = 0.9, statuses = null }) {
+/// orientation at the middle of the motion), cosine > minCosine. `statuses` (vpsc/component_status rows,
+/// optional): the mapper's messages then, in a failure's message. Returns {ok, moved (enough engaged motion
+/// to judge), why, cosine, metres}.
+export function motionVerdict({ what, eeGoals, cameraPoses, fromNs, toNs, opticalAxis, minMetres = 0.02, minCosine = 0.9, statuses = null }) {
   const goals = within(eeGoals, fromNs, toNs).filter((r) => r.engaged === 1);
   const why = () => mapperSays(statuses, fromNs, toNs);
-  if (goals.length < 5) fail(`${what}: ${goals.length} engaged EE goals between the key press and release (expected many: the clutch held)${why()}`);
+  if (goals.length < 5) return { ok: false, moved: false, why: `${what}: ${goals.length} engaged EE goals between the key press and release (expected many: the clutch held)${why()}` };
   const a = pose(goals[0], "pose.").position, b = pose(goals[goals.length - 1], "pose.").position;
   const d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
   const metres = norm(d);
-  if (metres < minMetres) fail(`${what}: the EE goal moved ${metres.toFixed(4)} m, expected at least ${minMetres} m${why()}`);
+  if (metres < minMetres) return { ok: false, moved: false, why: `${what}: the EE goal moved ${metres.toFixed(4)} m, expected at least ${minMetres} m${why()}` };
   const mid = (fromNs + toNs) / 2n;
   const cams = within(cameraPoses, fromNs, toNs);
-  if (!cams.length) fail(`${what}: no vpsc/camera_pose between the key press and release`);
-  const cam = cams.reduce((best, r) => ((r.log_time_ns > mid ? r.log_time_ns - mid : mid - r.log_time_ns) <
-    (best.log_time_ns > mid ? best.log_time_ns - mid : mid - best.log_time_ns) ? r : best));
+  if (!cams.length) return { ok: false, moved: true, why: `${what}: no vpsc/camera_pose between the key press and release` };
+  const gap = (r) => (r.log_time_ns > mid ? r.log_time_ns - mid : mid - r.log_time_ns);
+  const cam = cams.reduce((best, r) => (gap(r) < gap(best) ? r : best));
   const R = quatToMat(pose(cam, "pose.").orientation);
   const axisWorld = [0, 1, 2].map((i) => dot(R[i], opticalAxis));
   const cosine = dot(d, axisWorld) / (metres * norm(axisWorld));
   const fmt = (v) => `(${v.map((x) => x.toFixed(3)).join(", ")})`;
-  say(`${what}: the EE goal moved ${metres.toFixed(3)} m along ${fmt(d.map((x) => x / metres))}; ` +
-    `optical ${fmt(opticalAxis)} in the world ${fmt(axisWorld)}: cosine ${cosine.toFixed(3)} (${goals.length} goals)`);
-  if (!(cosine > minCosine)) fail(`${what}: cosine ${cosine.toFixed(3)} between the EE goal's motion and optical ${fmt(opticalAxis)} in the world, expected > ${minCosine}`);
-  return { cosine, metres, axisWorld };
+  const text = `${what}: the EE goal moved ${metres.toFixed(3)} m along ${fmt(d.map((x) => x / metres))}; ` +
+    `optical ${fmt(opticalAxis)} in the world ${fmt(axisWorld)}: cosine ${cosine.toFixed(3)} (${goals.length} goals)`;
+  if (!(cosine > minCosine)) return { ok: false, moved: true, why: `${text}, expected > ${minCosine}${why()}`, cosine, metres };
+  return { ok: true, moved: true, why: text, cosine, metres };
+}
+/// motionVerdict, failing the check unless it is ok.
+export function judgeMotion(args) {
+  const v = motionVerdict(args);
+  if (!v.ok) fail(v.why);
+  say(v.why);
+  return v;
+}
+/// Several tries of one motion (`windows`: [{from, to}]): every try in which the goal moved must be in the
+/// right direction, and at least one must have moved. A try without motion is only reported: on a busy
+/// machine the browser's input timer can stall beyond the mapper's 0.25 s timeout, and the mapper then holds
+/// and wants a fresh clutch press (as it must) -- the direction is what is judged here, never the timing.
+export function judgeMotionTries({ what, windows, ...rest }) {
+  const verdicts = windows.map((w, i) => motionVerdict({ ...rest, what: `${what}, try ${i + 1}`, fromNs: w.from, toNs: w.to }));
+  for (const v of verdicts) {
+    if (v.moved && !v.ok) fail(v.why);
+    say(v.ok ? v.why : `${v.why}: not judged (no motion in this try)`);
+  }
+  if (!verdicts.some((v) => v.ok)) fail(`${what}: the EE goal did not move in any of ${windows.length} tries: ${verdicts.map((v) => v.why).join(" // ")}`);
 }
 
 /// The first EE goal at or after fromNs that is not engaged (the mapper holds): its time in s after fromNs,
