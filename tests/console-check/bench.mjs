@@ -44,14 +44,20 @@ async function main() {
 
   // What the page's socket carries, both ways.
   const sent = new Map();  // packet sequence -> sender time, ns since the epoch (BigInt)
-  let received = 0, counting = false;
+  let received = 0, frameBytes = 0, frames = 0, counting = false;
   page.on("websocket", (ws) => {
     ws.on("framesent", ({ payload }) => {
       if (typeof payload === "string") return;
       const b = Buffer.from(payload);
       if (b.length === 156 && b.toString("ascii", 0, 4) === "VPIN") sent.set(b.readUInt32LE(8), b.readBigUInt64LE(12));
     });
-    ws.on("framereceived", ({ payload }) => { if (counting) received += typeof payload === "string" ? Buffer.byteLength(payload) : payload.length; });
+    ws.on("framereceived", ({ payload }) => {
+      if (!counting) return;
+      if (typeof payload === "string") { received += Buffer.byteLength(payload); return; }
+      received += payload.length;
+      frameBytes += payload.length;
+      frames += 1;
+    });
   });
   // The page opened its socket before the listener: reload so that playwright sees the socket from its start.
   await page.reload({ waitUntil: "load" });
@@ -108,7 +114,12 @@ async function main() {
   const last = latencies[latencies.length - 1];
   if (last) say(`${label}console status latency (console receipt -> safe joint command, last 5 s): median ${last.medianMs.toFixed(1)} ms, p99 ${last.p99Ms.toFixed(1)} ms (${last.samples} samples)`);
   say(`${label}camera capture -> frame displayed (frameAgesMs): ${fmt(figures(frameAges))}`);
-  say(`${label}bandwidth: ${(received / seconds / 1e6).toFixed(2)} MB/s received by the page (${(received / seconds * 8 / 1e6).toFixed(1)} Mbit/s), ${(framesShown / seconds).toFixed(1)} frames/s shown`);
+  say(`${label}bandwidth: ${(received / seconds / 1e6).toFixed(3)} MB/s received by the page (${(received / seconds * 8 / 1e6).toFixed(2)} Mbit/s; ` +
+    `status ${((received - frameBytes) / seconds / 1e3).toFixed(1)} kB/s), ${(frames / seconds).toFixed(1)} camera frames/s received, ${(framesShown / seconds).toFixed(1)} shown`);
+  if (frames) {
+    const perFrame = frameBytes / frames;
+    say(`${label}camera frames: ${frames}, ${(perFrame / 1e3).toFixed(1)} kB each on average (JPEG + 44-byte header); at 30 frames/s that is ${(perFrame * 30 * 8 / 1e6).toFixed(1)} Mbit/s per client`);
+  }
 }
 
 runMain(main);
