@@ -161,7 +161,7 @@ endif()
 
 # Every executable of the graph answers --help with its usage (exit 0).
 foreach(component robot-sim solver arbiter visibility input-mapper operator-sim monitor bench-latency bag
-        input-bridge input-send camera-capture camera-sim)
+        input-bridge input-send camera-capture camera-sim console)
   vpsc_cli_test(help.vpsc-${component}
     COMMAND $<TARGET_FILE:vpsc-${component}> --help
     PASS "usage: vpsc-${component} ")
@@ -560,6 +560,56 @@ vpsc_cli_test(security.foxglove_bridge_identity_reads_everything_and_publishes_o
 vpsc_cli_test(vpsc_foxglove_bridge.handshake_without_a_foxglove_subprotocol_gets_http_400
   COMMAND bash -c "export VPSC_DOMAIN_ID=192 CYCLONEDDS_URI='file://${CMAKE_SOURCE_DIR}/params/dds/loopback.xml'; log='${VPSC_TESTS_BINARY_DIR}/foxglove-bridge-handshake.log'; '$<TARGET_FILE:vpsc-foxglove-bridge>' --params '${VPSC_PARAMS_DIR}/nodes/foxglove-bridge.yaml' --port 28795 2> \"$log\" & bridge=$!; for i in $(seq 200); do grep -q 'serving the Foxglove' \"$log\" && break; kill -0 $bridge 2>/dev/null || break; sleep 0.1; done; exec 3<>/dev/tcp/127.0.0.1/28795 && printf 'GET / HTTP/1.1\\r\\nHost: 127.0.0.1:28795\\r\\nConnection: Upgrade\\r\\nUpgrade: websocket\\r\\nSec-WebSocket-Version: 13\\r\\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\\r\\nSec-WebSocket-Protocol: chat, superchat\\r\\n\\r\\n' >&3 && timeout 10 cat <&3; exec 3<&-; kill -TERM $bridge; wait $bridge; echo \"bridge: exit status $?\"; grep 'refused client' \"$log\""
   TIMEOUT 60 PASS "^HTTP/1.1 400 Bad Request\r\n.*vpsc-foxglove-bridge speaks the WebSocket subprotocols foxglove.sdk.v1 and foxglove.websocket.v1; the client offered chat, superchat\n.*bridge: exit status 0\n.*WARN  refused client 127.0.0.1:[0-9]+: HTTP 400: ")
+
+# ---- vpsc-console: its command line, its params, its certificate (security.sh tls), HTTPS with the token ----
+# (tests/cli/console_check.sh; DDS domains 170-171 on the loopback, TCP ports 18871-18873.)
+vpsc_option_table_test(vpsc_console vpsc-console
+  "^usage: vpsc-console .*\n  --address IPV4 .*\n  --port N .*\\[1, 65535\\].*\n  --tls-cert FILE .*\n  --tls-key FILE .*\n  --token-file FILE .*\n  --params FILE .*\n  --pair FILE "
+  "--port: expected a whole number in \\[1, 65535\\], got '70000'"
+  --params ${VPSC_PARAMS_DIR}/nodes/console.yaml --port 70000)
+vpsc_cli_test(vpsc_console.bad_address_is_refused
+  COMMAND $<TARGET_FILE:vpsc-console> --params ${VPSC_PARAMS_DIR}/nodes/console.yaml --address 127.0.0.01
+  EXPECT_EXIT 2 PASS "--address: expected an IPv4 address in dotted decimal \\(127.0.0.1, 0.0.0.0\\), got '127.0.0.01'")
+# A bad field of the params file: exit 2 naming the file, the key, the value and what is valid.
+set(VPSC_CONSOLE_VARIANTS ${VPSC_TESTS_BINARY_DIR}/console-params)
+file(MAKE_DIRECTORY ${VPSC_CONSOLE_VARIANTS})
+foreach(case "max_clients_zero;^max_clients: 8;max_clients: 0;max_clients: value 0 is out of range\\; valid: \\[1, 64\\]"
+             "hostname_address;^address: 127.0.0.1;address: localhost;address: expected an IPv4 address in dotted decimal .*got 'localhost'"
+             "status_rate_zero;^status_rate_hz: 10;status_rate_hz: 0;status_rate_hz: value 0Hz is out of range\\; valid: \\[0.5, 60\\]Hz"
+             "jpeg_quality_zero;^jpeg_quality: 80;jpeg_quality: 0;jpeg_quality: value 0 is out of range\\; valid: \\[1, 100\\]"
+             "unknown_key;^port: 8443;prot: 8443;prot: unknown key\\; valid keys here: ")
+  list(GET case 0 name)
+  list(GET case 1 from)
+  list(GET case 2 to)
+  list(GET case 3 expected)
+  set(variant ${VPSC_CONSOLE_VARIANTS}/${name}.yaml)
+  vpsc_cli_test(vpsc_console.params_${name}_is_refused
+    COMMAND bash -c "sed -e 's|${from}|${to}|' -e 's|: \\.\\./|: ${VPSC_PARAMS_DIR}/|' '${VPSC_PARAMS_DIR}/nodes/console.yaml' > '${variant}' && exec '$<TARGET_FILE:vpsc-console>' --params '${variant}'"
+    EXPECT_EXIT 2 PASS "${name}\\.yaml: ${expected}")
+endforeach()
+set(VPSC_CONSOLE_CHECK ${CMAKE_CURRENT_SOURCE_DIR}/console_check.sh $<TARGET_FILE_DIR:vpsc-console>)
+set(VPSC_CONSOLE_ENV "VPSC_DOMAIN_ID=170")
+vpsc_cli_test(security.tls_validates_hosts_and_gives_each_a_subject_alt_name
+  COMMAND ${VPSC_CONSOLE_CHECK} tls-hosts TIMEOUT 120
+  PASS "hosts '127.0.0.1,10.0.0.256': exit 2: .*'10.0.0.256' is neither an IPv4 address.*'01.2.3.4' is neither.*'bad_name' is neither.*'\\*.lan' is neither.*'-lead.example' is neither.*hosts '127.0.0.1,': exit 2: .*an empty name.*days 826: exit 2: .*at most 825.*Extended Key Usage: *\nTLS Web Server Authentication\n.*Subject Alternative Name: *\nIP Address:127.0.0.1, DNS:localhost, IP Address:192.168.10.2, DNS:solver-laptop.lan, IP Address:0:0:0:0:0:0:0:1\necdsa-with-SHA256\nNIST CURVE: P-256\ncertificates in console.pem: 2\n[^\n]*console.pem: OK\nkey mode: 600\nagain without --force: exit 2: .*--force replaces it.*issuer with create's CA: issuer=O = vpsc, CN = vpsc CA\n[^\n]*console.pem: OK")
+vpsc_cli_test(vpsc_console.no_certificate_exits_2_saying_how_to_make_one
+  COMMAND ${VPSC_CONSOLE_CHECK} no-certificate
+  PASS "no TLS certificate: give --tls-cert FILE and --tls-key FILE .*launch-scripts/security.sh tls --dir DIR --hosts .*\nexit status 2")
+vpsc_cli_test(vpsc_console.missing_certificate_exits_2_naming_it
+  COMMAND ${VPSC_CONSOLE_CHECK} missing-certificate TIMEOUT 60
+  PASS "TLS certificate chain [^ ]*/no-such.pem: .*\nexit status 2")
+vpsc_cli_test(vpsc_console.port_in_use_exits_2_naming_the_address
+  COMMAND ${VPSC_CONSOLE_CHECK} port-in-use 18871 TIMEOUT 120
+  PASS "address 127.0.0.1:18871: in use\nsecond console: exit status 2\nconsole: exit status 0"
+  PROPERTIES ENVIRONMENT "${VPSC_CONSOLE_ENV}")
+vpsc_cli_test(vpsc_console.https_needs_the_token
+  COMMAND ${VPSC_CONSOLE_CHECK} https-token 18872 TIMEOUT 120
+  PASS "printed: https://127.0.0.1:18872/\\?token=[0-9a-f]+\nwithout token: 401\n.*wrong token: 401\nwith token: 200\nSet-Cookie: vpsc_console_token=[0-9a-f]+; Path=/; Secure; HttpOnly; SameSite=Strict\nthe page is HTML\nasset with the cookie: 200\nasset without: 401\nPOST: 405\nplain http: (000|none)\nconsole: exit status 0"
+  PROPERTIES ENVIRONMENT "VPSC_DOMAIN_ID=171")
+vpsc_cli_test(vpsc_console.token_file_survives_restarts_and_must_be_private
+  COMMAND ${VPSC_CONSOLE_CHECK} token-file 18873 TIMEOUT 120
+  PASS "token file mode: 600\n.*the same token after a restart\n.*token file [^ ]*/token: group or others may read it \\(mode 644\\).*chmod 600.*\nreadable by others: exit status 2\n.*token file [^ ]*/token2: expected 32 lowercase hex characters.*\nnot a token: exit status 2"
+  PROPERTIES ENVIRONMENT "${VPSC_CONSOLE_ENV}")
 
 # ---- Foxglove's schemas: foxglove_schemas.idl read by Foxglove's own parser and compared, field by field, with
 # @foxglove/schemas' definitions (tests/foxglove-check; skipped, exit 77, without its npm packages) ----

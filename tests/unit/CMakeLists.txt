@@ -8,9 +8,10 @@ foreach(name robot_model params objectives solver no_allocation visibility arbit
 endforeach()
 vpsc_unit_test(geometry LIBS vpsc_solver fcl)  # fcl: the reference distances
 
-# Every params/nodes/*.yaml loads (the seven node params structs here; the other four nodes' in their tests).
+# Every params/nodes/*.yaml loads (the eight node params structs here; the other four nodes' in their tests).
 vpsc_unit_test(node_params LIBS vpsc_robot_sim_params vpsc_camera_sim_params vpsc_camera_capture_params
-  vpsc_visibility_params vpsc_monitor_params vpsc_input_bridge_params vpsc_foxglove_bridge_params vpsc_node_core)
+  vpsc_visibility_params vpsc_monitor_params vpsc_input_bridge_params vpsc_foxglove_bridge_params
+  vpsc_console_params vpsc_node_core)
 
 # The DDS domain from VPSC_DOMAIN_ID (components/runtime/dds.cpp): no participant, no child process.
 vpsc_unit_test(dds_domain LIBS vpsc_node_core TIMEOUT 60)

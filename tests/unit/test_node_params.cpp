@@ -14,6 +14,7 @@
 
 #include "camera_capture_params.hpp"
 #include "camera_sim_params.hpp"
+#include "console_params.hpp"
 #include "foxglove_bridge_params.hpp"
 #include "input_bridge_params.hpp"
 #include "monitor_params.hpp"
@@ -44,6 +45,7 @@ const std::map<std::string, std::function<void(const YamlMap&)>>& loadedHere() {
       {"monitor.yaml", [](const YamlMap& m) { MonitorNodeParams::load(m); }},
       {"input-bridge.yaml", [](const YamlMap& m) { InputBridgeNodeParams::load(m); }},
       {"foxglove-bridge.yaml", [](const YamlMap& m) { FoxgloveBridgeNodeParams::load(m); }},
+      {"console.yaml", [](const YamlMap& m) { ConsoleNodeParams::load(m); }},
   };
   return files;
 }
@@ -356,6 +358,70 @@ TEST(NodeParams, FoxgloveBridgeAddressIsDottedDecimalIpv4) {
                           "1..2.3", " 127.0.0.1", "127.0.0.1 ", "::1", "1234.1.1.1", "127.1"}) {
     EXPECT_FALSE(isDottedIpv4(bad)) << "'" << bad << "'";
   }
+}
+
+// ---- vpsc-console ----
+TEST(NodeParams, ConsoleShippedFile) {
+  const ConsoleNodeParams p = ConsoleNodeParams::load(nodeFile("console.yaml"));
+  EXPECT_TRUE(std::filesystem::is_regular_file(p.pair_file)) << p.pair_file;
+  EXPECT_EQ(std::filesystem::path(p.pair_file).filename(), "ur5_sawyer.yaml");
+  EXPECT_EQ(p.address, "127.0.0.1");  // loopback unless the LAN is asked for (issue 21)
+  EXPECT_EQ(p.port, 8443);
+  EXPECT_EQ(p.max_clients, 8);
+  EXPECT_DOUBLE_EQ(p.status_rate_hz, 10.0);
+  EXPECT_EQ(p.max_text_frame_bytes, size_t{4096});
+  EXPECT_DOUBLE_EQ(p.max_packet_rate_hz, 250.0);
+  EXPECT_DOUBLE_EQ(p.restart_after_s, 1.0);
+  EXPECT_EQ(p.jpeg_quality, 80);
+  EXPECT_DOUBLE_EQ(p.max_frame_rate_hz, 30.0);
+  EXPECT_DOUBLE_EQ(p.ping_interval_s, 5.0);
+  EXPECT_DOUBLE_EQ(p.pong_timeout_s, 10.0);
+  // No certificate, key or token file shipped: the launch scripts give them (--tls-cert, --tls-key,
+  // --token-file), made per machine by security.sh tls.
+  EXPECT_EQ(p.tls_certificate, "");
+  EXPECT_EQ(p.tls_private_key, "");
+  EXPECT_EQ(p.token_file, "");
+}
+
+TEST(NodeParams, ConsoleBadValuesAreRefused) {
+  auto load = [](const std::string& path) { ConsoleNodeParams::load(YamlMap::loadFile(path)); };
+  const std::string f = "nodes/console.yaml";
+  expectError(f, "address: 127.0.0.1", "address: localhost", load,
+              {"address: expected an IPv4 address in dotted decimal", "got 'localhost'"});
+  expectError(f, "port: 8443", "port: 0", load, {"port: value 0 is out of range; valid: [1, 65535]"});
+  expectError(f, "max_clients: 8", "max_clients: 0", load, {"max_clients: value 0 is out of range; valid: [1, 64]"});
+  expectError(f, "max_clients: 8", "max_clients: 65", load, {"max_clients: value 65 is out of range; valid: [1, 64]"});
+  expectError(f, "status_rate_hz: 10", "status_rate_hz: 0", load,
+              {"status_rate_hz: value 0Hz is out of range", "valid: [0.5, 60]Hz"});
+  expectError(f, "max_text_frame_bytes: 4096", "max_text_frame_bytes: 100", load,
+              {"max_text_frame_bytes: value 100 is out of range; valid: [256, 65536]"});
+  expectError(f, "max_packet_rate_hz: 250", "max_packet_rate_hz: 5000", load,
+              {"max_packet_rate_hz: value 5000Hz is out of range", "valid: [1, 1000]Hz"});
+  expectError(f, "restart_after_s: 1.0", "restart_after_s: 0", load,
+              {"restart_after_s: value 0s is out of range", "valid: [0.01, 60]s"});
+  expectError(f, "jpeg_quality: 80", "jpeg_quality: 0", load, {"jpeg_quality: value 0 is out of range; valid: [1, 100]"});
+  expectError(f, "max_frame_rate_hz: 30", "max_frame_rate_hz: -1", load,
+              {"max_frame_rate_hz: value -1Hz is out of range", "valid: [0, 240]Hz"});
+  expectError(f, "ping_interval_s: 5", "ping_interval_s: 0.1", load,
+              {"ping_interval_s: value 0.1s is out of range", "valid: [0.5, 60]s"});
+  expectError(f, "pong_timeout_s: 10", "pong_timeout_s: never", load,
+              {"pong_timeout_s: expected a finite number, got 'never'"});
+  expectError(f, "port: 8443", "port: 8443\ntoken_file: ''", load,
+              {"token_file: expected a file path, got an empty string"});
+  expectError(f, "port: 8443", "prot: 8443", load, {"prot: unknown key; valid keys here: "});
+}
+
+TEST(NodeParams, ConsoleFilePathsAreRelativeToTheParamsFile) {
+  const std::string text = test::readFile(paramsPath("nodes/console.yaml")) +
+                           "tls_certificate: tls/console.pem\ntls_private_key: /etc/vpsc/console.key.pem\n"
+                           "token_file: ../console.token\n";
+  const std::string path = test::writeVariant(text);
+  const ConsoleNodeParams p = ConsoleNodeParams::load(YamlMap::loadFile(path));
+  const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  EXPECT_EQ(std::filesystem::path(p.tls_certificate), (dir / "tls/console.pem").lexically_normal());
+  EXPECT_EQ(p.tls_private_key, "/etc/vpsc/console.key.pem");  // an absolute path stays as it is
+  EXPECT_EQ(std::filesystem::path(p.token_file), (dir / "../console.token").lexically_normal());
+  std::filesystem::remove(path);
 }
 
 }  // namespace

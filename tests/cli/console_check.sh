@@ -1,0 +1,145 @@
+#!/usr/bin/env bash
+# vpsc-console from the command line, and the certificate it serves (launch-scripts/security.sh tls), one
+# ctest per CASE (tests/cli/CMakeLists.txt). Each prints what it saw; the ctest's PASS regex judges.
+#   tests/cli/console_check.sh BIN_DIR CASE [PORT]     (DDS domain from VPSC_DOMAIN_ID: 170-171)
+# CASEs:
+#   tls-hosts         security.sh tls refuses bad --hosts (each named), --days over 825 and an existing
+#                     certificate without --force; a good list gives every host as a subjectAltName
+#                     (openssl x509 -text), serverAuth, EC P-256, ecdsa-with-SHA256, a chain the CA verifies,
+#                     a key readable by its owner only; a CA made by `create` signs it when there is one
+#   no-certificate    no certificate or key given: exit 2 saying how to make them
+#   missing-certificate  a certificate file that does not exist: exit 2 naming it
+#   port-in-use       a second console on the port of a running one: exit 2 naming the address
+#   https-token       over HTTPS (curl --cacert): / without the token 401 naming the printed URL, with it 200
+#                     and the cookie, an asset with the cookie 200, a plain-HTTP request on the port gets no
+#                     page; SIGTERM ends it with 0
+#   token-file        --token-file: made 0600, the same token after a restart; a file others may read, and
+#                     one that is no token, are refused (exit 2) naming it
+set -euo pipefail
+bin="${1:?usage: console_check.sh BIN_DIR CASE [PORT]}"
+case_name="${2:?usage: console_check.sh BIN_DIR CASE [PORT]}"
+port="${3:-18870}"
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+tmp="$(mktemp -d)"
+pids=()
+cleanup() {
+  for p in "${pids[@]}"; do kill -TERM "$p" 2> /dev/null || true; wait "$p" 2> /dev/null || true; done
+  rm -rf "$tmp"
+}
+trap cleanup EXIT
+export CYCLONEDDS_URI="file://$root/params/dds/loopback.xml"
+params="$root/params/nodes/console.yaml"
+tls() { "$root/launch-scripts/security.sh" tls "$@"; }
+material() { tls --dir "$tmp/m" --hosts 127.0.0.1,localhost > /dev/null; }
+# Starts a console on $port with the material (extra flags: "$@"); sets $console, $log; waits until it
+# printed its URL (60 s at most, a busy machine); prints the log and fails if it ended first.
+start_console() {
+  log="$tmp/console-$port-${#pids[@]}.log"
+  "$bin/vpsc-console" --params "$params" --port "$port" --tls-cert "$tmp/m/tls/console.pem" \
+    --tls-key "$tmp/m/tls/console.key.pem" "$@" > "$log.out" 2> "$log" &
+  console=$!
+  pids+=("$console")
+  for _ in $(seq 600); do
+    grep -q '^vpsc-console: open ' "$log.out" && return 0
+    kill -0 "$console" 2> /dev/null || break
+    sleep 0.1
+  done
+  cat "$log" "$log.out"
+  echo "the console did not start"
+  exit 1
+}
+stop_console() {
+  local rc=0
+  kill -TERM "$console"
+  wait "$console" || rc=$?
+  pids=("${pids[@]/$console}")
+  echo "console: exit status $rc"
+}
+url() { sed -n 's/^vpsc-console: open //p' "$log.out"; }
+
+case "$case_name" in
+tls-hosts)
+  for bad in 10.0.0.256 01.2.3.4 bad_name '*.lan' -lead.example ''; do
+    rc=0; out="$(tls --dir "$tmp/bad" --hosts "127.0.0.1,$bad" 2>&1)" || rc=$?
+    echo "hosts '127.0.0.1,$bad': exit $rc: $out"
+  done
+  rc=0; out="$(tls --dir "$tmp/bad" --hosts 127.0.0.1 --days 826 2>&1)" || rc=$?
+  echo "days 826: exit $rc: $out"
+  tls --dir "$tmp/m" --hosts 127.0.0.1,localhost,192.168.10.2,solver-laptop.lan,::1 > /dev/null
+  openssl x509 -in "$tmp/m/tls/console.pem" -noout -text | grep -A1 -E 'Subject Alternative Name|Extended Key Usage' |
+    grep -v -e '^--' | sed 's/^ *//'
+  openssl x509 -in "$tmp/m/tls/console.pem" -noout -text | grep -m1 -o 'ecdsa-with-SHA256'
+  openssl x509 -in "$tmp/m/tls/console.pem" -noout -text | grep -o 'NIST CURVE: P-256'
+  echo "certificates in console.pem: $(grep -c 'BEGIN CERTIFICATE' "$tmp/m/tls/console.pem")"
+  openssl verify -CAfile "$tmp/m/ca/ca.pem" "$tmp/m/tls/console.pem"
+  echo "key mode: $(stat -c %a "$tmp/m/tls/console.key.pem")"
+  rc=0; out="$(tls --dir "$tmp/m" --hosts 127.0.0.1 2>&1)" || rc=$?
+  echo "again without --force: exit $rc: $out"
+  # With the DDS Security material's CA (security.sh create): that CA signs it.
+  "$root/launch-scripts/security.sh" create --dir "$tmp/dds" --days 2 > /dev/null
+  tls --dir "$tmp/dds" --hosts 127.0.0.1 > /dev/null
+  echo "issuer with create's CA: $(openssl x509 -in "$tmp/dds/tls/console.pem" -noout -issuer)"
+  openssl verify -CAfile "$tmp/dds/ca/ca.pem" "$tmp/dds/tls/console.pem"
+  ;;
+no-certificate)
+  rc=0; "$bin/vpsc-console" --params "$params" --port "$port" > /dev/null 2> "$tmp/err" || rc=$?
+  cat "$tmp/err"; echo "exit status $rc"
+  ;;
+missing-certificate)
+  material
+  rc=0
+  "$bin/vpsc-console" --params "$params" --port "$port" --tls-cert "$tmp/m/tls/no-such.pem" \
+    --tls-key "$tmp/m/tls/console.key.pem" > /dev/null 2> "$tmp/err" || rc=$?
+  cat "$tmp/err"; echo "exit status $rc"
+  ;;
+port-in-use)
+  material
+  start_console
+  rc=0
+  "$bin/vpsc-console" --params "$params" --port "$port" --tls-cert "$tmp/m/tls/console.pem" \
+    --tls-key "$tmp/m/tls/console.key.pem" > /dev/null 2> "$tmp/err" || rc=$?
+  cat "$tmp/err"; echo "second console: exit status $rc"
+  stop_console
+  ;;
+https-token)
+  material
+  start_console
+  page="$(url)"
+  echo "printed: $page"
+  token="${page##*token=}"
+  c=(curl -sS --max-time 20 --cacert "$tmp/m/ca/ca.pem")
+  echo "without token: $("${c[@]}" -o "$tmp/body" -w '%{http_code}' "https://127.0.0.1:$port/")"
+  grep -o 'https://HOST:PORT/?token=[^<" ]*\|vpsc-console printed' "$tmp/body" | head -1 || true
+  echo "wrong token: $("${c[@]}" -o /dev/null -w '%{http_code}' "https://127.0.0.1:$port/?token=0123456789abcdef0123456789abcdef")"
+  echo "with token: $("${c[@]}" -D "$tmp/headers" -o "$tmp/page" -w '%{http_code}' "$page")"
+  grep -i -o '^set-cookie: vpsc_console_token=[0-9a-f]*; Path=/; Secure; HttpOnly; SameSite=Strict' "$tmp/headers"
+  grep -q -i '<html' "$tmp/page" && echo "the page is HTML"
+  echo "asset with the cookie: $("${c[@]}" -o /dev/null -w '%{http_code}' -H "Cookie: vpsc_console_token=$token" "https://localhost:$port/console.js")"
+  echo "asset without: $("${c[@]}" -o /dev/null -w '%{http_code}' "https://localhost:$port/console.js")"
+  echo "POST: $("${c[@]}" -o /dev/null -w '%{http_code}' -X POST "$page")"
+  # TLS only: a plain HTTP request on the port gets no page.
+  plain="$(curl -s --max-time 10 -o /dev/null -w '%{http_code}' "http://127.0.0.1:$port/?token=$token" || true)"
+  echo "plain http: ${plain:-none}"
+  stop_console
+  ;;
+token-file)
+  material
+  start_console --token-file "$tmp/token"
+  first="$(url)"
+  stop_console
+  echo "token file mode: $(stat -c %a "$tmp/token")"
+  start_console --token-file "$tmp/token"
+  second="$(url)"
+  stop_console
+  [ "$first" = "$second" ] && echo "the same token after a restart" || echo "a different token: $first then $second"
+  chmod 644 "$tmp/token"
+  rc=0; "$bin/vpsc-console" --params "$params" --port "$port" --tls-cert "$tmp/m/tls/console.pem" \
+    --tls-key "$tmp/m/tls/console.key.pem" --token-file "$tmp/token" > /dev/null 2> "$tmp/err" || rc=$?
+  cat "$tmp/err"; echo "readable by others: exit status $rc"
+  echo "not-a-token" > "$tmp/token2"; chmod 600 "$tmp/token2"
+  rc=0; "$bin/vpsc-console" --params "$params" --port "$port" --tls-cert "$tmp/m/tls/console.pem" \
+    --tls-key "$tmp/m/tls/console.key.pem" --token-file "$tmp/token2" > /dev/null 2> "$tmp/err" || rc=$?
+  cat "$tmp/err"; echo "not a token: exit status $rc"
+  ;;
+*) echo "console_check.sh: unknown case '$case_name'" >&2; exit 2 ;;
+esac
