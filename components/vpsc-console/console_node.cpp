@@ -321,13 +321,9 @@ struct ConsoleNode::Impl {
     const auto it = clients.find(id);
     if (it == clients.end()) return false;
     ClientState& c = it->second;
-    if (!c.texts.empty()) {
-      out->binary = false;
-      out->bytes = std::move(c.texts.front().json);
-      c.texts.pop_front();
-      return true;
-    }
-    // The newest frame, only into an empty socket: the previous one must be gone entirely first.
+    // The newest frame, only into an empty socket: the previous one must be gone entirely first. Before the
+    // texts: a text just handed over keeps the socket non-empty for a moment, and the server asks again only
+    // at the next wake -- texts go out behind a frame regardless of what the socket holds.
     if (buffered == 0 && frame && c.frame_sent < frame_seq) {
       out->binary = true;
       out->bytes = *frame;
@@ -335,6 +331,12 @@ struct ConsoleNode::Impl {
       if (c.frame_sent > 0) frames_dropped += frame_seq - c.frame_sent - 1;
       c.frame_sent = frame_seq;
       ++frames_sent;
+      return true;
+    }
+    if (!c.texts.empty()) {
+      out->binary = false;
+      out->bytes = std::move(c.texts.front().json);
+      c.texts.pop_front();
       return true;
     }
     return false;
@@ -615,6 +617,7 @@ int ConsoleNode::run() {
   auto next_status_message = SteadyClock::now();
   auto next_component_status = SteadyClock::now() + kStatusPeriod;
   uint64_t bad_reported = 0;
+  int input_readers = -1;  // unknown yet: the first look logs it
   while (waitset.waitUntil(std::min(next_status_message, next_component_status))) {
     const double now_s = s.nowS();
     {
@@ -703,8 +706,17 @@ int ConsoleNode::run() {
       next_status_message = std::max(next_status_message + status_period, now);
     }
     if (now >= next_component_status) {
+      // Who reads the operator input (the input mapper): said when it changes, since an operator driving a
+      // console nobody listens to would see the arms stand still and not know why.
+      const int readers = s.input_writer->matchedReaders();
+      if (readers != input_readers) {
+        node::info("vpsc/operator_input: " + std::to_string(readers) + (readers == 1 ? " reader" : " readers") +
+                   (readers == 0 ? " (the input mapper does not run on this DDS domain?)" : ""));
+        input_readers = readers;
+      }
       uint64_t bad = 0;
-      const std::string text = s.statusText(&bad);
+      const std::string text = s.statusText(&bad) + "; operator input to " + std::to_string(readers) +
+                               (readers == 1 ? " reader" : " readers");
       // WARN while camera images are being skipped (the view has gaps); the counts ride in the heartbeat.
       status.update(bad > bad_reported ? vpsc_msgs_STATUS_WARN : vpsc_msgs_STATUS_OK, text);
       bad_reported = bad;

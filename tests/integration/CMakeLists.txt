@@ -137,3 +137,10 @@ vpsc_integration_script(foxglove.recordings_with_the_derived_channels_read_as_fo
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/foxglove_recording.sh ${CMAKE_BINARY_DIR} 195
   TIMEOUT 400 PASS "foxglove_recording: the exported session and a live recording made with --foxglove" FAIL "FAILED"
   PROPERTIES SKIP_RETURN_CODE 77)
+
+# ---- vpsc-console: a WebSocket client's packets become vpsc/operator_input once it holds control, and only
+# then (tests/integration/vpsc_console_input.sh; DDS domain 170, TCP port 18870; skipped, exit 77, without node
+# or tests/foxglove-check's ws) ----
+vpsc_integration_script(vpsc_console.publishes_operator_input_only_from_the_controlling_client
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/vpsc_console_input.sh ${CMAKE_BINARY_DIR} 170 18870
+  TIMEOUT 180 PASS "console-input: every check passed" PROPERTIES SKIP_RETURN_CODE 77)
