@@ -105,6 +105,7 @@ if [ "$cmd" = tls ]; then
   # of letters, digits and inner hyphens, at most 63 characters each, 253 in all; no wildcard).
   san="" ipv4='^(25[0-5]|2[0-4][0-9]|1[0-9][0-9]|[1-9]?[0-9])(\.(25[0-5]|2[0-4][0-9]|1[0-9][0-9]|[1-9]?[0-9])){3}$'
   label='[A-Za-z0-9]([A-Za-z0-9-]{0,61}[A-Za-z0-9])?'
+  [[ ! "$hosts" =~ (^,|,,|,$) ]] || die "tls: --hosts: an empty name in '$hosts' (give H1,H2,... without empty ones)"
   IFS=',' read -r -a host_list <<< "$hosts"
   [ ${#host_list[@]} -gt 0 ] || die "tls: --hosts: empty list"
   for h in "${host_list[@]}"; do
