@@ -283,9 +283,7 @@ struct ConsoleNode::Impl {
       core.open(id, r.remote, nowS(), wallNowNs(), &out);
       client_count = core.clients();
     }
-    node::info("client " + r.remote + " connected (client " + std::to_string(id) + "); " +
-               std::to_string(client_count.load()) + (client_count == 1 ? " client" : " clients"));
-    carryOut(out);
+    carryOut(out);  // ConsoleCore's log says who connected
   }
 
   void onMessage(web::ClientId id, const std::string& payload, bool binary) {
@@ -303,16 +301,13 @@ struct ConsoleNode::Impl {
 
   void onClose(web::ClientId id, const std::string& why) {
     console::Outbox out;
-    size_t n = 0;
     {
       std::lock_guard<std::mutex> lock(mutex);
       core.close(id, nowS(), wallNowNs(), &out);
       clients.erase(id);
-      n = core.clients();
-      client_count = n;
+      client_count = core.clients();
     }
-    node::info("client " + std::to_string(id) + " disconnected: " + why + "; " + std::to_string(n) +
-               (n == 1 ? " client" : " clients"));
+    node::info("client " + std::to_string(id) + "'s connection ended: " + why);  // ConsoleCore's log: who
     carryOut(out);
   }
 
