@@ -59,6 +59,7 @@ while [ $# -gt 0 ]; do
     "tls --hosts") [ -n "${2-}" ] || die "tls: --hosts needs a comma-separated list of addresses and names"; hosts="$2"; shift 2 ;;
     "bundle --out") out="${2:?--out needs a folder}"; shift 2 ;;
     "bundle --identities") bundle_ids="${2:?--identities needs a comma-separated list}"; shift 2 ;;
+    *" -h"|*" --help") usage; exit 0 ;;
     *) die "$cmd: unknown option '$1' (see --help)" ;;
   esac
 done
