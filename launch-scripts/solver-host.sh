@@ -36,7 +36,7 @@ while [ $# -gt 0 ]; do
     --console)  # its value is optional: the default address when the next word is another option or none
       if [ $# -ge 2 ] && [[ "$2" != -* ]]; then console="$2"; shift 2; else console="127.0.0.1:8443"; shift; fi ;;
     --security) [ -d "${2-}" ] || die "--security: no such folder '${2-}'"; security_dir="$2"; shift 2 ;;
-    -h|--help) sed -n '2,21p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,23p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) die "unknown option '$1' (see --help)" ;;
   esac
 done
