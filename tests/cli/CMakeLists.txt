@@ -604,7 +604,7 @@ vpsc_cli_test(vpsc_console.port_in_use_exits_2_naming_the_address
   PROPERTIES ENVIRONMENT "${VPSC_CONSOLE_ENV}")
 vpsc_cli_test(vpsc_console.https_needs_the_token
   COMMAND ${VPSC_CONSOLE_CHECK} https-token 18872 TIMEOUT 120
-  PASS "printed: https://127.0.0.1:18872/\\?token=[0-9a-f]+\nwithout token: 401\n.*wrong token: 401\nwith token: 200\nSet-Cookie: vpsc_console_token=[0-9a-f]+; Path=/; Secure; HttpOnly; SameSite=Strict\nthe page is HTML\nasset with the cookie: 200\nasset without: 401\nPOST: 405\nplain http: (000|none)\nconsole: exit status 0"
+  PASS "printed: https://127.0.0.1:18872/\\?token=[0-9a-f]+\nwithout token: 401\n.*wrong token: 401\nwith token: 200\nSet-Cookie: vpsc_console_token=[0-9a-f]+; Path=/; Secure; HttpOnly; SameSite=Strict\nthe page is HTML\nasset with the cookie: 200\nasset without: 401\nserved index.html as committed\nserved console.js as committed\nserved packet.js as committed\nserved console.css as committed\nserved favicon.svg as committed\nPOST: 405\nplain http: (000|none)\nconsole: exit status 0"
   PROPERTIES ENVIRONMENT "VPSC_DOMAIN_ID=171")
 vpsc_cli_test(vpsc_console.token_file_survives_restarts_and_must_be_private
   COMMAND ${VPSC_CONSOLE_CHECK} token-file 18873 TIMEOUT 120

@@ -11,8 +11,8 @@
 #   missing-certificate  a certificate file that does not exist: exit 2 naming it
 #   port-in-use       a second console on the port of a running one: exit 2 naming the address
 #   https-token       over HTTPS (curl --cacert): / without the token 401 naming the printed URL, with it 200
-#                     and the cookie, an asset with the cookie 200, a plain-HTTP request on the port gets no
-#                     page; SIGTERM ends it with 0
+#                     and the cookie, an asset with the cookie 200 (the committed file byte for byte), POST
+#                     405, a plain-HTTP request on the port gets no page; SIGTERM ends it with 0
 #   token-file        --token-file: made 0600, the same token after a restart; a file others may read, and
 #                     one that is no token, are refused (exit 2) naming it
 set -euo pipefail
@@ -116,6 +116,11 @@ https-token)
   grep -q -i '<html' "$tmp/page" && echo "the page is HTML"
   echo "asset with the cookie: $("${c[@]}" -o /dev/null -w '%{http_code}' -H "Cookie: vpsc_console_token=$token" "https://localhost:$port/console.js")"
   echo "asset without: $("${c[@]}" -o /dev/null -w '%{http_code}' "https://localhost:$port/console.js")"
+  # The page compiled in is the committed one, byte for byte (components/vpsc-console/embed_web.cmake).
+  for f in index.html console.js packet.js console.css favicon.svg; do
+    "${c[@]}" -o "$tmp/served" -H "Cookie: vpsc_console_token=$token" "https://127.0.0.1:$port/$f"
+    cmp -s "$tmp/served" "$root/components/vpsc-console/web/$f" && echo "served $f as committed" || echo "served $f DIFFERS"
+  done
   echo "POST: $("${c[@]}" -o /dev/null -w '%{http_code}' -X POST "$page")"
   # TLS only: a plain HTTP request on the port gets no page.
   plain="$(curl -s --max-time 10 -o /dev/null -w '%{http_code}' "http://127.0.0.1:$port/?token=$token" || true)"
