@@ -11,6 +11,7 @@
 #include <atomic>
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <map>
@@ -66,14 +67,34 @@ std::string openSslErrors() {
   return all;
 }
 
-/// The whole file, or a ConfigError "<what> FILE: cannot read: <reason>".
+/// The whole file, or a ConfigError "<what> FILE: cannot read: <reason>" (missing, unreadable, a directory,
+/// a device or FIFO, bigger than any PEM chain).
 std::string readPemFile(const std::string& what, const std::string& path) {
+  constexpr std::uintmax_t kMaxPemBytes = 1 << 20;
   if (path.empty()) throw ConfigError(what + ": no file given");
+  std::error_code fs_error;
+  const std::filesystem::file_status status = std::filesystem::status(path, fs_error);
+  if (status.type() == std::filesystem::file_type::not_found) {
+    throw ConfigError(what + " " + path + ": cannot read: No such file or directory");
+  }
+  if (fs_error) throw ConfigError(what + " " + path + ": cannot read: " + fs_error.message());
+  if (status.type() == std::filesystem::file_type::directory) {
+    throw ConfigError(what + " " + path + ": cannot read: it is a directory");
+  }
+  if (status.type() != std::filesystem::file_type::regular) {
+    throw ConfigError(what + " " + path + ": cannot read: not a regular file (a device, FIFO or socket)");
+  }
+  const std::uintmax_t size = std::filesystem::file_size(path, fs_error);
+  if (!fs_error && size > kMaxPemBytes) {
+    throw ConfigError(what + " " + path + ": cannot read: " + std::to_string(size) +
+                      " bytes, no PEM file is that big (at most 1 MiB)");
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ConfigError(what + " " + path + ": cannot read: " + std::strerror(errno));
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::ostringstream text;
+  text << in.rdbuf();
   if (in.bad()) throw ConfigError(what + " " + path + ": cannot read: " + std::strerror(errno));
-  return text;
+  return text.str();
 }
 
 /// The TLS context every connection shares: TLS 1.2 or newer, no compression, the chain and key loaded and

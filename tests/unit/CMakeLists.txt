@@ -70,3 +70,8 @@ vpsc_unit_test(ws_protocol LIBS vpsc_foxglove_protocol nlohmann_json::nlohmann_j
 vpsc_unit_test(http_message LIBS vpsc_base)
 # The web server as the Foxglove bridge uses it, against raw TCP clients on the loopback (no DDS).
 vpsc_unit_test(foxglove_websocket_server LIBS vpsc_web_server TIMEOUT 120)
+# The web server over TLS (certificates made with the openssl command line in the test) and plain: HTTP
+# through on_http, upgrades judged with the whole request, frames both ways, failed TLS handshakes, bad
+# certificate and key files, keepalive pings; its clients are standalone asio (with asio's ssl).
+vpsc_unit_test(web_server LIBS vpsc_web_server OpenSSL::SSL OpenSSL::Crypto TIMEOUT 120)
+target_compile_definitions(test_web_server PRIVATE ASIO_STANDALONE)
