@@ -30,6 +30,14 @@ std::string echo(const Json& value) {
   return text;
 }
 
+const char* typeName(const Json& v);
+
+// "an integer 7", "a string \"x\"", "null": what a client sent, for a refusal's why.
+std::string describe(const Json& v) {
+  if (v.is_null()) return "null";
+  return std::string(typeName(v)) + " " + echo(v);
+}
+
 const char* typeName(const Json& v) {
   // nlohmann's type_name() says "number" for every number; the page's author wants to know which.
   if (v.is_number_float()) return "a non-integer number";
@@ -484,7 +492,7 @@ void ConsoleCore::text(uint64_t client, const char* data, size_t size, double no
     refuse(client, c,
            {"text", "unknown_op",
             op_it == message.end() ? std::string("the message has no 'op' (e.g. \"ping\")")
-                                   : std::string("'op' is ") + typeName(*op_it) + " " + echo(*op_it) +
+                                   : std::string("'op' is ") + describe(*op_it) +
                                          ", expected a string"},
            now_s, out);
     return;
@@ -524,7 +532,7 @@ void ConsoleCore::text(uint64_t client, const char* data, size_t size, double no
       refuse(client, c,
              {op, "bad_member",
               name == message.end() ? std::string("hello without 'name' (a string of 1 to 40 printable characters)")
-                                    : std::string("'name' is ") + typeName(*name) + " " + echo(*name) +
+                                    : std::string("'name' is ") + describe(*name) +
                                           ", expected a string of 1 to 40 printable characters"},
              now_s, out);
       return;
@@ -598,7 +606,7 @@ void ConsoleCore::text(uint64_t client, const char* data, size_t size, double no
       refuse(client, c,
              {op, "bad_member",
               t == message.end() ? std::string("ping without 'clientTimeMs' (a number, ms)")
-                                 : std::string("'clientTimeMs' is ") + typeName(*t) + " " + echo(*t) +
+                                 : std::string("'clientTimeMs' is ") + describe(*t) +
                                        ", expected a finite number (ms)"},
              now_s, out);
       return;
@@ -625,7 +633,7 @@ void ConsoleCore::text(uint64_t client, const char* data, size_t size, double no
            {op, "bad_member",
             confirm == message.end() ? std::string("resetSafetyGate without 'confirm' (true, once the operator "
                                                    "confirmed)")
-                                     : std::string("'confirm' is ") + typeName(*confirm) + " " + echo(*confirm) +
+                                     : std::string("'confirm' is ") + describe(*confirm) +
                                            ", expected true"},
            now_s, out);
     return;

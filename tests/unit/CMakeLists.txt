@@ -67,3 +67,7 @@ vpsc_unit_test(ws_protocol LIBS vpsc_foxglove_protocol nlohmann_json::nlohmann_j
 
 # The Foxglove bridge's WebSocket transport against raw TCP clients on the loopback (no DDS).
 vpsc_unit_test(foxglove_websocket_server LIBS vpsc_foxglove_bridge_ws TIMEOUT 120)
+
+# ---- The browser operator console without a socket: HTTP rules, handshake, protocol, status, latency ----
+vpsc_unit_test(console_core LIBS vpsc_console nlohmann_json::nlohmann_json)
+vpsc_unit_test(console_status LIBS vpsc_console nlohmann_json::nlohmann_json)
