@@ -129,7 +129,7 @@ add_test(NAME fuzz.bounded_run_of_every_parser
   WORKING_DIRECTORY ${VPSC_TESTS_BINARY_DIR})
 set_tests_properties(fuzz.bounded_run_of_every_parser PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE SKIP_RETURN_CODE 77
   LABELS fuzz
-  PASS_REGULAR_EXPRESSION "fuzz_params: 30 s, .* nothing found.*fuzz_urdf: 30 s, .* nothing found.*fuzz_operator_packet: 30 s, .* nothing found.*fuzz_mcap: 30 s, .* nothing found.*fuzz_foxglove_protocol: 30 s, .* nothing found" FAIL_REGULAR_EXPRESSION "FOUND a problem|fails again")
+  PASS_REGULAR_EXPRESSION "fuzz_params: 30 s, .* nothing found.*fuzz_urdf: 30 s, .* nothing found.*fuzz_operator_packet: 30 s, .* nothing found.*fuzz_mcap: 30 s, .* nothing found.*fuzz_foxglove_protocol: 30 s, .* nothing found.*fuzz_console_input: 30 s, .* nothing found" FAIL_REGULAR_EXPRESSION "FOUND a problem|fails again")
 
 # ---- Every test has exactly one of the kind labels (the gtest cases too: read from ctest -N, after the
 # build has discovered them), and the checker itself refuses a listing with an unlabelled test ----

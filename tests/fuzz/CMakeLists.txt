@@ -31,9 +31,11 @@ add_library(vpsc_fuzz_code STATIC
   ${root}/solver/src/solver.cpp ${root}/solver/src/viewpoint_arbiter.cpp
   ${root}/solver/base/src/crc32.cpp ${root}/solver/formats/operator_packet.cpp
   ${root}/solver/formats/mcap.cpp ${root}/solver/formats/omgidl.cpp ${root}/solver/formats/bag_file.cpp
-  ${root}/solver/foxglove/ws_protocol.cpp)
+  ${root}/solver/foxglove/ws_protocol.cpp
+  ${root}/solver/console/console_core.cpp ${root}/solver/console/console_status.cpp
+  ${root}/solver/console/latency.cpp ${root}/solver/console/camera_frame.cpp)
 target_include_directories(vpsc_fuzz_code PUBLIC ${root}/solver/base/include ${root}/solver/include
-  ${root}/solver/formats ${root}/solver/foxglove)
+  ${root}/solver/formats ${root}/solver/foxglove ${root}/solver/console)
 target_include_directories(vpsc_fuzz_code SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
 target_compile_options(vpsc_fuzz_code PUBLIC ${sanitizers} PRIVATE -fsanitize=fuzzer-no-link)
 target_link_options(vpsc_fuzz_code PUBLIC ${sanitizers})
@@ -41,7 +43,7 @@ target_compile_definitions(vpsc_fuzz_code PUBLIC VPSC_PARAMS_DIR="${root}/params
 target_link_libraries(vpsc_fuzz_code PUBLIC Eigen3::Eigen yaml-cpp Threads::Threads NLopt::nlopt
   ${urdfdom_LIBRARIES} nlohmann_json::nlohmann_json)
 
-foreach(target params urdf operator_packet mcap foxglove_protocol)
+foreach(target params urdf operator_packet mcap foxglove_protocol console_input)
   add_executable(fuzz_${target} fuzz_${target}.cpp)
   target_compile_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
   target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets (clang, ASan + UBSan) and runs each: first every kept regression input
 # (tests/fuzz/regressions/TARGET/), then a bounded fuzzing run from seeds made of the project's own files.
-#   tests/fuzz/run.sh [--build-dir DIR] [--seconds S] [--targets params,urdf,operator_packet,mcap,foxglove_protocol]
+#   tests/fuzz/run.sh [--build-dir DIR] [--seconds S] [--targets params,urdf,operator_packet,mcap,foxglove_protocol,console_input]
 # Exit 0: nothing found; 1: a crash, a leak, a sanitizer report or a timeout (the input is saved as
 # DIR/artifacts/TARGET-crash-*; copy it into tests/fuzz/regressions/TARGET/ once fixed); 77: no clang or
 # libFuzzer here (skipped). Longer runs: --seconds 3600, or run build/fuzz/fuzz_TARGET by hand (libFuzzer's
@@ -9,7 +9,7 @@
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
-build_dir="$root/build/fuzz" seconds=30 targets="params,urdf,operator_packet,mcap,foxglove_protocol"
+build_dir="$root/build/fuzz" seconds=30 targets="params,urdf,operator_packet,mcap,foxglove_protocol,console_input"
 while [ $# -gt 0 ]; do
   case "$1" in
     --build-dir) build_dir="$2"; shift 2 ;;
@@ -21,8 +21,8 @@ while [ $# -gt 0 ]; do
 done
 [[ "$seconds" =~ ^[0-9]+$ ]] && [ "$seconds" -ge 1 ] || { echo "run.sh: --seconds: a whole number >= 1, got '$seconds'" >&2; exit 2; }
 for t in ${targets//,/ }; do
-  case "$t" in params|urdf|operator_packet|mcap|foxglove_protocol) ;;
-    *) echo "run.sh: --targets: unknown '$t' (valid: params, urdf, operator_packet, mcap, foxglove_protocol)" >&2; exit 2 ;;
+  case "$t" in params|urdf|operator_packet|mcap|foxglove_protocol|console_input) ;;
+    *) echo "run.sh: --targets: unknown '$t' (valid: params, urdf, operator_packet, mcap, foxglove_protocol, console_input)" >&2; exit 2 ;;
   esac
 done
 clang="$(command -v clang++ || true)"
@@ -40,7 +40,7 @@ cmake --build "$build_dir" --parallel "$(nproc)" > "$build_dir/build.log" 2>&1 |
 # Seeds from the project's own inputs; libFuzzer mutates from them.
 seeds="$build_dir/seeds"
 rm -rf "$seeds"
-mkdir -p "$seeds"/{params,urdf,operator_packet,mcap,foxglove_protocol} "$build_dir/artifacts"
+mkdir -p "$seeds"/{params,urdf,operator_packet,mcap,foxglove_protocol,console_input} "$build_dir/artifacts"
 prefixed() {  # prefixed BYTE FILE OUT: the params target's first byte picks the loader
   { printf "\\x$1"; cat "$2"; } > "$3"
 }
@@ -57,6 +57,9 @@ VPSC_FUZZ_WRITE_SEEDS="$seeds/operator_packet" "$build_dir/fuzz_operator_packet"
 # A client's session: subscribing, asking for parameters, misbehaving (the target's own record format).
 VPSC_FUZZ_WRITE_SEEDS="$seeds/foxglove_protocol" "$build_dir/fuzz_foxglove_protocol" -runs=0 \
   "$seeds/foxglove_protocol" > /dev/null 2>&1
+# The console's clients: one driving, viewers, misbehaving ones, HTTP requests (the target's record format).
+VPSC_FUZZ_WRITE_SEEDS="$seeds/console_input" "$build_dir/fuzz_console_input" -runs=0 \
+  "$seeds/console_input" > /dev/null 2>&1
 
 # Scratch files of the targets (their inputs as files) in the build folder, removed at the end.
 export TMPDIR="$build_dir/tmp"
