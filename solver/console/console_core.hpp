@@ -95,7 +95,9 @@ struct ConsoleOptions {
   bool tls = true;
   size_t max_clients = 8;              ///< WebSocket connections at once, [1, 64]
   size_t max_text_frame_bytes = 4096;  ///< a client's text frame's limit, [256, 65536]
-  double max_packet_rate_hz = 250.0;   ///< the controller's packets per second (sliding 1 s), (0, 2000]
+  /// The controller's packets per second, [1, 2000]: at most floor(this) well-formed packets in any sliding
+  /// second (duplicates and reordered ones count too: replaying fast is no way past it).
+  double max_packet_rate_hz = 250.0;
   /// A control tenure's PacketSequence: after this long without an accepted packet any sequence number
   /// starts a new stream, s, (0, 60] (input::PacketSequence).
   double restart_after_s = 1.0;
@@ -204,9 +206,10 @@ class ConsoleCore {
   /// A text frame of `size` bytes from `client` (bytes, not necessarily UTF-8). Ignored for an unknown
   /// client or one the console is closing.
   void text(uint64_t client, const char* data, size_t size, double now_s, int64_t wall_ns, Outbox* out);
-  /// A binary frame: one operator-input packet. Accepted only from the controller, decoded with
-  /// input::decodePacket, judged by the tenure's input::PacketSequence (at `now_s`) and the rate limit; an
-  /// accepted one is Outbox::OperatorInput stamped `wall_ns` (and recorded for the latency, at `now_s`).
+  /// A binary frame: one operator-input packet, judged in this order: from the controller (else
+  /// not_controller, whatever the bytes), input::decodePacket (its kinds), the rate limit (rate), the
+  /// tenure's input::PacketSequence at `now_s` (duplicate, order, jump). An accepted one is one
+  /// Outbox::OperatorInput stamped `wall_ns` (and its stamp recorded for the latency, at `now_s`).
   void binary(uint64_t client, const uint8_t* data, size_t size, double now_s, int64_t wall_ns, Outbox* out);
   /// The same, for a payload as the web server hands it over (web::WebHandlers::on_message).
   void text(uint64_t client, const std::string& payload, double now_s, int64_t wall_ns, Outbox* out) {
