@@ -76,3 +76,7 @@ vpsc_unit_test(foxglove_websocket_server LIBS vpsc_web_server TIMEOUT 120)
 # certificate and key files, keepalive pings; its clients are standalone asio (with asio's ssl).
 vpsc_unit_test(web_server LIBS vpsc_web_server OpenSSL::SSL OpenSSL::Crypto TIMEOUT 120)
 target_compile_definitions(test_web_server PRIVATE ASIO_STANDALONE)
+
+# ---- The browser operator console without a socket: HTTP rules, handshake, protocol, status, latency ----
+vpsc_unit_test(console_core LIBS vpsc_console nlohmann_json::nlohmann_json)
+vpsc_unit_test(console_status LIBS vpsc_console nlohmann_json::nlohmann_json)
