@@ -56,8 +56,16 @@ function showMessage(text, level = 'warn') {
 }
 
 // ---- the operator's name ----
+/// The console takes 1 to 40 code points without control characters, line separators or bidirectional
+/// overrides: anything else is dropped here rather than refused there.
+function allowedInName(c) {
+  const cp = c.codePointAt(0);
+  return !(cp < 0x20 || (cp >= 0x7f && cp <= 0x9f) || cp === 0x2028 || cp === 0x2029 ||
+           (cp >= 0x202a && cp <= 0x202e) || (cp >= 0x2066 && cp <= 0x2069));
+}
 function cleanName(text) {
-  return Array.from(String(text ?? '')).filter((c) => c >= ' ' && c !== '\u007f').join('').trim().slice(0, MAX_NAME_CHARS);
+  return Array.from(Array.from(String(text ?? '')).filter(allowedInName).join('').trim())
+    .slice(0, MAX_NAME_CHARS).join('');
 }
 function operatorName() { return cleanName($('operator-name').value); }
 
@@ -188,9 +196,9 @@ function parseFrame(buffer) {
   if (FRAME_HEADER_BYTES + length !== buffer.byteLength)
     return {error: `JPEG length ${length} does not match the frame's ${buffer.byteLength - FRAME_HEADER_BYTES} bytes`};
   return {
-    captureMs: Number(d.getBigUint64(8, true)) / 1e6,
-    receiveMs: Number(d.getBigUint64(16, true)) / 1e6,
-    sendMs: Number(d.getBigUint64(24, true)) / 1e6,
+    captureMs: Number(d.getBigInt64(8, true)) / 1e6,
+    receiveMs: Number(d.getBigInt64(16, true)) / 1e6,
+    sendMs: Number(d.getBigInt64(24, true)) / 1e6,
     width: d.getUint32(32, true), height: d.getUint32(36, true),
     jpeg: new Uint8Array(buffer, FRAME_HEADER_BYTES, length),
   };
@@ -468,7 +476,7 @@ async function enterVr() {
     XRWebGLLayer: window.XRWebGLLayer,
     makeCanvas: () => document.createElement('canvas'),
     getImage: () => view.bitmap,
-    getAlarm: () => !!(lastOverlay && (lastOverlay.toolHidden || lastOverlay.gateLatched || lastOverlay.noLink)),
+    getAlarm: () => !!(lastOverlay && (lastOverlay.toolHidden || lastOverlay.gateLatched)),
     onControllers: (controllers) => {
       lastControllers = controllers;
       if (!mayDrive() || !session.visible) return;
