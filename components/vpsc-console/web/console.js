@@ -487,6 +487,13 @@ async function enterVr() {
     onVisibility: (visible) => { if (!visible) stopInput('the headset view is hidden'); },
     onEnd: () => {
       stopInput('the VR session ended');
+      // The virtual hands go on from where the controllers were: no jump (the mapper would take one for a
+      // tracking glitch) when the keyboard or a gamepad takes over.
+      if (lastControllers) {
+        const [right, left] = lastControllers;
+        hands = {...hands, right: {position: [...right.position], orientation: [...right.orientation]},
+                 left: {position: [...left.position], orientation: [...left.orientation]}, nudgeOffset: [0, 0, 0], look: [0, 0]};
+      }
       xrSession = null;
       figures.xrActive = false;
       $('enter-vr').textContent = 'Enter VR';
