@@ -59,6 +59,7 @@ while [ $# -gt 0 ]; do
     "tls --hosts") [ -n "${2-}" ] || die "tls: --hosts needs a comma-separated list of addresses and names"; hosts="$2"; shift 2 ;;
     "bundle --out") out="${2:?--out needs a folder}"; shift 2 ;;
     "bundle --identities") bundle_ids="${2:?--identities needs a comma-separated list}"; shift 2 ;;
+    *" -h"|*" --help") usage; exit 0 ;;
     *) die "$cmd: unknown option '$1' (see --help)" ;;
   esac
 done
@@ -105,6 +106,7 @@ if [ "$cmd" = tls ]; then
   # of letters, digits and inner hyphens, at most 63 characters each, 253 in all; no wildcard).
   san="" ipv4='^(25[0-5]|2[0-4][0-9]|1[0-9][0-9]|[1-9]?[0-9])(\.(25[0-5]|2[0-4][0-9]|1[0-9][0-9]|[1-9]?[0-9])){3}$'
   label='[A-Za-z0-9]([A-Za-z0-9-]{0,61}[A-Za-z0-9])?'
+  [[ ! "$hosts" =~ (^,|,,|,$) ]] || die "tls: --hosts: an empty name in '$hosts' (give H1,H2,... without empty ones)"
   IFS=',' read -r -a host_list <<< "$hosts"
   [ ${#host_list[@]} -gt 0 ] || die "tls: --hosts: empty list"
   for h in "${host_list[@]}"; do

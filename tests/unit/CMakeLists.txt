@@ -8,9 +8,10 @@ foreach(name robot_model params objectives solver no_allocation visibility arbit
 endforeach()
 vpsc_unit_test(geometry LIBS vpsc_solver fcl)  # fcl: the reference distances
 
-# Every params/nodes/*.yaml loads (the seven node params structs here; the other four nodes' in their tests).
+# Every params/nodes/*.yaml loads (the eight node params structs here; the other four nodes' in their tests).
 vpsc_unit_test(node_params LIBS vpsc_robot_sim_params vpsc_camera_sim_params vpsc_camera_capture_params
-  vpsc_visibility_params vpsc_monitor_params vpsc_input_bridge_params vpsc_foxglove_bridge_params vpsc_node_core)
+  vpsc_visibility_params vpsc_monitor_params vpsc_input_bridge_params vpsc_foxglove_bridge_params
+  vpsc_console_params vpsc_node_core)
 
 # The DDS domain from VPSC_DOMAIN_ID (components/runtime/dds.cpp): no participant, no child process.
 vpsc_unit_test(dds_domain LIBS vpsc_node_core TIMEOUT 60)
@@ -70,3 +71,12 @@ vpsc_unit_test(ws_protocol LIBS vpsc_foxglove_protocol nlohmann_json::nlohmann_j
 vpsc_unit_test(http_message LIBS vpsc_base)
 # The web server as the Foxglove bridge uses it, against raw TCP clients on the loopback (no DDS).
 vpsc_unit_test(foxglove_websocket_server LIBS vpsc_web_server TIMEOUT 120)
+# The web server over TLS (certificates made with the openssl command line in the test) and plain: HTTP
+# through on_http, upgrades judged with the whole request, frames both ways, failed TLS handshakes, bad
+# certificate and key files, keepalive pings; its clients are standalone asio (with asio's ssl).
+vpsc_unit_test(web_server LIBS vpsc_web_server OpenSSL::SSL OpenSSL::Crypto TIMEOUT 120)
+target_compile_definitions(test_web_server PRIVATE ASIO_STANDALONE)
+
+# ---- The browser operator console without a socket: HTTP rules, handshake, protocol, status, latency ----
+vpsc_unit_test(console_core LIBS vpsc_console nlohmann_json::nlohmann_json)
+vpsc_unit_test(console_status LIBS vpsc_console nlohmann_json::nlohmann_json)
