@@ -123,8 +123,11 @@ async function main() {
   // The counts in the status.
   await sleep(500);
   const refused = a.last("status").console.refused || {};
-  for (const kind of [...cases.map((c) => c[1]), "not_controller", "reset_not_controller", "token", "origin", "subprotocol"]) {
+  for (const kind of [...cases.map((c) => c[1]), "not_controller", "reset_not_controller"]) {
     if (!((refused[kind] || 0) > (refusedBefore[kind] || 0))) fail(`status console.refused.${kind} = ${refused[kind]} (was ${refusedBefore[kind]}): not counted`);
+  }
+  for (const [kind, n] of [["token", 2], ["origin", 1], ["subprotocol", 1]]) {
+    if (!((refused[kind] || 0) >= n)) fail(`status console.refused.${kind} = ${refused[kind]}: the ${n} refused upgrades not counted`);
   }
   say(`status console.refused: ${JSON.stringify(refused)}`);
 
