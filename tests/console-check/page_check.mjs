@@ -77,7 +77,9 @@ async function main() {
   const a = await openConsole(browser, { url: args.url, token: args.token, name: "operator A" });
   const framesAt = async (p) => p.evaluate(() => window.vpscConsole.framesShown);
   const f0 = await framesAt(a.page);
-  await waitFor(async () => (await framesAt(a.page)) >= f0 + 10, 30000, "10 more camera frames shown",
+  // (A few: the renderer runs at a lower priority than the graph, and beside two busy processes it can fall
+  // to a frame every few seconds.)
+  await waitFor(async () => (await framesAt(a.page)) >= f0 + 3, 60000, "3 more camera frames shown",
     async () => JSON.stringify(await consoleState(a.page)));
   if ((await a.page.url()).includes("token=")) fail(`the address bar still shows the token: ${a.page.url()}`);
   await waitFor(async () => (await a.page.textContent("#mode")).trim() && (await a.page.textContent("#gate")).trim(),
@@ -103,6 +105,17 @@ async function main() {
   await sleep(1000);
   const shot1 = await view.screenshot();
   say(`two screenshots of #view 1 s apart before any motion are ${shot0.equals(shot1) ? "identical" : "different (the auto mode moves the camera)"}`);
+  // The picture for the docs: control held, the clutch held after a short move right, the arm caught up.
+  if (args["save-screenshot"]) {
+    await a.page.keyboard.down("Space");
+    await sleep(250);
+    await hold(a.page, "KeyD", 300);
+    await sleep(1500);
+    await a.page.screenshot({ path: args["save-screenshot"] });
+    await a.page.keyboard.up("Space");
+    await sleep(250);
+    say(`the console with control and the clutch held saved to ${args["save-screenshot"]}`);
+  }
   // Each direction in three tries, each with its own clutch press (a try the browser's stalled timer turned
   // into a mapper timeout only costs that try: lib.mjs judgeMotionTries).
   const motions = [];
@@ -119,10 +132,6 @@ async function main() {
     }
     motions.push({ what, windows, axis });
   }
-  if (args["save-screenshot"]) {
-    await a.page.screenshot({ path: args["save-screenshot"] });
-    say(`the console with control held saved to ${args["save-screenshot"]}`);
-  }
   await a.page.keyboard.down("Space");
   await sleep(250);
   await a.page.keyboard.down("KeyD");
@@ -130,9 +139,9 @@ async function main() {
   const released = nowNs();
   await a.page.keyboard.up("Space");
   await a.page.keyboard.up("KeyD");
-  await sleep(1500);
-  const shot2 = await view.screenshot();
-  if (shot2.equals(shot1)) fail("the screenshot of #view did not change while the arm camera moved");
+  const framesAfterMotion = await framesAt(a.page);
+  await waitFor(async () => (await framesAt(a.page)) >= framesAfterMotion + 1 && !(await view.screenshot()).equals(shot1), 60000,
+    "a screenshot of #view different from the one before the arm camera moved, after a frame since the motion");
   say("the screenshot of #view changed as the arm camera moved");
 
   // 5. Blur and hidden: the page releases and then sends nothing.
