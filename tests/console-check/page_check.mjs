@@ -139,6 +139,7 @@ async function main() {
   const released = nowNs();
   await a.page.keyboard.up("Space");
   await a.page.keyboard.up("KeyD");
+  await sleep(1200);  // the goal must stay still for 1 s after the release (judged below) before the next press
   const framesAfterMotion = await framesAt(a.page);
   await waitFor(async () => (await framesAt(a.page)) >= framesAfterMotion + 1 && !(await view.screenshot()).equals(shot1), 60000,
     "a screenshot of #view different from the one before the arm camera moved, after a frame since the motion");
