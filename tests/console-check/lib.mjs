@@ -301,12 +301,20 @@ export function judgeMotion(args) {
 /// right direction, and at least one must have moved. A try without motion is only reported: on a busy
 /// machine the browser's input timer can stall beyond the mapper's 0.25 s timeout, and the mapper then holds
 /// and wants a fresh clutch press (as it must) -- the direction is what is judged here, never the timing.
-export function judgeMotionTries({ what, windows, ...rest }) {
+/// `inputs` (vpsc/operator_input rows, optional): each try's longest gap between two samples is reported.
+export function judgeMotionTries({ what, windows, inputs = null, ...rest }) {
   const verdicts = windows.map((w, i) => motionVerdict({ ...rest, what: `${what}, try ${i + 1}`, fromNs: w.from, toNs: w.to }));
-  for (const v of verdicts) {
+  verdicts.forEach((v, i) => {
     if (v.moved && !v.ok) fail(v.why);
-    say(v.ok ? v.why : `${v.why}: not judged (no motion in this try)`);
-  }
+    let gap = "";
+    if (inputs) {
+      const t = inputs.filter((r) => r.log_time_ns >= windows[i].from && r.log_time_ns <= windows[i].to).map((r) => r.log_time_ns);
+      let longest = 0n;
+      for (let k = 1; k < t.length; k++) if (t[k] - t[k - 1] > longest) longest = t[k] - t[k - 1];
+      gap = `; ${t.length} operator inputs, the longest gap ${(Number(longest) / 1e6).toFixed(0)} ms`;
+    }
+    say(v.ok ? `${v.why}${gap}` : `${v.why}${gap}: not judged (no motion in this try)`);
+  });
   if (!verdicts.some((v) => v.ok)) fail(`${what}: the EE goal did not move in any of ${windows.length} tries: ${verdicts.map((v) => v.why).join(" // ")}`);
 }
 

@@ -194,7 +194,7 @@ async function main() {
   const statuses = recorder.rows("vpsc/component_status");
   if (!eeGoals.length || !cameraPoses.length) fail(`the recording has ${eeGoals.length} EE goals and ${cameraPoses.length} camera poses`);
   if (eeGoals[0].log_time_ns > motions[0].windows[0].from) fail("the recorder saw its first EE goal only after the first key press");
-  for (const m of motions) judgeMotionTries({ what: `keyboard ${m.what}`, eeGoals, cameraPoses, windows: m.windows, opticalAxis: m.axis, statuses });
+  for (const m of motions) judgeMotionTries({ what: `keyboard ${m.what}`, eeGoals, cameraPoses, windows: m.windows, opticalAxis: m.axis, statuses, inputs });
   const times = [];
   times.push(judgeHold({ what: "Space released", eeGoals, fromNs: released, limitS: 2 }));
   for (const s of [blur, hidden]) {
