@@ -106,15 +106,21 @@ async function main() {
   const shot1 = await view.screenshot();
   say(`two screenshots of #view 1 s apart before any motion are ${shot0.equals(shot1) ? "identical" : "different (the auto mode moves the camera)"}`);
   // The picture for the docs: control held, the clutch held after a short move right, the arm caught up.
+  // (A few tries: the picture is taken when the overlay says "engaged"; a stalled input timer costs a try.)
   if (args["save-screenshot"]) {
-    await a.page.keyboard.down("Space");
-    await sleep(250);
-    await hold(a.page, "KeyD", 300);
-    await sleep(1500);
-    await a.page.screenshot({ path: args["save-screenshot"] });
-    await a.page.keyboard.up("Space");
-    await sleep(250);
-    say(`the console with control and the clutch held saved to ${args["save-screenshot"]}`);
+    let engaged = false;
+    for (let t = 0; t < 5 && !engaged; t++) {
+      await a.page.keyboard.down("Space");
+      await sleep(250);
+      await hold(a.page, "KeyD", 300);
+      const end = Date.now() + 3000;
+      while (Date.now() < end && !(engaged = /^Input: engaged/.test((await a.page.textContent("#input-link")).trim()))) await sleep(100);
+      if (engaged) await a.page.screenshot({ path: args["save-screenshot"] });
+      await a.page.keyboard.up("Space");
+      await sleep(250);
+    }
+    say(`the console with control ${engaged ? "and the clutch held (engaged) " : "held (the mapper never said engaged: not saved) "}` +
+      `${engaged ? `saved to ${args["save-screenshot"]}` : ""}`);
   }
   // Each direction in three tries, each with its own clutch press (a try the browser's stalled timer turned
   // into a mapper timeout only costs that try: lib.mjs judgeMotionTries).
