@@ -60,8 +60,9 @@ struct WebServerOptions {
   /// yet answered) held at once; one more is closed at once, unread. Each holds a file descriptor until it
   /// opens, is answered, fails or times out.
   size_t max_handshaking = 64;
-  /// A connection that has not completed its handshakes (TLS and HTTP) by then is dropped (websocketpp's open
-  /// handshake timeout; it bounds a plain HTTP request's wait too).
+  /// A connection that has not sent its whole request (upgrade or plain HTTP) by then, counted from the end of
+  /// its TLS handshake if any, is dropped (websocketpp's open handshake timeout). The TLS handshake itself has
+  /// websocketpp's fixed 5 s (its post-init timeout); one that takes longer fails and is counted.
   long open_handshake_timeout_ms = 5000;
   /// A bigger client frame closes it (1009 message too big); also the largest HTTP request body read.
   size_t max_incoming_frame_bytes = 64 << 10;

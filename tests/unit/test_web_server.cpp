@@ -614,6 +614,18 @@ TEST_F(WebServerTls, PlainClientsOnTheTlsPortAreDroppedAndCountedWhileATlsClient
   EXPECT_EQ(h.count(h.closes), 0u);
 }
 
+TEST_F(WebServerTls, AConnectionThatNeverStartsItsTlsHandshakeIsDroppedAndCounted) {
+  Harness h(Harness::tlsOptions());
+  Client idle(h.server->port());  // connects, sends nothing: websocketpp's 5 s TLS handshake limit ends it
+  ASSERT_TRUE(idle.ok()) << idle.error();
+  idle.readToEnd();
+  EXPECT_TRUE(idle.ended());
+  ASSERT_TRUE(waitFor([&] { return h.server->tlsHandshakeFailures() == 1; })) << h.server->tlsHandshakeFailures();
+  Client later(h.server->port(), certs.ca());
+  ASSERT_TRUE(later.ok()) << later.error();
+  EXPECT_EQ(later.request("GET", "/hello?who=later").rfind("HTTP/1.1 200 OK", 0), 0u);
+}
+
 TEST_F(WebServerTls, BadCertificateOrKeyFilesAreConfigErrorsNamingTheFile) {
   struct Case {
     const char* what;
