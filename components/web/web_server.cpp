@@ -112,7 +112,8 @@ std::shared_ptr<SslContext> makeTlsContext(const TlsFiles& files) {
     throw ConfigError(key_what + " " + files.private_key_file +
                       ": the key is encrypted; give an unencrypted PEM key (readable only by its user)");
   }
-  if (key_text.find("-----BEGIN") == std::string::npos || key_text.find("PRIVATE KEY-----") == std::string::npos) {
+  if (key_text.find("-----BEGIN") == std::string::npos ||
+      key_text.find("PRIVATE KEY-----") == std::string::npos) {
     throw ConfigError(key_what + " " + files.private_key_file +
                       ": no PEM private key in it (expected '-----BEGIN PRIVATE KEY-----')");
   }
@@ -138,7 +139,8 @@ std::shared_ptr<SslContext> makeTlsContext(const TlsFiles& files) {
   if (SSL_CTX_use_PrivateKey_file(native, files.private_key_file.c_str(), SSL_FILETYPE_PEM) != 1) {
     const std::string why = openSslErrors();
     // OpenSSL checks a key against the certificate already loaded as it loads it.
-    if (why.find("values mismatch") != std::string::npos || why.find("key values mismatch") != std::string::npos) {
+    if (why.find("values mismatch") != std::string::npos ||
+        why.find("key values mismatch") != std::string::npos) {
       throw ConfigError(key_what + " " + files.private_key_file + ": does not match the certificate in " +
                         files.certificate_chain_file);
     }
@@ -184,7 +186,8 @@ void checkOptions(const WebServerOptions& o) {
     if (!ok) throw ConfigError("web server option " + what);
   };
   need(o.max_clients >= 1, "max_clients = " + std::to_string(o.max_clients) + ": must be at least 1");
-  need(o.max_handshaking >= 1, "max_handshaking = " + std::to_string(o.max_handshaking) + ": must be at least 1");
+  need(o.max_handshaking >= 1,
+       "max_handshaking = " + std::to_string(o.max_handshaking) + ": must be at least 1");
   need(o.open_handshake_timeout_ms > 0,
        "open_handshake_timeout_ms = " + std::to_string(o.open_handshake_timeout_ms) + ": must be > 0");
   need(o.max_incoming_frame_bytes > 0, "max_incoming_frame_bytes = 0: must be > 0");
@@ -327,7 +330,8 @@ struct ServerImpl final : WebServer::Impl {
     http::Request request;
     request.method = r.get_method();
     request.target = r.get_uri();
-    for (const auto& [name, value] : r.get_headers()) request.headers.emplace_back(http::asciiLower(name), value);
+    for (const auto& [name, value] : r.get_headers())
+      request.headers.emplace_back(http::asciiLower(name), value);
     request.remote = remoteOf(c);
     request.tls = kTls;
     return request;
@@ -338,10 +342,12 @@ struct ServerImpl final : WebServer::Impl {
   void applyResponse(const ConnectionPtr& c, const http::Response& response, bool head_only) {
     for (const auto& [name, value] : response.headers) {
       if (!headerIsSendable(name, value)) {
-        applyResponse(c,
-                      http::Response{500, "internal error: a response header field ('" + name + "') is not sendable\n",
-                                     {{"Content-Type", "text/plain; charset=utf-8"}}},
-                      head_only);
+        applyResponse(
+            c,
+            http::Response{500,
+                           "internal error: a response header field ('" + name + "') is not sendable\n",
+                           {{"Content-Type", "text/plain; charset=utf-8"}}},
+            head_only);
         return;
       }
     }
@@ -371,13 +377,16 @@ struct ServerImpl final : WebServer::Impl {
     try {
       accepted = handlers.judge_handshake(request, offered, &selected, &refusal);
     } catch (const std::exception& e) {
-      refusal = http::Response{500, std::string("internal error judging the request: ") + e.what() + "\n", {}};
+      refusal =
+          http::Response{500, std::string("internal error judging the request: ") + e.what() + "\n", {}};
       accepted = false;
     }
     if (accepted && !selected.empty() &&
         std::find(offered.begin(), offered.end(), selected) == offered.end()) {
-      refusal = http::Response{500, "internal error: the subprotocol selected ('" + selected +
-                                        "') is not one the client offered\n", {}};
+      refusal = http::Response{
+          500,
+          "internal error: the subprotocol selected ('" + selected + "') is not one the client offered\n",
+          {}};
       accepted = false;
     }
     if (!accepted) {
@@ -400,7 +409,8 @@ struct ServerImpl final : WebServer::Impl {
     try {
       response = handlers.on_http(request);
     } catch (const std::exception& e) {
-      response = http::Response{500, std::string("internal error: ") + e.what() + "\n",
+      response = http::Response{500,
+                                std::string("internal error: ") + e.what() + "\n",
                                 {{"Content-Type", "text/plain; charset=utf-8"}}};
     }
     applyResponse(c, response, request.method == "HEAD");
@@ -419,8 +429,8 @@ struct ServerImpl final : WebServer::Impl {
     }
     if (clients.size() >= options.max_clients) {
       // Accepted only to say why: a refused handshake shows a client nothing but "400".
-      const std::string why =
-          options.name + ": at most " + std::to_string(options.max_clients) + " clients at once (max_clients)";
+      const std::string why = options.name + ": at most " + std::to_string(options.max_clients) +
+                              " clients at once (max_clients)";
       c->close(websocketpp::close::status::try_again_later, why, ec);
       refused(remoteOf(c), "closed at once (1013): " + why);
       return;
@@ -785,7 +795,8 @@ struct ServerImpl final : WebServer::Impl {
 WebServer::WebServer(WebServerOptions options, WebHandlers handlers) {
   checkOptions(options);
   if (options.tls) {
-    impl_ = std::make_unique<ServerImpl<websocketpp::config::asio_tls>>(std::move(options), std::move(handlers));
+    impl_ =
+        std::make_unique<ServerImpl<websocketpp::config::asio_tls>>(std::move(options), std::move(handlers));
   } else {
     impl_ = std::make_unique<ServerImpl<websocketpp::config::asio>>(std::move(options), std::move(handlers));
   }

@@ -1,8 +1,8 @@
-// The project's HTTP(S) and WebSocket server: a websocketpp server (standalone asio) on one thread of its own,
-// plain or TLS, knowing nothing of what it carries. It judges each WebSocket upgrade with the whole request
-// through a callback, answers plain HTTP requests through another, hands each client's frames to callbacks
-// and pulls what it sends from the caller's per-client queues. The Foxglove bridge and the browser console
-// (vpsc-console) both serve through it. This header is free of websocketpp, so its users stay C++20;
+// The project's HTTP(S) and WebSocket server: a websocketpp server (standalone asio) on one thread of its
+// own, plain or TLS, knowing nothing of what it carries. It judges each WebSocket upgrade with the whole
+// request through a callback, answers plain HTTP requests through another, hands each client's frames to
+// callbacks and pulls what it sends from the caller's per-client queues. The Foxglove bridge and the browser
+// console (vpsc-console) both serve through it. This header is free of websocketpp, so its users stay C++20;
 // web_server.cpp is the one C++17 translation unit (websocketpp 0.8 does not compile under C++20).
 //
 // Threads: every callback runs on the server thread. wake(), close(), stop() and the counters may be called
@@ -60,9 +60,9 @@ struct WebServerOptions {
   /// yet answered) held at once; one more is closed at once, unread. Each holds a file descriptor until it
   /// opens, is answered, fails or times out.
   size_t max_handshaking = 64;
-  /// A connection that has not sent its whole request (upgrade or plain HTTP) by then, counted from the end of
-  /// its TLS handshake if any, is dropped (websocketpp's open handshake timeout). The TLS handshake itself has
-  /// websocketpp's fixed 5 s (its post-init timeout); one that takes longer fails and is counted.
+  /// A connection that has not sent its whole request (upgrade or plain HTTP) by then, counted from the end
+  /// of its TLS handshake if any, is dropped (websocketpp's open handshake timeout). The TLS handshake itself
+  /// has websocketpp's fixed 5 s (its post-init timeout); one that takes longer fails and is counted.
   long open_handshake_timeout_ms = 5000;
   /// A bigger client frame closes it (1009 message too big); also the largest HTTP request body read.
   size_t max_incoming_frame_bytes = 64 << 10;
@@ -127,8 +127,8 @@ class WebServer {
   /// Reads the TLS files (if any), binds and listens (before start()). Throws vpsc::ConfigError:
   /// "address 127.0.0.1:8765: in use" when another process listens there, "address A:P: cannot listen:
   /// <reason>" for any other failure; for TLS, "TLS certificate chain FILE: <what is wrong>" (missing,
-  /// unreadable, not PEM, no certificate in it), "TLS private key FILE: <what is wrong>" (missing, unreadable,
-  /// not a PEM key, encrypted, does not match the certificate).
+  /// unreadable, not PEM, no certificate in it), "TLS private key FILE: <what is wrong>" (missing,
+  /// unreadable, not a PEM key, encrypted, does not match the certificate).
   void listen();
   /// listen() reporting the error through `error` (its message as listen()'s exception would say it) instead
   /// of throwing; false on failure.

@@ -1,8 +1,9 @@
 // The web server (components/web/web_server.hpp) as the Foxglove bridge uses it (plain WebSocket, named
-// vpsc-foxglove-bridge) against raw TCP clients on the loopback, in-process: the subprotocol handshake (HTTP 400 with the reason, or the
-// chosen one), a port in use, the client limit's close reason, and the back-pressure -- a client that reads
-// nothing holds at most the socket threshold plus one frame inside websocketpp while a reading client keeps
-// getting its frames. Every wait is for a condition (with a generous limit), never a timing.
+// vpsc-foxglove-bridge) against raw TCP clients on the loopback, in-process: the subprotocol handshake
+// (HTTP 400 with the reason, or the chosen one), a port in use, the client limit's close reason, and the
+// back-pressure -- a client that reads nothing holds at most the socket threshold plus one frame inside
+// websocketpp while a reading client keeps getting its frames. Every wait is for a condition (with a generous
+// limit), never a timing.
 #include <arpa/inet.h>
 #include <gtest/gtest.h>
 #include <netinet/in.h>
@@ -188,8 +189,8 @@ struct Harness {
     o.max_handshaking = max_handshaking;
     o.open_handshake_timeout_ms = open_handshake_timeout_ms;
     WebHandlers h;
-    h.judge_handshake = [](const http::Request&, const std::vector<std::string>& offered, std::string* selected,
-                           http::Response* refusal) {
+    h.judge_handshake = [](const http::Request&, const std::vector<std::string>& offered,
+                           std::string* selected, http::Response* refusal) {
       for (const std::string& p : offered) {
         if (p == "foxglove.sdk.v1" || p == "foxglove.websocket.v1") {
           *selected = p;

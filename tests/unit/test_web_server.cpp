@@ -74,7 +74,8 @@ class Certificates {
     }
     dir = pattern;
     const std::string script =
-        "set -e; cd '" + dir + "'\n"
+        "set -e; cd '" + dir +
+        "'\n"
         "openssl ecparam -name prime256v1 -genkey -noout -out ca.key.pem\n"
         "openssl req -x509 -new -key ca.key.pem -sha256 -days 2 -subj '/O=vpsc/CN=vpsc test CA' -out ca.pem\n"
         "openssl ecparam -name prime256v1 -genkey -noout -out server.key.pem\n"
@@ -176,7 +177,8 @@ class Client {
   /// One HTTP request (the server answers and closes): the whole response.
   std::string request(const std::string& method, const std::string& target,
                       const std::string& extra_headers = "") {
-    if (!write(method + " " + target + " HTTP/1.1\r\nHost: 127.0.0.1\r\n" + extra_headers + "\r\n")) return {};
+    if (!write(method + " " + target + " HTTP/1.1\r\nHost: 127.0.0.1\r\n" + extra_headers + "\r\n"))
+      return {};
     return readToEnd();
   }
 
@@ -234,7 +236,8 @@ class Client {
         }
         return f;
       }
-      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(until - std::chrono::steady_clock::now());
+      const auto left =
+          std::chrono::duration_cast<std::chrono::milliseconds>(until - std::chrono::steady_clock::now());
       if (left.count() <= 0 || !readSome(left)) return {};
     }
   }
@@ -253,7 +256,8 @@ class Client {
   /// Runs one asynchronous operation, started by `start(handler)`, to its end or for `timeout` at most
   /// (then cancelled: asio::error::timed_out).
   template <class Start>
-  asio::error_code run(Start&& start, std::chrono::milliseconds timeout = kPatience, size_t* transferred = nullptr) {
+  asio::error_code run(Start&& start, std::chrono::milliseconds timeout = kPatience,
+                       size_t* transferred = nullptr) {
     bool done = false;
     asio::error_code result;
     size_t n = 0;
@@ -348,7 +352,8 @@ struct Harness {
         judged.push_back(request);
       }
       if (request.queryParam("token") != kToken && request.cookie("vpsc_console_token") != kToken) {
-        *refusal = {401, "open the URL vpsc-console printed\n", {{"Content-Type", "text/plain"}, {"X-Why", "token"}}};
+        *refusal = {
+            401, "open the URL vpsc-console printed\n", {{"Content-Type", "text/plain"}, {"X-Why", "token"}}};
         return false;
       }
       const std::string origin = request.header("origin");
@@ -369,8 +374,10 @@ struct Harness {
       h.on_http = [this](const http::Request& request) {
         std::lock_guard<std::mutex> lock(mutex);
         http_requests.push_back(request);
-        if (request.path() == "/split") return http::Response{200, "x", {{"X-Bad", "a\r\nSet-Cookie: evil=1"}}};
-        return http::Response{200, "hello " + request.queryParam("who") + "\n",
+        if (request.path() == "/split")
+          return http::Response{200, "x", {{"X-Bad", "a\r\nSet-Cookie: evil=1"}}};
+        return http::Response{200,
+                              "hello " + request.queryParam("who") + "\n",
                               {{"Content-Type", "text/plain; charset=utf-8"}, {"Cache-Control", "no-store"}}};
       };
     }
@@ -523,7 +530,8 @@ TEST_F(WebServerTls, AnAcceptedUpgradeSeesPathQueryAndCookieAndFramesGoBothWays)
   // The token in the query instead, no Origin header (not a browser): accepted too.
   Client query_client(h.server->port(), certs.ca());
   ASSERT_TRUE(query_client.ok()) << query_client.error();
-  EXPECT_EQ(query_client.handshake(std::string("/ws?token=") + Harness::kToken, "vpsc.console.v1").rfind("HTTP/1.1 101", 0),
+  EXPECT_EQ(query_client.handshake(std::string("/ws?token=") + Harness::kToken, "vpsc.console.v1")
+                .rfind("HTTP/1.1 101", 0),
             0u);
   ASSERT_TRUE(waitFor([&] { return h.count(h.opened) == 2; }));
   EXPECT_EQ(h.server->clientCount(), 2u);
@@ -540,10 +548,12 @@ TEST_F(WebServerTls, RefusedUpgradesGetTheirStatusHeadersAndBody) {
       {"no token", "/ws", "vpsc.console.v1", "", "HTTP/1.1 401 Unauthorized\r\n", "X-Why: token\r\n",
        "open the URL vpsc-console printed\n"},
       {"a wrong token", "/ws?token=00000000000000000000000000000000", "vpsc.console.v1", "",
-       "HTTP/1.1 401 Unauthorized\r\n", "Content-Type: text/plain\r\n", "open the URL vpsc-console printed\n"},
+       "HTTP/1.1 401 Unauthorized\r\n", "Content-Type: text/plain\r\n",
+       "open the URL vpsc-console printed\n"},
       {"another site's Origin", "/ws", "vpsc.console.v1", withCookie() + "Origin: https://evil.example\r\n",
        "HTTP/1.1 403 Forbidden\r\n", "Content-Type: text/plain\r\n", "cross-origin WebSocket refused\n"},
-      {"another subprotocol", "/ws", "chat", withCookie(), "HTTP/1.1 400 Bad Request\r\n", "", "vpsc.console.v1 wanted\n"},
+      {"another subprotocol", "/ws", "chat", withCookie(), "HTTP/1.1 400 Bad Request\r\n", "",
+       "vpsc.console.v1 wanted\n"},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.what);
@@ -580,7 +590,8 @@ TEST_F(WebServerTls, PlainClientsOnTheTlsPortAreDroppedAndCountedWhileATlsClient
     EXPECT_TRUE(http_client.ended());
     EXPECT_EQ(answer.find("HTTP/"), std::string::npos) << "no HTTP answer on the TLS port: " << answer;
   }
-  ASSERT_TRUE(waitFor([&] { return h.server->tlsHandshakeFailures() == 1; })) << h.server->tlsHandshakeFailures();
+  ASSERT_TRUE(waitFor([&] { return h.server->tlsHandshakeFailures() == 1; }))
+      << h.server->tlsHandshakeFailures();
   {
     std::mt19937 random(21);
     std::string garbage;
@@ -591,14 +602,16 @@ TEST_F(WebServerTls, PlainClientsOnTheTlsPortAreDroppedAndCountedWhileATlsClient
     garbage_client.readToEnd();
     EXPECT_TRUE(garbage_client.ended());
   }
-  ASSERT_TRUE(waitFor([&] { return h.server->tlsHandshakeFailures() == 2; })) << h.server->tlsHandshakeFailures();
+  ASSERT_TRUE(waitFor([&] { return h.server->tlsHandshakeFailures() == 2; }))
+      << h.server->tlsHandshakeFailures();
   // A TLS client that does not trust the server's certificate (another CA: the server's own certificate as
   // the only trusted one is no CA) fails its handshake too -- counted, the open client untouched.
   {
     Client untrusting(h.server->port(), certs.serverCertificate());
     EXPECT_FALSE(untrusting.ok());
   }
-  ASSERT_TRUE(waitFor([&] { return h.server->tlsHandshakeFailures() == 3; })) << h.server->tlsHandshakeFailures();
+  ASSERT_TRUE(waitFor([&] { return h.server->tlsHandshakeFailures() == 3; }))
+      << h.server->tlsHandshakeFailures();
 
   // The open client still exchanges frames; a new one still gets its page.
   ASSERT_TRUE(keeper.sendFrame(0x1, "{\"op\":\"ping\"}"));
@@ -620,7 +633,8 @@ TEST_F(WebServerTls, AConnectionThatNeverStartsItsTlsHandshakeIsDroppedAndCounte
   ASSERT_TRUE(idle.ok()) << idle.error();
   idle.readToEnd();
   EXPECT_TRUE(idle.ended());
-  ASSERT_TRUE(waitFor([&] { return h.server->tlsHandshakeFailures() == 1; })) << h.server->tlsHandshakeFailures();
+  ASSERT_TRUE(waitFor([&] { return h.server->tlsHandshakeFailures() == 1; }))
+      << h.server->tlsHandshakeFailures();
   Client later(h.server->port(), certs.ca());
   ASSERT_TRUE(later.ok()) << later.error();
   EXPECT_EQ(later.request("GET", "/hello?who=later").rfind("HTTP/1.1 200 OK", 0), 0u);
@@ -635,7 +649,8 @@ TEST_F(WebServerTls, BadCertificateOrKeyFilesAreConfigErrorsNamingTheFile) {
   const std::vector<Case> cases = {
       {"a missing chain", missing, certs.key(),
        "TLS certificate chain " + missing + ": cannot read: No such file or directory"},
-      {"a missing key", certs.chain(), missing, "TLS private key " + missing + ": cannot read: No such file or directory"},
+      {"a missing key", certs.chain(), missing,
+       "TLS private key " + missing + ": cannot read: No such file or directory"},
       {"a chain that is no PEM", certs.garbage(), certs.key(),
        "TLS certificate chain " + certs.garbage() + ": no PEM certificate in it"},
       {"a key file that is no PEM", certs.chain(), certs.garbage(),
@@ -756,7 +771,10 @@ TEST(WebServer, OptionsOutOfRangeAreConfigErrorsNamingTheField) {
          o.pong_timeout_ms = 0;
        }},
       {"web server option ping_interval_ms = -1", [](WebServerOptions& o) { o.ping_interval_ms = -1; }},
-      {"web server option tls.private_key_file", [](WebServerOptions& o) { o.tls = TlsFiles{"chain.pem", ""}; }},
+      {"web server option tls.private_key_file",
+       [](WebServerOptions& o) {
+         o.tls = TlsFiles{"chain.pem", ""};
+       }},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.expected);

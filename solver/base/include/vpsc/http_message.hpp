@@ -26,9 +26,9 @@ inline std::string asciiLower(std::string_view text) {
 }
 
 /// Decodes %XX escapes (two hex digits, either case) into `*out`; with `plus_is_space` a '+' becomes ' ' (the
-/// query's application/x-www-form-urlencoded convention). False, `*out` unspecified, for a '%' not followed by
-/// two hex digits ("%zz", "%4", a trailing "%"): the caller treats the text as malformed. A decoded byte may
-/// be anything, '\0' included; the caller compares it, never uses it as a C string.
+/// query's application/x-www-form-urlencoded convention). False, `*out` unspecified, for a '%' not followed
+/// by two hex digits ("%zz", "%4", a trailing "%"): the caller treats the text as malformed. A decoded byte
+/// may be anything, '\0' included; the caller compares it, never uses it as a C string.
 inline bool percentDecode(std::string_view text, bool plus_is_space, std::string* out) {
   auto hex = [](char c) -> int {
     if (c >= '0' && c <= '9') return c - '0';
@@ -84,7 +84,8 @@ inline std::string queryParam(std::string_view target, std::string_view name) {
     const std::string_view pair = query.substr(0, amp);
     const size_t eq = pair.find('=');
     const std::string_view raw_key = pair.substr(0, eq);
-    const std::string_view raw_value = eq == std::string_view::npos ? std::string_view() : pair.substr(eq + 1);
+    const std::string_view raw_value =
+        eq == std::string_view::npos ? std::string_view() : pair.substr(eq + 1);
     if (!raw_key.empty() && percentDecode(raw_key, true, &key) && key == name &&
         percentDecode(raw_value, true, &value)) {
       return value;
@@ -111,9 +112,9 @@ inline size_t queryParamCount(std::string_view target, std::string_view name) {
 
 /// The value of the first cookie named `name` (exactly, case-sensitive) in a Cookie header's value
 /// ("a=1; vpsc_console_token=ab"); "" when there is none. Cookies are separated by ';' (and ',', which a
-/// server's parser uses to join repeated Cookie headers; no cookie value may hold one, RFC 6265 4.1.1), blanks
-/// around names and values are ignored, a value in double quotes loses them. No percent-decoding: RFC 6265
-/// defines none, and a browser sends the value as it was set.
+/// server's parser uses to join repeated Cookie headers; no cookie value may hold one, RFC 6265 4.1.1),
+/// blanks around names and values are ignored, a value in double quotes loses them. No percent-decoding: RFC
+/// 6265 defines none, and a browser sends the value as it was set.
 inline std::string cookieValue(std::string_view cookie_header, std::string_view name) {
   auto trim = [](std::string_view s) {
     while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
@@ -127,7 +128,8 @@ inline std::string cookieValue(std::string_view cookie_header, std::string_view 
     const size_t eq = pair.find('=');
     if (eq != std::string_view::npos && !name.empty() && trim(pair.substr(0, eq)) == name) {
       std::string_view value = trim(pair.substr(eq + 1));
-      if (value.size() >= 2 && value.front() == '"' && value.back() == '"') value = value.substr(1, value.size() - 2);
+      if (value.size() >= 2 && value.front() == '"' && value.back() == '"')
+        value = value.substr(1, value.size() - 2);
       return std::string(value);
     }
     if (end == std::string_view::npos) return {};
