@@ -233,8 +233,8 @@ struct FoxgloveBridgeNode::Impl {
                  std::min(params.max_client_frame_bytes * kHardFrameLimitFactor, kHardFrameLimitCapBytes));
     o.socket_buffer_bytes = kSocketBufferBytes;
     web::WebHandlers h;
-    h.judge_handshake = [](const http::Request&, const std::vector<std::string>& offered, std::string* selected,
-                           http::Response* refusal) {
+    h.judge_handshake = [](const http::Request&, const std::vector<std::string>& offered,
+                           std::string* selected, http::Response* refusal) {
       *selected = ws::selectSubprotocol(offered);
       if (!selected->empty()) return true;
       refusal->status = 400;
