@@ -18,6 +18,8 @@ done
   echo "test.sh: npm ci failed: the MCAP reference-reader test will be skipped" >&2
 (cd "$here/../tests/foxglove-check" && npm ci --no-audit --no-fund --loglevel=error) ||
   echo "test.sh: npm ci failed: the Foxglove checks (tests/foxglove-check) will be skipped" >&2
+(cd "$here/../tests/console-check" && npm ci --no-audit --no-fund --loglevel=error) ||
+  echo "test.sh: npm ci failed: the console's browser tests (tests/console-check) will be skipped" >&2
 cd "$here/../build"
 junit="Testing/vpsc-ctest-junit.xml"
 mkdir -p Testing

@@ -316,9 +316,9 @@ struct ConsoleNode::Impl {
     const auto it = clients.find(id);
     if (it == clients.end()) return false;
     ClientState& c = it->second;
-    // The newest frame, only into an empty socket: the previous one must be gone entirely first. Before the
-    // texts: a text just handed over keeps the socket non-empty for a moment, and the server asks again only
-    // at the next wake -- texts go out behind a frame regardless of what the socket holds.
+    // The newest frame, only into an empty socket: the previous one must be gone entirely first (the server
+    // asks again while the socket drains). Before the texts, so that a status just handed over does not
+    // hold a frame back; texts go out behind a frame regardless of what the socket holds.
     if (buffered == 0 && frame && c.frame_sent < frame_seq) {
       out->binary = true;
       out->bytes = *frame;
@@ -666,6 +666,10 @@ int ConsoleNode::run() {
         v.engaged = m.engaged;
         v.stamp_ns = node::toNanoseconds(m.header.stamp);
         v.source_stamp_ns = node::toNanoseconds(m.source_stamp);
+        // The mapper republishes its held goal without a source stamp whenever operator samples pause for a
+        // few of its periods (a browser timer's hiccup is enough): the newest input behind its goals is then
+        // still the last stamped one, and its age keeps growing -- which is what the operator must see.
+        if (v.source_stamp_ns == 0 && s.view.ee_goal) v.source_stamp_ns = s.view.ee_goal->source_stamp_ns;
         v.received_s = now_s;
         s.view.ee_goal = v;
       });

@@ -645,7 +645,14 @@ struct ServerImpl final : WebServer::Impl {
       }
       OutgoingFrame f;
       if (!handlers.next_frame || !handlers.next_frame(id, buffered, &f)) {
-        backlogged.erase(id);
+        // A caller may hold a frame it hands over only into a drained socket (the console's newest camera
+        // frame): while the socket still holds bytes, look again as for a full one -- no wake() follows.
+        if (buffered > 0) {
+          backlogged.insert(id);
+          armPoll();
+        } else {
+          backlogged.erase(id);
+        }
         break;
       }
       // The frame's bytes move into websocketpp's message (it copies them once more, framing them).

@@ -111,7 +111,8 @@ struct WebHandlers {
   /// "failed: <reason>".
   std::function<void(ClientId, const std::string& why)> on_close;
   /// The client's next frame to send, if it has one (false: nothing queued, or nothing to be sent while
-  /// the socket holds `socket_buffered_bytes` unsent). Optional: unset, nothing is ever sent.
+  /// the socket holds `socket_buffered_bytes` unsent -- the server then asks again every poll_interval_ms
+  /// until the socket has drained, without a wake()). Optional: unset, nothing is ever sent.
   std::function<bool(ClientId, size_t socket_buffered_bytes, OutgoingFrame*)> next_frame;
 };
 

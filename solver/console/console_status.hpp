@@ -67,7 +67,9 @@ struct GraphView {
   struct EeGoal {  ///< vpsc/ee_goal
     bool engaged = false;
     int64_t stamp_ns = 0;         ///< header.stamp, ns since the Unix epoch
-    int64_t source_stamp_ns = 0;  ///< source_stamp (0: made from no operator input)
+    /// The source_stamp of the newest goal that had one (a held goal republished without a source stamp
+    /// keeps the previous one: the input behind it is that old); 0: no goal from operator input yet.
+    int64_t source_stamp_ns = 0;
     double received_s = 0.0;
   };
   enum class Level { kOk, kWarn, kError };  ///< vpsc_msgs::StatusLevel

@@ -69,18 +69,19 @@ async function main() {
   nudge.to = nowNs();
   await pad({ axes: [0, 0, 0, 0], pressed: { 4: 0 } });
   await sleep(500);
-  // Y: exploration on, then off.
+  // Y: exploration on, then off. Each press is held until it took effect, then released: the page polls the
+  // gamepad on its timer, and a busy machine can stall that timer past a short press, which the page then
+  // never sees (found at the merge: a 200 ms press was missed) -- a person holds the button until it works.
   await pad({ pressed: { 3: 1 } });
-  await sleep(200);
-  await pad({ pressed: { 3: 0 } });
   await waitFor(() => modeIs(g.page, /explor/i), 10000, "#mode showing exploration after Y",
     async () => `#mode: '${await g.page.textContent("#mode")}'`);
+  await pad({ pressed: { 3: 0 } });
+  await sleep(300);
   const exploredAt = nowNs();
   await pad({ pressed: { 3: 1 } });
-  await sleep(200);
-  await pad({ pressed: { 3: 0 } });
   await waitFor(async () => !(await modeIs(g.page, /explor/i)), 15000, "#mode leaving exploration after the second Y",
     async () => `#mode: '${await g.page.textContent("#mode")}'`);
+  await pad({ pressed: { 3: 0 } });
   say(`gamepad: Y toggled exploration on and off (#mode '${(await g.page.textContent("#mode")).trim()}')`);
   await g.page.click("#release-control");
   await waitFor(() => g.page.evaluate(() => window.vpscConsole.controlling === false), 10000, "the gamepad operator released control");
@@ -114,14 +115,13 @@ async function main() {
   await xr("right", { buttons: { 1: 0 } });
   const xrReleased = nowNs();
   await sleep(1200);
-  await xr("left", { buttons: { 4: 1 } });  // A/X: exploration
-  await sleep(200);
-  await xr("left", { buttons: { 4: 0 } });
+  await xr("left", { buttons: { 4: 1 } });  // A/X: exploration, held until it took effect (as Y above)
   await waitFor(() => modeIs(x.page, /explor/i), 10000, "#mode showing exploration after the left controller's A/X");
-  await xr("left", { buttons: { 4: 1 } });
-  await sleep(200);
   await xr("left", { buttons: { 4: 0 } });
+  await sleep(300);
+  await xr("left", { buttons: { 4: 1 } });
   await waitFor(async () => !(await modeIs(x.page, /explor/i)), 15000, "#mode leaving exploration after the second A/X");
+  await xr("left", { buttons: { 4: 0 } });
   say("VR: the left controller's A/X toggled exploration on and off");
   await xr("right", { buttons: { 1: 1 } });
   await sleep(300);

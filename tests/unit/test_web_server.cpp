@@ -399,8 +399,9 @@ struct Harness {
       std::lock_guard<std::mutex> lock(mutex);
       closes.emplace_back(id, why);
     };
-    h.next_frame = [this](ClientId id, size_t, OutgoingFrame* out) {
+    h.next_frame = [this](ClientId id, size_t socket_buffered_bytes, OutgoingFrame* out) {
       std::lock_guard<std::mutex> lock(mutex);
+      if (only_into_a_drained_socket && socket_buffered_bytes > 0) return false;
       std::deque<OutgoingFrame>& q = to_send[id];
       if (q.empty()) return false;
       *out = std::move(q.front());
@@ -411,6 +412,10 @@ struct Harness {
     server->listen();
     server->start();
   }
+
+  /// next_frame hands a frame over only while the socket holds nothing unsent (as vpsc-console does with
+  /// its newest camera frame).
+  bool only_into_a_drained_socket = false;
 
   void send(ClientId id, bool binary, const std::string& bytes) {
     {
@@ -729,6 +734,36 @@ TEST(WebServer, AClientThatStopsAnsweringPingsIsClosedAfterThePongTimeoutWhileOn
   // The silent client's connection is ended too (a close frame, then the drop): its socket reads to the end.
   silent.readToEnd();
   EXPECT_TRUE(silent.ended());
+}
+
+// Found at the merge: a caller that declines while the socket still holds bytes (the console sends its
+// newest camera frame only into a drained socket) was not asked again until its next wake(), so its frame
+// waited for the next camera image or status; the server now looks again while the socket drains.
+TEST(WebServer, ACallerThatWaitsForADrainedSocketIsAskedAgainWithoutAWake) {
+  Harness h(Harness::plainOptions());
+  {
+    std::lock_guard<std::mutex> lock(h.mutex);
+    h.only_into_a_drained_socket = true;
+  }
+  Client c(h.server->port());
+  ASSERT_EQ(c.handshake("/ws", "vpsc.console.v1", withCookie()).rfind("HTTP/1.1 101", 0), 0u);
+  ASSERT_TRUE(waitFor([&] { return h.count(h.opened) == 1; }));
+  const ClientId id = h.idOf(0);
+  // Below socket_buffer_bytes (256 KiB: a full socket was always looked at again), and still in websocketpp's
+  // buffer right after it is handed over, on the server thread.
+  const std::string big(100000, 'b');
+  {
+    std::lock_guard<std::mutex> lock(h.mutex);
+    h.to_send[id].push_back(OutgoingFrame{true, big});
+    h.to_send[id].push_back(OutgoingFrame{false, "{\"op\":\"after the big one\"}"});
+  }
+  h.server->wake(id);  // the only wake: the second frame must go out once the first has drained
+  Client::Frame f = c.readFrame(kPatience);
+  EXPECT_EQ(f.opcode, 0x2);
+  EXPECT_EQ(f.payload.size(), big.size());
+  f = c.readFrame(kPatience);
+  EXPECT_EQ(f.opcode, 0x1);
+  EXPECT_EQ(f.payload, "{\"op\":\"after the big one\"}");
 }
 
 TEST(WebServer, WithoutOnHttpAPlainRequestGets426AsWebsocketppAnswers) {

@@ -24,7 +24,9 @@ function describeMode(mode) {
   if (!mode) return {text: 'Mode: no data', level: 'unknown'};
   const label = mode.recovering ? 'RECOVERING' : mode.returning ? 'RETURNING' : String(mode.mode ?? '?').toUpperCase();
   const level = mode.recovering || mode.returning ? 'warn' : 'ok';
-  return {text: `Mode: ${label}${staleNote(mode)}`, level: isStale(mode) ? worse(level, 'warn') : level, label};
+  // vpsc/mode is latched and published only on a change: its age says how long the mode has held, never
+  // that it is stale (the arbiter's own heartbeat, among the components, says whether it is alive).
+  return {text: `Mode: ${label}`, level, label};
 }
 
 function describeVisibility(v) {
@@ -40,7 +42,10 @@ function describeVisibility(v) {
 
 function describeGate(g) {
   if (!g) return {text: 'Gate: no data', level: 'unknown', latched: false, reason: ''};
-  const reason = (g.latched || g.state === 'latched' ? g.lastViolation || g.lastReason : g.lastReason || '') || '';
+  // Latched: the kind and the gate's own words (arm, joint, values) -- the kind alone ("tracking") does not
+  // tell the operator what happened.
+  const latchedReason = [g.lastViolation, g.lastReason].filter((t) => typeof t === 'string' && t).join(': ');
+  const reason = (g.latched || g.state === 'latched' ? latchedReason : g.lastReason || '') || '';
   if (g.latched || g.state === 'latched')
     return {text: `SAFETY GATE LATCHED — ${reason || 'no reason given'}${staleNote(g)}`, level: 'alarm', latched: true,
             reason};

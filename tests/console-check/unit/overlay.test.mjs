@@ -70,14 +70,15 @@ test('overlay: a hidden tool is an alarm naming the blocker, in the banner', () 
 
 test('overlay: a latched gate is an alarm with its reason, in the banner; holding is amber', () => {
   const d = fresh(status({gate: {state: 'latched', latched: true, sending: false, initialized: true,
-                                 holdingManipulator: true, holdingCamera: true, lastViolation: 'joint 3 speed 2.1 rad/s',
-                                 lastReason: 'hold', forwarded: 10, refused: 1, ageMs: 8}}));
+                                 holdingManipulator: true, holdingCamera: true, lastViolation: 'velocity',
+                                 lastReason: 'manipulator joint 3 speed 2.1 rad/s', forwarded: 10, refused: 1, ageMs: 8}}));
   assert.equal(d.gateLatched, true);
   assert.equal(d.gate.latched, true);
-  assert.equal(d.gate.reason, 'joint 3 speed 2.1 rad/s');
-  assert.equal(d.gate.text, 'SAFETY GATE LATCHED — joint 3 speed 2.1 rad/s');
+  // The kind and the gate's own words: 'velocity' alone would not tell the operator which arm or joint.
+  assert.equal(d.gate.reason, 'velocity: manipulator joint 3 speed 2.1 rad/s');
+  assert.equal(d.gate.text, 'SAFETY GATE LATCHED — velocity: manipulator joint 3 speed 2.1 rad/s');
   assert.equal(d.banner.level, 'alarm');
-  assert.equal(d.banner.text, 'SAFETY GATE LATCHED — joint 3 speed 2.1 rad/s');
+  assert.equal(d.banner.text, 'SAFETY GATE LATCHED — velocity: manipulator joint 3 speed 2.1 rad/s');
   const both = fresh(status({gate: {state: 'latched', latched: true, lastViolation: 'x', ageMs: 1},
                              visibility: {visible: false, targetInView: true, blocker: 'shelf', ageMs: 1}}));
   assert.deepEqual(both.banner.lines, ['SAFETY GATE LATCHED — x', 'TOOL HIDDEN — blocked by shelf']);
@@ -145,4 +146,10 @@ test('overlay: stale parts say so; frame age, EE error, latency; components not 
   assert.equal(d.frameAge.text, 'Frame: 750 ms old · 640×360 at 30 Hz');
   assert.deepEqual(d.problems, [{text: 'vpsc-safety-gate: no commands', level: 'alarm'},
                                 {text: 'vpsc-camera-sim: slow', level: 'warn'}]);
+});
+
+test('overlay: the mode is never stale by age (vpsc/mode is published only when it changes)', () => {
+  const d = fresh(status({mode: {mode: 'auto', recovering: false, returning: false, ageMs: 120000}}));
+  assert.equal(d.mode.text, 'Mode: AUTO');
+  assert.equal(d.mode.level, 'ok');
 });
