@@ -666,12 +666,8 @@ int ConsoleNode::run() {
         v.engaged = m.engaged;
         v.stamp_ns = node::toNanoseconds(m.header.stamp);
         v.source_stamp_ns = node::toNanoseconds(m.source_stamp);
-        // The mapper republishes its held goal without a source stamp whenever operator samples pause for a
-        // few of its periods (a browser timer's hiccup is enough): the newest input behind its goals is then
-        // still the last stamped one, and its age keeps growing -- which is what the operator must see.
-        if (v.source_stamp_ns == 0 && s.view.ee_goal) v.source_stamp_ns = s.view.ee_goal->source_stamp_ns;
         v.received_s = now_s;
-        s.view.ee_goal = v;
+        s.view.setEeGoal(v);
       });
       component_reader.take([&](const vpsc_msgs_ComponentStatus& m, const dds_sample_info_t&) {
         GraphView::Component v;

@@ -76,6 +76,11 @@ void GraphView::setComponent(Component c) {
   components.push_back(std::move(c));
 }
 
+void GraphView::setEeGoal(EeGoal goal) {
+  if (goal.source_stamp_ns == 0 && ee_goal) goal.source_stamp_ns = ee_goal->source_stamp_ns;
+  ee_goal = goal;
+}
+
 std::string statusJson(const GraphView& view, const ConsoleCore& core, double now_s, int64_t wall_ns) {
   Json j = {{"op", "status"}, {"serverTimeNs", wall_ns}};
 

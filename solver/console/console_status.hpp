@@ -98,6 +98,11 @@ struct GraphView {
 
   /// Replaces the entry named c.name or adds it.
   void setComponent(Component c);
+  /// Takes a new vpsc/ee_goal sample. One without a source stamp (the mapper republishing its held goal while
+  /// operator samples pause -- a browser timer's hiccup is enough) keeps the previous goal's: the newest
+  /// input behind the goals is still that one, and its age at the mapper keeps growing, which is what the
+  /// operator must see.
+  void setEeGoal(EeGoal goal);
 };
 
 /// The name of the component whose status is the status' "mapper".

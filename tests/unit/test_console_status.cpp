@@ -141,6 +141,24 @@ TEST(ConsoleStatus, NonFiniteNumbersAreNullAndAMissingSourceStampHasNoInputAge) 
   EXPECT_EQ(j["visibility"]["source"], "aruco");
 }
 
+// Found at the merge (the docs' screenshot read "engaged, ? at the mapper -- STALE"): the mapper's held goals,
+// republished without a source stamp, blanked the input age; the last stamped input's age is shown instead.
+TEST(ConsoleStatus, AHeldGoalWithoutASourceStampKeepsTheAgeOfTheLastInputBehindIt) {
+  const ConsoleCore core = makeCore();
+  GraphView v;
+  v.setEeGoal(GraphView::EeGoal{true, kWall0, kWall0 - 4000000, 1.0});  // made from an input 4 ms old
+  EXPECT_EQ(Json::parse(statusJson(v, core, 1.0, 0))["input"]["inputAgeAtMapperMs"], 4.0);
+  v.setEeGoal(GraphView::EeGoal{true, kWall0 + 300000000, 0, 1.3});  // held, republished 0.3 s later
+  const Json j = Json::parse(statusJson(v, core, 1.3, 0));
+  EXPECT_EQ(j["input"]["inputAgeAtMapperMs"], 304.0);
+  EXPECT_EQ(j["input"]["engaged"], true);
+  v.setEeGoal(GraphView::EeGoal{true, kWall0 + 310000000, kWall0 + 308000000, 1.31});  // input again
+  EXPECT_EQ(Json::parse(statusJson(v, core, 1.31, 0))["input"]["inputAgeAtMapperMs"], 2.0);
+  GraphView never;  // no stamped goal yet: no age
+  never.setEeGoal(GraphView::EeGoal{false, kWall0, 0, 1.0});
+  EXPECT_TRUE(Json::parse(statusJson(never, core, 1.0, 0))["input"]["inputAgeAtMapperMs"].is_null());
+}
+
 TEST(ConsoleStatus, InvalidUtf8FromTheGraphIsReplacedNotThrown) {
   const ConsoleCore core = makeCore();
   GraphView v;
