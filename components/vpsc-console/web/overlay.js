@@ -17,6 +17,8 @@ const finite = (v) => typeof v === 'number' && Number.isFinite(v);
 const ms = (v) => (v >= 100 ? `${Math.round(v)} ms` : `${v.toFixed(1)} ms`);
 const seconds = (vMs) => `${(vMs / 1000).toFixed(1)} s`;
 const staleNote = (part) => (finite(part?.ageMs) && part.ageMs > PART_STALE_MS ? ` (stale: ${seconds(part.ageMs)} old)` : '');
+/// The latched gate's reason is cut to this many characters in the strip and the banner.
+const LATCH_REASON_CHARS = 80;
 const isStale = (part) => finite(part?.ageMs) && part.ageMs > PART_STALE_MS;
 const worse = (a, b) => { const order = ['ok', 'unknown', 'warn', 'alarm']; return order.indexOf(a) >= order.indexOf(b) ? a : b; };
 
@@ -42,9 +44,12 @@ function describeVisibility(v) {
 
 function describeGate(g) {
   if (!g) return {text: 'Gate: no data', level: 'unknown', latched: false, reason: ''};
-  // Latched: the kind and the gate's own words (arm, joint, values) -- the kind alone ("tracking") does not
-  // tell the operator what happened.
-  const latchedReason = [g.lastViolation, g.lastReason].filter((t) => typeof t === 'string' && t).join(': ');
+  // Latched: the kind and the start of the gate's own words (arm, joint, values) -- the kind alone
+  // ("tracking") does not tell the operator what happened, the whole reason would cover the view (the panel's
+  // component list has it in full).
+  const clip = (t) => (t.length > LATCH_REASON_CHARS ? `${t.slice(0, LATCH_REASON_CHARS - 1).trimEnd()}…` : t);
+  const latchedReason = [g.lastViolation, g.lastReason].filter((t) => typeof t === 'string' && t).map(clip)
+    .join(': ');
   const reason = (g.latched || g.state === 'latched' ? latchedReason : g.lastReason || '') || '';
   if (g.latched || g.state === 'latched')
     return {text: `SAFETY GATE LATCHED — ${reason || 'no reason given'}${staleNote(g)}`, level: 'alarm', latched: true,

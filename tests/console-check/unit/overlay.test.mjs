@@ -79,6 +79,9 @@ test('overlay: a latched gate is an alarm with its reason, in the banner; holdin
   assert.equal(d.gate.text, 'SAFETY GATE LATCHED — velocity: manipulator joint 3 speed 2.1 rad/s');
   assert.equal(d.banner.level, 'alarm');
   assert.equal(d.banner.text, 'SAFETY GATE LATCHED — velocity: manipulator joint 3 speed 2.1 rad/s');
+  const long = fresh(status({gate: {state: 'latched', latched: true, lastViolation: 'tracking', lastReason: 'm'.repeat(300),
+                                    ageMs: 1}}));
+  assert.equal(long.gate.reason, `tracking: ${'m'.repeat(79)}…`);  // the panel lists the whole reason
   const both = fresh(status({gate: {state: 'latched', latched: true, lastViolation: 'x', ageMs: 1},
                              visibility: {visible: false, targetInView: true, blocker: 'shelf', ageMs: 1}}));
   assert.deepEqual(both.banner.lines, ['SAFETY GATE LATCHED — x', 'TOOL HIDDEN — blocked by shelf']);
