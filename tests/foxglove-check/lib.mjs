@@ -18,69 +18,11 @@ import YAML from "yaml";
 
 const { FoxgloveClient } = wsProtocol;
 
-// ---- reporting ----------------------------------------------------------------------------------------------
+// ---- reporting, the command line, waiting: shared with the other Node checks ----------------------------------
 
-let prefix = "foxglove-check";
-export const setPrefix = (p) => { prefix = p; };
-export class CheckFailure extends Error {}
-/// Fails the check: the caller's top level prints it and exits 1.
-export const fail = (message) => { throw new CheckFailure(message); };
-const started = Date.now();
-/// A line of the check's report, with the seconds since the check started (for reading a slow run's log).
-export const say = (message) => console.log(`${prefix}: ${message} (+${((Date.now() - started) / 1000).toFixed(1)} s)`);
-/// Runs `main`, printing "PREFIX: FAILED: why" and exiting 1 on a failed check (2 on a usage error), and
-/// calling `cleanup` in every case.
-export async function runMain(main, cleanup = async () => {}) {
-  let rc = 0;
-  try {
-    await main();
-  } catch (e) {
-    rc = e instanceof UsageError ? 2 : 1;
-    console.error(`${prefix}: ${rc === 2 ? "" : "FAILED: "}${e instanceof CheckFailure || e instanceof UsageError ? e.message : e.stack}`);
-  }
-  try { await cleanup(); } catch (e) { console.error(`${prefix}: cleanup: ${e.message}`); }
-  process.exit(rc);
-}
-
-// ---- command line -------------------------------------------------------------------------------------------
-
-export class UsageError extends Error {}
-/// --name VALUE options into an object; `spec` maps each name to {required, number, flag, help}.
-export function parseArgs(argv, spec, usage) {
-  const out = {};
-  for (let i = 0; i < argv.length; i++) {
-    const a = argv[i];
-    if (a === "-h" || a === "--help") { console.log(usage); process.exit(0); }
-    const name = a.startsWith("--") ? a.slice(2) : null;
-    if (!name || !(name in spec)) throw new UsageError(`unknown argument '${a}'\n${usage}`);
-    if (spec[name].flag) { out[name] = true; continue; }
-    if (i + 1 >= argv.length) throw new UsageError(`--${name}: needs a value\n${usage}`);
-    const v = argv[++i];
-    if (spec[name].number) {
-      const n = Number(v);
-      if (!Number.isFinite(n) || v.trim() === "") throw new UsageError(`--${name}: expected a number, got '${v}'`);
-      out[name] = n;
-    } else out[name] = v;
-  }
-  for (const [name, s] of Object.entries(spec)) {
-    if (s.required && !(name in out)) throw new UsageError(`--${name} is required\n${usage}`);
-    if (!(name in out) && "default" in s) out[name] = s.default;
-  }
-  return out;
-}
-
-// ---- waiting --------------------------------------------------------------------------------------------------
-
-export const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
-/// Waits until cond() is true (polled every 20 ms), failing after timeoutMs with "timed out after N s
-/// waiting for WHAT" and, if given, what detail() says about the state then.
-export async function waitFor(cond, timeoutMs, what, detail = null) {
-  const end = Date.now() + timeoutMs;
-  while (!cond()) {
-    if (Date.now() > end) fail(`timed out after ${timeoutMs / 1000} s waiting for ${what}${detail ? `: ${detail()}` : ""}`);
-    await sleep(20);
-  }
-}
+import { setPrefix, CheckFailure, UsageError, fail, say, atCleanup, runMain, parseArgs, sleep, waitFor }
+  from "../tools/check_support.mjs";
+export { setPrefix, CheckFailure, UsageError, fail, say, atCleanup, runMain, parseArgs, sleep, waitFor };
 
 // ---- the channels ---------------------------------------------------------------------------------------------
 
