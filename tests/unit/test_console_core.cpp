@@ -1103,3 +1103,78 @@ TEST(ConsoleRandom, EightClientsNeverBreakTheInvariants) {
   EXPECT_GT(core.refusalCounts().count("control_held"), 0u);
   EXPECT_GT(core.refusalCounts().count("max_clients"), 0u);
 }
+
+// ---------------------------------------------------------------------------------------------------------
+// Outside review (issue 21): these fail today and name what the reviewer asks for.
+
+namespace {
+std::string packetSentAt(uint32_t sequence, uint64_t sender_time_ns) {
+  auto s = sample(sequence);
+  s.sender_time_ns = sender_time_ns;
+  const auto p = vpsc::input::encodePacket(s);
+  return std::string(reinterpret_cast<const char*>(p.data()), p.size());
+}
+}  // namespace
+
+// A viewer (any token holder) that takes and releases free control in a loop makes a control message for
+// every client and two log lines per cycle: 1000 cycles in a second queue 2000 messages to a bystander (whose
+// queue of 256 then closes it) and write 2000 log lines. Control changes must be rate limited (or the
+// control message coalesced like the status) and their log lines bounded.
+TEST(ConsoleReview, ControlChurnFromOneViewerIsBounded) {
+  Session s;
+  s.open(1);
+  s.open(2);
+  size_t to_bystander = 0, log_lines = 0;
+  for (int i = 0; i < 1000; ++i) {
+    s.advance(0.001);
+    for (const char* t : {R"({"op":"takeControl"})", R"({"op":"releaseControl"})"}) {
+      Outbox& out = s.text(1, t);
+      to_bystander += ofOp(out, 2, "control").size();
+      log_lines += out.log.size();
+    }
+  }
+  EXPECT_LE(to_bystander, 50u) << "control messages queued to a bystander in one second";
+  EXPECT_LE(log_lines, 50u) << "log lines from one client's control churn in one second";
+}
+
+// A viewer alternating its name writes a log line per hello (about 53000 lines a second over loopback TLS).
+TEST(ConsoleReview, RenamesDoNotFloodTheLog) {
+  Session s;
+  s.open(1);
+  size_t log_lines = 0;
+  for (int i = 0; i < 1000; ++i) {
+    s.advance(0.001);
+    log_lines += s.text(1, i % 2 ? R"({"op":"hello","name":"a"})" : R"({"op":"hello","name":"b"})").log.size();
+  }
+  EXPECT_LE(log_lines, 20u);
+}
+
+// The page sends at 60 Hz; a TCP stall of 0.2 s (below the mapper's 0.25 s timeout) then delivers the
+// packets sent during it in one burst. Each is stamped with the console's receive time, so the mapper sees
+// 12 fresh samples 3.3 mm apart (below its 5 mm-per-ms jump limit) and replays 0.2 s of hand motion at
+// once. The packets carry their sender time: one that arrives much later than the stream's best
+// (receive - sender) offset is a stale pose and should be refused (kind "late", say > 100 ms).
+TEST(ConsoleReview, PacketsDeliveredLateInABurstAreRefused) {
+  Session s;
+  s.open(1);
+  s.text(1, R"({"op":"takeControl"})");
+  uint64_t sender = 1797219135000000000ull;
+  uint32_t seq = 100;
+  for (int i = 0; i < 30; ++i) {  // a steady stream: offset constant
+    s.advance(1.0 / 60);
+    sender += 16666667;
+    ASSERT_EQ(s.binary(1, packetSentAt(seq++, sender)).operator_inputs.size(), 1u);
+  }
+  std::vector<std::string> stalled;
+  for (int i = 0; i < 12; ++i) {  // sent during a 0.2 s stall, delivered after it
+    sender += 16666667;
+    stalled.push_back(packetSentAt(seq++, sender));
+  }
+  s.advance(0.2);
+  size_t accepted_late = 0;
+  for (size_t i = 0; i < stalled.size(); ++i) {
+    s.advance(0.0001);
+    accepted_late += s.binary(1, stalled[i]).operator_inputs.size();
+  }
+  EXPECT_LE(accepted_late, 6u) << "packets more than 100 ms late accepted as fresh samples";
+}
