@@ -91,6 +91,7 @@ struct PendingImage {
 struct QueuedText {
   std::string json;
   bool status = false;  // a status message: replaced by the next one while unsent
+  bool control = false;  // a control message (Outbox::Text::latest_wins): replaced by the next one while unsent
 };
 
 struct ClientState {
@@ -203,6 +204,7 @@ struct ConsoleNode::Impl {
     o.max_text_frame_bytes = p.max_text_frame_bytes;
     o.max_packet_rate_hz = p.max_packet_rate_hz;
     o.restart_after_s = p.restart_after_s;
+    o.max_packet_delay_ms = p.max_packet_delay_ms;
     o.console_name = "vpsc-console@" + platform::hostName();
     o.pair_name = pair_name;
     o.input_timeout_ms = kMapperInputTimeoutMs;
@@ -346,12 +348,24 @@ struct ConsoleNode::Impl {
       for (console::Outbox::Text& t : out.texts) {
         const auto it = clients.find(t.client);
         if (it == clients.end() || it->second.closing) continue;
-        if (it->second.texts.size() >= kMaxQueuedTexts) {
+        if (it->second.texts.size() >= kMaxQueuedTexts &&
+            !(t.latest_wins && std::any_of(it->second.texts.begin(), it->second.texts.end(),
+                                           [](const QueuedText& x) { return x.control; }))) {
           it->second.closing = true;
           overflowed.push_back(t.client);
           continue;
         }
-        it->second.texts.push_back(QueuedText{std::move(t.json), false});
+        if (t.latest_wins) {
+          // A state message (control): a newer one replaces its unsent predecessor, as the status does, so
+          // that control churn cannot fill a bystander's queue.
+          auto& q = it->second.texts;
+          const auto old = std::find_if(q.begin(), q.end(), [](const QueuedText& x) { return x.control; });
+          if (old != q.end()) {
+            q.erase(old);
+            ++texts_replaced;
+          }
+        }
+        it->second.texts.push_back(QueuedText{std::move(t.json), false, t.latest_wins});
         woken.push_back(t.client);
       }
     }

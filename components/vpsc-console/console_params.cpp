@@ -7,7 +7,7 @@ namespace vpsc {
 
 ConsoleNodeParams ConsoleNodeParams::load(const YamlMap& m) {
   m.allowOnly({"pair", "address", "port", "max_clients", "status_rate_hz", "max_text_frame_bytes",
-               "max_packet_rate_hz", "restart_after_s", "jpeg_quality", "max_frame_rate_hz", "ping_interval_s",
+               "max_packet_rate_hz", "restart_after_s", "max_packet_delay_ms", "jpeg_quality", "max_frame_rate_hz", "ping_interval_s",
                "pong_timeout_s", "tls_certificate", "tls_private_key", "token_file"});
   ConsoleNodeParams p;
   if (m.has("pair")) p.pair_file = resolveRelativeTo(m.file(), m.string("pair"));
@@ -25,6 +25,9 @@ ConsoleNodeParams ConsoleNodeParams::load(const YamlMap& m) {
   // The page sends at 60 Hz or at the headset's frame rate (up to 144 Hz).
   p.max_packet_rate_hz = m.number("max_packet_rate_hz", 1.0, 1000.0, "Hz");
   p.restart_after_s = m.number("restart_after_s", 0.01, 60.0, "s");
+  // Below 20 ms the jitter of a busy browser's timer alone would refuse packets; above 2 s a stalled pose is
+  // far past the mapper's input timeout anyway.
+  p.max_packet_delay_ms = m.number("max_packet_delay_ms", 20.0, 2000.0, "ms");
   p.jpeg_quality = m.integer("jpeg_quality", 1, 100);
   p.max_frame_rate_hz = m.number("max_frame_rate_hz", 0.0, 240.0, "Hz");
   p.ping_interval_s = m.number("ping_interval_s", 0.5, 60.0, "s");

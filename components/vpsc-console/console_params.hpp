@@ -27,6 +27,9 @@ struct ConsoleNodeParams {
   double max_packet_rate_hz = 250.0;
   /// A packet stream silent this long may restart at any sequence number (s; input::PacketSequence).
   double restart_after_s = 1.0;
+  /// A packet delivered this much later than the control tenure's quickest one (ms; its delay = the console's
+  /// receive time - the packet's sender time) is refused as `late`: a stale pose, e.g. from a TCP stall.
+  double max_packet_delay_ms = 100.0;
   int jpeg_quality = 80;  ///< the camera frames' JPEG quality, 1-100
   /// JPEG-encode the newest camera image at most this often (Hz; 0: every image).
   double max_frame_rate_hz = 30.0;

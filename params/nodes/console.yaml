@@ -9,6 +9,7 @@ status_rate_hz: 10          # the status message to every client (newest wins)
 max_text_frame_bytes: 4096  # a bigger JSON message from a client is refused (oversized_text)
 max_packet_rate_hz: 250     # operator-input packets a second from the controlling client; more are refused (rate)
 restart_after_s: 1.0        # a packet stream silent this long may restart at any sequence number
+max_packet_delay_ms: 100    # a packet delivered this much later than the stream's quickest is refused (late)
 jpeg_quality: 80            # the camera frames' JPEG quality, 1-100
 max_frame_rate_hz: 30       # JPEG-encode the newest camera image at most this often (0: every image)
 ping_interval_s: 5          # WebSocket ping to every client this often ...

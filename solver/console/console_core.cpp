@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <set>
 #include <stdexcept>
 
@@ -82,11 +83,37 @@ std::optional<std::vector<uint32_t>> codePoints(const std::string& text) {
   return out;
 }
 
-// A character a name must not hold: C0 and C1 controls, DEL, the line and paragraph separators, and the
-// bidirectional overrides and isolates (which would let a name display as another one).
+// A character a name must not hold, since a name must be visibly what it is (two names that look alike are
+// two operators the others cannot tell apart): C0 and C1 controls, DEL, the line and paragraph separators,
+// every Unicode format character (category Cf: the soft hyphen, zero-width spaces and joiners, the
+// bidirectional marks, overrides and isolates, the invisible operators, the BOM, the tags, ...), every space
+// but the ASCII one (category Zs: no-break, en/em, thin, ideographic, ...) and the Hangul fillers (letters
+// that draw nothing).
 bool forbiddenInName(uint32_t cp) {
-  return cp < 0x20 || (cp >= 0x7f && cp <= 0x9f) || cp == 0x2028 || cp == 0x2029 ||
-         (cp >= 0x202a && cp <= 0x202e) || (cp >= 0x2066 && cp <= 0x2069);
+  struct Range {
+    uint32_t first, last;
+  };
+  static constexpr Range kForbidden[] = {
+      {0x0000, 0x001f}, {0x007f, 0x009f},    // controls (Cc)
+      {0x00a0, 0x00a0}, {0x00ad, 0x00ad},    // no-break space (Zs), soft hyphen (Cf)
+      {0x0600, 0x0605}, {0x061c, 0x061c},    // Arabic number signs, letter mark (Cf)
+      {0x06dd, 0x06dd}, {0x070f, 0x070f},    // (Cf)
+      {0x0890, 0x0891}, {0x08e2, 0x08e2},    // (Cf)
+      {0x115f, 0x1160}, {0x1680, 0x1680},    // Hangul fillers, Ogham space mark (Zs)
+      {0x180e, 0x180e},                      // Mongolian vowel separator (Cf)
+      {0x2000, 0x200f},                      // en quad .. hair space (Zs), zero-width space .. RLM (Cf)
+      {0x2028, 0x202f},                      // line/paragraph separators, bidi embeddings and overrides, NNBSP
+      {0x205f, 0x2064}, {0x2066, 0x206f},    // medium math space, word joiner, invisible ops, isolates, ...
+      {0x3000, 0x3000}, {0x3164, 0x3164},    // ideographic space, Hangul filler
+      {0xfeff, 0xfeff}, {0xffa0, 0xffa0},    // BOM / zero-width no-break space, halfwidth Hangul filler
+      {0xfff9, 0xfffb},                      // interlinear annotation (Cf)
+      {0x110bd, 0x110bd}, {0x110cd, 0x110cd}, {0x13430, 0x1343f}, {0x1bca0, 0x1bca3},
+      {0x1d173, 0x1d17a}, {0xe0001, 0xe0001}, {0xe0020, 0xe007f},  // (Cf), the tags
+  };
+  for (const Range& r : kForbidden) {
+    if (cp >= r.first && cp <= r.last) return true;
+  }
+  return false;
 }
 
 // `text` cut to at most `max` bytes, at a UTF-8 character boundary (never splits a multi-byte character).
@@ -142,7 +169,8 @@ const std::vector<std::string>& refusalKinds() {
       "token",     "origin",    "subprotocol", "max_clients", "oversized_text",       "json",
       "unknown_op", "bad_member", "control_held", "not_controller", "truncated",        "oversized",
       "magic",     "version",   "crc",         "field",       "duplicate",            "order",
-      "jump",      "rate",      "reset_not_controller", "reset_unconfirmed", "reset_rate"};
+      "jump",      "rate",      "late",        "control_rate", "rename_rate",
+      "reset_not_controller", "reset_unconfirmed", "reset_rate"};
   return kinds;
 }
 
@@ -215,6 +243,7 @@ ConsoleOptions validated(ConsoleOptions o) {
   range("max_text_frame_bytes", static_cast<double>(o.max_text_frame_bytes), 256, 65536, false, " bytes");
   range("max_packet_rate_hz", o.max_packet_rate_hz, 0, 2000, true, " Hz");
   range("restart_after_s", o.restart_after_s, 0, 60, true, " s");
+  range("max_packet_delay_ms", o.max_packet_delay_ms, 20, 2000, false, " ms");
   range("input_timeout_ms", o.input_timeout_ms, 1, 60000, false, " ms");
   if (o.max_packet_rate_hz < 1.0) {
     throw ConfigError("max_packet_rate_hz: " + std::to_string(o.max_packet_rate_hz) +
@@ -377,7 +406,6 @@ void ConsoleCore::open(uint64_t client, const std::string& remote, double now_s,
 }
 
 void ConsoleCore::close(uint64_t client, double now_s, int64_t wall_ns, Outbox* out) {
-  (void)now_s;
   (void)wall_ns;
   const auto it = clients_.find(client);
   if (it == clients_.end()) return;
@@ -385,14 +413,43 @@ void ConsoleCore::close(uint64_t client, double now_s, int64_t wall_ns, Outbox* 
   clients_.erase(it);
   out->log.push_back({Outbox::Log::Level::kInfo, label + " disconnected (" + std::to_string(clients_.size()) +
                                                      " connected)"});
-  if (holder_ && holder_->client == client) release(label + " disconnected", out);
+  if (holder_ && holder_->client == client) release(label + " disconnected", now_s, out);
 }
 
-void ConsoleCore::release(const std::string& why, Outbox* out) {
+void ConsoleCore::release(const std::string& why, double now_s, Outbox* out) {
   holder_.reset();
-  packet_times_s_.clear();
-  out->log.push_back({Outbox::Log::Level::kInfo, "control: free (" + why + ")"});
+  startTenure();
+  changeLog("control: free (" + why + ")", now_s, out);
   sendControl(out);
+}
+
+void ConsoleCore::startTenure() {
+  // A new controller is a new stream: its packets are judged afresh, not against the last holder's.
+  sequence_ = input::PacketSequence(options_.restart_after_s);
+  packet_times_s_.clear();
+  least_delay_ns_.reset();
+  late_since_s_.reset();
+}
+
+void ConsoleCore::changeLog(const std::string& text, double now_s, Outbox* out) {
+  LogBudget& b = change_log_;
+  if (now_s - b.window_start_s >= kChangeLogWindowS) {
+    if (b.suppressed > 0) {
+      out->log.push_back({Outbox::Log::Level::kWarn,
+                          std::to_string(b.suppressed) + " more control changes and renames were not logged "
+                          "(at most " + std::to_string(kMaxChangeLogLinesPerWindow) + " lines in " +
+                          std::to_string(static_cast<int>(kChangeLogWindowS)) + " s)"});
+    }
+    b.window_start_s = now_s;
+    b.logged = 0;
+    b.suppressed = 0;
+  }
+  if (b.logged < kMaxChangeLogLinesPerWindow) {
+    ++b.logged;
+    out->log.push_back({Outbox::Log::Level::kInfo, text});
+  } else {
+    ++b.suppressed;
+  }
 }
 
 std::string ConsoleCore::controlJson(uint64_t to) const {
@@ -408,7 +465,7 @@ std::string ConsoleCore::controlJson(uint64_t to) const {
 }
 
 void ConsoleCore::sendControlTo(uint64_t client, Outbox* out) const {
-  out->texts.push_back({client, controlJson(client)});
+  out->texts.push_back({client, controlJson(client), true});
 }
 
 void ConsoleCore::sendControl(Outbox* out) const {
@@ -431,7 +488,9 @@ void ConsoleCore::count(const std::string& kind, const std::string& why, const s
 
 void ConsoleCore::refuse(uint64_t client, Client& c, const Refusal& r, double now_s, Outbox* out) {
   count(r.kind, r.why, r.what + " from " + clientLabel(client, c.name, c.remote), out);
-  ++c.consecutive_refusals;
+  // A late packet is the link's doing, not the client's (a stall of 0.4 s delivers 24 of them): counted and
+  // answered, but never a reason to close the connection -- it reaches nothing anyway.
+  if (r.kind != "late") ++c.consecutive_refusals;
   while (!c.answer_times_s.empty() && c.answer_times_s.front() <= now_s - 1.0) {
     c.answer_times_s.erase(c.answer_times_s.begin());
   }
@@ -449,7 +508,7 @@ void ConsoleCore::refuse(uint64_t client, Client& c, const Refusal& r, double no
     out->log.push_back({Outbox::Log::Level::kWarn,
                         "closing " + clientLabel(client, c.name, c.remote) + ": " + reason + ": " + r.why});
     if (holder_ && holder_->client == client) {
-      release(clientLabel(client, c.name, c.remote) + " closed for refused frames", out);
+      release(clientLabel(client, c.name, c.remote) + " closed for refused frames", now_s, out);
     }
   }
 }
@@ -545,7 +604,8 @@ void ConsoleCore::text(uint64_t client, const char* data, size_t size, double no
     } else if (cps->size() > kMaxNameChars) {
       problem = "has " + std::to_string(cps->size()) + " characters, more than " + std::to_string(kMaxNameChars);
     } else if (std::any_of(cps->begin(), cps->end(), forbiddenInName)) {
-      problem = "holds a control character (or a line separator or a bidirectional override)";
+      problem = "holds a control character, a line separator, a format character (zero-width, bidirectional, "
+                "soft hyphen, BOM, ...) or a space other than the ASCII one: a name must show as what it is";
     } else if (std::all_of(cps->begin(), cps->end(), [](uint32_t cp) { return cp == ' '; })) {
       problem = "is empty or blank";
     }
@@ -553,17 +613,43 @@ void ConsoleCore::text(uint64_t client, const char* data, size_t size, double no
       refuse(client, c, {op, "bad_member", "'name' " + echo(*name) + " " + problem}, now_s, out);
       return;
     }
-    acceptedFrame(c);
-    if (c.name != text) {
-      out->log.push_back({Outbox::Log::Level::kInfo,
-                          "client " + std::to_string(client) + " from " + c.remote + " is '" + text + "'"});
+    if (c.name == text) {  // the same name again (the page's hello on each connection): no change
+      acceptedFrame(c);
+      return;
     }
+    while (!c.rename_times_s.empty() && c.rename_times_s.front() <= now_s - 1.0) c.rename_times_s.pop_front();
+    if (c.rename_times_s.size() >= static_cast<size_t>(kMaxRenamesPerSecond)) {
+      refuse(client, c,
+             {op, "rename_rate",
+              "more than " + std::to_string(kMaxRenamesPerSecond) + " renames in a second; the name stays '" +
+                  cutUtf8(c.name, 60) + "'"},
+             now_s, out);
+      return;
+    }
+    c.rename_times_s.push_back(now_s);
+    acceptedFrame(c);
+    changeLog("client " + std::to_string(client) + " from " + c.remote + " is '" + text + "'", now_s, out);
     c.name = text;
     if (holder_ && holder_->client == client && holder_->name != text) {
       holder_->name = text;
       sendControl(out);
     }
     return;
+  }
+
+  if (op == "takeControl" || op == "releaseControl") {
+    while (!c.control_op_times_s.empty() && c.control_op_times_s.front() <= now_s - 1.0) {
+      c.control_op_times_s.pop_front();
+    }
+    if (c.control_op_times_s.size() >= static_cast<size_t>(kMaxControlOpsPerSecond)) {
+      refuse(client, c,
+             {op, "control_rate",
+              "more than " + std::to_string(kMaxControlOpsPerSecond) + " control ops (takeControl, "
+              "releaseControl) in a second; control is unchanged"},
+             now_s, out);
+      return;
+    }
+    c.control_op_times_s.push_back(now_s);
   }
 
   if (op == "takeControl") {
@@ -581,11 +667,8 @@ void ConsoleCore::text(uint64_t client, const char* data, size_t size, double no
       return;
     }
     holder_ = ControlHolder{client, c.name, c.remote, wall_ns};
-    // A new controller is a new stream: its packets are judged afresh, not against the last holder's.
-    sequence_ = input::PacketSequence(options_.restart_after_s);
-    packet_times_s_.clear();
-    out->log.push_back({Outbox::Log::Level::kInfo,
-                        "control: taken by " + clientLabel(client, c.name, c.remote)});
+    startTenure();
+    changeLog("control: taken by " + clientLabel(client, c.name, c.remote), now_s, out);
     sendControl(out);
     return;
   }
@@ -593,7 +676,7 @@ void ConsoleCore::text(uint64_t client, const char* data, size_t size, double no
   if (op == "releaseControl") {
     acceptedFrame(c);
     if (holder_ && holder_->client == client) {
-      release("released by " + clientLabel(client, c.name, c.remote), out);
+      release("released by " + clientLabel(client, c.name, c.remote), now_s, out);
     } else {
       sendControlTo(client, out);  // not the holder: nothing to release, the state again
     }
@@ -709,6 +792,35 @@ void ConsoleCore::binary(uint64_t client, const uint8_t* data, size_t size, doub
     return;
   }
   packet_times_s_.push_back(now_s);
+  // The delay against the tenure's least: the sender's and the console's clocks need not agree, but the
+  // difference of the two is steady while the link is, so a packet much later than the least was held up
+  // on the way (a TCP stall delivering its packets at once) and carries a pose that is no longer the
+  // operator's. A run of late packets lasting kLateBaselineRestartS is a step of the sender's clock (a burst
+  // of old packets arrives within milliseconds): the baseline then restarts from this packet.
+  // (Both terms in [0, INT64_MAX]: no overflow, here or in least + max_delay below.)
+  constexpr uint64_t kMaxSenderNs = static_cast<uint64_t>(std::numeric_limits<int64_t>::max());
+  const int64_t sender_ns = static_cast<int64_t>(std::min(sample.sender_time_ns, kMaxSenderNs));
+  const int64_t delay_ns = std::max<int64_t>(0, std::llround(now_s * 1e9)) - sender_ns;
+  const int64_t max_delay_ns = std::llround(options_.max_packet_delay_ms * 1e6);
+  if (least_delay_ns_ && delay_ns > *least_delay_ns_ + max_delay_ns) {
+    // A run of late packets: one more than kLateRunMaxGapS after the last late one starts a new run (a
+    // steady stream keeps one going; a replay after a silence is a new run, refused).
+    if (!late_since_s_ || now_s - last_late_s_ > kLateRunMaxGapS) late_since_s_ = now_s;
+    last_late_s_ = now_s;
+    if (now_s - *late_since_s_ < kLateBaselineRestartS) {
+      const double late_ms =
+          (static_cast<double>(delay_ns) - static_cast<double>(*least_delay_ns_)) / 1e6;
+      refuse(client, c,
+             {"packet", "late",
+              "sequence " + std::to_string(sample.sequence) + " arrived " +
+                  std::to_string(static_cast<long long>(late_ms)) +
+                  " ms later than the stream's quickest packet (limit max_packet_delay_ms " +
+                  std::to_string(static_cast<int>(options_.max_packet_delay_ms)) + " ms): a stale pose"},
+             now_s, out);
+      return;
+    }
+    least_delay_ns_.reset();  // the sender's clock changed: judge from this packet on
+  }
   const auto verdict = sequence_.check(sample.sequence, now_s);
   if (verdict != input::PacketSequence::Verdict::kAccept) {
     const bool dup = verdict == input::PacketSequence::Verdict::kDuplicate;
@@ -726,6 +838,8 @@ void ConsoleCore::binary(uint64_t client, const uint8_t* data, size_t size, doub
     return;
   }
   acceptedFrame(c);
+  least_delay_ns_ = least_delay_ns_ ? std::min(*least_delay_ns_, delay_ns) : delay_ns;
+  late_since_s_.reset();
   if (accepted_ == 0) {
     out->log.push_back({Outbox::Log::Level::kInfo,
                         "first operator-input packet, from " + clientLabel(client, c.name, c.remote)});

@@ -42,11 +42,29 @@ inline constexpr const char* kContentSecurityPolicy =
     "frame-ancestors 'none'";
 
 /// Refused frames in a row (no accepted frame between them) after which the console closes the connection
-/// with code kClosePolicyViolation.
+/// with code kClosePolicyViolation. Late packets (kind late: the link's delay, not the client's doing) do not
+/// count.
 inline constexpr int kMaxConsecutiveRefusals = 20;
 /// Refusal answers ({"op":"refused",...}) sent to one client per second at most; further refusals within the
 /// second are counted (and count toward kMaxConsecutiveRefusals) but not answered.
 inline constexpr int kMaxRefusalAnswersPerSecond = 5;
+/// Control ops (takeControl, releaseControl) one client may send in any sliding second; more are refused
+/// (control_rate): a viewer taking and releasing control in a loop would otherwise send a control message to
+/// every client each time.
+inline constexpr int kMaxControlOpsPerSecond = 4;
+/// Renames (a hello whose name differs from the client's current one) one client may send in any sliding
+/// second; more are refused (rename_rate). A hello with the same name is no rename.
+inline constexpr int kMaxRenamesPerSecond = 2;
+/// Log lines about control changes and renames: at most this many per kChangeLogWindowS (over all clients);
+/// the rest are counted and the count logged with the next line logged after the window.
+inline constexpr int kMaxChangeLogLinesPerWindow = 10;
+inline constexpr double kChangeLogWindowS = 10.0;
+/// Late packets (kind late) arriving for at least this long of the console's monotonic clock with none
+/// accepted mean the sender's clock changed (a step, not a burst of old packets): the tenure's delay
+/// baseline restarts from the next packet, s.
+inline constexpr double kLateBaselineRestartS = 1.0;
+/// A late packet more than this after the previous late one starts a new run of late packets, s.
+inline constexpr double kLateRunMaxGapS = 0.5;
 /// The shortest interval between two accepted safety-gate resets, s.
 inline constexpr double kMinResetIntervalS = 1.0;
 /// The longest operator name (a hello's "name"), in characters (Unicode code points).
@@ -65,10 +83,13 @@ inline constexpr uint16_t kCloseTryAgainLater = 1013;
 ///              when a connection opens past max_clients);
 ///   text:      oversized_text, json (not JSON, or not an object), unknown_op (no string "op", or one not in
 ///              the protocol), bad_member (a missing, mistyped, out-of-range or unknown member),
-///              control_held (takeControl while another client holds control);
+///              control_held (takeControl while another client holds control), control_rate (more than
+///              kMaxControlOpsPerSecond control ops in a second), rename_rate (more than
+///              kMaxRenamesPerSecond renames in a second);
 ///   packets:   not_controller (a packet from a client without control), truncated, oversized, magic,
 ///              version, crc, field (input::decodePacket's), duplicate, order, jump (input::PacketSequence's),
-///              rate (above max_packet_rate_hz);
+///              rate (above max_packet_rate_hz), late (delivered more than max_packet_delay_ms later than
+///              the tenure's least delay: a stale pose, e.g. the packets of a TCP stall arriving at once);
 ///   reset:     reset_not_controller, reset_unconfirmed ("confirm" false), reset_rate (within
 ///              kMinResetIntervalS of the last one).
 /// Every kind the console can count, in that order.
@@ -101,6 +122,11 @@ struct ConsoleOptions {
   /// A control tenure's PacketSequence: after this long without an accepted packet any sequence number
   /// starts a new stream, s, (0, 60] (input::PacketSequence).
   double restart_after_s = 1.0;
+  /// A packet is refused as late when its delay -- the console's receive time (its monotonic clock) minus
+  /// the packet's sender_time_ns -- exceeds the least delay of the packets accepted in this control tenure
+  /// by more than this, ms, [20, 2000]. The two clocks need not agree: only the delay's variation counts.
+  /// kLateBaselineRestartS of late packets only restarts the baseline (the sender's clock was stepped).
+  double max_packet_delay_ms = 100.0;
   std::string console_name;     ///< "vpsc-console@HOST": the hello's "console", non-empty
   std::string pair_name;        ///< the robot pair (params/pairs/NAME.yaml): the hello's "pair", non-empty
   int input_timeout_ms = 250;   ///< the input mapper's input timeout, told to the page, [1, 60000]
@@ -114,6 +140,10 @@ struct Outbox {
   struct Text {
     uint64_t client = 0;  ///< the connection id given to ConsoleCore::open
     std::string json;     ///< a JSON object, one text frame
+    /// A state message (the "control" message): only the newest matters, so a newer latest_wins text to
+    /// the same client replaces one still unsent (as the status does); the other texts are answers and go
+    /// out in order, every one.
+    bool latest_wins = false;
   };
   /// One accepted packet: publish it as one vpsc/operator_input sample, header.stamp = stamp_ns (exactly:
   /// the latency is matched on it), frame_id "tracking", sample_number = sample.sequence.
@@ -207,8 +237,9 @@ class ConsoleCore {
   /// client or one the console is closing.
   void text(uint64_t client, const char* data, size_t size, double now_s, int64_t wall_ns, Outbox* out);
   /// A binary frame: one operator-input packet, judged in this order: from the controller (else
-  /// not_controller, whatever the bytes), input::decodePacket (its kinds), the rate limit (rate), the
-  /// tenure's input::PacketSequence at `now_s` (duplicate, order, jump). An accepted one is one
+  /// not_controller, whatever the bytes), input::decodePacket (its kinds), the rate limit (rate), its delay
+  /// against the tenure's least delay (late; options.max_packet_delay_ms), the tenure's
+  /// input::PacketSequence at `now_s` (duplicate, order, jump). An accepted one is one
   /// Outbox::OperatorInput stamped `wall_ns` (and its stamp recorded for the latency, at `now_s`).
   void binary(uint64_t client, const uint8_t* data, size_t size, double now_s, int64_t wall_ns, Outbox* out);
   /// The same, for a payload as the web server hands it over (web::WebHandlers::on_message).
@@ -249,6 +280,15 @@ class ConsoleCore {
     bool closing = false;        // a close was asked for: everything from it is ignored
     int consecutive_refusals = 0;
     std::vector<double> answer_times_s;  // the refusal answers of the last second (at most 5)
+    std::deque<double> control_op_times_s;  // its accepted control ops of the last second
+    std::deque<double> rename_times_s;      // its accepted renames of the last second
+  };
+  // Log lines that a client can cause at will (control changes, renames): the first ones of each window
+  // logged, the rest counted.
+  struct LogBudget {
+    double window_start_s = -1e300;
+    int logged = 0;
+    uint64_t suppressed = 0;
   };
   struct Refusal {
     std::string what;  // the op, or "packet", or "text" when no op could be read
@@ -264,7 +304,9 @@ class ConsoleCore {
   std::string controlJson(uint64_t to) const;
   void sendControl(Outbox* out) const;  // to every client not being closed
   void sendControlTo(uint64_t client, Outbox* out) const;
-  void release(const std::string& why, Outbox* out);
+  void release(const std::string& why, double now_s, Outbox* out);
+  void startTenure();
+  void changeLog(const std::string& text, double now_s, Outbox* out);
 
   ConsoleOptions options_;
   std::map<std::string, WebAsset> assets_;
@@ -273,6 +315,13 @@ class ConsoleCore {
   input::PacketSequence sequence_;  // the current tenure's
   size_t max_packets_per_s_;        // floor(max_packet_rate_hz)
   std::deque<double> packet_times_s_;  // the controller's packets that passed the rate limit, last 1 s
+  // The tenure's least delay (monotonic receive time, ns, minus sender_time_ns) among accepted packets
+  // (nullopt: no packet accepted yet, or the baseline restarted), and when the current run of late packets
+  // began (nullopt: the last packet judged was not late).
+  std::optional<int64_t> least_delay_ns_;
+  std::optional<double> late_since_s_;
+  double last_late_s_ = 0.0;  // the last late packet's now_s (meaningful while late_since_s_ holds one)
+  LogBudget change_log_;
   std::optional<double> last_reset_s_;
   uint64_t accepted_ = 0;
   uint64_t resets_sent_ = 0;

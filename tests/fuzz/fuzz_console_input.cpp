@@ -6,14 +6,15 @@
 // built from it all, and the monotonic clock moving on (never back). Properties: nothing throws; at most one
 // controller, an open client not being closed; only the controller's packets are published (it held control
 // before and after); every text goes to an open client and is a JSON object with a server op, "you" true for
-// the holder alone; closes carry 1008 or 1013 and a reason of at most 123 bytes; every HTTP response carries
-// the security headers, and a 200 or an accepted handshake only for a request that carried the token; the
-// status is a JSON object; every refusal kind is a known one.
+// the holder alone, the control messages alone marked latest_wins; closes carry 1008 or 1013 and a reason of
+// at most 123 bytes; every HTTP response carries the security headers, and a 200 or an accepted handshake
+// only for a request that carried the token; the status is a JSON object; every refusal kind is a known one.
 //
 // Input: records of [kind byte][length: 2 bytes, little-endian][length bytes], the last one cut short where
 // the input ends. VPSC_FUZZ_WRITE_SEEDS=DIR writes seeds in that form (a controlling client, viewers,
 // misbehaving clients, HTTP requests).
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -157,6 +158,7 @@ struct Harness {
           server_ops.count(j["op"].get<std::string>()) == 0) {
         fail("a text that is not JSON with a server op: " + t.json.substr(0, 200));
       }
+      if (t.latest_wins != (j["op"] == "control")) fail("latest_wins not on exactly the control messages");
       if (j["op"] == "control") {
         if (!j["you"].is_boolean() || j["you"].get<bool>() != (controller == t.client)) fail("a wrong 'you'");
         if (j["holder"].is_null() != !controller) fail("a control message naming the wrong holder");
@@ -212,7 +214,8 @@ struct Harness {
         core.binary(id, rest, now, wall, &out);
         break;
       case kPacket: {
-        // A well-formed packet: 4 bytes of sequence offset from the last, 1 of buttons, 1 of tracking.
+        // A well-formed packet: 4 bytes of sequence offset from the last, 1 of buttons, 1 of tracking, 1 of
+        // delay (sent that many 4 ms before now: late ones and timely ones; none: sent now).
         if (open.count(id) == 0) return;
         uint32_t step = 0;
         for (size_t i = 0; i < 4 && i < rest.size(); ++i) step |= static_cast<uint32_t>(static_cast<uint8_t>(rest[i])) << (8 * i);
@@ -220,6 +223,8 @@ struct Harness {
         s.sequence = last_sequence[id] += (rest.size() < 4 ? 1u : step);
         s.controllers[0].buttons = rest.size() > 4 ? static_cast<uint8_t>(rest[4]) & 7u : 1u;
         s.controllers[1].tracking_valid = rest.size() > 5 && (rest[5] & 1) != 0;
+        const int64_t delay_ns = rest.size() > 6 ? static_cast<int64_t>(static_cast<uint8_t>(rest[6])) * 4'000'000 : 0;
+        s.sender_time_ns = static_cast<uint64_t>(std::max<int64_t>(0, std::llround(now * 1e9) - delay_ns));
         const auto p = vpsc::input::encodePacket(s);
         core.binary(id, p.data(), p.size(), now, wall, &out);
         break;

@@ -845,16 +845,23 @@ TEST(ConsolePackets, AtMostMaxPacketRateAsecond) {
   s.open(1);
   s.text(1, R"({"op":"takeControl"})");
   uint32_t n = 1;
+  // Sent as they arrive (the sender's clock advancing with the console's: none is late).
+  const auto sent = [&](uint32_t sequence) {
+    auto p = sample(sequence);
+    p.sender_time_ns = static_cast<uint64_t>(std::llround(s.now * 1e9));
+    const auto bytes = vpsc::input::encodePacket(p);
+    return std::string(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+  };
   // 250 within half a second pass; the 251st is one too many in that second.
   for (int i = 0; i < 250; ++i) {
     s.advance(0.002);
-    ASSERT_EQ(s.binary(1, packet(n++)).operator_inputs.size(), 1u) << i;
+    ASSERT_EQ(s.binary(1, sent(n++)).operator_inputs.size(), 1u) << i;
   }
   s.advance(0.002);
-  EXPECT_EQ(refusedKind(s.binary(1, packet(n++)), 1), "rate");
+  EXPECT_EQ(refusedKind(s.binary(1, sent(n++)), 1), "rate");
   // Once the first of them is a second old, one more passes (the next number: the refused one is a gap).
   s.now = 100.0 + 0.002 + 1.0 + 1e-9;
-  Outbox& out = s.binary(1, packet(n++));
+  Outbox& out = s.binary(1, sent(n++));
   EXPECT_EQ(out.operator_inputs.size(), 1u) << refusedKind(out, 1);
   EXPECT_EQ(s.core.accepted(), 251u);
   EXPECT_EQ(s.core.refusalCounts().at("rate"), 1u);
@@ -1177,4 +1184,255 @@ TEST(ConsoleReview, PacketsDeliveredLateInABurstAreRefused) {
     accepted_late += s.binary(1, stalled[i]).operator_inputs.size();
   }
   EXPECT_LE(accepted_late, 6u) << "packets more than 100 ms late accepted as fresh samples";
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Late packets (kind late), control churn (control_rate), renames (rename_rate), names visibly themselves
+
+namespace {
+// A steady 60 Hz stream from the controller (client 1, control taken): `n` packets from `*seq` on, the
+// sender's clock advancing with the console's (a constant delay). Returns how many were accepted.
+size_t steadyStream(Session& s, uint32_t* seq, uint64_t* sender, int n) {
+  size_t accepted = 0;
+  for (int i = 0; i < n; ++i) {
+    s.advance(1.0 / 60);
+    *sender += 16666667;
+    accepted += s.binary(1, packetSentAt((*seq)++, *sender)).operator_inputs.size();
+  }
+  return accepted;
+}
+}  // namespace
+
+TEST(ConsoleLate, JitterBelowTheLimitIsAcceptedAndAStallAboveItRefused) {
+  Session s;
+  s.open(1);
+  s.text(1, R"({"op":"takeControl"})");
+  uint32_t seq = 1;
+  uint64_t sender = 5'000'000'000ull;  // the page's clock: any origin, only the delay's variation counts
+  ASSERT_EQ(steadyStream(s, &seq, &sender, 30), 30u);
+  // 80 ms of stall (below max_packet_delay_ms = 100): the held-up packets are still accepted.
+  std::vector<std::string> held;
+  for (int i = 0; i < 4; ++i) held.push_back(packetSentAt(seq++, sender += 16666667));
+  s.advance(0.08);
+  for (const std::string& p : held) {
+    s.advance(0.0005);
+    EXPECT_EQ(s.binary(1, p).operator_inputs.size(), 1u);
+  }
+  // 300 ms of stall: the packets sent in its first ~200 ms are refused as late, the newer ones accepted.
+  held.clear();
+  for (int i = 0; i < 18; ++i) held.push_back(packetSentAt(seq++, sender += 16666667));
+  s.advance(0.3);
+  std::vector<std::string> kinds;
+  for (const std::string& p : held) {
+    s.advance(0.0005);
+    Outbox& out = s.binary(1, p);
+    kinds.push_back(out.operator_inputs.empty() ? refusedKind(out, 1) : "accepted");
+  }
+  EXPECT_EQ(kinds.front(), "late");
+  EXPECT_EQ(kinds.back(), "accepted");
+  EXPECT_GE(s.core.refusalCounts().at("late"), 5u);
+  EXPECT_NE(std::find(refusalKinds().begin(), refusalKinds().end(), "late"), refusalKinds().end());
+}
+
+TEST(ConsoleLate, AReplayAfterRestartAfterSilenceIsRefusedAsLate) {
+  Session s;
+  s.open(1);
+  s.text(1, R"({"op":"takeControl"})");
+  uint32_t seq = 1;
+  uint64_t sender = 7'000'000'000ull;
+  std::vector<std::string> recorded;
+  for (int i = 0; i < 50; ++i) {
+    s.advance(1.0 / 60);
+    recorded.push_back(packetSentAt(seq++, sender += 16666667));
+    ASSERT_EQ(s.binary(1, recorded.back()).operator_inputs.size(), 1u);
+  }
+  s.advance(1.2);  // past restart_after_s: the sequence numbers alone would take the replay as a new stream
+  size_t accepted = 0;
+  for (const std::string& p : recorded) {
+    s.advance(0.001);
+    accepted += s.binary(1, p).operator_inputs.size();
+  }
+  EXPECT_EQ(accepted, 0u);
+  EXPECT_EQ(s.core.refusalCounts().at("late"), recorded.size());
+  EXPECT_EQ(s.core.refusalCounts().count("duplicate"), 0u);
+  // Late packets are the link's doing: no reason to close the controller's connection.
+  EXPECT_EQ(s.core.controller(), std::optional<uint64_t>(1));
+  EXPECT_TRUE(s.out.closes.empty());
+}
+
+TEST(ConsoleLate, ASenderClockStepBackRestartsTheBaselineAfterASecond) {
+  Session s;
+  s.open(1);
+  s.text(1, R"({"op":"takeControl"})");
+  uint32_t seq = 1;
+  uint64_t sender = 9'000'000'000ull;
+  ASSERT_EQ(steadyStream(s, &seq, &sender, 30), 30u);
+  sender -= 3'000'000'000ull;  // the sender's clock goes back 3 s: every packet now looks 3 s late
+  // Refused for kLateBaselineRestartS (pings between keep the connection open: not 20 refusals in a row),
+  // then taken up again.
+  double first_accepted_after_s = -1;
+  const double step_at = s.now;
+  for (int i = 0; i < 120 && first_accepted_after_s < 0; ++i) {
+    s.advance(1.0 / 60);
+    sender += 16666667;
+    if (!s.binary(1, packetSentAt(seq++, sender)).operator_inputs.empty()) first_accepted_after_s = s.now - step_at;
+    s.text(1, R"({"op":"ping","clientTimeMs":1})");
+  }
+  EXPECT_GE(first_accepted_after_s, kLateBaselineRestartS);
+  EXPECT_LE(first_accepted_after_s, kLateBaselineRestartS + 0.05);
+  EXPECT_EQ(steadyStream(s, &seq, &sender, 30), 30u);  // the new baseline holds
+  // A step forward (packets look early) is simply the new least delay: accepted at once.
+  sender += 2'000'000'000ull;
+  EXPECT_EQ(steadyStream(s, &seq, &sender, 30), 30u);
+}
+
+TEST(ConsoleLate, LatePacketsWithGapsDoNotRestartTheBaseline) {
+  // Late packets more than kLateRunMaxGapS apart are separate runs: they never add up to the second that
+  // restarts the baseline (a replayed packet now and then stays refused).
+  Session s;
+  s.open(1);
+  s.text(1, R"({"op":"takeControl"})");
+  uint32_t seq = 1;
+  uint64_t sender = 9'000'000'000ull;
+  ASSERT_EQ(steadyStream(s, &seq, &sender, 10), 10u);
+  const uint64_t stale = sender - 1'000'000'000ull;
+  for (int i = 0; i < 8; ++i) {
+    s.advance(kLateRunMaxGapS + 0.1);
+    s.text(1, R"({"op":"ping","clientTimeMs":1})");
+    EXPECT_EQ(refusedKind(s.binary(1, packetSentAt(seq++, stale + i)), 1), "late") << i;
+  }
+}
+
+TEST(ConsoleLate, ANewTenureStartsANewBaseline) {
+  Session s;
+  s.open(1);
+  s.open(2);
+  s.text(1, R"({"op":"takeControl"})");
+  uint32_t seq = 1;
+  uint64_t sender = 9'000'000'000ull;
+  ASSERT_EQ(steadyStream(s, &seq, &sender, 10), 10u);
+  s.text(1, R"({"op":"releaseControl"})");
+  s.text(2, R"({"op":"takeControl"})");
+  s.advance(0.02);
+  // Client 2's clock is 100 s behind client 1's: its stream is judged on its own.
+  EXPECT_EQ(s.binary(2, packetSentAt(1, sender - 100'000'000'000ull)).operator_inputs.size(), 1u);
+}
+
+TEST(ConsoleLate, TheDelayLimitIsValidated) {
+  for (const double bad : {19.0, 2001.0, std::nan("")}) {
+    ConsoleOptions o = options();
+    o.max_packet_delay_ms = bad;
+    try {
+      ConsoleCore core(o, assets());
+      FAIL() << "accepted max_packet_delay_ms " << bad;
+    } catch (const vpsc::ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("max_packet_delay_ms"), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(ConsoleLate, ExtremeSenderTimesAreJudgedWithoutOverflow) {
+  Session s;
+  s.open(1);
+  s.text(1, R"({"op":"takeControl"})");
+  s.advance(0.01);
+  EXPECT_EQ(s.binary(1, packetSentAt(1, 0)).operator_inputs.size(), 1u);
+  s.advance(0.01);
+  // 2^64 - 1 ns: far in the future, a smaller delay than any: accepted, and the next (sane) one is late.
+  EXPECT_EQ(s.binary(1, packetSentAt(2, ~0ull)).operator_inputs.size(), 1u);
+  s.advance(0.01);
+  EXPECT_EQ(refusedKind(s.binary(1, packetSentAt(3, 20'000'000ull)), 1), "late");
+}
+
+TEST(ConsoleChurn, ControlOpsAreLimitedPerClientAndSecond) {
+  Session s;
+  s.open(1);
+  s.open(2);
+  for (int i = 0; i < kMaxControlOpsPerSecond; ++i) {
+    s.advance(0.01);
+    EXPECT_EQ(refusedKind(s.text(1, i % 2 ? R"({"op":"releaseControl"})" : R"({"op":"takeControl"})"), 1), "");
+  }
+  s.advance(0.01);
+  Outbox& out = s.text(1, R"({"op":"takeControl"})");
+  EXPECT_EQ(refusedKind(out, 1), "control_rate");
+  EXPECT_TRUE(ofOp(out, 2, "control").empty());
+  EXPECT_FALSE(s.core.controller().has_value());
+  // Another client has its own allowance.
+  EXPECT_EQ(refusedKind(s.text(2, R"({"op":"takeControl"})"), 2), "");
+  EXPECT_EQ(s.core.controller(), std::optional<uint64_t>(2));
+  // A second later client 1 may again.
+  s.advance(1.0);
+  EXPECT_EQ(refusedKind(s.text(1, R"({"op":"releaseControl"})"), 1), "");
+}
+
+TEST(ConsoleChurn, ControlMessagesAreMarkedLatestWins) {
+  Session s;
+  s.open(1);
+  Outbox& opened = s.open(2);
+  for (const Outbox::Text& t : opened.texts) {
+    EXPECT_EQ(t.latest_wins, Json::parse(t.json).at("op") == "control") << t.json;
+  }
+  Outbox& taken = s.text(1, R"({"op":"takeControl"})");
+  ASSERT_EQ(taken.texts.size(), 2u);
+  for (const Outbox::Text& t : taken.texts) EXPECT_TRUE(t.latest_wins) << t.json;
+  Outbox& pong = s.text(1, R"({"op":"ping","clientTimeMs":1})");
+  ASSERT_EQ(pong.texts.size(), 1u);
+  EXPECT_FALSE(pong.texts[0].latest_wins);
+}
+
+TEST(ConsoleChurn, RenamesAreLimitedAndTheSameNameIsNoRename) {
+  Session s;
+  s.open(1);
+  EXPECT_EQ(s.text(1, R"({"op":"hello","name":"Ada"})").log.size(), 1u);
+  for (int i = 0; i < 10; ++i) {  // the same name again: no change, no log line, no refusal
+    Outbox& out = s.text(1, R"({"op":"hello","name":"Ada"})");
+    EXPECT_TRUE(out.log.empty());
+    EXPECT_EQ(refusedKind(out, 1), "");
+  }
+  s.advance(0.1);
+  EXPECT_EQ(refusedKind(s.text(1, R"({"op":"hello","name":"Bea"})"), 1), "");
+  s.advance(0.1);
+  Outbox& third = s.text(1, R"({"op":"hello","name":"Cid"})");
+  EXPECT_EQ(refusedKind(third, 1), "rename_rate");
+  EXPECT_NE(ofOp(third, 1, "refused")[0].at("why").get<std::string>().find("'Bea'"), std::string::npos);
+  s.advance(1.0);
+  EXPECT_EQ(refusedKind(s.text(1, R"({"op":"hello","name":"Cid"})"), 1), "");
+}
+
+TEST(ConsoleChurn, ChangeLogLinesAreBoundedThenCounted) {
+  Session s;
+  s.open(1);
+  // Within the rate (one control op every 0.3 s) for 10 s: 34 changes, kMaxChangeLogLinesPerWindow logged.
+  size_t lines = 0;
+  for (int i = 0; i < 34; ++i) {
+    s.advance(0.3);
+    lines += s.text(1, i % 2 ? R"({"op":"releaseControl"})" : R"({"op":"takeControl"})").log.size();
+  }
+  EXPECT_EQ(lines, static_cast<size_t>(kMaxChangeLogLinesPerWindow));
+  s.advance(kChangeLogWindowS);
+  Outbox& next = s.text(1, R"({"op":"takeControl"})");
+  ASSERT_EQ(next.log.size(), 2u);
+  EXPECT_NE(next.log[0].text.find("more control changes and renames were not logged"), std::string::npos)
+      << next.log[0].text;
+  EXPECT_EQ(next.log[0].text.find(std::to_string(34 - kMaxChangeLogLinesPerWindow) + " more"), 0u)
+      << next.log[0].text;
+  EXPECT_NE(next.log[1].text.find("control: taken by"), std::string::npos);
+}
+
+TEST(ConsoleProtocol, NamesWithInvisibleOrLookAlikeCharactersAreRefused) {
+  Session s;
+  s.open(1);
+  for (const char* bad : {
+           "ab\u200b", "\xef\xbb\xbf" "bom", "nb\u00a0sp", "soft\u00adhyphen", "word\u2060joiner",
+           "zw\u200djoiner", "lrm\u200e", "ideo\u3000space", "nnb\u202fsp", "math\u205fsp", "em\u2003sp",
+           "tag\U000E0041", "\u3164", "ogham\u1680", "mongol\u180e", "arabic\u061c"}) {
+    s.advance(0.3);
+    Outbox& out = s.text(1, Json{{"op", "hello"}, {"name", bad}}.dump());
+    ASSERT_EQ(refusedKind(out, 1), "bad_member") << bad;
+    EXPECT_NE(ofOp(out, 1, "refused")[0].at("why").get<std::string>().find("format character"),
+              std::string::npos);
+    s.text(1, R"({"op":"ping","clientTimeMs":1})");  // never 20 refusals in a row
+  }
+  s.advance(1.0);
+  EXPECT_EQ(refusedKind(s.text(1, Json{{"op", "hello"}, {"name", "Zoë Ångström 中村"}}.dump()), 1), "");
 }

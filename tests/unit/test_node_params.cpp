@@ -372,6 +372,7 @@ TEST(NodeParams, ConsoleShippedFile) {
   EXPECT_EQ(p.max_text_frame_bytes, size_t{4096});
   EXPECT_DOUBLE_EQ(p.max_packet_rate_hz, 250.0);
   EXPECT_DOUBLE_EQ(p.restart_after_s, 1.0);
+  EXPECT_DOUBLE_EQ(p.max_packet_delay_ms, 100.0);
   EXPECT_EQ(p.jpeg_quality, 80);
   EXPECT_DOUBLE_EQ(p.max_frame_rate_hz, 30.0);
   EXPECT_DOUBLE_EQ(p.ping_interval_s, 5.0);
@@ -399,6 +400,10 @@ TEST(NodeParams, ConsoleBadValuesAreRefused) {
               {"max_packet_rate_hz: value 5000Hz is out of range", "valid: [1, 1000]Hz"});
   expectError(f, "restart_after_s: 1.0", "restart_after_s: 0", load,
               {"restart_after_s: value 0s is out of range", "valid: [0.01, 60]s"});
+  expectError(f, "max_packet_delay_ms: 100", "max_packet_delay_ms: 10", load,
+              {"max_packet_delay_ms: value 10ms is out of range", "valid: [20, 2000]ms"});
+  expectError(f, "max_packet_delay_ms: 100", "max_packet_delay_ms: 2500", load,
+              {"max_packet_delay_ms: value 2500ms is out of range", "valid: [20, 2000]ms"});
   expectError(f, "jpeg_quality: 80", "jpeg_quality: 0", load, {"jpeg_quality: value 0 is out of range; valid: [1, 100]"});
   expectError(f, "max_frame_rate_hz: 30", "max_frame_rate_hz: -1", load,
               {"max_frame_rate_hz: value -1Hz is out of range", "valid: [0, 240]Hz"});
