@@ -3,8 +3,9 @@
 // and the safety-gate reset, and the hand input (keyboard and mouse, gamepad, WebXR) sent as 156-byte
 // operator-input packets. Figures for the tests and the benchmark are kept on window.vpscConsole.
 import {encodeOperatorPacket} from './packet.js';
-import {createHandsState, stepKeyboardHands, stepGamepadHands, releaseHands, HAND_KEYS} from './hand.js';
-import {describeStatus, FRAME_STALE_MS} from './overlay.js';
+import {createHandsState, stepKeyboardHands, stepGamepadHands, releaseHands, HAND_KEYS, NO_PRESS_EDGES,
+        keepPressEdges, withPressEdges} from './hand.js';
+import {describeStatus, FRAME_STALE_MS, reconnectPlan, TOKEN_CHANGED_TEXT} from './overlay.js';
 import {xrSupported, XrOperatorSession} from './xr.js';
 
 const PROTOCOL = 'vpsc.console.v1';
@@ -56,13 +57,11 @@ function showMessage(text, level = 'warn') {
 }
 
 // ---- the operator's name ----
-/// The console takes 1 to 40 code points without control characters, line separators or bidirectional
-/// overrides: anything else is dropped here rather than refused there.
-function allowedInName(c) {
-  const cp = c.codePointAt(0);
-  return !(cp < 0x20 || (cp >= 0x7f && cp <= 0x9f) || cp === 0x2028 || cp === 0x2029 ||
-           (cp >= 0x202a && cp <= 0x202e) || (cp >= 0x2066 && cp <= 0x2069));
-}
+/// The console takes 1 to 40 code points without control characters, line separators, format characters
+/// (zero-width, bidirectional, soft hyphen, BOM, ...), spaces other than the ASCII one or Hangul fillers: a
+/// name must show as what it is. Anything else is dropped here rather than refused there.
+const NOT_IN_NAME = /[\p{Cc}\p{Cf}\p{Zl}\p{Zp}\u00a0\u1680\u2000-\u200a\u202f\u205f\u3000\u115f\u1160\u3164\uffa0]/u;
+function allowedInName(c) { return !NOT_IN_NAME.test(c); }
 function cleanName(text) {
   return Array.from(Array.from(String(text ?? '')).filter(allowedInName).join('').trim())
     .slice(0, MAX_NAME_CHARS).join('');
@@ -73,6 +72,8 @@ function operatorName() { return cleanName($('operator-name').value); }
 let socket = null;
 let reconnectDelayMs = RECONNECT_FIRST_MS;
 let reconnectTimer = null;
+let failedConnects = 0;     // connections in a row that closed without opening
+let tokenRejected = false;  // GET / answered 401: the console's token is not this browser's cookie
 let pingTimer = null;
 const clockSamples = [];  // {rttMs, offsetMs}: console clock - page clock
 let statusReceivedAtMs = null;
@@ -104,6 +105,8 @@ function connect() {
     }
     figures.socketState = 'open';
     reconnectDelayMs = RECONNECT_FIRST_MS;
+    failedConnects = 0;
+    tokenRejected = false;
     const name = operatorName();
     if (name) send({op: 'hello', name});
     sendPing();
@@ -111,9 +114,12 @@ function connect() {
     refresh();
   });
   ws.addEventListener('message', (event) => { if (socket === ws) onMessage(event.data); });
+  let opened = false;
+  ws.addEventListener('open', () => { opened = true; });
   ws.addEventListener('close', (event) => {
     if (socket !== ws) return;
     socket = null;
+    if (!opened) failedConnects += 1;
     figures.socketState = 'closed';
     clearInterval(pingTimer);
     stopInput('the link closed', {sendRelease: false});
@@ -127,8 +133,30 @@ function connect() {
 
 function scheduleReconnect() {
   if (reconnectTimer !== null) return;
-  reconnectTimer = setTimeout(connect, reconnectDelayMs);
-  reconnectDelayMs = Math.min(RECONNECT_MAX_MS, reconnectDelayMs * 2);
+  const plan = reconnectPlan({failedConnects, tokenRejected, delayMs: reconnectDelayMs, maxDelayMs: RECONNECT_MAX_MS});
+  if (plan.checkToken) {
+    // A WebSocket refused at the handshake shows the page no status code: ask for the page itself (same
+    // origin, the cookie) to tell a changed token (401) from a console that is down.
+    reconnectTimer = -1;  // no other reconnect meanwhile
+    fetch('/', {method: 'HEAD', credentials: 'same-origin', cache: 'no-store'})
+      .then((r) => { tokenRejected = r.status === 401; })
+      .catch(() => { tokenRejected = false; })
+      .finally(() => {
+        reconnectTimer = null;
+        if (tokenRejected) showMessage(TOKEN_CHANGED_TEXT, 'alarm');
+        scheduleAfter(reconnectPlan({failedConnects, tokenRejected, tokenChecked: true, delayMs: reconnectDelayMs,
+                                     maxDelayMs: RECONNECT_MAX_MS}));
+        refresh();
+      });
+    return;
+  }
+  scheduleAfter(plan);
+}
+
+function scheduleAfter(plan) {
+  if (reconnectTimer !== null) return;
+  reconnectTimer = setTimeout(connect, plan.waitMs);
+  reconnectDelayMs = plan.nextDelayMs;
 }
 
 function sendPing() { send({op: 'ping', clientTimeMs: wallNowMs()}); }
@@ -282,7 +310,8 @@ let lastOverlay = null;
 
 function refresh() {
   const open = figures.socketState === 'open';
-  const d = describeStatus(figures.status, performance.now(), {statusReceivedAtMs, linkOpen: open, frameAgeMs: frameAgeMs()});
+  const d = describeStatus(figures.status, performance.now(),
+                           {statusReceivedAtMs, linkOpen: open, frameAgeMs: frameAgeMs(), tokenRejected});
   lastOverlay = d;
   for (const [part, id] of Object.entries(OVERLAY_PARTS)) {
     const element = $(id);
@@ -357,14 +386,25 @@ function mayDrive() {
          document.visibilityState === 'visible' && (xrSession !== null || document.hasFocus());
 }
 
-function sendControllers(controllers) {
+let pendingPressEdges = NO_PRESS_EDGES;  // press edges of skipped packets, for the next one sent
+
+function sendControllers(controllers, {release = false} = {}) {
   lastControllers = controllers;
   if (!socket || socket.readyState !== WebSocket.OPEN) return;
-  if (socket.bufferedAmount > MAX_BUFFERED_BYTES) { figures.packetsSkipped += 1; return; }
+  if (socket.bufferedAmount > MAX_BUFFERED_BYTES) {
+    figures.packetsSkipped += 1;
+    if (!release) pendingPressEdges = keepPressEdges(pendingPressEdges, controllers);
+    return;
+  }
+  // A release packet releases everything: an exploration press still pending is dropped with the input.
+  const sent = release ? controllers : withPressEdges(controllers, pendingPressEdges);
+  pendingPressEdges = NO_PRESS_EDGES;
   sequence = (sequence + 1) >>> 0;
+  // The page's clock, monotonic over its life (performance.timeOrigin + performance.now(), never Date.now()):
+  // the console judges each packet's delay on it (late).
   const ms = wallNowMs();
   const senderTimeNs = BigInt(Math.floor(ms)) * 1000000n + BigInt(Math.round((ms % 1) * 1e6));
-  socket.send(encodeOperatorPacket({sequence, senderTimeNs, controllers}));
+  socket.send(encodeOperatorPacket({sequence, senderTimeNs, controllers: sent}));
   figures.packetsSent += 1;
 }
 
@@ -375,11 +415,12 @@ function stopInput(why, {sendRelease = true} = {}) {
   keysPressed = new Set();
   mouse.dragging = false;
   mouse.dx = mouse.dy = 0;
+  pendingPressEdges = NO_PRESS_EDGES;
   if (!figures.inputActive) return;
   figures.inputActive = false;
   if (sendRelease && lastControllers && figures.controlling) {
-    if (figures.device === 'vr') sendControllers(lastControllers.map((c) => ({...c, buttons: 0})));
-    else { const r = releaseHands(hands); hands = r.state; sendControllers(r.controllers); }
+    if (figures.device === 'vr') sendControllers(lastControllers.map((c) => ({...c, buttons: 0})), {release: true});
+    else { const r = releaseHands(hands); hands = r.state; sendControllers(r.controllers, {release: true}); }
   } else if (figures.device !== 'vr') {
     hands = releaseHands(hands).state;
   }

@@ -242,3 +242,19 @@ export function releaseHands(state) {
   const next = {...state, buttons: [0, 0], explorationPending: 0, explorationSentLast: false};
   return {state: next, controllers: handsControllers(next)};
 }
+
+/// The buttons whose press edge means something by itself (the mapper toggles exploration on each press
+/// edge of the left hand's bit), per controller [right, left]. A packet the page could not send (too much
+/// unsent on the socket) must not lose one: its edges are kept and added to the next packet sent.
+export const PRESS_EDGE_BITS = Object.freeze([0, BUTTON_EXPLORATION]);
+export const NO_PRESS_EDGES = Object.freeze([0, 0]);
+
+/// `pending` (press-edge bits per controller not yet sent) with those of `controllers`, a packet skipped.
+export function keepPressEdges(pending, controllers) {
+  return pending.map((bits, i) => bits | ((controllers[i]?.buttons ?? 0) & PRESS_EDGE_BITS[i]));
+}
+
+/// `controllers` with the `pending` press edges set: the packet actually sent (then pending is NO_PRESS_EDGES).
+export function withPressEdges(controllers, pending) {
+  return controllers.map((c, i) => (pending[i] ? {...c, buttons: c.buttons | pending[i]} : c));
+}

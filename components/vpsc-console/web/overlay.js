@@ -106,16 +106,37 @@ function describeFrame(frameAgeMs, camera) {
   return {text: `Frame: ${ms(Math.max(0, frameAgeMs))} old${size}`, level: stale ? 'warn' : 'ok', stale};
 }
 
+/// Shown (banner and messages) when the console answers the page itself with 401: it was restarted with a new
+/// token, which this browser's cookie does not carry.
+export const TOKEN_CHANGED_TEXT = "NO LINK — the console's access token changed: open the URL vpsc-console printed";
+/// WebSocket connections in a row that failed before the page asks for "/" to see whether the token changed.
+export const TOKEN_CHECK_AFTER_FAILURES = 3;
+/// With the token refused, reconnect this seldom (the operator must open the new URL anyway), ms.
+export const TOKEN_REJECTED_RETRY_MS = 60000;
+
+/// When to reconnect after a failed or closed connection: `failedConnects` (in a row, none opened),
+/// `tokenRejected` (the last check of "/" got 401), `tokenChecked` (that check was just made for this
+/// failure), `delayMs` (the current back-off), `maxDelayMs`. Returns {checkToken (ask for "/" first, then ask
+/// again with tokenChecked), waitMs, nextDelayMs}.
+export function reconnectPlan({failedConnects, tokenRejected, tokenChecked = false, delayMs, maxDelayMs = 8000}) {
+  if (tokenRejected) return {checkToken: false, waitMs: TOKEN_REJECTED_RETRY_MS, nextDelayMs: delayMs};
+  const checkToken = !tokenChecked && failedConnects > 0 && failedConnects % TOKEN_CHECK_AFTER_FAILURES === 0;
+  return {checkToken, waitMs: delayMs, nextDelayMs: Math.min(maxDelayMs, delayMs * 2)};
+}
+
 /// `status`: the last status message (null before the first); `nowMs`: the page's clock now, ms
 /// (performance.now()); options: `statusReceivedAtMs` (the page's clock when `status` arrived), `linkOpen`
-/// (the WebSocket is open), `frameAgeMs` (the shown frame's age, ms, or null).
+/// (the WebSocket is open), `frameAgeMs` (the shown frame's age, ms, or null), `tokenRejected` (the console
+/// answered the page with 401: its token changed; the banner says to open the URL it printed).
 /// Returns {noLink, linkText, mode, visibility, gate, solver, inputLink, eeError, latency, frameAge,
 /// problems (components not ok, as texts), toolHidden, gateLatched, banner: {text, lines, level:
 /// 'alarm' | 'nolink' | null}}; each part is {text, level, ...}.
-export function describeStatus(status, nowMs, {statusReceivedAtMs = null, linkOpen = false, frameAgeMs = null} = {}) {
+export function describeStatus(status, nowMs,
+                               {statusReceivedAtMs = null, linkOpen = false, frameAgeMs = null, tokenRejected = false} = {}) {
   const silentMs = finite(statusReceivedAtMs) ? nowMs - statusReceivedAtMs : Infinity;
   const noLink = !linkOpen || !status || silentMs > STATUS_TIMEOUT_MS;
-  const linkText = !linkOpen ? 'NO LINK — not connected to vpsc-console'
+  const linkText = !linkOpen && tokenRejected ? TOKEN_CHANGED_TEXT
+                 : !linkOpen ? 'NO LINK — not connected to vpsc-console'
                  : !status ? 'NO LINK — no status yet'
                  : silentMs > STATUS_TIMEOUT_MS ? `NO LINK — no status for ${seconds(silentMs)}`
                  : 'Link: OK';

@@ -194,3 +194,20 @@ test('hands: release() releases every button and keeps the poses', () => {
   const afterRelease = releaseHands(stepKeyboardHands(r.state, keys(), noMouse, DT, keys('KeyX')).state);
   assert.equal(stepKeyboardHands(afterRelease.state, keys(), noMouse, DT).controllers[1].buttons, 0);
 });
+
+test('an exploration press on a skipped packet is kept until a packet is sent', async () => {
+  const {keepPressEdges, withPressEdges, NO_PRESS_EDGES, PRESS_EDGE_BITS} = await import('../../../components/vpsc-console/web/hand.js');
+  const {BUTTON_EXPLORATION, BUTTON_CLUTCH, BUTTON_NUDGE} = await import('../../../components/vpsc-console/web/packet.js');
+  const pose = {trackingValid: true, position: [0, 1, 0], orientation: [0, 0, 0, 1]};
+  const skipped = [{...pose, buttons: BUTTON_CLUTCH}, {...pose, buttons: BUTTON_EXPLORATION | BUTTON_NUDGE}];
+  const pending = keepPressEdges(NO_PRESS_EDGES, skipped);
+  assert.deepEqual(pending, [0, BUTTON_EXPLORATION]);  // only the press edge is kept, not the held buttons
+  assert.deepEqual(keepPressEdges(pending, skipped), pending);  // a second skip: still one press
+  const next = [{...pose, buttons: BUTTON_CLUTCH}, {...pose, buttons: 0}];  // the press already released
+  const sent = withPressEdges(next, pending);
+  assert.equal(sent[1].buttons, BUTTON_EXPLORATION);
+  assert.equal(sent[0].buttons, BUTTON_CLUTCH);
+  assert.equal(next[1].buttons, 0, 'the input is not changed in place');
+  assert.equal(withPressEdges(next, NO_PRESS_EDGES)[1].buttons, 0);
+  assert.equal(PRESS_EDGE_BITS[0], 0, 'the right hand has no toggle');
+});

@@ -156,3 +156,23 @@ test('overlay: the mode is never stale by age (vpsc/mode is published only when 
   assert.equal(d.mode.text, 'Mode: AUTO');
   assert.equal(d.mode.level, 'ok');
 });
+
+test('a console with a new token: the banner says to open its URL, and the page reconnects seldom', async () => {
+  const {reconnectPlan, TOKEN_CHANGED_TEXT, TOKEN_CHECK_AFTER_FAILURES, TOKEN_REJECTED_RETRY_MS} =
+    await import('../../../components/vpsc-console/web/overlay.js');
+  const d = describeStatus(null, 1000, {linkOpen: false, tokenRejected: true});
+  assert.ok(d.noLink);
+  assert.equal(d.banner.lines[0], TOKEN_CHANGED_TEXT);
+  assert.match(d.banner.text, /access token changed: open the URL vpsc-console printed/);
+  assert.doesNotMatch(describeStatus(null, 1000, {linkOpen: false}).banner.text, /token/);
+  // Back-off as before; every TOKEN_CHECK_AFTER_FAILURES-th failure asks for "/" first, once.
+  assert.deepEqual(reconnectPlan({failedConnects: 1, tokenRejected: false, delayMs: 500}),
+                   {checkToken: false, waitMs: 500, nextDelayMs: 1000});
+  assert.equal(reconnectPlan({failedConnects: 2, tokenRejected: false, delayMs: 8000}).nextDelayMs, 8000);
+  const third = reconnectPlan({failedConnects: TOKEN_CHECK_AFTER_FAILURES, tokenRejected: false, delayMs: 2000});
+  assert.equal(third.checkToken, true);
+  assert.equal(reconnectPlan({failedConnects: TOKEN_CHECK_AFTER_FAILURES, tokenRejected: false, tokenChecked: true,
+                              delayMs: 2000}).checkToken, false);
+  assert.deepEqual(reconnectPlan({failedConnects: 7, tokenRejected: true, delayMs: 2000}),
+                   {checkToken: false, waitMs: TOKEN_REJECTED_RETRY_MS, nextDelayMs: 2000});
+});
