@@ -57,6 +57,12 @@ constexpr size_t kHardFrameLimitFloorBytes = 64u << 10;
 // Connections mid-handshake (TLS and HTTP) per client allowed: each holds a descriptor for up to the 5 s
 // handshake timeout.
 constexpr size_t kHandshakingPerClient = 4;
+// Connections mid-handshake from one IP address (a browser opens a few at once: the page, its modules, the
+// socket); past it the address's oldest is closed (WebServerOptions::max_handshaking_per_address).
+constexpr size_t kHandshakingPerAddress = 8;
+// After TLS, the whole HTTP request within this long (ms), else the connection is dropped (slow loris); a
+// browser sends its request at once.
+constexpr long kRequestTimeoutMs = 3000;
 // The input mapper's input timeout (params/nodes/input-mapper.yaml input_timeout_s), told to the page.
 constexpr int kMapperInputTimeoutMs = 250;
 constexpr uint64_t kLoggedRefusals = 10;
@@ -226,6 +232,10 @@ struct ConsoleNode::Impl {
     o.self_in_logs = "vpsc-console";
     o.max_clients = static_cast<size_t>(params.max_clients);
     o.max_handshaking = kHandshakingPerClient * o.max_clients + 16;  // the page's own GETs beside the sockets
+    // Slow loris: one address holds at most this many mid-handshake (its oldest goes for a new one), and a
+    // connection whose TLS is done must deliver its request within this long.
+    o.max_handshaking_per_address = kHandshakingPerAddress;
+    o.open_handshake_timeout_ms = kRequestTimeoutMs;
     o.max_incoming_frame_bytes = std::max(params.max_text_frame_bytes * kHardFrameLimitFactor,
                                           kHardFrameLimitFloorBytes);
     o.socket_buffer_bytes = kSocketBufferBytes;
@@ -254,6 +264,12 @@ struct ConsoleNode::Impl {
       node::warn("closed " + std::to_string(closed) + (closed == 1 ? " connection" : " connections") +
                  " at once: " + std::to_string(cap) + " were already mid-handshake (" +
                  std::to_string(total) + " closed so far)");
+    };
+    h.on_handshake_eviction = [cap = o.max_handshaking_per_address](uint64_t closed, uint64_t total,
+                                                                      const std::string& address) {
+      node::warn("closed the oldest of " + std::to_string(cap) + " connections mid-handshake from " + address +
+                 " for a newer one (" + std::to_string(closed) + " now, " + std::to_string(total) +
+                 " so far): a client holding handshakes open (max_handshaking_per_address)");
     };
     h.on_open = [this](web::ClientId id, const http::Request& r, const std::string&) { onOpen(id, r); };
     h.on_message = [this](web::ClientId id, const std::string& payload, bool binary) {

@@ -6,6 +6,7 @@
 
 #include <openssl/err.h>
 #include <openssl/ssl.h>
+#include <openssl/x509v3.h>
 
 #include <algorithm>
 #include <atomic>
@@ -136,6 +137,21 @@ std::shared_ptr<SslContext> makeTlsContext(const TlsFiles& files) {
     throw ConfigError(chain_what + " " + files.certificate_chain_file +
                       ": not a valid PEM certificate chain: " + openSslErrors());
   }
+  // The server certificate must be a server's: a CA certificate served as one (its key then on the server,
+  // able to sign for any name) or one not meant for TLS servers is refused, whatever a browser would say.
+  if (X509* leaf = SSL_CTX_get0_certificate(native)) {
+    if (X509_check_ca(leaf) != 0) {
+      throw ConfigError(chain_what + " " + files.certificate_chain_file +
+                        ": its first certificate is a CA certificate (basicConstraints CA:TRUE), not a server "
+                        "certificate: give the server's own (security.sh tls makes DIR/tls/console.pem)");
+    }
+    const bool has_eku = (X509_get_extension_flags(leaf) & EXFLAG_XKUSAGE) != 0;
+    if (!has_eku || (X509_get_extended_key_usage(leaf) & XKU_SSL_SERVER) == 0) {
+      throw ConfigError(chain_what + " " + files.certificate_chain_file +
+                        ": its first certificate lacks the serverAuth extended key usage (not a TLS server "
+                        "certificate): give one made by security.sh tls (DIR/tls/console.pem)");
+    }
+  }
   if (SSL_CTX_use_PrivateKey_file(native, files.private_key_file.c_str(), SSL_FILETYPE_PEM) != 1) {
     const std::string why = openSslErrors();
     // OpenSSL checks a key against the certificate already loaded as it loads it.
@@ -188,6 +204,9 @@ void checkOptions(const WebServerOptions& o) {
   need(o.max_clients >= 1, "max_clients = " + std::to_string(o.max_clients) + ": must be at least 1");
   need(o.max_handshaking >= 1,
        "max_handshaking = " + std::to_string(o.max_handshaking) + ": must be at least 1");
+  need(o.max_handshaking_per_address >= 1,
+       "max_handshaking_per_address = " + std::to_string(o.max_handshaking_per_address) +
+           ": must be at least 1");
   need(o.open_handshake_timeout_ms > 0,
        "open_handshake_timeout_ms = " + std::to_string(o.open_handshake_timeout_ms) + ": must be > 0");
   need(o.max_incoming_frame_bytes > 0, "max_incoming_frame_bytes = 0: must be > 0");
@@ -221,6 +240,7 @@ struct WebServer::Impl {
   std::atomic<size_t> client_count{0};
   std::atomic<size_t> buffered_total{0};
   std::atomic<uint64_t> overflow_total{0};
+  std::atomic<uint64_t> eviction_total{0};
   std::atomic<uint64_t> tls_failures{0};
   std::atomic<uint64_t> pong_timeouts{0};
   std::atomic<uint64_t> http_answered{0};
@@ -263,10 +283,18 @@ struct ServerImpl final : WebServer::Impl {
   // Accepted connections not yet open (mid-handshake, or a plain HTTP request being answered), each holding a
   // file descriptor until it opens, fails, is answered or reaches the open handshake timeout. An answered
   // HTTP connection ends without any handler of websocketpp's: its entry expires with the connection.
-  std::set<Handle, std::owner_less<Handle>> handshaking;
+  // Each with its remote IP address and its place in the order of acceptance (for the per-address cap).
+  struct Pending {
+    std::string address;
+    uint64_t order = 0;
+  };
+  std::map<Handle, Pending, std::owner_less<Handle>> handshaking;
+  uint64_t accept_serial = 0;
   std::unique_ptr<asio::steady_timer> overflow_timer;
   bool overflow_timer_armed = false;
   uint64_t overflow_unreported = 0;
+  uint64_t eviction_unreported = 0;
+  std::string last_evicted_address;
   bool poll_armed = false;
   bool stopping = false;
   ClientId next_id = 1;
@@ -447,36 +475,66 @@ struct ServerImpl final : WebServer::Impl {
     pump(id);
   }
 
-  /// A TCP connection was accepted: it counts against max_handshaking until it opens or ends. Beyond the
-  /// cap it is closed at once, unread -- the connections already waiting keep their chance, and the
-  /// process's file descriptors stay free for the clients that do open.
+  /// A TCP connection was accepted: it counts against max_handshaking until it opens or ends. Its address
+  /// already holding max_handshaking_per_address: the oldest of those is closed (a slow peer loses its own
+  /// stalest attempt; the newest -- a browser's reconnect -- gets its chance). Beyond the global cap the new
+  /// one is closed at once, unread -- the connections already waiting keep their chance, and the process's
+  /// file descriptors stay free for the clients that do open.
   void onAccepted(Handle h) {
     ConnectionPtr c = connection(h);
     if (!c) return;
     for (auto it = handshaking.begin(); it != handshaking.end();) {  // answered HTTP connections, gone
-      it = it->expired() ? handshaking.erase(it) : std::next(it);
-    }
-    if (handshaking.size() < options.max_handshaking) {
-      handshaking.insert(h);
-      return;
+      it = it->first.expired() ? handshaking.erase(it) : std::next(it);
     }
     asio::error_code ec;
+    const asio::ip::tcp::endpoint remote = c->get_raw_socket().remote_endpoint(ec);
+    const std::string address = ec ? std::string() : remote.address().to_string();
+    if (!address.empty()) {
+      size_t same = 0;
+      auto oldest = handshaking.end();
+      for (auto it = handshaking.begin(); it != handshaking.end(); ++it) {
+        if (it->second.address != address) continue;
+        ++same;
+        if (oldest == handshaking.end() || it->second.order < oldest->second.order) oldest = it;
+      }
+      if (same >= options.max_handshaking_per_address && oldest != handshaking.end()) {
+        const Handle evicted = oldest->first;
+        handshaking.erase(oldest);  // before its fail handler: not counted as a failed TLS handshake
+        if (ConnectionPtr old = connection(evicted)) {
+          asio::error_code ignored;
+          old->get_raw_socket().close(ignored);  // its pending read or TLS handshake fails: onFail
+        }
+        ++eviction_total;
+        ++eviction_unreported;
+        last_evicted_address = address;
+        if (!overflow_timer_armed) reportOverflow();
+      }
+    }
+    if (handshaking.size() < options.max_handshaking) {
+      handshaking.emplace(h, Pending{address, ++accept_serial});
+      return;
+    }
     c->get_raw_socket().close(ec);  // websocketpp's read of the request then fails: onFail, never announced
     ++overflow_total;
     ++overflow_unreported;
     if (!overflow_timer_armed) reportOverflow();
   }
 
-  /// Reports the connections closed for the cap since the last report, then again at most every
+  /// Reports the connections closed for the caps since the last report, then again at most every
   /// kOverflowReportMs while more are closed.
   void reportOverflow() {
-    if (overflow_unreported == 0 || stopping) {
+    if ((overflow_unreported == 0 && eviction_unreported == 0) || stopping) {
       overflow_timer_armed = false;
       return;
     }
     const uint64_t n = overflow_unreported;
     overflow_unreported = 0;
-    if (handlers.on_handshake_overflow) handlers.on_handshake_overflow(n, overflow_total);
+    if (n > 0 && handlers.on_handshake_overflow) handlers.on_handshake_overflow(n, overflow_total);
+    const uint64_t evicted = eviction_unreported;
+    eviction_unreported = 0;
+    if (evicted > 0 && handlers.on_handshake_eviction) {
+      handlers.on_handshake_eviction(evicted, eviction_total, last_evicted_address);
+    }
     overflow_timer_armed = true;
     overflow_timer->expires_after(std::chrono::milliseconds(kOverflowReportMs));
     overflow_timer->async_wait([this](const asio::error_code& ec) {
@@ -865,6 +923,10 @@ size_t WebServer::bufferedBytes() const {
 
 uint64_t WebServer::handshakeOverflowCount() const {
   return impl_->overflow_total;
+}
+
+uint64_t WebServer::handshakeEvictionCount() const {
+  return impl_->eviction_total;
 }
 
 uint64_t WebServer::tlsHandshakeFailures() const {

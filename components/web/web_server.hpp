@@ -60,9 +60,15 @@ struct WebServerOptions {
   /// yet answered) held at once; one more is closed at once, unread. Each holds a file descriptor until it
   /// opens, is answered, fails or times out.
   size_t max_handshaking = 64;
+  /// Of those, at most this many from one remote IP address: one more from that address closes the OLDEST
+  /// of its own (a slow-loris peer holding handshakes open pushes out only itself), never the new one, so
+  /// one address can neither fill max_handshaking nor lock out its own reconnect; other addresses are never
+  /// touched. Counted in handshakeEvictionCount().
+  size_t max_handshaking_per_address = 8;
   /// A connection that has not sent its whole request (upgrade or plain HTTP) by then, counted from the end
   /// of its TLS handshake if any, is dropped (websocketpp's open handshake timeout). The TLS handshake itself
-  /// has websocketpp's fixed 5 s (its post-init timeout); one that takes longer fails and is counted.
+  /// has websocketpp's fixed 5 s (its post-init timeout); one that takes longer fails and is counted. A
+  /// connection whose TLS completed but whose request dribbles in (slow loris) is dropped at this limit.
   long open_handshake_timeout_ms = 5000;
   /// A bigger client frame closes it (1009 message too big); also the largest HTTP request body read.
   size_t max_incoming_frame_bytes = 64 << 10;
@@ -100,6 +106,10 @@ struct WebHandlers {
   /// Connections closed for max_handshaking: `closed` since the last call, `total` since the start. Called at
   /// most once a second (optional).
   std::function<void(uint64_t closed, uint64_t total)> on_handshake_overflow;
+  /// Connections mid-handshake closed for max_handshaking_per_address (the oldest of an address that opened
+  /// one more): `closed` since the last call, `total` since the start, `address` the last one's remote IP.
+  /// Called at most once a second (optional).
+  std::function<void(uint64_t closed, uint64_t total, const std::string& address)> on_handshake_eviction;
   /// A client is connected, with its upgrade request (remote "127.0.0.1:53422" in it) and the subprotocol
   /// selected for it ("" for none).
   std::function<void(ClientId, const http::Request& request, const std::string& subprotocol)> on_open;
@@ -128,7 +138,8 @@ class WebServer {
   /// Reads the TLS files (if any), binds and listens (before start()). Throws vpsc::ConfigError:
   /// "address 127.0.0.1:8765: in use" when another process listens there, "address A:P: cannot listen:
   /// <reason>" for any other failure; for TLS, "TLS certificate chain FILE: <what is wrong>" (missing,
-  /// unreadable, not PEM, no certificate in it), "TLS private key FILE: <what is wrong>" (missing,
+  /// unreadable, not PEM, no certificate in it, its first certificate a CA's (basicConstraints CA:TRUE) or
+  /// without the serverAuth extended key usage), "TLS private key FILE: <what is wrong>" (missing,
   /// unreadable, not a PEM key, encrypted, does not match the certificate).
   void listen();
   /// listen() reporting the error through `error` (its message as listen()'s exception would say it) instead
@@ -157,6 +168,8 @@ class WebServer {
   size_t bufferedBytes() const;
   /// Connections closed at once because max_handshaking were mid-handshake.
   uint64_t handshakeOverflowCount() const;
+  /// Connections mid-handshake closed because their address opened one more past max_handshaking_per_address.
+  uint64_t handshakeEvictionCount() const;
   /// TLS handshakes that failed or timed out (always 0 without TLS).
   uint64_t tlsHandshakeFailures() const;
   /// Clients closed for not answering a ping within pong_timeout_ms.

@@ -63,6 +63,10 @@ class Certificates {
   std::string otherKey() const { return dir + "/other.key.pem"; }
   std::string encryptedKey() const { return dir + "/encrypted.key.pem"; }
   std::string garbage() const { return dir + "/garbage.pem"; }
+  std::string caKey() const { return dir + "/ca.key.pem"; }
+  /// Server's key, extended key usage clientAuth only / no extended key usage at all.
+  std::string clientOnlyCertificate() const { return dir + "/client_only.pem"; }
+  std::string noEkuCertificate() const { return dir + "/no_eku.pem"; }
   std::string error;  // why the files could not be made ("" when they were)
 
  private:
@@ -85,6 +89,13 @@ class Certificates {
         "openssl x509 -req -in server.csr -CA ca.pem -CAkey ca.key.pem -CAcreateserial -days 2 -sha256 "
         "-extfile server.ext -out server.pem 2> /dev/null\n"
         "cat server.pem ca.pem > chain.pem\n"
+        "printf 'subjectAltName=IP:127.0.0.1\\nbasicConstraints=CA:FALSE\\nkeyUsage=digitalSignature\\n"
+        "extendedKeyUsage=clientAuth\\n' > client.ext\n"
+        "openssl x509 -req -in server.csr -CA ca.pem -CAkey ca.key.pem -CAcreateserial -days 2 -sha256 "
+        "-extfile client.ext -out client_only.pem 2> /dev/null\n"
+        "printf 'subjectAltName=IP:127.0.0.1\\nbasicConstraints=CA:FALSE\\n' > no_eku.ext\n"
+        "openssl x509 -req -in server.csr -CA ca.pem -CAkey ca.key.pem -CAcreateserial -days 2 -sha256 "
+        "-extfile no_eku.ext -out no_eku.pem 2> /dev/null\n"
         "openssl ecparam -name prime256v1 -genkey -noout -out other.key.pem\n"
         "openssl ec -in server.key.pem -aes256 -passout pass:secret -out encrypted.key.pem 2> /dev/null\n"
         "printf 'not a certificate\\n' > garbage.pem\n";
@@ -114,6 +125,22 @@ class Client {
   /// Plain TCP.
   explicit Client(uint16_t port) {
     plain_.emplace(io_);
+    connect(port);
+  }
+  /// Plain TCP from another loopback address (127.0.0.2, ...: Linux routes all of 127/8 to lo), as a second
+  /// host would connect.
+  struct From {
+    std::string address;
+  };
+  Client(uint16_t port, const From& from) {
+    plain_.emplace(io_);
+    asio::error_code ec;
+    plain_->open(asio::ip::tcp::v4(), ec);
+    if (!ec) plain_->bind(asio::ip::tcp::endpoint(asio::ip::make_address_v4(from.address), 0), ec);
+    if (ec) {
+      error_ = "bind " + from.address + ": " + ec.message();
+      return;
+    }
     connect(port);
   }
   /// TLS, verifying the chain against `ca_file`.
@@ -670,6 +697,12 @@ TEST_F(WebServerTls, BadCertificateOrKeyFilesAreConfigErrorsNamingTheFile) {
        "TLS private key " + certs.encryptedKey() + ": the key is encrypted"},
       {"a directory as the chain", certs.dir, certs.key(),
        "TLS certificate chain " + certs.dir + ": cannot read: it is a directory"},
+      {"the CA's own certificate and key as the server's", certs.ca(), certs.caKey(),
+       "TLS certificate chain " + certs.ca() + ": its first certificate is a CA certificate"},
+      {"a certificate for clients only", certs.clientOnlyCertificate(), certs.key(),
+       "TLS certificate chain " + certs.clientOnlyCertificate() + ": its first certificate lacks the serverAuth"},
+      {"a certificate without extended key usage", certs.noEkuCertificate(), certs.key(),
+       "TLS certificate chain " + certs.noEkuCertificate() + ": its first certificate lacks the serverAuth"},
       {"a device as the key", certs.chain(), "/dev/zero",
        "TLS private key /dev/zero: cannot read: not a regular file (a device, FIFO or socket)"},
   };
@@ -766,6 +799,67 @@ TEST(WebServer, ACallerThatWaitsForADrainedSocketIsAskedAgainWithoutAWake) {
   EXPECT_EQ(f.payload, "{\"op\":\"after the big one\"}");
 }
 
+/// True when the client's connection is still open: nothing arrives within a short look, and no end.
+bool stillOpen(Client& c) {
+  return !c.readSome(std::chrono::milliseconds(100)) && !c.ended();
+}
+
+TEST(WebServer, AnAddressPastItsHandshakeCapLosesItsOldestConnectionNeverTheNewOne) {
+  WebServerOptions o = Harness::plainOptions();
+  o.max_handshaking_per_address = 3;
+  o.max_handshaking = 5;  // more than one address's share, fewer than two addresses' at their cap
+  Harness h(o);
+  // Three connections from 127.0.0.1 that send nothing (a slow loris holding its handshakes open).
+  std::vector<std::unique_ptr<Client>> idle;
+  for (int i = 0; i < 3; ++i) {
+    idle.push_back(std::make_unique<Client>(h.server->port()));
+    ASSERT_TRUE(idle.back()->ok()) << idle.back()->error();
+  }
+  // The server has taken all three (none closed), before the next one comes.
+  for (auto& c : idle) EXPECT_TRUE(stillOpen(*c));
+  EXPECT_EQ(h.server->handshakeEvictionCount(), 0u);
+
+  // A fourth from the same address closes the oldest (the first), and only it, in order of acceptance.
+  idle.push_back(std::make_unique<Client>(h.server->port()));
+  ASSERT_TRUE(waitFor([&] { return h.server->handshakeEvictionCount() == 1; }));
+  idle[0]->readToEnd();
+  EXPECT_TRUE(idle[0]->ended());
+  for (size_t i = 1; i < idle.size(); ++i) EXPECT_TRUE(stillOpen(*idle[i])) << "connection " << i;
+  idle.push_back(std::make_unique<Client>(h.server->port()));
+  ASSERT_TRUE(waitFor([&] { return h.server->handshakeEvictionCount() == 2; }));
+  idle[1]->readToEnd();
+  EXPECT_TRUE(idle[1]->ended());
+  for (size_t i = 2; i < idle.size(); ++i) EXPECT_TRUE(stillOpen(*idle[i])) << "connection " << i;
+
+  // The same address's newest attempt is the one that lives: a request on a new connection is answered
+  // while three others of that address are held open.
+  Client again(h.server->port());
+  EXPECT_NE(again.request("GET", "/?who=again").find("hello again"), std::string::npos);
+  // Another address is never pushed out by 127.0.0.1's flood, and is served: the global cap (5) is not full.
+  Client other(h.server->port(), Client::From{"127.0.0.2"});
+  ASSERT_TRUE(other.ok()) << other.error();
+  EXPECT_NE(other.request("GET", "/?who=neighbour").find("hello neighbour"), std::string::npos);
+  EXPECT_EQ(h.server->handshakeOverflowCount(), 0u);
+  EXPECT_EQ(h.server->handshakeEvictionCount(), 3u);  // `again` pushed out idle[2]
+}
+
+TEST_F(WebServerTls, AConnectionThatDoesNotDeliverItsRequestAfterTlsIsDropped) {
+  WebServerOptions o = Harness::tlsOptions();
+  o.open_handshake_timeout_ms = 300;
+  Harness h(o);
+  Client slow(h.server->port(), certs.ca());
+  ASSERT_TRUE(slow.ok()) << slow.error();
+  // The TLS handshake done, a request that never ends (one header line, then silence).
+  ASSERT_TRUE(slow.write("GET / HTTP/1.1\r\nHost: 127.0.0.1\r\n"));
+  slow.readToEnd();
+  EXPECT_TRUE(slow.ended());
+  EXPECT_EQ(h.count(h.http_requests), 0u);
+  // A client that sends its request at once is served as usual.
+  Client quick(h.server->port(), certs.ca());
+  ASSERT_TRUE(quick.ok()) << quick.error();
+  EXPECT_NE(quick.request("GET", "/?who=quick").find("hello quick"), std::string::npos);
+}
+
 TEST(WebServer, WithoutOnHttpAPlainRequestGets426AsWebsocketppAnswers) {
   Harness h(Harness::plainOptions(), /*with_http=*/false);
   EXPECT_FALSE(h.server->tls());
@@ -800,6 +894,8 @@ TEST(WebServer, OptionsOutOfRangeAreConfigErrorsNamingTheField) {
   };
   const std::vector<Case> cases = {
       {"web server option max_clients = 0", [](WebServerOptions& o) { o.max_clients = 0; }},
+      {"web server option max_handshaking_per_address = 0",
+       [](WebServerOptions& o) { o.max_handshaking_per_address = 0; }},
       {"web server option pong_timeout_ms = 0",
        [](WebServerOptions& o) {
          o.ping_interval_ms = 1000;
