@@ -4,7 +4,8 @@
 #                                console_port, or dies naming OPTION
 #   console_prepare              makes or reuses the HTTPS certificate in console_tls_dir (security.sh tls;
 #                                remade when a host the browser may use is missing or it expires within a
-#                                day; the CA stays, so a browser that trusts it keeps trusting) and exports
+#                                day; the console's CA console_ca = console_tls_dir/tls/ca.pem stays while it
+#                                covers the hosts, so a browser that trusts it keeps trusting) and exports
 #                                what graph.sh gives vpsc-console (VPSC_CONSOLE_*; the token kept in
 #                                console_token_file survives restarts)
 #   console_url RUN_DIR          waits (30 s at most) for the URL vpsc-console prints and echoes it
@@ -20,24 +21,39 @@ console_parse() {  # $1 the option's name, $2 [ADDRESS:]PORT
   if ! [[ "$console_port" =~ ^[0-9]{1,5}$ ]] || [ "$((10#$console_port))" -lt 1 ] || [ "$((10#$console_port))" -gt 65535 ]; then
     die "$1: expected [ADDRESS:]PORT with PORT in [1, 65535] (e.g. 8443 or 0.0.0.0:8443), got '$spec'"
   fi
-  [[ "$console_address" =~ ^([0-9]{1,3}\.){3}[0-9]{1,3}$ ]] ||
-    die "$1: expected an IPv4 ADDRESS (127.0.0.1: this host only, 0.0.0.0: every interface), got '$console_address' in '$spec'"
+  # Dotted IPv4, each of the four numbers 0-255 without leading zeros (checked here, before any material).
+  local octet='(25[0-5]|2[0-4][0-9]|1[0-9][0-9]|[1-9]?[0-9])'
+  [[ "$console_address" =~ ^$octet(\.$octet){3}$ ]] ||
+    die "$1: expected an IPv4 ADDRESS, four numbers 0-255 (127.0.0.1: this host only, 0.0.0.0: every interface), got '$console_address' in '$spec'"
   console_port=$((10#$console_port))
 }
 
 console_prepare() {
   # The names a browser may open it by: the loopback ones, and the address (every interface: this host's
   # name and addresses) when it is not loopback.
-  local hosts="127.0.0.1,localhost" h missing=""
+  # The console's CA vouches only for local names (security.sh tls): on every interface, this host's short
+  # name and its private addresses (a public one is left out, said so).
+  local hosts="127.0.0.1,localhost" h missing="" short
   case "$console_address" in
     127.*) ;;
     0.0.0.0)
-      hosts+=",$(hostname)"
-      for h in $(hostname -I 2>/dev/null); do [[ "$h" == *:* ]] || [[ "$h" == 127.* ]] || hosts+=",$h"; done ;;
+      short="$(hostname -s 2>/dev/null || true)"
+      [[ ! "$short" =~ ^[A-Za-z0-9]([A-Za-z0-9-]{0,61}[A-Za-z0-9])?$ ]] || [ "$short" = localhost ] || hosts+=",$short"
+      for h in $(hostname -I 2>/dev/null); do
+        [[ "$h" == *:* ]] || [[ "$h" == 127.* ]] && continue
+        if [[ "$h" =~ ^(10\.|192\.168\.|169\.254\.|172\.(1[6-9]|2[0-9]|3[01])\.) ]]; then hosts+=",$h"
+        else echo "$(basename "$0"): $h is a public address: the console's certificate leaves it out (open the console by a private address)" >&2
+        fi
+      done ;;
     *) hosts+=",$console_address" ;;
   esac
   local cert="$console_tls_dir/tls/console.pem" key="$console_tls_dir/tls/console.key.pem"
-  if [ -f "$cert" ] && [ -f "$key" ] && openssl x509 -in "$cert" -noout -checkend 86400 > /dev/null 2>&1; then
+  console_ca="$console_tls_dir/tls/ca.pem"
+  # Reused only when signed by the console's own CA (tls/ca.pem, with nameConstraints: older material was
+  # signed by a CA without them, ca/ca.pem) and valid for another day.
+  if [ -f "$cert" ] && [ -f "$key" ] && openssl x509 -in "$cert" -noout -checkend 86400 > /dev/null 2>&1 &&
+     openssl x509 -in "$console_ca" -noout -ext nameConstraints 2>/dev/null | grep -q Permitted &&
+     openssl verify -CAfile "$console_ca" "$cert" > /dev/null 2>&1; then
     local sans
     sans="$(openssl x509 -in "$cert" -noout -ext subjectAltName 2>/dev/null | tail -n +2 | tr -d ' ')"
     for h in ${hosts//,/ }; do

@@ -26,8 +26,9 @@
 #   --console     the operator console in a browser instead of the scripted operator: you drive the arms
 #                 from the page (keyboard and mouse, a gamepad or a VR controller) until Ctrl-C. Serves
 #                 https://ADDRESS:PORT (default 127.0.0.1:8443; 0.0.0.0 serves the LAN, e.g. the Windows input
-#                 PC) with a certificate from a CA of its own in ~/.config/vpsc/console-tls (made once; trust
-#                 its ca/ca.pem in the browser: docs/operator.md); prints the URL with the token
+#                 PC) with a certificate from a CA of its own in ~/.config/vpsc/console-tls (made once, for
+#                 local names only; trust its tls/ca.pem in the browser: docs/operator.md); prints the URL
+#                 with the token. ADDRESS: dotted IPv4, each number 0-255
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/.." && pwd)"
@@ -172,11 +173,13 @@ if [ -n "$console" ]; then
   graph start --components console --pair "$pair_file" --domain "$domain" > /dev/null
   console_page="$(console_url "$run_dir")"
   echo "demo.sh: operator console: $console_page"
-  echo "demo.sh:   the browser trusts it once it trusts the CA $console_tls_dir/ca/ca.pem (docs/operator.md);"
+  echo "demo.sh:   the browser trusts it once it trusts the console's CA $console_ca (local names only; docs/operator.md);"
   echo "demo.sh:   Take control, then hold Space and move with W/A/S/D/E/Q (help on the page)"
   if [ "$console_address" = 0.0.0.0 ]; then
     for lan in $(hostname -I 2>/dev/null); do
-      [[ "$lan" == *:* ]] || echo "demo.sh:   from another machine: https://$lan:$console_port/?token=${console_page##*token=} (open TCP $console_port in the firewall: docs/deployment.md)"
+      # Only the private addresses: the console's certificate (its CA) covers no public one.
+      [[ "$lan" =~ ^(10\.|192\.168\.|169\.254\.|172\.(1[6-9]|2[0-9]|3[01])\.) ]] || continue
+      echo "demo.sh:   from another machine: https://$lan:$console_port/?token=${console_page##*token=} (open TCP $console_port in the firewall: docs/deployment.md)"
     done
   fi
 fi
@@ -204,8 +207,14 @@ if [ $operator = 1 ]; then
 else
   echo "demo.sh: graph running on DDS domain $domain without a scripted operator; Ctrl-C stops"
 fi
+# The monitor's summary to the terminal; its latency line says "no operator input" when nothing was driven
+# (a console nobody took control of: the monitor would print "median nan ms" of 0 samples). Both filters
+# outlive Ctrl-C (the monitor prints its summary on it); the summary's filter is waited for.
+no_input='s/^\(  end-to-end latency  *\)median .*, 0 samples)$/\1no operator input (nothing was driven)/'
 VPSC_DOMAIN_ID="$domain" CYCLONEDDS_URI="file://$root/params/dds/loopback.xml" \
-  "$root/build/components/vpsc-monitor" "${monitor_args[@]}" 2> >(trap '' INT; exec tee "$run_dir/monitor.log" >&2) || true
+  "$root/build/components/vpsc-monitor" "${monitor_args[@]}" 2> >(trap '' INT; exec tee "$run_dir/monitor.log" >&2) \
+  > >(trap '' INT; exec sed -u -e "$no_input") || true
+wait $! 2> /dev/null || true
 
 # Report components that died during the run (the operator ends by design -- with 0: one that gave up,
 # e.g. no camera image within its start timeout, failed the run, and the monitor ended on its error).

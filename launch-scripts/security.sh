@@ -16,19 +16,23 @@
 #   --with-bench  also the identity vpsc-bench (vpsc-bench-latency's probe, which publishes operator input):
 #               material for a benchmark machine, not for a deployment
 #   --force     replace the material in DIR (all of it: an identity not made again is removed, and tls/,
-#               signed by the CA replaced)
+#               the console's CA and certificate, goes too)
 # bundle copies into the new folder OUT only what the processes of those identities need at run time:
 #   ca/ca.pem, governance.p7s, permissions.p7s and, per identity, identities/NAME/ and config/NAME.xml.
 #   Give each host its bundle (the page named above lists which identities run where).
 # tls makes the HTTPS server certificate of vpsc-console (docs/components/console.md): DIR/tls/console.pem
 #   (the certificate, then the CA's: the chain a browser is sent) and DIR/tls/console.key.pem (0600), signed by
-#   the CA in DIR/ca -- the one `create` made, or, when DIR has none, a CA made for it (ca/ca.pem + ca.key.pem).
-#   The browser trusts the console once ca/ca.pem is imported as a trusted root (docs/operator.md).
+#   the console's own CA DIR/tls/ca.pem (+ ca.key.pem, 0600) -- never the DDS Security CA in DIR/ca. That CA
+#   is made on first use (valid 3 years) and kept; it carries critical nameConstraints: it can vouch only for
+#   loopback and private addresses (127/8, 10/8, 172.16/12, 192.168/16, 169.254/16, ::1, fc00::/7, fe80::/10)
+#   and localhost, .local, .lan, .home.arpa, .internal and the one-label host names given. The browser
+#   trusts the console once tls/ca.pem is imported as a trusted root (docs/operator.md).
 #   --hosts H1,H2  the names the browser opens it by, each an IPv4 address, an IPv6 address or a DNS name
-#               (e.g. 127.0.0.1,localhost,192.168.1.20,solver-laptop): each one a subjectAltName
+#               (e.g. 127.0.0.1,localhost,192.168.1.20,solver-laptop): each one a subjectAltName; a public
+#               address or name is refused
 #   --days N    the certificate's validity, at most 825 (browsers refuse longer server certificates;
 #               default 397)
-#   --force     replace DIR/tls (never the CA)
+#   --force     replace the certificate (the console CA stays while it covers the hosts, else a new one)
 # Identities: the components (vpsc-input-bridge, vpsc-operator-sim, vpsc-input-mapper, vpsc-visibility,
 # vpsc-arbiter, vpsc-solver, vpsc-safety-gate, vpsc-robot-sim, vpsc-camera-sim, vpsc-camera-capture,
 # vpsc-monitor, vpsc-foxglove-bridge: reads everything, writes only its own component status) plus
@@ -40,7 +44,7 @@
 # fragment names only its own identity's certificate and key, the CA's certificate and the signed documents.
 set -euo pipefail
 die() { echo "security.sh: $*" >&2; exit 2; }
-usage() { sed -n '2,38p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,44p' "$0" | sed 's/^# \{0,1\}//'; }
 [ $# -ge 1 ] || { usage >&2; exit 2; }
 cmd="$1"; shift
 case "$cmd" in
@@ -103,45 +107,92 @@ if [ "$cmd" = tls ]; then
   [ -n "$hosts" ] || die "tls: --hosts H1[,H2...] is required (the addresses and names a browser opens the console by)"
   [ "$days" -le 825 ] || die "tls: --days: at most 825 (browsers refuse server certificates valid longer), got $days"
   # Each host: an IPv4 address (four numbers 0-255, no leading zeros), an IPv6 address, or a DNS name (labels
-  # of letters, digits and inner hyphens, at most 63 characters each, 253 in all; no wildcard).
+  # of letters, digits and inner hyphens, at most 63 characters each, 253 in all; no wildcard) -- and local:
+  # the console's CA may vouch only for local names (its nameConstraints), so a public address or name is
+  # refused here rather than in the operator's browser.
   san="" ipv4='^(25[0-5]|2[0-4][0-9]|1[0-9][0-9]|[1-9]?[0-9])(\.(25[0-5]|2[0-4][0-9]|1[0-9][0-9]|[1-9]?[0-9])){3}$'
   label='[A-Za-z0-9]([A-Za-z0-9-]{0,61}[A-Za-z0-9])?'
+  local_suffixes="localhost local lan home.arpa internal"
+  permitted_ranges="IPv4 127.0.0.0/8, 10.0.0.0/8, 172.16.0.0/12, 192.168.0.0/16, 169.254.0.0/16; IPv6 ::1, fc00::/7, fe80::/10"
   [[ ! "$hosts" =~ (^,|,,|,$) ]] || die "tls: --hosts: an empty name in '$hosts' (give H1,H2,... without empty ones)"
   IFS=',' read -r -a host_list <<< "$hosts"
   [ ${#host_list[@]} -gt 0 ] || die "tls: --hosts: empty list"
+  dns_hosts=()
   for h in "${host_list[@]}"; do
-    if [[ "$h" =~ $ipv4 ]]; then san+="${san:+,}IP:$h"
-    elif [[ "$h" == *:* ]] && [[ "$h" =~ ^[0-9A-Fa-f:.]+$ ]] && python3 -c 'import ipaddress,sys; ipaddress.IPv6Address(sys.argv[1])' "$h" 2> /dev/null; then
+    if [[ "$h" =~ $ipv4 ]] || { [[ "$h" == *:* ]] && [[ "$h" =~ ^[0-9A-Fa-f:.]+$ ]] &&
+         python3 -c 'import ipaddress,sys; ipaddress.IPv6Address(sys.argv[1])' "$h" 2> /dev/null; }; then
+      python3 - "$h" <<'PY' || die "tls: --hosts: '$h' is a public address: the console's CA vouches only for loopback and private addresses ($permitted_ranges); open the console by one of those"
+import ipaddress, sys
+a = ipaddress.ip_address(sys.argv[1])
+nets = ["127.0.0.0/8", "10.0.0.0/8", "172.16.0.0/12", "192.168.0.0/16", "169.254.0.0/16", "::1/128", "fc00::/7", "fe80::/10"]
+sys.exit(0 if any(a in ipaddress.ip_network(n) for n in nets) else 1)
+PY
       san+="${san:+,}IP:$h"
-    elif [ ${#h} -le 253 ] && [[ "$h" =~ ^$label(\.$label)*$ ]] && ! [[ "$h" =~ ^[0-9.]+$ ]]; then san+="${san:+,}DNS:$h"
+    elif [ ${#h} -le 253 ] && [[ "$h" =~ ^$label(\.$label)*$ ]] && ! [[ "$h" =~ ^[0-9.]+$ ]]; then
+      lower="${h,,}" local_name=0
+      [[ "$lower" == *.* ]] || local_name=1  # one label: a host name on the LAN (solver-laptop)
+      for suffix in $local_suffixes; do [[ "$lower" == "$suffix" || "$lower" == *".$suffix" ]] && local_name=1; done
+      [ $local_name = 1 ] || die "tls: --hosts: '$h' is not a local name: the console's CA vouches only for localhost, one-label host names (solver-laptop) and names under .local, .lan, .home.arpa, .internal; give one of those or the laptop's private address"
+      san+="${san:+,}DNS:$h"
+      [[ "$lower" == *.* ]] || dns_hosts+=("$lower")
     else die "tls: --hosts: '$h' is neither an IPv4 address (e.g. 192.168.1.20), an IPv6 address nor a DNS name (letters, digits, inner hyphens, dot-separated; no wildcard)"
     fi
   done
   if [ -e "$dir/tls/console.pem" ] && [ $force = 0 ]; then
-    die "tls: $dir/tls/console.pem exists: --force replaces it (the CA stays)"
+    die "tls: $dir/tls/console.pem exists: --force replaces it (the console's CA stays when it covers the hosts)"
   fi
-  mkdir -p "$dir"
+  mkdir -p "$dir/tls"
+  chmod 700 "$dir/tls"
   dir="$(cd "$dir" && pwd)"
-  if [ -f "$dir/ca/ca.pem" ]; then
-    [ -f "$dir/ca/ca.key.pem" ] || die "tls: $dir/ca has the CA's certificate but not its private key (ca.key.pem): bring the key back from where it is kept offline, or use another --dir"
-    made_ca=0
-  else
-    # A CA of its own for the console: its certificate is what the operator's browser trusts.
-    mkdir -p "$dir/ca"
-    openssl ecparam -name prime256v1 -genkey -noout -out "$dir/ca/ca.key.pem" 2> /dev/null
-    chmod 600 "$dir/ca/ca.key.pem"
-    openssl req -x509 -new -key "$dir/ca/ca.key.pem" -sha256 -days 3650 -subj "/O=vpsc/CN=vpsc console CA" \
-      -addext "basicConstraints=critical,CA:TRUE,pathlen:0" -addext "keyUsage=critical,keyCertSign,cRLSign" \
-      -out "$dir/ca/ca.pem" 2> /dev/null
-    made_ca=1
-  fi
   tmp_tls="$(mktemp -d "$dir/.tls.XXXXXX")"
   trap 'rm -rf "$tmp_tls"' EXIT
   chmod 700 "$tmp_tls"
-  openssl ecparam -name prime256v1 -genkey -noout -out "$tmp_tls/console.key.pem" 2> /dev/null
-  chmod 600 "$tmp_tls/console.key.pem"
-  openssl req -new -key "$tmp_tls/console.key.pem" -subj "/O=vpsc/CN=vpsc-console" -out "$tmp_tls/console.csr" 2> /dev/null
-  cat > "$tmp_tls/ext.cnf" <<EXT
+  ca="$dir/tls/ca.pem" ca_key="$dir/tls/ca.key.pem"
+  # The console's own CA, never the DDS Security CA (DIR/ca): what the operator's browser trusts can sign
+  # only for local names (nameConstraints, critical), for 3 years at most; its key never signs DDS material.
+  make_ca() {
+    local dns="" d seen=" "
+    for d in $local_suffixes "${dns_hosts[@]}"; do
+      [[ "$seen" != *" $d "* ]] || continue
+      seen+="$d "
+      dns+="permitted;DNS.$((++n_dns)) = $d"$'\n'
+    done
+    cat > "$tmp_tls/ca.cnf" <<CNF
+[req]
+distinguished_name = dn
+[dn]
+[ca_ext]
+basicConstraints = critical, CA:TRUE, pathlen:0
+keyUsage = critical, keyCertSign, cRLSign
+subjectKeyIdentifier = hash
+nameConstraints = critical, @constraints
+[constraints]
+permitted;IP.1 = 127.0.0.0/255.0.0.0
+permitted;IP.2 = 10.0.0.0/255.0.0.0
+permitted;IP.3 = 172.16.0.0/255.240.0.0
+permitted;IP.4 = 192.168.0.0/255.255.0.0
+permitted;IP.5 = 169.254.0.0/255.255.0.0
+permitted;IP.6 = ::1/ffff:ffff:ffff:ffff:ffff:ffff:ffff:ffff
+permitted;IP.7 = fc00::/fe00::
+permitted;IP.8 = fe80::/ffc0::
+$dns
+CNF
+    openssl ecparam -name prime256v1 -genkey -noout -out "$tmp_tls/ca.key.pem" 2> /dev/null
+    chmod 600 "$tmp_tls/ca.key.pem"
+    openssl req -x509 -new -key "$tmp_tls/ca.key.pem" -sha256 -days 1095 -config "$tmp_tls/ca.cnf" \
+      -extensions ca_ext -subj "/O=vpsc/CN=vpsc console CA (local names only)" -out "$tmp_tls/ca.pem" \
+      2> "$tmp_tls/ca.err" || die "tls: making the console's CA failed: $(cat "$tmp_tls/ca.err")"
+    mv "$tmp_tls/ca.key.pem" "$ca_key"
+    mv "$tmp_tls/ca.pem" "$ca"
+    chmod 644 "$ca"
+    rm -f "$dir/tls/ca.srl"
+  }
+  n_dns=0
+  sign() {
+    openssl ecparam -name prime256v1 -genkey -noout -out "$tmp_tls/console.key.pem" 2> /dev/null
+    chmod 600 "$tmp_tls/console.key.pem"
+    openssl req -new -key "$tmp_tls/console.key.pem" -subj "/O=vpsc/CN=vpsc-console" -out "$tmp_tls/console.csr" 2> /dev/null
+    cat > "$tmp_tls/ext.cnf" <<EXT
 basicConstraints = critical, CA:FALSE
 keyUsage = critical, digitalSignature
 extendedKeyUsage = serverAuth
@@ -149,17 +200,33 @@ subjectAltName = $san
 subjectKeyIdentifier = hash
 authorityKeyIdentifier = keyid, issuer
 EXT
-  openssl x509 -req -in "$tmp_tls/console.csr" -CA "$dir/ca/ca.pem" -CAkey "$dir/ca/ca.key.pem" \
-    -CAcreateserial -CAserial "$dir/ca/ca.srl" -days "$days" -sha256 -extfile "$tmp_tls/ext.cnf" \
-    -out "$tmp_tls/leaf.pem" 2> "$tmp_tls/x509.err" || die "tls: signing failed: $(cat "$tmp_tls/x509.err")"
-  cat "$tmp_tls/leaf.pem" "$dir/ca/ca.pem" > "$tmp_tls/console.pem"
-  rm -rf "$dir/tls"
-  mkdir -p "$dir/tls"
-  chmod 700 "$dir/tls"
+    openssl x509 -req -in "$tmp_tls/console.csr" -CA "$ca" -CAkey "$ca_key" \
+      -CAcreateserial -CAserial "$dir/tls/ca.srl" -days "$days" -sha256 -extfile "$tmp_tls/ext.cnf" \
+      -out "$tmp_tls/leaf.pem" 2> "$tmp_tls/x509.err" || die "tls: signing failed: $(cat "$tmp_tls/x509.err")"
+    # The CA must vouch for every name (its constraints) for as long as the certificate is valid.
+    openssl verify -CAfile "$ca" -attime "$(( $(date +%s) + days * 86400 - 60 ))" "$tmp_tls/leaf.pem" > /dev/null 2>&1 &&
+      openssl verify -CAfile "$ca" "$tmp_tls/leaf.pem" > /dev/null 2>&1
+  }
+  made_ca=0
+  if [ -f "$ca" ] && [ -f "$ca_key" ] && openssl x509 -in "$ca" -noout -ext nameConstraints 2> /dev/null | grep -q 'Permitted'; then
+    # The console's CA from before (the one the browser already trusts): kept while it covers the hosts.
+    if ! sign; then
+      echo "security.sh: the console CA $ca does not cover ${hosts//,/, } (a host name it was not made for, or it expires first): making a new one; the browser must trust the new $ca" >&2
+      make_ca; made_ca=1
+      sign || die "tls: the new certificate does not verify against $ca"
+    fi
+  else
+    [ ! -f "$ca" ] || echo "security.sh: $ca has no nameConstraints (an older console CA): making a new one; remove the old one from the browser's trusted roots" >&2
+    make_ca; made_ca=1
+    sign || die "tls: the new certificate does not verify against $ca"
+  fi
+  cat "$tmp_tls/leaf.pem" "$ca" > "$tmp_tls/console.pem"
+  rm -f "$dir/tls/console.pem" "$dir/tls/console.key.pem"
   mv "$tmp_tls/console.pem" "$tmp_tls/console.key.pem" "$dir/tls/"
   chmod 644 "$dir/tls/console.pem"
   echo "security.sh: $dir/tls/console.pem and console.key.pem for ${hosts//,/, } (valid $days days), signed by" \
-    "$([ $made_ca = 1 ] && echo "a new CA," || echo "the CA") $dir/ca/ca.pem: import that into the browser's trusted roots (docs/operator.md)"
+    "$([ $made_ca = 1 ] && echo "a new console CA" || echo "the console CA") $ca (local names only, 3 years):" \
+    "import that into the browser's trusted roots (docs/operator.md)"
   exit 0
 fi
 

@@ -57,7 +57,7 @@ if [ -n "$console" ]; then
     local page
     page="$(console_url "$run_dir")" || return 0
     echo "solver-host: operator console: $page"
-    echo "solver-host:   the browser trusts it once it trusts the CA $console_tls_dir/ca/ca.pem (docs/operator.md)"
+    echo "solver-host:   the browser trusts it once it trusts the console's CA $console_ca (local names only; docs/operator.md)"
   }
   after_start=console_announce
 fi

@@ -562,7 +562,7 @@ vpsc_cli_test(vpsc_foxglove_bridge.handshake_without_a_foxglove_subprotocol_gets
   TIMEOUT 60 PASS "^HTTP/1.1 400 Bad Request\r\n.*vpsc-foxglove-bridge speaks the WebSocket subprotocols foxglove.sdk.v1 and foxglove.websocket.v1; the client offered chat, superchat\n.*bridge: exit status 0\n.*WARN  refused client 127.0.0.1:[0-9]+: HTTP 400: ")
 
 # ---- vpsc-console: its command line, its params, its certificate (security.sh tls), HTTPS with the token ----
-# (tests/cli/console_check.sh; DDS domains 170-171 on the loopback, TCP ports 18871-18873.)
+# (tests/cli/console_check.sh; DDS domains 170-171 on the loopback, TCP ports 18871-18873 and 18886, which the certificate case never binds.)
 vpsc_option_table_test(vpsc_console vpsc-console
   "^usage: vpsc-console .*\n  --address IPV4 .*\n  --port N .*\\[1, 65535\\].*\n  --tls-cert FILE .*\n  --tls-key FILE .*\n  --token-file FILE .*\n  --params FILE .*\n  --pair FILE "
   "--port: expected a whole number in \\[1, 65535\\], got '70000'"
@@ -591,7 +591,16 @@ set(VPSC_CONSOLE_CHECK ${CMAKE_CURRENT_SOURCE_DIR}/console_check.sh $<TARGET_FIL
 set(VPSC_CONSOLE_ENV "VPSC_DOMAIN_ID=170")
 vpsc_cli_test(security.tls_validates_hosts_and_gives_each_a_subject_alt_name
   COMMAND ${VPSC_CONSOLE_CHECK} tls-hosts TIMEOUT 120
-  PASS "hosts '127.0.0.1,10.0.0.256': exit 2: .*'10.0.0.256' is neither an IPv4 address.*'01.2.3.4' is neither.*'bad_name' is neither.*'\\*.lan' is neither.*'-lead.example' is neither.*hosts '127.0.0.1,': exit 2: .*an empty name.*days 826: exit 2: .*at most 825.*Extended Key Usage: *\nTLS Web Server Authentication\n.*Subject Alternative Name: *\nIP Address:127.0.0.1, DNS:localhost, IP Address:192.168.10.2, DNS:solver-laptop.lan, IP Address:0:0:0:0:0:0:0:1\necdsa-with-SHA256\nNIST CURVE: P-256\ncertificates in console.pem: 2\n[^\n]*console.pem: OK\nkey mode: 600\nagain without --force: exit 2: .*--force replaces it.*issuer with create's CA: issuer=O = vpsc, CN = vpsc CA\n[^\n]*console.pem: OK")
+  PASS "hosts '127.0.0.1,10.0.0.256': exit 2: .*'10.0.0.256' is neither an IPv4 address.*'01.2.3.4' is neither.*'bad_name' is neither.*'\\*.lan' is neither.*'-lead.example' is neither.*hosts '127.0.0.1,': exit 2: .*an empty name.*days 826: exit 2: .*at most 825.*Extended Key Usage: *\nTLS Web Server Authentication\n.*Subject Alternative Name: *\nIP Address:127.0.0.1, DNS:localhost, IP Address:192.168.10.2, DNS:solver-laptop.lan, IP Address:0:0:0:0:0:0:0:1\necdsa-with-SHA256\nNIST CURVE: P-256\ncertificates in console.pem: 2\n[^\n]*console.pem: OK\nkey mode: 600\nagain without --force: exit 2: .*--force replaces it.*issuer beside create's CA: issuer=O = vpsc, CN = vpsc console CA \\(local names only\\)\n[^\n]*/tls/console.pem: OK\nthe DDS CA does not verify it\nthe DDS CA untouched")
+# The console's own CA: critical nameConstraints for the local ranges and names only, 3 years, its key 0600;
+# what it signs for a public name fails verification; public hosts refused by security.sh itself.
+vpsc_cli_test(security.tls_console_ca_is_name_constrained_to_local_names
+  COMMAND ${VPSC_CONSOLE_CHECK} tls-ca TIMEOUT 120
+  PASS "X509v3 Basic Constraints: critical\nCA:TRUE, pathlen:0\nX509v3 Name Constraints: critical\nPermitted:\nIP:127.0.0.0/255.0.0.0\nIP:10.0.0.0/255.0.0.0\nIP:172.16.0.0/255.240.0.0\nIP:192.168.0.0/255.255.0.0\nIP:169.254.0.0/255.255.0.0\nIP:0:0:0:0:0:0:0:1/FFFF:FFFF:FFFF:FFFF:FFFF:FFFF:FFFF:FFFF\nIP:FC00:0:0:0:0:0:0:0/FE00:0:0:0:0:0:0:0\nIP:FE80:0:0:0:0:0:0:0/FFC0:0:0:0:0:0:0:0\nDNS:localhost\nDNS:local\nDNS:lan\nDNS:home.arpa\nDNS:internal\nDNS:solver-laptop\nCA valid 109[0-5] days\nCA key mode: 600\n[^\n]*/tls/console.pem: OK\na public name signed by the CA: verify exit 2: permitted subtree violation\nhost 8.8.8.8: exit 2: [^\n]*'8.8.8.8' is a public address[^\n]*\nhost 172.32.0.1: exit 2: [^\n]*is a public address[^\n]*\nhost 2001:db8::1: exit 2: [^\n]*is a public address[^\n]*\nhost bank.example: exit 2: [^\n]*'bank.example' is not a local name[^\n]*\n--force kept the CA\n")
+vpsc_cli_test(vpsc_console.refuses_a_ca_or_non_server_certificate
+  COMMAND ${VPSC_CONSOLE_CHECK} server-cert 18886 TIMEOUT 60
+  PASS "TLS certificate chain [^ ]*/tls/ca.pem: its first certificate is a CA certificate \\(basicConstraints CA:TRUE\\)[^\n]*\nca: exit status 2\n.*TLS certificate chain [^ ]*/client.pem: its first certificate lacks the serverAuth extended key usage[^\n]*\nno-server-auth: exit status 2"
+  PROPERTIES ENVIRONMENT "${VPSC_CONSOLE_ENV}")
 vpsc_cli_test(vpsc_console.no_certificate_exits_2_saying_how_to_make_one
   COMMAND ${VPSC_CONSOLE_CHECK} no-certificate
   PASS "no TLS certificate: give --tls-cert FILE and --tls-key FILE .*launch-scripts/security.sh tls --dir DIR --hosts .*\nexit status 2")

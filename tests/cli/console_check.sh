@@ -5,8 +5,15 @@
 # CASEs:
 #   tls-hosts         security.sh tls refuses bad --hosts (each named), --days over 825 and an existing
 #                     certificate without --force; a good list gives every host as a subjectAltName
-#                     (openssl x509 -text), serverAuth, EC P-256, ecdsa-with-SHA256, a chain the CA verifies,
-#                     a key readable by its owner only; a CA made by `create` signs it when there is one
+#                     (openssl x509 -text), serverAuth, EC P-256, ecdsa-with-SHA256, a chain the console's CA
+#                     (tls/ca.pem) verifies, a key readable by its owner only; with `create`'s DDS Security
+#                     material in DIR the console still gets its own CA, never the DDS one
+#   tls-ca            the console's CA: critical nameConstraints permitting only the loopback, private and
+#                     link-local ranges and the local names (+ the given one-label host), valid 3 years at
+#                     most, its key 0600; public addresses and names refused (named); kept by --force while
+#                     it covers the hosts
+#   server-cert       the console refuses to serve the CA's own certificate (a CA) and a certificate
+#                     without serverAuth: exit 2 naming the file
 #   no-certificate    no certificate or key given: exit 2 saying how to make them
 #   missing-certificate  a certificate file that does not exist: exit 2 naming it
 #   port-in-use       a second console on the port of a running one: exit 2 naming the address
@@ -71,15 +78,61 @@ tls-hosts)
   openssl x509 -in "$tmp/m/tls/console.pem" -noout -text | grep -m1 -o 'ecdsa-with-SHA256'
   openssl x509 -in "$tmp/m/tls/console.pem" -noout -text | grep -o 'NIST CURVE: P-256'
   echo "certificates in console.pem: $(grep -c 'BEGIN CERTIFICATE' "$tmp/m/tls/console.pem")"
-  openssl verify -CAfile "$tmp/m/ca/ca.pem" "$tmp/m/tls/console.pem"
+  openssl verify -CAfile "$tmp/m/tls/ca.pem" "$tmp/m/tls/console.pem"
   echo "key mode: $(stat -c %a "$tmp/m/tls/console.key.pem")"
   rc=0; out="$(tls --dir "$tmp/m" --hosts 127.0.0.1 2>&1)" || rc=$?
   echo "again without --force: exit $rc: $out"
-  # With the DDS Security material's CA (security.sh create): that CA signs it.
+  # Beside the DDS Security material (security.sh create): the console's own CA signs it, not the DDS CA.
   "$root/launch-scripts/security.sh" create --dir "$tmp/dds" --days 2 > /dev/null
+  dds_ca_before="$(md5sum < "$tmp/dds/ca/ca.pem")"
   tls --dir "$tmp/dds" --hosts 127.0.0.1 > /dev/null
-  echo "issuer with create's CA: $(openssl x509 -in "$tmp/dds/tls/console.pem" -noout -issuer)"
-  openssl verify -CAfile "$tmp/dds/ca/ca.pem" "$tmp/dds/tls/console.pem"
+  echo "issuer beside create's CA: $(openssl x509 -in "$tmp/dds/tls/console.pem" -noout -issuer)"
+  openssl verify -CAfile "$tmp/dds/tls/ca.pem" "$tmp/dds/tls/console.pem"
+  openssl verify -CAfile "$tmp/dds/ca/ca.pem" "$tmp/dds/tls/console.pem" > /dev/null 2>&1 &&
+    echo "the DDS CA verifies it" || echo "the DDS CA does not verify it"
+  [ "$dds_ca_before" = "$(md5sum < "$tmp/dds/ca/ca.pem")" ] && echo "the DDS CA untouched"
+  ;;
+tls-ca)
+  tls --dir "$tmp/m" --hosts 127.0.0.1,localhost,solver-laptop,10.1.2.3 > /dev/null
+  openssl x509 -in "$tmp/m/tls/ca.pem" -noout -ext basicConstraints,nameConstraints | sed 's/^ *//'
+  not_before="$(date -d "$(openssl x509 -in "$tmp/m/tls/ca.pem" -noout -startdate | cut -d= -f2)" +%s)"
+  not_after="$(date -d "$(openssl x509 -in "$tmp/m/tls/ca.pem" -noout -enddate | cut -d= -f2)" +%s)"
+  echo "CA valid $(( (not_after - not_before) / 86400 )) days"
+  echo "CA key mode: $(stat -c %a "$tmp/m/tls/ca.key.pem")"
+  openssl verify -CAfile "$tmp/m/tls/ca.pem" "$tmp/m/tls/console.pem"
+  # A certificate for a public name, signed with the CA's key outside security.sh: the CA's constraints
+  # make every verifier refuse it -- what the constraints are for, should the key leak.
+  openssl ecparam -name prime256v1 -genkey -noout -out "$tmp/evil.key.pem"
+  openssl req -new -key "$tmp/evil.key.pem" -subj "/CN=bank.example" -out "$tmp/evil.csr" 2> /dev/null
+  printf 'subjectAltName=DNS:bank.example,IP:8.8.8.8\nextendedKeyUsage=serverAuth\n' > "$tmp/evil.ext"
+  openssl x509 -req -in "$tmp/evil.csr" -CA "$tmp/m/tls/ca.pem" -CAkey "$tmp/m/tls/ca.key.pem" -CAcreateserial \
+    -CAserial "$tmp/evil.srl" -days 2 -sha256 -extfile "$tmp/evil.ext" -out "$tmp/evil.pem" 2> /dev/null
+  rc=0; out="$(openssl verify -CAfile "$tmp/m/tls/ca.pem" "$tmp/evil.pem" 2>&1)" || rc=$?
+  echo "a public name signed by the CA: verify exit $rc: $(grep -o -m1 'permitted subtree violation' <<< "$out" || echo "$out")"
+  for bad in 8.8.8.8 172.32.0.1 2001:db8::1 bank.example; do
+    rc=0; out="$(tls --dir "$tmp/m" --hosts "127.0.0.1,$bad" --force 2>&1)" || rc=$?
+    echo "host $bad: exit $rc: $out"
+  done
+  before="$(md5sum < "$tmp/m/tls/ca.pem")"
+  tls --dir "$tmp/m" --hosts 127.0.0.1,192.168.7.7 --force > /dev/null
+  [ "$before" = "$(md5sum < "$tmp/m/tls/ca.pem")" ] && echo "--force kept the CA" || echo "--force made a new CA"
+  ;;
+server-cert)
+  material
+  for which in ca no-server-auth; do
+    if [ $which = ca ]; then cert="$tmp/m/tls/ca.pem" key="$tmp/m/tls/ca.key.pem"
+    else
+      cert="$tmp/client.pem" key="$tmp/m/tls/console.key.pem"
+      openssl req -new -key "$key" -subj "/CN=vpsc-console" -out "$tmp/client.csr" 2> /dev/null
+      printf 'subjectAltName=IP:127.0.0.1\nbasicConstraints=CA:FALSE\nextendedKeyUsage=clientAuth\n' > "$tmp/client.ext"
+      openssl x509 -req -in "$tmp/client.csr" -CA "$tmp/m/tls/ca.pem" -CAkey "$tmp/m/tls/ca.key.pem" \
+        -CAcreateserial -CAserial "$tmp/client.srl" -days 2 -sha256 -extfile "$tmp/client.ext" -out "$cert" 2> /dev/null
+    fi
+    rc=0
+    "$bin/vpsc-console" --params "$params" --port "$port" --tls-cert "$cert" --tls-key "$key" > /dev/null \
+      2> "$tmp/err" || rc=$?
+    cat "$tmp/err"; echo "$which: exit status $rc"
+  done
   ;;
 no-certificate)
   rc=0; "$bin/vpsc-console" --params "$params" --port "$port" > /dev/null 2> "$tmp/err" || rc=$?
@@ -107,7 +160,7 @@ https-token)
   page="$(url)"
   echo "printed: $page"
   token="${page##*token=}"
-  c=(curl -sS --max-time 20 --cacert "$tmp/m/ca/ca.pem")
+  c=(curl -sS --max-time 20 --cacert "$tmp/m/tls/ca.pem")
   echo "without token: $("${c[@]}" -o "$tmp/body" -w '%{http_code}' "https://127.0.0.1:$port/")"
   grep -o 'https://HOST:PORT/?token=[^<" ]*\|vpsc-console printed' "$tmp/body" | head -1 || true
   echo "wrong token: $("${c[@]}" -o /dev/null -w '%{http_code}' "https://127.0.0.1:$port/?token=0123456789abcdef0123456789abcdef")"
