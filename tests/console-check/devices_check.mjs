@@ -1,6 +1,7 @@
 // The console's gamepad and WebXR paths in Debian's Chromium (headless, playwright-core) with stubbed devices
 // (stubs.mjs, injected before the page's scripts), against a live graph (tests/integration/console_check.sh):
 //   devices_check.mjs --url https://127.0.0.1:PORT --token T --cert PEM --ca PEM --bag VPSC_BAG --out DIR
+//                     --mapper-params INPUT_MAPPER_YAML
 // Checks:
 //  1. gamepad (navigator.getGamepads() stubbed, "standard" mapping): RB held + left stick right moves the EE
 //     goal along +x of the camera's optical frame in the world (cosine > 0.9); releasing RB holds; LB held +
@@ -10,19 +11,23 @@
 //     local-floor; squeeze held on the right controller + the controller moving +x in local-floor moves the
 //     EE goal along +x optical; releasing the squeeze holds; the left controller's A/X toggles exploration;
 //     the session ending while the squeeze is held and the hand moves holds (engaged false, the goal stops).
+// Each hold is judged on the recorder's log times (lib.mjs judgeHold): the first engaged=false EE goal within
+// the mapper's input_timeout_s + one period (1/rate_hz, both from --mapper-params) + 0.5 s of the page's
+// release packet, and the goal still until the next action.
 import { mkdirSync } from "node:fs";
 import path from "node:path";
 import {
   setPrefix, runMain, parseArgs, say, fail, sleep, waitFor, nowNs, launchChromium, openConsole, takeControl, focusPage,
-  consoleState, Recorder, judgeMotionTries, judgeHold,
+  consoleState, Recorder, judgeMotionTries, judgeHold, mapperHoldBound,
 } from "./lib.mjs";
 import { gamepadStub, xrStub } from "./stubs.mjs";
 
 setPrefix("devices_check");
-const usage = "usage: devices_check.mjs --url URL --token T --cert PEM --ca PEM --bag VPSC_BAG --out DIR";
+const usage = "usage: devices_check.mjs --url URL --token T --cert PEM --ca PEM --bag VPSC_BAG --out DIR " +
+  "--mapper-params INPUT_MAPPER_YAML";
 const spec = {
   url: { required: true }, token: { required: true }, cert: { required: true }, ca: { required: true },
-  bag: { required: true }, out: { required: true }, "run-dir": {}, "console-pid": {},
+  bag: { required: true }, out: { required: true }, "mapper-params": { required: true }, "run-dir": {}, "console-pid": {},
 };
 
 const modeIs = async (page, re) => re.test((await page.textContent("#mode")) || "");
@@ -30,6 +35,7 @@ const modeIs = async (page, re) => re.test((await page.textContent("#mode")) || 
 async function main() {
   const args = parseArgs(process.argv.slice(2), spec, usage);
   mkdirSync(args.out, { recursive: true });
+  const bound = mapperHoldBound(args["mapper-params"]);
   const recorder = new Recorder(args.bag, path.join(args.out, "devices.mcap"),
     ["vpsc/ee_goal", "vpsc/camera_pose", "vpsc/camera_nudge", "vpsc/mode", "vpsc/operator_input", "vpsc/component_status"]);
   await recorder.start();
@@ -61,6 +67,7 @@ async function main() {
   const padReleased = nowNs();
   await sleep(1200);
   // LB: nudge with the left stick.
+  const nudgePressed = nowNs();
   await pad({ pressed: { 4: 1 } });
   await sleep(200);
   const nudge = { from: nowNs() };
@@ -123,6 +130,7 @@ async function main() {
   await waitFor(async () => !(await modeIs(x.page, /explor/i)), 15000, "#mode leaving exploration after the second A/X");
   await xr("left", { buttons: { 4: 0 } });
   say("VR: the left controller's A/X toggled exploration on and off");
+  const endPressed = nowNs();
   await xr("right", { buttons: { 1: 1 } });
   await sleep(300);
   await xr("right", { velocity: [0.2, 0, 0] });
@@ -132,14 +140,16 @@ async function main() {
   await sleep(1500);
   const packetsAfterEnd = await x.page.evaluate(() => window.vpscConsole.packetsSent);
   await sleep(500);
+  const recordingEnd = nowNs();
   say(`VR session ended; the page's packets: ${packetsAfterEnd} then ${await x.page.evaluate(() => window.vpscConsole.packetsSent)} 0.5 s later`);
   await recorder.stop();
 
   const eeGoals = recorder.rows("vpsc/ee_goal");
   const cameraPoses = recorder.rows("vpsc/camera_pose");
   const statuses = recorder.rows("vpsc/component_status");
+  const inputs = recorder.rows("vpsc/operator_input");
   judgeMotionTries({ what: "gamepad RB + left stick right (+x optical)", eeGoals, cameraPoses, windows: padMoves, opticalAxis: [1, 0, 0], statuses });
-  judgeHold({ what: "gamepad RB released", eeGoals, fromNs: padReleased, limitS: 2 });
+  const holds = [judgeHold({ what: "gamepad RB released", eeGoals, inputs, atNs: padReleased, untilNs: nudgePressed, bound })];
   const nudges = recorder.rows("vpsc/camera_nudge").filter((r) => r.log_time_ns >= nudge.from && r.log_time_ns <= nudge.to + 200000000n);
   const strongest = nudges.reduce((m, r) => (Math.hypot(r["direction.x"], r["direction.y"], r["direction.z"]) >
     Math.hypot(m["direction.x"], m["direction.y"], m["direction.z"]) ? r : m), { "direction.x": 0, "direction.y": 0, "direction.z": 0 });
@@ -151,8 +161,10 @@ async function main() {
     fail(`gamepad Y: vpsc/mode never became exploration (modes recorded: ${[...new Set(modes.map((r) => r.mode))].join(", ")})`);
   }
   judgeMotionTries({ what: "VR squeeze + right controller +x in local-floor (+x optical)", eeGoals, cameraPoses, windows: xrMoves, opticalAxis: [1, 0, 0], statuses });
-  judgeHold({ what: "VR squeeze released", eeGoals, fromNs: xrReleased, limitS: 2 });
-  judgeHold({ what: "VR session ended while moving", eeGoals, fromNs: ended, limitS: 2 });
+  holds.push(judgeHold({ what: "VR squeeze released", eeGoals, inputs, atNs: xrReleased, untilNs: endPressed, bound }));
+  holds.push(judgeHold({ what: "VR session ended while moving", eeGoals, inputs, atNs: ended, untilNs: recordingEnd, bound }));
+  say(`hold times on the recorder's clock from the release packet (ms; RB, squeeze, session end): ` +
+    `${holds.map((t) => (t.holdS * 1000).toFixed(0)).join(", ")}, bound ${bound.text}`);
   const errors = (x.page.vpscErrors || []).filter((e) => !/favicon/.test(e));
   if (errors.length) fail(`the page reported errors: ${errors.join(" | ")}`);
   say("every check passed");

@@ -252,24 +252,85 @@ export function judgeMotionTries({ what, windows, inputs = null, ...rest }) {
   if (!verdicts.some((v) => v.ok)) fail(`${what}: the EE goal did not move in any of ${windows.length} tries: ${verdicts.map((v) => v.why).join(" // ")}`);
 }
 
-/// The first EE goal at or after fromNs that is not engaged (the mapper holds): its time in s after fromNs,
-/// failing if none comes within limitS. Also checks the goal stops: every later goal within the
-/// recording's next `stillS` s is at that goal's position (1e-9 m).
-export function judgeHold({ what, eeGoals, fromNs, limitS, stillS = 1.0 }) {
-  const after = eeGoals.filter((r) => r.log_time_ns >= fromNs);
-  const first = after.find((r) => r.engaged === 0);
-  if (!first) fail(`${what}: no EE goal with engaged false after it (${after.length} goals after it, all engaged)`);
-  const s = Number(first.log_time_ns - fromNs) / 1e9;
-  say(`${what}: the mapper held (engaged false) ${(s * 1000).toFixed(0)} ms after it`);
-  if (!(s < limitS)) fail(`${what}: the mapper held only ${s.toFixed(3)} s after it, expected within ${limitS} s`);
+/// The input mapper's hold bound, read from its parameter file (params/nodes/input-mapper.yaml, the one the
+/// graph runs with): after the last operator input that engages it, the mapper must say engaged=false within
+/// input_timeout_s (its timeout, when no further sample comes) + one mapper period (1/rate_hz: it republishes
+/// the held goal that often) + marginS. The margin is for a busy machine: both times judged are the
+/// recorder's log times (one process, one clock), so a scheduling delay of the recorder hits both, and only
+/// the mapper's and the DDS delivery's own delays count against it. Returns {timeoutS, periodS, marginS,
+/// limitS, text}; fails naming the field when the file lacks a valid value.
+export function mapperHoldBound(paramsFile, marginS = 0.5) {
+  let text;
+  try { text = readFileSync(paramsFile, "utf8"); } catch (e) { fail(`the mapper's parameters ${paramsFile}: ${e.message}`); }
+  const top = (key) => {
+    const m = text.match(new RegExp(`^${key}:[ \\t]*([^#\\s]+)`, "m"));
+    if (!m) fail(`${paramsFile}: no top-level '${key}:' (the hold bound needs it)`);
+    const v = Number(m[1]);
+    if (!(Number.isFinite(v) && v > 0)) fail(`${paramsFile}: ${key} '${m[1]}' is not a positive number`);
+    return v;
+  };
+  const timeoutS = top("input_timeout_s"), periodS = 1 / top("rate_hz");
+  const limitS = timeoutS + periodS + marginS;
+  return { timeoutS, periodS, marginS, limitS,
+    text: `${(limitS * 1000).toFixed(0)} ms = input_timeout_s ${(timeoutS * 1000).toFixed(0)} ms + one period ` +
+      `${(periodS * 1000).toFixed(0)} ms + margin ${(marginS * 1000).toFixed(0)} ms` };
+}
+
+/// The clutch (controller 0 = the right hand = the manipulator, button bit 0) of a vpsc/operator_input row.
+function clutchHeld(row) {
+  const v = row["controllers[0].buttons"];
+  if (typeof v !== "number") fail(`a vpsc/operator_input row has no numeric controllers[0].buttons column: ${Object.keys(row).join(", ")}`);
+  return (v & 1) === 1;
+}
+
+/// Judges one hold on the recorder's own log times (vpsc-bag record: one clock for inputs and goals).
+/// The event (the test acted at atNs; the next action, or the end of the recording, at untilNs): the last
+/// vpsc/operator_input sample with the clutch held before untilNs (at most 2 s before atNs: the clutch was
+/// held up to the event) is the input's end; the reference is, with `reference` "release" (a key or button
+/// released, a blur, the tab hidden, the XR session ended), the page's release packet (the first sample after
+/// it, clutch released; it must exist), or with "last" (the tab closed: nothing more comes) that last sample
+/// itself. The first vpsc/ee_goal with engaged false at or after the reference must come within
+/// bound.limitS (mapperHoldBound), and no goal after it up to untilNs may be engaged or move (1e-9 m).
+/// The reference itself must come within pageLimitS of atNs: the browser's and the console's delay, which a
+/// loaded machine stretches (printed; the bound only catches a page that goes on sending the clutch held).
+/// Returns {holdS (reference -> hold), pageS (atNs -> reference)}.
+export function judgeHold({ what, eeGoals, inputs, atNs, untilNs, bound, reference = "release", pageLimitS = 2 }) {
+  if (!(untilNs > atNs)) fail(`${what}: the judged window ends (${untilNs}) before the event (${atNs})`);
+  const ms = (ns) => (Number(ns) / 1e6).toFixed(0);
+  const before = inputs.filter((r) => r.log_time_ns <= untilNs);
+  let last = -1;
+  for (let i = before.length - 1; i >= 0; i--) if (clutchHeld(before[i])) { last = i; break; }
+  if (last < 0 || before[last].log_time_ns < atNs - 2000000000n) {
+    fail(`${what}: no vpsc/operator_input with the clutch held in the 2 s before it (${before.length} samples before the window's end)`);
+  }
+  let ref = before[last];
+  if (reference === "release") {
+    ref = before[last + 1];
+    if (!ref) fail(`${what}: no release packet (a sample with the clutch released) after the last clutch-held sample ` +
+      `(${ms(before[last].log_time_ns - atNs)} ms after it) and before the next action`);
+  } else if (reference !== "last") fail(`judgeHold: reference '${reference}' is not "release" or "last"`);
+  const refWhat = reference === "release" ? "the release packet" : "the last clutch-held sample";
+  const first = eeGoals.find((r) => r.log_time_ns >= ref.log_time_ns && r.engaged === 0);
+  if (!first || first.log_time_ns > untilNs) fail(`${what}: no EE goal with engaged false after ${refWhat} before the next action`);
+  const holdS = Number(first.log_time_ns - ref.log_time_ns) / 1e9;
+  const pageS = Number(ref.log_time_ns - atNs) / 1e9;
+  say(`${what}: ${refWhat} recorded ${(pageS * 1000).toFixed(0)} ms after it; the mapper held (engaged false) ` +
+    `${(holdS * 1000).toFixed(0)} ms after that (bound ${bound.text})`);
+  if (!(pageS <= pageLimitS)) fail(`${what}: ${refWhat} came ${(pageS * 1000).toFixed(0)} ms after it, expected within ${pageLimitS} s`);
+  if (!(holdS <= bound.limitS)) {
+    fail(`${what}: the mapper held ${(holdS * 1000).toFixed(0)} ms after ${refWhat}, expected within ${bound.text}`);
+  }
   const p = pose(first, "pose.").position;
-  const endNs = first.log_time_ns + BigInt(Math.round(stillS * 1e9));
-  for (const r of after.filter((r) => r.log_time_ns > first.log_time_ns && r.log_time_ns <= endNs)) {
+  const later = eeGoals.filter((r) => r.log_time_ns > first.log_time_ns && r.log_time_ns <= untilNs);
+  for (const r of later) {
     const q = pose(r, "pose.").position;
     const moved = norm([q[0] - p[0], q[1] - p[1], q[2] - p[2]]);
-    if (r.engaged !== 0 || moved > 1e-9) fail(`${what}: after the hold an EE goal ${r.engaged ? "engaged" : "moved"} (${moved} m)`);
+    if (r.engaged !== 0 || moved > 1e-9) {
+      fail(`${what}: ${ms(r.log_time_ns - first.log_time_ns)} ms after the hold an EE goal ${r.engaged ? "engaged" : `moved ${moved} m`}`);
+    }
   }
-  return s;
+  say(`${what}: the goal stayed still for ${ms(untilNs - first.log_time_ns)} ms after the hold (${later.length} goals)`);
+  return { holdS, pageS };
 }
 
 // ---- the operator-input packet (solver/formats/operator_packet.hpp, version 1) -----------------------------------

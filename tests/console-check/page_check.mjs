@@ -1,7 +1,7 @@
 // The console's page in Debian's Chromium (headless, playwright-core), against a live graph
 // (tests/integration/console_check.sh starts it):
 //   page_check.mjs --url https://127.0.0.1:PORT --token T --cert PEM --ca PEM --bag VPSC_BAG --out DIR
-//                  [--save-screenshot FILE.png]
+//                  --mapper-params INPUT_MAPPER_YAML [--save-screenshot FILE.png]
 // Checks, in order:
 //  1. without the token: GET / and /console.js answer 401 (the body names the URL to open), a wrong token too;
 //     Chromium opening the page without it shows no view (#view absent);
@@ -13,22 +13,27 @@
 //     along +x / +z / -y of the camera's optical frame in the world (vpsc/camera_pose at that time; cosine >
 //     0.9); a screenshot of #view changes as the arm camera moves;
 //  5. releasing Space, a window blur and the tab hidden each make the mapper hold (engaged false, the goal
-//     stops) -- the time is printed, the bound (2 s) only catches a page that never releases -- and after
-//     the blur the page sends nothing;
-//  6. closing the tab: the mapper holds (its input timeout) and control is free: the second operator takes it;
+//     stops), judged on the recorder's log times: the first engaged=false EE goal within the mapper's
+//     input_timeout_s + one period (1/rate_hz, both from --mapper-params) + 0.5 s of the page's release
+//     packet, and the goal still until the next clutch press (lib.mjs judgeHold; the times are printed);
+//     after the blur the page sends nothing;
+//  6. closing the tab: the mapper holds within the same bound of the last clutch-held sample (its input
+//     timeout) and control is free: the second operator takes it;
 // --save-screenshot writes the page during the demo with control held (docs/images/console.png).
 import { mkdirSync } from "node:fs";
 import path from "node:path";
 import {
   setPrefix, runMain, parseArgs, say, fail, sleep, waitFor, nowNs, httpsGet, launchChromium, openConsole,
-  takeControl, focusPage, consoleState, Recorder, judgeMotionTries, judgeHold,
+  takeControl, focusPage, consoleState, Recorder, judgeMotionTries, judgeHold, mapperHoldBound,
 } from "./lib.mjs";
 
 setPrefix("page_check");
-const usage = "usage: page_check.mjs --url URL --token T --cert PEM --ca PEM --bag VPSC_BAG --out DIR [--save-screenshot FILE]";
+const usage = "usage: page_check.mjs --url URL --token T --cert PEM --ca PEM --bag VPSC_BAG --out DIR " +
+  "--mapper-params INPUT_MAPPER_YAML [--save-screenshot FILE]";
 const spec = {
   url: { required: true }, token: { required: true }, cert: { required: true }, ca: { required: true },
-  bag: { required: true }, out: { required: true }, "save-screenshot": {}, "run-dir": {}, "console-pid": {},
+  bag: { required: true }, out: { required: true }, "mapper-params": { required: true },
+  "save-screenshot": {}, "run-dir": {}, "console-pid": {},
 };
 
 /// Holds `keys` (with the clutch, Space, already down) for `ms`; returns [pressNs, releaseNs].
@@ -43,6 +48,7 @@ async function hold(page, key, ms) {
 async function main() {
   const args = parseArgs(process.argv.slice(2), spec, usage);
   mkdirSync(args.out, { recursive: true });
+  const bound = mapperHoldBound(args["mapper-params"]);
 
   // 1. The token.
   for (const [what, p] of [["GET /", "/"], ["GET /console.js", "/console.js"], ["GET / with a wrong token", `/?token=${"0".repeat(32)}`]]) {
@@ -153,6 +159,7 @@ async function main() {
 
   // 5. Blur and hidden: the page releases and then sends nothing.
   const stopWith = async (what, act) => {
+    const pressed = nowNs();
     await a.page.keyboard.down("Space");
     await sleep(300);
     await a.page.keyboard.down("KeyD");
@@ -162,7 +169,7 @@ async function main() {
     await sleep(1500);
     await a.page.keyboard.up("KeyD");
     await a.page.keyboard.up("Space");
-    return { what, at };
+    return { what, at, pressed };
   };
   const blur = await stopWith("window blur", () => window.dispatchEvent(new Event("blur")));
   await a.page.evaluate(() => window.dispatchEvent(new Event("focus")));
@@ -180,6 +187,7 @@ async function main() {
   await sleep(300);
 
   // 6. Closing the tab while moving.
+  const closePressed = nowNs();
   await a.page.keyboard.down("Space");
   await sleep(300);
   await a.page.keyboard.down("KeyD");
@@ -191,6 +199,7 @@ async function main() {
   await takeControl(b.page, "operator B after operator A's tab closed");
   say("operator A's tab closed: control is free and operator B takes it");
   await sleep(1500);
+  const recordingEnd = nowNs();
   await recorder.stop();
 
   // The recording judged.
@@ -202,14 +211,16 @@ async function main() {
   if (eeGoals[0].log_time_ns > motions[0].windows[0].from) fail("the recorder saw its first EE goal only after the first key press");
   for (const m of motions) judgeMotionTries({ what: `keyboard ${m.what}`, eeGoals, cameraPoses, windows: m.windows, opticalAxis: m.axis, statuses, inputs });
   const times = [];
-  times.push(judgeHold({ what: "Space released", eeGoals, fromNs: released, limitS: 2 }));
-  for (const s of [blur, hidden]) {
-    times.push(judgeHold({ what: s.what, eeGoals, fromNs: s.at, limitS: 2 }));
+  times.push(judgeHold({ what: "Space released", eeGoals, inputs, atNs: released, untilNs: blur.pressed, bound }));
+  for (const [s, untilNs] of [[blur, hidden.pressed], [hidden, closePressed]]) {
+    times.push(judgeHold({ what: s.what, eeGoals, inputs, atNs: s.at, untilNs, bound }));
     const late = inputs.filter((r) => r.log_time_ns > s.at + 300000000n && r.log_time_ns < s.at + 1400000000n);
     if (late.length) fail(`${s.what}: the page sent ${late.length} operator-input packets 0.3-1.4 s after it (expected one release, then nothing)`);
   }
-  times.push(judgeHold({ what: closed.what, eeGoals, fromNs: closed.at, limitS: 2 }));
-  say(`hold times (ms): ${times.map((t) => (t * 1000).toFixed(0)).join(", ")} (release, blur, hidden, close)`);
+  times.push(judgeHold({ what: closed.what, eeGoals, inputs, atNs: closed.at, untilNs: recordingEnd, bound, reference: "last" }));
+  say(`hold times on the recorder's clock (ms; release, blur, hidden: from the release packet; close: from the last ` +
+    `clutch-held sample): ${times.map((t) => (t.holdS * 1000).toFixed(0)).join(", ")}, bound ${bound.text}; ` +
+    `the page's delay to that packet: ${times.map((t) => (t.pageS * 1000).toFixed(0)).join(", ")} ms`);
   const errors = (b.page.vpscErrors || []).filter((e) => !/favicon/.test(e));
   if (errors.length) fail(`the page reported errors: ${errors.join(" | ")}`);
   say("every check passed");

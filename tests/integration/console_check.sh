@@ -20,8 +20,13 @@ tmp="$(mktemp -d)"
 source "$root/tests/integration/console_graph.sh"
 console_start_graph
 console_wait_ready
+# The checks that judge the mapper's holds read its bound from the parameters the graph runs with.
+extra=()
+case "$check_name" in
+  page_check.mjs|devices_check.mjs) extra=(--mapper-params "$graph_params_dir/nodes/input-mapper.yaml") ;;
+esac
 if ! "$check" "$check_name" --url "https://127.0.0.1:$port" --token "$token" --cert "$cert" --ca "$ca" \
-    --bag "$bin/vpsc-bag" --run-dir "$tmp/graph" --console-pid "$console_pid" --out "$tmp" "$@"; then
+    --bag "$bin/vpsc-bag" --run-dir "$tmp/graph" --console-pid "$console_pid" --out "$tmp" "${extra[@]}" "$@"; then
   console_report_failure
   exit 1
 fi

@@ -37,14 +37,22 @@ recorder=$!
 "$bin/vpsc-console" --params "$root/params/nodes/console.yaml" --port "$port" \
   --tls-cert "$tmp/tls/tls/console.pem" --tls-key "$tmp/tls/tls/console.key.pem" > "$tmp/console.out" 2> "$tmp/console.log" &
 console=$!
+# Ready = its own "vpsc-console: open URL" stdout line (printed once it listens) with the process alive,
+# never "the port accepts" (a foreign server on the port would pass that); an exited console (the port in
+# use) fails at once with its log.
 url=""
 for _ in $(seq 600); do
-  url="$(sed -n 's/^vpsc-console: open //p' "$tmp/console.out")"
+  kill -0 "$console" 2> /dev/null || { tail -n 20 "$tmp/console.log"; fail "vpsc-console ended at start"; }
+  url="$(sed -n 's/^vpsc-console: open //p' "$tmp/console.out" | head -n 1)"
   [ -z "$url" ] || break
-  kill -0 "$console" 2> /dev/null || { cat "$tmp/console.log"; fail "vpsc-console ended at start"; }
   sleep 0.1
 done
-[ -n "$url" ] || { cat "$tmp/console.log"; fail "vpsc-console printed no URL within 60 s"; }
+[ -n "$url" ] || { tail -n 20 "$tmp/console.log"; fail "vpsc-console printed no URL within 60 s"; }
+case "$url" in
+  "https://127.0.0.1:$port/?token="*) ;;
+  *) tail -n 20 "$tmp/console.log"; fail "vpsc-console opened '$url', expected https://127.0.0.1:$port/?token=..." ;;
+esac
+kill -0 "$console" 2> /dev/null || { tail -n 20 "$tmp/console.log"; fail "vpsc-console exited right after it opened"; }
 # The recorder must read the console's operator input before the first packet (the topic is best effort:
 # a sample before the match is nobody's): the console logs its readers once a second.
 for _ in $(seq 600); do
