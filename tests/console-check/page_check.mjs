@@ -17,8 +17,9 @@
 //     input_timeout_s + one period (1/rate_hz, both from --mapper-params) + 0.5 s of the page's release
 //     packet, and the goal still until the next clutch press (lib.mjs judgeHold; the times are printed);
 //     after the blur the page sends nothing;
-//  6. closing the tab: the mapper holds within the same bound of the last clutch-held sample (its input
-//     timeout) and control is free: the second operator takes it;
+//  6. closing the tab: the mapper holds within the same bound of the last clutch-held sample (the page's
+//     release on close, or at the latest the mapper's input timeout) and control is free: the second
+//     operator takes it;
 // --save-screenshot writes the page during the demo with control held (docs/images/console.png).
 import { mkdirSync } from "node:fs";
 import path from "node:path";
