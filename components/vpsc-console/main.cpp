@@ -32,7 +32,7 @@ cli::Command commandLine(Options& o) {
        "The operator console in a browser: https://ADDRESS:PORT/?token=TOKEN (printed at start). Params\n"
        "(params/nodes/console.yaml): pair, address, port, max_clients, status_rate_hz, max_text_frame_bytes,\n"
        "max_packet_rate_hz, restart_after_s, jpeg_quality, max_frame_rate_hz, ping_interval_s,\n"
-       "pong_timeout_s, tls_certificate, tls_private_key, token_file.",
+       "pong_timeout_s, max_packet_delay_ms, tls_certificate, tls_private_key, token_file.",
        {cli::text("--address", "IPV4", &o.address,
                   "the address to listen on instead of the file's (127.0.0.1: this host only, 0.0.0.0: every "
                   "interface)"),

@@ -4,7 +4,8 @@
 // Checks: the upgrade is refused without the token or with a wrong one (401), with another subprotocol
 // (400) and from another site's Origin (403); then, with vpsc/operator_input recorded, a controlling client
 // sends five good packets (accepted: exactly those five samples on vpsc/operator_input) followed by garbage
-// binary (truncated, oversized, bad magic, version, CRC, reserved field), replayed and out-of-order packets,
+// binary (truncated, oversized, bad magic, version, CRC, reserved field), an old packet replayed (late), a
+// repeated and an out-of-order number,
 // an oversized text frame, broken JSON, an unknown op, a mistyped member, an unconfirmed reset; a viewer
 // sends good packets and asks for a reset. Each is answered `refused` with its kind, counted in the status's
 // console.refused, and nothing of it reaches vpsc/operator_input; a viewer sending 20 refused frames in a
@@ -92,15 +93,20 @@ async function main() {
 
   // Five good packets: exactly these reach DDS.
   const goodFrom = nowNs();
-  for (let s = 1; s <= 5; s++) { a.send(packet(s)); await sleep(20); }
+  const sentGood = [];
+  for (let s = 1; s <= 5; s++) { sentGood.push(packet(s)); a.send(sentGood.at(-1)); await sleep(20); }
   const base = packet(6);
   const corrupt = (fn) => { const b = Buffer.from(base); fn(b); return b; };
   const withCrc = (b) => { b.writeUInt32LE(crc32(b.subarray(0, 152)), 152); return b; };
   // Replays first, within restart_after_s (1 s) of the last good packet: after that long a silent stream may
-  // restart at any number (a restarted sender), as at vpsc-input-bridge.
+  // restart at any number (a restarted sender), as at vpsc-input-bridge. A frame given as a function is made
+  // when it is sent: a packet sent now with an old number is judged by the sequence rules (duplicate, order),
+  // while the exact bytes of an earlier packet carry its old send time and are refused as late first.
   const cases = [
-    [packet(5), "duplicate", "packet 5 replayed"],
-    [packet(2), "order", "packet 2 after 5"],
+    [() => packet(5), "duplicate", "packet 5 again, sent now"],
+    [() => packet(2), "order", "packet 2 after 5, sent now"],
+    // 0.7 s after it was first sent (the two answers above are paced): late whatever its number.
+    [sentGood[2], "late", "the exact bytes of packet 3 again, sent well over max_packet_delay_ms later"],
     [Buffer.from("garbage!"), "magic", "8 bytes of garbage"],
     [Buffer.from(base.subarray(0, 100)), "truncated", "the first 100 bytes of a packet"],
     [Buffer.concat([base, Buffer.alloc(44)]), "oversized", "200 bytes"],
@@ -115,7 +121,7 @@ async function main() {
     [{ op: "resetSafetyGate", confirm: false }, "reset_unconfirmed", "an unconfirmed reset"],
     [{ op: "resetSafetyGate" }, "bad_member", "a reset without its confirm member"],
   ];
-  for (const [frame, kind, what] of cases) await a.refused(frame, kind, what);
+  for (const [frame, kind, what] of cases) await a.refused(typeof frame === "function" ? frame() : frame, kind, what);
   await v.refused(packet(7), "not_controller", "a viewer's good packet");
   await v.refused({ op: "resetSafetyGate", confirm: true }, "reset_not_controller", "a viewer's confirmed reset");
   say(`every bad frame refused with its kind: ${cases.map((c) => c[1]).join(", ")}, not_controller, reset_not_controller`);

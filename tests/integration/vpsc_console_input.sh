@@ -62,7 +62,7 @@ for _ in $(seq 600); do
 done
 grep -q 'vpsc/operator_input: [1-9][0-9]* reader' "$tmp/console.log" || { cat "$tmp/console.log"; fail "the recorder never matched the console's operator input writer"; }
 
-node "$root/tests/integration/vpsc_console_input.mjs" --url "$url" --ca "$tmp/tls/ca/ca.pem" \
+node "$root/tests/integration/vpsc_console_input.mjs" --url "$url" --ca "$tmp/tls/tls/ca.pem" \
   --ws-module "$modules" --count "$count" | tee "$tmp/client.log"
 grep -q 'console-input: OK' "$tmp/client.log" || fail "the client did not finish"
 

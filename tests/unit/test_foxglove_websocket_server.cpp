@@ -187,6 +187,9 @@ struct Harness {
     o.max_clients = max_clients;
     o.socket_buffer_bytes = socket_buffer_bytes;
     o.max_handshaking = max_handshaking;
+    // Every test client comes from 127.0.0.1: the per-address cap (tested in test_web_server.cpp) set above
+    // the global one, so that these tests see the global cap alone.
+    o.max_handshaking_per_address = max_handshaking + 1;
     o.open_handshake_timeout_ms = open_handshake_timeout_ms;
     WebHandlers h;
     h.judge_handshake = [](const http::Request&, const std::vector<std::string>& offered,
