@@ -28,22 +28,14 @@
 #include <vector>
 
 #include "vpsc/errors.hpp"
+#include "wait_for.hpp"
 #include "web_server.hpp"
 
 namespace vpsc::web {
 namespace {
 
-constexpr auto kPatience = std::chrono::seconds(20);  // a busy 2-core machine may be slow, never this slow
-
-template <class F>
-bool waitFor(F&& condition) {
-  const auto until = std::chrono::steady_clock::now() + kPatience;
-  while (!condition()) {
-    if (std::chrono::steady_clock::now() > until) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  return true;
-}
+using test::kPatience;
+using test::waitFor;
 
 // ---- the certificates: made once for the whole test program ----
 
