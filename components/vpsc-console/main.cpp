@@ -9,9 +9,9 @@
 
 #include "console_node.hpp"
 #include "console_params.hpp"
+#include "listen_flags.hpp"
 #include "node.hpp"
 #include "vpsc/cli.hpp"
-#include "vpsc/ipv4_address.hpp"
 #include "vpsc/robot_pair.hpp"
 
 namespace {
@@ -20,8 +20,7 @@ using namespace vpsc;
 
 struct Options {
   node::CommonOptions common;
-  std::string address;      ///< empty: the params file's
-  long port_override = -1;  ///< -1: the params file's
+  web::ListenFlags listen;  ///< --address, --port: the params file's unless given
   std::string tls_certificate, tls_private_key, token_file;  ///< empty: the params file's
 };
 
@@ -33,10 +32,7 @@ cli::Command commandLine(Options& o) {
        "(params/nodes/console.yaml): pair, address, port, max_clients, status_rate_hz, max_text_frame_bytes,\n"
        "max_packet_rate_hz, restart_after_s, jpeg_quality, max_frame_rate_hz, ping_interval_s,\n"
        "pong_timeout_s, max_packet_delay_ms, tls_certificate, tls_private_key, token_file.",
-       {cli::text("--address", "IPV4", &o.address,
-                  "the address to listen on instead of the file's (127.0.0.1: this host only, 0.0.0.0: every "
-                  "interface)"),
-        cli::integer("--port", "N", &o.port_override, 1, 65535, "the TCP port instead of the file's"),
+       {o.listen.addressOption(), o.listen.portOption(),
         cli::path("--tls-cert", "FILE", &o.tls_certificate,
                   "the HTTPS certificate (PEM, then its chain: security.sh tls makes DIR/tls/console.pem)"),
         cli::path("--tls-key", "FILE", &o.tls_private_key,
@@ -49,15 +45,7 @@ cli::Command commandLine(Options& o) {
 int run(const Options& o) {
   const node::ParamsFile file(o.common);
   ConsoleNodeParams p = ConsoleNodeParams::load(file.map());
-  if (!o.address.empty()) {
-    if (!isDottedIpv4(o.address)) {
-      throw cli::UsageError(
-          "--address: expected an IPv4 address in dotted decimal (127.0.0.1, 0.0.0.0), got '" + o.address +
-          "'");
-    }
-    p.address = o.address;
-  }
-  if (o.port_override >= 0) p.port = static_cast<uint16_t>(o.port_override);
+  o.listen.applyTo(&p.address, &p.port);
   if (!o.tls_certificate.empty()) p.tls_certificate = o.tls_certificate;
   if (!o.tls_private_key.empty()) p.tls_private_key = o.tls_private_key;
   if (!o.token_file.empty()) p.token_file = o.token_file;

@@ -5,6 +5,7 @@
 // so a slow or stalled client never slows the graph.
 #include "foxglove_bridge_node.hpp"
 #include "foxglove_bridge_params.hpp"
+#include "listen_flags.hpp"
 #include "node.hpp"
 #include "vpsc/cli.hpp"
 #include "vpsc/robot_pair.hpp"
@@ -16,8 +17,7 @@ using namespace vpsc;
 
 struct Options {
   node::CommonOptions common;
-  std::string address;      ///< empty: the params file's
-  long port_override = -1;  ///< -1: the params file's
+  web::ListenFlags listen;  ///< --address, --port: the params file's unless given
 };
 
 cli::Command commandLine(Options& o) {
@@ -29,25 +29,14 @@ cli::Command commandLine(Options& o) {
        "(params/nodes/foxglove-bridge.yaml): pair, scene, address, port, max_clients, client_queue_mib,\n"
        "client_max_delay_ms, max_client_frame_kib, time_rate_hz, derived {jpeg_quality, max_image_rate_hz,\n"
        "max_scene_rate_hz}.",
-       {cli::text("--address", "IPV4", &o.address,
-                  "the address to listen on instead of the file's (127.0.0.1: this host only, 0.0.0.0: every "
-                  "interface)"),
-        cli::integer("--port", "N", &o.port_override, 1, 65535, "the TCP port instead of the file's")}},
+       {o.listen.addressOption(), o.listen.portOption()}},
       node::kUsesPairAndScene, &o.common);
 }
 
 int run(const Options& o) {
   const node::ParamsFile file(o.common);
   FoxgloveBridgeNodeParams p = FoxgloveBridgeNodeParams::load(file.map());
-  if (!o.address.empty()) {
-    if (!isDottedIpv4(o.address)) {
-      throw cli::UsageError(
-          "--address: expected an IPv4 address in dotted decimal (127.0.0.1, 0.0.0.0), got '" + o.address +
-          "'");
-    }
-    p.address = o.address;
-  }
-  if (o.port_override >= 0) p.port = static_cast<uint16_t>(o.port_override);
+  o.listen.applyTo(&p.address, &p.port);
   const RobotPair pair = RobotPair::loadFile(file.pairFile());
   const Scene scene = Scene::loadFile(file.sceneFile());
   foxglove_bridge::FoxgloveBridgeNode bridge(p, pair, scene);  // listens: a port in use exits 2 here
