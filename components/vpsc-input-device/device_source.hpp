@@ -1,0 +1,52 @@
+// A native input device as vpsc-input-device reads it: one backend per device kind (the SpaceMouse through
+// libspnav and spacenavd, the gamepad through SDL2's game-controller API), each giving the device's state in
+// its own normalised terms. The mapping from those axes and buttons to the operator's virtual hands (dead
+// zones, gains, speed limits, which button is the clutch) is the params file's, not the backend's.
+// DDS-free, and portable where its library is (SDL2 is on Windows too; libspnav is not).
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace vpsc::input {
+
+/// The device's state after every event read so far.
+struct DeviceSnapshot {
+  /// False until the device is found, and from the moment it is lost (unplugged, its daemon gone) until it
+  /// is back: the hands' clutch is released and a fresh press is needed after it returns.
+  bool connected = false;
+  /// Indexed as DeviceSource::axisNames(); each normalised to [-1, 1] (a trigger to [0, 1]) by the backend,
+  /// no dead zone applied; 0 while not connected.
+  std::vector<double> axes;
+  /// Bit i: button i of DeviceSource::buttonNames() held now; 0 while not connected.
+  uint64_t buttons = 0;
+  /// Presses (down edges) of each button since the previous poll, bit i as `buttons`: a press and release
+  /// both inside one poll still counts once.
+  uint64_t pressed_since_last_poll = 0;
+  /// Steady-clock time the newest event in this snapshot was read from the device's library (the device-
+  /// event end of the device-to-command latency); the epoch when none yet.
+  std::chrono::steady_clock::time_point last_event_read{};
+  /// The device's name as its library reports it (for the log and the status), "" while none.
+  std::string device_name;
+};
+
+class DeviceSource {
+ public:
+  virtual ~DeviceSource() = default;
+  /// Reads every event pending, waiting at most `wait_ms` for the first one (0: do not wait), and returns
+  /// the state after them. Never throws for a lost device (that is `connected = false`, and the backend keeps
+  /// looking for it); throws std::runtime_error only for what cannot go on (the library failing to start).
+  virtual DeviceSnapshot poll(int wait_ms) = 0;
+  /// The axis names of this device kind, e.g. "x" .. "rz" (SpaceMouse), "leftx" .. "righttrigger" (gamepad,
+  /// SDL's names); the params file refers to axes by these names.
+  virtual const std::vector<std::string>& axisNames() const = 0;
+  /// The button names, e.g. "0", "1", ... (SpaceMouse), "a", "b", "leftshoulder", ... (gamepad, SDL's names).
+  virtual const std::vector<std::string>& buttonNames() const = 0;
+  /// One line for the log: which device, which library, where it is looked for.
+  virtual std::string describe() const = 0;
+};
+
+}  // namespace vpsc::input
