@@ -7,11 +7,20 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 # Portable: no POSIX-only call outside runtime/platform.cpp and input/udp.cpp; dependencies Cyclone DDS, Eigen,
 # yaml-cpp (params and scenario files); OpenSSL's libcrypto if found (the DDS Security identity check).
 
+# What every executable shares, DDS or not (the log lines, the shutdown request, main()'s exit codes): the
+# input PC's DDS-free programs link only this.
+add_library(vpsc_program STATIC runtime/program.cpp runtime/platform.cpp)
+target_include_directories(vpsc_program PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/runtime)
+target_link_libraries(vpsc_program PUBLIC vpsc_base Threads::Threads)
+if(WIN32)
+  target_link_libraries(vpsc_program PUBLIC ws2_32)  # platform.cpp's gethostname
+endif()
+
 # The node runtime's core: RAII over the Cyclone C API, the topic table, params files, logs, the status
 # heartbeat, shutdown signals, the start-up check of a DDS Security identity.
-add_library(vpsc_node_core STATIC runtime/dds.cpp runtime/node.cpp runtime/platform.cpp runtime/security_identity.cpp)
+add_library(vpsc_node_core STATIC runtime/dds.cpp runtime/node.cpp runtime/security_identity.cpp)
 target_include_directories(vpsc_node_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/runtime)
-target_link_libraries(vpsc_node_core PUBLIC vpsc_msgs vpsc_base CycloneDDS::ddsc Threads::Threads)
+target_link_libraries(vpsc_node_core PUBLIC vpsc_program vpsc_msgs vpsc_base CycloneDDS::ddsc Threads::Threads)
 if(OpenSSL_FOUND)
   target_link_libraries(vpsc_node_core PRIVATE OpenSSL::Crypto)
   target_compile_definitions(vpsc_node_core PRIVATE VPSC_HAVE_OPENSSL=1)
@@ -30,7 +39,7 @@ target_include_directories(vpsc_operator_input PUBLIC ${CMAKE_CURRENT_SOURCE_DIR
 target_link_libraries(vpsc_operator_input PUBLIC vpsc_node_core vpsc_operator_packet)
 add_library(vpsc_scenario STATIC input/scenario.cpp)
 target_include_directories(vpsc_scenario PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/input)
-target_link_libraries(vpsc_scenario PUBLIC vpsc_base vpsc_msgs)
+target_link_libraries(vpsc_scenario PUBLIC vpsc_base vpsc_operator_packet)
 
 # A program's params struct (vpsc-NAME/NAME_params.{hpp,cpp} beside the caller; DDS-free): the library
 # vpsc_NAME_params, linked by the executable vpsc-NAME (made first) and by tests/unit/test_node_params.cpp.
@@ -42,11 +51,11 @@ function(vpsc_node_params component)
   target_link_libraries(vpsc-${component} PRIVATE vpsc_${name}_params)
 endfunction()
 
-foreach(component input-bridge input-send)
-  add_executable(vpsc-${component} vpsc-${component}/main.cpp)
-  target_link_libraries(vpsc-${component} PRIVATE vpsc_node_core vpsc_input vpsc_scenario)
-endforeach()
-target_link_libraries(vpsc-input-bridge PRIVATE vpsc_operator_input)
+add_executable(vpsc-input-bridge vpsc-input-bridge/main.cpp)
+target_link_libraries(vpsc-input-bridge PRIVATE vpsc_node_core vpsc_input vpsc_operator_input)
+# DDS-free: what the input PC runs on Windows too (docs/deployment.md#the-input-pc-on-windows).
+add_executable(vpsc-input-send vpsc-input-send/main.cpp)
+target_link_libraries(vpsc-input-send PRIVATE vpsc_program vpsc_input vpsc_scenario)
 vpsc_node_params(input-bridge)
 
 if(VPSC_INPUT_ONLY)

@@ -4,6 +4,10 @@
 
 namespace vpsc::input {
 
+static_assert(kPacketButtonClutch == vpsc_msgs_BUTTON_CLUTCH && kPacketButtonNudge == vpsc_msgs_BUTTON_NUDGE &&
+                  kPacketButtonExploration == vpsc_msgs_BUTTON_EXPLORATION,
+              "the packet's button bits are the IDL's");
+
 vpsc_msgs_OperatorInput toOperatorInputMsg(const OperatorSample& packet, const vpsc_msgs_Time& receive_stamp) {
   vpsc_msgs_OperatorInput msg{};
   node::fillHeader(msg.header, "tracking", receive_stamp);

@@ -1,7 +1,7 @@
 #include "scenario.hpp"
 
 #include "vpsc/errors.hpp"
-#include "vpsc_msgs.h"
+#include "operator_packet.hpp"
 
 namespace vpsc::input {
 
@@ -45,9 +45,9 @@ Scenario loadScenario(const YamlMap& m) {
       current.buttons[hand_index] =
           k.boolean(key) ? current.buttons[hand_index] | bit : current.buttons[hand_index] & ~bit;
     };
-    button(0, "clutch", vpsc_msgs_BUTTON_CLUTCH);
-    button(1, "nudge", vpsc_msgs_BUTTON_NUDGE);
-    button(1, "exploration_button", vpsc_msgs_BUTTON_EXPLORATION);
+    button(0, "clutch", kPacketButtonClutch);
+    button(1, "nudge", kPacketButtonNudge);
+    button(1, "exploration_button", kPacketButtonExploration);
     s.frames.push_back(current);
   }
   if (s.frames.empty()) throw ConfigError(m.where("keyframes") + ": needs at least one key frame");

@@ -21,7 +21,7 @@ struct Hand {
 struct KeyFrame {
   double t_s = 0.0;
   Hand hands[2];                 ///< 0: right (manipulator), 1: left (camera)
-  unsigned buttons[2] = {0, 0};  ///< vpsc_msgs BUTTON_* bits (idl/vpsc_msgs.idl)
+  unsigned buttons[2] = {0, 0};  ///< input::kPacketButton* bits (= idl/vpsc_msgs.idl's BUTTON_*)
 };
 
 struct Scenario {

@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "platform.hpp"
+#include "program.hpp"
 #include "security_identity.hpp"
 
 #include "vpsc/errors.hpp"
@@ -83,11 +84,8 @@ Participant::Participant() : domain_(domainFromEnvironment()) {
 }
 
 namespace {
-std::atomic<bool> g_shutdown{false};
 std::atomic<dds_entity_t> g_guard{0};
-
-void onSignal(int sig) {
-  if (g_shutdown.exchange(true)) std::_Exit(128 + sig);  // a second signal: the shutdown hangs, stop now
+void setShutdownGuard() {
   const dds_entity_t guard = g_guard.load();
   if (guard > 0) dds_set_guardcondition(guard, true);
 }
@@ -96,17 +94,16 @@ void onSignal(int sig) {
 void installShutdownHandler() {
   // The guard condition belongs to the library, not to a participant: it outlives them all.
   g_guard = check(dds_create_guardcondition(DDS_CYCLONEDDS_HANDLE), "create shutdown guard condition");
-  platform::watchShutdownSignals(onSignal);
+  program::onShutdownRequest(setShutdownGuard);
+  program::installShutdownHandler();
 }
 
 bool shutdownRequested() {
-  return g_shutdown.load();
+  return program::shutdownRequested();
 }
 
 void requestShutdown() {
-  g_shutdown = true;
-  const dds_entity_t guard = g_guard.load();
-  if (guard > 0) dds_set_guardcondition(guard, true);
+  program::requestShutdown();
 }
 
 WaitSet::WaitSet(const Participant& participant) {

@@ -169,11 +169,10 @@ class Reader {
   Entity condition_;
 };
 
-/// Blocks SIGINT and SIGTERM in the calling thread (call it first in main, before any other thread starts, so
-/// every thread inherits the mask) and starts a thread that waits for them and triggers shutdown(). Later
-/// signals of the same kind end the process at once (a second Ctrl-C when a shutdown hangs).
+/// program::installShutdownHandler (call it first in main, before any other thread starts: node::runMain
+/// does), and a guard condition that wakes every WaitSet when shutdown is requested.
 void installShutdownHandler();
-/// Whether SIGINT/SIGTERM arrived (or requestShutdown() was called).
+/// Whether SIGINT/SIGTERM arrived (or requestShutdown() was called): program::shutdownRequested.
 bool shutdownRequested();
 void requestShutdown();
 

@@ -1,9 +1,7 @@
 #include "node.hpp"
 
 #include <algorithm>
-#include <ctime>
 #include <iostream>
-#include <mutex>
 #include <sstream>
 
 #include "platform.hpp"
@@ -11,31 +9,6 @@
 #include "vpsc/errors.hpp"
 
 namespace vpsc::node {
-
-namespace {
-std::string g_component = "vpsc";
-std::mutex g_log_mutex;
-}  // namespace
-
-void setComponentName(const std::string& name) {
-  g_component = name;
-}
-const std::string& componentName() {
-  return g_component;
-}
-
-void log(Level level, const std::string& message) {
-  const dds_time_t now = dds_time();
-  const std::time_t secs = static_cast<std::time_t>(now / DDS_NSECS_IN_SEC);
-  const std::tm tm = platform::utcTime(secs);
-  char when[32];
-  std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%S", &tm);
-  const char* name = level == Level::kInfo ? "INFO " : level == Level::kWarn ? "WARN " : "ERROR";
-  std::lock_guard<std::mutex> lock(g_log_mutex);
-  std::fprintf(stderr, "%s.%03dZ %s %s %s\n", when, static_cast<int>((now / 1000000) % 1000),
-               g_component.c_str(), name, message.c_str());
-  std::fflush(stderr);
-}
 
 cli::Command commandLine(cli::Command own, unsigned uses, CommonOptions* common) {
   own.options.push_back(
@@ -73,23 +46,10 @@ std::string ParamsFile::sceneFile() const {
 }
 
 int runMain(const std::string& component, const std::string& usage, const std::function<int()>& body) {
-  setComponentName(component);
-  // A closed log pipe (a terminal gone, a tee stopped by Ctrl-C) must not kill a component mid-run.
-  platform::ignoreBrokenPipe();
-  try {
+  return program::runMain(component, usage, [&] {
     dds::installShutdownHandler();
     return body();
-  } catch (const cli::UsageError& e) {
-    log(Level::kError, e.what());
-    std::cerr << usage;
-    return 2;
-  } catch (const ConfigError& e) {
-    log(Level::kError, e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    log(Level::kError, e.what());
-    return 1;
-  }
+  });
 }
 
 vpsc_msgs_Time nowStamp() {
@@ -145,7 +105,7 @@ void StatusReporter::tick() {
 
 void StatusReporter::publish() {
   vpsc_msgs_ComponentStatus s{};
-  copyString(s.component_name, g_component);
+  copyString(s.component_name, componentName());
   fillHeader(s.header, "", nowStamp());
   s.level = level_;
   copyString(s.message, message_);

@@ -11,21 +11,22 @@
 #include <string>
 
 #include "dds.hpp"
+#include "program.hpp"
 #include "vpsc/cli.hpp"
 #include "vpsc/yaml_util.hpp"
 
 namespace vpsc::node {
 
-// ---- log lines: "<UTC time> <component> <LEVEL> <message>" on stderr ----
-enum class Level { kInfo, kWarn, kError };
-void setComponentName(const std::string& name);
-const std::string& componentName();
-void log(Level level, const std::string& message);
-inline void info(const std::string& m) {
-  log(Level::kInfo, m);
+// ---- log lines: "<UTC time> <component> <LEVEL> <message>" on stderr (program.hpp) ----
+using program::Level;
+using program::log;
+using program::info;
+using program::warn;
+inline void setComponentName(const std::string& name) {
+  program::setName(name);
 }
-inline void warn(const std::string& m) {
-  log(Level::kWarn, m);
+inline const std::string& componentName() {
+  return program::name();
 }
 
 // ---- command line ----
@@ -64,8 +65,8 @@ class ParamsFile {
   YamlMap map_;
 };
 
-/// Runs body(); exits 2 with the message for ConfigError/UsageError (and the usage line for the latter), 1
-/// for any other error. Installs the shutdown handler first.
+/// program::runMain, with the DDS side of the shutdown handler (the waitsets' guard condition) installed
+/// before body().
 int runMain(const std::string& component, const std::string& usage, const std::function<int()>& body);
 
 // ---- time ----

@@ -49,4 +49,29 @@ class DeviceSource {
   virtual std::string describe() const = 0;
 };
 
+/// The SpaceMouse through libspnav and spacenavd's UNIX socket (libspnav honours SPNAV_SOCKET; default
+/// /var/run/spnav.sock). Axes "x", "y", "z", "rx", "ry", "rz" in spacenavd's frame (x right, y up, z into the
+/// screen), each raw value / full_scale clamped to [-1, 1]; buttons "0", "1", ... up to max_buttons. Losing the
+/// daemon (socket closed) or a device-removed event -> connected = false; it reconnects every
+/// reconnect_interval_s. Implemented in spacemouse_spnav.cpp (Linux, when libspnav is found: VPSC_HAVE_SPNAV).
+struct SpaceMouseOptions {
+  double full_scale = 350.0;         ///< raw spacenavd units that count as a full deflection
+  int max_buttons = 16;              ///< buttons named "0" .. "max_buttons-1"; higher numbers are ignored
+  double reconnect_interval_s = 1.0;
+};
+std::unique_ptr<DeviceSource> openSpaceMouse(const SpaceMouseOptions& options);
+
+/// A gamepad through SDL2's game-controller API (SDL's axis and button names: "leftx", "lefty", "rightx",
+/// "righty", "lefttrigger", "righttrigger"; "a", "b", "x", "y", "back", "guide", "start", "leftstick",
+/// "rightstick", "leftshoulder", "rightshoulder", "dpup", "dpdown", "dpleft", "dpright", ...). The first game
+/// controller found (or the one at `index`); unplugged -> connected = false until one is back. With
+/// `virtual_script` set, an SDL virtual controller (SDL_JoystickAttachVirtualEx) is attached and played from
+/// that file, and read back through the same game-controller calls as a real one (tests, demos without a pad).
+/// Implemented in gamepad_sdl.cpp (when SDL2 is found: VPSC_HAVE_SDL2; Linux and Windows).
+struct GamepadOptions {
+  int index = -1;              ///< -1: the first game controller SDL finds
+  std::string virtual_script;  ///< "" : a real pad
+};
+std::unique_ptr<DeviceSource> openGamepad(const GamepadOptions& options);
+
 }  // namespace vpsc::input

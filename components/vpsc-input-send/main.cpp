@@ -10,8 +10,8 @@
 #include <thread>
 
 #include "vpsc/cli.hpp"
-#include "node.hpp"
 #include "operator_packet.hpp"
+#include "program.hpp"
 #include "scenario.hpp"
 #include "udp.hpp"
 #include "vpsc/errors.hpp"
@@ -162,7 +162,7 @@ int run(const Options& options) {
       csv_file.empty() ? sampleScenario(input::loadScenario(YamlMap::loadFile(scenario_file)))
                        : loadCsv(csv_file);
   input::UdpSocket socket = input::UdpSocket::connectedTo(host, port);
-  node::info("sending " + std::to_string(rows.size()) + " samples (" + std::to_string(rows.back().t_s) +
+  program::info("sending " + std::to_string(rows.size()) + " samples (" + std::to_string(rows.back().t_s) +
              " s) to " + host + ":" + std::to_string(port));
   long sent = 0, failed = 0;
   do {
@@ -171,11 +171,11 @@ int run(const Options& options) {
       const auto at = t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                std::chrono::duration<double>(r.t_s / speed));
       while (std::chrono::steady_clock::now() < at) {
-        if (dds::shutdownRequested()) break;
+        if (program::shutdownRequested()) break;
         std::this_thread::sleep_until(
             std::min(at, std::chrono::steady_clock::now() + std::chrono::milliseconds(50)));
       }
-      if (dds::shutdownRequested()) break;
+      if (program::shutdownRequested()) break;
       input::OperatorSample s = r.sample;
       s.sequence = sequence++;
       s.sender_time_ns = static_cast<uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
@@ -187,8 +187,8 @@ int run(const Options& options) {
       else
         ++failed;  // nobody listening yet: keep going
     }
-  } while (loop && !dds::shutdownRequested());
-  node::info("sent " + std::to_string(sent) + " packets" +
+  } while (loop && !program::shutdownRequested());
+  program::info("sent " + std::to_string(sent) + " packets" +
              (failed ? " (" + std::to_string(failed) + " refused: no bridge listening?)" : std::string()));
   return 0;
 }
@@ -198,6 +198,6 @@ int run(const Options& options) {
 int main(int argc, char** argv) {
   Options options;
   const cli::Command command = commandLine(options);
-  return vpsc::node::runMain("vpsc-input-send", cli::help(command),
+  return vpsc::program::runMain("vpsc-input-send", cli::help(command),
                              [&] { return cli::parse(command, argc, argv) ? run(options) : 0; });
 }

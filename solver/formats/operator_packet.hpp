@@ -31,8 +31,12 @@ namespace vpsc::input {
 
 constexpr size_t kPacketSize = 156;
 constexpr uint16_t kPacketVersion = 1;
-/// The button bits version 1 defines (clutch, nudge, exploration); the others are reserved and must be 0.
-constexpr uint32_t kDefinedButtons = 0x7u;
+/// The button bits version 1 defines (idl/vpsc_msgs.idl's BUTTON_*: operator_input.cpp checks they agree);
+/// the others are reserved and must be 0.
+constexpr uint32_t kPacketButtonClutch = 0x1u;       ///< controller 0: engages the manipulator while held
+constexpr uint32_t kPacketButtonNudge = 0x2u;        ///< controller 1: nudges the camera while held
+constexpr uint32_t kPacketButtonExploration = 0x4u;  ///< controller 1: toggles exploration on each press
+constexpr uint32_t kDefinedButtons = kPacketButtonClutch | kPacketButtonNudge | kPacketButtonExploration;
 
 struct ControllerSample {
   bool tracking_valid = false;

@@ -346,7 +346,7 @@ struct ProgramTargets {
   long samples = 4000;
 };
 
-cli::Program program(ProgramTargets& t, const std::string& default_command) {
+cli::Program programOf(ProgramTargets& t, const std::string& default_command) {
   return {"vpsc-test",
           "Two sub-commands.",
           {{"vpsc-test",
@@ -365,7 +365,7 @@ cli::Program program(ProgramTargets& t, const std::string& default_command) {
 
 TEST(CliProgram, TheFirstArgumentPicksTheSubCommandParsedWithTheRest) {
   ProgramTargets t;
-  const cli::Program p = program(t, "");
+  const cli::Program p = programOf(t, "");
   std::ostringstream help;
   const cli::Command* c = cli::parse(p, {"play", "x.mcap", "--rate", "2"}, help);
   ASSERT_NE(c, nullptr);
@@ -384,7 +384,7 @@ TEST(CliProgram, TheFirstArgumentPicksTheSubCommandParsedWithTheRest) {
 
 TEST(CliProgram, MissingAndUnknownCommandsNameTheValidOnes) {
   ProgramTargets t;
-  const cli::Program p = program(t, "");
+  const cli::Program p = programOf(t, "");
   std::ostringstream help;
   auto error = [&](const std::vector<std::string>& args) -> std::string {
     try {
@@ -401,7 +401,7 @@ TEST(CliProgram, MissingAndUnknownCommandsNameTheValidOnes) {
 
 TEST(CliProgram, ADefaultCommandTakesArgumentsThatStartWithAnOption) {
   ProgramTargets t;
-  const cli::Program p = program(t, "check");
+  const cli::Program p = programOf(t, "check");
   std::ostringstream help;
   const cli::Command* c = cli::parse(p, {"--samples", "20"}, help);
   ASSERT_NE(c, nullptr);
@@ -413,7 +413,7 @@ TEST(CliProgram, ADefaultCommandTakesArgumentsThatStartWithAnOption) {
 
 TEST(CliProgram, HelpOfTheProgramListsEverySubCommandAndASubCommandsHelpOnlyItself) {
   ProgramTargets t;
-  const cli::Program p = program(t, "");
+  const cli::Program p = programOf(t, "");
   std::ostringstream all, one;
   EXPECT_EQ(cli::parse(p, {"--help"}, all), nullptr);
   EXPECT_EQ(all.str().rfind("usage: vpsc-test COMMAND ...", 0), 0u) << all.str();
