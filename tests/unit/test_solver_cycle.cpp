@@ -126,6 +126,9 @@ TEST(SolverCycle, StaleEeGoalBrakesToAHoldAndSaysWhich) {
     if (d.ee_goal_fresh) {
       EXPECT_EQ(out.hold, SolverHold::kNone);
       theta = out.command_rad;
+      // The braking starts from the last speed commanded before the hold, not from the speed when the goals
+      // stopped: the solver goes on converging (on a wall-clock budget, so differently on a busy machine).
+      previous_speed = out.velocity_rad_s.norm();
       continue;
     }
     held = true;
