@@ -56,6 +56,26 @@ target_link_libraries(vpsc-input-bridge PRIVATE vpsc_node_core vpsc_input vpsc_o
 # DDS-free: what the input PC runs on Windows too (docs/deployment.md#the-input-pc-on-windows).
 add_executable(vpsc-input-send vpsc-input-send/main.cpp)
 target_link_libraries(vpsc-input-send PRIVATE vpsc_program vpsc_input vpsc_scenario)
+# vpsc-input-device: a SpaceMouse or a gamepad as operator-input packets (docs/components/input-device.md).
+# DDS-free like vpsc-input-send. The virtual hands and their params in a library of their own (the unit
+# tests link it); each device backend only when its library is found: without one, that --device is a clear
+# error at run time.
+add_library(vpsc_input_device STATIC vpsc-input-device/device_hands.cpp vpsc-input-device/input_device_params.cpp)
+target_include_directories(vpsc_input_device PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/vpsc-input-device)
+target_link_libraries(vpsc_input_device PUBLIC vpsc_base vpsc_operator_packet)
+add_executable(vpsc-input-device vpsc-input-device/main.cpp)
+target_link_libraries(vpsc-input-device PRIVATE vpsc_program vpsc_input vpsc_input_device vpsc_base)
+find_package(SDL2 QUIET)
+if(SDL2_FOUND)
+  # The gamepad (SDL2's game-controller API; Linux, and Windows with a MinGW build of SDL2).
+  add_library(vpsc_gamepad_sdl STATIC vpsc-input-device/gamepad_sdl.cpp)
+  target_include_directories(vpsc_gamepad_sdl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/vpsc-input-device)
+  target_link_libraries(vpsc_gamepad_sdl PUBLIC vpsc_base PRIVATE SDL2::SDL2)
+  target_link_libraries(vpsc-input-device PRIVATE vpsc_gamepad_sdl)
+  target_compile_definitions(vpsc-input-device PRIVATE VPSC_HAVE_SDL2=1)
+else()
+  message(STATUS "SDL2 not found (libsdl2-dev): vpsc-input-device is built without the gamepad backend")
+endif()
 vpsc_node_params(input-bridge)
 
 if(VPSC_INPUT_ONLY)

@@ -80,3 +80,6 @@ target_compile_definitions(test_web_server PRIVATE ASIO_STANDALONE)
 # ---- The browser operator console without a socket: HTTP rules, handshake, protocol, status, latency ----
 vpsc_unit_test(console_core LIBS vpsc_console nlohmann_json::nlohmann_json)
 vpsc_unit_test(console_status LIBS vpsc_console nlohmann_json::nlohmann_json)
+
+# ---- vpsc-input-device: the virtual hands a SpaceMouse or a gamepad drives, and their params files ----
+vpsc_unit_test(device_hands LIBS vpsc_input_device TIMEOUT 60)
