@@ -109,6 +109,9 @@ vpsc_option_table_test(vpsc_input_send vpsc-input-send
   "^usage: vpsc-input-send --to HOST:PORT \\(--scenario FILE \\| --csv FILE\\) .*\n  --to HOST:PORT .*\n  --scenario FILE .*\n  --csv FILE .*\n  --speed X .*\n  --loop .*\n  --start-sequence N .*\\[0, 4294967295\\]"
   "--start-sequence: expected a whole number in \\[0, 4294967295\\], got '-1'"
   --to 127.0.0.1:9 --csv ${VPSC_TEST_DATA_DIR}/goals_example.csv --start-sequence -1)
+vpsc_option_table_test(vpsc_input_device vpsc-input-device
+  "^usage: vpsc-input-device --device KIND --to HOST:PORT .*\n  --device KIND .*spacemouse, gamepad.*\n  --params FILE .*\n  --to HOST:PORT .*\n  --virtual-gamepad FILE .*\n  --start-sequence N .*\n  --duration S .*\n  --stats "
+  "--device: unknown value 'joystick'; valid: spacemouse, gamepad" --device joystick --to 127.0.0.1:9)
 vpsc_option_table_test(scene_check vpsc-scene-check
   "^usage: vpsc-scene-check \\[COMMAND\\] .*usage: vpsc-scene-check check .*\n  --scenes S1,S2 .*\n  --pairs P1,P2 .*\n  --samples N .*\n  --radii R1,R2 .*\n  --max-fraction F .*usage: vpsc-scene-check solve .*\n  --pair FILE .*\n  --scene FILE .*\n  --params FILE .*\n  --start Q1,Q2,... .*\n  --goal X,Y,Z,ROLL,PITCH,YAW "
   "solve: --goal: expected 6 comma-separated numbers \\(X,Y,Z,ROLL,PITCH,YAW\\), got 3: '1,2,3'"
@@ -161,7 +164,7 @@ endif()
 
 # Every executable of the graph answers --help with its usage (exit 0).
 foreach(component robot-sim solver arbiter visibility input-mapper operator-sim monitor bench-latency bag
-        input-bridge input-send camera-capture camera-sim console)
+        input-bridge input-send input-device camera-capture camera-sim console)
   vpsc_cli_test(help.vpsc-${component}
     COMMAND $<TARGET_FILE:vpsc-${component}> --help
     PASS "usage: vpsc-${component} ")
@@ -311,6 +314,31 @@ vpsc_cli_test(vpsc_input_send.reserved_button_bits_name_line_and_column
 vpsc_cli_test(vpsc_input_send.bad_address_is_a_usage_error
   COMMAND $<TARGET_FILE:vpsc-input-send> --to 127.0.0.1 --scenario ${VPSC_TEST_DATA_DIR}/scenarios/reach_right.yaml
   PASS "--to: expected HOST:PORT, got '127.0.0.1'")
+# vpsc-input-device: its params and the virtual gamepad's script refused naming the file, the key or line and
+# column, and what is valid; before any packet is sent.
+set(VPSC_INPUT_DEVICE_DATA ${VPSC_TEST_DATA_DIR}/input-device)
+vpsc_cli_test(vpsc_input_device.bad_button_names_the_file_and_key
+  COMMAND $<TARGET_FILE:vpsc-input-device> --device gamepad --to 127.0.0.1:9
+          --params ${VPSC_INPUT_DEVICE_DATA}/gamepad_bad_clutch.yaml EXPECT_EXIT 2
+  PASS "gamepad_bad_clutch.yaml: buttons.clutch: unknown button 'rb'; valid: a, b, x, y, .*rightshoulder")
+vpsc_cli_test(vpsc_input_device.params_of_another_device_are_refused
+  COMMAND $<TARGET_FILE:vpsc-input-device> --device spacemouse --to 127.0.0.1:9
+          --params ${CMAKE_SOURCE_DIR}/params/input-devices/gamepad.yaml EXPECT_EXIT 2
+  PASS "gamepad.yaml: device: 'gamepad', but --device is 'spacemouse'")
+vpsc_cli_test(vpsc_input_device.virtual_gamepad_needs_the_gamepad
+  COMMAND $<TARGET_FILE:vpsc-input-device> --device spacemouse --to 127.0.0.1:9
+          --virtual-gamepad ${VPSC_INPUT_DEVICE_DATA}/gamepad_drive.csv EXPECT_EXIT 2
+  PASS "--virtual-gamepad goes with --device gamepad")
+if(TARGET vpsc_gamepad_sdl)
+  vpsc_cli_test(vpsc_input_device.bad_script_button_names_line_and_column
+    COMMAND $<TARGET_FILE:vpsc-input-device> --device gamepad --to 127.0.0.1:9
+            --virtual-gamepad ${VPSC_INPUT_DEVICE_DATA}/gamepad_bad_button.csv EXPECT_EXIT 2
+    PASS "gamepad_bad_button.csv:3: column buttons: unknown button 'rb' \\(names joined by '\\+'\\); valid: a, b,")
+  vpsc_cli_test(vpsc_input_device.bad_script_axis_names_line_and_column
+    COMMAND $<TARGET_FILE:vpsc-input-device> --device gamepad --to 127.0.0.1:9
+            --virtual-gamepad ${VPSC_INPUT_DEVICE_DATA}/gamepad_bad_axis.csv EXPECT_EXIT 2
+    PASS "gamepad_bad_axis.csv:3: column lefttrigger: expected a number in \\[0, 1\\], got '-0.5'")
+endif()
 vpsc_cli_test(vpsc_input_bridge.bad_listen_address_names_the_file
   COMMAND $<TARGET_FILE:vpsc-input-bridge> --params ${VPSC_TEST_DATA_DIR}/bad/input_bridge_bad_address.yaml
   PASS "input_bridge_bad_address.yaml: listen address '10.0.0.300' is not an IPv4 address")

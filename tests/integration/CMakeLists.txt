@@ -70,6 +70,11 @@ vpsc_integration_script(soak.short_run_holds_every_bound
 vpsc_integration_script(two_hosts.follows_holds_on_a_cut_link_and_resumes_without_a_jump
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/two_hosts_netns.sh ${CMAKE_BINARY_DIR}
   TIMEOUT 180 PASS "two hosts: the manipulator followed across the link" PROPERTIES SKIP_RETURN_CODE 77)
+# vpsc-input-device with an SDL virtual gamepad (the real SDL path, headless), its packets decoded in the test.
+# DDS-free; UDP ports 18900-18901.
+if(TARGET vpsc_gamepad_sdl)
+  vpsc_integration_test(input_device LIBS vpsc_input vpsc_base TIMEOUT 60 PARALLEL)
+endif()
 # The input side built alone (VPSC_INPUT_ONLY), and its Windows code paths through MinGW's compiler.
 vpsc_integration_script(input_only_build.builds_the_input_side_alone
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/input_only_build.sh ${CMAKE_SOURCE_DIR}
