@@ -31,6 +31,8 @@ packages=(
   libopencv-dev libopencv-contrib-dev   # ArUco marker detection (OpenCV 4.6's aruco is in contrib)
   libegl-dev libopengl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri   # vpsc-camera-sim: headless OpenGL (llvmpipe)
   libwebsocketpp-dev libasio-dev nlohmann-json3-dev   # vpsc-foxglove-bridge: the Foxglove WebSocket protocol (header-only)
+  libsdl2-dev                    # vpsc-input-device's gamepad (SDL2's game-controller API)
+  libspnav-dev spacenavd         # vpsc-input-device's SpaceMouse (libspnav, and the daemon it talks to)
   libgtest-dev
   python3 iproute2   # test/benchmark scripts: result analysis, network namespaces for the two-host test
   g++-mingw-w64-x86-64-posix   # a test compiles the input side's Windows code paths
