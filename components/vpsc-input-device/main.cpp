@@ -39,9 +39,9 @@ cli::Command commandLine(Options& o) {
           {cli::choice("--device", "KIND", &o.device, {"spacemouse", "gamepad"},
                        "the device; the params file's `device` must be the same")
                .required(),
+           cli::text("--to", "HOST:PORT", &o.to, "where vpsc-input-bridge listens").required(),
            cli::path("--params", "FILE", &o.params_file,
                      "the mapping (default: params/input-devices/KIND.yaml in the source tree)"),
-           cli::text("--to", "HOST:PORT", &o.to, "where vpsc-input-bridge listens").required(),
            cli::path("--virtual-gamepad", "FILE", &o.virtual_gamepad,
                      "gamepad only: an SDL virtual pad played from this CSV instead of a real pad"),
            cli::integer("--start-sequence", "N", &o.start_sequence, 0, 4294967295LL,
