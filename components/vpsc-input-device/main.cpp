@@ -58,6 +58,7 @@ std::unique_ptr<input::DeviceSource> openDevice(const Options& o, const input::I
     g.virtual_script = o.virtual_gamepad;
     return input::openGamepad(g);
 #else
+    (void)o;  // only the gamepad's options come from the command line
     throw std::runtime_error(
         "--device gamepad: this vpsc-input-device was built without SDL2 (apt-get install libsdl2-dev, then "
         "build again)");

@@ -78,7 +78,7 @@ endif()
 # The input side built alone (VPSC_INPUT_ONLY), and its Windows code paths through MinGW's compiler.
 vpsc_integration_script(input_only_build.builds_the_input_side_alone
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/input_only_build.sh ${CMAKE_SOURCE_DIR}
-  TIMEOUT 300 PASS "input-only build: vpsc-input-bridge and vpsc-input-send")
+  TIMEOUT 300 PASS "input-only build: vpsc-input-bridge, vpsc-input-send and vpsc-input-device")
 vpsc_integration_script(input_only_build.windows_code_paths_compile
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/windows_syntax_check.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR} PARALLEL
   TIMEOUT 300 PASS "input-side sources compile for Windows" PROPERTIES SKIP_RETURN_CODE 77)

@@ -10,9 +10,9 @@ cmake -S "$src" -B "$tmp" -G Ninja -DVPSC_INPUT_ONLY=ON -DCMAKE_BUILD_TYPE=Relea
   { cat "$tmp/configure.log"; exit 1; }
 cmake --build "$tmp" --parallel 2 > "$tmp/build.log" 2>&1 || { tail -30 "$tmp/build.log"; exit 1; }
 targets=$(ls "$tmp/components" | grep '^vpsc-' | paste -sd' ' -)
-[ "$targets" = "vpsc-input-bridge vpsc-input-send" ] || { echo "built: $targets"; exit 1; }
-for exe in vpsc-input-bridge vpsc-input-send; do
+[ "$targets" = "vpsc-input-bridge vpsc-input-device vpsc-input-send" ] || { echo "built: $targets"; exit 1; }
+for exe in vpsc-input-bridge vpsc-input-send vpsc-input-device; do
   if ldd "$tmp/components/$exe" | grep -Ei 'nlopt|urdf|fcl|gtest'; then echo "$exe links a solver library"; exit 1; fi
   "$tmp/components/$exe" --help | head -1
 done
-echo "input-only build: vpsc-input-bridge and vpsc-input-send, needing only Cyclone DDS, Eigen and yaml-cpp (and OpenSSL's libcrypto if found)"
+echo "input-only build: vpsc-input-bridge, vpsc-input-send and vpsc-input-device, needing only Cyclone DDS, Eigen and yaml-cpp (and OpenSSL's libcrypto if found)"

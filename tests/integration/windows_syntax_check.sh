@@ -23,8 +23,10 @@ for f in solver/base/src/cli.cpp solver/base/src/crc32.cpp components/runtime/pl
          components/runtime/security_identity.cpp \
          solver/formats/operator_packet.cpp components/input/udp.cpp components/input/scenario.cpp components/input/operator_input.cpp \
          components/vpsc-input-bridge/main.cpp components/vpsc-input-bridge/input_bridge_params.cpp \
-         components/vpsc-input-send/main.cpp solver/base/src/yaml_util.cpp solver/base/src/ipv4_address.cpp; do
-  "$cxx" -std=c++17 -fsyntax-only -Wall -Wextra -I"$src/components/runtime" -I"$src/components/input" \
+         components/vpsc-input-send/main.cpp solver/base/src/yaml_util.cpp solver/base/src/ipv4_address.cpp \
+         components/vpsc-input-device/main.cpp components/vpsc-input-device/device_hands.cpp \
+         components/vpsc-input-device/input_device_params.cpp; do
+  "$cxx" -std=c++17 -fsyntax-only -Wall -Wextra -I"$src/components/runtime" -I"$src/components/input" -I"$src/components/vpsc-input-device" -DVPSC_PARAMS_DIR=\"params\" \
     -I"$src/solver/base/include" -I"$src/solver/formats" -I"$build/idl" -I"$tmp" "$src/$f" || { echo "windows_syntax_check: $f does not compile for Windows"; exit 1; }
   n=$((n + 1))
 done
