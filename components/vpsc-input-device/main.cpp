@@ -136,9 +136,10 @@ int run(const Options& o) {
       snap = device->poll(wait_ms);
       pressed |= snap.pressed_since_last_poll;
       lost = lost || !snap.connected;
-      if (Clock::now() >= next || program::shutdownRequested()) break;
+      // Less than a millisecond left: poll(0) again would only spin; the sleep below takes the rest.
+      if (next - Clock::now() < std::chrono::milliseconds(1) || program::shutdownRequested()) break;
     }
-    // sleep_until the tick proper: poll() wakes at millisecond granularity.
+    // sleep_until the tick proper: poll() waits in whole milliseconds.
     std::this_thread::sleep_until(next);
     const auto tick = Clock::now();
     snap.pressed_since_last_poll = pressed;

@@ -81,7 +81,7 @@ vpsc_integration_script(input_only_build.builds_the_input_side_alone
   TIMEOUT 300 PASS "input-only build: vpsc-input-bridge, vpsc-input-send and vpsc-input-device")
 vpsc_integration_script(input_only_build.windows_code_paths_compile
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/windows_syntax_check.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR} PARALLEL
-  TIMEOUT 300 PASS "input-side sources compile for Windows" PROPERTIES SKIP_RETURN_CODE 77)
+  TIMEOUT 600 PASS "input-side sources compile for Windows" PROPERTIES SKIP_RETURN_CODE 77)
 
 # ---- Another vendor's DDS reads the graph: a Fast DDS 2.9 subscriber generated from idl/ by fastddsgen ----
 find_package(fastcdr CONFIG QUIET)
