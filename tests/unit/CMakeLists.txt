@@ -83,3 +83,7 @@ vpsc_unit_test(console_status LIBS vpsc_console nlohmann_json::nlohmann_json)
 
 # ---- vpsc-input-device: the virtual hands a SpaceMouse or a gamepad drives, and their params files ----
 vpsc_unit_test(device_hands LIBS vpsc_input_device TIMEOUT 60)
+# The gamepad backend on an SDL virtual pad, in-process and headless (SDL2 found only).
+if(TARGET vpsc_gamepad_sdl)
+  vpsc_unit_test(gamepad_sdl LIBS vpsc_gamepad_sdl vpsc_input_device TIMEOUT 60)
+endif()
