@@ -57,6 +57,23 @@ target_link_libraries(vpsc-input-bridge PRIVATE vpsc_node_core vpsc_input vpsc_o
 add_executable(vpsc-input-send vpsc-input-send/main.cpp)
 target_link_libraries(vpsc-input-send PRIVATE vpsc_program vpsc_input vpsc_scenario)
 vpsc_node_params(input-bridge)
+# The SpaceMouse backend of vpsc-input-device (libspnav and spacenavd's socket; Linux). Debian's libspnav-dev has
+# no CMake or pkg-config file: the header and the library are looked for directly. Without them, --device
+# spacemouse is a clear error at run time (main.cpp).
+find_path(SPNAV_INCLUDE_DIR spnav.h)
+find_library(SPNAV_LIBRARY spnav)
+if(SPNAV_INCLUDE_DIR AND SPNAV_LIBRARY AND NOT WIN32)
+  add_library(vpsc_spacemouse_spnav STATIC vpsc-input-device/spacemouse_spnav.cpp)
+  target_include_directories(vpsc_spacemouse_spnav PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/vpsc-input-device
+    PRIVATE ${SPNAV_INCLUDE_DIR})
+  target_link_libraries(vpsc_spacemouse_spnav PUBLIC vpsc_program PRIVATE ${SPNAV_LIBRARY})
+  if(TARGET vpsc-input-device)
+    target_link_libraries(vpsc-input-device PRIVATE vpsc_spacemouse_spnav)
+    target_compile_definitions(vpsc-input-device PRIVATE VPSC_HAVE_SPNAV=1)
+  endif()
+else()
+  message(STATUS "libspnav not found (libspnav-dev): vpsc-input-device is built without the SpaceMouse backend")
+endif()
 
 if(VPSC_INPUT_ONLY)
   return()

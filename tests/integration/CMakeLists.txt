@@ -169,3 +169,11 @@ vpsc_integration_script(console.latched_gate_shown_and_reset_in_two_steps
 vpsc_integration_script(console.hostile_socket_input_refused_counted_and_kept_off_dds
   COMMAND ${VPSC_CONSOLE_CHECK} 175 18877 hostile_check.mjs
   TIMEOUT 300 PASS "${VPSC_CONSOLE_PASS}" FAIL "FAILED" PROPERTIES SKIP_RETURN_CODE 77)
+
+# ---- The SpaceMouse backend: libspnav driven by a fake spacenavd (tests/tools/fake_spacenavd.cpp) ----
+# The fake daemon is a protocol peer on a UNIX socket, as spacenavd 1.1 is for libspnav 1.0: the real client
+# library is exercised, not a mock of vpsc's code. Built wherever libspnav is (the backend's own condition).
+if(TARGET vpsc_spacemouse_spnav)
+  add_executable(fake_spacenavd ${VPSC_TESTS_DIR}/tools/fake_spacenavd.cpp)
+  set_target_properties(fake_spacenavd PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${VPSC_TESTS_BINARY_DIR})
+endif()
