@@ -181,4 +181,17 @@ vpsc_integration_script(console.hostile_socket_input_refused_counted_and_kept_of
 if(TARGET vpsc_spacemouse_spnav)
   add_executable(fake_spacenavd ${VPSC_TESTS_DIR}/tools/fake_spacenavd.cpp)
   set_target_properties(fake_spacenavd PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${VPSC_TESTS_BINARY_DIR})
+  # vpsc-input-device --device spacemouse against the fake daemon, driven step by step; packets decoded on
+  # UDP 18910-18912 (DDS-free; spacemouse_device.py BUILD PORT CASE).
+  set(port 18910)
+  foreach(case "drive;clutch_direction_speed_dead_zone_and_device_or_daemon_loss_releasing_the_clutch"
+               "limit;no_hand_faster_than_the_speed_limit"
+               "no-device;a_daemon_without_a_device_engages_nothing_until_one_is_added")
+    list(GET case 0 kind)
+    list(GET case 1 name)
+    vpsc_integration_script(spacemouse.${name}
+      COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/spacemouse_device.py ${CMAKE_BINARY_DIR} ${port} ${kind}
+      TIMEOUT 240 PARALLEL PASS "spacemouse: every check passed" FAIL "FAILED")
+    math(EXPR port "${port} + 1")
+  endforeach()
 endif()
