@@ -23,7 +23,8 @@ check_addresses() {
   export CYCLONEDDS_URI="file://$root/params/dds/two-hosts.xml"
 }
 
-# run_host NAME COMPONENTS RECORD [graph.sh start options...]: starts them, waits, stops them.
+# run_host NAME COMPONENTS RECORD [graph.sh start options...]: starts them, waits, stops them. With `sender`
+# set (a command), it runs it beside them, its log RUN_DIR/${sender_name:-input-send}.log.
 run_host() {
   local name="$1" components="$2" rec="$3"
   shift 3
@@ -51,12 +52,13 @@ run_host() {
   echo "$name: DDS domain $domain on $VPSC_DDS_SELF, peer $VPSC_DDS_PEER; Ctrl-C stops (logs in $run_dir)"
   [ -z "${after_start:-}" ] || "$after_start"  # e.g. solver-host.sh --console: print the console's URL
   if [ -n "${sender:-}" ]; then
-    "${sender[@]}" > "$run_dir/input-send.log" 2>&1 < /dev/null &
+    "${sender[@]}" > "$run_dir/${sender_name:-input-send}.log" 2>&1 < /dev/null &
     sender_pid=$!
   fi
   while "$here/graph.sh" status --run-dir "$run_dir" > /dev/null; do
     if [ -n "$sender_pid" ] && ! kill -0 "$sender_pid" 2>/dev/null; then
-      wait "$sender_pid" || echo "$name: vpsc-input-send failed: $(tail -1 "$run_dir/input-send.log")" >&2
+      wait "$sender_pid" ||
+        echo "$name: vpsc-${sender_name:-input-send} failed: $(tail -1 "$run_dir/${sender_name:-input-send}.log")" >&2
       sender_pid=""
       [ "${until_done:-0}" = 0 ] || { echo "$name: scripted operator done"; return 0; }
     fi

@@ -195,3 +195,16 @@ if(TARGET vpsc_spacemouse_spnav)
     math(EXPR port "${port} + 1")
   endforeach()
 endif()
+
+# A SpaceMouse (the fake spacenavd) or the SDL virtual gamepad drives the simulated arms: input-host.sh
+# --device in one network namespace, solver-host.sh --record in another (root, else skipped); the EE goal
+# judged against vpsc/camera_pose. Domains 207, 208.
+set(domain 207)
+foreach(kind spacemouse gamepad)
+  if((kind STREQUAL "spacemouse" AND TARGET fake_spacenavd) OR (kind STREQUAL "gamepad" AND TARGET vpsc_gamepad_sdl))
+    vpsc_integration_script(input_device.${kind}_drives_the_simulated_arms
+      COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/device_drives_arms.sh ${CMAKE_BINARY_DIR} ${domain} ${kind}
+      TIMEOUT 240 PASS "device drives arms: the ${kind} moved the manipulator" PROPERTIES SKIP_RETURN_CODE 77)
+  endif()
+  math(EXPR domain "${domain} + 1")
+endforeach()
