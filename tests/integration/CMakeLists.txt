@@ -194,6 +194,11 @@ if(TARGET vpsc_spacemouse_spnav)
       TIMEOUT 240 PARALLEL PASS "spacemouse: every check passed" FAIL "FAILED")
     math(EXPR port "${port} + 1")
   endforeach()
+  # The fake daemon's script is checked whole before anything is served.
+  vpsc_cli_test(fake_spacenavd.bad_script_line_is_refused_naming_file_and_line
+    COMMAND $<TARGET_FILE:fake_spacenavd> --socket ${VPSC_TESTS_BINARY_DIR}/fake_spacenavd_bad.sock
+            --script ${VPSC_TEST_DATA_DIR}/input-device/spacenavd_bad_motion.txt
+    EXPECT_EXIT 2 PASS "spacenavd_bad_motion.txt:4: motion takes 6 argument\\(s\\), not 3")
 endif()
 
 # A SpaceMouse (the fake spacenavd) or the SDL virtual gamepad drives the simulated arms: input-host.sh
@@ -207,4 +212,18 @@ foreach(kind spacemouse gamepad)
       TIMEOUT 240 PASS "device drives arms: the ${kind} moved the manipulator" PROPERTIES SKIP_RETURN_CODE 77)
   endif()
   math(EXPR domain "${domain} + 1")
+endforeach()
+
+# input-host.sh --device's values, refused before anything starts.
+foreach(case "unknown_device;--device;joystick;--device: 'joystick' is not a device \\(valid: spacemouse, gamepad\\)"
+             "device_and_scenario;--device;gamepad;--scenario;${CMAKE_SOURCE_DIR}/tests/data/scenarios/circle.yaml;--device and --scenario are two operators"
+             "virtual_gamepad_without_the_gamepad;--device;spacemouse;--virtual-gamepad;${VPSC_TEST_DATA_DIR}/input-device/gamepad_e2e.csv;--virtual-gamepad goes with --device gamepad"
+             "device_params_without_a_device;--device-params;${CMAKE_SOURCE_DIR}/params/input-devices/gamepad.yaml;--device-params goes with --device"
+             "until_done_with_a_device;--device;gamepad;--until-done;--until-done goes with --scenario/--csv")
+  list(GET case 0 name)
+  list(POP_BACK case message)
+  list(SUBLIST case 1 -1 args)
+  vpsc_cli_test(launch_scripts.input_host_refuses_${name}
+    COMMAND ${CMAKE_SOURCE_DIR}/launch-scripts/input-host.sh --self 127.0.0.1 --peer 127.0.0.2 ${args}
+    EXPECT_EXIT 2 TIMEOUT 60 PASS "${message}")
 endforeach()
