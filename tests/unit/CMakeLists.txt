@@ -83,3 +83,7 @@ vpsc_unit_test(console_status LIBS vpsc_console nlohmann_json::nlohmann_json)
 
 # ---- vpsc-input-device: the virtual hands a SpaceMouse or a gamepad drives, and their params files ----
 vpsc_unit_test(device_hands LIBS vpsc_input_device TIMEOUT 60)
+# The SpaceMouse backend's event rules without the socket (libspnav itself: tests/integration/spacemouse_device.py).
+if(TARGET vpsc_spacemouse_spnav)
+  vpsc_unit_test(spacemouse_state LIBS vpsc_spacemouse_spnav TIMEOUT 60)
+endif()
