@@ -91,6 +91,13 @@ std::string peerPath(int fd) {
   return std::string(addr.sun_path, strnlen(addr.sun_path, sizeof addr.sun_path));
 }
 
+/// A number for a log line: "1", "0.25" (not std::to_string's "1.000000").
+std::string number(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+
 class SpnavSource final : public DeviceSource {
  public:
   explicit SpnavSource(const SpaceMouseOptions& options)
@@ -130,7 +137,7 @@ class SpnavSource final : public DeviceSource {
     return "a SpaceMouse through libspnav and spacenavd at " +
            (requested_path_.empty() ? std::string("/etc/spnavrc's socket, else /var/run/spnav.sock")
                                     : "SPNAV_SOCKET=" + requested_path_) +
-           " (full scale " + std::to_string(static_cast<int>(options_.full_scale)) + ", buttons 0-" +
+           " (full scale " + number(options_.full_scale) + ", buttons 0-" +
            std::to_string(options_.max_buttons - 1) + ")";
   }
 
@@ -142,7 +149,7 @@ class SpnavSource final : public DeviceSource {
     if (std::none_of(paths.begin(), paths.end(), accepts)) {
       if (!told_absent_) {
         program::warn("no spacenavd accepts a connection (tried " + join(paths) + "); trying again every " +
-                      std::to_string(options_.reconnect_interval_s) + " s");
+                      number(options_.reconnect_interval_s) + " s");
         told_absent_ = true;
       }
       return;
@@ -180,7 +187,7 @@ class SpnavSource final : public DeviceSource {
   }
 
   void lose(const std::string& why) {
-    program::warn(why + "; looking for spacenavd again every " + std::to_string(options_.reconnect_interval_s) +
+    program::warn(why + "; looking for spacenavd again every " + number(options_.reconnect_interval_s) +
                   " s");
     spnav_close();
     open_ = false;
