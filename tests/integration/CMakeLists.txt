@@ -174,3 +174,56 @@ vpsc_integration_script(console.latched_gate_shown_and_reset_in_two_steps
 vpsc_integration_script(console.hostile_socket_input_refused_counted_and_kept_off_dds
   COMMAND ${VPSC_CONSOLE_CHECK} 175 18877 hostile_check.mjs
   TIMEOUT 300 PASS "${VPSC_CONSOLE_PASS}" FAIL "FAILED" PROPERTIES SKIP_RETURN_CODE 77)
+
+# ---- The SpaceMouse backend: libspnav driven by a fake spacenavd (tests/tools/fake_spacenavd.cpp) ----
+# The fake daemon is a protocol peer on a UNIX socket, as spacenavd 1.1 is for libspnav 1.0: the real client
+# library is exercised, not a mock of vpsc's code. Built wherever libspnav is (the backend's own condition).
+if(TARGET vpsc_spacemouse_spnav)
+  add_executable(fake_spacenavd ${VPSC_TESTS_DIR}/tools/fake_spacenavd.cpp)
+  set_target_properties(fake_spacenavd PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${VPSC_TESTS_BINARY_DIR})
+  # vpsc-input-device --device spacemouse against the fake daemon, driven step by step; packets decoded on
+  # UDP 18910-18912 (DDS-free; spacemouse_device.py BUILD PORT CASE).
+  set(port 18910)
+  foreach(case "drive;clutch_direction_speed_dead_zone_and_device_or_daemon_loss_releasing_the_clutch"
+               "limit;no_hand_faster_than_the_speed_limit"
+               "no-device;a_daemon_without_a_device_engages_nothing_until_one_is_added")
+    list(GET case 0 kind)
+    list(GET case 1 name)
+    vpsc_integration_script(spacemouse.${name}
+      COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/spacemouse_device.py ${CMAKE_BINARY_DIR} ${port} ${kind}
+      TIMEOUT 240 PARALLEL PASS "spacemouse: every check passed" FAIL "FAILED")
+    math(EXPR port "${port} + 1")
+  endforeach()
+  # The fake daemon's script is checked whole before anything is served.
+  vpsc_cli_test(fake_spacenavd.bad_script_line_is_refused_naming_file_and_line
+    COMMAND $<TARGET_FILE:fake_spacenavd> --socket ${VPSC_TESTS_BINARY_DIR}/fake_spacenavd_bad.sock
+            --script ${VPSC_TEST_DATA_DIR}/input-device/spacenavd_bad_motion.txt
+    EXPECT_EXIT 2 PASS "spacenavd_bad_motion.txt:4: motion takes 6 argument\\(s\\), not 3")
+endif()
+
+# A SpaceMouse (the fake spacenavd) or the SDL virtual gamepad drives the simulated arms: input-host.sh
+# --device in one network namespace, solver-host.sh --record in another (root, else skipped); the EE goal
+# judged against vpsc/camera_pose. Domains 207, 208.
+set(domain 207)
+foreach(kind spacemouse gamepad)
+  if((kind STREQUAL "spacemouse" AND TARGET fake_spacenavd) OR (kind STREQUAL "gamepad" AND TARGET vpsc_gamepad_sdl))
+    vpsc_integration_script(input_device.${kind}_drives_the_simulated_arms
+      COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/device_drives_arms.sh ${CMAKE_BINARY_DIR} ${domain} ${kind}
+      TIMEOUT 240 PASS "device drives arms: the ${kind} moved the manipulator" PROPERTIES SKIP_RETURN_CODE 77)
+  endif()
+  math(EXPR domain "${domain} + 1")
+endforeach()
+
+# input-host.sh --device's values, refused before anything starts.
+foreach(case "unknown_device;--device;joystick;--device: 'joystick' is not a device \\(valid: spacemouse, gamepad\\)"
+             "device_and_scenario;--device;gamepad;--scenario;${CMAKE_SOURCE_DIR}/tests/data/scenarios/circle.yaml;--device and --scenario are two operators"
+             "virtual_gamepad_without_the_gamepad;--device;spacemouse;--virtual-gamepad;${VPSC_TEST_DATA_DIR}/input-device/gamepad_e2e.csv;--virtual-gamepad goes with --device gamepad"
+             "device_params_without_a_device;--device-params;${CMAKE_SOURCE_DIR}/params/input-devices/gamepad.yaml;--device-params goes with --device"
+             "until_done_with_a_device;--device;gamepad;--until-done;--until-done goes with --scenario/--csv")
+  list(GET case 0 name)
+  list(POP_BACK case message)
+  list(SUBLIST case 1 -1 args)
+  vpsc_cli_test(launch_scripts.input_host_refuses_${name}
+    COMMAND ${CMAKE_SOURCE_DIR}/launch-scripts/input-host.sh --self 127.0.0.1 --peer 127.0.0.2 ${args}
+    EXPECT_EXIT 2 TIMEOUT 60 PASS "${message}")
+endforeach()

@@ -87,3 +87,7 @@ vpsc_unit_test(device_hands LIBS vpsc_input_device TIMEOUT 60)
 if(TARGET vpsc_gamepad_sdl)
   vpsc_unit_test(gamepad_sdl LIBS vpsc_gamepad_sdl vpsc_input_device TIMEOUT 60)
 endif()
+# The SpaceMouse backend's event rules without the socket (libspnav itself: tests/integration/spacemouse_device.py).
+if(TARGET vpsc_spacemouse_spnav)
+  vpsc_unit_test(spacemouse_state LIBS vpsc_spacemouse_spnav TIMEOUT 60)
+endif()
