@@ -14,6 +14,13 @@ option(VPSC_BUILD_BENCHMARKS "Build the benchmark programs" ON)
 # The input PC's programs alone (vpsc-input-bridge, vpsc-input-send): Cyclone DDS, Eigen and yaml-cpp only
 # (and OpenSSL's libcrypto if found), portable to Windows (docs/deployment.md#the-input-pc-on-windows).
 option(VPSC_INPUT_ONLY "Build only the input-side executables" OFF)
+# Less still: the input PC's DDS-free programs alone (vpsc-input-send, vpsc-input-device), needing Eigen,
+# yaml-cpp and SDL2 -- no Cyclone DDS, no IDL. The Windows build (components/windows: MinGW-w64, run under
+# Wine in a test) configures this tree so.
+option(VPSC_WINDOWS_INPUT_PROGRAMS "Build only the DDS-free input programs" OFF)
+if(VPSC_WINDOWS_INPUT_PROGRAMS)
+  set(VPSC_INPUT_ONLY ON)
+endif()
 
 add_compile_options("$<$<COMPILE_LANGUAGE:CXX>:-Wall;-Wextra;-Wpedantic;-Wshadow;-Wnon-virtual-dtor;-Wconversion;-Wno-sign-conversion>")
 
@@ -21,13 +28,15 @@ add_compile_options("$<$<COMPILE_LANGUAGE:CXX>:-Wall;-Wextra;-Wpedantic;-Wshadow
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(Threads REQUIRED)
-find_package(CycloneDDS 0.10 REQUIRED)  # the component graph (C API; idlc generates the topic types)
-# OpenSSL's libcrypto (Debian: libssl-dev; Cyclone's security plugins use it too): every process checks at
-# start-up that its DDS Security private key belongs to its certificate (components/runtime/security_identity).
-# Optional for the input-only build, which then skips that check.
-find_package(OpenSSL 1.1 COMPONENTS Crypto)
-if(NOT OpenSSL_FOUND AND NOT VPSC_INPUT_ONLY)
-  message(FATAL_ERROR "OpenSSL's libcrypto was not found: apt-get install libssl-dev")
+if(NOT VPSC_WINDOWS_INPUT_PROGRAMS)
+  find_package(CycloneDDS 0.10 REQUIRED)  # the component graph (C API; idlc generates the topic types)
+  # OpenSSL's libcrypto (Debian: libssl-dev; Cyclone's security plugins use it too): every process checks at
+  # start-up that its DDS Security private key belongs to its certificate (components/runtime/security_identity).
+  # Optional for the input-only build, which then skips that check.
+  find_package(OpenSSL 1.1 COMPONENTS Crypto)
+  if(NOT OpenSSL_FOUND AND NOT VPSC_INPUT_ONLY)
+    message(FATAL_ERROR "OpenSSL's libcrypto was not found: apt-get install libssl-dev")
+  endif()
 endif()
 if(NOT VPSC_INPUT_ONLY)
   find_package(NLopt 2.7 REQUIRED)
@@ -46,7 +55,9 @@ endif()
 set(VPSC_PARAMS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/params")
 set(VPSC_TEST_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/tests/data")
 
-add_subdirectory(idl)
+if(NOT VPSC_WINDOWS_INPUT_PROGRAMS)
+  add_subdirectory(idl)
+endif()
 add_subdirectory(solver)
 add_subdirectory(components)
 

@@ -16,16 +16,6 @@ if(WIN32)
   target_link_libraries(vpsc_program PUBLIC ws2_32)  # platform.cpp's gethostname
 endif()
 
-# The node runtime's core: RAII over the Cyclone C API, the topic table, params files, logs, the status
-# heartbeat, shutdown signals, the start-up check of a DDS Security identity.
-add_library(vpsc_node_core STATIC runtime/dds.cpp runtime/node.cpp runtime/security_identity.cpp)
-target_include_directories(vpsc_node_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/runtime)
-target_link_libraries(vpsc_node_core PUBLIC vpsc_program vpsc_msgs vpsc_base CycloneDDS::ddsc Threads::Threads)
-if(OpenSSL_FOUND)
-  target_link_libraries(vpsc_node_core PRIVATE OpenSSL::Crypto)
-  target_compile_definitions(vpsc_node_core PRIVATE VPSC_HAVE_OPENSSL=1)
-endif()
-
 # UDP (the operator's packets, solver/formats/operator_packet), and the scripted operator (scenario files).
 add_library(vpsc_input STATIC input/udp.cpp)
 target_include_directories(vpsc_input PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/input)
@@ -33,10 +23,6 @@ target_link_libraries(vpsc_input PUBLIC vpsc_operator_packet)
 if(WIN32)
   target_link_libraries(vpsc_input PUBLIC ws2_32)
 endif()
-# An accepted packet as the vpsc/operator_input sample (vpsc-input-bridge's and vpsc-console's).
-add_library(vpsc_operator_input STATIC input/operator_input.cpp)
-target_include_directories(vpsc_operator_input PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/input)
-target_link_libraries(vpsc_operator_input PUBLIC vpsc_node_core vpsc_operator_packet)
 add_library(vpsc_scenario STATIC input/scenario.cpp)
 target_include_directories(vpsc_scenario PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/input)
 target_link_libraries(vpsc_scenario PUBLIC vpsc_base vpsc_operator_packet)
@@ -51,16 +37,43 @@ function(vpsc_node_params component)
   target_link_libraries(vpsc-${component} PRIVATE vpsc_${name}_params)
 endfunction()
 
-add_executable(vpsc-input-bridge vpsc-input-bridge/main.cpp)
-target_link_libraries(vpsc-input-bridge PRIVATE vpsc_node_core vpsc_input vpsc_operator_input)
 # DDS-free: what the input PC runs on Windows too (docs/deployment.md#the-input-pc-on-windows).
 add_executable(vpsc-input-send vpsc-input-send/main.cpp)
 target_link_libraries(vpsc-input-send PRIVATE vpsc_program vpsc_input vpsc_scenario)
+
+# The Windows build of the DDS-free programs (VPSC_WINDOWS_INPUT_PROGRAMS, made by components/windows): these
+# executables installed into one folder, build/windows/, and nothing with DDS.
+if(VPSC_WINDOWS_INPUT_PROGRAMS)
+  install(TARGETS vpsc-input-send RUNTIME DESTINATION .)
+  return()
+endif()
+
+# The node runtime's core: RAII over the Cyclone C API, the topic table, params files, logs, the status
+# heartbeat, shutdown signals, the start-up check of a DDS Security identity.
+add_library(vpsc_node_core STATIC runtime/dds.cpp runtime/node.cpp runtime/security_identity.cpp)
+target_include_directories(vpsc_node_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/runtime)
+target_link_libraries(vpsc_node_core PUBLIC vpsc_program vpsc_msgs vpsc_base CycloneDDS::ddsc Threads::Threads)
+if(OpenSSL_FOUND)
+  target_link_libraries(vpsc_node_core PRIVATE OpenSSL::Crypto)
+  target_compile_definitions(vpsc_node_core PRIVATE VPSC_HAVE_OPENSSL=1)
+endif()
+
+# An accepted packet as the vpsc/operator_input sample (vpsc-input-bridge's and vpsc-console's).
+add_library(vpsc_operator_input STATIC input/operator_input.cpp)
+target_include_directories(vpsc_operator_input PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/input)
+target_link_libraries(vpsc_operator_input PUBLIC vpsc_node_core vpsc_operator_packet)
+
+add_executable(vpsc-input-bridge vpsc-input-bridge/main.cpp)
+target_link_libraries(vpsc-input-bridge PRIVATE vpsc_node_core vpsc_input vpsc_operator_input)
 vpsc_node_params(input-bridge)
 
 if(VPSC_INPUT_ONLY)
   return()
 endif()
+
+# The input PC's DDS-free programs for Windows, cross-built with MinGW-w64 (when it and the Windows libraries
+# of launch-scripts/windows-deps.sh are there): build/windows/*.exe.
+add_subdirectory(windows)
 
 # ---- The graph's nodes: the runtime every node shares, then one executable per node ----
 add_library(vpsc_node STATIC runtime/arms.cpp runtime/process.cpp runtime/steps.cpp)

@@ -33,7 +33,8 @@ packages=(
   libwebsocketpp-dev libasio-dev nlohmann-json3-dev   # vpsc-foxglove-bridge: the Foxglove WebSocket protocol (header-only)
   libgtest-dev
   python3 iproute2   # test/benchmark scripts: result analysis, network namespaces for the two-host test
-  g++-mingw-w64-x86-64-posix   # a test compiles the input side's Windows code paths
+  g++-mingw-w64-x86-64-posix   # the input PC's Windows programs (build/windows/*.exe: windows-deps.sh)
+  wine wine64                  # ... run under Wine in a test (wine: the `wine` command; wine64: the 64-bit loader)
   clang libclang-rt-14-dev     # the fuzz targets (libFuzzer, tests/fuzz)
   openssl                      # DDS Security material (launch-scripts/security.sh and its test)
   fastddsgen libfastrtps-dev libfastcdr-dev   # a test reads the graph with Fast DDS, built from idl/
@@ -70,6 +71,13 @@ for p in "${node_packages[@]}"; do
   installed "$p" || { echo "setup.sh: installing $p (the reference MCAP reader's test)"; apt_install "$p"; }
 done
 
+# The Windows programs' libraries (yaml-cpp, SDL2 from Debian's source packages), before the configure that
+# looks for them; a no-op once built. Without them (no network for the sources) the Linux build goes on and
+# the Wine test fails saying what is missing.
+if command -v x86_64-w64-mingw32-g++-posix > /dev/null; then
+  "$here/windows-deps.sh" --build-dir "$build_dir" ||
+    echo "setup.sh: WARNING: the Windows programs' libraries were not built (above); build/windows/*.exe will be missing" >&2
+fi
 cmake -S "$root" -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE="$build_type"
 cmake --build "$build_dir" --parallel "$(nproc)"
 echo "setup.sh: built in $build_dir"
