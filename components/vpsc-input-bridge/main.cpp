@@ -71,6 +71,7 @@ int run(const Options& o) {
   std::string sender;
   auto last_accepted = node::longAgo();
   const auto t0 = SteadyClock::now();
+  int readers = -1;  // unknown yet: the first look logs it
   uint8_t buffer[input::kPacketSize + 1];  // one byte more: an oversized datagram shows as such
   while (!dds::shutdownRequested()) {
     std::string from;
@@ -120,6 +121,13 @@ int run(const Options& o) {
         writer.write(msg);
         status.countCycle();
       }
+    }
+    // Who gets the samples, logged as it changes: a deployment sees whether the mapper is reached, and a test
+    // starts sending once its recorder is matched (operator input is best effort: a sample sent before the
+    // match is nobody's).
+    if (const int now_readers = writer.matchedReaders(); now_readers != readers) {
+      node::info("vpsc/operator_input: " + std::to_string(now_readers) + (now_readers == 1 ? " reader" : " readers"));
+      readers = now_readers;
     }
     std::ostringstream os;
     const bool quiet = node::secondsSince(last_accepted) > silence_warning_s;
