@@ -70,13 +70,20 @@ vpsc_integration_script(soak.short_run_holds_every_bound
 vpsc_integration_script(two_hosts.follows_holds_on_a_cut_link_and_resumes_without_a_jump
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/two_hosts_netns.sh ${CMAKE_BINARY_DIR}
   TIMEOUT 180 PASS "two hosts: the manipulator followed across the link" PROPERTIES SKIP_RETURN_CODE 77)
-# The input side built alone (VPSC_INPUT_ONLY), and its Windows code paths through MinGW's compiler.
+# The input side built alone (VPSC_INPUT_ONLY), and the DDS part's Windows code paths through MinGW's compiler
+# (the DDS-free part is linked for Windows and run under Wine: below).
 vpsc_integration_script(input_only_build.builds_the_input_side_alone
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/input_only_build.sh ${CMAKE_SOURCE_DIR}
   TIMEOUT 300 PASS "input-only build: vpsc-input-bridge and vpsc-input-send")
-vpsc_integration_script(input_only_build.windows_code_paths_compile
+vpsc_integration_script(input_only_build.windows_dds_side_compiles
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/windows_syntax_check.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR} PARALLEL
-  TIMEOUT 300 PASS "input-side sources compile for Windows" PROPERTIES SKIP_RETURN_CODE 77)
+  TIMEOUT 300 PASS "DDS-side input sources compile for Windows" PROPERTIES SKIP_RETURN_CODE 77)
+# The Windows programs (build/windows/*.exe, MinGW-w64) under Wine into the Linux bridge: the same
+# vpsc/operator_input as the Linux programs' (DDS domain 210, UDP port 18920). Skipped (77) only without wine or
+# MinGW-w64; with both, a missing .exe fails.
+vpsc_integration_script(windows_wine.input_programs_match_the_linux_ones
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/windows_wine.sh ${CMAKE_BINARY_DIR} 210 18920
+  TIMEOUT 300 PASS "windows-wine: every check passed" PROPERTIES SKIP_RETURN_CODE 77)
 
 # ---- Another vendor's DDS reads the graph: a Fast DDS 2.9 subscriber generated from idl/ by fastddsgen ----
 find_package(fastcdr CONFIG QUIET)

@@ -1,9 +1,12 @@
 #!/usr/bin/env bash
-# The input side's Windows code paths compile (a ctest): every source of vpsc-input-bridge and
-# vpsc-input-send, with their _WIN32 branches, through the MinGW-w64 cross compiler (Debian's
-# g++-mingw-w64-x86-64-posix) with -fsyntax-only, against Cyclone DDS's own headers (which carry their Windows
-# branches) and the generated topic header. Not a Windows build -- there is no Cyclone DDS library for
-# Windows here to link -- but every Windows-only line is compiled. Skipped (77) without the cross compiler.
+# The input side's DDS part compiles for Windows (a ctest): every source of vpsc-input-bridge that the Windows
+# build (components/windows, build/windows/*.exe) does not already compile and link -- the DDS runtime and the
+# bridge, with their _WIN32 branches -- through the MinGW-w64 cross compiler (Debian's g++-mingw-w64-x86-64-posix)
+# with -fsyntax-only, against Cyclone DDS's own headers (which carry their Windows branches) and the generated
+# topic header. Not a build: Cyclone DDS 0.10 has no MinGW build and there is no Windows library of it here to
+# link (the bridge on Windows is the vcpkg/MSVC build, docs/deployment.md). The DDS-free sources (base, the
+# packet, UDP, the scenario, the program runtime, vpsc-input-send, vpsc-input-device) are linked into .exe
+# files and run under Wine instead (windows_wine.sh). Skipped (77) without the cross compiler.
 #   windows_syntax_check.sh SOURCE_DIR BUILD_DIR
 set -euo pipefail
 src="$1" build="$2"
@@ -19,13 +22,11 @@ ln -s /usr/include/eigen3/Eigen "$tmp/Eigen"
 ln -s /usr/include/yaml-cpp "$tmp/yaml-cpp"
 echo '#include <versionhelpers.h>' > "$tmp/VersionHelpers.h"
 n=0
-for f in solver/base/src/cli.cpp solver/base/src/crc32.cpp components/runtime/platform.cpp components/runtime/dds.cpp components/runtime/node.cpp \
-         components/runtime/security_identity.cpp \
-         solver/formats/operator_packet.cpp components/input/udp.cpp components/input/scenario.cpp components/input/operator_input.cpp \
-         components/vpsc-input-bridge/main.cpp components/vpsc-input-bridge/input_bridge_params.cpp \
-         components/vpsc-input-send/main.cpp solver/base/src/yaml_util.cpp solver/base/src/ipv4_address.cpp; do
+for f in components/runtime/dds.cpp components/runtime/node.cpp components/runtime/security_identity.cpp \
+         components/input/operator_input.cpp \
+         components/vpsc-input-bridge/main.cpp components/vpsc-input-bridge/input_bridge_params.cpp; do
   "$cxx" -std=c++17 -fsyntax-only -Wall -Wextra -I"$src/components/runtime" -I"$src/components/input" \
     -I"$src/solver/base/include" -I"$src/solver/formats" -I"$build/idl" -I"$tmp" "$src/$f" || { echo "windows_syntax_check: $f does not compile for Windows"; exit 1; }
   n=$((n + 1))
 done
-echo "windows_syntax_check: $n input-side sources compile for Windows (MinGW-w64, -fsyntax-only)"
+echo "windows_syntax_check: $n DDS-side input sources compile for Windows (MinGW-w64, -fsyntax-only)"
