@@ -3,7 +3,7 @@
 the Windows (Wine) build of one program -- for the Wine test (tests/integration/windows_wine.sh).
 
     compare_operator_input.py exact  LINUX.csv WINE.csv --first-sequence N --samples COUNT
-    compare_operator_input.py device LINUX.csv WINE.csv --first-sequence N --position-tolerance-m D
+    compare_operator_input.py device LINUX.csv WINE.csv --first-sequence N --position-tolerance-m D --min-travel-m T
 
 Not compared, in either mode: every column with 'stamp' or 'time' in a part of its name (the recorder's log and
 publish times, header.stamp = the bridge's receive time, the sender's send time): they differ by run.
@@ -15,7 +15,8 @@ for some arguments, docs/testing.md; the shipped test scenario's are the same bi
 
 device (vpsc-input-device playing one virtual-gamepad script, stepped by the real time of its ticks): samples
 numbered N, N+1, ... without a gap in both; the same sequence of button and tracking states (each run of
-equal packets as one); the last sample's hand positions within D metres of each other per axis.
+equal packets as one); the last sample's hand positions within D metres of each other per axis; the right hand
+at least T metres from where it started in both (so that the positions compared are a motion, not a rest).
 
 Exit 0 with a summary line when they agree, 1 naming the first difference, 2 on a bad file or argument.
 """
@@ -109,8 +110,18 @@ def device(args, linux, wine):
             if d > args.position_tolerance_m:
                 fail(f"the last sample's {k}: {linux[-1][k]} from Linux, {wine[-1][k]} from Wine: {d:.4f} m apart, "
                      f"more than {args.position_tolerance_m} m")
+    travel = []
+    for name, rows in (("linux", linux), ("wine", wine)):
+        d = sum((float(rows[-1][f"controllers[0].pose.position.{a}"]) -
+                 float(rows[0][f"controllers[0].pose.position.{a}"])) ** 2 for a in "xyz") ** 0.5
+        if d < args.min_travel_m:
+            fail(f"{name}: the right hand moved {d:.4f} m from its first sample to its last, expected at least "
+                 f"{args.min_travel_m} m")
+        travel.append(d)
     print(f"compare: {len(linux)} and {len(wine)} samples, each numbered from {args.first_sequence} without a gap; "
-          f"the same {len(a)} button/tracking states in order; last hand positions within {worst * 1000:.1f} mm")
+          f"the same {len(a)} button/tracking states in order (right/left buttons, tracked: "
+          f"{' '.join(f'{r}/{l}' + ('' if tr == tl == '1' else f'[{tr}{tl}]') for r, tr, l, tl in a)}); the right hand moved {travel[0]:.4f} and "
+          f"{travel[1]:.4f} m; last hand positions within {worst * 1000:.1f} mm")
 
 
 def main():
@@ -121,11 +132,12 @@ def main():
     p.add_argument("--first-sequence", type=int, required=True)
     p.add_argument("--samples", type=int)
     p.add_argument("--position-tolerance-m", type=float)
+    p.add_argument("--min-travel-m", type=float)
     args = p.parse_args()
     if args.mode == "exact" and args.samples is None:
         p.error("exact needs --samples")
-    if args.mode == "device" and args.position_tolerance_m is None:
-        p.error("device needs --position-tolerance-m")
+    if args.mode == "device" and (args.position_tolerance_m is None or args.min_travel_m is None):
+        p.error("device needs --position-tolerance-m and --min-travel-m")
     linux, wine = load(args.linux), load(args.wine)
     (exact if args.mode == "exact" else device)(args, linux, wine)
 

@@ -121,4 +121,28 @@ session wine wine "$win/vpsc-input-send.exe" --to "127.0.0.1:$port" --scenario "
 python3 "$root/tests/integration/compare_operator_input.py" exact "$tmp/linux.csv" "$tmp/wine.csv" \
   --first-sequence "$first" --samples "$(sed -n 's/.*sending \([0-9]*\) samples.*/\1/p' "$tmp/linux-sender.log")" ||
   fail "the Windows vpsc-input-send's samples differ from the Linux one's"
+
+# vpsc-input-device --device gamepad with an SDL virtual pad (SDL2 built for Windows from Debian's source, its
+# Windows joystick code under Wine): one script, gamepad_every_action.csv, played by both builds. Its rows, each
+# one change at least 0.2 s after the last: RB (clutch) at 0.5 s; the left stick fully right 0.8-1.8 s (the
+# right hand +x at 0.25 m/s: 0.25 m); RB released; LB (nudge) 2.4-3.1 s with the stick up 2.6-2.9 s (the camera
+# hand pushed away, then springing back); Y (one exploration press) at 3.5 s; RB at 4.0 s; the pad unplugged at
+# 4.3 s and back at 4.6 s with RB still held (no clutch: it needs a fresh press), released, pressed again at
+# 5.1 s (clutch), released at 5.4 s. The hands step by each tick's real time, so the two runs' packets differ
+# in count and in the poses between ticks; what must be the same: numbers without a gap, the same sequence of
+# button and tracking states, and where the hands end -- within what one late tick at each of the two edges of
+# the stick's motion can make, 2 x 0.25 m/s x max_step_s (0.1 s) = 5 cm, out of the 25 cm travelled.
+if [ -f "$win/vpsc-input-device.exe" ]; then
+  pad="$root/tests/data/input-device/gamepad_every_action.csv"
+  gamepad_params="$root/params/input-devices/gamepad.yaml"
+  session device-linux "$bin/vpsc-input-device" --device gamepad --params "$gamepad_params" --virtual-gamepad "$pad" \
+    --to "127.0.0.1:$port" --start-sequence "$first" --duration 6
+  session device-wine wine "$win/vpsc-input-device.exe" --device gamepad --params "$(winpath "$gamepad_params")" \
+    --virtual-gamepad "$(winpath "$pad")" --to "127.0.0.1:$port" --start-sequence "$first" --duration 6
+  python3 "$root/tests/integration/compare_operator_input.py" device "$tmp/device-linux.csv" "$tmp/device-wine.csv" \
+    --first-sequence "$first" --position-tolerance-m 0.05 --min-travel-m 0.2 ||
+    fail "the Windows vpsc-input-device's samples differ from the Linux one's"
+else
+  fail "$win/vpsc-input-device.exe was not built (the Windows build of vpsc-input-device, with SDL2)"
+fi
 echo "windows-wine: every check passed"
