@@ -79,7 +79,7 @@ endif()
 # (the DDS-free part is linked for Windows and run under Wine: below).
 vpsc_integration_script(input_only_build.builds_the_input_side_alone
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/input_only_build.sh ${CMAKE_SOURCE_DIR}
-  TIMEOUT 300 PASS "input-only build: vpsc-input-bridge and vpsc-input-send")
+  TIMEOUT 300 PASS "input-only build: vpsc-input-bridge, vpsc-input-send and vpsc-input-device")
 vpsc_integration_script(input_only_build.windows_dds_side_compiles
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/windows_syntax_check.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR} PARALLEL
   TIMEOUT 300 PASS "DDS-side input sources compile for Windows" PROPERTIES SKIP_RETURN_CODE 77)
