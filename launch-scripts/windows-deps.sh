@@ -42,18 +42,15 @@ source_version() {  # $1 binary package: its source version ('' when not install
 }
 yaml_version="$(source_version libyaml-cpp-dev)"
 sdl_version="$(source_version libsdl2-dev)"
-# The stamp: what the prefix was built from (versions, the toolchain file and this script's build options).
+# The stamp: what the prefix was built for (the wanted versions), from (the versions fetched) and how (the
+# toolchain file and this script's build part).
 stamp="$prefix/vpsc-windows-deps.txt"
+wanted="wanted yaml-cpp=${yaml_version:-current} libsdl2=${sdl_version:-current}"
 recipe_hash="$( (cat "$toolchain"; sed -n '/^# ---- build ----/,$p' "$0") | sha256sum | cut -c1-16)"
-if [ -f "$stamp" ]; then
-  have_yaml="$(sed -n 's/^yaml-cpp //p' "$stamp")" have_sdl="$(sed -n 's/^libsdl2 //p' "$stamp")"
-  if [ "$(sed -n 's/^recipe //p' "$stamp")" = "$recipe_hash" ] &&
-     [ -n "$have_yaml" ] && { [ -z "$yaml_version" ] || [ "$have_yaml" = "$yaml_version" ]; } &&
-     [ -n "$have_sdl" ] && { [ -z "$sdl_version" ] || [ "$have_sdl" = "$sdl_version" ]; } &&
-     [ -f "$prefix/lib/libyaml-cpp.a" ] && [ -f "$prefix/lib/libSDL2.a" ]; then
-    echo "windows-deps.sh: $prefix is up to date (yaml-cpp $have_yaml, libsdl2 $have_sdl)"
-    exit 0
-  fi
+if [ -f "$stamp" ] && grep -qxF "$wanted" "$stamp" && grep -qxF "recipe $recipe_hash" "$stamp" &&
+   [ -f "$prefix/lib/libyaml-cpp.a" ] && [ -f "$prefix/lib/libSDL2.a" ]; then
+  echo "windows-deps.sh: $prefix is up to date ($(sed -n 's/^built //p' "$stamp"))"
+  exit 0
 fi
 
 # ---- fetch: Debian's source packages through a private apt configuration ----
@@ -69,17 +66,23 @@ apt-get "${apt_opts[@]}" -qq update
 src="$deps/src"
 rm -rf "$src"
 mkdir -p "$src"
-(cd "$src" && apt-get "${apt_opts[@]}" -qq source --download-only \
-   "yaml-cpp${yaml_version:+=$yaml_version}" "libsdl2${sdl_version:+=$sdl_version}")
+fetch() { (cd "$src" && apt-get "${apt_opts[@]}" -qq source --download-only "$@"); }
+if ! fetch "yaml-cpp${yaml_version:+=$yaml_version}" "libsdl2${sdl_version:+=$sdl_version}"; then
+  # The archive keeps only a release's current version: after an update the Linux packages' may be gone.
+  echo "windows-deps.sh: those versions are not in the archive any more; taking its current ones" \
+       "(apt-get upgrade brings the Linux packages to the same)" >&2
+  rm -rf "$src" && mkdir -p "$src"
+  fetch yaml-cpp libsdl2
+fi
 dsc_version() {  # $1 source package: the version of the .dsc fetched
   local dsc
   dsc="$(ls "$src/$1"_*.dsc)"
   sed -n 's/^Version: //p' "$dsc"
 }
-yaml_version="$(dsc_version yaml-cpp)" sdl_version="$(dsc_version libsdl2)"
+fetched_yaml="$(dsc_version yaml-cpp)" fetched_sdl="$(dsc_version libsdl2)"
 # Unpacked with Debian's patches applied (format 3.0 quilt), as Debian builds them.
-(cd "$src" && dpkg-source -q -x "yaml-cpp_${yaml_version#*:}.dsc" yaml-cpp &&
-   dpkg-source -q -x "libsdl2_${sdl_version#*:}.dsc" libsdl2) > "$deps/unpack.log" 2>&1 ||
+(cd "$src" && dpkg-source -q -x "yaml-cpp_${fetched_yaml#*:}.dsc" yaml-cpp &&
+   dpkg-source -q -x "libsdl2_${fetched_sdl#*:}.dsc" libsdl2) > "$deps/unpack.log" 2>&1 ||
   { cat "$deps/unpack.log" >&2; echo "windows-deps.sh: could not unpack the sources in $src" >&2; exit 1; }
 
 # ---- build ----
@@ -100,5 +103,5 @@ build_one() {  # $1 name, $2 source dir, then CMake options
 build_one yaml-cpp "$src/yaml-cpp" -DYAML_CPP_BUILD_TESTS=OFF -DYAML_CPP_BUILD_TOOLS=OFF \
   -DYAML_CPP_BUILD_CONTRIB=OFF -DYAML_BUILD_SHARED_LIBS=OFF
 build_one libsdl2 "$src/libsdl2" -DSDL_SHARED=OFF -DSDL_STATIC=ON -DSDL_TEST=OFF -DSDL_AUDIO=OFF -DSDL_RENDER=OFF
-printf 'yaml-cpp %s\nlibsdl2 %s\nrecipe %s\n' "$yaml_version" "$sdl_version" "$recipe_hash" > "$stamp"
-echo "windows-deps.sh: installed yaml-cpp $yaml_version and libsdl2 $sdl_version for Windows in $prefix"
+printf '%s\nbuilt yaml-cpp %s, libsdl2 %s\nrecipe %s\n' "$wanted" "$fetched_yaml" "$fetched_sdl" "$recipe_hash" > "$stamp"
+echo "windows-deps.sh: installed yaml-cpp $fetched_yaml and libsdl2 $fetched_sdl for Windows in $prefix"
