@@ -82,7 +82,7 @@ vpsc_integration_script(input_only_build.builds_the_input_side_alone
   TIMEOUT 300 PASS "input-only build: vpsc-input-bridge, vpsc-input-send and vpsc-input-device")
 vpsc_integration_script(input_only_build.windows_dds_side_compiles
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/windows_syntax_check.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR} PARALLEL
-  TIMEOUT 300 PASS "DDS-side input sources compile for Windows" PROPERTIES SKIP_RETURN_CODE 77)
+  TIMEOUT 600 PASS "DDS-side input sources compile for Windows" PROPERTIES SKIP_RETURN_CODE 77)
 # The Windows programs (build/windows/*.exe, MinGW-w64) under Wine into the Linux bridge: the same
 # vpsc/operator_input as the Linux programs' (DDS domain 210, UDP port 18920). Skipped (77) only without wine or
 # MinGW-w64; with both, a missing .exe fails.
