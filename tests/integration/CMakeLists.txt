@@ -75,13 +75,20 @@ vpsc_integration_script(two_hosts.follows_holds_on_a_cut_link_and_resumes_withou
 if(TARGET vpsc_gamepad_sdl)
   vpsc_integration_test(input_device LIBS vpsc_input vpsc_base TIMEOUT 60 PARALLEL)
 endif()
-# The input side built alone (VPSC_INPUT_ONLY), and its Windows code paths through MinGW's compiler.
+# The input side built alone (VPSC_INPUT_ONLY), and the DDS part's Windows code paths through MinGW's compiler
+# (the DDS-free part is linked for Windows and run under Wine: below).
 vpsc_integration_script(input_only_build.builds_the_input_side_alone
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/input_only_build.sh ${CMAKE_SOURCE_DIR}
   TIMEOUT 300 PASS "input-only build: vpsc-input-bridge, vpsc-input-send and vpsc-input-device")
-vpsc_integration_script(input_only_build.windows_code_paths_compile
+vpsc_integration_script(input_only_build.windows_dds_side_compiles
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/windows_syntax_check.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR} PARALLEL
-  TIMEOUT 600 PASS "input-side sources compile for Windows" PROPERTIES SKIP_RETURN_CODE 77)
+  TIMEOUT 600 PASS "DDS-side input sources compile for Windows" PROPERTIES SKIP_RETURN_CODE 77)
+# The Windows programs (build/windows/*.exe, MinGW-w64) under Wine into the Linux bridge: the same
+# vpsc/operator_input as the Linux programs' (DDS domain 210, UDP port 18920). Skipped (77) only without wine or
+# MinGW-w64; with both, a missing .exe fails.
+vpsc_integration_script(windows_wine.input_programs_match_the_linux_ones
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/windows_wine.sh ${CMAKE_BINARY_DIR} 210 18920
+  TIMEOUT 300 PASS "windows-wine: every check passed" PROPERTIES SKIP_RETURN_CODE 77)
 
 # ---- Another vendor's DDS reads the graph: a Fast DDS 2.9 subscriber generated from idl/ by fastddsgen ----
 find_package(fastcdr CONFIG QUIET)
