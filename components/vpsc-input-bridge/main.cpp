@@ -3,12 +3,17 @@
 // rejects malformed, truncated, oversized, damaged, out-of-order, duplicate and unconfirmed far-jumping ones
 // and those of a second sender (each kind counted and reported in its status: truncated, oversized, magic,
 // version, crc, field, duplicate, order, jump, sender; the first of each kind logged with its details), and
-// publishes every accepted packet on vpsc/operator_input, stamped with its receive time on this host's clock.
+// publishes every accepted packet on vpsc/operator_input, stamped with its receive time on this host's clock
+// and carrying the packet's sender time (sender_stamp). Its status also shows how far this host's clock is
+// ahead of the sender's, as far as the stream tells (input::SenderClockOffset: an upper bound, for latency
+// figures only -- nothing here times out or decides on the sender's clock).
 // It never judges poses: the input mapper holds the EE goal for lost tracking, non-finite or non-unit poses
 // and jumps, and when the stream stops.
+#include <cstdio>
 #include <map>
 #include <sstream>
 
+#include "clock_offset.hpp"
 #include "input_bridge_params.hpp"
 #include "node.hpp"
 #include "operator_input.hpp"
@@ -25,6 +30,10 @@ using node::SteadyClock;
 // The longest wait for a packet: the status (and a shutdown request) is looked at between packets, so a
 // silent input PC must not keep the loop asleep.
 constexpr int kReceiveWaitMs = 100;
+// The clock offset's window: long enough to hold some of the quickest packets of any stream (a few per
+// second are enough), short enough that a step of the sender's clock (NTP) is forgotten within seconds, and
+// a drift of 50 ppm moves the offset only 0.5 ms within it.
+constexpr double kClockOffsetWindowS = 10.0;
 
 struct Options {
   node::CommonOptions common;
@@ -66,6 +75,7 @@ int run(const Options& o) {
              "); publishing on DDS domain " + std::to_string(participant.domain()));
 
   input::PacketSequence sequence(restart_after_s);
+  input::SenderClockOffset clock_offset(kClockOffsetWindowS);
   std::map<std::string, uint64_t> rejected;  // reason -> count
   uint64_t accepted = 0;
   std::string sender;
@@ -91,6 +101,7 @@ int run(const Options& o) {
           if (!sender.empty()) node::warn("input PC changed from " + sender + " to " + from);
           sender = from;
           sequence = input::PacketSequence(restart_after_s);
+          clock_offset.reset();  // another host, another clock
         }
         const auto v = sequence.check(s.sequence, std::chrono::duration<double>(now - t0).count());
         if (v == input::PacketSequence::Verdict::kDuplicate) reason = "duplicate";
@@ -116,8 +127,11 @@ int run(const Options& o) {
         if (accepted == 0) node::info("first packet from " + from);
         ++accepted;
         last_accepted = now;
-        const vpsc_msgs_OperatorInput msg = input::toOperatorInputMsg(s, node::nowStamp());
+        const vpsc_msgs_Time receive_stamp = node::nowStamp();
+        const vpsc_msgs_OperatorInput msg = input::toOperatorInputMsg(s, receive_stamp);
         writer.write(msg);
+        clock_offset.add(s.sender_time_ns, node::toNanoseconds(receive_stamp),
+                         std::chrono::duration<double>(now - t0).count());
         status.countCycle();
       }
     }
@@ -135,6 +149,14 @@ int run(const Options& o) {
     if (!rejected.empty()) {
       os << "; rejected:";
       for (const auto& [why, count] : rejected) os << " " << why << " " << count;
+    }
+    if (const auto bound_ns = clock_offset.upperBoundNs(node::secondsSince(t0))) {
+      // This host's clock minus the sender's, at most: the least receive - send time of the last
+      // kClockOffsetWindowS, the offset plus the quickest one-way delay (clock_offset.hpp). Last, and short:
+      // the status message is 191 characters, and the counts before it matter more.
+      char text[48];
+      std::snprintf(text, sizeof text, "; clock offset <= %.3f ms", 1e-6 * static_cast<double>(*bound_ns));
+      os << text;
     }
     // The level (and the log line) change only with the state; the counts ride along in the heartbeat.
     status.update(accepted > 0 && !quiet ? vpsc_msgs_STATUS_OK : vpsc_msgs_STATUS_WARN, os.str());

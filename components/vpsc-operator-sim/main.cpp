@@ -117,6 +117,7 @@ int run(const Options& o) {
     const KeyFrame f = input::scenarioAt(scenario, std::min(t, end_s));
     vpsc_msgs_OperatorInput msg{};
     node::fillHeader(msg.header, "tracking", node::nowStamp());
+    msg.sender_stamp = msg.header.stamp;  // sender and publisher in one: its send time is the sample's time
     msg.sample_number = sample++;
     for (int h = 0; h < 2; ++h) {
       msg.controllers[h].tracking_valid = f.hands[h].tracked;

@@ -1,6 +1,8 @@
 // The input PC's link: operator-input UDP packets -> vpsc-input-bridge -> DDS, on this machine (loopback).
 #include <cmath>
+#include <cstring>
 #include <functional>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <random>
@@ -18,10 +20,21 @@ uint16_t testPort() {
   return static_cast<uint16_t>(20000 + getpid() % 20000);
 }
 
+/// The sender's clock in these packets: 5 s behind this host's (from the first use on), so that the bridge's
+/// clock offset has a known lower bound (the offset itself; the bound adds the quickest packet's delay).
+constexpr int64_t kSenderBehindNs = 5000000000;
+
+/// The sender time of packet `sequence`: the clock 5 s behind at the first call, + 1 us per sequence number
+/// (each packet's own, a duplicate's the same; at most 14 us ahead of a real send time here).
+uint64_t senderTimeNs(uint32_t sequence) {
+  static const int64_t base_ns = node::toNanoseconds(node::nowStamp()) - kSenderBehindNs;
+  return static_cast<uint64_t>(base_ns) + 1000u * static_cast<uint64_t>(sequence);
+}
+
 input::OperatorSample sample(uint32_t sequence) {
   input::OperatorSample s;
   s.sequence = sequence;
-  s.sender_time_ns = 1;
+  s.sender_time_ns = senderTimeNs(sequence);
   for (auto& c : s.controllers) c.tracking_valid = true;
   s.controllers[0].position[1] = 1.0;
   return s;
@@ -35,12 +48,14 @@ TEST(InputBridge, ForwardsValidPacketsInOrderAndCountsEveryRejection) {
   // one that was overwritten before its turn.
   std::mutex mutex;
   std::vector<uint32_t> received;
+  std::map<uint32_t, vpsc_msgs_Time> sender_stamps;  // sample_number -> its sender_stamp
   dds::Reader<vpsc_msgs_OperatorInput>* reader = nullptr;
   std::function<void()> on_data = [&] {
     std::lock_guard<std::mutex> lock(mutex);
     if (!reader) return;
     reader->take([&](const vpsc_msgs_OperatorInput& m, const dds_sample_info_t&) {
       received.push_back(m.sample_number);
+      sender_stamps[m.sample_number] = m.sender_stamp;
     });
   };
   struct ListenerDeleter {
@@ -127,6 +142,19 @@ TEST(InputBridge, ForwardsValidPacketsInOrderAndCountsEveryRejection) {
   ASSERT_TRUE(done) << "received " << count() << "; status '" << message << "'; logs in " << g.logDir();
   std::lock_guard<std::mutex> lock(mutex);
   EXPECT_EQ(received, (std::vector<uint32_t>{10, 11, 12, 13, 14}));
+  // Each sample carries its packet's sender time, the sender's clock (5 s behind), as sent.
+  for (const uint32_t n : received) {
+    EXPECT_EQ(static_cast<uint64_t>(node::toNanoseconds(sender_stamps[n])), senderTimeNs(n)) << "sample " << n;
+  }
+  // The status's clock offset: this host - sender <= the least receive - send, so at least the 5 s the
+  // sender's clock is behind (less the 14 us its times run ahead; the quickest packet's delay on top, bounded
+  // here only by the test's own wait).
+  const size_t at = message.find("clock offset <= ");
+  ASSERT_NE(at, std::string::npos) << message;
+  const double offset_ms = std::stod(message.substr(at + std::strlen("clock offset <= ")));
+  EXPECT_GE(offset_ms, 5000.0 - 0.015) << message;
+  EXPECT_LT(offset_ms, 5000.0 + 30000.0) << message;
+  EXPECT_NE(message.find(" ms", at), std::string::npos) << message;
   for (const char* kind : {"gaps 0;", "duplicate 1", "order 1", "truncated", "oversized 1", "crc 1", "magic",
                            "version 1", "field 2", "sender 1", "jump 1"}) {
     EXPECT_NE(message.find(kind), std::string::npos) << kind << " not in '" << message << "'";

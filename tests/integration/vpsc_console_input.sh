@@ -81,6 +81,12 @@ print(" ".join(r[col("sample_number")] for r in rows))
 print("buttons", sorted({r[col("controllers[0].buttons")] for r in rows}))
 print("x", " ".join("%.3f" % float(r[col("controllers[0].pose.position.x")]) for r in rows[:3]))
 print("frame", sorted({r[col("header.frame_id")] for r in rows}))
+# sender_stamp is the packet's sender time (the client's Date.now(), whole ms) on this host's clock: within a
+# minute of the console's receive stamp, never the receive stamp itself.
+ok = all(int(r[col("sender_stamp.nanosec")]) % 1000000 == 0 and
+         abs(int(r[col("sender_stamp.sec")]) - int(r[col("header.stamp.sec")])) <= 60 for r in rows)
+print("sender_stamp", "as sent" if ok else "not the packets' sender times: " +
+      " ".join(r[col("sender_stamp.sec")] + "." + r[col("sender_stamp.nanosec")] for r in rows[:3]))
 PY
 )"
 echo "$numbers"
@@ -89,4 +95,5 @@ echo "$numbers"
 [ "$(echo "$numbers" | sed -n 2p)" = "buttons ['1']" ] || fail "buttons published: $(echo "$numbers" | sed -n 2p), expected the clutch (1) only"
 [ "$(echo "$numbers" | sed -n 3p)" = "x 0.101 0.102 0.103" ] || fail "the right hand's x published: $(echo "$numbers" | sed -n 3p), expected 0.101 0.102 0.103 as sent"
 [ "$(echo "$numbers" | sed -n 4p)" = "frame ['tracking']" ] || fail "frame_id published: $(echo "$numbers" | sed -n 4p)"
+[ "$(echo "$numbers" | sed -n 5p)" = "sender_stamp as sent" ] || fail "$(echo "$numbers" | sed -n 5p)"
 echo "console-input: every check passed"

@@ -27,6 +27,10 @@ vpsc_unit_test(idl LIBS vpsc_bag)
 # The DDS Security identity check every process makes at start-up (keys and certificates made in the test).
 vpsc_unit_test(security_identity LIBS vpsc_node_core OpenSSL::Crypto TIMEOUT 120)
 vpsc_unit_test(operator_packet LIBS vpsc_input)
+# The sender's clock offset estimator (solver/formats/clock_offset.hpp, header-only) on made-up streams.
+vpsc_unit_test(clock_offset LIBS vpsc_operator_packet)
+# The packet -> vpsc/operator_input sample conversion (no participant: the IDL type only).
+vpsc_unit_test(operator_input LIBS vpsc_operator_input)
 # Scenarios through the real input mapper: the one the soak plays on loop must be a closed loop.
 vpsc_unit_test(scenario LIBS vpsc_scenario vpsc_solver TIMEOUT 60)
 
