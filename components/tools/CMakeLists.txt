@@ -20,7 +20,7 @@ if(VPSC_BUILD_BENCHMARKS)
   add_executable(vpsc-bench-distance vpsc-bench-distance/main.cpp)
   target_link_libraries(vpsc-bench-distance PRIVATE vpsc_solver fcl)
   add_executable(vpsc-bench-latency vpsc-bench-latency/main.cpp)
-  target_link_libraries(vpsc-bench-latency PRIVATE vpsc_node)
+  target_link_libraries(vpsc-bench-latency PRIVATE vpsc_node vpsc_operator_packet)  # clock_offset.hpp
   add_executable(vpsc-bench-camera vpsc-bench-camera/main.cpp)
   target_link_libraries(vpsc-bench-camera PRIVATE vpsc_node vpsc_render)
   add_executable(vpsc-bench-record vpsc-bench-record/main.cpp)

@@ -149,8 +149,21 @@ if(VPSC_BUILD_BENCHMARKS)
     "^usage: vpsc-bench-camera .*\n  --frames N .*\n  --seconds S .*\n  --params-dir DIR .*\n  --bin-dir DIR "
     "--frames: expected a whole number in \\[10, 100000\\], got '5'" --frames 5)
   vpsc_option_table_test(vpsc_bench_latency vpsc-bench-latency
-    "^usage: vpsc-bench-latency .*\n  --samples N .*\n  --rate HZ .*\n  --pings N .*\n  --params-dir DIR .*\n  --bin-dir DIR .*\n  --log-dir DIR .*\n  --record FILE .*\n  --record-batch-ms MS .*\n  --security DIR .*\n  --echo "
+    "^usage: vpsc-bench-latency .*\n  --samples N .*\n  --rate HZ .*\n  --pings N .*\n  --domain N .*\n  --bridge-port N .*\n  --duration S .*\n  --params-dir DIR .*\n  --bin-dir DIR .*\n  --log-dir DIR .*\n  --record FILE .*\n  --record-batch-ms MS .*\n  --security DIR .*\n  --echo .*\n  SENDER\\.\\.\\. "
     "--record-batch-ms: expected a number in \\[0, 1000\\] ms, got '1e4'" --record-batch-ms 1e4)
+  # The sender mode's options go together, and with nothing of the probe's (exit 2 before any process starts).
+  vpsc_cli_test(vpsc_bench_latency.sender_needs_a_bridge_port
+    COMMAND $<TARGET_FILE:vpsc-bench-latency> -- /bin/true EXPECT_EXIT 2
+    PASS "SENDER needs --bridge-port N" FAIL "exit status [0-9]+, expected")
+  vpsc_cli_test(vpsc_bench_latency.bridge_port_needs_a_sender
+    COMMAND $<TARGET_FILE:vpsc-bench-latency> --bridge-port 18931 EXPECT_EXIT 2
+    PASS "--bridge-port goes with a SENDER command after --" FAIL "exit status [0-9]+, expected")
+  vpsc_cli_test(vpsc_bench_latency.sender_refuses_the_probes_samples
+    COMMAND $<TARGET_FILE:vpsc-bench-latency> --bridge-port 18931 --samples 100 -- /bin/true EXPECT_EXIT 2
+    PASS "--samples is for the probe's own input" FAIL "exit status [0-9]+, expected")
+  vpsc_cli_test(vpsc_bench_latency.sender_must_be_a_program
+    COMMAND $<TARGET_FILE:vpsc-bench-latency> --bridge-port 18931 -- no-such-sender-program EXPECT_EXIT 2
+    PASS "SENDER: no program 'no-such-sender-program' in PATH" FAIL "exit status [0-9]+, expected")
   vpsc_option_table_test(vpsc_bench_record vpsc-bench-record
     "^usage: vpsc-bench-record .*\n  --seconds S .*\n  --size SIZE .*one of:[ \n]+small, large.*\n  --bin-dir DIR .*\n  --keep FILE "
     "--size: unknown value 'huge'; valid: small, large" --size huge)

@@ -3,6 +3,12 @@
 // (its own ping-pong through a second process) and the solver's solve time. Starts the components itself
 // (robot-sim, solver, arbiter, visibility, input-mapper) on a private domain. A benchmark: it prints figures
 // and never fails on a timing.
+//
+// With a SENDER command (after --), the input comes from outside instead: it also starts vpsc-input-bridge
+// on 127.0.0.1:--bridge-port, then the sender (vpsc-input-send, vpsc-input-device, an .exe under wine...),
+// and times each packet from its sender stamp to the bridge's receive stamp to the joint command made from
+// it (the command's source_stamp is the sample's header.stamp), and the packets' interval jitter at both
+// ends -- the input PC's side of the latency.
 #include <unistd.h>
 
 #include <algorithm>
@@ -10,9 +16,16 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <map>
+#include <thread>
+#include <numeric>
+#include <optional>
+#include <string>
+#include <vector>
 
+#include "clock_offset.hpp"
 #include "vpsc/cli.hpp"
 #include "node.hpp"
 #include "process.hpp"
@@ -31,6 +44,12 @@ struct Options {
   std::string log_dir, record_file, security_dir;
   std::string record_batch_ms = "0";  ///< passed on to vpsc-bag record as given (checked as a number)
   bool echo = false;
+  // The sender mode: a program of the input PC's side sends packets to a bridge this benchmark starts.
+  std::vector<std::string> sender;  ///< the program and its arguments; empty: the probe publishes the input
+  long bridge_port = 0;             ///< 0: not given
+  long domain = -1;                 ///< -1: from the pid
+  double duration_s = 30.0;
+  bool samples_given = false, pings_given = false, duration_given = false;
 };
 
 cli::Command commandLine(Options& o) {
@@ -40,11 +59,33 @@ cli::Command commandLine(Options& o) {
       "",
       "End-to-end latency of the graph on loopback (operator input published -> the joint command made from\n"
       "it received), beside the DDS round trip measured in the same run and the solver's solve time. Starts\n"
-      "the components itself on a private domain. A benchmark: it prints figures and never fails on them.",
-      {cli::integer("--samples", "N", &o.samples, 10, 10000000, "operator samples to time"),
+      "the components itself on a private domain. A benchmark: it prints figures and never fails on them.\n"
+      "With -- SENDER ARGS...: also starts vpsc-input-bridge on 127.0.0.1:--bridge-port, then SENDER (which\n"
+      "must send its operator-input packets there), and times each packet: sender stamp -> bridge receive ->\n"
+      "joint command, and the packet interval jitter of both stamps against 1/--rate.",
+      {cli::integer("--samples", "N", &o.samples, 10, 10000000, "operator samples to time (not with SENDER)")
+           .storeWith([&o](const cli::Value& v) {
+             o.samples = static_cast<long>(v.integer);
+             o.samples_given = true;
+           }),
        cli::number("--rate", "HZ", &o.rate_hz, 1.0, 1000.0, "Hz",
-                   "operator input rate (the solver's rate is its params file's)"),
-       cli::integer("--pings", "N", &o.pings, 0, 10000000, "DDS ping-pong round trips"),
+                   "operator input rate (the solver's rate is its params file's); with SENDER: the rate it "
+                   "sends at, the jitter's reference"),
+       cli::integer("--pings", "N", &o.pings, 0, 10000000, "DDS ping-pong round trips (not with SENDER)")
+           .storeWith([&o](const cli::Value& v) {
+             o.pings = static_cast<long>(v.integer);
+             o.pings_given = true;
+           }),
+       cli::integer("--domain", "N", &o.domain, 0, 232, "the private DDS domain")
+           .defaultText("150 + this process's pid % 50"),
+       cli::integer("--bridge-port", "N", &o.bridge_port, 1, 65535,
+                    "with SENDER (required): the UDP port of the bridge this benchmark starts on 127.0.0.1"),
+       cli::number("--duration", "S", &o.duration_s, 1.0, 3600.0, "s",
+                   "with SENDER: the longest it runs; stopped (SIGTERM) after this, if it has not ended")
+           .storeWith([&o](const cli::Value& v) {
+             o.duration_s = v.number;
+             o.duration_given = true;
+           }),
        cli::path("--params-dir", "DIR", &o.params_dir, "the params directory"),
        cli::path("--bin-dir", "DIR", &o.bin_dir, "where the component executables are")
            .defaultText("the build's components folder, else next to this program"),
@@ -58,7 +99,11 @@ cli::Command commandLine(Options& o) {
        cli::path("--security", "DIR", &o.security_dir,
                  "run everything with DDS Security, each component as its own identity and this benchmark as "
                  "vpsc-bench (DIR made by launch-scripts/security.sh create --with-bench)"),
-       cli::flag("--echo", &o.echo, "be the ping-pong echo process (this benchmark starts one itself)")}};
+       cli::flag("--echo", &o.echo, "be the ping-pong echo process (this benchmark starts one itself)"),
+       cli::arguments("SENDER", &o.sender,
+                      "after --: a program of the input PC's side and its arguments, started once the graph "
+                      "runs (a name without / is looked up in PATH)")
+           .optional()}};
 }
 
 const dds::TopicSpec kPing{"vpsc_bench/ping", &vpsc_msgs_OperatorInput_desc, dds::QosProfile::kControlStream};
@@ -87,8 +132,223 @@ int echo() {
   return 0;
 }
 
+/// `name` as a program to start: a path as given (it must be an executable file), a bare name from PATH.
+std::string findProgram(const std::string& name) {
+  namespace fs = std::filesystem;
+  auto executable = [](const fs::path& p) {
+    std::error_code ec;
+    return fs::is_regular_file(p, ec) && access(p.c_str(), X_OK) == 0;
+  };
+  if (name.find('/') != std::string::npos) {
+    if (!executable(name)) throw cli::UsageError("SENDER: '" + name + "' is not an executable file");
+    return name;
+  }
+  const char* path = std::getenv("PATH");
+  std::string dirs = path ? path : "";
+  for (size_t at = 0; at <= dirs.size();) {
+    const size_t end = std::min(dirs.find(':', at), dirs.size());
+    const std::string dir = dirs.substr(at, end - at);
+    if (!dir.empty() && executable(fs::path(dir) / name)) return (fs::path(dir) / name).string();
+    at = end + 1;
+  }
+  throw cli::UsageError("SENDER: no program '" + name + "' in PATH; give its path");
+}
+
+/// One vpsc/operator_input sample from the bridge, as the sender mode keeps it.
+struct BridgedSample {
+  uint32_t sequence;
+  int64_t sender_ns;   ///< sender_stamp: the sender's clock at send (here, the same host's clock)
+  int64_t receive_ns;  ///< header.stamp: the bridge's clock at receipt
+  double taken_s;      ///< this benchmark's monotonic clock when taken (the clock-offset window's clock)
+};
+
+/// The inter-packet intervals of consecutive sequence numbers (a gap breaks a pair: no interval across a lost
+/// packet), ms, from one of the two stamps.
+std::vector<double> intervalsMs(const std::vector<BridgedSample>& v, bool sender_side) {
+  std::vector<double> out;
+  for (size_t i = 1; i < v.size(); ++i) {
+    if (v[i].sequence != v[i - 1].sequence + 1u) continue;
+    const int64_t a = sender_side ? v[i - 1].sender_ns : v[i - 1].receive_ns;
+    const int64_t b = sender_side ? v[i].sender_ns : v[i].receive_ns;
+    out.push_back(1e-6 * static_cast<double>(b - a));
+  }
+  return out;
+}
+
+/// The jitter row: intervals' count and mean, the standard deviation of (interval - period) -- of the
+/// interval itself -- and the p99 and max of |interval - period|.
+void printJitterRow(const char* what, const std::vector<double>& intervals_ms, double period_ms) {
+  std::vector<double> deviation;
+  double sum = 0.0, sum_sq = 0.0;
+  for (const double x : intervals_ms) {
+    deviation.push_back(std::fabs(x - period_ms));
+    sum += x - period_ms;
+    sum_sq += (x - period_ms) * (x - period_ms);
+  }
+  const double n = static_cast<double>(intervals_ms.size());
+  const double mean_dev = n > 0 ? sum / n : std::nan("");
+  const double sd = n > 1 ? std::sqrt(std::max(0.0, (sum_sq - n * mean_dev * mean_dev) / (n - 1))) : std::nan("");
+  std::printf("  %-44s %8zu %9.3f %9.3f %9.3f %9.3f\n", what, intervals_ms.size(), period_ms + mean_dev, sd,
+              percentile(deviation, 0.99),
+              deviation.empty() ? std::nan("") : *std::max_element(deviation.begin(), deviation.end()));
+}
+
+struct SenderRun {
+  const Options& options;
+  std::string program;  ///< options.sender's first word, resolved
+  std::string log_dir;
+  std::vector<std::string> env;
+};
+
+// The first packets are not measured: the camera's first view search and recovery are not the steady state
+// (as the probe's 300 warm-up samples).
+constexpr double kSenderWarmupS = 3.0;
+// After the sender ends: the last packets' commands are still on their way.
+constexpr double kSenderDrainS = 1.0;
+
+int runSender(const SenderRun& r, dds::WaitSet& ws, dds::Reader<vpsc_msgs_JointCommand>& commands,
+              dds::Reader<vpsc_msgs_JointCommand>& safe_commands, dds::Reader<vpsc_msgs_OperatorInput>& bridged,
+              dds::Reader<vpsc_msgs_ComponentStatus>& component_status,
+              dds::Reader<vpsc_msgs_EndEffectorGoal>& goals, dds::Reader<vpsc_msgs_SolverStatus>& solver_status,
+              std::vector<node::ChildProcess>& children, const std::string& domain) {
+  const Options& o = r.options;
+  // The graph's own cadence settles a moment after the bridge's writer is matched to this reader (the
+  // mapper's reader is matched in the same discovery round, not at the same instant).
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  std::string command_line;
+  for (const std::string& a : o.sender) command_line += (command_line.empty() ? "" : " ") + a;
+  std::fprintf(stderr, "starting the sender (%.0f Hz, at most %.0f s): %s\n", o.rate_hz, o.duration_s,
+               command_line.c_str());
+  const std::string sender_log = r.log_dir + "/sender.log";
+  node::ChildProcess sender(r.program, std::vector<std::string>(o.sender.begin() + 1, o.sender.end()), r.env,
+                            sender_log, true);
+  const auto started = SteadyClock::now();
+  const auto stop_at = started + std::chrono::duration_cast<SteadyClock::duration>(
+                                     std::chrono::duration<double>(o.duration_s));
+  std::vector<BridgedSample> samples;
+  std::map<int64_t, int64_t> command_at, safe_at;  // source stamp (ns) -> first arrival here (wall ns)
+  std::string bridge_status;
+  auto takeAll = [&] {
+    const double taken_s = node::secondsSince(started);
+    bridged.take([&](const vpsc_msgs_OperatorInput& m, const dds_sample_info_t&) {
+      samples.push_back({m.sample_number, node::toNanoseconds(m.sender_stamp), node::toNanoseconds(m.header.stamp),
+                         taken_s});
+    });
+    component_status.take([&](const vpsc_msgs_ComponentStatus& m, const dds_sample_info_t&) {
+      if (std::string(m.component_name) == "vpsc-input-bridge") bridge_status = m.message;
+    });
+    goals.take([](const vpsc_msgs_EndEffectorGoal&, const dds_sample_info_t&) {});
+    solver_status.take([](const vpsc_msgs_SolverStatus&, const dds_sample_info_t&) {});
+  };
+  auto takeCommands = [&] {
+    const int64_t now_ns = node::toNanoseconds(node::nowStamp());
+    // The first command made from a sample counts (a held goal republished carries the same stamp).
+    commands.take([&](const vpsc_msgs_JointCommand& c, const dds_sample_info_t&) {
+      if (std::string(c.arm) == "manipulator") command_at.emplace(node::toNanoseconds(c.source_stamp), now_ns);
+    });
+    safe_commands.take([&](const vpsc_msgs_JointCommand& c, const dds_sample_info_t&) {
+      if (std::string(c.arm) == "manipulator") safe_at.emplace(node::toNanoseconds(c.source_stamp), now_ns);
+    });
+  };
+  bool stopped_by_us = false;
+  std::optional<SteadyClock::time_point> drain_until;
+  for (;;) {
+    const auto now = SteadyClock::now();
+    if (!drain_until) {
+      if (!sender.running()) {
+        drain_until = now + std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(kSenderDrainS));
+      } else if (now >= stop_at) {
+        stopped_by_us = true;
+        sender.stop(10.0);  // its report, if it prints one at exit, is in its log
+        continue;
+      }
+    } else if (now >= *drain_until) {
+      break;
+    }
+    // Woken by the commands (their arrival time is the measurement); the samples in batches every 10 ms.
+    if (!ws.waitUntil(now + std::chrono::milliseconds(10))) return 1;
+    takeCommands();
+    takeAll();
+    for (node::ChildProcess& c : children) {
+      if (!c.running()) throw std::runtime_error("a component exited during the run; see " + c.logFile());
+    }
+  }
+  const int sender_exit = sender.exitCode();
+  for (node::ChildProcess& c : children) c.stop();
+
+  // Per packet, after the warm-up: sender -> bridge receive -> the (safe) joint command made from it.
+  const int64_t from_ns =
+      samples.empty() ? 0 : samples.front().receive_ns + static_cast<int64_t>(kSenderWarmupS * 1e9);
+  std::vector<BridgedSample> measured;
+  for (const BridgedSample& b : samples)
+    if (b.receive_ns >= from_ns) measured.push_back(b);
+  std::vector<double> send_receive_ms, receive_command_ms, send_command_ms, send_safe_ms, above_quickest_ms;
+  long without_command = 0;
+  input::SenderClockOffset offset(10.0);  // as vpsc-input-bridge's status: the same estimator, the same window
+  for (const BridgedSample& b : samples) {
+    offset.add(static_cast<uint64_t>(std::max<int64_t>(0, b.sender_ns)), b.receive_ns, b.taken_s);
+    if (b.receive_ns < from_ns) continue;  // the estimator still learns from the warm-up's packets
+    send_receive_ms.push_back(1e-6 * static_cast<double>(b.receive_ns - b.sender_ns));
+    if (const auto above = offset.delayAboveQuickestNs(static_cast<uint64_t>(std::max<int64_t>(0, b.sender_ns)),
+                                                       b.receive_ns, b.taken_s))
+      above_quickest_ms.push_back(1e-6 * static_cast<double>(*above));
+    const auto c = command_at.find(b.receive_ns);
+    if (c == command_at.end()) {
+      ++without_command;
+    } else {
+      receive_command_ms.push_back(1e-6 * static_cast<double>(c->second - b.receive_ns));
+      send_command_ms.push_back(1e-6 * static_cast<double>(c->second - b.sender_ns));
+    }
+    const auto sc = safe_at.find(b.receive_ns);
+    if (sc != safe_at.end()) send_safe_ms.push_back(1e-6 * static_cast<double>(sc->second - b.sender_ns));
+  }
+  long gaps = 0;
+  for (size_t i = 1; i < samples.size(); ++i)
+    if (samples[i].sequence != samples[i - 1].sequence + 1u) ++gaps;
+
+  char host[64] = "";
+  gethostname(host, sizeof host - 1);
+  std::printf("vpsc-bench-latency on %s (%ld cores), loopback, DDS domain %s, sender at %.0f Hz: %s\n", host,
+              sysconf(_SC_NPROCESSORS_ONLN), domain.c_str(), o.rate_hz, command_line.c_str());
+  std::printf("  %-44s %8s %9s %9s %9s\n", "ms", "packets", "median", "p99", "max");
+  printRow("sender stamp -> bridge receive", send_receive_ms);
+  printRow("bridge receive -> joint command", receive_command_ms);
+  printRow("sender stamp -> joint command", send_command_ms);
+  printRow("sender stamp -> safe command to the arms", send_safe_ms);
+  printRow("sender -> receive, above the quickest (10 s)", above_quickest_ms);
+  std::printf("  packets: %zu received (%zu timed after the first %.0f s), %ld sequence gaps; without a joint "
+              "command: %ld of %zu (superseded by a newer one before the solver's cycle, or lost)\n",
+              samples.size(), measured.size(), kSenderWarmupS, gaps, without_command, measured.size());
+  const auto bound = offset.upperBoundNs(samples.empty() ? 0.0 : samples.back().taken_s);
+  std::printf("  clock offset (this host - sender) <= %.3f ms: the least receive - send of the last 10 s, the "
+              "offset + the quickest one-way delay (one host here: the offset is 0)\n",
+              bound ? 1e-6 * static_cast<double>(*bound) : std::nan(""));
+  std::printf("  the bridge's status: %s\n", bridge_status.empty() ? "(none received)" : bridge_status.c_str());
+  const double period_ms = 1000.0 / o.rate_hz;
+  std::printf("  %-44s %8s %9s %9s %9s %9s\n", "packet interval, ms", "pairs", "mean", "std-dev", "p99|dev|",
+              "max|dev|");
+  printJitterRow("sender stamps", intervalsMs(measured, true), period_ms);
+  printJitterRow("bridge receive stamps", intervalsMs(measured, false), period_ms);
+  std::printf("  (|dev| = |interval - %.3f ms|, over consecutive sequence numbers only)\n", period_ms);
+  std::printf("  the sender %s (exit status %d); its log: %s\n",
+              stopped_by_us ? "was stopped after --duration" : "ended by itself", sender_exit, sender_log.c_str());
+  return 0;
+}
+
 int run(Options& options, const char* argv0) {
   if (options.echo) return echo();
+  const bool with_sender = !options.sender.empty();
+  if (with_sender && options.bridge_port == 0)
+    throw cli::UsageError("SENDER needs --bridge-port N: the port the bridge listens on and SENDER sends to");
+  if (with_sender && (options.samples_given || options.pings_given))
+    throw cli::UsageError(std::string(options.samples_given ? "--samples" : "--pings") +
+                          " is for the probe's own input; with SENDER the sender decides how many packets (and "
+                          "--duration bounds its run)");
+  if (!with_sender && (options.bridge_port != 0 || options.duration_given))
+    throw cli::UsageError(std::string(options.bridge_port != 0 ? "--bridge-port" : "--duration") +
+                          " goes with a SENDER command after --");
+  std::string sender_program;
+  if (with_sender) sender_program = findProgram(options.sender.front());
   long &samples = options.samples, &pings = options.pings;
   double& rate_hz = options.rate_hz;
   std::string &params_dir = options.params_dir, &bin_dir = options.bin_dir, &log_dir = options.log_dir;
@@ -116,7 +376,7 @@ int run(Options& options, const char* argv0) {
   }
   std::filesystem::create_directories(log_dir);
   // A private domain on the loopback config: nothing else on this machine sees these samples.
-  const std::string domain = std::to_string(150 + getpid() % 50);
+  const std::string domain = std::to_string(options.domain >= 0 ? options.domain : 150 + getpid() % 50);
   const std::string uri = "file://" + std::filesystem::absolute(params_dir + "/dds/loopback.xml").string();
   // With --security every process gets its identity's config after the network config.
   auto uriFor = [&](const std::string& identity) {
@@ -137,6 +397,15 @@ int run(Options& options, const char* argv0) {
   }
   children.emplace_back(std::string(argv0), std::vector<std::string>{"--echo"}, envFor("vpsc-bench"),
                         log_dir + "/echo.log");
+  if (with_sender) {
+    // The bridge on the loopback only (the shipped file listens on every interface): this benchmark's packets
+    // come from this host, and nothing else should reach its graph.
+    const std::string bridge_params = log_dir + "/input-bridge.yaml";
+    std::ofstream(bridge_params) << "listen_address: 127.0.0.1\nport: " << options.bridge_port
+                                 << "\nrestart_after_s: 1.0\nsilence_warning_s: 0.5\n";
+    children.emplace_back(bin_dir + "/vpsc-input-bridge", std::vector<std::string>{"--params", bridge_params},
+                          envFor("vpsc-input-bridge"), log_dir + "/input-bridge.log");
+  }
   if (!record_file.empty()) {
     children.emplace_back(
         bin_dir + "/vpsc-bag",
@@ -159,12 +428,22 @@ int run(Options& options, const char* argv0) {
   dds::WaitSet pong_ws(participant);
   pong_ws.attach(pong.condition());
 
-  // Ready when the mapper and the solver are matched and commands flow.
+  // Sender mode: the bridge's samples, kept deep (taken in batches, not woken for: a wake-up per sample
+  // would compete with the graph), and the bridge's status.
+  std::optional<dds::Reader<vpsc_msgs_OperatorInput>> bridged;
+  std::optional<dds::Reader<vpsc_msgs_ComponentStatus>> component_status;
+  if (with_sender) {
+    bridged.emplace(participant, dds::topics::kOperatorInput, nullptr, 8192);
+    component_status.emplace(participant, dds::topics::kComponentStatus);
+  }
+
+  // Ready when the mapper and the solver are matched and commands flow (and the bridge's writer is matched).
   std::fprintf(stderr, "starting the graph on DDS domain %s (logs in %s)...\n", domain.c_str(),
                log_dir.c_str());
   const auto ready_by = SteadyClock::now() + std::chrono::seconds(60);
   bool flowing = false;
-  while (!flowing || input.matchedReaders() == 0 || ping.matchedReaders() == 0) {
+  while (!flowing || input.matchedReaders() == 0 || ping.matchedReaders() == 0 ||
+         (bridged && bridged->matchedWriters() == 0)) {
     if (!ws.waitUntil(SteadyClock::now() + std::chrono::milliseconds(100))) return 1;
     commands.take([&](const vpsc_msgs_JointCommand&, const dds_sample_info_t&) { flowing = true; });
     goals.take([](const vpsc_msgs_EndEffectorGoal&, const dds_sample_info_t&) {});
@@ -173,6 +452,12 @@ int run(Options& options, const char* argv0) {
     }
     if (SteadyClock::now() > ready_by)
       throw std::runtime_error("the graph did not start within 60 s; logs in " + log_dir);
+  }
+
+  if (with_sender) {
+    SenderRun r{options, sender_program, log_dir, envFor("vpsc-bench")};
+    return runSender(r, ws, commands, safe_commands, *bridged, *component_status, goals, status, children,
+                     domain);
   }
 
   // The operator: clutch held, the hand on a 3 cm circle at 0.25 Hz (real solves, not a resting arm).
@@ -191,6 +476,7 @@ int run(Options& options, const char* argv0) {
       vpsc_msgs_OperatorInput m{};
       const vpsc_msgs_Time stamp = node::nowStamp();
       node::fillHeader(m.header, "tracking", stamp);
+      m.sender_stamp = stamp;  // this probe is the sender, on the graph's host
       m.sample_number = static_cast<uint32_t>(i);
       const double t = double(i) / rate_hz, a = 2.0 * M_PI * 0.25 * t;
       m.controllers[0].tracking_valid = m.controllers[1].tracking_valid = true;
