@@ -152,7 +152,7 @@ if(VPSC_BUILD_BENCHMARKS)
     "^usage: vpsc-bench-camera .*\n  --frames N .*\n  --seconds S .*\n  --params-dir DIR .*\n  --bin-dir DIR "
     "--frames: expected a whole number in \\[10, 100000\\], got '5'" --frames 5)
   vpsc_option_table_test(vpsc_bench_latency vpsc-bench-latency
-    "^usage: vpsc-bench-latency .*\n  --samples N .*\n  --rate HZ .*\n  --pings N .*\n  --domain N .*\n  --bridge-port N .*\n  --duration S .*\n  --params-dir DIR .*\n  --bin-dir DIR .*\n  --log-dir DIR .*\n  --record FILE .*\n  --record-batch-ms MS .*\n  --security DIR .*\n  --echo .*\n  SENDER\\.\\.\\. "
+    "^usage: vpsc-bench-latency .*\n  --samples N .*\n  --rate HZ .*\n  --pings N .*\n  --domain N .*\n  --bridge-port N .*\n  --packets-csv FILE .*\n  --duration S .*\n  --params-dir DIR .*\n  --bin-dir DIR .*\n  --log-dir DIR .*\n  --record FILE .*\n  --record-batch-ms MS .*\n  --security DIR .*\n  --echo .*\n  SENDER\\.\\.\\. "
     "--record-batch-ms: expected a number in \\[0, 1000\\] ms, got '1e4'" --record-batch-ms 1e4)
   # The sender mode's options go together, and with nothing of the probe's (exit 2 before any process starts).
   vpsc_cli_test(vpsc_bench_latency.sender_needs_a_bridge_port

@@ -41,7 +41,7 @@ struct Options {
   double rate_hz = 100.0;
   std::string params_dir = VPSC_PARAMS_DIR;
   std::string bin_dir;  ///< default: see main()
-  std::string log_dir, record_file, security_dir;
+  std::string log_dir, record_file, security_dir, packets_csv;
   std::string record_batch_ms = "0";  ///< passed on to vpsc-bag record as given (checked as a number)
   bool echo = false;
   // The sender mode: a program of the input PC's side sends packets to a bridge this benchmark starts.
@@ -80,6 +80,10 @@ cli::Command commandLine(Options& o) {
            .defaultText("150 + this process's pid % 50"),
        cli::integer("--bridge-port", "N", &o.bridge_port, 1, 65535,
                     "with SENDER (required): the UDP port of the bridge this benchmark starts on 127.0.0.1"),
+       cli::path("--packets-csv", "FILE", &o.packets_csv,
+                 "with SENDER: every packet the bridge forwarded, one row each (sequence, sender / receive / "
+                 "command / safe command times in wall ns, both hands' buttons, timed after the warm-up), for "
+                 "joining with a device's own event log"),
        cli::number("--duration", "S", &o.duration_s, 1.0, 3600.0, "s",
                    "with SENDER: the longest it runs; stopped (SIGTERM) after this, if it has not ended")
            .storeWith([&o](const cli::Value& v) {
@@ -160,6 +164,7 @@ struct BridgedSample {
   int64_t sender_ns;   ///< sender_stamp: the sender's clock at send (here, the same host's clock)
   int64_t receive_ns;  ///< header.stamp: the bridge's clock at receipt
   double taken_s;      ///< this benchmark's monotonic clock when taken (the clock-offset window's clock)
+  uint32_t buttons[2];  ///< right hand's (clutch), left hand's (nudge, exploration)
 };
 
 /// The inter-packet intervals of consecutive sequence numbers (a gap breaks a pair: no interval across a lost
@@ -232,7 +237,7 @@ int runSender(const SenderRun& r, dds::WaitSet& ws, dds::Reader<vpsc_msgs_JointC
     const double taken_s = node::secondsSince(started);
     bridged.take([&](const vpsc_msgs_OperatorInput& m, const dds_sample_info_t&) {
       samples.push_back({m.sample_number, node::toNanoseconds(m.sender_stamp), node::toNanoseconds(m.header.stamp),
-                         taken_s});
+                         taken_s, {m.controllers[0].buttons, m.controllers[1].buttons}});
     });
     component_status.take([&](const vpsc_msgs_ComponentStatus& m, const dds_sample_info_t&) {
       if (std::string(m.component_name) == "vpsc-input-bridge") bridge_status = m.message;
@@ -305,6 +310,19 @@ int runSender(const SenderRun& r, dds::WaitSet& ws, dds::Reader<vpsc_msgs_JointC
   long gaps = 0;
   for (size_t i = 1; i < samples.size(); ++i)
     if (samples[i].sequence != samples[i - 1].sequence + 1u) ++gaps;
+  if (!o.packets_csv.empty()) {
+    std::ofstream csv(o.packets_csv);
+    csv << "sequence,sender_ns,receive_ns,command_ns,safe_command_ns,right_buttons,left_buttons,timed\n";
+    for (const BridgedSample& b : samples) {
+      const auto c = command_at.find(b.receive_ns);
+      const auto sc = safe_at.find(b.receive_ns);
+      csv << b.sequence << ',' << b.sender_ns << ',' << b.receive_ns << ','
+          << (c == command_at.end() ? std::string() : std::to_string(c->second)) << ','
+          << (sc == safe_at.end() ? std::string() : std::to_string(sc->second)) << ',' << b.buttons[0] << ','
+          << b.buttons[1] << ',' << (b.receive_ns >= from_ns ? 1 : 0) << '\n';
+    }
+    if (!csv) throw std::runtime_error("--packets-csv: cannot write '" + o.packets_csv + "'");
+  }
 
   char host[64] = "";
   gethostname(host, sizeof host - 1);
@@ -344,8 +362,10 @@ int run(Options& options, const char* argv0) {
     throw cli::UsageError(std::string(options.samples_given ? "--samples" : "--pings") +
                           " is for the probe's own input; with SENDER the sender decides how many packets (and "
                           "--duration bounds its run)");
-  if (!with_sender && (options.bridge_port != 0 || options.duration_given))
-    throw cli::UsageError(std::string(options.bridge_port != 0 ? "--bridge-port" : "--duration") +
+  if (!with_sender && (options.bridge_port != 0 || options.duration_given || !options.packets_csv.empty()))
+    throw cli::UsageError(std::string(options.bridge_port != 0 ? "--bridge-port"
+                                      : options.duration_given ? "--duration"
+                                                               : "--packets-csv") +
                           " goes with a SENDER command after --");
   std::string sender_program;
   if (with_sender) sender_program = findProgram(options.sender.front());
