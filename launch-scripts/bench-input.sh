@@ -2,7 +2,7 @@
 # The input PC's side of the latency (a benchmark: it prints, docs/results/input.md keeps the figures):
 #   bench-input.sh [--build DIR] [--senders LIST] [--rates HZ,HZ] [--duration S] [--domain N] [--port P]
 #                  [--exe FILE]
-# For each sender of LIST (default: native,wine,gamepad,spacemouse) and each rate of --rates (default 80,250)
+# For each sender of LIST (default: native,wine,gamepad,wine-gamepad,spacemouse) and each rate of --rates (default 80,250)
 # runs `vpsc-bench-latency --bridge-port P -- SENDER...`: the graph and vpsc-input-bridge on 127.0.0.1:P on a
 # private DDS domain, then the sender, which drives the hand for S seconds (default 30) at that rate. Printed
 # per run: sender stamp -> bridge receive -> joint command (median/p99), and the packet interval jitter
@@ -15,6 +15,7 @@
 #   gamepad     vpsc-input-device --device gamepad --virtual-gamepad: RB held, the left stick circling
 #               (params/input-devices/gamepad.yaml with rate_hz = the rate); its --stats line: the device
 #               event read -> packet sent
+#   wine-gamepad  the same with build/windows/vpsc-input-device.exe under wine (SDL's virtual pad there too)
 #   spacemouse  vpsc-input-device --device spacemouse against tests' fake_spacenavd (SPNAV_SOCKET): the cap
 #               pushed in a circle (a motion event every 10 ms), button 0 (the clutch) pressed and released
 #               every 100 ms; each clutch event joined with the first packet that carries it: the daemon's
@@ -23,8 +24,8 @@
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/.." && pwd)"
-build="$root/build" senders="native,wine,gamepad,spacemouse" rates="80,250" duration=30 domain=215 port=18930 exe=""
-usage() { sed -n '2,23p' "$0" | sed 's/^# \{0,1\}//'; }
+build="$root/build" senders="native,wine,gamepad,wine-gamepad,spacemouse" rates="80,250" duration=30 domain=215 port=18930 exe=""
+usage() { sed -n '2,24p' "$0" | sed 's/^# \{0,1\}//'; }
 die() { echo "bench-input.sh: $*" >&2; exit 2; }
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -51,7 +52,7 @@ bench="$bin/vpsc-bench-latency"
 IFS=',' read -r -a sender_list <<< "$senders"
 IFS=',' read -r -a rate_list <<< "$rates"
 for s in "${sender_list[@]}"; do
-  case "$s" in native|wine|gamepad|spacemouse) ;; *) die "--senders: unknown sender '$s' (valid: native, wine, gamepad, spacemouse)" ;; esac
+  case "$s" in native|wine|gamepad|wine-gamepad|spacemouse) ;; *) die "--senders: unknown sender '$s' (valid: native, wine, gamepad, wine-gamepad, spacemouse)" ;; esac
 done
 for r in "${rate_list[@]}"; do
   [[ "$r" =~ ^[0-9]+$ ]] && [ "$r" -ge 1 ] && [ "$r" -le 1000 ] || die "--rates: expected whole Hz 1-1000, got '$r'"
@@ -157,10 +158,12 @@ for s in "${sender_list[@]}"; do
     case "$s" in
       native)
         sender=("$bin/vpsc-input-send" --to "127.0.0.1:$port" --scenario "$scenario") ;;
-      wine)
+      wine|wine-gamepad)
         wine="$(command -v wine || true)"
-        if [ -z "$wine" ] || [ ! -f "$exe" ]; then
-          echo "== wine at $r Hz: skipped: $( [ -z "$wine" ] && echo "no wine (apt-get install wine wine64)" || echo "no $exe (the Windows build: docs/deployment.md)")"
+        program="$exe"
+        [ "$s" = wine ] || program="$build/windows/vpsc-input-device.exe"
+        if [ -z "$wine" ] || [ ! -f "$program" ]; then
+          echo "== $s at $r Hz: skipped: $( [ -z "$wine" ] && echo "no wine (apt-get install wine wine64)" || echo "no $program (the Windows build: docs/deployment.md)")"
           continue
         fi
         # A prefix of the build's own (never the user's ~/.wine), made once: wineboot takes ~10-30 s; without
@@ -171,8 +174,16 @@ for s in "${sender_list[@]}"; do
           "$wine" wineboot --init > "$tmp/wineboot.log" 2>&1 || { cat "$tmp/wineboot.log" >&2; die "wineboot failed"; }
           wineserver -w
         fi
-        # The Windows program reads the scenario through wine's Z: drive (the Unix root).
-        sender=("$wine" "$exe" --to "127.0.0.1:$port" --scenario "$("$wine" winepath -w "$scenario" 2> /dev/null | tr -d '\r')") ;;
+        # The Windows program reads its files through wine's Z: drive (the Unix root).
+        winpath() { "$wine" winepath -w "$1" 2> /dev/null | tr -d '\r'; }
+        if [ "$s" = wine ]; then
+          sender=("$wine" "$program" --to "127.0.0.1:$port" --scenario "$(winpath "$scenario")")
+        else
+          sed -e "s|^rate_hz:.*|rate_hz: $r|" "$root/params/input-devices/gamepad.yaml" > "$tmp/wine-gamepad-$r.yaml"
+          make_gamepad_script "$tmp/gamepad.csv"
+          sender=("$wine" "$program" --device gamepad --to "127.0.0.1:$port" --params "$(winpath "$tmp/wine-gamepad-$r.yaml")"
+                  --duration "$duration" --stats --virtual-gamepad "$(winpath "$tmp/gamepad.csv")")
+        fi ;;
       gamepad|spacemouse)
         device_params="$tmp/$s-$r.yaml"
         sed -e "s|^rate_hz:.*|rate_hz: $r|" "$root/params/input-devices/$s.yaml" > "$device_params"
@@ -190,7 +201,8 @@ for s in "${sender_list[@]}"; do
           daemon_pid=$!
         fi ;;
     esac
-    case "$s" in native|wine) what="vpsc-input-send" ;; *) what="vpsc-input-device --device $s" ;; esac
+    case "$s" in native|wine) what="vpsc-input-send" ;; wine-gamepad) what="vpsc-input-device --device gamepad" ;;
+      *) what="vpsc-input-device --device $s" ;; esac
     echo "== $s: $what at $r Hz"
     logs="$tmp/logs-$s-$r"
     "$bench" --domain "$domain" --rate "$r" --bridge-port "$port" --duration $((duration + 60)) \
