@@ -1,6 +1,7 @@
 // The input PC's link: operator-input UDP packets -> vpsc-input-bridge -> DDS, on this machine (loopback).
 #include <cmath>
 #include <cstring>
+#include <fstream>
 #include <functional>
 #include <map>
 #include <memory>
@@ -71,7 +72,12 @@ TEST(InputBridge, ForwardsValidPacketsInOrderAndCountsEveryRejection) {
   }
   dds::Reader<vpsc_msgs_ComponentStatus> status(participant, dds::topics::kComponentStatus);
   const uint16_t port = testPort();
-  g.start("input-bridge", {"--port", std::to_string(port)});
+  // restart_after_s 30 instead of the shipped 1: the ~250 datagrams below take 1-3 s on a busy machine (3 ms
+  // apart, each sleep longer under load), and a first sender silent for restart_after_s would lose its stream
+  // to the second PC's packet or to the far jump -- the rules under test are those of an active stream.
+  const std::string params = g.logDir() + "/input-bridge-slow-restart.yaml";
+  std::ofstream(params) << "listen_address: 127.0.0.1\nport: 7870\nrestart_after_s: 30.0\nsilence_warning_s: 0.5\n";
+  g.start("input-bridge", {"--port", std::to_string(port)}, params);
   ASSERT_TRUE(waitFor([] {}, [&] { return inputs.matchedWriters() > 0; }, 30.0)) << "logs in " << g.logDir();
   // The bridge's writer learns of this reader from the same discovery round, not always in the same
   // instant: a moment for it before the first packet.
@@ -89,6 +95,25 @@ TEST(InputBridge, ForwardsValidPacketsInOrderAndCountsEveryRejection) {
   auto sendPacket = [&](const input::Packet& p) { send(pc, p.data(), p.size()); };
 
   sendPacket(input::encodePacket(sample(10)));
+  // The status's clock offset, with the first packet (later, the rejection counts below fill the status's
+  // 191 characters, and the offset, last, is cut): this host - sender <= the least receive - send, so at
+  // least the 5 s the sender's clock is behind (less the 14 us its times run ahead; the packet's delay on top,
+  // bounded here only by the test's own wait).
+  std::string first_status;
+  ASSERT_TRUE(waitFor(
+      [&] {
+        status.take([&](const vpsc_msgs_ComponentStatus& m, const dds_sample_info_t&) {
+          if (std::string(m.component_name) == "vpsc-input-bridge") first_status = m.message;
+        });
+      },
+      [&] { return first_status.find("accepted 1,") != std::string::npos; }, 10.0))
+      << "status '" << first_status << "'; logs in " << g.logDir();
+  const size_t at = first_status.find("; clock offset <= ");
+  ASSERT_NE(at, std::string::npos) << first_status;
+  const double offset_ms = std::stod(first_status.substr(at + std::strlen("; clock offset <= ")));
+  EXPECT_GE(offset_ms, 5000.0 - 0.015) << first_status;
+  EXPECT_LT(offset_ms, 5000.0 + 30000.0) << first_status;
+  EXPECT_EQ(first_status.substr(first_status.size() - 3), " ms") << first_status;
   sendPacket(input::encodePacket(sample(10)));  // duplicate
   sendPacket(input::encodePacket(sample(9)));   // out of order
   input::Packet p = input::encodePacket(sample(11));
@@ -146,15 +171,6 @@ TEST(InputBridge, ForwardsValidPacketsInOrderAndCountsEveryRejection) {
   for (const uint32_t n : received) {
     EXPECT_EQ(static_cast<uint64_t>(node::toNanoseconds(sender_stamps[n])), senderTimeNs(n)) << "sample " << n;
   }
-  // The status's clock offset: this host - sender <= the least receive - send, so at least the 5 s the
-  // sender's clock is behind (less the 14 us its times run ahead; the quickest packet's delay on top, bounded
-  // here only by the test's own wait).
-  const size_t at = message.find("clock offset <= ");
-  ASSERT_NE(at, std::string::npos) << message;
-  const double offset_ms = std::stod(message.substr(at + std::strlen("clock offset <= ")));
-  EXPECT_GE(offset_ms, 5000.0 - 0.015) << message;
-  EXPECT_LT(offset_ms, 5000.0 + 30000.0) << message;
-  EXPECT_NE(message.find(" ms", at), std::string::npos) << message;
   for (const char* kind : {"gaps 0;", "duplicate 1", "order 1", "truncated", "oversized 1", "crc 1", "magic",
                            "version 1", "field 2", "sender 1", "jump 1"}) {
     EXPECT_NE(message.find(kind), std::string::npos) << kind << " not in '" << message << "'";
