@@ -1,6 +1,9 @@
 // The input PC's link: operator-input UDP packets -> vpsc-input-bridge -> DDS, on this machine (loopback).
 #include <cmath>
+#include <cstring>
+#include <fstream>
 #include <functional>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <random>
@@ -18,10 +21,21 @@ uint16_t testPort() {
   return static_cast<uint16_t>(20000 + getpid() % 20000);
 }
 
+/// The sender's clock in these packets: 5 s behind this host's (from the first use on), so that the bridge's
+/// clock offset has a known lower bound (the offset itself; the bound adds the quickest packet's delay).
+constexpr int64_t kSenderBehindNs = 5000000000;
+
+/// The sender time of packet `sequence`: the clock 5 s behind at the first call, + 1 us per sequence number
+/// (each packet's own, a duplicate's the same; at most 14 us ahead of a real send time here).
+uint64_t senderTimeNs(uint32_t sequence) {
+  static const int64_t base_ns = node::toNanoseconds(node::nowStamp()) - kSenderBehindNs;
+  return static_cast<uint64_t>(base_ns) + 1000u * static_cast<uint64_t>(sequence);
+}
+
 input::OperatorSample sample(uint32_t sequence) {
   input::OperatorSample s;
   s.sequence = sequence;
-  s.sender_time_ns = 1;
+  s.sender_time_ns = senderTimeNs(sequence);
   for (auto& c : s.controllers) c.tracking_valid = true;
   s.controllers[0].position[1] = 1.0;
   return s;
@@ -35,12 +49,14 @@ TEST(InputBridge, ForwardsValidPacketsInOrderAndCountsEveryRejection) {
   // one that was overwritten before its turn.
   std::mutex mutex;
   std::vector<uint32_t> received;
+  std::map<uint32_t, vpsc_msgs_Time> sender_stamps;  // sample_number -> its sender_stamp
   dds::Reader<vpsc_msgs_OperatorInput>* reader = nullptr;
   std::function<void()> on_data = [&] {
     std::lock_guard<std::mutex> lock(mutex);
     if (!reader) return;
     reader->take([&](const vpsc_msgs_OperatorInput& m, const dds_sample_info_t&) {
       received.push_back(m.sample_number);
+      sender_stamps[m.sample_number] = m.sender_stamp;
     });
   };
   struct ListenerDeleter {
@@ -56,7 +72,12 @@ TEST(InputBridge, ForwardsValidPacketsInOrderAndCountsEveryRejection) {
   }
   dds::Reader<vpsc_msgs_ComponentStatus> status(participant, dds::topics::kComponentStatus);
   const uint16_t port = testPort();
-  g.start("input-bridge", {"--port", std::to_string(port)});
+  // restart_after_s 30 instead of the shipped 1: the ~250 datagrams below take 1-3 s on a busy machine (3 ms
+  // apart, each sleep longer under load), and a first sender silent for restart_after_s would lose its stream
+  // to the second PC's packet or to the far jump -- the rules under test are those of an active stream.
+  const std::string params = g.logDir() + "/input-bridge-slow-restart.yaml";
+  std::ofstream(params) << "listen_address: 127.0.0.1\nport: 7870\nrestart_after_s: 30.0\nsilence_warning_s: 0.5\n";
+  g.start("input-bridge", {"--port", std::to_string(port)}, params);
   ASSERT_TRUE(waitFor([] {}, [&] { return inputs.matchedWriters() > 0; }, 30.0)) << "logs in " << g.logDir();
   // The bridge's writer learns of this reader from the same discovery round, not always in the same
   // instant: a moment for it before the first packet.
@@ -74,6 +95,25 @@ TEST(InputBridge, ForwardsValidPacketsInOrderAndCountsEveryRejection) {
   auto sendPacket = [&](const input::Packet& p) { send(pc, p.data(), p.size()); };
 
   sendPacket(input::encodePacket(sample(10)));
+  // The status's clock offset, with the first packet (later, the rejection counts below fill the status's
+  // 191 characters, and the offset, last, is cut): this host - sender <= the least receive - send, so at
+  // least the 5 s the sender's clock is behind (less the 14 us its times run ahead; the packet's delay on top,
+  // bounded here only by the test's own wait).
+  std::string first_status;
+  ASSERT_TRUE(waitFor(
+      [&] {
+        status.take([&](const vpsc_msgs_ComponentStatus& m, const dds_sample_info_t&) {
+          if (std::string(m.component_name) == "vpsc-input-bridge") first_status = m.message;
+        });
+      },
+      [&] { return first_status.find("accepted 1,") != std::string::npos; }, 10.0))
+      << "status '" << first_status << "'; logs in " << g.logDir();
+  const size_t at = first_status.find("; clock offset <= ");
+  ASSERT_NE(at, std::string::npos) << first_status;
+  const double offset_ms = std::stod(first_status.substr(at + std::strlen("; clock offset <= ")));
+  EXPECT_GE(offset_ms, 5000.0 - 0.015) << first_status;
+  EXPECT_LT(offset_ms, 5000.0 + 30000.0) << first_status;
+  EXPECT_EQ(first_status.substr(first_status.size() - 3), " ms") << first_status;
   sendPacket(input::encodePacket(sample(10)));  // duplicate
   sendPacket(input::encodePacket(sample(9)));   // out of order
   input::Packet p = input::encodePacket(sample(11));
@@ -127,6 +167,10 @@ TEST(InputBridge, ForwardsValidPacketsInOrderAndCountsEveryRejection) {
   ASSERT_TRUE(done) << "received " << count() << "; status '" << message << "'; logs in " << g.logDir();
   std::lock_guard<std::mutex> lock(mutex);
   EXPECT_EQ(received, (std::vector<uint32_t>{10, 11, 12, 13, 14}));
+  // Each sample carries its packet's sender time, the sender's clock (5 s behind), as sent.
+  for (const uint32_t n : received) {
+    EXPECT_EQ(static_cast<uint64_t>(node::toNanoseconds(sender_stamps[n])), senderTimeNs(n)) << "sample " << n;
+  }
   for (const char* kind : {"gaps 0;", "duplicate 1", "order 1", "truncated", "oversized 1", "crc 1", "magic",
                            "version 1", "field 2", "sender 1", "jump 1"}) {
     EXPECT_NE(message.find(kind), std::string::npos) << kind << " not in '" << message << "'";
