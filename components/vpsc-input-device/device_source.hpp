@@ -26,6 +26,9 @@ struct DeviceSnapshot {
   /// Presses (down edges) of each button since the previous poll, bit i as `buttons`: a press and release
   /// both inside one poll still counts once.
   uint64_t pressed_since_last_poll = 0;
+  /// True when the device was lost at any moment since the previous poll, even if it is back (connected)
+  /// now: an unplug and re-plug between two polls is still a loss (the clutch needs a fresh press after it).
+  bool lost_since_last_poll = false;
   /// Steady-clock time the newest event in this snapshot was read from the device's library (the device-
   /// event end of the device-to-command latency); the epoch when none yet.
   std::chrono::steady_clock::time_point last_event_read{};
