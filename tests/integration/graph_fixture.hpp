@@ -98,7 +98,9 @@ struct Observer {
       : pair(robot_pair),
         measured(robot_pair),
         joint_states(participant, dds::topics::kJointStates),
-        commands(participant, dds::topics::kJointCommands),
+        // Deep: the control stream keeps one sample per arm, so a test descheduled for a cycle (a busy
+        // machine) would find a command overwritten by the next and see two cycles' motion as one step.
+        commands(participant, dds::topics::kJointCommands, nullptr, /*keep_last=*/256),
         goals(participant, dds::topics::kEeGoal),
         visibility(participant, dds::topics::kVisibility),
         status(participant, dds::topics::kComponentStatus),
