@@ -234,3 +234,10 @@ foreach(case "unknown_device;--device;joystick;--device: 'joystick' is not a dev
     COMMAND ${CMAKE_SOURCE_DIR}/launch-scripts/input-host.sh --self 127.0.0.1 --peer 127.0.0.2 ${args}
     EXPECT_EXIT 2 TIMEOUT 60 PASS "${message}")
 endforeach()
+
+# Review findings (failing on purpose until fixed): UDP ports 18960-18961, no DDS.
+if(TARGET vpsc_spacemouse_spnav)
+  add_test(NAME review.spacemouse_daemon_closing_mid_event_releases_the_clutch
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/review_spacemouse_partial_event.py ${CMAKE_BINARY_DIR} 18960)
+  set_tests_properties(review.spacemouse_daemon_closing_mid_event_releases_the_clutch PROPERTIES TIMEOUT 60)
+endif()
