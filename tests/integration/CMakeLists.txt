@@ -241,3 +241,8 @@ if(TARGET vpsc_spacemouse_spnav)
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/review_spacemouse_partial_event.py ${CMAKE_BINARY_DIR} 18960)
   set_tests_properties(review.spacemouse_daemon_closing_mid_event_releases_the_clutch PROPERTIES TIMEOUT 60)
 endif()
+if(TARGET vpsc_spacemouse_spnav)
+  add_test(NAME review.spacemouse_half_an_answer_never_hangs_the_sender
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/review_spacemouse_half_answer.py ${CMAKE_BINARY_DIR} 18961)
+  set_tests_properties(review.spacemouse_half_an_answer_never_hangs_the_sender PROPERTIES TIMEOUT 60)
+endif()
