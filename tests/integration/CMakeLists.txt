@@ -189,11 +189,12 @@ if(TARGET vpsc_spacemouse_spnav)
   add_executable(fake_spacenavd ${VPSC_TESTS_DIR}/tools/fake_spacenavd.cpp)
   set_target_properties(fake_spacenavd PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${VPSC_TESTS_BINARY_DIR})
   # vpsc-input-device --device spacemouse against the fake daemon, driven step by step; packets decoded on
-  # UDP 18910-18912 (DDS-free; spacemouse_device.py BUILD PORT CASE).
+  # UDP 18910-18913 (DDS-free; spacemouse_device.py BUILD PORT CASE).
   set(port 18910)
   foreach(case "drive;clutch_direction_speed_dead_zone_and_device_or_daemon_loss_releasing_the_clutch"
                "limit;no_hand_faster_than_the_speed_limit"
-               "no-device;a_daemon_without_a_device_engages_nothing_until_one_is_added")
+               "no-device;a_daemon_without_a_device_engages_nothing_until_one_is_added"
+               "huge;raw_values_past_int16_are_clamped_to_full_scale")
     list(GET case 0 kind)
     list(GET case 1 name)
     vpsc_integration_script(spacemouse.${name}
@@ -201,6 +202,20 @@ if(TARGET vpsc_spacemouse_spnav)
       TIMEOUT 240 PARALLEL PASS "spacemouse: every check passed" FAIL "FAILED")
     math(EXPR port "${port} + 1")
   endforeach()
+  # A daemon going wrong inside an event or an answer (a Python peer, raw bytes): the clutch released, the
+  # packets never silenced. UDP 18914-18916.
+  foreach(case "close;18914;the_daemon_closing_mid_event_releases_the_clutch"
+               "stall;18915;the_daemon_stalling_mid_event_is_dropped_and_releases_the_clutch")
+    list(GET case 0 mode)
+    list(GET case 1 port)
+    list(GET case 2 name)
+    vpsc_integration_script(spacemouse.${name}
+      COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/spacemouse_partial_event.py ${CMAKE_BINARY_DIR} ${port} ${mode}
+      TIMEOUT 60 PARALLEL PASS "spacemouse: the clutch was released" FAIL "FAILED")
+  endforeach()
+  vpsc_integration_script(spacemouse.half_an_answer_from_the_daemon_never_silences_the_sender
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/spacemouse_half_answer.py ${CMAKE_BINARY_DIR} 18916
+    TIMEOUT 60 PARALLEL PASS "spacemouse: packets kept coming" FAIL "FAILED")
   # The fake daemon's script is checked whole before anything is served.
   vpsc_cli_test(fake_spacenavd.bad_script_line_is_refused_naming_file_and_line
     COMMAND $<TARGET_FILE:fake_spacenavd> --socket ${VPSC_TESTS_BINARY_DIR}/fake_spacenavd_bad.sock
@@ -235,14 +250,3 @@ foreach(case "unknown_device;--device;joystick;--device: 'joystick' is not a dev
     EXPECT_EXIT 2 TIMEOUT 60 PASS "${message}")
 endforeach()
 
-# Review findings (failing on purpose until fixed): UDP ports 18960-18961, no DDS.
-if(TARGET vpsc_spacemouse_spnav)
-  add_test(NAME review.spacemouse_daemon_closing_mid_event_releases_the_clutch
-    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/review_spacemouse_partial_event.py ${CMAKE_BINARY_DIR} 18960)
-  set_tests_properties(review.spacemouse_daemon_closing_mid_event_releases_the_clutch PROPERTIES TIMEOUT 60)
-endif()
-if(TARGET vpsc_spacemouse_spnav)
-  add_test(NAME review.spacemouse_half_an_answer_never_hangs_the_sender
-    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/review_spacemouse_half_answer.py ${CMAKE_BINARY_DIR} 18961)
-  set_tests_properties(review.spacemouse_half_an_answer_never_hangs_the_sender PROPERTIES TIMEOUT 60)
-endif()

@@ -8,7 +8,8 @@ the test holds on a loaded machine; the only time limit is the patience for some
 
   spacemouse_device.py BUILD_DIR PORT CASE    CASE: drive (clutch, direction and speed, dead zone, device and
                                               daemon loss) | limit (the speed limit) | no-device (a daemon
-                                              without a device, one added later; a button above max_buttons)
+                                              without a device, one added later; a button above max_buttons) |
+                                              huge (int32's extreme raw values clamped to full scale)
 Prints "spacemouse: every check passed (CASE)" on success; exit 1 naming the failed check otherwise.
 """
 import math
@@ -212,7 +213,7 @@ def speed_check(p, i0, i1, expected_m_s, axis, what):
     d = [p[i1].pos[k] - p[i0 - 1].pos[k] for k in range(3)]
     dt = p[i1].t_s - p[i0 - 1].t_s
     # Integrated over the ticks' own steady-clock intervals: within a tick or two of the send times.
-    check(abs(d[axis] - expected_m_s * dt) <= 0.05 * expected_m_s * dt + 2 * expected_m_s / 90,
+    check(abs(d[axis] - expected_m_s * dt) <= 0.05 * abs(expected_m_s) * dt + 2 * abs(expected_m_s) / 90,
           "%s: moved %.5f m along %s in %.3f s, expected %.5f m/s (%.5f m)" %
           (what, d[axis], "xyz"[axis], dt, expected_m_s, expected_m_s * dt))
     for k in range(3):
@@ -386,6 +387,34 @@ def case_limit(build, port, tmp):
     check(rc == 0, "vpsc-input-device exit status %s" % rc)
 
 
+def case_huge(build, port, tmp):
+    """Raw values far past full scale (int32's extremes, which spacenavd's 8-int32 events can carry): clamped
+    to a full deflection, so the hand goes at the configured full-deflection speed, in the pushed direction."""
+    sock = os.path.join(tmp, "spnav.sock")
+    params = os.path.join(SOURCE_DIR, "params", "input-devices", "spacemouse.yaml")
+    rx = Receiver(port)
+    daemon = FakeDaemon(build, sock)
+    require(daemon.wait(r"^listening") is not None, "the fake daemon listens")
+    dev = Device(build, port, sock, params, tmp)
+    try:
+        require(daemon.wait(r"request DEV_NAME$") is not None, "vpsc-input-device connected")
+        daemon.send("press 0")
+        k = rx.wait("the clutch after the press", lambda p: first_after(p, 0, lambda i: p[i].clutch))
+        require(k is not None, "the clutch engaged after button 0 was pressed")
+        daemon.send("motion 2147483647 0 0 0 0 0")
+        i0 = rx.wait_more(90, "pushed to int32's maximum along +x") + 2
+        speed_check(rx.packets, i0, len(rx.packets) - 1, SPEED_M_S, 0, "int32 maximum along +x")
+        daemon.send("motion -2147483648 0 0 0 0 0")
+        rx.wait_more(10, "the reversal")
+        i1 = rx.wait_more(90, "pushed to int32's minimum along -x") + 2
+        speed_check(rx.packets, i1, len(rx.packets) - 1, -SPEED_M_S, 0, "int32 minimum along -x")
+    finally:
+        rc = dev.stop()
+        daemon.stop()
+        rx.stop = True
+    check(rc == 0, "vpsc-input-device exit status %s" % rc)
+
+
 def case_no_device(build, port, tmp):
     """A daemon without a device: no clutch whatever the buttons; the device added: a press engages it; a
     button number above max_buttons is ignored and said once."""
@@ -431,12 +460,13 @@ def finish(case):
 
 
 def main():
-    if len(sys.argv) != 4 or sys.argv[3] not in ("drive", "limit", "no-device"):
+    if len(sys.argv) != 4 or sys.argv[3] not in ("drive", "limit", "no-device", "huge"):
         print(__doc__)
         return 2
     build, port, case = sys.argv[1], int(sys.argv[2]), sys.argv[3]
     with tempfile.TemporaryDirectory(prefix="vpsc-spacemouse-") as tmp:
-        {"drive": case_drive, "limit": case_limit, "no-device": case_no_device}[case](build, port, tmp)
+        {"drive": case_drive, "limit": case_limit, "no-device": case_no_device,
+         "huge": case_huge}[case](build, port, tmp)
     return finish(case)
 
 

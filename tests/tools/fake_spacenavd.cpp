@@ -127,11 +127,12 @@ Command parseLine(const std::string& line) {
   while (in >> word) {
     try {
       size_t used = 0;
-      const long v = std::stol(word, &used);
-      if (used != word.size() || v < -32768 || v > 32767) throw 0;
+      // Any int32 on the wire (spacenavd's events are 8 int32): tests send values far past full scale.
+      const long long v = std::stoll(word, &used);
+      if (used != word.size() || v < INT32_MIN || v > INT32_MAX) throw 0;
       c.args.push_back(static_cast<int32_t>(v));
     } catch (...) {
-      throw std::string("'" + word + "': arguments are integers -32768-32767");
+      throw std::string("'" + word + "': arguments are integers -2147483648-2147483647 (int32)");
     }
   }
   if (static_cast<int>(c.args.size()) != a->second) {

@@ -4,6 +4,7 @@
 // button held across it is not held after the return. The socket side: tests/integration/spacemouse_device.py.
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <stdexcept>
 
 #include "spacemouse_spnav.hpp"
@@ -92,6 +93,27 @@ TEST(SpaceMouseState, NotConnectedUntilADeviceIsAdded) {
   SpaceMouseState s{SpaceMouseOptions{}};
   EXPECT_FALSE(s.take().connected);
   EXPECT_EQ(s.take().device_name, "");
+}
+
+TEST(SpaceMouseState, ALossAndReturnInsideOnePollIsStillReportedAsALoss) {
+  SpaceMouseState s = connectedState();
+  const auto t = Clock::now();
+  EXPECT_FALSE(s.take().lost_since_last_poll);
+  ASSERT_TRUE(s.button(0, true, t));
+  s.deviceLost(t);                 // device removed (or the daemon gone) ...
+  s.deviceAdded("test mouse", t);  // ... and back before the next poll
+  DeviceSnapshot a = s.take();
+  EXPECT_TRUE(a.connected);
+  EXPECT_TRUE(a.lost_since_last_poll);
+  EXPECT_EQ(a.buttons, 0u);
+  // Reported once: the next poll without a loss is clean.
+  EXPECT_FALSE(s.take().lost_since_last_poll);
+}
+
+TEST(SpaceMouseState, Int32ExtremesAreClampedToFullScale) {
+  SpaceMouseState s = connectedState();
+  s.motion({INT32_MAX, INT32_MIN, INT32_MAX, INT32_MIN, INT32_MAX, INT32_MIN}, Clock::now());
+  EXPECT_EQ(s.take().axes, (std::vector<double>{1, -1, 1, -1, 1, -1}));
 }
 
 TEST(SpaceMouseState, OptionsOutsideTheirRangeAreRefusedNamingTheField) {

@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
-"""Review finding: a spacenavd that sends half of its answer to DEV_NAME (16 of 32 bytes) and then nothing
-hangs vpsc-input-device for good inside libspnav 1.0's wait_resp() (a blocking read() for the rest, no
-timeout): no packet is ever sent, and SIGTERM does not stop it. Exit 0 when packets keep coming and SIGTERM
-stops it, 1 otherwise.   review_spacemouse_half_answer.py BUILD_DIR PORT"""
+"""A spacenavd that sends half of its answer to DEV_NAME (16 of 32 bytes) and then nothing. Before the fix this
+hung vpsc-input-device for good inside libspnav 1.0's wait_resp() (a blocking read() for the rest, no
+timeout): no packet was ever sent, and SIGTERM did not stop it. Now: packets keep coming (the hands step,
+not connected) and SIGTERM stops it. Exit 0 then, 1 otherwise.   spacemouse_half_answer.py BUILD_DIR PORT"""
 import os, socket, struct, subprocess, sys, tempfile, time
 
 build, port = sys.argv[1], int(sys.argv[2])
@@ -45,18 +45,19 @@ try:
             n += 1
         except socket.timeout:
             pass
+    # 90 Hz: about 270; a hang sends none. A third of them is plenty on a loaded machine.
     if n < 90:
         print("FAILED: %d packets in the 3 s after spacenavd's half answer (90 Hz: about 270)" % n)
         ok = False
 finally:
     p.terminate()
     try:
-        p.wait(3)
+        p.wait(10)  # a connect attempt in progress ends within its bounded waits (about 2 s)
     except subprocess.TimeoutExpired:
-        print("FAILED: SIGTERM did not stop vpsc-input-device within 3 s (killed)")
+        print("FAILED: SIGTERM did not stop vpsc-input-device within 10 s (killed)")
         ok = False
         p.kill()
         p.wait()
 if ok:
-    print("review: packets kept coming and SIGTERM stopped it")
+    print("spacemouse: packets kept coming after half an answer (%d in 3 s) and SIGTERM stopped it" % n)
 sys.exit(0 if ok else 1)

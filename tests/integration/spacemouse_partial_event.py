@@ -1,13 +1,15 @@
 #!/usr/bin/env python3
-"""Review finding: spacenavd gone in the middle of an event. A daemon that has the clutch (button 0) pressed
-and the cap pushed, then writes half an event (16 of 32 bytes) and closes the socket, must count as lost:
-every button released (docs/components/input-device.md "spacenavd gone"). The backend's readPending() peeks
-16 < 32 bytes and returns without ever seeing the end of file, so the clutch stays engaged and the hand keeps
-moving with the last motion, and the loop polls a readable socket over and over.
-    review_spacemouse_partial_event.py BUILD_DIR PORT    exit 0 when the clutch is released, 1 when not."""
+"""spacenavd going wrong in the middle of an event. A daemon that has the clutch (button 0) pressed and the
+cap pushed, then writes half an event (16 of 32 bytes) and either closes the socket (MODE close) or sends
+nothing more (MODE stall), must count as lost: every button released, the hand still
+(docs/components/input-device.md "spacenavd gone"). Before the fix the backend peeked 16 < 32 bytes and
+returned without ever seeing the end of file behind them: the clutch stayed engaged, the hand kept moving.
+    spacemouse_partial_event.py BUILD_DIR PORT MODE    exit 0 when the clutch is released, 1 when not."""
 import os, socket, struct, subprocess, sys, tempfile, threading, time
 
-build, port = sys.argv[1], int(sys.argv[2])
+build, port, mode = sys.argv[1], int(sys.argv[2]), sys.argv[3]
+if mode not in ("close", "stall"):
+    sys.exit("MODE: close or stall, not '%s'" % mode)
 tmp = tempfile.mkdtemp()
 path = os.path.join(tmp, "spnav.sock")
 ls = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
@@ -70,8 +72,9 @@ try:
     time.sleep(0.5)
     engaged_before = bool(packets) and packets[-1][1] == 1
     c.sendall(ev(2, 0)[:16])                      # half a release event ...
-    c.close()                                     # ... and the daemon is gone
-    ls.close()
+    if mode == "close":
+        c.close()                                 # ... and the daemon is gone
+        ls.close()
     closed_at = time.monotonic()
     time.sleep(2.0)
     late = [p for p in packets if p[0] > closed_at + 0.5]
@@ -83,7 +86,12 @@ if not engaged_before:
     sys.exit(1)
 if not late or any(p[1] for p in late):
     moved = late[-1][2] - late[0][2] if late else 0.0
-    print("FAILED: 0.5-2 s after spacenavd closed mid-event: %d of %d packets still carry the clutch, the hand "
-          "moved %.3f m in them" % (sum(p[1] for p in late), len(late), moved))
+    print("FAILED: 0.5-2 s after spacenavd %s mid-event: %d of %d packets still carry the clutch, the hand "
+          "moved %.3f m in them" % ("closed" if mode == "close" else "stalled", sum(p[1] for p in late), len(late), moved))
     sys.exit(1)
-print("review: the clutch was released after spacenavd closed mid-event")
+moved = [q for q in late if q[2] != late[0][2]]
+if moved:
+    print("FAILED: the hand moved %.3f m after the loss" % (late[-1][2] - late[0][2]))
+    sys.exit(1)
+print("spacemouse: the clutch was released and the hand stopped after spacenavd %s mid-event (%d packets)" %
+      ("closed" if mode == "close" else "stalled", len(late)))
