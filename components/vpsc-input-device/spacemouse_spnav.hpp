@@ -34,10 +34,11 @@ class SpaceMouseState {
   /// a button held across the loss needs a fresh press, as DeviceSnapshot says.
   void deviceAdded(const std::string& name, std::chrono::steady_clock::time_point read_at);
   /// A device-removed event, or the daemon gone: not connected, nothing held, axes 0; presses not yet taken
-  /// by a poll are dropped (the hands release everything on a loss).
+  /// by a poll are dropped (the hands release everything on a loss). Sets lost_since_last_poll, which stays
+  /// set until the next take() even if the device is added again before it.
   void deviceLost(std::chrono::steady_clock::time_point read_at);
 
-  /// The snapshot now, and clears the presses counted since the previous call.
+  /// The snapshot now, and clears the presses and the loss counted since the previous call.
   DeviceSnapshot take();
   bool connected() const { return snapshot_.connected; }
 
