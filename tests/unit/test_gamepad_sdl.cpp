@@ -130,3 +130,37 @@ TEST(GamepadSdl, BadScriptNamesLineAndColumn) {
 
 }  // namespace
 }  // namespace vpsc::input
+
+namespace vpsc::input {
+namespace {
+
+// Review finding: a pad unplugged and plugged back between two polls (both SDL events drained by one poll)
+// is never reported as lost, so a clutch held through the re-plug stays engaged -- the docs promise that a
+// pad that "comes back" needs a fresh clutch press, and main.cpp's per-poll `lost` cannot see this loss.
+TEST(ReviewGamepadSdl, UnpluggedAndBackInsideOnePollIsStillALoss) {
+  const std::string path = writeScript("blip",
+                                       "0.0,1,0,0,0,0,0,0,\n"
+                                       "0.1,1,0,0,0,0,0,0,rightshoulder\n"
+                                       "0.3,0,0,0,0,0,0,0,\n"
+                                       "0.300001,1,0,0,0,0,0,0,rightshoulder\n");
+  GamepadOptions o;
+  o.virtual_script = path;
+  const auto pad = openGamepad(o);
+  const auto start = std::chrono::steady_clock::now();
+  uint64_t pressed = 0;
+  DeviceSnapshot s = pollUntil(*pad, start, 0.2, &pressed);
+  ASSERT_TRUE(s.connected);
+  ASSERT_TRUE(s.buttons & bit("rightshoulder"));
+  // Past both the unplug and the re-plug, then one poll: what vpsc-input-device's loop would see.
+  std::this_thread::sleep_until(start + std::chrono::milliseconds(350));
+  s = pad->poll(0);
+  // Either the poll says the pad is gone, or the held clutch must not count as held-and-armed: as the
+  // snapshot stands, connected && held && no loss seen => DeviceHands keeps the clutch engaged.
+  EXPECT_FALSE(s.connected && (s.buttons & bit("rightshoulder")))
+      << "the unplug at 0.3 s and re-plug at 0.300001 s with RB held came back as one connected snapshot "
+         "with RB held: the loss is invisible and the clutch stays engaged";
+  std::filesystem::remove(path);
+}
+
+}  // namespace
+}  // namespace vpsc::input
