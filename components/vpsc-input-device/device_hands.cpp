@@ -74,7 +74,8 @@ Eigen::Vector3d DeviceHands::mapped(const std::array<std::vector<AxisTerm>, 3>& 
 
 std::array<ControllerSample, 2> DeviceHands::step(const DeviceSnapshot& snapshot, double dt_s) {
   const double dt = std::clamp(std::isfinite(dt_s) ? dt_s : 0.0, 0.0, p_.max_step_s);
-  const bool connected = snapshot.connected;
+  // Lost and back inside one poll (lost_since_last_poll) is a loss as well: this tick is a disconnected one.
+  const bool connected = snapshot.connected && !snapshot.lost_since_last_poll;
   // Lost: everything released now, and the clutch must be seen released again before it engages (a pad
   // that comes back with its shoulder held, e.g. squeezed in a hand while re-plugged, must not move the arm).
   const uint64_t held = connected ? snapshot.buttons : 0;

@@ -74,7 +74,8 @@ class DeviceHands {
 
   /// One tick: the device's state now and the time since the previous tick (clamped to [0, max_step_s]; a
   /// non-finite one is 0). Returns the two controllers to send (0: right hand, 1: left hand), both tracked.
-  /// - not connected: every button released in this very tick, no motion; the clutch then needs its button
+  /// - not connected, or lost since the last poll even if connected again (lost_since_last_poll): every
+  ///   button released in this very tick, no motion; the clutch then needs its button
   ///   seen released and pressed again once the device is back (also at start: a button already held when
   ///   the device is first seen does not engage);
   /// - exploration: every press (a down edge of the button, or a press the backend counted inside one poll)

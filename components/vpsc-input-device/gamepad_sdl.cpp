@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -74,6 +75,8 @@ class SdlGamepad final : public DeviceSource {
 
   DeviceSnapshot poll(int wait_ms) override {
     snapshot_.pressed_since_last_poll = 0;
+    // Set again by a REMOVED event read in this poll, even if the pad (or another) is back before it returns.
+    snapshot_.lost_since_last_poll = false;
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(std::max(0, wait_ms));
     bool got = false;
     for (;;) {
@@ -180,9 +183,16 @@ class SdlGamepad final : public DeviceSource {
         SDL_GameControllerClose(controller_);
         controller_ = nullptr;
         snapshot_.connected = false;
+        // A loss even if this very poll sees the pad back (its ADDED event is already queued): the hands
+        // must release the clutch and want a fresh press, which `connected` alone cannot tell them.
+        snapshot_.lost_since_last_poll = true;
         std::fill(snapshot_.axes.begin(), snapshot_.axes.end(), 0.0);
         snapshot_.buttons = 0;
+        snapshot_.pressed_since_last_poll = 0;  // presses of the pad that is gone are not the next pad's
         snapshot_.device_name.clear();
+        // Another game controller still plugged in takes over (its ADDED event was ignored while this one was
+        // open); it is a new device to the hands all the same (the loss above: its clutch needs a fresh press).
+        openAnotherConnected();
         break;
       case SDL_CONTROLLERAXISMOTION:
         if (!controller_ || e.caxis.which != instance_ || e.caxis.axis >= kAxes) return false;
@@ -205,6 +215,13 @@ class SdlGamepad final : public DeviceSource {
     }
     snapshot_.last_event_read = now;
     return true;
+  }
+
+  /// Opens the first acceptable game controller still connected, if any (after the pad in use went away).
+  void openAnotherConnected() {
+    for (int i = 0; i < SDL_NumJoysticks() && !controller_; ++i) {
+      if (SDL_IsGameController(i) && acceptable(i)) open(i);
+    }
   }
 
   bool acceptable(int device_index) const {
@@ -245,12 +262,20 @@ class SdlGamepad final : public DeviceSource {
 }  // namespace
 
 std::vector<VirtualPadRow> loadVirtualPadScript(const std::string& path, const std::vector<std::string>& button_names) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    throw ConfigError(path + ": not a file (a directory); the virtual gamepad script is a CSV file");
+  }
   std::ifstream in(path);
   if (!in) throw ConfigError(path + ": cannot open the virtual gamepad script");
   const std::vector<std::string> columns = {"t_s",    "connected",   "leftx",        "lefty", "rightx",
                                             "righty", "lefttrigger", "righttrigger", "buttons"};
   std::string line;
-  if (!std::getline(in, line) || line != kVirtualPadHeader) {
+  const bool got_header = static_cast<bool>(std::getline(in, line));
+  // A script saved on Windows: CRLF line ends (stripped on every line, the header too) and a UTF-8 BOM.
+  if (line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  if (!got_header || line != kVirtualPadHeader) {
     throw ConfigError(path + ":1: expected the header line '" + std::string(kVirtualPadHeader) + "'");
   }
   std::vector<VirtualPadRow> rows;
@@ -270,9 +295,13 @@ std::vector<VirtualPadRow> loadVirtualPadScript(const std::string& path, const s
                         std::to_string(columns.size()) + " (" + kVirtualPadHeader + ")");
     }
     auto number = [&](size_t i, double lo, double hi) {
+      // Plain decimal only ("0.5", "-1", "1e-3"): strtod alone would also take " 0.5", "0x1" and "inf".
+      const bool decimal = !cells[i].empty() &&
+                           cells[i].find_first_not_of("0123456789+-.eE") == std::string::npos &&
+                           cells[i].find_first_of("0123456789") != std::string::npos;
       char* end = nullptr;
-      const double v = std::strtod(cells[i].c_str(), &end);
-      if (cells[i].empty() || *end != '\0' || !std::isfinite(v) || v < lo || v > hi) {
+      const double v = decimal ? std::strtod(cells[i].c_str(), &end) : 0.0;
+      if (!decimal || *end != '\0' || !std::isfinite(v) || v < lo || v > hi) {
         std::ostringstream os;
         os << where << ": column " << columns[i] << ": expected a number in [" << lo << ", " << hi << "], got '"
            << cells[i] << "'";

@@ -135,7 +135,7 @@ int run(const Options& o) {
           now >= next ? 0 : static_cast<int>(std::chrono::duration_cast<std::chrono::milliseconds>(next - now).count());
       snap = device->poll(wait_ms);
       pressed |= snap.pressed_since_last_poll;
-      lost = lost || !snap.connected;
+      lost = lost || !snap.connected || snap.lost_since_last_poll;
       // Less than a millisecond left: poll(0) again would only spin; the sleep below takes the rest.
       if (next - Clock::now() < std::chrono::milliseconds(1) || program::shutdownRequested()) break;
     }
@@ -144,6 +144,7 @@ int run(const Options& o) {
     const auto tick = Clock::now();
     snap.pressed_since_last_poll = pressed;
     snap.connected = snap.connected && !lost;
+    snap.lost_since_last_poll = lost;
     if (snap.connected != was_connected) {
       if (snap.connected) {
         program::info(std::string(ever_connected ? "device back: " : "device found: ") + snap.device_name +

@@ -89,7 +89,9 @@ vpsc_unit_test(console_status LIBS vpsc_console nlohmann_json::nlohmann_json)
 vpsc_unit_test(device_hands LIBS vpsc_input_device TIMEOUT 60)
 # The gamepad backend on an SDL virtual pad, in-process and headless (SDL2 found only).
 if(TARGET vpsc_gamepad_sdl)
-  vpsc_unit_test(gamepad_sdl LIBS vpsc_gamepad_sdl vpsc_input_device TIMEOUT 60)
+  # SDL2 itself too: one test attaches a second virtual pad of its own (SDL2::SDL2 is per directory).
+  find_package(SDL2 REQUIRED)
+  vpsc_unit_test(gamepad_sdl LIBS vpsc_gamepad_sdl vpsc_input_device SDL2::SDL2 TIMEOUT 60)
 endif()
 # The SpaceMouse backend's event rules without the socket (libspnav itself: tests/integration/spacemouse_device.py).
 if(TARGET vpsc_spacemouse_spnav)

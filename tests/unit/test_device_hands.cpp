@@ -243,6 +243,34 @@ TEST(DeviceHands, LosingTheDeviceReleasesEverythingAndTheClutchNeedsAFreshPress)
   EXPECT_EQ(hands.step(pad.pressed("rightshoulder"), kDt)[0].buttons, kPacketButtonClutch);
 }
 
+TEST(DeviceHands, LostAndBackInsideOnePollIsALossEvenThoughConnected) {
+  // The backend saw the pad unplugged and plugged back inside one poll: connected again, the clutch held
+  // through the re-plug, lost_since_last_poll set. The clutch is released in that very packet and stays
+  // released until a fresh press, as after any loss.
+  const InputDeviceParams p = shipped("gamepad.yaml");
+  DeviceHands hands(p.hands);
+  Pad pad(DeviceKind::kGamepad);
+  hands.step(pad.s, kDt);
+  pad.hold("rightshoulder").axis("leftx", 1.0);
+  ASSERT_EQ(hands.step(pad.pressed("rightshoulder"), kDt)[0].buttons, kPacketButtonClutch);
+  DeviceSnapshot blip = pad.s;
+  blip.lost_since_last_poll = true;
+  const Eigen::Vector3d x = hands.rightPosition_m();
+  auto c = hands.step(blip, kDt);
+  EXPECT_EQ(c[0].buttons, 0u) << "the clutch stayed engaged through an unplug and re-plug inside one poll";
+  EXPECT_EQ(hands.rightPosition_m(), x) << "the lost tick moved the hand";
+  EXPECT_FALSE(hands.clutchArmed());
+  for (int i = 0; i < 20; ++i) EXPECT_EQ(hands.step(pad.s, kDt)[0].buttons, 0u) << i;
+  // Even a press counted in the lossy poll is not trusted: it may be the old pad's (the backend drops those).
+  blip = pad.pressed("rightshoulder");
+  blip.lost_since_last_poll = true;
+  EXPECT_EQ(hands.step(blip, kDt)[0].buttons, 0u);
+  pad.release("rightshoulder");
+  hands.step(pad.s, kDt);
+  pad.hold("rightshoulder");
+  EXPECT_EQ(hands.step(pad.pressed("rightshoulder"), kDt)[0].buttons, kPacketButtonClutch);
+}
+
 // ---- exploration ----
 
 TEST(DeviceHands, EveryExplorationPressIsOnePressEdgeNeverLost) {
