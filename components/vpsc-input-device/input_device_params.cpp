@@ -156,11 +156,20 @@ InputDeviceParams InputDeviceParams::load(const YamlMap& m) {
       h.radial_pairs.push_back({ia, ib});
     }
   }
-  // Per-axis gains: 0 switches an axis off; 5 m/s is the mapper's max_hand_speed_m_s.
-  h.translation_speed_m_s = perAxis(m, "translation_speed_m_s", 0.0, 5.0, "m/s");
+  // Speeds at most kMaxHandSpeedCap_m_s: the mapper's jump rule measures between *receive* times, so the
+  // speed it sees is the sent one times the jitter of the packet gaps (up to ~2x beside two busy processes).
+  const auto capped = [](auto read) {
+    try {
+      return read();
+    } catch (const ConfigError& e) {
+      throw ConfigError(std::string(e.what()) + kHandSpeedCapWhy);
+    }
+  };
+  // Per-axis gains: 0 switches an axis off.
+  h.translation_speed_m_s =
+      capped([&] { return perAxis(m, "translation_speed_m_s", 0.0, kMaxHandSpeedCap_m_s, "m/s"); });
   h.rotation_rate_rad_s = perAxis(m, "rotation_rate_rad_s", 0.0, 20.0, "rad/s");
-  // Above the mapper's max_hand_speed_m_s (5) the mapper would take the hand's motion for a tracking glitch.
-  h.max_hand_speed_m_s = m.number("max_hand_speed_m_s", 0.01, 5.0, " m/s");
+  h.max_hand_speed_m_s = capped([&] { return m.number("max_hand_speed_m_s", 0.01, kMaxHandSpeedCap_m_s, " m/s"); });
   h.max_turn_rate_rad_s = m.number("max_turn_rate_rad_s", 0.01, 20.0, " rad/s");
   h.nudge_limit_m = m.number("nudge_limit_m", 0.0, 1.0, " m");
   h.nudge_return_speed_m_s = m.number("nudge_return_speed_m_s", 0.01, 5.0, " m/s");

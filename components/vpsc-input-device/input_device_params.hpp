@@ -23,6 +23,15 @@ const std::vector<std::string>& deviceAxisNames(DeviceKind kind);
 /// "max_buttons-1".
 std::vector<std::string> deviceButtonNames(DeviceKind kind, int spacemouse_max_buttons);
 
+/// The highest translation_speed_m_s (each axis) and max_hand_speed_m_s a params file may give, m/s: well
+/// under vpsc-input-mapper's jump limit (its max_hand_speed_m_s, 5 by default), because the mapper divides a
+/// hand's motion by the gap between two packets' *receive* times (1 ms floor): jitter bunches packets, and the
+/// speed it sees was measured up to ~2x the sent one (1 m/s sent, 1.93 m/s seen beside two busy processes).
+constexpr double kMaxHandSpeedCap_m_s = 2.0;
+constexpr const char* kHandSpeedCapWhy =
+    " (capped at 2 m/s: vpsc-input-mapper takes a hand faster than its max_hand_speed_m_s, 5 m/s, between two "
+    "received packets for a tracking glitch and disengages, and network jitter can double the speed it sees)";
+
 struct InputDeviceParams {
   DeviceKind device = DeviceKind::kGamepad;
   /// Packets sent per second (one per tick; the mapper's input is sampled at this rate), Hz, 10-1000.

@@ -15,7 +15,7 @@ rotation:                    # turning about tracking x, y, z
 dead_zone: 0.05              # of full scale, per axis (the cap rests close to zero)
 translation_speed_m_s: [0.25, 0.25, 0.25]   # at full deflection, per tracking axis
 rotation_rate_rad_s: [1.5, 1.5, 1.5]        # at full deflection, about each tracking axis
-max_hand_speed_m_s: 1.0      # no hand faster (the mapper's own limit is 5 m/s)
+max_hand_speed_m_s: 1.0      # no hand faster; at most 2 (the mapper disengages above 5 m/s between receive times)
 max_turn_rate_rad_s: 6.283   # no hand turns faster
 nudge_limit_m: 0.15          # the camera nudge's reach per axis (the mapper's full nudge)
 nudge_return_speed_m_s: 0.5  # the nudge springs back at this once released

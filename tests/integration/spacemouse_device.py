@@ -342,11 +342,11 @@ def case_drive(build, port, tmp):
 
 
 def case_limit(build, port, tmp):
-    """3 m/s per axis at full deflection, limited to 0.5 m/s: the hand goes diagonally at the limit."""
+    """2 m/s per axis (the cap) at full deflection, limited to 0.5 m/s: the hand goes diagonally at the limit."""
     sock = os.path.join(tmp, "spnav.sock")
     with open(os.path.join(SOURCE_DIR, "params", "input-devices", "spacemouse.yaml")) as f:
         text = f.read()
-    for a, b in (("translation_speed_m_s: [0.25, 0.25, 0.25]", "translation_speed_m_s: [3, 3, 3]"),
+    for a, b in (("translation_speed_m_s: [0.25, 0.25, 0.25]", "translation_speed_m_s: [2, 2, 2]"),
                  ("max_hand_speed_m_s: 1.0", "max_hand_speed_m_s: 0.5")):
         require(a in text, "the shipped spacemouse.yaml has '%s'" % a)
         text = text.replace(a, b)

@@ -157,14 +157,14 @@ TEST(InputDevice, VirtualGamepadDrivesTheRightHandAndLosingItReleasesTheClutch) 
 }
 
 TEST(InputDevice, NoHandFasterThanTheSpeedLimit) {
-  // The shipped gamepad file with 3 m/s per axis and a 0.5 m/s limit.
+  // The shipped gamepad file with 2 m/s per axis (the most a file may give) and a 0.5 m/s limit.
   std::string params = readFile(kSourceDir + "/params/input-devices/gamepad.yaml");
   const auto replace = [&](const std::string& from, const std::string& to) {
     const size_t at = params.find(from);
     ASSERT_NE(at, std::string::npos) << from;
     params.replace(at, from.size(), to);
   };
-  replace("translation_speed_m_s: [0.25, 0.25, 0.25]", "translation_speed_m_s: [3, 3, 3]");
+  replace("translation_speed_m_s: [0.25, 0.25, 0.25]", "translation_speed_m_s: [2, 2, 2]");
   replace("max_hand_speed_m_s: 1.0", "max_hand_speed_m_s: 0.5");
   const std::string file = ::testing::TempDir() + "vpsc_input_device_fast_" + std::to_string(::getpid()) + ".yaml";
   std::ofstream(file) << params;

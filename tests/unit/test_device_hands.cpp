@@ -406,9 +406,15 @@ TEST(InputDeviceParams, BadValuesNameTheKeyAndWhatIsValid) {
       {"gamepad.yaml", "clutch: rightshoulder", "clutch: none", {"buttons.clutch", "unknown button 'none'"}},
       {"gamepad.yaml", "clutch: rightshoulder", "clutch: rb", {"buttons.clutch", "'rb'", "rightshoulder"}},
       {"gamepad.yaml", "exploration: y", "exploration: leftshoulder", {"buttons.exploration", "already nudge"}},
-      {"gamepad.yaml", "max_hand_speed_m_s: 1.0", "max_hand_speed_m_s: 6", {"max_hand_speed_m_s", "valid: [0.01, 5]"}},
-      {"gamepad.yaml", "translation_speed_m_s: [0.25, 0.25, 0.25]", "translation_speed_m_s: [0.25, 9, 0.25]",
-       {"translation_speed_m_s", "element 1 (tracking y)", "valid: [0, 5]"}},
+      // Capped well below the mapper's jump limit (5 m/s between receive times), saying why: before the fix
+      // 5 m/s was accepted and disengaged the mapper constantly.
+      {"gamepad.yaml", "max_hand_speed_m_s: 1.0", "max_hand_speed_m_s: 5",
+       {"max_hand_speed_m_s", "valid: [0.01, 2]", "capped at 2 m/s", "tracking glitch", "jitter"}},
+      {"gamepad.yaml", "max_hand_speed_m_s: 1.0", "max_hand_speed_m_s: 2.5",
+       {"max_hand_speed_m_s", "valid: [0.01, 2]"}},
+      {"spacemouse.yaml", "max_hand_speed_m_s: 1.0", "max_hand_speed_m_s: 5", {"max_hand_speed_m_s", "capped at 2"}},
+      {"gamepad.yaml", "translation_speed_m_s: [0.25, 0.25, 0.25]", "translation_speed_m_s: [0.25, 5, 0.25]",
+       {"translation_speed_m_s", "element 1 (tracking y)", "valid: [0, 2]", "capped at 2 m/s"}},
       {"gamepad.yaml", "\"rightx righty\"", "\"rightx leftx\"", {"radial_pairs", "one pair only"}},
       {"gamepad.yaml", "\"rightx righty\"", "\"rightx\"", {"radial_pairs", "'rightx'", "two different axis names"}},
       {"gamepad.yaml", "look_rate_rad_s: 1.0", "look_rate_rad_s: 1.0\nfull_scale: 3", {"full_scale", "unknown key"}},
