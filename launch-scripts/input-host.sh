@@ -4,7 +4,7 @@
 # with the two-host Cyclone config (it receives the controller packets on UDP port 7870 -- from the VR reader
 # on this machine, or from vpsc-input-send -- and publishes them over DDS to the solver laptop), optionally
 # plays a scripted operator or reads a SpaceMouse / gamepad into it, then waits until Ctrl-C / SIGTERM and
-# stops everything.
+# stops everything (also, exit 1, when the operator's program fails: a bridge with nobody behind it is no use).
 # (On Windows, run the same two programs by hand: docs/deployment.md#the-input-pc-on-windows.)
 #   launch-scripts/input-host.sh --self ADDR --peer ADDR [--advertise ADDR] [--domain N] [--run-dir DIR]
 #                                [--scenario FILE | --csv FILE | --device spacemouse|gamepad [--device-params FILE]
@@ -13,7 +13,7 @@
 #   --scenario/--csv  play this scripted operator with vpsc-input-send into the local bridge
 #   --device KIND     read a SpaceMouse (spacenavd; SPNAV_SOCKET picks its socket) or a gamepad with
 #                     vpsc-input-device into the local bridge (docs/components/input-device.md)
-#   --device-params FILE  its mapping (default params/input-devices/KIND.yaml)
+#   --device-params FILE  its mapping (default params/input-devices/KIND.yaml); checked before anything starts
 #   --virtual-gamepad FILE  --device gamepad: an SDL virtual pad played from this CSV instead of a real pad
 #   --until-done      stop when the scripted operator has finished (default: wait for Ctrl-C; not with --device)
 #   --security DIR    DDS Security: the bridge as identity vpsc-input-bridge
@@ -47,15 +47,22 @@ if [ -n "$device" ]; then
 fi
 [ -z "$device_params" ] || [ -n "$device" ] || die "--device-params goes with --device"
 [ -z "$virtual_gamepad" ] || [ "$device" = gamepad ] || die "--virtual-gamepad goes with --device gamepad"
+if [ -n "$device" ]; then
+  # The device's params and script checked before anything starts: refused only once the bridge was up, it
+  # would leave a bridge running with no operator.
+  device_args=(--device "$device")
+  [ -z "$device_params" ] || device_args+=(--params "$device_params")
+  [ -z "$virtual_gamepad" ] || device_args+=(--virtual-gamepad "$virtual_gamepad")
+  device_check=$("$root/build/components/vpsc-input-device" "${device_args[@]}" --to 127.0.0.1:9 --check 2>&1) ||
+    die "the device's params or script are refused: $(printf '%s\n' "$device_check" | tail -1)"
+fi
 source "$here/two-hosts.sh"
 check_addresses "$self" "$peer" "$advertise"
 port=$(awk '/^port:/ {print $2}' "$root/params/nodes/input-bridge.yaml")
 if [ ${#script[@]} -gt 0 ]; then
   sender=("$root/build/components/vpsc-input-send" --to "127.0.0.1:$port" "${script[@]}")
 elif [ -n "$device" ]; then
-  sender=("$root/build/components/vpsc-input-device" --device "$device" --to "127.0.0.1:$port")
-  [ -z "$device_params" ] || sender+=(--params "$device_params")
-  [ -z "$virtual_gamepad" ] || sender+=(--virtual-gamepad "$virtual_gamepad")
+  sender=("$root/build/components/vpsc-input-device" "${device_args[@]}" --to "127.0.0.1:$port")
   sender_name="input-device"  # its log: RUN_DIR/input-device.log
 fi
 security_args=()

@@ -57,8 +57,13 @@ run_host() {
   fi
   while "$here/graph.sh" status --run-dir "$run_dir" > /dev/null; do
     if [ -n "$sender_pid" ] && ! kill -0 "$sender_pid" 2>/dev/null; then
-      wait "$sender_pid" ||
-        echo "$name: vpsc-${sender_name:-input-send} failed: $(tail -1 "$run_dir/${sender_name:-input-send}.log")" >&2
+      if ! wait "$sender_pid"; then
+        # The operator is gone: stop everything (exit non-zero) rather than keep a bridge with nobody behind it.
+        echo "$name: vpsc-${sender_name:-input-send} failed:" \
+          "$(tail -1 "$run_dir/${sender_name:-input-send}.log"); stopping" >&2
+        sender_pid=""
+        return 1
+      fi
       sender_pid=""
       [ "${until_done:-0}" = 0 ] || { echo "$name: scripted operator done"; return 0; }
     fi

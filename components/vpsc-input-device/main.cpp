@@ -10,6 +10,7 @@
 
 #include "device_hands.hpp"
 #include "device_source.hpp"
+#include "gamepad_sdl.hpp"
 #include "input_device_params.hpp"
 #include "operator_packet.hpp"
 #include "program.hpp"
@@ -29,6 +30,7 @@ struct Options {
   uint32_t start_sequence = 0;
   double duration_s = 0.0;
   bool stats = false;
+  bool check = false;
 };
 
 cli::Command commandLine(Options& o) {
@@ -48,7 +50,10 @@ cli::Command commandLine(Options& o) {
                         "the first packet's sequence number"),
            cli::number("--duration", "S", &o.duration_s, 0.0, 1e6, "s", "stop after S seconds (0: until Ctrl-C)"),
            cli::flag("--stats", &o.stats,
-                     "at exit, print the device-event-to-send latency (median, p99) and the packets sent")}};
+                     "at exit, print the device-event-to-send latency (median, p99) and the packets sent"),
+           cli::flag("--check", &o.check,
+                     "only check the arguments, the params file and the virtual pad's script, then exit (0: "
+                     "fine) without opening the device or sending")}};
 }
 
 std::unique_ptr<input::DeviceSource> openDevice(const Options& o, const input::InputDeviceParams& p) {
@@ -97,6 +102,17 @@ int run(const Options& o) {
   if (o.device != input::deviceKindName(params.device)) {
     throw ConfigError(yaml.where("device") + ": '" + input::deviceKindName(params.device) +
                       "', but --device is '" + o.device + "'; give the params file of that device");
+  }
+  if (o.check) {
+    // What a launch script checks before it starts anything (input-host.sh): a refusal here would otherwise
+    // come only once the bridge is up, leaving it running with no operator.
+#ifdef VPSC_HAVE_SDL2
+    if (!o.virtual_gamepad.empty()) {
+      input::loadVirtualPadScript(o.virtual_gamepad, input::deviceButtonNames(input::DeviceKind::kGamepad, 0));
+    }
+#endif
+    program::info("check: " + params_file + " and the arguments are fine; nothing opened, nothing sent");
+    return 0;
   }
   input::UdpSocket socket = input::UdpSocket::connectedTo(host, port);
   std::unique_ptr<input::DeviceSource> device = openDevice(o, params);

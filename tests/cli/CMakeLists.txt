@@ -110,7 +110,7 @@ vpsc_option_table_test(vpsc_input_send vpsc-input-send
   "--start-sequence: expected a whole number in \\[0, 4294967295\\], got '-1'"
   --to 127.0.0.1:9 --csv ${VPSC_TEST_DATA_DIR}/goals_example.csv --start-sequence -1)
 vpsc_option_table_test(vpsc_input_device vpsc-input-device
-  "^usage: vpsc-input-device --device KIND --to HOST:PORT .*\n  --device KIND .*spacemouse,.*\n  --to HOST:PORT .*\n  --params FILE .*\n  --virtual-gamepad FILE .*\n  --start-sequence N .*\n  --duration S .*\n  --stats "
+  "^usage: vpsc-input-device --device KIND --to HOST:PORT .*\n  --device KIND .*spacemouse,.*\n  --to HOST:PORT .*\n  --params FILE .*\n  --virtual-gamepad FILE .*\n  --start-sequence N .*\n  --duration S .*\n  --stats .*\n  --check "
   "--device: unknown value 'joystick'; valid: spacemouse, gamepad" --device joystick --to 127.0.0.1:9)
 vpsc_option_table_test(scene_check vpsc-scene-check
   "^usage: vpsc-scene-check \\[COMMAND\\] .*usage: vpsc-scene-check check .*\n  --scenes S1,S2 .*\n  --pairs P1,P2 .*\n  --samples N .*\n  --radii R1,R2 .*\n  --max-fraction F .*usage: vpsc-scene-check solve .*\n  --pair FILE .*\n  --scene FILE .*\n  --params FILE .*\n  --start Q1,Q2,... .*\n  --goal X,Y,Z,ROLL,PITCH,YAW "

@@ -226,7 +226,10 @@ foreach(case "unknown_device;--device;joystick;--device: 'joystick' is not a dev
              "device_and_scenario;--device;gamepad;--scenario;${CMAKE_SOURCE_DIR}/tests/data/scenarios/circle.yaml;--device and --scenario are two operators"
              "virtual_gamepad_without_the_gamepad;--device;spacemouse;--virtual-gamepad;${VPSC_TEST_DATA_DIR}/input-device/gamepad_e2e.csv;--virtual-gamepad goes with --device gamepad"
              "device_params_without_a_device;--device-params;${CMAKE_SOURCE_DIR}/params/input-devices/gamepad.yaml;--device-params goes with --device"
-             "until_done_with_a_device;--device;gamepad;--until-done;--until-done goes with --scenario/--csv")
+             "until_done_with_a_device;--device;gamepad;--until-done;--until-done goes with --scenario/--csv"
+             # vpsc-input-device --check, before the bridge starts (it used to start, and stay up with no operator):
+             "params_of_another_device;--device;gamepad;--device-params;${CMAKE_SOURCE_DIR}/params/input-devices/spacemouse.yaml;the device's params or script are refused: .*spacemouse.yaml: device: 'spacemouse', but --device is 'gamepad'"
+             "bad_virtual_gamepad_script;--device;gamepad;--virtual-gamepad;${VPSC_TEST_DATA_DIR}/input-device/gamepad_bad_axis.csv;the device's params or script are refused: .*gamepad_bad_axis.csv:3: column lefttrigger")
   list(GET case 0 name)
   list(POP_BACK case message)
   list(SUBLIST case 1 -1 args)
