@@ -243,6 +243,34 @@ TEST(DeviceHands, LosingTheDeviceReleasesEverythingAndTheClutchNeedsAFreshPress)
   EXPECT_EQ(hands.step(pad.pressed("rightshoulder"), kDt)[0].buttons, kPacketButtonClutch);
 }
 
+TEST(DeviceHands, LostAndBackInsideOnePollIsALossEvenThoughConnected) {
+  // The backend saw the pad unplugged and plugged back inside one poll: connected again, the clutch held
+  // through the re-plug, lost_since_last_poll set. The clutch is released in that very packet and stays
+  // released until a fresh press, as after any loss.
+  const InputDeviceParams p = shipped("gamepad.yaml");
+  DeviceHands hands(p.hands);
+  Pad pad(DeviceKind::kGamepad);
+  hands.step(pad.s, kDt);
+  pad.hold("rightshoulder").axis("leftx", 1.0);
+  ASSERT_EQ(hands.step(pad.pressed("rightshoulder"), kDt)[0].buttons, kPacketButtonClutch);
+  DeviceSnapshot blip = pad.s;
+  blip.lost_since_last_poll = true;
+  const Eigen::Vector3d x = hands.rightPosition_m();
+  auto c = hands.step(blip, kDt);
+  EXPECT_EQ(c[0].buttons, 0u) << "the clutch stayed engaged through an unplug and re-plug inside one poll";
+  EXPECT_EQ(hands.rightPosition_m(), x) << "the lost tick moved the hand";
+  EXPECT_FALSE(hands.clutchArmed());
+  for (int i = 0; i < 20; ++i) EXPECT_EQ(hands.step(pad.s, kDt)[0].buttons, 0u) << i;
+  // Even a press counted in the lossy poll is not trusted: it may be the old pad's (the backend drops those).
+  blip = pad.pressed("rightshoulder");
+  blip.lost_since_last_poll = true;
+  EXPECT_EQ(hands.step(blip, kDt)[0].buttons, 0u);
+  pad.release("rightshoulder");
+  hands.step(pad.s, kDt);
+  pad.hold("rightshoulder");
+  EXPECT_EQ(hands.step(pad.pressed("rightshoulder"), kDt)[0].buttons, kPacketButtonClutch);
+}
+
 // ---- exploration ----
 
 TEST(DeviceHands, EveryExplorationPressIsOnePressEdgeNeverLost) {
@@ -378,9 +406,15 @@ TEST(InputDeviceParams, BadValuesNameTheKeyAndWhatIsValid) {
       {"gamepad.yaml", "clutch: rightshoulder", "clutch: none", {"buttons.clutch", "unknown button 'none'"}},
       {"gamepad.yaml", "clutch: rightshoulder", "clutch: rb", {"buttons.clutch", "'rb'", "rightshoulder"}},
       {"gamepad.yaml", "exploration: y", "exploration: leftshoulder", {"buttons.exploration", "already nudge"}},
-      {"gamepad.yaml", "max_hand_speed_m_s: 1.0", "max_hand_speed_m_s: 6", {"max_hand_speed_m_s", "valid: [0.01, 5]"}},
-      {"gamepad.yaml", "translation_speed_m_s: [0.25, 0.25, 0.25]", "translation_speed_m_s: [0.25, 9, 0.25]",
-       {"translation_speed_m_s", "element 1 (tracking y)", "valid: [0, 5]"}},
+      // Capped well below the mapper's jump limit (5 m/s between receive times), saying why: before the fix
+      // 5 m/s was accepted and disengaged the mapper constantly.
+      {"gamepad.yaml", "max_hand_speed_m_s: 1.0", "max_hand_speed_m_s: 5",
+       {"max_hand_speed_m_s", "valid: [0.01, 2]", "capped at 2 m/s", "tracking glitch", "jitter"}},
+      {"gamepad.yaml", "max_hand_speed_m_s: 1.0", "max_hand_speed_m_s: 2.5",
+       {"max_hand_speed_m_s", "valid: [0.01, 2]"}},
+      {"spacemouse.yaml", "max_hand_speed_m_s: 1.0", "max_hand_speed_m_s: 5", {"max_hand_speed_m_s", "capped at 2"}},
+      {"gamepad.yaml", "translation_speed_m_s: [0.25, 0.25, 0.25]", "translation_speed_m_s: [0.25, 5, 0.25]",
+       {"translation_speed_m_s", "element 1 (tracking y)", "valid: [0, 2]", "capped at 2 m/s"}},
       {"gamepad.yaml", "\"rightx righty\"", "\"rightx leftx\"", {"radial_pairs", "one pair only"}},
       {"gamepad.yaml", "\"rightx righty\"", "\"rightx\"", {"radial_pairs", "'rightx'", "two different axis names"}},
       {"gamepad.yaml", "look_rate_rad_s: 1.0", "look_rate_rad_s: 1.0\nfull_scale: 3", {"full_scale", "unknown key"}},
