@@ -234,3 +234,13 @@ foreach(case "unknown_device;--device;joystick;--device: 'joystick' is not a dev
     COMMAND ${CMAKE_SOURCE_DIR}/launch-scripts/input-host.sh --self 127.0.0.1 --peer 127.0.0.2 ${args}
     EXPECT_EXIT 2 TIMEOUT 60 PASS "${message}")
 endforeach()
+
+# The Wine test's device comparison must refuse a Windows run whose poses are wrong between its first and
+# last samples (camera hand 0.5 m off throughout, the right hand leaping 30 cm every other packet, its
+# orientation turned 90 degrees): compare_operator_input.py device accepts it today.
+add_test(NAME review.wine_device_compare_refuses_wrong_poses
+  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/compare_operator_input.py device
+    ${PROJECT_SOURCE_DIR}/tests/data/review/wine_device_linux.csv
+    ${PROJECT_SOURCE_DIR}/tests/data/review/wine_device_wine_wrong_poses.csv
+    --first-sequence 4000 --position-tolerance-m 0.05 --min-travel-m 0.2)
+set_tests_properties(review.wine_device_compare_refuses_wrong_poses PROPERTIES WILL_FAIL TRUE)
