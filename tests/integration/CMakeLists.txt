@@ -235,12 +235,9 @@ foreach(case "unknown_device;--device;joystick;--device: 'joystick' is not a dev
     EXPECT_EXIT 2 TIMEOUT 60 PASS "${message}")
 endforeach()
 
-# The Wine test's device comparison must refuse a Windows run whose poses are wrong between its first and
-# last samples (camera hand 0.5 m off throughout, the right hand leaping 30 cm every other packet, its
-# orientation turned 90 degrees): compare_operator_input.py device accepts it today.
-add_test(NAME review.wine_device_compare_refuses_wrong_poses
-  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/compare_operator_input.py device
-    ${PROJECT_SOURCE_DIR}/tests/data/review/wine_device_linux.csv
-    ${PROJECT_SOURCE_DIR}/tests/data/review/wine_device_wine_wrong_poses.csv
-    --first-sequence 4000 --position-tolerance-m 0.05 --min-travel-m 0.2)
-set_tests_properties(review.wine_device_compare_refuses_wrong_poses PROPERTIES WILL_FAIL TRUE)
+# The Wine test's comparison (compare_operator_input.py device) accepts a genuine Linux/Wine pair and refuses
+# doctored Wine and Linux recordings: hands off throughout, a leap, a turn, a different nudge peak, a
+# sender_stamp that is not the send time (tests/data/wine-compare). No processes, no ports.
+vpsc_cli_test(windows_wine.compare_refuses_doctored_recordings
+  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/compare_operator_input_refusals.py ${PROJECT_SOURCE_DIR}/tests/data/wine-compare
+  TIMEOUT 60 PASS "the genuine pair accepted, every doctored recording refused")

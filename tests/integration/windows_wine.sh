@@ -4,7 +4,8 @@
 # UDP on the loopback to the Linux vpsc-input-bridge on a private DDS domain; the vpsc/operator_input samples
 # recorded with vpsc-bag must be those of the Linux vpsc-input-send playing the same scenario, sample for sample:
 # the same count and sequence numbers, and buttons, tracking flags and poses bit for bit -- everything but the
-# times (compare_operator_input.py). Exit 77 (skipped) only without wine or the MinGW-w64 compiler;
+# times, which are checked in each run alone: header.stamp - sender_stamp in [0, 1 s), one host's clock
+# (compare_operator_input.py). Exit 77 (skipped) only without wine or the MinGW-w64 compiler;
 # with both, a missing .exe is a failure (launch-scripts/windows-deps.sh, then cmake, builds it).
 #   tests/integration/windows_wine.sh BUILD_DIR DOMAIN PORT
 set -euo pipefail
@@ -130,8 +131,10 @@ python3 "$root/tests/integration/compare_operator_input.py" exact "$tmp/linux.cs
 # 4.3 s and back at 4.6 s with RB still held (no clutch: it needs a fresh press), released, pressed again at
 # 5.1 s (clutch), released at 5.4 s. The hands step by each tick's real time, so the two runs' packets differ
 # in count and in the poses between ticks; what must be the same: numbers without a gap, the same sequence of
-# button and tracking states, and where the hands end -- within what one late tick at each of the two edges of
-# the stick's motion can make, 2 x 0.25 m/s x max_step_s (0.1 s) = 5 cm, out of the 25 cm travelled.
+# button and tracking states, and where the hands are at the end of each state (and the camera hand's nudge
+# peak) -- within what one late tick at each of the two edges of the stick's motion can make, 2 x 0.25 m/s x
+# max_step_s (0.1 s) = 5 cm (out of the 25 cm travelled), and for orientations 2 x 1.5 rad/s x 0.1 s = 0.3 rad;
+# in each run alone, no step beyond the params' speed limits, and every sender_stamp the send time.
 if [ -f "$win/vpsc-input-device.exe" ]; then
   pad="$root/tests/data/input-device/gamepad_every_action.csv"
   gamepad_params="$root/params/input-devices/gamepad.yaml"
@@ -139,8 +142,12 @@ if [ -f "$win/vpsc-input-device.exe" ]; then
     --to "127.0.0.1:$port" --start-sequence "$first" --duration 6
   session device-wine wine "$win/vpsc-input-device.exe" --device gamepad --params "$(winpath "$gamepad_params")" \
     --virtual-gamepad "$(winpath "$pad")" --to "127.0.0.1:$port" --start-sequence "$first" --duration 6
+  # The params' own limits bound each packet's step (a scalar key: "key: value  # comment").
+  param() { sed -n "s/^$1: *\([0-9.eE+-]*\).*/\1/p" "$gamepad_params"; }
   python3 "$root/tests/integration/compare_operator_input.py" device "$tmp/device-linux.csv" "$tmp/device-wine.csv" \
-    --first-sequence "$first" --position-tolerance-m 0.05 --min-travel-m 0.2 ||
+    --first-sequence "$first" --position-tolerance-m 0.05 --orientation-tolerance-rad 0.3 --min-travel-m 0.2 \
+    --max-hand-speed-m-s "$(param max_hand_speed_m_s)" --max-turn-rate-rad-s "$(param max_turn_rate_rad_s)" \
+    --max-step-s "$(param max_step_s)" ||
     fail "the Windows vpsc-input-device's samples differ from the Linux one's"
 else
   fail "$win/vpsc-input-device.exe was not built (the Windows build of vpsc-input-device, with SDL2)"
