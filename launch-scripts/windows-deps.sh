@@ -55,14 +55,21 @@ fi
 
 # ---- fetch: Debian's source packages through a private apt configuration ----
 apt_dir="$deps/apt"
+archive="http://deb.debian.org/debian"  # bookworm: the release whose Linux packages the build matches
 mkdir -p "$apt_dir"/{lists/partial,cache/archives/partial,etc/preferences.d}
-echo 'deb-src [signed-by=/usr/share/keyrings/debian-archive-keyring.gpg] http://deb.debian.org/debian bookworm main' \
+echo "deb-src [signed-by=/usr/share/keyrings/debian-archive-keyring.gpg] $archive bookworm main" \
   > "$apt_dir/etc/sources.list"
 apt_opts=(-o "Dir::Etc::SourceList=$apt_dir/etc/sources.list" -o "Dir::Etc::SourceParts=/nonexistent"
           -o "Dir::Etc::Preferences=$apt_dir/etc/preferences" -o "Dir::Etc::PreferencesParts=$apt_dir/etc/preferences.d"
           -o "Dir::State::Lists=$apt_dir/lists" -o "Dir::Cache=$apt_dir/cache" -o "Debug::NoLocking=1")
 echo "windows-deps.sh: fetching Debian's yaml-cpp ${yaml_version:-(current)} and libsdl2 ${sdl_version:-(current)} sources"
-apt-get "${apt_opts[@]}" -qq update
+# Error-Mode=any (apt >= 2.6): a list that could not be fetched fails the update, where by default apt only
+# warns "W: Failed to fetch" and exits 0 -- and the fetch below then blames missing versions or deb-src URIs.
+apt-get "${apt_opts[@]}" -o APT::Update::Error-Mode=any -qq update > "$deps/update.log" 2>&1 ||
+  { cat "$deps/update.log" >&2
+    echo "windows-deps.sh: could not reach the Debian archive ($archive, bookworm's deb-src lists): is this" \
+         "host offline, or does its apt configuration (APT_CONFIG, Acquire::http::Proxy) point somewhere dead?" >&2
+    exit 1; }
 src="$deps/src"
 rm -rf "$src"
 mkdir -p "$src"

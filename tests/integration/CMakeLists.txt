@@ -241,3 +241,10 @@ endforeach()
 vpsc_cli_test(windows_wine.compare_refuses_doctored_recordings
   COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/compare_operator_input_refusals.py ${PROJECT_SOURCE_DIR}/tests/data/wine-compare
   TIMEOUT 60 PASS "the genuine pair accepted, every doctored recording refused")
+
+# launch-scripts/windows-deps.sh offline (apt pointed at a dead proxy on the discard port; no network used):
+# it must say the archive is unreachable and exit 1, not blame versions or deb-src URIs (apt-get update only
+# warned and exited 0). A fresh build directory each run, removed after.
+vpsc_cli_test(windows_deps.offline_says_the_archive_is_unreachable
+  COMMAND bash -c "d=$(mktemp -d) && printf 'Acquire::http::Proxy \"http://127.0.0.1:9\";\\nAcquire::Retries \"0\";\\n' > $d/apt.conf && APT_CONFIG=$d/apt.conf ${CMAKE_SOURCE_DIR}/launch-scripts/windows-deps.sh --build-dir $d/build; rc=$?; rm -rf $d; exit $rc"
+  EXPECT_EXIT 1 TIMEOUT 60 PASS "windows-deps.sh: could not reach the Debian archive")
