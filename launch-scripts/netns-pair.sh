@@ -1,6 +1,7 @@
 # Two network namespaces joined by a veth pair, with private test addresses (sourced by
-# tests/integration/two_hosts_netns.sh and launch-scripts/bench-two-hosts.sh; needs root).
-# netns_pair_up sets ns_in ns_sv if_in if_sv a_in a_sv; netns_pair_down removes everything it made.
+# tests/integration/two_hosts_netns.sh, device_drives_arms.sh and launch-scripts/bench-two-hosts.sh; needs root).
+# netns_pair_up sets ns_in ns_sv if_in if_sv a_in a_sv; netns_pair_down removes everything it made;
+# netns_stop_processes stops the caller's processes (array pids) before the namespaces go.
 netns_pair_up() {
   local id=$(( $$ % 200 + 20 ))
   ns_in="vpsc-in-$$" ns_sv="vpsc-sv-$$" if_in="vpi$$" if_sv="vps$$"
@@ -16,6 +17,17 @@ netns_pair_up() {
   ip -n "$ns_sv" link set lo up
   ip -n "$ns_in" link set "$if_in" up
   ip -n "$ns_sv" link set "$if_sv" up
+}
+# SIGTERM to every pid in the caller's array `pids`, up to 10 s each to end, then SIGKILL; then reaps them
+# (a process left running would keep its namespace's end of the link busy).
+netns_stop_processes() {
+  local p
+  for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
+  for p in "${pids[@]}"; do
+    for _ in $(seq 100); do kill -0 "$p" 2>/dev/null || break; sleep 0.1; done
+    kill -KILL "$p" 2>/dev/null || true
+  done
+  wait 2>/dev/null || true
 }
 netns_pair_down() {
   ip netns del "$ns_in" 2>/dev/null || true  # deleting a namespace deletes its end of the veth pair
